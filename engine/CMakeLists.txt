@@ -1,0 +1,2 @@
+# The Vulkan engine (placeholder until the engine issue lands).
+add_library(mcgim_engine INTERFACE)

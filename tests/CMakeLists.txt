@@ -1,0 +1,17 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# mcgim_test(name LIBS...): tests/test_<name>.cpp linked with the given libraries.
+function(mcgim_test name)
+  add_executable(test_${name} test_${name}.cpp ${MCGIM_TEST_EXTRA_${name}})
+  target_link_libraries(test_${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_${name} PRIVATE
+    MCGIM_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
+    MCGIM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    MCGIM_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
+  mcgim_warnings(test_${name})
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/output)
+
+mcgim_test(mesh_io mcgim_core)
