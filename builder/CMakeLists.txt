@@ -1,0 +1,39 @@
+# The builder: CPU only, no Vulkan. One static library per stage so each stage builds and tests on its own;
+# mcgim_builder is all of them. Explicit source lists.
+
+function(mcgim_stage name)
+  cmake_parse_arguments(S "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${S_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${S_DEPS})
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  mcgim_warnings(${name})
+endfunction()
+
+# Mesh, loaders, clean-up, topology, statistics, the grid type.
+mcgim_stage(mcgim_core
+  SOURCES common.cpp mesh.cpp io_obj.cpp io_ply.cpp io_off.cpp io_gltf.cpp geometry_image.cpp
+  DEPS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json Threads::Threads)
+
+# MCGIM files, §3 reconstruction, export, synthetic MCGIMs for tests.
+mcgim_stage(mcgim_image
+  SOURCES mcgim_file.cpp reconstruct.cpp export.cpp synthetic.cpp
+  DEPS mcgim_core OpenEXR::OpenEXR)
+# The §3 diagonal test must match the GPU bit for bit: no contraction into fused multiply-adds.
+set_source_files_properties(reconstruct.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+
+# Closest-point BVH and surface-distance metrics (PSNR).
+mcgim_stage(mcgim_metrics SOURCES bvh.cpp metrics.cpp DEPS mcgim_core)
+
+mcgim_stage(mcgim_chartify SOURCES chartify.cpp DEPS mcgim_core)
+mcgim_stage(mcgim_parametrize SOURCES parametrize.cpp DEPS mcgim_chartify Eigen3::Eigen)
+# Per-chart rasterization (§4.4), shared by packing and sampling.
+mcgim_stage(mcgim_raster SOURCES raster.cpp DEPS mcgim_parametrize mcgim_image)
+mcgim_stage(mcgim_pack SOURCES pack.cpp DEPS mcgim_raster)
+mcgim_stage(mcgim_sample SOURCES sample.cpp zipper.cpp DEPS mcgim_raster mcgim_pack mcgim_image)
+mcgim_stage(mcgim_optimize SOURCES optimize.cpp DEPS mcgim_metrics mcgim_image)
+mcgim_stage(mcgim_build SOURCES build.cpp DEPS mcgim_optimize mcgim_sample)
+
+add_library(mcgim_builder INTERFACE)
+target_link_libraries(mcgim_builder INTERFACE mcgim_build mcgim_optimize mcgim_sample mcgim_pack mcgim_raster
+  mcgim_parametrize mcgim_chartify mcgim_metrics mcgim_image mcgim_core)

@@ -1,0 +1,54 @@
+// The whole builder pipeline (§4), top to bottom: chartify → parametrize → pack → sample → zipper → optimize.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "optimize.h"
+#include "reconstruct.h"
+
+namespace mcgim {
+
+struct BuildOptions {
+  ChartifyOptions chartify;
+  ParametrizeOptions parametrize;
+  PackOptions pack;
+  SampleOptions sample;
+  ZipperOptions zipper;
+  OptimizeOptions optimize;
+  bool optimize_enabled = true;
+};
+
+struct StageTime {
+  std::string stage;
+  double seconds = 0;
+};
+
+// Every stage's figures, shared by the CLI, tests, benchmarks and the viewer.
+struct BuildReport {
+  std::vector<StageTime> times;
+  ChartifyMetrics chartify;
+  double stretch_efficiency = 0;
+  size_t flipped_triangles = 0, param_repairs = 0;
+  int width = 0, height = 0;
+  double packing_efficiency = 0;
+  ReconstructionStats reconstruction;
+  size_t cut_node_samples = 0, unified_samples = 0;
+  OptimizeReport optimize;
+};
+
+// Intermediate results, for tools that show them (the viewer's chart table, `mcgim chartify`).
+struct BuildArtifacts {
+  Topology topology;
+  Charts charts;
+  Atlas atlas;
+  Layout layout;
+};
+
+Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progress& progress = nullProgress(),
+                            BuildReport* report = nullptr, BuildArtifacts* artifacts = nullptr);
+
+// Options as the text stored in the MCGIM header ("charts=25 budget=65536 seed=1 ...").
+std::string describeOptions(const BuildOptions& options);
+
+}  // namespace mcgim

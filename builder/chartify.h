@@ -1,0 +1,68 @@
+// §4.1 Mesh chartification by Lloyd-Max clustering: charts grown by Dijkstra on the dual graph with cost
+// (λ − N_C·N_F')·|P_F' − P_F|, seeds moved to the most interior face, repeated to convergence, every chart
+// a topological disk.
+#pragma once
+
+#include <vector>
+
+#include "mesh.h"
+
+namespace mcgim {
+
+struct ChartifyOptions {
+  int charts = 25;           // requested chart count; more are made when topology or components require
+  double lambda = 1.0;       // λ: weight of the normal term against distance (the paper: 1)
+  uint64_t seed = 1;         // picks the first seed face
+  int max_iterations = 200;  // cap on phase 1 + phase 2 rounds after bootstrapping
+};
+
+struct Chart {
+  std::vector<uint32_t> faces;     // ascending face ids
+  std::vector<uint32_t> boundary;  // the single boundary loop: mesh vertex ids, counter-clockwise (chart on the left)
+  uint32_t seed_face = 0;
+  double area = 0;
+  Vec3 normal;                     // area-weighted average unit normal N_C
+  double planarity = 0;            // area-weighted mean of 1 − N_C·N_F
+  double compactness = 0;          // boundary length² / (4π·area)
+};
+
+// A maximal chain of mesh edges with the same chart on each side, between two cut-nodes.
+// vertices[i] -> vertices[i+1] is a halfedge of a face of `left` (so it runs counter-clockwise around
+// `left`); its twin lies in `right`, or right == kNoChart on a mesh boundary.
+struct CutPath {
+  static constexpr uint32_t kNoChart = 0xFFFFFFFFu;
+  std::vector<uint32_t> vertices;  // at least 2; front and back are cut-nodes (equal for a closed loop)
+  uint32_t left = 0, right = kNoChart;
+  uint32_t start_node = 0, end_node = 0;  // indices into Charts::cut_nodes
+};
+
+struct Charts {
+  std::vector<uint32_t> face_chart;  // per face
+  std::vector<Chart> charts;
+  // Mesh vertices where more than two charts meet, where a chart boundary meets a mesh boundary, plus one
+  // vertex (the smallest id) on each boundary loop that would otherwise have none, so every cut-path has
+  // two end nodes.
+  std::vector<uint32_t> cut_nodes;
+  std::vector<CutPath> cut_paths;  // every chart-boundary edge lies in exactly one cut-path
+  int iterations = 0;
+  bool converged = false;  // seeds repeated exactly
+  bool cycled = false;     // seeds repeated an earlier set; a chartification of the cycle was taken
+  bool capped = false;     // stopped at max_iterations
+};
+
+Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOptions& options = {},
+                Progress& progress = nullProgress());
+
+struct ChartifyMetrics {
+  size_t charts = 0;
+  int iterations = 0;
+  bool converged = false, cycled = false, capped = false;
+  double mean_planarity = 0, max_compactness = 0;
+};
+ChartifyMetrics measureCharts(const Charts& charts);
+
+// Invariant check for tests: every chart is a disk (one boundary loop, χ = 1), cut-paths cover every chart
+// boundary edge exactly once and separate the charts they name.
+bool validateCharts(const Mesh& mesh, const Topology& topology, const Charts& charts, std::string* why = nullptr);
+
+}  // namespace mcgim

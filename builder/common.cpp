@@ -1,0 +1,10 @@
+#include "common.h"
+
+namespace mcgim {
+
+Progress& nullProgress() {
+  static Progress progress;
+  return progress;
+}
+
+}  // namespace mcgim

@@ -1,0 +1,131 @@
+// Shared vocabulary of the builder: small vector types, bounding boxes, the Result/Error type of every
+// stage that can fail on bad input, and the Progress interface long stages report through.
+#pragma once
+
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+
+namespace mcgim {
+
+struct Vec2 {
+  double x = 0, y = 0;
+  double& operator[](int i) { return i == 0 ? x : y; }
+  double operator[](int i) const { return i == 0 ? x : y; }
+};
+inline Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
+inline Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
+inline Vec2 operator*(Vec2 a, double s) { return {a.x * s, a.y * s}; }
+inline Vec2 operator*(double s, Vec2 a) { return {a.x * s, a.y * s}; }
+inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
+// z of the 3D cross product: twice the signed area of the triangle (0, a, b).
+inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+  double& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
+  double operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
+  Vec3& operator+=(Vec3 b) { x += b.x; y += b.y; z += b.z; return *this; }
+  Vec3& operator-=(Vec3 b) { x -= b.x; y -= b.y; z -= b.z; return *this; }
+  Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
+  bool operator==(const Vec3&) const = default;
+};
+inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline Vec3 operator-(Vec3 a) { return {-a.x, -a.y, -a.z}; }
+inline Vec3 operator*(Vec3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+inline Vec3 operator*(double s, Vec3 a) { return {a.x * s, a.y * s, a.z * s}; }
+inline Vec3 operator/(Vec3 a, double s) { return {a.x / s, a.y / s, a.z / s}; }
+inline double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline Vec3 cross(Vec3 a, Vec3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline double length2(Vec3 a) { return dot(a, a); }
+inline double length(Vec3 a) { return std::sqrt(dot(a, a)); }
+// Unit vector, or the zero vector for a zero input.
+inline Vec3 normalize(Vec3 a) {
+  double l = length(a);
+  return l > 0 ? a / l : Vec3{};
+}
+inline bool isFinite(Vec3 a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
+
+struct Box3 {
+  Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity()};
+  Vec3 hi{-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+          -std::numeric_limits<double>::infinity()};
+  void add(Vec3 p) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  bool empty() const { return lo.x > hi.x; }
+  Vec3 extent() const { return empty() ? Vec3{} : hi - lo; }
+  Vec3 center() const { return (lo + hi) * 0.5; }
+  // The length scale every tolerance of the project is relative to.
+  double diagonal() const { return length(extent()); }
+};
+
+// Why a stage refused its input. Exit codes: BadUsage/BadInput/Budget -> 2, the rest -> 1.
+enum class ErrorCode { BadUsage, BadInput, Budget, Topology, Io, Vulkan, Internal };
+
+struct Error {
+  ErrorCode code = ErrorCode::Internal;
+  std::string message;  // one line; names the file when there is one: "horse.ply: truncated vertex data"
+};
+
+inline int exitCode(ErrorCode c) {
+  switch (c) {
+    case ErrorCode::BadUsage:
+    case ErrorCode::BadInput:
+    case ErrorCode::Budget: return 2;
+    default: return 1;
+  }
+}
+
+inline Error makeError(ErrorCode code, std::string message) { return Error{code, std::move(message)}; }
+
+// Value or Error. Access to the wrong alternative is a broken invariant (assert).
+template <class T>
+class [[nodiscard]] Result {
+ public:
+  Result(T value) : v_(std::move(value)) {}
+  Result(Error error) : v_(std::move(error)) {}
+  bool ok() const { return v_.index() == 0; }
+  explicit operator bool() const { return ok(); }
+  T& value() & { assert(ok()); return std::get<0>(v_); }
+  const T& value() const& { assert(ok()); return std::get<0>(v_); }
+  T&& value() && { assert(ok()); return std::get<0>(std::move(v_)); }
+  T& operator*() & { return value(); }
+  const T& operator*() const& { return value(); }
+  T* operator->() { return &value(); }
+  const T* operator->() const { return &value(); }
+  const Error& error() const { assert(!ok()); return std::get<1>(v_); }
+
+ private:
+  std::variant<T, Error> v_;
+};
+
+struct Ok {};
+using Status = Result<Ok>;
+inline Status okStatus() { return Status(Ok{}); }
+
+// Progress of long work: the CLI prints it as a bar, the viewer shows it in its window.
+// Implementations must be cheap; stages call update() at most a few hundred times.
+class Progress {
+ public:
+  virtual ~Progress() = default;
+  virtual void stage(std::string_view /*name*/) {}
+  virtual void update(double /*fraction in [0,1]*/) {}
+  virtual bool cancelled() const { return false; }
+};
+// A Progress that ignores everything; stages take `Progress&` and default to this.
+Progress& nullProgress();
+
+}  // namespace mcgim

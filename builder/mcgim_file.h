@@ -1,0 +1,22 @@
+// MCGIM files: OpenEXR with FLOAT channels X, Y, Z (NaN in all three = undefined), UINT channel `chart`
+// (0xFFFFFFFF = undefined), ZIP compression, and header attributes mcgim.version, mcgim.charts,
+// mcgim.source and mcgim.options (plus every entry of GeometryImage::attributes as mcgim.<key>).
+#pragma once
+
+#include <string>
+
+#include "geometry_image.h"
+
+namespace mcgim {
+
+constexpr int kMcgimFormatVersion = 1;
+
+// Rejects anything but the layout above, and inconsistent samples (a defined position with an undefined
+// chart, or the reverse; a chart id >= the chart count) with ErrorCode::BadInput "PATH: problem".
+Result<GeometryImage> readMcgim(const std::string& path);
+// Writes PATH.tmp-XXXX next to PATH and renames it on success; nothing is left behind on failure.
+Status writeMcgim(const GeometryImage& image, const std::string& path);
+// True for the .exr extension (case-insensitive).
+bool isMcgimPath(const std::string& path);
+
+}  // namespace mcgim

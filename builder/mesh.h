@@ -1,0 +1,89 @@
+// Triangle meshes as flat index arrays, their loaders and clean-up, halfedge connectivity and statistics.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "common.h"
+
+namespace mcgim {
+
+using Face = std::array<uint32_t, 3>;
+
+struct Mesh {
+  std::vector<Vec3> positions;
+  std::vector<Face> faces;  // counter-clockwise seen from outside
+  // Optional per-corner texture coordinates: empty, or 3 per face in the order of `faces`. Kept through
+  // welding, so UV seams do not split the surface (issue 10).
+  std::vector<Vec2> corner_uvs;
+  std::string texture_path;                 // image referenced by the material, resolved to a path, or empty
+  std::vector<unsigned char> texture_data;  // encoded image embedded in the file (GLB), or empty
+  std::string source;                       // the file it was loaded from, or a generator's name
+};
+
+struct LoadOptions {
+  bool weld = true;               // merge vertices with identical positions (exact equality)
+  bool drop_unreferenced = true;  // remove vertices no face uses
+  bool drop_degenerate = true;    // remove faces with a repeated vertex or zero area
+  bool drop_duplicate = true;     // remove faces with the same vertex set as an earlier face
+  bool make_manifold = true;      // split non-manifold edges and vertices
+};
+
+// What clean-up did, step by step (every count is of the step's own input).
+struct LoadReport {
+  size_t input_vertices = 0;
+  size_t input_faces = 0;            // after fan triangulation
+  size_t polygons_triangulated = 0;  // input polygons with more than 3 sides
+  size_t welded_vertices = 0;        // vertices removed by welding
+  size_t unreferenced_vertices = 0;
+  size_t degenerate_faces = 0;
+  size_t duplicate_faces = 0;
+  size_t nonmanifold_edges = 0;     // edges with more than two faces, or two faces of opposite winding
+  size_t nonmanifold_vertices = 0;  // vertices whose faces form more than one fan
+  size_t split_vertices = 0;        // vertices added by the manifold repair
+};
+
+// Loads OBJ, PLY (ascii, binary of either endianness), OFF, glTF/GLB by extension and cleans it up.
+// Errors: ErrorCode::BadInput with "PATH: problem"; ErrorCode::Io when the file cannot be read.
+Result<Mesh> loadMesh(const std::string& path, const LoadOptions& options = {}, LoadReport* report = nullptr);
+
+// The clean-up of loadMesh on a mesh already in memory (positions must be finite).
+Mesh cleanMesh(Mesh mesh, const LoadOptions& options = {}, LoadReport* report = nullptr);
+
+// Halfedge connectivity of a manifold triangle mesh. Halfedge h = 3*f + k runs from faces[f][k] to
+// faces[f][(k+1)%3]; its twin runs the other way in the neighbouring face, or is kNone on a boundary.
+struct Topology {
+  static constexpr uint32_t kNone = 0xFFFFFFFFu;
+  std::vector<uint32_t> twin;            // per halfedge
+  std::vector<uint32_t> vertex_offsets;  // vertices+1 offsets into vertex_halfedges
+  std::vector<uint32_t> vertex_halfedges;  // outgoing halfedges of each vertex
+  static uint32_t face(uint32_t h) { return h / 3; }
+  static uint32_t next(uint32_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
+  static uint32_t prev(uint32_t h) { return h % 3 == 0 ? h + 2 : h - 1; }
+  static uint32_t from(const Mesh& m, uint32_t h) { return m.faces[h / 3][h % 3]; }
+  static uint32_t to(const Mesh& m, uint32_t h) { return m.faces[h / 3][(h % 3 + 1) % 3]; }
+};
+
+// Requires a manifold mesh (cleanMesh's output); asserts otherwise.
+Topology buildTopology(const Mesh& mesh);
+// Invariant check for tests: twins are mutual and opposite, every vertex has a single fan.
+bool validateTopology(const Mesh& mesh, const Topology& topology, std::string* why = nullptr);
+
+struct MeshStats {
+  size_t vertices = 0, faces = 0, edges = 0;
+  size_t components = 0;      // connected through shared vertices
+  size_t boundary_edges = 0;
+  size_t boundary_loops = 0;
+  size_t nonmanifold_edges = 0, nonmanifold_vertices = 0;
+  long euler = 0;             // V - E + F
+  long genus = 0;             // sum over components of (2 - chi_c - b_c) / 2
+  Box3 bbox;
+  double area = 0;
+};
+MeshStats measureMesh(const Mesh& mesh);
+
+// Area-weighted unit vertex normals (zero for isolated vertices).
+std::vector<Vec3> vertexNormals(const Mesh& mesh);
+
+}  // namespace mcgim

@@ -1,0 +1,48 @@
+// §4.4 Geometry image sampling: interior rasterization, boundary rasterization and non-manifold dilation of
+// each chart, so every discrete chart is a disk. The per-chart rasterizer is shared with packing (§4.3),
+// so a chart's packed footprint is exactly its defined samples.
+#pragma once
+
+#include <vector>
+
+#include "geometry_image.h"
+#include "pack.h"
+
+namespace mcgim {
+
+// Maps a chart's uv to its raster's sample coordinates: sample (i, j) of the raster sits at the point
+// (i, j) of the image plane after rotation by `orientation` and scaling by `scale`.
+struct Transform2D {
+  double m00 = 1, m01 = 0, m10 = 0, m11 = 1, tx = 0, ty = 0;
+  Vec2 apply(Vec2 p) const { return {m00 * p.x + m01 * p.y + tx, m10 * p.x + m11 * p.y + ty}; }
+};
+Transform2D chartTransform(double scale, int orientation, int orientations);
+
+enum class SampleKind : uint8_t { Undefined = 0, Interior = 1, Boundary = 2, Dilated = 3 };
+
+// One chart rasterized on its own (local) grid; the placement puts sample (i, j) at image (x+i, y+j).
+struct ChartRaster {
+  int width = 0, height = 0;
+  std::vector<SampleKind> kind;   // width*height
+  std::vector<Vec3> position;     // surface point of each defined sample
+  std::vector<uint32_t> face;     // interior: the mesh face sampled; otherwise Topology::kNone
+  size_t defined = 0;
+};
+
+// Deterministic for the same inputs; a pure function of (chart, uv, scale, orientation).
+ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale,
+                           int orientation, int orientations);
+
+struct SampleOptions {};
+
+struct SampledImage {
+  GeometryImage image;
+  std::vector<SampleKind> kind;  // per image sample
+  std::vector<uint32_t> face;    // per image sample, as ChartRaster::face
+  size_t interior = 0, boundary = 0, dilated = 0;
+};
+
+Result<SampledImage> sample(const Mesh& mesh, const Charts& charts, const Atlas& atlas, const Layout& layout,
+                            const SampleOptions& options = {}, Progress& progress = nullProgress());
+
+}  // namespace mcgim

@@ -1,0 +1,27 @@
+// §4.5 Geometry image zippering: cut-nodes mapped to distinct boundary samples, discrete cut-paths snapped
+// to the continuous cut-paths and unified by a greedy lock-step traversal, so the reconstruction is watertight.
+#pragma once
+
+#include <vector>
+
+#include "sample.h"
+
+namespace mcgim {
+
+struct ZipperOptions {};
+
+struct ZipperedImage {
+  GeometryImage image;
+  // Per sample: the smallest sample index of its unified cluster (itself when alone); kUndefinedChart where
+  // undefined. Samples of one cluster hold bit-identical positions.
+  std::vector<uint32_t> cluster;
+  std::vector<uint8_t> on_mesh_boundary;  // per sample: lies on a mesh boundary (stays there when optimized)
+  size_t cut_node_samples = 0, snapped_samples = 0, unified_samples = 0, unique_positions = 0;
+};
+
+// ErrorCode::Budget when a discrete chart is too coarse to zipper (the message suggests a larger budget).
+Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& topology, const Charts& charts,
+                             const SampledImage& sampled, const ZipperOptions& options = {},
+                             Progress& progress = nullProgress());
+
+}  // namespace mcgim
