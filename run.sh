@@ -58,7 +58,13 @@ case "$cmd" in
     ;;
   bench)
     install_packages; configure_and_build; lavapipe_env
-    exec "$BUILD_DIR/apps/mcgim/mcgim" bench "${@:2}"
+    mkdir -p "$BUILD_DIR/bench-results"
+    for b in "$BUILD_DIR"/bench/bench_*; do
+      [ -x "$b" ] || continue
+      name=$(basename "$b")
+      echo "== $name" >&2
+      "$b" --benchmark_out="$BUILD_DIR/bench-results/$name.json" --benchmark_out_format=json "${@:2}"
+    done
     ;;
   build)
     install_packages; configure_and_build

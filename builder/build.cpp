@@ -1,1 +1,101 @@
-// placeholder: not yet implemented
+// The builder pipeline (§4): each stage a pure function of the previous stages' outputs.
+#include "build.h"
+
+#include <chrono>
+#include <sstream>
+
+namespace mcgim {
+namespace {
+
+class StageClock {
+ public:
+  StageClock(BuildReport* report, Progress& progress, const char* name) : report_(report), name_(name) {
+    progress.stage(name);
+    progress.update(0);
+    start_ = std::chrono::steady_clock::now();
+  }
+  ~StageClock() {
+    if (report_) {
+      double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+      report_->times.push_back({name_, s});
+    }
+  }
+
+ private:
+  BuildReport* report_;
+  const char* name_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
+std::string describeOptions(const BuildOptions& o) {
+  std::ostringstream s;
+  s << "charts=" << o.chartify.charts << " lambda=" << o.chartify.lambda << " seed=" << o.chartify.seed
+    << " budget=" << o.pack.budget << " orientations=" << o.pack.orientations << " max_aspect=" << o.pack.max_aspect
+    << " optimize=" << (o.optimize_enabled ? 1 : 0);
+  return s.str();
+}
+
+Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progress& progress, BuildReport* report,
+                            BuildArtifacts* artifacts) {
+  if (mesh.faces.empty()) return makeError(ErrorCode::BadInput, mesh.source + ": the mesh has no faces");
+  BuildArtifacts local;
+  BuildArtifacts& a = artifacts ? *artifacts : local;
+
+  {
+    StageClock clock(report, progress, "chartify");
+    a.topology = buildTopology(mesh);
+    a.charts = chartify(mesh, a.topology, options.chartify, progress);
+    if (report) report->chartify = measureCharts(a.charts);
+  }
+  {
+    StageClock clock(report, progress, "parametrize");
+    a.atlas = parametrize(mesh, a.charts, options.parametrize, progress);
+    if (report) {
+      report->stretch_efficiency = a.atlas.stretch_efficiency;
+      report->flipped_triangles = a.atlas.flipped_triangles;
+      report->param_repairs = a.atlas.repairs;
+    }
+  }
+  {
+    StageClock clock(report, progress, "pack");
+    auto layout = pack(mesh, a.charts, a.atlas, options.pack, progress);
+    if (!layout) return layout.error();
+    a.layout = std::move(*layout);
+    if (report) {
+      report->width = a.layout.width;
+      report->height = a.layout.height;
+      report->packing_efficiency = a.layout.packing_efficiency;
+    }
+  }
+  Result<SampledImage> sampled = makeError(ErrorCode::Internal, "not sampled");
+  {
+    StageClock clock(report, progress, "sample");
+    sampled = sample(mesh, a.charts, a.atlas, a.layout, options.sample, progress);
+    if (!sampled) return sampled.error();
+  }
+  Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not zippered");
+  {
+    StageClock clock(report, progress, "zipper");
+    zippered = zipper(mesh, a.topology, a.charts, *sampled, options.zipper, progress);
+    if (!zippered) return zippered.error();
+    if (report) {
+      report->cut_node_samples = zippered->cut_node_samples;
+      report->unified_samples = zippered->unified_samples;
+    }
+  }
+  if (options.optimize_enabled) {
+    StageClock clock(report, progress, "optimize");
+    zippered = optimize(mesh, *zippered, options.optimize, report ? &report->optimize : nullptr, progress);
+  }
+
+  GeometryImage image = std::move(zippered->image);
+  image.chart_count = uint32_t(a.charts.charts.size());
+  image.source = mesh.source;
+  image.attributes["options"] = describeOptions(options);
+  if (report) report->reconstruction = measureReconstruction(image);
+  return image;
+}
+
+}  // namespace mcgim

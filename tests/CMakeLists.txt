@@ -15,3 +15,10 @@ endfunction()
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/output)
 
 mcgim_test(mesh_io mcgim_core)
+
+# The command line, run as a user would (needs the apps).
+if(TARGET mcgim)
+  mcgim_test(cli)
+  target_compile_definitions(test_cli PRIVATE MCGIM_EXE="$<TARGET_FILE:mcgim>")
+  add_dependencies(test_cli mcgim)
+endif()

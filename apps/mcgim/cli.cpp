@@ -1,0 +1,147 @@
+#include "cli.h"
+
+#include <unistd.h>
+
+#include <cinttypes>
+#include <cstdio>
+#include <filesystem>
+
+#include "mcgim_file.h"
+#include "reconstruct.h"
+
+namespace mcgim::cli {
+namespace fs = std::filesystem;
+
+ConsoleProgress::ConsoleProgress(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0) {}
+ConsoleProgress::~ConsoleProgress() { finishLine(); }
+
+void ConsoleProgress::finishLine() {
+  if (quiet_ || stage_.empty()) return;
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start_).count();
+  if (tty_) std::fprintf(stderr, "\r%-12s [##############################] done %.2f s\n", stage_.c_str(), s);
+  else std::fprintf(stderr, "%-12s done %.2f s\n", stage_.c_str(), s);
+  stage_.clear();
+}
+
+void ConsoleProgress::stage(std::string_view name) {
+  finishLine();
+  stage_ = std::string(name);
+  last_percent_ = -1;
+  stage_start_ = std::chrono::steady_clock::now();
+  if (!quiet_ && !tty_) std::fprintf(stderr, "%-12s ...\n", stage_.c_str());
+}
+
+void ConsoleProgress::update(double fraction) {
+  if (quiet_ || !tty_ || stage_.empty()) return;
+  int percent = int(std::clamp(fraction, 0.0, 1.0) * 100);
+  if (percent == last_percent_) return;
+  last_percent_ = percent;
+  int bars = percent * 30 / 100;
+  std::fprintf(stderr, "\r%-12s [%.*s%*s] %3d%%", stage_.c_str(), bars, "##############################", 30 - bars, "",
+               percent);
+  std::fflush(stderr);
+}
+
+int fail(const Error& error) {
+  std::fprintf(stderr, "mcgim: %s\n", error.message.c_str());
+  return exitCode(error.code);
+}
+
+Status checkOutputPath(const std::string& output, const std::vector<std::string>& inputs) {
+  std::error_code ec;
+  fs::path out(output);
+  fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec))
+    return makeError(ErrorCode::BadUsage, output + ": the output folder " + dir.string() + " does not exist");
+  for (const auto& in : inputs) {
+    if (fs::exists(out, ec) && fs::equivalent(out, fs::path(in), ec))
+      return makeError(ErrorCode::BadUsage, output + ": the output would overwrite the input");
+  }
+  return okStatus();
+}
+
+Result<Surface> loadSurface(const std::string& path) {
+  Surface s;
+  if (isMcgimPath(path)) {
+    auto image = readMcgim(path);
+    if (!image) return image.error();
+    std::vector<uint32_t> vertex_sample;
+    s.mesh = reconstructionMesh(*image, /*weld=*/false, &vertex_sample);
+    s.mesh.source = path;
+    Reconstruction r = reconstruct(*image);
+    s.normals.resize(vertex_sample.size());
+    for (size_t v = 0; v < vertex_sample.size(); ++v) {
+      const Float3& n = r.normals[vertex_sample[v]];
+      s.normals[v] = {n[0], n[1], n[2]};
+    }
+    s.image = std::move(*image);
+    return s;
+  }
+  auto mesh = loadMesh(path);
+  if (!mesh) return mesh.error();
+  s.mesh = std::move(*mesh);
+  s.normals = vertexNormals(s.mesh);
+  return s;
+}
+
+Result<GeometryImage> loadOrBuild(const std::string& path, const BuildOptions& options, Progress& progress,
+                                  BuildReport* report) {
+  if (isMcgimPath(path)) return readMcgim(path);
+  progress.stage("load");
+  auto mesh = loadMesh(path);
+  if (!mesh) return mesh.error();
+  return build(*mesh, options, progress, report);
+}
+
+void addBuildOptions(CLI::App& app, BuildOptions& o) {
+  app.add_option("--budget", o.pack.budget, "upper bound on the number of samples (width*height)")
+      ->capture_default_str()
+      ->check(CLI::Range(size_t(16), size_t(1) << 30));
+  app.add_option("--charts", o.chartify.charts, "requested number of charts (more are made where needed)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--seed", o.chartify.seed, "random seed of the chartification")->capture_default_str();
+  app.add_option("--lambda", o.chartify.lambda, "normal/distance weight of chart growth (§4.1)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_flag("!--no-optimize", o.optimize_enabled, "skip the geometry image optimization (§4.6)");
+}
+
+void printLoadReport(const LoadReport& r) {
+  std::printf("load: %zu vertices, %zu faces in the file; %zu polygons triangulated, %zu welded, %zu unreferenced,\n"
+              "      %zu degenerate and %zu duplicate faces dropped, %zu non-manifold edges and %zu vertices (%zu splits)\n",
+              r.input_vertices, r.input_faces, r.polygons_triangulated, r.welded_vertices, r.unreferenced_vertices,
+              r.degenerate_faces, r.duplicate_faces, r.nonmanifold_edges, r.nonmanifold_vertices, r.split_vertices);
+}
+
+void printMeshStats(const MeshStats& s) {
+  std::printf("vertices           %zu\nfaces              %zu\nedges              %zu\ncomponents         %zu\n"
+              "boundary edges     %zu\nboundary loops     %zu\neuler              %ld\ngenus              %ld\n"
+              "bbox               [%g %g %g] .. [%g %g %g]\nbbox diagonal      %g\nsurface area       %g\n",
+              s.vertices, s.faces, s.edges, s.components, s.boundary_edges, s.boundary_loops, s.euler, s.genus,
+              s.bbox.lo.x, s.bbox.lo.y, s.bbox.lo.z, s.bbox.hi.x, s.bbox.hi.y, s.bbox.hi.z, s.bbox.diagonal(), s.area);
+}
+
+void printBuildReport(const BuildReport& r) {
+  const auto& rec = r.reconstruction;
+  std::printf("charts             %zu (%d iterations, %s)\n", r.chartify.charts, r.chartify.iterations,
+              r.chartify.converged ? "converged" : (r.chartify.cycled ? "cycle" : (r.chartify.capped ? "capped" : "-")));
+  std::printf("stretch efficiency %.2f%% (flipped %zu, repairs %zu)\n", 100 * r.stretch_efficiency, r.flipped_triangles,
+              r.param_repairs);
+  std::printf("dimensions         %dx%d = %d samples\n", r.width, r.height, r.width * r.height);
+  std::printf("packing efficiency %.2f%%\n", 100 * rec.packing_efficiency);
+  std::printf("defined samples    %zu\nunique vertices    %zu\ntriangles          %zu (%zu degenerate)\n",
+              rec.defined_samples, rec.unique_vertices, rec.triangles, rec.degenerate_triangles);
+  std::printf("zipper             %zu cut-node samples, %zu unified samples\n", r.cut_node_samples, r.unified_samples);
+  if (!r.optimize.energy.empty())
+    std::printf("optimize energy    %.6g -> %.6g (%zu outer iterations)\n", r.optimize.energy.front(),
+                r.optimize.energy.back(), r.optimize.energy.size() - 1);
+  double total = 0;
+  for (const auto& t : r.times) total += t.seconds;
+  std::printf("time               %.2f s (", total);
+  for (size_t i = 0; i < r.times.size(); ++i)
+    std::printf("%s%s %.2f", i ? ", " : "", r.times[i].stage.c_str(), r.times[i].seconds);
+  std::printf(")\n");
+}
+
+}  // namespace mcgim::cli

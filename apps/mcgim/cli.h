@@ -1,0 +1,67 @@
+// Shared plumbing of the `mcgim` subcommands: progress display, error reporting, input and output checks.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <string>
+
+#include "build.h"
+#include "geometry_image.h"
+#include "mesh.h"
+
+namespace mcgim::cli {
+
+// Prints stage names and a progress bar on stderr (a bar only when stderr is a terminal).
+class ConsoleProgress : public Progress {
+ public:
+  explicit ConsoleProgress(bool quiet = false);
+  ~ConsoleProgress() override;
+  void stage(std::string_view name) override;
+  void update(double fraction) override;
+
+ private:
+  void finishLine();
+  bool quiet_, tty_;
+  std::string stage_;
+  int last_percent_ = -1;
+  std::chrono::steady_clock::time_point stage_start_;
+};
+
+// Prints "mcgim: MESSAGE" on stderr and returns the exit code of the error (2 bad input/usage, 1 failure).
+int fail(const Error& error);
+
+// Refuses an output that equals an input, or whose folder does not exist (ErrorCode::BadUsage).
+Status checkOutputPath(const std::string& output, const std::vector<std::string>& inputs);
+
+// A surface to measure or draw: a mesh file, or an MCGIM (its reconstruction, with its §3 normals).
+struct Surface {
+  Mesh mesh;
+  std::vector<Vec3> normals;
+  std::optional<GeometryImage> image;  // when the file was an MCGIM
+};
+Result<Surface> loadSurface(const std::string& path);
+
+// A mesh file or an MCGIM, as a GeometryImage (a mesh is built first with `options`).
+Result<GeometryImage> loadOrBuild(const std::string& path, const BuildOptions& options, Progress& progress,
+                                  BuildReport* report = nullptr);
+
+// Options of `mcgim build` shared by the subcommands that may build (build, render, demo, view).
+void addBuildOptions(CLI::App& app, BuildOptions& options);
+
+void printLoadReport(const LoadReport& report);
+void printMeshStats(const MeshStats& stats);
+void printBuildReport(const BuildReport& report);
+
+// Subcommands: each registers its options and sets `handler` to run when selected.
+using Handler = std::function<int()>;
+void addInfo(CLI::App& app, Handler& handler);
+void addCompare(CLI::App& app, Handler& handler);
+void addExport(CLI::App& app, Handler& handler);
+void addBuild(CLI::App& app, Handler& handler);
+void addChartify(CLI::App& app, Handler& handler);
+void addPack(CLI::App& app, Handler& handler);
+void addRender(CLI::App& app, Handler& handler);
+void addDemo(CLI::App& app, Handler& handler);
+
+}  // namespace mcgim::cli

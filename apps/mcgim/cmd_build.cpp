@@ -1,0 +1,76 @@
+// mcgim build MESH -o OUT.exr: the whole builder pipeline (§4), with progress and every stage's figures.
+#include <cmath>
+#include <cstdio>
+
+#include "cli.h"
+#include "mcgim_file.h"
+#include "metrics.h"
+#include "reconstruct.h"
+
+namespace mcgim::cli {
+
+void printDistanceReport(const DistanceReport& d);
+
+// Watertightness and PSNR of an MCGIM against the mesh it was built from; returns false when not watertight.
+bool printQuality(const Mesh& mesh, const GeometryImage& image, size_t samples) {
+  Watertightness w = measureWatertightness(image, measureMesh(mesh));
+  std::printf("watertight         %s\n", w.watertight ? "yes" : ("NO: " + w.reason).c_str());
+  if (samples > 0) {
+    std::vector<uint32_t> vertex_sample;
+    Mesh approx = reconstructionMesh(image, /*weld=*/false, &vertex_sample);
+    Reconstruction r = reconstruct(image);
+    std::vector<Vec3> normals(vertex_sample.size());
+    for (size_t v = 0; v < vertex_sample.size(); ++v) {
+      const Float3& n = r.normals[vertex_sample[v]];
+      normals[v] = {n[0], n[1], n[2]};
+    }
+    CompareOptions co;
+    co.samples = samples;
+    DistanceReport d = compareSurfaces(mesh, vertexNormals(mesh), approx, normals, co);
+    std::printf("geometry PSNR      %.2f dB\nnormal PSNR        %.2f dB\n", d.geometry_psnr, d.normal_psnr);
+  }
+  return w.watertight;
+}
+
+void addBuild(CLI::App& app, Handler& handler) {
+  auto* cmd = app.add_subcommand("build", "build the MCGIM of a mesh");
+  struct Args {
+    std::string input, output;
+    BuildOptions options;
+    size_t samples = 1000000;
+    bool quiet = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("MESH", a->input, "input mesh (.obj .ply .off .gltf .glb)")->required();
+  cmd->add_option("-o,--output", a->output, "output MCGIM (.exr)")->required();
+  addBuildOptions(*cmd, a->options);
+  cmd->add_option("--metric-samples", a->samples, "samples per surface for the PSNR figures (0: skip them)")
+      ->capture_default_str();
+  cmd->add_flag("-q,--quiet", a->quiet, "no progress display");
+  cmd->callback([&handler, a] {
+    handler = [a]() -> int {
+      if (!isMcgimPath(a->output))
+        return fail(makeError(ErrorCode::BadUsage, a->output + ": the output must be an .exr file"));
+      if (auto s = checkOutputPath(a->output, {a->input}); !s) return fail(s.error());
+      ConsoleProgress progress(a->quiet);
+      progress.stage("load");
+      LoadReport load;
+      auto mesh = loadMesh(a->input, {}, &load);
+      if (!mesh) return fail(mesh.error());
+      BuildReport report;
+      auto image = build(*mesh, a->options, progress, &report);
+      if (!image) return fail(image.error());
+      progress.stage("write");
+      if (auto s = writeMcgim(*image, a->output); !s) return fail(s.error());
+      progress.stage("measure");
+      progress.update(0);
+      std::fflush(stderr);
+      printBuildReport(report);
+      bool watertight = printQuality(*mesh, *image, a->samples);
+      std::printf("wrote %s\n", a->output.c_str());
+      return watertight ? 0 : 1;
+    };
+  });
+}
+
+}  // namespace mcgim::cli

@@ -1,0 +1,44 @@
+// mcgim compare REFERENCE APPROX: geometry and normal PSNR (DEVELOPERS.md definitions).
+#include <cstdio>
+
+#include "cli.h"
+#include "metrics.h"
+
+namespace mcgim::cli {
+
+void printDistanceReport(const DistanceReport& d) {
+  std::printf("samples            %zu per surface\nbbox diagonal      %g\n", d.samples, d.diagonal);
+  std::printf("rms distance       ref->approx %.6g, approx->ref %.6g\n", d.rms_ref_to_approx, d.rms_approx_to_ref);
+  std::printf("max distance       ref->approx %.6g, approx->ref %.6g\n", d.max_ref_to_approx, d.max_approx_to_ref);
+  std::printf("normal rms         ref->approx %.6g, approx->ref %.6g\n", d.normal_rms_ref_to_approx,
+              d.normal_rms_approx_to_ref);
+  std::printf("geometry PSNR      %.2f dB\nnormal PSNR        %.2f dB\n", d.geometry_psnr, d.normal_psnr);
+}
+
+void addCompare(CLI::App& app, Handler& handler) {
+  auto* cmd = app.add_subcommand("compare", "geometry and normal PSNR of APPROX against REFERENCE");
+  struct Args {
+    std::string reference, approx;
+    CompareOptions options;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("REFERENCE", a->reference, "reference mesh (or MCGIM)")->required();
+  cmd->add_option("APPROX", a->approx, "MCGIM (.exr) or mesh")->required();
+  cmd->add_option("--samples", a->options.samples, "area-uniform samples on each surface")
+      ->capture_default_str()
+      ->check(CLI::Range(size_t(1000), size_t(1) << 30));
+  cmd->add_option("--seed", a->options.seed, "random seed of the sampling")->capture_default_str();
+  cmd->callback([&handler, a] {
+    handler = [a]() -> int {
+      auto ref = loadSurface(a->reference);
+      if (!ref) return fail(ref.error());
+      auto approx = loadSurface(a->approx);
+      if (!approx) return fail(approx.error());
+      DistanceReport d = compareSurfaces(ref->mesh, ref->normals, approx->mesh, approx->normals, a->options);
+      printDistanceReport(d);
+      return 0;
+    };
+  });
+}
+
+}  // namespace mcgim::cli

@@ -1,0 +1,47 @@
+// mcgim info FILE: statistics of a mesh (load report, topology) or of an MCGIM (grid, charts, reconstruction).
+#include <cstdio>
+
+#include "cli.h"
+#include "mcgim_file.h"
+#include "reconstruct.h"
+
+namespace mcgim::cli {
+
+void addInfo(CLI::App& app, Handler& handler) {
+  auto* cmd = app.add_subcommand("info", "print the statistics of a mesh or an MCGIM");
+  auto path = std::make_shared<std::string>();
+  cmd->add_option("FILE", *path, "mesh (.obj .ply .off .gltf .glb) or MCGIM (.exr)")->required();
+  cmd->callback([&handler, path] {
+    handler = [path]() -> int {
+      if (isMcgimPath(*path)) {
+        auto image = readMcgim(*path);
+        if (!image) return fail(image.error());
+        ReconstructionStats r = measureReconstruction(*image);
+        std::printf("file               %s\nsource             %s\n", path->c_str(), image->source.c_str());
+        for (const auto& [k, v] : image->attributes) std::printf("%-18s %s\n", k.c_str(), v.c_str());
+        std::printf("dimensions         %dx%d = %zu samples\ncharts             %u\n", image->width, image->height,
+                    r.samples, image->chart_count);
+        std::printf("defined samples    %zu\nunique vertices    %zu\ntriangles          %zu (%zu degenerate)\n"
+                    "packing efficiency %.2f%%\n",
+                    r.defined_samples, r.unique_vertices, r.triangles, r.degenerate_triangles,
+                    100 * r.packing_efficiency);
+        Mesh welded = reconstructionMesh(*image, /*weld=*/true);
+        std::printf("-- reconstruction (welded) --\n");
+        printMeshStats(measureMesh(welded));
+        return 0;
+      }
+      LoadReport report;
+      auto mesh = loadMesh(*path, {}, &report);
+      if (!mesh) return fail(mesh.error());
+      std::printf("file               %s\n", path->c_str());
+      printLoadReport(report);
+      printMeshStats(measureMesh(*mesh));
+      if (!mesh->corner_uvs.empty()) std::printf("texture coords     per corner\n");
+      if (!mesh->texture_path.empty()) std::printf("texture            %s\n", mesh->texture_path.c_str());
+      if (!mesh->texture_data.empty()) std::printf("texture            embedded, %zu bytes\n", mesh->texture_data.size());
+      return 0;
+    };
+  });
+}
+
+}  // namespace mcgim::cli
