@@ -60,25 +60,38 @@ Status checkOutputPath(const std::string& output, const std::vector<std::string>
   return okStatus();
 }
 
-Result<Surface> loadSurface(const std::string& path) {
+Surface mcgimSurface(const GeometryImage& image) {
   Surface s;
+  std::vector<uint32_t> vertex_sample;
+  s.mesh = reconstructionMesh(image, /*weld=*/false, &vertex_sample);
+  Reconstruction r = reconstruct(image);
+  s.normals.resize(vertex_sample.size());
+  for (size_t v = 0; v < vertex_sample.size(); ++v) {
+    const Float3& n = r.normals[vertex_sample[v]];
+    s.normals[v] = {n[0], n[1], n[2]};
+  }
+  return s;
+}
+
+DistanceReport compareWithMcgim(const Mesh& reference, const GeometryImage& image, size_t samples) {
+  Surface approx = mcgimSurface(image);
+  CompareOptions options;
+  options.samples = samples;
+  return compareSurfaces(reference, vertexNormals(reference), approx.mesh, approx.normals, options);
+}
+
+Result<Surface> loadSurface(const std::string& path) {
   if (isMcgimPath(path)) {
     auto image = readMcgim(path);
     if (!image) return image.error();
-    std::vector<uint32_t> vertex_sample;
-    s.mesh = reconstructionMesh(*image, /*weld=*/false, &vertex_sample);
+    Surface s = mcgimSurface(*image);
     s.mesh.source = path;
-    Reconstruction r = reconstruct(*image);
-    s.normals.resize(vertex_sample.size());
-    for (size_t v = 0; v < vertex_sample.size(); ++v) {
-      const Float3& n = r.normals[vertex_sample[v]];
-      s.normals[v] = {n[0], n[1], n[2]};
-    }
     s.image = std::move(*image);
     return s;
   }
   auto mesh = loadMesh(path);
   if (!mesh) return mesh.error();
+  Surface s;
   s.mesh = std::move(*mesh);
   s.normals = vertexNormals(s.mesh);
   return s;

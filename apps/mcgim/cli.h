@@ -9,6 +9,7 @@
 #include "build.h"
 #include "geometry_image.h"
 #include "mesh.h"
+#include "metrics.h"
 
 namespace mcgim::cli {
 
@@ -41,6 +42,10 @@ struct Surface {
   std::optional<GeometryImage> image;  // when the file was an MCGIM
 };
 Result<Surface> loadSurface(const std::string& path);
+// The reconstruction of an MCGIM as a Surface: one vertex per defined sample, its §3 normal.
+Surface mcgimSurface(const GeometryImage& image);
+// PSNR figures of an MCGIM against the mesh it approximates (reference normals: vertexNormals).
+DistanceReport compareWithMcgim(const Mesh& reference, const GeometryImage& image, size_t samples);
 
 // A mesh file or an MCGIM, as a GeometryImage (a mesh is built first with `options`).
 Result<GeometryImage> loadOrBuild(const std::string& path, const BuildOptions& options, Progress& progress,
@@ -63,5 +68,6 @@ void addChartify(CLI::App& app, Handler& handler);
 void addPack(CLI::App& app, Handler& handler);
 void addRender(CLI::App& app, Handler& handler);
 void addDemo(CLI::App& app, Handler& handler);
+void addTable1(CLI::App& app, Handler& handler);
 
 }  // namespace mcgim::cli

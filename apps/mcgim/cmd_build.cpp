@@ -16,17 +16,7 @@ bool printQuality(const Mesh& mesh, const GeometryImage& image, size_t samples) 
   Watertightness w = measureWatertightness(image, measureMesh(mesh));
   std::printf("watertight         %s\n", w.watertight ? "yes" : ("NO: " + w.reason).c_str());
   if (samples > 0) {
-    std::vector<uint32_t> vertex_sample;
-    Mesh approx = reconstructionMesh(image, /*weld=*/false, &vertex_sample);
-    Reconstruction r = reconstruct(image);
-    std::vector<Vec3> normals(vertex_sample.size());
-    for (size_t v = 0; v < vertex_sample.size(); ++v) {
-      const Float3& n = r.normals[vertex_sample[v]];
-      normals[v] = {n[0], n[1], n[2]};
-    }
-    CompareOptions co;
-    co.samples = samples;
-    DistanceReport d = compareSurfaces(mesh, vertexNormals(mesh), approx, normals, co);
+    DistanceReport d = compareWithMcgim(mesh, image, samples);
     std::printf("geometry PSNR      %.2f dB\nnormal PSNR        %.2f dB\n", d.geometry_psnr, d.normal_psnr);
   }
   return w.watertight;

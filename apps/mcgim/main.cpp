@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   addPack(app, handler);
   addRender(app, handler);
   addDemo(app, handler);
+  addTable1(app, handler);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

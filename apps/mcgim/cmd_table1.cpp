@@ -1,0 +1,122 @@
+// mcgim table1: the paper's Table 1 reproduced on the horse (and any other meshes), our figures beside the
+// paper's. Equal memory cost: 25 charts within the 257×257 GIM's 66,049 samples. Equal rendering cost: the
+// largest budget whose MCGIM has at most the GIM's 66,049 defined samples.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "cli.h"
+#include "metrics.h"
+#include "reconstruct.h"
+
+namespace mcgim::cli {
+
+namespace {
+
+constexpr size_t kGimSamples = 257 * 257;
+
+struct Row {
+  std::string mesh, setting;
+  size_t charts = 0;
+  double stretch = 0, packing = 0;
+  int width = 0, height = 0;
+  size_t defined = 0, unique = 0;
+  double geometry_psnr = 0, normal_psnr = 0, seconds = 0;
+  bool watertight = false;
+};
+
+Result<Row> measure(const Mesh& mesh, const std::string& name, const std::string& setting, const BuildOptions& o,
+                    size_t samples) {
+  BuildReport report;
+  auto t0 = std::chrono::steady_clock::now();
+  auto image = build(mesh, o, nullProgress(), &report);
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!image) return image.error();
+  Row r;
+  r.mesh = name;
+  r.setting = setting;
+  r.charts = report.chartify.charts;
+  r.stretch = report.stretch_efficiency;
+  r.packing = report.reconstruction.packing_efficiency;
+  r.width = image->width;
+  r.height = image->height;
+  r.defined = report.reconstruction.defined_samples;
+  r.unique = report.reconstruction.unique_vertices;
+  r.seconds = seconds;
+  r.watertight = measureWatertightness(*image, measureMesh(mesh)).watertight;
+  DistanceReport d = compareWithMcgim(mesh, *image, samples);
+  r.geometry_psnr = d.geometry_psnr;
+  r.normal_psnr = d.normal_psnr;
+  return r;
+}
+
+void printRow(const Row& r, const char* paper) {
+  std::printf("%-10s %-16s %6zu %8.1f%% %8.1f%% %5dx%-5d %8d %8zu %8zu %7.1f %7.1f %4s %7.1f   %s\n", r.mesh.c_str(),
+              r.setting.c_str(), r.charts, 100 * r.stretch, 100 * r.packing, r.width, r.height, r.width * r.height,
+              r.defined, r.unique, r.geometry_psnr, r.normal_psnr, r.watertight ? "yes" : "NO", r.seconds, paper);
+}
+
+}  // namespace
+
+void addTable1(CLI::App& app, Handler& handler) {
+  auto* cmd = app.add_subcommand("table1", "reproduce the paper's Table 1 (horse) and the same figures for other meshes");
+  struct Args {
+    std::vector<std::string> meshes;
+    std::string csv;
+    size_t samples = 1000000;
+    BuildOptions options;
+  };
+  auto a = std::make_shared<Args>();
+  a->options.chartify.charts = 25;
+  cmd->add_option("MESHES", a->meshes, "meshes (default: assets/horse.ply)");
+  cmd->add_option("--csv", a->csv, "also write the table as CSV");
+  cmd->add_option("--metric-samples", a->samples, "samples per surface for PSNR")->capture_default_str();
+  addBuildOptions(*cmd, a->options);
+  cmd->callback([&handler, a] {
+    handler = [a]() -> int {
+      if (a->meshes.empty()) a->meshes.push_back("assets/horse.ply");
+      std::printf("%-10s %-16s %6s %9s %9s %11s %8s %8s %8s %7s %7s %4s %7s   %s\n", "mesh", "setting", "charts",
+                  "stretch", "packing", "dimensions", "area", "defined", "unique", "geomdB", "normdB", "wt", "sec",
+                  "paper (horse)");
+      std::vector<Row> rows;
+      for (const auto& path : a->meshes) {
+        auto mesh = loadMesh(path);
+        if (!mesh) return fail(mesh.error());
+        std::string name = std::filesystem::path(path).stem().string();
+        bool horse = name == "horse";
+        BuildOptions o = a->options;
+        o.pack.budget = kGimSamples;
+        auto mem = measure(*mesh, name, "equal memory", o, a->samples);
+        if (!mem) return fail(mem.error());
+        printRow(*mem, horse ? "25 charts 99.2% 75.6% 281x228 64,068 48,389 41,857 84.6 30.8" : "");
+        rows.push_back(*mem);
+        // Equal rendering cost: scale the budget so the defined samples approach the GIM's, from below.
+        Row best = *mem;
+        double budget = double(kGimSamples) * double(kGimSamples) / double(std::max<size_t>(mem->defined, 1));
+        for (int attempt = 0; attempt < 4; ++attempt) {
+          o.pack.budget = size_t(budget);
+          auto r = measure(*mesh, name, "equal rendering", o, a->samples);
+          if (!r) return fail(r.error());
+          if (r->defined <= kGimSamples && r->defined > best.defined) best = *r;
+          budget *= double(kGimSamples) / double(std::max<size_t>(r->defined, 1)) * (r->defined > kGimSamples ? 0.995 : 1.0);
+        }
+        best.setting = "equal rendering";
+        printRow(best, horse ? "unique 55,329, 85.3, 30.6" : "");
+        rows.push_back(best);
+      }
+      if (!a->csv.empty()) {
+        std::ofstream f(a->csv);
+        f << "mesh,setting,charts,stretch_efficiency,packing_efficiency,width,height,area,defined,unique,geometry_psnr,"
+             "normal_psnr,watertight,seconds\n";
+        for (const auto& r : rows)
+          f << r.mesh << ',' << r.setting << ',' << r.charts << ',' << r.stretch << ',' << r.packing << ',' << r.width
+            << ',' << r.height << ',' << r.width * r.height << ',' << r.defined << ',' << r.unique << ','
+            << r.geometry_psnr << ',' << r.normal_psnr << ',' << r.watertight << ',' << r.seconds << '\n';
+      }
+      return 0;
+    };
+  });
+}
+
+}  // namespace mcgim::cli
