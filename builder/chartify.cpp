@@ -1,1 +1,637 @@
-// placeholder: not yet implemented
+// §4.1 Mesh chartification (Sander, Wood, Gortler, Snyder, Hoppe: "Multi-chart geometry images", SGP 2003).
+// Lloyd-Max clustering of faces: phase 1 grows all charts at once by Dijkstra on the dual graph, phase 2 moves
+// each seed to its chart's most interior face; bootstrapping adds one seed per round; the chart topology
+// constraint keeps every chart a disk. Flat per-face / per-halfedge arrays, one binary heap with lazy
+// deletion, all buffers reused across rounds.
+#include "chartify.h"
+
+#include <algorithm>
+#include <bit>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <numbers>
+
+namespace mcgim {
+namespace {
+
+constexpr uint32_t kNone = Topology::kNone;
+constexpr uint32_t kUnassigned = CutPath::kNoChart;
+
+struct HeapEntry {
+  double key;
+  uint32_t face;
+  uint32_t chart;
+};
+
+// Min-heap on (key, face, chart): ties broken by ids, so the order never depends on insertion history.
+struct Later {
+  bool operator()(const HeapEntry& a, const HeapEntry& b) const {
+    if (a.key != b.key) return a.key > b.key;
+    if (a.face != b.face) return a.face > b.face;
+    return a.chart > b.chart;
+  }
+};
+
+class MinHeap {
+ public:
+  void clear() { entries_.clear(); }
+  bool empty() const { return entries_.empty(); }
+  void push(HeapEntry e) {
+    entries_.push_back(e);
+    std::push_heap(entries_.begin(), entries_.end(), Later{});
+  }
+  HeapEntry pop() {
+    std::pop_heap(entries_.begin(), entries_.end(), Later{});
+    HeapEntry e = entries_.back();
+    entries_.pop_back();
+    return e;
+  }
+
+ private:
+  std::vector<HeapEntry> entries_;
+};
+
+// Per-face and per-halfedge quantities of the dual graph.
+struct DualGraph {
+  std::vector<uint32_t> neighbour;  // per halfedge: the face across it, kNone on a mesh boundary
+  std::vector<double> length;       // per halfedge: |P_F' − P_F| between the centroids of the two faces
+  std::vector<Vec3> normal;         // per face: unit normal N_F (zero for a degenerate face)
+  std::vector<double> area;         // per face
+};
+
+DualGraph makeDualGraph(const Mesh& mesh, const Topology& topology) {
+  const size_t nf = mesh.faces.size();
+  DualGraph g;
+  g.neighbour.resize(3 * nf);
+  g.length.resize(3 * nf);
+  g.normal.resize(nf);
+  g.area.resize(nf);
+  std::vector<Vec3> centroid(nf);
+  for (size_t f = 0; f < nf; ++f) {
+    const Face& t = mesh.faces[f];
+    Vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    centroid[f] = (a + b + c) / 3.0;
+    Vec3 n = cross(b - a, c - a);
+    g.area[f] = 0.5 * length(n);
+    g.normal[f] = normalize(n);
+  }
+  for (size_t h = 0; h < 3 * nf; ++h) {
+    uint32_t t = topology.twin[h];
+    g.neighbour[h] = t == kNone ? kNone : Topology::face(t);
+    g.length[h] = t == kNone ? 0.0 : length(centroid[Topology::face(t)] - centroid[h / 3]);
+  }
+  return g;
+}
+
+bool vertexTouchesChart(const Topology& topology, const uint32_t* face_chart, uint32_t vertex, uint32_t chart) {
+  for (uint32_t i = topology.vertex_offsets[vertex]; i < topology.vertex_offsets[vertex + 1]; ++i)
+    if (face_chart[Topology::face(topology.vertex_halfedges[i])] == chart) return true;
+  return false;
+}
+
+// The local disk-preserving rule (see canJoinChart in chartify.h). The chart D is a closed disk and the
+// triangle T meets it only in ∂D ∩ ∂T (an interior vertex of D has all its faces, T included, in D).
+// D ∪ T is a disk iff D ∩ T is one arc of ∂T: one shared edge whose opposite vertex is off D, or two shared
+// edges (the arc a-b-c). Three shared edges make ∂T = ∂D, a closed chart; one edge plus the opposite vertex
+// on D is an annulus or a pinch.
+template <class NeighbourOf>
+bool joinRule(const Mesh& mesh, const Topology& topology, const uint32_t* face_chart, uint32_t face,
+              uint32_t chart, NeighbourOf neighbour_of) {
+  int shared = 0;
+  int shared_k = 0;
+  for (int k = 0; k < 3; ++k) {
+    uint32_t nb = neighbour_of(3 * face + k);
+    if (nb != kNone && face_chart[nb] == chart) {
+      ++shared;
+      shared_k = k;
+    }
+  }
+  if (shared == 2) return true;
+  if (shared != 1) return false;
+  uint32_t opposite = mesh.faces[face][(shared_k + 2) % 3];
+  return !vertexTouchesChart(topology, face_chart, opposite, chart);
+}
+
+// Buffers of one chartification, reused across rounds.
+struct Work {
+  MinHeap heap;
+  std::vector<uint32_t> face_chart;
+  std::vector<uint32_t> order;   // faces in the order phase 1 assigned them
+  std::vector<uint32_t> failed;  // faces that failed the topology constraint, in order of failure
+  std::vector<Vec3> normal_sum;  // per chart: Σ area·N_F
+  std::vector<Vec3> chart_normal;
+  std::vector<double> dist;
+  std::vector<uint8_t> done;
+  std::vector<uint8_t> is_seed;
+};
+
+// §4.1 phase 1, chart growth: all charts grow at once by Dijkstra on the dual graph with edge cost
+// (λ − N_C·N_F')·|P_F' − P_F|, N_C updated as faces join. A face that no chart can take under the topology
+// constraint (the first such in failure order), or the smallest face of a component without a seed, becomes
+// a new seed appended to `seeds`, until every face has a chart.
+void growCharts(const Mesh& mesh, const Topology& topology, const DualGraph& g, double lambda,
+                std::vector<uint32_t>& seeds, Work& w) {
+  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
+  w.face_chart.assign(nf, kUnassigned);
+  w.order.clear();
+  w.failed.clear();
+  w.heap.clear();
+  w.normal_sum.assign(seeds.size(), Vec3{});
+  w.chart_normal.assign(seeds.size(), Vec3{});
+  uint32_t* face_chart = w.face_chart.data();
+  auto join = [&](uint32_t f, uint32_t c, double d) {
+    face_chart[f] = c;
+    w.order.push_back(f);
+    w.normal_sum[c] += g.normal[f] * g.area[f];
+    w.chart_normal[c] = normalize(w.normal_sum[c]);
+    const Vec3 nc = w.chart_normal[c];
+    for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
+      uint32_t nb = g.neighbour[h];
+      if (nb == kNone || face_chart[nb] != kUnassigned) continue;
+      w.heap.push({d + (lambda - dot(nc, g.normal[nb])) * g.length[h], nb, c});
+    }
+  };
+  auto neighbour_of = [&](uint32_t h) { return g.neighbour[h]; };
+  for (uint32_t c = 0; c < seeds.size(); ++c) join(seeds[c], c, 0.0);
+  size_t next_failed = 0;
+  uint32_t next_free = 0;
+  for (;;) {
+    while (!w.heap.empty()) {
+      HeapEntry e = w.heap.pop();
+      if (face_chart[e.face] != kUnassigned) continue;
+      if (!joinRule(mesh, topology, face_chart, e.face, e.chart, neighbour_of)) {
+        w.failed.push_back(e.face);
+        continue;
+      }
+      join(e.face, e.chart, e.key);
+    }
+    if (w.order.size() == nf) break;
+    while (next_failed < w.failed.size() && face_chart[w.failed[next_failed]] != kUnassigned) ++next_failed;
+    uint32_t s;
+    if (next_failed < w.failed.size()) {
+      s = w.failed[next_failed];
+    } else {
+      while (face_chart[next_free] != kUnassigned) ++next_free;
+      s = next_free;
+    }
+    seeds.push_back(s);
+    w.normal_sum.push_back(Vec3{});
+    w.chart_normal.push_back(Vec3{});
+    join(s, static_cast<uint32_t>(seeds.size() - 1), 0.0);
+  }
+}
+
+bool isChartBoundary(const DualGraph& g, const uint32_t* face_chart, uint32_t h) {
+  uint32_t nb = g.neighbour[h];
+  return nb == kNone || face_chart[nb] != face_chart[h / 3];
+}
+
+// §4.1 phase 2, seed computation: Dijkstra with cost |P_F' − P_F| inside each chart from all faces next to
+// the chart's boundary (mesh boundary included); the last face reached becomes the chart's seed. A chart
+// without boundary faces (impossible under the topology constraint) keeps its seed.
+void computeSeeds(const DualGraph& g, const std::vector<uint32_t>& seeds, Work& w, std::vector<uint32_t>& out) {
+  const uint32_t nf = static_cast<uint32_t>(w.face_chart.size());
+  const uint32_t* face_chart = w.face_chart.data();
+  out = seeds;
+  w.dist.assign(nf, std::numeric_limits<double>::infinity());
+  w.done.assign(nf, 0);
+  w.heap.clear();
+  for (uint32_t f = 0; f < nf; ++f) {
+    if (isChartBoundary(g, face_chart, 3 * f) || isChartBoundary(g, face_chart, 3 * f + 1) ||
+        isChartBoundary(g, face_chart, 3 * f + 2)) {
+      w.dist[f] = 0;
+      w.heap.push({0.0, f, face_chart[f]});
+    }
+  }
+  while (!w.heap.empty()) {
+    HeapEntry e = w.heap.pop();
+    if (w.done[e.face]) continue;
+    w.done[e.face] = 1;
+    out[e.chart] = e.face;
+    for (uint32_t h = 3 * e.face; h < 3 * e.face + 3; ++h) {
+      uint32_t nb = g.neighbour[h];
+      if (nb == kNone || w.done[nb] || face_chart[nb] != e.chart) continue;
+      double d = e.key + g.length[h];
+      if (d < w.dist[nb]) {
+        w.dist[nb] = d;
+        w.heap.push({d, nb, e.chart});
+      }
+    }
+  }
+}
+
+uint64_t splitMix64(uint64_t& state) {
+  uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// The next chart-boundary halfedge of the chart after boundary halfedge h (counter-clockwise around the
+// chart): rotate about to(h) through the chart's faces. Terminates on disk charts.
+uint32_t nextBoundary(const DualGraph& g, const Topology& topology, const uint32_t* face_chart, uint32_t h) {
+  uint32_t n = Topology::next(h);
+  while (!isChartBoundary(g, face_chart, n)) n = Topology::next(topology.twin[n]);
+  return n;
+}
+
+// Per chart: faces, boundary loop, area, normal, planarity, compactness; then cut-nodes and cut-paths.
+void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph& g,
+                    const std::vector<uint32_t>& seeds, Charts& out) {
+  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
+  const uint32_t nc = static_cast<uint32_t>(seeds.size());
+  const uint32_t* face_chart = out.face_chart.data();
+  out.charts.assign(nc, Chart{});
+  std::vector<Vec3> normal_sum(nc);
+  for (uint32_t f = 0; f < nf; ++f) {
+    Chart& c = out.charts[face_chart[f]];
+    c.faces.push_back(f);
+    c.area += g.area[f];
+    normal_sum[face_chart[f]] += g.normal[f] * g.area[f];
+  }
+  // Boundary loops, each starting at its smallest vertex; loop_halfedges[c] parallels charts[c].boundary.
+  std::vector<std::vector<uint32_t>> loop_halfedges(nc);
+  for (uint32_t ci = 0; ci < nc; ++ci) {
+    Chart& c = out.charts[ci];
+    c.seed_face = seeds[ci];
+    c.normal = normalize(normal_sum[ci]);
+    double planarity = 0;
+    uint32_t start = kNone;
+    size_t boundary_halfedges = 0;
+    for (uint32_t f : c.faces) {
+      planarity += g.area[f] * (1.0 - dot(c.normal, g.normal[f]));
+      for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
+        if (!isChartBoundary(g, face_chart, h)) continue;
+        ++boundary_halfedges;
+        if (start == kNone || Topology::from(mesh, h) < Topology::from(mesh, start)) start = h;
+      }
+    }
+    c.planarity = c.area > 0 ? planarity / c.area : 0.0;
+    double perimeter = 0;
+    if (start != kNone) {
+      uint32_t h = start;
+      do {
+        c.boundary.push_back(Topology::from(mesh, h));
+        loop_halfedges[ci].push_back(h);
+        perimeter += length(mesh.positions[Topology::to(mesh, h)] - mesh.positions[Topology::from(mesh, h)]);
+        h = nextBoundary(g, topology, face_chart, h);
+      } while (h != start && c.boundary.size() <= boundary_halfedges);
+      assert(h == start && c.boundary.size() == boundary_halfedges);
+    }
+    c.compactness = c.area > 0 ? perimeter * perimeter / (4.0 * std::numbers::pi * c.area) : 0.0;
+  }
+
+  // Cut-nodes: vertices whose cut edges (edges with different sides, mesh boundary as a side) are not two
+  // edges between the same pair of sides.
+  const size_t nv = mesh.positions.size();
+  auto side = [&](uint32_t h) { return g.neighbour[h] == kNone ? kUnassigned : face_chart[g.neighbour[h]]; };
+  auto pairKey = [&](uint32_t h) {
+    uint64_t a = face_chart[h / 3], b = side(h);
+    return a < b ? (a << 32 | b) : (b << 32 | a);
+  };
+  std::vector<uint32_t> degree(nv, 0);
+  std::vector<uint64_t> first_pair(nv, 0);
+  std::vector<uint8_t> is_node(nv, 0);
+  for (uint32_t h = 0; h < 3 * nf; ++h) {
+    if (!isChartBoundary(g, face_chart, h)) continue;
+    uint32_t t = topology.twin[h];
+    if (t != kNone && t < h) continue;
+    uint64_t key = pairKey(h);
+    for (uint32_t v : {Topology::from(mesh, h), Topology::to(mesh, h)}) {
+      if (degree[v]++ == 0) first_pair[v] = key;
+      else if (first_pair[v] != key) is_node[v] = 1;
+    }
+  }
+  for (size_t v = 0; v < nv; ++v)
+    if (degree[v] > 2 || degree[v] == 1) is_node[v] = 1;
+  for (const Chart& c : out.charts) {
+    bool has_node = false;
+    for (uint32_t v : c.boundary) has_node = has_node || is_node[v];
+    if (!has_node && !c.boundary.empty()) is_node[c.boundary.front()] = 1;  // front is the loop's smallest id
+  }
+  std::vector<uint32_t> node_index(nv, kNone);
+  out.cut_nodes.clear();
+  for (uint32_t v = 0; v < nv; ++v) {
+    if (!is_node[v]) continue;
+    node_index[v] = static_cast<uint32_t>(out.cut_nodes.size());
+    out.cut_nodes.push_back(v);
+  }
+
+  // Cut-paths: each chart's loop split at its cut-nodes; a run between charts A < B is emitted from A's
+  // loop (left = A), a run on the mesh boundary from its only chart.
+  out.cut_paths.clear();
+  for (uint32_t ci = 0; ci < nc; ++ci) {
+    const std::vector<uint32_t>& b = out.charts[ci].boundary;
+    const std::vector<uint32_t>& hs = loop_halfedges[ci];
+    const size_t n = b.size();
+    size_t i0 = 0;
+    while (i0 < n && !is_node[b[i0]]) ++i0;
+    if (i0 == n) continue;
+    CutPath path;
+    for (size_t s = 0; s < n; ++s) {
+      size_t i = (i0 + s) % n;
+      if (is_node[b[i]]) {
+        path.vertices.assign(1, b[i]);
+        path.left = ci;
+        path.right = side(hs[i]);
+        path.start_node = node_index[b[i]];
+      }
+      uint32_t to = b[(i + 1) % n];
+      path.vertices.push_back(to);
+      if (is_node[to]) {
+        path.end_node = node_index[to];
+        if (path.right == CutPath::kNoChart || ci < path.right) out.cut_paths.push_back(path);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+bool canJoinChart(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& face_chart,
+                  uint32_t face, uint32_t chart) {
+  if (face >= mesh.faces.size() || face_chart.size() != mesh.faces.size() || face_chart[face] == chart) return false;
+  auto neighbour_of = [&](uint32_t h) {
+    uint32_t t = topology.twin[h];
+    return t == kNone ? kNone : Topology::face(t);
+  };
+  return joinRule(mesh, topology, face_chart.data(), face, chart, neighbour_of);
+}
+
+Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOptions& options, Progress& progress) {
+  Charts out;
+  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
+  if (nf == 0) {
+    out.converged = true;
+    return out;
+  }
+  assert(topology.twin.size() == 3 * size_t{nf});
+  progress.stage("chartify");
+  const DualGraph g = makeDualGraph(mesh, topology);
+  const size_t requested = std::clamp<size_t>(static_cast<size_t>(std::max(1, options.charts)), 1, nf);
+  uint64_t rng = options.seed;
+  std::vector<uint32_t> seeds{static_cast<uint32_t>(splitMix64(rng) % nf)};
+  std::vector<uint32_t> new_seeds, sorted_grown, sorted_new;
+  std::vector<std::vector<uint32_t>> history;  // sorted seed sets of earlier rounds (§4.1 cycle detection)
+  Work w;
+  bool bootstrapping = true;
+  const double rounds_expected = static_cast<double>(requested) + std::max(1, options.max_iterations);
+  for (int round = 0;; ++round) {
+    progress.update(std::min(1.0, round / rounds_expected));
+    growCharts(mesh, topology, g, options.lambda, seeds, w);
+    computeSeeds(g, seeds, w, new_seeds);
+    if (bootstrapping && seeds.size() < requested) {
+      // §4.1 bootstrapping: the last face phase 1 assigned (and not a seed) becomes a new seed.
+      w.is_seed.assign(nf, 0);
+      for (uint32_t s : new_seeds) w.is_seed[s] = 1;
+      uint32_t added = kNone;
+      for (size_t i = w.order.size(); i-- > 0;) {
+        if (!w.is_seed[w.order[i]]) {
+          added = w.order[i];
+          break;
+        }
+      }
+      if (added != kNone && !progress.cancelled()) {
+        new_seeds.push_back(added);
+        ++out.bootstrap_iterations;
+        seeds = new_seeds;
+        continue;
+      }
+    }
+    bootstrapping = false;
+    ++out.iterations;
+    sorted_grown = seeds;
+    sorted_new = new_seeds;
+    std::sort(sorted_grown.begin(), sorted_grown.end());
+    std::sort(sorted_new.begin(), sorted_new.end());
+    if (sorted_new == sorted_grown) {
+      out.converged = true;
+      break;
+    }
+    if (std::find(history.begin(), history.end(), sorted_new) != history.end()) {
+      out.cycled = true;
+      break;
+    }
+    if (out.iterations >= options.max_iterations || progress.cancelled()) {
+      out.capped = true;
+      break;
+    }
+    history.push_back(sorted_grown);
+    seeds = new_seeds;
+  }
+  // The partition of the last phase 1, grown from `seeds`.
+  out.face_chart = std::move(w.face_chart);
+  describeCharts(mesh, topology, g, seeds, out);
+  progress.update(1.0);
+  return out;
+}
+
+ChartifyMetrics measureCharts(const Charts& charts) {
+  ChartifyMetrics m;
+  m.charts = charts.charts.size();
+  m.iterations = charts.iterations;
+  m.bootstrap_iterations = charts.bootstrap_iterations;
+  m.converged = charts.converged;
+  m.cycled = charts.cycled;
+  m.capped = charts.capped;
+  m.cut_nodes = charts.cut_nodes.size();
+  m.cut_paths = charts.cut_paths.size();
+  double area = 0, planarity = 0, compactness = 0;
+  for (const Chart& c : charts.charts) {
+    area += c.area;
+    planarity += c.planarity * c.area;
+    compactness += c.compactness;
+    m.max_compactness = std::max(m.max_compactness, c.compactness);
+    m.min_faces = m.min_faces == 0 ? c.faces.size() : std::min(m.min_faces, c.faces.size());
+    m.max_faces = std::max(m.max_faces, c.faces.size());
+  }
+  m.mean_planarity = area > 0 ? planarity / area : 0.0;
+  m.mean_compactness = m.charts > 0 ? compactness / static_cast<double>(m.charts) : 0.0;
+  return m;
+}
+
+bool validateCharts(const Mesh& mesh, const Topology& topology, const Charts& charts, std::string* why) {
+  auto fail = [&](std::string message) {
+    if (why) *why = std::move(message);
+    return false;
+  };
+  const size_t nf = mesh.faces.size(), nv = mesh.positions.size();
+  const size_t nc = charts.charts.size();
+  if (charts.face_chart.size() != nf) return fail("face_chart has " + std::to_string(charts.face_chart.size()) +
+                                                  " entries for " + std::to_string(nf) + " faces");
+  if (topology.twin.size() != 3 * nf) return fail("topology does not match the mesh");
+  for (size_t f = 0; f < nf; ++f)
+    if (charts.face_chart[f] >= nc) return fail("face " + std::to_string(f) + " has no valid chart");
+  auto sideOf = [&](uint32_t h) {
+    uint32_t t = topology.twin[h];
+    return t == kNone ? kUnassigned : charts.face_chart[Topology::face(t)];
+  };
+  auto isCut = [&](uint32_t h) { return sideOf(h) != charts.face_chart[h / 3]; };
+
+  size_t total = 0;
+  std::vector<uint32_t> vertex_stamp(nv, kNone), out_halfedge(nv, kNone), face_seen(nf, kNone);
+  std::vector<uint32_t> stack;
+  for (uint32_t ci = 0; ci < nc; ++ci) {
+    const Chart& c = charts.charts[ci];
+    const std::string name = "chart " + std::to_string(ci);
+    if (c.faces.empty()) return fail(name + " is empty");
+    total += c.faces.size();
+    for (size_t i = 0; i < c.faces.size(); ++i) {
+      uint32_t f = c.faces[i];
+      if (f >= nf || charts.face_chart[f] != ci) return fail(name + " lists face " + std::to_string(f) + " of another chart");
+      if (i > 0 && c.faces[i - 1] >= f) return fail(name + " faces are not ascending");
+    }
+    // Connected through edges.
+    size_t reached = 0;
+    stack.assign(1, c.faces.front());
+    face_seen[c.faces.front()] = ci;
+    while (!stack.empty()) {
+      uint32_t f = stack.back();
+      stack.pop_back();
+      ++reached;
+      for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
+        uint32_t t = topology.twin[h];
+        if (t == kNone) continue;
+        uint32_t nb = Topology::face(t);
+        if (charts.face_chart[nb] == ci && face_seen[nb] != ci) {
+          face_seen[nb] = ci;
+          stack.push_back(nb);
+        }
+      }
+    }
+    if (reached != c.faces.size()) return fail(name + " is not connected");
+    // χ = V − E + F, one outgoing boundary halfedge per boundary vertex (no pinch), one boundary loop.
+    size_t vertices = 0, boundary = 0;
+    for (uint32_t f : c.faces) {
+      for (int k = 0; k < 3; ++k) {
+        uint32_t v = mesh.faces[f][k];
+        if (vertex_stamp[v] != ci) {
+          vertex_stamp[v] = ci;
+          out_halfedge[v] = kNone;
+          ++vertices;
+        }
+      }
+    }
+    for (uint32_t f : c.faces) {
+      for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
+        if (!isCut(h)) continue;
+        ++boundary;
+        uint32_t v = Topology::from(mesh, h);
+        if (out_halfedge[v] != kNone) return fail(name + " is pinched at vertex " + std::to_string(v));
+        out_halfedge[v] = h;
+      }
+    }
+    const long edges = static_cast<long>((3 * c.faces.size() + boundary) / 2);
+    const long chi = static_cast<long>(vertices) - edges + static_cast<long>(c.faces.size());
+    if (chi != 1) return fail(name + " has Euler characteristic " + std::to_string(chi));
+    if (boundary == 0) return fail(name + " is closed");
+    size_t loop = 0;
+    if (c.boundary.size() != boundary) return fail(name + " boundary loop has " + std::to_string(c.boundary.size()) +
+                                                   " vertices for " + std::to_string(boundary) + " boundary edges");
+    for (size_t i = 0; i < c.boundary.size(); ++i) {
+      uint32_t v = c.boundary[i], next = c.boundary[(i + 1) % c.boundary.size()];
+      if (v >= nv || vertex_stamp[v] != ci || out_halfedge[v] == kNone || Topology::to(mesh, out_halfedge[v]) != next)
+        return fail(name + " boundary loop is not its counter-clockwise boundary at position " + std::to_string(i));
+      out_halfedge[v] = kNone;  // each boundary vertex visited once: the loop is the whole boundary
+      ++loop;
+    }
+    if (loop != boundary) return fail(name + " has more than one boundary loop");
+  }
+  if (total != nf) return fail("charts list " + std::to_string(total) + " faces for " + std::to_string(nf));
+
+  // Cut-nodes and cut-paths.
+  std::vector<uint8_t> is_node(nv, 0);
+  for (uint32_t v : charts.cut_nodes) {
+    if (v >= nv) return fail("cut-node " + std::to_string(v) + " is not a vertex");
+    is_node[v] = 1;
+  }
+  std::vector<uint32_t> degree(nv, 0);
+  for (uint32_t h = 0; h < 3 * nf; ++h) {
+    uint32_t t = topology.twin[h];
+    if (!isCut(h) || (t != kNone && t < h)) continue;
+    ++degree[Topology::from(mesh, h)];
+    ++degree[Topology::to(mesh, h)];
+  }
+  for (uint32_t v = 0; v < nv; ++v)
+    if (degree[v] > 2 && !is_node[v]) return fail("vertex " + std::to_string(v) + " joins " + std::to_string(degree[v]) +
+                                                  " chart-boundary edges but is no cut-node");
+  std::vector<uint8_t> covered(3 * nf, 0);
+  for (size_t pi = 0; pi < charts.cut_paths.size(); ++pi) {
+    const CutPath& p = charts.cut_paths[pi];
+    const std::string name = "cut-path " + std::to_string(pi);
+    if (p.vertices.size() < 2) return fail(name + " has fewer than 2 vertices");
+    if (p.left >= nc || (p.right != CutPath::kNoChart && p.right >= nc) || p.left == p.right)
+      return fail(name + " names invalid charts");
+    if (p.start_node >= charts.cut_nodes.size() || p.end_node >= charts.cut_nodes.size() ||
+        charts.cut_nodes[p.start_node] != p.vertices.front() || charts.cut_nodes[p.end_node] != p.vertices.back())
+      return fail(name + " does not end at its cut-nodes");
+    for (size_t i = 1; i + 1 < p.vertices.size(); ++i)
+      if (p.vertices[i] < nv && is_node[p.vertices[i]]) return fail(name + " passes through a cut-node");
+    for (size_t i = 0; i + 1 < p.vertices.size(); ++i) {
+      uint32_t u = p.vertices[i], v = p.vertices[i + 1];
+      if (u >= nv || v >= nv) return fail(name + " names a vertex out of range");
+      uint32_t found = kNone;
+      for (uint32_t j = topology.vertex_offsets[u]; j < topology.vertex_offsets[u + 1]; ++j) {
+        uint32_t h = topology.vertex_halfedges[j];
+        if (Topology::to(mesh, h) == v && charts.face_chart[h / 3] == p.left) found = h;
+      }
+      if (found == kNone) return fail(name + " edge " + std::to_string(i) + " is not a halfedge of its left chart");
+      if (sideOf(found) != p.right) return fail(name + " edge " + std::to_string(i) + " does not separate its charts");
+      uint32_t t = topology.twin[found];
+      uint32_t key = t == kNone ? found : std::min(found, t);
+      if (covered[key]++) return fail(name + " covers an edge another cut-path covers");
+    }
+  }
+  for (uint32_t h = 0; h < 3 * nf; ++h) {
+    uint32_t t = topology.twin[h];
+    if (!isCut(h) || (t != kNone && t < h)) continue;
+    if (!covered[h]) return fail("chart-boundary edge " + std::to_string(Topology::from(mesh, h)) + "-" +
+                                 std::to_string(Topology::to(mesh, h)) + " lies on no cut-path");
+  }
+  return true;
+}
+
+std::array<uint8_t, 3> chartColor(uint32_t chart) {
+  // Hues spaced by the golden ratio; saturation and value alternate so neighbours in id also differ.
+  double hue = std::fmod(0.5 + chart * 0.6180339887498949, 1.0) * 6.0;
+  double s = chart % 2 ? 0.55 : 0.8, v = chart % 3 == 1 ? 0.75 : 0.95;
+  int sector = static_cast<int>(hue) % 6;
+  double f = hue - std::floor(hue);
+  double p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
+  double rgb[6][3] = {{v, t, p}, {q, v, p}, {p, v, t}, {p, q, v}, {t, p, v}, {v, p, q}};
+  std::array<uint8_t, 3> out;
+  for (int i = 0; i < 3; ++i) out[i] = static_cast<uint8_t>(std::lround(rgb[sector][i] * 255.0));
+  return out;
+}
+
+Status writeChartColoredPly(const Mesh& mesh, const Charts& charts, const std::string& path) {
+  if (charts.face_chart.size() != mesh.faces.size())
+    return makeError(ErrorCode::BadUsage, path + ": charts do not belong to this mesh");
+  std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "wb"), &std::fclose);
+  if (!file) return makeError(ErrorCode::Io, path + ": cannot write");
+  std::string header = "ply\nformat binary_little_endian 1.0\ncomment mcgim chartify: " +
+                       std::to_string(charts.charts.size()) + " charts\nelement vertex " +
+                       std::to_string(mesh.positions.size()) +
+                       "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                       std::to_string(mesh.faces.size()) +
+                       "\nproperty list uchar int vertex_indices\nproperty uchar red\nproperty uchar green\n"
+                       "property uchar blue\nend_header\n";
+  std::vector<unsigned char> bytes(header.begin(), header.end());
+  auto put32 = [&](uint32_t x) {
+    for (int i = 0; i < 4; ++i) bytes.push_back(static_cast<unsigned char>(x >> (8 * i)));
+  };
+  for (const Vec3& p : mesh.positions)
+    for (int k = 0; k < 3; ++k) put32(std::bit_cast<uint32_t>(static_cast<float>(p[k])));
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    bytes.push_back(3);
+    for (uint32_t v : mesh.faces[f]) put32(v);
+    std::array<uint8_t, 3> c = chartColor(charts.face_chart[f]);
+    bytes.insert(bytes.end(), c.begin(), c.end());
+  }
+  if (std::fwrite(bytes.data(), 1, bytes.size(), file.get()) != bytes.size() || std::fflush(file.get()) != 0)
+    return makeError(ErrorCode::Io, path + ": cannot write");
+  return okStatus();
+}
+
+}  // namespace mcgim

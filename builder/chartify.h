@@ -3,6 +3,7 @@
 // a topological disk.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "mesh.h"
@@ -45,6 +46,7 @@ struct Charts {
   std::vector<uint32_t> cut_nodes;
   std::vector<CutPath> cut_paths;  // every chart-boundary edge lies in exactly one cut-path
   int iterations = 0;
+  int bootstrap_iterations = 0;  // rounds that added a seed (§4.1 bootstrapping), not counted in `iterations`
   bool converged = false;  // seeds repeated exactly
   bool cycled = false;     // seeds repeated an earlier set; a chartification of the cycle was taken
   bool capped = false;     // stopped at max_iterations
@@ -58,11 +60,30 @@ struct ChartifyMetrics {
   int iterations = 0;
   bool converged = false, cycled = false, capped = false;
   double mean_planarity = 0, max_compactness = 0;
+  int bootstrap_iterations = 0;
+  size_t min_faces = 0, max_faces = 0;  // faces of the smallest and largest chart
+  double mean_compactness = 0;          // unweighted mean over charts
+  size_t cut_nodes = 0, cut_paths = 0;
 };
 ChartifyMetrics measureCharts(const Charts& charts);
 
 // Invariant check for tests: every chart is a disk (one boundary loop, χ = 1), cut-paths cover every chart
 // boundary edge exactly once and separate the charts they name.
 bool validateCharts(const Mesh& mesh, const Topology& topology, const Charts& charts, std::string* why = nullptr);
+
+// §4.1 chart topology constraint, the local rule chart growth applies. `face` (not in `chart`) may join the
+// disk-shaped chart iff the union stays a disk: it shares exactly one edge with the chart and its opposite
+// vertex touches no face of the chart, or it shares exactly two edges. Three shared edges would close the
+// chart; one edge plus a touching opposite vertex would make an annulus or a pinched vertex.
+// face_chart: per face, its chart or anything else (e.g. CutPath::kNoChart) when unassigned.
+bool canJoinChart(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& face_chart,
+                  uint32_t face, uint32_t chart);
+
+// A distinct, deterministic colour per chart id (8-bit sRGB).
+std::array<uint8_t, 3> chartColor(uint32_t chart);
+
+// Writes the mesh as binary little-endian PLY with per-face colours chartColor(face_chart[f]), for people to
+// look at (`mcgim chartify -o charts.ply`). Errors: ErrorCode::Io "PATH: cannot write".
+Status writeChartColoredPly(const Mesh& mesh, const Charts& charts, const std::string& path);
 
 }  // namespace mcgim
