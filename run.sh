@@ -4,6 +4,7 @@
 #   ./run.sh test   the same set-up, then the whole test suite through ctest
 #   ./run.sh bench  the same set-up, then the benchmarks
 #   ./run.sh build  set-up and build only
+#   ./run.sh fuzz [SECONDS]  the libFuzzer harnesses (clang, ASan + UBSan)
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -69,7 +70,21 @@ case "$cmd" in
   build)
     install_packages; configure_and_build
     ;;
+  fuzz)
+    # ./run.sh fuzz [SECONDS]: every libFuzzer harness for SECONDS (default 600) under ASan + UBSan.
+    install_packages
+    seconds=${2:-600}
+    cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+      -DMCGIM_FUZZ=ON -DMCGIM_BUILD_TESTS=OFF -DMCGIM_BUILD_APPS=OFF >/dev/null
+    cmake --build build-fuzz -j"$JOBS" --target fuzz_obj fuzz_ply fuzz_off fuzz_gltf fuzz_glb fuzz_exr fuzz_build
+    for h in obj ply off gltf glb exr build; do
+      mkdir -p "build-fuzz/corpus/$h"
+      echo "== fuzz_$h for ${seconds} s" >&2
+      build-fuzz/fuzz/fuzz_$h -max_total_time="$seconds" -max_len=65536 -timeout=20 -rss_limit_mb=4096 \
+        -print_final_stats=1 "build-fuzz/corpus/$h" "fuzz/corpus/$h"
+    done
+    ;;
   *)
-    echo "usage: ./run.sh demo|test|bench|build" >&2; exit 2
+    echo "usage: ./run.sh demo|test|bench|build|fuzz [SECONDS]" >&2; exit 2
     ;;
 esac

@@ -1,0 +1,12 @@
+# libFuzzer harnesses (clang, configured with -DMCGIM_FUZZ=ON; see ./run.sh fuzz). Seed corpora in corpus/<name>.
+foreach(kind obj ply off gltf glb exr)
+  add_executable(fuzz_${kind} fuzz_loader.cpp)
+  target_compile_definitions(fuzz_${kind} PRIVATE MCGIM_FUZZ_EXT=".${kind}")
+  target_link_libraries(fuzz_${kind} PRIVATE mcgim_image mcgim_core)
+  target_compile_options(fuzz_${kind} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_${kind} PRIVATE -fsanitize=fuzzer,address,undefined)
+endforeach()
+add_executable(fuzz_build fuzz_build.cpp)
+target_link_libraries(fuzz_build PRIVATE mcgim_builder)
+target_compile_options(fuzz_build PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(fuzz_build PRIVATE -fsanitize=fuzzer,address,undefined)

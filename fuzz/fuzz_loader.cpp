@@ -1,0 +1,52 @@
+// libFuzzer harness for one loader, chosen at compile time by MCGIM_FUZZ_EXT (".obj", ".ply", ".off", ".gltf",
+// ".glb", ".exr"). The loaders read files, so each input is written to a private file first. The property:
+// no crash, no sanitizer report, and a rejected input always carries a one-line message.
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "mcgim_file.h"
+#include "mesh.h"
+
+namespace {
+
+const std::string& scratchPath() {
+  static const std::string path = [] {
+    const char* dir = std::getenv("TMPDIR");
+    return std::string(dir ? dir : "/tmp") + "/mcgim_fuzz_" + std::to_string(getpid()) + MCGIM_FUZZ_EXT;
+  }();
+  return path;
+}
+
+void checkMessage(const mcgim::Error& e) {
+  if (e.message.empty() || e.message.find('\n') != std::string::npos) std::abort();
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  FILE* f = std::fopen(scratchPath().c_str(), "wb");
+  if (!f) return 0;
+  std::fwrite(data, 1, size, f);
+  std::fclose(f);
+  const std::string ext = MCGIM_FUZZ_EXT;
+  if (ext == ".exr") {
+    auto image = mcgim::readMcgim(scratchPath());
+    if (!image) checkMessage(image.error());
+  } else {
+    auto mesh = mcgim::loadMesh(scratchPath());
+    if (!mesh) {
+      checkMessage(mesh.error());
+    } else {
+      for (const auto& p : mesh->positions)
+        if (!mcgim::isFinite(p)) std::abort();
+      for (const auto& face : mesh->faces)
+        for (uint32_t v : face)
+          if (v >= mesh->positions.size()) std::abort();
+    }
+  }
+  return 0;
+}
