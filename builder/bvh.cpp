@@ -1,1 +1,282 @@
-// placeholder: not yet implemented
+// Closest-point BVH: binned surface-area-heuristic build over triangle centroids, nearest-child-first
+// traversal pruned by the squared box distance, and the closest point on a triangle by its Voronoi regions.
+#include "bvh.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace mcgim {
+namespace {
+
+// Beyond this depth the build splits at the median, which bounds the traversal stack (kStack entries).
+constexpr int kMaxSahDepth = 40;
+constexpr int kStack = 128;
+
+double boxArea(const Box3& b) {
+  if (b.empty()) return 0;
+  Vec3 e = b.extent();
+  return e.x * e.y + e.y * e.z + e.z * e.x;
+}
+
+double boxDistance2(const BvhNode& n, Vec3 p) {
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    double d = std::max({n.lo[k] - p[k], 0.0, p[k] - n.hi[k]});
+    d2 += d * d;
+  }
+  return d2;
+}
+
+struct Builder {
+  const std::vector<Vec3>& positions;
+  const std::vector<Face>& faces;
+  const BvhOptions& options;
+  std::vector<uint32_t> order;    // face indices, partitioned in place
+  std::vector<Vec3> centroid;     // per face
+  std::vector<Box3> bounds;       // per face
+  std::vector<BvhNode> nodes;
+
+  uint32_t build(uint32_t begin, uint32_t end, int depth) {
+    uint32_t index = uint32_t(nodes.size());
+    nodes.emplace_back();
+    Box3 box, cbox;
+    for (uint32_t i = begin; i < end; ++i) {
+      const Box3& b = bounds[order[i]];
+      box.add(b.lo);
+      box.add(b.hi);
+      cbox.add(centroid[order[i]]);
+    }
+    nodes[index].lo = box.lo;
+    nodes[index].hi = box.hi;
+    uint32_t count = end - begin;
+    if (count <= uint32_t(std::max(1, options.max_leaf_triangles))) {
+      nodes[index].first = begin;
+      nodes[index].count = count;
+      return index;
+    }
+    uint32_t mid = splitSah(begin, end, cbox, depth);
+    if (mid == begin || mid == end) {
+      // All centroids coincide on every axis (or depth limit): split the index range at its median, in
+      // centroid order along the widest axis so the halves stay spatially compact.
+      int axis = 0;
+      Vec3 e = cbox.extent();
+      if (e.y > e[axis]) axis = 1;
+      if (e.z > e[axis]) axis = 2;
+      mid = begin + count / 2;
+      std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
+                       [&](uint32_t a, uint32_t b) {
+                         return centroid[a][axis] < centroid[b][axis] ||
+                                (centroid[a][axis] == centroid[b][axis] && a < b);
+                       });
+    }
+    build(begin, mid, depth + 1);
+    uint32_t right = build(mid, end, depth + 1);
+    nodes[index].first = right;
+    nodes[index].count = 0;
+    return index;
+  }
+
+  // Returns the partition point of the best SAH split, or begin when there is none.
+  uint32_t splitSah(uint32_t begin, uint32_t end, const Box3& cbox, int depth) {
+    if (depth > kMaxSahDepth) return begin;
+    int bins = std::clamp(options.bins, 2, 64);
+    double best_cost = std::numeric_limits<double>::infinity();
+    int best_axis = -1, best_bin = 0;
+    std::vector<Box3> bin_box(static_cast<size_t>(bins));
+    std::vector<uint32_t> bin_count(static_cast<size_t>(bins));
+    std::vector<double> right_area(static_cast<size_t>(bins));
+    std::vector<uint32_t> right_count(static_cast<size_t>(bins));
+    for (int axis = 0; axis < 3; ++axis) {
+      double lo = cbox.lo[axis], extent = cbox.hi[axis] - cbox.lo[axis];
+      if (!(extent > 0)) continue;
+      std::fill(bin_box.begin(), bin_box.end(), Box3{});
+      std::fill(bin_count.begin(), bin_count.end(), 0u);
+      double scale = bins / extent;
+      for (uint32_t i = begin; i < end; ++i) {
+        uint32_t f = order[i];
+        int b = std::min(bins - 1, int((centroid[f][axis] - lo) * scale));
+        bin_box[size_t(b)].add(bounds[f].lo);
+        bin_box[size_t(b)].add(bounds[f].hi);
+        ++bin_count[size_t(b)];
+      }
+      Box3 acc;
+      uint32_t n = 0;
+      for (int b = bins - 1; b > 0; --b) {
+        if (bin_count[size_t(b)]) {
+          acc.add(bin_box[size_t(b)].lo);
+          acc.add(bin_box[size_t(b)].hi);
+        }
+        n += bin_count[size_t(b)];
+        right_area[size_t(b)] = boxArea(acc);
+        right_count[size_t(b)] = n;
+      }
+      acc = Box3{};
+      n = 0;
+      for (int b = 0; b < bins - 1; ++b) {
+        if (bin_count[size_t(b)]) {
+          acc.add(bin_box[size_t(b)].lo);
+          acc.add(bin_box[size_t(b)].hi);
+        }
+        n += bin_count[size_t(b)];
+        uint32_t nr = right_count[size_t(b + 1)];
+        if (n == 0 || nr == 0) continue;
+        double cost = boxArea(acc) * n + right_area[size_t(b + 1)] * nr;
+        if (cost < best_cost) {
+          best_cost = cost;
+          best_axis = axis;
+          best_bin = b;
+        }
+      }
+    }
+    if (best_axis < 0) return begin;
+    double lo = cbox.lo[best_axis], scale = bins / (cbox.hi[best_axis] - cbox.lo[best_axis]);
+    auto it = std::stable_partition(order.begin() + begin, order.begin() + end, [&](uint32_t f) {
+      return std::min(bins - 1, int((centroid[f][best_axis] - lo) * scale)) <= best_bin;
+    });
+    return uint32_t(it - order.begin());
+  }
+};
+
+}  // namespace
+
+ClosestPoint closestPointOnTriangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
+  ClosestPoint r;
+  auto done = [&](double u, double v) {
+    r.u = u;
+    r.v = v;
+    r.point = a * (1 - u - v) + b * u + c * v;
+    r.distance2 = length2(p - r.point);
+    return r;
+  };
+  Vec3 ab = b - a, ac = c - a, ap = p - a;
+  double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return done(0, 0);
+  Vec3 bp = p - b;
+  double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return done(1, 0);
+  double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return done(d1 / (d1 - d3), 0);
+  Vec3 cp = p - c;
+  double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return done(0, 1);
+  double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return done(0, d2 / (d2 - d6));
+  double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return done(1 - w, w);
+  }
+  double sum = va + vb + vc;
+  if (sum > 0) return done(vb / sum, vc / sum);
+  // Degenerate (collinear) triangle: the nearest of its three edges.
+  auto onSegment = [&](Vec3 s, Vec3 t) {
+    Vec3 st = t - s;
+    double l2 = length2(st);
+    return l2 > 0 ? std::clamp(dot(p - s, st) / l2, 0.0, 1.0) : 0.0;
+  };
+  double t_ab = onSegment(a, b), t_ac = onSegment(a, c), t_bc = onSegment(b, c);
+  ClosestPoint best = done(t_ab, 0);
+  ClosestPoint other = done(0, t_ac);
+  if (other.distance2 < best.distance2) best = other;
+  other = done(1 - t_bc, t_bc);
+  if (other.distance2 < best.distance2) best = other;
+  return best;
+}
+
+Bvh buildBvh(const std::vector<Vec3>& positions, const std::vector<Face>& faces, const BvhOptions& options) {
+  Bvh bvh;
+  if (faces.empty()) return bvh;
+  Builder b{positions, faces, options, {}, {}, {}, {}};
+  b.order.resize(faces.size());
+  std::iota(b.order.begin(), b.order.end(), 0u);
+  b.centroid.resize(faces.size());
+  b.bounds.resize(faces.size());
+  for (size_t f = 0; f < faces.size(); ++f) {
+    for (uint32_t v : faces[f]) b.bounds[f].add(positions[v]);
+    b.centroid[f] = (positions[faces[f][0]] + positions[faces[f][1]] + positions[faces[f][2]]) / 3.0;
+  }
+  b.nodes.reserve(2 * faces.size() / size_t(std::max(1, options.max_leaf_triangles)) + 1);
+  b.build(0, uint32_t(faces.size()), 0);
+  bvh.nodes = std::move(b.nodes);
+  bvh.triangles.resize(faces.size());
+  bvh.slot.resize(faces.size());
+  for (size_t i = 0; i < faces.size(); ++i) {
+    uint32_t f = b.order[i];
+    bvh.slot[f] = uint32_t(i);
+    Vec3 a = positions[faces[f][0]];
+    bvh.triangles[i] = {a, positions[faces[f][1]] - a, positions[faces[f][2]] - a, f};
+  }
+  return bvh;
+}
+
+namespace {
+
+// Search with an initial best (possibly from a hint); updates `best` in place.
+void search(const Bvh& bvh, Vec3 p, ClosestPoint& best) {
+  struct Entry {
+    uint32_t node;
+    double d2;
+  };
+  Entry stack[kStack];
+  int top = 0;
+  double d_root = boxDistance2(bvh.nodes[0], p);
+  if (d_root < best.distance2) stack[top++] = {0, d_root};
+  while (top > 0) {
+    Entry e = stack[--top];
+    if (e.d2 >= best.distance2) continue;
+    const BvhNode& n = bvh.nodes[e.node];
+    if (n.count) {
+      for (uint32_t i = n.first; i < n.first + n.count; ++i) {
+        const BvhTriangle& t = bvh.triangles[i];
+        ClosestPoint c = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
+        if (c.distance2 < best.distance2) {
+          best = c;
+          best.face = t.face;
+        }
+      }
+      continue;
+    }
+    uint32_t near = e.node + 1, far = n.first;
+    double d_near = boxDistance2(bvh.nodes[near], p), d_far = boxDistance2(bvh.nodes[far], p);
+    if (d_far < d_near) {
+      std::swap(near, far);
+      std::swap(d_near, d_far);
+    }
+    assert(top + 2 <= kStack);
+    if (d_far < best.distance2) stack[top++] = {far, d_far};
+    if (d_near < best.distance2) stack[top++] = {near, d_near};
+  }
+}
+
+}  // namespace
+
+ClosestPoint closestPoint(const Bvh& bvh, Vec3 p, double max_distance2) {
+  ClosestPoint best;
+  best.distance2 = max_distance2;
+  if (!bvh.empty()) search(bvh, p, best);
+  if (best.face == Topology::kNone) best.distance2 = std::numeric_limits<double>::infinity();
+  return best;
+}
+
+ClosestPoint closestPointHinted(const Bvh& bvh, Vec3 p, uint32_t hint) {
+  if (bvh.empty()) return {};
+  ClosestPoint best;
+  if (hint < bvh.slot.size()) {
+    const BvhTriangle& t = bvh.triangles[bvh.slot[hint]];
+    best = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
+    best.face = hint;
+  }
+  search(bvh, p, best);
+  return best;
+}
+
+std::vector<ClosestPoint> closestPoints(const Bvh& bvh, const std::vector<Vec3>& queries, int threads) {
+  std::vector<ClosestPoint> out(queries.size());
+  if (bvh.empty()) return out;
+  parallelChunks(queries.size(), 4096, threads, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) out[i] = closestPoint(bvh, queries[i]);
+  });
+  return out;
+}
+
+}  // namespace mcgim

@@ -25,8 +25,31 @@ struct DistanceReport {
 };
 
 // `*_normals` are per-vertex normals interpolated barycentrically (empty: vertexNormals(mesh)).
+// Normals are interpolated at each sample and at its closest point on the other surface, then normalized
+// (a zero interpolated normal stays zero); normal_psnr takes the worse of the two directions, like the
+// geometry PSNR. Normals of the wrong size are replaced by vertexNormals. When either surface has no
+// area (or samples == 0) every figure is NaN and samples is 0. Uses all hardware threads; the result
+// depends only on the inputs and options, not on the thread count.
 DistanceReport compareSurfaces(const Mesh& reference, const std::vector<Vec3>& reference_normals,
                                const Mesh& approx, const std::vector<Vec3>& approx_normals,
                                const CompareOptions& options = {});
+
+// Area-uniform points on a mesh (shared by the metrics and §4.6 optimization).
+struct SurfacePoint {
+  uint32_t face = 0;
+  double u = 0, v = 0;  // point = (1 - u - v)·a + u·b + v·c of the face (a, b, c)
+};
+struct AreaTable {
+  std::vector<double> cumulative;  // per face: total area of faces [0, f]
+  double area = 0;
+  uint32_t last_positive = 0;  // the last face of positive area
+};
+AreaTable areaTable(const Mesh& mesh);
+// `count` points, faces picked by cumulative area and barycentrics by the square-root rule (uniform on the
+// triangle); returned in face order. A pure function of (mesh, count, seed); empty when the area is 0.
+std::vector<SurfacePoint> sampleSurface(const Mesh& mesh, const AreaTable& table, size_t count, uint64_t seed);
+Vec3 surfacePosition(const Mesh& mesh, const SurfacePoint& p);
+// A well-mixed seed for the random stream `stream` of `seed` (splitmix64).
+uint64_t mixSeed(uint64_t seed, uint64_t stream);
 
 }  // namespace mcgim

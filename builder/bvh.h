@@ -1,0 +1,93 @@
+// Closest-point queries on a triangle soup: a bounding volume hierarchy in flat arrays (binned SAH split,
+// depth-first node order) and the exact closest point on a triangle. Used by the surface metrics (§5 PSNR)
+// and by geometry image optimization (§4.6 projections).
+#pragma once
+
+#include <vector>
+
+#include "mesh.h"
+
+namespace mcgim {
+
+struct BvhOptions {
+  int max_leaf_triangles = 4;  // leaves hold at most this many triangles
+  int bins = 16;               // SAH bins per axis
+};
+
+// Node n is inner when count == 0: its children are n + 1 and `first`. A leaf holds the triangles
+// [first, first + count) of Bvh::triangles.
+struct BvhNode {
+  Vec3 lo, hi;
+  uint32_t first = 0, count = 0;
+};
+
+// One triangle as a, b - a, c - a, with the index of its face in the input.
+struct BvhTriangle {
+  Vec3 a, ab, ac;
+  uint32_t face = 0;
+};
+
+struct Bvh {
+  std::vector<BvhNode> nodes;  // nodes[0] is the root; empty when there are no triangles
+  std::vector<BvhTriangle> triangles;
+  std::vector<uint32_t> slot;  // per input face: its index in `triangles`
+  bool empty() const { return nodes.empty(); }
+};
+
+// Every face, degenerate ones included (their closest points stay exact). Faces must index `positions`.
+Bvh buildBvh(const std::vector<Vec3>& positions, const std::vector<Face>& faces, const BvhOptions& options = {});
+
+// The closest point of a triangle: point = (1 - u - v)·a + u·b + v·c, with u, v, 1 - u - v in [0, 1].
+struct ClosestPoint {
+  uint32_t face = Topology::kNone;  // kNone when nothing lies within the search radius
+  double u = 0, v = 0;
+  Vec3 point;
+  double distance2 = std::numeric_limits<double>::infinity();
+  double distance() const { return std::sqrt(distance2); }
+};
+
+// Exact closest point of the triangle (a, b, c) to p (Voronoi regions of vertices, edges, face).
+ClosestPoint closestPointOnTriangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c);
+
+// Closest point of the whole soup to p among points closer than sqrt(max_distance2); ties go to the
+// first triangle found. `face` is kNone for an empty BVH or when nothing is within range.
+ClosestPoint closestPoint(const Bvh& bvh, Vec3 p,
+                          double max_distance2 = std::numeric_limits<double>::infinity());
+
+// closestPoint, seeded with the distance to face `hint` (an input face index, or kNone): the same distance,
+// found faster when the hint is near; on exact ties the face may differ from closestPoint's.
+ClosestPoint closestPointHinted(const Bvh& bvh, Vec3 p, uint32_t hint);
+
+// closestPoint for every query, on `threads` threads (0: std::thread::hardware_concurrency()). The result
+// does not depend on the thread count. Queries given in a spatially coherent order run fastest.
+std::vector<ClosestPoint> closestPoints(const Bvh& bvh, const std::vector<Vec3>& queries, int threads = 0);
+
+// Runs fn(begin, end) over [0, n) in chunks of `chunk` on `threads` threads (0: hardware concurrency).
+// Chunk boundaries depend only on n and chunk, so per-chunk results are deterministic.
+template <class Fn>
+void parallelChunks(size_t n, size_t chunk, int threads, Fn&& fn);
+
+}  // namespace mcgim
+
+#include <atomic>
+#include <thread>
+
+namespace mcgim {
+
+template <class Fn>
+void parallelChunks(size_t n, size_t chunk, int threads, Fn&& fn) {
+  if (chunk == 0) chunk = 1;
+  size_t chunks = (n + chunk - 1) / chunk;
+  if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  threads = int(std::min<size_t>(size_t(threads), std::max<size_t>(chunks, 1)));
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t c; (c = next.fetch_add(1)) < chunks;) fn(c * chunk, std::min(n, (c + 1) * chunk));
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+}
+
+}  // namespace mcgim
