@@ -1,1 +1,234 @@
-// placeholder: not yet implemented
+// MCGIM files (§3 representation stored losslessly): OpenEXR scanline image, FLOAT X, Y, Z and UINT chart,
+// ZIP compression (lossless, keeps NaN), header attributes mcgim.*. OpenEXR 3.1 C++ API, FrameBuffer slices.
+#include "mcgim_file.h"
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfIntAttribute.h>
+#include <ImfOutputFile.h>
+#include <ImfStdIO.h>
+#include <ImfStringAttribute.h>
+#include <ImfVersion.h>
+#include <unistd.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+namespace mcgim {
+
+namespace {
+
+constexpr const char* kChannels[4] = {"X", "Y", "Z", "chart"};
+constexpr const char* kVersionKey = "mcgim.version";
+constexpr const char* kChartsKey = "mcgim.charts";
+constexpr const char* kSourceKey = "mcgim.source";
+constexpr std::string_view kPrefix = "mcgim.";
+
+Error badInput(const std::string& path, const std::string& problem) {
+  return makeError(ErrorCode::BadInput, path + ": " + problem);
+}
+
+std::string sampleName(const GeometryImage& image, size_t i) {
+  return "sample (" + std::to_string(i % size_t(image.width)) + ", " + std::to_string(i / size_t(image.width)) + ")";
+}
+
+// The consistency rules of the format; empty when the image satisfies them.
+std::string checkConsistency(const GeometryImage& image) {
+  for (size_t i = 0; i < image.size(); ++i) {
+    const Float3& p = image.position[i];
+    const int nans = int(std::isnan(p[0])) + int(std::isnan(p[1])) + int(std::isnan(p[2]));
+    if (nans != 0 && nans != 3) return sampleName(image, i) + ": NaN in some but not all of X, Y, Z";
+    if (nans == 0 && !(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])))
+      return sampleName(image, i) + ": infinite coordinate";
+    const uint32_t c = image.chart[i];
+    if (nans == 0 && c == kUndefinedChart) return sampleName(image, i) + ": defined position with undefined chart";
+    if (nans == 3 && c != kUndefinedChart) return sampleName(image, i) + ": undefined position with chart " + std::to_string(c);
+    if (c != kUndefinedChart && c >= image.chart_count)
+      return sampleName(image, i) + ": chart " + std::to_string(c) + " >= chart count " + std::to_string(image.chart_count);
+  }
+  return {};
+}
+
+Imf::FrameBuffer frameBuffer(GeometryImage& image) {
+  Imf::FrameBuffer fb;
+  const size_t ps = sizeof(Float3), cs = sizeof(uint32_t);
+  for (int k = 0; k < 3; ++k)
+    fb.insert(kChannels[k], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(&image.position[0][k]), ps,
+                                       ps * size_t(image.width)));
+  fb.insert(kChannels[3], Imf::Slice(Imf::UINT, reinterpret_cast<char*>(image.chart.data()), cs,
+                                     cs * size_t(image.width)));
+  return fb;
+}
+
+// Checks the header before OpenEXR sizes anything by it: the magic number, then the data window.
+std::string checkHeaderFirst(const std::string& path) {
+  Imf::StdIFStream is(path.c_str());
+  char magic[4], vbytes[4];
+  try {
+    is.read(magic, 4);
+  } catch (const std::exception&) {
+    return "not an OpenEXR file";
+  }
+  if (!Imf::isImfMagic(magic)) return "not an OpenEXR file";
+  try {
+    is.read(vbytes, 4);
+  } catch (const std::exception&) {
+    return "truncated header";
+  }
+  int version = int(uint32_t(uint8_t(vbytes[0])) | uint32_t(uint8_t(vbytes[1])) << 8 |
+                          uint32_t(uint8_t(vbytes[2])) << 16 | uint32_t(uint8_t(vbytes[3])) << 24);
+  if (Imf::getVersion(version) != Imf::EXR_VERSION) return "unsupported OpenEXR version " + std::to_string(Imf::getVersion(version));
+  if (Imf::isMultiPart(version)) return "multi-part OpenEXR files are not MCGIMs";
+  if (Imf::isNonImage(version)) return "deep OpenEXR files are not MCGIMs";
+  Imf::Header header;
+  header.readFrom(is, version);
+  const Imath::Box2i dw = header.dataWindow();
+  if (dw.min.x != 0 || dw.min.y != 0) return "data window must start at (0, 0)";
+  const int64_t w = int64_t(dw.max.x) + 1, h = int64_t(dw.max.y) + 1;
+  if (w < 1 || h < 1) return "empty data window";
+  if (w > kMaxMcgimDimension || h > kMaxMcgimDimension || w * h > kMaxMcgimSamples)
+    return "absurd dimensions " + std::to_string(w) + "x" + std::to_string(h);
+  return {};
+}
+
+Result<GeometryImage> readChecked(const std::string& path) {
+  if (std::string problem = checkHeaderFirst(path); !problem.empty()) return badInput(path, problem);
+  Imf::InputFile file(path.c_str());
+  const Imf::Header& header = file.header();
+  const Imath::Box2i dw = header.dataWindow();
+  const Imf::ChannelList& channels = header.channels();
+  for (auto it = channels.begin(); it != channels.end(); ++it) {
+    const std::string name = it.name();
+    if (std::find_if(std::begin(kChannels), std::end(kChannels), [&](const char* c) { return name == c; }) ==
+        std::end(kChannels))
+      return badInput(path, "unexpected channel '" + name + "'");
+  }
+  for (int k = 0; k < 4; ++k) {
+    const Imf::Channel* c = channels.findChannel(kChannels[k]);
+    if (!c) return badInput(path, std::string("missing channel '") + kChannels[k] + "'");
+    const Imf::PixelType want = k < 3 ? Imf::FLOAT : Imf::UINT;
+    if (c->type != want)
+      return badInput(path, std::string("channel '") + kChannels[k] + "' must be " + (k < 3 ? "FLOAT" : "UINT"));
+    if (c->xSampling != 1 || c->ySampling != 1)
+      return badInput(path, std::string("channel '") + kChannels[k] + "' is subsampled");
+  }
+  const auto* version = header.findTypedAttribute<Imf::IntAttribute>(kVersionKey);
+  if (!version) return badInput(path, "missing int attribute mcgim.version");
+  if (version->value() != kMcgimFormatVersion)
+    return badInput(path, "unsupported mcgim.version " + std::to_string(version->value()));
+  const auto* charts = header.findTypedAttribute<Imf::IntAttribute>(kChartsKey);
+  if (!charts) return badInput(path, "missing int attribute mcgim.charts");
+  if (charts->value() < 0) return badInput(path, "negative mcgim.charts");
+
+  GeometryImage image = makeGeometryImage(dw.max.x + 1, dw.max.y + 1);
+  image.chart_count = uint32_t(charts->value());
+  for (auto it = header.begin(); it != header.end(); ++it) {
+    const std::string name = it.name();
+    if (name.compare(0, kPrefix.size(), kPrefix) != 0 || name == kVersionKey || name == kChartsKey) continue;
+    const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
+    if (!text) return badInput(path, "attribute " + name + " must be a string");
+    if (name == kSourceKey) image.source = text->value();
+    else image.attributes[name.substr(kPrefix.size())] = text->value();
+  }
+  file.setFrameBuffer(frameBuffer(image));
+  file.readPixels(dw.min.y, dw.max.y);
+  if (std::string problem = checkConsistency(image); !problem.empty()) return badInput(path, problem);
+  return image;
+}
+
+}  // namespace
+
+Result<GeometryImage> readMcgim(const std::string& path) {
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) return makeError(ErrorCode::Io, path + ": cannot open: " + std::strerror(errno));
+  }
+  try {
+    return readChecked(path);
+  } catch (const std::bad_alloc&) {
+    return badInput(path, "out of memory while reading (corrupt sizes?)");
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    std::replace(what.begin(), what.end(), '\n', ' ');
+    return badInput(path, "invalid OpenEXR data: " + what);
+  } catch (...) {
+    return badInput(path, "invalid OpenEXR data");
+  }
+}
+
+Status writeMcgim(const GeometryImage& image, const std::string& path) {
+  if (image.width < 1 || image.height < 1) return makeError(ErrorCode::BadInput, path + ": empty geometry image");
+  if (image.width > kMaxMcgimDimension || image.height > kMaxMcgimDimension ||
+      int64_t(image.width) * image.height > kMaxMcgimSamples)
+    return makeError(ErrorCode::BadInput, path + ": geometry image too large to store");
+  if (image.position.size() != image.size() || image.chart.size() != image.size())
+    return makeError(ErrorCode::Internal, path + ": geometry image arrays do not match its size");
+  if (image.chart_count > uint32_t(std::numeric_limits<int>::max()))
+    return makeError(ErrorCode::BadInput, path + ": chart count too large to store");
+  if (std::string problem = checkConsistency(image); !problem.empty())
+    return makeError(ErrorCode::BadInput, path + ": " + problem);
+  for (const auto& [key, value] : image.attributes) {
+    const std::string name = std::string(kPrefix) + key;
+    if (key.empty() || key.find('\0') != std::string::npos || name.size() > 255)
+      return makeError(ErrorCode::BadInput, path + ": invalid attribute key '" + key + "'");
+    if (name == kVersionKey || name == kChartsKey || name == kSourceKey)
+      return makeError(ErrorCode::BadInput, path + ": attribute key '" + key + "' is reserved");
+    (void)value;
+  }
+
+  std::string tmp = path + ".tmp-XXXXXX";
+  const int fd = mkstemp(tmp.data());
+  if (fd < 0) return makeError(ErrorCode::Io, path + ": cannot create temporary file: " + std::strerror(errno));
+  fchmod(fd, 0644);
+  close(fd);
+  auto fail = [&](ErrorCode code, const std::string& why) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    return makeError(code, path + ": " + why);
+  };
+  try {
+    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
+    if (!os) return fail(ErrorCode::Io, std::string("cannot write: ") + std::strerror(errno));
+    {
+      Imf::StdOFStream stream(os, tmp.c_str());
+      Imf::Header header(image.width, image.height);
+      header.compression() = Imf::ZIP_COMPRESSION;
+      header.channels().insert(kChannels[0], Imf::Channel(Imf::FLOAT));
+      header.channels().insert(kChannels[1], Imf::Channel(Imf::FLOAT));
+      header.channels().insert(kChannels[2], Imf::Channel(Imf::FLOAT));
+      header.channels().insert(kChannels[3], Imf::Channel(Imf::UINT));
+      header.insert(kVersionKey, Imf::IntAttribute(kMcgimFormatVersion));
+      header.insert(kChartsKey, Imf::IntAttribute(int(image.chart_count)));
+      header.insert(kSourceKey, Imf::StringAttribute(image.source));
+      for (const auto& [key, value] : image.attributes)
+        header.insert(std::string(kPrefix) + key, Imf::StringAttribute(value));
+      Imf::OutputFile file(stream, header);
+      // OpenEXR only reads from the slices; the const_cast never writes.
+      file.setFrameBuffer(frameBuffer(const_cast<GeometryImage&>(image)));
+      file.writePixels(image.height);
+    }
+    os.flush();
+    os.close();
+    if (os.fail()) return fail(ErrorCode::Io, "write failed");
+  } catch (const std::exception& e) {
+    return fail(ErrorCode::Io, std::string("cannot write OpenEXR: ") + e.what());
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return fail(ErrorCode::Io, "cannot rename temporary file: " + ec.message());
+  return okStatus();
+}
+
+bool isMcgimPath(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  return ext.size() == 4 && ext[0] == '.' && std::tolower(uint8_t(ext[1])) == 'e' &&
+         std::tolower(uint8_t(ext[2])) == 'x' && std::tolower(uint8_t(ext[3])) == 'r';
+}
+
+}  // namespace mcgim

@@ -10,6 +10,9 @@
 namespace mcgim {
 
 constexpr int kMcgimFormatVersion = 1;
+// Largest image the reader accepts (checked before anything is allocated): per side and in total.
+constexpr int kMaxMcgimDimension = 1 << 16;
+constexpr int64_t kMaxMcgimSamples = int64_t(1) << 26;
 
 // Rejects anything but the layout above, and inconsistent samples (a defined position with an undefined
 // chart, or the reverse; a chart id >= the chart count) with ErrorCode::BadInput "PATH: problem".

@@ -1,0 +1,623 @@
+// MCGIM files, §3 reconstruction, synthetic MCGIMs, export.
+#include <gtest/gtest.h>
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfIntAttribute.h>
+#include <ImfOutputFile.h>
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <set>
+
+#include "mcgim_file.h"
+#include "reconstruct.h"
+#include "synthetic.h"
+
+namespace mcgim {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+std::string outputPath(const std::string& name) {
+  fs::create_directories(MCGIM_TEST_OUTPUT_DIR);
+  return std::string(MCGIM_TEST_OUTPUT_DIR) + "/" + name;
+}
+
+// A w×h grid, sample (x, y) at position f(x, y), chart 0, every sample defined.
+template <class F>
+GeometryImage grid(int w, int h, F f) {
+  GeometryImage image = makeGeometryImage(w, h);
+  image.chart_count = 1;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      image.position[image.index(x, y)] = f(x, y);
+      image.chart[image.index(x, y)] = 0;
+    }
+  return image;
+}
+
+GeometryImage flatGrid(int w, int h) {
+  return grid(w, h, [](int x, int y) { return Float3{float(x), float(y), 0.f}; });
+}
+
+Vec3 toVec(const Float3& p) { return {p[0], p[1], p[2]}; }
+
+std::set<uint32_t> cornerSet(const Face& f) { return {f[0], f[1], f[2]}; }
+
+// ---------------------------------------------------------------------------------------------------
+// §3 quad rule
+
+TEST(Reconstruct, QuadWithFewerThanThreeDefinedGivesNoTriangle) {
+  for (int mask = 0; mask < 16; ++mask) {
+    if (__builtin_popcount(unsigned(mask)) >= 3) continue;
+    GeometryImage image = flatGrid(2, 2);
+    const size_t corner[4] = {0, 1, 3, 2};  // a, b, c, d
+    for (int k = 0; k < 4; ++k)
+      if (!(mask >> k & 1)) undefineSample(image, corner[k]);
+    std::array<Face, 2> out;
+    EXPECT_EQ(quadTriangles(image, 0, 0, out), 0) << "mask " << mask;
+    EXPECT_TRUE(reconstruct(image).triangles.empty());
+  }
+}
+
+TEST(Reconstruct, EachThreeDefinedConfigurationGivesOneTriangleInCyclicOrder) {
+  // a = 0, b = 1, c = 3, d = 2 in a 2×2 image. Missing corner -> the expected triangle.
+  const size_t corner[4] = {0, 1, 3, 2};
+  const Face expected[4] = {{1, 3, 2}, {0, 3, 2}, {0, 1, 2}, {0, 1, 3}};
+  for (int missing = 0; missing < 4; ++missing) {
+    GeometryImage image = flatGrid(2, 2);
+    undefineSample(image, corner[missing]);
+    std::array<Face, 2> out;
+    ASSERT_EQ(quadTriangles(image, 0, 0, out), 1);
+    EXPECT_EQ(out[0], expected[missing]) << "missing corner " << missing;
+    // Counter-clockwise in the image plane (outward = +z for this flat chart).
+    const Vec3 p = toVec(image.position[out[0][0]]), q = toVec(image.position[out[0][1]]),
+               r = toVec(image.position[out[0][2]]);
+    EXPECT_GT(cross(q - p, r - p).z, 0) << "missing corner " << missing;
+  }
+}
+
+TEST(Reconstruct, FourDefinedSplitOnShorterDiagonal) {
+  // Lift b: |a-c| is shorter.
+  GeometryImage image = flatGrid(2, 2);
+  image.position[1][2] = 0.5f;
+  std::array<Face, 2> out;
+  ASSERT_EQ(quadTriangles(image, 0, 0, out), 2);
+  EXPECT_EQ(out[0], (Face{0, 1, 3}));
+  EXPECT_EQ(out[1], (Face{0, 3, 2}));
+  // Lift a instead: |b-d| is shorter.
+  image = flatGrid(2, 2);
+  image.position[0][2] = 0.5f;
+  ASSERT_EQ(quadTriangles(image, 0, 0, out), 2);
+  EXPECT_EQ(out[0], (Face{0, 1, 2}));
+  EXPECT_EQ(out[1], (Face{1, 3, 2}));
+  // Skewed in the plane: c pulled towards a.
+  image = flatGrid(2, 2);
+  image.position[3] = Float3{0.6f, 0.6f, 0.f};
+  ASSERT_EQ(quadTriangles(image, 0, 0, out), 2);
+  EXPECT_EQ(out[0], (Face{0, 1, 3}));
+}
+
+TEST(Reconstruct, DiagonalTieGoesToAC) {
+  std::array<Face, 2> out;
+  for (float scale : {1.f, 1e-3f, 0.37f}) {
+    GeometryImage image = grid(2, 2, [&](int x, int y) { return Float3{x * scale, y * scale, 0.25f}; });
+    ASSERT_EQ(quadTriangles(image, 0, 0, out), 2);
+    EXPECT_EQ(out[0], (Face{0, 1, 3})) << scale;
+    EXPECT_EQ(out[1], (Face{0, 3, 2})) << scale;
+  }
+}
+
+TEST(Reconstruct, DiagonalTestUsesFloatArithmetic) {
+  // |a-c|² = 2 + 2^-26 in exact arithmetic, 2 in float: a tie with |b-d|² = 2, so a–c wins in float where
+  // double arithmetic would pick b–d.
+  const float t = std::ldexp(1.f, -13);
+  GeometryImage image = flatGrid(2, 2);
+  image.position[3] = Float3{1.f, 1.f, t};  // c
+  ASSERT_GT(2.0 + double(t) * double(t), 2.0);
+  std::array<Face, 2> out;
+  ASSERT_EQ(quadTriangles(image, 0, 0, out), 2);
+  EXPECT_EQ(out[0], (Face{0, 1, 3}));
+}
+
+TEST(Reconstruct, DiagonalLengthIsSummedXYThenZ) {
+  // dx² = 1, dy² = dz² = 2^-24: ((1 + 2^-24) + 2^-24) rounds to 1 in float, (1 + (2^-24 + 2^-24)) does not.
+  // |b-d|² = 1 exactly, so the stated order gives a tie (a–c) and any other order gives b–d.
+  const float e = std::ldexp(1.f, -12);
+  GeometryImage image = flatGrid(2, 2);
+  image.position[0] = Float3{0.f, 0.f, 0.f};  // a
+  image.position[3] = Float3{1.f, e, e};      // c
+  image.position[1] = Float3{0.f, 1.f, 0.f};  // b
+  image.position[2] = Float3{0.f, 1.f, 1.f};  // d
+  volatile float one = 1.f, tiny = e * e;
+  ASSERT_NE(one + (tiny + tiny), one);  // the other order really differs
+  std::array<Face, 2> out;
+  ASSERT_EQ(quadTriangles(image, 0, 0, out), 2);
+  EXPECT_EQ(out[0], (Face{0, 1, 3}));
+  EXPECT_EQ(out[1], (Face{0, 3, 2}));
+}
+
+TEST(Reconstruct, TrianglesComeQuadByQuadInRowMajorOrder) {
+  GeometryImage image = flatGrid(4, 3);
+  undefineSample(image, image.index(2, 1));
+  const Reconstruction r = reconstruct(image);
+  std::vector<Face> expected;
+  std::array<Face, 2> out;
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 3; ++x) {
+      const int n = quadTriangles(image, x, y, out);
+      for (int k = 0; k < n; ++k) expected.push_back(out[k]);
+    }
+  EXPECT_EQ(r.triangles, expected);
+  // 6 quads, 4 of which touch the hole (3 defined): 2*2 + 4*1.
+  EXPECT_EQ(r.triangles.size(), 8u);
+}
+
+TEST(Reconstruct, FlatGridWindingIsCounterClockwise) {
+  GeometryImage image = grid(6, 5, [](int x, int y) { return Float3{float(x), float(y), 0.1f * float(x * y % 3)}; });
+  undefineSample(image, image.index(2, 2));
+  undefineSample(image, image.index(4, 0));
+  for (const Face& f : reconstruct(image).triangles) {
+    const Vec3 p = toVec(image.position[f[0]]), q = toVec(image.position[f[1]]), r = toVec(image.position[f[2]]);
+    EXPECT_GT(cross(q - p, r - p).z, 0);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// §3 normals
+
+Vec3 expectedNormal(Vec3 right, Vec3 left, Vec3 up, Vec3 down) { return normalize(cross(right - left, up - down)); }
+
+void expectNear(const Float3& n, Vec3 e, double tol = 1e-6) {
+  EXPECT_NEAR(n[0], e.x, tol);
+  EXPECT_NEAR(n[1], e.y, tol);
+  EXPECT_NEAR(n[2], e.z, tol);
+}
+
+GeometryImage curvedGrid() {
+  return grid(5, 5, [](int x, int y) { return Float3{float(x), float(y), 0.3f * float(x * x) - 0.2f * float(y * y)}; });
+}
+
+TEST(Normals, InteriorNormalIsCentralDifferenceCross) {
+  const GeometryImage image = curvedGrid();
+  auto P = [&](int x, int y) { return toVec(image.position[image.index(x, y)]); };
+  expectNear(sampleNormal(image, 2, 2), expectedNormal(P(3, 2), P(1, 2), P(2, 3), P(2, 1)));
+  const Float3 flat = sampleNormal(flatGrid(3, 3), 1, 1);
+  expectNear(flat, {0, 0, 1}, 0);
+}
+
+TEST(Normals, UndefinedNeighbourIsReplacedBySampleItself) {
+  GeometryImage image = curvedGrid();
+  undefineSample(image, image.index(3, 2));
+  undefineSample(image, image.index(2, 1));
+  auto P = [&](int x, int y) { return toVec(image.position[image.index(x, y)]); };
+  expectNear(sampleNormal(image, 2, 2), expectedNormal(P(2, 2), P(1, 2), P(2, 3), P(2, 2)));
+  // The curved grid makes the replaced difference differ from the central one.
+  const GeometryImage full = curvedGrid();
+  const Float3 n_full = sampleNormal(full, 2, 2), n_cut = sampleNormal(image, 2, 2);
+  EXPECT_GT(std::abs(n_full[0] - n_cut[0]) + std::abs(n_full[1] - n_cut[1]), 1e-3);
+}
+
+TEST(Normals, ImageBorderNeighbourIsReplacedBySampleItself) {
+  const GeometryImage image = curvedGrid();
+  auto P = [&](int x, int y) { return toVec(image.position[image.index(x, y)]); };
+  expectNear(sampleNormal(image, 0, 0), expectedNormal(P(1, 0), P(0, 0), P(0, 1), P(0, 0)));
+  expectNear(sampleNormal(image, 4, 4), expectedNormal(P(4, 4), P(3, 4), P(4, 4), P(4, 3)));
+  expectNear(sampleNormal(image, 4, 2), expectedNormal(P(4, 2), P(3, 2), P(4, 3), P(4, 1)));
+}
+
+TEST(Normals, UndefinedOrDegenerateSampleHasZeroNormal) {
+  GeometryImage image = curvedGrid();
+  undefineSample(image, image.index(1, 1));
+  expectNear(sampleNormal(image, 1, 1), {0, 0, 0}, 0);
+  // Both horizontal neighbours undefined: the x difference vanishes.
+  undefineSample(image, image.index(1, 3));
+  undefineSample(image, image.index(3, 3));
+  expectNear(sampleNormal(image, 2, 3), {0, 0, 0}, 0);
+  // An isolated sample.
+  GeometryImage single = makeGeometryImage(3, 3);
+  single.chart_count = 1;
+  single.position[4] = Float3{1, 2, 3};
+  single.chart[4] = 0;
+  expectNear(sampleNormal(single, 1, 1), {0, 0, 0}, 0);
+}
+
+TEST(Normals, ReconstructionNormalsMatchSampleNormal) {
+  const GeometryImage image = syntheticHeightField(9);
+  const Reconstruction r = reconstruct(image);
+  ASSERT_EQ(r.normals.size(), image.size());
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) EXPECT_EQ(r.normals[image.index(x, y)], sampleNormal(image, x, y));
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Synthetic MCGIMs
+
+double signedVolume(const GeometryImage& image, const std::vector<Face>& faces) {
+  double v = 0;
+  for (const Face& f : faces)
+    v += dot(toVec(image.position[f[0]]), cross(toVec(image.position[f[1]]), toVec(image.position[f[2]]))) / 6.0;
+  return v;
+}
+
+TEST(Synthetic, SphereHasStatedSizeAndTriangleCount) {
+  for (int n : {2, 5, 16}) {
+    const GeometryImage image = syntheticSphere(n);
+    EXPECT_EQ(image.width, 3 * n + 2);
+    EXPECT_EQ(image.height, 2 * n + 1);
+    EXPECT_EQ(image.chart_count, 6u);
+    EXPECT_EQ(countDefined(image), size_t(6 * n * n));
+    EXPECT_EQ(reconstruct(image).triangles.size(), size_t(6 * 2 * (n - 1) * (n - 1))) << n;
+    for (size_t i = 0; i < image.size(); ++i)
+      if (image.defined(i)) {
+        EXPECT_NEAR(length(toVec(image.position[i])), 1.0, 1e-6);
+      }
+  }
+}
+
+TEST(Synthetic, TorusHasStatedTriangleCount) {
+  for (auto [nu, nv, charts] : {std::array{16, 16, 2}, std::array{5, 7, 3}, std::array{9, 4, 1}}) {
+    const GeometryImage image = syntheticTorus(nu, nv, charts);
+    EXPECT_EQ(image.chart_count, uint32_t(charts));
+    EXPECT_EQ(reconstruct(image).triangles.size(), size_t(charts * 2 * (nu - 1) * (nv - 1)));
+  }
+}
+
+TEST(Synthetic, HeightFieldTriangleCountFollowsTheRule) {
+  for (int n : {5, 16, 23}) {
+    const GeometryImage image = syntheticHeightField(n);
+    size_t expected = 0, three = 0;
+    auto hole = [](int x, int y) { return (x * 7 + y * 3) % 11 == 0; };
+    for (int y = 0; y + 1 < n; ++y)
+      for (int x = 0; x + 1 < n; ++x) {
+        const int defined = !hole(x, y) + !hole(x + 1, y) + !hole(x, y + 1) + !hole(x + 1, y + 1);
+        expected += defined == 4 ? 2 : defined == 3 ? 1 : 0;
+        three += defined == 3;
+      }
+    EXPECT_GT(three, 0u);
+    EXPECT_EQ(reconstruct(image).triangles.size(), expected) << n;
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) EXPECT_EQ(image.defined(x, y), !hole(x, y));
+  }
+}
+
+TEST(Synthetic, SphereWindingIsConsistentlyOutward) {
+  const GeometryImage image = syntheticSphere(16);
+  const Reconstruction r = reconstruct(image);
+  const double volume = signedVolume(image, r.triangles);
+  EXPECT_GT(volume, 0.0);
+  EXPECT_NEAR(volume, 4.0 / 3.0 * std::numbers::pi, 0.05 * 4.0);
+  for (const Face& f : r.triangles) {
+    const Vec3 p = toVec(image.position[f[0]]), q = toVec(image.position[f[1]]), s = toVec(image.position[f[2]]);
+    EXPECT_GT(dot(cross(q - p, s - p), p + q + s), 0);
+  }
+  // Sample normals point outward too.
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      if (image.defined(x, y)) {
+        EXPECT_GT(dot(toVec(r.normals[image.index(x, y)]), toVec(image.position[image.index(x, y)])), 0.9);
+      }
+}
+
+TEST(Synthetic, TorusWindingIsConsistentlyOutward) {
+  const GeometryImage image = syntheticTorus(32, 24, 3);
+  const double volume = signedVolume(image, reconstruct(image).triangles);
+  const double exact = 2 * std::numbers::pi * std::numbers::pi * 1.0 * 0.4 * 0.4;
+  EXPECT_GT(volume, 0.0);
+  EXPECT_NEAR(volume, exact, 0.03 * exact);
+}
+
+TEST(Synthetic, ChartsAreSeparatedByUndefinedSamples) {
+  for (const GeometryImage& image : {syntheticSphere(6), syntheticTorus(6, 5, 3)}) {
+    std::array<Face, 2> out;
+    for (int y = 0; y + 1 < image.height; ++y)
+      for (int x = 0; x + 1 < image.width; ++x) {
+        const int n = quadTriangles(image, x, y, out);
+        for (int k = 0; k < n; ++k) {
+          EXPECT_EQ(image.chart[out[k][0]], image.chart[out[k][1]]);
+          EXPECT_EQ(image.chart[out[k][0]], image.chart[out[k][2]]);
+        }
+      }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Statistics and meshes
+
+TEST(ReconstructionStats, CountsSamplesVerticesAndDegenerateTriangles) {
+  GeometryImage image = flatGrid(3, 3);
+  undefineSample(image, image.index(2, 2));
+  // Unify (1,0) with (0,0): the quads at x = 0 get a degenerate triangle each... only quad (0,0) uses both.
+  image.position[image.index(1, 0)] = image.position[image.index(0, 0)];
+  const ReconstructionStats s = measureReconstruction(image);
+  EXPECT_EQ(s.samples, 9u);
+  EXPECT_EQ(s.defined_samples, 8u);
+  EXPECT_EQ(s.unique_vertices, 7u);
+  EXPECT_EQ(s.triangles, reconstruct(image).triangles.size());
+  size_t degenerate = 0;
+  for (const Face& f : reconstruct(image).triangles)
+    degenerate += std::set<std::array<float, 3>>{image.position[f[0]], image.position[f[1]], image.position[f[2]]}.size() < 3;
+  EXPECT_EQ(s.degenerate_triangles, degenerate);
+  EXPECT_GT(degenerate, 0u);
+  EXPECT_DOUBLE_EQ(s.packing_efficiency, 8.0 / 9.0);
+}
+
+TEST(ReconstructionMesh, UnweldedHasOneVertexPerDefinedSample) {
+  const GeometryImage image = syntheticHeightField(12);
+  std::vector<uint32_t> vertex_sample;
+  const Mesh mesh = reconstructionMesh(image, false, &vertex_sample);
+  EXPECT_EQ(mesh.positions.size(), countDefined(image));
+  ASSERT_EQ(vertex_sample.size(), mesh.positions.size());
+  const Reconstruction r = reconstruct(image);
+  ASSERT_EQ(mesh.faces.size(), r.triangles.size());
+  for (size_t f = 0; f < r.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(vertex_sample[mesh.faces[f][k]], r.triangles[f][k]);
+  for (size_t v = 0; v < mesh.positions.size(); ++v)
+    EXPECT_EQ(mesh.positions[v], toVec(image.position[vertex_sample[v]]));
+}
+
+TEST(ReconstructionMesh, WeldMergesIdenticalPositionsAndDropsDegenerateAndDuplicateFaces) {
+  const GeometryImage sphere = syntheticSphere(5);
+  std::vector<uint32_t> vertex_sample;
+  const Mesh mesh = reconstructionMesh(sphere, true, &vertex_sample);
+  // Cube-sphere vertices: 6n² samples, seams shared by two faces and corners by three.
+  const int n = 5;
+  EXPECT_EQ(mesh.positions.size(), size_t(6 * (n - 2) * (n - 2) + 12 * (n - 2) + 8));
+  EXPECT_EQ(mesh.positions.size(), measureReconstruction(sphere).unique_vertices);
+  EXPECT_EQ(mesh.faces.size(), size_t(6 * 2 * (n - 1) * (n - 1)));
+  for (size_t v = 0; v < mesh.positions.size(); ++v) EXPECT_EQ(mesh.positions[v], toVec(sphere.position[vertex_sample[v]]));
+
+  // Two unified neighbours give a degenerate triangle, a duplicated quad gives duplicate faces.
+  GeometryImage image = flatGrid(3, 2);
+  image.position[image.index(2, 0)] = image.position[image.index(1, 0)];
+  image.position[image.index(2, 1)] = image.position[image.index(1, 1)];
+  const Mesh welded = reconstructionMesh(image, true);
+  EXPECT_EQ(welded.positions.size(), 4u);
+  EXPECT_EQ(welded.faces.size(), 2u);  // quad (0,0) only; quad (1,0) collapses to segments
+  for (const Face& f : welded.faces) EXPECT_EQ(cornerSet(f).size(), 3u);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// MCGIM files
+
+void expectSameImage(const GeometryImage& a, const GeometryImage& b) {
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.height, b.height);
+  EXPECT_EQ(a.chart_count, b.chart_count);
+  EXPECT_EQ(a.source, b.source);
+  EXPECT_EQ(a.attributes, b.attributes);
+  ASSERT_EQ(a.size(), b.position.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.chart[i], b.chart[i]) << i;
+    for (int k = 0; k < 3; ++k) {
+      if (std::isnan(a.position[i][k])) EXPECT_TRUE(std::isnan(b.position[i][k])) << i;
+      else EXPECT_EQ(std::memcmp(&a.position[i][k], &b.position[i][k], sizeof(float)), 0) << i;
+    }
+  }
+}
+
+TEST(McgimFile, RoundTripIsExact) {
+  GeometryImage image = syntheticTorus(13, 9, 3);
+  image.source = "assets/horse.ply";
+  image.attributes["options"] = "resolution=512 seed=7";
+  image.attributes["note"] = "unicode \xc3\xa9 and spaces";
+  image.position[5] = Float3{-0.f, 1e-40f, -3.4e38f};  // signed zero, denormal, huge
+  image.chart[5] = 2;
+  const std::string path = outputPath("round_trip.exr");
+  ASSERT_TRUE(writeMcgim(image, path).ok());
+  Result<GeometryImage> back = readMcgim(path);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  expectSameImage(image, *back);
+  EXPECT_EQ(std::signbit(back->position[5][0]), true);
+  // No temporary files are left next to the output.
+  for (const auto& entry : fs::directory_iterator(fs::path(path).parent_path()))
+    EXPECT_EQ(entry.path().filename().string().find("round_trip.exr.tmp"), std::string::npos);
+}
+
+TEST(McgimFile, WriteFailureLeavesNoPartialOutput) {
+  const std::string dir = outputPath("atomic");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = dir + "/out.exr";
+  ASSERT_TRUE(writeMcgim(syntheticSphere(3), path).ok());
+  const auto size_before = fs::file_size(path);
+  // An inconsistent image is refused and the earlier file survives untouched.
+  GeometryImage bad = syntheticSphere(4);
+  bad.position[bad.index(1, 1)][1] = kNaN;
+  Status s = writeMcgim(bad, path);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, ErrorCode::BadInput);
+  EXPECT_NE(s.error().message.find(path), std::string::npos);
+  EXPECT_EQ(fs::file_size(path), size_before);
+  EXPECT_TRUE(readMcgim(path).ok());
+  // A missing directory is an Io error.
+  Status missing = writeMcgim(syntheticSphere(3), dir + "/no/such/dir/out.exr");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().code, ErrorCode::Io);
+  size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) entries += (void(e), 1);
+  EXPECT_EQ(entries, 1u);
+}
+
+TEST(McgimFile, ExtensionCheckIsCaseInsensitive) {
+  EXPECT_TRUE(isMcgimPath("a/b/horse.exr"));
+  EXPECT_TRUE(isMcgimPath("HORSE.EXR"));
+  EXPECT_FALSE(isMcgimPath("horse.ply"));
+  EXPECT_FALSE(isMcgimPath("exr"));
+  EXPECT_FALSE(isMcgimPath("horse.exrx"));
+}
+
+// Raw OpenEXR writer for malformed files: channel name -> pixel type, values from the given image.
+void writeRawExr(const std::string& path, const GeometryImage& image, const std::vector<std::pair<std::string, Imf::PixelType>>& channels,
+                 int chart_count = -1, bool with_version = true) {
+  Imf::Header header(image.width, image.height);
+  header.compression() = Imf::ZIP_COMPRESSION;
+  for (const auto& [name, type] : channels) header.channels().insert(name, Imf::Channel(type));
+  if (with_version) header.insert("mcgim.version", Imf::IntAttribute(kMcgimFormatVersion));
+  header.insert("mcgim.charts", Imf::IntAttribute(chart_count >= 0 ? chart_count : int(image.chart_count)));
+  Imf::OutputFile file(path.c_str(), header);
+  Imf::FrameBuffer fb;
+  std::vector<std::vector<char>> storage;
+  for (const auto& [name, type] : channels) {
+    const size_t bytes = type == Imf::HALF ? 2 : 4;
+    storage.emplace_back(image.size() * bytes);
+    char* base = storage.back().data();
+    for (size_t i = 0; i < image.size(); ++i) {
+      const int k = name == "X" ? 0 : name == "Y" ? 1 : name == "Z" ? 2 : -1;
+      if (type == Imf::UINT) {
+        const uint32_t v = k < 0 ? image.chart[i] : uint32_t(i);
+        std::memcpy(base + i * 4, &v, 4);
+      } else if (type == Imf::FLOAT) {
+        const float v = k >= 0 ? image.position[i][k] : 0.f;
+        std::memcpy(base + i * 4, &v, 4);
+      } else {
+        const uint16_t v = 0x3c00;  // half 1.0
+        std::memcpy(base + i * 2, &v, 2);
+      }
+    }
+    fb.insert(name, Imf::Slice(type, base, bytes, bytes * size_t(image.width)));
+  }
+  file.setFrameBuffer(fb);
+  file.writePixels(image.height);
+}
+
+const std::vector<std::pair<std::string, Imf::PixelType>> kGoodChannels = {
+    {"X", Imf::FLOAT}, {"Y", Imf::FLOAT}, {"Z", Imf::FLOAT}, {"chart", Imf::UINT}};
+
+std::vector<char> readBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+}
+void writeBytes(const std::string& path, const std::vector<char>& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+// The malformed files of tests/data/bad/bad_*.exr, regenerated into `dir`; returns name -> expected message part.
+std::vector<std::pair<std::string, std::string>> writeBadFiles(const std::string& dir) {
+  fs::create_directories(dir);
+  std::vector<std::pair<std::string, std::string>> cases;
+  const GeometryImage good = syntheticSphere(4);
+  auto add = [&](const std::string& name, const std::string& why) {
+    cases.push_back({dir + "/" + name, why});
+    return dir + "/" + name;
+  };
+  writeRawExr(add("bad_channel_type.exr", "channel 'Y' must be FLOAT"), good,
+              {{"X", Imf::FLOAT}, {"Y", Imf::HALF}, {"Z", Imf::FLOAT}, {"chart", Imf::UINT}});
+  writeRawExr(add("bad_chart_type.exr", "channel 'chart' must be UINT"), good,
+              {{"X", Imf::FLOAT}, {"Y", Imf::FLOAT}, {"Z", Imf::FLOAT}, {"chart", Imf::FLOAT}});
+  writeRawExr(add("bad_missing_channel.exr", "missing channel 'Z'"), good,
+              {{"X", Imf::FLOAT}, {"Y", Imf::FLOAT}, {"chart", Imf::UINT}});
+  writeRawExr(add("bad_extra_channel.exr", "unexpected channel 'W'"), good,
+              {{"X", Imf::FLOAT}, {"Y", Imf::FLOAT}, {"Z", Imf::FLOAT}, {"chart", Imf::UINT}, {"W", Imf::FLOAT}});
+  {
+    GeometryImage g = good;
+    g.chart[g.index(1, 1)] = kUndefinedChart;
+    writeRawExr(add("bad_defined_without_chart.exr", "defined position with undefined chart"), g, kGoodChannels);
+  }
+  {
+    GeometryImage g = good;
+    const size_t gutter = g.index(4, 0);
+    g.chart[gutter] = 0;
+    writeRawExr(add("bad_undefined_with_chart.exr", "undefined position with chart 0"), g, kGoodChannels);
+  }
+  writeRawExr(add("bad_chart_range.exr", "chart 5 >= chart count 5"), good, kGoodChannels, 5);
+  {
+    GeometryImage g = good;
+    g.position[g.index(2, 2)][2] = kNaN;
+    writeRawExr(add("bad_partial_nan.exr", "NaN in some but not all"), g, kGoodChannels);
+  }
+  {
+    GeometryImage g = good;
+    g.position[g.index(2, 2)][0] = std::numeric_limits<float>::infinity();
+    writeRawExr(add("bad_infinite.exr", "infinite coordinate"), g, kGoodChannels);
+  }
+  writeRawExr(add("bad_no_version.exr", "missing int attribute mcgim.version"), good, kGoodChannels, -1, false);
+  {
+    const std::string full = dir + "/full.exr";
+    GeometryImage big = syntheticTorus(40, 40, 2);
+    EXPECT_TRUE(writeMcgim(big, full).ok());
+    std::vector<char> bytes = readBytes(full);
+    bytes.resize(bytes.size() * 2 / 3);
+    writeBytes(add("bad_truncated.exr", "invalid OpenEXR data"), bytes);
+    // dataWindow is box2i (xmin, ymin, xmax, ymax): make xmax absurd.
+    bytes = readBytes(full);
+    const std::string key("dataWindow\0box2i\0", 17);
+    auto it = std::search(bytes.begin(), bytes.end(), key.begin(), key.end());
+    EXPECT_NE(it, bytes.end());
+    if (it != bytes.end()) {
+      const size_t at = size_t(it - bytes.begin()) + key.size() + 4 + 8;
+      const int32_t huge = 1 << 30;
+      std::memcpy(bytes.data() + at, &huge, 4);
+      writeBytes(add("bad_dimensions.exr", "absurd dimensions"), bytes);
+      const size_t ymax_at = at + 4;
+      std::memcpy(bytes.data() + ymax_at, &huge, 4);
+      writeBytes(add("bad_dimensions_height.exr", "absurd dimensions"), bytes);
+    }
+    fs::remove(full);
+  }
+  {
+    std::ofstream(add("bad_not_exr.exr", "not an OpenEXR file")) << "ply\nformat ascii 1.0\nend_header\n";
+    std::ofstream(add("bad_empty.exr", "not an OpenEXR file"));
+  }
+  return cases;
+}
+
+TEST(McgimFile, MalformedFilesAreRejectedWithClearMessage) {
+  for (const auto& [path, why] : writeBadFiles(outputPath("bad"))) {
+    Result<GeometryImage> r = readMcgim(path);
+    ASSERT_FALSE(r.ok()) << path;
+    EXPECT_EQ(r.error().code, ErrorCode::BadInput) << path;
+    EXPECT_EQ(r.error().message.rfind(path + ": ", 0), 0u) << r.error().message;
+    EXPECT_NE(r.error().message.find(why), std::string::npos) << r.error().message;
+    EXPECT_EQ(r.error().message.find('\n'), std::string::npos) << r.error().message;
+  }
+}
+
+TEST(McgimFile, CommittedBadFilesAreRejected) {
+  const fs::path dir = fs::path(MCGIM_TEST_DATA_DIR) / "bad";
+  size_t count = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("bad_", 0) != 0 || entry.path().extension() != ".exr") continue;
+    ++count;
+    Result<GeometryImage> r = readMcgim(entry.path().string());
+    ASSERT_FALSE(r.ok()) << name;
+    EXPECT_EQ(r.error().code, ErrorCode::BadInput) << name << ": " << r.error().message;
+  }
+  EXPECT_GE(count, 10u);
+}
+
+TEST(McgimFile, MissingFileIsIoError) {
+  Result<GeometryImage> r = readMcgim(outputPath("does_not_exist.exr"));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::Io);
+}
+
+// Every single-byte corruption of a small file's header and a sample of its body is rejected or read
+// consistently, never a crash.
+TEST(McgimFile, ByteCorruptionNeverCrashes) {
+  const std::string path = outputPath("corrupt_src.exr"), bad = outputPath("corrupt.exr");
+  ASSERT_TRUE(writeMcgim(syntheticSphere(3), path).ok());
+  const std::vector<char> bytes = readBytes(path);
+  for (size_t i = 0; i < bytes.size(); i += (i < 400 ? 1 : 7)) {
+    std::vector<char> b = bytes;
+    b[i] = char(b[i] ^ 0x5a);
+    writeBytes(bad, b);
+    Result<GeometryImage> r = readMcgim(bad);
+    if (r.ok()) {
+      EXPECT_EQ(r->position.size(), r->size());
+    } else {
+      EXPECT_EQ(r.error().code, ErrorCode::BadInput);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mcgim
