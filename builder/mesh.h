@@ -86,4 +86,15 @@ MeshStats measureMesh(const Mesh& mesh);
 // Area-weighted unit vertex normals (zero for isolated vertices).
 std::vector<Vec3> vertexNormals(const Mesh& mesh);
 
+// Format readers behind loadMesh: parse, validate indices and coordinates, fan-triangulate, fill the
+// report's input counts; no clean-up. Exposed for tests and benchmarks of the parsers alone.
+namespace detail {
+Result<Mesh> readObj(const std::string& path, LoadReport& report);
+Result<Mesh> readPly(const std::string& path, LoadReport& report);
+Result<Mesh> readOff(const std::string& path, LoadReport& report);
+Result<Mesh> readGltf(const std::string& path, LoadReport& report);  // .gltf and .glb
+// Whole file into memory; ErrorCode::Io "PATH: cannot open" when unreadable.
+Result<std::vector<char>> readFile(const std::string& path);
+}  // namespace detail
+
 }  // namespace mcgim
