@@ -12,7 +12,7 @@ endfunction()
 
 # Mesh, loaders, clean-up, topology, statistics, the grid type.
 mcgim_stage(mcgim_core
-  SOURCES common.cpp mesh.cpp io_obj.cpp io_ply.cpp io_off.cpp io_gltf.cpp geometry_image.cpp
+  SOURCES common.cpp mesh.cpp io_obj.cpp io_ply.cpp io_off.cpp io_gltf.cpp procedural.cpp geometry_image.cpp
   DEPS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json Threads::Threads)
 
 # MCGIM files, §3 reconstruction, export, synthetic MCGIMs for tests.
