@@ -27,11 +27,27 @@ struct ChartRaster {
   std::vector<Vec3> position;     // surface point of each defined sample
   std::vector<uint32_t> face;     // interior: the mesh face sampled; otherwise Topology::kNone
   size_t defined = 0;
+  // Raster sample (i, j) sits at the point (origin_x + i, origin_y + j) of chartTransform(...).apply(uv).
+  // The raster is the tight bounding box of its defined samples (empty raster: width = height = 0).
+  int origin_x = 0, origin_y = 0;
+  size_t interior = 0, boundary = 0, dilated = 0;
+  bool disk = false;  // measureRaster(*this).disk, computed once by rasterizeChart
 };
 
 // Deterministic for the same inputs; a pure function of (chart, uv, scale, orientation).
 ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale,
                            int orientation, int orientations);
+
+// Topology of a raster's §3 reconstruction, from its defined mask alone (the diagonal choice of a full quad
+// changes neither vertex fans nor the boundary). A discrete chart is usable iff `disk`.
+struct RasterTopology {
+  size_t vertices = 0, edges = 0, triangles = 0;
+  size_t nonmanifold_samples = 0;  // no triangle, or triangles in more than one fan
+  size_t components = 0;
+  long euler = 0;
+  bool disk = false;  // connected, every sample manifold, χ = 1 (planar, so one boundary loop)
+};
+RasterTopology measureRaster(const ChartRaster& raster);
 
 struct SampleOptions {};
 
