@@ -1,1 +1,904 @@
-// placeholder: not yet implemented
+// §4.2 Chart parametrization. The paper minimizes the L2 geometric stretch of Sander et al. 2001 with a free
+// boundary by the hierarchical method of Sander et al. 2002; here the same objective is minimized by a
+// projected Newton method (per-triangle Hessians made positive semi-definite from the analytic eigensystem
+// of an isotropic energy, Smith, de Goes and Kim 2019), which reaches the optimum in a few tens of steps.
+//
+// Objective. L2 stretch is scale dependent (blowing the domain up lowers it), so the scale-free quantity
+//   L2² = (Σ_T A_T (σ1⁻² + σ2⁻²)/2) · (Σ_T A_T σ1σ2) / (Σ_T A_T)²
+// is minimized (σ: singular values of the surface→uv Jacobian, A_T: surface area). For E = Σ A (σ1⁻²+σ2⁻²)/2
+// and U = Σ A σ1σ2 (the uv area), min over scale k of E/k² + U k² is 2·sqrt(E·U), so minimizing the
+// per-triangle energy ψ = (σ1⁻² + σ2⁻²)/2 + σ1σ2 minimizes L2² up to scale, and at the optimum E = U, i.e. the
+// uv area is L2 times the surface area.
+//
+// Injectivity. ψ is a barrier for σ2 → 0; the line search also stays below the first step at which any
+// triangle degenerates, and rejects steps after which the boundary touches itself (a uniform grid over the
+// boundary edges) or a boundary vertex's uv angle reaches 2π. Such a shortened step counts as a repair, and a
+// chart whose final map fails the full check falls back to its bijective start (another repair).
+//
+// Start. Free-boundary LSCM (Lévy et al. 2002) when it is injective, else Tutte's embedding with mean-value
+// weights (Floater 2003) and the boundary on a circle, bijective by Floater's theorem.
+//
+// Relative scaling (Sander et al. 2002): with chart i of area A_i and stretch L_i scaled by s_i, the atlas
+// L2² ∝ (Σ A_i L_i² / s_i²)(Σ A_i s_i²); it is least for s_i² ∝ L_i, giving efficiency (Σ A_i)² / (Σ A_i L_i)².
+#include "parametrize.h"
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <thread>
+#include <tuple>
+
+namespace mcgim {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// One chart as its own small mesh. Local vertices are fans of chart corners joined across chart-interior
+// edges, so a chart that touches itself at a vertex gets two local copies of that vertex.
+struct LocalChart {
+  std::vector<uint32_t> vertices;  // mesh vertex of each local vertex
+  std::vector<Face> faces;
+  std::vector<Vec3> positions;
+  std::vector<std::vector<uint32_t>> loops;  // boundary loops as local vertices, chart on the left
+  std::vector<uint8_t> on_boundary;
+  size_t outer_loop = 0;  // the longest loop (surface length)
+};
+
+uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t a) {
+  while (parent[a] != a) {
+    parent[a] = parent[parent[a]];
+    a = parent[a];
+  }
+  return a;
+}
+
+// Boundary loops of a face set over `vertex_count` vertices: halfedges without an opposite halfedge, chained.
+std::vector<std::vector<uint32_t>> boundaryLoops(const std::vector<Face>& faces, size_t vertex_count) {
+  struct Half {
+    uint32_t a, b, h;
+  };
+  std::vector<Half> halves;
+  halves.reserve(faces.size() * 3);
+  for (uint32_t f = 0; f < faces.size(); ++f)
+    for (uint32_t k = 0; k < 3; ++k) halves.push_back({faces[f][k], faces[f][(k + 1) % 3], 3 * f + k});
+  auto key = [](const Half& e) { return std::make_tuple(std::min(e.a, e.b), std::max(e.a, e.b), e.h); };
+  std::vector<Half> sorted = halves;
+  std::sort(sorted.begin(), sorted.end(), [&](const Half& x, const Half& y) { return key(x) < key(y); });
+  std::vector<uint8_t> matched(halves.size(), 0);
+  for (size_t i = 0; i < sorted.size();) {
+    size_t j = i;
+    while (j < sorted.size() && std::min(sorted[j].a, sorted[j].b) == std::min(sorted[i].a, sorted[i].b) &&
+           std::max(sorted[j].a, sorted[j].b) == std::max(sorted[i].a, sorted[i].b))
+      ++j;
+    if (j - i == 2 && sorted[i].a == sorted[i + 1].b) matched[sorted[i].h] = matched[sorted[i + 1].h] = 1;
+    i = j;
+  }
+  std::vector<uint32_t> out_offsets(vertex_count + 1, 0);
+  for (const Half& e : halves)
+    if (!matched[e.h]) ++out_offsets[e.a + 1];
+  for (size_t v = 0; v < vertex_count; ++v) out_offsets[v + 1] += out_offsets[v];
+  std::vector<uint32_t> out(out_offsets.back()), fill(out_offsets.begin(), out_offsets.end() - 1);
+  for (const Half& e : halves)
+    if (!matched[e.h]) out[fill[e.a]++] = e.h;
+  std::vector<uint8_t> used(halves.size(), 0);
+  std::vector<std::vector<uint32_t>> loops;
+  for (const Half& start : halves) {
+    if (matched[start.h] || used[start.h]) continue;
+    std::vector<uint32_t> loop;
+    uint32_t h = start.h;
+    while (h != 0xFFFFFFFFu && !used[h]) {
+      used[h] = 1;
+      loop.push_back(halves[h].a);
+      uint32_t v = halves[h].b, next = 0xFFFFFFFFu;
+      for (uint32_t i = out_offsets[v]; i < out_offsets[v + 1]; ++i)
+        if (!used[out[i]]) {
+          next = out[i];
+          break;
+        }
+      h = next;
+    }
+    loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
+LocalChart makeLocalChart(const Mesh& mesh, const Chart& chart) {
+  LocalChart c;
+  const size_t nf = chart.faces.size();
+  // Join corners across chart-interior edges (exactly two chart faces of opposite orientation).
+  struct EdgeUse {
+    uint32_t lo, hi, corner;
+  };
+  std::vector<EdgeUse> uses;
+  uses.reserve(nf * 3);
+  for (uint32_t i = 0; i < nf; ++i) {
+    const Face& f = mesh.faces[chart.faces[i]];
+    for (uint32_t k = 0; k < 3; ++k)
+      uses.push_back({std::min(f[k], f[(k + 1) % 3]), std::max(f[k], f[(k + 1) % 3]), 3 * i + k});
+  }
+  std::sort(uses.begin(), uses.end(), [](const EdgeUse& a, const EdgeUse& b) {
+    return std::tie(a.lo, a.hi, a.corner) < std::tie(b.lo, b.hi, b.corner);
+  });
+  std::vector<uint32_t> parent(nf * 3);
+  for (uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
+  auto corner_vertex = [&](uint32_t corner) { return mesh.faces[chart.faces[corner / 3]][corner % 3]; };
+  auto next_corner = [](uint32_t corner) { return corner % 3 == 2 ? corner - 2 : corner + 1; };
+  auto unite = [&](uint32_t a, uint32_t b) {
+    a = findRoot(parent, a);
+    b = findRoot(parent, b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
+  for (size_t i = 0; i < uses.size();) {
+    size_t j = i;
+    while (j < uses.size() && uses[j].lo == uses[i].lo && uses[j].hi == uses[i].hi) ++j;
+    if (j - i == 2) {
+      uint32_t h0 = uses[i].corner, h1 = uses[i + 1].corner;
+      if (corner_vertex(h0) == corner_vertex(next_corner(h1))) {
+        unite(h0, next_corner(h1));
+        unite(next_corner(h0), h1);
+      }
+    }
+    i = j;
+  }
+  std::vector<uint32_t> local(nf * 3, 0xFFFFFFFFu);
+  c.faces.resize(nf);
+  for (uint32_t corner = 0; corner < nf * 3; ++corner) {
+    uint32_t r = findRoot(parent, corner);
+    if (local[r] == 0xFFFFFFFFu) {
+      local[r] = static_cast<uint32_t>(c.vertices.size());
+      c.vertices.push_back(corner_vertex(corner));
+      c.positions.push_back(mesh.positions[corner_vertex(corner)]);
+    }
+    c.faces[corner / 3][corner % 3] = local[r];
+  }
+  c.loops = boundaryLoops(c.faces, c.vertices.size());
+  c.on_boundary.assign(c.vertices.size(), 0);
+  double best = -1;
+  for (size_t l = 0; l < c.loops.size(); ++l) {
+    double len = 0;
+    for (size_t i = 0; i < c.loops[l].size(); ++i) {
+      c.on_boundary[c.loops[l][i]] = 1;
+      len += length(c.positions[c.loops[l][(i + 1) % c.loops[l].size()]] - c.positions[c.loops[l][i]]);
+    }
+    if (len > best) {
+      best = len;
+      c.outer_loop = l;
+    }
+  }
+  return c;
+}
+
+// Per triangle: surface area and the coefficients of J = dUV/dX (X: an isometric 2D frame of the triangle):
+// J[r][c] = Σ_m g[m][c] · uv_m[r].
+struct Frame {
+  double area = 0;
+  double g[3][2] = {};
+};
+
+std::vector<Frame> makeFrames(const LocalChart& c) {
+  std::vector<Frame> frames(c.faces.size());
+  double total = 0;
+  for (const Face& f : c.faces)
+    total += 0.5 * length(cross(c.positions[f[1]] - c.positions[f[0]], c.positions[f[2]] - c.positions[f[0]]));
+  // Triangles below this fraction of the mean area carry no energy (their frame is numerically undefined);
+  // their orientation is still kept positive by the line search.
+  const double min_area = 1e-12 * total / std::max<size_t>(1, c.faces.size());
+  for (size_t t = 0; t < c.faces.size(); ++t) {
+    const Face& f = c.faces[t];
+    Vec3 e1 = c.positions[f[1]] - c.positions[f[0]], e2 = c.positions[f[2]] - c.positions[f[0]];
+    double x2 = length(e1), area2 = length(cross(e1, e2));
+    Frame& fr = frames[t];
+    if (x2 <= 0 || 0.5 * area2 <= min_area) continue;
+    double x3 = dot(e1, e2) / x2, y3 = area2 / x2;
+    // Inverse of [[x2, x3], [0, y3]].
+    double p00 = 1 / x2, p01 = -x3 / (x2 * y3), p11 = 1 / y3;
+    fr.area = 0.5 * area2;
+    fr.g[1][0] = p00;
+    fr.g[1][1] = p01;
+    fr.g[2][0] = 0;
+    fr.g[2][1] = p11;
+    fr.g[0][0] = -p00;
+    fr.g[0][1] = -(p01 + p11);
+  }
+  return frames;
+}
+
+struct Jac {
+  double a, b, c, d;  // [[a, b], [c, d]]
+};
+
+Jac jacobian(const Frame& fr, const Face& f, const double* x) {
+  Jac j{0, 0, 0, 0};
+  for (int m = 0; m < 3; ++m) {
+    double u = x[2 * f[m]], v = x[2 * f[m] + 1];
+    j.a += fr.g[m][0] * u;
+    j.b += fr.g[m][1] * u;
+    j.c += fr.g[m][0] * v;
+    j.d += fr.g[m][1] * v;
+  }
+  return j;
+}
+
+double uvCross(const Face& f, const double* x) {
+  double ax = x[2 * f[1]] - x[2 * f[0]], ay = x[2 * f[1] + 1] - x[2 * f[0] + 1];
+  double bx = x[2 * f[2]] - x[2 * f[0]], by = x[2 * f[2] + 1] - x[2 * f[0] + 1];
+  return ax * by - ay * bx;
+}
+
+// ψ = |J|²/(2 det²) + det = (σ1⁻² + σ2⁻²)/2 + σ1σ2; +inf for det <= 0.
+double psi(const Jac& j) {
+  double det = j.a * j.d - j.b * j.c;
+  if (!(det > 0)) return std::numeric_limits<double>::infinity();
+  double fro = j.a * j.a + j.b * j.b + j.c * j.c + j.d * j.d;
+  return fro / (2 * det * det) + det;
+}
+
+double energy(const LocalChart& c, const std::vector<Frame>& frames, const double* x) {
+  double e = 0;
+  for (size_t t = 0; t < c.faces.size(); ++t) {
+    if (!(uvCross(c.faces[t], x) > 0)) return std::numeric_limits<double>::infinity();
+    if (frames[t].area > 0) e += frames[t].area * psi(jacobian(frames[t], c.faces[t], x));
+  }
+  return e;
+}
+
+// Largest t with every triangle's uv orientation positive on [0, t) along x + t·dx (the first root of the
+// quadratic det(t)), or +inf.
+double maxStep(const LocalChart& c, const double* x, const double* dx) {
+  double t_max = std::numeric_limits<double>::infinity();
+  for (const Face& f : c.faces) {
+    double ax = x[2 * f[1]] - x[2 * f[0]], ay = x[2 * f[1] + 1] - x[2 * f[0] + 1];
+    double bx = x[2 * f[2]] - x[2 * f[0]], by = x[2 * f[2] + 1] - x[2 * f[0] + 1];
+    double dax = dx[2 * f[1]] - dx[2 * f[0]], day = dx[2 * f[1] + 1] - dx[2 * f[0] + 1];
+    double dbx = dx[2 * f[2]] - dx[2 * f[0]], dby = dx[2 * f[2] + 1] - dx[2 * f[0] + 1];
+    double qa = dax * dby - day * dbx;
+    double qb = ax * dby + dax * by - ay * dbx - day * bx;
+    double qc = ax * by - ay * bx;
+    double root = std::numeric_limits<double>::infinity();
+    if (std::abs(qa) <= 1e-14 * (std::abs(qb) + std::abs(qc))) {
+      if (qb < 0) root = -qc / qb;
+    } else {
+      double disc = qb * qb - 4 * qa * qc;
+      if (disc >= 0) {
+        double s = std::sqrt(disc);
+        // Numerically stable roots.
+        double q = -0.5 * (qb + (qb >= 0 ? s : -s));
+        double r1 = q / qa, r2 = q != 0 ? qc / q : std::numeric_limits<double>::infinity();
+        if (r1 > 0) root = std::min(root, r1);
+        if (r2 > 0) root = std::min(root, r2);
+      }
+    }
+    t_max = std::min(t_max, root);
+  }
+  return t_max;
+}
+
+// Boundary self-contact of one chart's uv: pairs of boundary edges that touch or cross (non-adjacent, or
+// adjacent and folded onto each other), via a uniform grid over the boundary edges.
+size_t boundaryCrossings(const std::vector<std::vector<uint32_t>>& loops, const double* x) {
+  struct Seg {
+    uint32_t a, b;
+  };
+  std::vector<Seg> segs;
+  for (const auto& loop : loops)
+    for (size_t i = 0; i < loop.size(); ++i) segs.push_back({loop[i], loop[(i + 1) % loop.size()]});
+  if (segs.size() < 2) return 0;
+  auto px = [&](uint32_t v) { return Vec2{x[2 * v], x[2 * v + 1]}; };
+  double lox = std::numeric_limits<double>::infinity(), loy = lox, hix = -lox, hiy = -lox;
+  for (const Seg& s : segs) {
+    Vec2 p = px(s.a);
+    lox = std::min(lox, p.x);
+    loy = std::min(loy, p.y);
+    hix = std::max(hix, p.x);
+    hiy = std::max(hiy, p.y);
+  }
+  const int g = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(segs.size()))));
+  const double wx = std::max(hix - lox, 1e-300), wy = std::max(hiy - loy, 1e-300);
+  auto cell = [&](double v, double lo, double w) { return std::clamp(static_cast<int>((v - lo) / w * g), 0, g - 1); };
+  std::vector<std::vector<uint32_t>> grid(static_cast<size_t>(g) * g);
+  for (uint32_t i = 0; i < segs.size(); ++i) {
+    Vec2 p = px(segs[i].a), q = px(segs[i].b);
+    int x0 = cell(std::min(p.x, q.x), lox, wx), x1 = cell(std::max(p.x, q.x), lox, wx);
+    int y0 = cell(std::min(p.y, q.y), loy, wy), y1 = cell(std::max(p.y, q.y), loy, wy);
+    for (int cy = y0; cy <= y1; ++cy)
+      for (int cx = x0; cx <= x1; ++cx) grid[static_cast<size_t>(cy) * g + cx].push_back(i);
+  }
+  auto orient = [](Vec2 a, Vec2 b, Vec2 c) { return cross(b - a, c - a); };
+  auto on_segment = [](Vec2 a, Vec2 b, Vec2 p) {
+    return std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x) && std::min(a.y, b.y) <= p.y &&
+           p.y <= std::max(a.y, b.y);
+  };
+  std::vector<std::pair<uint32_t, uint32_t>> hits;
+  for (const auto& bucket : grid)
+    for (size_t i = 0; i < bucket.size(); ++i)
+      for (size_t j = i + 1; j < bucket.size(); ++j) {
+        const Seg& s = segs[bucket[i]];
+        const Seg& t = segs[bucket[j]];
+        Vec2 p1 = px(s.a), p2 = px(s.b), q1 = px(t.a), q2 = px(t.b);
+        bool hit = false;
+        bool share_a = s.a == t.a || s.a == t.b, share_b = s.b == t.a || s.b == t.b;
+        if (share_a && share_b) {
+          hit = false;  // a two-edge loop: only possible for degenerate input
+        } else if (share_a || share_b) {
+          // Adjacent: overlapping only when folded back onto each other.
+          uint32_t common = share_a ? s.a : s.b;
+          uint32_t u = s.a == common ? s.b : s.a, w = t.a == common ? t.b : t.a;
+          Vec2 c0 = px(common), du = px(u) - c0, dw = px(w) - c0;
+          hit = cross(du, dw) == 0 && dot(du, dw) > 0;
+        } else {
+          double o1 = orient(p1, p2, q1), o2 = orient(p1, p2, q2), o3 = orient(q1, q2, p1), o4 = orient(q1, q2, p2);
+          if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0))) hit = true;
+          else if (o1 == 0 && on_segment(p1, p2, q1)) hit = true;
+          else if (o2 == 0 && on_segment(p1, p2, q2)) hit = true;
+          else if (o3 == 0 && on_segment(q1, q2, p1)) hit = true;
+          else if (o4 == 0 && on_segment(q1, q2, p2)) hit = true;
+        }
+        if (hit) hits.emplace_back(std::min(bucket[i], bucket[j]), std::max(bucket[i], bucket[j]));
+      }
+  std::sort(hits.begin(), hits.end());
+  return static_cast<size_t>(std::unique(hits.begin(), hits.end()) - hits.begin());
+}
+
+// Vertices whose uv angle sum is >= 2π on the boundary, or not 2π inside (checked only when `interior`).
+size_t angleViolations(const std::vector<Face>& faces, const std::vector<uint8_t>& on_boundary, const double* x,
+                       bool interior) {
+  std::vector<double> sum(on_boundary.size(), 0);
+  for (const Face& f : faces)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = f[k], a = f[(k + 1) % 3], b = f[(k + 2) % 3];
+      if (!interior && !on_boundary[v]) continue;
+      Vec2 p{x[2 * v], x[2 * v + 1]};
+      Vec2 da = Vec2{x[2 * a], x[2 * a + 1]} - p, db = Vec2{x[2 * b], x[2 * b + 1]} - p;
+      sum[v] += std::atan2(cross(da, db), dot(da, db));
+    }
+  size_t bad = 0;
+  for (size_t v = 0; v < sum.size(); ++v) {
+    if (on_boundary[v]) bad += sum[v] >= 2 * kPi - 1e-9;
+    else if (interior) bad += std::abs(sum[v] - 2 * kPi) > 1e-6;
+  }
+  return bad;
+}
+
+size_t countFlips(const std::vector<Face>& faces, const double* x) {
+  size_t n = 0;
+  for (const Face& f : faces) n += !(uvCross(f, x) > 0);
+  return n;
+}
+
+// The projected Newton solver of one chart; the sparsity pattern and its symbolic factorization are reused.
+class NewtonSolver {
+ public:
+  NewtonSolver(const LocalChart& c, const std::vector<Frame>& frames) : c_(c), frames_(frames) {
+    const size_t n = 2 * c.vertices.size();
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(c.faces.size() * 21 + n);
+    for (const Face& f : c.faces) {
+      int dof[6];
+      for (int m = 0; m < 3; ++m) dof[2 * m] = 2 * f[m], dof[2 * m + 1] = 2 * f[m] + 1;
+      for (int p = 0; p < 6; ++p)
+        for (int q = p; q < 6; ++q) trip.emplace_back(std::max(dof[p], dof[q]), std::min(dof[p], dof[q]), 0.0);
+    }
+    for (size_t i = 0; i < n; ++i) trip.emplace_back(static_cast<int>(i), static_cast<int>(i), 0.0);
+    h_.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+    h_.setFromTriplets(trip.begin(), trip.end());
+    h_.makeCompressed();
+    auto slot = [&](int row, int col) {
+      const int* begin = h_.innerIndexPtr() + h_.outerIndexPtr()[col];
+      const int* end = h_.innerIndexPtr() + h_.outerIndexPtr()[col + 1];
+      return static_cast<int>(std::lower_bound(begin, end, row) - h_.innerIndexPtr());
+    };
+    slots_.resize(c.faces.size());
+    for (size_t t = 0; t < c.faces.size(); ++t) {
+      const Face& f = c.faces[t];
+      int dof[6];
+      for (int m = 0; m < 3; ++m) dof[2 * m] = 2 * f[m], dof[2 * m + 1] = 2 * f[m] + 1;
+      int s = 0;
+      for (int p = 0; p < 6; ++p)
+        for (int q = p; q < 6; ++q) slots_[t][s++] = slot(std::max(dof[p], dof[q]), std::min(dof[p], dof[q]));
+    }
+    diag_.resize(n);
+    for (size_t i = 0; i < n; ++i) diag_[i] = slot(static_cast<int>(i), static_cast<int>(i));
+    llt_.analyzePattern(h_);
+  }
+
+  // Gradient and PSD-projected Hessian of Σ A ψ. Returns false when the factorization fails.
+  bool direction(const double* x, Eigen::VectorXd& grad, Eigen::VectorXd& dx) {
+    const size_t n = 2 * c_.vertices.size();
+    grad.setZero(static_cast<Eigen::Index>(n));
+    double* hv = h_.valuePtr();
+    std::fill(hv, hv + h_.nonZeros(), 0.0);
+    double trace = 0;
+    for (size_t t = 0; t < c_.faces.size(); ++t) {
+      const Frame& fr = frames_[t];
+      if (fr.area <= 0) continue;
+      const Face& f = c_.faces[t];
+      Jac j = jacobian(fr, f, x);
+      // Closed-form 2×2 SVD J = R(phi) diag(s1, s2) R(theta), det > 0 so s2 > 0.
+      double e = (j.a + j.d) / 2, ff = (j.a - j.d) / 2, gg = (j.c + j.b) / 2, hh = (j.c - j.b) / 2;
+      double q = std::hypot(e, hh), r = std::hypot(ff, gg);
+      double s1 = q + r, s2 = q - r;
+      double a1 = std::atan2(gg, ff), a2 = std::atan2(hh, e);
+      double theta = (a2 - a1) / 2, phi = (a2 + a1) / 2;
+      double cu = std::cos(phi), su = std::sin(phi), cv = std::cos(theta), sv = std::sin(theta);
+      // U = [[cu, -su], [su, cu]], W = R(theta) = [[cv, -sv], [sv, cv]]; J = U diag(s) W.
+      auto mat = [&](double m00, double m01, double m10, double m11, double out[2][2]) {
+        // U · [[m00, m01], [m10, m11]] · W
+        double t00 = cu * m00 - su * m10, t01 = cu * m01 - su * m11;
+        double t10 = su * m00 + cu * m10, t11 = su * m01 + cu * m11;
+        out[0][0] = t00 * cv + t01 * sv;
+        out[0][1] = -t00 * sv + t01 * cv;
+        out[1][0] = t10 * cv + t11 * sv;
+        out[1][1] = -t10 * sv + t11 * cv;
+      };
+      double i1 = 1 / s1, i2 = 1 / s2;
+      double psi1 = -i1 * i1 * i1 + s2, psi2 = -i2 * i2 * i2 + s1;
+      double pg[2][2];
+      mat(psi1, 0, 0, psi2, pg);
+      double w = fr.area;
+      for (int m = 0; m < 3; ++m)
+        for (int rr = 0; rr < 2; ++rr)
+          grad[2 * f[m] + rr] += w * (pg[rr][0] * fr.g[m][0] + pg[rr][1] * fr.g[m][1]);
+      // Eigensystem of ∇²ψ(J): twist and flip modes, and the 2×2 Hessian in (s1, s2).
+      double p3 = i1 * i1 * i1 * i2 * i2 * i2;
+      double twist = 1 - (s1 * s1 - s1 * s2 + s2 * s2) * p3;
+      double flip = (s1 * s1 + s1 * s2 + s2 * s2) * p3 - 1;
+      double h11 = 3 * i1 * i1 * i1 * i1, h22 = 3 * i2 * i2 * i2 * i2, h12 = 1;
+      double mean = (h11 + h22) / 2, rad = std::hypot((h11 - h22) / 2, h12);
+      double l1 = mean + rad, l2 = mean - rad;
+      // Eigenvector of [[h11, h12], [h12, h22]] for l1.
+      double ex = h12, ey = l1 - h11;
+      double en = std::hypot(ex, ey);
+      if (en < 1e-300) ex = 1, ey = 0;
+      else ex /= en, ey /= en;
+      struct Mode {
+        double lambda;
+        double m[2][2];
+      } modes[4];
+      const double k = 1 / std::sqrt(2.0);
+      modes[0].lambda = twist;
+      mat(0, -k, k, 0, modes[0].m);
+      modes[1].lambda = flip;
+      mat(0, k, k, 0, modes[1].m);
+      modes[2].lambda = l1;
+      mat(ex, 0, 0, ey, modes[2].m);
+      modes[3].lambda = l2;
+      mat(-ey, 0, 0, ex, modes[3].m);
+      double local[21] = {};
+      for (const Mode& md : modes) {
+        if (md.lambda <= 0) continue;
+        double nv[6];
+        for (int m = 0; m < 3; ++m)
+          for (int rr = 0; rr < 2; ++rr) nv[2 * m + rr] = md.m[rr][0] * fr.g[m][0] + md.m[rr][1] * fr.g[m][1];
+        int s = 0;
+        for (int p = 0; p < 6; ++p)
+          for (int qq = p; qq < 6; ++qq) local[s++] += w * md.lambda * nv[p] * nv[qq];
+      }
+      for (int s = 0; s < 21; ++s) hv[slots_[t][s]] += local[s];
+    }
+    for (size_t i = 0; i < n; ++i) trace += hv[diag_[i]];
+    // Regularization: the energy is invariant to translation (and nearly to rotation near the optimum).
+    double reg = 1e-9 * trace / static_cast<double>(std::max<size_t>(1, n));
+    for (int attempt = 0; attempt < 6; ++attempt) {
+      for (size_t i = 0; i < n; ++i) hv[diag_[i]] += reg;
+      llt_.factorize(h_);
+      if (llt_.info() == Eigen::Success) {
+        dx = llt_.solve(-grad);
+        if (dx.allFinite()) return true;
+      }
+      reg *= 100;
+    }
+    return false;
+  }
+
+ private:
+  const LocalChart& c_;
+  const std::vector<Frame>& frames_;
+  Eigen::SparseMatrix<double> h_;
+  std::vector<std::array<int, 21>> slots_;
+  std::vector<int> diag_;
+  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt_;
+};
+
+// Free-boundary LSCM: Σ A ((J00 − J11)² + (J01 + J10)²) with two far-apart boundary vertices pinned.
+bool lscmStart(const LocalChart& c, const std::vector<Frame>& frames, std::vector<double>& x) {
+  const auto& loop = c.loops[c.outer_loop];
+  if (loop.size() < 3) return false;
+  auto farthest = [&](uint32_t from) {
+    uint32_t best = loop[0];
+    double bd = -1;
+    for (uint32_t v : loop) {
+      double d = length2(c.positions[v] - c.positions[from]);
+      if (d > bd) bd = d, best = v;
+    }
+    return best;
+  };
+  uint32_t p0 = farthest(loop[0]), p1 = farthest(p0);
+  if (p0 == p1) return false;
+  const size_t n = 2 * c.vertices.size();
+  x.assign(n, 0);
+  x[2 * p1] = length(c.positions[p1] - c.positions[p0]);
+  std::vector<int> free_index(n, -1);
+  int nfree = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (i / 2 != p0 && i / 2 != p1) free_index[i] = nfree++;
+  std::vector<Eigen::Triplet<double>> trip;
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nfree);
+  for (size_t t = 0; t < c.faces.size(); ++t) {
+    const Frame& fr = frames[t];
+    if (fr.area <= 0) continue;
+    const Face& f = c.faces[t];
+    double r1[6], r2[6];
+    int dof[6];
+    for (int m = 0; m < 3; ++m) {
+      dof[2 * m] = 2 * f[m];
+      dof[2 * m + 1] = 2 * f[m] + 1;
+      r1[2 * m] = fr.g[m][0];
+      r1[2 * m + 1] = -fr.g[m][1];
+      r2[2 * m] = fr.g[m][1];
+      r2[2 * m + 1] = fr.g[m][0];
+    }
+    for (int p = 0; p < 6; ++p) {
+      int fp = free_index[dof[p]];
+      if (fp < 0) continue;
+      for (int q = 0; q < 6; ++q) {
+        double v = fr.area * (r1[p] * r1[q] + r2[p] * r2[q]);
+        int fq = free_index[dof[q]];
+        if (fq >= 0) trip.emplace_back(fp, fq, v);
+        else rhs[fp] -= v * x[dof[q]];
+      }
+    }
+  }
+  Eigen::SparseMatrix<double> a(nfree, nfree);
+  a.setFromTriplets(trip.begin(), trip.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(a);
+  if (solver.info() != Eigen::Success) return false;
+  Eigen::VectorXd sol = solver.solve(rhs);
+  if (!sol.allFinite()) return false;
+  for (size_t i = 0; i < n; ++i)
+    if (free_index[i] >= 0) x[i] = sol[free_index[i]];
+  return true;
+}
+
+// Tutte embedding, outer loop on a circle by arc length (circumference = its surface length); other
+// vertices (inner loops included) at the weighted mean of their neighbours.
+bool tutteStart(const LocalChart& c, bool mean_value, std::vector<double>& x) {
+  const size_t nv = c.vertices.size();
+  const auto& loop = c.loops[c.outer_loop];
+  if (loop.size() < 3) return false;
+  std::vector<uint8_t> fixed(nv, 0);
+  x.assign(2 * nv, 0);
+  std::vector<double> cum(loop.size() + 1, 0);
+  for (size_t i = 0; i < loop.size(); ++i)
+    cum[i + 1] = cum[i] + length(c.positions[loop[(i + 1) % loop.size()]] - c.positions[loop[i]]);
+  if (!(cum.back() > 0)) return false;
+  const double radius = cum.back() / (2 * kPi);
+  for (size_t i = 0; i < loop.size(); ++i) {
+    double ang = 2 * kPi * cum[i] / cum.back();
+    x[2 * loop[i]] = radius * std::cos(ang);
+    x[2 * loop[i] + 1] = radius * std::sin(ang);
+    fixed[loop[i]] = 1;
+  }
+  std::vector<Eigen::Triplet<double>> trip;
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nv), 2);
+  std::vector<double> diag(nv, 0);
+  for (const Face& f : c.faces)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t i = f[k], j = f[(k + 1) % 3], l = f[(k + 2) % 3];
+      if (fixed[i]) continue;
+      Vec3 dj = c.positions[j] - c.positions[i], dl = c.positions[l] - c.positions[i];
+      double lj = length(dj), ll = length(dl);
+      double wj = 1, wl = 1;
+      if (mean_value) {
+        if (!(lj > 0) || !(ll > 0)) return false;
+        double ang = std::atan2(length(cross(dj, dl)), dot(dj, dl));
+        double tn = std::tan(ang / 2);
+        wj = tn / lj;
+        wl = tn / ll;
+      }
+      // Each interior edge is seen from two faces: halve uniform weights so they sum to 1 per edge.
+      if (!mean_value) wj = wl = 0.5;
+      trip.emplace_back(i, j, -wj);
+      trip.emplace_back(i, l, -wl);
+      diag[i] += wj + wl;
+    }
+  for (uint32_t i = 0; i < nv; ++i) {
+    if (fixed[i] || !(diag[i] > 0)) {
+      trip.erase(std::remove_if(trip.begin(), trip.end(), [&](const auto& t) { return t.row() == static_cast<int>(i); }),
+                 trip.end());
+      trip.emplace_back(i, i, 1.0);
+      rhs(i, 0) = x[2 * i];
+      rhs(i, 1) = x[2 * i + 1];
+    } else {
+      trip.emplace_back(i, i, diag[i]);
+    }
+  }
+  Eigen::SparseMatrix<double> a(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nv));
+  a.setFromTriplets(trip.begin(), trip.end());
+  a.makeCompressed();
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+  lu.compute(a);
+  if (lu.info() != Eigen::Success) return false;
+  Eigen::MatrixXd sol = lu.solve(rhs);
+  if (!sol.allFinite()) return false;
+  for (uint32_t i = 0; i < nv; ++i) {
+    x[2 * i] = sol(i, 0);
+    x[2 * i + 1] = sol(i, 1);
+  }
+  return true;
+}
+
+bool injective(const LocalChart& c, const std::vector<double>& x) {
+  return countFlips(c.faces, x.data()) == 0 && boundaryCrossings(c.loops, x.data()) == 0 &&
+         angleViolations(c.faces, c.on_boundary, x.data(), true) == 0;
+}
+
+std::vector<Vec2> toVec2(const std::vector<double>& x) {
+  std::vector<Vec2> uv(x.size() / 2);
+  for (size_t i = 0; i < uv.size(); ++i) uv[i] = {x[2 * i], x[2 * i + 1]};
+  return uv;
+}
+
+ChartParam parametrizeChart(const Mesh& mesh, const Chart& chart, const ParametrizeOptions& options) {
+  ChartParam out;
+  LocalChart c = makeLocalChart(mesh, chart);
+  out.vertices = c.vertices;
+  out.faces = c.faces;
+  std::vector<Frame> frames = makeFrames(c);
+  for (const Frame& fr : frames) out.surface_area += fr.area;
+  std::vector<double> x;
+  bool have_start = false;
+  if (!c.loops.empty()) {
+    if (options.lscm_start && lscmStart(c, frames, x) && injective(c, x)) {
+      have_start = true;
+      out.started_from_lscm = true;
+    }
+    if (!have_start && tutteStart(c, true, x) && countFlips(c.faces, x.data()) == 0) have_start = true;
+    if (!have_start && tutteStart(c, false, x) && countFlips(c.faces, x.data()) == 0) have_start = true;
+  }
+  if (!have_start) {
+    // No disk boundary or no embedding: keep whatever the last attempt gave; the flips are reported.
+    if (x.size() != 2 * c.vertices.size()) x.assign(2 * c.vertices.size(), 0);
+    out.uv = toVec2(x);
+    out.repaired = true;
+    out.fell_back = true;
+    return out;
+  }
+  const std::vector<double> start = x;
+  out.start_l2_stretch = measureStretch(c.positions, toVec2(start), c.faces).l2;
+
+  NewtonSolver solver(c, frames);
+  Eigen::VectorXd grad, dx;
+  double f = energy(c, frames, x.data());
+  std::vector<double> trial(x.size());
+  for (int it = 0; it < options.max_iterations && std::isfinite(f); ++it) {
+    if (!solver.direction(x.data(), grad, dx)) break;
+    double slope = grad.dot(dx);
+    if (!(slope < 0) || -slope < options.tolerance * 1e-3 * f) break;
+    double t = std::min(1.0, 0.8 * maxStep(c, x.data(), dx.data()));
+    bool accepted = false;
+    double f_new = f;
+    while (t > 1e-12) {
+      for (size_t i = 0; i < x.size(); ++i) trial[i] = x[i] + t * dx[i];
+      f_new = energy(c, frames, trial.data());
+      if (f_new <= f + 1e-4 * t * slope) {
+        if (boundaryCrossings(c.loops, trial.data()) == 0 &&
+            angleViolations(c.faces, c.on_boundary, trial.data(), false) == 0) {
+          accepted = true;
+          break;
+        }
+        out.capped = true;
+      }
+      t *= 0.5;
+    }
+    if (!accepted) break;
+    x.swap(trial);
+    out.iterations = it + 1;
+    double decrease = (f - f_new) / f;
+    f = f_new;
+    if (decrease < options.tolerance) break;
+  }
+  if (!injective(c, x)) {
+    x = start;
+    out.fell_back = true;
+  }
+  out.repaired = out.capped || out.fell_back;
+  out.uv = toVec2(x);
+  return out;
+}
+
+}  // namespace
+
+StretchMetrics measureStretch(const std::vector<Vec3>& positions, const std::vector<Vec2>& uv,
+                              const std::vector<Face>& faces) {
+  StretchMetrics m;
+  double sum_l2 = 0, sum_a3 = 0, sum_auv = 0, max_gamma = 0;
+  bool degenerate = false;
+  for (const Face& f : faces) {
+    Vec3 q1 = positions[f[0]], q2 = positions[f[1]], q3 = positions[f[2]];
+    double s1 = uv[f[0]].x, s2 = uv[f[1]].x, s3 = uv[f[2]].x;
+    double t1 = uv[f[0]].y, t2 = uv[f[1]].y, t3 = uv[f[2]].y;
+    double a = ((s2 - s1) * (t3 - t1) - (s3 - s1) * (t2 - t1)) / 2;
+    double a3 = 0.5 * length(cross(q2 - q1, q3 - q1));
+    sum_a3 += a3;
+    if (!(a > 0)) ++m.flipped;
+    if (a == 0) {
+      if (a3 > 0) degenerate = true;
+      continue;
+    }
+    Vec3 ss = (q1 * (t2 - t3) + q2 * (t3 - t1) + q3 * (t1 - t2)) / (2 * a);
+    Vec3 st = (q1 * (s3 - s2) + q2 * (s1 - s3) + q3 * (s2 - s1)) / (2 * a);
+    double sa = dot(ss, ss), sb = dot(ss, st), sc = dot(st, st);
+    sum_l2 += a3 * (sa + sc) / 2;
+    sum_auv += std::abs(a);
+    max_gamma = std::max(max_gamma, std::sqrt(((sa + sc) + std::sqrt((sa - sc) * (sa - sc) + 4 * sb * sb)) / 2));
+  }
+  if (degenerate || !(sum_a3 > 0) || !(sum_auv > 0)) {
+    m.l2 = m.linf = std::numeric_limits<double>::infinity();
+    m.efficiency = 0;
+    return m;
+  }
+  // Scaling uv by k with k² = Σ A3d / Σ Auv multiplies a + c by Σ Auv / Σ A3d.
+  const double norm = sum_auv / sum_a3;
+  m.l2 = std::sqrt(sum_l2 / sum_a3 * norm);
+  m.linf = max_gamma * std::sqrt(norm);
+  m.efficiency = 1 / (m.l2 * m.l2);
+  return m;
+}
+
+size_t countBoundaryOverlaps(const std::vector<Vec2>& uv, const std::vector<Face>& faces) {
+  std::vector<double> x(2 * uv.size());
+  for (size_t i = 0; i < uv.size(); ++i) x[2 * i] = uv[i].x, x[2 * i + 1] = uv[i].y;
+  auto loops = boundaryLoops(faces, uv.size());
+  std::vector<uint8_t> on_boundary(uv.size(), 0);
+  for (const auto& loop : loops)
+    for (uint32_t v : loop) on_boundary[v] = 1;
+  return boundaryCrossings(loops, x.data()) + angleViolations(faces, on_boundary, x.data(), true);
+}
+
+Atlas parametrize(const Mesh& mesh, const Charts& charts, const ParametrizeOptions& options, Progress& progress) {
+  Atlas atlas;
+  const size_t n = charts.charts.size();
+  atlas.charts.resize(n);
+  progress.stage("parametrize");
+  // Largest charts first so the threads finish together; results do not depend on the order.
+  std::vector<uint32_t> order(n);
+  for (uint32_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    return charts.charts[a].faces.size() > charts.charts[b].faces.size();
+  });
+  std::atomic<size_t> next{0}, done{0};
+  auto work = [&](bool report) {
+    for (size_t i; (i = next.fetch_add(1)) < n;) {
+      atlas.charts[order[i]] = parametrizeChart(mesh, charts.charts[order[i]], options);
+      size_t d = done.fetch_add(1) + 1;
+      if (report) progress.update(static_cast<double>(d) / static_cast<double>(std::max<size_t>(1, n)));
+    }
+  };
+  std::vector<std::thread> pool;
+  const int threads = std::clamp(options.threads, 1, 64);
+  for (int t = 1; t < threads && static_cast<size_t>(t) < n; ++t) pool.emplace_back(work, false);
+  work(true);
+  for (auto& t : pool) t.join();
+
+  // Per-chart stretch (chart-normalized), then relative scaling: uv area_i ∝ A_i·L_i (s_i ∝ sqrt(L_i)),
+  // total uv area = total surface area.
+  std::vector<double> weight(n, 1);
+  double total_area = 0, weighted = 0;
+  for (size_t i = 0; i < n; ++i) {
+    ChartParam& cp = atlas.charts[i];
+    std::vector<Vec3> pos(cp.vertices.size());
+    for (size_t v = 0; v < pos.size(); ++v) pos[v] = mesh.positions[cp.vertices[v]];
+    StretchMetrics sm = measureStretch(pos, cp.uv, cp.faces);
+    cp.l2_stretch = sm.l2;
+    cp.linf_stretch = sm.linf;
+    if (options.relative_scaling && std::isfinite(sm.l2)) weight[i] = sm.l2;
+    total_area += cp.surface_area;
+    weighted += cp.surface_area * weight[i];
+  }
+  for (size_t i = 0; i < n; ++i) {
+    ChartParam& cp = atlas.charts[i];
+    double uv_area = 0;
+    for (const Face& f : cp.faces) uv_area += 0.5 * cross(cp.uv[f[1]] - cp.uv[f[0]], cp.uv[f[2]] - cp.uv[f[0]]);
+    double target = weighted > 0 ? cp.surface_area * weight[i] * total_area / weighted : 0;
+    double s = uv_area > 0 && target > 0 ? std::sqrt(target / uv_area) : 1;
+    Vec2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+    for (const Vec2& p : cp.uv) lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+    for (Vec2& p : cp.uv) p = (p - lo) * s;
+    cp.uv_area = uv_area * s * s;
+    atlas.repairs += cp.repaired;
+  }
+  AtlasMetrics am = measureAtlas(mesh, atlas);
+  atlas.stretch_efficiency = am.efficiency;
+  atlas.l2_stretch = am.l2;
+  atlas.linf_stretch = am.linf;
+  atlas.flipped_triangles = am.flipped;
+  atlas.boundary_overlaps = am.boundary_overlaps;
+  return atlas;
+}
+
+AtlasMetrics measureAtlas(const Mesh& mesh, const Atlas& atlas) {
+  AtlasMetrics am;
+  std::vector<Vec3> pos;
+  std::vector<Vec2> uv;
+  std::vector<Face> faces;
+  for (const ChartParam& cp : atlas.charts) {
+    uint32_t base = static_cast<uint32_t>(pos.size());
+    for (uint32_t v : cp.vertices) pos.push_back(mesh.positions[v]);
+    uv.insert(uv.end(), cp.uv.begin(), cp.uv.end());
+    for (const Face& f : cp.faces) faces.push_back({f[0] + base, f[1] + base, f[2] + base});
+    am.boundary_overlaps += countBoundaryOverlaps(cp.uv, cp.faces);
+    am.repairs += cp.repaired;
+  }
+  StretchMetrics sm = measureStretch(pos, uv, faces);
+  am.l2 = sm.l2;
+  am.linf = sm.linf;
+  am.efficiency = sm.efficiency;
+  am.flipped = sm.flipped;
+  return am;
+}
+
+Status writeAtlasObj(const Mesh& mesh, const Charts& charts, const Atlas& atlas, const std::string& path) {
+  if (atlas.charts.size() != charts.charts.size())
+    return makeError(ErrorCode::BadUsage, path + ": atlas and charts disagree on the chart count");
+  // Shelf layout in chart order, a gap of 2% of the atlas side between charts.
+  const size_t n = atlas.charts.size();
+  std::vector<Vec2> lo(n), size(n), offset(n);
+  double area = 0;
+  for (size_t i = 0; i < n; ++i) {
+    Vec2 l{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+    Vec2 h{-l.x, -l.y};
+    for (const Vec2& p : atlas.charts[i].uv) {
+      l = {std::min(l.x, p.x), std::min(l.y, p.y)};
+      h = {std::max(h.x, p.x), std::max(h.y, p.y)};
+    }
+    if (atlas.charts[i].uv.empty()) l = h = {0, 0};
+    lo[i] = l;
+    size[i] = h - l;
+    area += size[i].x * size[i].y;
+  }
+  const double side = std::sqrt(std::max(area, 1e-300)), gap = 0.02 * side, row_width = 1.2 * side;
+  double x = 0, y = 0, row_h = 0, width = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (x > 0 && x + size[i].x > row_width) {
+      x = 0;
+      y += row_h + gap;
+      row_h = 0;
+    }
+    offset[i] = {x, y};
+    x += size[i].x + gap;
+    width = std::max(width, x);
+    row_h = std::max(row_h, size[i].y);
+  }
+  const double extent = std::max({width, y + row_h, 1e-300});
+  std::ofstream out(path);
+  if (!out) return makeError(ErrorCode::Io, path + ": cannot write");
+  out.precision(9);
+  out << "# mcgim atlas: " << n << " charts, L2 stretch efficiency " << atlas.stretch_efficiency << "\n";
+  for (const Vec3& p : mesh.positions) out << "v " << p.x << ' ' << p.y << ' ' << p.z << '\n';
+  for (size_t i = 0; i < n; ++i)
+    for (const Vec2& p : atlas.charts[i].uv) {
+      Vec2 q = (p - lo[i] + offset[i]) * (1 / extent);
+      out << "vt " << q.x << ' ' << q.y << '\n';
+    }
+  size_t base = 1;
+  for (size_t i = 0; i < n; ++i) {
+    const ChartParam& cp = atlas.charts[i];
+    out << "g chart" << i << '\n';
+    for (const Face& f : cp.faces) {
+      out << 'f';
+      for (int k = 0; k < 3; ++k) out << ' ' << cp.vertices[f[k]] + 1 << '/' << base + f[k];
+      out << '\n';
+    }
+    base += cp.uv.size();
+  }
+  out.flush();
+  if (!out) return makeError(ErrorCode::Io, path + ": cannot write");
+  return okStatus();
+}
+
+}  // namespace mcgim

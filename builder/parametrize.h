@@ -2,6 +2,7 @@
 // boundary free, injective; charts scaled relative to each other by their stretch (Sander et al. 2002).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "chartify.h"
@@ -12,6 +13,11 @@ struct ParametrizeOptions {
   int max_iterations = 100;   // stretch-optimization sweeps per hierarchy level
   double tolerance = 1e-6;    // relative stretch decrease at which a level stops
   bool relative_scaling = true;  // scale charts by sqrt(L2) (Sander et al. 2002)
+  // Worker threads across charts (results do not depend on it). The optimizer is a projected Newton method,
+  // so max_iterations counts Newton steps per chart and tolerance is the relative energy decrease per step
+  // below which a chart stops.
+  int threads = 2;
+  bool lscm_start = true;  // start from free-boundary LSCM when it is injective, else from Tutte (mean value)
 };
 
 struct ChartParam {
@@ -23,6 +29,12 @@ struct ChartParam {
   double uv_area = 0;              // area in the final (relatively scaled) uv
   double surface_area = 0;
   bool repaired = false;
+  // Added by param:
+  int iterations = 0;          // Newton steps taken
+  bool started_from_lscm = false;
+  bool capped = false;         // a step was shortened to keep the boundary from self-intersecting (counted as a repair)
+  bool fell_back = false;      // the optimized map was not injective; the bijective start was kept (a repair)
+  double start_l2_stretch = 0;  // L2 stretch of the start map (chart-normalized)
 };
 
 // All charts' uv share one unit: a uv length of 1 is about one surface length unit, up to the relative scale.
@@ -32,6 +44,9 @@ struct Atlas {
   size_t flipped_triangles = 0;
   size_t boundary_overlaps = 0;
   size_t repairs = 0;
+  // Added by param:
+  double l2_stretch = 0;    // the L2 of stretch_efficiency
+  double linf_stretch = 0;  // max per-triangle L∞ stretch over the atlas (same scaling)
 };
 
 Atlas parametrize(const Mesh& mesh, const Charts& charts, const ParametrizeOptions& options = {},
@@ -44,5 +59,21 @@ struct StretchMetrics {
 // L2 / L∞ stretch of a set of triangles with uv, the uv domain scaled to the surface's total area.
 StretchMetrics measureStretch(const std::vector<Vec3>& positions, const std::vector<Vec2>& uv,
                               const std::vector<Face>& faces);
+
+// Injectivity check of one chart's uv (faces index uv): the number of boundary edge pairs that touch or cross
+// (found with a uniform grid over the boundary edges), plus the vertices whose uv angle sum exceeds 2π on the
+// boundary or differs from 2π inside (a fold or a multiple cover). 0 with no flipped triangle means injective.
+size_t countBoundaryOverlaps(const std::vector<Vec2>& uv, const std::vector<Face>& faces);
+
+// The atlas's stretch figures recomputed from its uv (flips, overlaps, L2, efficiency), as tests check them.
+struct AtlasMetrics {
+  double l2 = 0, linf = 0, efficiency = 0;
+  size_t flipped = 0, boundary_overlaps = 0, repairs = 0;
+};
+AtlasMetrics measureAtlas(const Mesh& mesh, const Atlas& atlas);
+
+// `mcgim chartify --param -o atlas.obj`: the mesh with per-chart uv (chart-local, charts laid side by side on
+// shelves in [0,1]²) as v/vt/f. Errors: ErrorCode::Io "PATH: cannot write".
+Status writeAtlasObj(const Mesh& mesh, const Charts& charts, const Atlas& atlas, const std::string& path);
 
 }  // namespace mcgim

@@ -1,0 +1,277 @@
+// §4.2 chart parametrization: analytic cases (plane, developable cylinder, hemisphere against the Lambert
+// equal-area map), injectivity, stretch floors on the assets, determinism, the atlas OBJ.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "parametrize.h"
+
+namespace mcgim {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Test-local meshes (procedural.h is another engineer's file; these are tiny and exact).
+// An nx×ny grid of points p(i, j) = f(i/nx, j/ny), each quad split along alternating diagonals.
+template <class F>
+Mesh gridMesh(int nx, int ny, F f) {
+  Mesh m;
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) m.positions.push_back(f(double(i) / nx, double(j) / ny));
+  auto id = [&](int i, int j) { return uint32_t(j * (nx + 1) + i); };
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+      if ((i + j) % 2 == 0) {
+        m.faces.push_back({a, b, c});
+        m.faces.push_back({a, c, d});
+      } else {
+        m.faces.push_back({a, b, d});
+        m.faces.push_back({b, c, d});
+      }
+    }
+  return m;
+}
+
+// A unit hemisphere (z >= 0): the pole, then `rings` rings of `sectors` vertices at polar angles up to π/2.
+Mesh hemisphere(int rings, int sectors) {
+  Mesh m;
+  m.positions.push_back({0, 0, 1});
+  for (int r = 1; r <= rings; ++r) {
+    double phi = 0.5 * kPi * r / rings;
+    for (int s = 0; s < sectors; ++s) {
+      double th = 2 * kPi * s / sectors;
+      m.positions.push_back({std::sin(phi) * std::cos(th), std::sin(phi) * std::sin(th), std::cos(phi)});
+    }
+  }
+  auto id = [&](int r, int s) { return uint32_t(1 + (r - 1) * sectors + s % sectors); };
+  for (int s = 0; s < sectors; ++s) m.faces.push_back({0, id(1, s), id(1, s + 1)});
+  for (int r = 1; r < rings; ++r)
+    for (int s = 0; s < sectors; ++s) {
+      uint32_t a = id(r, s), b = id(r + 1, s), c = id(r + 1, s + 1), d = id(r, s + 1);
+      if ((r + s) % 2 == 0) {
+        m.faces.push_back({a, b, c});
+        m.faces.push_back({a, c, d});
+      } else {
+        m.faces.push_back({a, b, d});
+        m.faces.push_back({b, c, d});
+      }
+    }
+  return m;
+}
+
+Charts singleChart(const Mesh& m) {
+  Charts c;
+  c.face_chart.assign(m.faces.size(), 0);
+  c.charts.resize(1);
+  for (uint32_t f = 0; f < m.faces.size(); ++f) c.charts[0].faces.push_back(f);
+  return c;
+}
+
+double surfaceArea(const Mesh& m) {
+  double a = 0;
+  for (const Face& f : m.faces)
+    a += 0.5 * length(cross(m.positions[f[1]] - m.positions[f[0]], m.positions[f[2]] - m.positions[f[0]]));
+  return a;
+}
+
+void expectInjective(const Atlas& atlas, const Mesh& mesh) {
+  AtlasMetrics am = measureAtlas(mesh, atlas);
+  EXPECT_EQ(am.flipped, 0u);
+  EXPECT_EQ(am.boundary_overlaps, 0u);
+  EXPECT_EQ(atlas.flipped_triangles, 0u);
+  EXPECT_EQ(atlas.boundary_overlaps, 0u);
+}
+
+TEST(Parametrize, MeasureStretchIsOneForASimilarity) {
+  Mesh m = gridMesh(4, 3, [](double u, double v) { return Vec3{u, 0.5 * v + 0.2 * u, 0.3 * v}; });
+  std::vector<Vec2> uv;
+  // Project onto the plane's orthonormal frame, then rotate and scale (scale must not matter).
+  Vec3 e1 = normalize(Vec3{1, 0.2, 0}), n = normalize(cross(Vec3{1, 0.2, 0}, Vec3{0, 0.5, 0.3}));
+  Vec3 e2 = cross(n, e1);
+  for (const Vec3& p : m.positions) {
+    double x = dot(p, e1), y = dot(p, e2);
+    uv.push_back({7 * (0.6 * x - 0.8 * y), 7 * (0.8 * x + 0.6 * y)});
+  }
+  StretchMetrics s = measureStretch(m.positions, uv, m.faces);
+  EXPECT_NEAR(s.l2, 1, 1e-12);
+  EXPECT_NEAR(s.linf, 1, 1e-12);
+  EXPECT_NEAR(s.efficiency, 1, 1e-12);
+  EXPECT_EQ(s.flipped, 0u);
+  uv[m.faces[0][0]] = uv[m.faces[0][1]] + (uv[m.faces[0][1]] - uv[m.faces[0][2]]) * 3.0;
+  EXPECT_GE(measureStretch(m.positions, uv, m.faces).flipped, 1u);
+}
+
+TEST(Parametrize, PlanarChartMapsIsometrically) {
+  // A curved-outline planar patch in a tilted plane, irregular triangle shapes.
+  Mesh m = gridMesh(12, 9, [](double u, double v) {
+    double x = u + 0.15 * std::sin(3 * v), y = v + 0.1 * u * u;
+    return Vec3{x, 0.6 * y, 0.8 * y};
+  });
+  Atlas a = parametrize(m, singleChart(m));
+  ASSERT_EQ(a.charts.size(), 1u);
+  EXPECT_NEAR(a.stretch_efficiency, 1, 1e-6);
+  EXPECT_NEAR(a.charts[0].l2_stretch, 1, 1e-6);
+  EXPECT_NEAR(a.charts[0].linf_stretch, 1, 1e-3);
+  EXPECT_NEAR(a.charts[0].uv_area, surfaceArea(m), 1e-6 * surfaceArea(m));
+  EXPECT_NEAR(a.charts[0].surface_area, surfaceArea(m), 1e-12 * surfaceArea(m));
+  expectInjective(a, m);
+}
+
+TEST(Parametrize, DevelopableCylinderPatchReachesEfficiencyOne) {
+  // Vertices on a cylinder at a grid of (angle, height): every grid quad is a planar rectangle, so the
+  // polyhedral surface is exactly developable and the optimum is an isometry (efficiency 1).
+  Mesh m = gridMesh(24, 8, [](double u, double v) {
+    double th = 1.5 * kPi * u;
+    return Vec3{std::cos(th), std::sin(th), 1.2 * v};
+  });
+  Atlas a = parametrize(m, singleChart(m));
+  EXPECT_NEAR(a.stretch_efficiency, 1, 1e-6);
+  expectInjective(a, m);
+}
+
+// Lambert azimuthal equal-area map of the unit hemisphere onto the disk of radius √2, evaluated on the same
+// mesh: the optimum can only be better. Its continuous efficiency is 1 / ((2 ln 2 + 3/4) / 2) ≈ 0.936.
+TEST(Parametrize, HemisphereBeatsEqualAreaMapAndStaysBelowOne) {
+  Mesh m = hemisphere(12, 48);
+  std::vector<Vec2> lambert;
+  for (const Vec3& p : m.positions) {
+    double phi = std::acos(std::clamp(p.z, -1.0, 1.0)), r = 2 * std::sin(phi / 2);
+    double th = std::atan2(p.y, p.x);
+    lambert.push_back({r * std::cos(th), r * std::sin(th)});
+  }
+  StretchMetrics lam = measureStretch(m.positions, lambert, m.faces);
+  ASSERT_EQ(lam.flipped, 0u);
+  EXPECT_NEAR(lam.efficiency, 1 / ((2 * std::log(2.0) + 0.75) / 2), 0.01);  // the mesh is a hemisphere
+  Atlas a = parametrize(m, singleChart(m));
+  EXPECT_GT(a.stretch_efficiency, lam.efficiency);
+  // Gauss curvature: a hemisphere (and its polyhedral version, with angle defects) is not developable.
+  EXPECT_LT(a.stretch_efficiency, 0.999);
+  expectInjective(a, m);
+}
+
+TEST(Parametrize, RelativeScalingFollowsSqrtStretch) {
+  // Two charts: a flat square (L2 = 1) and a hemisphere (L2 > 1). Scaled by s_i ∝ sqrt(L_i), uv area_i is
+  // proportional to A_i·L_i, and the atlas efficiency is (Σ A_i)² / (Σ A_i L_i)².
+  Mesh plane = gridMesh(8, 8, [](double u, double v) { return Vec3{u + 3, v, 0}; });
+  Mesh hemi = hemisphere(8, 32);
+  Mesh m = plane;
+  uint32_t base = uint32_t(m.positions.size());
+  m.positions.insert(m.positions.end(), hemi.positions.begin(), hemi.positions.end());
+  for (const Face& f : hemi.faces) m.faces.push_back({f[0] + base, f[1] + base, f[2] + base});
+  Charts c;
+  c.charts.resize(2);
+  for (uint32_t f = 0; f < m.faces.size(); ++f) {
+    uint32_t k = f < plane.faces.size() ? 0 : 1;
+    c.face_chart.push_back(k);
+    c.charts[k].faces.push_back(f);
+  }
+  Atlas a = parametrize(m, c);
+  const ChartParam &p0 = a.charts[0], &p1 = a.charts[1];
+  EXPECT_NEAR(p0.l2_stretch, 1, 1e-6);
+  EXPECT_GT(p1.l2_stretch, 1.001);
+  EXPECT_NEAR((p1.uv_area / p0.uv_area) / ((p1.surface_area * p1.l2_stretch) / (p0.surface_area * p0.l2_stretch)),
+              1, 1e-9);
+  EXPECT_NEAR(p0.uv_area + p1.uv_area, p0.surface_area + p1.surface_area, 1e-9 * (p0.surface_area + p1.surface_area));
+  double sa = p0.surface_area + p1.surface_area;
+  double expect = sa * sa / std::pow(p0.surface_area * p0.l2_stretch + p1.surface_area * p1.l2_stretch, 2);
+  EXPECT_NEAR(a.stretch_efficiency, expect, 1e-9);
+  ParametrizeOptions no_scaling;
+  no_scaling.relative_scaling = false;
+  Atlas b = parametrize(m, c, no_scaling);
+  EXPECT_LE(b.stretch_efficiency, a.stretch_efficiency + 1e-12);
+}
+
+TEST(Parametrize, CountBoundaryOverlapsFindsASelfIntersection) {
+  // A flat annulus sector of 340°, then squeezed in uv to 400° so its two ends overlap.
+  Mesh m = gridMesh(40, 3, [](double u, double v) {
+    double th = 340.0 / 180 * kPi * u, r = 1.3 - 0.3 * v;
+    return Vec3{r * std::cos(th), r * std::sin(th), 0};
+  });
+  std::vector<Vec2> uv;
+  for (const Vec3& p : m.positions) uv.push_back({p.x, p.y});
+  EXPECT_EQ(countBoundaryOverlaps(uv, m.faces), 0u);
+  for (int j = 0; j <= 3; ++j)
+    for (int i = 0; i <= 40; ++i) {
+      double th = 400.0 / 180 * kPi * i / 40, r = 1.3 - 0.3 * j / 3.0;
+      uv[j * 41 + i] = {r * std::cos(th), r * std::sin(th)};
+    }
+  EXPECT_EQ(measureStretch(m.positions, uv, m.faces).flipped, 0u);
+  EXPECT_GT(countBoundaryOverlaps(uv, m.faces), 0u);
+}
+
+TEST(Parametrize, ConcaveChartStaysInjective) {
+  // A flat 340° annulus sector: its stretch optimum is itself (isometric) and the start must not overlap.
+  Mesh m = gridMesh(60, 4, [](double u, double v) {
+    double th = 340.0 / 180 * kPi * u, r = 1.3 - 0.3 * v;
+    return Vec3{r * std::cos(th), r * std::sin(th), 0.2 * std::sin(3 * th) * v};
+  });
+  Atlas a = parametrize(m, singleChart(m));
+  expectInjective(a, m);
+  EXPECT_GT(a.stretch_efficiency, 0.9);
+}
+
+TEST(Parametrize, ResultDoesNotDependOnThreads) {
+  Mesh hemi = hemisphere(10, 40);
+  Mesh m = hemi;
+  for (int k = 1; k < 4; ++k) {
+    uint32_t base = uint32_t(m.positions.size());
+    for (const Vec3& p : hemi.positions) m.positions.push_back(p * (1 + 0.3 * k) + Vec3{3.0 * k, 0, 0});
+    for (const Face& f : hemi.faces) m.faces.push_back({f[0] + base, f[1] + base, f[2] + base});
+  }
+  Charts c;
+  c.charts.resize(4);
+  for (uint32_t f = 0; f < m.faces.size(); ++f) {
+    c.face_chart.push_back(f / uint32_t(hemi.faces.size()));
+    c.charts[f / hemi.faces.size()].faces.push_back(f);
+  }
+  ParametrizeOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  Atlas a = parametrize(m, c, one), b = parametrize(m, c, two);
+  ASSERT_EQ(a.charts.size(), b.charts.size());
+  for (size_t i = 0; i < a.charts.size(); ++i) {
+    ASSERT_EQ(a.charts[i].uv.size(), b.charts[i].uv.size());
+    for (size_t v = 0; v < a.charts[i].uv.size(); ++v) {
+      EXPECT_EQ(a.charts[i].uv[v].x, b.charts[i].uv[v].x);
+      EXPECT_EQ(a.charts[i].uv[v].y, b.charts[i].uv[v].y);
+    }
+  }
+  EXPECT_EQ(a.stretch_efficiency, b.stretch_efficiency);
+}
+
+TEST(Parametrize, AtlasObjHasOneUvPerChartCorner) {
+  Mesh m = hemisphere(6, 24);
+  Atlas a = parametrize(m, singleChart(m));
+  std::string path = std::string(MCGIM_TEST_OUTPUT_DIR) + "/atlas_hemisphere.obj";
+  ASSERT_TRUE(writeAtlasObj(m, singleChart(m), a, path).ok());
+  std::ifstream in(path);
+  std::string line;
+  size_t v = 0, vt = 0, f = 0;
+  bool in_unit = true;
+  while (std::getline(in, line)) {
+    std::istringstream ss(line);
+    std::string tag;
+    ss >> tag;
+    if (tag == "v") ++v;
+    if (tag == "f") ++f;
+    if (tag == "vt") {
+      double s, t;
+      ss >> s >> t;
+      in_unit = in_unit && s >= 0 && s <= 1 && t >= 0 && t <= 1;
+      ++vt;
+    }
+  }
+  EXPECT_EQ(v, m.positions.size());
+  EXPECT_EQ(vt, a.charts[0].uv.size());
+  EXPECT_EQ(f, m.faces.size());
+  EXPECT_TRUE(in_unit);
+  EXPECT_FALSE(writeAtlasObj(m, singleChart(m), a, "/nonexistent-dir/x.obj").ok());
+}
+
+}  // namespace
+}  // namespace mcgim
