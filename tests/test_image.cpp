@@ -13,7 +13,11 @@
 #include <fstream>
 #include <numbers>
 #include <set>
+#include <sstream>
 
+#include <tiny_gltf.h>
+
+#include "export.h"
 #include "mcgim_file.h"
 #include "reconstruct.h"
 #include "synthetic.h"
@@ -615,6 +619,174 @@ TEST(McgimFile, ByteCorruptionNeverCrashes) {
       EXPECT_EQ(r->position.size(), r->size());
     } else {
       EXPECT_EQ(r.error().code, ErrorCode::BadInput);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Export
+
+// A sphere with one lone sample and one sample whose §3 normal is zero (both horizontal neighbours gone),
+// so the exported normal fallback is exercised.
+GeometryImage exportTestImage() {
+  GeometryImage image = syntheticSphere(6);
+  undefineSample(image, image.index(1, 3));
+  undefineSample(image, image.index(3, 3));
+  return image;
+}
+
+// Defined samples used by a triangle, in sample order (the exported vertices).
+std::vector<uint32_t> usedSamples(const GeometryImage& image) {
+  std::vector<char> used(image.size(), 0);
+  for (const Face& f : reconstruct(image).triangles)
+    for (uint32_t s : f) used[s] = 1;
+  std::vector<uint32_t> out;
+  for (uint32_t s = 0; s < image.size(); ++s)
+    if (used[s]) out.push_back(s);
+  return out;
+}
+
+TEST(Export, PlyIsBinaryWithPositionsNormalsAndChart) {
+  const GeometryImage image = exportTestImage();
+  const std::string path = outputPath("export.ply");
+  ASSERT_TRUE(exportReconstruction(image, path).ok());
+  const std::vector<char> bytes = readBytes(path);
+  const std::string text(bytes.begin(), bytes.end());
+  const size_t end = text.find("end_header\n");
+  ASSERT_NE(end, std::string::npos);
+  const std::string header = text.substr(0, end);
+  EXPECT_NE(header.find("format binary_little_endian 1.0"), std::string::npos);
+  EXPECT_NE(header.find("property uint chart"), std::string::npos);
+  const std::vector<uint32_t> samples = usedSamples(image);
+  const Reconstruction r = reconstruct(image);
+  EXPECT_NE(header.find("element vertex " + std::to_string(samples.size()) + "\n"), std::string::npos);
+  EXPECT_NE(header.find("element face " + std::to_string(r.triangles.size()) + "\n"), std::string::npos);
+  const char* p = bytes.data() + end + 11;
+  ASSERT_EQ(size_t(bytes.data() + bytes.size() - p), samples.size() * 28 + r.triangles.size() * 13);
+  for (uint32_t s : samples) {
+    float v[6];
+    uint32_t chart;
+    std::memcpy(v, p, 24);
+    std::memcpy(&chart, p + 24, 4);
+    p += 28;
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(v[k], image.position[s][k]);
+    EXPECT_NEAR(std::sqrt(double(v[3]) * v[3] + double(v[4]) * v[4] + double(v[5]) * v[5]), 1.0, 1e-6);
+    EXPECT_EQ(chart, image.chart[s]);
+  }
+  EXPECT_EQ(uint8_t(*p), 3);
+}
+
+TEST(Export, ObjHasPositionsNormalsAndFaces) {
+  const GeometryImage image = exportTestImage();
+  const std::string path = outputPath("export.obj");
+  ASSERT_TRUE(exportReconstruction(image, path).ok());
+  std::ifstream in(path);
+  std::string line;
+  std::vector<Float3> v;
+  size_t vn = 0, f = 0;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string tag;
+    ls >> tag;
+    if (tag == "v") {
+      Float3 p;
+      ls >> p[0] >> p[1] >> p[2];
+      v.push_back(p);
+    }
+    vn += tag == "vn";
+    f += tag == "f";
+  }
+  const std::vector<uint32_t> samples = usedSamples(image);
+  ASSERT_EQ(v.size(), samples.size());
+  EXPECT_EQ(vn, samples.size());
+  EXPECT_EQ(f, reconstruct(image).triangles.size());
+  for (size_t k = 0; k < samples.size(); ++k) EXPECT_EQ(v[k], image.position[samples[k]]);  // shortest round trip
+}
+
+void checkGltf(const std::string& path, bool binary, const GeometryImage& image) {
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path) : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  ASSERT_TRUE(ok) << err;
+  ASSERT_EQ(model.meshes.size(), 1u);
+  ASSERT_EQ(model.meshes[0].primitives.size(), 1u);
+  const tinygltf::Primitive& prim = model.meshes[0].primitives[0];
+  for (const char* name : {"POSITION", "NORMAL", "_CHART"}) ASSERT_EQ(prim.attributes.count(name), 1u) << name;
+  const std::vector<uint32_t> samples = usedSamples(image);
+  const tinygltf::Accessor& pos = model.accessors[size_t(prim.attributes.at("POSITION"))];
+  EXPECT_EQ(pos.count, samples.size());
+  EXPECT_EQ(pos.minValues.size(), 3u);
+  EXPECT_EQ(model.accessors[size_t(prim.indices)].count, reconstruct(image).triangles.size() * 3);
+  const tinygltf::Accessor& chart = model.accessors[size_t(prim.attributes.at("_CHART"))];
+  const tinygltf::BufferView& view = model.bufferViews[size_t(chart.bufferView)];
+  const float* c = reinterpret_cast<const float*>(model.buffers[size_t(view.buffer)].data.data() + view.byteOffset + chart.byteOffset);
+  for (size_t k = 0; k < samples.size(); ++k) EXPECT_EQ(c[k], float(image.chart[samples[k]]));
+}
+
+TEST(Export, GltfAndGlbCarryPositionNormalAndChart) {
+  const GeometryImage image = exportTestImage();
+  ASSERT_TRUE(exportReconstruction(image, outputPath("export.gltf")).ok());
+  ASSERT_TRUE(exportReconstruction(image, outputPath("export.glb")).ok());
+  checkGltf(outputPath("export.gltf"), false, image);
+  checkGltf(outputPath("export.glb"), true, image);
+  // The .gltf is self-contained: no external buffer file.
+  const std::vector<char> bytes = readBytes(outputPath("export.gltf"));
+  EXPECT_NE(std::string(bytes.begin(), bytes.end()).find("data:application/octet-stream;base64,"), std::string::npos);
+}
+
+TEST(Export, RejectsUnknownFormatEmptyImageAndMissingDirectory) {
+  const GeometryImage image = syntheticSphere(3);
+  Status s = exportReconstruction(image, outputPath("export.stl"));
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, ErrorCode::BadUsage);
+  GeometryImage empty = makeGeometryImage(4, 4);
+  s = exportReconstruction(empty, outputPath("empty.ply"));
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, ErrorCode::BadInput);
+  EXPECT_FALSE(fs::exists(outputPath("empty.ply")));
+  s = exportReconstruction(image, outputPath("no/such/dir/x.glb"));
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, ErrorCode::Io);
+  EXPECT_TRUE(isExportPath("A.GLB"));
+  EXPECT_FALSE(isExportPath("a.exr"));
+}
+
+// The Khronos glTF validator (npm package gltf-validator), installed into the build tree on first use.
+// Skipped when node or npm is missing, or the package cannot be installed (no network).
+TEST(Export, GltfPassesKhronosValidator) {
+  if (std::system("node --version > /dev/null 2>&1") != 0 || std::system("npm --version > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "node/npm not available";
+  const fs::path prefix = fs::path(MCGIM_TEST_OUTPUT_DIR).parent_path() / "gltf-validator";
+  if (!fs::exists(prefix / "node_modules" / "gltf-validator")) {
+    fs::create_directories(prefix);
+    const std::string install = "npm install --silent --no-audit --no-fund --prefix '" + prefix.string() +
+                                "' gltf-validator > '" + (prefix / "install.log").string() + "' 2>&1";
+    if (std::system(install.c_str()) != 0) GTEST_SKIP() << "npm install gltf-validator failed (offline?)";
+  }
+  const fs::path script = prefix / "validate.js";
+  std::ofstream(script) << R"JS(
+const validator = require('gltf-validator');
+const fs = require('fs');
+const path = process.argv[2];
+validator.validateBytes(new Uint8Array(fs.readFileSync(path)), {maxIssues: 100})
+  .then((report) => {
+    const i = report.issues;
+    console.log(`${path}: ${i.numErrors} errors, ${i.numWarnings} warnings, ${i.numInfos} infos`);
+    for (const m of i.messages) console.log(`  ${m.severity} ${m.code} ${m.message} ${m.pointer || ''}`);
+    process.exit(i.numErrors === 0 && i.numWarnings === 0 ? 0 : 1);
+  })
+  .catch((e) => { console.error(e); process.exit(2); });
+)JS";
+  for (const GeometryImage& image : {exportTestImage(), syntheticHeightField(17), syntheticTorus(9, 7, 2)}) {
+    for (const char* ext : {".gltf", ".glb"}) {
+      const std::string path = outputPath(std::string("validate") + ext);
+      ASSERT_TRUE(exportReconstruction(image, path).ok());
+      const std::string log = outputPath("validate.log");
+      const std::string cmd = "cd '" + prefix.string() + "' && node validate.js '" + path + "' > '" + log + "' 2>&1";
+      const int rc = std::system(cmd.c_str());
+      const std::vector<char> out = readBytes(log);
+      EXPECT_EQ(rc, 0) << image.source << ext << "\n" << std::string(out.begin(), out.end());
     }
   }
 }
