@@ -148,7 +148,24 @@ ClosestPoint closestPointOnTriangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
     r.distance2 = length2(p - r.point);
     return r;
   };
-  Vec3 ab = b - a, ac = c - a, ap = p - a;
+  Vec3 ab = b - a, ac = c - a;
+  // Degenerate (sin² of the angle at a below 1e-24, or a zero edge): the nearest of the three edges; the
+  // Voronoi-region test below needs a proper triangle.
+  if (!(length2(cross(ab, ac)) > 1e-24 * length2(ab) * length2(ac))) {
+    auto onSegment = [&](Vec3 s, Vec3 t) {
+      Vec3 st = t - s;
+      double l2 = length2(st);
+      return l2 > 0 ? std::clamp(dot(p - s, st) / l2, 0.0, 1.0) : 0.0;
+    };
+    double t_ab = onSegment(a, b), t_ac = onSegment(a, c), t_bc = onSegment(b, c);
+    ClosestPoint best = done(t_ab, 0);
+    ClosestPoint other = done(0, t_ac);
+    if (other.distance2 < best.distance2) best = other;
+    other = done(1 - t_bc, t_bc);
+    if (other.distance2 < best.distance2) best = other;
+    return best;
+  }
+  Vec3 ap = p - a;
   double d1 = dot(ab, ap), d2 = dot(ac, ap);
   if (d1 <= 0 && d2 <= 0) return done(0, 0);
   Vec3 bp = p - b;
@@ -167,20 +184,7 @@ ClosestPoint closestPointOnTriangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
     return done(1 - w, w);
   }
   double sum = va + vb + vc;
-  if (sum > 0) return done(vb / sum, vc / sum);
-  // Degenerate (collinear) triangle: the nearest of its three edges.
-  auto onSegment = [&](Vec3 s, Vec3 t) {
-    Vec3 st = t - s;
-    double l2 = length2(st);
-    return l2 > 0 ? std::clamp(dot(p - s, st) / l2, 0.0, 1.0) : 0.0;
-  };
-  double t_ab = onSegment(a, b), t_ac = onSegment(a, c), t_bc = onSegment(b, c);
-  ClosestPoint best = done(t_ab, 0);
-  ClosestPoint other = done(0, t_ac);
-  if (other.distance2 < best.distance2) best = other;
-  other = done(1 - t_bc, t_bc);
-  if (other.distance2 < best.distance2) best = other;
-  return best;
+  return done(vb / sum, vc / sum);
 }
 
 Bvh buildBvh(const std::vector<Vec3>& positions, const std::vector<Face>& faces, const BvhOptions& options) {

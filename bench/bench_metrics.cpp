@@ -1,0 +1,59 @@
+// Surface metrics on the horse (97K faces): BVH build, and compareSurfaces against itself with 1M
+// area-uniform samples each way (issue 2 target: under 5 s on the 2-core machine).
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+
+#include "bvh.h"
+#include "metrics.h"
+
+namespace {
+
+const mcgim::Mesh& horse() {
+  static mcgim::Mesh mesh = [] {
+    auto m = mcgim::loadMesh(std::string(MCGIM_ASSETS_DIR) + "/horse.ply");
+    if (!m) {
+      std::fprintf(stderr, "%s\n", m.error().message.c_str());
+      std::exit(1);
+    }
+    return std::move(m).value();
+  }();
+  return mesh;
+}
+
+void BM_BvhBuildHorse(benchmark::State& state) {
+  const mcgim::Mesh& m = horse();
+  for (auto _ : state) benchmark::DoNotOptimize(mcgim::buildBvh(m.positions, m.faces));
+}
+BENCHMARK(BM_BvhBuildHorse)->Unit(benchmark::kMillisecond);
+
+void BM_CompareHorseWithItself1M(benchmark::State& state) {
+  const mcgim::Mesh& m = horse();
+  mcgim::CompareOptions o;
+  o.samples = size_t(state.range(0));
+  for (auto _ : state) {
+    mcgim::DistanceReport r = mcgim::compareSurfaces(m, {}, m, {}, o);
+    benchmark::DoNotOptimize(r.geometry_psnr);
+  }
+  state.counters["queries_per_s"] =
+      benchmark::Counter(double(2 * o.samples) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_CompareHorseWithItself1M)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A slightly moved copy: queries no longer land exactly on the surface.
+void BM_CompareHorseWithMovedCopy1M(benchmark::State& state) {
+  const mcgim::Mesh& m = horse();
+  mcgim::Mesh moved = m;
+  std::vector<mcgim::Vec3> n = mcgim::vertexNormals(m);
+  double diag = mcgim::measureMesh(m).bbox.diagonal();
+  for (size_t v = 0; v < moved.positions.size(); ++v)
+    moved.positions[v] += n[v] * (1e-4 * diag * double(int(v % 7) - 3) / 3.0);
+  mcgim::CompareOptions o;
+  for (auto _ : state) {
+    mcgim::DistanceReport r = mcgim::compareSurfaces(m, {}, moved, {}, o);
+    benchmark::DoNotOptimize(r.geometry_psnr);
+  }
+}
+BENCHMARK(BM_CompareHorseWithMovedCopy1M)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace

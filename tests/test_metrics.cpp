@@ -1,0 +1,311 @@
+// Closest-point BVH and surface metrics (§5 PSNR): exactness against brute force and an independent
+// Metro-style measurement (stratified sampling, uniform-grid search, a different point–triangle distance).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "bvh.h"
+#include "metrics.h"
+#include "procedural.h"
+
+namespace mcgim {
+namespace {
+
+double uniform01(std::mt19937_64& rng) { return double(rng() >> 11) * 0x1.0p-53; }
+
+Box3 boundsOf(const Mesh& m) {
+  Box3 b;
+  for (Vec3 p : m.positions) b.add(p);
+  return b;
+}
+
+// Point–segment and point–triangle distances built differently from closestPointOnTriangle: project on the
+// plane, keep the projection when its barycentrics are all non-negative, else the nearest edge point.
+double segmentDistance2(Vec3 p, Vec3 a, Vec3 b) {
+  Vec3 ab = b - a;
+  double l2 = length2(ab);
+  double t = l2 > 0 ? std::clamp(dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+  return length2(p - (a + ab * t));
+}
+double triangleDistance2(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
+  Vec3 n = cross(b - a, c - a);
+  double n2 = length2(n);
+  if (n2 > 0) {
+    double h = dot(p - a, n) / n2;
+    Vec3 q = p - n * h;
+    double wa = dot(cross(c - b, q - b), n), wb = dot(cross(a - c, q - c), n), wc = dot(cross(b - a, q - a), n);
+    if (wa >= 0 && wb >= 0 && wc >= 0) return h * h * n2;
+  }
+  return std::min({segmentDistance2(p, a, b), segmentDistance2(p, b, c), segmentDistance2(p, c, a)});
+}
+
+double bruteForceDistance2(const Mesh& m, Vec3 p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Face& f : m.faces)
+    best = std::min(best, triangleDistance2(p, m.positions[f[0]], m.positions[f[1]], m.positions[f[2]]));
+  return best;
+}
+
+// A randomly jittered icosphere: irregular triangles of mixed sizes and orientations.
+Mesh jitteredSphere(int subdivisions, double amount, uint64_t seed) {
+  Mesh m = makeIcosphere(subdivisions);
+  std::mt19937_64 rng(seed);
+  for (Vec3& p : m.positions) p = p * (1 + amount * (2 * uniform01(rng) - 1));
+  return m;
+}
+
+// Independent Metro-style one-sided RMS distance: every face split into k² similar sub-triangles (k from
+// its area, ~`target` samples in all), each integrated by the edge-midpoint rule (exact for quadratics,
+// as d² is where the distance is linear across a face); distances found in a uniform grid of triangle
+// buckets, searched in growing cubes of cells until the cube bounds the best.
+class GridDistance {
+ public:
+  explicit GridDistance(const Mesh& m) : mesh_(m) {
+    box_ = boundsOf(m);
+    double area = 0;
+    for (const Face& f : m.faces)
+      area += 0.5 * length(cross(m.positions[f[1]] - m.positions[f[0]], m.positions[f[2]] - m.positions[f[0]]));
+    cell_ = 2 * std::sqrt(area / double(m.faces.size()));
+    for (int k = 0; k < 3; ++k) dims_[k] = std::max(1, int(std::ceil(box_.extent()[k] / cell_)));
+    cells_.resize(size_t(dims_[0]) * dims_[1] * dims_[2]);
+    for (uint32_t f = 0; f < m.faces.size(); ++f) {
+      Box3 b;
+      for (uint32_t v : m.faces[f]) b.add(m.positions[v]);
+      std::array<int, 3> lo = cellOf(b.lo), hi = cellOf(b.hi);
+      for (int z = lo[2]; z <= hi[2]; ++z)
+        for (int y = lo[1]; y <= hi[1]; ++y)
+          for (int x = lo[0]; x <= hi[0]; ++x) cells_[flat(x, y, z)].push_back(f);
+    }
+  }
+  double distance2(Vec3 p) const {
+    std::array<int, 3> c = cellOf(p);
+    double best = std::numeric_limits<double>::infinity();
+    int max_r = std::max({dims_[0], dims_[1], dims_[2]});
+    for (int r = 0; r <= max_r; ++r) {
+      for (int z = c[2] - r; z <= c[2] + r; ++z)
+        for (int y = c[1] - r; y <= c[1] + r; ++y)
+          for (int x = c[0] - r; x <= c[0] + r; ++x) {
+            if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r) continue;
+            if (x < 0 || y < 0 || z < 0 || x >= dims_[0] || y >= dims_[1] || z >= dims_[2]) continue;
+            for (uint32_t f : cells_[flat(x, y, z)]) {
+              const Face& F = mesh_.faces[f];
+              best = std::min(best, triangleDistance2(p, mesh_.positions[F[0]], mesh_.positions[F[1]],
+                                                      mesh_.positions[F[2]]));
+            }
+          }
+      // Everything outside the cube of radius r lies at least r cells away from p's cell boundary.
+      double reach = r * cell_;
+      if (best <= reach * reach) break;
+    }
+    return best;
+  }
+
+ private:
+  std::array<int, 3> cellOf(Vec3 p) const {
+    std::array<int, 3> c;
+    for (int k = 0; k < 3; ++k) c[k] = std::clamp(int((p[k] - box_.lo[k]) / cell_), 0, dims_[k] - 1);
+    return c;
+  }
+  size_t flat(int x, int y, int z) const { return (size_t(z) * dims_[1] + y) * dims_[0] + x; }
+  const Mesh& mesh_;
+  Box3 box_;
+  double cell_ = 1;
+  std::array<int, 3> dims_{};
+  std::vector<std::vector<uint32_t>> cells_;
+};
+
+double metroRms(const Mesh& from, const Mesh& to, size_t target) {
+  GridDistance grid(to);
+  double area = 0;
+  std::vector<double> face_area(from.faces.size());
+  for (size_t f = 0; f < from.faces.size(); ++f) {
+    const Face& F = from.faces[f];
+    face_area[f] = 0.5 * length(cross(from.positions[F[1]] - from.positions[F[0]],
+                                      from.positions[F[2]] - from.positions[F[0]]));
+    area += face_area[f];
+  }
+  std::vector<double> sums(from.faces.size(), 0.0);
+  parallelChunks(from.faces.size(), 1024, 0, [&](size_t begin, size_t end) {
+    for (size_t f = begin; f < end; ++f) {
+      const Face& F = from.faces[f];
+      Vec3 a = from.positions[F[0]], b = from.positions[F[1]], c = from.positions[F[2]];
+      int k = std::max(1, int(std::lround(std::sqrt(double(target) * face_area[f] / (3 * area)))));
+      double w = face_area[f] / double(3 * k * k), sum = 0;
+      auto at = [&](double u, double v) { return grid.distance2(a * (1 - u - v) + b * u + c * v); };
+      // Sub-triangles of the k×k split in barycentric units of 1/k: upward (i,j),(i+1,j),(i,j+1) for
+      // i + j < k, downward (i+1,j),(i,j+1),(i+1,j+1) for i + j < k − 1; weight 1/3 at each edge midpoint.
+      for (int i = 0; i < k; ++i)
+        for (int j = 0; i + j < k; ++j) {
+          double u = double(i) / k, v = double(j) / k, h = 0.5 / k;
+          sum += w * (at(u + h, v) + at(u, v + h) + at(u + h, v + h));
+          if (i + j < k - 1) sum += w * (at(u + 2 * h, v + h) + at(u + h, v + 2 * h) + at(u + h, v + h));
+        }
+      sums[f] = sum;
+    }
+  });
+  double total = 0;
+  for (double s : sums) total += s;
+  return std::sqrt(total / area);
+}
+
+TEST(Bvh, ClosestPointOnTriangleMatchesIndependentFormula) {
+  std::mt19937_64 rng(7);
+  for (int t = 0; t < 20000; ++t) {
+    Vec3 v[4];
+    for (Vec3& p : v) p = {2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1};
+    if (t % 10 == 0) v[2] = v[0] + (v[1] - v[0]) * uniform01(rng);  // collinear
+    if (t % 10 == 1) v[1] = v[0];                                    // two corners coincide
+    ClosestPoint cp = closestPointOnTriangle(v[3], v[0], v[1], v[2]);
+    double expected = triangleDistance2(v[3], v[0], v[1], v[2]);
+    ASSERT_NEAR(cp.distance2, expected, 1e-12 * (1 + expected)) << "case " << t;
+    ASSERT_GE(cp.u, 0);
+    ASSERT_GE(cp.v, 0);
+    ASSERT_LE(cp.u + cp.v, 1 + 1e-15);
+    Vec3 q = v[0] * (1 - cp.u - cp.v) + v[1] * cp.u + v[2] * cp.v;
+    ASSERT_NEAR(length2(v[3] - q), cp.distance2, 1e-12 * (1 + expected));
+  }
+}
+
+TEST(Bvh, ClosestPointEqualsBruteForceOnRandomQueries) {
+  Mesh m = jitteredSphere(4, 0.2, 3);  // 5,120 irregular faces
+  Bvh bvh = buildBvh(m.positions, m.faces);
+  double diag = boundsOf(m).diagonal();
+  std::mt19937_64 rng(11);
+  std::vector<Vec3> queries;
+  for (int i = 0; i < 3000; ++i) {
+    // Near the surface, inside, and far outside.
+    double r = i % 3 == 0 ? 1 + 0.02 * (2 * uniform01(rng) - 1) : (i % 3 == 1 ? 0.5 * uniform01(rng) : 3.0);
+    Vec3 d = normalize({2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1});
+    queries.push_back(d * r);
+  }
+  std::vector<ClosestPoint> got = closestPoints(bvh, queries, 2);
+  for (size_t i = 0; i < queries.size(); ++i) {
+    double expected = bruteForceDistance2(m, queries[i]);
+    ASSERT_NEAR(got[i].distance2, expected, 1e-12 * diag * diag) << "query " << i;
+    const Face& f = m.faces[got[i].face];
+    Vec3 q = m.positions[f[0]] * (1 - got[i].u - got[i].v) + m.positions[f[1]] * got[i].u +
+             m.positions[f[2]] * got[i].v;
+    ASSERT_NEAR(length(q - got[i].point), 0, 1e-12 * diag);
+    // A hint, even a far one, changes nothing but speed.
+    ClosestPoint hinted = closestPointHinted(bvh, queries[i], uint32_t(i % m.faces.size()));
+    ASSERT_EQ(hinted.distance2, got[i].distance2);
+  }
+}
+
+TEST(Bvh, EmptySoupFindsNothing) {
+  Bvh bvh = buildBvh({}, {});
+  EXPECT_TRUE(bvh.empty());
+  EXPECT_EQ(closestPoint(bvh, {0, 0, 0}).face, Topology::kNone);
+}
+
+TEST(Bvh, TrianglesWithIdenticalCentroidsStillBuild) {
+  // Many coincident triangles force the median fallback of the SAH build.
+  Mesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  for (int i = 0; i < 100; ++i) m.faces.push_back({0, 1, 2});
+  Bvh bvh = buildBvh(m.positions, m.faces);
+  ClosestPoint cp = closestPoint(bvh, {0.25, 0.25, 2});
+  EXPECT_NEAR(cp.distance2, 4, 1e-12);
+}
+
+TEST(Metrics, SurfaceAgainstItselfHasInfinitePsnr) {
+  Mesh m = jitteredSphere(4, 0.1, 5);
+  CompareOptions o;
+  o.samples = 100000;
+  DistanceReport r = compareSurfaces(m, {}, m, {}, o);
+  EXPECT_EQ(r.samples, o.samples);
+  EXPECT_EQ(r.rms_ref_to_approx, 0);
+  EXPECT_EQ(r.rms_approx_to_ref, 0);
+  EXPECT_EQ(r.max_ref_to_approx, 0);
+  EXPECT_TRUE(std::isinf(r.geometry_psnr) && r.geometry_psnr > 0);
+  EXPECT_TRUE(std::isinf(r.normal_psnr) && r.normal_psnr > 0);
+}
+
+TEST(Metrics, SphereAgainstScaledSphereMatchesAnalyticDistance) {
+  // Level 5: faces lie within 1 - cos(edge/√3) ≈ 2e-4 of the unit sphere, so every distance is (s−1)·r
+  // to within ~3e-4 relative; we allow 0.5%.
+  Mesh sphere = makeIcosphere(5);
+  for (double s : {1.01, 0.995}) {
+    Mesh scaled = sphere;
+    for (Vec3& p : scaled.positions) p = p * s;
+    CompareOptions o;
+    o.samples = 200000;
+    DistanceReport r = compareSurfaces(sphere, {}, scaled, {}, o);
+    double expected = std::abs(s - 1);
+    EXPECT_NEAR(r.rms_ref_to_approx, expected, 0.005 * expected) << s;
+    EXPECT_NEAR(r.rms_approx_to_ref, expected, 0.005 * expected) << s;
+    EXPECT_NEAR(r.max_ref_to_approx, expected, 0.005 * expected) << s;
+    EXPECT_NEAR(r.geometry_psnr, 20 * std::log10(r.diagonal / expected), 0.05) << s;
+    EXPECT_NEAR(r.diagonal, boundsOf(sphere).diagonal(), 1e-12);
+  }
+}
+
+TEST(Metrics, DeterministicForSeedAndSensitiveToIt) {
+  Mesh a = jitteredSphere(3, 0.05, 1), b = jitteredSphere(3, 0.05, 2);
+  CompareOptions o;
+  o.samples = 50000;
+  DistanceReport r1 = compareSurfaces(a, {}, b, {}, o), r2 = compareSurfaces(a, {}, b, {}, o);
+  EXPECT_EQ(r1.rms_ref_to_approx, r2.rms_ref_to_approx);
+  EXPECT_EQ(r1.normal_rms_approx_to_ref, r2.normal_rms_approx_to_ref);
+  o.seed = 2;
+  DistanceReport r3 = compareSurfaces(a, {}, b, {}, o);
+  EXPECT_NE(r1.rms_ref_to_approx, r3.rms_ref_to_approx);
+  EXPECT_NEAR(r1.geometry_psnr, r3.geometry_psnr, 0.1);  // a different seed, the same measurement
+}
+
+TEST(Metrics, SurfaceWithoutAreaGivesNaN) {
+  Mesh m = makeIcosphere(1), empty;
+  DistanceReport r = compareSurfaces(m, {}, empty, {}, {});
+  EXPECT_EQ(r.samples, 0u);
+  EXPECT_TRUE(std::isnan(r.geometry_psnr));
+}
+
+TEST(Metrics, SamplesAreAreaUniform) {
+  // Two triangles, one 3× the area of the other: the share of samples follows the area.
+  Mesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {3, 0, 0}, {0, 0, 1}};
+  m.faces = {{0, 1, 2}, {0, 3, 4}};  // areas 0.5 and 1.5
+  std::vector<SurfacePoint> pts = sampleSurface(m, areaTable(m), 200000, 9);
+  size_t first = size_t(std::count_if(pts.begin(), pts.end(), [](const SurfacePoint& p) { return p.face == 0; }));
+  EXPECT_NEAR(double(first) / double(pts.size()), 0.25, 0.005);
+  // Uniform within the triangle: the mean is the centroid.
+  double mu = 0, mv = 0;
+  for (const SurfacePoint& p : pts) {
+    mu += p.u;
+    mv += p.v;
+  }
+  EXPECT_NEAR(mu / double(pts.size()), 1.0 / 3, 0.005);
+  EXPECT_NEAR(mv / double(pts.size()), 1.0 / 3, 0.005);
+}
+
+// The horse with every vertex moved along its normal by a known uniform random amount in ±a: the BVH
+// figures (1M samples each way) match the independent Metro-style measurement within 0.3 dB.
+TEST(Metrics, PerturbedHorseMatchesIndependentMetroMeasurement) {
+  Result<Mesh> loaded = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/horse.ply");
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  const Mesh& horse = *loaded;
+  double diag = boundsOf(horse).diagonal();
+  std::vector<Vec3> normals = vertexNormals(horse);
+  Mesh moved = horse;
+  std::mt19937_64 rng(21);
+  double a = 2e-4 * diag;
+  for (size_t v = 0; v < moved.positions.size(); ++v)
+    moved.positions[v] += normals[v] * (a * (2 * uniform01(rng) - 1));
+  DistanceReport r = compareSurfaces(horse, {}, moved, {}, {});
+  EXPECT_EQ(r.samples, 1000000u);
+  double metro_ab = metroRms(horse, moved, 300000), metro_ba = metroRms(moved, horse, 300000);
+  double metro_psnr = 20 * std::log10(diag / std::max(metro_ab, metro_ba));
+  EXPECT_NEAR(r.geometry_psnr, metro_psnr, 0.3);
+  EXPECT_NEAR(20 * std::log10(r.rms_ref_to_approx / metro_ab), 0, 0.3);
+  EXPECT_NEAR(20 * std::log10(r.rms_approx_to_ref / metro_ba), 0, 0.3);
+  // Sanity: vertex offsets uniform in ±a have RMS a/√3, and the surface RMS cannot exceed it by much.
+  EXPECT_GT(r.rms_ref_to_approx, 0.1 * a);
+  EXPECT_LT(r.rms_ref_to_approx, a);
+  EXPECT_LE(r.max_ref_to_approx, a * (1 + 1e-9));
+  std::printf("perturbed horse: BVH %.3f dB (rms %.4g / %.4g), Metro-style %.3f dB (rms %.4g / %.4g)\n",
+              r.geometry_psnr, r.rms_ref_to_approx, r.rms_approx_to_ref, metro_psnr, metro_ab, metro_ba);
+}
+
+}  // namespace
+}  // namespace mcgim
