@@ -1,1 +1,616 @@
-// placeholder: not yet implemented
+// §4.3 Chart packing (Sander, Wood, Gortler, Snyder, Hoppe 2003), extending the "Tetris" packing of
+// Lévy, Petitjean, Ray, Maillot 2002: 16 orientations per chart, an arbitrary rectangle under a sample
+// budget, and the chart scale walked down in 1% steps from 100% packing efficiency until a packing fits.
+//
+// Coordinates of the packer: the image is padded by the gutter g on every side (padded = image + g), so a
+// chart's footprint dilated by g (box radius g) may hang over the image border but its defined samples
+// may not. The horizon holds, per padded column, one past the highest defined sample of the charts packed
+// so far; a chart goes where its dilated lower envelope rests on or above the horizon, which keeps every
+// pair of charts at Chebyshev distance > g, so with g >= 1 no 2×2 quad holds samples of two charts.
+#include "pack.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cstring>
+#include <numeric>
+#include <thread>
+
+#include "sample.h"
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wsign-compare"
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wpedantic"
+#pragma GCC diagnostic ignored "-Wshadow=local"
+#pragma GCC diagnostic ignored "-Wconversion"
+#pragma GCC diagnostic ignored "-Wimplicit-fallthrough"
+#endif
+#define STB_IMAGE_WRITE_STATIC  // file-local symbols: other stages may embed their own copy
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb/stb_image_write.h>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
+namespace mcgim {
+namespace {
+
+// Lower envelope of a dilated column with no sample: never the column that lifts a chart.
+constexpr int kEmptyColumn = 1 << 29;
+// Consecutive failed heights after which the height refinement of one width stops.
+constexpr int kRefineFailures = 2;
+// The walk gives up when the footprints' area bound has not decreased for this many scales (the charts
+// have reached the smallest discrete shapes rasterization makes), or below this fraction of the start scale.
+constexpr int kStagnantScales = 25;
+constexpr double kMinScaleFraction = 1e-3;
+// Budget retries (×1.25 each) when re-checking the budget reported by a failed walk.
+constexpr int kBudgetChecks = 4;
+
+template <class F>
+void parallelFor(size_t n, int threads, F&& f) {
+  int workers = std::max(1, std::min<int>(threads, int(n)));
+  if (workers <= 1) {
+    for (size_t i = 0; i < n; ++i) f(i);
+    return;
+  }
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1)) f(i);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < workers; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+}
+
+// A footprint prepared for the packer: dilated by the gutter and profiled per dilated column.
+struct Shape {
+  int w = 0, h = 0;            // raw box
+  int dw = 0, dh = 0;          // dilated box: raw box + 2g per axis; raw (0,0) sits at dilated (g,g)
+  std::vector<int> bottom;     // per dilated column: lowest dilated row, kEmptyColumn when none
+  std::vector<int> raw_top;    // per dilated column: 1 + highest raw row (dilated rows), -1 when none
+  std::vector<int> empty;      // dilated columns g..g+w−1 (the raw box) without a raw sample
+  long long bottom_sum = 0;    // over the raw box's nonempty columns
+  int nonempty = 0;
+  long long holes = 0;         // in those columns: undefined dilated samples between the lower and upper envelopes
+  size_t ur_area = 0;          // |raw ⊕ [0,g]²|: disjoint between charts, inside (W+g)×(H+g)
+  size_t defined = 0;
+  int x0 = 0, y0 = 0;
+};
+
+// Box dilation of a w×h mask by [−a, b] on both axes into a (w+a+b)×(h+a+b) mask.
+std::vector<uint8_t> dilate(const std::vector<uint8_t>& mask, int w, int h, int a, int b) {
+  const int ow = w + a + b, oh = h + a + b;
+  std::vector<uint8_t> rows(size_t(ow) * size_t(h), 0), out(size_t(ow) * size_t(oh), 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (mask[size_t(y) * w + x])
+        for (int i = 0; i <= a + b; ++i) rows[size_t(y) * ow + x + i] = 1;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < ow; ++x)
+      if (rows[size_t(y) * ow + x])
+        for (int j = 0; j <= a + b; ++j) out[size_t(y + j) * ow + x] = 1;
+  return out;
+}
+
+Shape prepareShape(const Footprint& f, int g) {
+  Shape s;
+  s.w = f.width;
+  s.h = f.height;
+  s.dw = f.width + 2 * g;
+  s.dh = f.height + 2 * g;
+  s.defined = f.defined;
+  s.x0 = f.x0;
+  s.y0 = f.y0;
+  if (f.defined == 0) return s;
+  std::vector<uint8_t> d = dilate(f.mask, f.width, f.height, g, g);
+  s.bottom.assign(size_t(s.dw), kEmptyColumn);
+  s.raw_top.assign(size_t(s.dw), -1);
+  for (int c = 0; c < s.dw; ++c) {
+    int lo = -1, hi = -1, count = 0;
+    for (int y = 0; y < s.dh; ++y)
+      if (d[size_t(y) * s.dw + c]) {
+        if (lo < 0) lo = y;
+        hi = y;
+        ++count;
+      }
+    if (lo >= 0) s.bottom[size_t(c)] = lo;
+    const int r = c - g;
+    if (r < 0 || r >= f.width) continue;
+    for (int y = f.height - 1; y >= 0; --y)
+      if (f.mask[size_t(y) * f.width + r]) {
+        s.raw_top[size_t(c)] = y + g + 1;
+        break;
+      }
+    // Waste is counted under the chart's own columns: gutter columns may hang over the image border.
+    if (s.raw_top[size_t(c)] < 0) {
+      s.empty.push_back(c);
+      continue;
+    }
+    s.bottom_sum += lo;
+    ++s.nonempty;
+    s.holes += (hi - lo + 1) - count;
+  }
+  std::vector<uint8_t> ur = dilate(f.mask, f.width, f.height, 0, g);
+  s.ur_area = size_t(std::count(ur.begin(), ur.end(), uint8_t(1)));
+  return s;
+}
+
+// All charts' shapes at one scale, shapes[chart * orientations + k], with the insertion order.
+struct ShapeSet {
+  std::vector<Shape> shapes;
+  int orientations = 1;
+  int gutter = 1;
+  size_t charts = 0;
+  std::vector<uint32_t> order;       // largest first
+  std::vector<size_t> min_ur;        // per chart: min over orientations of ur_area
+  std::vector<size_t> remaining_ur;  // per insertion step i: sum of min_ur over order[i..]
+  int min_width = 0, min_height = 0; // no rectangle narrower/lower holds every chart in some orientation
+};
+
+ShapeSet prepareShapes(const std::vector<Footprint>& footprints, int orientations, int gutter, int threads) {
+  ShapeSet set;
+  set.orientations = orientations;
+  set.gutter = gutter;
+  set.charts = footprints.size() / size_t(orientations);
+  set.shapes.resize(footprints.size());
+  parallelFor(footprints.size(), threads, [&](size_t i) { set.shapes[i] = prepareShape(footprints[i], gutter); });
+  set.order.resize(set.charts);
+  std::iota(set.order.begin(), set.order.end(), 0u);
+  std::stable_sort(set.order.begin(), set.order.end(), [&](uint32_t a, uint32_t b) {
+    return set.shapes[size_t(a) * orientations].defined > set.shapes[size_t(b) * orientations].defined;
+  });
+  set.min_ur.assign(set.charts, 0);
+  for (size_t c = 0; c < set.charts; ++c) {
+    size_t m = SIZE_MAX;
+    int mw = INT32_MAX, mh = INT32_MAX;
+    for (int k = 0; k < orientations; ++k) {
+      const Shape& s = set.shapes[c * orientations + size_t(k)];
+      m = std::min(m, s.ur_area);
+      if (s.defined > 0) {
+        mw = std::min(mw, s.w);
+        mh = std::min(mh, s.h);
+      }
+    }
+    set.min_ur[c] = m;
+    if (mw != INT32_MAX) {
+      set.min_width = std::max(set.min_width, mw);
+      set.min_height = std::max(set.min_height, mh);
+    }
+  }
+  set.remaining_ur.assign(set.charts + 1, 0);
+  for (size_t i = set.charts; i-- > 0;) set.remaining_ur[i] = set.remaining_ur[i + 1] + set.min_ur[set.order[i]];
+  return set;
+}
+
+struct RunResult {
+  bool fits = false;
+  int used_w = 0, used_h = 0;  // extent of the defined samples in the image
+  std::vector<ChartPlacement> placements;
+  size_t defined = 0;
+};
+
+// Upper bound on the ur-dilated area still available above the horizon (see Shape::ur_area).
+size_t freeArea(const std::vector<int>& horizon, int width, int height, int g) {
+  const int wp = width + 2 * g;
+  std::vector<int> lo(size_t(wp), INT32_MAX);
+  for (int x = g; x < width + g; ++x) {
+    int m = 0;
+    for (int i = -g; i <= g; ++i) m = std::max(m, horizon[size_t(x + i)]);
+    lo[size_t(x)] = g + m;
+  }
+  size_t total = 0;
+  for (int xp = g; xp < wp; ++xp) {
+    int m = INT32_MAX;
+    for (int x = std::max(g, xp - g); x <= std::min(width + g - 1, xp); ++x) m = std::min(m, lo[size_t(x)]);
+    if (m != INT32_MAX && height + 2 * g > m) total += size_t(height + 2 * g - m);
+  }
+  return total;
+}
+
+// One Tetris run into width×height. Gives up (fits = false) when a chart has no place, when the charts
+// left cannot fit in the space above the horizon, or when the used extent's area exceeds area_cap.
+RunResult runTetris(const ShapeSet& set, int width, int height, size_t area_cap) {
+  RunResult r;
+  const int g = set.gutter, K = set.orientations;
+  const int wp = width + 2 * g, hp = height + 2 * g;
+  std::vector<int> horizon(size_t(wp), 0);
+  std::vector<long long> prefix(size_t(wp) + 1, 0);
+  r.placements.assign(set.charts, ChartPlacement{});
+  for (size_t step = 0; step < set.charts; ++step) {
+    if (set.remaining_ur[step] > freeArea(horizon, width, height, g)) return r;
+    const uint32_t chart = set.order[step];
+    long long best_waste = std::numeric_limits<long long>::max();
+    int best_top = INT32_MAX, best_k = -1, best_x = 0, best_y = 0;
+    if (set.shapes[size_t(chart) * K].defined == 0) {
+      r.placements[chart] = ChartPlacement{0, 0, 0, 0};
+      continue;
+    }
+    for (int k = 0; k < K; ++k) {
+      const Shape& s = set.shapes[size_t(chart) * K + size_t(k)];
+      if (s.dw > wp || s.dh > hp) continue;
+      const int* bottom = s.bottom.data();
+      const int dw = s.dw;
+      for (int x = 0; x + dw <= wp; ++x) {
+        const int* h = horizon.data() + x;
+        int py = 0;
+        for (int c = 0; c < dw; ++c) py = std::max(py, h[c] - bottom[c]);
+        if (py + s.dh > hp) continue;
+        long long gap = (long long)s.nonempty * py + s.bottom_sum -
+                        (prefix[size_t(x + g + s.w)] - prefix[size_t(x + g)]);
+        for (int c : s.empty) gap += h[c];
+        const long long waste = gap + s.holes;
+        const int top = py + s.dh;
+        if (waste < best_waste || (waste == best_waste && top < best_top)) {
+          best_waste = waste;
+          best_top = top;
+          best_k = k;
+          best_x = x;
+          best_y = py;
+        }
+      }
+    }
+    if (best_k < 0) return r;
+    const Shape& s = set.shapes[size_t(chart) * K + size_t(best_k)];
+    for (int c = 0; c < s.dw; ++c)
+      if (s.raw_top[size_t(c)] >= 0) {
+        int& hz = horizon[size_t(best_x + c)];
+        assert(best_y + s.raw_top[size_t(c)] > hz);
+        hz = best_y + s.raw_top[size_t(c)];
+      }
+    for (int x = 0; x < wp; ++x) prefix[size_t(x) + 1] = prefix[size_t(x)] + horizon[size_t(x)];
+    // Raw (0,0) sits at padded (best_x + g, best_y + g), i.e. image (best_x, best_y).
+    r.placements[chart] = ChartPlacement{best_k, best_x - s.x0, best_y - s.y0, 0};
+    r.used_w = std::max(r.used_w, best_x + s.w);
+    r.used_h = std::max(r.used_h, best_y + s.h);
+    r.defined += s.defined;
+    if (size_t(r.used_w) * size_t(r.used_h) > area_cap) return r;
+  }
+  r.fits = true;
+  return r;
+}
+
+int heightHi(int width, size_t budget, double aspect) {
+  const double by_aspect = std::ceil(aspect * width) - 1;
+  const size_t by_budget = budget / size_t(width);
+  return int(std::min<double>(by_aspect, double(std::min<size_t>(by_budget, size_t(INT32_MAX)))));
+}
+int heightLo(int width, double aspect) { return int(std::floor(width / aspect)) + 1; }
+
+// The run's charts in the smallest rectangle inside width×height that keeps the aspect limit.
+Packing cropPacking(RunResult&& r, double aspect) {
+  Packing p;
+  p.width = std::max(1, r.used_w);
+  p.height = std::max(1, r.used_h);
+  if (p.width >= aspect * p.height) p.height = heightLo(p.width, aspect);
+  if (p.height >= aspect * p.width) p.width = heightLo(p.height, aspect);
+  p.placements = std::move(r.placements);
+  p.defined = r.defined;
+  return p;
+}
+
+size_t area(const Packing& p) { return size_t(p.width) * size_t(p.height); }
+// Smaller area, then squarer, then narrower.
+bool better(const Packing& a, const Packing& b) {
+  if (area(a) != area(b)) return area(a) < area(b);
+  const int da = std::abs(a.width - a.height), db = std::abs(b.width - b.height);
+  if (da != db) return da < db;
+  return a.width < b.width;
+}
+
+// §4.3 domain dimensions over prepared shapes. Widths are tried at their tallest allowed height; a width
+// whose smallest possible rectangle is larger than the best found so far cannot win and is skipped (a
+// strict test, so the result does not depend on the order the threads finish in).
+std::optional<Packing> sweepRectangles(const ShapeSet& set, const PackOptions& o, bool refine) {
+  const double a = o.max_aspect;
+  const size_t budget = o.budget;
+  const bool unbounded = budget == SIZE_MAX;
+  const size_t lb = set.remaining_ur.empty() ? 0 : set.remaining_ur[0];
+  const int g = o.gutter;
+  // A width no chart reaches across needs at least this many columns.
+  int w_first = std::max(1, set.min_width);
+  std::atomic<size_t> best_area{SIZE_MAX};
+  std::optional<Packing> best;
+  auto minimalArea = [&](int w) {
+    long long hl = std::max<long long>({heightLo(w, a), set.min_height,
+                                        (long long)((lb + size_t(w + g) - 1) / size_t(w + g)) - g});
+    return size_t(w) * size_t(std::max<long long>(hl, 1));
+  };
+  auto tryWidth = [&](int w) -> std::optional<Packing> {
+    const int hh = heightHi(w, budget, a);
+    if (hh < heightLo(w, a) || hh < set.min_height) return std::nullopt;
+    if ((size_t(w + g) * size_t(hh + g)) < lb) return std::nullopt;
+    if (minimalArea(w) > best_area.load()) return std::nullopt;
+    // With refinement a width's first run is not capped: its lower heights may still win.
+    RunResult r = runTetris(set, w, hh, refine ? SIZE_MAX : best_area.load());
+    if (!r.fits) return std::nullopt;
+    int used_h = r.used_h;
+    Packing p = cropPacking(std::move(r), a);
+    if (refine) {
+      int failures = 0;
+      for (int h = used_h - 1; h >= std::max(heightLo(w, a), set.min_height) && failures < kRefineFailures; --h) {
+        if (size_t(w + g) * size_t(h + g) < lb) break;
+        RunResult q = runTetris(set, w, h, area(p));
+        if (!q.fits) {
+          ++failures;
+          continue;
+        }
+        failures = 0;
+        h = q.used_h;
+        Packing c = cropPacking(std::move(q), a);
+        if (better(c, p)) p = std::move(c);
+      }
+    }
+    size_t cur = best_area.load();
+    while (area(p) < cur && !best_area.compare_exchange_weak(cur, area(p))) {
+    }
+    return p;
+  };
+  auto consider = [&](std::optional<Packing>& p) {
+    if (p && (!best || better(*p, *best))) best = std::move(p);
+  };
+  if (!unbounded) {
+    int w_last = w_first;
+    while (size_t(w_last + 1) * size_t(heightLo(w_last + 1, a)) <= budget) ++w_last;
+    if (w_last < w_first) return std::nullopt;
+    std::vector<std::optional<Packing>> results(size_t(w_last - w_first + 1));
+    parallelFor(results.size(), o.threads, [&](size_t i) { results[i] = tryWidth(w_first + int(i)); });
+    for (auto& r : results) consider(r);
+    return best;
+  }
+  // Unbounded: batches of widths until no wider rectangle can be smaller than the best.
+  const int batch = 32;
+  for (int w0 = w_first;; w0 += batch) {
+    if (best && minimalArea(w0) > area(*best)) break;
+    std::vector<std::optional<Packing>> results(batch);
+    parallelFor(results.size(), o.threads, [&](size_t i) { results[i] = tryWidth(w0 + int(i)); });
+    for (auto& r : results) consider(r);
+    if (w0 > (1 << 24)) break;
+  }
+  return best;
+}
+
+struct WalkResult {
+  std::optional<Layout> layout;
+  std::vector<Footprint> last_footprints;  // the smallest scale tried, when nothing fit
+  double last_scale = 0;
+};
+
+std::vector<Footprint> footprintsAt(size_t chart_count, const FootprintFn& fn, double scale, int K, int threads) {
+  std::vector<Footprint> f(chart_count * size_t(K));
+  parallelFor(f.size(), threads, [&](size_t i) { f[i] = fn(i / size_t(K), scale, int(i % size_t(K))); });
+  return f;
+}
+
+Result<WalkResult> walkScales(size_t chart_count, double uv_area, const FootprintFn& fn, const PackOptions& o,
+                              Progress& progress) {
+  WalkResult out;
+  const int K = o.orientations;
+  const double s0 = std::sqrt(double(o.budget) / uv_area);
+  double s = s0;
+  size_t lowest_lb = SIZE_MAX;
+  int stagnant = 0;
+  for (int attempt = 1;; ++attempt) {
+    if (progress.cancelled()) return makeError(ErrorCode::Internal, "pack: cancelled");
+    std::vector<Footprint> footprints = footprintsAt(chart_count, fn, s, K, o.threads);
+    ShapeSet set = prepareShapes(footprints, K, o.gutter, o.threads);
+    std::optional<Packing> p = sweepRectangles(set, o, false);
+    if (p && o.refine_heights) p = sweepRectangles(set, o, true);
+    if (p) {
+      Layout l;
+      l.width = p->width;
+      l.height = p->height;
+      l.orientations = K;
+      l.scale = s;
+      l.placements = std::move(p->placements);
+      for (auto& pl : l.placements) pl.scale = s;
+      l.defined_samples = p->defined;
+      l.packing_efficiency = double(p->defined) / (double(l.width) * double(l.height));
+      l.scale_attempts = attempt;
+      l.start_scale = s0;
+      l.gutter = o.gutter;
+      progress.update(1.0);
+      out.layout = std::move(l);
+      return out;
+    }
+    const size_t lb = set.remaining_ur.empty() ? 0 : set.remaining_ur[0];
+    if (lb < lowest_lb) {
+      lowest_lb = lb;
+      stagnant = 0;
+    } else {
+      ++stagnant;
+    }
+    const double next = s * (1.0 - o.scale_step);
+    if (stagnant >= kStagnantScales || next < s0 * kMinScaleFraction) {
+      out.last_footprints = std::move(footprints);
+      out.last_scale = s;
+      return out;
+    }
+    s = next;
+    progress.update(std::min(0.99, 1.0 - (s / s0) * (s / s0)));
+  }
+}
+
+Status checkOptions(const PackOptions& o) {
+  if (o.budget < 1) return makeError(ErrorCode::BadUsage, "pack: budget must be at least 1 sample");
+  if (!(o.max_aspect > 1)) return makeError(ErrorCode::BadUsage, "pack: max_aspect must exceed 1");
+  if (o.orientations < 1) return makeError(ErrorCode::BadUsage, "pack: orientations must be at least 1");
+  if (o.gutter < 0) return makeError(ErrorCode::BadUsage, "pack: gutter must be non-negative");
+  if (!(o.scale_step > 0 && o.scale_step < 1)) return makeError(ErrorCode::BadUsage, "pack: scale_step must be in (0,1)");
+  return okStatus();
+}
+
+// Colour of chart c: hues spaced by the golden angle, so neighbouring ids differ.
+std::array<uint8_t, 3> chartColour(uint32_t c) {
+  const double hue = std::fmod(double(c) * 0.6180339887498949, 1.0) * 6.0;
+  const double sat = 0.55 + 0.35 * double((c / 7) % 2), val = 0.95 - 0.25 * double((c / 3) % 2);
+  const int i = int(hue);
+  const double f = hue - i, p = val * (1 - sat), q = val * (1 - sat * f), t = val * (1 - sat * (1 - f));
+  double r = 0, g = 0, b = 0;
+  switch (i % 6) {
+    case 0: r = val, g = t, b = p; break;
+    case 1: r = q, g = val, b = p; break;
+    case 2: r = p, g = val, b = t; break;
+    case 3: r = p, g = q, b = val; break;
+    case 4: r = t, g = p, b = val; break;
+    default: r = val, g = p, b = q; break;
+  }
+  return {uint8_t(r * 255 + 0.5), uint8_t(g * 255 + 0.5), uint8_t(b * 255 + 0.5)};
+}
+
+}  // namespace
+
+Footprint makeFootprint(int width, int height, const std::vector<uint8_t>& defined) {
+  Footprint f;
+  int x_lo = width, x_hi = -1, y_lo = height, y_hi = -1;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      if (defined[size_t(y) * width + x]) {
+        x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
+        y_lo = std::min(y_lo, y), y_hi = std::max(y_hi, y);
+      }
+  if (x_hi < 0) return f;
+  f.x0 = x_lo;
+  f.y0 = y_lo;
+  f.width = x_hi - x_lo + 1;
+  f.height = y_hi - y_lo + 1;
+  f.mask.assign(size_t(f.width) * f.height, 0);
+  for (int y = 0; y < f.height; ++y)
+    for (int x = 0; x < f.width; ++x)
+      if (defined[size_t(y + y_lo) * width + x + x_lo]) {
+        f.mask[size_t(y) * f.width + x] = 1;
+        ++f.defined;
+      }
+  return f;
+}
+
+std::optional<Packing> packTetris(const std::vector<Footprint>& footprints, int orientations, int width, int height,
+                                  int gutter) {
+  if (orientations < 1 || width < 1 || height < 1 || footprints.size() % size_t(orientations) != 0)
+    return std::nullopt;
+  ShapeSet set = prepareShapes(footprints, orientations, gutter, 1);
+  RunResult r = runTetris(set, width, height, SIZE_MAX);
+  if (!r.fits) return std::nullopt;
+  Packing p;
+  p.width = width;
+  p.height = height;
+  p.placements = std::move(r.placements);
+  p.defined = r.defined;
+  return p;
+}
+
+std::optional<Packing> packBestRectangle(const std::vector<Footprint>& footprints, const PackOptions& options) {
+  if (!checkOptions(options) || footprints.size() % size_t(options.orientations) != 0) return std::nullopt;
+  ShapeSet set = prepareShapes(footprints, options.orientations, options.gutter, options.threads);
+  std::optional<Packing> p = sweepRectangles(set, options, false);
+  if (p && options.refine_heights) p = sweepRectangles(set, options, true);
+  return p;
+}
+
+Result<Layout> packFootprints(size_t chart_count, double uv_area, const FootprintFn& footprint,
+                              const PackOptions& options, Progress& progress) {
+  if (Status st = checkOptions(options); !st) return st.error();
+  if (chart_count == 0) return makeError(ErrorCode::BadInput, "pack: the atlas has no charts");
+  if (!(uv_area > 0) || !std::isfinite(uv_area))
+    return makeError(ErrorCode::BadInput, "pack: the charts' uv area is not positive");
+  auto walk = walkScales(chart_count, uv_area, footprint, options, progress);
+  if (!walk) return walk.error();
+  if (walk->layout) return std::move(*walk->layout);
+  // Nothing fits: the smallest rectangle of the smallest scale tried, re-checked through the walk itself.
+  PackOptions unbounded = options;
+  unbounded.budget = SIZE_MAX;
+  unbounded.refine_heights = true;
+  std::optional<Packing> p = packBestRectangle(walk->last_footprints, unbounded);
+  std::string why = "pack: no chart scale fits a budget of " + std::to_string(options.budget) + " samples";
+  if (!p) return makeError(ErrorCode::Budget, why);
+  size_t need = area(*p);
+  for (int i = 0; i < kBudgetChecks && need > options.budget; ++i) {
+    PackOptions retry = options;
+    retry.budget = need;
+    auto again = walkScales(chart_count, uv_area, footprint, retry, progress);
+    if (again && again->layout)
+      return makeError(ErrorCode::Budget, why + "; the smallest budget that fits is " + std::to_string(need));
+    need = size_t(std::ceil(double(need) * 1.25));
+  }
+  return makeError(ErrorCode::Budget, why + "; it needs more than " + std::to_string(area(*p)));
+}
+
+Result<Layout> pack(const Mesh& mesh, const Charts& charts, const Atlas& atlas, const PackOptions& options,
+                    Progress& progress) {
+  if (atlas.charts.size() != charts.charts.size())
+    return makeError(ErrorCode::BadInput, "pack: atlas and charts disagree on the chart count");
+  double uv_area = 0;
+  for (const ChartParam& p : atlas.charts) {
+    double a = p.uv_area;
+    if (!(a > 0)) {
+      a = 0;
+      for (const Face& f : p.faces)
+        a += 0.5 * std::abs(cross(p.uv[f[1]] - p.uv[f[0]], p.uv[f[2]] - p.uv[f[0]]));
+    }
+    uv_area += a;
+  }
+  const int K = options.orientations;
+  FootprintFn fn = [&](size_t c, double scale, int k) {
+    ChartRaster r = rasterizeChart(mesh, charts.charts[c], atlas.charts[c], scale, k, K);
+    std::vector<uint8_t> defined(r.kind.size());
+    for (size_t i = 0; i < r.kind.size(); ++i) defined[i] = r.kind[i] != SampleKind::Undefined;
+    return makeFootprint(r.width, r.height, defined);
+  };
+  return packFootprints(charts.charts.size(), uv_area, fn, options, progress);
+}
+
+std::vector<uint32_t> layoutChartMap(const Layout& layout, const std::vector<Footprint>& placed) {
+  std::vector<uint32_t> map(size_t(layout.width) * size_t(layout.height), kNoPackedChart);
+  for (size_t c = 0; c < placed.size() && c < layout.placements.size(); ++c) {
+    const Footprint& f = placed[c];
+    const ChartPlacement& p = layout.placements[c];
+    for (int y = 0; y < f.height; ++y)
+      for (int x = 0; x < f.width; ++x) {
+        if (!f.mask[size_t(y) * f.width + x]) continue;
+        const int ix = p.x + f.x0 + x, iy = p.y + f.y0 + y;
+        if (ix < 0 || iy < 0 || ix >= layout.width || iy >= layout.height) continue;
+        map[size_t(iy) * layout.width + ix] = uint32_t(c);
+      }
+  }
+  return map;
+}
+
+std::vector<Footprint> layoutFootprints(const Mesh& mesh, const Charts& charts, const Atlas& atlas,
+                                        const Layout& layout, int threads) {
+  std::vector<Footprint> f(std::min(layout.placements.size(), charts.charts.size()));
+  parallelFor(f.size(), threads, [&](size_t c) {
+    const ChartPlacement& p = layout.placements[c];
+    ChartRaster r = rasterizeChart(mesh, charts.charts[c], atlas.charts[c], layout.scale, p.orientation,
+                                   layout.orientations);
+    std::vector<uint8_t> defined(r.kind.size());
+    for (size_t i = 0; i < r.kind.size(); ++i) defined[i] = r.kind[i] != SampleKind::Undefined;
+    f[c] = makeFootprint(r.width, r.height, defined);
+  });
+  return f;
+}
+
+Status writeChartMapPng(int width, int height, const std::vector<uint32_t>& chart_map, const std::string& path) {
+  if (width < 1 || height < 1 || chart_map.size() != size_t(width) * size_t(height))
+    return makeError(ErrorCode::BadUsage, path + ": chart map does not match " + std::to_string(width) + "x" +
+                                              std::to_string(height));
+  std::vector<uint8_t> rgb(chart_map.size() * 3, 0);
+  for (size_t i = 0; i < chart_map.size(); ++i)
+    if (chart_map[i] != kNoPackedChart) {
+      auto c = chartColour(chart_map[i]);
+      std::memcpy(&rgb[i * 3], c.data(), 3);
+    }
+  if (!stbi_write_png(path.c_str(), width, height, 3, rgb.data(), width * 3))
+    return makeError(ErrorCode::Io, path + ": cannot write");
+  return okStatus();
+}
+
+Status writeLayoutPng(const Mesh& mesh, const Charts& charts, const Atlas& atlas, const Layout& layout,
+                      const std::string& path) {
+  return writeChartMapPng(layout.width, layout.height,
+                          layoutChartMap(layout, layoutFootprints(mesh, charts, atlas, layout)), path);
+}
+
+}  // namespace mcgim

@@ -2,6 +2,9 @@
 // rectangle under a sample budget, at the largest chart scale (1% steps down from 100% efficiency) that fits.
 #pragma once
 
+#include <functional>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "parametrize.h"
@@ -14,6 +17,11 @@ struct PackOptions {
   int orientations = 16;      // chart rotations tried: k * 360°/orientations
   int gutter = 1;             // undefined samples kept between charts (no 2×2 quad holds two charts)
   double scale_step = 0.01;   // relative scale decrease per attempt
+  // Added by pack:
+  int threads = 2;            // workers for rasterization and the width sweep (results do not depend on it)
+  // At the scale that fits, heights below each width's tallest packing are also tried (the paper's nested
+  // loops over widths and heights), keeping the smallest rectangle.
+  bool refine_heights = true;
 };
 
 struct ChartPlacement {
@@ -30,10 +38,68 @@ struct Layout {
   size_t defined_samples = 0;
   double packing_efficiency = 0;           // defined_samples / (width*height)
   int scale_attempts = 0;
+  // Added by pack:
+  double start_scale = 0;                  // the scale of 100% packing efficiency: sqrt(budget / uv area)
+  int gutter = 1;
 };
 
 // ErrorCode::Budget when no scale fits (the message gives the smallest budget that would).
 Result<Layout> pack(const Mesh& mesh, const Charts& charts, const Atlas& atlas, const PackOptions& options = {},
                     Progress& progress = nullProgress());
+
+// ---- Added by pack: the packer on abstract footprints, so it is testable without meshes. ----
+
+// A chart's discrete shape at one orientation (§4.3: "the charts are rasterized into a buffer to obtain their
+// discrete shapes"): its defined samples inside their tight bounding box.
+struct Footprint {
+  int width = 0, height = 0;  // the tight box; 0×0 when nothing is defined
+  int x0 = 0, y0 = 0;         // mask sample (0,0) is raster sample (x0, y0)
+  std::vector<uint8_t> mask;  // width*height, index y*width + x, 1 = defined
+  size_t defined = 0;
+};
+// The footprint of a raster-sized mask (any nonzero = defined), cropped to its tight box.
+Footprint makeFootprint(int width, int height, const std::vector<uint8_t>& defined);
+
+// One packing of footprints[chart * orientations + k] (k = orientation) into a rectangle.
+struct Packing {
+  int width = 0, height = 0;               // the rectangle, cropped to the charts and the aspect limit
+  std::vector<ChartPlacement> placements;  // scale left 0; x, y place raster sample (0,0) (Footprint::x0/y0)
+  size_t defined = 0;
+};
+
+// §4.3 Tetris: charts inserted largest first (defined samples at orientation 0, ties by index), each at the
+// orientation and column minimizing wasted space (gap between the atlas horizon and the chart's lower horizon
+// plus the holes between the chart's lower and upper envelopes), each chart dilated by `gutter` against the
+// others. nullopt when some chart does not fit in width×height. The returned rectangle is width×height.
+std::optional<Packing> packTetris(const std::vector<Footprint>& footprints, int orientations, int width, int height,
+                                  int gutter);
+
+// §4.3 domain dimensions: the smallest rectangle with W·H <= budget and aspect < max_aspect that a Tetris
+// packing fits (each width tried at its tallest allowed height, then, with refine_heights, lower heights).
+// nullopt when none fits. budget = SIZE_MAX means unbounded (widths are then searched until no smaller
+// rectangle is possible).
+std::optional<Packing> packBestRectangle(const std::vector<Footprint>& footprints, const PackOptions& options);
+
+// Footprint of chart `chart` at a scale and orientation; must be a pure function, callable from two threads.
+using FootprintFn = std::function<Footprint(size_t chart, double scale, int orientation)>;
+
+// The §4.3 scale walk over any rasterizer: scale starts at sqrt(budget / uv_area) (100% efficiency) and is
+// multiplied by (1 − scale_step) until a packing fits. Errors: BadInput for no charts or a non-positive area;
+// Budget when no scale fits, naming the smallest budget found to fit.
+Result<Layout> packFootprints(size_t chart_count, double uv_area, const FootprintFn& footprint,
+                              const PackOptions& options = {}, Progress& progress = nullProgress());
+
+// Per image sample: the chart whose packed footprint covers it, or kNoPackedChart.
+constexpr uint32_t kNoPackedChart = 0xFFFFFFFFu;
+std::vector<uint32_t> layoutChartMap(const Layout& layout, const std::vector<Footprint>& placed_footprints);
+// The footprints of a layout's charts at their placed orientation and the layout's scale (rasterizeChart).
+std::vector<Footprint> layoutFootprints(const Mesh& mesh, const Charts& charts, const Atlas& atlas,
+                                        const Layout& layout, int threads = 2);
+
+// `mcgim pack … --png`: a W×H PNG, each chart in its own colour, undefined samples black.
+// Errors: ErrorCode::Io "PATH: cannot write".
+Status writeChartMapPng(int width, int height, const std::vector<uint32_t>& chart_map, const std::string& path);
+Status writeLayoutPng(const Mesh& mesh, const Charts& charts, const Atlas& atlas, const Layout& layout,
+                      const std::string& path);
 
 }  // namespace mcgim

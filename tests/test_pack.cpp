@@ -1,0 +1,359 @@
+// §4.3 chart packing: the Tetris packer on hand-made and random footprints, the rectangle search, the scale
+// walk, and the whole stage on the horse.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+
+#include "pack.h"
+#include "sample.h"
+
+using namespace mcgim;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Footprint rectFootprint(int w, int h) { return makeFootprint(w, h, std::vector<uint8_t>(size_t(w) * h, 1)); }
+
+// A star-shaped polygon around the origin (radius per vertex), area ~ π·r².
+struct Blob {
+  std::vector<double> radius;
+  double area() const {
+    double a = 0;
+    const size_t n = radius.size();
+    for (size_t i = 0; i < n; ++i) a += 0.5 * radius[i] * radius[(i + 1) % n] * std::sin(2 * kPi / double(n));
+    return a;
+  }
+};
+
+Blob randomBlob(std::mt19937& rng, double size) {
+  std::uniform_real_distribution<double> u(0.35, 1.0);
+  Blob b;
+  const int n = 5 + int(rng() % 8);
+  for (int i = 0; i < n; ++i) b.radius.push_back(size * u(rng));
+  return b;
+}
+
+// Samples whose centre lies inside the blob rotated by 2πk/K and scaled by `scale` (test-local rasterizer).
+Footprint rasterizeBlob(const Blob& b, double scale, int k, int K) {
+  const size_t n = b.radius.size();
+  std::vector<Vec2> poly(n);
+  const double rot = 2 * kPi * k / K;
+  for (size_t i = 0; i < n; ++i) {
+    const double t = 2 * kPi * double(i) / double(n) + rot;
+    poly[i] = {std::cos(t) * b.radius[i] * scale, std::sin(t) * b.radius[i] * scale};
+  }
+  double r = 0;
+  for (double v : b.radius) r = std::max(r, v * scale);
+  const int half = int(std::ceil(r)) + 1, side = 2 * half + 1;
+  std::vector<uint8_t> mask(size_t(side) * side, 0);
+  for (int j = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i) {
+      const Vec2 p{double(i - half), double(j - half)};
+      bool inside = false;
+      for (size_t e = 0, f = n - 1; e < n; f = e++) {
+        const Vec2 a = poly[e], c = poly[f];
+        if ((a.y > p.y) != (c.y > p.y) && p.x < (c.x - a.x) * (p.y - a.y) / (c.y - a.y) + a.x) inside = !inside;
+      }
+      mask[size_t(j) * side + i] = inside;
+    }
+  // Never empty: a rasterizer always keeps a chart's seed sample.
+  mask[size_t(half) * side + half] = 1;
+  return makeFootprint(side, side, mask);
+}
+
+std::vector<Footprint> blobFootprints(const std::vector<Blob>& blobs, double scale, int K) {
+  std::vector<Footprint> f;
+  for (const Blob& b : blobs)
+    for (int k = 0; k < K; ++k) f.push_back(rasterizeBlob(b, scale, k, K));
+  return f;
+}
+
+// Every property the packer promises, checked on the image the placements produce. Empty when all hold.
+std::string checkPacking(const std::vector<Footprint>& footprints, int K, int width, int height,
+                         const std::vector<ChartPlacement>& placements, int gutter, size_t* defined = nullptr) {
+  std::vector<uint32_t> owner(size_t(width) * height, kNoPackedChart);
+  size_t count = 0;
+  for (size_t c = 0; c < placements.size(); ++c) {
+    const ChartPlacement& p = placements[c];
+    if (p.orientation < 0 || p.orientation >= K) return "chart " + std::to_string(c) + ": bad orientation";
+    const Footprint& f = footprints[c * K + size_t(p.orientation)];
+    for (int y = 0; y < f.height; ++y)
+      for (int x = 0; x < f.width; ++x) {
+        if (!f.mask[size_t(y) * f.width + x]) continue;
+        const int ix = p.x + f.x0 + x, iy = p.y + f.y0 + y;
+        if (ix < 0 || iy < 0 || ix >= width || iy >= height) return "chart " + std::to_string(c) + " leaves the image";
+        uint32_t& o = owner[size_t(iy) * width + ix];
+        if (o != kNoPackedChart) return "charts " + std::to_string(o) + " and " + std::to_string(c) + " overlap";
+        o = uint32_t(c);
+        ++count;
+      }
+  }
+  // Chebyshev distance > gutter between charts; for gutter 1 this is the 2×2-quad rule.
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const uint32_t a = owner[size_t(y) * width + x];
+      if (a == kNoPackedChart) continue;
+      for (int dy = -gutter; dy <= gutter; ++dy)
+        for (int dx = -gutter; dx <= gutter; ++dx) {
+          const int u = x + dx, v = y + dy;
+          if (u < 0 || v < 0 || u >= width || v >= height) continue;
+          const uint32_t b = owner[size_t(v) * width + u];
+          if (b != kNoPackedChart && b != a)
+            return "charts " + std::to_string(a) + " and " + std::to_string(b) + " closer than the gutter";
+        }
+    }
+  if (defined) *defined = count;
+  return {};
+}
+
+// The §3 rule directly: no quad (x,y)..(x+1,y+1) holds defined samples of two charts.
+bool quadsHoldOneChart(const std::vector<uint32_t>& map, int width, int height) {
+  for (int y = 0; y + 1 < height; ++y)
+    for (int x = 0; x + 1 < width; ++x) {
+      uint32_t seen = kNoPackedChart;
+      for (int i = 0; i < 4; ++i) {
+        const uint32_t c = map[size_t(y + i / 2) * width + x + (i == 1 || i == 2)];
+        if (c == kNoPackedChart) continue;
+        if (seen != kNoPackedChart && seen != c) return false;
+        seen = c;
+      }
+    }
+  return true;
+}
+
+std::vector<Blob> blobSet(uint32_t seed, int count) {
+  std::mt19937 rng(seed);
+  std::vector<Blob> blobs;
+  for (int i = 0; i < count; ++i) blobs.push_back(randomBlob(rng, 0.5 + double(rng() % 100) / 100.0));
+  return blobs;
+}
+
+double totalArea(const std::vector<Blob>& blobs) {
+  double a = 0;
+  for (const Blob& b : blobs) a += b.area();
+  return a;
+}
+
+}  // namespace
+
+TEST(Pack, FootprintIsTightBoxOfDefinedSamples) {
+  std::vector<uint8_t> m(5 * 4, 0);
+  m[1 * 5 + 2] = m[2 * 5 + 3] = 1;
+  Footprint f = makeFootprint(5, 4, m);
+  EXPECT_EQ(f.width, 2);
+  EXPECT_EQ(f.height, 2);
+  EXPECT_EQ(f.x0, 2);
+  EXPECT_EQ(f.y0, 1);
+  EXPECT_EQ(f.defined, 2u);
+  EXPECT_EQ(f.mask, (std::vector<uint8_t>{1, 0, 0, 1}));
+  EXPECT_EQ(makeFootprint(3, 3, std::vector<uint8_t>(9, 0)).defined, 0u);
+}
+
+TEST(Pack, GutterKeepsOneUndefinedColumnBetweenCharts) {
+  std::vector<Footprint> two{rectFootprint(3, 3), rectFootprint(3, 3)};
+  // Side by side the squares need 3 + 1 + 3 columns; stacked they need 7 rows.
+  EXPECT_FALSE(packTetris(two, 1, 6, 3, 1));
+  auto p = packTetris(two, 1, 7, 3, 1);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(checkPacking(two, 1, 7, 3, p->placements, 1), "");
+  EXPECT_EQ(std::abs(p->placements[0].x - p->placements[1].x), 4);
+  EXPECT_TRUE(packTetris(two, 1, 3, 7, 1));
+  EXPECT_FALSE(packTetris(two, 1, 3, 6, 1));
+  // Without a gutter they touch.
+  EXPECT_TRUE(packTetris(two, 1, 6, 3, 0));
+}
+
+TEST(Pack, TetrisFillsTheHorizonBeforeGoingUp) {
+  // Four 2×2 squares in a 5×5 box with gutter 1 fill it exactly: two on the floor, two on top.
+  std::vector<Footprint> four(4, rectFootprint(2, 2));
+  auto p = packTetris(four, 1, 5, 5, 1);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(checkPacking(four, 1, 5, 5, p->placements, 1), "");
+  int bottom = 0;
+  for (const auto& pl : p->placements) bottom += pl.y == 0;
+  EXPECT_EQ(bottom, 2);
+  EXPECT_FALSE(packTetris(std::vector<Footprint>(5, rectFootprint(2, 2)), 1, 5, 5, 1));
+}
+
+TEST(Pack, OrientationThatAvoidsWasteIsChosen) {
+  // An L whose foot points down wastes the space under its arm; the packer must turn it so the bar lies flat.
+  // Orientation 0: vertical bar 1×4 plus foot; orientation 1: a flat 4×1 bar (the L rotated, foot up).
+  std::vector<uint8_t> tall(2 * 4, 0), flat(4 * 2, 0);
+  for (int y = 0; y < 4; ++y) tall[size_t(y) * 2 + 0] = 1;
+  tall[3 * 2 + 1] = 1;  // foot at the top right: a hole under it
+  for (int x = 0; x < 4; ++x) flat[x] = 1;
+  flat[4 + 3] = 1;  // foot above the bar's end: nothing under it
+  std::vector<Footprint> f{makeFootprint(2, 4, tall), makeFootprint(4, 2, flat)};
+  auto p = packTetris(f, 2, 8, 8, 1);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->placements[0].orientation, 1);
+}
+
+TEST(Pack, RandomChartsNeverOverlapAndKeepTheGutter) {
+  const int K = 16;
+  for (uint32_t seed = 1; seed <= 4; ++seed) {
+    auto blobs = blobSet(seed, 12);
+    auto f = blobFootprints(blobs, 6.0, K);
+    for (int gutter : {1, 2}) {
+      PackOptions o;
+      o.budget = 9000;
+      o.gutter = gutter;
+      auto p = packBestRectangle(f, o);
+      ASSERT_TRUE(p) << "seed " << seed;
+      EXPECT_LE(size_t(p->width) * p->height, o.budget);
+      EXPECT_LT(double(std::max(p->width, p->height)) / std::min(p->width, p->height), o.max_aspect);
+      size_t defined = 0;
+      EXPECT_EQ(checkPacking(f, K, p->width, p->height, p->placements, gutter, &defined), "") << "seed " << seed;
+      EXPECT_EQ(defined, p->defined);
+      std::vector<Footprint> placed;
+      for (size_t c = 0; c < blobs.size(); ++c) placed.push_back(f[c * K + size_t(p->placements[c].orientation)]);
+      Layout l;
+      l.width = p->width;
+      l.height = p->height;
+      l.placements = p->placements;
+      EXPECT_TRUE(quadsHoldOneChart(layoutChartMap(l, placed), l.width, l.height));
+    }
+  }
+}
+
+TEST(Pack, EveryOrientationIsUsedOverATestSet) {
+  const int K = 16;
+  std::set<int> used;
+  for (uint32_t seed = 1; seed <= 12 && used.size() < size_t(K); ++seed) {
+    auto f = blobFootprints(blobSet(seed, 16), 5.0, K);
+    PackOptions o;
+    o.budget = 12000;
+    auto p = packBestRectangle(f, o);
+    ASSERT_TRUE(p);
+    for (const auto& pl : p->placements) used.insert(pl.orientation);
+  }
+  EXPECT_EQ(used.size(), size_t(K));
+}
+
+TEST(Pack, RectangleSearchRespectsBudgetAndAspect) {
+  const int K = 8;
+  // Thin charts tempt the packer into a long strip; the aspect limit must hold anyway.
+  std::vector<Footprint> f;
+  for (int c = 0; c < 6; ++c)
+    for (int k = 0; k < K; ++k) f.push_back(k % 2 ? rectFootprint(2, 30) : rectFootprint(30, 2));
+  for (double aspect : {4.0, 2.0, 1.5}) {
+    PackOptions o;
+    o.orientations = K;
+    o.budget = 4000;
+    o.max_aspect = aspect;
+    auto p = packBestRectangle(f, o);
+    ASSERT_TRUE(p) << aspect;
+    EXPECT_LE(size_t(p->width) * p->height, o.budget);
+    EXPECT_LT(double(std::max(p->width, p->height)) / std::min(p->width, p->height), aspect);
+    EXPECT_EQ(checkPacking(f, K, p->width, p->height, p->placements, 1), "");
+  }
+  PackOptions tight;
+  tight.orientations = K;
+  tight.budget = 300;  // less than the charts' defined samples
+  EXPECT_FALSE(packBestRectangle(f, tight));
+}
+
+TEST(Pack, IsDeterministicAndIndependentOfThreads) {
+  auto blobs = blobSet(7, 20);
+  const int K = 16;
+  const double area = totalArea(blobs);
+  FootprintFn fn = [&](size_t c, double s, int k) { return rasterizeBlob(blobs[c], s, k, K); };
+  PackOptions o;
+  o.budget = 8000;
+  auto a = packFootprints(blobs.size(), area, fn, o);
+  auto b = packFootprints(blobs.size(), area, fn, o);
+  o.threads = 1;
+  auto c = packFootprints(blobs.size(), area, fn, o);
+  ASSERT_TRUE(a && b && c);
+  for (const auto* l : {&*b, &*c}) {
+    EXPECT_EQ(a->width, l->width);
+    EXPECT_EQ(a->height, l->height);
+    EXPECT_EQ(a->scale, l->scale);
+    ASSERT_EQ(a->placements.size(), l->placements.size());
+    for (size_t i = 0; i < a->placements.size(); ++i) {
+      EXPECT_EQ(a->placements[i].orientation, l->placements[i].orientation);
+      EXPECT_EQ(a->placements[i].x, l->placements[i].x);
+      EXPECT_EQ(a->placements[i].y, l->placements[i].y);
+    }
+  }
+}
+
+TEST(Pack, ScaleWalkStopsAtTheFirstScaleThatFits) {
+  auto blobs = blobSet(3, 15);
+  const int K = 16;
+  FootprintFn fn = [&](size_t c, double s, int k) { return rasterizeBlob(blobs[c], s, k, K); };
+  PackOptions o;
+  o.budget = 6000;
+  auto l = packFootprints(blobs.size(), totalArea(blobs), fn, o);
+  ASSERT_TRUE(l) << l.error().message;
+  EXPECT_GT(l->scale_attempts, 1);
+  EXPECT_NEAR(l->scale, l->start_scale * std::pow(1 - o.scale_step, l->scale_attempts - 1), 1e-9 * l->scale);
+  // The packing is what the walk claims, with the scale's own footprints.
+  auto f = blobFootprints(blobs, l->scale, K);
+  size_t defined = 0;
+  EXPECT_EQ(checkPacking(f, K, l->width, l->height, l->placements, o.gutter, &defined), "");
+  EXPECT_EQ(defined, l->defined_samples);
+  EXPECT_DOUBLE_EQ(l->packing_efficiency, double(defined) / (double(l->width) * l->height));
+  EXPECT_LE(size_t(l->width) * l->height, o.budget);
+  // The scale one step larger does not fit anywhere under the budget.
+  auto bigger = blobFootprints(blobs, l->scale / (1 - o.scale_step), K);
+  EXPECT_FALSE(packBestRectangle(bigger, o));
+}
+
+TEST(Pack, TooSmallBudgetNamesABudgetThatFits) {
+  // 40 charts cannot shrink below a few samples each plus their gutter.
+  auto blobs = blobSet(5, 40);
+  const int K = 4;
+  FootprintFn fn = [&](size_t c, double s, int k) { return rasterizeBlob(blobs[c], s, k, K); };
+  PackOptions o;
+  o.orientations = K;
+  o.budget = 60;
+  auto l = packFootprints(blobs.size(), totalArea(blobs), fn, o);
+  ASSERT_FALSE(l);
+  EXPECT_EQ(l.error().code, ErrorCode::Budget);
+  const std::string& m = l.error().message;
+  const auto at = m.find("smallest budget that fits is ");
+  ASSERT_NE(at, std::string::npos) << m;
+  o.budget = std::stoull(m.substr(at + 29));
+  EXPECT_GT(o.budget, 60u);
+  EXPECT_TRUE(packFootprints(blobs.size(), totalArea(blobs), fn, o));
+}
+
+TEST(Pack, RejectsBadInput) {
+  FootprintFn fn = [](size_t, double, int) { return rectFootprint(1, 1); };
+  auto none = packFootprints(0, 1.0, fn);
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().code, ErrorCode::BadInput);
+  auto flat = packFootprints(3, 0.0, fn);
+  ASSERT_FALSE(flat);
+  EXPECT_EQ(flat.error().code, ErrorCode::BadInput);
+  PackOptions o;
+  o.max_aspect = 1.0;
+  auto bad = packFootprints(3, 1.0, fn, o);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::BadUsage);
+  Mesh mesh;
+  Charts charts;
+  charts.charts.resize(2);
+  Atlas atlas;
+  atlas.charts.resize(1);
+  auto mismatch = pack(mesh, charts, atlas);
+  ASSERT_FALSE(mismatch);
+  EXPECT_EQ(mismatch.error().code, ErrorCode::BadInput);
+}
+
+TEST(Pack, ChartMapPngIsWritten) {
+  const std::string path = std::string(MCGIM_TEST_OUTPUT_DIR) + "/pack_chart_map.png";
+  std::vector<uint32_t> map(6 * 4, kNoPackedChart);
+  map[0] = 0;
+  map[23] = 5;
+  ASSERT_TRUE(writeChartMapPng(6, 4, map, path));
+  EXPECT_GT(std::filesystem::file_size(path), 8u);
+  EXPECT_FALSE(writeChartMapPng(6, 4, map, "/nonexistent-dir/x.png"));
+  EXPECT_FALSE(writeChartMapPng(5, 4, map, path));
+}
