@@ -193,11 +193,31 @@ ReconstructionStats measureReconstruction(const GeometryImage& image) {
 }
 
 Watertightness measureWatertightness(const GeometryImage& image, const MeshStats& reference) {
-  // Pending mesh.cpp (cleanMesh, measureMesh): reports not watertight until they land.
-  (void)image;
-  (void)reference;
   Watertightness w;
-  w.reason = "measureWatertightness: mesh statistics not available yet";
+  // §4.5: reconstructionMesh(weld = true) merges identical positions and drops the triangles that
+  // unification collapses (repeated welded vertex) and duplicates. Faces of zero area but three distinct
+  // positions are kept: they are part of the 2-manifold. cleanMesh only removes samples no triangle uses.
+  LoadOptions clean;
+  clean.weld = false;
+  clean.drop_degenerate = false;
+  clean.drop_duplicate = false;
+  clean.make_manifold = false;
+  const Mesh mesh = cleanMesh(reconstructionMesh(image, true), clean);
+  w.stats = measureMesh(mesh);
+  w.nonmanifold_edges = w.stats.nonmanifold_edges;
+  w.nonmanifold_vertices = w.stats.nonmanifold_vertices;
+  w.boundary_edges = w.stats.boundary_edges;
+  if (w.nonmanifold_edges > 0) w.reason = std::to_string(w.nonmanifold_edges) + " non-manifold edges";
+  else if (w.nonmanifold_vertices > 0) w.reason = std::to_string(w.nonmanifold_vertices) + " non-manifold vertices";
+  auto mismatch = [&](const char* what, long got, long want) {
+    if (w.reason.empty() && got != want)
+      w.reason = std::string(what) + " " + std::to_string(got) + " (reference " + std::to_string(want) + ")";
+  };
+  if (w.reason.empty() && mesh.faces.empty()) w.reason = "no triangles";
+  mismatch("components", long(w.stats.components), long(reference.components));
+  mismatch("genus", w.stats.genus, reference.genus);
+  mismatch("boundary loops", long(w.stats.boundary_loops), long(reference.boundary_loops));
+  w.watertight = w.reason.empty();
   return w;
 }
 

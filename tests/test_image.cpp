@@ -19,6 +19,7 @@
 
 #include "export.h"
 #include "mcgim_file.h"
+#include "procedural.h"
 #include "reconstruct.h"
 #include "synthetic.h"
 
@@ -385,6 +386,74 @@ TEST(ReconstructionMesh, WeldMergesIdenticalPositionsAndDropsDegenerateAndDuplic
   EXPECT_EQ(welded.positions.size(), 4u);
   EXPECT_EQ(welded.faces.size(), 2u);  // quad (0,0) only; quad (1,0) collapses to segments
   for (const Face& f : welded.faces) EXPECT_EQ(cornerSet(f).size(), 3u);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Watertightness (§3 definition: every edge two faces or one on a boundary, one fan per vertex)
+
+TEST(Watertightness, SyntheticSphereWeldsIntoClosedGenusZeroSurface) {
+  const MeshStats reference = measureMesh(makeIcosphere(2));
+  ASSERT_EQ(reference.genus, 0);
+  const Watertightness w = measureWatertightness(syntheticSphere(8), reference);
+  EXPECT_TRUE(w.watertight) << w.reason;
+  EXPECT_EQ(w.boundary_edges, 0u);
+  EXPECT_EQ(w.stats.components, 1u);
+  EXPECT_EQ(w.stats.faces, size_t(6 * 2 * 7 * 7));
+}
+
+TEST(Watertightness, SyntheticTorusWeldsIntoGenusOne) {
+  const MeshStats reference = measureMesh(makeTorus(1.0, 0.4, 12, 8));
+  ASSERT_EQ(reference.genus, 1);
+  for (int charts : {1, 3}) {
+    const Watertightness w = measureWatertightness(syntheticTorus(10, 7, charts), reference);
+    EXPECT_TRUE(w.watertight) << charts << ": " << w.reason;
+    EXPECT_EQ(w.stats.genus, 1);
+  }
+  // Against a sphere the topology differs.
+  const Watertightness w = measureWatertightness(syntheticTorus(10, 7, 2), measureMesh(makeIcosphere(1)));
+  EXPECT_FALSE(w.watertight);
+  EXPECT_NE(w.reason.find("genus"), std::string::npos) << w.reason;
+}
+
+TEST(Watertightness, UnmatchedSeamSampleIsACrack) {
+  GeometryImage image = syntheticSphere(6);
+  // A seam sample of chart 0 (x = n-1) that no longer coincides with chart 1's copy.
+  Float3& p = image.position[image.index(5, 2)];
+  p[0] = std::nextafter(p[0], 2.f);
+  const Watertightness w = measureWatertightness(image, measureMesh(makeIcosphere(1)));
+  EXPECT_FALSE(w.watertight);
+  EXPECT_GT(w.boundary_edges, 0u);
+  EXPECT_NE(w.reason.find("boundary loops"), std::string::npos) << w.reason;
+}
+
+TEST(Watertightness, UnifiedColumnCollapsesToSegmentsAndStaysADisk) {
+  const MeshStats disk = measureMesh(makeGrid(3, 3));
+  ASSERT_EQ(disk.boundary_loops, 1u);
+  GeometryImage image = flatGrid(5, 4);
+  for (int y = 0; y < 4; ++y) image.position[image.index(2, y)] = image.position[image.index(1, y)];
+  EXPECT_GT(measureReconstruction(image).degenerate_triangles, 0u);
+  const Watertightness w = measureWatertightness(image, disk);
+  EXPECT_TRUE(w.watertight) << w.reason;
+}
+
+TEST(Watertightness, ChartsTouchingAtOneSampleAreNonManifold) {
+  GeometryImage image = makeGeometryImage(4, 4);
+  image.chart_count = 2;
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x) {
+      const bool a = x < 2 && y < 2, b = x >= 2 && y >= 2;
+      if (!a && !b) continue;
+      image.position[image.index(x, y)] = Float3{float(x), float(y), 0.f};
+      image.chart[image.index(x, y)] = a ? 0 : 1;
+    }
+  image.position[image.index(2, 2)] = image.position[image.index(1, 1)];
+  MeshStats reference;
+  reference.components = 1;
+  reference.boundary_loops = 1;
+  const Watertightness w = measureWatertightness(image, reference);
+  EXPECT_FALSE(w.watertight);
+  EXPECT_EQ(w.nonmanifold_vertices, 1u);
+  EXPECT_NE(w.reason.find("non-manifold"), std::string::npos) << w.reason;
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -790,6 +859,28 @@ validator.validateBytes(new Uint8Array(fs.readFileSync(path)), {maxIssues: 100})
     }
   }
 }
+
+// Exported files load back through the project's loaders with the same triangles (loadMesh welds the
+// sphere's seams, which changes vertex counts but not triangle counts: the export has no degenerate faces).
+void expectLoadsBack(const std::string& ext) {
+  const GeometryImage image = exportTestImage();
+  const std::string path = outputPath("roundtrip" + ext);
+  ASSERT_TRUE(exportReconstruction(image, path).ok());
+  LoadOptions options;
+  options.make_manifold = false;  // the cut samples of exportTestImage leave a bow-tie vertex
+  Result<Mesh> mesh = loadMesh(path, options);
+  if (!mesh.ok() && mesh.error().message.find("not supported yet") != std::string::npos)
+    GTEST_SKIP() << "loader not implemented yet: " << mesh.error().message;
+  ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+  EXPECT_EQ(mesh->faces.size(), reconstruct(image).triangles.size());
+  LoadOptions unreferenced;
+  unreferenced.weld = unreferenced.drop_degenerate = unreferenced.drop_duplicate = unreferenced.make_manifold = false;
+  EXPECT_EQ(mesh->positions.size(), cleanMesh(reconstructionMesh(image, true), unreferenced).positions.size());
+}
+TEST(Export, PlyLoadsBackWithSameTriangles) { expectLoadsBack(".ply"); }
+TEST(Export, ObjLoadsBackWithSameTriangles) { expectLoadsBack(".obj"); }
+TEST(Export, GltfLoadsBackWithSameTriangles) { expectLoadsBack(".gltf"); }
+TEST(Export, GlbLoadsBackWithSameTriangles) { expectLoadsBack(".glb"); }
 
 }  // namespace
 }  // namespace mcgim
