@@ -1,0 +1,285 @@
+// §3 reconstruction on the GPU: upload, banded dispatch of shaders/expand.comp, readback.
+#include "expand.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <tuple>
+
+#include "expand_comp.spv.h"
+
+namespace mcgim {
+
+std::vector<uint32_t> seamFlags(const GeometryImage& image) {
+  std::vector<uint32_t> flags(image.size(), 0);
+  struct Key {
+    std::array<uint32_t, 3> bits;
+    uint32_t chart;
+    uint32_t sample;
+  };
+  std::vector<Key> keys;
+  keys.reserve(image.size());
+  for (size_t i = 0; i < image.size(); ++i) {
+    if (!image.defined(i)) continue;
+    Key k{};
+    std::memcpy(k.bits.data(), image.position[i].data(), sizeof(k.bits));
+    k.chart = image.chart[i];
+    k.sample = uint32_t(i);
+    keys.push_back(k);
+  }
+  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+    return std::tie(a.bits, a.chart, a.sample) < std::tie(b.bits, b.chart, b.sample);
+  });
+  for (size_t begin = 0; begin < keys.size();) {
+    size_t end = begin + 1;
+    while (end < keys.size() && keys[end].bits == keys[begin].bits) ++end;
+    if (keys[end - 1].chart != keys[begin].chart)  // sorted by chart within the group: two charts or more
+      for (size_t k = begin; k < end; ++k) flags[keys[k].sample] |= gpu::kVertexSeam;
+    begin = end;
+  }
+  return flags;
+}
+
+std::vector<ExpandBand> planExpandBands(uint32_t width, uint32_t height, VkDeviceSize max_range, VkDeviceSize alignment) {
+  std::vector<ExpandBand> bands;
+  if (width == 0 || height == 0 || alignment == 0 || max_range <= alignment) return bands;
+  const VkDeviceSize vertex_row = VkDeviceSize(width) * sizeof(gpu::GpuVertex);
+  const VkDeviceSize index_row = VkDeviceSize(width > 1 ? width - 1 : 0) * gpu::kIndicesPerQuad * sizeof(uint32_t);
+  // The aligned-down offset adds less than `alignment` bytes in front of each range.
+  const VkDeviceSize usable = max_range - alignment;
+  VkDeviceSize rows = usable / vertex_row;
+  if (index_row > 0) rows = std::min(rows, usable / index_row);
+  rows = std::min<VkDeviceSize>(rows, height);
+  if (rows == 0) return bands;
+  const uint32_t quad_rows = height > 1 ? height - 1 : 0;
+  for (uint32_t begin = 0; begin < height; begin += uint32_t(rows)) {
+    ExpandBand b;
+    b.row_begin = begin;
+    b.row_end = uint32_t(std::min<VkDeviceSize>(height, begin + rows));
+    VkDeviceSize start = VkDeviceSize(begin) * vertex_row;
+    b.vertex_offset = start & ~(alignment - 1);
+    b.vertex_base = uint32_t((start - b.vertex_offset) / sizeof(gpu::GpuVertex));
+    b.vertex_range = (start - b.vertex_offset) + VkDeviceSize(b.row_end - b.row_begin) * vertex_row;
+    uint32_t quads_end = std::min(b.row_end, quad_rows);
+    if (begin < quads_end) {
+      VkDeviceSize istart = VkDeviceSize(begin) * index_row;
+      b.index_offset = istart & ~(alignment - 1);
+      b.index_base = uint32_t((istart - b.index_offset) / sizeof(uint32_t));
+      b.index_range = (istart - b.index_offset) + VkDeviceSize(quads_end - begin) * index_row;
+    } else {  // no quads in this band: a small valid range the shader never writes
+      b.index_offset = 0;
+      b.index_base = 0;
+      b.index_range = sizeof(uint32_t);
+    }
+    bands.push_back(b);
+  }
+  return bands;
+}
+
+std::vector<std::array<uint32_t, 3>> nonDegenerateTriangles(const std::vector<uint32_t>& indices) {
+  std::vector<std::array<uint32_t, 3>> out;
+  for (size_t i = 0; i + 2 < indices.size(); i += 3) {
+    uint32_t a = indices[i], b = indices[i + 1], c = indices[i + 2];
+    if (a != b && b != c && a != c) out.push_back({a, b, c});
+  }
+  return out;
+}
+
+ExpandPipeline::~ExpandPipeline() {
+  if (!device) return;
+  if (pipeline) vkDestroyPipeline(device, pipeline, nullptr);
+  if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
+  if (set_layout) vkDestroyDescriptorSetLayout(device, set_layout, nullptr);
+}
+
+Result<std::unique_ptr<ExpandPipeline>> createExpandPipeline(Device& device) {
+  auto p = std::make_unique<ExpandPipeline>();
+  p->device = device.device;
+  VkDescriptorSetLayoutBinding bindings[5]{};
+  for (uint32_t i = 0; i < 5; ++i) {
+    bindings[i].binding = i;
+    bindings[i].descriptorType = i < 3 ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    bindings[i].descriptorCount = 1;
+    bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+  }
+  VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  set_info.bindingCount = 5;
+  set_info.pBindings = bindings;
+  VK_CHECK(vkCreateDescriptorSetLayout(device.device, &set_info, nullptr, &p->set_layout));
+  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::ExpandParams)};
+  VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  layout_info.setLayoutCount = 1;
+  layout_info.pSetLayouts = &p->set_layout;
+  layout_info.pushConstantRangeCount = 1;
+  layout_info.pPushConstantRanges = &push;
+  VK_CHECK(vkCreatePipelineLayout(device.device, &layout_info, nullptr, &p->layout));
+
+  VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  module_info.codeSize = sizeof(kExpandCompSpv);
+  module_info.pCode = kExpandCompSpv;
+  VkShaderModule module = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateShaderModule(device.device, &module_info, nullptr, &module));
+  VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  info.stage.module = module;
+  info.stage.pName = "main";
+  info.layout = p->layout;
+  VkResult r = vkCreateComputePipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->pipeline);
+  vkDestroyShaderModule(device.device, module, nullptr);
+  if (r != VK_SUCCESS) return vulkanError("vkCreateComputePipelines(expand.comp)", r);
+  return p;
+}
+
+GpuMcgim::~GpuMcgim() {
+  if (device && pool) vkDestroyDescriptorPool(device, pool, nullptr);
+}
+
+Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeline& pipeline, const GeometryImage& image,
+                                              std::vector<uint32_t> flags, VkDeviceSize max_storage_range) {
+  const uint32_t max_dim = device.properties.limits.maxImageDimension2D;
+  if (image.width <= 0 || image.height <= 0)
+    return makeError(ErrorCode::BadInput, "MCGIM is empty (" + std::to_string(image.width) + "x" +
+                                              std::to_string(image.height) + ")");
+  if (uint32_t(image.width) > max_dim || uint32_t(image.height) > max_dim)
+    return makeError(ErrorCode::BadInput, "MCGIM " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                                              " exceeds the device's maxImageDimension2D " + std::to_string(max_dim));
+  if (image.position.size() != image.size() || image.chart.size() != image.size())
+    return makeError(ErrorCode::BadInput, "MCGIM arrays do not match its size");
+  if (image.size() >= (size_t(1) << 32)) return makeError(ErrorCode::BadInput, "MCGIM has 2^32 samples or more");
+  if (flags.empty()) flags = seamFlags(image);
+  if (flags.size() != image.size()) return makeError(ErrorCode::Internal, "uploadMcgim: flags do not match the image");
+
+  auto m = std::make_unique<GpuMcgim>();
+  m->device = device.device;
+  m->width = uint32_t(image.width);
+  m->height = uint32_t(image.height);
+  m->chart_count = image.chart_count;
+  for (size_t i = 0; i < image.size(); ++i)
+    if (image.defined(i)) m->bounds.add(Vec3{image.position[i][0], image.position[i][1], image.position[i][2]});
+  m->vertex_count = uint32_t(expandVertexCount(image));
+  m->index_count = uint32_t(expandIndexCount(image));
+  VkDeviceSize range = device.properties.limits.maxStorageBufferRange;
+  if (max_storage_range > 0) range = std::min(range, max_storage_range);
+  m->bands = planExpandBands(m->width, m->height, range,
+                             std::max<VkDeviceSize>(device.properties.limits.minStorageBufferOffsetAlignment, 4));
+  if (m->bands.empty())
+    return makeError(ErrorCode::BadInput, "MCGIM rows of " + std::to_string(image.width) +
+                                              " samples exceed the device's maxStorageBufferRange");
+
+  const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+  const uint32_t w = m->width, h = m->height;
+  auto positions = createImage(device, w, h, VK_FORMAT_R32G32B32A32_SFLOAT, usage);
+  if (!positions) return positions.error();
+  m->positions = std::move(*positions);
+  auto charts = createImage(device, w, h, VK_FORMAT_R32_UINT, usage);
+  if (!charts) return charts.error();
+  m->charts = std::move(*charts);
+  auto flag_image = createImage(device, w, h, VK_FORMAT_R32_UINT, usage);
+  if (!flag_image) return flag_image.error();
+  m->flags = std::move(*flag_image);
+
+  std::vector<float> rgba(image.size() * 4);
+  for (size_t i = 0; i < image.size(); ++i) {
+    std::memcpy(&rgba[4 * i], image.position[i].data(), 3 * sizeof(float));
+    rgba[4 * i + 3] = 1.0f;
+  }
+  Status st = uploadImage(device, m->positions, rgba.data(), rgba.size() * sizeof(float), VK_IMAGE_LAYOUT_GENERAL);
+  if (!st) return st.error();
+  st = uploadImage(device, m->charts, image.chart.data(), image.size() * sizeof(uint32_t), VK_IMAGE_LAYOUT_GENERAL);
+  if (!st) return st.error();
+  st = uploadImage(device, m->flags, flags.data(), flags.size() * sizeof(uint32_t), VK_IMAGE_LAYOUT_GENERAL);
+  if (!st) return st.error();
+
+  const VkBufferUsageFlags out_usage =
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  auto vertices = createBuffer(device, VkDeviceSize(m->vertex_count) * sizeof(gpu::GpuVertex),
+                               out_usage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryUse::Device);
+  if (!vertices) return vertices.error();
+  m->vertices = std::move(*vertices);
+  auto indices = createBuffer(device, std::max<VkDeviceSize>(VkDeviceSize(m->index_count) * sizeof(uint32_t), 256),
+                              out_usage | VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryUse::Device);
+  if (!indices) return indices.error();
+  m->indices = std::move(*indices);
+
+  const uint32_t band_count = uint32_t(m->bands.size());
+  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 3 * band_count},
+                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * band_count}};
+  VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  pool_info.maxSets = band_count;
+  pool_info.poolSizeCount = 2;
+  pool_info.pPoolSizes = sizes;
+  VK_CHECK(vkCreateDescriptorPool(device.device, &pool_info, nullptr, &m->pool));
+  std::vector<VkDescriptorSetLayout> layouts(band_count, pipeline.set_layout);
+  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  alloc.descriptorPool = m->pool;
+  alloc.descriptorSetCount = band_count;
+  alloc.pSetLayouts = layouts.data();
+  m->sets.resize(band_count);
+  VK_CHECK(vkAllocateDescriptorSets(device.device, &alloc, m->sets.data()));
+  for (uint32_t b = 0; b < band_count; ++b) {
+    const ExpandBand& band = m->bands[b];
+    VkDescriptorImageInfo images[3] = {{VK_NULL_HANDLE, m->positions.view, VK_IMAGE_LAYOUT_GENERAL},
+                                       {VK_NULL_HANDLE, m->charts.view, VK_IMAGE_LAYOUT_GENERAL},
+                                       {VK_NULL_HANDLE, m->flags.view, VK_IMAGE_LAYOUT_GENERAL}};
+    VkDescriptorBufferInfo buffers[2] = {{m->vertices.buffer, band.vertex_offset, band.vertex_range},
+                                         {m->indices.buffer, band.index_offset, band.index_range}};
+    VkWriteDescriptorSet writes[5]{};
+    for (uint32_t i = 0; i < 5; ++i) {
+      writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+      writes[i].dstSet = m->sets[b];
+      writes[i].dstBinding = i;
+      writes[i].descriptorCount = 1;
+      writes[i].descriptorType = i < 3 ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      if (i < 3) writes[i].pImageInfo = &images[i];
+      else writes[i].pBufferInfo = &buffers[i - 3];
+    }
+    vkUpdateDescriptorSets(device.device, 5, writes, 0, nullptr);
+  }
+  return m;
+}
+
+void recordExpand(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const GpuMcgim& mcgim) {
+  VkMemoryBarrier before{VK_STRUCTURE_TYPE_MEMORY_BARRIER};  // earlier reads of the outputs (draws, copies)
+  before.srcAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
+  before.dstAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &before, 0,
+                       nullptr, 0, nullptr);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.pipeline);
+  for (size_t b = 0; b < mcgim.bands.size(); ++b) {
+    const ExpandBand& band = mcgim.bands[b];
+    gpu::ExpandParams params{mcgim.width, mcgim.height, band.row_begin, band.row_end,
+                             band.vertex_base, band.index_base, 0, 0};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout, 0, 1, &mcgim.sets[b], 0, nullptr);
+    vkCmdPushConstants(cmd, pipeline.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);
+    uint32_t rows = band.row_end - band.row_begin;
+    vkCmdDispatch(cmd, (mcgim.width + MCGIM_EXPAND_GROUP_X - 1) / MCGIM_EXPAND_GROUP_X,
+                  (rows + MCGIM_EXPAND_GROUP_Y - 1) / MCGIM_EXPAND_GROUP_Y, 1);
+  }
+  VkMemoryBarrier after{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  after.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+  after.dstAccessMask =
+      VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                       VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &after, 0, nullptr,
+                       0, nullptr);
+}
+
+Status expand(Device& device, const ExpandPipeline& pipeline, GpuMcgim& mcgim) {
+  return submitAndWait(device, [&](VkCommandBuffer cmd) { recordExpand(cmd, pipeline, mcgim); });
+}
+
+Result<ExpandedMcgim> readExpanded(Device& device, const GpuMcgim& mcgim) {
+  ExpandedMcgim out;
+  out.vertices.resize(mcgim.vertex_count);
+  out.indices.resize(mcgim.index_count);
+  Status st = readBuffer(device, mcgim.vertices, out.vertices.data(), out.vertices.size() * sizeof(gpu::GpuVertex));
+  if (!st) return st.error();
+  if (!out.indices.empty()) {
+    st = readBuffer(device, mcgim.indices, out.indices.data(), out.indices.size() * sizeof(uint32_t));
+    if (!st) return st.error();
+  }
+  return out;
+}
+
+}  // namespace mcgim

@@ -1,0 +1,59 @@
+#include "png.h"
+
+#include <stb_image.h>
+#include <stb_image_write.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+
+namespace mcgim {
+
+Status writePng(const RenderedImage& image, const std::string& path) {
+  if (image.width <= 0 || image.height <= 0 || image.rgba.size() != size_t(image.width) * size_t(image.height) * 4)
+    return makeError(ErrorCode::Internal, path + ": image to write has no pixels or a wrong size");
+  if (!stbi_write_png(path.c_str(), image.width, image.height, 4, image.rgba.data(), image.width * 4))
+    return makeError(ErrorCode::Io, path + ": cannot write PNG");
+  return okStatus();
+}
+
+Result<RenderedImage> readPng(const std::string& path) {
+  int w = 0, h = 0, channels = 0;
+  unsigned char* data = stbi_load(path.c_str(), &w, &h, &channels, 4);
+  if (!data) return makeError(ErrorCode::Io, path + ": cannot read PNG (" + std::string(stbi_failure_reason()) + ")");
+  RenderedImage im;
+  im.width = w;
+  im.height = h;
+  im.rgba.assign(data, data + size_t(w) * size_t(h) * 4);
+  stbi_image_free(data);
+  return im;
+}
+
+ImageDiff diffImages(const RenderedImage& a, const RenderedImage& b, int threshold) {
+  ImageDiff d;
+  d.same_size = a.width == b.width && a.height == b.height && a.rgba.size() == b.rgba.size() &&
+                a.rgba.size() == size_t(a.width) * size_t(a.height) * 4;
+  if (!d.same_size) return d;
+  d.diff.width = a.width;
+  d.diff.height = a.height;
+  d.diff.rgba.assign(a.rgba.size(), 0);
+  d.max_difference = 0;
+  const size_t pixels = size_t(a.width) * size_t(a.height);
+  for (size_t p = 0; p < pixels; ++p) {
+    int worst = 0;
+    for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(int(a.rgba[4 * p + c]) - int(b.rgba[4 * p + c])));
+    d.max_difference = std::max(d.max_difference, worst);
+    uint8_t* out = &d.diff.rgba[4 * p];
+    if (worst > threshold) {
+      ++d.differing;
+      out[0] = 255;
+    } else {
+      out[0] = out[1] = out[2] = uint8_t(std::min(255, worst * 4));
+    }
+    out[3] = 255;
+  }
+  d.fraction = pixels ? double(d.differing) / double(pixels) : 0.0;
+  return d;
+}
+
+}  // namespace mcgim

@@ -1,0 +1,32 @@
+// RGBA8 images: PNG write/read (stb) and the per-pixel comparison the pixel-diff tests and `compare` use.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common.h"
+
+namespace mcgim {
+
+struct RenderedImage {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgba;  // width*height*4, row 0 at the top
+  std::string device;         // name of the device that rendered it
+};
+
+// ErrorCode::Io "PATH: cannot write PNG" on failure.
+Status writePng(const RenderedImage& image, const std::string& path);
+// ErrorCode::Io when the file cannot be read or decoded (forced to RGBA).
+Result<RenderedImage> readPng(const std::string& path);
+
+struct ImageDiff {
+  bool same_size = false;
+  size_t differing = 0;       // pixels whose largest channel difference exceeds the threshold
+  double fraction = 1.0;      // differing / pixels
+  int max_difference = 255;   // largest channel difference over all pixels
+  RenderedImage diff;         // black where equal, |a − b| scaled ×4, red where above the threshold
+};
+ImageDiff diffImages(const RenderedImage& a, const RenderedImage& b, int threshold);
+
+}  // namespace mcgim

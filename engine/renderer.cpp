@@ -1,0 +1,320 @@
+#include "renderer.h"
+
+#include <cstdint>
+#include <cstring>
+
+#include "mesh_frag.spv.h"
+#include "mesh_vert.spv.h"
+
+namespace mcgim {
+
+Result<RenderMode> parseRenderMode(std::string_view name) {
+  if (name == "shaded") return RenderMode::Shaded;
+  if (name == "charts") return RenderMode::Charts;
+  if (name == "normals") return RenderMode::Normals;
+  if (name == "wireframe") return RenderMode::Wireframe;
+  if (name == "seams") return RenderMode::Seams;
+  return makeError(ErrorCode::BadUsage,
+                   "unknown render mode '" + std::string(name) + "' (shaded, charts, normals, wireframe, seams)");
+}
+
+const char* renderModeName(RenderMode mode) {
+  switch (mode) {
+    case RenderMode::Shaded: return "shaded";
+    case RenderMode::Charts: return "charts";
+    case RenderMode::Normals: return "normals";
+    case RenderMode::Wireframe: return "wireframe";
+    case RenderMode::Seams: return "seams";
+  }
+  return "?";
+}
+
+RenderPipelines::~RenderPipelines() {
+  if (!device) return;
+  if (fill) vkDestroyPipeline(device, fill, nullptr);
+  if (lines) vkDestroyPipeline(device, lines, nullptr);
+  if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
+}
+
+namespace {
+
+Result<VkShaderModule> shaderModule(Device& device, const uint32_t* code, size_t bytes) {
+  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  info.codeSize = bytes;
+  info.pCode = code;
+  VkShaderModule module = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateShaderModule(device.device, &info, nullptr, &module));
+  return module;
+}
+
+gpu::mat4 toGpu(const glm::mat4& m) {
+  gpu::mat4 out;
+  std::memcpy(out.m, &m[0][0], sizeof(out.m));
+  return out;
+}
+
+}  // namespace
+
+Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, VkFormat color, VkFormat depth) {
+  auto p = std::make_unique<RenderPipelines>();
+  p->device = device.device;
+  VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::DrawParams)};
+  VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  layout_info.pushConstantRangeCount = 1;
+  layout_info.pPushConstantRanges = &push;
+  VK_CHECK(vkCreatePipelineLayout(device.device, &layout_info, nullptr, &p->layout));
+
+  Result<VkShaderModule> vert = shaderModule(device, kMeshVertSpv, sizeof(kMeshVertSpv));
+  if (!vert) return vert.error();
+  Result<VkShaderModule> frag = shaderModule(device, kMeshFragSpv, sizeof(kMeshFragSpv));
+  if (!frag) {
+    vkDestroyShaderModule(device.device, *vert, nullptr);
+    return frag.error();
+  }
+  VkPipelineShaderStageCreateInfo stages[2]{};
+  stages[0].sType = stages[1].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+  stages[0].module = *vert;
+  stages[0].pName = "main";
+  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+  stages[1].module = *frag;
+  stages[1].pName = "main";
+
+  VkVertexInputBindingDescription binding{0, sizeof(gpu::GpuVertex), VK_VERTEX_INPUT_RATE_VERTEX};
+  VkVertexInputAttributeDescription attributes[4] = {
+      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(gpu::GpuVertex, position)},
+      {1, 0, VK_FORMAT_R32_UINT, offsetof(gpu::GpuVertex, chart)},
+      {2, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(gpu::GpuVertex, normal)},
+      {3, 0, VK_FORMAT_R32_UINT, offsetof(gpu::GpuVertex, flags)}};
+  VkPipelineVertexInputStateCreateInfo vertex_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  vertex_input.vertexBindingDescriptionCount = 1;
+  vertex_input.pVertexBindingDescriptions = &binding;
+  vertex_input.vertexAttributeDescriptionCount = 4;
+  vertex_input.pVertexAttributeDescriptions = attributes;
+  VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+  assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+  VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+  viewport.viewportCount = 1;
+  viewport.scissorCount = 1;
+  VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+  raster.polygonMode = VK_POLYGON_MODE_FILL;
+  raster.cullMode = VK_CULL_MODE_NONE;  // charts are lit two-sided; orientation shows in the normals mode
+  raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+  raster.depthBiasEnable = VK_TRUE;
+  raster.lineWidth = 1.0f;
+  VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+  multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+  VkPipelineDepthStencilStateCreateInfo depth_state{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+  depth_state.depthTestEnable = VK_TRUE;
+  depth_state.depthWriteEnable = VK_TRUE;
+  depth_state.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+  VkPipelineColorBlendAttachmentState blend_attachment{};
+  blend_attachment.colorWriteMask =
+      VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+  VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+  blend.attachmentCount = 1;
+  blend.pAttachments = &blend_attachment;
+  VkDynamicState dynamic_states[3] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR, VK_DYNAMIC_STATE_DEPTH_BIAS};
+  VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+  dynamic.dynamicStateCount = 3;
+  dynamic.pDynamicStates = dynamic_states;
+  VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+  rendering.colorAttachmentCount = 1;
+  rendering.pColorAttachmentFormats = &color;
+  rendering.depthAttachmentFormat = depth;
+
+  VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
+  info.stageCount = 2;
+  info.pStages = stages;
+  info.pVertexInputState = &vertex_input;
+  info.pInputAssemblyState = &assembly;
+  info.pViewportState = &viewport;
+  info.pRasterizationState = &raster;
+  info.pMultisampleState = &multisample;
+  info.pDepthStencilState = &depth_state;
+  info.pColorBlendState = &blend;
+  info.pDynamicState = &dynamic;
+  info.layout = p->layout;
+  VkResult r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->fill);
+  if (r == VK_SUCCESS) {
+    raster.polygonMode = VK_POLYGON_MODE_LINE;
+    raster.depthBiasEnable = VK_FALSE;
+    depth_state.depthWriteEnable = VK_FALSE;
+    dynamic.dynamicStateCount = 2;
+    r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->lines);
+  }
+  vkDestroyShaderModule(device.device, *vert, nullptr);
+  vkDestroyShaderModule(device.device, *frag, nullptr);
+  if (r != VK_SUCCESS) return vulkanError("vkCreateGraphicsPipelines(mesh.vert, mesh.frag)", r);
+  return p;
+}
+
+void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const DrawInput& input, RenderMode mode,
+                const Camera& camera, uint32_t width, uint32_t height) {
+  VkViewport viewport{0, 0, float(width), float(height), 0.0f, 1.0f};
+  VkRect2D scissor{{0, 0}, {width, height}};
+  gpu::DrawParams params{};
+  params.view_proj = toGpu(camera.view_proj);
+  params.eye = {camera.eye.x, camera.eye.y, camera.eye.z, 1.0f};
+  params.color = {0.95f, 0.15f, 0.1f, 1.0f};
+  params.chart_count = input.chart_count;
+  switch (mode) {
+    case RenderMode::Shaded: params.mode = gpu::kModeShaded; break;
+    case RenderMode::Charts: params.mode = gpu::kModeCharts; break;
+    case RenderMode::Normals: params.mode = gpu::kModeNormals; break;
+    case RenderMode::Wireframe: params.mode = gpu::kModeWireframe; break;
+    case RenderMode::Seams: params.mode = gpu::kModeSeams; break;
+  }
+  const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.fill);
+  vkCmdSetViewport(cmd, 0, 1, &viewport);
+  vkCmdSetScissor(cmd, 0, 1, &scissor);
+  // The wireframe's fill is pushed back so its own edges pass the LESS_OR_EQUAL test of the line pass.
+  if (mode == RenderMode::Wireframe) vkCmdSetDepthBias(cmd, 1.0f, 0.0f, 1.0f);
+  else vkCmdSetDepthBias(cmd, 0.0f, 0.0f, 0.0f);
+  VkDeviceSize offset = 0;
+  vkCmdBindVertexBuffers(cmd, 0, 1, &input.vertices, &offset);
+  vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
+  vkCmdPushConstants(cmd, pipelines.layout, stages, 0, sizeof(params), &params);
+  vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
+  if (mode == RenderMode::Wireframe) {
+    params.mode = gpu::kModeWireLines;
+    params.color = {0.08f, 0.08f, 0.1f, 1.0f};
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.lines);
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    vkCmdPushConstants(cmd, pipelines.layout, stages, 0, sizeof(params), &params);
+    vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
+  }
+}
+
+Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_t width, uint32_t height) {
+  auto t = std::make_unique<RenderTarget>();
+  t->width = width;
+  t->height = height;
+  auto color = createImage(device, width, height, kColorFormat,
+                           VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+  if (!color) return color.error();
+  t->color = std::move(*color);
+  auto depth = createImage(device, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+  if (!depth) return depth.error();
+  t->depth = std::move(*depth);
+  auto readback = createBuffer(device, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                               MemoryUse::Readback);
+  if (!readback) return readback.error();
+  t->readback = std::move(*readback);
+  return t;
+}
+
+void recordBeginRendering(VkCommandBuffer cmd, const RenderTarget& target) {
+  transitionImage(cmd, target.color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                  VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                  VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+  transitionImage(cmd, target.depth, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                  VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                  VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                  VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                  VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+  VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  color.imageView = target.color.view;
+  color.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+  color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  color.clearValue.color = {{0.16f, 0.17f, 0.20f, 1.0f}};
+  VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  depth.imageView = target.depth.view;
+  depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+  depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  depth.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  depth.clearValue.depthStencil = {1.0f, 0};
+  VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
+  info.renderArea = {{0, 0}, {target.width, target.height}};
+  info.layerCount = 1;
+  info.colorAttachmentCount = 1;
+  info.pColorAttachments = &color;
+  info.pDepthAttachment = &depth;
+  vkCmdBeginRendering(cmd, &info);
+}
+
+void recordEndRendering(VkCommandBuffer cmd, const RenderTarget& target) {
+  vkCmdEndRendering(cmd);
+  transitionImage(cmd, target.color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                  VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+  VkBufferImageCopy region{};
+  region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+  region.imageExtent = {target.width, target.height, 1};
+  vkCmdCopyImageToBuffer(cmd, target.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target.readback.buffer, 1,
+                         &region);
+  VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+  barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier, 0, nullptr, 0,
+                       nullptr);
+}
+
+Result<RenderedImage> renderToImage(Device& device, const RenderPipelines& pipelines, RenderTarget& target,
+                                    const DrawInput& input, RenderMode mode, const Camera& camera) {
+  Status st = submitAndWait(device, [&](VkCommandBuffer cmd) {
+    recordBeginRendering(cmd, target);
+    recordDraw(cmd, pipelines, input, mode, camera, target.width, target.height);
+    recordEndRendering(cmd, target);
+  });
+  if (!st) return st.error();
+  if (!target.readback.coherent) {
+    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE};
+    range.memory = target.readback.memory;
+    range.size = VK_WHOLE_SIZE;
+    VK_CHECK(vkInvalidateMappedMemoryRanges(device.device, 1, &range));
+  }
+  RenderedImage im;
+  im.width = int(target.width);
+  im.height = int(target.height);
+  im.device = device.name();
+  const auto* bytes = static_cast<const uint8_t*>(target.readback.mapped);
+  im.rgba.assign(bytes, bytes + size_t(target.width) * target.height * 4);
+  return im;
+}
+
+Result<std::unique_ptr<Engine>> createEngine(const DeviceOptions& options) {
+  auto e = std::make_unique<Engine>();
+  auto device = createDevice(options);
+  if (!device) return device.error();
+  e->device = std::move(*device);
+  auto expand = createExpandPipeline(*e->device);
+  if (!expand) return expand.error();
+  e->expand = std::move(*expand);
+  auto render = createRenderPipelines(*e->device);
+  if (!render) return render.error();
+  e->render = std::move(*render);
+  return e;
+}
+
+Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, const RenderOptions& options) {
+  const int max_dim = int(engine.device->properties.limits.maxFramebufferWidth);
+  if (options.width < 1 || options.height < 1 || options.width > max_dim || options.height > max_dim)
+    return makeError(ErrorCode::BadUsage, "render size " + std::to_string(options.width) + "x" +
+                                              std::to_string(options.height) + " is outside [1, " +
+                                              std::to_string(max_dim) + "]");
+  if (expandIndexCount(image) == 0 || countDefined(image) < 3)
+    return makeError(ErrorCode::BadInput, "MCGIM " + image.source + " has no triangles to render");
+  auto mcgim = uploadMcgim(*engine.device, *engine.expand, image);
+  if (!mcgim) return mcgim.error();
+  Status st = expand(*engine.device, *engine.expand, **mcgim);
+  if (!st) return st.error();
+  auto target = createRenderTarget(*engine.device, uint32_t(options.width), uint32_t(options.height));
+  if (!target) return target.error();
+  Camera camera = frameBox((*mcgim)->bounds, double(options.width) / double(options.height), options.camera);
+  return renderToImage(*engine.device, *engine.render, **target, drawInput(**mcgim), options.mode, camera);
+}
+
+Result<RenderedImage> renderOffscreen(const GeometryImage& image, const RenderOptions& options) {
+  DeviceOptions device_options;
+  device_options.name = options.device;
+  device_options.validation = options.validation;
+  auto engine = createEngine(device_options);
+  if (!engine) return engine.error();
+  return renderMcgim(**engine, image, options);
+}
+
+}  // namespace mcgim

@@ -1,0 +1,87 @@
+// Drawing expanded MCGIMs: graphics pipelines with depth (dynamic rendering), the render modes, offscreen
+// colour + depth targets with readback, and the one-call headless render the CLI's `mcgim render` uses.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "camera.h"
+#include "device.h"
+#include "expand.h"
+#include "png.h"
+#include "resources.h"
+
+namespace mcgim {
+
+enum class RenderMode { Shaded, Charts, Normals, Wireframe, Seams };
+// "shaded", "charts", "normals", "wireframe", "seams"; ErrorCode::BadUsage otherwise.
+Result<RenderMode> parseRenderMode(std::string_view name);
+const char* renderModeName(RenderMode mode);
+
+constexpr VkFormat kColorFormat = VK_FORMAT_R8G8B8A8_UNORM;
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+
+struct RenderPipelines {
+  VkDevice device = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkPipeline fill = VK_NULL_HANDLE;  // triangles, depth test + write, dynamic depth bias
+  VkPipeline lines = VK_NULL_HANDLE;  // polygon mode LINE, depth test LESS_OR_EQUAL, no write
+
+  RenderPipelines() = default;
+  RenderPipelines(const RenderPipelines&) = delete;
+  RenderPipelines& operator=(const RenderPipelines&) = delete;
+  ~RenderPipelines();
+};
+Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, VkFormat color = kColorFormat,
+                                                               VkFormat depth = kDepthFormat);
+
+// Geometry to draw: gpu::GpuVertex vertices and uint32 indices (an expanded MCGIM or any indexed mesh).
+struct DrawInput {
+  VkBuffer vertices = VK_NULL_HANDLE;
+  VkBuffer indices = VK_NULL_HANDLE;
+  uint32_t index_count = 0;
+  uint32_t chart_count = 0;
+};
+inline DrawInput drawInput(const GpuMcgim& m) { return {m.vertices.buffer, m.indices.buffer, m.index_count, m.chart_count}; }
+
+// Records the draw(s) of `mode` inside an active dynamic rendering of extent width×height (sets viewport,
+// scissor, depth bias and push constants).
+void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const DrawInput& input, RenderMode mode,
+                const Camera& camera, uint32_t width, uint32_t height);
+
+struct RenderTarget {
+  uint32_t width = 0, height = 0;
+  Image color, depth;
+  Buffer readback;  // width*height*4 bytes
+};
+Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_t width, uint32_t height);
+// Begin: transitions both attachments and clears them; end: copies colour into `readback`.
+void recordBeginRendering(VkCommandBuffer cmd, const RenderTarget& target);
+void recordEndRendering(VkCommandBuffer cmd, const RenderTarget& target);
+Result<RenderedImage> renderToImage(Device& device, const RenderPipelines& pipelines, RenderTarget& target,
+                                    const DrawInput& input, RenderMode mode, const Camera& camera);
+
+// Everything a headless render needs, created once.
+struct Engine {
+  std::unique_ptr<Device> device;
+  std::unique_ptr<ExpandPipeline> expand;
+  std::unique_ptr<RenderPipelines> render;
+};
+Result<std::unique_ptr<Engine>> createEngine(const DeviceOptions& options);
+
+struct RenderOptions {
+  int width = 1024, height = 768;
+  RenderMode mode = RenderMode::Shaded;
+  CameraOptions camera;   // frames the bounding box of the defined samples
+  std::string device;     // substring of the device name (else MCGIM_DEVICE, else the default ranking)
+  bool validation = false;
+};
+
+// Uploads, expands (§3) and renders `image` with `engine`. ErrorCode::BadUsage for a size outside
+// [1, maxImageDimension2D]; ErrorCode::BadInput for an MCGIM with no triangles.
+Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, const RenderOptions& options);
+// The one-call version for `mcgim render`: creates an Engine from options.device / options.validation.
+Result<RenderedImage> renderOffscreen(const GeometryImage& image, const RenderOptions& options);
+
+}  // namespace mcgim

@@ -1,0 +1,83 @@
+// Structs and constants shared by the engine (C++) and the shaders (GLSL, std430 / push-constant layout).
+// Every struct is written once here; C++ checks its size and offsets with static_assert, so a layout change
+// that C++ and GLSL would see differently does not compile.
+#ifndef MCGIM_SHADERS_SHARED_H
+#define MCGIM_SHADERS_SHARED_H
+
+#ifdef __cplusplus
+#include <cstddef>
+#include <cstdint>
+namespace mcgim::gpu {
+using uint = uint32_t;
+struct vec3 { float x, y, z; };
+struct vec4 { float x, y, z, w; };
+struct mat4 { float m[16]; };  // column-major, as GLSL
+#define MCGIM_CONST constexpr
+#else
+#define MCGIM_CONST const
+#endif
+
+// Workgroup of expand.comp: one invocation per sample (x, y); the invocation also emits quad (x, y).
+#define MCGIM_EXPAND_GROUP_X 16
+#define MCGIM_EXPAND_GROUP_Y 8
+
+MCGIM_CONST uint kGpuUndefinedChart = 0xFFFFFFFFu;
+MCGIM_CONST uint kIndicesPerQuad = 6u;
+
+// Vertex flags.
+MCGIM_CONST uint kVertexSeam = 1u;  // the position equals that of a sample of another chart (§4.5 unified)
+
+// Render modes (DrawParams::mode).
+MCGIM_CONST uint kModeShaded = 0u;
+MCGIM_CONST uint kModeCharts = 1u;
+MCGIM_CONST uint kModeNormals = 2u;
+MCGIM_CONST uint kModeWireframe = 3u;  // shaded fill; the line pass draws kModeWireLines
+MCGIM_CONST uint kModeSeams = 4u;
+MCGIM_CONST uint kModeWireLines = 5u;
+
+// One vertex per sample, vertex i = sample i = y*width + x. Undefined samples keep NaN positions and
+// chart kGpuUndefinedChart; the vertex shader moves them outside the clip volume.
+struct GpuVertex {
+  vec3 position;
+  uint chart;
+  vec3 normal;  // §3 central differences, zero where undefined or degenerate
+  uint flags;
+};
+
+// Push constants of expand.comp. The dispatch covers sample rows [row_begin, row_end); vertex_base and
+// index_base are element offsets into the bound (aligned) buffer ranges of vertex row_begin*width and
+// of quad row_begin*(width-1).
+struct ExpandParams {
+  uint width;
+  uint height;
+  uint row_begin;
+  uint row_end;
+  uint vertex_base;
+  uint index_base;
+  uint pad0;
+  uint pad1;
+};
+
+// Push constants of mesh.vert / mesh.frag.
+struct DrawParams {
+  mat4 view_proj;
+  vec4 eye;    // camera position (world), w unused
+  vec4 color;  // line colour of kModeWireLines; rgb of the seam highlight otherwise
+  uint mode;
+  uint chart_count;
+  uint pad0;
+  uint pad1;
+};
+
+#ifdef __cplusplus
+static_assert(sizeof(GpuVertex) == 32 && offsetof(GpuVertex, chart) == 12 && offsetof(GpuVertex, normal) == 16 &&
+              offsetof(GpuVertex, flags) == 28);
+static_assert(sizeof(ExpandParams) == 32);
+static_assert(sizeof(DrawParams) == 112 && offsetof(DrawParams, eye) == 64 && offsetof(DrawParams, color) == 80 &&
+              offsetof(DrawParams, mode) == 96 && offsetof(DrawParams, chart_count) == 100);
+static_assert(sizeof(DrawParams) <= 128, "push constants: 128 bytes guaranteed");
+}  // namespace mcgim::gpu
+#endif
+
+#undef MCGIM_CONST
+#endif  // MCGIM_SHADERS_SHARED_H

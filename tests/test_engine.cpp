@@ -1,0 +1,448 @@
+// Engine tests, headless on lavapipe (forced below): GPU expansion against the CPU §3 reconstruction, zero
+// validation messages in every test, pixel-diff against tests/golden/*.png, determinism, and the GPU-free logic
+// (device choice, band planning, seam flags, camera framing).
+//
+// Re-blessing goldens: MCGIM_BLESS=1 ./build-X/tests/test_engine --gtest_filter='*Golden*'  writes the
+// current images into tests/golden/ (review them before committing). On a mismatch the actual image and
+// a diff image go to <build>/tests/output/.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+#include "expand.h"
+#include "reconstruct.h"
+#include "renderer.h"
+#include "synthetic.h"
+
+namespace mcgim {
+namespace {
+
+// Before any Vulkan call: lavapipe only, fixed rasterizer thread count (goldens are lavapipe images).
+const bool kLavapipeEnvironment = [] {
+  setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
+  setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
+  setenv("LP_NUM_THREADS", "2", 1);
+  unsetenv("MCGIM_DEVICE");
+  return true;
+}();
+
+// ---------------------------------------------------------------------------------------------------------
+// GPU-free logic
+
+DeviceCandidate candidate(std::string name, VkPhysicalDeviceType type, bool usable = true) {
+  DeviceCandidate c;
+  c.name = std::move(name);
+  c.type = type;
+  c.api_version = VK_MAKE_API_VERSION(0, 1, 3, 0);
+  c.has_graphics_compute_queue = true;
+  c.has_required_features = usable;
+  return c;
+}
+
+TEST(DeviceChoice, PrefersDiscreteThenIntegratedThenCpu) {
+  std::vector<DeviceCandidate> c = {candidate("llvmpipe", VK_PHYSICAL_DEVICE_TYPE_CPU),
+                                    candidate("Intel UHD", VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU),
+                                    candidate("NVIDIA H100", VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU)};
+  ASSERT_TRUE(chooseDevice(c, ""));
+  EXPECT_EQ(*chooseDevice(c, ""), 2u);
+  c.pop_back();
+  EXPECT_EQ(*chooseDevice(c, ""), 1u);
+  c.pop_back();
+  EXPECT_EQ(*chooseDevice(c, ""), 0u);
+}
+
+TEST(DeviceChoice, NameSelectsAndRejectionsAreExplained) {
+  std::vector<DeviceCandidate> c = {candidate("llvmpipe (LLVM 15)", VK_PHYSICAL_DEVICE_TYPE_CPU),
+                                    candidate("Old GPU", VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU, false)};
+  c[1].api_version = VK_MAKE_API_VERSION(0, 1, 1, 0);
+  Result<size_t> by_name = chooseDevice(c, "LLVMPIPE");
+  ASSERT_TRUE(by_name);
+  EXPECT_EQ(*by_name, 0u);
+  EXPECT_EQ(*chooseDevice(c, ""), 0u);  // the discrete one is unusable
+  Result<size_t> none = chooseDevice(c, "radeon");
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().code, ErrorCode::Vulkan);
+  EXPECT_NE(none.error().message.find("radeon"), std::string::npos);
+  EXPECT_NE(none.error().message.find("Old GPU: Vulkan 1.1 < 1.3"), std::string::npos);
+  EXPECT_NE(none.error().message.find("llvmpipe (LLVM 15): name does not match"), std::string::npos);
+  EXPECT_FALSE(chooseDevice({}, ""));
+}
+
+TEST(ExpandBands, CoverAllRowsWithinRangeAndAlignment) {
+  for (uint32_t width : {1u, 2u, 7u, 33u, 100u})
+    for (uint32_t height : {1u, 2u, 9u, 64u})
+      for (VkDeviceSize range : {VkDeviceSize(4096), VkDeviceSize(20000), VkDeviceSize(1) << 27})
+        for (VkDeviceSize align : {VkDeviceSize(4), VkDeviceSize(64), VkDeviceSize(256)}) {
+          std::vector<ExpandBand> bands = planExpandBands(width, height, range, align);
+          const VkDeviceSize vrow = VkDeviceSize(width) * sizeof(gpu::GpuVertex);
+          if (vrow + align > range) {
+            EXPECT_TRUE(bands.empty());
+            continue;
+          }
+          ASSERT_FALSE(bands.empty());
+          uint32_t next = 0;
+          for (const ExpandBand& b : bands) {
+            EXPECT_EQ(b.row_begin, next);
+            EXPECT_GT(b.row_end, b.row_begin);
+            next = b.row_end;
+            EXPECT_EQ(b.vertex_offset % align, 0u);
+            EXPECT_LE(b.vertex_range, range);
+            EXPECT_EQ(b.vertex_offset + VkDeviceSize(b.vertex_base) * sizeof(gpu::GpuVertex),
+                      VkDeviceSize(b.row_begin) * vrow);
+            EXPECT_EQ(b.vertex_offset + b.vertex_range, VkDeviceSize(b.row_end) * vrow);
+            EXPECT_EQ(b.index_offset % align, 0u);
+            EXPECT_LE(b.index_range, range);
+            uint32_t quad_end = std::min(b.row_end, height - 1);
+            if (b.row_begin < quad_end) {
+              const VkDeviceSize irow = VkDeviceSize(width - 1) * 6 * sizeof(uint32_t);
+              EXPECT_EQ(b.index_offset + VkDeviceSize(b.index_base) * 4, VkDeviceSize(b.row_begin) * irow);
+              EXPECT_EQ(b.index_offset + b.index_range, VkDeviceSize(quad_end) * irow);
+            }
+          }
+          EXPECT_EQ(next, height);
+        }
+}
+
+TEST(SeamFlags, MarkExactlySamplesSharingAPositionWithAnotherChart) {
+  GeometryImage im = makeGeometryImage(4, 2);
+  auto set = [&](int x, int y, Float3 p, uint32_t chart) {
+    im.position[im.index(x, y)] = p;
+    im.chart[im.index(x, y)] = chart;
+  };
+  set(0, 0, {0, 0, 0}, 0);
+  set(1, 0, {1, 0, 0}, 0);
+  set(2, 0, {1, 0, 0}, 1);  // unified with (1, 0), another chart
+  set(3, 0, {2, 0, 0}, 1);
+  set(0, 1, {0, 0, 0}, 0);  // same position, same chart: not a seam
+  set(1, 1, {5, 0, 0}, 0);
+  im.chart_count = 2;
+  std::vector<uint32_t> f = seamFlags(im);
+  std::vector<uint32_t> expected = {0, gpu::kVertexSeam, gpu::kVertexSeam, 0, 0, 0, 0, 0};
+  EXPECT_EQ(f, expected);
+}
+
+TEST(Camera, FramesEveryCornerOfTheBoxInsideTheView) {
+  Box3 box;
+  box.add({-0.3, 0.1, 2.0});
+  box.add({0.5, 0.2, 2.4});  // thin, off-centre: like the horse (diagonal ~1)
+  for (double yaw : {-120.0, 0.0, 30.0, 200.0})
+    for (double pitch : {-60.0, 0.0, 20.0, 89.0})
+      for (double aspect : {0.5, 1.0, 16.0 / 9.0}) {
+        CameraOptions o;
+        o.yaw_deg = yaw;
+        o.pitch_deg = pitch;
+        Camera cam = frameBox(box, aspect, o);
+        for (int k = 0; k < 8; ++k) {
+          glm::vec4 p(float(k & 1 ? box.hi.x : box.lo.x), float(k & 2 ? box.hi.y : box.lo.y),
+                      float(k & 4 ? box.hi.z : box.lo.z), 1.0f);
+          glm::vec4 clip = cam.view_proj * p;
+          ASSERT_GT(clip.w, 0.0f);
+          glm::vec3 ndc = glm::vec3(clip) / clip.w;
+          EXPECT_LE(std::abs(ndc.x), 1.0f) << yaw << " " << pitch << " " << aspect;
+          EXPECT_LE(std::abs(ndc.y), 1.0f);
+          EXPECT_GE(ndc.z, 0.0f);
+          EXPECT_LE(ndc.z, 1.0f);
+        }
+      }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Test MCGIMs beyond synthetic.h: exact diagonal ties, near-ties that FMA contraction would flip, random holes.
+
+GeometryImage flatGrid(int n) {  // every 4-defined quad is a square: |a−c|² == |b−d|² exactly (tie rule)
+  GeometryImage im = makeGeometryImage(n, n);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      im.position[im.index(x, y)] = {float(x) * 0.125f, float(y) * 0.125f, 0.0f};
+      im.chart[im.index(x, y)] = 0;
+    }
+  im.chart_count = 1;
+  im.source = "flat grid";
+  return im;
+}
+
+// Positions with long mantissas on a near-square grid with random holes: the two diagonals differ in the last
+// bits, so contracted (fused) arithmetic would choose differently on some quads.
+GeometryImage nearTieGrid(int w, int h, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> jitter(-1e-6f, 1e-6f);
+  std::uniform_int_distribution<int> hole(0, 9);
+  GeometryImage im = makeGeometryImage(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      size_t i = im.index(x, y);
+      if (hole(rng) == 0) continue;
+      im.position[i] = {0.1f * float(x) + 0.3333333f + jitter(rng), 0.1f * float(y) + 0.7777777f + jitter(rng),
+                        0.05f * std::sin(0.3f * float(x)) + jitter(rng)};
+      im.chart[i] = uint32_t((x / 5 + y / 7) % 3);
+    }
+  im.chart_count = 3;
+  im.source = "near-tie grid";
+  return im;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// GPU tests: one engine (with validation) for the suite; every test must add no validation message.
+
+class EngineTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    DeviceOptions o;
+    o.validation = true;
+    auto e = createEngine(o);
+    if (!e) {
+      setup_error_ = e.error().message;
+      return;
+    }
+    engine_ = std::move(*e).release();
+    setup_messages_ = engine_->device->messageCount();
+  }
+  static void TearDownTestSuite() {
+    delete engine_;
+    engine_ = nullptr;
+  }
+  void SetUp() override {
+    ASSERT_NE(engine_, nullptr) << "engine set-up failed: " << setup_error_;
+    EXPECT_EQ(setup_messages_, 0u) << "validation messages while creating the engine";
+    messages_before_ = engine_->device->messageCount();
+  }
+  void TearDown() override {
+    if (!engine_) return;
+    vkDeviceWaitIdle(engine_->device->device);
+    EXPECT_EQ(engine_->device->messageCount(), messages_before_) << "validation messages in this test";
+  }
+  Device& device() { return *engine_->device; }
+
+  static Engine* engine_;
+  static std::string setup_error_;
+  static size_t setup_messages_;
+  size_t messages_before_ = 0;
+};
+Engine* EngineTest::engine_ = nullptr;
+std::string EngineTest::setup_error_;
+size_t EngineTest::setup_messages_ = 0;
+
+void expectExpansionMatchesCpu(Engine& engine, const GeometryImage& image, VkDeviceSize max_range = 0) {
+  SCOPED_TRACE(image.source + " " + std::to_string(image.width) + "x" + std::to_string(image.height));
+  auto gpu = uploadMcgim(*engine.device, *engine.expand, image, {}, max_range);
+  ASSERT_TRUE(gpu) << gpu.error().message;
+  if (max_range > 0) {
+    EXPECT_GT((*gpu)->bands.size(), 1u);
+  }
+  ASSERT_TRUE(expand(*engine.device, *engine.expand, **gpu));
+  auto out = readExpanded(*engine.device, **gpu);
+  ASSERT_TRUE(out) << out.error().message;
+  const Reconstruction cpu = reconstruct(image);
+  const std::vector<uint32_t> flags = seamFlags(image);
+
+  ASSERT_EQ(out->vertices.size(), image.size());
+  size_t position_mismatch = 0, chart_mismatch = 0, flag_mismatch = 0, normal_mismatch = 0;
+  float worst_normal = 0;
+  for (size_t i = 0; i < image.size(); ++i) {
+    const gpu::GpuVertex& v = out->vertices[i];
+    if (std::memcmp(&v.position, image.position[i].data(), sizeof(float) * 3) != 0) ++position_mismatch;
+    if (v.chart != image.chart[i]) ++chart_mismatch;
+    if (v.flags != flags[i]) ++flag_mismatch;
+    const Float3& n = cpu.normals[i];
+    float d = std::max({std::abs(v.normal.x - n[0]), std::abs(v.normal.y - n[1]), std::abs(v.normal.z - n[2])});
+    if (!(d <= 1e-5f)) ++normal_mismatch;
+    if (d > worst_normal) worst_normal = d;
+  }
+  EXPECT_EQ(position_mismatch, 0u) << "positions must be bit for bit";
+  EXPECT_EQ(chart_mismatch, 0u);
+  EXPECT_EQ(flag_mismatch, 0u);
+  EXPECT_EQ(normal_mismatch, 0u) << "largest normal difference " << worst_normal;
+
+  ASSERT_EQ(out->indices.size(), expandIndexCount(image));
+  for (uint32_t idx : out->indices) ASSERT_LT(idx, image.size());
+  std::vector<std::array<uint32_t, 3>> gpu_triangles = nonDegenerateTriangles(out->indices);
+  ASSERT_EQ(gpu_triangles.size(), cpu.triangles.size());
+  size_t first_difference = gpu_triangles.size();
+  for (size_t t = 0; t < gpu_triangles.size() && first_difference == gpu_triangles.size(); ++t)
+    if (gpu_triangles[t] != cpu.triangles[t]) first_difference = t;
+  EXPECT_EQ(first_difference, gpu_triangles.size()) << "triangle lists differ (same order expected)";
+  // Filler triangles reference only undefined samples (the vertex shader clips them).
+  for (size_t k = 0; k + 2 < out->indices.size(); k += 3) {
+    uint32_t a = out->indices[k], b = out->indices[k + 1], c = out->indices[k + 2];
+    if (a == b || b == c || a == c) {
+      ASSERT_TRUE(a == b && b == c);
+      ASSERT_FALSE(image.defined(a));
+    }
+  }
+}
+
+TEST_F(EngineTest, GpuExpansionMatchesCpuReconstructionOnSyntheticMcgims) {
+  expectExpansionMatchesCpu(*engine_, syntheticSphere(12));
+  expectExpansionMatchesCpu(*engine_, syntheticTorus(20, 10, 3));
+  expectExpansionMatchesCpu(*engine_, syntheticHeightField(33));
+}
+
+TEST_F(EngineTest, GpuExpansionMatchesCpuOnDiagonalTiesAndNearTies) {
+  expectExpansionMatchesCpu(*engine_, flatGrid(17));
+  for (uint32_t seed : {1u, 2u, 3u}) expectExpansionMatchesCpu(*engine_, nearTieGrid(61, 47, seed));
+}
+
+TEST_F(EngineTest, BandedExpansionMatchesCpuWhenOutputsExceedTheStorageRange) {
+  // 37 columns: 1184 vertex bytes and 864 index bytes per row; 8 KiB bands force ~7 rows per band.
+  expectExpansionMatchesCpu(*engine_, nearTieGrid(37, 50, 7), 8192);
+  expectExpansionMatchesCpu(*engine_, syntheticSphere(9), 4096);
+}
+
+TEST_F(EngineTest, DegenerateImagesExpandWithoutTriangles) {
+  expectExpansionMatchesCpu(*engine_, makeGeometryImage(5, 4));  // all undefined
+  GeometryImage line = flatGrid(9);
+  line.height = 1;
+  line.position.resize(9);
+  line.chart.resize(9);
+  expectExpansionMatchesCpu(*engine_, line);  // one row: no quads
+}
+
+TEST_F(EngineTest, UploadRejectsEmptyAndOversizedImages) {
+  GeometryImage empty;
+  auto r = uploadMcgim(device(), *engine_->expand, empty);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::BadInput);
+  GeometryImage wide;
+  wide.width = int(device().properties.limits.maxImageDimension2D) + 1;
+  wide.height = 1;
+  r = uploadMcgim(device(), *engine_->expand, wide);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::BadInput);
+  EXPECT_NE(r.error().message.find("maxImageDimension2D"), std::string::npos);
+}
+
+TEST_F(EngineTest, RenderRejectsBadSizesAndEmptyImages) {
+  RenderOptions o;
+  o.width = 0;
+  auto r = renderMcgim(*engine_, syntheticSphere(6), o);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::BadUsage);
+  o.width = 64;
+  o.height = 64;
+  r = renderMcgim(*engine_, makeGeometryImage(4, 4), o);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::BadInput);
+  EXPECT_FALSE(parseRenderMode("phong"));
+  for (RenderMode m : {RenderMode::Shaded, RenderMode::Charts, RenderMode::Normals, RenderMode::Wireframe,
+                       RenderMode::Seams})
+    EXPECT_EQ(*parseRenderMode(renderModeName(m)), m);
+}
+
+TEST_F(EngineTest, RenderingTwiceGivesIdenticalImages) {
+  RenderOptions o;
+  o.width = 160;
+  o.height = 120;
+  for (RenderMode m : {RenderMode::Shaded, RenderMode::Wireframe}) {
+    o.mode = m;
+    auto a = renderMcgim(*engine_, syntheticTorus(24, 12, 3), o);
+    auto b = renderMcgim(*engine_, syntheticTorus(24, 12, 3), o);
+    ASSERT_TRUE(a && b);
+    EXPECT_TRUE(a->rgba == b->rgba) << renderModeName(m);
+  }
+}
+
+TEST_F(EngineTest, RenderedObjectIsCentredAndCoversThePicture) {
+  RenderOptions o;
+  o.width = 128;
+  o.height = 96;
+  auto im = renderMcgim(*engine_, syntheticSphere(10), o);
+  ASSERT_TRUE(im) << im.error().message;
+  auto background = [&](int x, int y) {
+    const uint8_t* p = &im->rgba[4 * (size_t(y) * 128 + size_t(x))];
+    return std::abs(int(p[0]) - 41) <= 1 && std::abs(int(p[1]) - 43) <= 1 && std::abs(int(p[2]) - 51) <= 1;
+  };
+  EXPECT_TRUE(background(0, 0));
+  EXPECT_TRUE(background(127, 95));
+  EXPECT_FALSE(background(64, 48));
+  size_t covered = 0;
+  for (int y = 0; y < 96; ++y)
+    for (int x = 0; x < 128; ++x) covered += !background(x, y);
+  // The unit sphere's box has bounding radius √3; the camera stands at d = √3·1.05 / sin(20°) (vertical fov
+  // 40° is the narrower one), so the silhouette is a disc of tan(asin(1/d)) / tan(20°) half-heights.
+  const double kDeg = 3.14159265358979 / 180.0;
+  double d = std::sqrt(3.0) * 1.05 / std::sin(20 * kDeg);
+  double radius_px = std::tan(std::asin(1.0 / d)) / std::tan(20 * kDeg) * 48.0;
+  double expected = 3.14159265358979 * radius_px * radius_px / (128.0 * 96.0);
+  EXPECT_NEAR(double(covered) / (128.0 * 96.0), expected, 0.1 * expected);
+}
+
+TEST_F(EngineTest, PngRoundTripsRenderedPixels) {
+  RenderOptions o;
+  o.width = 40;
+  o.height = 30;
+  auto im = renderMcgim(*engine_, syntheticHeightField(12), o);
+  ASSERT_TRUE(im);
+  std::string path = std::string(MCGIM_TEST_OUTPUT_DIR) + "/engine_roundtrip.png";
+  ASSERT_TRUE(writePng(*im, path));
+  auto back = readPng(path);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->width, 40);
+  EXPECT_EQ(back->height, 30);
+  EXPECT_TRUE(back->rgba == im->rgba);
+  EXPECT_FALSE(writePng(*im, std::string(MCGIM_TEST_OUTPUT_DIR) + "/no/such/dir/x.png"));
+  EXPECT_FALSE(readPng(std::string(MCGIM_TEST_OUTPUT_DIR) + "/missing.png"));
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Pixel-diff against tests/golden/. llvmpipe compiles shaders for the host CPU, so pixels may move slightly:
+// a pixel differs when a channel is off by more than kPixelThreshold, and at most kMaxDifferingFraction of
+// the pixels may differ (edge pixels of silhouettes and wire lines are the ones that move).
+constexpr int kPixelThreshold = 24;
+constexpr double kMaxDifferingFraction = 0.01;
+
+void expectMatchesGolden(const RenderedImage& actual, const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path golden = fs::path(MCGIM_TEST_DATA_DIR) / ".." / "golden" / (name + ".png");
+  const char* bless = std::getenv("MCGIM_BLESS");
+  if (bless && std::string(bless) == "1") {
+    ASSERT_TRUE(writePng(actual, golden.string()));
+    std::printf("blessed %s\n", golden.string().c_str());
+    return;
+  }
+  auto expected = readPng(golden.string());
+  ASSERT_TRUE(expected) << expected.error().message << " (MCGIM_BLESS=1 writes it)";
+  ImageDiff d = diffImages(actual, *expected, kPixelThreshold);
+  bool ok = d.same_size && d.fraction <= kMaxDifferingFraction;
+  if (!ok) {
+    std::string base = std::string(MCGIM_TEST_OUTPUT_DIR) + "/" + name;
+    (void)writePng(actual, base + ".actual.png");
+    if (d.same_size) (void)writePng(d.diff, base + ".diff.png");
+  }
+  EXPECT_TRUE(d.same_size) << name << ": " << actual.width << "x" << actual.height << " vs golden "
+                           << expected->width << "x" << expected->height;
+  EXPECT_LE(d.fraction, kMaxDifferingFraction)
+      << name << ": " << d.differing << " pixels differ by more than " << kPixelThreshold
+      << " (max difference " << d.max_difference << "); actual and diff in " << MCGIM_TEST_OUTPUT_DIR;
+}
+
+TEST_F(EngineTest, RenderModesMatchGoldens) {
+  RenderOptions o;
+  o.width = 192;
+  o.height = 144;
+  const GeometryImage torus = syntheticTorus(28, 14, 3);
+  for (RenderMode m : {RenderMode::Shaded, RenderMode::Charts, RenderMode::Normals, RenderMode::Wireframe,
+                       RenderMode::Seams}) {
+    o.mode = m;
+    auto im = renderMcgim(*engine_, torus, o);
+    ASSERT_TRUE(im) << im.error().message;
+    expectMatchesGolden(*im, std::string("torus_") + renderModeName(m));
+  }
+  o.mode = RenderMode::Shaded;
+  o.camera.yaw_deg = -40;
+  o.camera.pitch_deg = 35;
+  auto sphere = renderMcgim(*engine_, syntheticSphere(14), o);
+  ASSERT_TRUE(sphere);
+  expectMatchesGolden(*sphere, "sphere_shaded");
+  o.mode = RenderMode::Charts;
+  auto height = renderMcgim(*engine_, syntheticHeightField(24), o);
+  ASSERT_TRUE(height);
+  expectMatchesGolden(*height, "heightfield_charts");
+}
+
+}  // namespace
+}  // namespace mcgim
