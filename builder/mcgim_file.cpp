@@ -66,7 +66,39 @@ Imf::FrameBuffer frameBuffer(GeometryImage& image) {
   return fb;
 }
 
-// Checks the header before OpenEXR sizes anything by it: the magic number, then the data window.
+// Walks the attribute list of a single-part header (name\0 type\0 int32 size, value; an empty name ends it)
+// and checks every size against the file size, so that OpenEXR never allocates for a corrupt size.
+std::string checkAttributeSizes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const std::streamoff file_size = in.tellg();
+  in.seekg(8);
+  auto readName = [&](std::string& out) {
+    out.clear();
+    for (int k = 0; k < 256; ++k) {
+      const int c = in.get();
+      if (c == EOF) return false;
+      if (c == 0) return true;
+      out.push_back(char(c));
+    }
+    return false;
+  };
+  std::string name, type;
+  for (int count = 0; count < 10000; ++count) {
+    if (!readName(name)) return "truncated or corrupt header";
+    if (name.empty()) return {};
+    if (!readName(type) || type.empty()) return "corrupt header attribute '" + name + "'";
+    unsigned char b[4];
+    if (!in.read(reinterpret_cast<char*>(b), 4)) return "truncated header";
+    const int64_t size = int32_t(uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24);
+    if (size < 0 || size > file_size - std::streamoff(in.tellg()))
+      return "header attribute '" + name + "' has an impossible size";
+    in.seekg(size, std::ios::cur);
+  }
+  return "too many header attributes";
+}
+
+// Checks the header before OpenEXR sizes anything by it: the magic number, attribute sizes, then the data
+// window.
 std::string checkHeaderFirst(const std::string& path) {
   Imf::StdIFStream is(path.c_str());
   char magic[4], vbytes[4];
@@ -86,6 +118,7 @@ std::string checkHeaderFirst(const std::string& path) {
   if (Imf::getVersion(version) != Imf::EXR_VERSION) return "unsupported OpenEXR version " + std::to_string(Imf::getVersion(version));
   if (Imf::isMultiPart(version)) return "multi-part OpenEXR files are not MCGIMs";
   if (Imf::isNonImage(version)) return "deep OpenEXR files are not MCGIMs";
+  if (std::string problem = checkAttributeSizes(path); !problem.empty()) return problem;
   Imf::Header header;
   header.readFrom(is, version);
   const Imath::Box2i dw = header.dataWindow();

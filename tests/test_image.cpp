@@ -633,6 +633,16 @@ std::vector<std::pair<std::string, std::string>> writeBadFiles(const std::string
       std::memcpy(bytes.data() + ymax_at, &huge, 4);
       writeBytes(add("bad_dimensions_height.exr", "absurd dimensions"), bytes);
     }
+    // The size field of mcgim.source claims 1.5 GB.
+    bytes = readBytes(full);
+    const std::string source_key("mcgim.source\0string\0", 20);
+    it = std::search(bytes.begin(), bytes.end(), source_key.begin(), source_key.end());
+    EXPECT_NE(it, bytes.end());
+    if (it != bytes.end()) {
+      const int32_t huge = 0x5a000013;
+      std::memcpy(bytes.data() + (it - bytes.begin()) + source_key.size(), &huge, 4);
+      writeBytes(add("bad_attribute_size.exr", "header attribute 'mcgim.source' has an impossible size"), bytes);
+    }
     fs::remove(full);
   }
   {
@@ -673,13 +683,13 @@ TEST(McgimFile, MissingFileIsIoError) {
   EXPECT_EQ(r.error().code, ErrorCode::Io);
 }
 
-// Every single-byte corruption of a small file's header and a sample of its body is rejected or read
+// Every single-byte corruption of a small file is rejected or read
 // consistently, never a crash.
 TEST(McgimFile, ByteCorruptionNeverCrashes) {
   const std::string path = outputPath("corrupt_src.exr"), bad = outputPath("corrupt.exr");
   ASSERT_TRUE(writeMcgim(syntheticSphere(3), path).ok());
   const std::vector<char> bytes = readBytes(path);
-  for (size_t i = 0; i < bytes.size(); i += (i < 400 ? 1 : 7)) {
+  for (size_t i = 0; i < bytes.size(); ++i) {
     std::vector<char> b = bytes;
     b[i] = char(b[i] ^ 0x5a);
     writeBytes(bad, b);
