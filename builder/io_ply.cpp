@@ -85,7 +85,12 @@ class BodyReader {
   size_t remaining() const { return size_t(end_ - p_); }
 
   bool read(PlyType t, double& out) {
-    if (format_ == PlyFormat::Ascii) return readText(out);
+    if (format_ == PlyFormat::Ascii) {
+      if (!readText(out)) return false;
+      // Round to the declared type, so ascii and binary files of the same data load identically.
+      if (t == PlyType::Float32) out = double(float(out));
+      return true;
+    }
     const size_t n = typeSize(t);
     if (remaining() < n) return false;
     unsigned char b[8];
@@ -144,6 +149,11 @@ class BodyReader {
 };
 
 bool isIndex(double v) { return v == std::floor(v); }
+
+std::string formatIndex(double v) {
+  if (std::isfinite(v) && isIndex(v) && std::abs(v) < 9e15) return std::to_string(int64_t(v));
+  return std::to_string(v);
+}
 
 }  // namespace
 
@@ -292,7 +302,7 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
           }
           if (!std::isfinite(value) || !isIndex(value) || value < 0 || value >= double(vertex_count) ||
               !have_vertices)
-            return bad(e.name + " " + std::to_string(r) + ": vertex index " + std::to_string(value) +
+            return bad(e.name + " " + std::to_string(r) + ": vertex index " + formatIndex(value) +
                        " out of range [0, " + std::to_string(vertex_count) + ")");
           poly.push_back(uint32_t(value));
         }

@@ -142,44 +142,515 @@ TEST(Procedural, CylinderPatchIsOpen) {
   expectManifold(tube);
 }
 
+
+// ---------------------------------------------------------------------------------------------------------
+// Clean-up on small hand-made meshes
+
+namespace {
+Mesh fromArrays(std::vector<Vec3> p, std::vector<Face> f) {
+  Mesh m;
+  m.positions = std::move(p);
+  m.faces = std::move(f);
+  m.source = "hand-made";
+  return m;
+}
+// A tetrahedron wound outward, scaled by s and moved by t.
+Mesh tetrahedron(double s = 1, Vec3 t = {}) {
+  return fromArrays({t, t + Vec3{s, 0, 0}, t + Vec3{0, s, 0}, t + Vec3{0, 0, s}},
+                    {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}});
+}
+Mesh concatenate(const Mesh& a, const Mesh& b) {
+  Mesh m = a;
+  uint32_t base = uint32_t(a.positions.size());
+  m.positions.insert(m.positions.end(), b.positions.begin(), b.positions.end());
+  for (Face f : b.faces) m.faces.push_back({f[0] + base, f[1] + base, f[2] + base});
+  return m;
+}
+}  // namespace
+
+TEST(CleanUp, WeldMergesIdenticalPositionsOnly) {
+  // Two triangles of a square with their shared edge duplicated, plus a vertex 1 ulp away from a corner.
+  double near_one = std::nextafter(1.0, 2.0);
+  Mesh m = fromArrays({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 0, 0}, {1, 1, 0}, {0, 1, 0}, {near_one, 0, 0}},
+                      {{0, 1, 2}, {3, 4, 5}, {6, 2, 1}});
+  LoadOptions weld_only;
+  weld_only.drop_unreferenced = weld_only.drop_degenerate = weld_only.drop_duplicate = false;
+  weld_only.make_manifold = false;
+  LoadReport r;
+  Mesh c = cleanMesh(m, weld_only, &r);
+  EXPECT_EQ(r.welded_vertices, 2u);
+  EXPECT_EQ(c.positions.size(), 5u);
+  MeshStats s = measureMesh(c);
+  EXPECT_EQ(s.components, 1u);
+  EXPECT_EQ(s.faces, 3u);
+}
+
+TEST(CleanUp, DegenerateFacesAreDroppedAtAnyScale) {
+  for (double scale : {1e-6, 1.0, 1e6}) {
+    // A repeated vertex, three exactly collinear corners, and a thin but valid triangle (height 1e-6 of
+    // its length) that must survive.
+    Mesh m = fromArrays({Vec3{0, 0, 0} * scale, Vec3{1, 0, 0} * scale, Vec3{2, 0, 0} * scale,
+                         Vec3{1, 1e-6, 0} * scale, Vec3{0, 1, 0} * scale},
+                        {{0, 1, 1}, {0, 1, 2}, {0, 2, 3}, {0, 1, 4}});
+    LoadReport r;
+    Mesh c = cleanMesh(m, {}, &r);
+    EXPECT_EQ(r.degenerate_faces, 2u) << scale;
+    EXPECT_EQ(c.faces.size(), 2u) << scale;
+  }
+}
+
+TEST(CleanUp, DuplicateFacesAreDroppedWhateverTheirWinding) {
+  Mesh m = tetrahedron();
+  m.faces.push_back({1, 0, 3});  // reversed copy of face 1
+  m.faces.push_back({3, 1, 2});  // rotated copy of face 3
+  LoadReport r;
+  Mesh c = cleanMesh(m, {}, &r);
+  EXPECT_EQ(r.duplicate_faces, 2u);
+  EXPECT_EQ(c.faces.size(), 4u);
+  MeshStats s = measureMesh(c);
+  EXPECT_EQ(s.genus, 0);
+  EXPECT_EQ(s.boundary_edges, 0u);
+}
+
+TEST(CleanUp, UnreferencedVerticesAreDroppedAndUvsFollowFaces) {
+  Mesh m = tetrahedron();
+  m.positions.insert(m.positions.begin(), Vec3{5, 5, 5});  // unreferenced, shifts every index
+  for (Face& f : m.faces)
+    for (uint32_t& v : f) ++v;
+  m.faces.push_back({1, 2, 2});  // degenerate: its UVs must go with it
+  for (size_t f = 0; f < m.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) m.corner_uvs.push_back({double(f), double(k)});
+  LoadReport r;
+  Mesh c = cleanMesh(m, {}, &r);
+  EXPECT_EQ(r.unreferenced_vertices, 1u);
+  EXPECT_EQ(r.degenerate_faces, 1u);
+  ASSERT_EQ(c.positions.size(), 4u);
+  EXPECT_EQ(c.positions[0], (Vec3{0, 0, 0}));
+  ASSERT_EQ(c.corner_uvs.size(), 12u);
+  for (size_t f = 0; f < 4; ++f) EXPECT_EQ(c.corner_uvs[3 * f].x, double(f));
+}
+
+TEST(CleanUp, EdgeWithThreeFacesIsSplit) {
+  // Three fins on the edge (0,1).
+  Mesh m = fromArrays({{0, 0, 0}, {0, 0, 1}, {1, 0, 0}, {0, 1, 0}, {-1, -1, 0}},
+                      {{0, 1, 2}, {1, 0, 3}, {1, 0, 4}});
+  EXPECT_EQ(measureMesh(m).nonmanifold_edges, 1u);
+  LoadReport r;
+  Mesh c = cleanMesh(m, {}, &r);
+  EXPECT_EQ(r.nonmanifold_edges, 1u);
+  EXPECT_GT(r.split_vertices, 0u);
+  expectManifold(c);
+  EXPECT_EQ(c.faces.size(), 3u);
+}
+
+TEST(CleanUp, InconsistentlyWoundEdgeIsSplit) {
+  Mesh m = fromArrays({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}}, {{0, 1, 2}, {0, 1, 3}});
+  LoadReport r;
+  Mesh c = cleanMesh(m, {}, &r);
+  EXPECT_EQ(r.nonmanifold_edges, 1u);
+  expectManifold(c);
+  EXPECT_EQ(measureMesh(c).components, 2u);
+}
+
+TEST(CleanUp, BowtieVertexIsSplit) {
+  Mesh m = fromArrays({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}}, {{0, 1, 2}, {0, 3, 4}});
+  MeshStats before = measureMesh(m);
+  EXPECT_EQ(before.nonmanifold_vertices, 1u);
+  EXPECT_EQ(before.nonmanifold_edges, 0u);
+  LoadReport r;
+  Mesh c = cleanMesh(m, {}, &r);
+  EXPECT_EQ(r.nonmanifold_vertices, 1u);
+  EXPECT_EQ(r.split_vertices, 1u);
+  EXPECT_EQ(c.positions.size(), 6u);
+  expectManifold(c);
+}
+
+TEST(CleanUp, TetrahedraSharingAVertexBecomeTwoSpheres) {
+  Mesh m = concatenate(tetrahedron(), tetrahedron(-1.0));  // mirrored copy: wound inward, shares vertex 0
+  for (Face& f : m.faces)
+    if (f[0] >= 4) std::swap(f[1], f[2]);
+  LoadReport r;
+  Mesh c = cleanMesh(m, {}, &r);
+  EXPECT_EQ(r.welded_vertices, 1u);
+  EXPECT_EQ(r.nonmanifold_vertices, 1u);
+  EXPECT_EQ(r.split_vertices, 1u);
+  MeshStats s = measureMesh(c);
+  EXPECT_EQ(s.components, 2u);
+  EXPECT_EQ(s.euler, 4);
+  EXPECT_EQ(s.genus, 0);
+  expectManifold(c);
+}
+
+TEST(Topology, FansAreCounterClockwiseAndTwinsMutual) {
+  for (const Mesh& m : {makeIcosphere(2), makeHemisphere(4), makeGenus3(2), makeTorus(1, 0.5, 8, 6)}) {
+    Topology t = buildTopology(m);
+    std::string why;
+    ASSERT_TRUE(validateTopology(m, t, &why)) << m.source << ": " << why;
+    for (size_t v = 0; v < m.positions.size(); ++v)
+      for (uint32_t i = t.vertex_offsets[v]; i + 1 < t.vertex_offsets[v + 1]; ++i)
+        EXPECT_EQ(t.vertex_halfedges[i + 1], t.twin[Topology::prev(t.vertex_halfedges[i])]) << m.source;
+  }
+}
+
+TEST(Topology, ValidateRejectsBrokenTwins) {
+  Mesh m = makeIcosphere(1);
+  Topology t = buildTopology(m);
+  std::swap(t.twin[0], t.twin[1]);
+  EXPECT_FALSE(validateTopology(m, t));
+  Topology u = buildTopology(m);
+  u.twin[5] = Topology::kNone;
+  EXPECT_FALSE(validateTopology(m, u));
+}
+
+TEST(Stats, GenusSumsOverComponents) {
+  MeshStats s = measureMesh(concatenate(makeGenus3(1), makeTorus(1, 0.3, 12, 8)));
+  EXPECT_EQ(s.components, 2u);
+  EXPECT_EQ(s.genus, 4);
+  EXPECT_EQ(s.euler, -4);
+  MeshStats t = measureMesh(concatenate(makeGrid(2, 2), makeHemisphere(2)));
+  EXPECT_EQ(t.components, 2u);
+  EXPECT_EQ(t.boundary_loops, 2u);
+  EXPECT_EQ(t.genus, 0);
+  EXPECT_EQ(t.euler, 2);
+}
+
 // ---------------------------------------------------------------------------------------------------------
 // Assets (figures from assets/README.md)
 
+namespace {
+struct Loaded {
+  Mesh mesh;
+  LoadReport report;
+  MeshStats stats;
+};
+Loaded load(const std::string& name, const LoadOptions& options = {}) {
+  Loaded l;
+  auto m = loadMesh(asset(name), options, &l.report);
+  EXPECT_TRUE(m) << (m ? std::string() : m.error().message);
+  if (m) {
+    l.mesh = std::move(m.value());
+    l.stats = measureMesh(l.mesh);
+  }
+  return l;
+}
+}  // namespace
+
 TEST(Assets, HorseIsClosedGenus0) {
-  LoadReport r;
-  auto m = loadMesh(asset("horse.ply"), {}, &r);
-  ASSERT_TRUE(m) << m.error().message;
-  MeshStats s = measureMesh(*m);
-  EXPECT_EQ(r.input_vertices, 48485u);
-  EXPECT_EQ(r.input_faces, 96966u);
-  EXPECT_EQ(s.vertices, 48485u);
-  EXPECT_EQ(s.faces, 96966u);
-  EXPECT_EQ(s.components, 1u);
-  EXPECT_EQ(s.genus, 0);
-  EXPECT_EQ(s.boundary_edges, 0u);
-  expectManifold(*m);
+  Loaded l = load("horse.ply");
+  EXPECT_EQ(l.report.input_vertices, 48485u);
+  EXPECT_EQ(l.report.input_faces, 96966u);
+  EXPECT_EQ(l.stats.vertices, 48485u);
+  EXPECT_EQ(l.stats.faces, 96966u);
+  EXPECT_EQ(l.stats.components, 1u);
+  EXPECT_EQ(l.stats.genus, 0);
+  EXPECT_EQ(l.stats.boundary_edges, 0u);
+  EXPECT_NEAR(l.stats.bbox.diagonal(), 0.25, 0.01);
+  expectManifold(l.mesh);
 }
 
-TEST(Assets, CowHasOneNonManifoldVertex) {
-  LoadReport r;
-  auto m = loadMesh(asset("cow.ply"), {}, &r);
-  ASSERT_TRUE(m) << m.error().message;
-  EXPECT_EQ(r.input_vertices, 2903u);
-  EXPECT_EQ(r.input_faces, 5804u);
-  EXPECT_EQ(r.nonmanifold_vertices, 1u);
-  expectManifold(*m);
+TEST(Assets, BunnyHasFiveHolesAndUnreferencedVertices) {
+  Loaded l = load("stanford-bunny.obj");
+  EXPECT_EQ(l.report.input_vertices, 35947u);
+  EXPECT_EQ(l.report.input_faces, 69451u);
+  EXPECT_EQ(l.report.unreferenced_vertices, 1113u);
+  EXPECT_EQ(l.stats.vertices, 35947u - 1113u);
+  EXPECT_EQ(l.stats.boundary_edges, 223u);
+  EXPECT_EQ(l.stats.boundary_loops, 5u);
+  EXPECT_EQ(l.stats.genus, 0);
+  EXPECT_EQ(l.stats.components, 1u);
+  expectManifold(l.mesh);
+}
+
+TEST(Assets, FandiskObjAndGltfAreTheSameClosedSurface) {
+  for (const char* name : {"fandisk.obj", "fandisk.gltf"}) {
+    Loaded l = load(name);
+    EXPECT_EQ(l.stats.vertices, 6475u) << name;
+    EXPECT_EQ(l.stats.faces, 12946u) << name;
+    EXPECT_EQ(l.stats.boundary_edges, 0u) << name;
+    EXPECT_EQ(l.stats.genus, 0) << name;
+    EXPECT_EQ(l.stats.components, 1u) << name;
+    expectManifold(l.mesh);
+  }
 }
 
 TEST(Assets, RockerArmIsClosedGenus1) {
+  Loaded l = load("rocker-arm.off");
+  EXPECT_EQ(l.stats.vertices, 10044u);
+  EXPECT_EQ(l.stats.faces, 20088u);
+  EXPECT_EQ(l.stats.genus, 1);
+  EXPECT_EQ(l.stats.boundary_edges, 0u);
+  EXPECT_EQ(l.stats.components, 1u);
+  expectManifold(l.mesh);
+}
+
+TEST(Assets, TeapotHasFourComponentsAndNonManifoldVertices) {
+  Loaded l = load("teapot.obj");
+  EXPECT_EQ(l.report.input_vertices, 3644u);
+  EXPECT_EQ(l.report.input_faces, 6320u);
+  EXPECT_GT(l.report.welded_vertices, 0u);
+  EXPECT_GT(l.report.nonmanifold_vertices, 0u);
+  EXPECT_EQ(l.stats.components, 4u);
+  EXPECT_EQ(l.stats.boundary_edges, 160u);
+  expectManifold(l.mesh);
+}
+
+TEST(Assets, SpotObjIsClosedGenus0WithUvs) {
+  Loaded l = load("spot.obj");
+  EXPECT_EQ(l.stats.vertices, 2930u);
+  EXPECT_EQ(l.stats.faces, 5856u);
+  EXPECT_EQ(l.stats.boundary_edges, 0u);
+  EXPECT_EQ(l.stats.genus, 0);
+  EXPECT_EQ(l.mesh.corner_uvs.size(), 3u * 5856u);
+  expectManifold(l.mesh);
+}
+
+TEST(Assets, SpotGlbWeldsToTheSpotObjSurface) {
+  Loaded glb = load("spot.glb");
+  Loaded obj = load("spot.obj");
+  EXPECT_EQ(glb.report.input_vertices, 3225u);
+  EXPECT_EQ(glb.report.welded_vertices, 3225u - 2930u);
+  EXPECT_EQ(glb.stats.vertices, obj.stats.vertices);
+  EXPECT_EQ(glb.stats.faces, obj.stats.faces);
+  EXPECT_EQ(glb.stats.edges, obj.stats.edges);
+  EXPECT_EQ(glb.stats.boundary_edges, 0u);
+  EXPECT_EQ(glb.stats.genus, obj.stats.genus);
+  EXPECT_EQ(glb.stats.components, 1u);
+  EXPECT_EQ(glb.mesh.corner_uvs.size(), 3u * 5856u);
+  EXPECT_FALSE(glb.mesh.texture_data.empty());
+  expectManifold(glb.mesh);
+  // Same triangles: map every glb vertex to the obj vertex at the same position (float data in both).
+  auto sortedTriangles = [](const Mesh& m) {
+    std::vector<std::array<double, 9>> t;
+    for (const Face& f : m.faces) {
+      std::array<Vec3, 3> c = {m.positions[f[0]], m.positions[f[1]], m.positions[f[2]]};
+      auto less = [](Vec3 a, Vec3 b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); };
+      std::rotate(c.begin(), std::min_element(c.begin(), c.end(), less), c.end());  // keeps winding
+      t.push_back({c[0].x, c[0].y, c[0].z, c[1].x, c[1].y, c[1].z, c[2].x, c[2].y, c[2].z});
+    }
+    std::sort(t.begin(), t.end());
+    return t;
+  };
+  EXPECT_TRUE(sortedTriangles(glb.mesh) == sortedTriangles(obj.mesh));
+}
+
+TEST(Assets, CowHasOneNonManifoldVertex) {
+  Loaded l = load("cow.ply");
+  EXPECT_EQ(l.report.input_vertices, 2903u);
+  EXPECT_EQ(l.report.input_faces, 5804u);
+  EXPECT_EQ(l.report.nonmanifold_vertices, 1u);
+  EXPECT_EQ(l.report.nonmanifold_edges, 0u);
+  EXPECT_EQ(l.report.split_vertices, 1u);
+  expectManifold(l.mesh);
+}
+
+TEST(Assets, WoodyHasOneHole) {
+  Loaded l = load("woody.obj");
+  EXPECT_EQ(l.stats.vertices, 694u);
+  EXPECT_EQ(l.stats.faces, 1267u);
+  EXPECT_EQ(l.stats.boundary_loops, 1u);
+  EXPECT_EQ(l.stats.genus, 0);
+  expectManifold(l.mesh);
+}
+
+TEST(Assets, WeldOnlyKeepsTheRawCounts) {
+  LoadOptions raw;
+  raw.drop_unreferenced = raw.drop_degenerate = raw.drop_duplicate = raw.make_manifold = false;
+  Loaded bunny = load("stanford-bunny.obj", raw);
+  EXPECT_EQ(bunny.stats.vertices, 35947u);
+  Loaded cow = load("cow.ply", raw);
+  EXPECT_EQ(cow.stats.nonmanifold_vertices, 1u);
+  Loaded teapot = load("teapot.obj", raw);
+  EXPECT_GT(teapot.stats.nonmanifold_vertices, 0u);
+  EXPECT_EQ(teapot.stats.boundary_edges, 160u);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Formats
+
+namespace {
+// Test-local PLY writer with a layout unlike the assets': extra properties around x, y, z, a configurable
+// list type, and an extra element after the faces. Positions are written as float.
+void writePly(const std::string& path, const Mesh& m, const std::string& format) {
+  std::ofstream out(path, std::ios::binary);
+  out << "ply\nformat " << format << " 1.0\ncomment written by test_mesh_io\n";
+  out << "element vertex " << m.positions.size() << "\nproperty uchar red\nproperty float x\nproperty float y\n"
+      << "property double confidence\nproperty float z\n";
+  out << "element face " << m.faces.size() << "\nproperty " << (format == "ascii" ? "list uchar int" : "list int uint")
+      << " vertex_indices\nproperty short flags\n";
+  out << "element extra 2\nproperty list uchar float values\nend_header\n";
+  const bool big = format == "binary_big_endian";
+  auto put = [&](auto v) {
+    char b[sizeof v];
+    std::memcpy(b, &v, sizeof v);
+    if (big) std::reverse(b, b + sizeof v);
+    out.write(b, sizeof v);
+  };
+  for (Vec3 p : m.positions) {
+    if (format == "ascii") {
+      char line[160];
+      std::snprintf(line, sizeof line, "7 %.9g %.9g 0.5 %.9g\n", double(float(p.x)), double(float(p.y)), double(float(p.z)));
+      out << line;
+    } else {
+      put(uint8_t(7));
+      put(float(p.x));
+      put(float(p.y));
+      put(0.5);
+      put(float(p.z));
+    }
+  }
+  for (const Face& f : m.faces) {
+    if (format == "ascii") {
+      out << "3 " << f[0] << " " << f[1] << " " << f[2] << " -3\n";
+    } else {
+      put(int32_t(3));
+      for (uint32_t v : f) put(v);
+      put(int16_t(-3));
+    }
+  }
+  for (int e = 0; e < 2; ++e) {
+    if (format == "ascii") {
+      out << "2 1.5 2.5\n";
+    } else {
+      put(uint8_t(2));
+      put(1.5f);
+      put(2.5f);
+    }
+  }
+}
+
+Mesh loadOk(const std::string& path, LoadReport* report = nullptr) {
+  auto m = loadMesh(path, {}, report);
+  EXPECT_TRUE(m) << (m ? std::string() : m.error().message);
+  return m ? std::move(m.value()) : Mesh{};
+}
+}  // namespace
+
+TEST(Formats, PlyInBothByteOrdersAndAsciiLoadsTheSameMesh) {
+  Mesh torus = makeTorus(1.0, 0.35, 20, 10);
+  std::vector<Mesh> loaded;
+  for (const char* format : {"ascii", "binary_little_endian", "binary_big_endian"}) {
+    std::string path = outputFile(std::string("torus_") + format + ".ply");
+    writePly(path, torus, format);
+    loaded.push_back(loadOk(path));
+  }
+  ASSERT_EQ(loaded[0].faces.size(), torus.faces.size());
+  for (size_t v = 0; v < torus.positions.size(); ++v)
+    EXPECT_NEAR(length(loaded[0].positions[v] - torus.positions[v]), 0, 1e-6);
+  for (size_t i = 1; i < loaded.size(); ++i) {
+    EXPECT_EQ(loaded[i].positions, loaded[0].positions);
+    EXPECT_EQ(loaded[i].faces, loaded[0].faces);
+  }
+  EXPECT_EQ(measureMesh(loaded[2]).genus, 1);
+}
+
+TEST(Formats, PolygonsAreFanTriangulated) {
+  std::string path = outputFile("grid_quads.off");
+  {
+    std::ofstream out(path);
+    out << "OFF\n# a 3x2 grid of quads\n12 6 0\n";
+    for (int j = 0; j <= 2; ++j)
+      for (int i = 0; i <= 3; ++i) out << i << " " << j << " 0\n";
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 3; ++i)
+        out << "4 " << j * 4 + i << " " << j * 4 + i + 1 << " " << (j + 1) * 4 + i + 1 << " " << (j + 1) * 4 + i << "\n";
+  }
   LoadReport r;
-  auto m = loadMesh(asset("rocker-arm.off"), {}, &r);
-  ASSERT_TRUE(m) << m.error().message;
-  MeshStats s = measureMesh(*m);
-  EXPECT_EQ(s.vertices, 10044u);
-  EXPECT_EQ(s.faces, 20088u);
-  EXPECT_EQ(s.genus, 1);
-  EXPECT_EQ(s.boundary_edges, 0u);
-  expectManifold(*m);
+  Mesh m = loadOk(path, &r);
+  EXPECT_EQ(r.polygons_triangulated, 6u);
+  EXPECT_EQ(m.faces.size(), 12u);
+  MeshStats s = measureMesh(m);
+  EXPECT_EQ(s.boundary_edges, 10u);
+  EXPECT_NEAR(s.area, 6.0, 1e-12);
+  for (Vec3 n : vertexNormals(m)) EXPECT_NEAR(n.z, 1.0, 1e-12);
+
+  std::string obj = outputFile("pentagon.obj");
+  {
+    std::ofstream out(obj);
+    out << "v 0 0 0\nv 2 0 0\nv 3 1 0\nv 1 2 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0 0.5\nf 1/1 2/2 3/3 4/4 5/5\n";
+  }
+  Mesh p = loadOk(obj, &r);
+  EXPECT_EQ(r.polygons_triangulated, 1u);
+  EXPECT_EQ(p.faces.size(), 3u);
+  ASSERT_EQ(p.corner_uvs.size(), 9u);
+  EXPECT_EQ(p.corner_uvs[3].x, 0.0);  // second triangle starts at the fan's first corner
+  EXPECT_EQ(p.corner_uvs[4].y, 1.0);
+}
+
+namespace {
+// A GLB with one tetrahedron mesh instanced twice: translated by +3 x, and mirrored in x then translated
+// by -3 x (the mirror must flip the winding back to outward).
+void writeTetraGlb(const std::string& path) {
+  const float pos[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const uint16_t idx[] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+  std::string bin(reinterpret_cast<const char*>(pos), sizeof pos);
+  bin.append(reinterpret_cast<const char*>(idx), sizeof idx);
+  std::string json =
+      R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],)"
+      R"("nodes":[{"mesh":0,"translation":[3,0,0]},{"children":[2],"translation":[-3,0,0]},{"mesh":0,"scale":[-1,1,1]}],)"
+      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],)"
+      R"("accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,1]},)"
+      R"({"bufferView":1,"componentType":5123,"count":12,"type":"SCALAR"}],)"
+      R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":24}],)"
+      R"("buffers":[{"byteLength":72}]})";
+  while (json.size() % 4) json += ' ';
+  std::ofstream out(path, std::ios::binary);
+  auto u32 = [&](uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
+  u32(0x46546C67);
+  u32(2);
+  u32(uint32_t(12 + 8 + json.size() + 8 + bin.size()));
+  u32(uint32_t(json.size()));
+  u32(0x4E4F534A);
+  out << json;
+  u32(uint32_t(bin.size()));
+  u32(0x004E4942);
+  out << bin;
+}
+}  // namespace
+
+TEST(Formats, GltfNodeTransformsAreApplied) {
+  std::string path = outputFile("tetra_instances.glb");
+  writeTetraGlb(path);
+  Mesh m = loadOk(path);
+  MeshStats s = measureMesh(m);
+  EXPECT_EQ(s.vertices, 8u);
+  EXPECT_EQ(s.faces, 8u);
+  EXPECT_EQ(s.components, 2u);
+  EXPECT_EQ(s.genus, 0);
+  EXPECT_DOUBLE_EQ(s.bbox.lo.x, -4.0);
+  EXPECT_DOUBLE_EQ(s.bbox.hi.x, 4.0);
+  // Both instances wound outward: each contributes +1/6.
+  EXPECT_NEAR(signedVolume(m), 2.0 / 6.0, 1e-12);
+  expectManifold(m);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Malformed files
+
+TEST(BadInput, MalformedFilesAreRejectedWithTheirName) {
+  const char* files[] = {
+      "bad_index.ply", "bad_negative_index.ply", "bad_nan.ply", "bad_inf.ply", "bad_zero_face.ply",
+      "bad_empty.ply", "bad_huge_count.ply", "bad_huge_count_binary.ply", "bad_huge_list.ply",
+      "bad_truncated.ply", "bad_truncated_ascii.ply", "bad_no_end_header.ply", "bad_magic.ply",
+      "bad_no_xyz.ply",
+      "bad_index.obj", "bad_zero_index.obj", "bad_negative_index.obj", "bad_nan.obj", "bad_inf.obj",
+      "bad_overflow.obj", "bad_truncated.obj", "bad_truncated_vertex.obj", "bad_empty.obj",
+      "bad_texcoord_index.obj",
+      "bad_index.off", "bad_negative_index.off", "bad_nan.off", "bad_truncated.off", "bad_truncated_face.off",
+      "bad_huge_count.off", "bad_empty.off", "bad_zero_face.off", "bad_magic.off", "bad_negative_count.off",
+      "bad_index.gltf", "bad_nan.gltf", "bad_accessor_count.gltf", "bad_index_count.gltf", "bad_json.gltf",
+      "bad_empty.gltf", "bad_buffer_view.gltf", "bad_truncated.glb", "bad_magic.glb", "bad_inf.glb",
+      "bad_node_cycle.gltf",
+  };
+  for (const char* name : files) {
+    const std::string path = badFile(name);
+    ASSERT_TRUE(std::filesystem::exists(path)) << path;
+    auto m = loadMesh(path);
+    ASSERT_FALSE(m) << name << " loaded";
+    EXPECT_EQ(m.error().code, ErrorCode::BadInput) << name << ": " << m.error().message;
+    EXPECT_EQ(m.error().message.rfind(path + ": ", 0), 0u) << m.error().message;
+    EXPECT_EQ(m.error().message.find('\n'), std::string::npos) << m.error().message;
+    EXPECT_GT(m.error().message.size(), path.size() + 2) << name;
+  }
 }
 
 TEST(BadInput, MissingFileIsAnIoError) {
@@ -187,5 +658,13 @@ TEST(BadInput, MissingFileIsAnIoError) {
   ASSERT_FALSE(m);
   EXPECT_EQ(m.error().code, ErrorCode::Io);
   EXPECT_NE(m.error().message.find("does_not_exist.ply"), std::string::npos);
-  (void)outputFile;
+  auto g = loadMesh(badFile("does_not_exist.glb"));
+  ASSERT_FALSE(g);
+  EXPECT_EQ(g.error().code, ErrorCode::Io);
+}
+
+TEST(BadInput, UnknownExtensionIsRejected) {
+  auto m = loadMesh(asset("spot_texture.png"));
+  ASSERT_FALSE(m);
+  EXPECT_EQ(m.error().code, ErrorCode::BadInput);
 }
