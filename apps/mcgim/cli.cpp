@@ -25,6 +25,7 @@ void ConsoleProgress::finishLine() {
 
 void ConsoleProgress::stage(std::string_view name) {
   finishLine();
+  if (name.empty()) return;
   stage_ = std::string(name);
   last_percent_ = -1;
   stage_start_ = std::chrono::steady_clock::now();

@@ -13,7 +13,8 @@
 
 namespace mcgim::cli {
 
-// Prints stage names and a progress bar on stderr (a bar only when stderr is a terminal).
+// Prints stage names and a progress bar on stderr (a bar only when stderr is a terminal); an empty stage name
+// ends the current one.
 class ConsoleProgress : public Progress {
  public:
   explicit ConsoleProgress(bool quiet = false);

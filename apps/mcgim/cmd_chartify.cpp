@@ -1,12 +1,58 @@
-// Placeholder until the stage lands (replaced in the integration of the chartify issue).
+// mcgim chartify MESH -o charts.ply [--charts N]: the §4.1 charts as per-face colours.
+// mcgim chartify MESH --param -o atlas.obj: also the §4.2 parametrization, the mesh with chart-local UVs laid
+// side by side, for any viewer.
+#include <cstdio>
+
 #include "cli.h"
 
 namespace mcgim::cli {
 
 void addChartify(CLI::App& app, Handler& handler) {
-  auto* cmd = app.add_subcommand("chartify", "not yet available");
-  cmd->callback([&handler] {
-    handler = [] { return fail(makeError(ErrorCode::Internal, "chartify: not yet available in this build")); };
+  auto* cmd = app.add_subcommand("chartify", "chartify a mesh (§4.1); write the charts as a coloured PLY");
+  struct Args {
+    std::string input, output;
+    bool param = false;
+    ChartifyOptions chartify;
+    ParametrizeOptions parametrize;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("MESH", a->input, "input mesh")->required();
+  cmd->add_option("-o,--output", a->output, "output: PLY with per-face chart colours, or with --param an OBJ with UVs")
+      ->required();
+  cmd->add_flag("--param", a->param, "also parametrize (§4.2) and write the mesh with chart UVs (OBJ)");
+  cmd->add_option("--charts", a->chartify.charts, "requested number of charts")->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--seed", a->chartify.seed, "random seed")->capture_default_str();
+  cmd->add_option("--lambda", a->chartify.lambda, "normal/distance weight (§4.1)")->capture_default_str();
+  cmd->callback([&handler, a] {
+    handler = [a]() -> int {
+      if (auto s = checkOutputPath(a->output, {a->input}); !s) return fail(s.error());
+      auto mesh = loadMesh(a->input);
+      if (!mesh) return fail(mesh.error());
+      ConsoleProgress progress;
+      progress.stage("chartify");
+      Topology topology = buildTopology(*mesh);
+      Charts charts = chartify(*mesh, topology, a->chartify, progress);
+      ChartifyMetrics m = measureCharts(charts);
+      std::optional<Atlas> atlas;
+      if (a->param) {
+        progress.stage("parametrize");
+        atlas = parametrize(*mesh, charts, a->parametrize, progress);
+      }
+      progress.stage("write");
+      Status written = atlas ? writeAtlasObj(*mesh, charts, *atlas, a->output)
+                             : writeChartColoredPly(*mesh, charts, a->output);
+      if (!written) return fail(written.error());
+      progress.stage("");
+      std::printf("charts             %zu (%d iterations, %s)\nmean planarity     %.4g\nmax compactness    %.4g\n"
+                  "cut-nodes          %zu\ncut-paths          %zu\n",
+                  m.charts, m.iterations, m.converged ? "converged" : (m.cycled ? "cycle" : (m.capped ? "capped" : "-")),
+                  m.mean_planarity, m.max_compactness, charts.cut_nodes.size(), charts.cut_paths.size());
+      if (atlas)
+        std::printf("stretch efficiency %.2f%%\nflipped triangles  %zu\nboundary overlaps  %zu\nrepairs            %zu\n",
+                    100 * atlas->stretch_efficiency, atlas->flipped_triangles, atlas->boundary_overlaps, atlas->repairs);
+      std::printf("wrote %s\n", a->output.c_str());
+      return 0;
+    };
   });
 }
 

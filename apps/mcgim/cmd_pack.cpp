@@ -1,12 +1,51 @@
-// Placeholder until the stage lands (replaced in the integration of the pack issue).
+// mcgim pack MESH --png atlas.png [--budget N] [--charts N]: chartify, parametrize and pack (§4.1–4.3); the
+// packed atlas as a PNG with the charts coloured (their rasterized footprints, i.e. their defined samples).
+#include <cstdio>
+
 #include "cli.h"
 
 namespace mcgim::cli {
 
 void addPack(CLI::App& app, Handler& handler) {
-  auto* cmd = app.add_subcommand("pack", "not yet available");
-  cmd->callback([&handler] {
-    handler = [] { return fail(makeError(ErrorCode::Internal, "pack: not yet available in this build")); };
+  auto* cmd = app.add_subcommand("pack", "chartify, parametrize and pack a mesh (§4.3); write the atlas as a PNG");
+  struct Args {
+    std::string input, png;
+    BuildOptions options;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("MESH", a->input, "input mesh")->required();
+  cmd->add_option("--png", a->png, "output PNG of the packed charts")->required();
+  addBuildOptions(*cmd, a->options);
+  cmd->callback([&handler, a] {
+    handler = [a]() -> int {
+      if (auto s = checkOutputPath(a->png, {a->input}); !s) return fail(s.error());
+      auto mesh = loadMesh(a->input);
+      if (!mesh) return fail(mesh.error());
+      Layout layout;
+      double stretch = 0;
+      {
+        ConsoleProgress progress;
+        progress.stage("chartify");
+        Topology topology = buildTopology(*mesh);
+        Charts charts = chartify(*mesh, topology, a->options.chartify, progress);
+        progress.stage("parametrize");
+        Atlas atlas = parametrize(*mesh, charts, a->options.parametrize, progress);
+        stretch = atlas.stretch_efficiency;
+        progress.stage("pack");
+        auto packed = pack(*mesh, charts, atlas, a->options.pack, progress);
+        if (!packed) return fail(packed.error());
+        layout = std::move(*packed);
+        progress.stage("write");
+        if (auto s = writeLayoutPng(*mesh, charts, atlas, layout, a->png); !s) return fail(s.error());
+      }
+      std::printf("charts             %zu\nstretch efficiency %.2f%%\ndimensions         %dx%d = %d samples (budget %zu)\n"
+                  "defined samples    %zu\npacking efficiency %.2f%%\nscale              %.6g samples per uv unit (%d attempts)\n",
+                  layout.placements.size(), 100 * stretch, layout.width, layout.height, layout.width * layout.height,
+                  a->options.pack.budget, layout.defined_samples, 100 * layout.packing_efficiency, layout.scale,
+                  layout.scale_attempts);
+      std::printf("wrote %s\n", a->png.c_str());
+      return 0;
+    };
   });
 }
 

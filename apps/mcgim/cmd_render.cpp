@@ -1,16 +1,94 @@
-// Placeholder until the stage lands (replaced in the integration of the render issue).
+// mcgim render IN -o OUT.png: the MCGIM (or a mesh, built first) expanded on the GPU (§3) and drawn offscreen.
+#include <cstdio>
+
 #include "cli.h"
+#include "png.h"
+#include "renderer.h"
 
 namespace mcgim::cli {
 
+namespace {
+
+Result<std::pair<int, int>> parseSize(const std::string& s) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0)
+    return makeError(ErrorCode::BadUsage, "--size " + s + ": expected WIDTHxHEIGHT, e.g. 1024x768");
+  return std::pair{w, h};
+}
+
+Result<std::pair<double, double>> parseView(const std::string& s) {
+  double yaw = 0, pitch = 0;
+  char comma = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%lf%c%lf%c", &yaw, &comma, &pitch, &extra) != 3 || comma != ',')
+    return makeError(ErrorCode::BadUsage, "--view " + s + ": expected YAW,PITCH in degrees, e.g. 30,20");
+  return std::pair{yaw, pitch};
+}
+
+int renderAndWrite(const GeometryImage& image, const std::string& output, const RenderOptions& options) {
+  auto rendered = renderOffscreen(image, options);
+  if (!rendered) return fail(rendered.error());
+  if (auto s = writePng(*rendered, output); !s) return fail(s.error());
+  std::printf("rendered %dx%d %s on %s: %s\n", rendered->width, rendered->height, renderModeName(options.mode),
+              rendered->device.c_str(), output.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int renderToPng(const GeometryImage& image, const std::string& output, const std::string& mode) {
+  RenderOptions options;
+  auto m = parseRenderMode(mode);
+  if (!m) return fail(m.error());
+  options.mode = *m;
+  return renderAndWrite(image, output, options);
+}
+
 void addRender(CLI::App& app, Handler& handler) {
-  auto* cmd = app.add_subcommand("render", "not yet available");
-  cmd->callback([&handler] {
-    handler = [] { return fail(makeError(ErrorCode::Internal, "render: not yet available in this build")); };
+  auto* cmd = app.add_subcommand("render", "render an MCGIM (or a mesh, built first) to a PNG, headless");
+  struct Args {
+    std::string input, output, size = "1024x768", mode = "shaded", view;
+    double fov = 40;
+    std::string device;
+    bool validation = false;
+    BuildOptions build;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("IN", a->input, "MCGIM (.exr) or mesh")->required();
+  cmd->add_option("-o,--output", a->output, "output PNG")->required();
+  cmd->add_option("--size", a->size, "image size WIDTHxHEIGHT")->capture_default_str();
+  cmd->add_option("--mode", a->mode, "shaded | charts | normals | wireframe | seams")->capture_default_str();
+  cmd->add_option("--view", a->view, "camera yaw,pitch in degrees (default 30,20)");
+  cmd->add_option("--fov", a->fov, "vertical field of view in degrees")->capture_default_str()->check(CLI::Range(1.0, 170.0));
+  cmd->add_option("--device", a->device, "Vulkan device name substring (default: $MCGIM_DEVICE, else discrete > integrated > CPU)");
+  cmd->add_flag("--validation", a->validation, "enable the Vulkan validation layers");
+  addBuildOptions(*cmd, a->build);
+  cmd->callback([&handler, a] {
+    handler = [a]() -> int {
+      if (auto s = checkOutputPath(a->output, {a->input}); !s) return fail(s.error());
+      RenderOptions options;
+      auto size = parseSize(a->size);
+      if (!size) return fail(size.error());
+      options.width = size->first;
+      options.height = size->second;
+      auto mode = parseRenderMode(a->mode);
+      if (!mode) return fail(mode.error());
+      options.mode = *mode;
+      if (!a->view.empty()) {
+        auto view = parseView(a->view);
+        if (!view) return fail(view.error());
+        options.camera.yaw_deg = view->first;
+        options.camera.pitch_deg = view->second;
+      }
+      options.camera.fov_deg = a->fov;
+      options.device = a->device;
+      options.validation = a->validation;
+      ConsoleProgress progress;
+      auto image = loadOrBuild(a->input, a->build, progress);
+      if (!image) return fail(image.error());
+      return renderAndWrite(*image, a->output, options);
+    };
   });
 }
 
 }  // namespace mcgim::cli
-namespace mcgim::cli {
-int renderToPng(const GeometryImage&, const std::string&, const std::string&) { return 0; }
-}
