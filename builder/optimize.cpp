@@ -1,1 +1,425 @@
-// placeholder: not yet implemented
+// §4.6 Geometry image optimization, after Hoppe et al. 1993: E(x) = Σ_i d²(p_i, M(x)) + μ Σ_e θ_e^p, with
+// p_i a dense area-uniform point set of the reference, M(x) the §3 reconstruction of the sample positions x
+// (its diagonals chosen by the shorter-diagonal rule) and θ_e the dihedral angles of its edges.
+//
+// Outer iterations (Hoppe's alternation): freeze the triangulation and the closest-point projections
+// (face + barycentrics) of the p_i, and minimize the frozen energy — quadratic fit plus the exact dihedral
+// term — by nonlinear conjugate gradients (Polak–Ribière+, the paper's solver) preconditioned by the
+// diagonal of a Gauss–Newton Hessian. Then re-choose the diagonals (§3), re-project and evaluate the true
+// energy; a step that raises it is halved until it does not, so the reported energy never increases.
+//
+// One variable per unified cluster (§4.5), so the zipper survives bit for bit; clusters with a sample on
+// the mesh boundary are held fixed, so open boundaries stay where sampling put them.
+#include "optimize.h"
+
+#include <algorithm>
+#include <numeric>
+
+#include "bvh.h"
+#include "metrics.h"
+#include "reconstruct.h"
+
+namespace mcgim {
+namespace {
+
+constexpr uint32_t kNone = Topology::kNone;
+// Chunk of points per parallel task (sums combine in chunk order: deterministic for any thread count).
+constexpr size_t kChunk = 8192;
+// Armijo sufficient-decrease constant and the number of step halvings of the line searches.
+constexpr double kArmijo = 1e-4;
+constexpr int kLineSearchHalvings = 20;
+constexpr int kOuterBacktracks = 4;
+// A hinge whose triangle has |N|² below this fraction of |e|⁴ (a near-zero angle) contributes no gradient.
+constexpr double kDegenerateHinge = 1e-20;
+// Inner iterations stop when the frozen energy falls by less than this fraction per iteration.
+constexpr double kInnerTolerance = 1e-7;
+
+struct Hinge {
+  uint32_t a, b, c, d;  // edge a→b in triangle (a, b, c); its twin b→a in (b, a, d)
+};
+
+// The §3 triangulation of the current positions in variable indices, and its interior edges.
+struct Triangulation {
+  std::vector<Face> triangles;
+  std::vector<Hinge> hinges;
+};
+
+// Frozen closest-point projections of the reference points onto a triangulation.
+struct Projections {
+  std::vector<Face> corners;                  // per point: the variables of its triangle
+  std::vector<std::array<double, 3>> weight;  // per point: barycentric weights of those corners
+  double distance2 = 0;                       // Σ d² at the positions it was computed for
+  // Gather table: for variable j, entries [offset[j], offset[j+1]) of (point · 3 + corner).
+  std::vector<uint32_t> offset, entry;
+};
+
+Vec3 toVec(const Float3& f) { return {double(f[0]), double(f[1]), double(f[2])}; }
+Float3 toFloat(Vec3 v) { return {float(v.x), float(v.y), float(v.z)}; }
+
+Triangulation triangulate(const GeometryImage& image, const std::vector<uint32_t>& sample_var) {
+  Triangulation t;
+  for (int y = 0; y + 1 < image.height; ++y)
+    for (int x = 0; x + 1 < image.width; ++x) {
+      std::array<Face, 2> quad;
+      int n = quadTriangles(image, x, y, quad);
+      for (int k = 0; k < n; ++k) {
+        Face f{sample_var[quad[k][0]], sample_var[quad[k][1]], sample_var[quad[k][2]]};
+        // Triangles that unification collapsed (a repeated cluster) have no area and no hinges.
+        if (f[0] == f[1] || f[1] == f[2] || f[2] == f[0]) continue;
+        t.triangles.push_back(f);
+      }
+    }
+  // Interior edges: exactly two triangles, traversing the edge in opposite directions.
+  struct EdgeRef {
+    uint32_t lo, hi, tri, k;
+  };
+  std::vector<EdgeRef> edges;
+  edges.reserve(3 * t.triangles.size());
+  for (uint32_t i = 0; i < t.triangles.size(); ++i)
+    for (uint32_t k = 0; k < 3; ++k) {
+      uint32_t u = t.triangles[i][k], v = t.triangles[i][(k + 1) % 3];
+      edges.push_back({std::min(u, v), std::max(u, v), i, k});
+    }
+  std::sort(edges.begin(), edges.end(), [](const EdgeRef& p, const EdgeRef& q) {
+    return std::tie(p.lo, p.hi, p.tri, p.k) < std::tie(q.lo, q.hi, q.tri, q.k);
+  });
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
+    if (j - i == 2) {
+      const Face& f = t.triangles[edges[i].tri];
+      const Face& g = t.triangles[edges[i + 1].tri];
+      uint32_t a = f[edges[i].k], b = f[(edges[i].k + 1) % 3], c = f[(edges[i].k + 2) % 3];
+      uint32_t ga = g[edges[i + 1].k], gb = g[(edges[i + 1].k + 1) % 3], d = g[(edges[i + 1].k + 2) % 3];
+      if (ga == b && gb == a && c != d) t.hinges.push_back({a, b, c, d});
+    }
+    i = j;
+  }
+  return t;
+}
+
+Projections project(const Triangulation& t, const std::vector<Vec3>& x, const std::vector<Vec3>& points,
+                    const std::vector<uint32_t>& hint_face, std::vector<uint32_t>* faces_out) {
+  Projections p;
+  size_t n = points.size();
+  p.corners.resize(n);
+  p.weight.resize(n);
+  std::vector<uint32_t> face(n);
+  Bvh bvh = buildBvh(x, t.triangles);
+  std::vector<double> partial((n + kChunk - 1) / kChunk, 0.0);
+  parallelChunks(n, kChunk, 0, [&](size_t begin, size_t end) {
+    uint32_t hint = kNone;
+    double sum = 0;
+    for (size_t i = begin; i < end; ++i) {
+      if (i < hint_face.size() && hint_face[i] < t.triangles.size()) hint = hint_face[i];
+      ClosestPoint cp = closestPointHinted(bvh, points[i], hint);
+      hint = cp.face;
+      face[i] = cp.face;
+      p.corners[i] = t.triangles[cp.face];
+      p.weight[i] = {1 - cp.u - cp.v, cp.u, cp.v};
+      sum += cp.distance2;
+    }
+    partial[begin / kChunk] = sum;
+  });
+  for (double s : partial) p.distance2 += s;
+  // Gather table by counting sort (entries in point order within each variable).
+  p.offset.assign(x.size() + 1, 0);
+  for (const Face& f : p.corners)
+    for (uint32_t v : f) ++p.offset[v + 1];
+  for (size_t j = 0; j < x.size(); ++j) p.offset[j + 1] += p.offset[j];
+  p.entry.resize(3 * n);
+  std::vector<uint32_t> fill(p.offset.begin(), p.offset.end() - 1);
+  for (size_t i = 0; i < n; ++i)
+    for (uint32_t k = 0; k < 3; ++k) p.entry[fill[p.corners[i][k]]++] = uint32_t(3 * i + k);
+  if (faces_out) *faces_out = std::move(face);
+  return p;
+}
+
+// θ_e^p summed over the hinges, and (when `gradient`) its gradient scaled by mu added to *gradient, and
+// the Gauss–Newton diagonal mu·p(p−1)θ^(p−2)|∂θ|² added to *diagonal.
+double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, double mu,
+                  std::vector<Vec3>* gradient, std::vector<double>* diagonal) {
+  double sum = 0;
+  for (const Hinge& h : t.hinges) {
+    std::array<Vec3, 4> g;
+    double theta = dihedralAngle(x[h.a], x[h.b], x[h.c], x[h.d], gradient ? &g : nullptr);
+    double at = std::abs(theta);
+    sum += std::pow(at, p);
+    if (!gradient) continue;
+    double dpow = p * std::pow(at, p - 1) * (theta < 0 ? -1.0 : 1.0);
+    double gn = p * (p - 1) * std::pow(at, p - 2);
+    const uint32_t v[4] = {h.a, h.b, h.c, h.d};
+    for (int k = 0; k < 4; ++k) {
+      (*gradient)[v[k]] += g[size_t(k)] * (mu * dpow);
+      if (diagonal) (*diagonal)[v[k]] += mu * gn * length2(g[size_t(k)]);
+    }
+  }
+  return sum;
+}
+
+// The frozen energy: Σ |Σ_k w_k x_k − p_i|² + mu·Σ θ^p on a fixed triangulation and fixed projections.
+struct Frozen {
+  const Triangulation& tri;
+  const Projections& proj;
+  const std::vector<Vec3>& points;
+  const std::vector<uint8_t>& fixed;
+  int p;
+  double mu;
+
+  double fit(const std::vector<Vec3>& x, std::vector<Vec3>* residual) const {
+    size_t n = points.size();
+    std::vector<double> partial((n + kChunk - 1) / kChunk, 0.0);
+    parallelChunks(n, kChunk, 0, [&](size_t begin, size_t end) {
+      double s = 0;
+      for (size_t i = begin; i < end; ++i) {
+        const Face& c = proj.corners[i];
+        const auto& w = proj.weight[i];
+        Vec3 r = x[c[0]] * w[0] + x[c[1]] * w[1] + x[c[2]] * w[2] - points[i];
+        if (residual) (*residual)[i] = r;
+        s += length2(r);
+      }
+      partial[begin / kChunk] = s;
+    });
+    double s = 0;
+    for (double v : partial) s += v;
+    return s;
+  }
+
+  double energy(const std::vector<Vec3>& x) const { return fit(x, nullptr) + mu * smoothness(tri, x, p, 1, nullptr, nullptr); }
+
+  // Energy, gradient (zero on fixed variables) and the Gauss–Newton diagonal (for the preconditioner).
+  double evaluate(const std::vector<Vec3>& x, std::vector<Vec3>& gradient, std::vector<double>& diagonal) const {
+    std::vector<Vec3> residual(points.size());
+    double e = fit(x, &residual);
+    gradient.assign(x.size(), Vec3{});
+    diagonal.assign(x.size(), 0.0);
+    parallelChunks(x.size(), 4096, 0, [&](size_t begin, size_t end) {
+      for (size_t j = begin; j < end; ++j) {
+        Vec3 g;
+        double d = 0;
+        for (uint32_t k = proj.offset[j]; k < proj.offset[j + 1]; ++k) {
+          uint32_t e3 = proj.entry[k];
+          double w = proj.weight[e3 / 3][e3 % 3];
+          g += residual[e3 / 3] * (2 * w);
+          d += 2 * w * w;
+        }
+        gradient[j] = g;
+        diagonal[j] = d;
+      }
+    });
+    e += mu * smoothness(tri, x, p, mu, &gradient, &diagonal);
+    for (size_t j = 0; j < x.size(); ++j)
+      if (fixed[j]) gradient[j] = Vec3{};
+    return e;
+  }
+};
+
+double dotFree(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  double s = 0;
+  for (size_t j = 0; j < a.size(); ++j) s += dot(a[j], b[j]);
+  return s;
+}
+
+// Preconditioned nonlinear CG (Polak–Ribière+) on the frozen energy; returns the final frozen energy.
+double minimizeFrozen(const Frozen& f, std::vector<Vec3>& x, int iterations) {
+  size_t n = x.size();
+  std::vector<Vec3> g, z(n), d(n), x_try(n);
+  std::vector<double> diag;
+  double e = f.evaluate(x, g, diag);
+  // A floor on the preconditioner for variables no point projects to (relative to the mean diagonal).
+  double mean_diag = 0;
+  for (double v : diag) mean_diag += v;
+  mean_diag = std::max(mean_diag / double(std::max<size_t>(n, 1)), std::numeric_limits<double>::min());
+  auto precondition = [&](const std::vector<Vec3>& grad, const std::vector<double>& dg, std::vector<Vec3>& out) {
+    for (size_t j = 0; j < n; ++j) out[j] = grad[j] / (dg[j] + 1e-3 * mean_diag);
+  };
+  precondition(g, diag, z);
+  for (size_t j = 0; j < n; ++j) d[j] = -z[j];
+  double gz = dotFree(g, z);
+  for (int it = 0; it < iterations; ++it) {
+    double slope = dotFree(g, d);
+    if (!(slope < 0)) {
+      for (size_t j = 0; j < n; ++j) d[j] = -z[j];
+      slope = -gz;
+      if (!(slope < 0)) break;
+    }
+    double alpha = 1, e_try = e;
+    bool accepted = false;
+    for (int k = 0; k < kLineSearchHalvings; ++k, alpha *= 0.5) {
+      for (size_t j = 0; j < n; ++j) x_try[j] = x[j] + d[j] * alpha;
+      e_try = f.energy(x_try);
+      if (e_try <= e + kArmijo * alpha * slope) {
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) break;
+    x.swap(x_try);
+    double e_prev = e;
+    std::vector<Vec3> g_new;
+    e = f.evaluate(x, g_new, diag);
+    std::vector<Vec3> z_new(n);
+    precondition(g_new, diag, z_new);
+    double gz_new = dotFree(g_new, z_new);
+    double beta = std::max(0.0, (gz_new - dotFree(g, z_new)) / gz);
+    for (size_t j = 0; j < n; ++j) d[j] = d[j] * beta - z_new[j];
+    g.swap(g_new);
+    z.swap(z_new);
+    gz = gz_new;
+    if (e_prev - e < kInnerTolerance * e_prev) break;
+  }
+  return e;
+}
+
+}  // namespace
+
+double dihedralAngle(Vec3 a, Vec3 b, Vec3 c, Vec3 d, std::array<Vec3, 4>* gradient) {
+  Vec3 e = b - a;
+  Vec3 n1 = cross(c - a, c - b), n2 = cross(d - b, d - a);
+  double le = length(e);
+  double theta = le > 0 ? std::atan2(dot(cross(n1, n2), e) / le, dot(n1, n2)) : 0.0;
+  if (gradient) {
+    double l1 = length2(n1), l2 = length2(n2), e4 = le * le * le * le;
+    if (!(le > 0) || !(l1 > kDegenerateHinge * e4) || !(l2 > kDegenerateHinge * e4)) {
+      *gradient = {};
+      return theta;
+    }
+    Vec3 u1 = n1 / l1, u2 = n2 / l2;
+    Vec3 ue = e / le;
+    (*gradient)[2] = -(u1 * le);
+    (*gradient)[3] = -(u2 * le);
+    (*gradient)[0] = -(u1 * dot(c - b, ue) + u2 * dot(d - b, ue));
+    (*gradient)[1] = u1 * dot(c - a, ue) + u2 * dot(d - a, ue);
+  }
+  return theta;
+}
+
+ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const OptimizeOptions& options,
+                       OptimizeReport* report, Progress& progress) {
+  OptimizeReport local;
+  OptimizeReport& rep = report ? *report : local;
+  rep = OptimizeReport{};
+  ZipperedImage out = input;
+  GeometryImage& image = out.image;
+  size_t samples = image.size();
+  if (image.position.size() != samples || image.chart.size() != samples) return out;
+
+  // Variables: one per cluster representative (the cluster's smallest sample index).
+  bool have_clusters = input.cluster.size() == samples;
+  std::vector<uint32_t> sample_var(samples, kNone), var_sample;
+  for (size_t s = 0; s < samples; ++s) {
+    if (!image.defined(s)) continue;
+    uint32_t rep_sample = have_clusters ? input.cluster[s] : uint32_t(s);
+    if (rep_sample >= samples || !image.defined(rep_sample)) rep_sample = uint32_t(s);
+    if (sample_var[rep_sample] == kNone) {
+      sample_var[rep_sample] = uint32_t(var_sample.size());
+      var_sample.push_back(rep_sample);
+    }
+    sample_var[s] = sample_var[rep_sample];
+  }
+  size_t n = var_sample.size();
+  std::vector<uint8_t> fixed(n, 0);
+  if (input.on_mesh_boundary.size() == samples)
+    for (size_t s = 0; s < samples; ++s)
+      if (sample_var[s] != kNone && input.on_mesh_boundary[s]) fixed[sample_var[s]] = 1;
+  std::vector<Vec3> x(n);
+  for (size_t j = 0; j < n; ++j) x[j] = toVec(image.position[var_sample[j]]);
+
+  AreaTable table = areaTable(reference);
+  if (n == 0 || !(table.area > 0)) return out;
+
+  // Dense reference points (§4.6, Hoppe et al.): the reference vertices used by faces, then area-uniform
+  // random points, at least points_per_sample per defined sample in all.
+  size_t defined = countDefined(image);
+  std::vector<Vec3> points;
+  std::vector<uint8_t> used(reference.positions.size(), 0);
+  for (const Face& f : reference.faces)
+    for (uint32_t v : f) used[v] = 1;
+  for (size_t v = 0; v < reference.positions.size(); ++v)
+    if (used[v]) points.push_back(reference.positions[v]);
+  size_t wanted = size_t(std::ceil(std::max(10.0, options.points_per_sample) * double(defined)));
+  std::vector<SurfacePoint> random = sampleSurface(reference, table, wanted, mixSeed(options.seed, 0x6f7074));
+  for (const SurfacePoint& sp : random) points.push_back(surfacePosition(reference, sp));
+  rep.variables = n;
+  rep.points = points.size();
+
+  auto writeBack = [&](const std::vector<Vec3>& xs) {
+    for (size_t s = 0; s < samples; ++s)
+      if (sample_var[s] != kNone) image.position[s] = toFloat(xs[sample_var[s]]);
+  };
+  // Positions as the MCGIM stores them (float), so the energy measures what is written.
+  auto roundToFloat = [](std::vector<Vec3>& xs) {
+    for (Vec3& v : xs) v = toVec(toFloat(v));
+  };
+  roundToFloat(x);
+
+  Triangulation tri = triangulate(image, sample_var);
+  if (tri.triangles.empty()) return out;
+  std::vector<uint32_t> point_face;
+  Projections proj = project(tri, x, points, {}, &point_face);
+
+  // μ makes the smoothness term scale-free: `smoothness` × (mean squared hinge edge length) × (points per
+  // hinge), so the two terms compare per edge as (fit error / edge length)² against smoothness·θ^p.
+  double mean_edge2 = 0;
+  for (const Hinge& h : tri.hinges) mean_edge2 += length2(x[h.b] - x[h.a]);
+  mean_edge2 /= double(std::max<size_t>(tri.hinges.size(), 1));
+  int p = std::max(2, options.p);
+  double mu = options.smoothness * mean_edge2 * double(points.size()) / double(std::max<size_t>(tri.hinges.size(), 1));
+
+  auto trueEnergy = [&](const Triangulation& t, const Projections& pr, const std::vector<Vec3>& xs, double* fit,
+                        double* smooth) {
+    double s = smoothness(t, xs, p, 1, nullptr, nullptr);
+    if (fit) *fit = pr.distance2;
+    if (smooth) *smooth = mu * s;
+    return pr.distance2 + mu * s;
+  };
+  double fit = 0, smooth = 0;
+  double energy = trueEnergy(tri, proj, x, &fit, &smooth);
+  rep.energy.push_back(energy);
+  rep.fit.push_back(fit);
+  rep.smoothness.push_back(smooth);
+
+  progress.stage("optimize");
+  for (int outer = 0; outer < options.outer_iterations; ++outer) {
+    if (progress.cancelled()) break;
+    progress.update(double(outer) / double(std::max(1, options.outer_iterations)));
+    std::vector<Vec3> x_new = x;
+    Frozen frozen{tri, proj, points, fixed, p, mu};
+    minimizeFrozen(frozen, x_new, options.inner_iterations);
+    for (size_t j = 0; j < n; ++j)
+      if (fixed[j]) x_new[j] = x[j];
+    // Re-choose the diagonals (§3) and re-project; halve the step while the true energy rises.
+    bool accepted = false;
+    for (int back = 0; back <= kOuterBacktracks && !accepted; ++back) {
+      std::vector<Vec3> x_try(n);
+      double t = std::ldexp(1.0, -back);
+      for (size_t j = 0; j < n; ++j) x_try[j] = x[j] + (x_new[j] - x[j]) * t;
+      roundToFloat(x_try);
+      writeBack(x_try);
+      Triangulation tri_try = triangulate(image, sample_var);
+      std::vector<uint32_t> face_try;
+      Projections proj_try = project(tri_try, x_try, points, {}, &face_try);
+      double f_try = 0, s_try = 0;
+      double e_try = trueEnergy(tri_try, proj_try, x_try, &f_try, &s_try);
+      if (e_try <= energy) {
+        accepted = true;
+        x.swap(x_try);
+        tri = std::move(tri_try);
+        proj = std::move(proj_try);
+        energy = e_try;
+        fit = f_try;
+        smooth = s_try;
+      }
+    }
+    if (!accepted) writeBack(x);
+    rep.energy.push_back(energy);
+    rep.fit.push_back(fit);
+    rep.smoothness.push_back(smooth);
+    if (!accepted) break;
+  }
+  writeBack(x);
+  progress.update(1);
+  return out;
+}
+
+}  // namespace mcgim

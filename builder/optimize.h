@@ -18,11 +18,24 @@ struct OptimizeOptions {
 };
 
 struct OptimizeReport {
-  std::vector<double> energy;  // after each outer iteration (first entry: before)
+  std::vector<double> energy;  // after each outer iteration (first entry: before); never increases
+  std::vector<double> fit, smoothness;  // the two terms of each energy entry (squared length units)
   size_t variables = 0, points = 0;
 };
 
+// Energy (§4.6): Σ_i d²(p_i, M) + μ·Σ_e θ_e^p, with p_i the reference vertices plus
+// points_per_sample·(defined samples) area-uniform points, M the §3 reconstruction (shorter diagonals of the
+// current positions, clusters welded, collapsed triangles dropped), θ_e the dihedral angle of each interior
+// edge, and μ = smoothness · (mean squared edge length) · (points / edges), which makes the term scale-free.
+// One variable per cluster (ZipperedImage::cluster; identity when empty), so unified samples stay
+// bit-identical; clusters with an on_mesh_boundary sample stay fixed. Deterministic for a given seed.
+// An image with no defined samples or a reference without area comes back unchanged.
 ZipperedImage optimize(const Mesh& reference, const ZipperedImage& image, const OptimizeOptions& options = {},
                        OptimizeReport* report = nullptr, Progress& progress = nullProgress());
+
+// Signed dihedral angle at edge a→b between the triangles (a, b, c) and (b, a, d): 0 when flat, positive
+// when convex seen from the side the normals point to. `gradient` receives ∂θ/∂a, ∂θ/∂b, ∂θ/∂c, ∂θ/∂d
+// (zero when a triangle is degenerate relative to the edge length).
+double dihedralAngle(Vec3 a, Vec3 b, Vec3 c, Vec3 d, std::array<Vec3, 4>* gradient = nullptr);
 
 }  // namespace mcgim
