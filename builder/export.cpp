@@ -79,16 +79,15 @@ void appendFloat(std::string& out, float v) {
   out.append(buf, res.ptr);
 }
 
+// Appends 4-byte values in little-endian byte order.
 template <class T>
-void appendLittleEndian(std::string& out, T v) {
-  static_assert(sizeof(T) == 4 || sizeof(T) == 1);
-  if constexpr (sizeof(T) == 1) {
-    out.push_back(char(v));
-  } else {
-    uint32_t u;
-    std::memcpy(&u, &v, 4);
-    for (int k = 0; k < 4; ++k) out.push_back(char((u >> (8 * k)) & 0xFF));
-  }
+void appendLittleEndian(char*& out, T v) {
+  static_assert(sizeof(T) == 4);
+  uint32_t u;
+  std::memcpy(&u, &v, 4);
+  if constexpr (std::endian::native != std::endian::little) u = __builtin_bswap32(u);
+  std::memcpy(out, &u, 4);
+  out += 4;
 }
 
 std::string plyBytes(const GeometryImage& image, const ExportMesh& m) {
@@ -101,16 +100,19 @@ std::string plyBytes(const GeometryImage& image, const ExportMesh& m) {
   out += "property uint chart\n";
   out += "element face " + std::to_string(m.triangles.size()) + "\n";
   out += "property list uchar uint vertex_indices\nend_header\n";
-  out.reserve(out.size() + m.position.size() * 28 + m.triangles.size() * 13);
+  const size_t header = out.size();
+  out.resize(header + m.position.size() * 28 + m.triangles.size() * 13);
+  char* p = out.data() + header;
   for (size_t v = 0; v < m.position.size(); ++v) {
-    for (float c : m.position[v]) appendLittleEndian(out, c);
-    for (float c : m.normal[v]) appendLittleEndian(out, c);
-    appendLittleEndian(out, m.chart[v]);
+    for (float c : m.position[v]) appendLittleEndian(p, c);
+    for (float c : m.normal[v]) appendLittleEndian(p, c);
+    appendLittleEndian(p, m.chart[v]);
   }
   for (const Face& t : m.triangles) {
-    appendLittleEndian(out, uint8_t(3));
-    for (uint32_t i : t) appendLittleEndian(out, i);
+    *p++ = 3;
+    for (uint32_t i : t) appendLittleEndian(p, i);
   }
+  assert(p == out.data() + out.size());
   return out;
 }
 
@@ -132,8 +134,12 @@ std::string objBytes(const GeometryImage& image, const ExportMesh& m) {
   for (const Face& t : m.triangles) {
     out += 'f';
     for (uint32_t i : t) {
-      const std::string k = std::to_string(i + 1);
-      out += ' ' + k + "//" + k;
+      char buf[16];
+      const auto res = std::to_chars(buf, buf + sizeof(buf), i + 1);
+      out += ' ';
+      out.append(buf, res.ptr);
+      out += "//";
+      out.append(buf, res.ptr);
     }
     out += '\n';
   }

@@ -99,6 +99,9 @@ Reconstruction reconstruct(const GeometryImage& image) {
   r.normals.resize(image.size());
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x) r.normals[image.index(x, y)] = sampleNormal(image, x, y);
+  // At most two triangles per defined sample: a sample is in at most 4 quads, 4q4 + 3q3 <= 4D, so
+  // 2q4 + q3 <= 2D.
+  r.triangles.reserve(2 * countDefined(image));
   std::array<Face, 2> quad;
   for (int y = 0; y + 1 < image.height; ++y)
     for (int x = 0; x + 1 < image.width; ++x) {
