@@ -10,6 +10,9 @@
 // With uv mapped to the image without reflection, a, b, c is counter-clockwise: outward for outward charts.
 // Normals (§3): normalize(cross(P(x+1,y) − P(x−1,y), P(x,y+1) − P(x,y−1))) in float, with an undefined or
 // out-of-range neighbour replaced by the sample itself; zero where undefined or degenerate.
+// In float: u = P(x+1,y) − P(x−1,y), v = P(x,y+1) − P(x,y−1), n = (u.y*v.z − u.z*v.y, u.z*v.x − u.x*v.z,
+// u.x*v.y − u.y*v.x), len = sqrt((n.x*n.x + n.y*n.y) + n.z*n.z), normal = n / len per component; zero when
+// len is 0 or not finite.
 #pragma once
 
 #include <vector>

@@ -1,5 +1,7 @@
 // Synthetic MCGIMs from analytic parametrizations, for tests that run before (or without) the builder.
-// Charts are separated by at least one undefined sample, so the §3 rule never joins two charts.
+// Charts are separated by at least one undefined sample, so the §3 rule never joins two charts. Samples on
+// the seam between two adjacent charts are computed from the same parameters and are bitwise equal, so
+// welding identical positions (measureWatertightness) closes the sphere and the torus.
 #pragma once
 
 #include "geometry_image.h"
@@ -8,7 +10,7 @@ namespace mcgim {
 
 // A unit sphere as 6 cube-face charts of n×n samples each (gnomonic projection of the cube faces), laid out
 // 3×2 with a 1-sample gutter: (3n+2)×(2n+1) samples. Every quad of a chart is fully defined, so the
-// reconstruction has exactly 6·2·(n−1)² triangles. Charts are not zippered (the sphere has cracks).
+// reconstruction has exactly 6·2·(n−1)² triangles. Charts are not zippered (the unwelded sphere has cracks).
 GeometryImage syntheticSphere(int n = 16);
 
 // A torus (radii R = 1, r = 0.4) cut into `charts` bands along the big circle, each nu×nv samples, laid out
