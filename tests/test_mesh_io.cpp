@@ -668,3 +668,119 @@ TEST(BadInput, UnknownExtensionIsRejected) {
   ASSERT_FALSE(m);
   EXPECT_EQ(m.error().code, ErrorCode::BadInput);
 }
+
+namespace {
+// Small valid files of every format, written from one mesh; the corruption tests start from these.
+std::vector<std::string> writeSmallFiles(const Mesh& m) {
+  std::vector<std::string> paths;
+  for (const char* format : {"ascii", "binary_little_endian", "binary_big_endian"}) {
+    paths.push_back(outputFile(std::string("small_") + format + ".ply"));
+    writePly(paths.back(), m, format);
+  }
+  paths.push_back(outputFile("small.obj"));
+  {
+    std::ofstream out(paths.back());
+    for (Vec3 p : m.positions) out << "v " << float(p.x) << " " << float(p.y) << " " << float(p.z) << "\n";
+    for (size_t i = 0; i < m.positions.size(); ++i) out << "vt 0." << i % 10 << " 0.5\n";
+    for (const Face& f : m.faces)
+      out << "f " << f[0] + 1 << "/" << f[0] + 1 << " " << f[1] + 1 << "/" << f[1] + 1 << " " << f[2] + 1 << "/" << f[2] + 1 << "\n";
+  }
+  paths.push_back(outputFile("small.off"));
+  {
+    std::ofstream out(paths.back());
+    out << "OFF\n" << m.positions.size() << " " << m.faces.size() << " 0\n";
+    for (Vec3 p : m.positions) out << float(p.x) << " " << float(p.y) << " " << float(p.z) << "\n";
+    for (const Face& f : m.faces) out << "3 " << f[0] << " " << f[1] << " " << f[2] << "\n";
+  }
+  paths.push_back(outputFile("small.glb"));
+  {
+    std::string bin;
+    for (Vec3 p : m.positions)
+      for (float c : {float(p.x), float(p.y), float(p.z)}) bin.append(reinterpret_cast<const char*>(&c), 4);
+    const size_t index_offset = bin.size();
+    for (const Face& f : m.faces)
+      for (uint32_t v : f) bin.append(reinterpret_cast<const char*>(&v), 4);
+    std::string json = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
+                       R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],)"
+                       R"("accessors":[{"bufferView":0,"componentType":5126,"count":)" +
+                       std::to_string(m.positions.size()) +
+                       R"(,"type":"VEC3"},{"bufferView":1,"componentType":5125,"count":)" +
+                       std::to_string(m.faces.size() * 3) + R"(,"type":"SCALAR"}],"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":)" +
+                       std::to_string(index_offset) + R"(},{"buffer":0,"byteOffset":)" + std::to_string(index_offset) +
+                       R"(,"byteLength":)" + std::to_string(bin.size() - index_offset) +
+                       R"(}],"buffers":[{"byteLength":)" + std::to_string(bin.size()) + "}]}";
+    while (json.size() % 4) json += ' ';
+    std::ofstream out(paths.back(), std::ios::binary);
+    auto u32 = [&](uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
+    u32(0x46546C67);
+    u32(2);
+    u32(uint32_t(12 + 8 + json.size() + 8 + bin.size()));
+    u32(uint32_t(json.size()));
+    u32(0x4E4F534A);
+    out << json;
+    u32(uint32_t(bin.size()));
+    u32(0x004E4942);
+    out << bin;
+  }
+  return paths;
+}
+
+std::vector<char> fileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+}
+void putBytes(const std::string& path, const std::vector<char>& bytes, size_t n) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), std::streamsize(n));
+}
+
+// A load either fails with BadInput naming the file, or yields a clean manifold mesh.
+void expectCleanOutcome(const std::string& path, const std::string& what) {
+  auto m = loadMesh(path);
+  if (!m) {
+    EXPECT_EQ(m.error().code, ErrorCode::BadInput) << what << ": " << m.error().message;
+    EXPECT_EQ(m.error().message.rfind(path + ": ", 0), 0u) << what << ": " << m.error().message;
+    EXPECT_EQ(m.error().message.find('\n'), std::string::npos) << what;
+    return;
+  }
+  for (Vec3 p : m->positions) ASSERT_TRUE(isFinite(p)) << what;
+  for (const Face& f : m->faces)
+    for (uint32_t v : f) ASSERT_LT(v, m->positions.size()) << what;
+  ASSERT_TRUE(m->corner_uvs.empty() || m->corner_uvs.size() == 3 * m->faces.size()) << what;
+  Topology t = buildTopology(*m);
+  std::string why;
+  EXPECT_TRUE(validateTopology(*m, t, &why)) << what << ": " << why;
+}
+}  // namespace
+
+TEST(BadInput, EveryTruncationOfEveryFormatFailsCleanly) {
+  for (const std::string& path : writeSmallFiles(makeIcosphere(0))) {
+    ASSERT_TRUE(loadMesh(path)) << path;
+    std::vector<char> bytes = fileBytes(path);
+    const std::string cut = outputFile("cut" + std::filesystem::path(path).extension().string());
+    for (size_t n = 0; n < bytes.size(); ++n) {
+      putBytes(cut, bytes, n);
+      expectCleanOutcome(cut, path + " cut at " + std::to_string(n));
+    }
+  }
+}
+
+TEST(BadInput, RandomByteCorruptionOfEveryFormatFailsCleanly) {
+  uint64_t state = 0x9E3779B97F4A7C15ull;  // fixed seed: the same corruptions every run
+  auto random = [&] {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return state;
+  };
+  for (const std::string& path : writeSmallFiles(makeIcosphere(0))) {
+    std::vector<char> bytes = fileBytes(path);
+    const std::string bad = outputFile("corrupt" + std::filesystem::path(path).extension().string());
+    for (int trial = 0; trial < 300; ++trial) {
+      std::vector<char> copy = bytes;
+      for (int k = 0; k < 1 + int(random() % 3); ++k) copy[random() % copy.size()] = char(random());
+      putBytes(bad, copy, copy.size());
+      expectCleanOutcome(bad, path + " trial " + std::to_string(trial));
+    }
+  }
+}
