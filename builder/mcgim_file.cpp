@@ -3,6 +3,7 @@
 #include "mcgim_file.h"
 
 #include <ImfChannelList.h>
+#include <ImfCompression.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
@@ -135,6 +136,15 @@ Result<GeometryImage> readChecked(const std::string& path) {
   Imf::InputFile file(path.c_str());
   const Imf::Header& header = file.header();
   const Imath::Box2i dw = header.dataWindow();
+  // Only lossless compression keeps positions and NaN exact (PXR24 and DWA damage FLOAT data).
+  switch (header.compression()) {
+    case Imf::NO_COMPRESSION:
+    case Imf::RLE_COMPRESSION:
+    case Imf::ZIPS_COMPRESSION:
+    case Imf::ZIP_COMPRESSION:
+    case Imf::PIZ_COMPRESSION: break;
+    default: return badInput(path, "lossy compression (" + std::to_string(int(header.compression())) + ") cannot store an MCGIM");
+  }
   const Imf::ChannelList& channels = header.channels();
   for (auto it = channels.begin(); it != channels.end(); ++it) {
     const std::string name = it.name();

@@ -528,9 +528,9 @@ TEST(McgimFile, ExtensionCheckIsCaseInsensitive) {
 
 // Raw OpenEXR writer for malformed files: channel name -> pixel type, values from the given image.
 void writeRawExr(const std::string& path, const GeometryImage& image, const std::vector<std::pair<std::string, Imf::PixelType>>& channels,
-                 int chart_count = -1, bool with_version = true) {
+                 int chart_count = -1, bool with_version = true, Imf::Compression compression = Imf::ZIP_COMPRESSION) {
   Imf::Header header(image.width, image.height);
-  header.compression() = Imf::ZIP_COMPRESSION;
+  header.compression() = compression;
   for (const auto& [name, type] : channels) header.channels().insert(name, Imf::Channel(type));
   if (with_version) header.insert("mcgim.version", Imf::IntAttribute(kMcgimFormatVersion));
   header.insert("mcgim.charts", Imf::IntAttribute(chart_count >= 0 ? chart_count : int(image.chart_count)));
@@ -612,6 +612,7 @@ std::vector<std::pair<std::string, std::string>> writeBadFiles(const std::string
     writeRawExr(add("bad_infinite.exr", "infinite coordinate"), g, kGoodChannels);
   }
   writeRawExr(add("bad_no_version.exr", "missing int attribute mcgim.version"), good, kGoodChannels, -1, false);
+  writeRawExr(add("bad_lossy_compression.exr", "lossy compression"), good, kGoodChannels, -1, true, Imf::PXR24_COMPRESSION);
   {
     const std::string full = dir + "/full.exr";
     GeometryImage big = syntheticTorus(40, 40, 2);
@@ -675,6 +676,19 @@ TEST(McgimFile, CommittedBadFilesAreRejected) {
     EXPECT_EQ(r.error().code, ErrorCode::BadInput) << name << ": " << r.error().message;
   }
   EXPECT_GE(count, 10u);
+}
+
+TEST(McgimFile, LosslessCompressionsOtherThanZipAreRead) {
+  const GeometryImage good = syntheticSphere(5);
+  for (Imf::Compression c : {Imf::NO_COMPRESSION, Imf::RLE_COMPRESSION, Imf::ZIPS_COMPRESSION, Imf::PIZ_COMPRESSION}) {
+    const std::string path = outputPath("lossless.exr");
+    writeRawExr(path, good, kGoodChannels, -1, true, c);
+    Result<GeometryImage> r = readMcgim(path);
+    ASSERT_TRUE(r.ok()) << int(c) << ": " << r.error().message;
+    GeometryImage expected = good;
+    expected.source.clear();
+    expectSameImage(expected, *r);
+  }
 }
 
 TEST(McgimFile, MissingFileIsIoError) {
