@@ -245,12 +245,10 @@ size_t dropUnreferenced(Mesh& mesh) {
   return n - count;
 }
 
-// Cuts the mesh along non-manifold edges and gives every fan of a vertex its own copy of the vertex (the
-// first fan, by lowest corner, keeps the original index; copies are appended in vertex then corner order).
-void makeManifold(Mesh& mesh, LoadReport& r) {
-  FanAnalysis fa = analyzeFans(mesh.faces, mesh.positions.size());
-  r.nonmanifold_edges = fa.nonmanifold_edges;
-  r.nonmanifold_vertices = fa.nonmanifold_vertices;
+// Gives every fan of a vertex its own copy of the vertex (the first fan, by lowest corner, keeps the original
+// index; copies are appended in vertex then corner order). Fans join only across manifold edges, so this also
+// cuts the mesh along every non-manifold edge. Returns the number of copies.
+size_t splitFans(Mesh& mesh, FanAnalysis& fa) {
   const size_t corners = mesh.faces.size() * 3;
   std::vector<uint32_t> seen(corners, kNone), assigned(corners, kNone);
   const size_t original = mesh.positions.size();
@@ -273,9 +271,44 @@ void makeManifold(Mesh& mesh, LoadReport& r) {
       corner_vertex[c] = assigned[root];
     }
   }
-  r.split_vertices = mesh.positions.size() - original;
-  if (r.split_vertices == 0) return;
   for (uint32_t c = 0; c < corners; ++c) mesh.faces[c / 3][c % 3] = corner_vertex[c];
+  return mesh.positions.size() - original;
+}
+
+// Splitting fans resolves every non-manifold edge unless two of its faces stay connected around both of its
+// ends (possible only in non-orientable or otherwise pathological neighbourhoods). Such faces are detached:
+// every face of a remaining non-manifold edge but its first gets its own three vertices.
+size_t detachRemaining(Mesh& mesh) {
+  EdgeGroups groups = groupEdges(mesh.faces);
+  std::vector<char> detach(mesh.faces.size(), 0);
+  for (size_t g = 0; g < groups.count(); ++g) {
+    if (groups.size(g) < 2 || manifoldPair(mesh.faces, groups, g)) continue;
+    for (uint32_t i = groups.start[g] + 1; i < groups.start[g + 1]; ++i) detach[groups.order[i] / 3] = 1;
+  }
+  size_t added = 0;
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    if (!detach[f]) continue;
+    for (uint32_t& v : mesh.faces[f]) {
+      mesh.positions.push_back(mesh.positions[v]);
+      v = uint32_t(mesh.positions.size() - 1);
+      ++added;
+    }
+  }
+  return added;
+}
+
+void makeManifold(Mesh& mesh, LoadReport& r) {
+  FanAnalysis fa = analyzeFans(mesh.faces, mesh.positions.size());
+  r.nonmanifold_edges = fa.nonmanifold_edges;
+  r.nonmanifold_vertices = fa.nonmanifold_vertices;
+  if (fa.nonmanifold_edges == 0 && fa.nonmanifold_vertices == 0) return;
+  r.split_vertices = splitFans(mesh, fa);
+  FanAnalysis after = analyzeFans(mesh.faces, mesh.positions.size());
+  if (after.nonmanifold_edges == 0) return;
+  r.split_vertices += detachRemaining(mesh);
+  // Detached faces may leave vertices with several fans behind.
+  FanAnalysis last = analyzeFans(mesh.faces, mesh.positions.size());
+  r.split_vertices += splitFans(mesh, last);
 }
 
 }  // namespace

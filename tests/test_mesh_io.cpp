@@ -784,3 +784,55 @@ TEST(BadInput, RandomByteCorruptionOfEveryFormatFailsCleanly) {
     }
   }
 }
+
+TEST(CleanUp, MoebiusStripBecomesManifold) {
+  // A non-orientable strip: n quads around a circle with a half twist, so one edge joins faces of equal
+  // winding.
+  const int n = 12;
+  Mesh m;
+  for (int i = 0; i < n; ++i) {
+    double a = 2 * std::numbers::pi * i / n, t = a / 2;
+    for (double s : {-0.3, 0.3}) {
+      double w = 1 + s * std::cos(t);
+      m.positions.push_back({w * std::cos(a), w * std::sin(a), s * std::sin(t)});
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    uint32_t a0 = uint32_t(2 * i), a1 = a0 + 1;
+    uint32_t b0 = uint32_t(2 * ((i + 1) % n)), b1 = b0 + 1;
+    if (i == n - 1) std::swap(b0, b1);  // the half twist
+    m.faces.push_back({a0, b0, b1});
+    m.faces.push_back({a0, b1, a1});
+  }
+  LoadReport r;
+  Mesh c = cleanMesh(m, {}, &r);
+  EXPECT_GT(r.nonmanifold_edges, 0u);
+  EXPECT_EQ(c.faces.size(), m.faces.size());
+  expectManifold(c);
+}
+
+TEST(CleanUp, RandomTriangleSoupsBecomeManifold) {
+  uint64_t state = 12345;  // fixed seed
+  auto random = [&] {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return state;
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    Mesh m;
+    const uint32_t nv = 4 + uint32_t(random() % 8);
+    for (uint32_t v = 0; v < nv; ++v)
+      m.positions.push_back({double(random() % 1000), double(random() % 1000), double(random() % 1000)});
+    const size_t nf = 1 + random() % 30;
+    for (size_t f = 0; f < nf; ++f)
+      m.faces.push_back({uint32_t(random() % nv), uint32_t(random() % nv), uint32_t(random() % nv)});
+    LoadReport r;
+    Mesh c = cleanMesh(m, {}, &r);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    expectManifold(c);
+    EXPECT_EQ(c.faces.size() + r.degenerate_faces + r.duplicate_faces, m.faces.size());
+    EXPECT_EQ(c.positions.size(),
+              nv - r.welded_vertices - r.unreferenced_vertices + r.split_vertices);
+  }
+}
