@@ -24,6 +24,7 @@ void ConsoleProgress::finishLine() {
 }
 
 void ConsoleProgress::stage(std::string_view name) {
+  if (name == stage_) return;  // the pipeline and the stage itself may both announce it
   finishLine();
   if (name.empty()) return;
   stage_ = std::string(name);
