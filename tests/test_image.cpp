@@ -29,9 +29,11 @@ namespace {
 namespace fs = std::filesystem;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
+// Outputs of this suite live in their own folder of the shared test output directory.
 std::string outputPath(const std::string& name) {
-  fs::create_directories(MCGIM_TEST_OUTPUT_DIR);
-  return std::string(MCGIM_TEST_OUTPUT_DIR) + "/" + name;
+  const std::string dir = std::string(MCGIM_TEST_OUTPUT_DIR) + "/image";
+  fs::create_directories(dir);
+  return dir + "/" + name;
 }
 
 // A w×h grid, sample (x, y) at position f(x, y), chart 0, every sample defined.
