@@ -21,5 +21,5 @@ void main() {
   v_normal = a_normal;
   v_chart = a_chart;
   v_seam = (a_flags & kVertexSeam) != 0u ? 1.0 : 0.0;
-  gl_Position = a_chart == kGpuUndefinedChart ? vec4(2.0, 2.0, 2.0, 1.0) : p.view_proj * vec4(a_position, 1.0);
+  gl_Position = a_chart == kGpuUndefinedChart ? vec4(2.0, 2.0, 0.5, 1.0) : p.view_proj * vec4(a_position, 1.0);
 }
