@@ -25,9 +25,11 @@ struct Mesh {
 struct LoadOptions {
   bool weld = true;               // merge vertices with identical positions (exact equality)
   bool drop_unreferenced = true;  // remove vertices no face uses
-  bool drop_degenerate = true;    // remove faces with a repeated vertex or zero area
+  bool drop_degenerate = true;    // remove faces with a repeated vertex or zero area (twice the area at most
+                                  // 1e-12 times the longest edge squared: exactly flat corners, any scale)
   bool drop_duplicate = true;     // remove faces with the same vertex set as an earlier face
-  bool make_manifold = true;      // split non-manifold edges and vertices
+  bool make_manifold = true;      // split non-manifold edges and vertices; also drops faces with a repeated
+                                  // vertex (counted as degenerate), which no halfedge structure can hold
 };
 
 // What clean-up did, step by step (every count is of the step's own input).
@@ -40,8 +42,10 @@ struct LoadReport {
   size_t degenerate_faces = 0;
   size_t duplicate_faces = 0;
   size_t nonmanifold_edges = 0;     // edges with more than two faces, or two faces of opposite winding
-  size_t nonmanifold_vertices = 0;  // vertices whose faces form more than one fan
-  size_t split_vertices = 0;        // vertices added by the manifold repair
+  size_t nonmanifold_vertices = 0;  // vertices whose faces form more than one fan (faces sharing any edge,
+                                    // manifold or not, count as one fan)
+  size_t split_vertices = 0;        // vertices added by the manifold repair: one copy per extra fan, fans
+                                    // joined only across manifold edges (so non-manifold edges are cut)
 };
 
 // Loads OBJ, PLY (ascii, binary of either endianness), OFF, glTF/GLB by extension and cleans it up.
@@ -57,7 +61,9 @@ struct Topology {
   static constexpr uint32_t kNone = 0xFFFFFFFFu;
   std::vector<uint32_t> twin;            // per halfedge
   std::vector<uint32_t> vertex_offsets;  // vertices+1 offsets into vertex_halfedges
-  std::vector<uint32_t> vertex_halfedges;  // outgoing halfedges of each vertex
+  std::vector<uint32_t> vertex_halfedges;  // outgoing halfedges of each vertex, counter-clockwise
+                                           // (h -> twin(prev(h))), starting at the boundary halfedge of a
+                                           // boundary vertex, else at the vertex's lowest halfedge
   static uint32_t face(uint32_t h) { return h / 3; }
   static uint32_t next(uint32_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
   static uint32_t prev(uint32_t h) { return h % 3 == 0 ? h + 2 : h - 1; }
@@ -76,7 +82,7 @@ struct MeshStats {
   size_t boundary_edges = 0;
   size_t boundary_loops = 0;
   size_t nonmanifold_edges = 0, nonmanifold_vertices = 0;
-  long euler = 0;             // V - E + F
+  long euler = 0;             // V - E + F, V counting only vertices some face uses
   long genus = 0;             // sum over components of (2 - chi_c - b_c) / 2
   Box3 bbox;
   double area = 0;

@@ -836,3 +836,19 @@ TEST(CleanUp, RandomTriangleSoupsBecomeManifold) {
               nv - r.welded_vertices - r.unreferenced_vertices + r.split_vertices);
   }
 }
+
+TEST(Formats, ObjMaterialTextureIsResolvedNextToTheFile) {
+  const std::string obj = outputFile("textured_quad.obj");
+  {
+    std::ofstream mtl(outputFile("textured_quad.mtl"));
+    mtl << "newmtl skin\nKd 1 1 1\nmap_Kd skin.png\n";
+    std::ofstream out(obj);
+    out << "mtllib textured_quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+           "usemtl skin\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n";
+  }
+  Mesh m = loadOk(obj);
+  EXPECT_EQ(std::filesystem::path(m.texture_path), std::filesystem::path(MCGIM_TEST_OUTPUT_DIR) / "skin.png");
+  ASSERT_EQ(m.corner_uvs.size(), 6u);
+  EXPECT_EQ(m.corner_uvs[2].x, 1.0);
+  EXPECT_EQ(m.corner_uvs[2].y, 1.0);
+}
