@@ -64,6 +64,7 @@ std::string rejection(const DeviceCandidate& c) {
            std::to_string(VK_API_VERSION_MINOR(c.api_version)) + " < 1.3";
   if (!c.has_graphics_compute_queue) return "no graphics+compute queue";
   if (!c.has_required_features) return "lacks dynamicRendering, fillModeNonSolid or RGBA32F/R32UI storage images";
+  if (!c.can_present) return "cannot present to the window surface";
   return {};
 }
 
@@ -102,14 +103,20 @@ int graphicsComputeFamily(VkPhysicalDevice physical) {
   return -1;
 }
 
-DeviceCandidate describe(VkPhysicalDevice physical) {
+DeviceCandidate describe(VkPhysicalDevice physical, VkSurfaceKHR surface) {
   VkPhysicalDeviceProperties props{};
   vkGetPhysicalDeviceProperties(physical, &props);
   DeviceCandidate c;
   c.name = props.deviceName;
   c.type = props.deviceType;
   c.api_version = props.apiVersion;
-  c.has_graphics_compute_queue = graphicsComputeFamily(physical) >= 0;
+  const int family = graphicsComputeFamily(physical);
+  c.has_graphics_compute_queue = family >= 0;
+  if (surface && family >= 0) {
+    VkBool32 present = VK_FALSE;
+    c.can_present = vkGetPhysicalDeviceSurfaceSupportKHR(physical, uint32_t(family), surface, &present) == VK_SUCCESS &&
+                    present == VK_TRUE;
+  }
   if (VK_API_VERSION_MINOR(props.apiVersion) >= 3 || VK_API_VERSION_MAJOR(props.apiVersion) > 1) {
     VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
     VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f13};
@@ -149,6 +156,7 @@ Device::~Device() {
     if (command_pool) vkDestroyCommandPool(device, command_pool, nullptr);
     vkDestroyDevice(device, nullptr);
   }
+  if (surface) vkDestroySurfaceKHR(instance, surface, nullptr);
   if (messenger) {
     auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
         vkGetInstanceProcAddr(instance, "vkDestroyDebugUtilsMessengerEXT"));
@@ -180,6 +188,7 @@ Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
   app.pApplicationName = "mcgim";
   app.apiVersion = VK_API_VERSION_1_3;
   std::vector<const char*> layers, extensions;
+  for (const std::string& e : options.instance_extensions) extensions.push_back(e.c_str());
   if (options.validation) {
     layers.push_back(kValidation);
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
@@ -212,8 +221,12 @@ Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
   VK_CHECK(vkEnumeratePhysicalDevices(dev->instance, &count, nullptr));
   std::vector<VkPhysicalDevice> physicals(count);
   VK_CHECK(vkEnumeratePhysicalDevices(dev->instance, &count, physicals.data()));
+  if (options.make_surface) {
+    dev->surface = options.make_surface(dev->instance);
+    if (!dev->surface) return makeError(ErrorCode::Vulkan, "could not create the window surface");
+  }
   std::vector<DeviceCandidate> candidates;
-  for (VkPhysicalDevice p : physicals) candidates.push_back(describe(p));
+  for (VkPhysicalDevice p : physicals) candidates.push_back(describe(p, dev->surface));
   std::string wanted = options.name;
   if (wanted.empty()) {
     if (const char* env = std::getenv("MCGIM_DEVICE")) wanted = env;
@@ -237,6 +250,11 @@ Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
   VkDeviceCreateInfo device_info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
   device_info.queueCreateInfoCount = 1;
   device_info.pQueueCreateInfos = &queue_info;
+  const char* swapchain = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
+  if (dev->surface) {
+    device_info.enabledExtensionCount = 1;
+    device_info.ppEnabledExtensionNames = &swapchain;
+  }
   VK_CHECK(vkCreateDevice(dev->physical, &device_info, nullptr, &dev->device));
   vkGetDeviceQueue(dev->device, dev->queue_family, 0, &dev->queue);
 

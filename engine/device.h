@@ -34,6 +34,7 @@ struct DeviceCandidate {
   uint32_t api_version = 0;
   bool has_graphics_compute_queue = false;
   bool has_required_features = false;  // dynamicRendering, fillModeNonSolid, storage-image formats
+  bool can_present = true;             // its graphics+compute queue presents to DeviceOptions::make_surface's surface
 };
 
 // Index of the device to use: `wanted` non-empty picks the first whose name contains it (case-insensitive);
@@ -46,6 +47,11 @@ struct DeviceOptions {
   std::string name;         // substring of the device name; empty: MCGIM_DEVICE, else the ranking above
   bool validation = false;  // VK_LAYER_KHRONOS_validation + debug messenger (ErrorCode::Vulkan if missing)
   bool print_messages = true;  // print each validation message to stderr
+  // For windows (the viewer): extra instance extensions (e.g. glfwGetRequiredInstanceExtensions), and a
+  // function making the surface once the instance exists (e.g. glfwCreateWindowSurface). With a surface the
+  // device must present to it from its graphics+compute queue, and VK_KHR_swapchain is enabled.
+  std::vector<std::string> instance_extensions;
+  std::function<VkSurfaceKHR(VkInstance)> make_surface;
 };
 
 // The instance, chosen device and its queue. Not copyable or movable (the messenger points at it).
@@ -63,6 +69,7 @@ class Device {
   VkQueue queue = VK_NULL_HANDLE;
   uint32_t queue_family = 0;
   VkCommandPool command_pool = VK_NULL_HANDLE;
+  VkSurfaceKHR surface = VK_NULL_HANDLE;  // from DeviceOptions::make_surface, destroyed with the device
   VkPhysicalDeviceProperties properties{};
   VkPhysicalDeviceMemoryProperties memory{};
   bool print_messages = true;

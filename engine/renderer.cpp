@@ -55,7 +55,8 @@ gpu::mat4 toGpu(const glm::mat4& m) {
 
 }  // namespace
 
-Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, VkFormat color, VkFormat depth) {
+Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, VkFormat color, VkFormat depth,
+                                                               VkRenderPass render_pass) {
   auto p = std::make_unique<RenderPipelines>();
   p->device = device.device;
   VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::DrawParams)};
@@ -123,7 +124,10 @@ Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, V
   rendering.pColorAttachmentFormats = &color;
   rendering.depthAttachmentFormat = depth;
 
-  VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
+  VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO,
+                                    render_pass ? nullptr : &rendering};
+  info.renderPass = render_pass;
+  info.subpass = 0;
   info.stageCount = 2;
   info.pStages = stages;
   info.pVertexInputState = &vertex_input;

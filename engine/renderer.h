@@ -33,8 +33,11 @@ struct RenderPipelines {
   RenderPipelines& operator=(const RenderPipelines&) = delete;
   ~RenderPipelines();
 };
+// For dynamic rendering with these formats, or, when `render_pass` is given, for its subpass 0 (Dear ImGui
+// 1.86 needs a VkRenderPass; the formats must then match its attachments).
 Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, VkFormat color = kColorFormat,
-                                                               VkFormat depth = kDepthFormat);
+                                                               VkFormat depth = kDepthFormat,
+                                                               VkRenderPass render_pass = VK_NULL_HANDLE);
 
 // Geometry to draw: gpu::GpuVertex vertices and uint32 indices (an expanded MCGIM or any indexed mesh).
 struct DrawInput {

@@ -71,6 +71,14 @@ TEST(DeviceChoice, NameSelectsAndRejectionsAreExplained) {
   EXPECT_NE(none.error().message.find("Old GPU: Vulkan 1.1 < 1.3"), std::string::npos);
   EXPECT_NE(none.error().message.find("llvmpipe (LLVM 15): name does not match"), std::string::npos);
   EXPECT_FALSE(chooseDevice({}, ""));
+  std::vector<DeviceCandidate> windowed = {candidate("GPU A", VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU),
+                                           candidate("GPU B", VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU)};
+  windowed[0].can_present = false;
+  EXPECT_EQ(*chooseDevice(windowed, ""), 1u);
+  windowed[1].can_present = false;
+  Result<size_t> headless_only = chooseDevice(windowed, "");
+  ASSERT_FALSE(headless_only);
+  EXPECT_NE(headless_only.error().message.find("GPU A: cannot present"), std::string::npos);
 }
 
 TEST(ExpandBands, CoverAllRowsWithinRangeAndAlignment) {
@@ -186,6 +194,38 @@ GeometryImage nearTieGrid(int w, int h, uint32_t seed) {
   return im;
 }
 
+// Isolated 2×2 blocks whose two diagonals have equal length in exact arithmetic: after rounding to float the
+// choice hangs on the last bits, so fused multiply-adds decide differently on a fraction of the quads.
+GeometryImage equalDiagonalQuads(int blocks, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto unit = [&] {
+    for (;;) {
+      Vec3 v{u(rng), u(rng), u(rng)};
+      if (length(v) > 0.1 && length(v) < 1) return normalize(v);
+    }
+  };
+  GeometryImage im = makeGeometryImage(2 * blocks, 2 * blocks);
+  auto put = [&](int x, int y, Vec3 p) {
+    im.position[im.index(x, y)] = {float(p.x), float(p.y), float(p.z)};
+    im.chart[im.index(x, y)] = 0;
+  };
+  for (int j = 0; j < blocks; ++j)
+    for (int i = 0; i < blocks; ++i) {
+      Vec3 origin{3.0 * i, 3.0 * j, 0.0};
+      double len = 0.5 + 0.5 * std::abs(u(rng));
+      Vec3 a = origin + Vec3{u(rng), u(rng), u(rng)} * 0.2;
+      Vec3 b = origin + Vec3{1.0, 0.0, 0.0} + Vec3{u(rng), u(rng), u(rng)} * 0.2;
+      put(2 * i, 2 * j, a);
+      put(2 * i + 1, 2 * j + 1, a + unit() * len);
+      put(2 * i + 1, 2 * j, b);
+      put(2 * i, 2 * j + 1, b + unit() * len);
+    }
+  im.chart_count = 1;
+  im.source = "equal-diagonal quads";
+  return im;
+}
+
 // ---------------------------------------------------------------------------------------------------------
 // GPU tests: one engine (with validation) for the suite; every test must add no validation message.
 
@@ -282,9 +322,34 @@ TEST_F(EngineTest, GpuExpansionMatchesCpuReconstructionOnSyntheticMcgims) {
   expectExpansionMatchesCpu(*engine_, syntheticHeightField(33));
 }
 
+// The data must discriminate: a fused evaluation of the diagonal test decides differently on some quads.
+size_t quadsWhereFusionFlipsTheDiagonal(const GeometryImage& im) {
+  auto unfused = [](const Float3& p, const Float3& q) {
+    volatile float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+    volatile float xx = dx * dx, yy = dy * dy, zz = dz * dz;
+    volatile float s = xx + yy;
+    return float(s + zz);
+  };
+  auto fused = [](const Float3& p, const Float3& q) {
+    float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+    return std::fma(dz, dz, std::fma(dy, dy, dx * dx));
+  };
+  size_t flips = 0;
+  for (int y = 0; y + 1 < im.height; ++y)
+    for (int x = 0; x + 1 < im.width; ++x) {
+      const Float3 &a = im.position[im.index(x, y)], &b = im.position[im.index(x + 1, y)];
+      const Float3 &c = im.position[im.index(x + 1, y + 1)], &d = im.position[im.index(x, y + 1)];
+      flips += (unfused(a, c) <= unfused(b, d)) != (fused(a, c) <= fused(b, d));
+    }
+  return flips;
+}
+
 TEST_F(EngineTest, GpuExpansionMatchesCpuOnDiagonalTiesAndNearTies) {
   expectExpansionMatchesCpu(*engine_, flatGrid(17));
   for (uint32_t seed : {1u, 2u, 3u}) expectExpansionMatchesCpu(*engine_, nearTieGrid(61, 47, seed));
+  GeometryImage equal = equalDiagonalQuads(64, 5);
+  EXPECT_GE(quadsWhereFusionFlipsTheDiagonal(equal), 3u);
+  expectExpansionMatchesCpu(*engine_, equal);
 }
 
 TEST_F(EngineTest, BandedExpansionMatchesCpuWhenOutputsExceedTheStorageRange) {
