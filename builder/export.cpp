@@ -45,8 +45,16 @@ ExportMesh exportMesh(const GeometryImage& image) {
   const Reconstruction r = reconstruct(image);
   ExportMesh m;
   std::vector<uint32_t> vertex(image.size(), Topology::kNone);
+  size_t used = 0;
   for (const Face& t : r.triangles)
-    for (uint32_t s : t) vertex[s] = 0;
+    for (uint32_t s : t) {
+      used += vertex[s] != 0;
+      vertex[s] = 0;
+    }
+  m.sample.reserve(used);
+  m.position.reserve(used);
+  m.normal.reserve(used);
+  m.chart.reserve(used);
   for (size_t s = 0; s < image.size(); ++s)
     if (vertex[s] == 0) {
       vertex[s] = uint32_t(m.sample.size());
