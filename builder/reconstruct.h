@@ -49,7 +49,9 @@ ReconstructionStats measureReconstruction(const GeometryImage& image);
 
 // The acceptance test of zippering (issue 6): weld identical positions, drop degenerate and duplicate
 // triangles, then every edge has two faces (one on a mesh boundary), every vertex one fan, and the
-// components, genus and boundary loops equal the reference's.
+// components, genus and boundary loops equal the reference's. "Degenerate" means a repeated welded vertex
+// (unified samples, §4.5); triangles of zero area with three distinct positions are kept. Samples no
+// triangle uses are ignored.
 struct Watertightness {
   bool watertight = false;          // manifold and matches the reference topology
   size_t nonmanifold_edges = 0, nonmanifold_vertices = 0;
