@@ -19,6 +19,7 @@ constexpr double kInsideTolerance = 1e-9;
 // §4.4 boundary rasterization: half the width of the rectangle centred on each boundary edge.
 constexpr double kBandHalfWidth = 0.5;
 constexpr int kMaxDilationPasses = 64;
+constexpr int kMaxFillRounds = 4;  // hole filling and dilation alternate until neither changes anything
 constexpr uint32_t kNoFace = 0xFFFFFFFFu;
 
 // The 4 grid neighbours G_k and the 4 diagonal neighbours D_k of a sample, counter-clockwise; quad k lies
@@ -151,9 +152,9 @@ std::vector<std::pair<uint32_t, uint32_t>> boundaryEdges(const ChartParam& param
 // §4.4 boundary rasterization: undefined samples within half a sample of a boundary edge get the closest
 // boundary point; among several edges the closest wins (the first in edge order on a tie).
 void boundaryRasterize(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, const std::vector<Vec3>& p,
-                       const ChartParam& param) {
+                       const std::vector<std::pair<uint32_t, uint32_t>>& edges) {
   std::vector<double> best(grid.kind.size(), std::numeric_limits<double>::infinity());
-  for (auto [ua, ub] : boundaryEdges(param)) {
+  for (auto [ua, ub] : edges) {
     Vec2 a = q[ua], b = q[ub], e = b - a;
     double len2 = dot(e, e);
     int i0 = std::max(0, int(std::ceil(std::min(a.x, b.x) - kBandHalfWidth)) - ox);
@@ -177,6 +178,61 @@ void boundaryRasterize(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, c
       }
     }
   }
+}
+
+// Holes: undefined samples that no 8-connected path of undefined samples joins to the grid border. (Two
+// undefined samples diagonal in a quad are joined: such a quad holds no triangle.) A hole appears where the
+// boundary band closes a notch of the chart narrower than a sample; it is filled like the band, with the
+// closest boundary point, so the discrete chart stays a disk. Returns whether anything was filled.
+bool fillHoles(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, const std::vector<Vec3>& p,
+               const std::vector<std::pair<uint32_t, uint32_t>>& edges) {
+  std::vector<uint8_t> outside(grid.kind.size(), 0);
+  std::vector<uint32_t> stack;
+  auto push = [&](int i, int j) {
+    if (i < 0 || j < 0 || i >= grid.width || j >= grid.height) return;
+    size_t idx = grid.index(i, j);
+    if (outside[idx] || grid.kind[idx] != SampleKind::Undefined) return;
+    outside[idx] = 1;
+    stack.push_back(uint32_t(idx));
+  };
+  for (int i = 0; i < grid.width; ++i) {
+    push(i, 0);
+    push(i, grid.height - 1);
+  }
+  for (int j = 0; j < grid.height; ++j) {
+    push(0, j);
+    push(grid.width - 1, j);
+  }
+  while (!stack.empty()) {
+    uint32_t idx = stack.back();
+    stack.pop_back();
+    int i = int(idx % uint32_t(grid.width)), j = int(idx / uint32_t(grid.width));
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) push(i + di, j + dj);
+  }
+  bool filled = false;
+  for (int j = 0; j < grid.height; ++j) {
+    for (int i = 0; i < grid.width; ++i) {
+      size_t idx = grid.index(i, j);
+      if (outside[idx] || grid.kind[idx] != SampleKind::Undefined) continue;
+      Vec2 x{double(i + ox), double(j + oy)};
+      double best = std::numeric_limits<double>::infinity();
+      for (auto [ua, ub] : edges) {
+        Vec2 a = q[ua], e = q[ub] - a;
+        double len2 = dot(e, e);
+        double t = len2 > 0 ? std::clamp(dot(x - a, e) / len2, 0.0, 1.0) : 0.0;
+        Vec2 d = x - (a + e * t);
+        if (double dist = dot(d, d); dist < best) {
+          best = dist;
+          grid.position[idx] = p[ua] + (p[ub] - p[ua]) * t;
+        }
+      }
+      grid.kind[idx] = SampleKind::Boundary;
+      grid.face[idx] = kNoFace;
+      filled = true;
+    }
+  }
+  return filled;
 }
 
 // Unsettled samples within `r` of (i, j).
@@ -292,9 +348,11 @@ ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartPara
   grid.position.assign(grid.kind.size(), Vec3{});
   grid.face.assign(grid.kind.size(), kNoFace);
 
+  std::vector<std::pair<uint32_t, uint32_t>> edges = boundaryEdges(param);
   interiorRasterize(grid, ox, oy, q, p, param, chart);
-  boundaryRasterize(grid, ox, oy, q, p, param);
+  boundaryRasterize(grid, ox, oy, q, p, edges);
   dilate(grid);
+  for (int round = 0; round < kMaxFillRounds && fillHoles(grid, ox, oy, q, p, edges); ++round) dilate(grid);
 
   int i0 = grid.width, i1 = -1, j0 = grid.height, j1 = -1;
   for (int j = 0; j < grid.height; ++j)

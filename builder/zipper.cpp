@@ -1,1 +1,323 @@
-// placeholder: not yet implemented
+// §4.5 Geometry image zippering (Sander et al. 2003): cut-nodes mapped to distinct boundary samples of every
+// chart that meets them (closest in 3D, cut-path order kept), discrete cut-paths snapped to the continuous
+// cut-paths, then the two discrete cut-paths of each cut-path unified by a greedy lock-step traversal.
+#include "zipper.h"
+
+#include <algorithm>
+#include <map>
+#include <string>
+
+namespace mcgim {
+namespace {
+
+constexpr uint32_t kNone = 0xFFFFFFFFu;
+
+struct UnionFind {
+  std::vector<uint32_t> parent;
+  explicit UnionFind(size_t n) : parent(n) {
+    for (size_t i = 0; i < n; ++i) parent[i] = uint32_t(i);
+  }
+  uint32_t find(uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(uint32_t a, uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+Vec3 closestOnPolyline(const std::vector<Vec3>& poly, Vec3 p) {
+  Vec3 best = poly.front();
+  double best_d = length2(p - best);
+  for (size_t k = 0; k + 1 < poly.size(); ++k) {
+    Vec3 a = poly[k], e = poly[k + 1] - a;
+    double len2 = length2(e);
+    double t = len2 > 0 ? std::clamp(dot(p - a, e) / len2, 0.0, 1.0) : 0.0;
+    Vec3 c = a + e * t;
+    double d = length2(p - c);
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
+// Boundary halfedges of the §3 reconstruction: next[s] is the sample after s on its chart's boundary loop
+// (counter-clockwise, chart on the left), kNone off the boundary. The diagonal choice of a full quad does not
+// matter: its four sides are its only halfedges seen from outside.
+Result<std::vector<uint32_t>> boundaryNext(const GeometryImage& im) {
+  std::vector<uint64_t> half;
+  half.reserve(im.size() * 3);
+  for (int y = 0; y + 1 < im.height; ++y) {
+    for (int x = 0; x + 1 < im.width; ++x) {
+      uint32_t corner[4] = {uint32_t(im.index(x, y)), uint32_t(im.index(x + 1, y)), uint32_t(im.index(x + 1, y + 1)),
+                            uint32_t(im.index(x, y + 1))};
+      uint32_t def[4];
+      int n = 0;
+      for (uint32_t s : corner)
+        if (im.defined(s)) def[n++] = s;
+      if (n < 3) continue;
+      for (int k = 0; k < n; ++k) half.push_back(uint64_t(def[k]) << 32 | def[(k + 1) % n]);
+    }
+  }
+  std::sort(half.begin(), half.end());
+  std::vector<uint32_t> next(im.size(), kNone);
+  for (uint64_t h : half) {
+    uint32_t from = uint32_t(h >> 32), to = uint32_t(h & 0xFFFFFFFFu);
+    if (std::binary_search(half.begin(), half.end(), uint64_t(to) << 32 | from)) continue;
+    if (next[from] != kNone)
+      return makeError(ErrorCode::Budget, "zipper: chart " + std::to_string(im.chart[from]) +
+                                              " is not a disk (a boundary sample is pinched); use a larger budget");
+    next[from] = to;
+  }
+  return next;
+}
+
+// One place where a chart's boundary loop passes a cut-node; the cut-path leaving it counter-clockwise.
+struct Occurrence {
+  uint32_t node = 0;       // index into Charts::cut_nodes
+  uint32_t path = 0;       // the cut-path leaving the node along the chart boundary
+  bool reversed = false;   // the chart is the path's right side (the loop runs end -> start)
+  uint32_t loop_pos = 0;   // the cut-node sample: position in the discrete loop
+};
+
+// Cut-node samples: occurrence k goes to loop position pos[k], strictly increasing around the loop from an
+// anchor (the occurrence closest to any sample, at its closest sample), minimizing the summed squared 3D
+// distances. Requires occ.size() <= loop.size().
+void placeCutNodes(const std::vector<Vec3>& node_pos, const std::vector<uint32_t>& loop,
+                   const std::vector<Vec3>& position, std::vector<Occurrence>& occ) {
+  size_t n = loop.size(), m = occ.size();
+  auto cost = [&](size_t k, size_t t) { return length2(position[loop[t]] - node_pos[occ[k].node]); };
+  size_t anchor = 0, anchor_t = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < m; ++k)
+    for (size_t t = 0; t < n; ++t)
+      if (double c = cost(k, t); c < best) {
+        best = c;
+        anchor = k;
+        anchor_t = t;
+      }
+  const double inf = std::numeric_limits<double>::infinity();
+  // d[q][r]: best cost of occurrences anchor+1 .. anchor+q with the q-th at loop offset r from the anchor.
+  std::vector<std::vector<double>> d(m, std::vector<double>(n, inf));
+  std::vector<std::vector<uint32_t>> from(m, std::vector<uint32_t>(n, 0));
+  d[0][0] = 0;
+  for (size_t q = 1; q < m; ++q) {
+    size_t k = (anchor + q) % m;
+    double run = inf;
+    uint32_t arg = 0;
+    for (size_t r = 1; r < n; ++r) {
+      if (d[q - 1][r - 1] < run) {
+        run = d[q - 1][r - 1];
+        arg = uint32_t(r - 1);
+      }
+      if (run == inf) continue;
+      d[q][r] = run + cost(k, (anchor_t + r) % n);
+      from[q][r] = arg;
+    }
+  }
+  size_t r = 0;
+  if (m > 1) {
+    double end_best = inf;
+    for (size_t t = 0; t < n; ++t)
+      if (d[m - 1][t] < end_best) {
+        end_best = d[m - 1][t];
+        r = t;
+      }
+  }
+  for (size_t q = m; q-- > 0;) {
+    occ[(anchor + q) % m].loop_pos = uint32_t((anchor_t + r) % n);
+    if (q > 0) r = from[q][r];
+  }
+}
+
+}  // namespace
+
+Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, const Charts& charts,
+                             const SampledImage& sampled, const ZipperOptions& /*options*/, Progress& progress) {
+  const GeometryImage& im = sampled.image;
+  size_t chart_count = charts.charts.size();
+  if (im.position.size() != im.size() || im.chart.size() != im.size())
+    return makeError(ErrorCode::BadUsage, "zipper: malformed sampled image");
+  for (size_t s = 0; s < im.size(); ++s)
+    if (im.defined(s) && im.chart[s] >= chart_count)
+      return makeError(ErrorCode::BadUsage, "zipper: sample chart id out of range");
+  progress.stage("zipper");
+
+  auto next_or = boundaryNext(im);
+  if (!next_or) return next_or.error();
+  const std::vector<uint32_t>& next = *next_or;
+
+  // Discrete boundary loops, one per chart, each starting at its smallest sample index.
+  std::vector<std::vector<uint32_t>> loops(chart_count);
+  std::vector<uint8_t> visited(im.size(), 0);
+  for (size_t s = 0; s < im.size(); ++s) {
+    if (next[s] == kNone || visited[s]) continue;
+    uint32_t c = im.chart[s];
+    if (!loops[c].empty())
+      return makeError(ErrorCode::Budget, "zipper: chart " + std::to_string(c) +
+                                              " is not a disk (several boundary loops); use a larger budget");
+    for (uint32_t t = uint32_t(s); !visited[t]; t = next[t]) {
+      if (next[t] == kNone || im.chart[t] != c)
+        return makeError(ErrorCode::Internal, "zipper: open boundary chain in chart " + std::to_string(c));
+      visited[t] = 1;
+      loops[c].push_back(t);
+    }
+  }
+
+  std::vector<Vec3> position(im.size());
+  for (size_t s = 0; s < im.size(); ++s)
+    if (im.defined(s)) position[s] = {im.position[s][0], im.position[s][1], im.position[s][2]};
+
+  std::vector<int32_t> node_of_vertex(mesh.positions.size(), -1);
+  std::vector<Vec3> node_pos(charts.cut_nodes.size());
+  for (size_t k = 0; k < charts.cut_nodes.size(); ++k) {
+    uint32_t v = charts.cut_nodes[k];
+    if (v >= mesh.positions.size()) return makeError(ErrorCode::BadUsage, "zipper: cut-node out of range");
+    node_of_vertex[v] = int32_t(k);
+    node_pos[k] = mesh.positions[v];
+  }
+  std::map<std::pair<uint32_t, uint32_t>, std::pair<uint32_t, bool>> path_by_first_edge;
+  for (uint32_t p = 0; p < charts.cut_paths.size(); ++p) {
+    const CutPath& cp = charts.cut_paths[p];
+    if (cp.vertices.size() < 2) return makeError(ErrorCode::BadUsage, "zipper: cut-path with fewer than 2 vertices");
+    size_t l = cp.vertices.size() - 1;
+    path_by_first_edge[{cp.vertices[0], cp.vertices[1]}] = {p, false};
+    if (cp.right != CutPath::kNoChart) path_by_first_edge[{cp.vertices[l], cp.vertices[l - 1]}] = {p, true};
+  }
+
+  // Discrete cut-paths: for each cut-path, the chain in its left chart and (reversed) in its right chart,
+  // both from the start node's sample to the end node's sample.
+  std::vector<std::vector<uint32_t>> chain_left(charts.cut_paths.size()), chain_right(charts.cut_paths.size());
+  ZipperedImage out;
+  std::vector<uint8_t> is_node_sample(im.size(), 0);
+  UnionFind uf(im.size());
+  std::vector<uint32_t> node_first_sample(charts.cut_nodes.size(), kNone);
+  for (size_t c = 0; c < chart_count; ++c) {
+    const std::vector<uint32_t>& boundary = charts.charts[c].boundary;
+    std::vector<Occurrence> occ;
+    for (size_t k = 0; k < boundary.size(); ++k) {
+      uint32_t v = boundary[k];
+      if (v >= mesh.positions.size() || node_of_vertex[v] < 0) continue;
+      auto it = path_by_first_edge.find({v, boundary[(k + 1) % boundary.size()]});
+      if (it == path_by_first_edge.end())
+        return makeError(ErrorCode::BadUsage, "zipper: chart " + std::to_string(c) +
+                                                  " boundary leaves a cut-node along no cut-path");
+      occ.push_back({uint32_t(node_of_vertex[v]), it->second.first, it->second.second, 0});
+    }
+    if (occ.empty())
+      return makeError(ErrorCode::BadUsage, "zipper: chart " + std::to_string(c) + " has no cut-node");
+    const std::vector<uint32_t>& loop = loops[c];
+    if (loop.size() < std::max<size_t>(occ.size(), 3))
+      return makeError(ErrorCode::Budget, "zipper: chart " + std::to_string(c) + " has " +
+                                              std::to_string(loop.size()) + " boundary samples for " +
+                                              std::to_string(occ.size()) + " cut-nodes; use a larger budget");
+    placeCutNodes(node_pos, loop, position, occ);
+    size_t m = occ.size(), n = loop.size();
+    for (size_t k = 0; k < m; ++k) {
+      uint32_t s = loop[occ[k].loop_pos];
+      is_node_sample[s] = 1;
+      position[s] = node_pos[occ[k].node];
+      if (node_first_sample[occ[k].node] == kNone) node_first_sample[occ[k].node] = s;
+      uf.unite(node_first_sample[occ[k].node], s);
+      ++out.cut_node_samples;
+      size_t len = (occ[(k + 1) % m].loop_pos + n - occ[k].loop_pos) % n;
+      if (len == 0) len = n;  // a single cut-node: the chain runs once around the loop
+      std::vector<uint32_t> chain(len + 1);
+      for (size_t t = 0; t <= len; ++t) chain[t] = loop[(occ[k].loop_pos + t) % n];
+      auto& slot = occ[k].reversed ? chain_right[occ[k].path] : chain_left[occ[k].path];
+      if (!slot.empty())
+        return makeError(ErrorCode::BadUsage, "zipper: cut-path " + std::to_string(occ[k].path) +
+                                                  " appears twice on one side");
+      if (occ[k].reversed) std::reverse(chain.begin(), chain.end());
+      slot = std::move(chain);
+    }
+    progress.update(0.5 * double(c + 1) / double(chart_count));
+  }
+
+  // §4.5 snap: every sample strictly inside a discrete cut-path moves to the closest point of its cut-path.
+  out.on_mesh_boundary.assign(im.size(), 0);
+  for (size_t p = 0; p < charts.cut_paths.size(); ++p) {
+    const CutPath& cp = charts.cut_paths[p];
+    bool open = cp.right == CutPath::kNoChart;
+    if (chain_left[p].empty() || (!open && chain_right[p].empty()))
+      return makeError(ErrorCode::BadUsage, "zipper: cut-path " + std::to_string(p) + " is missing from a chart boundary");
+    std::vector<Vec3> poly(cp.vertices.size());
+    for (size_t k = 0; k < poly.size(); ++k) poly[k] = mesh.positions[cp.vertices[k]];
+    for (auto* chain : {&chain_left[p], &chain_right[p]}) {
+      for (size_t t = 0; t < chain->size(); ++t) {
+        uint32_t s = (*chain)[t];
+        if (open) out.on_mesh_boundary[s] = 1;
+        if (t == 0 || t + 1 == chain->size()) continue;
+        position[s] = closestOnPolyline(poly, position[s]);
+        ++out.snapped_samples;
+      }
+    }
+  }
+
+  // §4.5 unify: lock-step traversal of the two chains from the start node's samples. Advancing one chain
+  // moves its next sample onto the current cluster; advancing both starts a new cluster at the left chain's
+  // sample, moving the right one. The move that alters its updated sample least wins (ties: both, left,
+  // right). The last cluster is the end node's.
+  for (size_t p = 0; p < charts.cut_paths.size(); ++p) {
+    if (charts.cut_paths[p].right == CutPath::kNoChart) continue;
+    const std::vector<uint32_t>& a = chain_left[p];
+    const std::vector<uint32_t>& b = chain_right[p];
+    size_t ma = a.size() - 1, mb = b.size() - 1, i = 0, j = 0;
+    uint32_t current = a[0];
+    while (i < ma || j < mb) {
+      const double inf = std::numeric_limits<double>::infinity();
+      bool finish = i + 1 == ma && j + 1 == mb;
+      double cost_both = (i + 1 < ma && j + 1 < mb) ? length(position[a[i + 1]] - position[b[j + 1]]) : inf;
+      double cost_a = i + 1 < ma ? length(position[a[i + 1]] - position[current]) : inf;
+      double cost_b = j + 1 < mb ? length(position[b[j + 1]] - position[current]) : inf;
+      if (finish) {
+        i = ma;
+        j = mb;
+        break;
+      }
+      if (cost_both <= cost_a && cost_both <= cost_b) {
+        ++i;
+        ++j;
+        position[b[j]] = position[a[i]];
+        uf.unite(a[i], b[j]);
+        current = a[i];
+      } else if (cost_a <= cost_b) {
+        ++i;
+        position[a[i]] = position[current];
+        uf.unite(current, a[i]);
+      } else {
+        ++j;
+        position[b[j]] = position[current];
+        uf.unite(current, b[j]);
+      }
+    }
+    progress.update(0.5 + 0.5 * double(p + 1) / double(charts.cut_paths.size()));
+  }
+
+  out.image = im;
+  out.cluster.assign(im.size(), kUndefinedChart);
+  std::vector<uint32_t> cluster_size(im.size(), 0);
+  for (size_t s = 0; s < im.size(); ++s) {
+    if (!im.defined(s)) continue;
+    uint32_t root = uf.find(uint32_t(s));
+    out.cluster[s] = root;
+    ++cluster_size[root];
+  }
+  std::vector<Float3> defined_positions;
+  for (size_t s = 0; s < im.size(); ++s) {
+    if (!im.defined(s)) continue;
+    Vec3 q = position[out.cluster[s]];
+    out.image.position[s] = Float3{float(q.x), float(q.y), float(q.z)};
+    if (cluster_size[out.cluster[s]] > 1) ++out.unified_samples;
+    defined_positions.push_back(out.image.position[s]);
+  }
+  std::sort(defined_positions.begin(), defined_positions.end());
+  out.unique_positions = size_t(std::unique(defined_positions.begin(), defined_positions.end()) - defined_positions.begin());
+  return out;
+}
+
+}  // namespace mcgim

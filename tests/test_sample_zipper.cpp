@@ -4,6 +4,13 @@
 #include <cmath>
 #include <functional>
 
+#include <algorithm>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "procedural.h"
+#include "reconstruct.h"
 #include "sample.h"
 #include "zipper.h"
 
@@ -40,6 +47,271 @@ GridChart makeGridChart(int n, const std::function<double(double, double)>& heig
   for (int i = n; i > 0; --i) g.chart.boundary.push_back(v(i, n));
   for (int j = n; j > 0; --j) g.chart.boundary.push_back(v(0, j));
   return g;
+}
+
+
+// ---- Hand-built pipeline inputs, so sampling and zippering are tested apart from chartify/parametrize/pack.
+
+// Charts of a face labelling, with boundary loops, cut-nodes and cut-paths as chartify.h defines them.
+Charts chartsFromLabels(const Mesh& mesh, const Topology& topo, const std::vector<uint32_t>& label) {
+  Charts charts;
+  charts.face_chart = label;
+  uint32_t count = *std::max_element(label.begin(), label.end()) + 1;
+  charts.charts.resize(count);
+  for (uint32_t f = 0; f < mesh.faces.size(); ++f) charts.charts[label[f]].faces.push_back(f);
+  auto other = [&](uint32_t h) {
+    return topo.twin[h] == Topology::kNone ? CutPath::kNoChart : label[Topology::face(topo.twin[h])];
+  };
+  // Outgoing chart-boundary halfedge of each (chart, vertex).
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> out;
+  for (uint32_t h = 0; h < mesh.faces.size() * 3; ++h)
+    if (other(h) != label[Topology::face(h)]) out[{label[Topology::face(h)], Topology::from(mesh, h)}] = h;
+  std::vector<std::vector<uint32_t>> loop_halfedges(count);
+  std::set<uint32_t> seen;
+  for (auto [key, h0] : out) {
+    if (seen.count(h0)) continue;
+    uint32_t c = key.first;
+    EXPECT_TRUE(charts.charts[c].boundary.empty()) << "chart " << c << " has several boundary loops";
+    for (uint32_t h = h0; !seen.count(h); h = out.at({c, Topology::to(mesh, h)})) {
+      seen.insert(h);
+      charts.charts[c].boundary.push_back(Topology::from(mesh, h));
+      loop_halfedges[c].push_back(h);
+    }
+  }
+  // Sides around each vertex: charts of its faces, plus the outside on a mesh boundary.
+  std::vector<std::set<uint32_t>> sides(mesh.positions.size());
+  for (uint32_t h = 0; h < mesh.faces.size() * 3; ++h) {
+    sides[Topology::from(mesh, h)].insert(label[Topology::face(h)]);
+    if (topo.twin[h] == Topology::kNone) {
+      sides[Topology::from(mesh, h)].insert(CutPath::kNoChart);
+      sides[Topology::to(mesh, h)].insert(CutPath::kNoChart);
+    }
+  }
+  std::vector<int> node(mesh.positions.size(), -1);
+  for (uint32_t v = 0; v < mesh.positions.size(); ++v)
+    if (sides[v].size() >= 3) node[v] = 0;
+  // A loop of chart-boundary edges with no node (a whole loop between two sides) gets its smallest vertex.
+  for (uint32_t c = 0; c < count; ++c) {
+    const auto& hs = loop_halfedges[c];
+    // Split the chart loop into runs of constant other side; each run without a node is a whole loop.
+    bool any = false;
+    for (uint32_t v : charts.charts[c].boundary) any = any || node[v] >= 0;
+    if (!any) node[*std::min_element(charts.charts[c].boundary.begin(), charts.charts[c].boundary.end())] = 0;
+    (void)hs;
+  }
+  for (uint32_t v = 0; v < mesh.positions.size(); ++v)
+    if (node[v] >= 0) {
+      node[v] = int(charts.cut_nodes.size());
+      charts.cut_nodes.push_back(v);
+    }
+  for (uint32_t c = 0; c < count; ++c) {
+    const auto& b = charts.charts[c].boundary;
+    const auto& hs = loop_halfedges[c];
+    size_t n = b.size();
+    size_t first = 0;
+    while (first < n && node[b[first]] < 0) ++first;
+    if (first == n) continue;
+    for (size_t k = first; k < first + n;) {
+      size_t e = k + 1;
+      while (node[b[e % n]] < 0) ++e;
+      uint32_t d = other(hs[k % n]);
+      if (d == CutPath::kNoChart || c < d) {
+        CutPath p;
+        for (size_t t = k; t <= e; ++t) p.vertices.push_back(b[t % n]);
+        p.left = c;
+        p.right = d;
+        p.start_node = uint32_t(node[p.vertices.front()]);
+        p.end_node = uint32_t(node[p.vertices.back()]);
+        charts.cut_paths.push_back(p);
+      }
+      k = e;
+    }
+  }
+  return charts;
+}
+
+// A chart's parametrization by a map of its 3D points, mirrored if that makes it clockwise.
+ChartParam paramByMap(const Mesh& mesh, const Chart& chart, const std::function<Vec2(Vec3)>& map) {
+  ChartParam p;
+  std::map<uint32_t, uint32_t> local;
+  for (uint32_t f : chart.faces)
+    for (uint32_t v : mesh.faces[f]) local.emplace(v, 0);
+  for (auto& [v, l] : local) {
+    l = uint32_t(p.vertices.size());
+    p.vertices.push_back(v);
+    p.uv.push_back(map(mesh.positions[v]));
+  }
+  double area = 0;
+  for (uint32_t f : chart.faces) {
+    Face lf{local[mesh.faces[f][0]], local[mesh.faces[f][1]], local[mesh.faces[f][2]]};
+    p.faces.push_back(lf);
+    area += cross(p.uv[lf[1]] - p.uv[lf[0]], p.uv[lf[2]] - p.uv[lf[0]]);
+  }
+  if (area < 0)
+    for (Vec2& uv : p.uv) uv.x = -uv.x;
+  return p;
+}
+
+// Charts rasterized at `scale`, placed left to right in rows with one undefined sample between them.
+Layout shelfLayout(const Mesh& mesh, const Charts& charts, const Atlas& atlas, double scale, int orientations,
+                   int row_width) {
+  Layout l;
+  l.scale = scale;
+  l.orientations = orientations;
+  int x = 0, y = 0, row_h = 0;
+  for (size_t c = 0; c < charts.charts.size(); ++c) {
+    int k = int(c * 5) % orientations;
+    ChartRaster r = rasterizeChart(mesh, charts.charts[c], atlas.charts[c], scale, k, orientations);
+    if (x > 0 && x + r.width > row_width) {
+      x = 0;
+      y += row_h + 1;
+      row_h = 0;
+    }
+    l.placements.push_back({k, x, y, scale});
+    x += r.width + 1;
+    row_h = std::max(row_h, r.height);
+    l.width = std::max(l.width, x);
+  }
+  l.height = y + row_h;
+  return l;
+}
+
+// Charts by the cube face its centroid points to, each parametrized by gnomonic projection onto that face.
+struct Pipeline {
+  Mesh mesh;
+  Topology topology;
+  Charts charts;
+  Atlas atlas;
+};
+
+int cubeFace(Vec3 n) {
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(n[a]) > std::abs(n[axis])) axis = a;
+  return axis * 2 + (n[axis] < 0);
+}
+
+// Charts by a labelling of face centroids (labels need not be dense), each parametrized by `map`.
+Pipeline labelledCharts(Mesh mesh, const std::function<int(Vec3)>& label_of,
+                        const std::function<Vec2(int, Vec3)>& map) {
+  Pipeline p;
+  p.mesh = std::move(mesh);
+  p.topology = buildTopology(p.mesh);
+  std::vector<uint32_t> label(p.mesh.faces.size());
+  std::map<int, uint32_t> dense;
+  std::vector<int> key_of;
+  for (size_t f = 0; f < p.mesh.faces.size(); ++f) {
+    const Face& t = p.mesh.faces[f];
+    int k = label_of((p.mesh.positions[t[0]] + p.mesh.positions[t[1]] + p.mesh.positions[t[2]]) / 3.0);
+    auto [it, fresh] = dense.emplace(k, uint32_t(key_of.size()));
+    if (fresh) key_of.push_back(k);
+    label[f] = it->second;
+  }
+  p.charts = chartsFromLabels(p.mesh, p.topology, label);
+  for (size_t c = 0; c < p.charts.charts.size(); ++c) {
+    int k = key_of[c];
+    p.atlas.charts.push_back(paramByMap(p.mesh, p.charts.charts[c], [&](Vec3 q) { return map(k, q); }));
+  }
+  return p;
+}
+
+// Cube-face charts around `centre`, gnomonic projection onto the face.
+Pipeline cubeCharts(Mesh mesh, Vec3 centre) {
+  return labelledCharts(
+      std::move(mesh), [=](Vec3 q) { return cubeFace(q - centre); },
+      [=](int k, Vec3 q) {
+        q = q - centre;
+        int axis = k / 2, b = (axis + 1) % 3, c = (axis + 2) % 3;
+        double z = std::max(std::abs(q[axis]), 1e-3);
+        return Vec2{q[b] / z, q[c] / z};
+      });
+}
+
+// Torus (around z, radii R and r) in nu × nv charts of equal azimuth and tube angle, uv the unrolled angles.
+Pipeline torusCharts(int nu, int nv) {
+  const double R = 1.0, r = 0.4, kPi = 3.14159265358979323846;
+  auto angles = [=](Vec3 q) {
+    double theta = std::atan2(q.y, q.x), rho = std::sqrt(q.x * q.x + q.y * q.y) - R;
+    return Vec2{theta, std::atan2(q.z, rho)};
+  };
+  auto sector = [=](double a, int n) { return std::clamp(int(std::floor((a + kPi) / (2 * kPi) * n)), 0, n - 1); };
+  auto wrap = [=](double a) { return a > kPi ? a - 2 * kPi : (a < -kPi ? a + 2 * kPi : a); };
+  return labelledCharts(
+      makeTorus(R, r, 60, 30),
+      [=](Vec3 q) {
+        Vec2 a = angles(q);
+        return sector(a.x, nu) * nv + sector(a.y, nv);
+      },
+      [=](int k, Vec3 q) {
+        Vec2 a = angles(q);
+        double cu = -kPi + (k / nv + 0.5) * 2 * kPi / nu, cv = -kPi + (k % nv + 0.5) * 2 * kPi / nv;
+        return Vec2{wrap(a.x - cu) * R, wrap(a.y - cv) * r};
+      });
+}
+
+// The acceptance test of issue 6 (as measureWatertightness in reconstruct.h states it).
+std::string watertightness(const GeometryImage& image, const MeshStats& ref) {
+  Mesh m = reconstructionMesh(image, true);
+  MeshStats s = measureMesh(m);
+  std::string why;
+  if (s.nonmanifold_edges) why += " nonmanifold edges " + std::to_string(s.nonmanifold_edges);
+  if (s.nonmanifold_vertices) why += " nonmanifold vertices " + std::to_string(s.nonmanifold_vertices);
+  if (s.components != ref.components)
+    why += " components " + std::to_string(s.components) + " vs " + std::to_string(ref.components);
+  if (s.genus != ref.genus) why += " genus " + std::to_string(s.genus) + " vs " + std::to_string(ref.genus);
+  if (s.boundary_loops != ref.boundary_loops)
+    why += " boundary loops " + std::to_string(s.boundary_loops) + " vs " + std::to_string(ref.boundary_loops);
+  return why;
+}
+
+// Test diagnostics: the samples of welded edges with other than two faces (mesh-boundary edges excepted).
+std::string describeBadEdges(const ZipperedImage& z, const SampledImage& sampled) {
+  std::vector<uint32_t> vs;
+  Mesh m = reconstructionMesh(z.image, true, &vs);
+  std::map<std::pair<uint32_t, uint32_t>, int> count;
+  for (const Face& f : m.faces)
+    for (int k = 0; k < 3; ++k) ++count[{std::min(f[k], f[(k + 1) % 3]), std::max(f[k], f[(k + 1) % 3])}];
+  std::ostringstream out;
+  int shown = 0;
+  for (auto [e, n] : count) {
+    if (n == 2) continue;
+    uint32_t a = vs[e.first], b = vs[e.second];
+    if (n == 1 && z.on_mesh_boundary[a] && z.on_mesh_boundary[b]) continue;
+    if (shown++ > 6) break;
+    auto where = [&](uint32_t s) {
+      out << "(" << s % z.image.width << "," << s / z.image.width << " c" << z.image.chart[s] << " k"
+          << int(sampled.kind[s]) << " cl" << z.cluster[s] << " mb" << int(z.on_mesh_boundary[s]) << ")";
+    };
+    out << " edge x" << n << " ";
+    if (shown == 1) {
+      for (uint32_t s0 : {a, b}) {
+        Float3 q = z.image.position[s0];
+        out << "\n  same position as (" << s0 % z.image.width << "," << s0 / z.image.width << "):";
+        for (size_t t = 0; t < z.image.size(); ++t)
+          if (z.image.defined(t) && z.image.position[t] == q)
+            out << " (" << t % z.image.width << "," << t / z.image.width << " c" << z.image.chart[t] << " k"
+                << int(sampled.kind[t]) << " mb" << int(z.on_mesh_boundary[t]) << ")";
+        out << "\n";
+      }
+    }
+    where(a);
+    out << "-";
+    where(b);
+  }
+  return out.str();
+}
+
+struct Zippered {
+  Result<SampledImage> sampled = makeError(ErrorCode::Internal, "not run");
+  Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not run");
+};
+
+Zippered sampleAndZipper(const Pipeline& p, double scale) {
+  Zippered z;
+  Layout layout = shelfLayout(p.mesh, p.charts, p.atlas, scale, 16, int(6 * scale));
+  z.sampled = sample(p.mesh, p.charts, p.atlas, layout);
+  if (z.sampled) z.zippered = zipper(p.mesh, p.topology, p.charts, *z.sampled);
+  return z;
 }
 
 double flat(double, double) { return 0.0; }
@@ -132,5 +404,62 @@ TEST(Raster, RejectsEmptyOrZeroScale) {
   EXPECT_FALSE(r.disk);
 }
 
+
+TEST(Zipper, CubeChartedSphereIsWatertight) {
+  Pipeline p = cubeCharts(makeIcosphere(3), {0.013, -0.021, 0.007});
+  ASSERT_EQ(p.charts.charts.size(), 6u);
+  MeshStats ref = measureMesh(p.mesh);
+  for (double scale : {6.0, 11.3, 24.7}) {
+    Zippered z = sampleAndZipper(p, scale);
+    ASSERT_TRUE(z.sampled) << z.sampled.error().message;
+    ASSERT_TRUE(z.zippered) << z.zippered.error().message;
+    EXPECT_EQ(watertightness(z.zippered->image, ref), "") << "scale " << scale;
+    EXPECT_GT(z.zippered->cut_node_samples, 0u);
+  }
+}
+
+TEST(Zipper, CubeChartedTorusIsWatertight) {
+  Pipeline p = torusCharts(5, 3);
+  MeshStats ref = measureMesh(p.mesh);
+  ASSERT_EQ(ref.genus, 1);
+  for (double scale : {8.0, 20.0}) {
+    Zippered z = sampleAndZipper(p, scale);
+    ASSERT_TRUE(z.sampled) << z.sampled.error().message;
+    ASSERT_TRUE(z.zippered) << z.zippered.error().message;
+    EXPECT_EQ(watertightness(z.zippered->image, ref), "") << "scale " << scale;
+  }
+}
+
+TEST(Zipper, HemisphereKeepsItsHole) {
+  Pipeline p = cubeCharts(makeHemisphere(12), {0.013, -0.021, -0.3});
+  MeshStats ref = measureMesh(p.mesh);
+  ASSERT_EQ(ref.boundary_loops, 1u);
+  for (double scale : {8.0, 19.0}) {
+    Zippered z = sampleAndZipper(p, scale);
+    ASSERT_TRUE(z.sampled) << z.sampled.error().message;
+    ASSERT_TRUE(z.zippered) << z.zippered.error().message;
+    EXPECT_EQ(watertightness(z.zippered->image, ref), "") << "scale " << scale
+                                                          << describeBadEdges(*z.zippered, *z.sampled);
+    size_t flagged = 0;
+    for (uint8_t f : z.zippered->on_mesh_boundary) flagged += f;
+    EXPECT_GT(flagged, 0u);
+  }
+}
+
 }  // namespace
 }  // namespace mcgim
+namespace mcgim {
+TEST(Debug, DISABLED_DumpHemisphere) {
+  Pipeline p = cubeCharts(makeHemisphere(12), {0.013, -0.021, -0.3});
+  for (size_t c = 0; c < p.charts.charts.size(); ++c) {
+    ChartRaster r = rasterizeChart(p.mesh, p.charts.charts[c], p.atlas.charts[c], 19.0, int(c * 5) % 16, 16);
+    printf("chart %zu disk %d\n", c, int(r.disk));
+    if (r.disk) continue;
+    for (int j = r.height - 1; j >= 0; --j) {
+      for (int i = 0; i < r.width; ++i) putchar(".IBD"[int(r.kind[j * r.width + i])]);
+      putchar('\n');
+    }
+    double a = 0; for (auto& f : p.atlas.charts[c].faces) { auto& uv = p.atlas.charts[c].uv; a = cross(uv[f[1]] - uv[f[0]], uv[f[2]] - uv[f[0]]); if (a <= 0) printf("flipped\n"); }
+  }
+}
+}
