@@ -17,9 +17,6 @@ constexpr uint32_t kNone = 0xFFFFFFFFu;
 // are exactly flat (collinear corners) in the input are caught. Scale-free by construction.
 constexpr double kDegenerateRelArea = 1e-12;
 
-uint64_t edgeKey(uint32_t a, uint32_t b) {
-  return a < b ? (uint64_t(a) << 32) | b : (uint64_t(b) << 32) | a;
-}
 uint32_t heFrom(const std::vector<Face>& faces, uint32_t h) { return faces[h / 3][h % 3]; }
 uint32_t heTo(const std::vector<Face>& faces, uint32_t h) { return faces[h / 3][(h % 3 + 1) % 3]; }
 uint32_t heNext(uint32_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
@@ -53,16 +50,32 @@ struct EdgeGroups {
   size_t size(size_t g) const { return start[g + 1] - start[g]; }
 };
 
+// Counting sort by the smaller endpoint, then a sort by the larger endpoint inside each (small) bucket:
+// O(n) for meshes of bounded valence.
 EdgeGroups groupEdges(const std::vector<Face>& faces) {
   const size_t n = faces.size() * 3;
-  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
-  for (uint32_t h = 0; h < n; ++h) keyed[h] = {edgeKey(heFrom(faces, h), heTo(faces, h)), h};
-  std::sort(keyed.begin(), keyed.end());
+  uint32_t max_vertex = 0;
+  for (const Face& f : faces) max_vertex = std::max({max_vertex, f[0], f[1], f[2]});
+  const size_t buckets = faces.empty() ? 0 : size_t(max_vertex) + 1;
+  std::vector<uint32_t> offsets(buckets + 1, 0);
+  for (uint32_t h = 0; h < n; ++h) ++offsets[std::min(heFrom(faces, h), heTo(faces, h)) + 1];
+  for (size_t b = 0; b < buckets; ++b) offsets[b + 1] += offsets[b];
+  std::vector<std::pair<uint32_t, uint32_t>> sorted(n);  // (larger endpoint, halfedge)
+  {
+    std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
+    for (uint32_t h = 0; h < n; ++h) {
+      uint32_t a = heFrom(faces, h), b = heTo(faces, h);
+      sorted[fill[std::min(a, b)]++] = {std::max(a, b), h};
+    }
+  }
   EdgeGroups groups;
   groups.order.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    groups.order[i] = keyed[i].second;
-    if (i == 0 || keyed[i].first != keyed[i - 1].first) groups.start.push_back(uint32_t(i));
+  for (size_t b = 0; b < buckets; ++b) {
+    std::sort(sorted.begin() + offsets[b], sorted.begin() + offsets[b + 1]);
+    for (uint32_t i = offsets[b]; i < offsets[b + 1]; ++i) {
+      groups.order[i] = sorted[i].second;
+      if (i == offsets[b] || sorted[i].first != sorted[i - 1].first) groups.start.push_back(i);
+    }
   }
   groups.start.push_back(uint32_t(n));
   return groups;
@@ -102,12 +115,11 @@ struct FanAnalysis {
   VertexCorners vc;
 };
 
-FanAnalysis analyzeFans(const std::vector<Face>& faces, size_t vertex_count) {
+FanAnalysis analyzeFans(const std::vector<Face>& faces, size_t vertex_count, const EdgeGroups& groups) {
   FanAnalysis fa;
   const size_t corners = faces.size() * 3;
   fa.manifold = UnionFind(corners);
   UnionFind any(corners);
-  EdgeGroups groups = groupEdges(faces);
   for (size_t g = 0; g < groups.count(); ++g) {
     const uint32_t* hs = &groups.order[groups.start[g]];
     const size_t n = groups.size(g);
@@ -298,16 +310,16 @@ size_t detachRemaining(Mesh& mesh) {
 }
 
 void makeManifold(Mesh& mesh, LoadReport& r) {
-  FanAnalysis fa = analyzeFans(mesh.faces, mesh.positions.size());
+  FanAnalysis fa = analyzeFans(mesh.faces, mesh.positions.size(), groupEdges(mesh.faces));
   r.nonmanifold_edges = fa.nonmanifold_edges;
   r.nonmanifold_vertices = fa.nonmanifold_vertices;
   if (fa.nonmanifold_edges == 0 && fa.nonmanifold_vertices == 0) return;
   r.split_vertices = splitFans(mesh, fa);
-  FanAnalysis after = analyzeFans(mesh.faces, mesh.positions.size());
+  FanAnalysis after = analyzeFans(mesh.faces, mesh.positions.size(), groupEdges(mesh.faces));
   if (after.nonmanifold_edges == 0) return;
   r.split_vertices += detachRemaining(mesh);
   // Detached faces may leave vertices with several fans behind.
-  FanAnalysis last = analyzeFans(mesh.faces, mesh.positions.size());
+  FanAnalysis last = analyzeFans(mesh.faces, mesh.positions.size(), groupEdges(mesh.faces));
   r.split_vertices += splitFans(mesh, last);
 }
 
@@ -518,7 +530,7 @@ MeshStats measureMesh(const Mesh& mesh) {
   s.euler = long(referenced_count) - long(s.edges) + long(s.faces);
   for (uint32_t v = 0; v < nv; ++v)
     if (referenced[v] && components.find(v) == v) s.genus += (2 - (cv[v] - ce[v] + cf[v]) - cb[v]) / 2;
-  FanAnalysis fa = analyzeFans(faces, nv);
+  FanAnalysis fa = analyzeFans(faces, nv, groups);
   s.nonmanifold_edges = fa.nonmanifold_edges;
   s.nonmanifold_vertices = fa.nonmanifold_vertices;
   return s;

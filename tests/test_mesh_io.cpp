@@ -6,6 +6,8 @@
 #include <fstream>
 #include <numbers>
 
+#include <unistd.h>
+
 #include "mesh.h"
 #include "procedural.h"
 
@@ -725,6 +727,18 @@ std::vector<std::string> writeSmallFiles(const Mesh& m) {
   return paths;
 }
 
+// Scratch files rewritten thousands of times go to memory where the system has it (/dev/shm): on a busy
+// disk each rewrite would otherwise wait for the file system.
+std::string scratchFile(const std::string& name) {
+  std::error_code ec;
+  if (std::filesystem::is_directory("/dev/shm", ec)) {
+    std::string dir = "/dev/shm/mcgim_test_mesh_io_" + std::to_string(::getpid());
+    std::filesystem::create_directories(dir, ec);
+    if (!ec) return dir + "/" + name;
+  }
+  return outputFile(name);
+}
+
 std::vector<char> fileBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::vector<char>(std::istreambuf_iterator<char>(in), {});
@@ -757,11 +771,13 @@ TEST(BadInput, EveryTruncationOfEveryFormatFailsCleanly) {
   for (const std::string& path : writeSmallFiles(makeIcosphere(0))) {
     ASSERT_TRUE(loadMesh(path)) << path;
     std::vector<char> bytes = fileBytes(path);
-    const std::string cut = outputFile("cut" + std::filesystem::path(path).extension().string());
+    const std::string cut = scratchFile("cut" + std::filesystem::path(path).extension().string());
     for (size_t n = 0; n < bytes.size(); ++n) {
       putBytes(cut, bytes, n);
       expectCleanOutcome(cut, path + " cut at " + std::to_string(n));
     }
+    std::filesystem::remove(cut);
+    std::filesystem::remove(std::filesystem::path(cut).parent_path());  // only if empty
   }
 }
 
@@ -775,13 +791,15 @@ TEST(BadInput, RandomByteCorruptionOfEveryFormatFailsCleanly) {
   };
   for (const std::string& path : writeSmallFiles(makeIcosphere(0))) {
     std::vector<char> bytes = fileBytes(path);
-    const std::string bad = outputFile("corrupt" + std::filesystem::path(path).extension().string());
+    const std::string bad = scratchFile("corrupt" + std::filesystem::path(path).extension().string());
     for (int trial = 0; trial < 300; ++trial) {
       std::vector<char> copy = bytes;
       for (int k = 0; k < 1 + int(random() % 3); ++k) copy[random() % copy.size()] = char(random());
       putBytes(bad, copy, copy.size());
       expectCleanOutcome(bad, path + " trial " + std::to_string(trial));
     }
+    std::filesystem::remove(bad);
+    std::filesystem::remove(std::filesystem::path(bad).parent_path());  // only if empty
   }
 }
 
