@@ -1,9 +1,11 @@
 // Engine benchmark (issue 8), all on one device in one run, timed with GPU timestamps (manual time):
-//  - Expand/N: the §3 compute expansion of an N×N MCGIM (syntheticHeightField(N)), against
+//  - Expand/N: the §3 compute expansion of an N×N MCGIM (syntheticHeightField(N)) into the fixed layout,
+//    ExpandCompacted/N: the same plus the three compaction passes, against
 //    CopySameBytes/N: vkCmdCopyBuffer of the bytes the expansion writes (vertex + index buffers). Goal: ≤ 2×.
-//  - DrawExpanded/N: one frame (clear + draw, 1024×1024, shaded) of the expanded buffers (6 indices per quad,
-//    fillers included), against DrawIndexed/N: the same triangles from a compact indexed vertex buffer (only
-//    referenced vertices, no fillers). Goal: within 5%.
+//  - DrawCompacted/N: one frame (clear + draw, 1024×1024, shaded) of the expanded MCGIM as the renderer draws
+//    it (vertex per sample, compacted indices, indirect), DrawFixedLayout/N: the 6-per-quad layout with its
+//    fillers, against DrawIndexed/N: the same triangles from an ordinary indexed vertex buffer (only
+//    referenced vertices, CPU-built). Goal: within 5%.
 // The device is printed in the context header (vulkan_device); MCGIM_DEVICE chooses it.
 #include <benchmark/benchmark.h>
 
@@ -141,9 +143,18 @@ void Expand(benchmark::State& state) {
   std::string error;
   Fixture* f = fixture(int(state.range(0)), &error);
   if (!f) return state.SkipWithError(error.c_str());
-  runTimed(state, [&](VkCommandBuffer cmd) { recordExpand(cmd, *g_engine->expand, *f->mcgim); });
+  runTimed(state, [&](VkCommandBuffer cmd) { recordExpandFixed(cmd, *g_engine->expand, *f->mcgim); });
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(f->mcgim->vertices.size + f->mcgim->indices.size));
   state.counters["bands"] = double(f->mcgim->bands.size());
+}
+
+void ExpandCompacted(benchmark::State& state) {
+  std::string error;
+  Fixture* f = fixture(int(state.range(0)), &error);
+  if (!f) return state.SkipWithError(error.c_str());
+  if (!f->mcgim->compacted) return state.SkipWithError("index buffer exceeds one storage range: not compacted");
+  runTimed(state, [&](VkCommandBuffer cmd) { recordExpand(cmd, *g_engine->expand, *f->mcgim); });
+  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(f->mcgim->vertices.size + f->mcgim->indices.size));
 }
 
 void CopySameBytes(benchmark::State& state) {
@@ -159,13 +170,17 @@ void CopySameBytes(benchmark::State& state) {
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(f->copy_dst.size));
 }
 
-void drawFrame(benchmark::State& state, bool expanded) {
+enum class DrawKind { Compacted, FixedLayout, Ordinary };
+
+void drawFrame(benchmark::State& state, DrawKind kind) {
   std::string error;
   Fixture* f = fixture(int(state.range(0)), &error);
   if (!f) return state.SkipWithError(error.c_str());
-  DrawInput input = expanded ? drawInput(*f->mcgim)
-                             : DrawInput{f->compact_vertices.buffer, f->compact_indices.buffer,
-                                         f->compact_index_count, f->mcgim->chart_count};
+  if (kind == DrawKind::Compacted && !f->mcgim->compacted) return state.SkipWithError("not compacted");
+  DrawInput input = kind == DrawKind::Ordinary
+                        ? DrawInput{f->compact_vertices.buffer, f->compact_indices.buffer, f->compact_index_count,
+                                    f->mcgim->chart_count}
+                        : drawInput(*f->mcgim, kind == DrawKind::FixedLayout);
   runTimed(state, [&](VkCommandBuffer cmd) {
     recordBeginRendering(cmd, *f->target);
     recordDraw(cmd, *g_engine->render, input, RenderMode::Shaded, f->camera, kFrameSize, kFrameSize);
@@ -175,8 +190,9 @@ void drawFrame(benchmark::State& state, bool expanded) {
   state.counters["indices"] = double(input.index_count);
 }
 
-void DrawExpanded(benchmark::State& state) { drawFrame(state, true); }
-void DrawIndexed(benchmark::State& state) { drawFrame(state, false); }
+void DrawCompacted(benchmark::State& state) { drawFrame(state, DrawKind::Compacted); }
+void DrawFixedLayout(benchmark::State& state) { drawFrame(state, DrawKind::FixedLayout); }
+void DrawIndexed(benchmark::State& state) { drawFrame(state, DrawKind::Ordinary); }
 
 // With --benchmark_repetitions=N the "min" aggregate is the least disturbed figure on a shared machine.
 double minimum(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); }
@@ -184,8 +200,10 @@ double minimum(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::mi
   ->Arg(256)->Arg(512)->Arg(1024)->Arg(2048)->UseManualTime()->Unit(benchmark::kMillisecond)        \
       ->ComputeStatistics("min", minimum)
 BENCHMARK(Expand) MCGIM_SIZES;
+BENCHMARK(ExpandCompacted) MCGIM_SIZES;
 BENCHMARK(CopySameBytes) MCGIM_SIZES;
-BENCHMARK(DrawExpanded) MCGIM_SIZES;
+BENCHMARK(DrawCompacted) MCGIM_SIZES;
+BENCHMARK(DrawFixedLayout) MCGIM_SIZES;
 BENCHMARK(DrawIndexed) MCGIM_SIZES;
 
 }  // namespace

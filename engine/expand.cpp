@@ -6,9 +6,14 @@
 #include <cstring>
 #include <tuple>
 
+#include "compact_count_comp.spv.h"
+#include "compact_scan_comp.spv.h"
+#include "compact_scatter_comp.spv.h"
 #include "expand_comp.spv.h"
 
 namespace mcgim {
+
+static_assert(sizeof(gpu::DrawIndexedIndirect) == sizeof(VkDrawIndexedIndirectCommand));
 
 std::vector<uint32_t> seamFlags(const GeometryImage& image) {
   std::vector<uint32_t> flags(image.size(), 0);
@@ -87,36 +92,21 @@ std::vector<std::array<uint32_t, 3>> nonDegenerateTriangles(const std::vector<ui
 
 ExpandPipeline::~ExpandPipeline() {
   if (!device) return;
-  if (pipeline) vkDestroyPipeline(device, pipeline, nullptr);
+  for (VkPipeline p : {pipeline, compact_count, compact_scan, compact_scatter})
+    if (p) vkDestroyPipeline(device, p, nullptr);
   if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
+  if (compact_layout) vkDestroyPipelineLayout(device, compact_layout, nullptr);
   if (set_layout) vkDestroyDescriptorSetLayout(device, set_layout, nullptr);
+  if (compact_set_layout) vkDestroyDescriptorSetLayout(device, compact_set_layout, nullptr);
 }
 
-Result<std::unique_ptr<ExpandPipeline>> createExpandPipeline(Device& device) {
-  auto p = std::make_unique<ExpandPipeline>();
-  p->device = device.device;
-  VkDescriptorSetLayoutBinding bindings[5]{};
-  for (uint32_t i = 0; i < 5; ++i) {
-    bindings[i].binding = i;
-    bindings[i].descriptorType = i < 3 ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    bindings[i].descriptorCount = 1;
-    bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-  }
-  VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  set_info.bindingCount = 5;
-  set_info.pBindings = bindings;
-  VK_CHECK(vkCreateDescriptorSetLayout(device.device, &set_info, nullptr, &p->set_layout));
-  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::ExpandParams)};
-  VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  layout_info.setLayoutCount = 1;
-  layout_info.pSetLayouts = &p->set_layout;
-  layout_info.pushConstantRangeCount = 1;
-  layout_info.pPushConstantRanges = &push;
-  VK_CHECK(vkCreatePipelineLayout(device.device, &layout_info, nullptr, &p->layout));
+namespace {
 
+Status computePipeline(Device& device, VkPipelineLayout layout, const uint32_t* code, size_t bytes, const char* name,
+                       VkPipeline* out) {
   VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  module_info.codeSize = sizeof(kExpandCompSpv);
-  module_info.pCode = kExpandCompSpv;
+  module_info.codeSize = bytes;
+  module_info.pCode = code;
   VkShaderModule module = VK_NULL_HANDLE;
   VK_CHECK(vkCreateShaderModule(device.device, &module_info, nullptr, &module));
   VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
@@ -124,10 +114,67 @@ Result<std::unique_ptr<ExpandPipeline>> createExpandPipeline(Device& device) {
   info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
   info.stage.module = module;
   info.stage.pName = "main";
-  info.layout = p->layout;
-  VkResult r = vkCreateComputePipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->pipeline);
+  info.layout = layout;
+  VkResult r = vkCreateComputePipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, out);
   vkDestroyShaderModule(device.device, module, nullptr);
-  if (r != VK_SUCCESS) return vulkanError("vkCreateComputePipelines(expand.comp)", r);
+  if (r != VK_SUCCESS) return vulkanError(std::string("vkCreateComputePipelines(") + name + ")", r);
+  return okStatus();
+}
+
+Status setLayout(Device& device, const std::vector<VkDescriptorType>& types, VkDescriptorSetLayout* out) {
+  std::vector<VkDescriptorSetLayoutBinding> bindings(types.size());
+  for (uint32_t i = 0; i < types.size(); ++i) {
+    bindings[i].binding = i;
+    bindings[i].descriptorType = types[i];
+    bindings[i].descriptorCount = 1;
+    bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+  }
+  VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  info.bindingCount = uint32_t(bindings.size());
+  info.pBindings = bindings.data();
+  VK_CHECK(vkCreateDescriptorSetLayout(device.device, &info, nullptr, out));
+  return okStatus();
+}
+
+Status pipelineLayout(Device& device, VkDescriptorSetLayout set_layout, uint32_t push_bytes, VkPipelineLayout* out) {
+  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
+  VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  info.setLayoutCount = 1;
+  info.pSetLayouts = &set_layout;
+  info.pushConstantRangeCount = 1;
+  info.pPushConstantRanges = &push;
+  VK_CHECK(vkCreatePipelineLayout(device.device, &info, nullptr, out));
+  return okStatus();
+}
+
+void computeBarrier(VkCommandBuffer cmd, VkAccessFlags dst_access, VkPipelineStageFlags dst_stage) {
+  VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+  b.dstAccessMask = dst_access;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, dst_stage, 0, 1, &b, 0, nullptr, 0, nullptr);
+}
+
+}  // namespace
+
+Result<std::unique_ptr<ExpandPipeline>> createExpandPipeline(Device& device) {
+  auto p = std::make_unique<ExpandPipeline>();
+  p->device = device.device;
+  const VkDescriptorType image = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, buffer = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  Status st = setLayout(device, {image, image, image, buffer, buffer}, &p->set_layout);
+  if (st) st = pipelineLayout(device, p->set_layout, sizeof(gpu::ExpandParams), &p->layout);
+  if (st) st = computePipeline(device, p->layout, kExpandCompSpv, sizeof(kExpandCompSpv), "expand.comp", &p->pipeline);
+  if (st) st = setLayout(device, {buffer, buffer, buffer, buffer, buffer}, &p->compact_set_layout);
+  if (st) st = pipelineLayout(device, p->compact_set_layout, sizeof(gpu::CompactParams), &p->compact_layout);
+  if (st)
+    st = computePipeline(device, p->compact_layout, kCompactCountCompSpv, sizeof(kCompactCountCompSpv),
+                         "compact_count.comp", &p->compact_count);
+  if (st)
+    st = computePipeline(device, p->compact_layout, kCompactScanCompSpv, sizeof(kCompactScanCompSpv),
+                         "compact_scan.comp", &p->compact_scan);
+  if (st)
+    st = computePipeline(device, p->compact_layout, kCompactScatterCompSpv, sizeof(kCompactScatterCompSpv),
+                         "compact_scatter.comp", &p->compact_scatter);
+  if (!st) return st.error();
   return p;
 }
 
@@ -136,7 +183,9 @@ GpuMcgim::~GpuMcgim() {
 }
 
 Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeline& pipeline, const GeometryImage& image,
-                                              std::vector<uint32_t> flags, VkDeviceSize max_storage_range) {
+                                              const UploadOptions& options) {
+  std::vector<uint32_t> flags = options.flags;
+  const VkDeviceSize max_storage_range = options.max_storage_range;
   const uint32_t max_dim = device.properties.limits.maxImageDimension2D;
   if (image.width <= 0 || image.height <= 0)
     return makeError(ErrorCode::BadInput, "MCGIM is empty (" + std::to_string(image.width) + "x" +
@@ -202,11 +251,33 @@ Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeli
   if (!indices) return indices.error();
   m->indices = std::move(*indices);
 
+  m->quad_count = uint32_t(m->index_count / gpu::kIndicesPerQuad);
+  const VkDeviceSize chunk_quads = MCGIM_COMPACT_GROUP * MCGIM_COMPACT_QUADS;
+  m->chunk_count = uint32_t((m->quad_count + chunk_quads - 1) / chunk_quads);
+  m->compacted = options.compact && m->quad_count > 0 && m->indices.size <= range;
+  if (m->compacted) {
+    const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+    auto compact = createBuffer(device, m->indices.size, storage | VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryUse::Device);
+    if (!compact) return compact.error();
+    m->compact_indices = std::move(*compact);
+    auto counts = createBuffer(device, VkDeviceSize(m->chunk_count) * 4, storage, MemoryUse::Device);
+    if (!counts) return counts.error();
+    m->chunk_counts = std::move(*counts);
+    auto offsets = createBuffer(device, VkDeviceSize(m->chunk_count) * 4, storage, MemoryUse::Device);
+    if (!offsets) return offsets.error();
+    m->chunk_offsets = std::move(*offsets);
+    auto indirect = createBuffer(device, sizeof(gpu::DrawIndexedIndirect), storage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
+                                 MemoryUse::Device);
+    if (!indirect) return indirect.error();
+    m->indirect = std::move(*indirect);
+  }
+
   const uint32_t band_count = uint32_t(m->bands.size());
+  const uint32_t set_count = band_count + (m->compacted ? 1 : 0);
   VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 3 * band_count},
-                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * band_count}};
+                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * band_count + 5}};
   VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  pool_info.maxSets = band_count;
+  pool_info.maxSets = set_count;
   pool_info.poolSizeCount = 2;
   pool_info.pPoolSizes = sizes;
   VK_CHECK(vkCreateDescriptorPool(device.device, &pool_info, nullptr, &m->pool));
@@ -236,15 +307,32 @@ Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeli
     }
     vkUpdateDescriptorSets(device.device, 5, writes, 0, nullptr);
   }
+  if (m->compacted) {
+    VkDescriptorSetAllocateInfo compact_alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    compact_alloc.descriptorPool = m->pool;
+    compact_alloc.descriptorSetCount = 1;
+    compact_alloc.pSetLayouts = &pipeline.compact_set_layout;
+    VK_CHECK(vkAllocateDescriptorSets(device.device, &compact_alloc, &m->compact_set));
+    VkDescriptorBufferInfo buffers[5] = {{m->indices.buffer, 0, VK_WHOLE_SIZE},
+                                         {m->chunk_counts.buffer, 0, VK_WHOLE_SIZE},
+                                         {m->chunk_offsets.buffer, 0, VK_WHOLE_SIZE},
+                                         {m->compact_indices.buffer, 0, VK_WHOLE_SIZE},
+                                         {m->indirect.buffer, 0, VK_WHOLE_SIZE}};
+    VkWriteDescriptorSet writes[5]{};
+    for (uint32_t i = 0; i < 5; ++i) {
+      writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+      writes[i].dstSet = m->compact_set;
+      writes[i].dstBinding = i;
+      writes[i].descriptorCount = 1;
+      writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      writes[i].pBufferInfo = &buffers[i];
+    }
+    vkUpdateDescriptorSets(device.device, 5, writes, 0, nullptr);
+  }
   return m;
 }
 
-void recordExpand(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const GpuMcgim& mcgim) {
-  VkMemoryBarrier before{VK_STRUCTURE_TYPE_MEMORY_BARRIER};  // earlier reads of the outputs (draws, copies)
-  before.srcAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
-  before.dstAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &before, 0,
-                       nullptr, 0, nullptr);
+void recordExpandFixed(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const GpuMcgim& mcgim) {
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.pipeline);
   for (size_t b = 0; b < mcgim.bands.size(); ++b) {
     const ExpandBand& band = mcgim.bands[b];
@@ -256,13 +344,41 @@ void recordExpand(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const Gpu
     vkCmdDispatch(cmd, (mcgim.width + MCGIM_EXPAND_GROUP_X - 1) / MCGIM_EXPAND_GROUP_X,
                   (rows + MCGIM_EXPAND_GROUP_Y - 1) / MCGIM_EXPAND_GROUP_Y, 1);
   }
-  VkMemoryBarrier after{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-  after.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-  after.dstAccessMask =
-      VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                       VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &after, 0, nullptr,
-                       0, nullptr);
+  computeBarrier(cmd,
+                 VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT |
+                     VK_ACCESS_TRANSFER_READ_BIT,
+                 VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_VERTEX_INPUT_BIT |
+                     VK_PIPELINE_STAGE_TRANSFER_BIT);
+}
+
+void recordCompact(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const GpuMcgim& mcgim) {
+  if (!mcgim.compacted) return;
+  gpu::CompactParams params{mcgim.quad_count, mcgim.chunk_count, 0, 0};
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.compact_layout, 0, 1, &mcgim.compact_set, 0,
+                          nullptr);
+  vkCmdPushConstants(cmd, pipeline.compact_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);
+  const VkAccessFlags rw = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.compact_count);
+  vkCmdDispatch(cmd, mcgim.chunk_count, 1, 1);
+  computeBarrier(cmd, rw, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.compact_scan);
+  vkCmdDispatch(cmd, 1, 1, 1);
+  computeBarrier(cmd, rw, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.compact_scatter);
+  vkCmdDispatch(cmd, mcgim.chunk_count, 1, 1);
+  computeBarrier(cmd, VK_ACCESS_INDEX_READ_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
+                 VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT |
+                     VK_PIPELINE_STAGE_TRANSFER_BIT);
+}
+
+void recordExpand(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const GpuMcgim& mcgim) {
+  VkMemoryBarrier before{VK_STRUCTURE_TYPE_MEMORY_BARRIER};  // earlier reads of the outputs (draws, copies)
+  before.srcAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
+  before.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &before, 0,
+                       nullptr, 0, nullptr);
+  recordExpandFixed(cmd, pipeline, mcgim);
+  recordCompact(cmd, pipeline, mcgim);
 }
 
 Status expand(Device& device, const ExpandPipeline& pipeline, GpuMcgim& mcgim) {
@@ -278,6 +394,18 @@ Result<ExpandedMcgim> readExpanded(Device& device, const GpuMcgim& mcgim) {
   if (!out.indices.empty()) {
     st = readBuffer(device, mcgim.indices, out.indices.data(), out.indices.size() * sizeof(uint32_t));
     if (!st) return st.error();
+  }
+  if (mcgim.compacted) {
+    st = readBuffer(device, mcgim.indirect, &out.indirect, sizeof(out.indirect));
+    if (!st) return st.error();
+    if (out.indirect.index_count > mcgim.index_count)
+      return makeError(ErrorCode::Internal, "compaction produced more indices than the fixed layout");
+    out.compact_indices.resize(out.indirect.index_count);
+    if (!out.compact_indices.empty()) {
+      st = readBuffer(device, mcgim.compact_indices, out.compact_indices.data(),
+                      out.compact_indices.size() * sizeof(uint32_t));
+      if (!st) return st.error();
+    }
   }
   return out;
 }

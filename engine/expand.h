@@ -4,6 +4,8 @@
 // [6q, 6q+6), q = y*(W-1) + x, holding the triangles of builder/reconstruct.h in its order, the rest filled
 // with (u, u, u) for an undefined corner u. Dropping the triangles with a repeated index gives exactly
 // reconstruct(image).triangles. Outputs larger than maxStorageBufferRange are written in row bands.
+// Compaction (optional, three more passes, deterministic scans without atomics) then copies exactly those
+// triangles, in the same order, into a second index buffer drawn with vkCmdDrawIndexedIndirect.
 #pragma once
 
 #include <memory>
@@ -42,6 +44,9 @@ struct ExpandPipeline {
   VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkPipeline pipeline = VK_NULL_HANDLE;
+  VkDescriptorSetLayout compact_set_layout = VK_NULL_HANDLE;
+  VkPipelineLayout compact_layout = VK_NULL_HANDLE;
+  VkPipeline compact_count = VK_NULL_HANDLE, compact_scan = VK_NULL_HANDLE, compact_scatter = VK_NULL_HANDLE;
 
   ExpandPipeline() = default;
   ExpandPipeline(const ExpandPipeline&) = delete;
@@ -62,6 +67,11 @@ struct GpuMcgim {
   VkDevice device = VK_NULL_HANDLE;
   VkDescriptorPool pool = VK_NULL_HANDLE;
   std::vector<VkDescriptorSet> sets;  // one per band
+  // Compaction outputs (empty unless UploadOptions::compact and both index buffers fit one storage range).
+  bool compacted = false;
+  uint32_t quad_count = 0, chunk_count = 0;
+  Buffer compact_indices, chunk_counts, chunk_offsets, indirect;  // indirect: one VkDrawIndexedIndirectCommand
+  VkDescriptorSet compact_set = VK_NULL_HANDLE;
 
   GpuMcgim() = default;
   GpuMcgim(const GpuMcgim&) = delete;
@@ -69,18 +79,28 @@ struct GpuMcgim {
   ~GpuMcgim();
 };
 
-// Uploads the grid and allocates the outputs (not yet expanded). `flags` per sample, empty: seamFlags(image).
-// `max_storage_range` caps the bytes one band binds (0: the device's maxStorageBufferRange; tests lower it).
+struct UploadOptions {
+  std::vector<uint32_t> flags;       // per sample; empty: seamFlags(image)
+  VkDeviceSize max_storage_range = 0;  // bytes one band binds (0: the device's maxStorageBufferRange)
+  bool compact = true;               // also compact (when the index buffers fit one storage range)
+};
+// Uploads the grid and allocates the outputs (not yet expanded).
 // ErrorCode::BadInput for an empty image or one larger than maxImageDimension2D; ErrorCode::Vulkan otherwise.
 Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeline& pipeline, const GeometryImage& image,
-                                              std::vector<uint32_t> flags = {}, VkDeviceSize max_storage_range = 0);
-// Records the expansion (all bands) and a barrier making the outputs visible to vertex input and transfers.
+                                              const UploadOptions& options = {});
+// The fixed-layout expansion (all bands), then a barrier to shader reads, vertex input and transfers.
+void recordExpandFixed(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const GpuMcgim& mcgim);
+// The compaction passes (mcgim.compacted only), then a barrier to index/indirect reads and transfers.
+void recordCompact(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const GpuMcgim& mcgim);
+// Both, with the barriers that order them after earlier uses of the outputs.
 void recordExpand(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const GpuMcgim& mcgim);
 Status expand(Device& device, const ExpandPipeline& pipeline, GpuMcgim& mcgim);
 
 struct ExpandedMcgim {
   std::vector<gpu::GpuVertex> vertices;
-  std::vector<uint32_t> indices;
+  std::vector<uint32_t> indices;          // fixed layout
+  std::vector<uint32_t> compact_indices;  // when compacted: the indirect command's index_count of them
+  gpu::DrawIndexedIndirect indirect{};
 };
 Result<ExpandedMcgim> readExpanded(Device& device, const GpuMcgim& mcgim);
 

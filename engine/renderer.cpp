@@ -180,7 +180,11 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
   vkCmdBindVertexBuffers(cmd, 0, 1, &input.vertices, &offset);
   vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
   vkCmdPushConstants(cmd, pipelines.layout, stages, 0, sizeof(params), &params);
-  vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
+  auto draw = [&] {
+    if (input.indirect) vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
+    else vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
+  };
+  draw();
   if (mode == RenderMode::Wireframe) {
     params.mode = gpu::kModeWireLines;
     params.color = {0.08f, 0.08f, 0.1f, 1.0f};
@@ -188,7 +192,7 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     vkCmdPushConstants(cmd, pipelines.layout, stages, 0, sizeof(params), &params);
-    vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
+    draw();
   }
 }
 

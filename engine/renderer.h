@@ -45,8 +45,14 @@ struct DrawInput {
   VkBuffer indices = VK_NULL_HANDLE;
   uint32_t index_count = 0;
   uint32_t chart_count = 0;
+  VkBuffer indirect = VK_NULL_HANDLE;  // when set: vkCmdDrawIndexedIndirect with its one command
 };
-inline DrawInput drawInput(const GpuMcgim& m) { return {m.vertices.buffer, m.indices.buffer, m.index_count, m.chart_count}; }
+// The compacted triangles when available (`fixed_layout` = false), else the fixed 6-per-quad layout.
+inline DrawInput drawInput(const GpuMcgim& m, bool fixed_layout = false) {
+  if (m.compacted && !fixed_layout)
+    return {m.vertices.buffer, m.compact_indices.buffer, m.index_count, m.chart_count, m.indirect.buffer};
+  return {m.vertices.buffer, m.indices.buffer, m.index_count, m.chart_count, VK_NULL_HANDLE};
+}
 
 // Records the draw(s) of `mode` inside an active dynamic rendering of extent width×height (sets viewport,
 // scissor, depth bias and push constants).

@@ -3,7 +3,7 @@
 # k<Name><Stage>Spv. shared.h holds the structs and constants C++ and GLSL both include.
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
-set(MCGIM_SHADERS expand.comp mesh.vert mesh.frag)
+set(MCGIM_SHADERS expand.comp compact_count.comp compact_scan.comp compact_scatter.comp mesh.vert mesh.frag)
 set(spv_dir ${CMAKE_CURRENT_BINARY_DIR}/spv)
 file(MAKE_DIRECTORY ${spv_dir})
 
@@ -26,7 +26,7 @@ foreach(shader ${MCGIM_SHADERS})
     COMMAND ${GLSLANG_VALIDATOR} --target-env vulkan1.2 -I${CMAKE_CURRENT_SOURCE_DIR} --vn ${var}
             --depfile ${out}.d -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${shader}
     MAIN_DEPENDENCY ${CMAKE_CURRENT_SOURCE_DIR}/${shader}
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shared.h
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shared.h ${CMAKE_CURRENT_SOURCE_DIR}/compact.glsl
     DEPFILE ${out}.d
     COMMENT "glslangValidator ${shader}"
     VERBATIM)

@@ -21,6 +21,12 @@ struct mat4 { float m[16]; };  // column-major, as GLSL
 #define MCGIM_EXPAND_GROUP_X 16
 #define MCGIM_EXPAND_GROUP_Y 8
 
+// Compaction (compact_count.comp, compact_scan.comp, compact_scatter.comp): a chunk of
+// MCGIM_COMPACT_GROUP * MCGIM_COMPACT_QUADS quads per workgroup; one scan workgroup of MCGIM_SCAN_GROUP.
+#define MCGIM_COMPACT_GROUP 256
+#define MCGIM_COMPACT_QUADS 4
+#define MCGIM_SCAN_GROUP 1024
+
 MCGIM_CONST uint kGpuUndefinedChart = 0xFFFFFFFFu;
 MCGIM_CONST uint kIndicesPerQuad = 6u;
 
@@ -58,6 +64,23 @@ struct ExpandParams {
   uint pad1;
 };
 
+// Push constants of the compaction passes.
+struct CompactParams {
+  uint quad_count;   // (W-1)*(H-1)
+  uint chunk_count;  // ceil(quad_count / (MCGIM_COMPACT_GROUP * MCGIM_COMPACT_QUADS))
+  uint pad0;
+  uint pad1;
+};
+
+// VkDrawIndexedIndirectCommand, written by compact_scan.comp.
+struct DrawIndexedIndirect {
+  uint index_count;
+  uint instance_count;
+  uint first_index;
+  int vertex_offset;
+  uint first_instance;
+};
+
 // Push constants of mesh.vert / mesh.frag.
 struct DrawParams {
   mat4 view_proj;
@@ -73,6 +96,8 @@ struct DrawParams {
 static_assert(sizeof(GpuVertex) == 32 && offsetof(GpuVertex, chart) == 12 && offsetof(GpuVertex, normal) == 16 &&
               offsetof(GpuVertex, flags) == 28);
 static_assert(sizeof(ExpandParams) == 32);
+static_assert(sizeof(CompactParams) == 16);
+static_assert(sizeof(DrawIndexedIndirect) == 20);
 static_assert(sizeof(DrawParams) == 112 && offsetof(DrawParams, eye) == 64 && offsetof(DrawParams, color) == 80 &&
               offsetof(DrawParams, mode) == 96 && offsetof(DrawParams, chart_count) == 100);
 static_assert(sizeof(DrawParams) <= 128, "push constants: 128 bytes guaranteed");

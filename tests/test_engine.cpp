@@ -269,7 +269,9 @@ size_t EngineTest::setup_messages_ = 0;
 
 void expectExpansionMatchesCpu(Engine& engine, const GeometryImage& image, VkDeviceSize max_range = 0) {
   SCOPED_TRACE(image.source + " " + std::to_string(image.width) + "x" + std::to_string(image.height));
-  auto gpu = uploadMcgim(*engine.device, *engine.expand, image, {}, max_range);
+  UploadOptions upload;
+  upload.max_storage_range = max_range;
+  auto gpu = uploadMcgim(*engine.device, *engine.expand, image, upload);
   ASSERT_TRUE(gpu) << gpu.error().message;
   if (max_range > 0) {
     EXPECT_GT((*gpu)->bands.size(), 1u);
@@ -306,6 +308,18 @@ void expectExpansionMatchesCpu(Engine& engine, const GeometryImage& image, VkDev
   for (size_t t = 0; t < gpu_triangles.size() && first_difference == gpu_triangles.size(); ++t)
     if (gpu_triangles[t] != cpu.triangles[t]) first_difference = t;
   EXPECT_EQ(first_difference, gpu_triangles.size()) << "triangle lists differ (same order expected)";
+  // Compaction: exactly the CPU triangles, in order, and an indirect command drawing all of them.
+  const bool fits = max_range == 0 || expandIndexCount(image) * sizeof(uint32_t) <= max_range;
+  EXPECT_EQ((*gpu)->compacted, expandIndexCount(image) > 0 && fits);
+  if ((*gpu)->compacted) {
+    EXPECT_EQ(out->indirect.index_count, 3 * cpu.triangles.size());
+    EXPECT_EQ(out->indirect.instance_count, 1u);
+    EXPECT_EQ(out->indirect.first_index, 0u);
+    EXPECT_EQ(out->indirect.vertex_offset, 0);
+    std::vector<uint32_t> flat;
+    for (const Face& t : cpu.triangles) flat.insert(flat.end(), t.begin(), t.end());
+    EXPECT_TRUE(out->compact_indices == flat) << "compacted triangles differ from the CPU reconstruction";
+  }
   // Filler triangles reference only undefined samples (the vertex shader clips them).
   for (size_t k = 0; k + 2 < out->indices.size(); k += 3) {
     uint32_t a = out->indices[k], b = out->indices[k + 1], c = out->indices[k + 2];
@@ -356,6 +370,14 @@ TEST_F(EngineTest, BandedExpansionMatchesCpuWhenOutputsExceedTheStorageRange) {
   // 37 columns: 1184 vertex bytes and 864 index bytes per row; 8 KiB bands force ~7 rows per band.
   expectExpansionMatchesCpu(*engine_, nearTieGrid(37, 50, 7), 8192);
   expectExpansionMatchesCpu(*engine_, syntheticSphere(9), 4096);
+}
+
+TEST_F(EngineTest, CompactionScansMoreChunksThanOneScanWorkgroupHolds) {
+  // 1039² quads = 1055 chunks of 1024 quads: more than the 1024 invocations of compact_scan.comp.
+  GeometryImage big = syntheticHeightField(1040);
+  const size_t chunks = (expandIndexCount(big) / 6 + 1023) / 1024;
+  ASSERT_GT(chunks, size_t(MCGIM_SCAN_GROUP));
+  expectExpansionMatchesCpu(*engine_, big);
 }
 
 TEST_F(EngineTest, DegenerateImagesExpandWithoutTriangles) {
