@@ -776,8 +776,9 @@ TEST(BadInput, EveryTruncationOfEveryFormatFailsCleanly) {
       putBytes(cut, bytes, n);
       expectCleanOutcome(cut, path + " cut at " + std::to_string(n));
     }
-    std::filesystem::remove(cut);
-    std::filesystem::remove(std::filesystem::path(cut).parent_path());  // only if empty
+    std::error_code ec;
+    std::filesystem::remove(cut, ec);
+    std::filesystem::remove(std::filesystem::path(cut).parent_path(), ec);  // only if empty
   }
 }
 
@@ -798,8 +799,9 @@ TEST(BadInput, RandomByteCorruptionOfEveryFormatFailsCleanly) {
       putBytes(bad, copy, copy.size());
       expectCleanOutcome(bad, path + " trial " + std::to_string(trial));
     }
-    std::filesystem::remove(bad);
-    std::filesystem::remove(std::filesystem::path(bad).parent_path());  // only if empty
+    std::error_code ec;
+    std::filesystem::remove(bad, ec);
+    std::filesystem::remove(std::filesystem::path(bad).parent_path(), ec);  // only if empty
   }
 }
 
