@@ -17,35 +17,61 @@ namespace {
 
 constexpr uint32_t kNone = Topology::kNone;
 constexpr uint32_t kUnassigned = CutPath::kNoChart;
+// The chart of the sentinel face DualGraph::neighbour names across a mesh-boundary edge: never a chart, never
+// unassigned, so neighbour tests need no branch for the mesh boundary.
+constexpr uint32_t kOutside = CutPath::kNoChart - 1;
 
+// A queued join. Order: by key, then by path length (λ = 1 makes flat regions cost nothing, and geodesic
+// order then keeps their growth compact), then by face id, so the order never depends on the queue's
+// history and a chart's growth is the same whenever its competitors are.
 struct HeapEntry {
   double key;
+  double length;  // Σ |P_F' − P_F| along the path
   uint32_t face;
   uint32_t chart;
 };
+inline bool before(const HeapEntry& a, const HeapEntry& b) {
+  if (a.key != b.key) return a.key < b.key;
+  if (a.length != b.length) return a.length < b.length;
+  return a.face < b.face;
+}
 
-// Min-heap on (key, face, chart): ties broken by ids, so the order never depends on insertion history.
-struct Later {
-  bool operator()(const HeapEntry& a, const HeapEntry& b) const {
-    if (a.key != b.key) return a.key > b.key;
-    if (a.face != b.face) return a.face > b.face;
-    return a.chart > b.chart;
-  }
-};
-
-class MinHeap {
+// Implicit 4-ary min-heap (shallower than a binary heap: fewer cache lines per sift).
+class QuadHeap {
  public:
   void clear() { entries_.clear(); }
   bool empty() const { return entries_.empty(); }
-  void push(HeapEntry e) {
+  void push(const HeapEntry& e) {
+    size_t i = entries_.size();
     entries_.push_back(e);
-    std::push_heap(entries_.begin(), entries_.end(), Later{});
+    while (i > 0) {
+      size_t p = (i - 1) / 4;
+      if (!before(e, entries_[p])) break;
+      entries_[i] = entries_[p];
+      i = p;
+    }
+    entries_[i] = e;
   }
   HeapEntry pop() {
-    std::pop_heap(entries_.begin(), entries_.end(), Later{});
-    HeapEntry e = entries_.back();
+    const HeapEntry top = entries_[0];
+    const HeapEntry last = entries_.back();
     entries_.pop_back();
-    return e;
+    const size_t n = entries_.size();
+    if (n == 0) return top;
+    size_t i = 0;
+    for (;;) {
+      const size_t c = 4 * i + 1;
+      if (c >= n) break;
+      size_t best = c;
+      const size_t end = std::min(c + 4, n);
+      for (size_t j = c + 1; j < end; ++j)
+        if (before(entries_[j], entries_[best])) best = j;
+      if (!before(entries_[best], last)) break;
+      entries_[i] = entries_[best];
+      i = best;
+    }
+    entries_[i] = last;
+    return top;
   }
 
  private:
@@ -54,15 +80,19 @@ class MinHeap {
 
 // Per-face and per-halfedge quantities of the dual graph.
 struct DualGraph {
-  std::vector<uint32_t> neighbour;  // per halfedge: the face across it, kNone on a mesh boundary
+  uint32_t faces = 0;
+  std::vector<uint32_t> neighbour;  // per halfedge: the face across it, the sentinel `faces` on a mesh boundary
   std::vector<double> length;       // per halfedge: |P_F' − P_F| between the centroids of the two faces
   std::vector<Vec3> normal;         // per face: unit normal N_F (zero for a degenerate face)
   std::vector<double> area;         // per face
+  std::vector<uint32_t> vertex_face_offsets;  // vertices+1 offsets into vertex_faces
+  std::vector<uint32_t> vertex_faces;         // the faces around each vertex
 };
 
 DualGraph makeDualGraph(const Mesh& mesh, const Topology& topology) {
   const size_t nf = mesh.faces.size();
   DualGraph g;
+  g.faces = static_cast<uint32_t>(nf);
   g.neighbour.resize(3 * nf);
   g.length.resize(3 * nf);
   g.normal.resize(nf);
@@ -78,45 +108,39 @@ DualGraph makeDualGraph(const Mesh& mesh, const Topology& topology) {
   }
   for (size_t h = 0; h < 3 * nf; ++h) {
     uint32_t t = topology.twin[h];
-    g.neighbour[h] = t == kNone ? kNone : Topology::face(t);
+    g.neighbour[h] = t == kNone ? g.faces : Topology::face(t);
     g.length[h] = t == kNone ? 0.0 : length(centroid[Topology::face(t)] - centroid[h / 3]);
   }
+  g.vertex_face_offsets = topology.vertex_offsets;
+  g.vertex_faces.resize(topology.vertex_halfedges.size());
+  for (size_t i = 0; i < g.vertex_faces.size(); ++i) g.vertex_faces[i] = Topology::face(topology.vertex_halfedges[i]);
   return g;
 }
 
-bool vertexTouchesChart(const Topology& topology, const uint32_t* face_chart, uint32_t vertex, uint32_t chart) {
-  for (uint32_t i = topology.vertex_offsets[vertex]; i < topology.vertex_offsets[vertex + 1]; ++i)
-    if (face_chart[Topology::face(topology.vertex_halfedges[i])] == chart) return true;
-  return false;
-}
 
 // The local disk-preserving rule (see canJoinChart in chartify.h). The chart D is a closed disk and the
 // triangle T meets it only in ∂D ∩ ∂T (an interior vertex of D has all its faces, T included, in D).
 // D ∪ T is a disk iff D ∩ T is one arc of ∂T: one shared edge whose opposite vertex is off D, or two shared
 // edges (the arc a-b-c). Three shared edges make ∂T = ∂D, a closed chart; one edge plus the opposite vertex
 // on D is an annulus or a pinch.
-template <class NeighbourOf>
-bool joinRule(const Mesh& mesh, const Topology& topology, const uint32_t* face_chart, uint32_t face,
-              uint32_t chart, NeighbourOf neighbour_of) {
-  int shared = 0;
-  int shared_k = 0;
-  for (int k = 0; k < 3; ++k) {
-    uint32_t nb = neighbour_of(3 * face + k);
-    if (nb != kNone && face_chart[nb] == chart) {
-      ++shared;
-      shared_k = k;
-    }
-  }
+// across(h): the chart of the face across halfedge h (anything else on a mesh boundary); faces_around(v, fn):
+// calls fn(chart) for the faces around vertex v until fn returns true, and returns whether it did.
+template <class Across, class AnyAround>
+bool joinRule(const Mesh& mesh, uint32_t face, uint32_t chart, Across across, AnyAround any_around) {
+  const bool s0 = across(3 * face) == chart, s1 = across(3 * face + 1) == chart, s2 = across(3 * face + 2) == chart;
+  const int shared = s0 + s1 + s2;
   if (shared == 2) return true;
   if (shared != 1) return false;
-  uint32_t opposite = mesh.faces[face][(shared_k + 2) % 3];
-  return !vertexTouchesChart(topology, face_chart, opposite, chart);
+  const int k = s0 ? 0 : (s1 ? 1 : 2);
+  const uint32_t opposite = mesh.faces[face][(k + 2) % 3];
+  return !any_around(opposite, [chart](uint32_t c) { return c == chart; });
 }
 
 // Buffers of one chartification, reused across rounds.
 struct Work {
-  MinHeap heap;
-  std::vector<uint32_t> face_chart;
+  QuadHeap heap;
+  std::vector<uint32_t> face_chart;  // per face, plus the sentinel entry kOutside
+  std::vector<HeapEntry> pending;    // per face: the first-popping entry queued since its last failure
   std::vector<uint32_t> order;   // faces in the order phase 1 assigned them
   std::vector<uint32_t> failed;  // faces that failed the topology constraint, in order of failure
   std::vector<Vec3> normal_sum;  // per chart: Σ area·N_F
@@ -124,23 +148,32 @@ struct Work {
   std::vector<double> dist;
   std::vector<uint8_t> done;
   std::vector<uint8_t> is_seed;
+  // Phase 2 searches again only the charts whose face set changed since the previous round.
+  std::vector<uint32_t> previous_chart;  // face_chart of the previous round, empty before the first
+  std::vector<uint32_t> previous_seed;   // phase 2's seeds of the previous round
+  std::vector<uint8_t> dirty;
+  std::vector<uint32_t> chart_offsets, chart_faces, cursor;
 };
 
 // §4.1 phase 1, chart growth: all charts grow at once by Dijkstra on the dual graph with edge cost
-// (λ − N_C·N_F')·|P_F' − P_F|, N_C updated as faces join. A face that no chart can take under the topology
+// (λ − N_C·N_F')·|P_F' − P_F|, N_C updated as faces join; a negative cost (λ < 1, or N_C·N_F' rounding above 1)
+// counts as 0, which keeps the search a Dijkstra search. A face that no chart can take under the topology
 // constraint (the first such in failure order), or the smallest face of a component without a seed, becomes
 // a new seed appended to `seeds`, until every face has a chart.
-void growCharts(const Mesh& mesh, const Topology& topology, const DualGraph& g, double lambda,
+void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
                 std::vector<uint32_t>& seeds, Work& w) {
   const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
-  w.face_chart.assign(nf, kUnassigned);
+  w.face_chart.assign(nf + 1, kUnassigned);
+  w.face_chart[nf] = kOutside;
+  const HeapEntry never{std::numeric_limits<double>::infinity(), 0.0, 0, kUnassigned};
+  w.pending.assign(nf, never);
   w.order.clear();
   w.failed.clear();
   w.heap.clear();
   w.normal_sum.assign(seeds.size(), Vec3{});
   w.chart_normal.assign(seeds.size(), Vec3{});
   uint32_t* face_chart = w.face_chart.data();
-  auto join = [&](uint32_t f, uint32_t c, double d) {
+  auto join = [&](uint32_t f, uint32_t c, double d, double path) {
     face_chart[f] = c;
     w.order.push_back(f);
     w.normal_sum[c] += g.normal[f] * g.area[f];
@@ -148,23 +181,35 @@ void growCharts(const Mesh& mesh, const Topology& topology, const DualGraph& g, 
     const Vec3 nc = w.chart_normal[c];
     for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
       uint32_t nb = g.neighbour[h];
-      if (nb == kNone || face_chart[nb] != kUnassigned) continue;
-      w.heap.push({d + (lambda - dot(nc, g.normal[nb])) * g.length[h], nb, c});
+      if (face_chart[nb] != kUnassigned) continue;
+      const HeapEntry e{d + std::max(0.0, lambda - dot(nc, g.normal[nb])) * g.length[h], path + g.length[h], nb, c};
+      // An entry after one already queued for the same chart would pop only to find the face taken, or to
+      // retry a failed join that the chart's next growth beside the face retries anyway.
+      HeapEntry& p = w.pending[nb];
+      if (c == p.chart && !before(e, p)) continue;
+      if (before(e, p)) p = e;
+      w.heap.push(e);
     }
   };
-  auto neighbour_of = [&](uint32_t h) { return g.neighbour[h]; };
-  for (uint32_t c = 0; c < seeds.size(); ++c) join(seeds[c], c, 0.0);
+  auto across = [&](uint32_t h) { return face_chart[g.neighbour[h]]; };
+  auto any_around = [&](uint32_t v, auto&& fn) {
+    for (uint32_t i = g.vertex_face_offsets[v]; i < g.vertex_face_offsets[v + 1]; ++i)
+      if (fn(face_chart[g.vertex_faces[i]])) return true;
+    return false;
+  };
+  for (uint32_t c = 0; c < seeds.size(); ++c) join(seeds[c], c, 0.0, 0.0);
   size_t next_failed = 0;
   uint32_t next_free = 0;
   for (;;) {
     while (!w.heap.empty()) {
       HeapEntry e = w.heap.pop();
       if (face_chart[e.face] != kUnassigned) continue;
-      if (!joinRule(mesh, topology, face_chart, e.face, e.chart, neighbour_of)) {
+      if (!joinRule(mesh, e.face, e.chart, across, any_around)) {
         w.failed.push_back(e.face);
+        w.pending[e.face] = never;
         continue;
       }
-      join(e.face, e.chart, e.key);
+      join(e.face, e.chart, e.key, e.length);
     }
     if (w.order.size() == nf) break;
     while (next_failed < w.failed.size() && face_chart[w.failed[next_failed]] != kUnassigned) ++next_failed;
@@ -178,47 +223,82 @@ void growCharts(const Mesh& mesh, const Topology& topology, const DualGraph& g, 
     seeds.push_back(s);
     w.normal_sum.push_back(Vec3{});
     w.chart_normal.push_back(Vec3{});
-    join(s, static_cast<uint32_t>(seeds.size() - 1), 0.0);
+    join(s, static_cast<uint32_t>(seeds.size() - 1), 0.0, 0.0);
   }
 }
 
+// face_chart has the sentinel entry face_chart[g.faces] = kOutside.
 bool isChartBoundary(const DualGraph& g, const uint32_t* face_chart, uint32_t h) {
-  uint32_t nb = g.neighbour[h];
-  return nb == kNone || face_chart[nb] != face_chart[h / 3];
+  return face_chart[g.neighbour[h]] != face_chart[h / 3];
 }
 
 // §4.1 phase 2, seed computation: Dijkstra with cost |P_F' − P_F| inside each chart from all faces next to
-// the chart's boundary (mesh boundary included); the last face reached becomes the chart's seed. A chart
-// without boundary faces (impossible under the topology constraint) keeps its seed.
+// the chart's boundary (mesh boundary included); the last face reached becomes the chart's seed. Charts are
+// searched one at a time (they do not interact), and a chart whose face set is the previous round's keeps
+// the seed it got then. A chart without boundary faces (impossible under the topology constraint) keeps its
+// seed.
 void computeSeeds(const DualGraph& g, const std::vector<uint32_t>& seeds, Work& w, std::vector<uint32_t>& out) {
-  const uint32_t nf = static_cast<uint32_t>(w.face_chart.size());
+  const uint32_t nf = g.faces;
+  const uint32_t nc = static_cast<uint32_t>(seeds.size());
   const uint32_t* face_chart = w.face_chart.data();
   out = seeds;
-  w.dist.assign(nf, std::numeric_limits<double>::infinity());
-  w.done.assign(nf, 0);
-  w.heap.clear();
-  for (uint32_t f = 0; f < nf; ++f) {
-    if (isChartBoundary(g, face_chart, 3 * f) || isChartBoundary(g, face_chart, 3 * f + 1) ||
-        isChartBoundary(g, face_chart, 3 * f + 2)) {
-      w.dist[f] = 0;
-      w.heap.push({0.0, f, face_chart[f]});
-    }
-  }
-  while (!w.heap.empty()) {
-    HeapEntry e = w.heap.pop();
-    if (w.done[e.face]) continue;
-    w.done[e.face] = 1;
-    out[e.chart] = e.face;
-    for (uint32_t h = 3 * e.face; h < 3 * e.face + 3; ++h) {
-      uint32_t nb = g.neighbour[h];
-      if (nb == kNone || w.done[nb] || face_chart[nb] != e.chart) continue;
-      double d = e.key + g.length[h];
-      if (d < w.dist[nb]) {
-        w.dist[nb] = d;
-        w.heap.push({d, nb, e.chart});
+  if (w.previous_chart.empty()) {
+    w.dirty.assign(nc, 1);
+  } else {
+    w.dirty.assign(nc, 0);
+    for (uint32_t c = static_cast<uint32_t>(w.previous_seed.size()); c < nc; ++c) w.dirty[c] = 1;
+    for (uint32_t f = 0; f < nf; ++f) {
+      if (w.previous_chart[f] != face_chart[f]) {
+        w.dirty[w.previous_chart[f]] = 1;
+        w.dirty[face_chart[f]] = 1;
       }
     }
   }
+  w.chart_offsets.assign(nc + 1, 0);
+  for (uint32_t f = 0; f < nf; ++f) w.chart_offsets[face_chart[f] + 1] += w.dirty[face_chart[f]];
+  for (uint32_t c = 0; c < nc; ++c) w.chart_offsets[c + 1] += w.chart_offsets[c];
+  w.chart_faces.resize(w.chart_offsets[nc]);
+  w.cursor.assign(w.chart_offsets.begin(), w.chart_offsets.end() - 1);
+  for (uint32_t f = 0; f < nf; ++f)
+    if (w.dirty[face_chart[f]]) w.chart_faces[w.cursor[face_chart[f]]++] = f;
+  w.dist.resize(nf);
+  w.done.resize(nf);
+  for (uint32_t c = 0; c < nc; ++c) {
+    if (!w.dirty[c]) {
+      out[c] = w.previous_seed[c];
+      continue;
+    }
+    const uint32_t* faces = w.chart_faces.data() + w.chart_offsets[c];
+    const uint32_t count = w.chart_offsets[c + 1] - w.chart_offsets[c];
+    w.heap.clear();
+    for (uint32_t i = 0; i < count; ++i) {
+      const uint32_t f = faces[i];
+      w.done[f] = 0;
+      w.dist[f] = std::numeric_limits<double>::infinity();
+      if (isChartBoundary(g, face_chart, 3 * f) || isChartBoundary(g, face_chart, 3 * f + 1) ||
+          isChartBoundary(g, face_chart, 3 * f + 2)) {
+        w.dist[f] = 0;
+        w.heap.push({0.0, 0.0, f, c});
+      }
+    }
+    while (!w.heap.empty()) {
+      HeapEntry e = w.heap.pop();
+      if (w.done[e.face]) continue;
+      w.done[e.face] = 1;
+      out[c] = e.face;
+      for (uint32_t h = 3 * e.face; h < 3 * e.face + 3; ++h) {
+        uint32_t nb = g.neighbour[h];
+        if (face_chart[nb] != c || w.done[nb]) continue;
+        double d = e.key + g.length[h];
+        if (d < w.dist[nb]) {
+          w.dist[nb] = d;
+          w.heap.push({d, 0.0, nb, c});
+        }
+      }
+    }
+  }
+  w.previous_seed = out;
+  w.previous_chart.assign(w.face_chart.begin(), w.face_chart.begin() + nf);
 }
 
 uint64_t splitMix64(uint64_t& state) {
@@ -285,7 +365,10 @@ void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph&
   // Cut-nodes: vertices whose cut edges (edges with different sides, mesh boundary as a side) are not two
   // edges between the same pair of sides.
   const size_t nv = mesh.positions.size();
-  auto side = [&](uint32_t h) { return g.neighbour[h] == kNone ? kUnassigned : face_chart[g.neighbour[h]]; };
+  auto side = [&](uint32_t h) {
+    uint32_t c = face_chart[g.neighbour[h]];
+    return c == kOutside ? CutPath::kNoChart : c;
+  };
   auto pairKey = [&](uint32_t h) {
     uint64_t a = face_chart[h / 3], b = side(h);
     return a < b ? (a << 32 | b) : (b << 32 | a);
@@ -352,11 +435,16 @@ void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph&
 bool canJoinChart(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& face_chart,
                   uint32_t face, uint32_t chart) {
   if (face >= mesh.faces.size() || face_chart.size() != mesh.faces.size() || face_chart[face] == chart) return false;
-  auto neighbour_of = [&](uint32_t h) {
+  auto across = [&](uint32_t h) {
     uint32_t t = topology.twin[h];
-    return t == kNone ? kNone : Topology::face(t);
+    return t == kNone ? kOutside : face_chart[Topology::face(t)];
   };
-  return joinRule(mesh, topology, face_chart.data(), face, chart, neighbour_of);
+  auto any_around = [&](uint32_t v, auto&& fn) {
+    for (uint32_t i = topology.vertex_offsets[v]; i < topology.vertex_offsets[v + 1]; ++i)
+      if (fn(face_chart[Topology::face(topology.vertex_halfedges[i])])) return true;
+    return false;
+  };
+  return joinRule(mesh, face, chart, across, any_around);
 }
 
 Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOptions& options, Progress& progress) {
@@ -379,7 +467,7 @@ Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOption
   const double rounds_expected = static_cast<double>(requested) + std::max(1, options.max_iterations);
   for (int round = 0;; ++round) {
     progress.update(std::min(1.0, round / rounds_expected));
-    growCharts(mesh, topology, g, options.lambda, seeds, w);
+    growCharts(mesh, g, options.lambda, seeds, w);
     computeSeeds(g, seeds, w, new_seeds);
     if (bootstrapping && seeds.size() < requested) {
       // §4.1 bootstrapping: the last face phase 1 assigned (and not a seed) becomes a new seed.
@@ -421,9 +509,31 @@ Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOption
     seeds = new_seeds;
   }
   // The partition of the last phase 1, grown from `seeds`.
-  out.face_chart = std::move(w.face_chart);
+  out.face_chart = std::move(w.face_chart);  // with the sentinel entry until described
   describeCharts(mesh, topology, g, seeds, out);
+  out.face_chart.resize(nf);
   progress.update(1.0);
+  return out;
+}
+
+Charts growChartsFromSeeds(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& seeds,
+                           const ChartifyOptions& options) {
+  Charts out;
+  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
+  assert(topology.twin.size() == 3 * size_t{nf});
+  std::vector<uint32_t> grown;
+  std::vector<uint8_t> taken(nf, 0);
+  for (uint32_t s : seeds) {
+    if (s < nf && !taken[s]) grown.push_back(s);
+    if (s < nf) taken[s] = 1;
+  }
+  if (nf == 0) return out;
+  const DualGraph g = makeDualGraph(mesh, topology);
+  Work w;
+  growCharts(mesh, g, options.lambda, grown, w);
+  out.face_chart = std::move(w.face_chart);
+  describeCharts(mesh, topology, g, grown, out);
+  out.face_chart.resize(nf);
   return out;
 }
 

@@ -55,6 +55,11 @@ struct Charts {
 Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOptions& options = {},
                 Progress& progress = nullProgress());
 
+// §4.1 phase 1 alone: the charts grown from the given seed faces (distinct face ids), plus the seeds the
+// topology constraint or seedless components add. Charts::iterations is 0; the rest as chartify's output.
+Charts growChartsFromSeeds(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& seeds,
+                           const ChartifyOptions& options = {});
+
 struct ChartifyMetrics {
   size_t charts = 0;
   int iterations = 0;
