@@ -4,6 +4,7 @@
 #include "zipper.h"
 
 #include <algorithm>
+#include "reconstruct.h"
 #include <map>
 #include <string>
 
@@ -11,6 +12,7 @@ namespace mcgim {
 namespace {
 
 constexpr uint32_t kNone = 0xFFFFFFFFu;
+constexpr int kMaxRepairRounds = 8;
 
 struct UnionFind {
   std::vector<uint32_t> parent;
@@ -132,6 +134,100 @@ void placeCutNodes(const std::vector<Vec3>& node_pos, const std::vector<uint32_t
     occ[(anchor + q) % m].loop_pos = uint32_t((anchor_t + r) % n);
     if (q > 0) r = from[q][r];
   }
+}
+
+
+// Welded vertex of each defined sample: samples with bit-identical positions share one (kNone: undefined).
+std::vector<uint32_t> weldIds(const GeometryImage& im, uint32_t& count) {
+  std::vector<uint32_t> order;
+  for (size_t s = 0; s < im.size(); ++s)
+    if (im.defined(s)) order.push_back(uint32_t(s));
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    return im.position[a] != im.position[b] ? im.position[a] < im.position[b] : a < b;
+  });
+  std::vector<uint32_t> id(im.size(), kNone);
+  count = 0;
+  for (size_t k = 0; k < order.size(); ++k) {
+    if (k > 0 && im.position[order[k]] != im.position[order[k - 1]]) ++count;
+    id[order[k]] = count;
+  }
+  if (!order.empty()) ++count;
+  return id;
+}
+
+// The watertightness test of reconstruct.h on the welded reconstruction, per welded vertex: after dropping
+// degenerate and duplicate triangles, the triangles around it must form one fan, closed unless the vertex
+// lies on the mesh boundary. Returns the welded ids that fail.
+std::vector<uint32_t> badWeldedVertices(const GeometryImage& im, const std::vector<uint32_t>& id, uint32_t count,
+                                        const std::vector<uint8_t>& on_boundary_id) {
+  std::vector<std::array<uint32_t, 4>> faces;  // sorted ids, then the face's position in `oriented`
+  std::vector<Face> oriented;
+  std::array<Face, 2> quad;
+  for (int y = 0; y + 1 < im.height; ++y)
+    for (int x = 0; x + 1 < im.width; ++x) {
+      int n = quadTriangles(im, x, y, quad);
+      for (int k = 0; k < n; ++k) {
+        Face f{id[quad[k][0]], id[quad[k][1]], id[quad[k][2]]};
+        if (f[0] == f[1] || f[1] == f[2] || f[2] == f[0]) continue;
+        Face key = f;
+        std::sort(key.begin(), key.end());
+        faces.push_back({key[0], key[1], key[2], uint32_t(oriented.size())});
+        oriented.push_back(f);
+      }
+    }
+  std::sort(faces.begin(), faces.end());
+  // Link edges (vertex, from, to) of the kept faces.
+  std::vector<std::array<uint32_t, 3>> link;
+  for (size_t k = 0; k < faces.size(); ++k) {
+    if (k > 0 && faces[k][0] == faces[k - 1][0] && faces[k][1] == faces[k - 1][1] && faces[k][2] == faces[k - 1][2])
+      continue;
+    const Face& f = oriented[faces[k][3]];
+    for (int c = 0; c < 3; ++c) link.push_back({f[c], f[(c + 1) % 3], f[(c + 2) % 3]});
+  }
+  std::sort(link.begin(), link.end());
+  std::vector<uint32_t> bad;
+  std::vector<std::pair<uint32_t, uint32_t>> edges;
+  for (size_t k = 0; k < link.size();) {
+    size_t e = k;
+    while (e < link.size() && link[e][0] == link[k][0]) ++e;
+    uint32_t v = link[k][0];
+    edges.clear();
+    for (size_t t = k; t < e; ++t) edges.emplace_back(link[t][1], link[t][2]);
+    k = e;
+    // One fan: every neighbour leaves at most once and enters at most once, and the edges chain into a
+    // single path (open fan) or a single cycle (closed fan).
+    std::sort(edges.begin(), edges.end());
+    bool ok = true;
+    for (size_t t = 1; t < edges.size() && ok; ++t) ok = edges[t].first != edges[t - 1].first;
+    std::vector<uint32_t> tos;
+    for (auto [a, b] : edges) tos.push_back(b);
+    std::sort(tos.begin(), tos.end());
+    for (size_t t = 1; t < tos.size() && ok; ++t) ok = tos[t] != tos[t - 1];
+    if (ok) {
+      uint32_t start = edges[0].first;
+      size_t starts = 0;
+      for (auto [a, b] : edges)
+        if (!std::binary_search(tos.begin(), tos.end(), a)) {
+          start = a;
+          ++starts;
+        }
+      ok = starts <= 1 && (starts == 0 || on_boundary_id[v]);
+      size_t steps = 0;
+      for (uint32_t at = start; ok && steps <= edges.size(); ++steps) {
+        auto it = std::lower_bound(edges.begin(), edges.end(), std::make_pair(at, uint32_t(0)));
+        if (it == edges.end() || it->first != at) break;
+        at = it->second;
+        if (starts == 0 && at == start) {
+          ++steps;
+          break;
+        }
+      }
+      ok = ok && steps == edges.size();
+    }
+    if (!ok) bad.push_back(v);
+  }
+  (void)count;
+  return bad;
 }
 
 }  // namespace
@@ -299,6 +395,74 @@ Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, con
   }
 
   out.image = im;
+  for (size_t s = 0; s < im.size(); ++s) {
+    if (!im.defined(s)) continue;
+    Vec3 q = position[uf.find(uint32_t(s))];
+    out.image.position[s] = Float3{float(q.x), float(q.y), float(q.z)};
+  }
+  std::vector<uint8_t> in_cluster(im.size(), 0);  // on a discrete boundary loop, or absorbed into a cluster
+  for (const auto& loop : loops)
+    for (uint32_t s : loop) in_cluster[s] = 1;
+
+  // Repair (beyond the paper): unification can contract a boundary run around a sample it encloses (a loop
+  // turning around one sample, typically at a cut-node), which leaves that sample's fan pinched. Such a
+  // sample joins the cluster it touches most; rounds repeat until the welded reconstruction passes the
+  // watertightness test, else the image is too coarse.
+  for (int round = 0;; ++round) {
+    uint32_t count = 0;
+    std::vector<uint32_t> id = weldIds(out.image, count);
+    std::vector<uint8_t> boundary_id(count, 0);
+    for (size_t s = 0; s < im.size(); ++s)
+      if (im.defined(s) && out.on_mesh_boundary[s]) boundary_id[id[s]] = 1;
+    std::vector<uint32_t> bad = badWeldedVertices(out.image, id, count, boundary_id);
+    if (bad.empty()) break;
+    std::vector<uint8_t> is_bad(count, 0);
+    for (uint32_t v : bad) is_bad[v] = 1;
+    size_t absorbed = 0;
+    for (size_t s = 0; s < im.size() && round < kMaxRepairRounds; ++s) {
+      if (!im.defined(s) || in_cluster[s]) continue;
+      int x = int(s % size_t(im.width)), y = int(s / size_t(im.width));
+      // Cluster neighbours of an enclosed sample: loop samples of its chart among its 8 neighbours.
+      uint32_t nb[8];
+      int n = 0;
+      bool near_bad = is_bad[id[s]];
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (!(dx || dy) || !im.defined(x + dx, y + dy)) continue;
+          size_t t = im.index(x + dx, y + dy);
+          if (im.chart[t] != im.chart[s]) continue;
+          near_bad = near_bad || is_bad[id[t]];
+          if (in_cluster[t]) nb[n++] = uint32_t(t);
+        }
+      if (!near_bad) continue;
+      uint32_t best = kNone;
+      int best_count = 1;
+      for (int a = 0; a < n; ++a) {
+        int c = 0;
+        for (int b = 0; b < n; ++b) c += id[nb[b]] == id[nb[a]];
+        if (c > best_count || (c == best_count && best != kNone && nb[a] < best)) {
+          best_count = c;
+          best = nb[a];
+        }
+      }
+      if (best == kNone) continue;
+      out.image.position[s] = out.image.position[best];
+      uf.unite(uint32_t(s), best);
+      in_cluster[s] = 1;
+      ++absorbed;
+    }
+    if (absorbed == 0) {
+      uint32_t s0 = 0;
+      while (s0 < im.size() && !(im.defined(s0) && id[s0] == bad[0])) ++s0;
+      return makeError(ErrorCode::Budget, "zipper: chart " + std::to_string(im.chart[s0]) + " cannot be zippered at (" +
+                                              std::to_string(s0 % uint32_t(im.width)) + ", " +
+                                              std::to_string(s0 / uint32_t(im.width)) + "): " +
+                                              std::to_string(bad.size()) +
+                                              " pinched vertices remain; use a larger budget");
+    }
+    out.repaired_samples += absorbed;
+  }
+
   out.cluster.assign(im.size(), kUndefinedChart);
   std::vector<uint32_t> cluster_size(im.size(), 0);
   for (size_t s = 0; s < im.size(); ++s) {
@@ -306,12 +470,13 @@ Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, con
     uint32_t root = uf.find(uint32_t(s));
     out.cluster[s] = root;
     ++cluster_size[root];
+    if (out.on_mesh_boundary[s]) out.on_mesh_boundary[root] = 1;
   }
+  for (size_t s = 0; s < im.size(); ++s)
+    if (im.defined(s)) out.on_mesh_boundary[s] = out.on_mesh_boundary[out.cluster[s]];
   std::vector<Float3> defined_positions;
   for (size_t s = 0; s < im.size(); ++s) {
     if (!im.defined(s)) continue;
-    Vec3 q = position[out.cluster[s]];
-    out.image.position[s] = Float3{float(q.x), float(q.y), float(q.z)};
     if (cluster_size[out.cluster[s]] > 1) ++out.unified_samples;
     defined_positions.push_back(out.image.position[s]);
   }

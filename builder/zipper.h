@@ -17,9 +17,12 @@ struct ZipperedImage {
   std::vector<uint32_t> cluster;
   std::vector<uint8_t> on_mesh_boundary;  // per sample: lies on a mesh boundary (stays there when optimized)
   size_t cut_node_samples = 0, snapped_samples = 0, unified_samples = 0, unique_positions = 0;
+  size_t repaired_samples = 0;  // samples enclosed by a unified run, joined to that cluster (see zipper.cpp)
 };
 
 // ErrorCode::Budget when a discrete chart is too coarse to zipper (the message suggests a larger budget).
+// Zipper checks its own result: in the welded reconstruction (reconstruct.h) every vertex has one fan, open
+// only on the mesh boundary; an image failing that is an error, never returned cracked.
 Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& topology, const Charts& charts,
                              const SampledImage& sampled, const ZipperOptions& options = {},
                              Progress& progress = nullProgress());
