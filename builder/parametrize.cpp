@@ -37,6 +37,14 @@ namespace mcgim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+// Boundary barrier reach ε as a fraction of the chart's mean boundary edge length, and its weight per pair as
+// a multiple of the surface area per boundary edge (the stretch energy is about 2 per unit surface area).
+constexpr double kBarrierReach = 1.0;
+constexpr double kBarrierWeight = 1.0;
+// Exterior angle (radians) below which a boundary vertex's corner barrier acts, keeping uv angle sums < 2π.
+constexpr double kAngleReach = 0.1;
+// An injective LSCM start with L2 stretch below this is taken without trying Tutte.
+constexpr double kGoodStart = 1.05;
 
 // One chart as its own small mesh. Local vertices are fans of chart corners joined across chart-interior
 // edges, so a chart that touches itself at a vertex gets two local copies of that vertex.
@@ -370,10 +378,238 @@ size_t countFlips(const std::vector<Face>& faces, const double* x) {
   return n;
 }
 
+// Boundary barrier (after Smith and Schaefer 2015): for a boundary vertex p closer than ε to a boundary edge
+// (a, b) that neither contains p nor its loop neighbours, w·(ε/d − 1)². It lets the boundary slide along
+// itself instead of stalling the line search at contact. Candidates come from a uniform grid of cell ≥ ε.
+class BoundaryBarrier {
+ public:
+  BoundaryBarrier(const LocalChart& c, double eps, double weight) : eps_(eps), weight_(weight) {
+    prev_.assign(c.vertices.size(), kNone);
+    next_.assign(c.vertices.size(), kNone);
+    for (const auto& loop : c.loops)
+      for (size_t i = 0; i < loop.size(); ++i) {
+        uint32_t a = loop[i], b = loop[(i + 1) % loop.size()];
+        segs_.push_back({a, b});
+        next_[a] = b;
+        prev_[b] = a;
+        verts_.push_back(a);
+      }
+  }
+
+  // fn(p, a, b, d, grad[6] of d with respect to (p, a, b)) for every active pair.
+  template <class Fn>
+  void forPairs(const double* x, Fn&& fn) const {
+    if (segs_.size() < 4 || !(eps_ > 0)) return;
+    double lox = std::numeric_limits<double>::infinity(), loy = lox, hix = -lox, hiy = -lox;
+    for (uint32_t v : verts_) {
+      lox = std::min(lox, x[2 * v]);
+      hix = std::max(hix, x[2 * v]);
+      loy = std::min(loy, x[2 * v + 1]);
+      hiy = std::max(hiy, x[2 * v + 1]);
+    }
+    const double cell = std::max({eps_, (hix - lox) / 256, (hiy - loy) / 256});
+    const int gx = static_cast<int>((hix - lox) / cell) + 1, gy = static_cast<int>((hiy - loy) / cell) + 1;
+    auto cx = [&](double v) { return std::clamp(static_cast<int>((v - lox) / cell), 0, gx - 1); };
+    auto cy = [&](double v) { return std::clamp(static_cast<int>((v - loy) / cell), 0, gy - 1); };
+    std::vector<uint32_t> count(static_cast<size_t>(gx) * gy + 1, 0);
+    auto each_cell = [&](uint32_t i, auto&& visit) {
+      uint32_t a = segs_[i][0], b = segs_[i][1];
+      int x0 = cx(std::min(x[2 * a], x[2 * b])), x1 = cx(std::max(x[2 * a], x[2 * b]));
+      int y0 = cy(std::min(x[2 * a + 1], x[2 * b + 1])), y1 = cy(std::max(x[2 * a + 1], x[2 * b + 1]));
+      for (int y = y0; y <= y1; ++y)
+        for (int xx = x0; xx <= x1; ++xx) visit(static_cast<size_t>(y) * gx + xx);
+    };
+    for (uint32_t i = 0; i < segs_.size(); ++i) each_cell(i, [&](size_t k) { ++count[k + 1]; });
+    for (size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
+    std::vector<uint32_t> items(count.back()), fill(count.begin(), count.end() - 1);
+    for (uint32_t i = 0; i < segs_.size(); ++i) each_cell(i, [&](size_t k) { items[fill[k]++] = i; });
+    std::vector<uint32_t> seen(segs_.size(), kNone);
+    for (uint32_t p : verts_) {
+      double px = x[2 * p], py = x[2 * p + 1];
+      int x0 = cx(px - eps_), x1 = cx(px + eps_), y0 = cy(py - eps_), y1 = cy(py + eps_);
+      for (int y = y0; y <= y1; ++y)
+        for (int xx = x0; xx <= x1; ++xx) {
+          size_t k = static_cast<size_t>(y) * gx + xx;
+          for (uint32_t j = count[k]; j < count[k + 1]; ++j) {
+            uint32_t si = items[j];
+            if (seen[si] == p) continue;
+            seen[si] = p;
+            uint32_t a = segs_[si][0], b = segs_[si][1];
+            if (a == p || b == p || a == prev_[p] || b == next_[p] || a == next_[p] || b == prev_[p]) continue;
+            double ex = x[2 * b] - x[2 * a], ey = x[2 * b + 1] - x[2 * a + 1];
+            double rx = px - x[2 * a], ry = py - x[2 * a + 1];
+            double len2 = ex * ex + ey * ey;
+            double t = len2 > 0 ? (rx * ex + ry * ey) / len2 : 0;
+            double grad[6] = {};
+            double d;
+            if (t <= 0 || t >= 1) {
+              uint32_t q = t <= 0 ? a : b;
+              double qx = px - x[2 * q], qy = py - x[2 * q + 1];
+              d = std::hypot(qx, qy);
+              if (!(d < eps_) || !(d > 0)) continue;
+              int o = q == a ? 2 : 4;
+              grad[0] = qx / d, grad[1] = qy / d, grad[o] = -qx / d, grad[o + 1] = -qy / d;
+            } else {
+              double len = std::sqrt(len2), cr = ex * ry - ey * rx, sg = cr >= 0 ? 1 : -1;
+              d = sg * cr / len;
+              if (!(d < eps_) || !(d > 0)) continue;
+              // ∂cr/∂p = (−ey, ex), ∂cr/∂b = (ry, −rx), ∂cr/∂a = −(∂p + ∂b); ∂len/∂b = e/len = −∂len/∂a.
+              double cpx = -ey, cpy = ex, cbx = ry, cby = -rx;
+              double cax = -(cpx + cbx), cay = -(cpy + cby);
+              double k1 = sg / len, k2 = sg * cr / (len2 * len);
+              grad[0] = k1 * cpx, grad[1] = k1 * cpy;
+              grad[2] = k1 * cax + k2 * ex, grad[3] = k1 * cay + k2 * ey;
+              grad[4] = k1 * cbx - k2 * ex, grad[5] = k1 * cby - k2 * ey;
+            }
+            fn(p, a, b, d, grad);
+          }
+        }
+    }
+  }
+
+  // fn(p, exterior angle, grad[6] of it with respect to (p, prev, next)) for boundary vertices whose exterior
+  // angle 2π − Σ uv angles is below kAngleReach (valid while the vertex's angle sum is below 2π).
+  template <class Fn>
+  void forCorners(const double* x, Fn&& fn) const {
+    for (uint32_t p : verts_) {
+      uint32_t q = prev_[p], n = next_[p];
+      if (q == kNone || n == kNone || q == n) continue;
+      double ux = x[2 * q] - x[2 * p], uy = x[2 * q + 1] - x[2 * p + 1];
+      double wx = x[2 * n] - x[2 * p], wy = x[2 * n + 1] - x[2 * p + 1];
+      double ext = std::atan2(ux * wy - uy * wx, ux * wx + uy * wy);
+      if (ext < 0) ext += 2 * kPi;
+      if (!(ext < kAngleReach) || !(ext > 0)) continue;
+      double u2 = ux * ux + uy * uy, w2 = wx * wx + wy * wy;
+      double grad[6];
+      grad[4] = -wy / w2, grad[5] = wx / w2;
+      grad[2] = uy / u2, grad[3] = -ux / u2;
+      grad[0] = -(grad[2] + grad[4]), grad[1] = -(grad[3] + grad[5]);
+      fn(p, q, n, ext, grad);
+    }
+  }
+
+  // Continuous collision check along x + t·dx, t in [0, t_limit]: the first t at which a boundary vertex meets
+  // a boundary edge not containing it, or two consecutive boundary edges fold onto each other (both are the
+  // zeros of a quadratic cross product). Returns t_limit when nothing meets.
+  double contactStep(const double* x, const double* dx, double t_limit) const {
+    double t_hit = t_limit;
+    auto first_root = [&](double qa, double qb, double qc, auto&& valid) {
+      double roots[2];
+      int count = 0;
+      if (std::abs(qa) <= 1e-14 * (std::abs(qb) + std::abs(qc))) {
+        if (qb != 0) roots[count++] = -qc / qb;
+      } else {
+        double disc = qb * qb - 4 * qa * qc;
+        if (disc < 0) return;
+        double sq = std::sqrt(disc), q = -0.5 * (qb + (qb >= 0 ? sq : -sq));
+        roots[count++] = q / qa;
+        if (q != 0) roots[count++] = qc / q;
+      }
+      if (count == 2 && roots[1] < roots[0]) std::swap(roots[0], roots[1]);
+      for (int i = 0; i < count; ++i)
+        if (roots[i] >= 0 && roots[i] < t_hit && valid(roots[i])) {
+          t_hit = roots[i];
+          return;
+        }
+    };
+    auto pos = [&](uint32_t v, double t) { return Vec2{x[2 * v] + t * dx[2 * v], x[2 * v + 1] + t * dx[2 * v + 1]}; };
+    auto vel = [&](uint32_t v) { return Vec2{dx[2 * v], dx[2 * v + 1]}; };
+    // Folds of consecutive edges: cross(u(t), w(t)) = 0 with u, w pointing the same way.
+    for (uint32_t p : verts_) {
+      uint32_t q = prev_[p], n = next_[p];
+      if (q == kNone || n == kNone || q == n) continue;
+      Vec2 u0 = pos(q, 0) - pos(p, 0), w0 = pos(n, 0) - pos(p, 0), du = vel(q) - vel(p), dw = vel(n) - vel(p);
+      first_root(cross(du, dw), cross(u0, dw) + cross(du, w0), cross(u0, w0), [&](double t) {
+        return dot(u0 + du * t, w0 + dw * t) > 0;
+      });
+    }
+    // Vertex against edge, candidates from a grid over the swept boxes of the edges.
+    if (segs_.size() < 4) return t_hit;
+    const double t1 = t_limit;
+    double lox = std::numeric_limits<double>::infinity(), loy = lox, hix = -lox, hiy = -lox;
+    for (uint32_t v : verts_) {
+      Vec2 a = pos(v, 0), b = pos(v, t1);
+      lox = std::min({lox, a.x, b.x});
+      hix = std::max({hix, a.x, b.x});
+      loy = std::min({loy, a.y, b.y});
+      hiy = std::max({hiy, a.y, b.y});
+    }
+    const int g = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(segs_.size()))));
+    const double wx = std::max(hix - lox, 1e-300), wy = std::max(hiy - loy, 1e-300);
+    auto cx = [&](double v) { return std::clamp(static_cast<int>((v - lox) / wx * g), 0, g - 1); };
+    auto cy = [&](double v) { return std::clamp(static_cast<int>((v - loy) / wy * g), 0, g - 1); };
+    std::vector<std::vector<uint32_t>> grid(static_cast<size_t>(g) * g);
+    for (uint32_t i = 0; i < segs_.size(); ++i) {
+      Vec2 pts[4] = {pos(segs_[i][0], 0), pos(segs_[i][0], t1), pos(segs_[i][1], 0), pos(segs_[i][1], t1)};
+      double x0 = pts[0].x, x1 = pts[0].x, y0 = pts[0].y, y1 = pts[0].y;
+      for (const Vec2& pt : pts) x0 = std::min(x0, pt.x), x1 = std::max(x1, pt.x), y0 = std::min(y0, pt.y), y1 = std::max(y1, pt.y);
+      for (int yy = cy(y0); yy <= cy(y1); ++yy)
+        for (int xx = cx(x0); xx <= cx(x1); ++xx) grid[static_cast<size_t>(yy) * g + xx].push_back(i);
+    }
+    std::vector<uint32_t> seen(segs_.size(), kNone);
+    for (uint32_t p : verts_) {
+      Vec2 p0 = pos(p, 0), p1 = pos(p, t1);
+      for (int yy = cy(std::min(p0.y, p1.y)); yy <= cy(std::max(p0.y, p1.y)); ++yy)
+        for (int xx = cx(std::min(p0.x, p1.x)); xx <= cx(std::max(p0.x, p1.x)); ++xx)
+          for (uint32_t si : grid[static_cast<size_t>(yy) * g + xx]) {
+            if (seen[si] == p) continue;
+            seen[si] = p;
+            uint32_t a = segs_[si][0], b = segs_[si][1];
+            if (a == p || b == p) continue;
+            Vec2 e0 = pos(b, 0) - pos(a, 0), r0 = p0 - pos(a, 0), de = vel(b) - vel(a), dr = vel(p) - vel(a);
+            first_root(cross(de, dr), cross(e0, dr) + cross(de, r0), cross(e0, r0), [&](double t) {
+              Vec2 e = e0 + de * t, r = r0 + dr * t;
+              double l2 = dot(e, e), sp = dot(r, e);
+              return l2 > 0 && sp >= 0 && sp <= l2;
+            });
+          }
+    }
+    return t_hit;
+  }
+
+  double energy(const double* x) const {
+    double e = 0;
+    forCorners(x, [&](uint32_t, uint32_t, uint32_t, double a, const double*) {
+      double r = kAngleReach / a - 1;
+      e += weight_ * r * r;
+    });
+    forPairs(x, [&](uint32_t, uint32_t, uint32_t, double d, const double*) {
+      double r = eps_ / d - 1;
+      e += weight_ * r * r;
+    });
+    return e;
+  }
+
+  // Adds the gradient; hands each term's Gauss-Newton Hessian E''·∇d∇dᵀ to add_term(vertices[3], ∇d[6], E'').
+  template <class AddTerm>
+  void addDerivatives(const double* x, Eigen::VectorXd& grad, AddTerm&& add_term) const {
+    auto add = [&](double reach, uint32_t p, uint32_t a, uint32_t b, double d, const double* g) {
+      double r = reach / d - 1;
+      double de = -2 * weight_ * r * reach / (d * d);
+      double dde = 2 * weight_ * (reach * reach / (d * d * d * d) + 2 * r * reach / (d * d * d));
+      const uint32_t vs[3] = {p, a, b};
+      for (int k = 0; k < 3; ++k) {
+        grad[2 * vs[k]] += de * g[2 * k];
+        grad[2 * vs[k] + 1] += de * g[2 * k + 1];
+      }
+      add_term(vs, g, dde);
+    };
+    forPairs(x, [&](uint32_t p, uint32_t a, uint32_t b, double d, const double* g) { add(eps_, p, a, b, d, g); });
+    forCorners(x, [&](uint32_t p, uint32_t a, uint32_t b, double d, const double* g) { add(kAngleReach, p, a, b, d, g); });
+  }
+
+ private:
+  static constexpr uint32_t kNone = 0xFFFFFFFFu;
+  double eps_, weight_;
+  std::vector<std::array<uint32_t, 2>> segs_;
+  std::vector<uint32_t> verts_, prev_, next_;
+};
+
 // The projected Newton solver of one chart; the sparsity pattern and its symbolic factorization are reused.
 class NewtonSolver {
  public:
-  NewtonSolver(const LocalChart& c, const std::vector<Frame>& frames) : c_(c), frames_(frames) {
+  NewtonSolver(const LocalChart& c, const std::vector<Frame>& frames, const BoundaryBarrier& barrier)
+      : c_(c), frames_(frames), barrier_(barrier) {
     const size_t n = 2 * c.vertices.size();
     std::vector<Eigen::Triplet<double>> trip;
     trip.reserve(c.faces.size() * 21 + n);
@@ -403,6 +639,8 @@ class NewtonSolver {
     }
     diag_.resize(n);
     for (size_t i = 0; i < n; ++i) diag_[i] = slot(static_cast<int>(i), static_cast<int>(i));
+    uv_slot_.resize(c.vertices.size());
+    for (size_t v = 0; v < c.vertices.size(); ++v) uv_slot_[v] = slot(static_cast<int>(2 * v + 1), static_cast<int>(2 * v));
     llt_.analyzePattern(h_);
   }
 
@@ -480,15 +718,38 @@ class NewtonSolver {
       }
       for (int s = 0; s < 21; ++s) hv[slots_[t][s]] += local[s];
     }
+    extra_.clear();
+    barrier_.addDerivatives(x, grad, [&](const uint32_t* vs, const double* g, double dde) {
+      for (int p = 0; p < 6; ++p)
+        for (int q = 0; q < 6; ++q) {
+          int row = static_cast<int>(2 * vs[p / 2] + p % 2), col = static_cast<int>(2 * vs[q / 2] + q % 2);
+          if (row >= col) extra_.emplace_back(row, col, dde * g[p] * g[q]);
+        }
+    });
     for (size_t i = 0; i < n; ++i) trace += hv[diag_[i]];
     // Regularization: the energy is invariant to translation (and nearly to rotation near the optimum).
     double reg = 1e-9 * trace / static_cast<double>(std::max<size_t>(1, n));
+    // Barrier terms couple vertices the mesh does not: then the pattern changes and is analysed again.
+    Eigen::SparseMatrix<double> extra;
+    if (!extra_.empty()) {
+      extra.resize(h_.rows(), h_.cols());
+      extra.setFromTriplets(extra_.begin(), extra_.end());
+    }
     for (int attempt = 0; attempt < 6; ++attempt) {
       for (size_t i = 0; i < n; ++i) hv[diag_[i]] += reg;
-      llt_.factorize(h_);
-      if (llt_.info() == Eigen::Success) {
-        dx = llt_.solve(-grad);
-        if (dx.allFinite()) return true;
+      if (extra_.empty()) {
+        llt_.factorize(h_);
+        if (llt_.info() == Eigen::Success) {
+          dx = llt_.solve(-grad);
+          if (dx.allFinite()) return true;
+        }
+      } else {
+        Eigen::SparseMatrix<double> full = h_ + extra;
+        contact_llt_.compute(full);
+        if (contact_llt_.info() == Eigen::Success) {
+          dx = contact_llt_.solve(-grad);
+          if (dx.allFinite()) return true;
+        }
       }
       reg *= 100;
     }
@@ -498,10 +759,13 @@ class NewtonSolver {
  private:
   const LocalChart& c_;
   const std::vector<Frame>& frames_;
+  const BoundaryBarrier& barrier_;
   Eigen::SparseMatrix<double> h_;
+  std::vector<int> uv_slot_;
   std::vector<std::array<int, 21>> slots_;
   std::vector<int> diag_;
-  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt_;
+  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt_, contact_llt_;
+  std::vector<Eigen::Triplet<double>> extra_;
 };
 
 // Free-boundary LSCM: Σ A ((J00 − J11)² + (J01 + J10)²) with two far-apart boundary vertices pinned.
@@ -566,7 +830,35 @@ bool lscmStart(const LocalChart& c, const std::vector<Frame>& frames, std::vecto
 
 // Tutte embedding, outer loop on a circle by arc length (circumference = its surface length); other
 // vertices (inner loops included) at the weighted mean of their neighbours.
-bool tutteStart(const LocalChart& c, bool mean_value, std::vector<double>& x) {
+// The boundary shape of a Tutte start: an ellipse with semi-axes ra (along `angle`) and rb.
+struct Ellipse {
+  double ra = 1, rb = 1, angle = 0;
+};
+
+// Principal axes of a set of uv points (the LSCM map): elongated charts get an elongated convex boundary.
+Ellipse fitEllipse(const std::vector<double>& x) {
+  const size_t n = x.size() / 2;
+  double mx = 0, my = 0;
+  for (size_t i = 0; i < n; ++i) mx += x[2 * i], my += x[2 * i + 1];
+  mx /= std::max<size_t>(1, n);
+  my /= std::max<size_t>(1, n);
+  double sxx = 0, sxy = 0, syy = 0;
+  for (size_t i = 0; i < n; ++i) {
+    double dx = x[2 * i] - mx, dy = x[2 * i + 1] - my;
+    sxx += dx * dx, sxy += dx * dy, syy += dy * dy;
+  }
+  double mean = (sxx + syy) / 2, rad = std::hypot((sxx - syy) / 2, sxy);
+  double l1 = mean + rad, l2 = std::max(mean - rad, 1e-6 * l1);
+  Ellipse e;
+  e.angle = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  e.ra = std::sqrt(l1 / l2);
+  e.rb = 1;
+  // Aspect ratios beyond this make Tutte's triangles as thin as the circle's would be in the other direction.
+  e.ra = std::min(e.ra, 20.0);
+  return e;
+}
+
+bool tutteStart(const LocalChart& c, bool mean_value, const Ellipse& shape, std::vector<double>& x) {
   const size_t nv = c.vertices.size();
   const auto& loop = c.loops[c.outer_loop];
   if (loop.size() < 3) return false;
@@ -576,11 +868,22 @@ bool tutteStart(const LocalChart& c, bool mean_value, std::vector<double>& x) {
   for (size_t i = 0; i < loop.size(); ++i)
     cum[i + 1] = cum[i] + length(c.positions[loop[(i + 1) % loop.size()]] - c.positions[loop[i]]);
   if (!(cum.back() > 0)) return false;
-  const double radius = cum.back() / (2 * kPi);
+  // Arc length on the ellipse, sampled.
+  constexpr int kSamples = 1024;
+  std::vector<double> arc(kSamples + 1, 0);
+  auto ellipse_point = [&](double th) { return Vec2{shape.ra * std::cos(th), shape.rb * std::sin(th)}; };
+  for (int k = 0; k < kSamples; ++k) {
+    Vec2 d = ellipse_point(2 * kPi * (k + 1) / kSamples) - ellipse_point(2 * kPi * k / kSamples);
+    arc[k + 1] = arc[k] + std::sqrt(dot(d, d));
+  }
+  const double scale = cum.back() / arc.back(), ca = std::cos(shape.angle), sa = std::sin(shape.angle);
   for (size_t i = 0; i < loop.size(); ++i) {
-    double ang = 2 * kPi * cum[i] / cum.back();
-    x[2 * loop[i]] = radius * std::cos(ang);
-    x[2 * loop[i] + 1] = radius * std::sin(ang);
+    double target = arc.back() * cum[i] / cum.back();
+    size_t k = std::min<size_t>(kSamples - 1, std::upper_bound(arc.begin(), arc.end(), target) - arc.begin() - 1);
+    double frac = arc[k + 1] > arc[k] ? (target - arc[k]) / (arc[k + 1] - arc[k]) : 0;
+    Vec2 p = ellipse_point(2 * kPi * (k + frac) / kSamples) * scale;
+    x[2 * loop[i]] = ca * p.x - sa * p.y;
+    x[2 * loop[i] + 1] = sa * p.x + ca * p.y;
     fixed[loop[i]] = 1;
   }
   std::vector<Eigen::Triplet<double>> trip;
@@ -653,12 +956,31 @@ ChartParam parametrizeChart(const Mesh& mesh, const Chart& chart, const Parametr
   std::vector<double> x;
   bool have_start = false;
   if (!c.loops.empty()) {
-    if (options.lscm_start && lscmStart(c, frames, x) && injective(c, x)) {
+    // Candidates: LSCM when injective; else (or when LSCM is far from isometric) Tutte on an ellipse with
+    // LSCM's principal axes; Tutte on a circle, uniform weights last. The one of least stretch starts.
+    double best = std::numeric_limits<double>::infinity();
+    std::vector<double> lscm, candidate;
+    bool have_lscm = options.lscm_start && lscmStart(c, frames, lscm);
+    if (have_lscm && injective(c, lscm)) {
+      best = measureStretch(c.positions, toVec2(lscm), c.faces).l2;
+      x = lscm;
       have_start = true;
       out.started_from_lscm = true;
     }
-    if (!have_start && tutteStart(c, true, x) && countFlips(c.faces, x.data()) == 0) have_start = true;
-    if (!have_start && tutteStart(c, false, x) && countFlips(c.faces, x.data()) == 0) have_start = true;
+    if (!(best < kGoodStart)) {
+      Ellipse shape = have_lscm ? fitEllipse(lscm) : Ellipse{};
+      if (tutteStart(c, true, shape, candidate) && countFlips(c.faces, candidate.data()) == 0) {
+        double l2 = measureStretch(c.positions, toVec2(candidate), c.faces).l2;
+        if (l2 < best) {
+          best = l2;
+          x = candidate;
+          have_start = true;
+          out.started_from_lscm = false;
+        }
+      }
+    }
+    if (!have_start && tutteStart(c, true, Ellipse{}, x) && countFlips(c.faces, x.data()) == 0) have_start = true;
+    if (!have_start && tutteStart(c, false, Ellipse{}, x) && countFlips(c.faces, x.data()) == 0) have_start = true;
   }
   if (!have_start) {
     // No disk boundary or no embedding: keep whatever the last attempt gave; the flips are reported.
@@ -671,20 +993,44 @@ ChartParam parametrizeChart(const Mesh& mesh, const Chart& chart, const Parametr
   const std::vector<double> start = x;
   out.start_l2_stretch = measureStretch(c.positions, toVec2(start), c.faces).l2;
 
-  NewtonSolver solver(c, frames);
+  // Start at the optimal scale's order of magnitude (uv area = surface area) so ε is in surface units.
+  {
+    double uv_area = 0;
+    for (const Face& f : c.faces) uv_area += 0.5 * uvCross(f, x.data());
+    if (uv_area > 0 && out.surface_area > 0)
+      for (double& v : x) v *= std::sqrt(out.surface_area / uv_area);
+  }
+  double boundary_length = 0;
+  size_t boundary_edges = 0;
+  for (const auto& loop : c.loops)
+    for (size_t i = 0; i < loop.size(); ++i, ++boundary_edges)
+      boundary_length += length(c.positions[loop[(i + 1) % loop.size()]] - c.positions[loop[i]]);
+  const double eps = kBarrierReach * boundary_length / static_cast<double>(std::max<size_t>(1, boundary_edges));
+  const BoundaryBarrier barrier(c, eps, kBarrierWeight * out.surface_area / static_cast<double>(std::max<size_t>(1, boundary_edges)));
+  auto total_energy = [&](const double* y) {
+    double e = energy(c, frames, y);
+    return std::isfinite(e) ? e + barrier.energy(y) : e;
+  };
+  NewtonSolver solver(c, frames, barrier);
   Eigen::VectorXd grad, dx;
-  double f = energy(c, frames, x.data());
+  double f = total_energy(x.data());
   std::vector<double> trial(x.size());
   for (int it = 0; it < options.max_iterations && std::isfinite(f); ++it) {
     if (!solver.direction(x.data(), grad, dx)) break;
     double slope = grad.dot(dx);
     if (!(slope < 0) || -slope < options.tolerance * 1e-3 * f) break;
-    double t = std::min(1.0, 0.8 * maxStep(c, x.data(), dx.data()));
+    double t_flip = maxStep(c, x.data(), dx.data());
+    double t = std::min(1.0, 0.8 * t_flip);
+    double t_contact = barrier.contactStep(x.data(), dx.data(), t / 0.8);
+    if (t_contact < t / 0.8) {
+      t = 0.8 * t_contact;
+      out.capped = true;
+    }
     bool accepted = false;
     double f_new = f;
     while (t > 1e-12) {
       for (size_t i = 0; i < x.size(); ++i) trial[i] = x[i] + t * dx[i];
-      f_new = energy(c, frames, trial.data());
+      f_new = total_energy(trial.data());
       if (f_new <= f + 1e-4 * t * slope) {
         if (boundaryCrossings(c.loops, trial.data()) == 0 &&
             angleViolations(c.faces, c.on_boundary, trial.data(), false) == 0) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -272,6 +273,67 @@ TEST(Parametrize, AtlasObjHasOneUvPerChartCorner) {
   EXPECT_TRUE(in_unit);
   EXPECT_FALSE(writeAtlasObj(m, singleChart(m), a, "/nonexistent-dir/x.obj").ok());
 }
+
+}  // namespace
+}  // namespace mcgim
+
+namespace mcgim {
+namespace {
+
+struct AssetRun {
+  Mesh mesh;
+  Charts charts;
+  Atlas atlas;
+};
+
+AssetRun runAsset(const std::string& file, int chart_count) {
+  AssetRun r;
+  Result<Mesh> mesh = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/" + file);
+  EXPECT_TRUE(mesh.ok()) << (mesh.ok() ? "" : mesh.error().message);
+  if (!mesh) return r;
+  r.mesh = std::move(mesh.value());
+  Topology topology = buildTopology(r.mesh);
+  ChartifyOptions co;
+  co.charts = chart_count;
+  r.charts = chartify(r.mesh, topology, co);
+  r.atlas = parametrize(r.mesh, r.charts);
+  return r;
+}
+
+std::string describe(const AssetRun& r) {
+  std::ostringstream s;
+  s << r.mesh.source << ": efficiency " << r.atlas.stretch_efficiency << ", repairs " << r.atlas.repairs << "\n";
+  for (size_t i = 0; i < r.atlas.charts.size(); ++i) {
+    const ChartParam& cp = r.atlas.charts[i];
+    s << "  chart " << i << ": faces " << cp.faces.size() << " compact " << r.charts.charts[i].compactness
+      << " planar " << r.charts.charts[i].planarity << " L2 " << cp.l2_stretch << " (start "
+      << cp.start_l2_stretch << (cp.started_from_lscm ? " lscm" : " tutte") << ") steps " << cp.iterations
+      << (cp.capped ? " capped" : "") << (cp.fell_back ? " fell-back" : "") << "\n";
+  }
+  return s.str();
+}
+
+// The paper's Table 1: the horse with 25 charts has L2 stretch efficiency 99.2%.
+TEST(ParametrizeAssets, HorseAt25ChartsReachesPaperEfficiency) {
+  AssetRun r = runAsset("horse.ply", 25);
+  EXPECT_GE(r.atlas.stretch_efficiency, 0.992) << describe(r);
+  expectInjective(r.atlas, r.mesh);
+  std::cout << "horse 25 charts: efficiency " << r.atlas.stretch_efficiency << ", repairs " << r.atlas.repairs << "\n";
+}
+
+class EveryAsset : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EveryAsset, At25ChartsIsInjectiveAndAbove95Percent) {
+  AssetRun r = runAsset(GetParam(), 25);
+  EXPECT_GE(r.atlas.stretch_efficiency, 0.95) << describe(r);
+  expectInjective(r.atlas, r.mesh);
+  std::cout << GetParam() << " 25 charts: efficiency " << r.atlas.stretch_efficiency << ", repairs "
+            << r.atlas.repairs << "\n";
+}
+
+INSTANTIATE_TEST_SUITE_P(Assets, EveryAsset,
+                         ::testing::Values("cow.ply", "fandisk.obj", "rocker-arm.off", "spot.obj", "stanford-bunny.obj",
+                                           "teapot.obj", "woody.obj"));
 
 }  // namespace
 }  // namespace mcgim
