@@ -24,7 +24,8 @@ void loadAsset(benchmark::State& state, const char* name) {
     benchmark::DoNotOptimize(m->positions.data());
   }
   state.counters["faces"] = double(faces);
-  state.counters["faces/s"] = benchmark::Counter(double(faces) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["faces/s"] =
+      benchmark::Counter(double(faces) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void parseHorse(benchmark::State& state) {

@@ -47,10 +47,22 @@ Mat4 localTransform(const tinygltf::Node& node) {
     for (int i = 0; i < 3; ++i) t[12 + i] = node.translation[size_t(i)];
   if (node.rotation.size() == 4) {
     double x = node.rotation[0], y = node.rotation[1], z = node.rotation[2], w = node.rotation[3];
-    r = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w),     2 * (x * z - y * w),     0,
-         2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),     0,
-         2 * (x * z + y * w),     2 * (y * z - x * w),     1 - 2 * (x * x + y * y), 0,
-         0,                       0,                       0,                       1};
+    r = {1 - 2 * (y * y + z * z),
+         2 * (x * y + z * w),
+         2 * (x * z - y * w),
+         0,
+         2 * (x * y - z * w),
+         1 - 2 * (x * x + z * z),
+         2 * (y * z + x * w),
+         0,
+         2 * (x * z + y * w),
+         2 * (y * z - x * w),
+         1 - 2 * (x * x + y * y),
+         0,
+         0,
+         0,
+         0,
+         1};
   }
   if (node.scale.size() == 3)
     for (int i = 0; i < 3; ++i) s[size_t(i * 5)] = node.scale[size_t(i)];
@@ -63,8 +75,7 @@ Vec3 apply(const Mat4& m, Vec3 p) {
 }
 
 double det3(const Mat4& m) {
-  return m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) +
-         m[8] * (m[1] * m[6] - m[5] * m[2]);
+  return m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) + m[8] * (m[1] * m[6] - m[5] * m[2]);
 }
 
 class Reader {
@@ -110,7 +121,8 @@ class Reader {
     std::vector<double> out(size_t(a.count) * size_t(components));
     for (size_t i = 0; i < a.count; ++i) {
       const unsigned char* p = buffer.data() + start + stride * i;
-      for (int c = 0; c < components; ++c) out[i * size_t(components) + size_t(c)] = component(p + c * component_size, a);
+      for (int c = 0; c < components; ++c)
+        out[i * size_t(components) + size_t(c)] = component(p + c * component_size, a);
     }
     return out;
   }
@@ -122,19 +134,24 @@ class Reader {
       return v;
     };
     switch (a.componentType) {
-      case TINYGLTF_COMPONENT_TYPE_FLOAT: return double(load(float{}));
+      case TINYGLTF_COMPONENT_TYPE_FLOAT:
+        return double(load(float{}));
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
         double v = double(load(uint8_t{}));
         return a.normalized ? v / 255.0 : v;
       }
-      case TINYGLTF_COMPONENT_TYPE_BYTE: return std::max(double(load(int8_t{})) / 127.0, -1.0);
+      case TINYGLTF_COMPONENT_TYPE_BYTE:
+        return std::max(double(load(int8_t{})) / 127.0, -1.0);
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
         double v = double(load(uint16_t{}));
         return a.normalized ? v / 65535.0 : v;
       }
-      case TINYGLTF_COMPONENT_TYPE_SHORT: return std::max(double(load(int16_t{})) / 32767.0, -1.0);
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return double(load(uint32_t{}));
-      default: return std::numeric_limits<double>::quiet_NaN();
+      case TINYGLTF_COMPONENT_TYPE_SHORT:
+        return std::max(double(load(int16_t{})) / 32767.0, -1.0);
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+        return double(load(uint32_t{}));
+      default:
+        return std::numeric_limits<double>::quiet_NaN();
     }
   }
 
@@ -232,7 +249,8 @@ Result<Mesh> readGltf(const std::string& path, LoadReport& report) {
         if (!read_indices) return read_indices.error();
         index.reserve(read_indices->size());
         for (double i : *read_indices) {
-          if (i >= double(nv)) return bad("index " + std::to_string(uint64_t(i)) + " out of range (" + std::to_string(nv) + " vertices)");
+          if (i >= double(nv))
+            return bad("index " + std::to_string(uint64_t(i)) + " out of range (" + std::to_string(nv) + " vertices)");
           index.push_back(uint32_t(i));
         }
       } else {
@@ -245,7 +263,8 @@ Result<Mesh> readGltf(const std::string& path, LoadReport& report) {
         for (size_t i = 0; i + 2 < index.size(); i += 3) tris.push_back({index[i], index[i + 1], index[i + 2]});
       } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
         for (size_t i = 2; i < index.size(); ++i)
-          tris.push_back(i % 2 ? std::array{index[i - 1], index[i - 2], index[i]} : std::array{index[i - 2], index[i - 1], index[i]});
+          tris.push_back(i % 2 ? std::array{index[i - 1], index[i - 2], index[i]}
+                               : std::array{index[i - 2], index[i - 1], index[i]});
       } else {
         for (size_t i = 2; i < index.size(); ++i) tris.push_back({index[0], index[i - 1], index[i]});
       }

@@ -53,10 +53,11 @@ Result<LineCounts> checkLines(const std::string& path, std::string_view text) {
       if (i < line.size() && line[i] == '+') ++start;
       double value = 0;
       auto [next, ec] = std::from_chars(start, line.data() + line.size(), value);
-      if (ec == std::errc::result_out_of_range) value = std::numeric_limits<double>::infinity();
+      if (ec == std::errc::result_out_of_range)
+        value = std::numeric_limits<double>::infinity();
       else if (ec != std::errc() || next == start)
-        return makeError(ErrorCode::BadInput, path + ": malformed vertex " + std::to_string(count) + " on line " +
-                                                  std::to_string(line_no));
+        return makeError(ErrorCode::BadInput,
+                         path + ": malformed vertex " + std::to_string(count) + " on line " + std::to_string(line_no));
       if (!std::isfinite(value))
         return makeError(ErrorCode::BadInput,
                          path + ": vertex " + std::to_string(count) + " has a non-finite coordinate");
@@ -112,8 +113,8 @@ Result<Mesh> readObj(const std::string& path, LoadReport& report) {
       for (size_t k = 0; k < n; ++k) {
         const tinyobj::index_t& idx = m.indices[offset + k];
         if (idx.vertex_index < 0 || size_t(idx.vertex_index) >= nv)
-          return bad("face " + std::to_string(face_no) + ": vertex index out of range (" +
-                     std::to_string(nv) + " vertices)");
+          return bad("face " + std::to_string(face_no) + ": vertex index out of range (" + std::to_string(nv) +
+                     " vertices)");
         if (idx.texcoord_index >= 0 && size_t(idx.texcoord_index) >= nt)
           return bad("face " + std::to_string(face_no) + ": texture coordinate index out of range");
         if (idx.texcoord_index < 0) all_uvs = false;

@@ -106,9 +106,11 @@ Result<Mesh> readOff(const std::string& path, LoadReport& report) {
     if (!lines.next(line)) return bad("truncated: " + std::to_string(f) + " of " + std::to_string(nf) + " faces");
     Tokens t(line);
     int64_t n;
-    if (!t.read(n) || n < 0) return bad("malformed face " + std::to_string(f) + " on line " + std::to_string(lines.number()));
+    if (!t.read(n) || n < 0)
+      return bad("malformed face " + std::to_string(f) + " on line " + std::to_string(lines.number()));
     if (n < 3) return bad("face " + std::to_string(f) + " has " + std::to_string(n) + " vertices");
-    if (uint64_t(n) > line.size()) return bad("face " + std::to_string(f) + " declares " + std::to_string(n) + " vertices on one line");
+    if (uint64_t(n) > line.size())
+      return bad("face " + std::to_string(f) + " declares " + std::to_string(n) + " vertices on one line");
     poly.clear();
     for (int64_t k = 0; k < n; ++k) {
       int64_t i;

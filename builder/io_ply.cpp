@@ -17,11 +17,11 @@ enum class PlyType : uint8_t { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float3
 
 bool parseType(std::string_view s, PlyType& t) {
   static constexpr std::pair<std::string_view, PlyType> kNames[] = {
-      {"char", PlyType::Int8},     {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
-      {"uint8", PlyType::UInt8},   {"short", PlyType::Int16},     {"int16", PlyType::Int16},
-      {"ushort", PlyType::UInt16}, {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
-      {"int32", PlyType::Int32},   {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
-      {"float", PlyType::Float32}, {"float32", PlyType::Float32}, {"double", PlyType::Float64},
+      {"char", PlyType::Int8},      {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
+      {"uint8", PlyType::UInt8},    {"short", PlyType::Int16},     {"int16", PlyType::Int16},
+      {"ushort", PlyType::UInt16},  {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
+      {"int32", PlyType::Int32},    {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
+      {"float", PlyType::Float32},  {"float32", PlyType::Float32}, {"double", PlyType::Float64},
       {"float64", PlyType::Float64}};
   for (auto [name, type] : kNames)
     if (s == name) {
@@ -34,13 +34,17 @@ bool parseType(std::string_view s, PlyType& t) {
 size_t typeSize(PlyType t) {
   switch (t) {
     case PlyType::Int8:
-    case PlyType::UInt8: return 1;
+    case PlyType::UInt8:
+      return 1;
     case PlyType::Int16:
-    case PlyType::UInt16: return 2;
+    case PlyType::UInt16:
+      return 2;
     case PlyType::Int32:
     case PlyType::UInt32:
-    case PlyType::Float32: return 4;
-    case PlyType::Float64: return 8;
+    case PlyType::Float32:
+      return 4;
+    case PlyType::Float64:
+      return 8;
   }
   return 1;
 }
@@ -99,14 +103,30 @@ class BodyReader {
     const bool swap = (format_ == PlyFormat::Little) != (std::endian::native == std::endian::little);
     if (swap) std::reverse(b, b + n);
     switch (t) {
-      case PlyType::Int8: out = double(int8_t(b[0])); break;
-      case PlyType::UInt8: out = double(b[0]); break;
-      case PlyType::Int16: out = double(load<int16_t>(b)); break;
-      case PlyType::UInt16: out = double(load<uint16_t>(b)); break;
-      case PlyType::Int32: out = double(load<int32_t>(b)); break;
-      case PlyType::UInt32: out = double(load<uint32_t>(b)); break;
-      case PlyType::Float32: out = double(load<float>(b)); break;
-      case PlyType::Float64: out = load<double>(b); break;
+      case PlyType::Int8:
+        out = double(int8_t(b[0]));
+        break;
+      case PlyType::UInt8:
+        out = double(b[0]);
+        break;
+      case PlyType::Int16:
+        out = double(load<int16_t>(b));
+        break;
+      case PlyType::UInt16:
+        out = double(load<uint16_t>(b));
+        break;
+      case PlyType::Int32:
+        out = double(load<int32_t>(b));
+        break;
+      case PlyType::UInt32:
+        out = double(load<uint32_t>(b));
+        break;
+      case PlyType::Float32:
+        out = double(load<float>(b));
+        break;
+      case PlyType::Float64:
+        out = load<double>(b);
+        break;
     }
     return true;
   }
@@ -127,9 +147,9 @@ class BodyReader {
     if (ec != std::errc() || next == start) {
       // from_chars does not take "inf"/"nan" spelled with a sign or mixed case everywhere: treat them as
       // non-finite so the caller reports the coordinate rather than a syntax error.
-      std::string_view word(p_, size_t(std::find_if(p_, end_, [](char c) {
-                                     return c == ' ' || c == '\t' || c == '\r' || c == '\n';
-                                   }) - p_));
+      std::string_view word(
+          p_,
+          size_t(std::find_if(p_, end_, [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }) - p_));
       std::string lower(word);
       std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return char(std::tolower(c)); });
       if (lower.find("nan") != std::string::npos || lower.find("inf") != std::string::npos) {
@@ -188,10 +208,14 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
     }
     if (w[0] == "format") {
       if (w.size() < 2) return bad("malformed format line");
-      if (w[1] == "ascii") format = PlyFormat::Ascii;
-      else if (w[1] == "binary_little_endian") format = PlyFormat::Little;
-      else if (w[1] == "binary_big_endian") format = PlyFormat::Big;
-      else return bad("unknown format '" + std::string(w[1]) + "'");
+      if (w[1] == "ascii")
+        format = PlyFormat::Ascii;
+      else if (w[1] == "binary_little_endian")
+        format = PlyFormat::Little;
+      else if (w[1] == "binary_big_endian")
+        format = PlyFormat::Big;
+      else
+        return bad("unknown format '" + std::string(w[1]) + "'");
       have_format = true;
     } else if (w[0] == "element") {
       if (w.size() != 3) return bad("malformed element line " + std::to_string(line_no));
@@ -274,12 +298,18 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
         const int ipi = int(pi);
         if (!p.list) {
           double value;
-          if (!body.read(p.type, value)) return bad("truncated or malformed " + e.name + " data (record " + std::to_string(r) + ")");
-          if (ipi == ix) position.x = value;
-          else if (ipi == iy) position.y = value;
-          else if (ipi == iz) position.z = value;
-          else if (ipi == iu) uv.x = value;
-          else if (ipi == iv) uv.y = value;
+          if (!body.read(p.type, value))
+            return bad("truncated or malformed " + e.name + " data (record " + std::to_string(r) + ")");
+          if (ipi == ix)
+            position.x = value;
+          else if (ipi == iy)
+            position.y = value;
+          else if (ipi == iz)
+            position.z = value;
+          else if (ipi == iu)
+            uv.x = value;
+          else if (ipi == iv)
+            uv.y = value;
           continue;
         }
         double count_value;
@@ -300,8 +330,7 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
             poly.push_back(0xFFFFFFFFu);
             continue;
           }
-          if (!std::isfinite(value) || !isIndex(value) || value < 0 || value >= double(vertex_count) ||
-              !have_vertices)
+          if (!std::isfinite(value) || !isIndex(value) || value < 0 || value >= double(vertex_count) || !have_vertices)
             return bad(e.name + " " + std::to_string(r) + ": vertex index " + formatIndex(value) +
                        " out of range [0, " + std::to_string(vertex_count) + ")");
           poly.push_back(uint32_t(value));
@@ -329,8 +358,7 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
         }
       }
       if (is_vertex) {
-        if (!isFinite(position))
-          return bad("vertex " + std::to_string(r) + " has a non-finite coordinate");
+        if (!isFinite(position)) return bad("vertex " + std::to_string(r) + " has a non-finite coordinate");
         mesh.positions.push_back(position);
         if (have_uvs) vertex_uvs.push_back(uv);
       }

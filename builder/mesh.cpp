@@ -198,8 +198,7 @@ size_t weld(Mesh& mesh) {
   }
   std::vector<uint32_t> remap(n);
   uint32_t count = 0;
-  for (uint32_t v = 0; v < n; ++v)
-    remap[v] = representative[v] == v ? count++ : remap[representative[v]];
+  for (uint32_t v = 0; v < n; ++v) remap[v] = representative[v] == v ? count++ : remap[representative[v]];
   remapVertices(mesh, remap, count);
   return n - count;
 }
@@ -366,10 +365,14 @@ Result<Mesh> loadMesh(const std::string& path, const LoadOptions& options, LoadR
   LoadReport& r = report ? *report : local;
   r = LoadReport{};
   Result<Mesh> raw = makeError(ErrorCode::BadInput, path + ": unknown mesh format '" + ext + "'");
-  if (ext == ".obj") raw = detail::readObj(path, r);
-  else if (ext == ".ply") raw = detail::readPly(path, r);
-  else if (ext == ".off") raw = detail::readOff(path, r);
-  else if (ext == ".gltf" || ext == ".glb") raw = detail::readGltf(path, r);
+  if (ext == ".obj")
+    raw = detail::readObj(path, r);
+  else if (ext == ".ply")
+    raw = detail::readPly(path, r);
+  else if (ext == ".off")
+    raw = detail::readOff(path, r);
+  else if (ext == ".gltf" || ext == ".glb")
+    raw = detail::readGltf(path, r);
   if (!raw) return raw;
   if (raw->faces.empty()) return makeError(ErrorCode::BadInput, path + ": no faces");
   const size_t polygons = r.polygons_triangulated;
@@ -525,8 +528,7 @@ MeshStats measureMesh(const Mesh& mesh) {
     }
   }
   for (const Face& f : faces) ++cf[components.find(f[0])];
-  for (size_t g = 0; g < groups.count(); ++g)
-    ++ce[components.find(heFrom(faces, groups.order[groups.start[g]]))];
+  for (size_t g = 0; g < groups.count(); ++g) ++ce[components.find(heFrom(faces, groups.order[groups.start[g]]))];
   s.euler = long(referenced_count) - long(s.edges) + long(s.faces);
   for (uint32_t v = 0; v < nv; ++v)
     if (referenced[v] && components.find(v) == v) s.genus += (2 - (cv[v] - ce[v] + cf[v]) - cb[v]) / 2;

@@ -59,8 +59,8 @@ Mesh cleanMesh(Mesh mesh, const LoadOptions& options = {}, LoadReport* report = 
 // faces[f][(k+1)%3]; its twin runs the other way in the neighbouring face, or is kNone on a boundary.
 struct Topology {
   static constexpr uint32_t kNone = 0xFFFFFFFFu;
-  std::vector<uint32_t> twin;            // per halfedge
-  std::vector<uint32_t> vertex_offsets;  // vertices+1 offsets into vertex_halfedges
+  std::vector<uint32_t> twin;              // per halfedge
+  std::vector<uint32_t> vertex_offsets;    // vertices+1 offsets into vertex_halfedges
   std::vector<uint32_t> vertex_halfedges;  // outgoing halfedges of each vertex, counter-clockwise
                                            // (h -> twin(prev(h))), starting at the boundary halfedge of a
                                            // boundary vertex, else at the vertex's lowest halfedge
@@ -78,12 +78,12 @@ bool validateTopology(const Mesh& mesh, const Topology& topology, std::string* w
 
 struct MeshStats {
   size_t vertices = 0, faces = 0, edges = 0;
-  size_t components = 0;      // connected through shared vertices
+  size_t components = 0;  // connected through shared vertices
   size_t boundary_edges = 0;
   size_t boundary_loops = 0;
   size_t nonmanifold_edges = 0, nonmanifold_vertices = 0;
-  long euler = 0;             // V - E + F, V counting only vertices some face uses
-  long genus = 0;             // sum over components of (2 - chi_c - b_c) / 2
+  long euler = 0;  // V - E + F, V counting only vertices some face uses
+  long genus = 0;  // sum over components of (2 - chi_c - b_c) / 2
   Box3 bbox;
   double area = 0;
 };

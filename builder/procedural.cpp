@@ -117,8 +117,7 @@ Mesh makeGenus3(int resolution) {
   mesh.positions.reserve(size_t(nx + 1) * (ny + 1) * (nz + 1));
   for (int c = 0; c <= nz; ++c)
     for (int b = 0; b <= ny; ++b)
-      for (int a = 0; a <= nx; ++a)
-        mesh.positions.push_back({double(a) / res, double(b) / res, double(c) / res});
+      for (int a = 0; a <= nx; ++a) mesh.positions.push_back({double(a) / res, double(b) / res, double(c) / res});
   auto id = [&](int a, int b, int c) { return uint32_t((c * (ny + 1) + b) * (nx + 1) + a); };
   // Boundary faces of the voxel set, each quad oriented by its outward axis below.
   std::vector<Vec3> outward;
@@ -182,8 +181,7 @@ Mesh makeHemisphere(int resolution) {
     double theta = 0.5 * std::numbers::pi * i / res;
     for (int j = 0; j < n; ++j) {
       double phi = 2 * std::numbers::pi * j / n;
-      mesh.positions.push_back(
-          {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)});
+      mesh.positions.push_back({std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)});
     }
   }
   // Zip consecutive rings by azimuth: advance on the ring whose next vertex comes first.

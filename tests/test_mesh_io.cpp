@@ -1,12 +1,11 @@
 // Mesh input: loaders, clean-up, topology and statistics (mesh.h), procedural meshes (procedural.h).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-
-#include <unistd.h>
 
 #include "mesh.h"
 #include "procedural.h"
@@ -144,7 +143,6 @@ TEST(Procedural, CylinderPatchIsOpen) {
   expectManifold(tube);
 }
 
-
 // ---------------------------------------------------------------------------------------------------------
 // Clean-up on small hand-made meshes
 
@@ -191,8 +189,8 @@ TEST(CleanUp, DegenerateFacesAreDroppedAtAnyScale) {
   for (double scale : {1e-6, 1.0, 1e6}) {
     // A repeated vertex, three exactly collinear corners, and a thin but valid triangle (height 1e-6 of
     // its length) that must survive.
-    Mesh m = fromArrays({Vec3{0, 0, 0} * scale, Vec3{1, 0, 0} * scale, Vec3{2, 0, 0} * scale,
-                         Vec3{1, 1e-6, 0} * scale, Vec3{0, 1, 0} * scale},
+    Mesh m = fromArrays({Vec3{0, 0, 0} * scale, Vec3{1, 0, 0} * scale, Vec3{2, 0, 0} * scale, Vec3{1, 1e-6, 0} * scale,
+                         Vec3{0, 1, 0} * scale},
                         {{0, 1, 1}, {0, 1, 2}, {0, 2, 3}, {0, 1, 4}});
     LoadReport r;
     Mesh c = cleanMesh(m, {}, &r);
@@ -234,8 +232,7 @@ TEST(CleanUp, UnreferencedVerticesAreDroppedAndUvsFollowFaces) {
 
 TEST(CleanUp, EdgeWithThreeFacesIsSplit) {
   // Three fins on the edge (0,1).
-  Mesh m = fromArrays({{0, 0, 0}, {0, 0, 1}, {1, 0, 0}, {0, 1, 0}, {-1, -1, 0}},
-                      {{0, 1, 2}, {1, 0, 3}, {1, 0, 4}});
+  Mesh m = fromArrays({{0, 0, 0}, {0, 0, 1}, {1, 0, 0}, {0, 1, 0}, {-1, -1, 0}}, {{0, 1, 2}, {1, 0, 3}, {1, 0, 4}});
   EXPECT_EQ(measureMesh(m).nonmanifold_edges, 1u);
   LoadReport r;
   Mesh c = cleanMesh(m, {}, &r);
@@ -490,7 +487,8 @@ void writePly(const std::string& path, const Mesh& m, const std::string& format)
   for (Vec3 p : m.positions) {
     if (format == "ascii") {
       char line[160];
-      std::snprintf(line, sizeof line, "7 %.9g %.9g 0.5 %.9g\n", double(float(p.x)), double(float(p.y)), double(float(p.z)));
+      std::snprintf(line, sizeof line, "7 %.9g %.9g 0.5 %.9g\n", double(float(p.x)), double(float(p.y)),
+                    double(float(p.z)));
       out << line;
     } else {
       put(uint8_t(7));
@@ -554,7 +552,8 @@ TEST(Formats, PolygonsAreFanTriangulated) {
       for (int i = 0; i <= 3; ++i) out << i << " " << j << " 0\n";
     for (int j = 0; j < 2; ++j)
       for (int i = 0; i < 3; ++i)
-        out << "4 " << j * 4 + i << " " << j * 4 + i + 1 << " " << (j + 1) * 4 + i + 1 << " " << (j + 1) * 4 + i << "\n";
+        out << "4 " << j * 4 + i << " " << j * 4 + i + 1 << " " << (j + 1) * 4 + i + 1 << " " << (j + 1) * 4 + i
+            << "\n";
   }
   LoadReport r;
   Mesh m = loadOk(path, &r);
@@ -568,7 +567,8 @@ TEST(Formats, PolygonsAreFanTriangulated) {
   std::string obj = outputFile("pentagon.obj");
   {
     std::ofstream out(obj);
-    out << "v 0 0 0\nv 2 0 0\nv 3 1 0\nv 1 2 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0 0.5\nf 1/1 2/2 3/3 4/4 5/5\n";
+    out << "v 0 0 0\nv 2 0 0\nv 3 1 0\nv 1 2 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0 0.5\nf 1/1 2/2 3/3 4/4 "
+           "5/5\n";
   }
   Mesh p = loadOk(obj, &r);
   EXPECT_EQ(r.polygons_triangulated, 1u);
@@ -630,17 +630,50 @@ TEST(Formats, GltfNodeTransformsAreApplied) {
 
 TEST(BadInput, MalformedFilesAreRejectedWithTheirName) {
   const char* files[] = {
-      "bad_index.ply", "bad_negative_index.ply", "bad_nan.ply", "bad_inf.ply", "bad_zero_face.ply",
-      "bad_empty.ply", "bad_huge_count.ply", "bad_huge_count_binary.ply", "bad_huge_list.ply",
-      "bad_truncated.ply", "bad_truncated_ascii.ply", "bad_no_end_header.ply", "bad_magic.ply",
+      "bad_index.ply",
+      "bad_negative_index.ply",
+      "bad_nan.ply",
+      "bad_inf.ply",
+      "bad_zero_face.ply",
+      "bad_empty.ply",
+      "bad_huge_count.ply",
+      "bad_huge_count_binary.ply",
+      "bad_huge_list.ply",
+      "bad_truncated.ply",
+      "bad_truncated_ascii.ply",
+      "bad_no_end_header.ply",
+      "bad_magic.ply",
       "bad_no_xyz.ply",
-      "bad_index.obj", "bad_zero_index.obj", "bad_negative_index.obj", "bad_nan.obj", "bad_inf.obj",
-      "bad_overflow.obj", "bad_truncated.obj", "bad_truncated_vertex.obj", "bad_empty.obj",
+      "bad_index.obj",
+      "bad_zero_index.obj",
+      "bad_negative_index.obj",
+      "bad_nan.obj",
+      "bad_inf.obj",
+      "bad_overflow.obj",
+      "bad_truncated.obj",
+      "bad_truncated_vertex.obj",
+      "bad_empty.obj",
       "bad_texcoord_index.obj",
-      "bad_index.off", "bad_negative_index.off", "bad_nan.off", "bad_truncated.off", "bad_truncated_face.off",
-      "bad_huge_count.off", "bad_empty.off", "bad_zero_face.off", "bad_magic.off", "bad_negative_count.off",
-      "bad_index.gltf", "bad_nan.gltf", "bad_accessor_count.gltf", "bad_index_count.gltf", "bad_json.gltf",
-      "bad_empty.gltf", "bad_buffer_view.gltf", "bad_truncated.glb", "bad_magic.glb", "bad_inf.glb",
+      "bad_index.off",
+      "bad_negative_index.off",
+      "bad_nan.off",
+      "bad_truncated.off",
+      "bad_truncated_face.off",
+      "bad_huge_count.off",
+      "bad_empty.off",
+      "bad_zero_face.off",
+      "bad_magic.off",
+      "bad_negative_count.off",
+      "bad_index.gltf",
+      "bad_nan.gltf",
+      "bad_accessor_count.gltf",
+      "bad_index_count.gltf",
+      "bad_json.gltf",
+      "bad_empty.gltf",
+      "bad_buffer_view.gltf",
+      "bad_truncated.glb",
+      "bad_magic.glb",
+      "bad_inf.glb",
       "bad_node_cycle.gltf",
   };
   for (const char* name : files) {
@@ -685,7 +718,8 @@ std::vector<std::string> writeSmallFiles(const Mesh& m) {
     for (Vec3 p : m.positions) out << "v " << float(p.x) << " " << float(p.y) << " " << float(p.z) << "\n";
     for (size_t i = 0; i < m.positions.size(); ++i) out << "vt 0." << i % 10 << " 0.5\n";
     for (const Face& f : m.faces)
-      out << "f " << f[0] + 1 << "/" << f[0] + 1 << " " << f[1] + 1 << "/" << f[1] + 1 << " " << f[2] + 1 << "/" << f[2] + 1 << "\n";
+      out << "f " << f[0] + 1 << "/" << f[0] + 1 << " " << f[1] + 1 << "/" << f[1] + 1 << " " << f[2] + 1 << "/"
+          << f[2] + 1 << "\n";
   }
   paths.push_back(outputFile("small.off"));
   {
@@ -707,7 +741,8 @@ std::vector<std::string> writeSmallFiles(const Mesh& m) {
                        R"("accessors":[{"bufferView":0,"componentType":5126,"count":)" +
                        std::to_string(m.positions.size()) +
                        R"(,"type":"VEC3"},{"bufferView":1,"componentType":5125,"count":)" +
-                       std::to_string(m.faces.size() * 3) + R"(,"type":"SCALAR"}],"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":)" +
+                       std::to_string(m.faces.size() * 3) +
+                       R"(,"type":"SCALAR"}],"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":)" +
                        std::to_string(index_offset) + R"(},{"buffer":0,"byteOffset":)" + std::to_string(index_offset) +
                        R"(,"byteLength":)" + std::to_string(bin.size() - index_offset) +
                        R"(}],"buffers":[{"byteLength":)" + std::to_string(bin.size()) + "}]}";
@@ -852,8 +887,7 @@ TEST(CleanUp, RandomTriangleSoupsBecomeManifold) {
     SCOPED_TRACE("trial " + std::to_string(trial));
     expectManifold(c);
     EXPECT_EQ(c.faces.size() + r.degenerate_faces + r.duplicate_faces, m.faces.size());
-    EXPECT_EQ(c.positions.size(),
-              nv - r.welded_vertices - r.unreferenced_vertices + r.split_vertices);
+    EXPECT_EQ(c.positions.size(), nv - r.welded_vertices - r.unreferenced_vertices + r.split_vertices);
   }
 }
 
