@@ -40,6 +40,10 @@ namespace {
 
 // Lower envelope of a dilated column with no sample: never the column that lifts a chart.
 constexpr int kEmptyColumn = 1 << 29;
+// Heights below this run the placement search in 16-bit lanes.
+constexpr int kShortLimit = 16000;
+// Probe columns per chart (placeChart): the lowest column of each of this many equal slices.
+constexpr int kProbes = 8;
 // Consecutive failed heights after which the height refinement of one width stops.
 constexpr int kRefineFailures = 2;
 // The walk gives up when the footprints' area bound has not decreased for this many scales (the charts
@@ -79,6 +83,13 @@ struct Shape {
   size_t ur_area = 0;          // |raw ⊕ [0,g]²|: disjoint between charts, inside (W+g)×(H+g)
   size_t defined = 0;
   int x0 = 0, y0 = 0;
+  std::vector<int16_t> bottom16;  // bottom with kEmptyColumn as kShortLimit, when every row fits 16 bits
+  std::vector<int> probes;        // a few columns that bound the lift from below (see placeChart)
+  template <class T>
+  const T* bottomAs() const {
+    if constexpr (sizeof(T) == 2) return bottom16.data();
+    else return bottom.data();
+  }
 };
 
 // Box dilation of a w×h mask by [−a, b] on both axes into a (w+a+b)×(h+a+b) mask.
@@ -134,6 +145,15 @@ Shape prepareShape(const Footprint& f, int g) {
     ++s.nonempty;
     s.holes += (hi - lo + 1) - count;
   }
+  s.bottom16.resize(s.bottom.size());
+  for (size_t c = 0; c < s.bottom.size(); ++c) s.bottom16[c] = int16_t(std::min(s.bottom[c], kShortLimit));
+  for (int p = 0; p < kProbes; ++p) {
+    const int c0 = p * s.dw / kProbes, c1 = (p + 1) * s.dw / kProbes;
+    int arg = -1;
+    for (int c = c0; c < c1; ++c)
+      if (s.bottom[size_t(c)] != kEmptyColumn && (arg < 0 || s.bottom[size_t(c)] < s.bottom[size_t(arg)])) arg = c;
+    if (arg >= 0) s.probes.push_back(arg);
+  }
   std::vector<uint8_t> ur = dilate(f.mask, f.width, f.height, 0, g);
   s.ur_area = size_t(std::count(ur.begin(), ur.end(), uint8_t(1)));
   return s;
@@ -149,6 +169,7 @@ struct ShapeSet {
   std::vector<size_t> min_ur;        // per chart: min over orientations of ur_area
   std::vector<size_t> remaining_ur;  // per insertion step i: sum of min_ur over order[i..]
   int min_width = 0, min_height = 0; // no rectangle narrower/lower holds every chart in some orientation
+  int max_dh = 0;
 };
 
 ShapeSet prepareShapes(const std::vector<Footprint>& footprints, int orientations, int gutter, int threads) {
@@ -160,9 +181,8 @@ ShapeSet prepareShapes(const std::vector<Footprint>& footprints, int orientation
   parallelFor(footprints.size(), threads, [&](size_t i) { set.shapes[i] = prepareShape(footprints[i], gutter); });
   set.order.resize(set.charts);
   std::iota(set.order.begin(), set.order.end(), 0u);
-  std::stable_sort(set.order.begin(), set.order.end(), [&](uint32_t a, uint32_t b) {
-    return set.shapes[size_t(a) * orientations].defined > set.shapes[size_t(b) * orientations].defined;
-  });
+  auto key = [&](uint32_t a) { return set.shapes[size_t(a) * orientations].defined; };
+  std::stable_sort(set.order.begin(), set.order.end(), [&](uint32_t a, uint32_t b) { return key(a) > key(b); });
   set.min_ur.assign(set.charts, 0);
   for (size_t c = 0; c < set.charts; ++c) {
     size_t m = SIZE_MAX;
@@ -170,6 +190,7 @@ ShapeSet prepareShapes(const std::vector<Footprint>& footprints, int orientation
     for (int k = 0; k < orientations; ++k) {
       const Shape& s = set.shapes[c * orientations + size_t(k)];
       m = std::min(m, s.ur_area);
+      set.max_dh = std::max(set.max_dh, s.dh);
       if (s.defined > 0) {
         mw = std::min(mw, s.w);
         mh = std::min(mh, s.h);
@@ -211,66 +232,112 @@ size_t freeArea(const std::vector<int>& horizon, int width, int height, int g) {
   return total;
 }
 
+// Weights of the placement cost: waste = gap + holes·holes_weight + top·top_weight (§4.3 is 1, 0).
+struct Heuristic {
+  int holes_weight = 1;
+  int top_weight = 0;
+};
+
+// The best placement of one chart over all its orientations and columns, in horizon element type T
+// (int16_t when heights allow: SSE2 has a 16-bit max, so the column loop runs 8 lanes wide).
+struct Placement {
+  long long waste = std::numeric_limits<long long>::max();
+  int top = INT32_MAX, k = -1, x = 0, y = 0;
+};
+
+template <class T>
+Placement placeChart(const ShapeSet& set, uint32_t chart, const std::vector<T>& horizon,
+                     const std::vector<long long>& prefix, int wp, int hp, Heuristic heur, std::vector<T>& lift) {
+  const int g = set.gutter, K = set.orientations;
+  Placement best;
+  for (int k = 0; k < K; ++k) {
+    const Shape& s = set.shapes[size_t(chart) * K + size_t(k)];
+    if (s.dw > wp || s.dh > hp) continue;
+    const T* bottom = s.bottomAs<T>();
+    const int dw = s.dw, n = s.nonempty;
+    const long long fixed = s.bottom_sum + (long long)heur.holes_weight * s.holes + (long long)heur.top_weight * s.dh;
+    const long long slope = n + heur.top_weight;
+    // The probe columns bound the lift py from below for every column at once (8 lanes wide), so of the
+    // waste: most columns are rejected without the full scan. Rejection is strict, so ties are resolved
+    // exactly as without it.
+    const int nx = wp - dw + 1;
+    std::fill(lift.begin(), lift.begin() + nx, T(0));
+    for (int c : s.probes) {
+      const T bc = bottom[c];
+      const T* hc = horizon.data() + c;
+      T* l = lift.data();
+      for (int x = 0; x < nx; ++x) {
+        const T d = T(hc[x] - bc);
+        l[x] = l[x] > d ? l[x] : d;
+      }
+    }
+    for (int x = 0; x < nx; ++x) {
+      const T* h = horizon.data() + x;
+      long long base = fixed - (prefix[size_t(x + g + s.w)] - prefix[size_t(x + g)]);
+      for (int c : s.empty) base += h[c];
+      const int lb = lift[size_t(x)];
+      if (lb + s.dh > hp || slope * lb + base > best.waste) continue;
+      T py = 0;
+      for (int c = 0; c < dw; ++c) {
+        const T d = T(h[c] - bottom[c]);
+        py = py > d ? py : d;
+      }
+      if (int(py) + s.dh > hp) continue;
+      const long long waste = slope * py + base;
+      const int top = int(py) + s.dh;
+      if (waste < best.waste || (waste == best.waste && top < best.top)) best = {waste, top, k, x, int(py)};
+    }
+  }
+  return best;
+}
+
 // One Tetris run into width×height. Gives up (fits = false) when a chart has no place, when the charts
 // left cannot fit in the space above the horizon, or when the used extent's area exceeds area_cap.
-RunResult runTetris(const ShapeSet& set, int width, int height, size_t area_cap) {
+template <class T>
+RunResult runTetrisAs(const ShapeSet& set, int width, int height, size_t area_cap, Heuristic heur) {
   RunResult r;
   const int g = set.gutter, K = set.orientations;
   const int wp = width + 2 * g, hp = height + 2 * g;
-  std::vector<int> horizon(size_t(wp), 0);
+  std::vector<T> horizon(size_t(wp), 0), lift(size_t(wp) + 1, 0);
+  std::vector<int> horizon_int(size_t(wp), 0);
   std::vector<long long> prefix(size_t(wp) + 1, 0);
   r.placements.assign(set.charts, ChartPlacement{});
   for (size_t step = 0; step < set.charts; ++step) {
-    if (set.remaining_ur[step] > freeArea(horizon, width, height, g)) return r;
+    if (set.remaining_ur[step] > freeArea(horizon_int, width, height, g)) return r;
     const uint32_t chart = set.order[step];
-    long long best_waste = std::numeric_limits<long long>::max();
-    int best_top = INT32_MAX, best_k = -1, best_x = 0, best_y = 0;
-    if (set.shapes[size_t(chart) * K].defined == 0) {
-      r.placements[chart] = ChartPlacement{0, 0, 0, 0};
-      continue;
-    }
-    for (int k = 0; k < K; ++k) {
-      const Shape& s = set.shapes[size_t(chart) * K + size_t(k)];
-      if (s.dw > wp || s.dh > hp) continue;
-      const int* bottom = s.bottom.data();
-      const int dw = s.dw;
-      for (int x = 0; x + dw <= wp; ++x) {
-        const int* h = horizon.data() + x;
-        int py = 0;
-        for (int c = 0; c < dw; ++c) py = std::max(py, h[c] - bottom[c]);
-        if (py + s.dh > hp) continue;
-        long long gap = (long long)s.nonempty * py + s.bottom_sum -
-                        (prefix[size_t(x + g + s.w)] - prefix[size_t(x + g)]);
-        for (int c : s.empty) gap += h[c];
-        const long long waste = gap + s.holes;
-        const int top = py + s.dh;
-        if (waste < best_waste || (waste == best_waste && top < best_top)) {
-          best_waste = waste;
-          best_top = top;
-          best_k = k;
-          best_x = x;
-          best_y = py;
-        }
-      }
-    }
-    if (best_k < 0) return r;
-    const Shape& s = set.shapes[size_t(chart) * K + size_t(best_k)];
+    if (set.shapes[size_t(chart) * K].defined == 0) continue;
+    const Placement best = placeChart(set, chart, horizon, prefix, wp, hp, heur, lift);
+    if (best.k < 0) return r;
+    const Shape& s = set.shapes[size_t(chart) * K + size_t(best.k)];
     for (int c = 0; c < s.dw; ++c)
       if (s.raw_top[size_t(c)] >= 0) {
-        int& hz = horizon[size_t(best_x + c)];
-        assert(best_y + s.raw_top[size_t(c)] > hz);
-        hz = best_y + s.raw_top[size_t(c)];
+        int& hz = horizon_int[size_t(best.x + c)];
+        assert(best.y + s.raw_top[size_t(c)] > hz);
+        hz = best.y + s.raw_top[size_t(c)];
+        horizon[size_t(best.x + c)] = T(hz);
       }
-    for (int x = 0; x < wp; ++x) prefix[size_t(x) + 1] = prefix[size_t(x)] + horizon[size_t(x)];
-    // Raw (0,0) sits at padded (best_x + g, best_y + g), i.e. image (best_x, best_y).
-    r.placements[chart] = ChartPlacement{best_k, best_x - s.x0, best_y - s.y0, 0};
-    r.used_w = std::max(r.used_w, best_x + s.w);
-    r.used_h = std::max(r.used_h, best_y + s.h);
+    for (int x = 0; x < wp; ++x) prefix[size_t(x) + 1] = prefix[size_t(x)] + horizon_int[size_t(x)];
+    // Raw (0,0) sits at padded (best.x + g, best.y + g), i.e. image (best.x, best.y).
+    r.placements[chart] = ChartPlacement{best.k, best.x - s.x0, best.y - s.y0, 0};
+    r.used_w = std::max(r.used_w, best.x + s.w);
+    r.used_h = std::max(r.used_h, best.y + s.h);
     r.defined += s.defined;
     if (size_t(r.used_w) * size_t(r.used_h) > area_cap) return r;
   }
   r.fits = true;
   return r;
+}
+
+// Placement costs tried for every rectangle, keeping the best packing. {2, 0} weighs the holes inside a
+// chart's envelopes double (a rotation that avoids them is preferred more strongly than in §4.3), {1, 4}
+// adds the chart's top, so low placements win among equally wasteful ones. Chosen on the horse at 16K, 64K
+// and 256K and on spot and fandisk at 64K: each alone misses the other's best scale on some of them.
+constexpr Heuristic kPortfolio[] = {{2, 0}, {1, 4}};
+
+RunResult runTetris(const ShapeSet& set, int width, int height, size_t area_cap, Heuristic heur) {
+  if (height + 2 * set.gutter < kShortLimit && set.max_dh < kShortLimit)
+    return runTetrisAs<int16_t>(set, width, height, area_cap, heur);
+  return runTetrisAs<int>(set, width, height, area_cap, heur);
 }
 
 int heightHi(int width, size_t budget, double aspect) {
@@ -324,26 +391,32 @@ std::optional<Packing> sweepRectangles(const ShapeSet& set, const PackOptions& o
     if (hh < heightLo(w, a) || hh < set.min_height) return std::nullopt;
     if ((size_t(w + g) * size_t(hh + g)) < lb) return std::nullopt;
     if (minimalArea(w) > best_area.load()) return std::nullopt;
-    // With refinement a width's first run is not capped: its lower heights may still win.
-    RunResult r = runTetris(set, w, hh, refine ? SIZE_MAX : best_area.load());
-    if (!r.fits) return std::nullopt;
-    int used_h = r.used_h;
-    Packing p = cropPacking(std::move(r), a);
-    if (refine) {
-      int failures = 0;
-      for (int h = used_h - 1; h >= std::max(heightLo(w, a), set.min_height) && failures < kRefineFailures; --h) {
-        if (size_t(w + g) * size_t(h + g) < lb) break;
-        RunResult q = runTetris(set, w, h, area(p));
-        if (!q.fits) {
-          ++failures;
-          continue;
+    std::optional<Packing> best_w;
+    for (Heuristic heur : kPortfolio) {
+      // With refinement a width's first run is not capped: its lower heights may still win.
+      RunResult r = runTetris(set, w, hh, refine ? SIZE_MAX : best_area.load(), heur);
+      if (!r.fits) continue;
+      int used_h = r.used_h;
+      Packing p = cropPacking(std::move(r), a);
+      if (refine) {
+        int failures = 0;
+        for (int h = used_h - 1; h >= std::max(heightLo(w, a), set.min_height) && failures < kRefineFailures; --h) {
+          if (size_t(w + g) * size_t(h + g) < lb) break;
+          RunResult q = runTetris(set, w, h, area(p), heur);
+          if (!q.fits) {
+            ++failures;
+            continue;
+          }
+          failures = 0;
+          h = q.used_h;
+          Packing c = cropPacking(std::move(q), a);
+          if (better(c, p)) p = std::move(c);
         }
-        failures = 0;
-        h = q.used_h;
-        Packing c = cropPacking(std::move(q), a);
-        if (better(c, p)) p = std::move(c);
       }
+      if (!best_w || better(p, *best_w)) best_w = std::move(p);
     }
+    if (!best_w) return std::nullopt;
+    Packing& p = *best_w;
     size_t cur = best_area.load();
     while (area(p) < cur && !best_area.compare_exchange_weak(cur, area(p))) {
     }
@@ -379,10 +452,23 @@ struct WalkResult {
   double last_scale = 0;
 };
 
-std::vector<Footprint> footprintsAt(size_t chart_count, const FootprintFn& fn, double scale, int K, int threads) {
+// All charts × orientations at one scale; orientation 0 is taken from `first` when given.
+std::vector<Footprint> footprintsAt(size_t chart_count, const FootprintFn& fn, double scale, int K, int threads,
+                                    std::vector<Footprint>* first = nullptr) {
   std::vector<Footprint> f(chart_count * size_t(K));
-  parallelFor(f.size(), threads, [&](size_t i) { f[i] = fn(i / size_t(K), scale, int(i % size_t(K))); });
+  parallelFor(f.size(), threads, [&](size_t i) {
+    const size_t c = i / size_t(K);
+    const int k = int(i % size_t(K));
+    if (k == 0 && first && first->size() == chart_count) f[i] = std::move((*first)[c]);
+    else f[i] = fn(c, scale, k);
+  });
   return f;
+}
+
+size_t definedSum(const std::vector<Footprint>& f) {
+  size_t n = 0;
+  for (const Footprint& x : f) n += x.defined;
+  return n;
 }
 
 Result<WalkResult> walkScales(size_t chart_count, double uv_area, const FootprintFn& fn, const PackOptions& o,
@@ -390,12 +476,42 @@ Result<WalkResult> walkScales(size_t chart_count, double uv_area, const Footprin
   WalkResult out;
   const int K = o.orientations;
   const double s0 = std::sqrt(double(o.budget) / uv_area);
-  double s = s0;
+  auto scaleAt = [&](int i) { return s0 * std::pow(1.0 - o.scale_step, i); };
+  // §4.3 "we initially set this scaling factor assuming 100% packing efficiency": the walk starts at the
+  // first scale of the grid s0·(1−step)^i whose rasterized charts (orientation 0) hold at most the budget,
+  // found from a prediction by area (samples ∝ scale²) corrected by rasterizing orientation 0 only.
+  std::vector<std::vector<Footprint>> first_orientation;
+  std::vector<int> first_index;
+  auto orientation0 = [&](int i) {
+    std::vector<Footprint> f(chart_count);
+    parallelFor(chart_count, o.threads, [&](size_t c) { f[c] = fn(c, scaleAt(i), 0); });
+    const size_t d = definedSum(f);
+    first_orientation.push_back(std::move(f));
+    first_index.push_back(i);
+    return d;
+  };
+  const int last_index = int(std::floor(std::log(kMinScaleFraction) / std::log(1.0 - o.scale_step)));
+  int start = 0;
+  size_t d = orientation0(0);
+  if (d > o.budget) {
+    start = std::max(1, int(std::ceil(std::log(double(o.budget) / double(d)) / (2 * std::log(1.0 - o.scale_step)))));
+    start = std::min(start, last_index);
+    size_t lowest = SIZE_MAX;
+    // Past the smallest discrete shapes the count stops falling; the walk below then ends on its own tests.
+    for (int stagnant = 0; start < last_index && stagnant < kStagnantScales && (d = orientation0(start)) > o.budget;
+         ++start)
+      stagnant = d < lowest ? (lowest = d, 0) : stagnant + 1;
+    while (start > 1 && d <= o.budget && orientation0(start - 1) <= o.budget) --start;
+  }
   size_t lowest_lb = SIZE_MAX;
   int stagnant = 0;
-  for (int attempt = 1;; ++attempt) {
+  for (int index = start, attempt = 1;; ++index, ++attempt) {
     if (progress.cancelled()) return makeError(ErrorCode::Internal, "pack: cancelled");
-    std::vector<Footprint> footprints = footprintsAt(chart_count, fn, s, K, o.threads);
+    const double s = scaleAt(index);
+    std::vector<Footprint>* cached = nullptr;
+    for (size_t j = 0; j < first_index.size(); ++j)
+      if (first_index[j] == index) cached = &first_orientation[j];
+    std::vector<Footprint> footprints = footprintsAt(chart_count, fn, s, K, o.threads, cached);
     ShapeSet set = prepareShapes(footprints, K, o.gutter, o.threads);
     std::optional<Packing> p = sweepRectangles(set, o, false);
     if (p && o.refine_heights) p = sweepRectangles(set, o, true);
@@ -410,6 +526,7 @@ Result<WalkResult> walkScales(size_t chart_count, double uv_area, const Footprin
       l.defined_samples = p->defined;
       l.packing_efficiency = double(p->defined) / (double(l.width) * double(l.height));
       l.scale_attempts = attempt;
+      l.scale_index = index;
       l.start_scale = s0;
       l.gutter = o.gutter;
       progress.update(1.0);
@@ -423,14 +540,12 @@ Result<WalkResult> walkScales(size_t chart_count, double uv_area, const Footprin
     } else {
       ++stagnant;
     }
-    const double next = s * (1.0 - o.scale_step);
-    if (stagnant >= kStagnantScales || next < s0 * kMinScaleFraction) {
+    if (stagnant >= kStagnantScales || scaleAt(index + 1) < s0 * kMinScaleFraction) {
       out.last_footprints = std::move(footprints);
       out.last_scale = s;
       return out;
     }
-    s = next;
-    progress.update(std::min(0.99, 1.0 - (s / s0) * (s / s0)));
+    progress.update(std::min(0.99, 1.0 - (scaleAt(index + 1) / s0) * (scaleAt(index + 1) / s0)));
   }
 }
 
@@ -492,7 +607,7 @@ std::optional<Packing> packTetris(const std::vector<Footprint>& footprints, int 
   if (orientations < 1 || width < 1 || height < 1 || footprints.size() % size_t(orientations) != 0)
     return std::nullopt;
   ShapeSet set = prepareShapes(footprints, orientations, gutter, 1);
-  RunResult r = runTetris(set, width, height, SIZE_MAX);
+  RunResult r = runTetris(set, width, height, SIZE_MAX, kPortfolio[0]);
   if (!r.fits) return std::nullopt;
   Packing p;
   p.width = width;

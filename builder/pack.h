@@ -39,7 +39,8 @@ struct Layout {
   double packing_efficiency = 0;           // defined_samples / (width*height)
   int scale_attempts = 0;
   // Added by pack:
-  double start_scale = 0;                  // the scale of 100% packing efficiency: sqrt(budget / uv area)
+  double start_scale = 0;                  // s0 = sqrt(budget / uv area); scale = s0·(1 − scale_step)^scale_index
+  int scale_index = 0;                     // scale_attempts counts the scales packed from the walk's start
   int gutter = 1;
 };
 
@@ -68,23 +69,27 @@ struct Packing {
 };
 
 // §4.3 Tetris: charts inserted largest first (defined samples at orientation 0, ties by index), each at the
-// orientation and column minimizing wasted space (gap between the atlas horizon and the chart's lower horizon
-// plus the holes between the chart's lower and upper envelopes), each chart dilated by `gutter` against the
-// others. nullopt when some chart does not fit in width×height. The returned rectangle is width×height.
+// orientation and column minimizing wasted space: the gap between the atlas horizon and the chart's lower
+// horizon plus, weighted 2, the holes between the chart's lower and upper envelopes (both under the chart's
+// own columns); ties go to the lower top, then the first orientation and column. Each chart is dilated by
+// `gutter` against the others. nullopt when some chart does not fit in width×height; the returned
+// rectangle is width×height.
 std::optional<Packing> packTetris(const std::vector<Footprint>& footprints, int orientations, int width, int height,
                                   int gutter);
 
 // §4.3 domain dimensions: the smallest rectangle with W·H <= budget and aspect < max_aspect that a Tetris
-// packing fits (each width tried at its tallest allowed height, then, with refine_heights, lower heights).
-// nullopt when none fits. budget = SIZE_MAX means unbounded (widths are then searched until no smaller
-// rectangle is possible).
+// packing fits. Every width is tried at its tallest allowed height (then, with refine_heights, at lower
+// heights) under two placement costs (packTetris's, and one that also weighs the chart's top), keeping the
+// smallest rectangle, then the squarest, then the narrowest. nullopt when none fits. budget = SIZE_MAX
+// means unbounded (widths are then searched until no smaller rectangle is possible).
 std::optional<Packing> packBestRectangle(const std::vector<Footprint>& footprints, const PackOptions& options);
 
 // Footprint of chart `chart` at a scale and orientation; must be a pure function, callable from two threads.
 using FootprintFn = std::function<Footprint(size_t chart, double scale, int orientation)>;
 
-// The §4.3 scale walk over any rasterizer: scale starts at sqrt(budget / uv_area) (100% efficiency) and is
-// multiplied by (1 − scale_step) until a packing fits. Errors: BadInput for no charts or a non-positive area;
+// The §4.3 scale walk over any rasterizer on the grid s0·(1 − scale_step)^i, s0 = sqrt(budget / uv_area):
+// from the first scale whose orientation-0 footprints hold at most `budget` samples (100% efficiency),
+// every scale in turn until a packing fits. Errors: BadInput for no charts or a non-positive area;
 // Budget when no scale fits, naming the smallest budget found to fit.
 Result<Layout> packFootprints(size_t chart_count, double uv_area, const FootprintFn& footprint,
                               const PackOptions& options = {}, Progress& progress = nullProgress());

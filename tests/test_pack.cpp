@@ -292,7 +292,15 @@ TEST(Pack, ScaleWalkStopsAtTheFirstScaleThatFits) {
   auto l = packFootprints(blobs.size(), totalArea(blobs), fn, o);
   ASSERT_TRUE(l) << l.error().message;
   EXPECT_GT(l->scale_attempts, 1);
-  EXPECT_NEAR(l->scale, l->start_scale * std::pow(1 - o.scale_step, l->scale_attempts - 1), 1e-9 * l->scale);
+  EXPECT_NEAR(l->scale, l->start_scale * std::pow(1 - o.scale_step, l->scale_index), 1e-9 * l->scale);
+  // The walk started at 100% efficiency: the scale before its first holds more samples than the budget.
+  const int first = l->scale_index - (l->scale_attempts - 1);
+  if (first > 0) {
+    size_t d0 = 0;
+    for (size_t c = 0; c < blobs.size(); ++c)
+      d0 += rasterizeBlob(blobs[c], l->start_scale * std::pow(1 - o.scale_step, first - 1), 0, K).defined;
+    EXPECT_GT(d0, o.budget);
+  }
   // The packing is what the walk claims, with the scale's own footprints.
   auto f = blobFootprints(blobs, l->scale, K);
   size_t defined = 0;
@@ -322,6 +330,11 @@ TEST(Pack, TooSmallBudgetNamesABudgetThatFits) {
   o.budget = std::stoull(m.substr(at + 29));
   EXPECT_GT(o.budget, 60u);
   EXPECT_TRUE(packFootprints(blobs.size(), totalArea(blobs), fn, o));
+  // Fewer samples than charts: the walk still ends.
+  o.budget = 20;
+  auto tiny = packFootprints(blobs.size(), totalArea(blobs), fn, o);
+  ASSERT_FALSE(tiny);
+  EXPECT_EQ(tiny.error().code, ErrorCode::Budget);
 }
 
 TEST(Pack, RejectsBadInput) {

@@ -1,0 +1,95 @@
+// §4.3 chart packing after chartify (25 charts) and parametrize, which run once per mesh outside the timing.
+// Issue 5 target: the horse at a budget of 65,536 samples in under 5 s on the 2-core machine, packing
+// efficiency >= 75.6% (the paper's Table 1). Counters: efficiency, W, H, scale attempts.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+
+#include "pack.h"
+#include "sample.h"
+
+namespace {
+
+struct Prepared {
+  mcgim::Mesh mesh;
+  mcgim::Charts charts;
+  mcgim::Atlas atlas;
+};
+
+const Prepared& prepared(const std::string& name) {
+  static std::map<std::string, std::unique_ptr<Prepared>> cache;
+  auto& slot = cache[name];
+  if (!slot) {
+    auto m = mcgim::loadMesh(std::string(MCGIM_SHARED_MESHES_DIR) + "/" + name);
+    if (!m) {
+      std::fprintf(stderr, "%s\n", m.error().message.c_str());
+      std::exit(1);
+    }
+    slot = std::make_unique<Prepared>();
+    slot->mesh = std::move(m).value();
+    mcgim::Topology t = mcgim::buildTopology(slot->mesh);
+    slot->charts = mcgim::chartify(slot->mesh, t, {});
+    slot->atlas = mcgim::parametrize(slot->mesh, slot->charts, {});
+  }
+  return *slot;
+}
+
+void packMesh(benchmark::State& state, const std::string& name) {
+  const Prepared& p = prepared(name);
+  mcgim::PackOptions o;
+  o.budget = size_t(state.range(0));
+  mcgim::Layout layout;
+  for (auto _ : state) {
+    auto l = mcgim::pack(p.mesh, p.charts, p.atlas, o);
+    if (!l) {
+      state.SkipWithError(l.error().message.c_str());
+      return;
+    }
+    layout = std::move(*l);
+  }
+  state.counters["charts"] = double(p.charts.charts.size());
+  state.counters["efficiency_pct"] = 100.0 * layout.packing_efficiency;
+  state.counters["W"] = layout.width;
+  state.counters["H"] = layout.height;
+  state.counters["scales"] = layout.scale_attempts;
+}
+
+void BM_PackHorse(benchmark::State& state) { packMesh(state, "horse.ply"); }
+BENCHMARK(BM_PackHorse)->Arg(65536)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+// One scale's rasterization as the walk does it (25 charts × 16 orientations, one thread), near the scale
+// the horse fits at 64K: the floor under the walk's cost per scale.
+void BM_RasterizeHorseOneScale(benchmark::State& state) {
+  const Prepared& p = prepared("horse.ply");
+  double uv_area = 0;
+  for (const auto& c : p.atlas.charts) uv_area += c.uv_area;
+  const double scale = 0.85 * std::sqrt(65536.0 / uv_area);
+  size_t defined = 0;
+  for (auto _ : state) {
+    defined = 0;
+    for (size_t c = 0; c < p.charts.charts.size(); ++c)
+      for (int k = 0; k < 16; ++k)
+        defined += mcgim::rasterizeChart(p.mesh, p.charts.charts[c], p.atlas.charts[c], scale, k, 16).defined;
+  }
+  state.counters["defined"] = double(defined);
+}
+BENCHMARK(BM_RasterizeHorseOneScale)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Every shared mesh at 16K, 64K and 256K samples (one run each: the figures of issue 5).
+void BM_PackAll(benchmark::State& state, const char* name) { packMesh(state, name); }
+#define MCGIM_PACK_ALL(name, file)                                                                        \
+  BENCHMARK_CAPTURE(BM_PackAll, name, file)->Arg(16384)->Arg(65536)->Arg(262144)->Unit(benchmark::kMillisecond) \
+      ->UseRealTime()->Iterations(1)
+MCGIM_PACK_ALL(horse, "horse.ply");
+MCGIM_PACK_ALL(cow, "cow.ply");
+MCGIM_PACK_ALL(bunny, "stanford-bunny.obj");
+MCGIM_PACK_ALL(fandisk, "fandisk.obj");
+MCGIM_PACK_ALL(rocker_arm, "rocker-arm.off");
+MCGIM_PACK_ALL(spot, "spot.obj");
+MCGIM_PACK_ALL(teapot, "teapot.obj");
+MCGIM_PACK_ALL(woody, "woody.obj");
+
+}  // namespace
