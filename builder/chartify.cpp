@@ -21,62 +21,78 @@ constexpr uint32_t kUnassigned = CutPath::kNoChart;
 // unassigned, so neighbour tests need no branch for the mesh boundary.
 constexpr uint32_t kOutside = CutPath::kNoChart - 1;
 
-// A queued join. Order: by key, then by path length (λ = 1 makes flat regions cost nothing, and geodesic
-// order then keeps their growth compact), then by face id, so the order never depends on the queue's
-// history and a chart's growth is the same whenever its competitors are.
 struct HeapEntry {
   double key;
-  double length;  // Σ |P_F' − P_F| along the path
   uint32_t face;
   uint32_t chart;
 };
-inline bool before(const HeapEntry& a, const HeapEntry& b) {
-  if (a.key != b.key) return a.key < b.key;
-  if (a.length != b.length) return a.length < b.length;
-  return a.face < b.face;
-}
 
-// Implicit 4-ary min-heap (shallower than a binary heap: fewer cache lines per sift).
+// Implicit 4-ary min-heap on keys kept apart from payloads, so a sift compares four adjacent keys without
+// branches. Equal keys pop in an order fixed by the sequence of pushes and pops alone.
 class QuadHeap {
  public:
-  void clear() { entries_.clear(); }
-  bool empty() const { return entries_.empty(); }
+  void clear() {
+    keys_.clear();
+    items_.clear();
+  }
+  bool empty() const { return keys_.empty(); }
   void push(const HeapEntry& e) {
-    size_t i = entries_.size();
-    entries_.push_back(e);
+    size_t i = keys_.size();
+    keys_.push_back(e.key);
+    items_.push_back({e.face, e.chart});
     while (i > 0) {
       size_t p = (i - 1) / 4;
-      if (!before(e, entries_[p])) break;
-      entries_[i] = entries_[p];
+      if (!(e.key < keys_[p])) break;
+      keys_[i] = keys_[p];
+      items_[i] = items_[p];
       i = p;
     }
-    entries_[i] = e;
+    keys_[i] = e.key;
+    items_[i] = {e.face, e.chart};
   }
   HeapEntry pop() {
-    const HeapEntry top = entries_[0];
-    const HeapEntry last = entries_.back();
-    entries_.pop_back();
-    const size_t n = entries_.size();
+    const HeapEntry top{keys_[0], items_[0].face, items_[0].chart};
+    const double key = keys_.back();
+    const Item item = items_.back();
+    keys_.pop_back();
+    items_.pop_back();
+    const size_t n = keys_.size();
     if (n == 0) return top;
     size_t i = 0;
     for (;;) {
       const size_t c = 4 * i + 1;
       if (c >= n) break;
       size_t best = c;
-      const size_t end = std::min(c + 4, n);
-      for (size_t j = c + 1; j < end; ++j)
-        if (before(entries_[j], entries_[best])) best = j;
-      if (!before(entries_[best], last)) break;
-      entries_[i] = entries_[best];
+      if (c + 4 <= n) {
+        const double* k = keys_.data() + c;
+        size_t a = k[1] < k[0] ? 1 : 0, b = k[3] < k[2] ? 3 : 2;
+        best = c + (k[b] < k[a] ? b : a);
+      } else {
+        for (size_t j = c + 1; j < n; ++j)
+          if (keys_[j] < keys_[best]) best = j;
+      }
+      if (!(keys_[best] < key)) break;
+      keys_[i] = keys_[best];
+      items_[i] = items_[best];
       i = best;
     }
-    entries_[i] = last;
+    keys_[i] = key;
+    items_[i] = item;
     return top;
   }
 
  private:
-  std::vector<HeapEntry> entries_;
+  struct Item {
+    uint32_t face, chart;
+  };
+  std::vector<double> keys_;
+  std::vector<Item> items_;
 };
+
+// Phase 1 adds kTieWeight·|P_F' − P_F| to every edge cost. λ = 1 makes growth inside a flat region free, and
+// a flat region would otherwise fill in queue order; with it, flat regions grow in geodesic order (compact),
+// while elsewhere it is below the normal term once N_C and N_F' differ by more than about 0.1°.
+constexpr double kTieWeight = 1.0 / (1 << 20);
 
 // Per-face and per-halfedge quantities of the dual graph.
 struct DualGraph {
@@ -140,7 +156,8 @@ bool joinRule(const Mesh& mesh, uint32_t face, uint32_t chart, Across across, An
 struct Work {
   QuadHeap heap;
   std::vector<uint32_t> face_chart;  // per face, plus the sentinel entry kOutside
-  std::vector<HeapEntry> pending;    // per face: the first-popping entry queued since its last failure
+  std::vector<double> pending;       // per face: the smallest key queued for pending_chart since its last failure
+  std::vector<uint32_t> pending_chart;
   std::vector<uint32_t> order;   // faces in the order phase 1 assigned them
   std::vector<uint32_t> failed;  // faces that failed the topology constraint, in order of failure
   std::vector<Vec3> normal_sum;  // per chart: Σ area·N_F
@@ -165,15 +182,15 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
   const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
   w.face_chart.assign(nf + 1, kUnassigned);
   w.face_chart[nf] = kOutside;
-  const HeapEntry never{std::numeric_limits<double>::infinity(), 0.0, 0, kUnassigned};
-  w.pending.assign(nf, never);
+  w.pending.assign(nf, std::numeric_limits<double>::infinity());
+  w.pending_chart.assign(nf, kUnassigned);
   w.order.clear();
   w.failed.clear();
   w.heap.clear();
   w.normal_sum.assign(seeds.size(), Vec3{});
   w.chart_normal.assign(seeds.size(), Vec3{});
   uint32_t* face_chart = w.face_chart.data();
-  auto join = [&](uint32_t f, uint32_t c, double d, double path) {
+  auto join = [&](uint32_t f, uint32_t c, double d) {
     face_chart[f] = c;
     w.order.push_back(f);
     w.normal_sum[c] += g.normal[f] * g.area[f];
@@ -182,13 +199,15 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
     for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
       uint32_t nb = g.neighbour[h];
       if (face_chart[nb] != kUnassigned) continue;
-      const HeapEntry e{d + std::max(0.0, lambda - dot(nc, g.normal[nb])) * g.length[h], path + g.length[h], nb, c};
-      // An entry after one already queued for the same chart would pop only to find the face taken, or to
+      const double key = d + (std::max(0.0, lambda - dot(nc, g.normal[nb])) + kTieWeight) * g.length[h];
+      // A key above one already queued for the same chart would pop only to find the face taken, or to
       // retry a failed join that the chart's next growth beside the face retries anyway.
-      HeapEntry& p = w.pending[nb];
-      if (c == p.chart && !before(e, p)) continue;
-      if (before(e, p)) p = e;
-      w.heap.push(e);
+      if (c == w.pending_chart[nb] && key >= w.pending[nb]) continue;
+      if (key < w.pending[nb]) {
+        w.pending[nb] = key;
+        w.pending_chart[nb] = c;
+      }
+      w.heap.push({key, nb, c});
     }
   };
   auto across = [&](uint32_t h) { return face_chart[g.neighbour[h]]; };
@@ -197,7 +216,7 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
       if (fn(face_chart[g.vertex_faces[i]])) return true;
     return false;
   };
-  for (uint32_t c = 0; c < seeds.size(); ++c) join(seeds[c], c, 0.0, 0.0);
+  for (uint32_t c = 0; c < seeds.size(); ++c) join(seeds[c], c, 0.0);
   size_t next_failed = 0;
   uint32_t next_free = 0;
   for (;;) {
@@ -206,10 +225,10 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
       if (face_chart[e.face] != kUnassigned) continue;
       if (!joinRule(mesh, e.face, e.chart, across, any_around)) {
         w.failed.push_back(e.face);
-        w.pending[e.face] = never;
+        w.pending[e.face] = std::numeric_limits<double>::infinity();
         continue;
       }
-      join(e.face, e.chart, e.key, e.length);
+      join(e.face, e.chart, e.key);
     }
     if (w.order.size() == nf) break;
     while (next_failed < w.failed.size() && face_chart[w.failed[next_failed]] != kUnassigned) ++next_failed;
@@ -223,7 +242,7 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
     seeds.push_back(s);
     w.normal_sum.push_back(Vec3{});
     w.chart_normal.push_back(Vec3{});
-    join(s, static_cast<uint32_t>(seeds.size() - 1), 0.0, 0.0);
+    join(s, static_cast<uint32_t>(seeds.size() - 1), 0.0);
   }
 }
 
@@ -278,7 +297,7 @@ void computeSeeds(const DualGraph& g, const std::vector<uint32_t>& seeds, Work& 
       if (isChartBoundary(g, face_chart, 3 * f) || isChartBoundary(g, face_chart, 3 * f + 1) ||
           isChartBoundary(g, face_chart, 3 * f + 2)) {
         w.dist[f] = 0;
-        w.heap.push({0.0, 0.0, f, c});
+        w.heap.push({0.0, f, c});
       }
     }
     while (!w.heap.empty()) {
@@ -292,7 +311,7 @@ void computeSeeds(const DualGraph& g, const std::vector<uint32_t>& seeds, Work& 
         double d = e.key + g.length[h];
         if (d < w.dist[nb]) {
           w.dist[nb] = d;
-          w.heap.push({d, 0.0, nb, c});
+          w.heap.push({d, nb, c});
         }
       }
     }
