@@ -1,8 +1,8 @@
 // PLY reader: ascii and binary of either byte order, any element/property layout. Vertices need scalar
 // x, y, z; faces come from a `face` element (list `vertex_indices` or `vertex_index`, fan-triangulated)
 // and/or a `tristrips` element (list `vertex_indices`, -1 restarts a strip). Optional per-vertex texture
-// coordinates (s/t, u/v, texture_u/texture_v) become per-corner UVs. Declared counts are checked against
-// the bytes left before anything is allocated for them.
+// coordinates (s/t, u/v, texture_u/texture_v), or else per-face `texcoord` lists (u v per corner), become
+// per-corner UVs. Declared counts are checked against the bytes left before anything is allocated for them.
 #include <algorithm>
 #include <bit>
 #include <charconv>
@@ -255,7 +255,10 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
   uint64_t vertex_count = 0;
   std::vector<Vec2> vertex_uvs;
   bool have_uvs = false;
-  std::vector<uint32_t> poly;  // current list, reused
+  std::vector<uint32_t> poly;   // current index list, reused
+  std::vector<double> poly_uv;  // current per-face texcoord list (u0 v0 u1 v1 ...), reused
+  std::vector<Vec2> face_uvs;   // per-corner UVs from per-face texcoord lists, parallel to faces
+  bool all_face_uvs = true;     // every face so far had a texcoord list matching its vertices
   for (const PlyElement& e : elements) {
     // Smallest encoding of one record: binary sizes, or two characters per ascii token.
     size_t min_record = 0;
@@ -267,7 +270,7 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
     const bool is_vertex = e.name == "vertex";
     const bool is_face = e.name == "face";
     const bool is_strip = e.name == "tristrips";
-    int ix = -1, iy = -1, iz = -1, iu = -1, iv = -1, il = -1;
+    int ix = -1, iy = -1, iz = -1, iu = -1, iv = -1, il = -1, it = -1;
     if (is_vertex) {
       if (have_vertices) return bad("more than one vertex element");
       have_vertices = true;
@@ -289,6 +292,9 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
       il = e.find("vertex_indices");
       if (il < 0 && is_face) il = e.find("vertex_index");
       if (il < 0 || !e.properties[il].list) return bad("element '" + e.name + "' lacks a vertex_indices list");
+      if (is_face) it = e.find("texcoord");
+      if (it >= 0 && !e.properties[it].list) it = -1;
+      if (it < 0 || is_strip) all_face_uvs = false;
     }
     for (uint64_t r = 0; r < e.count; ++r) {
       Vec3 position;
@@ -322,9 +328,11 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
                      " list entries beyond the end of the file");
         const bool keep = ipi == il;
         if (keep) poly.clear();
+        if (ipi == it) poly_uv.clear();
         for (uint64_t k = 0; k < count; ++k) {
           double value;
           if (!body.read(p.type, value)) return bad("truncated " + e.name + " data (record " + std::to_string(r) + ")");
+          if (ipi == it) poly_uv.push_back(value);
           if (!keep) continue;
           if (is_strip && value == -1) {
             poly.push_back(0xFFFFFFFFu);
@@ -335,26 +343,30 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
                        " out of range [0, " + std::to_string(vertex_count) + ")");
           poly.push_back(uint32_t(value));
         }
-        if (!keep) continue;
-        if (is_face) {
-          if (poly.size() < 3)
-            return bad("face " + std::to_string(r) + " has " + std::to_string(poly.size()) + " vertices");
-          if (poly.size() > 3) ++report.polygons_triangulated;
-          for (size_t k = 1; k + 1 < poly.size(); ++k) mesh.faces.push_back({poly[0], poly[k], poly[k + 1]});
-        } else {
-          // Strip triangles alternate winding; triangles with a repeated vertex are the strip's turns, not
-          // faces of the surface.
-          size_t run = 0;
-          for (size_t k = 0; k < poly.size(); ++k) {
-            if (poly[k] == 0xFFFFFFFFu) {
-              run = 0;
-              continue;
-            }
-            if (++run < 3) continue;
-            uint32_t a = poly[k - 2], b = poly[k - 1], c = poly[k];
-            if (run % 2 == 0) std::swap(a, b);
-            if (a != b && b != c && a != c) mesh.faces.push_back({a, b, c});
+      }
+      if (is_face) {
+        if (poly.size() < 3)
+          return bad("face " + std::to_string(r) + " has " + std::to_string(poly.size()) + " vertices");
+        if (poly.size() > 3) ++report.polygons_triangulated;
+        if (poly_uv.size() != 2 * poly.size()) all_face_uvs = false;
+        for (size_t k = 1; k + 1 < poly.size(); ++k) {
+          mesh.faces.push_back({poly[0], poly[k], poly[k + 1]});
+          if (all_face_uvs)
+            for (size_t c : {size_t(0), k, k + 1}) face_uvs.push_back({poly_uv[2 * c], poly_uv[2 * c + 1]});
+        }
+      } else if (is_strip) {
+        // Strip triangles alternate winding; triangles with a repeated vertex are the strip's turns, not
+        // faces of the surface.
+        size_t run = 0;
+        for (size_t k = 0; k < poly.size(); ++k) {
+          if (poly[k] == 0xFFFFFFFFu) {
+            run = 0;
+            continue;
           }
+          if (++run < 3) continue;
+          uint32_t a = poly[k - 2], b = poly[k - 1], c = poly[k];
+          if (run % 2 == 0) std::swap(a, b);
+          if (a != b && b != c && a != c) mesh.faces.push_back({a, b, c});
         }
       }
       if (is_vertex) {
@@ -371,6 +383,8 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
     mesh.corner_uvs.reserve(mesh.faces.size() * 3);
     for (const Face& f : mesh.faces)
       for (uint32_t v : f) mesh.corner_uvs.push_back(vertex_uvs[v]);
+  } else if (all_face_uvs && face_uvs.size() == mesh.faces.size() * 3) {
+    mesh.corner_uvs = std::move(face_uvs);
   }
   report.input_vertices = mesh.positions.size();
   report.input_faces = mesh.faces.size();

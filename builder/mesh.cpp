@@ -346,7 +346,11 @@ Mesh cleanMesh(Mesh mesh, const LoadOptions& options, LoadReport* report) {
   LoadReport& r = report ? *report : local;
   r.input_vertices = mesh.positions.size();
   r.input_faces = mesh.faces.size();
-  if (mesh.corner_uvs.size() != mesh.faces.size() * 3) mesh.corner_uvs.clear();
+  // Per-corner UVs survive only when complete and finite.
+  if (mesh.corner_uvs.size() != mesh.faces.size() * 3 ||
+      !std::all_of(mesh.corner_uvs.begin(), mesh.corner_uvs.end(),
+                   [](Vec2 t) { return std::isfinite(t.x) && std::isfinite(t.y); }))
+    mesh.corner_uvs.clear();
   if (options.weld) r.welded_vertices = weld(mesh);
   // The manifold repair cannot represent a face with a repeated vertex, so it drops those even when
   // drop_degenerate is off.

@@ -906,3 +906,20 @@ TEST(Formats, ObjMaterialTextureIsResolvedNextToTheFile) {
   EXPECT_EQ(m.corner_uvs[2].x, 1.0);
   EXPECT_EQ(m.corner_uvs[2].y, 1.0);
 }
+
+TEST(Formats, PlyPerFaceTexcoordsBecomeCornerUvs) {
+  const std::string path = outputFile("quad_texcoord.ply");
+  {
+    std::ofstream out(path);
+    out << "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+           "element face 1\nproperty list uchar float texcoord\nproperty list uchar int vertex_indices\nend_header\n"
+           "0 0 0\n1 0 0\n1 1 0\n0 1 0\n8 0 0 0.5 0 0.5 0.5 0 0.5\n4 0 1 2 3\n";
+  }
+  LoadReport r;
+  Mesh m = loadOk(path, &r);
+  EXPECT_EQ(r.polygons_triangulated, 1u);
+  ASSERT_EQ(m.corner_uvs.size(), 6u);
+  EXPECT_EQ(m.corner_uvs[2].x, 0.5);  // corner 2 of the quad
+  EXPECT_EQ(m.corner_uvs[5].y, 0.5);  // corner 3 of the quad
+  EXPECT_EQ(m.corner_uvs[5].x, 0.0);
+}
