@@ -15,6 +15,7 @@
 #include <random>
 
 #include "expand.h"
+#include "mcgim_file.h"
 #include "reconstruct.h"
 #include "renderer.h"
 #include "synthetic.h"
@@ -505,6 +506,31 @@ void expectMatchesGolden(const RenderedImage& actual, const std::string& name) {
   EXPECT_LE(d.fraction, kMaxDifferingFraction)
       << name << ": " << d.differing << " pixels differ by more than " << kPixelThreshold
       << " (max difference " << d.max_difference << "); actual and diff in " << MCGIM_TEST_OUTPUT_DIR;
+}
+
+// A built MCGIM (assets/horse.ply through the builder, stored as the test's input so the goldens test the
+// engine alone): every mode, and the GPU expansion against the CPU.
+TEST_F(EngineTest, BuiltHorseMatchesCpuAndGoldens) {
+  auto horse = readMcgim(std::string(MCGIM_TEST_DATA_DIR) + "/../golden/horse_mcgim.exr");
+  ASSERT_TRUE(horse) << horse.error().message;
+  const std::vector<uint32_t> seams = seamFlags(*horse);
+  const size_t seam_samples = size_t(std::count(seams.begin(), seams.end(), gpu::kVertexSeam));
+  std::printf("horse MCGIM %dx%d, %u charts, %zu seam samples\n", horse->width, horse->height, horse->chart_count,
+              seam_samples);
+  EXPECT_GT(seam_samples, 0u) << "a zippered MCGIM has unified samples";
+  expectExpansionMatchesCpu(*engine_, *horse);
+  RenderOptions o;
+  o.width = 256;
+  o.height = 192;
+  o.camera.yaw_deg = 60;
+  o.camera.pitch_deg = 10;
+  for (RenderMode m : {RenderMode::Shaded, RenderMode::Charts, RenderMode::Normals, RenderMode::Wireframe,
+                       RenderMode::Seams}) {
+    o.mode = m;
+    auto im = renderMcgim(*engine_, *horse, o);
+    ASSERT_TRUE(im) << im.error().message;
+    expectMatchesGolden(*im, std::string("horse_") + renderModeName(m));
+  }
 }
 
 TEST_F(EngineTest, RenderModesMatchGoldens) {
