@@ -21,6 +21,26 @@ bool keepEncodedImage(tinygltf::Image* image, const int, std::string*, std::stri
   return true;
 }
 
+// glTF URIs are percent-encoded (RFC 3986); file names are not.
+std::string decodeUri(const std::string& uri) {
+  std::string out;
+  for (size_t i = 0; i < uri.size(); ++i) {
+    auto hex = [](char c) {
+      return c >= '0' && c <= '9'   ? c - '0'
+             : c >= 'a' && c <= 'f' ? c - 'a' + 10
+             : c >= 'A' && c <= 'F' ? c - 'A' + 10
+                                    : -1;
+    };
+    if (uri[i] == '%' && i + 2 < uri.size() && hex(uri[i + 1]) >= 0 && hex(uri[i + 2]) >= 0) {
+      out += char(hex(uri[i + 1]) * 16 + hex(uri[i + 2]));
+      i += 2;
+    } else {
+      out += uri[i];
+    }
+  }
+  return out;
+}
+
 using Mat4 = std::array<double, 16>;  // column-major, as glTF stores it
 
 Mat4 identity() { return {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}; }
@@ -287,7 +307,7 @@ Result<Mesh> readGltf(const std::string& path, LoadReport& report) {
       if (source >= 0 && size_t(source) < model.images.size()) {
         const tinygltf::Image& image = model.images[size_t(source)];
         if (!image.uri.empty() && image.uri.rfind("data:", 0) != 0)
-          mesh.texture_path = (std::filesystem::path(path).parent_path() / image.uri).string();
+          mesh.texture_path = (std::filesystem::path(path).parent_path() / decodeUri(image.uri)).string();
         else
           mesh.texture_data = image.image;
       }

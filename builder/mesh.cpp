@@ -3,6 +3,7 @@
 #include "mesh.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstdio>
 #include <filesystem>
 #include <numeric>
@@ -179,22 +180,33 @@ void remapVertices(Mesh& mesh, const std::vector<uint32_t>& remap, size_t new_co
     for (uint32_t& v : f) v = remap[v];
 }
 
+// A total order on doubles as unsigned integers (-0 folded onto +0), so sorting stays well defined even if
+// a caller breaks the finite-positions precondition.
+uint64_t orderKey(double x) {
+  if (x == 0) x = 0.0;
+  uint64_t b = std::bit_cast<uint64_t>(x);
+  return (b >> 63) ? ~b : b | (uint64_t(1) << 63);
+}
+
 // Identical positions (exact equality; -0 equals +0) merge into the first occurrence.
 size_t weld(Mesh& mesh) {
   const size_t n = mesh.positions.size();
-  std::vector<uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  const auto& p = mesh.positions;
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    if (p[a].x != p[b].x) return p[a].x < p[b].x;
-    if (p[a].y != p[b].y) return p[a].y < p[b].y;
-    if (p[a].z != p[b].z) return p[a].z < p[b].z;
-    return a < b;
-  });
+  struct Keyed {
+    uint64_t x, y, z;
+    uint32_t v;
+    auto operator<=>(const Keyed&) const = default;
+  };
+  std::vector<Keyed> keyed(n);
+  for (uint32_t v = 0; v < n; ++v) {
+    const Vec3& q = mesh.positions[v];
+    keyed[v] = {orderKey(q.x), orderKey(q.y), orderKey(q.z), v};
+  }
+  std::sort(keyed.begin(), keyed.end());
   std::vector<uint32_t> representative(n);
   for (size_t i = 0; i < n; ++i) {
-    bool same = i > 0 && p[order[i]] == p[order[i - 1]];
-    representative[order[i]] = same ? representative[order[i - 1]] : order[i];
+    const Keyed& k = keyed[i];
+    bool same = i > 0 && k.x == keyed[i - 1].x && k.y == keyed[i - 1].y && k.z == keyed[i - 1].z;
+    representative[k.v] = same ? representative[keyed[i - 1].v] : k.v;
   }
   std::vector<uint32_t> remap(n);
   uint32_t count = 0;

@@ -923,3 +923,11 @@ TEST(Formats, PlyPerFaceTexcoordsBecomeCornerUvs) {
   EXPECT_EQ(m.corner_uvs[5].y, 0.5);  // corner 3 of the quad
   EXPECT_EQ(m.corner_uvs[5].x, 0.0);
 }
+
+TEST(CleanUp, WeldTreatsSignedZerosAsEqual) {
+  Mesh m = fromArrays({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-0.0, 0, -0.0}, {0, -1, 0}}, {{0, 1, 2}, {3, 4, 1}});
+  LoadReport r;
+  Mesh c = cleanMesh(m, {}, &r);
+  EXPECT_EQ(r.welded_vertices, 1u);
+  EXPECT_EQ(measureMesh(c).components, 1u);
+}
