@@ -1,5 +1,5 @@
-// §4.1 chartification time: the horse (97K faces) and the horse split 1-to-4 once (388K faces) and twice
-// (1.55M faces), so the growth with face count shows. Counters: charts, rounds, converged.
+// §4.1 chartification time: the horse (97K faces) and the horse split 1-to-4 (388K faces), so the growth
+// with face count shows. Counters: charts, rounds (bootstrap and after), how it stopped, time per round.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -87,7 +87,6 @@ BENCHMARK(BM_ChartifyHorse)
     ->Args({0, 25})
     ->Args({0, 100})
     ->Args({1, 25})
-    ->Args({2, 25})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

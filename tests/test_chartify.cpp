@@ -205,8 +205,9 @@ TEST(Chartify, EveryChartIsADiskOnAssets) {
     const char* file;
     std::vector<int> counts;
   };
-  const AssetCase assets[] = {{"horse.ply", {25}},          {"stanford-bunny.obj", {25}}, {"rocker-arm.off", {5, 25}},
-                              {"teapot.obj", {1, 25}},      {"spot.obj", {25, 100}},      {"cow.ply", {25}},
+  const AssetCase assets[] = {{"horse.ply", {25, 100}},          {"stanford-bunny.obj", {5, 25}},
+                              {"rocker-arm.off", {1, 5, 25, 100}}, {"teapot.obj", {1, 5, 25, 100}},
+                              {"spot.obj", {1, 5, 25, 100}},       {"cow.ply", {1, 5, 25, 100}},
                               {"woody.obj", {1, 5, 25, 100}}};
   for (const AssetCase& a : assets) {
     Case c = loadAsset(a.file);
@@ -228,6 +229,15 @@ TEST(Chartify, OneChartOnASphereBecomesAtLeastTwo) {
   EXPECT_GE(charts.charts.size(), 2u);
   std::string why;
   EXPECT_TRUE(validateCharts(c.mesh, c.topology, charts, &why)) << why;
+  if (charts.charts.size() == 2) {
+    // Two disks share one closed loop with no vertex where three charts meet: its smallest vertex is the
+    // only cut-node, and one closed cut-path runs around it.
+    ASSERT_EQ(charts.cut_nodes.size(), 1u);
+    EXPECT_EQ(charts.cut_nodes[0], *std::min_element(charts.charts[0].boundary.begin(), charts.charts[0].boundary.end()));
+    ASSERT_EQ(charts.cut_paths.size(), 1u);
+    EXPECT_EQ(charts.cut_paths[0].vertices.front(), charts.cut_paths[0].vertices.back());
+    EXPECT_EQ(charts.cut_paths[0].vertices.size(), charts.charts[0].boundary.size() + 1);
+  }
 }
 
 TEST(Chartify, OneChartCoversAnOpenDisk) {
