@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <algorithm>
 #include <set>
 
 #include "pack.h"
@@ -369,4 +370,37 @@ TEST(Pack, ChartMapPngIsWritten) {
   EXPECT_GT(std::filesystem::file_size(path), 8u);
   EXPECT_FALSE(writeChartMapPng(6, 4, map, "/nonexistent-dir/x.png"));
   EXPECT_FALSE(writeChartMapPng(5, 4, map, path));
+}
+
+// The whole stage on spot (chartify → parametrize → pack; the horse is in bench_pack): the charts rasterized again at the layout's
+// scale and orientations are exactly what was packed, inside the budget and aspect limit, with the gutter.
+TEST(Pack, SpotLayoutHoldsItsRasterizedCharts) {
+  auto loaded = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/spot.obj");
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  const Mesh& mesh = *loaded;
+  Charts charts = chartify(mesh, buildTopology(mesh), {});
+  Atlas atlas = parametrize(mesh, charts, {});
+  PackOptions o;
+  o.budget = 16384;
+  auto layout = pack(mesh, charts, atlas, o);
+  ASSERT_TRUE(layout) << layout.error().message;
+  const Layout& l = *layout;
+  EXPECT_LE(size_t(l.width) * l.height, o.budget);
+  EXPECT_LT(double(std::max(l.width, l.height)) / std::min(l.width, l.height), o.max_aspect);
+  ASSERT_EQ(l.placements.size(), charts.charts.size());
+  std::vector<Footprint> placed = layoutFootprints(mesh, charts, atlas, l);
+  std::vector<ChartPlacement> as_single = l.placements;
+  for (auto& p : as_single) p.orientation = 0;
+  size_t defined = 0;
+  EXPECT_EQ(checkPacking(placed, 1, l.width, l.height, as_single, o.gutter, &defined), "");
+  EXPECT_EQ(defined, l.defined_samples);
+  EXPECT_DOUBLE_EQ(l.packing_efficiency, double(defined) / (double(l.width) * l.height));
+  std::vector<uint32_t> map = layoutChartMap(l, placed);
+  EXPECT_TRUE(quadsHoldOneChart(map, l.width, l.height));
+  EXPECT_EQ(size_t(std::count_if(map.begin(), map.end(), [](uint32_t c) { return c != kNoPackedChart; })), defined);
+  EXPECT_TRUE(writeLayoutPng(mesh, charts, atlas, l, std::string(MCGIM_TEST_OUTPUT_DIR) + "/pack_spot_16k.png"));
+  for (size_t c = 0; c < placed.size(); ++c) {
+    EXPECT_EQ(l.placements[c].scale, l.scale);
+    EXPECT_GT(placed[c].defined, 0u) << "chart " << c;
+  }
 }
