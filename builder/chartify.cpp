@@ -1,14 +1,13 @@
 // §4.1 Mesh chartification (Sander, Wood, Gortler, Snyder, Hoppe: "Multi-chart geometry images", SGP 2003).
 // Lloyd-Max clustering of faces: phase 1 grows all charts at once by Dijkstra on the dual graph, phase 2 moves
 // each seed to its chart's most interior face; bootstrapping adds one seed per round; the chart topology
-// constraint keeps every chart a disk. Flat per-face / per-halfedge arrays, one binary heap with lazy
-// deletion, all buffers reused across rounds.
+// constraint keeps every chart a disk. Flat per-face / per-halfedge arrays, a 4-ary heap with lazy deletion,
+// all buffers reused across rounds.
 #include "chartify.h"
 
 #include <algorithm>
 #include <bit>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <numbers>
 
