@@ -35,6 +35,10 @@ struct Builder {
   std::vector<Vec3> centroid;     // per face
   std::vector<Box3> bounds;       // per face
   std::vector<BvhNode> nodes;
+  // Scratch of splitSah, sized once.
+  std::vector<Box3> bin_box;
+  std::vector<uint32_t> bin_count, right_count;
+  std::vector<double> right_area;
 
   uint32_t build(uint32_t begin, uint32_t end, int depth) {
     uint32_t index = uint32_t(nodes.size());
@@ -82,10 +86,10 @@ struct Builder {
     int bins = std::clamp(options.bins, 2, 64);
     double best_cost = std::numeric_limits<double>::infinity();
     int best_axis = -1, best_bin = 0;
-    std::vector<Box3> bin_box(static_cast<size_t>(bins));
-    std::vector<uint32_t> bin_count(static_cast<size_t>(bins));
-    std::vector<double> right_area(static_cast<size_t>(bins));
-    std::vector<uint32_t> right_count(static_cast<size_t>(bins));
+    bin_box.resize(size_t(bins));
+    bin_count.resize(size_t(bins));
+    right_area.resize(size_t(bins));
+    right_count.resize(size_t(bins));
     for (int axis = 0; axis < 3; ++axis) {
       double lo = cbox.lo[axis], extent = cbox.hi[axis] - cbox.lo[axis];
       if (!(extent > 0)) continue;
@@ -130,7 +134,7 @@ struct Builder {
     }
     if (best_axis < 0) return begin;
     double lo = cbox.lo[best_axis], scale = bins / (cbox.hi[best_axis] - cbox.lo[best_axis]);
-    auto it = std::stable_partition(order.begin() + begin, order.begin() + end, [&](uint32_t f) {
+    auto it = std::partition(order.begin() + begin, order.begin() + end, [&](uint32_t f) {
       return std::min(bins - 1, int((centroid[f][best_axis] - lo) * scale)) <= best_bin;
     });
     return uint32_t(it - order.begin());
@@ -190,7 +194,7 @@ ClosestPoint closestPointOnTriangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
 Bvh buildBvh(const std::vector<Vec3>& positions, const std::vector<Face>& faces, const BvhOptions& options) {
   Bvh bvh;
   if (faces.empty()) return bvh;
-  Builder b{positions, faces, options, {}, {}, {}, {}};
+  Builder b{positions, faces, options, {}, {}, {}, {}, {}, {}, {}, {}};
   b.order.resize(faces.size());
   std::iota(b.order.begin(), b.order.end(), 0u);
   b.centroid.resize(faces.size());

@@ -49,8 +49,9 @@ struct Projections {
   std::vector<Face> corners;                  // per point: the variables of its triangle
   std::vector<std::array<double, 3>> weight;  // per point: barycentric weights of those corners
   double distance2 = 0;                       // Σ d² at the positions it was computed for
-  // Gather table: for variable j, entries [offset[j], offset[j+1]) of (point · 3 + corner).
+  // Gather table: for variable j, entries [offset[j], offset[j+1]) of (point, weight of j at it).
   std::vector<uint32_t> offset, entry;
+  std::vector<double> entry_weight;
 };
 
 Vec3 toVec(const Float3& f) { return {double(f[0]), double(f[1]), double(f[2])}; }
@@ -128,30 +129,57 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
     for (uint32_t v : f) ++p.offset[v + 1];
   for (size_t j = 0; j < x.size(); ++j) p.offset[j + 1] += p.offset[j];
   p.entry.resize(3 * n);
+  p.entry_weight.resize(3 * n);
   std::vector<uint32_t> fill(p.offset.begin(), p.offset.end() - 1);
   for (size_t i = 0; i < n; ++i)
-    for (uint32_t k = 0; k < 3; ++k) p.entry[fill[p.corners[i][k]]++] = uint32_t(3 * i + k);
+    for (uint32_t k = 0; k < 3; ++k) {
+      uint32_t slot = fill[p.corners[i][k]]++;
+      p.entry[slot] = uint32_t(i);
+      p.entry_weight[slot] = p.weight[i][k];
+    }
   if (faces_out) *faces_out = std::move(face);
   return p;
 }
 
+double powInt(double x, int p) {
+  double r = 1;
+  for (int k = 0; k < p; ++k) r *= x;
+  return r;
+}
+
 // θ_e^p summed over the hinges, and (when `gradient`) its gradient scaled by mu added to *gradient, and
-// the Gauss–Newton diagonal mu·p(p−1)θ^(p−2)|∂θ|² added to *diagonal.
+// the Gauss–Newton diagonal mu·p(p−1)θ^(p−2)|∂θ|² added to *diagonal. Hinges are evaluated in parallel
+// chunks; sums and scatters run in hinge order (deterministic).
 double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, double mu,
                   std::vector<Vec3>* gradient, std::vector<double>* diagonal) {
+  size_t n = t.hinges.size();
+  constexpr size_t kHingeChunk = 4096;
+  std::vector<double> partial((n + kHingeChunk - 1) / kHingeChunk, 0.0);
+  std::vector<std::array<Vec3, 4>> grad(gradient ? n : 0);
+  std::vector<std::array<double, 2>> coef(gradient ? n : 0);
+  parallelChunks(n, kHingeChunk, 0, [&](size_t begin, size_t end) {
+    double sum = 0;
+    for (size_t i = begin; i < end; ++i) {
+      const Hinge& h = t.hinges[i];
+      double theta = dihedralAngle(x[h.a], x[h.b], x[h.c], x[h.d], gradient ? &grad[i] : nullptr);
+      double at = std::abs(theta);
+      double at2 = powInt(at, p - 2);
+      sum += at2 * at * at;
+      if (gradient) coef[i] = {mu * p * at2 * theta, mu * p * (p - 1) * at2};
+    }
+    partial[begin / kHingeChunk] = sum;
+  });
   double sum = 0;
-  for (const Hinge& h : t.hinges) {
-    std::array<Vec3, 4> g;
-    double theta = dihedralAngle(x[h.a], x[h.b], x[h.c], x[h.d], gradient ? &g : nullptr);
-    double at = std::abs(theta);
-    sum += std::pow(at, p);
-    if (!gradient) continue;
-    double dpow = p * std::pow(at, p - 1) * (theta < 0 ? -1.0 : 1.0);
-    double gn = p * (p - 1) * std::pow(at, p - 2);
-    const uint32_t v[4] = {h.a, h.b, h.c, h.d};
-    for (int k = 0; k < 4; ++k) {
-      (*gradient)[v[k]] += g[size_t(k)] * (mu * dpow);
-      if (diagonal) (*diagonal)[v[k]] += mu * gn * length2(g[size_t(k)]);
+  for (double v : partial) sum += v;
+  if (gradient) {
+    for (size_t i = 0; i < n; ++i) {
+      const Hinge& h = t.hinges[i];
+      const uint32_t v[4] = {h.a, h.b, h.c, h.d};
+      for (int k = 0; k < 4; ++k) {
+        const Vec3& g = grad[i][size_t(k)];
+        (*gradient)[v[k]] += g * coef[i][0];
+        if (diagonal) (*diagonal)[v[k]] += coef[i][1] * length2(g);
+      }
     }
   }
   return sum;
@@ -165,6 +193,7 @@ struct Frozen {
   const std::vector<uint8_t>& fixed;
   int p;
   double mu;
+  mutable std::vector<Vec3> residual;  // scratch of evaluate()
 
   double fit(const std::vector<Vec3>& x, std::vector<Vec3>* residual) const {
     size_t n = points.size();
@@ -189,7 +218,7 @@ struct Frozen {
 
   // Energy, gradient (zero on fixed variables) and the Gauss–Newton diagonal (for the preconditioner).
   double evaluate(const std::vector<Vec3>& x, std::vector<Vec3>& gradient, std::vector<double>& diagonal) const {
-    std::vector<Vec3> residual(points.size());
+    residual.resize(points.size());
     double e = fit(x, &residual);
     gradient.assign(x.size(), Vec3{});
     diagonal.assign(x.size(), 0.0);
@@ -198,9 +227,8 @@ struct Frozen {
         Vec3 g;
         double d = 0;
         for (uint32_t k = proj.offset[j]; k < proj.offset[j + 1]; ++k) {
-          uint32_t e3 = proj.entry[k];
-          double w = proj.weight[e3 / 3][e3 % 3];
-          g += residual[e3 / 3] * (2 * w);
+          double w = proj.entry_weight[k];
+          g += residual[proj.entry[k]] * (2 * w);
           d += 2 * w * w;
         }
         gradient[j] = g;
@@ -236,6 +264,7 @@ double minimizeFrozen(const Frozen& f, std::vector<Vec3>& x, int iterations) {
   precondition(g, diag, z);
   for (size_t j = 0; j < n; ++j) d[j] = -z[j];
   double gz = dotFree(g, z);
+  double step = 1;
   for (int it = 0; it < iterations; ++it) {
     double slope = dotFree(g, d);
     if (!(slope < 0)) {
@@ -243,16 +272,34 @@ double minimizeFrozen(const Frozen& f, std::vector<Vec3>& x, int iterations) {
       slope = -gz;
       if (!(slope < 0)) break;
     }
-    double alpha = 1, e_try = e;
+    // Step: the minimizer of the parabola through E(0), E'(0) and E(α0), α0 the previous step, kept when
+    // it beats α0; then Armijo backtracking by halving.
+    auto at = [&](double a) {
+      for (size_t j = 0; j < n; ++j) x_try[j] = x[j] + d[j] * a;
+      return f.energy(x_try);
+    };
+    double alpha = step, e_try = at(alpha);
+    double curvature = e_try - e - slope * alpha;
+    if (curvature > 0) {
+      double a_star = std::clamp(-slope * alpha * alpha / (2 * curvature), 0.1 * alpha, 10 * alpha);
+      double e_star = at(a_star);
+      if (e_star < e_try) {
+        alpha = a_star;
+        e_try = e_star;
+      } else {
+        e_try = at(alpha);
+      }
+    }
     bool accepted = false;
-    for (int k = 0; k < kLineSearchHalvings; ++k, alpha *= 0.5) {
-      for (size_t j = 0; j < n; ++j) x_try[j] = x[j] + d[j] * alpha;
-      e_try = f.energy(x_try);
+    for (int k = 0; k < kLineSearchHalvings; ++k) {
       if (e_try <= e + kArmijo * alpha * slope) {
         accepted = true;
         break;
       }
+      alpha *= 0.5;
+      e_try = at(alpha);
     }
+    step = alpha;
     if (!accepted) break;
     x.swap(x_try);
     double e_prev = e;
@@ -398,7 +445,8 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
       writeBack(x_try);
       Triangulation tri_try = triangulate(image, sample_var);
       std::vector<uint32_t> face_try;
-      Projections proj_try = project(tri_try, x_try, points, {}, &face_try);
+      // Triangle i stays the same quad's triangle as diagonals flip: the last faces are good hints.
+      Projections proj_try = project(tri_try, x_try, points, point_face, &face_try);
       double f_try = 0, s_try = 0;
       double e_try = trueEnergy(tri_try, proj_try, x_try, &f_try, &s_try);
       if (e_try <= energy) {
@@ -406,6 +454,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
         x.swap(x_try);
         tri = std::move(tri_try);
         proj = std::move(proj_try);
+        point_face = std::move(face_try);
         energy = e_try;
         fit = f_try;
         smooth = s_try;

@@ -9,8 +9,10 @@
 namespace mcgim {
 
 struct OptimizeOptions {
-  int outer_iterations = 8;     // closest-point projections recomputed this many times
-  int inner_iterations = 30;    // solver iterations per projection
+  // Re-projecting often pays more than solving each frozen problem far (fandisk, 64K: 16×6 reaches
+  // 88.9 dB where 8×30 reaches 86.7 dB, in less time).
+  int outer_iterations = 16;    // closest-point projections recomputed this many times
+  int inner_iterations = 6;     // solver iterations per projection
   double points_per_sample = 10;  // reference points per defined sample (at least 10)
   int p = 4;                    // L^p norm of the dihedral angles
   double smoothness = 1e-3;     // weight of the smoothness term, relative (scale-free)
