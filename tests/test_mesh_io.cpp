@@ -758,6 +758,22 @@ std::vector<std::string> writeSmallFiles(const Mesh& m) {
     u32(uint32_t(bin.size()));
     u32(0x004E4942);
     out << bin;
+    // The same model as text glTF with the buffer as a base64 data URI.
+    static constexpr char kBase64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string b64;
+    for (size_t i = 0; i < bin.size(); i += 3) {
+      uint32_t chunk = uint32_t(uint8_t(bin[i])) << 16;
+      if (i + 1 < bin.size()) chunk |= uint32_t(uint8_t(bin[i + 1])) << 8;
+      if (i + 2 < bin.size()) chunk |= uint32_t(uint8_t(bin[i + 2]));
+      const size_t n = std::min<size_t>(3, bin.size() - i);  // bytes in this group: n + 1 digits, then '='
+      for (size_t k = 0; k < 4; ++k) b64 += k <= n ? kBase64[(chunk >> (18 - 6 * k)) & 63] : '=';
+    }
+    std::string text = json;
+    const std::string buffers = R"("buffers":[{)";
+    text.insert(text.find(buffers) + buffers.size(), R"("uri":"data:application/octet-stream;base64,)" + b64 + R"(",)");
+    paths.push_back(outputFile("small.gltf"));
+    std::ofstream gltf(paths.back());
+    gltf << text;
   }
   return paths;
 }
