@@ -1,4 +1,4 @@
-# GLSL compiled to SPIR-V at build time by glslangValidator (include dependencies tracked through its depfile)
+# GLSL compiled to SPIR-V at build time by glslangValidator (#include dependencies tracked through its depfile)
 # and embedded in the engine as uint32_t arrays: <build>/shaders/spv/<name>_<stage>.spv.h defines
 # k<Name><Stage>Spv. shared.h holds the structs and constants C++ and GLSL both include.
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
@@ -26,7 +26,6 @@ foreach(shader ${MCGIM_SHADERS})
     COMMAND ${GLSLANG_VALIDATOR} --target-env vulkan1.2 -I${CMAKE_CURRENT_SOURCE_DIR} --vn ${var}
             --depfile ${out}.d -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${shader}
     MAIN_DEPENDENCY ${CMAKE_CURRENT_SOURCE_DIR}/${shader}
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shared.h ${CMAKE_CURRENT_SOURCE_DIR}/compact.glsl
     DEPFILE ${out}.d
     COMMENT "glslangValidator ${shader}"
     VERBATIM)

@@ -31,13 +31,9 @@ float squaredDistance(vec3 u, vec3 v) {
   return d;
 }
 
-// §3 normal: cross product of central differences, an undefined or out-of-range neighbour replaced by the
-// sample itself.
-vec3 sampleNormal(ivec2 s, vec3 center) {
-  vec3 xp = isDefined(s + ivec2(1, 0)) ? positionAt(s + ivec2(1, 0)) : center;
-  vec3 xm = isDefined(s - ivec2(1, 0)) ? positionAt(s - ivec2(1, 0)) : center;
-  vec3 yp = isDefined(s + ivec2(0, 1)) ? positionAt(s + ivec2(0, 1)) : center;
-  vec3 ym = isDefined(s - ivec2(0, 1)) ? positionAt(s - ivec2(0, 1)) : center;
+// §3 normal from the central differences (x+1 − x−1) × (y+1 − y−1), an undefined or out-of-range neighbour
+// already replaced by the sample itself; zero where degenerate.
+vec3 normalFromDifferences(vec3 xp, vec3 xm, vec3 yp, vec3 ym) {
   precise vec3 du = xp - xm;
   precise vec3 dv = yp - ym;
   precise vec3 n = vec3(du.y * dv.z - du.z * dv.y, du.z * dv.x - du.x * dv.z, du.x * dv.y - du.y * dv.x);
@@ -52,27 +48,37 @@ void main() {
   if (s.x >= int(p.width) || s.y >= int(p.row_end)) return;
   int w = int(p.width);
 
+  // Each neighbour is loaded once: the normal's (x±1, y), (x, y±1) and the quad's b = (x+1, y),
+  // d = (x, y+1), c = (x+1, y+1).
   uint chart = imageLoad(u_charts, s).r;
   vec3 pos = positionAt(s);
+  bool da = chart != kGpuUndefinedChart;
+  bool d_xp = isDefined(s + ivec2(1, 0)), d_xm = isDefined(s - ivec2(1, 0));
+  bool d_yp = isDefined(s + ivec2(0, 1)), d_ym = isDefined(s - ivec2(0, 1));
+  vec3 p_xp = d_xp ? positionAt(s + ivec2(1, 0)) : pos;
+  vec3 p_yp = d_yp ? positionAt(s + ivec2(0, 1)) : pos;
   GpuVertex v;
   v.position = pos;
   v.chart = chart;
-  v.normal = chart != kGpuUndefinedChart ? sampleNormal(s, pos) : vec3(0.0);
+  v.normal = vec3(0.0);
+  if (da) {
+    vec3 p_xm = d_xm ? positionAt(s - ivec2(1, 0)) : pos;
+    vec3 p_ym = d_ym ? positionAt(s - ivec2(0, 1)) : pos;
+    v.normal = normalFromDifferences(p_xp, p_xm, p_yp, p_ym);
+  }
   v.flags = imageLoad(u_flags, s).r;
   vertices[p.vertex_base + uint((s.y - int(p.row_begin)) * w + s.x)] = v;
 
   if (s.x >= w - 1 || s.y >= int(p.height) - 1) return;
   uint ia = uint(s.y * w + s.x), ib = ia + 1u, ic = ia + uint(w) + 1u, id = ia + uint(w);
-  bool da = chart != kGpuUndefinedChart;
-  bool db = imageLoad(u_charts, s + ivec2(1, 0)).r != kGpuUndefinedChart;
+  bool db = d_xp, dd = d_yp;
   bool dc = imageLoad(u_charts, s + ivec2(1, 1)).r != kGpuUndefinedChart;
-  bool dd = imageLoad(u_charts, s + ivec2(0, 1)).r != kGpuUndefinedChart;
   int count = int(da) + int(db) + int(dc) + int(dd);
   uint u = !da ? ia : (!db ? ib : (!dc ? ic : id));
   uint t[6] = uint[6](u, u, u, u, u, u);
   if (count == 4) {
     float ac = squaredDistance(pos, positionAt(s + ivec2(1, 1)));
-    float bd = squaredDistance(positionAt(s + ivec2(1, 0)), positionAt(s + ivec2(0, 1)));
+    float bd = squaredDistance(p_xp, p_yp);
     if (ac <= bd) {
       t = uint[6](ia, ib, ic, ia, ic, id);
     } else {

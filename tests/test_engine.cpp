@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <random>
 
+#include "engine_bench.h"
 #include "expand.h"
 #include "mcgim_file.h"
 #include "reconstruct.h"
@@ -476,6 +477,25 @@ TEST_F(EngineTest, PngRoundTripsRenderedPixels) {
   EXPECT_FALSE(readPng(std::string(MCGIM_TEST_OUTPUT_DIR) + "/missing.png"));
 }
 
+TEST_F(EngineTest, EngineBenchmarkReportsEveryFigure) {
+  EngineBenchOptions o;
+  o.sizes = {24, 40};
+  o.repetitions = 1;
+  o.frame_size = 64;
+  auto report = benchmarkEngine(*engine_, o);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_EQ(report->device, device().name());
+  ASSERT_EQ(report->rows.size(), 2u);
+  for (const EngineBenchRow& r : report->rows) {
+    EXPECT_EQ(r.triangles, reconstruct(syntheticHeightField(r.size)).triangles.size());
+    EXPECT_TRUE(r.compacted);
+    for (double ms : {r.expand_ms, r.expand_compacted_ms, r.copy_ms, r.draw_compacted_ms, r.draw_fixed_ms,
+                      r.draw_ordinary_ms})
+      EXPECT_GT(ms, 0.0);
+  }
+  EXPECT_NE(formatEngineBench(*report).find("exp/copy"), std::string::npos);
+}
+
 // ---------------------------------------------------------------------------------------------------------
 // Pixel-diff against tests/golden/. llvmpipe compiles shaders for the host CPU, so pixels may move slightly:
 // a pixel differs when a channel is off by more than kPixelThreshold, and at most kMaxDifferingFraction of
@@ -527,6 +547,7 @@ TEST_F(EngineTest, BuiltHorseMatchesCpuAndGoldens) {
   for (RenderMode m : {RenderMode::Shaded, RenderMode::Charts, RenderMode::Normals, RenderMode::Wireframe,
                        RenderMode::Seams}) {
     o.mode = m;
+    o.camera.margin = m == RenderMode::Wireframe ? 0.1 : 1.05;  // the wires only resolve zoomed in
     auto im = renderMcgim(*engine_, *horse, o);
     ASSERT_TRUE(im) << im.error().message;
     expectMatchesGolden(*im, std::string("horse_") + renderModeName(m));
