@@ -7,6 +7,14 @@
 // may not. The horizon holds, per padded column, one past the highest defined sample of the charts packed
 // so far; a chart goes where its dilated lower envelope rests on or above the horizon, which keeps every
 // pair of charts at Chebyshev distance > g, so with g >= 1 no 2×2 quad holds samples of two charts.
+//
+// Search: every scale of the 1% walk is rasterized (all charts × orientations, in parallel) and tested in
+// turn; a scale is rejected without packing when an area bound proves no rectangle can hold it (each chart
+// dilated by [0,g]² is disjoint from the others and lies in (W+g)×(H+g)). Otherwise every width is packed
+// at its tallest allowed height and the rectangle cropped to the charts; a Tetris run stops as soon as the
+// charts left exceed the free space above its horizon. Only at the scale that fits are lower heights tried
+// as well (refine_heights), to find a smaller rectangle: a lower height can change the greedy choices, and
+// one that fits where the tallest does not is not searched for at the scales that fail.
 #include "pack.h"
 
 #include <algorithm>
@@ -170,6 +178,7 @@ struct ShapeSet {
   std::vector<size_t> remaining_ur;  // per insertion step i: sum of min_ur over order[i..]
   int min_width = 0, min_height = 0; // no rectangle narrower/lower holds every chart in some orientation
   int max_dh = 0;
+  std::vector<uint8_t> empty_chart;  // no defined sample in any orientation: placed at (0,0), unpacked
 };
 
 ShapeSet prepareShapes(const std::vector<Footprint>& footprints, int orientations, int gutter, int threads) {
@@ -184,19 +193,21 @@ ShapeSet prepareShapes(const std::vector<Footprint>& footprints, int orientation
   auto key = [&](uint32_t a) { return set.shapes[size_t(a) * orientations].defined; };
   std::stable_sort(set.order.begin(), set.order.end(), [&](uint32_t a, uint32_t b) { return key(a) > key(b); });
   set.min_ur.assign(set.charts, 0);
+  set.empty_chart.assign(set.charts, 1);
   for (size_t c = 0; c < set.charts; ++c) {
     size_t m = SIZE_MAX;
     int mw = INT32_MAX, mh = INT32_MAX;
     for (int k = 0; k < orientations; ++k) {
       const Shape& s = set.shapes[c * orientations + size_t(k)];
-      m = std::min(m, s.ur_area);
       set.max_dh = std::max(set.max_dh, s.dh);
       if (s.defined > 0) {
+        m = std::min(m, s.ur_area);
+        set.empty_chart[c] = 0;
         mw = std::min(mw, s.w);
         mh = std::min(mh, s.h);
       }
     }
-    set.min_ur[c] = m;
+    set.min_ur[c] = m == SIZE_MAX ? 0 : m;
     if (mw != INT32_MAX) {
       set.min_width = std::max(set.min_width, mw);
       set.min_height = std::max(set.min_height, mh);
@@ -252,7 +263,7 @@ Placement placeChart(const ShapeSet& set, uint32_t chart, const std::vector<T>& 
   Placement best;
   for (int k = 0; k < K; ++k) {
     const Shape& s = set.shapes[size_t(chart) * K + size_t(k)];
-    if (s.dw > wp || s.dh > hp) continue;
+    if (s.defined == 0 || s.dw > wp || s.dh > hp) continue;
     const T* bottom = s.bottomAs<T>();
     const int dw = s.dw, n = s.nonempty;
     const long long fixed = s.bottom_sum + (long long)heur.holes_weight * s.holes + (long long)heur.top_weight * s.dh;
@@ -305,7 +316,7 @@ RunResult runTetrisAs(const ShapeSet& set, int width, int height, size_t area_ca
   for (size_t step = 0; step < set.charts; ++step) {
     if (set.remaining_ur[step] > freeArea(horizon_int, width, height, g)) return r;
     const uint32_t chart = set.order[step];
-    if (set.shapes[size_t(chart) * K].defined == 0) continue;
+    if (set.empty_chart[chart]) continue;
     const Placement best = placeChart(set, chart, horizon, prefix, wp, hp, heur, lift);
     if (best.k < 0) return r;
     const Shape& s = set.shapes[size_t(chart) * K + size_t(best.k)];

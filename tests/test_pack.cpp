@@ -404,3 +404,14 @@ TEST(Pack, SpotLayoutHoldsItsRasterizedCharts) {
     EXPECT_GT(placed[c].defined, 0u) << "chart " << c;
   }
 }
+
+TEST(Pack, ChartsWithoutSamplesInSomeOrientationsArePackedInTheOthers) {
+  // Chart 1 is empty in orientation 0, chart 2 in every orientation.
+  std::vector<Footprint> f{rectFootprint(3, 2), rectFootprint(2, 3), Footprint{}, rectFootprint(4, 1),
+                           Footprint{}, Footprint{}};
+  auto p = packTetris(f, 2, 8, 4, 1);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->placements[1].orientation, 1);
+  EXPECT_EQ(p->defined, 6u + 4u);
+  EXPECT_EQ(checkPacking(f, 2, 8, 4, p->placements, 1), "");
+}
