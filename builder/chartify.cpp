@@ -19,6 +19,8 @@ constexpr uint32_t kUnassigned = CutPath::kNoChart;
 // The chart of the sentinel face DualGraph::neighbour names across a mesh-boundary edge: never a chart, never
 // unassigned, so neighbour tests need no branch for the mesh boundary.
 constexpr uint32_t kOutside = CutPath::kNoChart - 1;
+// Work::vertex_chart of a vertex that faces of two or more charts touch.
+constexpr uint32_t kMixed = CutPath::kNoChart - 2;
 
 struct HeapEntry {
   double key;
@@ -157,6 +159,9 @@ struct Work {
   std::vector<uint32_t> face_chart;  // per face, plus the sentinel entry kOutside
   std::vector<double> pending;       // per face: the smallest key queued for pending_chart since its last failure
   std::vector<uint32_t> pending_chart;
+  // Per vertex: the one chart whose faces touch it, kUnassigned for none, kMixed for several; only a
+  // kMixed vertex needs the walk around its faces in the topology constraint.
+  std::vector<uint32_t> vertex_chart;
   std::vector<uint32_t> order;   // faces in the order phase 1 assigned them
   std::vector<uint32_t> failed;  // faces that failed the topology constraint, in order of failure
   std::vector<Vec3> normal_sum;  // per chart: Σ area·N_F
@@ -183,6 +188,7 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
   w.face_chart[nf] = kOutside;
   w.pending.assign(nf, std::numeric_limits<double>::infinity());
   w.pending_chart.assign(nf, kUnassigned);
+  w.vertex_chart.assign(g.vertex_face_offsets.size() - 1, kUnassigned);
   w.order.clear();
   w.failed.clear();
   w.heap.clear();
@@ -192,6 +198,10 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
   auto join = [&](uint32_t f, uint32_t c, double d) {
     face_chart[f] = c;
     w.order.push_back(f);
+    for (uint32_t v : mesh.faces[f]) {
+      uint32_t& vc = w.vertex_chart[v];
+      vc = vc == kUnassigned ? c : (vc == c ? c : kMixed);
+    }
     w.normal_sum[c] += g.normal[f] * g.area[f];
     w.chart_normal[c] = normalize(w.normal_sum[c]);
     const Vec3 nc = w.chart_normal[c];
@@ -211,6 +221,8 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
   };
   auto across = [&](uint32_t h) { return face_chart[g.neighbour[h]]; };
   auto any_around = [&](uint32_t v, auto&& fn) {
+    const uint32_t vc = w.vertex_chart[v];
+    if (vc != kMixed) return vc != kUnassigned && fn(vc);
     for (uint32_t i = g.vertex_face_offsets[v]; i < g.vertex_face_offsets[v + 1]; ++i)
       if (fn(face_chart[g.vertex_faces[i]])) return true;
     return false;
