@@ -658,11 +658,15 @@ class NewtonSolver {
       Jac j = jacobian(fr, f, x);
       // Closed-form 2×2 SVD J = R(phi) diag(s1, s2) R(theta), det > 0 so s2 > 0.
       double e = (j.a + j.d) / 2, ff = (j.a - j.d) / 2, gg = (j.c + j.b) / 2, hh = (j.c - j.b) / 2;
-      double q = std::hypot(e, hh), r = std::hypot(ff, gg);
+      double q = std::sqrt(e * e + hh * hh), r = std::sqrt(ff * ff + gg * gg);
       double s1 = q + r, s2 = q - r;
-      double a1 = std::atan2(gg, ff), a2 = std::atan2(hh, e);
-      double theta = (a2 - a1) / 2, phi = (a2 + a1) / 2;
-      double cu = std::cos(phi), su = std::sin(phi), cv = std::cos(theta), sv = std::sin(theta);
+      // a1 = atan2(gg, ff), a2 = atan2(hh, e), phi = (a1 + a2)/2, theta = phi − a1, without trigonometry
+      // (the half-angle branch flips U and W together, which leaves every U·M·W unchanged).
+      double c1 = r > 0 ? ff / r : 1, s1a = r > 0 ? gg / r : 0, c2 = e / q, s2a = hh / q;
+      double cx = c1 * c2 - s1a * s2a, sx = s1a * c2 + c1 * s2a;
+      double hx = 1 + cx, hn = std::sqrt(hx * hx + sx * sx);
+      double cu = hn > 1e-12 ? hx / hn : 0, su = hn > 1e-12 ? sx / hn : 1;
+      double cv = cu * c1 + su * s1a, sv = su * c1 - cu * s1a;
       // U = [[cu, -su], [su, cu]], W = R(theta) = [[cv, -sv], [sv, cv]]; J = U diag(s) W.
       auto mat = [&](double m00, double m01, double m10, double m11, double out[2][2]) {
         // U · [[m00, m01], [m10, m11]] · W
@@ -686,11 +690,11 @@ class NewtonSolver {
       double twist = 1 - (s1 * s1 - s1 * s2 + s2 * s2) * p3;
       double flip = (s1 * s1 + s1 * s2 + s2 * s2) * p3 - 1;
       double h11 = 3 * i1 * i1 * i1 * i1, h22 = 3 * i2 * i2 * i2 * i2, h12 = 1;
-      double mean = (h11 + h22) / 2, rad = std::hypot((h11 - h22) / 2, h12);
+      double mean = (h11 + h22) / 2, rad = std::sqrt(0.25 * (h11 - h22) * (h11 - h22) + h12 * h12);
       double l1 = mean + rad, l2 = mean - rad;
       // Eigenvector of [[h11, h12], [h12, h22]] for l1.
       double ex = h12, ey = l1 - h11;
-      double en = std::hypot(ex, ey);
+      double en = std::sqrt(ex * ex + ey * ey);
       if (en < 1e-300) ex = 1, ey = 0;
       else ex /= en, ey /= en;
       struct Mode {
@@ -744,8 +748,16 @@ class NewtonSolver {
           if (dx.allFinite()) return true;
         }
       } else {
+        // A new fill-reducing ordering: reusing the mesh's lets the cross-boundary couplings fill in badly.
         Eigen::SparseMatrix<double> full = h_ + extra;
-        contact_llt_.compute(full);
+        // The contact set changes slowly: keep the symbolic analysis while the pattern is the same.
+        std::vector<int> pattern(full.outerIndexPtr(), full.outerIndexPtr() + full.outerSize() + 1);
+        pattern.insert(pattern.end(), full.innerIndexPtr(), full.innerIndexPtr() + full.nonZeros());
+        if (pattern != contact_pattern_) {
+          contact_llt_.analyzePattern(full);
+          contact_pattern_ = std::move(pattern);
+        }
+        contact_llt_.factorize(full);
         if (contact_llt_.info() == Eigen::Success) {
           dx = contact_llt_.solve(-grad);
           if (dx.allFinite()) return true;
@@ -765,6 +777,7 @@ class NewtonSolver {
   std::vector<std::array<int, 21>> slots_;
   std::vector<int> diag_;
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt_, contact_llt_;
+  std::vector<int> contact_pattern_;
   std::vector<Eigen::Triplet<double>> extra_;
 };
 
