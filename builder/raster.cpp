@@ -19,7 +19,10 @@ constexpr double kInsideTolerance = 1e-9;
 // §4.4 boundary rasterization: half the width of the rectangle centred on each boundary edge.
 constexpr double kBandHalfWidth = 0.5;
 constexpr int kMaxDilationPasses = 64;
-constexpr int kMaxFillRounds = 4;  // hole filling and dilation alternate until neither changes anything
+constexpr int kMaxFillRounds = 4;
+// Hole filling: an enclosed undefined sample this close (in samples) to the chart boundary lies in a notch
+// the boundary band closed (the band reaches 0.5, so a notch sample sits between 0.5 and about 1).
+constexpr double kNotchDistance = 1.0;  // hole filling and dilation alternate until neither changes anything
 constexpr uint32_t kNoFace = 0xFFFFFFFFu;
 
 // The 4 grid neighbours G_k and the 4 diagonal neighbours D_k of a sample, counter-clockwise; quad k lies
@@ -210,11 +213,39 @@ bool fillHoles(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, const std
     for (int dj = -1; dj <= 1; ++dj)
       for (int di = -1; di <= 1; ++di) push(i + di, j + dj);
   }
+  // Enclosed components (8-connected), each filled only if every sample is a notch sample: within
+  // kNotchDistance of the chart boundary. A larger enclosed region is uv the chart surrounds but does not
+  // cover (other charts, a mesh hole) closed off at a mouth narrower than a sample: filling it would cover
+  // that surface, so it is left as a hole and the raster is not a disk.
   bool filled = false;
-  for (int j = 0; j < grid.height; ++j) {
-    for (int i = 0; i < grid.width; ++i) {
-      size_t idx = grid.index(i, j);
-      if (outside[idx] || grid.kind[idx] != SampleKind::Undefined) continue;
+  std::vector<uint8_t> seen(grid.kind.size(), 0);
+  std::vector<uint32_t> component;
+  std::vector<Vec3> fill_position;
+  for (size_t start = 0; start < grid.kind.size(); ++start) {
+    if (outside[start] || seen[start] || grid.kind[start] != SampleKind::Undefined) continue;
+    component.clear();
+    stack.assign(1, uint32_t(start));
+    seen[start] = 1;
+    while (!stack.empty()) {
+      uint32_t idx = stack.back();
+      stack.pop_back();
+      component.push_back(idx);
+      int i = int(idx % uint32_t(grid.width)), j = int(idx / uint32_t(grid.width));
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          int x = i + di, y = j + dj;
+          if (x < 0 || y < 0 || x >= grid.width || y >= grid.height) continue;
+          size_t n = grid.index(x, y);
+          if (seen[n] || grid.kind[n] != SampleKind::Undefined) continue;
+          seen[n] = 1;
+          stack.push_back(uint32_t(n));
+        }
+    }
+    std::sort(component.begin(), component.end());
+    fill_position.assign(component.size(), Vec3{});
+    bool notch = true;
+    for (size_t k = 0; k < component.size() && notch; ++k) {
+      int i = int(component[k] % uint32_t(grid.width)), j = int(component[k] / uint32_t(grid.width));
       Vec2 x{double(i + ox), double(j + oy)};
       double best = std::numeric_limits<double>::infinity();
       for (auto [ua, ub] : edges) {
@@ -224,13 +255,18 @@ bool fillHoles(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, const std
         Vec2 d = x - (a + e * t);
         if (double dist = dot(d, d); dist < best) {
           best = dist;
-          grid.position[idx] = p[ua] + (p[ub] - p[ua]) * t;
+          fill_position[k] = p[ua] + (p[ub] - p[ua]) * t;
         }
       }
-      grid.kind[idx] = SampleKind::Boundary;
-      grid.face[idx] = kNoFace;
-      filled = true;
+      notch = best <= kNotchDistance * kNotchDistance;
     }
+    if (!notch) continue;
+    for (size_t k = 0; k < component.size(); ++k) {
+      grid.kind[component[k]] = SampleKind::Boundary;
+      grid.position[component[k]] = fill_position[k];
+      grid.face[component[k]] = kNoFace;
+    }
+    filled = true;
   }
   return filled;
 }

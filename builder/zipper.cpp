@@ -233,7 +233,7 @@ std::vector<uint32_t> badWeldedVertices(const GeometryImage& im, const std::vect
 }  // namespace
 
 Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, const Charts& charts,
-                             const SampledImage& sampled, const ZipperOptions& /*options*/, Progress& progress) {
+                             const SampledImage& sampled, const ZipperOptions& options, Progress& progress) {
   const GeometryImage& im = sampled.image;
   size_t chart_count = charts.charts.size();
   if (im.position.size() != im.size() || im.chart.size() != im.size())
@@ -454,11 +454,17 @@ Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, con
     if (absorbed == 0) {
       uint32_t s0 = 0;
       while (s0 < im.size() && !(im.defined(s0) && id[s0] == bad[0])) ++s0;
-      return makeError(ErrorCode::Budget, "zipper: chart " + std::to_string(im.chart[s0]) + " cannot be zippered at (" +
-                                              std::to_string(s0 % uint32_t(im.width)) + ", " +
-                                              std::to_string(s0 / uint32_t(im.width)) + "): " +
-                                              std::to_string(bad.size()) +
-                                              " pinched vertices remain; use a larger budget");
+      std::string why = "zipper: chart " + std::to_string(im.chart[s0]) + " cannot be zippered at (" +
+                        std::to_string(s0 % uint32_t(im.width)) + ", " + std::to_string(s0 / uint32_t(im.width)) +
+                        "): " + std::to_string(bad.size()) + " pinched vertices remain; use a larger budget";
+      if (!options.keep_on_failure) return makeError(ErrorCode::Budget, why);
+      out.failure = why;
+      for (size_t s = 0; s < im.size(); ++s)
+        if (im.defined(s) && is_bad[id[s]]) {
+          out.bad_samples.push_back(uint32_t(s));
+          is_bad[id[s]] = 0;
+        }
+      break;
     }
     out.repaired_samples += absorbed;
   }

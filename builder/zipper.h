@@ -2,13 +2,18 @@
 // to the continuous cut-paths and unified by a greedy lock-step traversal, so the reconstruction is watertight.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "sample.h"
 
 namespace mcgim {
 
-struct ZipperOptions {};
+struct ZipperOptions {
+  // Diagnostics (viewer, tests): when the self-check fails, return the image anyway with `failure` set
+  // instead of the Budget error. Never for output files.
+  bool keep_on_failure = false;
+};
 
 struct ZipperedImage {
   GeometryImage image;
@@ -17,7 +22,9 @@ struct ZipperedImage {
   std::vector<uint32_t> cluster;
   std::vector<uint8_t> on_mesh_boundary;  // per sample: lies on a mesh boundary (stays there when optimized)
   size_t cut_node_samples = 0, snapped_samples = 0, unified_samples = 0, unique_positions = 0;
-  size_t repaired_samples = 0;  // samples enclosed by a unified run, joined to that cluster (see zipper.cpp)
+  size_t repaired_samples = 0;
+  std::string failure;              // the self-check's complaint, only with ZipperOptions::keep_on_failure
+  std::vector<uint32_t> bad_samples;  // with `failure`: one sample of each pinched welded vertex  // samples enclosed by a unified run, joined to that cluster (see zipper.cpp)
 };
 
 // ErrorCode::Budget when a discrete chart is too coarse to zipper (the message suggests a larger budget).

@@ -5,10 +5,16 @@
 #include <functional>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <set>
 #include <sstream>
 
+#include "chartify.h"
+#include "pack.h"
+#include "parametrize.h"
 #include "procedural.h"
 #include "reconstruct.h"
 #include "sample.h"
@@ -446,6 +452,173 @@ TEST(Zipper, HemisphereKeepsItsHole) {
   }
 }
 
+// ---- The real stages upstream (chartify, parametrize, pack), then sample and zipper.
+struct EndToEnd {
+  Pipeline p;
+  std::string error;  // empty when zippered
+  Watertightness water;
+  double sample_seconds = 0, zipper_seconds = 0;
+  ZipperedImage z;
+  SampledImage sampled;
+};
+
+EndToEnd runStages(Mesh mesh, int charts, size_t budget, const ZipperOptions& zo = {}) {
+  EndToEnd r;
+  r.p.mesh = std::move(mesh);
+  r.p.topology = buildTopology(r.p.mesh);
+  ChartifyOptions co;
+  co.charts = charts;
+  r.p.charts = chartify(r.p.mesh, r.p.topology, co);
+  r.p.atlas = parametrize(r.p.mesh, r.p.charts);
+  PackOptions po;
+  po.budget = budget;
+  auto layout = pack(r.p.mesh, r.p.charts, r.p.atlas, po);
+  if (!layout) {
+    r.error = "pack: " + layout.error().message;
+    return r;
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  auto sampled = sample(r.p.mesh, r.p.charts, r.p.atlas, *layout);
+  auto t1 = std::chrono::steady_clock::now();
+  r.sample_seconds = std::chrono::duration<double>(t1 - t0).count();
+  if (!sampled) {
+    r.error = sampled.error().message;
+    return r;
+  }
+  r.sampled = *sampled;
+  auto zippered = zipper(r.p.mesh, r.p.topology, r.p.charts, *sampled, zo);
+  r.zipper_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  if (!zippered) {
+    r.error = zippered.error().message;
+    return r;
+  }
+  r.z = std::move(*zippered);
+  r.water = measureWatertightness(r.z.image, measureMesh(r.p.mesh));
+  return r;
+}
+
+Mesh loadAsset(const std::string& name) {
+  auto m = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/" + name);
+  EXPECT_TRUE(m) << name << ": " << (m ? "" : m.error().message);
+  return m ? std::move(*m) : Mesh{};
+}
+
+TEST(SampleZipper, ProceduralMeshesAreWatertightAfterTheRealStages) {
+  struct Case {
+    const char* name;
+    Mesh mesh;
+    int charts;
+    size_t budget;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"sphere", makeIcosphere(3), 10, 16384});
+  cases.push_back({"torus", makeTorus(1.0, 0.35, 48, 24), 25, 16384});
+  cases.push_back({"genus3", makeGenus3(3), 25, 65536});
+  cases.push_back({"hemisphere", makeHemisphere(16), 10, 16384});
+  for (Case& c : cases) {
+    EndToEnd r = runStages(std::move(c.mesh), c.charts, c.budget);
+    EXPECT_EQ(r.error, "") << c.name;
+    if (r.error.empty()) {
+      EXPECT_TRUE(r.water.watertight) << c.name << ": " << r.water.reason;
+    }
+  }
+}
+
+TEST(SampleZipper, HorseIsWatertightAt16KWith25Charts) {
+  EndToEnd r = runStages(loadAsset("horse.ply"), 25, 16384);
+  ASSERT_EQ(r.error, "");
+  EXPECT_TRUE(r.water.watertight) << r.water.reason;
+}
+
+TEST(SampleZipper, BunnyKeepsItsFiveHoles) {
+  Mesh m = loadAsset("stanford-bunny.obj");
+  ASSERT_EQ(measureMesh(m).boundary_loops, 5u);
+  EndToEnd r = runStages(std::move(m), 25, 16384);
+  ASSERT_EQ(r.error, "");
+  EXPECT_TRUE(r.water.watertight) << r.water.reason;
+  EXPECT_EQ(r.water.stats.boundary_loops, 5u);
+}
+
+// Diagnostics: the neighbourhood of each pinched vertex (chart id, sample kind, '+' unified, '#' pinched).
+void dumpPinches(const EndToEnd& r) {
+  const ZipperedImage& z = r.z;
+  const GeometryImage& im = z.image;
+  std::printf("%s%s\n", r.error.c_str(), z.failure.c_str());
+  for (size_t b = 0; b < z.bad_samples.size() && b < 4; ++b) {
+    int bx = int(z.bad_samples[b] % im.width), by = int(z.bad_samples[b] / im.width);
+    std::printf("pinch at (%d,%d) chart %u mb %d\n", bx, by, im.chart[z.bad_samples[b]], int(z.on_mesh_boundary[z.bad_samples[b]]));
+    for (int y = by + 5; y >= by - 5; --y) {
+      for (int x = bx - 7; x <= bx + 7; ++x) {
+        if (!im.defined(x, y)) {
+          std::printf("  . ");
+          continue;
+        }
+        size_t s = im.index(x, y);
+        bool pinched = std::find(z.bad_samples.begin(), z.bad_samples.end(), uint32_t(s)) != z.bad_samples.end();
+        bool unified = z.cluster[s] != s || std::count(z.cluster.begin(), z.cluster.end(), uint32_t(s)) > 1;
+        std::printf("%2u%c%c", im.chart[s] % 100, ".IBD"[int(r.sampled.kind[s])], pinched ? '#' : (unified ? '+' : ' '));
+      }
+      std::printf("\n");
+    }
+  }
+}
+
+TEST(SampleZipper, DISABLED_DumpBunny) {
+  ZipperOptions zo;
+  zo.keep_on_failure = true;
+  EndToEnd r = runStages(loadAsset("stanford-bunny.obj"), 25, 16384, zo);
+  dumpPinches(r);
+}
+
+// The whole acceptance matrix of issue 6, by hand: --gtest_also_run_disabled_tests --gtest_filter=*Matrix*
+TEST(SampleZipper, DISABLED_AcceptanceMatrix) {
+  std::vector<std::pair<std::string, std::function<Mesh()>>> meshes = {
+      {"sphere", [] { return makeIcosphere(4); }},
+      {"torus", [] { return makeTorus(1.0, 0.35, 64, 32); }},
+      {"genus3", [] { return makeGenus3(4); }},
+      {"horse", [] { return loadAsset("horse.ply"); }},
+      {"rocker-arm", [] { return loadAsset("rocker-arm.off"); }},
+      {"spot", [] { return loadAsset("spot.obj"); }},
+      {"fandisk", [] { return loadAsset("fandisk.obj"); }},
+      {"bunny", [] { return loadAsset("stanford-bunny.obj"); }},
+      {"teapot", [] { return loadAsset("teapot.obj"); }},
+      {"cow", [] { return loadAsset("cow.ply"); }},
+      {"woody", [] { return loadAsset("woody.obj"); }},
+  };
+  // Optional subsets: MCGIM_MATRIX_MESHES="horse bunny", MCGIM_MATRIX_BUDGETS="16384", MCGIM_MATRIX_CHARTS="25".
+  auto list = [](const char* env, const std::string& fallback) {
+    const char* v = std::getenv(env);
+    std::istringstream in(v ? v : fallback);
+    std::vector<std::string> out;
+    for (std::string w; in >> w;) out.push_back(w);
+    return out;
+  };
+  std::vector<std::string> names = list("MCGIM_MATRIX_MESHES", "");
+  std::vector<std::string> budgets = list("MCGIM_MATRIX_BUDGETS", "16384 65536 262144");
+  std::vector<std::string> chart_counts = list("MCGIM_MATRIX_CHARTS", "10 25 50");
+  int pass = 0, total = 0;
+  for (auto& [name, make] : meshes) {
+    if (!names.empty() && std::find(names.begin(), names.end(), name) == names.end()) continue;
+    Mesh mesh = make();
+    for (const std::string& budget_text : budgets) {
+      size_t budget = std::stoul(budget_text);
+      for (const std::string& charts_text : chart_counts) {
+        int charts = std::stoi(charts_text);
+        EndToEnd r = runStages(mesh, charts, budget);
+        bool ok = r.error.empty() && r.water.watertight;
+        pass += ok;
+        ++total;
+        printf("%-10s %6zu %2d  %-4s sample %.3fs zipper %.3fs repaired %zu  %s%s\n", name.c_str(), budget, charts,
+               ok ? "ok" : "FAIL", r.sample_seconds, r.zipper_seconds, r.z.repaired_samples, r.error.c_str(),
+               r.error.empty() ? r.water.reason.c_str() : "");
+        fflush(stdout);
+      }
+    }
+  }
+  printf("%d / %d watertight\n", pass, total);
+  EXPECT_EQ(pass, total);
+}
+
 }  // namespace
 }  // namespace mcgim
 namespace mcgim {
@@ -460,6 +633,38 @@ TEST(Debug, DISABLED_DumpHemisphere) {
       putchar('\n');
     }
     double a = 0; for (auto& f : p.atlas.charts[c].faces) { auto& uv = p.atlas.charts[c].uv; a = cross(uv[f[1]] - uv[f[0]], uv[f[2]] - uv[f[0]]); if (a <= 0) printf("flipped\n"); }
+  }
+}
+}
+namespace mcgim {
+TEST(Debug, DISABLED_BunnyChart11) {
+  Mesh m = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/stanford-bunny.obj").value();
+  Topology t = buildTopology(m);
+  ChartifyOptions co;
+  co.charts = 25;
+  Charts ch = chartify(m, t, co);
+  std::string why;
+  printf("validateCharts %d %s\n", int(validateCharts(m, t, ch, &why)), why.c_str());
+  for (auto& cp : ch.cut_paths)
+    if (cp.left == 11 || cp.right == 11)
+      printf("path left %u right %u len %zu nodes %u %u\n", cp.left, cp.right, cp.vertices.size(), cp.start_node, cp.end_node);
+  {
+    std::map<uint32_t, int> seen;
+    for (uint32_t v : ch.charts[11].boundary) ++seen[v];
+    int rep = 0;
+    for (auto [v, n] : seen) rep += n > 1;
+    printf("chart 11 boundary: %zu vertices, %d repeated\n", ch.charts[11].boundary.size(), rep);
+  }
+  Atlas at = parametrize(m, ch);
+  for (size_t c = 0; c < ch.charts.size(); ++c) {
+    Mesh sub;
+    sub.positions = m.positions;
+    for (uint32_t f : ch.charts[c].faces) sub.faces.push_back(m.faces[f]);
+    MeshStats s = measureMesh(sub);
+    size_t flipped = 0;
+    const ChartParam& p = at.charts[c];
+    for (auto& f : p.faces) flipped += cross(p.uv[f[1]] - p.uv[f[0]], p.uv[f[2]] - p.uv[f[0]]) <= 0;
+    printf("chart %zu faces %zu loops %zu euler %ld boundary %zu flipped %zu repaired %d l2 %.3f\n", c, ch.charts[c].faces.size(), s.boundary_loops, s.euler, ch.charts[c].boundary.size(), flipped, int(p.repaired), p.l2_stretch);
   }
 }
 }
