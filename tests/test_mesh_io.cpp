@@ -947,3 +947,19 @@ TEST(CleanUp, WeldTreatsSignedZerosAsEqual) {
   EXPECT_EQ(r.welded_vertices, 1u);
   EXPECT_EQ(measureMesh(c).components, 1u);
 }
+
+TEST(Formats, OffVariantsWithCommentsColoursAndInlineCounts) {
+  const std::string coff = outputFile("tetra_colour.off");
+  {
+    std::ofstream out(coff);
+    out << "COFF 4 4 6  # counts on the magic line\n\n# vertices with RGBA\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n"
+           "0 1 0 0 0 255 255\n0 0 1 9 9 9 255\n3 0 2 1 1 0 0\n3 0 1 3\n3 0 3 2 0.5 0.5 0.5\n3 1 2 3\n";
+  }
+  Mesh m = loadOk(coff);
+  MeshStats s = measureMesh(m);
+  EXPECT_EQ(s.vertices, 4u);
+  EXPECT_EQ(s.faces, 4u);
+  EXPECT_EQ(s.genus, 0);
+  EXPECT_EQ(s.boundary_edges, 0u);
+  EXPECT_NEAR(signedVolume(m), 1.0 / 6.0, 1e-12);
+}
