@@ -8,6 +8,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <tuple>
 
 #include "parametrize.h"
 
@@ -330,6 +331,24 @@ TEST_P(EveryAsset, At25ChartsIsInjectiveAndAbove95Percent) {
   std::cout << GetParam() << " 25 charts: efficiency " << r.atlas.stretch_efficiency << ", repairs "
             << r.atlas.repairs << "\n";
 }
+
+// Injectivity does not depend on the chart count: fewer, larger charts have more boundary contact, more,
+// smaller ones more corners.
+class ChartCounts : public ::testing::TestWithParam<std::tuple<const char*, int>> {};
+
+TEST_P(ChartCounts, MapIsInjective) {
+  AssetRun r = runAsset(std::get<0>(GetParam()), std::get<1>(GetParam()));
+  expectInjective(r.atlas, r.mesh);
+  EXPECT_GT(r.atlas.stretch_efficiency, 0.5) << describe(r);
+  std::cout << std::get<0>(GetParam()) << " " << std::get<1>(GetParam()) << " charts: efficiency "
+            << r.atlas.stretch_efficiency << ", repairs " << r.atlas.repairs << "\n";
+}
+
+INSTANTIATE_TEST_SUITE_P(Assets, ChartCounts,
+                         ::testing::Values(std::make_tuple("horse.ply", 10), std::make_tuple("cow.ply", 8),
+                                           std::make_tuple("teapot.obj", 60), std::make_tuple("spot.obj", 5),
+                                           std::make_tuple("rocker-arm.off", 12), std::make_tuple("fandisk.obj", 50),
+                                           std::make_tuple("woody.obj", 40), std::make_tuple("stanford-bunny.obj", 60)));
 
 INSTANTIATE_TEST_SUITE_P(Assets, EveryAsset,
                          ::testing::Values("cow.ply", "fandisk.obj", "rocker-arm.off", "spot.obj", "stanford-bunny.obj",
