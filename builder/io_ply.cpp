@@ -292,6 +292,7 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
       il = e.find("vertex_indices");
       if (il < 0 && is_face) il = e.find("vertex_index");
       if (il < 0 || !e.properties[il].list) return bad("element '" + e.name + "' lacks a vertex_indices list");
+      if (!have_vertices && e.count > 0) return bad("element '" + e.name + "' precedes the vertex element");
       if (is_face) it = e.find("texcoord");
       if (it >= 0 && !e.properties[it].list) it = -1;
       if (it < 0 || is_strip) all_face_uvs = false;
@@ -377,8 +378,6 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
     }
   }
   if (!have_vertices) return bad("no vertex element");
-  // Faces of an element that precedes the vertex element were checked against count 0 above and failed, so
-  // every index here is in range.
   if (have_uvs) {
     mesh.corner_uvs.reserve(mesh.faces.size() * 3);
     for (const Face& f : mesh.faces)
