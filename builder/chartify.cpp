@@ -510,7 +510,11 @@ Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOption
           break;
         }
       }
-      if (added != kNone && !progress.cancelled()) {
+      if (progress.cancelled()) {
+        out.cancelled = true;
+        break;
+      }
+      if (added != kNone) {
         new_seeds.push_back(added);
         ++out.bootstrap_iterations;
         seeds = new_seeds;
@@ -531,8 +535,12 @@ Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOption
       out.cycled = true;
       break;
     }
-    if (out.iterations >= options.max_iterations || progress.cancelled()) {
+    if (out.iterations >= options.max_iterations) {
       out.capped = true;
+      break;
+    }
+    if (progress.cancelled()) {
+      out.cancelled = true;
       break;
     }
     history.push_back(sorted_grown);

@@ -50,6 +50,7 @@ struct Charts {
   bool converged = false;  // seeds repeated exactly
   bool cycled = false;     // seeds repeated an earlier set; a chartification of the cycle was taken
   bool capped = false;     // stopped at max_iterations
+  bool cancelled = false;  // stopped because Progress::cancelled(); the charts of the last round, valid disks
 };
 
 Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOptions& options = {},

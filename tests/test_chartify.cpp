@@ -414,6 +414,42 @@ TEST(Chartify, ChartGrowthFromOneSeedPerCubeSideFollowsTheCreases) {
   EXPECT_TRUE(all.converged || all.cycled);
 }
 
+TEST(Chartify, IterationCapIsHonouredAndReported) {
+  Case c = makeCase("torus", makeTorus(1.0, 0.35, 48, 20));
+  ChartifyOptions o;
+  o.charts = 12;
+  const Charts free_run = chartify(c.mesh, c.topology, o);
+  ASSERT_FALSE(free_run.capped);
+  EXPECT_NE(free_run.converged, free_run.cycled);
+  ASSERT_GT(free_run.iterations, 1) << "needs a mesh that takes more than one round";
+  o.max_iterations = free_run.iterations - 1;
+  const Charts capped = chartify(c.mesh, c.topology, o);
+  EXPECT_TRUE(capped.capped);
+  EXPECT_FALSE(capped.converged || capped.cycled);
+  EXPECT_EQ(capped.iterations, o.max_iterations);
+  EXPECT_EQ(capped.bootstrap_iterations, free_run.bootstrap_iterations);
+  std::string why;
+  EXPECT_TRUE(validateCharts(c.mesh, c.topology, capped, &why)) << why;
+}
+
+TEST(Chartify, CancelStopsWithValidCharts) {
+  struct Cancelled : Progress {
+    int updates = 0;
+    void update(double) override { ++updates; }
+    bool cancelled() const override { return true; }
+  } progress;
+  Case c = makeCase("icosphere", makeIcosphere(3));
+  ChartifyOptions o;
+  o.charts = 30;
+  Charts charts = chartify(c.mesh, c.topology, o, progress);
+  EXPECT_TRUE(charts.cancelled);
+  EXPECT_EQ(charts.iterations + charts.bootstrap_iterations, 0);
+  EXPECT_LT(charts.charts.size(), 30u);
+  EXPECT_GT(progress.updates, 0);
+  std::string why;
+  EXPECT_TRUE(validateCharts(c.mesh, c.topology, charts, &why)) << why;
+}
+
 TEST(Chartify, MetricsMatchTheirDefinitions) {
   Case c = makeCase("grid", makeGrid(10, 10));
   ChartifyOptions o;
