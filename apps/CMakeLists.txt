@@ -1,1 +1,2 @@
 add_subdirectory(mcgim)
+add_subdirectory(viewer)

@@ -1,0 +1,981 @@
+#include "viewer.h"
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_vulkan.h>
+#include <imgui.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "mcgim_file.h"
+#include "metrics.h"
+#include "swapchain.h"
+#include "viewer_model.h"
+#include "viewer_passes.h"
+
+namespace mcgim {
+
+namespace {
+
+using viewer::ChartRow;
+using viewer::ModelStats;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kFramesInFlight = 2;
+constexpr float kClear[4] = {0.16f, 0.17f, 0.20f, 1.0f};  // the engine's offscreen clear colour
+constexpr float kPanelWidth = 420;  // the overlay panel, at (8, 8), full height
+constexpr float kHighlight[4] = {1.0f, 0.85f, 0.15f, 0.55f};
+
+// Progress of the background load/build, read by the window every frame (mcgim::Progress, builder/common.h).
+class LoadProgress : public Progress {
+ public:
+  void stage(std::string_view name) override {
+    std::lock_guard lock(mutex_);
+    stage_ = std::string(name);
+    fraction_ = 0;
+  }
+  void update(double fraction) override { fraction_ = fraction; }
+  bool cancelled() const override { return cancel_; }
+  void cancel() { cancel_ = true; }
+  std::string stageName() const {
+    std::lock_guard lock(mutex_);
+    return stage_;
+  }
+  double fraction() const { return fraction_; }
+
+ private:
+  mutable std::mutex mutex_;
+  std::string stage_ = "load";
+  std::atomic<double> fraction_{0};
+  std::atomic<bool> cancel_{false};
+};
+
+// What the background thread hands to the window.
+struct LoadedModel {
+  GeometryImage image;
+  std::optional<Mesh> source;  // the mesh it was built from, when known (PSNR, --draw-source)
+  std::optional<Atlas> atlas;  // when built here
+  BuildReport report;
+  bool built = false;
+  ModelStats stats;
+  std::vector<ChartRow> rows;
+  size_t expected_triangles = 0;
+  std::string path;
+  double seconds = 0;
+};
+
+Result<LoadedModel> loadModel(const std::string& path, std::optional<Mesh> rebuild_from, const BuildOptions& options,
+                              LoadProgress& progress) {
+  auto start = Clock::now();
+  LoadedModel m;
+  m.path = path;
+  if (!rebuild_from && isMcgimPath(path)) {
+    progress.stage("read MCGIM");
+    auto image = readMcgim(path);
+    if (!image) return image.error();
+    m.image = std::move(*image);
+    // The source mesh, when its file is still where the MCGIM says (for PSNR and the mesh comparison).
+    std::error_code ec;
+    if (!m.image.source.empty() && std::filesystem::is_regular_file(m.image.source, ec)) {
+      progress.stage("load source mesh");
+      if (auto mesh = loadMesh(m.image.source)) m.source = std::move(*mesh);
+    }
+  } else {
+    if (rebuild_from) {
+      m.source = std::move(rebuild_from);
+    } else {
+      progress.stage("load");
+      auto mesh = loadMesh(path);
+      if (!mesh) return mesh.error();
+      m.source = std::move(*mesh);
+    }
+    BuildArtifacts artifacts;
+    auto image = build(*m.source, options, progress, &m.report, &artifacts);
+    if (!image) return image.error();
+    m.image = std::move(*image);
+    m.atlas = std::move(artifacts.atlas);
+    m.built = true;
+  }
+  progress.stage("statistics");
+  Reconstruction rec = reconstruct(m.image);
+  m.expected_triangles = rec.triangles.size();
+  m.stats = viewer::modelStats(m.image, m.atlas ? &*m.atlas : nullptr);
+  m.rows = viewer::chartTable(m.image, rec, m.atlas ? &*m.atlas : nullptr);
+  m.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return m;
+}
+
+// Geometry and normal PSNR of the MCGIM's §3 reconstruction against its source (builder/metrics.h).
+DistanceReport measurePsnr(const Mesh& source, const GeometryImage& image, size_t samples) {
+  std::vector<uint32_t> vertex_sample;
+  Mesh approx = reconstructionMesh(image, false, &vertex_sample);
+  Reconstruction rec = reconstruct(image);
+  std::vector<Vec3> normals(vertex_sample.size());
+  for (size_t v = 0; v < vertex_sample.size(); ++v) {
+    const Float3& n = rec.normals[vertex_sample[v]];
+    normals[v] = {n[0], n[1], n[2]};
+  }
+  CompareOptions options;
+  options.samples = samples;
+  return compareSurfaces(source, {}, approx, normals, options);
+}
+
+// A background job with a result slot the window polls.
+template <class T>
+struct Job {
+  std::thread thread;
+  std::mutex mutex;
+  std::optional<T> result;
+  bool running = false;
+
+  void join() {
+    if (thread.joinable()) thread.join();
+    running = false;
+  }
+  std::optional<T> take() {
+    std::lock_guard lock(mutex);
+    std::optional<T> r = std::move(result);
+    result.reset();
+    return r;
+  }
+};
+
+struct SourceMeshGpu {
+  Buffer vertices, indices;
+  uint32_t index_count = 0;
+};
+
+Result<SourceMeshGpu> uploadSourceMesh(Device& device, const Mesh& mesh) {
+  std::vector<Vec3> normals = vertexNormals(mesh);
+  std::vector<gpu::GpuVertex> vertices(mesh.positions.size());
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    const Vec3& p = mesh.positions[i];
+    vertices[i].position = {float(p.x), float(p.y), float(p.z)};
+    vertices[i].chart = 0;
+    vertices[i].normal = {float(normals[i].x), float(normals[i].y), float(normals[i].z)};
+    vertices[i].flags = 0;
+  }
+  std::vector<uint32_t> indices;
+  indices.reserve(mesh.faces.size() * 3);
+  for (const Face& f : mesh.faces) indices.insert(indices.end(), {uint32_t(f[0]), uint32_t(f[1]), uint32_t(f[2])});
+  SourceMeshGpu g;
+  if (vertices.empty() || indices.empty()) return makeError(ErrorCode::BadInput, "source mesh has no triangles");
+  auto vb = createBuffer(device, vertices.size() * sizeof(gpu::GpuVertex),
+                         VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Device);
+  if (!vb) return vb.error();
+  g.vertices = std::move(*vb);
+  auto ib = createBuffer(device, indices.size() * sizeof(uint32_t),
+                         VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Device);
+  if (!ib) return ib.error();
+  g.indices = std::move(*ib);
+  if (auto s = uploadBuffer(device, g.vertices, vertices.data(), vertices.size() * sizeof(gpu::GpuVertex)); !s)
+    return s.error();
+  if (auto s = uploadBuffer(device, g.indices, indices.data(), indices.size() * sizeof(uint32_t)); !s) return s.error();
+  g.index_count = uint32_t(indices.size());
+  return g;
+}
+
+void checkImGuiVk(VkResult r) {
+  if (r != VK_SUCCESS) std::fprintf(stderr, "mcgim view: ImGui Vulkan backend: %s\n", vkResultName(r));
+}
+
+std::string formatCount(size_t n) {
+  const std::string digits = std::to_string(n);
+  std::string s;
+  for (size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) s.push_back(',');
+    s.push_back(digits[i]);
+  }
+  return s;
+}
+
+class Viewer {
+ public:
+  explicit Viewer(const ViewerOptions& options) : options_(options) {}
+  ~Viewer();
+  Result<ViewerReport> run();
+
+ private:
+  Status init();
+  Status recreateSwapchain();
+  void startLoad(const std::string& path, std::optional<Mesh> rebuild_from);
+  Status pollJobs();
+  Status showModel(LoadedModel model);
+  Status refreshPicture();
+  void select(long chart);
+  void drawUi(double frame_ms);
+  void drawStatistics(double frame_ms);
+  void drawChartTable();
+  void drawGeometryImage();
+  void handleCamera();
+  Status renderFrame(bool screenshot);
+  Status writeScreenshot(VkImage image);
+  Status pickAt(int x, int y);
+  DrawInput drawInput() const;
+
+  ViewerOptions options_;
+  GLFWwindow* window_ = nullptr;
+  bool glfw_ = false, imgui_glfw_ = false, imgui_vulkan_ = false, imgui_context_ = false;
+  std::unique_ptr<Device> device_;
+  std::unique_ptr<ExpandPipeline> expand_;
+  std::unique_ptr<RenderPipelines> render_;
+  std::unique_ptr<viewer::ViewerPipelines> passes_;
+  VkRenderPass render_pass_ = VK_NULL_HANDLE;
+  VkDescriptorPool imgui_pool_ = VK_NULL_HANDLE;
+  VkCommandPool command_pool_ = VK_NULL_HANDLE;
+  viewer::Swapchain swapchain_;
+  bool swapchain_dirty_ = true;
+  bool vsync_ = true;
+  struct Frame {
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    VkFence fence = VK_NULL_HANDLE;
+    VkSemaphore image_available = VK_NULL_HANDLE;
+  };
+  Frame frames_[kFramesInFlight];
+  uint32_t frame_index_ = 0;
+  Buffer screenshot_buffer_;
+
+  // The model on screen.
+  std::optional<LoadedModel> model_;
+  std::unique_ptr<GpuMcgim> gpu_;
+  std::optional<SourceMeshGpu> source_gpu_;
+  std::unique_ptr<viewer::PickTarget> pick_target_;
+  std::unique_ptr<viewer::PictureTexture> picture_ = std::make_unique<viewer::PictureTexture>();
+  bool picture_dirty_ = false;
+  long selected_ = -1;
+  long hovered_chart_ = -1;
+  RenderMode mode_ = RenderMode::Shaded;
+  bool draw_source_ = false;
+  viewer::OrbitCamera orbit_;
+  Box3 bounds_;
+  float picture_zoom_ = 1.0f;
+
+  // Background work.
+  LoadProgress* progress_ = nullptr;
+  std::unique_ptr<LoadProgress> progress_owner_;
+  Job<Result<LoadedModel>> load_;
+  Job<DistanceReport> psnr_;
+  std::optional<DistanceReport> psnr_report_;
+  std::string status_line_;
+  int build_charts_ = 0, build_budget_ = 0;
+  std::string pending_drop_;
+  std::string screenshot_request_;
+
+  // Timing.
+  std::vector<double> frame_ms_;
+  double smoothed_ms_ = 0;
+  ViewerReport report_;
+  std::array<float, 4> picture_rect_{};         // of this frame's 2D view, ImGui display coordinates
+  VkCommandBuffer recording_ = VK_NULL_HANDLE;  // the frame's command buffer while ImGui records into it
+  friend void dropCallback(GLFWwindow*, int, const char**);
+  friend void pictureCallback(const ImDrawList*, const ImDrawCmd*);
+};
+
+// Draws the 2D geometry-image view from inside ImGui's command stream (so later windows and tooltips cover it).
+void pictureCallback(const ImDrawList*, const ImDrawCmd* draw) {
+  auto* v = static_cast<Viewer*>(draw->UserCallbackData);
+  if (!v->recording_ || !v->picture_) return;
+  const ImVec2 scale = ImGui::GetIO().DisplayFramebufferScale;
+  const uint32_t w = v->swapchain_.extent.width, h = v->swapchain_.extent.height;
+  const ImVec4 c = draw->ClipRect;
+  int x0 = std::clamp(int(c.x * scale.x), 0, int(w)), y0 = std::clamp(int(c.y * scale.y), 0, int(h));
+  int x1 = std::clamp(int(c.z * scale.x), 0, int(w)), y1 = std::clamp(int(c.w * scale.y), 0, int(h));
+  if (x1 <= x0 || y1 <= y0) return;
+  VkRect2D scissor{{x0, y0}, {uint32_t(x1 - x0), uint32_t(y1 - y0)}};
+  const std::array<float, 4>& r = v->picture_rect_;
+  viewer::recordPicture(v->recording_, *v->passes_, *v->picture_, r[0] * scale.x, r[1] * scale.y, r[2] * scale.x,
+                        r[3] * scale.y, scissor, w, h);
+}
+
+void dropCallback(GLFWwindow* window, int count, const char** paths) {
+  auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
+  if (v && count > 0) v->pending_drop_ = paths[0];
+}
+
+Viewer::~Viewer() {
+  if (progress_) progress_->cancel();
+  load_.join();
+  psnr_.join();
+  if (device_ && device_->device) vkDeviceWaitIdle(device_->device);
+  if (imgui_vulkan_) ImGui_ImplVulkan_Shutdown();
+  if (imgui_glfw_) ImGui_ImplGlfw_Shutdown();
+  if (imgui_context_) ImGui::DestroyContext();
+  gpu_.reset();
+  source_gpu_.reset();
+  pick_target_.reset();
+  picture_.reset();
+  screenshot_buffer_.reset();
+  swapchain_.destroy();
+  if (device_ && device_->device) {
+    for (Frame& f : frames_) {
+      if (f.fence) vkDestroyFence(device_->device, f.fence, nullptr);
+      if (f.image_available) vkDestroySemaphore(device_->device, f.image_available, nullptr);
+    }
+    if (command_pool_) vkDestroyCommandPool(device_->device, command_pool_, nullptr);
+    if (imgui_pool_) vkDestroyDescriptorPool(device_->device, imgui_pool_, nullptr);
+    if (render_pass_) vkDestroyRenderPass(device_->device, render_pass_, nullptr);
+  }
+  passes_.reset();
+  render_.reset();
+  expand_.reset();
+  device_.reset();
+  if (window_) glfwDestroyWindow(window_);
+  if (glfw_) glfwTerminate();
+}
+
+Status Viewer::init() {
+  auto mode = parseRenderMode(options_.mode);
+  if (!mode) return mode.error();
+  mode_ = *mode;
+  vsync_ = options_.vsync;
+  draw_source_ = options_.draw_source;
+  build_charts_ = options_.build.chartify.charts;
+  build_budget_ = int(options_.build.pack.budget);
+  if (options_.width < 1 || options_.height < 1)
+    return makeError(ErrorCode::BadUsage, "window size " + std::to_string(options_.width) + "x" +
+                                              std::to_string(options_.height) + " has no area");
+
+  if (!glfwInit()) return makeError(ErrorCode::Io, "mcgim view: cannot open a window (glfwInit failed: no display?)");
+  glfw_ = true;
+  if (!glfwVulkanSupported()) return makeError(ErrorCode::Vulkan, "mcgim view: GLFW finds no Vulkan loader");
+  glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
+  glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
+  window_ = glfwCreateWindow(options_.width, options_.height, "mcgim view", nullptr, nullptr);
+  if (!window_) return makeError(ErrorCode::Io, "mcgim view: glfwCreateWindow failed");
+  glfwSetWindowUserPointer(window_, this);
+
+  DeviceOptions device_options;
+  device_options.name = options_.device;
+  device_options.validation = options_.validation;
+  uint32_t extension_count = 0;
+  const char** extensions = glfwGetRequiredInstanceExtensions(&extension_count);
+  for (uint32_t i = 0; i < extension_count; ++i) device_options.instance_extensions.emplace_back(extensions[i]);
+  GLFWwindow* window = window_;
+  device_options.make_surface = [window](VkInstance instance) {
+    VkSurfaceKHR surface = VK_NULL_HANDLE;
+    if (glfwCreateWindowSurface(instance, window, nullptr, &surface) != VK_SUCCESS) return VkSurfaceKHR(VK_NULL_HANDLE);
+    return surface;
+  };
+  auto device = createDevice(device_options);
+  if (!device) return device.error();
+  device_ = std::move(*device);
+  if (!device_->surface) return makeError(ErrorCode::Vulkan, "mcgim view: glfwCreateWindowSurface failed");
+  report_.device = device_->name();
+
+  auto format = viewer::surfaceFormat(*device_);
+  if (!format) return format.error();
+  auto pass = viewer::createViewerRenderPass(*device_, format->format);
+  if (!pass) return pass.error();
+  render_pass_ = *pass;
+  auto expand = createExpandPipeline(*device_);
+  if (!expand) return expand.error();
+  expand_ = std::move(*expand);
+  auto render = createRenderPipelines(*device_, format->format, kDepthFormat, render_pass_);
+  if (!render) return render.error();
+  render_ = std::move(*render);
+  auto passes = viewer::createViewerPipelines(*device_, render_pass_);
+  if (!passes) return passes.error();
+  passes_ = std::move(*passes);
+
+  VkCommandPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  pool_info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pool_info.queueFamilyIndex = device_->queue_family;
+  VK_CHECK(vkCreateCommandPool(device_->device, &pool_info, nullptr, &command_pool_));
+  for (Frame& f : frames_) {
+    VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    alloc.commandPool = command_pool_;
+    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    alloc.commandBufferCount = 1;
+    VK_CHECK(vkAllocateCommandBuffers(device_->device, &alloc, &f.cmd));
+    VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    fence.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+    VK_CHECK(vkCreateFence(device_->device, &fence, nullptr, &f.fence));
+    VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+    VK_CHECK(vkCreateSemaphore(device_->device, &sem, nullptr, &f.image_available));
+  }
+  int fb_w = 0, fb_h = 0;
+  glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+  if (auto s = viewer::createSwapchain(*device_, render_pass_, uint32_t(fb_w), uint32_t(fb_h), vsync_, swapchain_); !s)
+    return s;
+  swapchain_dirty_ = false;
+
+  // Dear ImGui 1.86: GLFW input, Vulkan drawing inside render_pass_, fonts uploaded by our own command buffer.
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  imgui_context_ = true;
+  ImGui::GetIO().IniFilename = nullptr;
+  ImGui::StyleColorsDark();
+  if (!ImGui_ImplGlfw_InitForVulkan(window_, true)) return makeError(ErrorCode::Internal, "ImGui GLFW backend init failed");
+  imgui_glfw_ = true;
+  glfwSetDropCallback(window_, dropCallback);
+  VkDescriptorPoolSize sizes[1] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 16}};
+  VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dp.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
+  dp.maxSets = 16;
+  dp.poolSizeCount = 1;
+  dp.pPoolSizes = sizes;
+  VK_CHECK(vkCreateDescriptorPool(device_->device, &dp, nullptr, &imgui_pool_));
+  ImGui_ImplVulkan_InitInfo info{};
+  info.Instance = device_->instance;
+  info.PhysicalDevice = device_->physical;
+  info.Device = device_->device;
+  info.QueueFamily = device_->queue_family;
+  info.Queue = device_->queue;
+  info.DescriptorPool = imgui_pool_;
+  info.Subpass = 0;
+  info.MinImageCount = swapchain_.min_image_count;
+  info.ImageCount = uint32_t(swapchain_.images.size());
+  info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
+  info.CheckVkResultFn = checkImGuiVk;
+  if (!ImGui_ImplVulkan_Init(&info, render_pass_)) return makeError(ErrorCode::Vulkan, "ImGui Vulkan backend init failed");
+  imgui_vulkan_ = true;
+  if (auto s = submitAndWait(*device_, [](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); }); !s)
+    return s;
+  ImGui_ImplVulkan_DestroyFontUploadObjects();
+  return okStatus();
+}
+
+Status Viewer::recreateSwapchain() {
+  int w = 0, h = 0;
+  glfwGetFramebufferSize(window_, &w, &h);
+  if (w == 0 || h == 0) return okStatus();  // minimized: wait until it has an area again
+  VK_CHECK(vkDeviceWaitIdle(device_->device));
+  if (auto s = viewer::createSwapchain(*device_, render_pass_, uint32_t(w), uint32_t(h), vsync_, swapchain_); !s)
+    return s;
+  ImGui_ImplVulkan_SetMinImageCount(swapchain_.min_image_count);
+  pick_target_.reset();
+  swapchain_dirty_ = false;
+  return okStatus();
+}
+
+void Viewer::startLoad(const std::string& path, std::optional<Mesh> rebuild_from) {
+  if (progress_) progress_->cancel();
+  load_.join();
+  progress_owner_ = std::make_unique<LoadProgress>();
+  progress_ = progress_owner_.get();
+  BuildOptions options = options_.build;
+  options.chartify.charts = build_charts_;
+  options.pack.budget = size_t(std::max(16, build_budget_));
+  status_line_.clear();
+  load_.running = true;
+  LoadProgress* progress = progress_;
+  load_.thread = std::thread([this, path, options, progress, mesh = std::move(rebuild_from)]() mutable {
+    Result<LoadedModel> r = loadModel(path, std::move(mesh), options, *progress);
+    std::lock_guard lock(load_.mutex);
+    load_.result = std::move(r);
+  });
+}
+
+Status Viewer::pollJobs() {
+  if (load_.running) {
+    std::optional<Result<LoadedModel>> r = load_.take();
+    if (r) {
+      load_.join();
+      if (!r->ok()) {
+        status_line_ = r->error().message;
+        if (!model_ && options_.frames > 0) return r->error();
+      } else if (auto s = showModel(std::move(r->value())); !s) {
+        return s;
+      }
+    }
+  }
+  if (psnr_.running) {
+    std::optional<DistanceReport> r = psnr_.take();
+    if (r) {
+      psnr_.join();
+      psnr_report_ = *r;
+    }
+  }
+  return okStatus();
+}
+
+Status Viewer::showModel(LoadedModel model) {
+  psnr_.join();
+  psnr_report_.reset();
+  VK_CHECK(vkDeviceWaitIdle(device_->device));
+  gpu_.reset();
+  source_gpu_.reset();
+  if (model.expected_triangles == 0) {
+    status_line_ = model.path + ": the MCGIM has no triangles to draw";
+    if (options_.frames > 0) return makeError(ErrorCode::BadInput, status_line_);
+    return okStatus();
+  }
+  auto gpu = uploadMcgim(*device_, *expand_, model.image);
+  if (!gpu) return gpu.error();
+  gpu_ = std::move(*gpu);
+  if (auto s = expand(*device_, *expand_, *gpu_); !s) return s;
+  if (model.source) {
+    auto src = uploadSourceMesh(*device_, *model.source);
+    if (src) source_gpu_ = std::move(*src);
+  }
+  bounds_ = gpu_->bounds;
+  VkExtent2D e = swapchain_.extent;
+  orbit_ = viewer::frameOrbit(bounds_, e.height ? double(e.width) / e.height : 1.0);
+  selected_ = -1;
+  hovered_chart_ = -1;
+  report_.triangles = model.expected_triangles;
+  model_ = std::move(model);
+  picture_dirty_ = true;
+  if (model_->source && options_.psnr_samples > 0) {
+    psnr_.running = true;
+    const Mesh* source = &*model_->source;
+    const GeometryImage* image = &model_->image;
+    size_t samples = options_.psnr_samples;
+    psnr_.thread = std::thread([this, source, image, samples] {
+      DistanceReport r = measurePsnr(*source, *image, samples);
+      std::lock_guard lock(psnr_.mutex);
+      psnr_.result = r;
+    });
+  }
+  glfwSetWindowTitle(window_, ("mcgim view: " + model_->path).c_str());
+  return okStatus();
+}
+
+Status Viewer::refreshPicture() {
+  if (!model_ || !picture_dirty_) return okStatus();
+  picture_dirty_ = false;
+  VK_CHECK(vkDeviceWaitIdle(device_->device));
+  std::vector<uint8_t> rgba =
+      viewer::geometryImagePicture(model_->image, selected_ >= 0 ? uint32_t(selected_) : viewer::kNoChart);
+  return viewer::updatePicture(*device_, *passes_, *picture_, rgba, uint32_t(model_->image.width), uint32_t(model_->image.height));
+}
+
+void Viewer::select(long chart) {
+  if (model_ && (chart < 0 || chart >= long(model_->image.chart_count))) chart = -1;
+  if (chart == selected_) return;
+  selected_ = chart;
+  picture_dirty_ = true;
+}
+
+DrawInput Viewer::drawInput() const {
+  if (draw_source_ && source_gpu_)
+    return {source_gpu_->vertices.buffer, source_gpu_->indices.buffer, source_gpu_->index_count, 1, VK_NULL_HANDLE};
+  return mcgim::drawInput(*gpu_);
+}
+
+Status Viewer::pickAt(int x, int y) {
+  if (!gpu_) return okStatus();
+  VkExtent2D e = swapchain_.extent;
+  if (!pick_target_ || pick_target_->width != e.width || pick_target_->height != e.height) {
+    VK_CHECK(vkDeviceWaitIdle(device_->device));
+    auto t = viewer::createPickTarget(*device_, e.width, e.height);
+    if (!t) return t.error();
+    pick_target_ = std::move(*t);
+  }
+  Camera cam = viewer::toCamera(orbit_, double(e.width) / e.height);
+  auto chart = viewer::pickChart(*device_, *passes_, *pick_target_, mcgim::drawInput(*gpu_), cam, x, y);
+  if (!chart) return chart.error();
+  long picked = *chart == gpu::kGpuUndefinedChart ? -1 : long(*chart);
+  report_.picked_chart = picked;
+  select(picked);
+  return okStatus();
+}
+
+void Viewer::handleCamera() {
+  ImGuiIO& io = ImGui::GetIO();
+  if (!io.WantCaptureKeyboard) {
+    if (ImGui::IsKeyPressed(GLFW_KEY_R) && model_) {
+      VkExtent2D e = swapchain_.extent;
+      orbit_ = viewer::frameOrbit(bounds_, double(e.width) / std::max(1u, e.height));
+    }
+    if (ImGui::IsKeyPressed(GLFW_KEY_F) && model_) {  // frame all, keeping the direction
+      viewer::OrbitCamera framed = viewer::frameOrbit(bounds_, double(swapchain_.extent.width) /
+                                                                   std::max(1u, swapchain_.extent.height));
+      framed.yaw_deg = orbit_.yaw_deg;
+      framed.pitch_deg = orbit_.pitch_deg;
+      orbit_ = framed;
+    }
+    if (ImGui::IsKeyPressed(GLFW_KEY_P) || ImGui::IsKeyPressed(GLFW_KEY_F12)) screenshot_request_ = "mcgim_view.png";
+    if (ImGui::IsKeyPressed(GLFW_KEY_V)) {
+      vsync_ = !vsync_;
+      swapchain_dirty_ = true;
+    }
+    for (int k = 0; k < 5; ++k)
+      if (ImGui::IsKeyPressed(GLFW_KEY_1 + k)) mode_ = RenderMode(k);
+    if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE)) select(-1);
+  }
+  if (io.WantCaptureMouse || !model_) return;
+  // Blender/MeshLab style: left drag orbits, shift+left / middle / right drag pans, the wheel zooms.
+  const double height = double(std::max(1u, swapchain_.extent.height));
+  bool pan = ImGui::IsMouseDragging(ImGuiMouseButton_Middle) || ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
+             (io.KeyShift && ImGui::IsMouseDragging(ImGuiMouseButton_Left));
+  if (pan) viewer::panBy(orbit_, io.MouseDelta.x, io.MouseDelta.y, height);
+  else if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) viewer::orbitBy(orbit_, io.MouseDelta.x, io.MouseDelta.y);
+  if (io.MouseWheel != 0) viewer::zoomBy(orbit_, io.MouseWheel);
+  // A click (press and release without dragging) picks the chart under the cursor.
+  if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && !io.KeyShift &&
+      ImGui::GetMouseDragDelta(ImGuiMouseButton_Left, 0.0f).x == 0 &&
+      ImGui::GetMouseDragDelta(ImGuiMouseButton_Left, 0.0f).y == 0) {
+    int x = int(io.MousePos.x * io.DisplayFramebufferScale.x), y = int(io.MousePos.y * io.DisplayFramebufferScale.y);
+    if (auto s = pickAt(x, y); !s) status_line_ = s.error().message;
+  }
+}
+
+void Viewer::drawStatistics(double frame_ms) {
+  const ModelStats& s = model_->stats;
+  ImGui::Text("%s", std::filesystem::path(model_->path).filename().string().c_str());
+  ImGui::Text("grid %d x %d, %u charts", s.width, s.height, s.charts);
+  ImGui::Text("defined samples %s, unique %s", formatCount(s.defined_samples).c_str(),
+              formatCount(s.unique_samples).c_str());
+  ImGui::Text("triangles %s", formatCount(s.triangles).c_str());
+  ImGui::Text("packing efficiency %.1f%%", 100.0 * s.packing_efficiency);
+  if (s.stretch_efficiency >= 0) ImGui::Text("stretch efficiency %.1f%%", 100.0 * s.stretch_efficiency);
+  else ImGui::TextDisabled("stretch efficiency: not in the file");
+  if (psnr_report_)
+    ImGui::Text("PSNR geometry %.1f dB, normals %.1f dB", psnr_report_->geometry_psnr, psnr_report_->normal_psnr);
+  else if (psnr_.running)
+    ImGui::TextDisabled("PSNR: measuring (%s samples)...", formatCount(options_.psnr_samples).c_str());
+  else
+    ImGui::TextDisabled("PSNR: source mesh not known");
+  ImGui::Text("frame %.2f ms (%.0f fps), %ux%u", frame_ms, frame_ms > 0 ? 1000.0 / frame_ms : 0.0,
+              swapchain_.extent.width, swapchain_.extent.height);
+  ImGui::TextDisabled("%s", report_.device.c_str());
+}
+
+void Viewer::drawChartTable() {
+  ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY | ImGuiTableFlags_BordersInnerV |
+                          ImGuiTableFlags_SizingFixedFit;
+  if (!ImGui::BeginTable("charts", 5, flags, ImVec2(0, 220))) return;
+  ImGui::TableSetupScrollFreeze(0, 1);
+  ImGui::TableSetupColumn("id");
+  ImGui::TableSetupColumn("colour");
+  ImGui::TableSetupColumn("samples");
+  ImGui::TableSetupColumn("area");
+  ImGui::TableSetupColumn("stretch");
+  ImGui::TableHeadersRow();
+  ImGuiListClipper clipper;
+  clipper.Begin(int(model_->rows.size()));
+  while (clipper.Step()) {
+    for (int i = clipper.DisplayStart; i < clipper.DisplayEnd; ++i) {
+      const ChartRow& r = model_->rows[size_t(i)];
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      char label[32];
+      std::snprintf(label, sizeof(label), "%u", r.id);
+      if (ImGui::Selectable(label, selected_ == long(r.id), ImGuiSelectableFlags_SpanAllColumns))
+        select(selected_ == long(r.id) ? -1 : long(r.id));
+      ImGui::TableNextColumn();
+      std::array<float, 3> c = viewer::chartColor(r.id);
+      ImGui::ColorButton("##swatch", ImVec4(c[0], c[1], c[2], 1.0f), ImGuiColorEditFlags_NoTooltip, ImVec2(28, 0));
+      ImGui::TableNextColumn();
+      ImGui::Text("%zu", r.samples);
+      ImGui::TableNextColumn();
+      ImGui::Text("%.3g", r.area);
+      ImGui::TableNextColumn();
+      if (r.stretch >= 0) ImGui::Text("%.3f", r.stretch);
+      else ImGui::TextDisabled("-");
+    }
+  }
+  ImGui::EndTable();
+}
+
+void Viewer::drawGeometryImage() {
+  if (!picture_->set) return;
+  const GeometryImage& im = model_->image;
+  ImGui::SliderFloat("zoom", &picture_zoom_, 0.25f, 16.0f, "%.2fx", ImGuiSliderFlags_Logarithmic);
+  float avail = ImGui::GetContentRegionAvail().x;
+  float base = avail / float(std::max(im.width, 1));
+  ImVec2 size(float(im.width) * base * picture_zoom_, float(im.height) * base * picture_zoom_);
+  ImGui::BeginChild("gim", ImVec2(0, std::min(size.y + 16.0f, 360.0f)), false, ImGuiWindowFlags_HorizontalScrollbar);
+  if (ImGui::IsWindowHovered() && ImGui::GetIO().KeyCtrl && ImGui::GetIO().MouseWheel != 0)
+    picture_zoom_ = std::clamp(picture_zoom_ * std::pow(1.25f, ImGui::GetIO().MouseWheel), 0.25f, 16.0f);
+  ImVec2 origin = ImGui::GetCursorScreenPos();
+  ImGui::Dummy(size);
+  picture_rect_ = {origin.x, origin.y, origin.x + size.x, origin.y + size.y};
+  ImGui::GetWindowDrawList()->AddCallback(pictureCallback, this);
+  ImGui::GetWindowDrawList()->AddCallback(ImDrawCallback_ResetRenderState, nullptr);
+  if (ImGui::IsItemHovered()) {
+    ImVec2 m = ImGui::GetIO().MousePos;
+    long i = viewer::sampleAt(im, (m.x - origin.x) / size.x, (m.y - origin.y) / size.y);
+    if (i >= 0) {
+      int x = int(i % im.width), y = int(i / im.width);
+      ImGui::BeginTooltip();
+      ImGui::Text("sample (%d, %d)", x, y);
+      if (im.defined(size_t(i))) {
+        const Float3& p = im.position[size_t(i)];
+        ImGui::Text("chart %u", im.chart[size_t(i)]);
+        ImGui::Text("position (%.5g, %.5g, %.5g)", p[0], p[1], p[2]);
+      } else {
+        ImGui::TextDisabled("undefined");
+      }
+      ImGui::EndTooltip();
+      if (ImGui::IsItemClicked()) select(im.defined(size_t(i)) ? long(im.chart[size_t(i)]) : -1);
+    }
+  }
+  ImGui::EndChild();
+}
+
+void Viewer::drawUi(double frame_ms) {
+  ImGuiIO& io = ImGui::GetIO();
+  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_Always);
+  ImGui::SetNextWindowSize(ImVec2(kPanelWidth, std::max(120.0f, io.DisplaySize.y - 16)), ImGuiCond_Always);
+  ImGui::Begin("mcgim", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+  if (model_) {
+    if (ImGui::CollapsingHeader("Statistics", ImGuiTreeNodeFlags_DefaultOpen)) drawStatistics(frame_ms);
+  } else if (!load_.running) {
+    ImGui::TextWrapped("Drop an MCGIM (.exr) or a mesh on the window.");
+  }
+  if (!status_line_.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", status_line_.c_str());
+  if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) {
+    const char* names[5] = {"shaded", "charts", "normals", "wireframe", "seams"};
+    int m = int(mode_);
+    for (int k = 0; k < 5; ++k) {
+      if (k) ImGui::SameLine();
+      ImGui::RadioButton(names[k], &m, k);
+    }
+    mode_ = RenderMode(m);
+    if (ImGui::Checkbox("vsync", &vsync_)) swapchain_dirty_ = true;
+    ImGui::SameLine();
+    ImGui::BeginDisabled(!source_gpu_);
+    ImGui::Checkbox("source mesh", &draw_source_);
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    if (ImGui::Button("screenshot (P)")) screenshot_request_ = "mcgim_view.png";
+    ImGui::TextDisabled("drag: orbit, shift/right drag: pan, wheel: zoom, R reset, F frame all");
+  }
+  if (ImGui::CollapsingHeader("Builder")) {
+    ImGui::InputInt("charts", &build_charts_);
+    ImGui::InputInt("budget", &build_budget_, 1024, 16384);
+    build_charts_ = std::clamp(build_charts_, 1, 100000);
+    build_budget_ = std::clamp(build_budget_, 16, 1 << 30);
+    ImGui::BeginDisabled(load_.running || !model_ || !model_->source);
+    if (ImGui::Button("Rebuild")) startLoad(model_->path, model_->source);
+    ImGui::EndDisabled();
+    if (model_ && !model_->source) ImGui::TextDisabled("(source mesh not known)");
+  }
+  if (model_) {
+    if (ImGui::CollapsingHeader("Charts", ImGuiTreeNodeFlags_DefaultOpen)) drawChartTable();
+    if (ImGui::CollapsingHeader("Geometry image", ImGuiTreeNodeFlags_DefaultOpen)) drawGeometryImage();
+  }
+  ImGui::End();
+
+  if (load_.running && progress_) {
+    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x * 0.5f + kPanelWidth * 0.5f, io.DisplaySize.y * 0.5f), ImGuiCond_Always,
+                            ImVec2(0.5f, 0.5f));
+    ImGui::SetNextWindowSize(ImVec2(360, 0), ImGuiCond_Always);
+    ImGui::Begin("Building", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove);
+    ImGui::Text("%s", progress_->stageName().c_str());
+    ImGui::ProgressBar(float(progress_->fraction()), ImVec2(-1, 0));
+    ImGui::End();
+  }
+}
+
+Status Viewer::renderFrame(bool screenshot) {
+  Frame& f = frames_[frame_index_];
+  VK_CHECK(vkWaitForFences(device_->device, 1, &f.fence, VK_TRUE, UINT64_MAX));
+  uint32_t image_index = 0;
+  VkResult r = vkAcquireNextImageKHR(device_->device, swapchain_.swapchain, UINT64_MAX, f.image_available,
+                                     VK_NULL_HANDLE, &image_index);
+  if (r == VK_ERROR_OUT_OF_DATE_KHR) {
+    swapchain_dirty_ = true;
+    ImGui::EndFrame();
+    return okStatus();
+  }
+  if (r != VK_SUCCESS && r != VK_SUBOPTIMAL_KHR) return vulkanError("vkAcquireNextImageKHR", r);
+  ImGui::Render();
+  VK_CHECK(vkResetFences(device_->device, 1, &f.fence));
+  VK_CHECK(vkResetCommandBuffer(f.cmd, 0));
+  VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  VK_CHECK(vkBeginCommandBuffer(f.cmd, &begin));
+  VkClearValue clears[2]{};
+  std::copy(kClear, kClear + 4, clears[0].color.float32);
+  clears[1].depthStencil = {1.0f, 0};
+  VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+  rp.renderPass = render_pass_;
+  rp.framebuffer = swapchain_.framebuffers[image_index];
+  rp.renderArea = {{0, 0}, swapchain_.extent};
+  rp.clearValueCount = 2;
+  rp.pClearValues = clears;
+  vkCmdBeginRenderPass(f.cmd, &rp, VK_SUBPASS_CONTENTS_INLINE);
+  const uint32_t w = swapchain_.extent.width, h = swapchain_.extent.height;
+  if (gpu_) {
+    Camera cam = viewer::toCamera(orbit_, double(w) / h);
+    DrawInput input = drawInput();
+    recordDraw(f.cmd, *render_, input, mode_, cam, w, h);
+    if (selected_ >= 0 && !(draw_source_ && source_gpu_))
+      viewer::recordHighlight(f.cmd, *passes_, input, cam, uint32_t(selected_), kHighlight, w, h);
+  }
+  recording_ = f.cmd;
+  ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), f.cmd);
+  recording_ = VK_NULL_HANDLE;
+  vkCmdEndRenderPass(f.cmd);
+  if (screenshot) {
+    VkDeviceSize bytes = VkDeviceSize(w) * h * 4;
+    if (screenshot_buffer_.size != bytes) {
+      auto b = createBuffer(*device_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback);
+      if (!b) return b.error();
+      screenshot_buffer_ = std::move(*b);
+    }
+    VkImageMemoryBarrier barrier{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+    barrier.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+    barrier.oldLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    barrier.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    barrier.srcQueueFamilyIndex = barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    barrier.image = swapchain_.images[image_index];
+    barrier.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    vkCmdPipelineBarrier(f.cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0,
+                         nullptr, 0, nullptr, 1, &barrier);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {w, h, 1};
+    vkCmdCopyImageToBuffer(f.cmd, barrier.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, screenshot_buffer_.buffer, 1,
+                           &region);
+    barrier.srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+    barrier.dstAccessMask = 0;
+    barrier.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    barrier.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    vkCmdPipelineBarrier(f.cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0,
+                         nullptr, 1, &barrier);
+    VkMemoryBarrier host{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    vkCmdPipelineBarrier(f.cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &host, 0, nullptr, 0,
+                         nullptr);
+  }
+  VK_CHECK(vkEndCommandBuffer(f.cmd));
+  VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  VkSemaphore done = swapchain_.render_finished[image_index];
+  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  submit.waitSemaphoreCount = 1;
+  submit.pWaitSemaphores = &f.image_available;
+  submit.pWaitDstStageMask = &wait_stage;
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &f.cmd;
+  submit.signalSemaphoreCount = 1;
+  submit.pSignalSemaphores = &done;
+  VK_CHECK(vkQueueSubmit(device_->queue, 1, &submit, f.fence));
+  VkPresentInfoKHR present{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
+  present.waitSemaphoreCount = 1;
+  present.pWaitSemaphores = &done;
+  present.swapchainCount = 1;
+  present.pSwapchains = &swapchain_.swapchain;
+  present.pImageIndices = &image_index;
+  r = vkQueuePresentKHR(device_->queue, &present);
+  if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) swapchain_dirty_ = true;
+  else if (r != VK_SUCCESS) return vulkanError("vkQueuePresentKHR", r);
+  frame_index_ = (frame_index_ + 1) % kFramesInFlight;
+  if (screenshot) {
+    VK_CHECK(vkWaitForFences(device_->device, 1, &f.fence, VK_TRUE, UINT64_MAX));
+    return writeScreenshot(swapchain_.images[image_index]);
+  }
+  return okStatus();
+}
+
+Status Viewer::writeScreenshot(VkImage) {
+  std::string path = std::move(screenshot_request_);
+  screenshot_request_.clear();
+  if (!screenshot_buffer_.coherent) {
+    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE};
+    range.memory = screenshot_buffer_.memory;
+    range.size = VK_WHOLE_SIZE;
+    VK_CHECK(vkInvalidateMappedMemoryRanges(device_->device, 1, &range));
+  }
+  RenderedImage im;
+  im.width = int(swapchain_.extent.width);
+  im.height = int(swapchain_.extent.height);
+  im.device = device_->name();
+  const auto* bytes = static_cast<const uint8_t*>(screenshot_buffer_.mapped);
+  im.rgba.assign(bytes, bytes + size_t(im.width) * im.height * 4);
+  const VkFormat f = swapchain_.format.format;
+  bool bgra = f == VK_FORMAT_B8G8R8A8_UNORM || f == VK_FORMAT_B8G8R8A8_SRGB;
+  for (size_t i = 0; i < im.rgba.size(); i += 4) {
+    if (bgra) std::swap(im.rgba[i], im.rgba[i + 2]);
+    im.rgba[i + 3] = 255;
+  }
+  if (auto s = writePng(im, path); !s) return s;
+  std::printf("mcgim view: screenshot %dx%d: %s\n", im.width, im.height, path.c_str());
+  return okStatus();
+}
+
+Result<ViewerReport> Viewer::run() {
+  if (auto s = init(); !s) return s.error();
+  if (!options_.file.empty()) startLoad(options_.file, std::nullopt);
+  const bool scripted = options_.frames > 0;
+  const auto start = Clock::now();
+  auto last = Clock::now();
+  int shown_frames = 0;
+  while (!glfwWindowShouldClose(window_)) {
+    glfwPollEvents();
+    if (!pending_drop_.empty()) {
+      startLoad(pending_drop_, std::nullopt);
+      pending_drop_.clear();
+    }
+    if (auto s = pollJobs(); !s) return s.error();
+    if (scripted && !model_ && std::chrono::duration<double>(Clock::now() - start).count() > options_.load_timeout_s)
+      return makeError(ErrorCode::Internal, "mcgim view: " + options_.file + " was not shown within the load timeout");
+    int fb_w = 0, fb_h = 0;
+    glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+    if (fb_w == 0 || fb_h == 0) {  // minimized
+      if (!scripted) glfwWaitEventsTimeout(0.1);
+      else std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    if (swapchain_dirty_ || uint32_t(fb_w) != swapchain_.extent.width || uint32_t(fb_h) != swapchain_.extent.height) {
+      if (auto s = recreateSwapchain(); !s) return s.error();
+      if (swapchain_dirty_) continue;
+    }
+    // Scripted actions, counted in frames with the model shown.
+    if (scripted && model_) {
+      if (shown_frames == 0 && options_.select_chart >= 0) select(options_.select_chart);
+      if (shown_frames > 0) orbit_.yaw_deg += options_.orbit_deg / options_.frames;
+      if (shown_frames == options_.frames - 1 && options_.pick_x >= 0)
+        if (auto s = pickAt(options_.pick_x, options_.pick_y); !s) return s.error();
+      if (options_.resize_width > 0 && shown_frames == options_.frames / 3)
+        glfwSetWindowSize(window_, options_.resize_width, options_.resize_height);
+      if (shown_frames == options_.frames - 1 && !options_.screenshot.empty()) screenshot_request_ = options_.screenshot;
+    }
+    if (auto s = refreshPicture(); !s) return s.error();
+
+    auto now = Clock::now();
+    double ms = std::chrono::duration<double, std::milli>(now - last).count();
+    last = now;
+    smoothed_ms_ = smoothed_ms_ > 0 ? 0.9 * smoothed_ms_ + 0.1 * ms : ms;
+    ImGui_ImplVulkan_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    handleCamera();
+    drawUi(smoothed_ms_);
+    bool shot = !screenshot_request_.empty();
+    bool had_model = model_.has_value();
+    if (auto s = renderFrame(shot); !s) return s.error();
+    if (had_model) {
+      if (shown_frames > 0) frame_ms_.push_back(ms);
+      ++shown_frames;
+      if (scripted && shown_frames >= options_.frames) break;
+    }
+  }
+  VK_CHECK(vkDeviceWaitIdle(device_->device));
+  report_.frames = shown_frames;
+  report_.validation_messages = device_->messageCount();
+  report_.selected_chart = selected_;
+  report_.framebuffer_width = int(swapchain_.extent.width);
+  report_.framebuffer_height = int(swapchain_.extent.height);
+  if (!frame_ms_.empty()) {
+    double sum = 0;
+    for (double v : frame_ms_) sum += v;
+    report_.mean_frame_ms = sum / double(frame_ms_.size());
+    std::vector<double> sorted = frame_ms_;
+    std::sort(sorted.begin(), sorted.end());
+    report_.median_frame_ms = sorted[sorted.size() / 2];
+  }
+  return report_;
+}
+
+}  // namespace
+
+Result<ViewerReport> runViewer(const ViewerOptions& options) {
+  Viewer viewer(options);
+  return viewer.run();
+}
+
+}  // namespace mcgim

@@ -1,0 +1,358 @@
+#include "viewer_passes.h"
+
+#include <cstring>
+
+#include "viewer_highlight_frag.spv.h"
+#include "viewer_pick_frag.spv.h"
+#include "viewer_pick_vert.spv.h"
+#include "viewer_picture_frag.spv.h"
+#include "viewer_picture_vert.spv.h"
+#include "viewer_shared.h"
+
+namespace mcgim::viewer {
+
+namespace {
+
+constexpr VkFormat kPickFormat = VK_FORMAT_R32_UINT;
+
+Result<VkShaderModule> shaderModule(Device& device, const uint32_t* code, size_t bytes) {
+  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  info.codeSize = bytes;
+  info.pCode = code;
+  VkShaderModule module = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateShaderModule(device.device, &info, nullptr, &module));
+  return module;
+}
+
+gpu::ViewerParams viewerParams(const Camera& camera, uint32_t selected, const float rgba[4]) {
+  gpu::ViewerParams p{};
+  std::memcpy(p.view_proj.m, &camera.view_proj[0][0], sizeof(p.view_proj.m));
+  p.color = {rgba[0], rgba[1], rgba[2], rgba[3]};
+  p.selected = selected;
+  return p;
+}
+
+void bindAndDraw(VkCommandBuffer cmd, const DrawInput& input) {
+  VkDeviceSize offset = 0;
+  vkCmdBindVertexBuffers(cmd, 0, 1, &input.vertices, &offset);
+  vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
+  if (input.indirect) vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
+  else vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
+}
+
+void setViewport(VkCommandBuffer cmd, uint32_t width, uint32_t height) {
+  VkViewport viewport{0, 0, float(width), float(height), 0.0f, 1.0f};
+  VkRect2D scissor{{0, 0}, {width, height}};
+  vkCmdSetViewport(cmd, 0, 1, &viewport);
+  vkCmdSetScissor(cmd, 0, 1, &scissor);
+}
+
+}  // namespace
+
+ViewerPipelines::~ViewerPipelines() {
+  if (!device) return;
+  if (pick) vkDestroyPipeline(device, pick, nullptr);
+  if (highlight) vkDestroyPipeline(device, highlight, nullptr);
+  if (picture) vkDestroyPipeline(device, picture, nullptr);
+  if (picture_layout) vkDestroyPipelineLayout(device, picture_layout, nullptr);
+  if (picture_set_layout) vkDestroyDescriptorSetLayout(device, picture_set_layout, nullptr);
+  if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
+}
+
+Result<std::unique_ptr<ViewerPipelines>> createViewerPipelines(Device& device, VkRenderPass render_pass) {
+  auto p = std::make_unique<ViewerPipelines>();
+  p->device = device.device;
+  VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::ViewerParams)};
+  VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  layout_info.pushConstantRangeCount = 1;
+  layout_info.pPushConstantRanges = &push;
+  VK_CHECK(vkCreatePipelineLayout(device.device, &layout_info, nullptr, &p->layout));
+
+  VkDescriptorSetLayoutBinding picture_binding{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
+                                               VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  set_info.bindingCount = 1;
+  set_info.pBindings = &picture_binding;
+  VK_CHECK(vkCreateDescriptorSetLayout(device.device, &set_info, nullptr, &p->picture_set_layout));
+  VkPushConstantRange picture_push{VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(gpu::PictureParams)};
+  VkPipelineLayoutCreateInfo picture_layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  picture_layout_info.setLayoutCount = 1;
+  picture_layout_info.pSetLayouts = &p->picture_set_layout;
+  picture_layout_info.pushConstantRangeCount = 1;
+  picture_layout_info.pPushConstantRanges = &picture_push;
+  VK_CHECK(vkCreatePipelineLayout(device.device, &picture_layout_info, nullptr, &p->picture_layout));
+
+  VkShaderModule modules[5] = {};
+  const std::pair<const uint32_t*, size_t> code[5] = {{kViewerPickVertSpv, sizeof(kViewerPickVertSpv)},
+                                                      {kViewerPickFragSpv, sizeof(kViewerPickFragSpv)},
+                                                      {kViewerHighlightFragSpv, sizeof(kViewerHighlightFragSpv)},
+                                                      {kViewerPictureVertSpv, sizeof(kViewerPictureVertSpv)},
+                                                      {kViewerPictureFragSpv, sizeof(kViewerPictureFragSpv)}};
+  for (int i = 0; i < 5; ++i) {
+    auto m = shaderModule(device, code[i].first, code[i].second);
+    if (!m) {
+      for (VkShaderModule done : modules)
+        if (done) vkDestroyShaderModule(device.device, done, nullptr);
+      return m.error();
+    }
+    modules[i] = *m;
+  }
+  VkPipelineShaderStageCreateInfo stages[2]{};
+  stages[0].sType = stages[1].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+  stages[0].module = modules[0];
+  stages[0].pName = "main";
+  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+  stages[1].module = modules[1];
+  stages[1].pName = "main";
+
+  VkVertexInputBindingDescription binding{0, sizeof(gpu::GpuVertex), VK_VERTEX_INPUT_RATE_VERTEX};
+  VkVertexInputAttributeDescription attributes[2] = {
+      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(gpu::GpuVertex, position)},
+      {1, 0, VK_FORMAT_R32_UINT, offsetof(gpu::GpuVertex, chart)}};
+  VkPipelineVertexInputStateCreateInfo vertex_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  vertex_input.vertexBindingDescriptionCount = 1;
+  vertex_input.pVertexBindingDescriptions = &binding;
+  vertex_input.vertexAttributeDescriptionCount = 2;
+  vertex_input.pVertexAttributeDescriptions = attributes;
+  VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+  assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+  VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+  viewport.viewportCount = 1;
+  viewport.scissorCount = 1;
+  VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+  raster.polygonMode = VK_POLYGON_MODE_FILL;
+  raster.cullMode = VK_CULL_MODE_NONE;
+  raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+  raster.lineWidth = 1.0f;
+  VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+  multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+  VkPipelineDepthStencilStateCreateInfo depth_state{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+  depth_state.depthTestEnable = VK_TRUE;
+  depth_state.depthWriteEnable = VK_TRUE;
+  depth_state.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+  VkPipelineColorBlendAttachmentState blend_attachment{};
+  blend_attachment.colorWriteMask = VK_COLOR_COMPONENT_R_BIT;
+  VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+  blend.attachmentCount = 1;
+  blend.pAttachments = &blend_attachment;
+  VkDynamicState dynamic_states[2] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+  VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+  dynamic.dynamicStateCount = 2;
+  dynamic.pDynamicStates = dynamic_states;
+  VkFormat pick_format = kPickFormat;
+  VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+  rendering.colorAttachmentCount = 1;
+  rendering.pColorAttachmentFormats = &pick_format;
+  rendering.depthAttachmentFormat = kDepthFormat;
+
+  VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
+  info.stageCount = 2;
+  info.pStages = stages;
+  info.pVertexInputState = &vertex_input;
+  info.pInputAssemblyState = &assembly;
+  info.pViewportState = &viewport;
+  info.pRasterizationState = &raster;
+  info.pMultisampleState = &multisample;
+  info.pDepthStencilState = &depth_state;
+  info.pColorBlendState = &blend;
+  info.pDynamicState = &dynamic;
+  info.layout = p->layout;
+  VkResult r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->pick);
+  if (r == VK_SUCCESS) {
+    info.pNext = nullptr;
+    info.renderPass = render_pass;
+    info.subpass = 0;
+    stages[1].module = modules[2];
+    depth_state.depthWriteEnable = VK_FALSE;
+    // Pulled towards the eye: the engine's fill of the same triangles comes from another pipeline, whose
+    // depths need not match these bit for bit.
+    raster.depthBiasEnable = VK_TRUE;
+    raster.depthBiasConstantFactor = -4.0f;
+    raster.depthBiasSlopeFactor = -2.0f;
+    blend_attachment.blendEnable = VK_TRUE;
+    blend_attachment.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
+    blend_attachment.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+    blend_attachment.colorBlendOp = VK_BLEND_OP_ADD;
+    blend_attachment.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+    blend_attachment.dstAlphaBlendFactor = VK_BLEND_FACTOR_ZERO;
+    blend_attachment.alphaBlendOp = VK_BLEND_OP_ADD;
+    blend_attachment.colorWriteMask =
+        VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+    r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->highlight);
+  }
+  if (r == VK_SUCCESS) {
+    stages[0].module = modules[3];
+    stages[1].module = modules[4];
+    VkPipelineVertexInputStateCreateInfo no_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    info.pVertexInputState = &no_input;
+    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_STRIP;
+    raster.depthBiasEnable = VK_FALSE;
+    raster.depthBiasConstantFactor = raster.depthBiasSlopeFactor = 0.0f;
+    depth_state.depthTestEnable = VK_FALSE;
+    blend_attachment.blendEnable = VK_FALSE;
+    info.layout = p->picture_layout;
+    r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->picture);
+  }
+  for (VkShaderModule m : modules) vkDestroyShaderModule(device.device, m, nullptr);
+  if (r != VK_SUCCESS) return vulkanError("vkCreateGraphicsPipelines(viewer_pick, viewer_highlight)", r);
+  return p;
+}
+
+void recordHighlight(VkCommandBuffer cmd, const ViewerPipelines& pipelines, const DrawInput& input,
+                     const Camera& camera, uint32_t selected, const float rgba[4], uint32_t width, uint32_t height) {
+  gpu::ViewerParams params = viewerParams(camera, selected, rgba);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.highlight);
+  setViewport(cmd, width, height);
+  vkCmdPushConstants(cmd, pipelines.layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                     sizeof(params), &params);
+  bindAndDraw(cmd, input);
+}
+
+Result<std::unique_ptr<PickTarget>> createPickTarget(Device& device, uint32_t width, uint32_t height) {
+  auto t = std::make_unique<PickTarget>();
+  t->width = width;
+  t->height = height;
+  auto ids = createImage(device, width, height, kPickFormat,
+                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+  if (!ids) return ids.error();
+  t->ids = std::move(*ids);
+  auto depth = createImage(device, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+  if (!depth) return depth.error();
+  t->depth = std::move(*depth);
+  auto readback = createBuffer(device, sizeof(uint32_t), VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback);
+  if (!readback) return readback.error();
+  t->readback = std::move(*readback);
+  return t;
+}
+
+Result<uint32_t> pickChart(Device& device, const ViewerPipelines& pipelines, PickTarget& target, const DrawInput& input,
+                           const Camera& camera, int x, int y) {
+  if (x < 0 || y < 0 || uint32_t(x) >= target.width || uint32_t(y) >= target.height) return gpu::kGpuUndefinedChart;
+  const float none[4] = {0, 0, 0, 0};
+  gpu::ViewerParams params = viewerParams(camera, gpu::kGpuUndefinedChart, none);
+  Status st = submitAndWait(device, [&](VkCommandBuffer cmd) {
+    transitionImage(cmd, target.ids, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                    VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                    VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+    transitionImage(cmd, target.depth, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                    VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                    VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                    VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                    VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+    VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    color.imageView = target.ids.view;
+    color.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    color.clearValue.color.uint32[0] = gpu::kGpuUndefinedChart;
+    VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    depth.imageView = target.depth.view;
+    depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    depth.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    depth.clearValue.depthStencil = {1.0f, 0};
+    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    info.renderArea = {{0, 0}, {target.width, target.height}};
+    info.layerCount = 1;
+    info.colorAttachmentCount = 1;
+    info.pColorAttachments = &color;
+    info.pDepthAttachment = &depth;
+    vkCmdBeginRendering(cmd, &info);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.pick);
+    setViewport(cmd, target.width, target.height);
+    vkCmdPushConstants(cmd, pipelines.layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                       sizeof(params), &params);
+    bindAndDraw(cmd, input);
+    vkCmdEndRendering(cmd);
+    transitionImage(cmd, target.ids, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                    VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                    VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageOffset = {x, y, 0};
+    region.imageExtent = {1, 1, 1};
+    vkCmdCopyImageToBuffer(cmd, target.ids.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target.readback.buffer, 1,
+                           &region);
+    VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier, 0, nullptr,
+                         0, nullptr);
+  });
+  if (!st) return st.error();
+  if (!target.readback.coherent) {
+    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE};
+    range.memory = target.readback.memory;
+    range.size = VK_WHOLE_SIZE;
+    VK_CHECK(vkInvalidateMappedMemoryRanges(device.device, 1, &range));
+  }
+  uint32_t chart = 0;
+  std::memcpy(&chart, target.readback.mapped, sizeof(chart));
+  return chart;
+}
+
+PictureTexture::~PictureTexture() {
+  if (!device) return;
+  if (pool) vkDestroyDescriptorPool(device, pool, nullptr);
+  if (sampler) vkDestroySampler(device, sampler, nullptr);
+}
+
+Status updatePicture(Device& device, const ViewerPipelines& pipelines, PictureTexture& t,
+                     const std::vector<uint8_t>& rgba, uint32_t width, uint32_t height) {
+  if (width == 0 || height == 0 || rgba.size() != size_t(width) * height * 4)
+    return makeError(ErrorCode::Internal, "updatePicture: pixel count does not match the size");
+  t.device = device.device;
+  if (!t.sampler) {
+    VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    info.magFilter = info.minFilter = VK_FILTER_NEAREST;
+    info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    info.addressModeU = info.addressModeV = info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    info.maxLod = 0.0f;
+    VK_CHECK(vkCreateSampler(device.device, &info, nullptr, &t.sampler));
+    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1};
+    VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pool_info.maxSets = 1;
+    pool_info.poolSizeCount = 1;
+    pool_info.pPoolSizes = &size;
+    VK_CHECK(vkCreateDescriptorPool(device.device, &pool_info, nullptr, &t.pool));
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = t.pool;
+    alloc.descriptorSetCount = 1;
+    alloc.pSetLayouts = &pipelines.picture_set_layout;
+    VK_CHECK(vkAllocateDescriptorSets(device.device, &alloc, &t.set));
+  }
+  if (t.image.width != width || t.image.height != height) {
+    auto image = createImage(device, width, height, VK_FORMAT_R8G8B8A8_UNORM,
+                             VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT);
+    if (!image) return image.error();
+    t.image = std::move(*image);
+    VkDescriptorImageInfo image_info{t.sampler, t.image.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    write.dstSet = t.set;
+    write.descriptorCount = 1;
+    write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    write.pImageInfo = &image_info;
+    vkUpdateDescriptorSets(device.device, 1, &write, 0, nullptr);
+  }
+  return uploadImage(device, t.image, rgba.data(), rgba.size(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+}
+
+void recordPicture(VkCommandBuffer cmd, const ViewerPipelines& pipelines, const PictureTexture& texture, float x0,
+                   float y0, float x1, float y1, VkRect2D scissor, uint32_t width, uint32_t height) {
+  if (!texture.set || width == 0 || height == 0 || scissor.extent.width == 0 || scissor.extent.height == 0) return;
+  gpu::PictureParams params{};
+  params.rect = {2.0f * x0 / float(width) - 1.0f, 2.0f * y0 / float(height) - 1.0f, 2.0f * x1 / float(width) - 1.0f,
+                 2.0f * y1 / float(height) - 1.0f};
+  params.uv = {0.0f, 0.0f, 1.0f, 1.0f};
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.picture);
+  VkViewport viewport{0, 0, float(width), float(height), 0.0f, 1.0f};
+  vkCmdSetViewport(cmd, 0, 1, &viewport);
+  vkCmdSetScissor(cmd, 0, 1, &scissor);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.picture_layout, 0, 1, &texture.set, 0,
+                          nullptr);
+  vkCmdPushConstants(cmd, pipelines.picture_layout, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(params), &params);
+  vkCmdDraw(cmd, 4, 1, 0, 0);
+}
+
+}  // namespace mcgim::viewer

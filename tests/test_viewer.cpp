@@ -1,0 +1,366 @@
+// The viewer (issue 9): GPU-free logic (camera, chart table, 2D picture, present mode, flags), then scripted
+// runs in a real window under Xvfb on lavapipe with the validation layers on (any message fails).
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "mcgim_file.h"
+#include "png.h"
+#include "swapchain.h"
+#include "synthetic.h"
+#include "viewer_cli.h"
+#include "viewer_model.h"
+
+extern char** environ;
+
+namespace mcgim {
+namespace {
+
+const std::string kOut = std::string(MCGIM_TEST_OUTPUT_DIR) + "/viewer";
+
+TEST(Viewer, PresentModeFollowsVsync) {
+  using viewer::choosePresentMode;
+  std::vector<VkPresentModeKHR> all = {VK_PRESENT_MODE_IMMEDIATE_KHR, VK_PRESENT_MODE_MAILBOX_KHR,
+                                       VK_PRESENT_MODE_FIFO_KHR};
+  EXPECT_EQ(choosePresentMode(all, true), VK_PRESENT_MODE_FIFO_KHR);
+  EXPECT_EQ(choosePresentMode(all, false), VK_PRESENT_MODE_MAILBOX_KHR);
+  EXPECT_EQ(choosePresentMode({VK_PRESENT_MODE_FIFO_KHR, VK_PRESENT_MODE_IMMEDIATE_KHR}, false),
+            VK_PRESENT_MODE_IMMEDIATE_KHR);
+  EXPECT_EQ(choosePresentMode({VK_PRESENT_MODE_FIFO_KHR}, false), VK_PRESENT_MODE_FIFO_KHR);
+}
+
+TEST(Viewer, ChartColourFollowsTheShaderHueSteps) {
+  // hsv(h, 0.6, 0.95) of mesh.frag: h = 0 is red with the other channels at v·(1 − s).
+  std::array<float, 3> c0 = viewer::chartColor(0);
+  EXPECT_NEAR(c0[0], 0.95f, 1e-6f);
+  EXPECT_NEAR(c0[1], 0.95f * 0.4f, 1e-6f);
+  EXPECT_NEAR(c0[2], 0.95f * 0.4f, 1e-6f);
+  for (uint32_t c = 0; c < 64; ++c) {
+    std::array<float, 3> a = viewer::chartColor(c), b = viewer::chartColor(c + 1);
+    float d = std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]);
+    EXPECT_GT(d, 0.1f) << "charts " << c << " and " << c + 1 << " look alike";
+    for (float v : a) EXPECT_TRUE(v >= 0.0f && v <= 1.0f);
+  }
+}
+
+TEST(Viewer, ChartTableCoversEverySampleAndTheSurface) {
+  GeometryImage sphere = syntheticSphere(12);
+  Reconstruction rec = reconstruct(sphere);
+  std::vector<viewer::ChartRow> rows = viewer::chartTable(sphere, rec, nullptr);
+  ASSERT_EQ(rows.size(), sphere.chart_count);
+  size_t samples = 0;
+  double area = 0;
+  for (const viewer::ChartRow& r : rows) {
+    samples += r.samples;
+    area += r.area;
+    EXPECT_LT(r.stretch, 0) << "no atlas: stretch unknown";
+  }
+  EXPECT_EQ(samples, countDefined(sphere));
+  // Inscribed in the unit sphere: a little less than 4π, and the six faces alike.
+  const double kPi = 3.14159265358979323846;
+  EXPECT_LT(area, 4 * kPi);
+  EXPECT_GT(area, 0.95 * 4 * kPi);
+  for (const viewer::ChartRow& r : rows) EXPECT_NEAR(r.area, area / 6, 1e-6 * area);
+  viewer::ModelStats stats = viewer::modelStats(sphere, nullptr);
+  EXPECT_EQ(stats.triangles, rec.triangles.size());
+  EXPECT_EQ(stats.defined_samples, samples);
+}
+
+TEST(Viewer, PictureDimsTheUnselectedCharts) {
+  GeometryImage sphere = syntheticSphere(8);
+  std::vector<uint8_t> plain = viewer::geometryImagePicture(sphere);
+  std::vector<uint8_t> selected = viewer::geometryImagePicture(sphere, 2);
+  ASSERT_EQ(plain.size(), sphere.size() * 4);
+  for (size_t i = 0; i < sphere.size(); ++i) {
+    int sum_plain = plain[4 * i] + plain[4 * i + 1] + plain[4 * i + 2];
+    int sum_sel = selected[4 * i] + selected[4 * i + 1] + selected[4 * i + 2];
+    if (!sphere.defined(i)) {
+      EXPECT_LT(sum_plain, 3 * 40) << "undefined samples are dark";
+      EXPECT_EQ(sum_plain, sum_sel);
+    } else if (sphere.chart[i] == 2) {
+      EXPECT_GT(sum_sel, sum_plain);
+    } else {
+      EXPECT_LT(sum_sel, sum_plain);
+    }
+  }
+  EXPECT_EQ(viewer::sampleAt(sphere, 0.0, 0.0), 0);
+  EXPECT_EQ(viewer::sampleAt(sphere, 0.9999, 0.9999), long(sphere.size() - 1));
+  EXPECT_EQ(viewer::sampleAt(sphere, 1.0, 0.5), -1);
+  EXPECT_EQ(viewer::sampleAt(sphere, -0.1, 0.5), -1);
+}
+
+TEST(Viewer, OrbitCameraFramesLikeTheEngine) {
+  Box3 box;
+  box.add({-0.1, 0.0, 0.2});
+  box.add({0.15, 0.12, 0.31});
+  CameraOptions o;
+  Camera engine = frameBox(box, 16.0 / 9.0, o);
+  Camera mine = viewer::toCamera(viewer::frameOrbit(box, 16.0 / 9.0, o), 16.0 / 9.0);
+  const float tol = 1e-5f * float(box.diagonal());
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(mine.eye[k], engine.eye[k], tol);
+    EXPECT_NEAR(mine.target[k], engine.target[k], tol);
+  }
+}
+
+TEST(Viewer, OrbitPanAndZoomMoveTheCameraAsDragged) {
+  Box3 box;
+  box.add({0, 0, 0});
+  box.add({1, 1, 1});
+  viewer::OrbitCamera o = viewer::frameOrbit(box, 1.0);
+  const double d0 = o.distance;
+  viewer::OrbitCamera panned = o;
+  viewer::panBy(panned, 100, 0, 500);
+  EXPECT_DOUBLE_EQ(panned.distance, d0);
+  // Dragging right moves the scene right: the target moves to the camera's left (−x seen from +z at yaw 0).
+  viewer::OrbitCamera front = o;
+  front.yaw_deg = 0;
+  front.pitch_deg = 0;
+  viewer::panBy(front, 100, 0, 500);
+  EXPECT_LT(front.target.x, o.target.x);
+  EXPECT_NEAR(front.target.y, o.target.y, 1e-12);
+  viewer::zoomBy(o, 1);
+  EXPECT_LT(o.distance, d0);
+  viewer::zoomBy(o, -1);
+  EXPECT_NEAR(o.distance, d0, 1e-12 * d0);
+  viewer::orbitBy(o, 0, 1e6);
+  EXPECT_LE(o.pitch_deg, 89.0);
+}
+
+TEST(Viewer, CliParsesTheScriptedFlags) {
+  CLI::App app;
+  ViewerOptions o;
+  addViewerOptions(app, o, true);
+  std::vector<std::string> args = {"horse.exr", "--frames", "12",     "--screenshot", "out.png", "--orbit",
+                                   "45",        "--select-chart", "3", "--resize", "800x600", "--pick",
+                                   "10,20",     "--size", "640x480", "--no-vsync", "--budget", "4096"};
+  std::vector<const char*> argv = {"view"};
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  ASSERT_NO_THROW(app.parse(int(argv.size()), argv.data()));
+  EXPECT_EQ(o.file, "horse.exr");
+  EXPECT_EQ(o.frames, 12);
+  EXPECT_EQ(o.screenshot, "out.png");
+  EXPECT_DOUBLE_EQ(o.orbit_deg, 45);
+  EXPECT_EQ(o.select_chart, 3);
+  EXPECT_EQ(o.resize_width, 800);
+  EXPECT_EQ(o.resize_height, 600);
+  EXPECT_EQ(o.pick_x, 10);
+  EXPECT_EQ(o.pick_y, 20);
+  EXPECT_EQ(o.width, 640);
+  EXPECT_EQ(o.height, 480);
+  EXPECT_FALSE(o.vsync);
+  EXPECT_EQ(o.build.pack.budget, 4096u);
+
+  CLI::App bad;
+  ViewerOptions ob;
+  addViewerOptions(bad, ob, false);
+  std::vector<const char*> bad_argv = {"view", "x.exr", "--resize", "800by600"};
+  EXPECT_THROW(bad.parse(int(bad_argv.size()), bad_argv.data()), CLI::ValidationError);
+}
+
+// An X server for the window tests: the one in DISPLAY, else an Xvfb started here (killed at the end).
+class ViewerWindow : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
+    setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
+    setenv("LP_NUM_THREADS", "2", 1);
+    setenv("MCGIM_DEVICE", "llvmpipe", 1);
+    std::filesystem::create_directories(kOut);
+    const char* display = std::getenv("DISPLAY");
+    if (display && *display) return;
+    int fds[2];
+    if (pipe(fds) != 0) return;
+    std::string fd = std::to_string(fds[1]);
+    const char* argv[] = {"Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1600x1200x24", "-nolisten", "tcp",
+                          nullptr};
+    if (posix_spawnp(&xvfb_, "Xvfb", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
+      xvfb_ = 0;
+      close(fds[0]);
+      close(fds[1]);
+      return;
+    }
+    close(fds[1]);
+    std::string number;
+    char c = 0;
+    while (read(fds[0], &c, 1) == 1 && c != '\n') number.push_back(c);
+    close(fds[0]);
+    if (!number.empty()) setenv("DISPLAY", (":" + number).c_str(), 1);
+  }
+  static void TearDownTestSuite() {
+    if (xvfb_ > 0) {
+      kill(xvfb_, SIGTERM);
+      waitpid(xvfb_, nullptr, 0);
+      xvfb_ = 0;
+    }
+  }
+  void SetUp() override {
+    const char* display = std::getenv("DISPLAY");
+    ASSERT_TRUE(display && *display) << "no X display: install xvfb (Xvfb) or set DISPLAY";
+  }
+  static std::string sphereFile() {
+    std::string path = kOut + "/sphere.exr";
+    EXPECT_TRUE(writeMcgim(syntheticSphere(24), path).ok());
+    return path;
+  }
+  static ViewerOptions scripted(const std::string& file, int frames) {
+    ViewerOptions o;
+    o.file = file;
+    o.frames = frames;
+    o.validation = true;
+    o.vsync = false;
+    return o;
+  }
+  static pid_t xvfb_;
+};
+pid_t ViewerWindow::xvfb_ = 0;
+
+struct Rgb {
+  int r, g, b;
+};
+Rgb pixel(const RenderedImage& im, int x, int y) {
+  const uint8_t* p = &im.rgba[(size_t(y) * size_t(im.width) + size_t(x)) * 4];
+  return {p[0], p[1], p[2]};
+}
+// The clear colour of the 3D view (the engine's, 0.16, 0.17, 0.20).
+bool isBackground(Rgb p) { return std::abs(p.r - 41) <= 8 && std::abs(p.g - 43) <= 8 && std::abs(p.b - 51) <= 8; }
+
+// The 3D view right of the panel: the share of pixels covered by the model, and of those highlighted
+// (yellow blended over grey: red and green well above blue).
+struct ViewStats {
+  double coverage = 0;
+  size_t model = 0, highlight = 0;
+};
+ViewStats viewStats(const RenderedImage& im) {
+  ViewStats s;
+  size_t total = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 440; x < im.width; ++x, ++total) {
+      Rgb p = pixel(im, x, y);
+      if (!isBackground(p)) ++s.model;
+      if (p.r - p.b > 80 && p.g - p.b > 50) ++s.highlight;
+    }
+  s.coverage = total ? double(s.model) / double(total) : 0.0;
+  return s;
+}
+
+TEST_F(ViewerWindow, ScriptedRunShowsTheModelAndTheOverlay) {
+  ViewerOptions o = scripted(sphereFile(), 8);
+  o.screenshot = kOut + "/scripted.png";
+  o.orbit_deg = 40;
+  o.select_chart = 1;
+  std::filesystem::remove(o.screenshot);
+  auto report = runViewer(o);
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  EXPECT_EQ(report->validation_messages, 0u);
+  EXPECT_EQ(report->frames, 8);
+  EXPECT_EQ(report->selected_chart, 1);
+  auto shot = readPng(o.screenshot);
+  ASSERT_TRUE(shot.ok()) << shot.error().message;
+  ASSERT_EQ(shot->width, report->framebuffer_width);
+  ASSERT_EQ(shot->height, report->framebuffer_height);
+  const int h = shot->height;
+  // The overlay panel: fixed at (8, 8), 420 wide, the full height; ImGui's dark window background and text.
+  size_t panel = 0, panel_total = 0;
+  for (int y = 16; y < h - 16; y += 2)
+    for (int x = 16; x < 420; x += 2, ++panel_total) panel += !isBackground(pixel(*shot, x, y));
+  EXPECT_GT(double(panel) / double(panel_total), 0.9) << "the panel covers its region";
+  const ViewStats v = viewStats(*shot);
+  EXPECT_GT(v.coverage, 0.15) << "the model's silhouette is in the view";
+  EXPECT_LT(v.coverage, 0.95);
+  // The 2D geometry-image view (bottom of the panel): the selected chart bright, the others dimmed.
+  const GeometryImage sphere = syntheticSphere(24);
+  std::vector<uint8_t> expected = viewer::geometryImagePicture(sphere, 1);
+  size_t picture_bright = 0, bright_expected = 0;
+  for (size_t i = 0; i < sphere.size(); ++i)
+    bright_expected += expected[4 * i] + expected[4 * i + 1] + expected[4 * i + 2] > 3 * 160;
+  for (int y = h / 2; y < h; ++y)
+    for (int x = 16; x < 420; ++x) {
+      Rgb p = pixel(*shot, x, y);
+      if (p.r > 160 && p.g > 160 && p.b > 160 && p.b > p.r) ++picture_bright;  // chart 1's light blue
+    }
+  EXPECT_GT(bright_expected, 0u);
+  EXPECT_GT(picture_bright, 500u) << "the selected chart shows in the 2D view";
+}
+
+TEST_F(ViewerWindow, WindowResizeDuringTheRunDoesNotCrash) {
+  ViewerOptions o = scripted(sphereFile(), 9);
+  o.resize_width = 700;
+  o.resize_height = 500;
+  o.screenshot = kOut + "/resized.png";
+  auto report = runViewer(o);
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  EXPECT_EQ(report->validation_messages, 0u);
+  EXPECT_EQ(report->frames, 9);
+  EXPECT_EQ(report->framebuffer_width, 700);
+  EXPECT_EQ(report->framebuffer_height, 500);
+  auto shot = readPng(o.screenshot);
+  ASSERT_TRUE(shot.ok()) << shot.error().message;
+  EXPECT_EQ(shot->width, 700);
+  EXPECT_EQ(shot->height, 500);
+}
+
+TEST_F(ViewerWindow, ClickPicksTheChartUnderTheCursorAndHighlightsIt) {
+  // The framed model is centred in the window: its centre pixel is on the surface, a corner is not.
+  ViewerOptions o = scripted(sphereFile(), 3);
+  o.orbit_deg = 30;
+  o.pick_x = o.width / 2;
+  o.pick_y = o.height / 2;
+  o.screenshot = kOut + "/picked.png";
+  auto report = runViewer(o);
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  EXPECT_EQ(report->validation_messages, 0u);
+  EXPECT_GE(report->picked_chart, 0);
+  EXPECT_LT(report->picked_chart, 6);
+  EXPECT_EQ(report->selected_chart, report->picked_chart);
+  auto shot = readPng(o.screenshot);
+  ASSERT_TRUE(shot.ok()) << shot.error().message;
+  ViewStats v = viewStats(*shot);
+  EXPECT_GT(v.highlight, v.model / 20) << "the picked chart is highlighted in 3D";
+  EXPECT_LT(v.highlight, v.model * 9 / 10) << "only the picked chart is highlighted";
+  Rgb centre = pixel(*shot, o.width / 2, o.height / 2);
+  EXPECT_GT(centre.r - centre.b, 80) << "the pixel clicked is on the highlighted chart";
+
+  o.pick_x = o.width - 2;
+  o.pick_y = 2;
+  o.screenshot = kOut + "/picked_background.png";
+  auto corner = runViewer(o);
+  ASSERT_TRUE(corner.ok()) << corner.error().message;
+  EXPECT_EQ(corner->picked_chart, -1);
+  EXPECT_EQ(corner->selected_chart, -1);
+  auto none = readPng(o.screenshot);
+  ASSERT_TRUE(none.ok()) << none.error().message;
+  EXPECT_EQ(viewStats(*none).highlight, 0u) << "nothing is highlighted";
+}
+
+TEST_F(ViewerWindow, MeshIsBuiltInTheBackgroundAndShown) {
+  ViewerOptions o = scripted(std::string(MCGIM_ASSETS_DIR) + "/fandisk.obj", 3);
+  o.build.pack.budget = 4096;
+  o.build.chartify.charts = 12;
+  o.build.optimize_enabled = false;
+  o.psnr_samples = 20000;
+  auto report = runViewer(o);
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  EXPECT_EQ(report->validation_messages, 0u);
+  EXPECT_EQ(report->frames, 3);
+  EXPECT_GT(report->triangles, 0u);
+}
+
+TEST_F(ViewerWindow, MissingFileIsAnErrorNotACrash) {
+  ViewerOptions o = scripted(kOut + "/does_not_exist.exr", 2);
+  auto report = runViewer(o);
+  ASSERT_FALSE(report.ok());
+  EXPECT_NE(report.error().message.find("does_not_exist"), std::string::npos) << report.error().message;
+}
+
+}  // namespace
+}  // namespace mcgim
