@@ -217,6 +217,50 @@ TEST(Parametrize, ConcaveChartStaysInjective) {
   EXPECT_GT(a.stretch_efficiency, 0.9);
 }
 
+TEST(Parametrize, ClosedChartIsReportedNotCrashed) {
+  // A chart without boundary (not a disk) cannot be flattened: it is counted as repaired and its faces as
+  // flipped, and nothing else breaks.
+  Mesh hemi = hemisphere(4, 12);
+  Mesh m = hemi;
+  uint32_t base = uint32_t(m.positions.size());
+  for (const Vec3& p : hemi.positions) m.positions.push_back({p.x, p.y, -p.z});
+  for (const Face& f : hemi.faces) m.faces.push_back({f[0] + base, f[2] + base, f[1] + base});
+  // Weld the equator so the two halves close into a sphere.
+  for (Face& f : m.faces)
+    for (uint32_t& v : f)
+      if (v >= base && std::abs(m.positions[v].z) < 1e-12) v -= base;
+  Atlas a = parametrize(m, singleChart(m));
+  ASSERT_EQ(a.charts.size(), 1u);
+  EXPECT_TRUE(a.charts[0].repaired);
+  EXPECT_EQ(a.repairs, 1u);
+  EXPECT_GT(a.flipped_triangles, 0u);
+}
+
+TEST(Parametrize, AnnulusChartIsFlattenedWithoutFlips) {
+  // Two boundary loops (not a disk): the inner loop stays free; the map must still have no flipped triangle.
+  Mesh m = gridMesh(48, 4, [](double u, double v) {
+    double th = 2 * kPi * u, r = 1.3 - 0.3 * v;
+    return Vec3{r * std::cos(th), r * std::sin(th), 0.1 * v};
+  });
+  // Close the seam: the last column is the first.
+  for (Face& f : m.faces)
+    for (uint32_t& v : f)
+      if (v % 49 == 48) v -= 48;
+  Atlas a = parametrize(m, singleChart(m));
+  EXPECT_EQ(a.flipped_triangles, 0u);
+  EXPECT_EQ(a.boundary_overlaps, 0u);
+}
+
+TEST(Parametrize, EmptyChartGivesEmptyParam) {
+  Mesh m = gridMesh(2, 2, [](double u, double v) { return Vec3{u, v, 0}; });
+  Charts c = singleChart(m);
+  c.charts.emplace_back();
+  Atlas a = parametrize(m, c);
+  ASSERT_EQ(a.charts.size(), 2u);
+  EXPECT_TRUE(a.charts[1].uv.empty());
+  EXPECT_NEAR(a.charts[0].l2_stretch, 1, 1e-9);
+}
+
 TEST(Parametrize, ResultDoesNotDependOnThreads) {
   Mesh hemi = hemisphere(10, 40);
   Mesh m = hemi;
