@@ -18,7 +18,7 @@ std::string asset(const std::string& name) { return std::string(MCGIM_ASSETS_DIR
 std::string badFile(const std::string& name) { return std::string(MCGIM_TEST_DATA_DIR) + "/bad/" + name; }
 std::string outputFile(const std::string& name) {
   std::filesystem::create_directories(MCGIM_TEST_OUTPUT_DIR);
-  return std::string(MCGIM_TEST_OUTPUT_DIR) + "/" + name;
+  return std::string(MCGIM_TEST_OUTPUT_DIR) + "/mesh_io_" + name;  // prefixed: the folder is shared
 }
 
 // Asserts the invariants every cleaned mesh has: consistent halfedges and no non-manifold elements left.
@@ -43,7 +43,7 @@ double signedVolume(const Mesh& m) {
 // ---------------------------------------------------------------------------------------------------------
 // Procedural meshes
 
-TEST(Procedural, IcosphereIsClosedGenus0WithKnownCounts) {
+TEST(ProceduralMesh, IcosphereIsClosedGenus0WithKnownCounts) {
   for (int s = 0; s <= 3; ++s) {
     Mesh m = makeIcosphere(s);
     MeshStats st = measureMesh(m);
@@ -64,7 +64,7 @@ TEST(Procedural, IcosphereIsClosedGenus0WithKnownCounts) {
   EXPECT_GT(v, 0.99 * 4 * std::numbers::pi / 3);
 }
 
-TEST(Procedural, TorusIsClosedGenus1) {
+TEST(ProceduralMesh, TorusIsClosedGenus1) {
   Mesh m = makeTorus(1.0, 0.3, 24, 12);
   MeshStats s = measureMesh(m);
   EXPECT_EQ(s.vertices, 24u * 12u);
@@ -79,7 +79,7 @@ TEST(Procedural, TorusIsClosedGenus1) {
   expectManifold(m);
 }
 
-TEST(Procedural, Genus3IsClosedGenus3) {
+TEST(ProceduralMesh, Genus3IsClosedGenus3) {
   for (int res : {1, 2, 3}) {
     Mesh m = makeGenus3(res);
     MeshStats s = measureMesh(m);
@@ -93,7 +93,7 @@ TEST(Procedural, Genus3IsClosedGenus3) {
   }
 }
 
-TEST(Procedural, GridIsAnOpenDisk) {
+TEST(ProceduralMesh, GridIsAnOpenDisk) {
   Mesh m = makeGrid(5, 3);
   MeshStats s = measureMesh(m);
   EXPECT_EQ(s.vertices, 6u * 4u);
@@ -107,7 +107,7 @@ TEST(Procedural, GridIsAnOpenDisk) {
   expectManifold(m);
 }
 
-TEST(Procedural, HemisphereIsAnOpenDiskFacingOutward) {
+TEST(ProceduralMesh, HemisphereIsAnOpenDiskFacingOutward) {
   for (int res : {1, 2, 5}) {
     Mesh m = makeHemisphere(res);
     MeshStats s = measureMesh(m);
@@ -124,7 +124,7 @@ TEST(Procedural, HemisphereIsAnOpenDiskFacingOutward) {
   EXPECT_NEAR(measureMesh(makeHemisphere(40)).area, 2 * std::numbers::pi, 0.01 * 2 * std::numbers::pi);
 }
 
-TEST(Procedural, CylinderPatchIsOpen) {
+TEST(ProceduralMesh, CylinderPatchIsOpen) {
   Mesh patch = makeCylinderPatch(1.0, 2.0, std::numbers::pi, 8, 4);
   MeshStats s = measureMesh(patch);
   EXPECT_EQ(s.boundary_loops, 1u);
@@ -168,7 +168,7 @@ Mesh concatenate(const Mesh& a, const Mesh& b) {
 }
 }  // namespace
 
-TEST(CleanUp, WeldMergesIdenticalPositionsOnly) {
+TEST(MeshCleanUp, WeldMergesIdenticalPositionsOnly) {
   // Two triangles of a square with their shared edge duplicated, plus a vertex 1 ulp away from a corner.
   double near_one = std::nextafter(1.0, 2.0);
   Mesh m = fromArrays({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 0, 0}, {1, 1, 0}, {0, 1, 0}, {near_one, 0, 0}},
@@ -185,7 +185,7 @@ TEST(CleanUp, WeldMergesIdenticalPositionsOnly) {
   EXPECT_EQ(s.faces, 3u);
 }
 
-TEST(CleanUp, DegenerateFacesAreDroppedAtAnyScale) {
+TEST(MeshCleanUp, DegenerateFacesAreDroppedAtAnyScale) {
   for (double scale : {1e-6, 1.0, 1e6}) {
     // A repeated vertex, three exactly collinear corners, and a thin but valid triangle (height 1e-6 of
     // its length) that must survive.
@@ -199,7 +199,7 @@ TEST(CleanUp, DegenerateFacesAreDroppedAtAnyScale) {
   }
 }
 
-TEST(CleanUp, DuplicateFacesAreDroppedWhateverTheirWinding) {
+TEST(MeshCleanUp, DuplicateFacesAreDroppedWhateverTheirWinding) {
   Mesh m = tetrahedron();
   m.faces.push_back({1, 0, 3});  // reversed copy of face 1
   m.faces.push_back({3, 1, 2});  // rotated copy of face 3
@@ -212,7 +212,7 @@ TEST(CleanUp, DuplicateFacesAreDroppedWhateverTheirWinding) {
   EXPECT_EQ(s.boundary_edges, 0u);
 }
 
-TEST(CleanUp, UnreferencedVerticesAreDroppedAndUvsFollowFaces) {
+TEST(MeshCleanUp, UnreferencedVerticesAreDroppedAndUvsFollowFaces) {
   Mesh m = tetrahedron();
   m.positions.insert(m.positions.begin(), Vec3{5, 5, 5});  // unreferenced, shifts every index
   for (Face& f : m.faces)
@@ -230,7 +230,7 @@ TEST(CleanUp, UnreferencedVerticesAreDroppedAndUvsFollowFaces) {
   for (size_t f = 0; f < 4; ++f) EXPECT_EQ(c.corner_uvs[3 * f].x, double(f));
 }
 
-TEST(CleanUp, EdgeWithThreeFacesIsSplit) {
+TEST(MeshCleanUp, EdgeWithThreeFacesIsSplit) {
   // Three fins on the edge (0,1).
   Mesh m = fromArrays({{0, 0, 0}, {0, 0, 1}, {1, 0, 0}, {0, 1, 0}, {-1, -1, 0}}, {{0, 1, 2}, {1, 0, 3}, {1, 0, 4}});
   EXPECT_EQ(measureMesh(m).nonmanifold_edges, 1u);
@@ -242,7 +242,7 @@ TEST(CleanUp, EdgeWithThreeFacesIsSplit) {
   EXPECT_EQ(c.faces.size(), 3u);
 }
 
-TEST(CleanUp, InconsistentlyWoundEdgeIsSplit) {
+TEST(MeshCleanUp, InconsistentlyWoundEdgeIsSplit) {
   Mesh m = fromArrays({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}}, {{0, 1, 2}, {0, 1, 3}});
   LoadReport r;
   Mesh c = cleanMesh(m, {}, &r);
@@ -251,7 +251,7 @@ TEST(CleanUp, InconsistentlyWoundEdgeIsSplit) {
   EXPECT_EQ(measureMesh(c).components, 2u);
 }
 
-TEST(CleanUp, BowtieVertexIsSplit) {
+TEST(MeshCleanUp, BowtieVertexIsSplit) {
   Mesh m = fromArrays({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}}, {{0, 1, 2}, {0, 3, 4}});
   MeshStats before = measureMesh(m);
   EXPECT_EQ(before.nonmanifold_vertices, 1u);
@@ -264,7 +264,7 @@ TEST(CleanUp, BowtieVertexIsSplit) {
   expectManifold(c);
 }
 
-TEST(CleanUp, TetrahedraSharingAVertexBecomeTwoSpheres) {
+TEST(MeshCleanUp, TetrahedraSharingAVertexBecomeTwoSpheres) {
   Mesh m = concatenate(tetrahedron(), tetrahedron(-1.0));  // mirrored copy: wound inward, shares vertex 0
   for (Face& f : m.faces)
     if (f[0] >= 4) std::swap(f[1], f[2]);
@@ -280,7 +280,7 @@ TEST(CleanUp, TetrahedraSharingAVertexBecomeTwoSpheres) {
   expectManifold(c);
 }
 
-TEST(Topology, FansAreCounterClockwiseAndTwinsMutual) {
+TEST(MeshTopology, FansAreCounterClockwiseAndTwinsMutual) {
   for (const Mesh& m : {makeIcosphere(2), makeHemisphere(4), makeGenus3(2), makeTorus(1, 0.5, 8, 6)}) {
     Topology t = buildTopology(m);
     std::string why;
@@ -291,7 +291,7 @@ TEST(Topology, FansAreCounterClockwiseAndTwinsMutual) {
   }
 }
 
-TEST(Topology, ValidateRejectsBrokenTwins) {
+TEST(MeshTopology, ValidateRejectsBrokenTwins) {
   Mesh m = makeIcosphere(1);
   Topology t = buildTopology(m);
   std::swap(t.twin[0], t.twin[1]);
@@ -301,7 +301,7 @@ TEST(Topology, ValidateRejectsBrokenTwins) {
   EXPECT_FALSE(validateTopology(m, u));
 }
 
-TEST(Stats, GenusSumsOverComponents) {
+TEST(MeshStatistics, GenusSumsOverComponents) {
   MeshStats s = measureMesh(concatenate(makeGenus3(1), makeTorus(1, 0.3, 12, 8)));
   EXPECT_EQ(s.components, 2u);
   EXPECT_EQ(s.genus, 4);
@@ -334,7 +334,7 @@ Loaded load(const std::string& name, const LoadOptions& options = {}) {
 }
 }  // namespace
 
-TEST(Assets, HorseIsClosedGenus0) {
+TEST(MeshAssets, HorseIsClosedGenus0) {
   Loaded l = load("horse.ply");
   EXPECT_EQ(l.report.input_vertices, 48485u);
   EXPECT_EQ(l.report.input_faces, 96966u);
@@ -347,7 +347,7 @@ TEST(Assets, HorseIsClosedGenus0) {
   expectManifold(l.mesh);
 }
 
-TEST(Assets, BunnyHasFiveHolesAndUnreferencedVertices) {
+TEST(MeshAssets, BunnyHasFiveHolesAndUnreferencedVertices) {
   Loaded l = load("stanford-bunny.obj");
   EXPECT_EQ(l.report.input_vertices, 35947u);
   EXPECT_EQ(l.report.input_faces, 69451u);
@@ -360,7 +360,7 @@ TEST(Assets, BunnyHasFiveHolesAndUnreferencedVertices) {
   expectManifold(l.mesh);
 }
 
-TEST(Assets, FandiskObjAndGltfAreTheSameClosedSurface) {
+TEST(MeshAssets, FandiskObjAndGltfAreTheSameClosedSurface) {
   for (const char* name : {"fandisk.obj", "fandisk.gltf"}) {
     Loaded l = load(name);
     EXPECT_EQ(l.stats.vertices, 6475u) << name;
@@ -372,7 +372,7 @@ TEST(Assets, FandiskObjAndGltfAreTheSameClosedSurface) {
   }
 }
 
-TEST(Assets, RockerArmIsClosedGenus1) {
+TEST(MeshAssets, RockerArmIsClosedGenus1) {
   Loaded l = load("rocker-arm.off");
   EXPECT_EQ(l.stats.vertices, 10044u);
   EXPECT_EQ(l.stats.faces, 20088u);
@@ -382,7 +382,7 @@ TEST(Assets, RockerArmIsClosedGenus1) {
   expectManifold(l.mesh);
 }
 
-TEST(Assets, TeapotHasFourComponentsAndNonManifoldVertices) {
+TEST(MeshAssets, TeapotHasFourComponentsAndNonManifoldVertices) {
   Loaded l = load("teapot.obj");
   EXPECT_EQ(l.report.input_vertices, 3644u);
   EXPECT_EQ(l.report.input_faces, 6320u);
@@ -393,7 +393,7 @@ TEST(Assets, TeapotHasFourComponentsAndNonManifoldVertices) {
   expectManifold(l.mesh);
 }
 
-TEST(Assets, SpotObjIsClosedGenus0WithUvs) {
+TEST(MeshAssets, SpotObjIsClosedGenus0WithUvs) {
   Loaded l = load("spot.obj");
   EXPECT_EQ(l.stats.vertices, 2930u);
   EXPECT_EQ(l.stats.faces, 5856u);
@@ -403,7 +403,7 @@ TEST(Assets, SpotObjIsClosedGenus0WithUvs) {
   expectManifold(l.mesh);
 }
 
-TEST(Assets, SpotGlbWeldsToTheSpotObjSurface) {
+TEST(MeshAssets, SpotGlbWeldsToTheSpotObjSurface) {
   Loaded glb = load("spot.glb");
   Loaded obj = load("spot.obj");
   EXPECT_EQ(glb.report.input_vertices, 3225u);
@@ -432,7 +432,7 @@ TEST(Assets, SpotGlbWeldsToTheSpotObjSurface) {
   EXPECT_TRUE(sortedTriangles(glb.mesh) == sortedTriangles(obj.mesh));
 }
 
-TEST(Assets, CowHasOneNonManifoldVertex) {
+TEST(MeshAssets, CowHasOneNonManifoldVertex) {
   Loaded l = load("cow.ply");
   EXPECT_EQ(l.report.input_vertices, 2903u);
   EXPECT_EQ(l.report.input_faces, 5804u);
@@ -442,7 +442,7 @@ TEST(Assets, CowHasOneNonManifoldVertex) {
   expectManifold(l.mesh);
 }
 
-TEST(Assets, WoodyHasOneHole) {
+TEST(MeshAssets, WoodyHasOneHole) {
   Loaded l = load("woody.obj");
   EXPECT_EQ(l.stats.vertices, 694u);
   EXPECT_EQ(l.stats.faces, 1267u);
@@ -451,7 +451,7 @@ TEST(Assets, WoodyHasOneHole) {
   expectManifold(l.mesh);
 }
 
-TEST(Assets, WeldOnlyKeepsTheRawCounts) {
+TEST(MeshAssets, WeldOnlyKeepsTheRawCounts) {
   LoadOptions raw;
   raw.drop_unreferenced = raw.drop_degenerate = raw.drop_duplicate = raw.make_manifold = false;
   Loaded bunny = load("stanford-bunny.obj", raw);
@@ -525,7 +525,7 @@ Mesh loadOk(const std::string& path, LoadReport* report = nullptr) {
 }
 }  // namespace
 
-TEST(Formats, PlyInBothByteOrdersAndAsciiLoadsTheSameMesh) {
+TEST(MeshFormats, PlyInBothByteOrdersAndAsciiLoadsTheSameMesh) {
   Mesh torus = makeTorus(1.0, 0.35, 20, 10);
   std::vector<Mesh> loaded;
   for (const char* format : {"ascii", "binary_little_endian", "binary_big_endian"}) {
@@ -543,7 +543,7 @@ TEST(Formats, PlyInBothByteOrdersAndAsciiLoadsTheSameMesh) {
   EXPECT_EQ(measureMesh(loaded[2]).genus, 1);
 }
 
-TEST(Formats, PolygonsAreFanTriangulated) {
+TEST(MeshFormats, PolygonsAreFanTriangulated) {
   std::string path = outputFile("grid_quads.off");
   {
     std::ofstream out(path);
@@ -609,7 +609,7 @@ void writeTetraGlb(const std::string& path) {
 }
 }  // namespace
 
-TEST(Formats, GltfNodeTransformsAreApplied) {
+TEST(MeshFormats, GltfNodeTransformsAreApplied) {
   std::string path = outputFile("tetra_instances.glb");
   writeTetraGlb(path);
   Mesh m = loadOk(path);
@@ -628,7 +628,7 @@ TEST(Formats, GltfNodeTransformsAreApplied) {
 // ---------------------------------------------------------------------------------------------------------
 // Malformed files
 
-TEST(BadInput, MalformedFilesAreRejectedWithTheirName) {
+TEST(MeshBadInput, MalformedFilesAreRejectedWithTheirName) {
   const char* files[] = {
       "bad_index.ply",
       "bad_negative_index.ply",
@@ -688,7 +688,7 @@ TEST(BadInput, MalformedFilesAreRejectedWithTheirName) {
   }
 }
 
-TEST(BadInput, MissingFileIsAnIoError) {
+TEST(MeshBadInput, MissingFileIsAnIoError) {
   auto m = loadMesh(badFile("does_not_exist.ply"));
   ASSERT_FALSE(m);
   EXPECT_EQ(m.error().code, ErrorCode::Io);
@@ -698,7 +698,7 @@ TEST(BadInput, MissingFileIsAnIoError) {
   EXPECT_EQ(g.error().code, ErrorCode::Io);
 }
 
-TEST(BadInput, UnknownExtensionIsRejected) {
+TEST(MeshBadInput, UnknownExtensionIsRejected) {
   auto m = loadMesh(asset("spot_texture.png"));
   ASSERT_FALSE(m);
   EXPECT_EQ(m.error().code, ErrorCode::BadInput);
@@ -706,13 +706,14 @@ TEST(BadInput, UnknownExtensionIsRejected) {
 
 namespace {
 // Small valid files of every format, written from one mesh; the corruption tests start from these.
-std::vector<std::string> writeSmallFiles(const Mesh& m) {
+// `prefix` keeps the files of tests that ctest may run at the same time apart.
+std::vector<std::string> writeSmallFiles(const Mesh& m, const std::string& prefix) {
   std::vector<std::string> paths;
   for (const char* format : {"ascii", "binary_little_endian", "binary_big_endian"}) {
-    paths.push_back(outputFile(std::string("small_") + format + ".ply"));
+    paths.push_back(outputFile(prefix + "small_" + format + ".ply"));
     writePly(paths.back(), m, format);
   }
-  paths.push_back(outputFile("small.obj"));
+  paths.push_back(outputFile(prefix + "small.obj"));
   {
     std::ofstream out(paths.back());
     for (Vec3 p : m.positions) out << "v " << float(p.x) << " " << float(p.y) << " " << float(p.z) << "\n";
@@ -721,14 +722,14 @@ std::vector<std::string> writeSmallFiles(const Mesh& m) {
       out << "f " << f[0] + 1 << "/" << f[0] + 1 << " " << f[1] + 1 << "/" << f[1] + 1 << " " << f[2] + 1 << "/"
           << f[2] + 1 << "\n";
   }
-  paths.push_back(outputFile("small.off"));
+  paths.push_back(outputFile(prefix + "small.off"));
   {
     std::ofstream out(paths.back());
     out << "OFF\n" << m.positions.size() << " " << m.faces.size() << " 0\n";
     for (Vec3 p : m.positions) out << float(p.x) << " " << float(p.y) << " " << float(p.z) << "\n";
     for (const Face& f : m.faces) out << "3 " << f[0] << " " << f[1] << " " << f[2] << "\n";
   }
-  paths.push_back(outputFile("small.glb"));
+  paths.push_back(outputFile(prefix + "small.glb"));
   {
     std::string bin;
     for (Vec3 p : m.positions)
@@ -771,7 +772,7 @@ std::vector<std::string> writeSmallFiles(const Mesh& m) {
     std::string text = json;
     const std::string buffers = R"("buffers":[{)";
     text.insert(text.find(buffers) + buffers.size(), R"("uri":"data:application/octet-stream;base64,)" + b64 + R"(",)");
-    paths.push_back(outputFile("small.gltf"));
+    paths.push_back(outputFile(prefix + "small.gltf"));
     std::ofstream gltf(paths.back());
     gltf << text;
   }
@@ -818,8 +819,8 @@ void expectCleanOutcome(const std::string& path, const std::string& what) {
 }
 }  // namespace
 
-TEST(BadInput, EveryTruncationOfEveryFormatFailsCleanly) {
-  for (const std::string& path : writeSmallFiles(makeIcosphere(0))) {
+TEST(MeshBadInput, EveryTruncationOfEveryFormatFailsCleanly) {
+  for (const std::string& path : writeSmallFiles(makeIcosphere(0), "truncation_")) {
     ASSERT_TRUE(loadMesh(path)) << path;
     std::vector<char> bytes = fileBytes(path);
     const std::string cut = scratchFile("cut" + std::filesystem::path(path).extension().string());
@@ -833,7 +834,7 @@ TEST(BadInput, EveryTruncationOfEveryFormatFailsCleanly) {
   }
 }
 
-TEST(BadInput, RandomByteCorruptionOfEveryFormatFailsCleanly) {
+TEST(MeshBadInput, RandomByteCorruptionOfEveryFormatFailsCleanly) {
   uint64_t state = 0x9E3779B97F4A7C15ull;  // fixed seed: the same corruptions every run
   auto random = [&] {
     state ^= state << 13;
@@ -841,7 +842,7 @@ TEST(BadInput, RandomByteCorruptionOfEveryFormatFailsCleanly) {
     state ^= state << 17;
     return state;
   };
-  for (const std::string& path : writeSmallFiles(makeIcosphere(0))) {
+  for (const std::string& path : writeSmallFiles(makeIcosphere(0), "corruption_")) {
     std::vector<char> bytes = fileBytes(path);
     const std::string bad = scratchFile("corrupt" + std::filesystem::path(path).extension().string());
     for (int trial = 0; trial < 300; ++trial) {
@@ -856,7 +857,7 @@ TEST(BadInput, RandomByteCorruptionOfEveryFormatFailsCleanly) {
   }
 }
 
-TEST(CleanUp, MoebiusStripBecomesManifold) {
+TEST(MeshCleanUp, MoebiusStripBecomesManifold) {
   // A non-orientable strip: n quads around a circle with a half twist, so one edge joins faces of equal
   // winding.
   const int n = 12;
@@ -882,7 +883,7 @@ TEST(CleanUp, MoebiusStripBecomesManifold) {
   expectManifold(c);
 }
 
-TEST(CleanUp, RandomTriangleSoupsBecomeManifold) {
+TEST(MeshCleanUp, RandomTriangleSoupsBecomeManifold) {
   uint64_t state = 12345;  // fixed seed
   auto random = [&] {
     state ^= state << 13;
@@ -907,13 +908,13 @@ TEST(CleanUp, RandomTriangleSoupsBecomeManifold) {
   }
 }
 
-TEST(Formats, ObjMaterialTextureIsResolvedNextToTheFile) {
+TEST(MeshFormats, ObjMaterialTextureIsResolvedNextToTheFile) {
   const std::string obj = outputFile("textured_quad.obj");
   {
     std::ofstream mtl(outputFile("textured_quad.mtl"));
     mtl << "newmtl skin\nKd 1 1 1\nmap_Kd skin.png\n";
     std::ofstream out(obj);
-    out << "mtllib textured_quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+    out << "mtllib mesh_io_textured_quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
            "usemtl skin\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n";
   }
   Mesh m = loadOk(obj);
@@ -923,7 +924,7 @@ TEST(Formats, ObjMaterialTextureIsResolvedNextToTheFile) {
   EXPECT_EQ(m.corner_uvs[2].y, 1.0);
 }
 
-TEST(Formats, PlyPerFaceTexcoordsBecomeCornerUvs) {
+TEST(MeshFormats, PlyPerFaceTexcoordsBecomeCornerUvs) {
   const std::string path = outputFile("quad_texcoord.ply");
   {
     std::ofstream out(path);
@@ -940,7 +941,7 @@ TEST(Formats, PlyPerFaceTexcoordsBecomeCornerUvs) {
   EXPECT_EQ(m.corner_uvs[5].x, 0.0);
 }
 
-TEST(CleanUp, WeldTreatsSignedZerosAsEqual) {
+TEST(MeshCleanUp, WeldTreatsSignedZerosAsEqual) {
   Mesh m = fromArrays({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-0.0, 0, -0.0}, {0, -1, 0}}, {{0, 1, 2}, {3, 4, 1}});
   LoadReport r;
   Mesh c = cleanMesh(m, {}, &r);
@@ -948,7 +949,7 @@ TEST(CleanUp, WeldTreatsSignedZerosAsEqual) {
   EXPECT_EQ(measureMesh(c).components, 1u);
 }
 
-TEST(Formats, OffVariantsWithCommentsColoursAndInlineCounts) {
+TEST(MeshFormats, OffVariantsWithCommentsColoursAndInlineCounts) {
   const std::string coff = outputFile("tetra_colour.off");
   {
     std::ofstream out(coff);
