@@ -68,6 +68,7 @@ bool isSettled(Fan fan) { return isManifold(fan) && fan.dangling == 0; }
 struct Grid {
   int width = 0, height = 0;
   std::vector<SampleKind> kind;
+  std::vector<uint8_t> forbidden;  // opened mouths (see openHole): dilation may not define these
   std::vector<Vec3> position;
   std::vector<uint32_t> face;
   size_t index(int i, int j) const { return size_t(j) * size_t(width) + size_t(i); }
@@ -183,6 +184,48 @@ void boundaryRasterize(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, c
   }
 }
 
+// Opens a large hole (see fillHoles) at its mouth: the fewest band or dilated samples (never interior ones)
+// whose removal joins the hole to the outside through 8-connected undefined samples, found breadth-first
+// (ties: lowest sample index first). They become undefined and forbidden to dilation. Returns false when
+// interior samples close the mouth: the chart is undersampled there and stays an annulus.
+bool openHole(Grid& grid, const std::vector<uint32_t>& hole, const std::vector<uint8_t>& outside) {
+  std::vector<uint32_t> from(grid.kind.size(), kNoFace);
+  std::vector<uint32_t> frontier = hole, next;
+  for (uint32_t h : hole) from[h] = h;
+  uint32_t reached = kNoFace, via = kNoFace;
+  while (!frontier.empty() && reached == kNoFace) {
+    next.clear();
+    for (uint32_t idx : frontier) {
+      int i = int(idx % uint32_t(grid.width)), j = int(idx / uint32_t(grid.width));
+      for (int dj = -1; dj <= 1 && reached == kNoFace; ++dj)
+        for (int di = -1; di <= 1 && reached == kNoFace; ++di) {
+          int x = i + di, y = j + dj;
+          if (x < 0 || y < 0 || x >= grid.width || y >= grid.height) continue;
+          uint32_t n = uint32_t(grid.index(x, y));
+          if (from[n] != kNoFace) continue;
+          if (outside[n]) {
+            reached = n;
+            via = idx;
+            break;
+          }
+          SampleKind k = grid.kind[n];
+          if (k != SampleKind::Boundary && k != SampleKind::Dilated) continue;
+          from[n] = idx;
+          next.push_back(n);
+        }
+      if (reached != kNoFace) break;
+    }
+    std::sort(next.begin(), next.end());
+    frontier.swap(next);
+  }
+  if (reached == kNoFace) return false;
+  for (uint32_t at = via; grid.kind[at] != SampleKind::Undefined; at = from[at]) {
+    grid.kind[at] = SampleKind::Undefined;
+    grid.forbidden[at] = 1;
+  }
+  return true;
+}
+
 // Holes: undefined samples that no 8-connected path of undefined samples joins to the grid border. (Two
 // undefined samples diagonal in a quad are joined: such a quad holds no triangle.) A hole appears where the
 // boundary band closes a notch of the chart narrower than a sample; it is filled like the band, with the
@@ -216,7 +259,8 @@ bool fillHoles(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, const std
   // Enclosed components (8-connected), each filled only if every sample is a notch sample: within
   // kNotchDistance of the chart boundary. A larger enclosed region is uv the chart surrounds but does not
   // cover (other charts, a mesh hole) closed off at a mouth narrower than a sample: filling it would cover
-  // that surface, so it is left as a hole and the raster is not a disk.
+  // that surface, so it is opened at its mouth instead (openHole), or, where interior samples close the
+  // mouth, left as a hole, and the raster is not a disk.
   bool filled = false;
   std::vector<uint8_t> seen(grid.kind.size(), 0);
   std::vector<uint32_t> component;
@@ -260,7 +304,10 @@ bool fillHoles(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, const std
       }
       notch = best <= kNotchDistance * kNotchDistance;
     }
-    if (!notch) continue;
+    if (!notch) {
+      filled = openHole(grid, component, outside) || filled;
+      continue;
+    }
     for (size_t k = 0; k < component.size(); ++k) {
       grid.kind[component[k]] = SampleKind::Boundary;
       grid.position[component[k]] = fill_position[k];
@@ -296,6 +343,7 @@ void dilate(Grid& grid) {
           for (int t = 0; t < 2; ++t) {
             int x = xs[t], y = ys[t];
             if (x < 0 || y < 0 || x >= grid.width || y >= grid.height || grid.defined(x, y)) continue;
+            if (grid.forbidden[grid.index(x, y)]) continue;
             cand_x[n] = x;
             cand_y[n] = y;
             ++n;
@@ -383,6 +431,7 @@ ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartPara
   grid.kind.assign(size_t(grid.width) * size_t(grid.height), SampleKind::Undefined);
   grid.position.assign(grid.kind.size(), Vec3{});
   grid.face.assign(grid.kind.size(), kNoFace);
+  grid.forbidden.assign(grid.kind.size(), 0);
 
   std::vector<std::pair<uint32_t, uint32_t>> edges = boundaryEdges(param);
   interiorRasterize(grid, ox, oy, q, p, param, chart);
