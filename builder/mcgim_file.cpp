@@ -190,7 +190,7 @@ Result<GeometryImage> readChecked(const std::string& path) {
 Result<GeometryImage> readMcgim(const std::string& path) {
   {
     std::ifstream probe(path, std::ios::binary);
-    if (!probe) return makeError(ErrorCode::Io, path + ": cannot open: " + std::strerror(errno));
+    if (!probe) return makeError(ErrorCode::BadInput, path + ": cannot open: " + std::strerror(errno));
   }
   try {
     return readChecked(path);

@@ -14,14 +14,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
+struct Outcome {
   int code = -1;
   std::string out;  // stdout + stderr
 };
 
-Run run(const std::string& args) {
+Outcome run(const std::string& args) {
   std::string cmd = std::string(MCGIM_EXE) + " " + args + " 2>&1";
-  Run r;
+  Outcome r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
   std::array<char, 4096> buf;
@@ -53,7 +53,7 @@ std::string slurp(const std::string& path) {
 
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* sub : {"", "build", "info", "compare", "export", "chartify", "pack", "render", "demo"}) {
-    Run r = run(std::string(sub) + " --help");
+    Outcome r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << ": " << r.out;
   }
@@ -67,14 +67,14 @@ TEST(Cli, UnknownSubcommandOrMissingArgumentIsBadUsage) {
 }
 
 TEST(Cli, InfoPrintsMeshStatistics) {
-  Run r = run("info " + asset("woody.obj"));
+  Outcome r = run("info " + asset("woody.obj"));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("genus"), std::string::npos);
   EXPECT_NE(r.out.find("boundary loops"), std::string::npos);
 }
 
 TEST(Cli, MissingInputIsOneLineErrorNamingTheFile) {
-  Run r = run("info /nonexistent/mesh.obj");
+  Outcome r = run("info /nonexistent/mesh.obj");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_EQ(lines(r.out), 1u) << r.out;
   EXPECT_NE(r.out.find("/nonexistent/mesh.obj"), std::string::npos) << r.out;
@@ -87,7 +87,7 @@ TEST(Cli, MalformedMeshIsOneLineErrorAndNoOutput) {
                         "end_header\n\x01\x02";
   std::string out = output("truncated.exr");
   fs::remove(out);
-  Run r = run("build " + bad + " -o " + out + " -q");
+  Outcome r = run("build " + bad + " -o " + out + " -q");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_EQ(lines(r.out), 1u) << r.out;
   EXPECT_NE(r.out.find(bad), std::string::npos) << r.out;
@@ -95,7 +95,7 @@ TEST(Cli, MalformedMeshIsOneLineErrorAndNoOutput) {
 }
 
 TEST(Cli, OutputInMissingFolderIsRefused) {
-  Run r = run("build " + asset("woody.obj") + " -o /nonexistent-folder/out.exr -q");
+  Outcome r = run("build " + asset("woody.obj") + " -o /nonexistent-folder/out.exr -q");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("does not exist"), std::string::npos) << r.out;
 }
@@ -105,7 +105,7 @@ TEST(Cli, OutputEqualToInputIsRefusedAndInputUntouched) {
   // Any existing file will do as the "input": export refuses before reading it.
   std::ofstream(copy) << "not an exr";
   std::string before = slurp(copy);
-  Run r = run("export " + copy + " -o " + copy);
+  Outcome r = run("export " + copy + " -o " + copy);
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("overwrite the input"), std::string::npos) << r.out;
   EXPECT_EQ(slurp(copy), before);
@@ -116,7 +116,7 @@ TEST(Cli, NotAnExrIsRejectedByExport) {
   std::ofstream(fake) << "definitely not an OpenEXR file";
   std::string out = output("fake_out.ply");
   fs::remove(out);
-  Run r = run("export " + fake + " -o " + out);
+  Outcome r = run("export " + fake + " -o " + out);
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_EQ(lines(r.out), 1u) << r.out;
   EXPECT_NE(r.out.find(fake), std::string::npos) << r.out;
@@ -124,7 +124,7 @@ TEST(Cli, NotAnExrIsRejectedByExport) {
 }
 
 TEST(Cli, CompareMeshWithItselfIsInfinitePsnr) {
-  Run r = run("compare " + asset("woody.obj") + " " + asset("woody.obj") + " --samples 20000");
+  Outcome r = run("compare " + asset("woody.obj") + " " + asset("woody.obj") + " --samples 20000");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("geometry PSNR      inf"), std::string::npos) << r.out;
 }
@@ -134,17 +134,17 @@ TEST(Cli, BuildWritesWatertightMcgimThatRoundTripsThroughInfoAndExport) {
   std::string ply = output("woody.ply");
   fs::remove(exr);
   fs::remove(ply);
-  Run b = run("build " + asset("woody.obj") + " -o " + exr + " --budget 16384 --charts 10 -q --metric-samples 20000");
+  Outcome b = run("build " + asset("woody.obj") + " -o " + exr + " --budget 16384 --charts 10 -q --metric-samples 20000");
   ASSERT_EQ(b.code, 0) << b.out;
   EXPECT_NE(b.out.find("watertight         yes"), std::string::npos) << b.out;
   ASSERT_TRUE(fs::exists(exr));
-  Run i = run("info " + exr);
+  Outcome i = run("info " + exr);
   ASSERT_EQ(i.code, 0) << i.out;
   EXPECT_NE(i.out.find("charts"), std::string::npos);
-  Run e = run("export " + exr + " -o " + ply);
+  Outcome e = run("export " + exr + " -o " + ply);
   ASSERT_EQ(e.code, 0) << e.out;
   EXPECT_TRUE(fs::exists(ply));
-  Run c = run("compare " + asset("woody.obj") + " " + exr + " --samples 20000");
+  Outcome c = run("compare " + asset("woody.obj") + " " + exr + " --samples 20000");
   ASSERT_EQ(c.code, 0) << c.out;
   EXPECT_NE(c.out.find("geometry PSNR"), std::string::npos);
 }

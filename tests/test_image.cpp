@@ -693,10 +693,11 @@ TEST(McgimFile, LosslessCompressionsOtherThanZipAreRead) {
   }
 }
 
-TEST(McgimFile, MissingFileIsIoError) {
+// A missing input is bad input (exit code 2), like any other unusable input file.
+TEST(McgimFile, MissingFileIsBadInput) {
   Result<GeometryImage> r = readMcgim(outputPath("does_not_exist.exr"));
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().code, ErrorCode::Io);
+  EXPECT_EQ(r.error().code, ErrorCode::BadInput);
 }
 
 // Every single-byte corruption of a small file is rejected or read
