@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <bit>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <numeric>
 
@@ -334,6 +336,45 @@ void makeManifold(Mesh& mesh, LoadReport& r) {
   r.split_vertices += splitFans(mesh, last);
 }
 
+// Closed components (connected through shared vertices, every edge a manifold pair) with negative signed
+// volume are wound inward: flip them. Volumes are taken about a vertex of the component, so far-from-origin
+// meshes lose no precision.
+size_t orientOutward(Mesh& mesh) {
+  const size_t nv = mesh.positions.size();
+  UnionFind components(nv);
+  for (const Face& f : mesh.faces) {
+    components.unite(f[0], f[1]);
+    components.unite(f[1], f[2]);
+  }
+  std::vector<char> open(nv, 0);
+  EdgeGroups groups = groupEdges(mesh.faces);
+  for (size_t g = 0; g < groups.count(); ++g)
+    if (!manifoldPair(mesh.faces, groups, g))
+      open[components.find(heFrom(mesh.faces, groups.order[groups.start[g]]))] = 1;
+  std::vector<double> volume(nv, 0);
+  for (const Face& f : mesh.faces) {
+    uint32_t root = components.find(f[0]);
+    Vec3 o = mesh.positions[root];
+    Vec3 a = mesh.positions[f[0]] - o, b = mesh.positions[f[1]] - o, c = mesh.positions[f[2]] - o;
+    volume[root] += dot(a, cross(b, c));
+  }
+  std::vector<char> flip(nv, 0);
+  size_t flipped = 0;
+  for (uint32_t v = 0; v < nv; ++v)
+    if (components.find(v) == v && !open[v] && volume[v] < 0) {
+      flip[v] = 1;
+      ++flipped;
+    }
+  if (!flipped) return 0;
+  const bool uvs = mesh.corner_uvs.size() == mesh.faces.size() * 3;
+  for (size_t f = 0; f < mesh.faces.size(); ++f)
+    if (flip[components.find(mesh.faces[f][0])]) {
+      std::swap(mesh.faces[f][1], mesh.faces[f][2]);
+      if (uvs) std::swap(mesh.corner_uvs[3 * f + 1], mesh.corner_uvs[3 * f + 2]);
+    }
+  return flipped;
+}
+
 }  // namespace
 
 namespace detail {
@@ -341,7 +382,7 @@ Result<std::vector<char>> readFile(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) return makeError(ErrorCode::Io, path + ": is a directory");
   std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (!file) return makeError(ErrorCode::Io, path + ": cannot open");
+  if (!file) return makeError(ErrorCode::BadInput, path + ": cannot open: " + std::strerror(errno));
   std::vector<char> data;
   char buffer[1 << 16];
   size_t got;
@@ -371,6 +412,7 @@ Mesh cleanMesh(Mesh mesh, const LoadOptions& options, LoadReport* report) {
   if (options.drop_duplicate) r.duplicate_faces = dropDuplicates(mesh);
   if (options.drop_unreferenced) r.unreferenced_vertices = dropUnreferenced(mesh);
   if (options.make_manifold) makeManifold(mesh, r);
+  if (options.orient_outward) r.flipped_components = orientOutward(mesh);
   return mesh;
 }
 

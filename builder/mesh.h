@@ -30,6 +30,8 @@ struct LoadOptions {
   bool drop_duplicate = true;     // remove faces with the same vertex set as an earlier face
   bool make_manifold = true;      // split non-manifold edges and vertices; also drops faces with a repeated
                                   // vertex (counted as degenerate), which no halfedge structure can hold
+  bool orient_outward = true;     // flip every closed, consistently wound component whose signed volume is
+                                  // negative, so closed surfaces are counter-clockwise seen from outside
 };
 
 // What clean-up did, step by step (every count is of the step's own input).
@@ -46,6 +48,7 @@ struct LoadReport {
                                     // manifold or not, count as one fan)
   size_t split_vertices = 0;        // vertices added by the manifold repair: one copy per extra fan, fans
                                     // joined only across manifold edges (so non-manifold edges are cut)
+  size_t flipped_components = 0;    // closed components that were wound inward (orient_outward)
 };
 
 // Loads OBJ, PLY (ascii, binary of either endianness), OFF, glTF/GLB by extension and cleans it up.

@@ -688,14 +688,15 @@ TEST(MeshBadInput, MalformedFilesAreRejectedWithTheirName) {
   }
 }
 
-TEST(MeshBadInput, MissingFileIsAnIoError) {
+// A missing input is bad input (exit code 2), like any other unusable input file.
+TEST(MeshBadInput, MissingFileIsBadInput) {
   auto m = loadMesh(badFile("does_not_exist.ply"));
   ASSERT_FALSE(m);
-  EXPECT_EQ(m.error().code, ErrorCode::Io);
+  EXPECT_EQ(m.error().code, ErrorCode::BadInput);
   EXPECT_NE(m.error().message.find("does_not_exist.ply"), std::string::npos);
   auto g = loadMesh(badFile("does_not_exist.glb"));
   ASSERT_FALSE(g);
-  EXPECT_EQ(g.error().code, ErrorCode::Io);
+  EXPECT_EQ(g.error().code, ErrorCode::BadInput);
 }
 
 TEST(MeshBadInput, UnknownExtensionIsRejected) {
@@ -963,4 +964,30 @@ TEST(MeshFormats, OffVariantsWithCommentsColoursAndInlineCounts) {
   EXPECT_EQ(s.genus, 0);
   EXPECT_EQ(s.boundary_edges, 0u);
   EXPECT_NEAR(signedVolume(m), 1.0 / 6.0, 1e-12);
+}
+
+TEST(MeshCleanUp, ClosedComponentsWoundInwardAreFlipped) {
+  Mesh inward = tetrahedron(1, {100, 100, 100});  // far from the origin
+  for (Face& f : inward.faces) std::swap(f[1], f[2]);
+  Mesh open_inward = makeHemisphere(2);
+  for (Face& f : open_inward.faces) std::swap(f[1], f[2]);
+  Mesh m = concatenate(concatenate(inward, tetrahedron(1, {5, 0, 0})), open_inward);
+  for (size_t f = 0; f < m.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) m.corner_uvs.push_back({double(f), double(k)});
+  LoadReport r;
+  Mesh c = cleanMesh(m, {}, &r);
+  EXPECT_EQ(r.flipped_components, 1u);
+  for (size_t f = 0; f < 4; ++f) {
+    EXPECT_EQ(c.faces[f][1], m.faces[f][2]);
+    EXPECT_EQ(c.corner_uvs[3 * f + 1].y, 2.0);  // UVs follow their corners
+  }
+  for (size_t f = 4; f < c.faces.size(); ++f) EXPECT_EQ(c.faces[f], m.faces[f]);
+  expectManifold(c);
+}
+
+TEST(MeshAssets, ClosedAssetsAreWoundOutward) {
+  for (const char* name : {"horse.ply", "rocker-arm.off", "spot.obj", "fandisk.obj", "cow.ply"}) {
+    Loaded l = load(name);
+    EXPECT_GT(signedVolume(l.mesh), 0) << name;
+  }
 }
