@@ -52,7 +52,29 @@ struct Projections {
   // Gather table: for variable j, entries [offset[j], offset[j+1]) of (point, weight of j at it).
   std::vector<uint32_t> offset, entry;
   std::vector<double> entry_weight;
+  // Per variable: its closest point on the reference, and Σ of those squared distances.
+  std::vector<Vec3> anchor;
+  double anchor_distance2 = 0;
 };
+
+// The reverse (approx → reference) vertex term: closest reference points of the variables.
+void anchorVariables(const Bvh& reference, const std::vector<Vec3>& x, Projections& p) {
+  p.anchor.resize(x.size());
+  std::vector<double> partial((x.size() + kChunk - 1) / kChunk, 0.0);
+  parallelChunks(x.size(), kChunk, 0, [&](size_t begin, size_t end) {
+    double sum = 0;
+    uint32_t hint = kNone;
+    for (size_t j = begin; j < end; ++j) {
+      ClosestPoint cp = closestPointHinted(reference, x[j], hint);
+      hint = cp.face;
+      p.anchor[j] = cp.point;
+      sum += cp.distance2;
+    }
+    partial[begin / kChunk] = sum;
+  });
+  p.anchor_distance2 = 0;
+  for (double v : partial) p.anchor_distance2 += v;
+}
 
 Vec3 toVec(const Float3& f) { return {double(f[0]), double(f[1]), double(f[2])}; }
 Float3 toFloat(Vec3 v) { return {float(v.x), float(v.y), float(v.z)}; }
@@ -192,7 +214,7 @@ struct Frozen {
   const std::vector<Vec3>& points;
   const std::vector<uint8_t>& fixed;
   int p;
-  double mu;
+  double mu, rho;
   mutable std::vector<Vec3> residual;  // scratch of evaluate()
 
   double fit(const std::vector<Vec3>& x, std::vector<Vec3>* residual) const {
@@ -211,7 +233,9 @@ struct Frozen {
     });
     double s = 0;
     for (double v : partial) s += v;
-    return s;
+    double r = 0;
+    for (size_t j = 0; j < x.size(); ++j) r += length2(x[j] - proj.anchor[j]);
+    return s + rho * r;
   }
 
   double energy(const std::vector<Vec3>& x) const { return fit(x, nullptr) + mu * smoothness(tri, x, p, 1, nullptr, nullptr); }
@@ -231,8 +255,8 @@ struct Frozen {
           g += residual[proj.entry[k]] * (2 * w);
           d += 2 * w * w;
         }
-        gradient[j] = g;
-        diagonal[j] = d;
+        gradient[j] = g + (x[j] - proj.anchor[j]) * (2 * rho);
+        diagonal[j] = d + 2 * rho;
       }
     });
     e += mu * smoothness(tri, x, p, mu, &gradient, &diagonal);
@@ -404,6 +428,9 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   if (tri.triangles.empty()) return out;
   std::vector<uint32_t> point_face;
   Projections proj = project(tri, x, points, {}, &point_face);
+  Bvh reference_bvh = buildBvh(reference.positions, reference.faces);
+  anchorVariables(reference_bvh, x, proj);
+  double rho = std::max(0.0, options.reverse_weight);
 
   // μ makes the smoothness term scale-free: `smoothness` × (mean squared hinge edge length) × (points per
   // hinge), so the two terms compare per edge as (fit error / edge length)² against smoothness·θ^p.
@@ -416,9 +443,9 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   auto trueEnergy = [&](const Triangulation& t, const Projections& pr, const std::vector<Vec3>& xs, double* fit,
                         double* smooth) {
     double s = smoothness(t, xs, p, 1, nullptr, nullptr);
-    if (fit) *fit = pr.distance2;
+    if (fit) *fit = pr.distance2 + rho * pr.anchor_distance2;
     if (smooth) *smooth = mu * s;
-    return pr.distance2 + mu * s;
+    return pr.distance2 + rho * pr.anchor_distance2 + mu * s;
   };
   double fit = 0, smooth = 0;
   double energy = trueEnergy(tri, proj, x, &fit, &smooth);
@@ -431,7 +458,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
     if (progress.cancelled()) break;
     progress.update(double(outer) / double(std::max(1, options.outer_iterations)));
     std::vector<Vec3> x_new = x;
-    Frozen frozen{tri, proj, points, fixed, p, mu};
+    Frozen frozen{tri, proj, points, fixed, p, mu, rho, {}};
     minimizeFrozen(frozen, x_new, options.inner_iterations);
     for (size_t j = 0; j < n; ++j)
       if (fixed[j]) x_new[j] = x[j];
@@ -447,6 +474,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
       std::vector<uint32_t> face_try;
       // Triangle i stays the same quad's triangle as diagonals flip: the last faces are good hints.
       Projections proj_try = project(tri_try, x_try, points, point_face, &face_try);
+      anchorVariables(reference_bvh, x_try, proj_try);
       double f_try = 0, s_try = 0;
       double e_try = trueEnergy(tri_try, proj_try, x_try, &f_try, &s_try);
       if (e_try <= energy) {

@@ -16,6 +16,10 @@ struct OptimizeOptions {
   double points_per_sample = 10;  // reference points per defined sample (at least 10)
   int p = 4;                    // L^p norm of the dihedral angles
   double smoothness = 1e-3;     // weight of the smoothness term, relative (scale-free)
+  // Weight of the reverse term Σ_j d²(x_j, reference) over the variables, in reference points: each
+  // variable counts as this many reference points. It pulls folds and flaps the reference points never
+  // reach back onto the surface (the metrics measure both directions). 0: Hoppe's one-sided energy.
+  double reverse_weight = 1;
   uint64_t seed = 1;
 };
 
