@@ -72,6 +72,23 @@ struct LoadedModel {
   double seconds = 0;
 };
 
+// The MCGIM header's source path as written (relative to the working directory of `mcgim build`), else
+// relative to the MCGIM's folder or one of its three nearest ancestors; empty when none is a file.
+std::string findSource(const std::string& source, const std::string& mcgim_path) {
+  if (source.empty()) return {};
+  std::error_code ec;
+  std::filesystem::path s(source);
+  if (std::filesystem::is_regular_file(s, ec)) return source;
+  if (s.is_absolute()) return {};
+  std::filesystem::path dir = std::filesystem::absolute(mcgim_path, ec).parent_path();
+  for (int up = 0; up < 4 && !dir.empty(); ++up, dir = dir.parent_path()) {
+    std::filesystem::path candidate = dir / s;
+    if (std::filesystem::is_regular_file(candidate, ec)) return candidate.string();
+    if (dir == dir.root_path()) break;
+  }
+  return {};
+}
+
 Result<LoadedModel> loadModel(const std::string& path, std::optional<Mesh> rebuild_from, const BuildOptions& options,
                               LoadProgress& progress) {
   auto start = Clock::now();
@@ -82,11 +99,11 @@ Result<LoadedModel> loadModel(const std::string& path, std::optional<Mesh> rebui
     auto image = readMcgim(path);
     if (!image) return image.error();
     m.image = std::move(*image);
-    // The source mesh, when its file is still where the MCGIM says (for PSNR and the mesh comparison).
-    std::error_code ec;
-    if (!m.image.source.empty() && std::filesystem::is_regular_file(m.image.source, ec)) {
+    // The source mesh, when its file can be found (for PSNR and the mesh comparison).
+    std::string source = findSource(m.image.source, path);
+    if (!source.empty()) {
       progress.stage("load source mesh");
-      if (auto mesh = loadMesh(m.image.source)) m.source = std::move(*mesh);
+      if (auto mesh = loadMesh(source)) m.source = std::move(*mesh);
     }
   } else {
     if (rebuild_from) {
@@ -643,7 +660,7 @@ void Viewer::drawStatistics(double frame_ms) {
 void Viewer::drawChartTable() {
   ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY | ImGuiTableFlags_BordersInnerV |
                           ImGuiTableFlags_SizingFixedFit;
-  if (!ImGui::BeginTable("charts", 5, flags, ImVec2(0, 220))) return;
+  if (!ImGui::BeginTable("charts", 5, flags, ImVec2(0, 150))) return;
   ImGui::TableSetupScrollFreeze(0, 1);
   ImGui::TableSetupColumn("id");
   ImGui::TableSetupColumn("colour");
@@ -958,6 +975,8 @@ Result<ViewerReport> Viewer::run() {
   report_.frames = shown_frames;
   report_.validation_messages = device_->messageCount();
   report_.selected_chart = selected_;
+  if (draw_source_ && source_gpu_) report_.triangles = source_gpu_->index_count / 3;
+  report_.drew_source = draw_source_ && source_gpu_;
   report_.framebuffer_width = int(swapchain_.extent.width);
   report_.framebuffer_height = int(swapchain_.extent.height);
   if (!frame_ms_.empty()) {

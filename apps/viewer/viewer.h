@@ -38,7 +38,8 @@ struct ViewerReport {
   long selected_chart = -1;       // at exit
   long picked_chart = -1;         // result of the scripted pick (-1: background or none)
   int framebuffer_width = 0, framebuffer_height = 0;  // at exit
-  size_t triangles = 0;           // drawn per frame
+  size_t triangles = 0;           // drawn per frame (at exit)
+  bool drew_source = false;       // the source mesh was drawn instead of the MCGIM (at exit)
   std::string device;
 };
 
