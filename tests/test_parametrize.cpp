@@ -154,6 +154,7 @@ TEST(Parametrize, HemisphereBeatsEqualAreaMapAndStaysBelowOne) {
   // Gauss curvature: a hemisphere (and its polyhedral version, with angle defects) is not developable.
   EXPECT_LT(a.stretch_efficiency, 0.999);
   expectInjective(a, m);
+  std::cout << "hemisphere: efficiency " << a.stretch_efficiency << " (Lambert on the mesh " << lam.efficiency << ")\n";
 }
 
 TEST(Parametrize, RelativeScalingFollowsSqrtStretch) {
