@@ -235,6 +235,7 @@ class Viewer {
   void handleCamera();
   Status renderFrame(bool screenshot);
   Status writeScreenshot(VkImage image);
+  Result<long> chartUnder(int x, int y);
   Status pickAt(int x, int y);
   DrawInput drawInput() const;
 
@@ -268,7 +269,9 @@ class Viewer {
   std::unique_ptr<viewer::PictureTexture> picture_ = std::make_unique<viewer::PictureTexture>();
   bool picture_dirty_ = false;
   long selected_ = -1;
-  long hovered_chart_ = -1;
+  long hovered_chart_ = -1;  // under the resting cursor in 3D
+  bool hover_pending_ = false;
+  Clock::time_point hover_moved_{};
   RenderMode mode_ = RenderMode::Shaded;
   bool draw_source_ = false;
   viewer::OrbitCamera orbit_;
@@ -578,8 +581,8 @@ DrawInput Viewer::drawInput() const {
   return mcgim::drawInput(*gpu_);
 }
 
-Status Viewer::pickAt(int x, int y) {
-  if (!gpu_) return okStatus();
+Result<long> Viewer::chartUnder(int x, int y) {
+  if (!gpu_) return -1L;
   VkExtent2D e = swapchain_.extent;
   if (!pick_target_ || pick_target_->width != e.width || pick_target_->height != e.height) {
     VK_CHECK(vkDeviceWaitIdle(device_->device));
@@ -590,9 +593,14 @@ Status Viewer::pickAt(int x, int y) {
   Camera cam = viewer::toCamera(orbit_, double(e.width) / e.height);
   auto chart = viewer::pickChart(*device_, *passes_, *pick_target_, mcgim::drawInput(*gpu_), cam, x, y);
   if (!chart) return chart.error();
-  long picked = *chart == gpu::kGpuUndefinedChart ? -1 : long(*chart);
-  report_.picked_chart = picked;
-  select(picked);
+  return *chart == gpu::kGpuUndefinedChart ? -1L : long(*chart);
+}
+
+Status Viewer::pickAt(int x, int y) {
+  auto picked = chartUnder(x, y);
+  if (!picked) return picked.error();
+  report_.picked_chart = *picked;
+  select(*picked);
   return okStatus();
 }
 
@@ -627,6 +635,21 @@ void Viewer::handleCamera() {
   if (pan) viewer::panBy(orbit_, io.MouseDelta.x, io.MouseDelta.y, height);
   else if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) viewer::orbitBy(orbit_, io.MouseDelta.x, io.MouseDelta.y);
   if (io.MouseWheel != 0) viewer::zoomBy(orbit_, io.MouseWheel);
+  // Hovering: the chart under a resting cursor, read back from the chart-id attachment at most every 150 ms
+  // (each read renders the id pass once and waits for it).
+  const bool dragging = ImGui::IsMouseDown(ImGuiMouseButton_Left) || ImGui::IsMouseDown(ImGuiMouseButton_Right) ||
+                        ImGui::IsMouseDown(ImGuiMouseButton_Middle);
+  if (io.MouseDelta.x != 0 || io.MouseDelta.y != 0 || dragging) {
+    hover_moved_ = Clock::now();
+    hover_pending_ = !dragging;
+    hovered_chart_ = -1;
+  } else if (hover_pending_ && Clock::now() - hover_moved_ > std::chrono::milliseconds(150)) {
+    hover_pending_ = false;
+    int x = int(io.MousePos.x * io.DisplayFramebufferScale.x), y = int(io.MousePos.y * io.DisplayFramebufferScale.y);
+    auto chart = chartUnder(x, y);
+    hovered_chart_ = chart ? *chart : -1;
+  }
+  if (hovered_chart_ >= 0) ImGui::SetTooltip("chart %ld", hovered_chart_);
   // A click (press and release without dragging) picks the chart under the cursor.
   if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && !io.KeyShift &&
       ImGui::GetMouseDragDelta(ImGuiMouseButton_Left, 0.0f).x == 0 &&
