@@ -10,10 +10,12 @@
 // per-triangle energy ψ = (σ1⁻² + σ2⁻²)/2 + σ1σ2 minimizes L2² up to scale, and at the optimum E = U, i.e. the
 // uv area is L2 times the surface area.
 //
-// Injectivity. ψ is a barrier for σ2 → 0; the line search also stays below the first step at which any
-// triangle degenerates, and rejects steps after which the boundary touches itself (a uniform grid over the
-// boundary edges) or a boundary vertex's uv angle reaches 2π. Such a shortened step counts as a repair, and a
-// chart whose final map fails the full check falls back to its bijective start (another repair).
+// Injectivity. ψ is a barrier for σ2 → 0, and every step stays below the first t at which a triangle
+// degenerates (a quadratic per triangle). The boundary gets a barrier too (vertex–edge distance and exterior
+// corner angle, after Smith and Schaefer 2015) and a continuous contact check that caps the step before a
+// boundary vertex reaches a boundary edge; the discrete checks (uniform grid over boundary edges, uv angle
+// sums) run on every accepted step. A chart whose step was capped counts as repaired; one whose final map
+// still fails the full check falls back to its bijective start (also a repair).
 //
 // Start. Free-boundary LSCM (Lévy et al. 2002) when it is injective, else Tutte's embedding with mean-value
 // weights (Floater 2003) and the boundary on a circle, bijective by Floater's theorem.
