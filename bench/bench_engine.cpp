@@ -2,7 +2,7 @@
 // (also behind `mcgim bench engine`). Manual time = GPU timestamps, one device in one run:
 //  - Expand/N: the §3 expansion of an N×N MCGIM into the fixed layout; ExpandCompacted/N: plus compaction;
 //    CopySameBytes/N: vkCmdCopyBuffer of the bytes the expansion writes. Goal: Expand within 2× of the copy.
-//  - DrawCompacted/N (as the renderer draws it), DrawFixedLayout/N (6 indices per quad with fillers) and
+//  - DrawCompacted/N (indirect), DrawCompactedDirect/N (count read back, as renderMcgim draws), DrawFixedLayout/N (6 indices per quad with fillers) and
 //    DrawIndexed/N (the same triangles from an ordinary indexed vertex buffer): one 1024² shaded frame.
 //    Goal: within 5% of DrawIndexed.
 // The device is printed in the context header (vulkan_device); MCGIM_DEVICE chooses it. On a shared machine
@@ -73,29 +73,37 @@ void CopySameBytes(benchmark::State& state) {
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(s->copy_dst.size));
 }
 
-enum class DrawKind { Compacted, FixedLayout, Ordinary };
+enum class DrawKind { Compacted, CompactedDirect, FixedLayout, Ordinary };
 
 void drawFrame(benchmark::State& state, DrawKind kind) {
   BenchScene* s = scene(state);
   if (!s) return;
   if (kind == DrawKind::Compacted && !s->mcgim->compacted) return state.SkipWithError("not compacted");
   DrawInput input = kind == DrawKind::Ordinary ? s->ordinary() : drawInput(*s->mcgim, kind == DrawKind::FixedLayout);
+  if (kind == DrawKind::CompactedDirect) {
+    auto count = readCompactIndexCount(*g_engine->device, *s->mcgim);
+    if (!count) return state.SkipWithError(count.error().message.c_str());
+    input.index_count = *count;
+    input.indirect = VK_NULL_HANDLE;
+  }
   runTimed(state, [&](VkCommandBuffer cmd) { s->recordFrame(cmd, *g_engine->render, input); });
   state.counters["triangles"] = double(s->ordinary_index_count / 3);
 }
 
 void DrawCompacted(benchmark::State& state) { drawFrame(state, DrawKind::Compacted); }
+void DrawCompactedDirect(benchmark::State& state) { drawFrame(state, DrawKind::CompactedDirect); }
 void DrawFixedLayout(benchmark::State& state) { drawFrame(state, DrawKind::FixedLayout); }
 void DrawIndexed(benchmark::State& state) { drawFrame(state, DrawKind::Ordinary); }
 
 double minimum(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); }
 #define MCGIM_SIZES                                                                          \
-  ->Arg(256)->Arg(512)->Arg(1024)->Arg(2048)->UseManualTime()->Unit(benchmark::kMillisecond) \
+  ->Arg(256)->Arg(512)->Arg(1000)->Arg(1024)->Arg(2048)->UseManualTime()->Unit(benchmark::kMillisecond) \
       ->ComputeStatistics("min", minimum)
 BENCHMARK(Expand) MCGIM_SIZES;
 BENCHMARK(ExpandCompacted) MCGIM_SIZES;
 BENCHMARK(CopySameBytes) MCGIM_SIZES;
 BENCHMARK(DrawCompacted) MCGIM_SIZES;
+BENCHMARK(DrawCompactedDirect) MCGIM_SIZES;
 BENCHMARK(DrawFixedLayout) MCGIM_SIZES;
 BENCHMARK(DrawIndexed) MCGIM_SIZES;
 

@@ -81,6 +81,14 @@ std::vector<ExpandBand> planExpandBands(uint32_t width, uint32_t height, VkDevic
   return bands;
 }
 
+Result<uint32_t> readCompactIndexCount(Device& device, const GpuMcgim& mcgim) {
+  if (!mcgim.compacted) return 0u;
+  gpu::DrawIndexedIndirect command{};
+  Status st = readBuffer(device, mcgim.indirect, &command, sizeof(command));
+  if (!st) return st.error();
+  return command.index_count;
+}
+
 std::vector<std::array<uint32_t, 3>> nonDegenerateTriangles(const std::vector<uint32_t>& indices) {
   std::vector<std::array<uint32_t, 3>> out;
   for (size_t i = 0; i + 2 < indices.size(); i += 3) {

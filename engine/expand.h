@@ -104,6 +104,9 @@ struct ExpandedMcgim {
 };
 Result<ExpandedMcgim> readExpanded(Device& device, const GpuMcgim& mcgim);
 
+// The index count of the compacted triangles (reads the indirect command back; 0 when not compacted).
+Result<uint32_t> readCompactIndexCount(Device& device, const GpuMcgim& mcgim);
+
 // The triangles of an index list of expand.comp's layout, without those with a repeated index.
 std::vector<std::array<uint32_t, 3>> nonDegenerateTriangles(const std::vector<uint32_t>& indices);
 
