@@ -1,6 +1,7 @@
-// §4.6 Geometry image optimization, after Hoppe et al. 1993: E(x) = Σ_i d²(p_i, M(x)) + μ Σ_e θ_e^p, with
-// p_i a dense area-uniform point set of the reference, M(x) the §3 reconstruction of the sample positions x
-// (its diagonals chosen by the shorter-diagonal rule) and θ_e the dihedral angles of its edges.
+// §4.6 Geometry image optimization, after Hoppe et al. 1993: E(x) = Σ_i d²(p_i, M(x)) + ρ Σ_j d²(x_j, R)
+// + μ Σ_e θ_e^p, with p_i a dense area-uniform point set of the reference R, M(x) the §3 reconstruction of
+// the sample positions x (its diagonals chosen by the shorter-diagonal rule), θ_e the dihedral angles of
+// its edges, and the ρ term (an addition to the paper) pulling vertices no p_i reaches back onto R.
 //
 // Outer iterations (Hoppe's alternation): freeze the triangulation and the closest-point projections
 // (face + barycentrics) of the p_i, and minimize the frozen energy — quadratic fit plus the exact dihedral
@@ -207,7 +208,8 @@ double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, dou
   return sum;
 }
 
-// The frozen energy: Σ |Σ_k w_k x_k − p_i|² + mu·Σ θ^p on a fixed triangulation and fixed projections.
+// The frozen energy: Σ |Σ_k w_k x_k − p_i|² + rho·Σ |x_j − anchor_j|² + mu·Σ θ^p on a fixed triangulation
+// and fixed projections.
 struct Frozen {
   const Triangulation& tri;
   const Projections& proj;

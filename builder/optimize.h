@@ -29,7 +29,8 @@ struct OptimizeReport {
   size_t variables = 0, points = 0;
 };
 
-// Energy (§4.6): Σ_i d²(p_i, M) + μ·Σ_e θ_e^p, with p_i the reference vertices plus
+// Energy (§4.6): Σ_i d²(p_i, M) + reverse_weight·Σ_j d²(x_j, reference) + μ·Σ_e θ_e^p (the report's
+// `fit` holds the first two), with p_i the reference vertices plus
 // points_per_sample·(defined samples) area-uniform points, M the §3 reconstruction (shorter diagonals of the
 // current positions, clusters welded, collapsed triangles dropped), θ_e the dihedral angle of each interior
 // edge, and μ = smoothness · (mean squared edge length) · (points / edges), which makes the term scale-free.
