@@ -17,8 +17,9 @@
 // sums) run on every accepted step. A chart whose step was capped counts as repaired; one whose final map
 // still fails the full check falls back to its bijective start (also a repair).
 //
-// Start. Free-boundary LSCM (Lévy et al. 2002) when it is injective, else Tutte's embedding with mean-value
-// weights (Floater 2003) and the boundary on a circle, bijective by Floater's theorem.
+// Start. Free-boundary LSCM (Lévy et al. 2002) when it is injective, else (or when LSCM's stretch is high) the
+// lesser-stretch of it and Tutte's embedding with mean-value weights (Floater 2003), boundary by arc length on
+// an ellipse with LSCM's principal axes (a circle without LSCM): convex, so bijective by Floater's theorem.
 //
 // Relative scaling (Sander et al. 2002): with chart i of area A_i and stretch L_i scaled by s_i, the atlas
 // L2² ∝ (Σ A_i L_i² / s_i²)(Σ A_i s_i²); it is least for s_i² ∝ L_i, giving efficiency (Σ A_i)² / (Σ A_i L_i)².
