@@ -14,6 +14,7 @@
 #include <string>
 
 #include "mcgim_file.h"
+#include "mesh.h"
 #include "png.h"
 #include "swapchain.h"
 #include "synthetic.h"
@@ -353,6 +354,34 @@ TEST_F(ViewerWindow, MeshIsBuiltInTheBackgroundAndShown) {
   EXPECT_EQ(report->validation_messages, 0u);
   EXPECT_EQ(report->frames, 3);
   EXPECT_GT(report->triangles, 0u);
+  EXPECT_FALSE(report->drew_source);
+
+  // The same mesh drawn as an ordinary indexed mesh (the performance comparison of issue 9).
+  o.draw_source = true;
+  auto source = runViewer(o);
+  ASSERT_TRUE(source.ok()) << source.error().message;
+  EXPECT_EQ(source->validation_messages, 0u);
+  EXPECT_TRUE(source->drew_source);
+  auto mesh = loadMesh(o.file);
+  ASSERT_TRUE(mesh.ok());
+  EXPECT_EQ(source->triangles, mesh->faces.size());
+}
+
+TEST_F(ViewerWindow, EveryRenderModeDrawsWithoutValidationMessages) {
+  for (const char* mode : {"shaded", "charts", "normals", "wireframe", "seams"}) {
+    ViewerOptions o = scripted(sphereFile(), 2);
+    o.mode = mode;
+    o.select_chart = 0;
+    auto report = runViewer(o);
+    ASSERT_TRUE(report.ok()) << mode << ": " << report.error().message;
+    EXPECT_EQ(report->validation_messages, 0u) << mode;
+    EXPECT_EQ(report->frames, 2) << mode;
+  }
+  ViewerOptions bad = scripted(sphereFile(), 2);
+  bad.mode = "glossy";
+  auto report = runViewer(bad);
+  ASSERT_FALSE(report.ok());
+  EXPECT_EQ(report.error().code, ErrorCode::BadUsage);
 }
 
 TEST_F(ViewerWindow, MissingFileIsAnErrorNotACrash) {
