@@ -8,31 +8,10 @@
 #include <memory>
 
 #include "chartify.h"
+#include "procedural.h"
 
 namespace mcgim {
 namespace {
-
-// 1-to-4 midpoint subdivision: every edge split at its midpoint, every face into four.
-Mesh subdivide(const Mesh& mesh) {
-  Mesh out;
-  out.positions = mesh.positions;
-  std::map<std::pair<uint32_t, uint32_t>, uint32_t> midpoint;
-  auto mid = [&](uint32_t a, uint32_t b) {
-    auto key = std::minmax(a, b);
-    auto [it, inserted] = midpoint.try_emplace({key.first, key.second}, uint32_t(out.positions.size()));
-    if (inserted) out.positions.push_back((mesh.positions[a] + mesh.positions[b]) * 0.5);
-    return it->second;
-  };
-  for (const Face& f : mesh.faces) {
-    uint32_t ab = mid(f[0], f[1]), bc = mid(f[1], f[2]), ca = mid(f[2], f[0]);
-    out.faces.push_back({f[0], ab, ca});
-    out.faces.push_back({ab, f[1], bc});
-    out.faces.push_back({ca, bc, f[2]});
-    out.faces.push_back({ab, bc, ca});
-  }
-  out.source = mesh.source + " (subdivided)";
-  return out;
-}
 
 struct Loaded {
   Mesh mesh;
@@ -51,7 +30,7 @@ const Loaded* horse(int levels) {
   }
   auto loaded = std::make_unique<Loaded>();
   loaded->mesh = std::move(m.value());
-  for (int i = 0; i < levels; ++i) loaded->mesh = subdivide(loaded->mesh);
+  for (int i = 0; i < levels; ++i) loaded->mesh = subdivideMidpoint(loaded->mesh);
   loaded->topology = buildTopology(loaded->mesh);
   return (cache[levels] = std::move(loaded)).get();
 }

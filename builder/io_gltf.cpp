@@ -7,6 +7,8 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 
 #include "mesh.h"
@@ -185,7 +187,7 @@ Result<Mesh> readGltf(const std::string& path, LoadReport& report) {
   auto bad = [&](const std::string& what) { return makeError(ErrorCode::BadInput, path + ": " + what); };
   {
     std::FILE* probe = std::fopen(path.c_str(), "rb");
-    if (!probe) return makeError(ErrorCode::Io, path + ": cannot open");
+    if (!probe) return makeError(ErrorCode::BadInput, path + ": cannot open: " + std::strerror(errno));
     std::fclose(probe);
   }
   std::string ext = std::filesystem::path(path).extension().string();

@@ -52,7 +52,7 @@ struct LoadReport {
 };
 
 // Loads OBJ, PLY (ascii, binary of either endianness), OFF, glTF/GLB by extension and cleans it up.
-// Errors: ErrorCode::BadInput with "PATH: problem"; ErrorCode::Io when the file cannot be read.
+// Errors: ErrorCode::BadInput with "PATH: problem" (a file that cannot be opened is bad input too: exit code 2).
 Result<Mesh> loadMesh(const std::string& path, const LoadOptions& options = {}, LoadReport* report = nullptr);
 
 // The clean-up of loadMesh on a mesh already in memory (positions must be finite).

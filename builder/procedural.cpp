@@ -235,4 +235,36 @@ Mesh makeCylinderPatch(double radius, double height, double angle, int nu, int n
   return mesh;
 }
 
+Mesh subdivideMidpoint(const Mesh& mesh) {
+  // Edge midpoints numbered by sorting the (min, max) vertex pairs of all halfedges: deterministic, O(n log n).
+  const size_t nh = mesh.faces.size() * 3;
+  std::vector<std::pair<uint64_t, uint32_t>> keys(nh);
+  for (size_t h = 0; h < nh; ++h) {
+    uint32_t a = mesh.faces[h / 3][h % 3], b = mesh.faces[h / 3][(h % 3 + 1) % 3];
+    keys[h] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), uint32_t(h)};
+  }
+  std::sort(keys.begin(), keys.end());
+  Mesh out;
+  out.source = mesh.source;
+  out.positions = mesh.positions;
+  std::vector<uint32_t> midpoint(nh);
+  for (size_t i = 0; i < nh; ++i) {
+    if (i == 0 || keys[i].first != keys[i - 1].first) {
+      uint32_t a = uint32_t(keys[i].first >> 32), b = uint32_t(keys[i].first & 0xFFFFFFFFu);
+      out.positions.push_back((mesh.positions[a] + mesh.positions[b]) * 0.5);
+    }
+    midpoint[keys[i].second] = uint32_t(out.positions.size() - 1);
+  }
+  out.faces.reserve(mesh.faces.size() * 4);
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    const Face& t = mesh.faces[f];
+    uint32_t ab = midpoint[3 * f], bc = midpoint[3 * f + 1], ca = midpoint[3 * f + 2];
+    out.faces.push_back({t[0], ab, ca});
+    out.faces.push_back({ab, t[1], bc});
+    out.faces.push_back({ca, bc, t[2]});
+    out.faces.push_back({ab, bc, ca});
+  }
+  return out;
+}
+
 }  // namespace mcgim

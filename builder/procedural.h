@@ -34,4 +34,9 @@ Mesh makeHemisphere(int resolution);
 // (one boundary loop); angle >= 2π closes it into a tube (two boundary loops, genus 0).
 Mesh makeCylinderPatch(double radius, double height, double angle, int nu, int nv);
 
+// 1-to-4 midpoint subdivision: every edge split at its midpoint, every face into four (corner faces first,
+// then the middle one), so the surface and its topology are unchanged and faces grow ×4. Corner UVs are
+// not carried. For benchmarks of growing size (the horse: 97K → 388K → 1.55M faces).
+Mesh subdivideMidpoint(const Mesh& mesh);
+
 }  // namespace mcgim

@@ -70,5 +70,7 @@ void addPack(CLI::App& app, Handler& handler);
 void addRender(CLI::App& app, Handler& handler);
 void addDemo(CLI::App& app, Handler& handler);
 void addTable1(CLI::App& app, Handler& handler);
+void addBench(CLI::App& app, Handler& handler);
+void addView(CLI::App& app, Handler& handler);
 
 }  // namespace mcgim::cli

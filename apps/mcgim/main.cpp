@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   addRender(app, handler);
   addDemo(app, handler);
   addTable1(app, handler);
+  addBench(app, handler);
+  addView(app, handler);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
