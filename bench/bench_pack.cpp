@@ -37,10 +37,11 @@ const Prepared& prepared(const std::string& name) {
   return *slot;
 }
 
-void packMesh(benchmark::State& state, const std::string& name) {
+void packMesh(benchmark::State& state, const std::string& name, bool holes = true) {
   const Prepared& p = prepared(name);
   mcgim::PackOptions o;
   o.budget = size_t(state.range(0));
+  o.use_holes = holes;
   mcgim::Layout layout;
   for (auto _ : state) {
     auto l = mcgim::pack(p.mesh, p.charts, p.atlas, o);
@@ -59,6 +60,9 @@ void packMesh(benchmark::State& state, const std::string& name) {
 
 void BM_PackHorse(benchmark::State& state) { packMesh(state, "horse.ply"); }
 BENCHMARK(BM_PackHorse)->Arg(65536)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+// The horizon-only Tetris (use_holes = false), the packer before the gaps under overhangs were used.
+void BM_PackHorseSkyline(benchmark::State& state) { packMesh(state, "horse.ply", false); }
+BENCHMARK(BM_PackHorseSkyline)->Arg(65536)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 // One scale's rasterization as the walk does it (25 charts × 16 orientations, one thread), near the scale
 // the horse fits at 64K: the floor under the walk's cost per scale.
@@ -80,9 +84,12 @@ BENCHMARK(BM_RasterizeHorseOneScale)->Unit(benchmark::kMillisecond)->UseRealTime
 
 // Every shared mesh at 16K, 64K and 256K samples (one run each: the figures of issue 5).
 void BM_PackAll(benchmark::State& state, const char* name) { packMesh(state, name); }
+void BM_PackAllSkyline(benchmark::State& state, const char* name) { packMesh(state, name, false); }
 #define MCGIM_PACK_ALL(name, file)                                                                        \
   BENCHMARK_CAPTURE(BM_PackAll, name, file)->Arg(16384)->Arg(65536)->Arg(262144)->Unit(benchmark::kMillisecond) \
-      ->UseRealTime()->Iterations(1)
+      ->UseRealTime()->Iterations(1);                                                                        \
+  BENCHMARK_CAPTURE(BM_PackAllSkyline, name, file)->Arg(16384)->Arg(65536)->Arg(262144)                      \
+      ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)
 MCGIM_PACK_ALL(horse, "horse.ply");
 MCGIM_PACK_ALL(cow, "cow.ply");
 MCGIM_PACK_ALL(bunny, "stanford-bunny.obj");

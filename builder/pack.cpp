@@ -84,6 +84,8 @@ struct Shape {
   int dw = 0, dh = 0;          // dilated box: raw box + 2g per axis; raw (0,0) sits at dilated (g,g)
   std::vector<int> bottom;     // per dilated column: lowest dilated row, kEmptyColumn when none
   std::vector<int> raw_top;    // per dilated column: 1 + highest raw row (dilated rows), -1 when none
+  std::vector<int> raw_low;    // per dilated column: lowest raw row (dilated rows), -1 when none
+  std::vector<int> top;        // per dilated column: 1 + highest dilated row, -1 when none
   std::vector<int> empty;      // dilated columns g..g+w−1 (the raw box) without a raw sample
   long long bottom_sum = 0;    // over the raw box's nonempty columns
   int nonempty = 0;
@@ -128,6 +130,8 @@ Shape prepareShape(const Footprint& f, int g) {
   std::vector<uint8_t> d = dilate(f.mask, f.width, f.height, g, g);
   s.bottom.assign(size_t(s.dw), kEmptyColumn);
   s.raw_top.assign(size_t(s.dw), -1);
+  s.raw_low.assign(size_t(s.dw), -1);
+  s.top.assign(size_t(s.dw), -1);
   for (int c = 0; c < s.dw; ++c) {
     int lo = -1, hi = -1, count = 0;
     for (int y = 0; y < s.dh; ++y)
@@ -136,9 +140,14 @@ Shape prepareShape(const Footprint& f, int g) {
         hi = y;
         ++count;
       }
-    if (lo >= 0) s.bottom[size_t(c)] = lo;
+    if (lo >= 0) s.bottom[size_t(c)] = lo, s.top[size_t(c)] = hi + 1;
     const int r = c - g;
     if (r < 0 || r >= f.width) continue;
+    for (int y = 0; y < f.height; ++y)
+      if (f.mask[size_t(y) * f.width + r]) {
+        s.raw_low[size_t(c)] = y + g;
+        break;
+      }
     for (int y = f.height - 1; y >= 0; --y)
       if (f.mask[size_t(y) * f.width + r]) {
         s.raw_top[size_t(c)] = y + g + 1;
@@ -225,8 +234,14 @@ struct RunResult {
   size_t defined = 0;
 };
 
-// Upper bound on the ur-dilated area still available above the horizon (see Shape::ur_area).
-size_t freeArea(const std::vector<int>& horizon, int width, int height, int g) {
+// Occupancy below the horizon for the hole placements: per padded column, the raw spans [low, top) of the
+// charts packed so far (dilated rows; a chart's column counts as solid between its lowest and highest raw
+// sample, as the horizon does), in insertion order.
+using Spans = std::vector<std::vector<std::pair<int, int>>>;
+
+// Upper bound on the ur-dilated area still available (see Shape::ur_area): above the horizon, plus, when
+// `spans` is given, every cell of rows [g, horizon) outside the spans (a chart's dilation never meets a span).
+size_t freeArea(const std::vector<int>& horizon, int width, int height, int g, const Spans* spans = nullptr) {
   const int wp = width + 2 * g;
   std::vector<int> lo(size_t(wp), INT32_MAX);
   for (int x = g; x < width + g; ++x) {
@@ -239,6 +254,10 @@ size_t freeArea(const std::vector<int>& horizon, int width, int height, int g) {
     int m = INT32_MAX;
     for (int x = std::max(g, xp - g); x <= std::min(width + g - 1, xp); ++x) m = std::min(m, lo[size_t(x)]);
     if (m != INT32_MAX && height + 2 * g > m) total += size_t(height + 2 * g - m);
+    if (!spans) continue;
+    long long below = std::min<long long>(m, height + 2 * g) - g;
+    for (const auto& sp : (*spans)[size_t(xp)]) below -= sp.second - sp.first;
+    total += size_t(std::max<long long>(below, 0));
   }
   return total;
 }
@@ -247,6 +266,7 @@ size_t freeArea(const std::vector<int>& horizon, int width, int height, int g) {
 struct Heuristic {
   int holes_weight = 1;
   int top_weight = 0;
+  bool use_holes = false;  // also place charts into the gaps under overhangs (see placeInHoles)
 };
 
 // The best placement of one chart over all its orientations and columns, in horizon element type T
@@ -302,6 +322,98 @@ Placement placeChart(const ShapeSet& set, uint32_t chart, const std::vector<T>& 
   return best;
 }
 
+// A gap left under (or, for a chart placed in a gap, above) a packed chart: consecutive padded columns
+// [x0, x1) whose free rows start at floor[x − x0], none shorter than a dilated 1-sample chart.
+struct Region {
+  int x0 = 0, x1 = 0, max_gap = 0;
+  std::vector<int> floor;
+};
+
+// One past the highest span of `col` that ends at or below `row` (0 when none): the floor under `row`.
+int supportBelow(const std::vector<std::pair<int, int>>& col, int row) {
+  int s = 0;
+  for (const auto& sp : col)
+    if (sp.second <= row) s = std::max(s, sp.second);
+  return s;
+}
+bool meetsSpan(const std::vector<std::pair<int, int>>& col, int lo, int hi) {
+  for (const auto& sp : col)
+    if (sp.first < hi && lo < sp.second) return true;
+  return false;
+}
+
+// §4.3 wasted space generalized to the gaps below the horizon: a chart resting on a region's floor, clear
+// of every span, costs the same terms as on the horizon with each column's gap measured down to the span
+// under it. Replaces `best` only when strictly cheaper (then lower top), so horizon placements keep ties.
+void placeInHoles(const ShapeSet& set, uint32_t chart, const Spans& spans, const std::vector<Region>& regions, int wp,
+                  int hp, Heuristic heur, Placement& best) {
+  const int g = set.gutter, K = set.orientations;
+  for (int k = 0; k < K; ++k) {
+    const Shape& s = set.shapes[size_t(chart) * K + size_t(k)];
+    if (s.defined == 0 || s.dw > wp || s.dh > hp) continue;
+    const long long fixed = s.bottom_sum + (long long)heur.holes_weight * s.holes + (long long)heur.top_weight * s.dh;
+    const long long slope = s.nonempty + heur.top_weight;
+    for (const Region& rg : regions) {
+      if (s.dh > rg.max_gap || s.w > rg.x1 - rg.x0) continue;
+      const int xa = std::max(0, rg.x0 - g), xb = std::min(wp - s.dw, rg.x1 + g - s.dw);
+      for (int x = xa; x <= xb; ++x) {
+        int py = 0;
+        for (int c = std::max(0, rg.x0 - x); c < s.dw && x + c < rg.x1; ++c)
+          if (s.bottom[size_t(c)] != kEmptyColumn) py = std::max(py, rg.floor[size_t(x + c - rg.x0)] - s.bottom[size_t(c)]);
+        const int top = py + s.dh;
+        if (top > hp) continue;
+        long long waste = slope * py + fixed;
+        bool clear = true;
+        for (int c = 0; c < s.dw && clear; ++c) {
+          if (s.bottom[size_t(c)] == kEmptyColumn) continue;
+          const auto& col = spans[size_t(x + c)];
+          const int lo = py + s.bottom[size_t(c)];
+          clear = !meetsSpan(col, lo, py + s.top[size_t(c)]);
+          if (s.raw_top[size_t(c)] >= 0) waste -= supportBelow(col, lo);
+        }
+        if (clear && (waste < best.waste || (waste == best.waste && top < best.top))) best = {waste, top, k, x, py};
+      }
+    }
+  }
+}
+
+// The regions a placed chart leaves: under its raw columns down to the span below, and (when it was placed
+// in a gap) above them up to the span above. Call before the chart's spans are added.
+void addRegions(const Shape& s, int x, int y, int g, const Spans& spans, std::vector<Region>& regions) {
+  for (int side = 0; side < 2; ++side) {
+    Region rg;
+    auto close = [&] {
+      if (rg.x1 > rg.x0) regions.push_back(rg);
+      rg = Region{};
+    };
+    for (int c = 0; c < s.dw; ++c) {
+      int floor = 0, gap = 0;
+      if (s.raw_top[size_t(c)] >= 0) {
+        const auto& col = spans[size_t(x + c)];
+        if (side == 0) {
+          floor = supportBelow(col, y + s.raw_low[size_t(c)]);
+          gap = y + s.raw_low[size_t(c)] - floor;
+        } else {
+          floor = y + s.raw_top[size_t(c)];
+          int ceil = INT32_MAX;
+          for (const auto& sp : col)
+            if (sp.first >= floor) ceil = std::min(ceil, sp.first);
+          gap = ceil == INT32_MAX ? 0 : ceil - floor;
+        }
+      }
+      if (gap < 1 + 2 * g) {
+        close();
+        continue;
+      }
+      if (rg.x1 == rg.x0) rg.x0 = rg.x1 = x + c;
+      rg.floor.push_back(floor);
+      rg.max_gap = std::max(rg.max_gap, gap);
+      ++rg.x1;
+    }
+    close();
+  }
+}
+
 // One Tetris run into width×height. Gives up (fits = false) when a chart has no place, when the charts
 // left cannot fit in the space above the horizon, or when the used extent's area exceeds area_cap.
 template <class T>
@@ -312,19 +424,27 @@ RunResult runTetrisAs(const ShapeSet& set, int width, int height, size_t area_ca
   std::vector<T> horizon(size_t(wp), 0), lift(size_t(wp) + 1, 0);
   std::vector<int> horizon_int(size_t(wp), 0);
   std::vector<long long> prefix(size_t(wp) + 1, 0);
+  Spans spans(heur.use_holes ? size_t(wp) : 0);
+  std::vector<Region> regions;
   r.placements.assign(set.charts, ChartPlacement{});
   for (size_t step = 0; step < set.charts; ++step) {
-    if (set.remaining_ur[step] > freeArea(horizon_int, width, height, g)) return r;
+    if (set.remaining_ur[step] > freeArea(horizon_int, width, height, g, heur.use_holes ? &spans : nullptr)) return r;
     const uint32_t chart = set.order[step];
     if (set.empty_chart[chart]) continue;
-    const Placement best = placeChart(set, chart, horizon, prefix, wp, hp, heur, lift);
+    Placement best = placeChart(set, chart, horizon, prefix, wp, hp, heur, lift);
+    if (heur.use_holes && !regions.empty()) placeInHoles(set, chart, spans, regions, wp, hp, heur, best);
     if (best.k < 0) return r;
     const Shape& s = set.shapes[size_t(chart) * K + size_t(best.k)];
+    if (heur.use_holes) {
+      addRegions(s, best.x, best.y, g, spans, regions);
+      for (int c = 0; c < s.dw; ++c)
+        if (s.raw_top[size_t(c)] >= 0)
+          spans[size_t(best.x + c)].emplace_back(best.y + s.raw_low[size_t(c)], best.y + s.raw_top[size_t(c)]);
+    }
     for (int c = 0; c < s.dw; ++c)
       if (s.raw_top[size_t(c)] >= 0) {
         int& hz = horizon_int[size_t(best.x + c)];
-        assert(best.y + s.raw_top[size_t(c)] > hz);
-        hz = best.y + s.raw_top[size_t(c)];
+        hz = std::max(hz, best.y + s.raw_top[size_t(c)]);
         horizon[size_t(best.x + c)] = T(hz);
       }
     for (int x = 0; x < wp; ++x) prefix[size_t(x) + 1] = prefix[size_t(x)] + horizon_int[size_t(x)];
@@ -343,7 +463,7 @@ RunResult runTetrisAs(const ShapeSet& set, int width, int height, size_t area_ca
 // chart's envelopes double (a rotation that avoids them is preferred more strongly than in §4.3), {1, 4}
 // adds the chart's top, so low placements win among equally wasteful ones. Chosen on the horse at 16K, 64K
 // and 256K and on spot and fandisk at 64K: each alone misses the other's best scale on some of them.
-constexpr Heuristic kPortfolio[] = {{2, 0}, {1, 4}};
+constexpr Heuristic kPortfolio[] = {{2, 0, true}, {1, 4, true}};
 
 RunResult runTetris(const ShapeSet& set, int width, int height, size_t area_cap, Heuristic heur) {
   if (height + 2 * set.gutter < kShortLimit && set.max_dh < kShortLimit)
@@ -404,6 +524,7 @@ std::optional<Packing> sweepRectangles(const ShapeSet& set, const PackOptions& o
     if (minimalArea(w) > best_area.load()) return std::nullopt;
     std::optional<Packing> best_w;
     for (Heuristic heur : kPortfolio) {
+      heur.use_holes = o.use_holes;
       // With refinement a width's first run is not capped: its lower heights may still win.
       RunResult r = runTetris(set, w, hh, refine ? SIZE_MAX : best_area.load(), heur);
       if (!r.fits) continue;

@@ -22,6 +22,9 @@ struct PackOptions {
   // At the scale that fits, heights below each width's tallest packing are also tried (the paper's nested
   // loops over widths and heights), keeping the smallest rectangle.
   bool refine_heights = true;
+  // Added by pack2: charts may also drop into the gaps left under overhanging charts (a skyline with holes),
+  // chosen by the same wasted-space cost with each column's gap measured down to the chart below it.
+  bool use_holes = true;
 };
 
 struct ChartPlacement {
