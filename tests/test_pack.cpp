@@ -415,3 +415,27 @@ TEST(Pack, ChartsWithoutSamplesInSomeOrientationsArePackedInTheOthers) {
   EXPECT_EQ(p->defined, 6u + 4u);
   EXPECT_EQ(checkPacking(f, 2, 8, 4, p->placements, 1), "");
 }
+
+TEST(Pack, ChartDropsIntoTheGapUnderAnOverhang) {
+  // A 9×8 table (legs in columns 0 and 8, a 2-row top) leaves a 7×6 gap under its top; a 3×3 square fits
+  // there with its gutter but not above the table, which fills the 9×8 rectangle.
+  std::vector<uint8_t> table(9 * 8, 0);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 9; ++x) table[size_t(y) * 9 + x] = y >= 6 || x == 0 || x == 8;
+  std::vector<Footprint> f{makeFootprint(9, 8, table), rectFootprint(3, 3)};
+  auto p = packTetris(f, 1, 9, 8, 1);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(checkPacking(f, 1, 9, 8, p->placements, 1), "");
+  EXPECT_EQ(p->defined, f[0].defined + f[1].defined);
+  EXPECT_LT(p->placements[1].y + 3, 8);
+  // The horizon alone has no room for it; a rectangle search without holes needs a larger rectangle.
+  PackOptions o;
+  o.orientations = 1;
+  o.budget = 9 * 8;
+  o.use_holes = false;
+  EXPECT_FALSE(packBestRectangle(f, o));
+  o.use_holes = true;
+  auto q = packBestRectangle(f, o);
+  ASSERT_TRUE(q);
+  EXPECT_EQ(checkPacking(f, 1, q->width, q->height, q->placements, 1), "");
+}
