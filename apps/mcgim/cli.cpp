@@ -124,9 +124,11 @@ void addBuildOptions(CLI::App& app, BuildOptions& o) {
 
 void printLoadReport(const LoadReport& r) {
   std::printf("load: %zu vertices, %zu faces in the file; %zu polygons triangulated, %zu welded, %zu unreferenced,\n"
-              "      %zu degenerate and %zu duplicate faces dropped, %zu non-manifold edges and %zu vertices (%zu splits)\n",
+              "      %zu degenerate and %zu duplicate faces dropped, %zu non-manifold edges and %zu vertices (%zu splits),\n"
+              "      %zu inward-wound components flipped\n",
               r.input_vertices, r.input_faces, r.polygons_triangulated, r.welded_vertices, r.unreferenced_vertices,
-              r.degenerate_faces, r.duplicate_faces, r.nonmanifold_edges, r.nonmanifold_vertices, r.split_vertices);
+              r.degenerate_faces, r.duplicate_faces, r.nonmanifold_edges, r.nonmanifold_vertices, r.split_vertices,
+              r.flipped_components);
 }
 
 void printMeshStats(const MeshStats& s) {
