@@ -362,6 +362,8 @@ void placeInHoles(const ShapeSet& set, uint32_t chart, const Spans& spans, const
           if (s.bottom[size_t(c)] != kEmptyColumn) py = std::max(py, rg.floor[size_t(x + c - rg.x0)] - s.bottom[size_t(c)]);
         const int top = py + s.dh;
         if (top > hp) continue;
+        // Every gap is non-negative, so the holes and top terms alone bound the waste from below.
+        if ((long long)heur.holes_weight * s.holes + (long long)heur.top_weight * top > best.waste) continue;
         long long waste = slope * py + fixed;
         bool clear = true;
         for (int c = 0; c < s.dw && clear; ++c) {
