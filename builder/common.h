@@ -89,7 +89,16 @@ inline int exitCode(ErrorCode c) {
   }
 }
 
-inline Error makeError(ErrorCode code, std::string message) { return Error{code, std::move(message)}; }
+// `message` made one line: control bytes (e.g. from a corrupt file's own names) become '?', and it is cut at
+// 400 characters. UTF-8 (file names) is kept.
+inline std::string oneLine(std::string message) {
+  if (message.size() > 400) message = message.substr(0, 397) + "...";
+  for (char& c : message)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) c = '?';
+  return message;
+}
+
+inline Error makeError(ErrorCode code, std::string message) { return Error{code, oneLine(std::move(message))}; }
 
 // Value or Error. Access to the wrong alternative is a broken invariant (assert).
 template <class T>

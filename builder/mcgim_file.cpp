@@ -84,15 +84,20 @@ std::string checkAttributeSizes(const std::string& path) {
     return false;
   };
   std::string name, type;
+  // The name as the message shows it: as is when printable ASCII, else its length only.
+  auto shown = [&] {
+    bool printable = std::all_of(name.begin(), name.end(), [](char c) { return c >= 0x20 && c < 0x7F; });
+    return printable ? "'" + name + "'" : "with an unreadable " + std::to_string(name.size()) + "-byte name";
+  };
   for (int count = 0; count < 10000; ++count) {
     if (!readName(name)) return "truncated or corrupt header";
     if (name.empty()) return {};
-    if (!readName(type) || type.empty()) return "corrupt header attribute '" + name + "'";
+    if (!readName(type) || type.empty()) return "corrupt header attribute " + shown();
     unsigned char b[4];
     if (!in.read(reinterpret_cast<char*>(b), 4)) return "truncated header";
     const int64_t size = int32_t(uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24);
     if (size < 0 || size > file_size - std::streamoff(in.tellg()))
-      return "header attribute '" + name + "' has an impossible size";
+      return "header attribute " + shown() + " has an impossible size";
     in.seekg(size, std::ios::cur);
   }
   return "too many header attributes";

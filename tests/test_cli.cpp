@@ -148,3 +148,26 @@ TEST(Cli, BuildWritesWatertightMcgimThatRoundTripsThroughInfoAndExport) {
   ASSERT_EQ(c.code, 0) << c.out;
   EXPECT_NE(c.out.find("geometry PSNR"), std::string::npos);
 }
+
+// Issue 12's corpus: every malformed file is refused with exit code 2 and one line naming the file, by the
+// subcommand a user would run first, and `build` leaves no output behind.
+TEST(Cli, EveryBadFileIsOneLineErrorWithExitCode2) {
+  size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(std::string(MCGIM_TEST_DATA_DIR) + "/bad")) {
+    std::string path = entry.path().string();
+    if (entry.path().filename().string().rfind("bad_", 0) != 0) continue;
+    ++files;
+    Outcome r = run("info '" + path + "'");
+    EXPECT_EQ(r.code, 2) << path << ": " << r.out;
+    EXPECT_EQ(lines(r.out), 1u) << path << ": " << r.out;
+    EXPECT_NE(r.out.find(path), std::string::npos) << r.out;
+    if (entry.path().extension() != ".exr") {
+      std::string out = output("bad_build.exr");
+      fs::remove(out);
+      Outcome b = run("build '" + path + "' -o " + out + " -q --metric-samples 0");
+      EXPECT_EQ(b.code, 2) << path << ": " << b.out;
+      EXPECT_FALSE(fs::exists(out)) << path;
+    }
+  }
+  EXPECT_GE(files, 30u);
+}

@@ -45,7 +45,7 @@ void ConsoleProgress::update(double fraction) {
 }
 
 int fail(const Error& error) {
-  std::fprintf(stderr, "mcgim: %s\n", error.message.c_str());
+  std::fprintf(stderr, "mcgim: %s\n", oneLine(error.message).c_str());
   return exitCode(error.code);
 }
 
