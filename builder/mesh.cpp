@@ -1,6 +1,7 @@
 // Mesh clean-up, halfedge connectivity and statistics (mesh.h). Every step sorts or counts flat arrays:
 // O(n log n) in the mesh size, no per-edge maps, results independent of hash or pointer order.
 #include "mesh.h"
+#include "union_find.h"
 
 #include <algorithm>
 #include <bit>
@@ -23,26 +24,6 @@ constexpr double kDegenerateRelArea = 1e-12;
 uint32_t heFrom(const std::vector<Face>& faces, uint32_t h) { return faces[h / 3][h % 3]; }
 uint32_t heTo(const std::vector<Face>& faces, uint32_t h) { return faces[h / 3][(h % 3 + 1) % 3]; }
 uint32_t heNext(uint32_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
-
-// Union-find whose roots are the smallest members, so results do not depend on the order of unions.
-struct UnionFind {
-  std::vector<uint32_t> parent;
-  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  uint32_t find(uint32_t x) {
-    while (parent[x] != x) {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  void unite(uint32_t a, uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return;
-    if (a < b) std::swap(a, b);
-    parent[a] = b;
-  }
-};
 
 // The undirected edges of a face list: halfedges sorted by (edge key, halfedge); group g holds
 // order[start[g] .. start[g+1]).

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "sample.h"
+#include "union_find.h"
 
 namespace mcgim {
 namespace {
@@ -77,22 +78,6 @@ struct Grid {
   }
   bool settledAt(int i, int j) const {
     return isSettled(fanAt([this](int x, int y) { return defined(x, y); }, i, j));
-  }
-};
-
-struct UnionFind {
-  std::vector<uint32_t> parent;
-  explicit UnionFind(size_t n) : parent(n) {
-    for (size_t i = 0; i < n; ++i) parent[i] = uint32_t(i);
-  }
-  uint32_t find(uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(uint32_t a, uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
   }
 };
 

@@ -2,6 +2,7 @@
 // chart that meets them (closest in 3D, cut-path order kept), discrete cut-paths snapped to the continuous
 // cut-paths, then the two discrete cut-paths of each cut-path unified by a greedy lock-step traversal.
 #include "zipper.h"
+#include "union_find.h"
 
 #include <algorithm>
 #include "reconstruct.h"
@@ -13,22 +14,6 @@ namespace {
 
 constexpr uint32_t kNone = 0xFFFFFFFFu;
 constexpr int kMaxRepairRounds = 8;
-
-struct UnionFind {
-  std::vector<uint32_t> parent;
-  explicit UnionFind(size_t n) : parent(n) {
-    for (size_t i = 0; i < n; ++i) parent[i] = uint32_t(i);
-  }
-  uint32_t find(uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(uint32_t a, uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 Vec3 closestOnPolyline(const std::vector<Vec3>& poly, Vec3 p) {
   Vec3 best = poly.front();
