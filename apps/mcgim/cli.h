@@ -58,6 +58,12 @@ void addBuildOptions(CLI::App& app, BuildOptions& options);
 void printLoadReport(const LoadReport& report);
 void printMeshStats(const MeshStats& stats);
 void printBuildReport(const BuildReport& report);
+void printDistanceReport(const DistanceReport& report);
+// Watertightness and (with samples > 0) PSNR of an MCGIM against the mesh it was built from; false when not
+// watertight.
+bool printQuality(const Mesh& mesh, const GeometryImage& image, size_t samples);
+// Renders `image` offscreen in `mode` (engine defaults otherwise) and writes the PNG; returns an exit code.
+int renderToPng(const GeometryImage& image, const std::string& output, const std::string& mode);
 
 // Subcommands: each registers its options and sets `handler` to run when selected.
 using Handler = std::function<int()>;

@@ -9,9 +9,6 @@
 
 namespace mcgim::cli {
 
-void printDistanceReport(const DistanceReport& d);
-
-// Watertightness and PSNR of an MCGIM against the mesh it was built from; returns false when not watertight.
 bool printQuality(const Mesh& mesh, const GeometryImage& image, size_t samples) {
   Watertightness w = measureWatertightness(image, measureMesh(mesh));
   std::printf("watertight         %s\n", w.watertight ? "yes" : ("NO: " + w.reason).c_str());

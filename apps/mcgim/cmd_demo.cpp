@@ -10,9 +10,6 @@
 
 namespace mcgim::cli {
 
-bool printQuality(const Mesh& mesh, const GeometryImage& image, size_t samples);
-int renderToPng(const GeometryImage& image, const std::string& output, const std::string& mode);
-
 namespace {
 
 bool sameImage(const GeometryImage& a, const GeometryImage& b) {
