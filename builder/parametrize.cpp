@@ -1122,6 +1122,46 @@ size_t countBoundaryOverlaps(const std::vector<Vec2>& uv, const std::vector<Face
   return boundaryCrossings(loops, x.data()) + angleViolations(faces, on_boundary, x.data(), true);
 }
 
+namespace {
+
+// Rotates uv so the chart's minimum-area bounding rectangle is axis-aligned (rotating calipers on the convex
+// hull: the optimal rectangle has a side on a hull edge). Ties go to the first hull edge from the lowest point.
+void alignBoundingBox(std::vector<Vec2>& uv) {
+  if (uv.size() < 3) return;
+  std::vector<Vec2> pts = uv, hull;
+  std::sort(pts.begin(), pts.end(), [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  hull.reserve(pts.size() + 1);
+  for (int pass = 0; pass < 2; ++pass) {  // Andrew's monotone chain: lower hull, then upper hull
+    const size_t base = hull.size();
+    for (const Vec2& p : pts) {
+      while (hull.size() >= base + 2 && cross(hull.back() - hull[hull.size() - 2], p - hull[hull.size() - 2]) <= 0)
+        hull.pop_back();
+      hull.push_back(p);
+    }
+    hull.pop_back();
+    std::reverse(pts.begin(), pts.end());
+  }
+  if (hull.size() < 3) return;
+  double best_area = std::numeric_limits<double>::infinity(), best_c = 1, best_s = 0;
+  for (size_t e = 0; e < hull.size(); ++e) {
+    Vec2 d = hull[(e + 1) % hull.size()] - hull[e];
+    double len = std::sqrt(dot(d, d));
+    if (!(len > 0)) continue;
+    double c = d.x / len, s = d.y / len;  // rotating by -angle(d) puts this edge on the x axis
+    double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+    for (const Vec2& p : hull) {
+      double x = c * p.x + s * p.y, y = -s * p.x + c * p.y;
+      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+    // A relative margin so rounding between nearly equal rectangles does not decide.
+    double a = (x1 - x0) * (y1 - y0);
+    if (a < best_area * (1 - 1e-12)) best_area = a, best_c = c, best_s = s;
+  }
+  for (Vec2& p : uv) p = {best_c * p.x + best_s * p.y, -best_s * p.x + best_c * p.y};
+}
+
+}  // namespace
+
 Atlas parametrize(const Mesh& mesh, const Charts& charts, const ParametrizeOptions& options, Progress& progress) {
   Atlas atlas;
   const size_t n = charts.charts.size();
@@ -1168,6 +1208,7 @@ Atlas parametrize(const Mesh& mesh, const Charts& charts, const ParametrizeOptio
     for (const Face& f : cp.faces) uv_area += 0.5 * cross(cp.uv[f[1]] - cp.uv[f[0]], cp.uv[f[2]] - cp.uv[f[0]]);
     double target = weighted > 0 ? cp.surface_area * weight[i] * total_area / weighted : 0;
     double s = uv_area > 0 && target > 0 ? std::sqrt(target / uv_area) : 1;
+    if (options.align_bounding_box) alignBoundingBox(cp.uv);
     Vec2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
     for (const Vec2& p : cp.uv) lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
     for (Vec2& p : cp.uv) p = (p - lo) * s;

@@ -18,6 +18,9 @@ struct ParametrizeOptions {
   // below which a chart stops.
   int threads = 2;
   bool lscm_start = true;  // start from free-boundary LSCM when it is injective, else from Tutte (mean value)
+  // Each chart's uv rotated so its minimum-area bounding rectangle is axis-aligned: packing's orientations
+  // (k·360°/16, §4.3) then include the chart's tightest boxes. Stretch is rotation-invariant.
+  bool align_bounding_box = true;
 };
 
 struct ChartParam {

@@ -125,16 +125,25 @@ void interiorRasterize(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, c
   }
 }
 
-// Directed uv edges of the chart's faces with no reverse edge, in ascending (from, to) order.
+// Directed uv edges of the chart's faces with no reverse edge, in ascending (from, to) order. Linear in the
+// faces: out-edges bucketed by their first vertex (each bucket sorted), the reverse looked up in its bucket.
 std::vector<std::pair<uint32_t, uint32_t>> boundaryEdges(const ChartParam& param) {
-  std::vector<std::pair<uint32_t, uint32_t>> edges;
-  edges.reserve(param.faces.size() * 3);
+  const size_t nv = param.uv.size();
+  std::vector<uint32_t> start(nv + 1, 0), to(param.faces.size() * 3);
   for (const Face& f : param.faces)
-    for (int k = 0; k < 3; ++k) edges.emplace_back(f[k], f[(k + 1) % 3]);
-  std::sort(edges.begin(), edges.end());
+    for (int k = 0; k < 3; ++k) ++start[f[k] + 1];
+  for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+  for (const Face& f : param.faces)
+    for (int k = 0; k < 3; ++k) to[fill[f[k]]++] = f[(k + 1) % 3];
+  for (size_t v = 0; v < nv; ++v) std::sort(to.begin() + start[v], to.begin() + start[v + 1]);
+  auto has = [&](uint32_t a, uint32_t b) {
+    return std::binary_search(to.begin() + start[a], to.begin() + start[a + 1], b);
+  };
   std::vector<std::pair<uint32_t, uint32_t>> out;
-  for (auto e : edges)
-    if (!std::binary_search(edges.begin(), edges.end(), std::make_pair(e.second, e.first))) out.push_back(e);
+  for (uint32_t a = 0; a < nv; ++a)
+    for (uint32_t e = start[a]; e < start[a + 1]; ++e)
+      if (!has(to[e], a)) out.emplace_back(a, to[e]);
   return out;
 }
 
