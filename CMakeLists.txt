@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(MCGIM_WERROR "Treat warnings as errors" OFF)
+# ASan + UBSan on every project target (./run.sh asan); undefined behaviour aborts instead of printing and going on.
 option(MCGIM_SANITIZE "Build with ASan + UBSan" OFF)
 option(MCGIM_FUZZ "Build the libFuzzer harnesses (clang)" OFF)
 option(MCGIM_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
@@ -22,11 +23,12 @@ function(mcgim_warnings target)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
   if(MCGIM_SANITIZE)
-    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
-    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=undefined
+      -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=undefined)
   endif()
   if(MCGIM_FUZZ)
-    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
   endif()
 endfunction()
 

@@ -4,7 +4,8 @@
 #   ./run.sh test   the same set-up, then the whole test suite through ctest
 #   ./run.sh bench  the same set-up, then the benchmarks
 #   ./run.sh build  set-up and build only
-#   ./run.sh fuzz [SECONDS]  the libFuzzer harnesses (clang, ASan + UBSan)
+#   ./run.sh fuzz [SECONDS] [RUNS]  the libFuzzer harnesses (clang, ASan + UBSan), one after the other
+#   ./run.sh fuzz-smoke [SECONDS]   each harness for a few seconds (CI)
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -15,6 +16,7 @@ PACKAGES=(
   glslang-tools libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
   libtinyobjloader-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcli11-dev
   libgtest-dev libbenchmark-dev xvfb xauth
+  clang libclang-rt-14-dev  # libFuzzer + its ASan/UBSan runtimes (./run.sh fuzz); gcc brings its own (asan)
 )
 
 BUILD_DIR=${MCGIM_BUILD_DIR:-build}
@@ -47,6 +49,16 @@ lavapipe_env() {
   export LP_NUM_THREADS=${LP_NUM_THREADS:-2}
 }
 
+FUZZ_HARNESSES=(obj ply off gltf glb exr build)
+# Tests the CI's ASan run leaves out (ctest -E regex), to keep CI under its time budget; ./run.sh asan -R . runs all.
+ASAN_EXCLUDE='^$'
+
+build_fuzzers() {
+  cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+    -DMCGIM_FUZZ=ON -DMCGIM_BUILD_TESTS=OFF -DMCGIM_BUILD_APPS=OFF >/dev/null
+  cmake --build build-fuzz -j"$JOBS" --target "${FUZZ_HARNESSES[@]/#/fuzz_}"
+}
+
 cmd=${1:-demo}
 case "$cmd" in
   demo)
@@ -70,21 +82,61 @@ case "$cmd" in
   build)
     install_packages; configure_and_build
     ;;
+  asan)
+    # ./run.sh asan [CTEST_ARGS...]: the test suite built with ASan + UBSan (gcc, assertions on) in build-asan.
+    # Undefined behaviour aborts; leaks inside Mesa, the Vulkan loader and Xlib are suppressed (.ci/lsan.supp).
+    # CI runs the subset in ASAN_SUBSET (see below); pass e.g. `-R .` for everything.
+    install_packages
+    cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" \
+      -DMCGIM_SANITIZE=ON -DMCGIM_WERROR=${MCGIM_WERROR:-ON} >/dev/null
+    mapfile -t test_targets < <(cmake --build build-asan --target help | sed -n 's/^\.\.\. \(test_[a-z_0-9]*\).*/\1/p')
+    cmake --build build-asan -j"$JOBS" --target "${test_targets[@]}"
+    lavapipe_env
+    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}
+    export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+    export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/.ci/lsan.supp:print_suppressions=0}
+    cd build-asan
+    if [ $# -gt 1 ]; then exec ctest --output-on-failure -j"$JOBS" "${@:2}"; fi
+    exec ctest --output-on-failure -j"$JOBS" -E "$ASAN_EXCLUDE"
+    ;;
   fuzz)
-    # ./run.sh fuzz [SECONDS]: every libFuzzer harness for SECONDS (default 600) under ASan + UBSan.
+    # ./run.sh fuzz [SECONDS] [RUNS]: every libFuzzer harness, one at a time at low priority, under ASan + UBSan,
+    # until SECONDS (default 600) or RUNS executions (default 1000000), whichever comes first. New inputs go to
+    # build-fuzz/corpus/<name>, crashing inputs to build-fuzz/artifacts/, logs to build-fuzz/logs/.
     install_packages
     seconds=${2:-600}
-    cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-      -DMCGIM_FUZZ=ON -DMCGIM_BUILD_TESTS=OFF -DMCGIM_BUILD_APPS=OFF >/dev/null
-    cmake --build build-fuzz -j"$JOBS" --target fuzz_obj fuzz_ply fuzz_off fuzz_gltf fuzz_glb fuzz_exr fuzz_build
-    for h in obj ply off gltf glb exr build; do
+    runs=${3:-1000000}
+    build_fuzzers
+    mkdir -p build-fuzz/artifacts build-fuzz/logs
+    failed=0
+    for h in "${FUZZ_HARNESSES[@]}"; do
       mkdir -p "build-fuzz/corpus/$h"
-      echo "== fuzz_$h for ${seconds} s" >&2
+      echo "== fuzz_$h for ${seconds} s or ${runs} runs" >&2
+      nice -n 19 build-fuzz/fuzz/fuzz_$h -max_total_time="$seconds" -runs="$runs" -max_len=65536 -timeout=20 \
+        -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix="build-fuzz/artifacts/$h-" \
+        "build-fuzz/corpus/$h" "fuzz/corpus/$h" 2>&1 | tee "build-fuzz/logs/fuzz_$h.log" | grep -E "^(#[0-9]+ +DONE|stat::|==|SUMMARY)" >&2 \
+        || true
+      [ "${PIPESTATUS[0]}" -eq 0 ] || { echo "run.sh: fuzz_$h failed (see build-fuzz/logs/fuzz_$h.log)" >&2; failed=1; }
+    done
+    exit $failed
+    ;;
+  fuzz-smoke)
+    # CI: each harness a few seconds (default 5) from the seed corpora plus the regression inputs, nothing kept.
+    install_packages
+    seconds=${2:-5}
+    build_fuzzers
+    for h in "${FUZZ_HARNESSES[@]}"; do
+      echo "== fuzz_$h smoke, ${seconds} s" >&2
+      scratch=$(mktemp -d)
+      dirs=("$scratch" "fuzz/corpus/$h")
+      [ -d "fuzz/regressions/$h" ] && dirs+=("fuzz/regressions/$h")
       build-fuzz/fuzz/fuzz_$h -max_total_time="$seconds" -max_len=65536 -timeout=20 -rss_limit_mb=4096 \
-        -print_final_stats=1 "build-fuzz/corpus/$h" "fuzz/corpus/$h"
+        -artifact_prefix="$scratch/" "${dirs[@]}" >"$scratch/log" 2>&1 \
+        || { tail -40 "$scratch/log" >&2; echo "run.sh: fuzz_$h smoke run failed" >&2; exit 1; }
+      rm -rf "$scratch"
     done
     ;;
   *)
-    echo "usage: ./run.sh demo|test|bench|build|fuzz [SECONDS]" >&2; exit 2
+    echo "usage: ./run.sh demo|test|bench|build|asan|fuzz [SECONDS] [RUNS]|fuzz-smoke [SECONDS]" >&2; exit 2
     ;;
 esac

@@ -297,6 +297,7 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
       if (it >= 0 && !e.properties[it].list) it = -1;
       if (it < 0 || is_strip) all_face_uvs = false;
     }
+    if (e.properties.empty()) continue;  // records without data: nothing to read, however many are declared
     for (uint64_t r = 0; r < e.count; ++r) {
       Vec3 position;
       Vec2 uv;

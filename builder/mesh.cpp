@@ -21,6 +21,11 @@ constexpr uint32_t kNone = 0xFFFFFFFFu;
 // are exactly flat (collinear corners) in the input are caught. Scale-free by construction.
 constexpr double kDegenerateRelArea = 1e-12;
 
+// Largest coordinate magnitude a loaded mesh may have. MCGIM samples are floats and the §3 diagonal test sums
+// squared float differences, which must stay below FLT_MAX ≈ 3.4e38: 3·(2·1e18)² ≈ 1.2e37. Finite doubles
+// beyond it (a PLY double, an OBJ number tinyobjloader rounds to float infinity) are bad input.
+constexpr double kMaxCoordinate = 1e18;
+
 uint32_t heFrom(const std::vector<Face>& faces, uint32_t h) { return faces[h / 3][h % 3]; }
 uint32_t heTo(const std::vector<Face>& faces, uint32_t h) { return faces[h / 3][(h % 3 + 1) % 3]; }
 uint32_t heNext(uint32_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
@@ -413,6 +418,13 @@ Result<Mesh> loadMesh(const std::string& path, const LoadOptions& options, LoadR
   else if (ext == ".gltf" || ext == ".glb")
     raw = detail::readGltf(path, r);
   if (!raw) return raw;
+  for (size_t v = 0; v < raw->positions.size(); ++v) {
+    const Vec3& p = raw->positions[v];
+    const std::string vertex = path + ": vertex " + std::to_string(v);
+    if (!isFinite(p)) return makeError(ErrorCode::BadInput, vertex + " has a non-finite coordinate");
+    if (std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > kMaxCoordinate)
+      return makeError(ErrorCode::BadInput, vertex + " has a coordinate beyond ±1e18");
+  }
   if (raw->faces.empty()) return makeError(ErrorCode::BadInput, path + ": no faces");
   const size_t polygons = r.polygons_triangulated;
   Mesh mesh = cleanMesh(std::move(raw.value()), options, &r);

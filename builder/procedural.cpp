@@ -267,4 +267,53 @@ Mesh subdivideMidpoint(const Mesh& mesh) {
   return out;
 }
 
+Mesh makeTetrahedra(int count, double edge) {
+  count = std::max(count, 1);
+  if (!(edge > 0) || edge > 0.5) edge = 0.5;
+  int n = 1;
+  while (size_t(n) * n * n < size_t(count)) ++n;
+  // Alternate corners of a cube of side edge/√2: a regular tetrahedron of edge `edge` around its centre.
+  const double h = 0.5 * edge / std::numbers::sqrt2;
+  const Vec3 corner[4] = {{h, h, h}, {h, -h, -h}, {-h, h, -h}, {-h, -h, h}};
+  const uint32_t tri[4][3] = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
+  Mesh mesh;
+  mesh.positions.reserve(size_t(count) * 4);
+  mesh.faces.reserve(size_t(count) * 4);
+  for (int i = 0; i < count; ++i) {
+    Vec3 centre{double(i % n), double((i / n) % n), double(i / (n * n))};
+    uint32_t base = uint32_t(mesh.positions.size());
+    for (const Vec3& c : corner) mesh.positions.push_back(centre + c);
+    for (const auto& t : tri) {
+      Face f{base + t[0], base + t[1], base + t[2]};
+      Vec3 a = mesh.positions[f[0]], b = mesh.positions[f[1]], c = mesh.positions[f[2]];
+      if (dot(cross(b - a, c - a), (a + b + c) / 3.0 - centre) < 0) std::swap(f[1], f[2]);
+      mesh.faces.push_back(f);
+    }
+  }
+  mesh.source = "tetrahedra(" + std::to_string(count) + "," + std::to_string(edge) + ")";
+  return mesh;
+}
+
+Mesh makeNeedleBicone(int n, double height) {
+  n = std::max(n, 3);
+  if (!(height > 0)) height = 1;
+  Mesh mesh;
+  mesh.positions.reserve(size_t(n) + 2);
+  for (int i = 0; i < n; ++i) {
+    double a = 2 * std::numbers::pi * i / n;
+    mesh.positions.push_back({std::cos(a), std::sin(a), 0});
+  }
+  const uint32_t top = uint32_t(n), bottom = uint32_t(n + 1);
+  mesh.positions.push_back({0, 0, height});
+  mesh.positions.push_back({0, 0, -height});
+  for (int i = 0; i < n; ++i) {
+    uint32_t a = uint32_t(i), b = uint32_t((i + 1) % n);
+    mesh.faces.push_back({a, b, top});
+    mesh.faces.push_back({b, a, bottom});
+  }
+  orientFaces(mesh, [](Vec3 c) { return c; });
+  mesh.source = "needle_bicone(" + std::to_string(n) + "," + std::to_string(height) + ")";
+  return mesh;
+}
+
 }  // namespace mcgim

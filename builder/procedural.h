@@ -39,4 +39,16 @@ Mesh makeCylinderPatch(double radius, double height, double angle, int nu, int n
 // not carried. For benchmarks of growing size (the horse: 97K → 388K → 1.55M faces).
 Mesh subdivideMidpoint(const Mesh& mesh);
 
+// ---- Stress meshes (issue 12): inputs the builder must either turn into a watertight MCGIM or refuse. ----
+
+// `count` disjoint regular tetrahedra of edge length `edge` (clamped to (0, 0.5]), centred on the points
+// (i mod n, (i / n) mod n, i / n²) of the unit cubic lattice, n = ceil(cbrt(count)): 4·count vertices,
+// 4·count faces, `count` closed components of genus 0.
+Mesh makeTetrahedra(int count, double edge);
+
+// Closed double cone of needles: `n` (>= 3) rim vertices on the unit circle at z = 0 and two apexes at
+// z = ±height (height > 0), each apex the centre of a fan of n triangles with apex angle 2π/n. n + 2 vertices,
+// 2n faces; genus 0. Large n and small height make every face a needle.
+Mesh makeNeedleBicone(int n, double height);
+
 }  // namespace mcgim

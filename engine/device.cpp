@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <utility>
 
 namespace mcgim {
 
@@ -152,6 +153,19 @@ Result<size_t> chooseDevice(const std::vector<DeviceCandidate>& candidates, std:
 
 Device::~Device() {
   if (device) {
+    bool idle = true;
+    for (auto [fence, cmd] : abandoned) {
+      if (vkWaitForFences(device, 1, &fence, VK_TRUE, fence_timeout_ns) == VK_TIMEOUT) {
+        idle = false;
+        continue;
+      }
+      vkDestroyFence(device, fence, nullptr);
+      if (command_pool) vkFreeCommandBuffers(device, command_pool, 1, &cmd);
+    }
+    if (!idle) {
+      std::fprintf(stderr, "mcgim: the GPU is still busy with work that timed out; not destroying the device\n");
+      return;
+    }
     vkDeviceWaitIdle(device);
     if (command_pool) vkDestroyCommandPool(device, command_pool, nullptr);
     vkDestroyDevice(device, nullptr);
@@ -163,6 +177,12 @@ Device::~Device() {
     if (destroy) destroy(instance, messenger, nullptr);
   }
   if (instance) vkDestroyInstance(instance, nullptr);
+}
+
+void Device::markLost(std::string reason) {
+  if (lost) return;
+  lost = true;
+  lost_reason = oneLine(std::move(reason));
 }
 
 std::vector<std::string> Device::messages() const {
@@ -180,6 +200,13 @@ void Device::recordMessage(std::string message) {
 Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
   auto dev = std::make_unique<Device>();
   dev->print_messages = options.print_messages;
+  if (const char* env = std::getenv("MCGIM_GPU_TIMEOUT")) {
+    char* end = nullptr;
+    double seconds = std::strtod(env, &end);
+    if (end == env || !(seconds > 0) || seconds > 1e6)
+      return makeError(ErrorCode::BadUsage, "MCGIM_GPU_TIMEOUT='" + std::string(env) + "' is not a number of seconds");
+    dev->fence_timeout_ns = uint64_t(seconds * 1e9);
+  }
   const char* kValidation = "VK_LAYER_KHRONOS_validation";
   if (options.validation && !hasLayer(kValidation))
     return makeError(ErrorCode::Vulkan, "validation requested but VK_LAYER_KHRONOS_validation is not installed");
@@ -266,28 +293,56 @@ Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
 }
 
 Status submitAndWait(Device& device, const std::function<void(VkCommandBuffer)>& record) {
+  if (device.lost) return makeError(ErrorCode::Vulkan, "the Vulkan device was lost: " + device.lost_reason);
   VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
   alloc.commandPool = device.command_pool;
   alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   alloc.commandBufferCount = 1;
   VkCommandBuffer cmd = VK_NULL_HANDLE;
   VK_CHECK(vkAllocateCommandBuffers(device.device, &alloc, &cmd));
-  struct Free {
+  VkFence fence = VK_NULL_HANDLE;
+  // Frees the command buffer and fence unless the GPU may still use them (then Device::abandoned owns them).
+  struct Release {
     Device& d;
     VkCommandBuffer c;
-    ~Free() { vkFreeCommandBuffers(d.device, d.command_pool, 1, &c); }
-  } free_cmd{device, cmd};
+    VkFence& f;
+    bool keep = false;
+    ~Release() {
+      if (keep) {
+        d.abandoned.push_back({f, c});
+        return;
+      }
+      if (f) vkDestroyFence(d.device, f, nullptr);
+      vkFreeCommandBuffers(d.device, d.command_pool, 1, &c);
+    }
+  } release{device, cmd, fence};
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   VK_CHECK(vkBeginCommandBuffer(cmd, &begin));
   record(cmd);
   VK_CHECK(vkEndCommandBuffer(cmd));
+  VkFenceCreateInfo fence_info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VK_CHECK(vkCreateFence(device.device, &fence_info, nullptr, &fence));
   VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &cmd;
-  VK_CHECK(vkQueueSubmit(device.queue, 1, &submit, VK_NULL_HANDLE));
-  VK_CHECK(vkQueueWaitIdle(device.queue));
-  return okStatus();
+  VkResult r = std::exchange(device.inject_submit_failure, VK_SUCCESS);
+  if (r == VK_SUCCESS) r = vkQueueSubmit(device.queue, 1, &submit, fence);
+  if (r == VK_SUCCESS) r = vkWaitForFences(device.device, 1, &fence, VK_TRUE, device.fence_timeout_ns);
+  if (r == VK_SUCCESS) return okStatus();
+  if (r == VK_TIMEOUT) {
+    release.keep = true;
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%g", double(device.fence_timeout_ns) * 1e-9);
+    std::string why = std::string("GPU work did not finish within ") + seconds + " s (MCGIM_GPU_TIMEOUT)";
+    device.markLost(why);
+    return makeError(ErrorCode::Vulkan, why);
+  }
+  if (r == VK_ERROR_DEVICE_LOST) {
+    device.markLost("VK_ERROR_DEVICE_LOST (driver reset or crash)");
+    return makeError(ErrorCode::Vulkan, "the Vulkan device was lost: " + device.lost_reason);
+  }
+  return vulkanError("vkQueueSubmit/vkWaitForFences", r);
 }
 
 }  // namespace mcgim

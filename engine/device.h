@@ -10,6 +10,7 @@
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "common.h"
@@ -74,6 +75,23 @@ class Device {
   VkPhysicalDeviceMemoryProperties memory{};
   bool print_messages = true;
 
+  // Added by reliab (issue 12): GPU work never hangs the host. submitAndWait waits this long for its fence
+  // (default 120 s; MCGIM_GPU_TIMEOUT=seconds overrides at createDevice), then gives up with an Error.
+  uint64_t fence_timeout_ns = 120'000'000'000ull;
+  // Set once the driver reports VK_ERROR_DEVICE_LOST or a submission outlives fence_timeout_ns; every later
+  // submitAndWait then fails at once with `lost_reason` (ErrorCode::Vulkan).
+  bool lost = false;
+  std::string lost_reason;
+  // Tests: the next submission (submitAndWait) or memory allocation (resources.h) fails with this result as
+  // if the driver had returned it, and the field resets to VK_SUCCESS.
+  VkResult inject_submit_failure = VK_SUCCESS;
+  VkResult inject_allocation_failure = VK_SUCCESS;
+  // Submissions that timed out: their fence and command buffer may still be in use. The destructor waits
+  // for them (fence_timeout_ns each) and, should one still be pending, leaks the device rather than hang or
+  // destroy objects the GPU uses.
+  std::vector<std::pair<VkFence, VkCommandBuffer>> abandoned;
+  void markLost(std::string reason);
+
   std::string name() const { return properties.deviceName; }
   // Validation messages (warning or error severity, any type) received so far.
   size_t messageCount() const { return message_count_.load(); }
@@ -88,7 +106,10 @@ class Device {
 
 Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options = {});
 
-// Records `record` into a fresh primary command buffer, submits it and waits for the queue.
+// Records `record` into a fresh primary command buffer, submits it with a fence and waits for the fence at most
+// device.fence_timeout_ns. Errors (ErrorCode::Vulkan): the device is lost ("the Vulkan device was lost: ..."),
+// the work did not finish in time ("... did not finish within N s"; the device then counts as lost), or a
+// Vulkan call failed.
 Status submitAndWait(Device& device, const std::function<void(VkCommandBuffer)>& record);
 
 }  // namespace mcgim

@@ -1,6 +1,8 @@
 #include "resources.h"
 
 #include <cstring>
+#include <string>
+#include <utility>
 
 namespace mcgim {
 
@@ -92,17 +94,35 @@ Result<VkDeviceMemory> allocate(Device& device, const VkMemoryRequirements& req,
   }
   if (type < 0)
     return makeError(ErrorCode::Vulkan, "no memory type for a " + std::to_string(req.size) + "-byte allocation");
+  const char* kind = use == MemoryUse::Device ? "device" : (use == MemoryUse::Upload ? "upload" : "readback");
+  const VkDeviceSize heap = device.memory.memoryHeaps[device.memory.memoryTypes[type].heapIndex].size;
+  if (req.size > heap)
+    return makeError(ErrorCode::Vulkan, "cannot allocate " + std::to_string(req.size) + " bytes of " + kind +
+                                            " memory: the heap holds " + std::to_string(heap) + " bytes");
   VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   info.allocationSize = req.size;
   info.memoryTypeIndex = uint32_t(type);
   VkDeviceMemory memory = VK_NULL_HANDLE;
-  VK_CHECK(vkAllocateMemory(device.device, &info, nullptr, &memory));
+  VkResult r = std::exchange(device.inject_allocation_failure, VK_SUCCESS);
+  if (r == VK_SUCCESS) r = vkAllocateMemory(device.device, &info, nullptr, &memory);
+  if (r == VK_ERROR_DEVICE_LOST) device.markLost("VK_ERROR_DEVICE_LOST in vkAllocateMemory");
+  if (r != VK_SUCCESS)
+    return makeError(ErrorCode::Vulkan, "cannot allocate " + std::to_string(req.size) + " bytes of " + kind +
+                                            " memory: " + vkResultName(r));
   return memory;
 }
 
 }  // namespace
 
 Result<Buffer> createBuffer(Device& device, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use) {
+  if (size == 0) return makeError(ErrorCode::Vulkan, "a buffer of 0 bytes was requested");
+  if (device.lost) return makeError(ErrorCode::Vulkan, "the Vulkan device was lost: " + device.lost_reason);
+  VkPhysicalDeviceMaintenance4Properties m4{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_4_PROPERTIES};
+  VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &m4};
+  vkGetPhysicalDeviceProperties2(device.physical, &props);
+  if (m4.maxBufferSize > 0 && size > m4.maxBufferSize)
+    return makeError(ErrorCode::Vulkan, "a buffer of " + std::to_string(size) + " bytes exceeds the device's largest (" +
+                                            std::to_string(m4.maxBufferSize) + " bytes)");
   Buffer b;
   b.device = device.device;
   b.size = size;
@@ -122,6 +142,11 @@ Result<Buffer> createBuffer(Device& device, VkDeviceSize size, VkBufferUsageFlag
 }
 
 Result<Image> createImage(Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage) {
+  const uint32_t max_side = device.properties.limits.maxImageDimension2D;
+  if (width == 0 || height == 0 || width > max_side || height > max_side)
+    return makeError(ErrorCode::Vulkan, "an image of " + std::to_string(width) + "x" + std::to_string(height) +
+                                            " is outside the device's 1.." + std::to_string(max_side) + " per side");
+  if (device.lost) return makeError(ErrorCode::Vulkan, "the Vulkan device was lost: " + device.lost_reason);
   Image im;
   im.device = device.device;
   im.format = format;

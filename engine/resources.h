@@ -55,8 +55,12 @@ struct Image {
 // Memory type index with all `required` flags among `type_bits`, or -1.
 int findMemoryType(const VkPhysicalDeviceMemoryProperties& memory, uint32_t type_bits, VkMemoryPropertyFlags required);
 
+// Errors (ErrorCode::Vulkan, one line with the byte count): size 0 or beyond maxBufferSize, more than the
+// memory heap holds, an allocation the driver refuses ("cannot allocate N bytes of device memory:
+// VK_ERROR_OUT_OF_DEVICE_MEMORY"), a lost device.
 Result<Buffer> createBuffer(Device& device, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use);
-// A 2D image with one mip level and layer, layout UNDEFINED, and a colour or depth view.
+// A 2D image with one mip level and layer, layout UNDEFINED, and a colour or depth view. Errors as createBuffer,
+// and a side of 0 or beyond maxImageDimension2D.
 Result<Image> createImage(Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage);
 
 // Copies `bytes` into `dst` (any memory) through a staging buffer when dst is not mapped.

@@ -33,3 +33,5 @@ mcgim_test(optimize mcgim_optimize)
 if(TARGET mcgim_viewer)  # the viewer (apps/viewer): window tests start their own Xvfb when DISPLAY is unset
   mcgim_test(viewer mcgim_viewer)
 endif()
+mcgim_test(robust mcgim_build mcgim_engine)
+mcgim_test(texture mcgim_engine mcgim_builder)

@@ -1,0 +1,41 @@
+// The byte format of fuzz_build, shared with its regression replay in tests/test_robust.cpp: data[0] picks the
+// vertex count (3 + data[0] % 62), the chart count (1 + data[0] % 4) and whether §4.6 optimization runs
+// (data[0] & 1); then 3 bytes per vertex (coordinates mod 16, a coarse lattice so coincidences happen), then
+// 3 bytes per face (indices mod the vertex count, at most 128 faces). The mesh comes out cleaned (cleanMesh).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+#include "build.h"
+
+namespace mcgim::fuzz {
+
+struct BuildInput {
+  Mesh mesh;
+  BuildOptions options;
+};
+
+// nullopt when the bytes are too short or the cleaned mesh has no faces.
+inline std::optional<BuildInput> decodeBuildInput(const uint8_t* data, size_t size) {
+  if (size < 4) return std::nullopt;
+  const size_t nv = 3 + data[0] % 62;
+  if (size < 1 + 3 * nv + 3) return std::nullopt;
+  BuildInput in;
+  in.mesh.source = "fuzz";
+  for (size_t i = 0; i < nv; ++i)
+    in.mesh.positions.push_back(
+        {double(data[1 + 3 * i] % 16), double(data[2 + 3 * i] % 16), double(data[3 + 3 * i] % 16)});
+  for (size_t o = 1 + 3 * nv; o + 3 <= size && in.mesh.faces.size() < 128; o += 3)
+    in.mesh.faces.push_back({uint32_t(data[o] % nv), uint32_t(data[o + 1] % nv), uint32_t(data[o + 2] % nv)});
+  in.mesh = cleanMesh(std::move(in.mesh));
+  if (in.mesh.faces.empty()) return std::nullopt;
+  in.options.chartify.charts = 1 + data[0] % 4;
+  in.options.pack.budget = 4096;
+  in.options.optimize_enabled = (data[0] & 1) != 0;
+  in.options.optimize.outer_iterations = 1;
+  return in;
+}
+
+}  // namespace mcgim::fuzz
