@@ -1,2 +1,3 @@
 add_subdirectory(mcgim)
 add_subdirectory(viewer)
+add_subdirectory(texture_demo)

@@ -1,9 +1,14 @@
 #include "renderer.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 
+#include "gpu_texture.h"
 #include "mesh_frag.spv.h"
+#include "mesh_texture_frag.spv.h"
+#include "mesh_texture_uv_vert.spv.h"
+#include "mesh_texture_vert.spv.h"
 #include "mesh_vert.spv.h"
 
 namespace mcgim {
@@ -14,8 +19,10 @@ Result<RenderMode> parseRenderMode(std::string_view name) {
   if (name == "normals") return RenderMode::Normals;
   if (name == "wireframe") return RenderMode::Wireframe;
   if (name == "seams") return RenderMode::Seams;
-  return makeError(ErrorCode::BadUsage,
-                   "unknown render mode '" + std::string(name) + "' (shaded, charts, normals, wireframe, seams)");
+  if (name == "texture") return RenderMode::Texture;
+  if (name == "texture-unlit") return RenderMode::TextureUnlit;
+  return makeError(ErrorCode::BadUsage, "unknown render mode '" + std::string(name) +
+                                            "' (shaded, charts, normals, wireframe, seams, texture, texture-unlit)");
 }
 
 const char* renderModeName(RenderMode mode) {
@@ -25,6 +32,8 @@ const char* renderModeName(RenderMode mode) {
     case RenderMode::Normals: return "normals";
     case RenderMode::Wireframe: return "wireframe";
     case RenderMode::Seams: return "seams";
+    case RenderMode::Texture: return "texture";
+    case RenderMode::TextureUnlit: return "texture-unlit";
   }
   return "?";
 }
@@ -33,7 +42,11 @@ RenderPipelines::~RenderPipelines() {
   if (!device) return;
   if (fill) vkDestroyPipeline(device, fill, nullptr);
   if (lines) vkDestroyPipeline(device, lines, nullptr);
+  if (texture_grid) vkDestroyPipeline(device, texture_grid, nullptr);
+  if (texture_mesh) vkDestroyPipeline(device, texture_mesh, nullptr);
   if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
+  if (texture_layout) vkDestroyPipelineLayout(device, texture_layout, nullptr);
+  if (texture_set_layout) vkDestroyDescriptorSetLayout(device, texture_set_layout, nullptr);
 }
 
 namespace {
@@ -150,6 +163,52 @@ Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, V
   vkDestroyShaderModule(device.device, *vert, nullptr);
   vkDestroyShaderModule(device.device, *frag, nullptr);
   if (r != VK_SUCCESS) return vulkanError("vkCreateGraphicsPipelines(mesh.vert, mesh.frag)", r);
+
+  // Texture modes: the fill state with a sampler set; the MCGIM variant derives uv from gl_VertexIndex, the mesh
+  // variant reads them from binding 1.
+  VkDescriptorSetLayoutBinding sampler_binding{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
+                                               VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  set_info.bindingCount = 1;
+  set_info.pBindings = &sampler_binding;
+  VK_CHECK(vkCreateDescriptorSetLayout(device.device, &set_info, nullptr, &p->texture_set_layout));
+  layout_info.setLayoutCount = 1;
+  layout_info.pSetLayouts = &p->texture_set_layout;
+  VK_CHECK(vkCreatePipelineLayout(device.device, &layout_info, nullptr, &p->texture_layout));
+  Result<VkShaderModule> grid_vert = shaderModule(device, kMeshTextureVertSpv, sizeof(kMeshTextureVertSpv));
+  if (!grid_vert) return grid_vert.error();
+  Result<VkShaderModule> uv_vert = shaderModule(device, kMeshTextureUvVertSpv, sizeof(kMeshTextureUvVertSpv));
+  Result<VkShaderModule> texture_frag = shaderModule(device, kMeshTextureFragSpv, sizeof(kMeshTextureFragSpv));
+  if (!uv_vert || !texture_frag) {
+    vkDestroyShaderModule(device.device, *grid_vert, nullptr);
+    if (uv_vert) vkDestroyShaderModule(device.device, *uv_vert, nullptr);
+    if (texture_frag) vkDestroyShaderModule(device.device, *texture_frag, nullptr);
+    return uv_vert ? texture_frag.error() : uv_vert.error();
+  }
+  raster.polygonMode = VK_POLYGON_MODE_FILL;
+  raster.depthBiasEnable = VK_TRUE;
+  depth_state.depthWriteEnable = VK_TRUE;
+  dynamic.dynamicStateCount = 3;
+  info.layout = p->texture_layout;
+  stages[0].module = *grid_vert;
+  stages[1].module = *texture_frag;
+  vertex_input.vertexAttributeDescriptionCount = 3;  // position, chart, normal
+  r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->texture_grid);
+  if (r == VK_SUCCESS) {
+    VkVertexInputBindingDescription mesh_bindings[2] = {binding, {1, 2 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX}};
+    VkVertexInputAttributeDescription mesh_attributes[3] = {attributes[0], attributes[2],
+                                                            {4, 1, VK_FORMAT_R32G32_SFLOAT, 0}};
+    vertex_input.vertexBindingDescriptionCount = 2;
+    vertex_input.pVertexBindingDescriptions = mesh_bindings;
+    vertex_input.vertexAttributeDescriptionCount = 3;
+    vertex_input.pVertexAttributeDescriptions = mesh_attributes;
+    stages[0].module = *uv_vert;
+    r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->texture_mesh);
+  }
+  vkDestroyShaderModule(device.device, *grid_vert, nullptr);
+  vkDestroyShaderModule(device.device, *uv_vert, nullptr);
+  vkDestroyShaderModule(device.device, *texture_frag, nullptr);
+  if (r != VK_SUCCESS) return vulkanError("vkCreateGraphicsPipelines(mesh_texture*.vert, mesh_texture.frag)", r);
   return p;
 }
 
@@ -162,14 +221,36 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
   params.eye = {camera.eye.x, camera.eye.y, camera.eye.z, 1.0f};
   params.color = {0.95f, 0.15f, 0.1f, 1.0f};
   params.chart_count = input.chart_count;
+  const bool textured = (mode == RenderMode::Texture || mode == RenderMode::TextureUnlit) && input.texture;
+  if ((mode == RenderMode::Texture || mode == RenderMode::TextureUnlit) && !input.texture) mode = RenderMode::Shaded;
   switch (mode) {
     case RenderMode::Shaded: params.mode = gpu::kModeShaded; break;
     case RenderMode::Charts: params.mode = gpu::kModeCharts; break;
     case RenderMode::Normals: params.mode = gpu::kModeNormals; break;
     case RenderMode::Wireframe: params.mode = gpu::kModeWireframe; break;
     case RenderMode::Seams: params.mode = gpu::kModeSeams; break;
+    case RenderMode::Texture: params.mode = gpu::kModeTexture; break;
+    case RenderMode::TextureUnlit: params.mode = gpu::kModeTextureUnlit; break;
   }
   const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+  if (textured) {
+    params.grid_width = std::max(1u, input.grid_width);
+    params.texture_map = {input.uv_scale[0], input.uv_scale[1], input.uv_offset[0], input.uv_offset[1]};
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, input.uvs ? pipelines.texture_mesh : pipelines.texture_grid);
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    vkCmdSetDepthBias(cmd, 0.0f, 0.0f, 0.0f);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.texture_layout, 0, 1, &input.texture, 0,
+                            nullptr);
+    VkBuffer buffers[2] = {input.vertices, input.uvs};
+    VkDeviceSize offsets[2] = {0, 0};
+    vkCmdBindVertexBuffers(cmd, 0, input.uvs ? 2 : 1, buffers, offsets);
+    vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
+    vkCmdPushConstants(cmd, pipelines.texture_layout, stages, 0, sizeof(params), &params);
+    if (input.indirect) vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
+    else vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
+    return;
+  }
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.fill);
   vkCmdSetViewport(cmd, 0, 1, &viewport);
   vkCmdSetScissor(cmd, 0, 1, &scissor);
@@ -313,6 +394,17 @@ Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, co
   auto target = createRenderTarget(*engine.device, uint32_t(options.width), uint32_t(options.height));
   if (!target) return target.error();
   Camera camera = frameBox((*mcgim)->bounds, double(options.width) / double(options.height), options.camera);
+  if (options.mode == RenderMode::Texture || options.mode == RenderMode::TextureUnlit) {
+    if (!options.texture || options.texture->empty())
+      return makeError(ErrorCode::BadUsage, std::string("render mode ") + renderModeName(options.mode) +
+                                                " needs a texture (mcgim texture; --texture TEX.png)");
+    auto scale = textureScaleFor(image, options.texture->front(), "texture");
+    if (!scale) return scale.error();
+    auto texture = uploadTexture(*engine.device, *engine.render, *options.texture, TextureAddress::Clamp);
+    if (!texture) return texture.error();
+    return renderToImage(*engine.device, *engine.render, **target, texturedDrawInput(**mcgim, **texture, *scale),
+                         options.mode, camera);
+  }
   return renderToImage(*engine.device, *engine.render, **target, drawInput(**mcgim), options.mode, camera);
 }
 

@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "camera.h"
 #include "device.h"
@@ -14,8 +15,9 @@
 
 namespace mcgim {
 
-enum class RenderMode { Shaded, Charts, Normals, Wireframe, Seams };
-// "shaded", "charts", "normals", "wireframe", "seams"; ErrorCode::BadUsage otherwise.
+// Texture / TextureUnlit need DrawInput::texture (engine/gpu_texture.h); without one they draw as Shaded.
+enum class RenderMode { Shaded, Charts, Normals, Wireframe, Seams, Texture, TextureUnlit };
+// "shaded", "charts", "normals", "wireframe", "seams", "texture", "texture-unlit"; ErrorCode::BadUsage otherwise.
 Result<RenderMode> parseRenderMode(std::string_view name);
 const char* renderModeName(RenderMode mode);
 
@@ -27,6 +29,11 @@ struct RenderPipelines {
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkPipeline fill = VK_NULL_HANDLE;  // triangles, depth test + write, dynamic depth bias
   VkPipeline lines = VK_NULL_HANDLE;  // polygon mode LINE, depth test LESS_OR_EQUAL, no write
+  // Texture modes: set 0 binding 0 = combined image sampler (fragment stage), the same push constants.
+  VkDescriptorSetLayout texture_set_layout = VK_NULL_HANDLE;
+  VkPipelineLayout texture_layout = VK_NULL_HANDLE;
+  VkPipeline texture_grid = VK_NULL_HANDLE;  // mesh_texture.vert: implicit MCGIM coordinates from gl_VertexIndex
+  VkPipeline texture_mesh = VK_NULL_HANDLE;  // mesh_texture_uv.vert: per-vertex vec2 coordinates, binding 1
 
   RenderPipelines() = default;
   RenderPipelines(const RenderPipelines&) = delete;
@@ -46,6 +53,13 @@ struct DrawInput {
   uint32_t index_count = 0;
   uint32_t chart_count = 0;
   VkBuffer indirect = VK_NULL_HANDLE;  // when set: vkCmdDrawIndexedIndirect with its one command
+  // Texture modes (engine/gpu_texture.h texturedDrawInput): the texture's descriptor set, and either per-vertex
+  // coordinates `uvs` (vec2, an ordinary mesh) or the implicit ones of an expanded MCGIM: vertex i is grid point
+  // (i % grid_width, i / grid_width) and uv = grid · uv_scale + uv_offset.
+  VkDescriptorSet texture = VK_NULL_HANDLE;
+  VkBuffer uvs = VK_NULL_HANDLE;
+  uint32_t grid_width = 0;
+  float uv_scale[2] = {1, 1}, uv_offset[2] = {0, 0};
 };
 // The compacted triangles when available (`fixed_layout` = false), else the fixed 6-per-quad layout.
 inline DrawInput drawInput(const GpuMcgim& m, bool fixed_layout = false) {
@@ -79,16 +93,22 @@ struct Engine {
 };
 Result<std::unique_ptr<Engine>> createEngine(const DeviceOptions& options);
 
+struct RgbaImage;  // builder/texture.h
+
 struct RenderOptions {
   int width = 1024, height = 768;
   RenderMode mode = RenderMode::Shaded;
+  // Texture modes: the MCGIM's k× texture with its mip chain (mcgimMipChain), level 0 first; k is derived from
+  // its size (textureScaleFor). Required by renderMcgim for the texture modes.
+  const std::vector<RgbaImage>* texture = nullptr;
   CameraOptions camera;   // frames the bounding box of the defined samples
   std::string device;     // substring of the device name (else MCGIM_DEVICE, else the default ranking)
   bool validation = false;
 };
 
 // Uploads, expands (§3) and renders `image` with `engine`. ErrorCode::BadUsage for a size outside
-// [1, maxImageDimension2D]; ErrorCode::BadInput for an MCGIM with no triangles.
+// [1, maxImageDimension2D], or a texture mode without options.texture; ErrorCode::BadInput for an MCGIM with no
+// triangles or a texture that is not a k× texture of it.
 Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, const RenderOptions& options);
 // The one-call version for `mcgim render`: creates an Engine from options.device / options.validation.
 Result<RenderedImage> renderOffscreen(const GeometryImage& image, const RenderOptions& options);

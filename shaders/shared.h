@@ -40,6 +40,8 @@ MCGIM_CONST uint kModeNormals = 2u;
 MCGIM_CONST uint kModeWireframe = 3u;  // shaded fill; the line pass draws kModeWireLines
 MCGIM_CONST uint kModeSeams = 4u;
 MCGIM_CONST uint kModeWireLines = 5u;
+MCGIM_CONST uint kModeTexture = 6u;        // mesh_texture.frag: texture albedo, headlight
+MCGIM_CONST uint kModeTextureUnlit = 7u;   // mesh_texture.frag: the texel colour alone
 
 // One vertex per sample, vertex i = sample i = y*width + x. Undefined samples keep NaN positions and
 // chart kGpuUndefinedChart; the vertex shader moves them outside the clip volume.
@@ -81,15 +83,16 @@ struct DrawIndexedIndirect {
   uint first_instance;
 };
 
-// Push constants of mesh.vert / mesh.frag.
+// Push constants of mesh.vert / mesh.frag and the texture modes (mesh_texture*.vert, mesh_texture.frag).
 struct DrawParams {
   mat4 view_proj;
   vec4 eye;    // camera position (world), w unused
   vec4 color;  // line colour of kModeWireLines; rgb of the seam highlight otherwise
   uint mode;
   uint chart_count;
-  uint pad0;
+  uint grid_width;   // mesh_texture.vert: vertex i is grid point (i % grid_width, i / grid_width)
   uint pad1;
+  vec4 texture_map;  // mesh_texture.vert: uv = grid * texture_map.xy + texture_map.zw
 };
 
 #ifdef __cplusplus
@@ -98,8 +101,9 @@ static_assert(sizeof(GpuVertex) == 32 && offsetof(GpuVertex, chart) == 12 && off
 static_assert(sizeof(ExpandParams) == 32);
 static_assert(sizeof(CompactParams) == 16);
 static_assert(sizeof(DrawIndexedIndirect) == 20);
-static_assert(sizeof(DrawParams) == 112 && offsetof(DrawParams, eye) == 64 && offsetof(DrawParams, color) == 80 &&
-              offsetof(DrawParams, mode) == 96 && offsetof(DrawParams, chart_count) == 100);
+static_assert(sizeof(DrawParams) == 128 && offsetof(DrawParams, eye) == 64 && offsetof(DrawParams, color) == 80 &&
+              offsetof(DrawParams, mode) == 96 && offsetof(DrawParams, chart_count) == 100 &&
+              offsetof(DrawParams, grid_width) == 104 && offsetof(DrawParams, texture_map) == 112);
 static_assert(sizeof(DrawParams) <= 128, "push constants: 128 bytes guaranteed");
 }  // namespace mcgim::gpu
 #endif

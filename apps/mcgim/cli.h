@@ -78,5 +78,6 @@ void addDemo(CLI::App& app, Handler& handler);
 void addTable1(CLI::App& app, Handler& handler);
 void addBench(CLI::App& app, Handler& handler);
 void addView(CLI::App& app, Handler& handler);
+void addTexture(CLI::App& app, Handler& handler);
 
 }  // namespace mcgim::cli

@@ -4,6 +4,7 @@
 #include "cli.h"
 #include "png.h"
 #include "renderer.h"
+#include "texture.h"
 
 namespace mcgim::cli {
 
@@ -47,7 +48,7 @@ int renderToPng(const GeometryImage& image, const std::string& output, const std
 void addRender(CLI::App& app, Handler& handler) {
   auto* cmd = app.add_subcommand("render", "render an MCGIM (or a mesh, built first) to a PNG, headless");
   struct Args {
-    std::string input, output, size = "1024x768", mode = "shaded", view;
+    std::string input, output, size = "1024x768", mode = "shaded", view, texture;
     double fov = 40;
     std::string device;
     bool validation = false;
@@ -57,7 +58,9 @@ void addRender(CLI::App& app, Handler& handler) {
   cmd->add_option("IN", a->input, "MCGIM (.exr) or mesh")->required();
   cmd->add_option("-o,--output", a->output, "output PNG")->required();
   cmd->add_option("--size", a->size, "image size WIDTHxHEIGHT")->capture_default_str();
-  cmd->add_option("--mode", a->mode, "shaded | charts | normals | wireframe | seams")->capture_default_str();
+  cmd->add_option("--mode", a->mode, "shaded | charts | normals | wireframe | seams | texture | texture-unlit")
+      ->capture_default_str();
+  cmd->add_option("--texture", a->texture, "the MCGIM's k× texture (mcgim texture) for the texture modes");
   cmd->add_option("--view", a->view, "camera yaw,pitch in degrees (default 30,20)");
   cmd->add_option("--fov", a->fov, "vertical field of view in degrees")->capture_default_str()->check(CLI::Range(1.0, 170.0));
   cmd->add_option("--device", a->device, "Vulkan device name substring (default: $MCGIM_DEVICE, else discrete > integrated > CPU)");
@@ -86,6 +89,15 @@ void addRender(CLI::App& app, Handler& handler) {
       ConsoleProgress progress;
       auto image = loadOrBuild(a->input, a->build, progress);
       if (!image) return fail(image.error());
+      std::vector<RgbaImage> levels;
+      if (!a->texture.empty()) {
+        auto png = readPng(a->texture);
+        if (!png) return fail(png.error());
+        RgbaImage level0{png->width, png->height, std::move(png->rgba)};
+        if (auto k = textureScaleFor(*image, level0, a->texture); !k) return fail(k.error());
+        levels = mcgimMipChain(level0);
+        options.texture = &levels;
+      }
       return renderAndWrite(*image, a->output, options);
     };
   });

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   addTable1(app, handler);
   addBench(app, handler);
   addView(app, handler);
+  addTexture(app, handler);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -15,7 +15,9 @@
 #include <mutex>
 #include <thread>
 
+#include "gpu_texture.h"
 #include "mcgim_file.h"
+#include "png.h"
 #include "metrics.h"
 #include "swapchain.h"
 #include "viewer_model.h"
@@ -274,6 +276,11 @@ class Viewer {
   Clock::time_point hover_moved_{};
   RenderMode mode_ = RenderMode::Shaded;
   bool draw_source_ = false;
+  // Texture mode (issue 10): the MCGIM's k× texture from ViewerOptions::texture, when it fits the model.
+  std::unique_ptr<GpuTexture> texture_;
+  int texture_scale_ = 0;
+  bool draw_texture_ = false;
+  Status loadTexture();
   viewer::OrbitCamera orbit_;
   Box3 bounds_;
   float picture_zoom_ = 1.0f;
@@ -357,6 +364,7 @@ Status Viewer::init() {
   mode_ = *mode;
   vsync_ = options_.vsync;
   draw_source_ = options_.draw_source;
+  draw_texture_ = !options_.texture.empty();
   build_charts_ = options_.build.chartify.charts;
   build_budget_ = int(options_.build.pack.budget);
   if (options_.width < 1 || options_.height < 1)
@@ -523,6 +531,7 @@ Status Viewer::showModel(LoadedModel model) {
   VK_CHECK(vkDeviceWaitIdle(device_->device));
   gpu_.reset();
   source_gpu_.reset();
+  texture_.reset();
   if (model.expected_triangles == 0) {
     status_line_ = model.path + ": the MCGIM has no triangles to draw";
     if (options_.frames > 0) return makeError(ErrorCode::BadInput, status_line_);
@@ -556,6 +565,27 @@ Status Viewer::showModel(LoadedModel model) {
     });
   }
   glfwSetWindowTitle(window_, ("mcgim view: " + model_->path).c_str());
+  return loadTexture();
+}
+
+// The texture of --texture, mip levels built per chart coverage (builder/texture.h); a texture that does not fit
+// the model is reported in the window (an error only for scripted runs).
+Status Viewer::loadTexture() {
+  if (options_.texture.empty() || !model_) return okStatus();
+  auto refuse = [&](const Error& e) -> Status {
+    status_line_ = e.message;
+    if (options_.frames > 0) return e;
+    return okStatus();
+  };
+  auto png = readPng(options_.texture);
+  if (!png) return refuse(png.error());
+  RgbaImage level0{png->width, png->height, std::move(png->rgba)};
+  auto scale = textureScaleFor(model_->image, level0, options_.texture);
+  if (!scale) return refuse(scale.error());
+  auto texture = uploadTexture(*device_, *render_, mcgimMipChain(level0), TextureAddress::Clamp);
+  if (!texture) return refuse(texture.error());
+  texture_ = std::move(*texture);
+  texture_scale_ = *scale;
   return okStatus();
 }
 
@@ -578,6 +608,7 @@ void Viewer::select(long chart) {
 DrawInput Viewer::drawInput() const {
   if (draw_source_ && source_gpu_)
     return {source_gpu_->vertices.buffer, source_gpu_->indices.buffer, source_gpu_->index_count, 1, VK_NULL_HANDLE};
+  if (draw_texture_ && texture_) return texturedDrawInput(*gpu_, *texture_, texture_scale_);
   return mcgim::drawInput(*gpu_);
 }
 
@@ -625,6 +656,7 @@ void Viewer::handleCamera() {
     }
     for (int k = 0; k < 5; ++k)
       if (ImGui::IsKeyPressed(GLFW_KEY_1 + k)) mode_ = RenderMode(k);
+    if (ImGui::IsKeyPressed(GLFW_KEY_T) && texture_) draw_texture_ = !draw_texture_;
     if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE)) select(-1);
   }
   if (io.WantCaptureMouse || !model_) return;
@@ -777,6 +809,10 @@ void Viewer::drawUi(double frame_ms) {
     ImGui::BeginDisabled(!source_gpu_);
     ImGui::Checkbox("source mesh", &draw_source_);
     ImGui::EndDisabled();
+    if (texture_) {
+      ImGui::SameLine();
+      ImGui::Checkbox("texture (T)", &draw_texture_);
+    }
     ImGui::SameLine();
     if (ImGui::Button("screenshot (P)")) screenshot_request_ = "mcgim_view.png";
     ImGui::TextDisabled("drag: orbit, shift/right drag: pan, wheel: zoom, R reset, F frame all");
@@ -840,7 +876,8 @@ Status Viewer::renderFrame(bool screenshot) {
   if (gpu_) {
     Camera cam = viewer::toCamera(orbit_, double(w) / h);
     DrawInput input = drawInput();
-    recordDraw(f.cmd, *render_, input, mode_, cam, w, h);
+    const bool textured = draw_texture_ && texture_ && !(draw_source_ && source_gpu_);
+    recordDraw(f.cmd, *render_, input, textured ? RenderMode::Texture : mode_, cam, w, h);
     if (selected_ >= 0 && !(draw_source_ && source_gpu_))
       viewer::recordHighlight(f.cmd, *passes_, input, cam, uint32_t(selected_), kHighlight, w, h);
   }
@@ -1000,6 +1037,7 @@ Result<ViewerReport> Viewer::run() {
   report_.selected_chart = selected_;
   if (draw_source_ && source_gpu_) report_.triangles = source_gpu_->index_count / 3;
   report_.drew_source = draw_source_ && source_gpu_;
+  report_.drew_texture = draw_texture_ && texture_ && !report_.drew_source;
   report_.framebuffer_width = int(swapchain_.extent.width);
   report_.framebuffer_height = int(swapchain_.extent.height);
   if (!frame_ms_.empty()) {

@@ -21,6 +21,7 @@ struct ViewerOptions {
   BuildOptions build;             // for meshes, and the Rebuild button's starting values
   size_t psnr_samples = 200000;   // area-uniform samples of the overlay's PSNR (figures to report use 1M)
   bool draw_source = false;       // draw the source mesh as an ordinary indexed mesh instead of the MCGIM
+  std::string texture;            // the MCGIM's k× texture (`mcgim texture`): enables and starts the texture mode
   // Scripted run.
   int frames = 0;                 // > 0: exit after this many frames with the model shown
   std::string screenshot;         // PNG of the last frame (window with overlay), written before exiting
@@ -40,6 +41,7 @@ struct ViewerReport {
   int framebuffer_width = 0, framebuffer_height = 0;  // at exit
   size_t triangles = 0;           // drawn per frame (at exit)
   bool drew_source = false;       // the source mesh was drawn instead of the MCGIM (at exit)
+  bool drew_texture = false;      // the MCGIM was drawn textured (at exit)
   std::string device;
 };
 

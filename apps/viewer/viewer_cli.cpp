@@ -45,6 +45,7 @@ void addViewerOptions(CLI::App& app, ViewerOptions& o, bool with_build_options) 
   app.add_option("--device", o.device, "Vulkan device name substring (default: $MCGIM_DEVICE, else the ranking)");
   app.add_option("--psnr-samples", o.psnr_samples, "surface samples of the overlay's PSNR")->capture_default_str();
   app.add_flag("--draw-source", o.draw_source, "draw the source mesh as an ordinary indexed mesh (for timing)");
+  app.add_option("--texture", o.texture, "the MCGIM's k× texture (mcgim texture): shown textured, toggle T");
   if (with_build_options) {
     app.add_option("--charts", o.build.chartify.charts, "requested number of charts")->capture_default_str();
     app.add_option("--budget", o.build.pack.budget, "upper bound on the number of samples")->capture_default_str();

@@ -1,6 +1,6 @@
 // The options of `mcgim view` on a CLI11 command (shared by apps/mcgim/cmd_view.cpp and the tests, so both
 // parse the same flags): FILE, --frames N, --screenshot PNG, --orbit DEG, --select-chart K, --pick X,Y,
-// --resize WxH, --size WxH, --mode, --no-vsync, --validation, --device, --psnr-samples, --draw-source.
+// --resize WxH, --size WxH, --mode, --no-vsync, --validation, --device, --psnr-samples, --draw-source, --texture.
 #pragma once
 
 #include <CLI/CLI.hpp>

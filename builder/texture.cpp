@@ -1,0 +1,468 @@
+// Texture transfer onto the implicit MCGIM parametrization (Sander et al. 2003, §5 and Figure 10), its
+// seamless zippered boundaries (§4.5: "the texture samples are unified just like the geometric ones"),
+// guard-ring extrapolation, dilation and coverage-weighted mip levels.
+#include "texture.h"
+
+#include <stb_image.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+
+#include "bvh.h"
+#include "reconstruct.h"
+
+namespace mcgim {
+
+Result<TextureSignal> parseTextureSignal(const std::string& name) {
+  if (name == "source") return TextureSignal::Source;
+  if (name == "checker") return TextureSignal::Checker;
+  if (name == "normals") return TextureSignal::Normals;
+  return makeError(ErrorCode::BadUsage, "unknown texture signal '" + name + "' (source, checker, normals)");
+}
+
+const char* textureSignalName(TextureSignal signal) {
+  switch (signal) {
+    case TextureSignal::Source: return "source";
+    case TextureSignal::Checker: return "checker";
+    case TextureSignal::Normals: return "normals";
+  }
+  return "?";
+}
+
+TextureMapping mcgimTextureMapping(int scale, int texture_width, int texture_height) {
+  TextureMapping m;
+  m.scale[0] = float(double(scale) / texture_width);
+  m.scale[1] = float(double(scale) / texture_height);
+  m.offset[0] = float(0.5 / texture_width);
+  m.offset[1] = float(0.5 / texture_height);
+  return m;
+}
+
+Result<int> textureScaleFor(const GeometryImage& image, const RgbaImage& texture, const std::string& name) {
+  auto refuse = [&] {
+    return makeError(ErrorCode::BadInput, name + ": " + std::to_string(texture.width) + "x" +
+                                              std::to_string(texture.height) + " is not a k× texture of the " +
+                                              std::to_string(image.width) + "x" + std::to_string(image.height) +
+                                              " MCGIM (expected ((W-1)k+1)x((H-1)k+1))");
+  };
+  if (image.width < 2 || image.height < 2 || texture.width < 2 || texture.height < 2) return refuse();
+  int k = (texture.width - 1) / (image.width - 1);
+  if (k < 1 || int64_t(image.width - 1) * k + 1 != texture.width || int64_t(image.height - 1) * k + 1 != texture.height)
+    return refuse();
+  return k;
+}
+
+bool sourceUvFlipsV(const Mesh& mesh) {
+  std::string ext = std::filesystem::path(mesh.source).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext == ".obj";
+}
+
+Result<RgbaImage> loadSourceTexture(const Mesh& mesh) {
+  int w = 0, h = 0, channels = 0;
+  unsigned char* data = nullptr;
+  std::string name;
+  if (!mesh.texture_data.empty()) {
+    name = mesh.source + " (embedded texture)";
+    if (mesh.texture_data.size() > size_t(std::numeric_limits<int>::max()))
+      return makeError(ErrorCode::BadInput, name + ": embedded image too large");
+    data = stbi_load_from_memory(mesh.texture_data.data(), int(mesh.texture_data.size()), &w, &h, &channels, 4);
+  } else if (!mesh.texture_path.empty()) {
+    name = mesh.texture_path;
+    data = stbi_load(mesh.texture_path.c_str(), &w, &h, &channels, 4);
+  } else {
+    return makeError(ErrorCode::BadInput, mesh.source + ": no texture (the material references no image)");
+  }
+  if (!data) return makeError(ErrorCode::BadInput, name + ": cannot decode image (" + stbi_failure_reason() + ")");
+  RgbaImage im;
+  im.width = w;
+  im.height = h;
+  im.rgba.resize(size_t(w) * size_t(h) * 4);
+  const bool flip = sourceUvFlipsV(mesh);
+  for (int y = 0; y < h; ++y)
+    std::memcpy(&im.rgba[size_t(y) * size_t(w) * 4], data + size_t(flip ? h - 1 - y : y) * size_t(w) * 4,
+                size_t(w) * 4);
+  stbi_image_free(data);
+  return im;
+}
+
+std::array<double, 3> sampleBilinear(const RgbaImage& t, Vec2 uv) {
+  double fx = uv.x * t.width - 0.5, fy = uv.y * t.height - 0.5;
+  if (!std::isfinite(fx) || !std::isfinite(fy)) fx = fy = 0;
+  double x0 = std::floor(fx), y0 = std::floor(fy);
+  double ax = fx - x0, ay = fy - y0;
+  auto wrap = [](double i, int n) {
+    long long m = (long long)std::fmod(i, double(n));
+    return int(m < 0 ? m + n : m);
+  };
+  int xs[2] = {wrap(x0, t.width), wrap(x0 + 1, t.width)};
+  int ys[2] = {wrap(y0, t.height), wrap(y0 + 1, t.height)};
+  double wx[2] = {1 - ax, ax}, wy[2] = {1 - ay, ay};
+  std::array<double, 3> c{0, 0, 0};
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      const uint8_t* p = &t.rgba[(size_t(ys[j]) * size_t(t.width) + size_t(xs[i])) * 4];
+      for (int k = 0; k < 3; ++k) c[k] += wx[i] * wy[j] * p[k];
+    }
+  return c;
+}
+
+namespace {
+
+constexpr uint32_t kNoTriangle = 0xFFFFFFFFu;
+
+uint8_t toByte(double v) { return uint8_t(std::clamp(std::lround(v), 0L, 255L)); }
+
+bool lessPosition(const Float3& a, const Float3& b) { return a < b; }
+
+Vec3 toVec3(const Float3& p) { return {double(p[0]), double(p[1]), double(p[2])}; }
+
+// One §3 triangle: its samples and their grid points in texel units (integers, exact).
+struct GridTriangle {
+  std::array<uint32_t, 3> sample;
+  std::array<std::array<int64_t, 2>, 3> texel;
+  bool degenerate = false;  // two corners at the same position (zippered, §4.5)
+};
+
+// Twice the signed area of (a, b, p) in texel units.
+int64_t edgeFunction(const std::array<int64_t, 2>& a, const std::array<int64_t, 2>& b, int64_t px, int64_t py) {
+  return (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0]);
+}
+
+// The texel's point on an edge from `from` to `to`, `m` texel steps from `from` of `steps`: computed from the
+// lexicographically smaller endpoint position, so both charts sharing a zippered edge get the same bits.
+Vec3 edgePoint(const Float3& from, const Float3& to, int64_t m, int64_t steps) {
+  if (lessPosition(to, from)) return edgePoint(to, from, steps - m, steps);
+  double t = double(m) / double(steps);
+  Vec3 a = toVec3(from), b = toVec3(to);
+  return a * (1 - t) + b * t;
+}
+
+}  // namespace
+
+Result<RgbaImage> transferTexture(const GeometryImage& image, const Mesh& source, const RgbaImage& source_texture,
+                                  const TextureOptions& options, TextureReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  const int k = options.scale;
+  if (k < 1) return makeError(ErrorCode::BadUsage, "texture scale " + std::to_string(k) + " must be at least 1");
+  if (image.width < 2 || image.height < 2)
+    return makeError(ErrorCode::BadInput, "MCGIM " + image.source + " has no quads to texture");
+  const int64_t tw = int64_t(image.width - 1) * k + 1, th = int64_t(image.height - 1) * k + 1;
+  if (tw > kMaxTextureDimension || th > kMaxTextureDimension)
+    return makeError(ErrorCode::BadUsage, "texture " + std::to_string(tw) + "x" + std::to_string(th) + " exceeds " +
+                                              std::to_string(kMaxTextureDimension) + " texels a side; lower --scale");
+  const bool needs_source = options.signal != TextureSignal::Checker;
+  if (needs_source && source.faces.empty())
+    return makeError(ErrorCode::BadInput, "texture signal " + std::string(textureSignalName(options.signal)) +
+                                              " needs the source mesh (" + image.source + ")");
+  if (options.signal == TextureSignal::Source) {
+    if (source.corner_uvs.size() != source.faces.size() * 3)
+      return makeError(ErrorCode::BadInput, source.source + ": no texture coordinates to transfer the texture through");
+    if (source_texture.width < 1 || source_texture.height < 1 ||
+        source_texture.rgba.size() != source_texture.size() * 4)
+      return makeError(ErrorCode::BadInput, source.source + ": no source texture image");
+  }
+
+  // §3 triangles, quad by quad (their order decides which triangle owns a shared texel).
+  std::vector<GridTriangle> triangles;
+  std::vector<uint32_t> quad_first(size_t(image.width - 1) * size_t(image.height - 1) + 1, 0);
+  for (int y = 0; y + 1 < image.height; ++y)
+    for (int x = 0; x + 1 < image.width; ++x) {
+      quad_first[size_t(y) * size_t(image.width - 1) + size_t(x)] = uint32_t(triangles.size());
+      std::array<Face, 2> tris;
+      int n = quadTriangles(image, x, y, tris);
+      for (int t = 0; t < n; ++t) {
+        GridTriangle g;
+        for (int c = 0; c < 3; ++c) {
+          g.sample[c] = tris[t][c];
+          g.texel[c] = {int64_t(tris[t][c] % uint32_t(image.width)) * k, int64_t(tris[t][c] / uint32_t(image.width)) * k};
+        }
+        const Float3 &a = image.position[g.sample[0]], &b = image.position[g.sample[1]], &c = image.position[g.sample[2]];
+        g.degenerate = a == b || b == c || a == c;
+        triangles.push_back(g);
+      }
+    }
+  quad_first.back() = uint32_t(triangles.size());
+  if (triangles.empty()) return makeError(ErrorCode::BadInput, "MCGIM " + image.source + " has no triangles to texture");
+
+  // Owner triangle of every texel inside or on a triangle: the first in quad order, then triangle order.
+  const size_t texels = size_t(tw) * size_t(th);
+  std::vector<uint32_t> owner(texels, kNoTriangle);
+  std::vector<uint8_t> coverage(texels, 0);
+  for (int qy = 0; qy + 1 < image.height; ++qy)
+    for (int qx = 0; qx + 1 < image.width; ++qx) {
+      size_t q = size_t(qy) * size_t(image.width - 1) + size_t(qx);
+      for (uint32_t t = quad_first[q]; t < quad_first[q + 1]; ++t) {
+        const GridTriangle& g = triangles[t];
+        const int64_t area = edgeFunction(g.texel[0], g.texel[1], g.texel[2][0], g.texel[2][1]);
+        for (int64_t ty = int64_t(qy) * k; ty <= int64_t(qy + 1) * k; ++ty)
+          for (int64_t tx = int64_t(qx) * k; tx <= int64_t(qx + 1) * k; ++tx) {
+            size_t i = size_t(ty) * size_t(tw) + size_t(tx);
+            if (owner[i] != kNoTriangle) continue;
+            int64_t e0 = edgeFunction(g.texel[1], g.texel[2], tx, ty);
+            int64_t e1 = edgeFunction(g.texel[2], g.texel[0], tx, ty);
+            int64_t e2 = edgeFunction(g.texel[0], g.texel[1], tx, ty);
+            bool inside = area > 0 ? (e0 >= 0 && e1 >= 0 && e2 >= 0) : (e0 <= 0 && e1 <= 0 && e2 <= 0);
+            if (!inside) continue;
+            owner[i] = t;
+            coverage[i] = kTexelInside;
+          }
+      }
+    }
+  // Guard rings: the nearest inside texel's triangle (non-degenerate ones first), extrapolated.
+  const int guard = std::max(0, options.guard);
+  if (guard > 0) {
+    std::vector<uint32_t> guard_owner(texels, kNoTriangle);
+    for (int64_t ty = 0; ty < th; ++ty)
+      for (int64_t tx = 0; tx < tw; ++tx) {
+        size_t i = size_t(ty) * size_t(tw) + size_t(tx);
+        if (owner[i] != kNoTriangle) continue;
+        int64_t best = std::numeric_limits<int64_t>::max();
+        uint32_t best_t = kNoTriangle;
+        bool best_degenerate = true;
+        for (int64_t dy = -guard; dy <= guard; ++dy)
+          for (int64_t dx = -guard; dx <= guard; ++dx) {
+            int64_t x = tx + dx, y = ty + dy;
+            if (x < 0 || y < 0 || x >= tw || y >= th) continue;
+            uint32_t t = owner[size_t(y) * size_t(tw) + size_t(x)];
+            if (t == kNoTriangle) continue;
+            int64_t d = dx * dx + dy * dy;
+            bool deg = triangles[t].degenerate;
+            if ((best_degenerate && !deg) || (deg == best_degenerate && d < best)) {
+              best = d;
+              best_t = t;
+              best_degenerate = deg;
+            }
+          }
+        if (best_t != kNoTriangle) {
+          guard_owner[i] = best_t;
+          coverage[i] = kTexelGuard;
+        }
+      }
+    for (size_t i = 0; i < texels; ++i)
+      if (coverage[i] == kTexelGuard) owner[i] = guard_owner[i];
+  }
+
+  // Surface point of a texel from its owner triangle: vertices exactly, edges in canonical order, the interior
+  // (and guard texels, weights possibly negative) by barycentric interpolation in the grid.
+  auto texelPoint = [&](int64_t tx, int64_t ty, uint32_t t, bool& on_edge) -> Vec3 {
+    const GridTriangle& g = triangles[t];
+    const int64_t area = edgeFunction(g.texel[0], g.texel[1], g.texel[2][0], g.texel[2][1]);
+    int64_t e[3] = {edgeFunction(g.texel[1], g.texel[2], tx, ty), edgeFunction(g.texel[2], g.texel[0], tx, ty),
+                    edgeFunction(g.texel[0], g.texel[1], tx, ty)};
+    on_edge = false;
+    if (coverage[size_t(ty) * size_t(tw) + size_t(tx)] == kTexelInside)
+      for (int c = 0; c < 3; ++c)
+        if (e[c] == 0) {
+          on_edge = true;
+          // Edge opposite corner c runs from corner c+1 to c+2; every edge of a unit-quad triangle has k steps.
+          int a = (c + 1) % 3, b = (c + 2) % 3;
+          int64_t m = std::max(std::abs(tx - g.texel[a][0]), std::abs(ty - g.texel[a][1]));
+          return edgePoint(image.position[g.sample[a]], image.position[g.sample[b]], m, k);
+        }
+    Vec3 p{};
+    for (int c = 0; c < 3; ++c) p += toVec3(image.position[g.sample[c]]) * (double(e[c]) / double(area));
+    return p;
+  };
+
+  Bvh bvh;
+  std::vector<Vec3> normals;
+  if (needs_source) bvh = buildBvh(source.positions, source.faces);
+  if (options.signal == TextureSignal::Normals) normals = vertexNormals(source);
+  Box3 box;
+  for (size_t i = 0; i < image.size(); ++i)
+    if (image.defined(i)) box.add(toVec3(image.position[i]));
+  const double cell = std::max(box.diagonal(), 1e-300) / std::max(options.checker_cells, 1e-3);
+
+  RgbaImage out;
+  out.width = int(tw);
+  out.height = int(th);
+  out.rgba.assign(texels * 4, 0);
+  std::vector<size_t> edge_counts(size_t(th), 0);
+  parallelChunks(size_t(th), 4, options.threads, [&](size_t row_begin, size_t row_end) {
+    for (size_t ty = row_begin; ty < row_end; ++ty) {
+      uint32_t hint = Topology::kNone;
+      for (size_t tx = 0; tx < size_t(tw); ++tx) {
+        size_t i = ty * size_t(tw) + tx;
+        if (owner[i] == kNoTriangle) continue;
+        bool on_edge = false;
+        Vec3 p = texelPoint(int64_t(tx), int64_t(ty), owner[i], on_edge);
+        edge_counts[ty] += on_edge;
+        std::array<double, 3> c{0, 0, 0};
+        if (options.signal == TextureSignal::Checker) {
+          long long parity = (long long)std::floor(p.x / cell) + (long long)std::floor(p.y / cell) +
+                             (long long)std::floor(p.z / cell);
+          c = (parity & 1) ? std::array<double, 3>{235, 225, 205} : std::array<double, 3>{40, 70, 130};
+        } else {
+          // Unhinted on edges: the same point always gets the same face, also at the source's UV seams.
+          ClosestPoint cp = on_edge ? closestPoint(bvh, p) : closestPointHinted(bvh, p, hint);
+          hint = cp.face;
+          if (cp.face == Topology::kNone) continue;
+          const double w0 = 1 - cp.u - cp.v;
+          if (options.signal == TextureSignal::Source) {
+            const Vec2* uv = &source.corner_uvs[size_t(cp.face) * 3];
+            c = sampleBilinear(source_texture, uv[0] * w0 + uv[1] * cp.u + uv[2] * cp.v);
+          } else {
+            const Face& f = source.faces[cp.face];
+            Vec3 n = normalize(normals[f[0]] * w0 + normals[f[1]] * cp.u + normals[f[2]] * cp.v);
+            c = {(n.x * 0.5 + 0.5) * 255, (n.y * 0.5 + 0.5) * 255, (n.z * 0.5 + 0.5) * 255};
+          }
+        }
+        uint8_t* o = &out.rgba[i * 4];
+        o[0] = toByte(c[0]);
+        o[1] = toByte(c[1]);
+        o[2] = toByte(c[2]);
+        o[3] = coverage[i];
+      }
+    }
+  });
+  dilateTexture(out);
+  if (report) {
+    *report = {};
+    for (uint8_t c : coverage) {
+      report->inside_texels += c == kTexelInside;
+      report->guard_texels += c == kTexelGuard;
+    }
+    report->dilated_texels = texels - report->inside_texels - report->guard_texels;
+    for (size_t n : edge_counts) report->edge_texels += n;
+    report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  return out;
+}
+
+void dilateTexture(RgbaImage& im) {
+  const int w = im.width, h = im.height;
+  const size_t n = im.size();
+  std::vector<uint8_t> filled(n, 0);
+  std::vector<size_t> frontier, next;
+  for (size_t i = 0; i < n; ++i) filled[i] = im.rgba[i * 4 + 3] > 0;
+  // Ring 1: unfilled texels next to filled ones, in index order.
+  auto neighbours = [&](size_t i, auto&& fn) {
+    int x = int(i % size_t(w)), y = int(i / size_t(w));
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (!dx && !dy) continue;
+        int nx = x + dx, ny = y + dy;
+        if (nx >= 0 && ny >= 0 && nx < w && ny < h) fn(size_t(ny) * size_t(w) + size_t(nx));
+      }
+  };
+  std::vector<uint8_t> queued(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    if (filled[i]) continue;
+    bool touches = false;
+    neighbours(i, [&](size_t j) { touches |= filled[j] != 0; });
+    if (touches) {
+      frontier.push_back(i);
+      queued[i] = 1;
+    }
+  }
+  bool any_filled = std::find(filled.begin(), filled.end(), 1) != filled.end();
+  if (!any_filled) return;
+  while (!frontier.empty()) {
+    // Each ring reads only texels filled by earlier rings, so the order within a ring does not matter.
+    std::vector<std::array<uint8_t, 3>> colours(frontier.size());
+    for (size_t f = 0; f < frontier.size(); ++f) {
+      double sum[3] = {0, 0, 0};
+      int count = 0;
+      neighbours(frontier[f], [&](size_t j) {
+        if (!filled[j]) return;
+        for (int c = 0; c < 3; ++c) sum[c] += im.rgba[j * 4 + size_t(c)];
+        ++count;
+      });
+      for (int c = 0; c < 3; ++c) colours[f][size_t(c)] = toByte(sum[c] / std::max(count, 1));
+    }
+    next.clear();
+    for (size_t f = 0; f < frontier.size(); ++f) {
+      size_t i = frontier[f];
+      for (int c = 0; c < 3; ++c) im.rgba[i * 4 + size_t(c)] = colours[f][size_t(c)];
+      filled[i] = 1;
+    }
+    for (size_t i : frontier)
+      neighbours(i, [&](size_t j) {
+        if (!filled[j] && !queued[j]) {
+          queued[j] = 1;
+          next.push_back(j);
+        }
+      });
+    std::sort(next.begin(), next.end());
+    frontier.swap(next);
+  }
+}
+
+namespace {
+
+// Per destination texel of one axis: the source texels of its footprint [i·n/m, (i+1)·n/m) with their overlaps.
+struct Tap {
+  int src;
+  float weight;
+};
+std::vector<std::vector<Tap>> footprints(int n, int m) {
+  std::vector<std::vector<Tap>> taps(static_cast<size_t>(m));
+  const double r = double(n) / double(m);
+  for (int i = 0; i < m; ++i) {
+    double lo = i * r, hi = (i + 1) * r;
+    for (int j = int(std::floor(lo)); j < int(std::ceil(hi)) && j < n; ++j) {
+      double overlap = std::min(hi, double(j + 1)) - std::max(lo, double(j));
+      if (overlap > 1e-9) taps[size_t(i)].push_back({j, float(overlap)});
+    }
+  }
+  return taps;
+}
+
+// One coverage-weighted box-filtered level (`weighted` = false: every texel has full weight).
+RgbaImage downsample(const RgbaImage& src, bool weighted) {
+  const int w = std::max(1, src.width / 2), h = std::max(1, src.height / 2);
+  auto tx = footprints(src.width, w), ty = footprints(src.height, h);
+  // Per texel: Σ w·a·rgb, Σ w·a, Σ w, Σ w·alpha (a = coverage in [0, 1], or 1 unweighted); horizontal pass first.
+  using Sums = std::array<float, 6>;
+  std::vector<Sums> row(size_t(w) * size_t(src.height));
+  for (int y = 0; y < src.height; ++y)
+    for (int x = 0; x < w; ++x) {
+      Sums s{};
+      for (const Tap& t : tx[size_t(x)]) {
+        const uint8_t* p = &src.rgba[(size_t(y) * size_t(src.width) + size_t(t.src)) * 4];
+        float a = weighted ? p[3] / 255.0f : 1.0f;
+        for (int c = 0; c < 3; ++c) s[size_t(c)] += t.weight * a * p[c];
+        s[3] += t.weight * a;
+        s[4] += t.weight;
+        s[5] += t.weight * p[3];
+      }
+      row[size_t(y) * size_t(w) + size_t(x)] = s;
+    }
+  RgbaImage out;
+  out.width = w;
+  out.height = h;
+  out.rgba.assign(size_t(w) * size_t(h) * 4, 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      Sums s{};
+      for (const Tap& t : ty[size_t(y)]) {
+        const Sums& r = row[size_t(t.src) * size_t(w) + size_t(x)];
+        for (size_t c = 0; c < s.size(); ++c) s[c] += t.weight * r[c];
+      }
+      uint8_t* o = &out.rgba[(size_t(y) * size_t(w) + size_t(x)) * 4];
+      if (s[3] <= 0) continue;  // no coverage: dilated below
+      for (int c = 0; c < 3; ++c) o[c] = toByte(s[size_t(c)] / s[3]);
+      // The mean coverage; a texel with any coverage stays covered.
+      o[3] = weighted ? std::max<uint8_t>(1, toByte(s[5] / s[4])) : toByte(s[5] / s[4]);
+    }
+  if (weighted) dilateTexture(out);
+  return out;
+}
+
+std::vector<RgbaImage> chain(const RgbaImage& level0, int max_levels, bool weighted) {
+  std::vector<RgbaImage> levels{level0};
+  while ((levels.back().width > 1 || levels.back().height > 1) &&
+         (max_levels <= 0 || int(levels.size()) < max_levels))
+    levels.push_back(downsample(levels.back(), weighted));
+  return levels;
+}
+
+}  // namespace
+
+std::vector<RgbaImage> mcgimMipChain(const RgbaImage& level0, int max_levels) { return chain(level0, max_levels, true); }
+std::vector<RgbaImage> plainMipChain(const RgbaImage& level0, int max_levels) { return chain(level0, max_levels, false); }
+
+}  // namespace mcgim
