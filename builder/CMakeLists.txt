@@ -31,7 +31,7 @@ mcgim_stage(mcgim_parametrize SOURCES parametrize.cpp DEPS mcgim_chartify Eigen3
 mcgim_stage(mcgim_raster SOURCES raster.cpp DEPS mcgim_parametrize mcgim_image)
 mcgim_stage(mcgim_pack SOURCES pack.cpp DEPS mcgim_raster)
 mcgim_stage(mcgim_sample SOURCES sample.cpp zipper.cpp DEPS mcgim_raster mcgim_pack mcgim_image)
-mcgim_stage(mcgim_optimize SOURCES optimize.cpp DEPS mcgim_metrics mcgim_image Eigen3::Eigen)
+mcgim_stage(mcgim_optimize SOURCES optimize.cpp DEPS mcgim_metrics mcgim_image)
 mcgim_stage(mcgim_build SOURCES build.cpp DEPS mcgim_optimize mcgim_sample)
 # Texture transfer onto the implicit MCGIM parametrization (Figure 10); stb decodes the source's image.
 find_package(PkgConfig REQUIRED)

@@ -344,6 +344,55 @@ double minimizeFrozen(const Frozen& f, std::vector<Vec3>& x, int iterations) {
   return e;
 }
 
+// Fold repair (§4.6: the smoothness term is there "to keep the mesh from folding over"; it cannot undo a
+// fold that sampling and zippering made, since unfolding a triangle means lifting it off the surface the fit
+// holds it to). A triangle is folded when its normal opposes the reference's normal at the closest point of
+// its centroid; each free variable of a folded triangle moves to the reference point closest to the mean of
+// its neighbours in the triangulation. Returns the folded triangles found.
+size_t repairFolds(const Triangulation& t, const Mesh& reference, const Bvh& reference_bvh,
+                   const std::vector<uint8_t>& fixed, std::vector<Vec3>& x) {
+  const size_t nt = t.triangles.size();
+  std::vector<uint8_t> folded(nt, 0);
+  parallelChunks(nt, kChunk, 0, [&](size_t begin, size_t end) {
+    uint32_t hint = kNone;
+    for (size_t i = begin; i < end; ++i) {
+      const Face& f = t.triangles[i];
+      Vec3 nf = cross(x[f[1]] - x[f[0]], x[f[2]] - x[f[0]]);
+      if (!(length2(nf) > 0)) continue;
+      ClosestPoint cp = closestPointHinted(reference_bvh, (x[f[0]] + x[f[1]] + x[f[2]]) / 3.0, hint);
+      hint = cp.face;
+      const Face& g = reference.faces[cp.face];
+      const Vec3& a = reference.positions[g[0]];
+      Vec3 nr = cross(reference.positions[g[1]] - a, reference.positions[g[2]] - a);
+      folded[i] = dot(nf, nr) < 0;
+    }
+  });
+  std::vector<uint8_t> moving(x.size(), 0);
+  size_t count = 0;
+  for (size_t i = 0; i < nt; ++i)
+    if (folded[i]) {
+      ++count;
+      for (uint32_t v : t.triangles[i])
+        if (!fixed[v]) moving[v] = 1;
+    }
+  if (count == 0) return 0;
+  std::vector<Vec3> sum(x.size(), Vec3{});
+  std::vector<uint32_t> degree(x.size(), 0);
+  for (const Face& f : t.triangles)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = f[size_t(k)];
+      if (!moving[v]) continue;
+      // Each neighbour counted once per triangle side it shares: its two edges in the fan weigh it alike.
+      sum[v] += x[f[size_t((k + 1) % 3)]] + x[f[size_t((k + 2) % 3)]];
+      degree[v] += 2;
+    }
+  std::vector<Vec3> target = x;
+  for (size_t v = 0; v < x.size(); ++v)
+    if (moving[v] && degree[v] > 0) target[v] = closestPoint(reference_bvh, sum[v] / double(degree[v])).point;
+  x.swap(target);
+  return count;
+}
+
 }  // namespace
 
 double dihedralAngle(Vec3 a, Vec3 b, Vec3 c, Vec3 d, std::array<Vec3, 4>* gradient) {
@@ -460,6 +509,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
     if (progress.cancelled()) break;
     progress.update(double(outer) / double(std::max(1, options.outer_iterations)));
     std::vector<Vec3> x_new = x;
+    if (options.repair_folds) repairFolds(tri, reference, reference_bvh, fixed, x_new);
     Frozen frozen{tri, proj, points, fixed, p, mu, rho, {}};
     minimizeFrozen(frozen, x_new, options.inner_iterations);
     for (size_t j = 0; j < n; ++j)

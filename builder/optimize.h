@@ -21,6 +21,9 @@ struct OptimizeOptions {
   // reach back onto the surface (the metrics measure both directions). 0: Hoppe's one-sided energy.
   double reverse_weight = 1;
   uint64_t seed = 1;
+  // Before each outer iteration's solve, the variables of folded triangles (normal opposite the reference's)
+  // move to the reference point nearest their neighbours' mean; the step is kept only if the energy falls.
+  bool repair_folds = true;
 };
 
 struct OptimizeReport {

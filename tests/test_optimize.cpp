@@ -6,6 +6,9 @@
 #include <map>
 #include <random>
 
+#include <optional>
+
+#include "build.h"
 #include "metrics.h"
 #include "optimize.h"
 #include "procedural.h"
@@ -196,6 +199,93 @@ TEST(Optimize, InconsistentImageComesBackUnchanged) {
   ZipperedImage out = optimize(makeIcosphere(2), z, {}, &report);
   EXPECT_TRUE(samePositions(out.image, z.image));
   EXPECT_TRUE(report.energy.empty());
+}
+
+// ---- Issue 7 acceptance on real meshes: the pipeline to a zippered MCGIM, then §4.6. ----
+
+Mesh loadAssetMesh(const std::string& name) {
+  auto m = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/" + name);
+  EXPECT_TRUE(m) << (m ? "" : m.error().message);
+  return m ? std::move(*m) : Mesh{};
+}
+
+// chartify → parametrize → pack → sample → zipper at the paper's settings (25 charts), as build() runs them.
+std::optional<ZipperedImage> zipperedAsset(const Mesh& mesh, size_t budget) {
+  Topology topology = buildTopology(mesh);
+  Charts charts = chartify(mesh, topology, {});
+  Atlas atlas = parametrize(mesh, charts);
+  PackOptions po;
+  po.budget = budget;
+  auto layout = pack(mesh, charts, atlas, po);
+  if (!layout) return std::nullopt;
+  auto sampled = sample(mesh, charts, atlas, *layout);
+  if (!sampled) return std::nullopt;
+  auto z = zipper(mesh, topology, charts, *sampled);
+  if (!z) return std::nullopt;
+  return std::move(*z);
+}
+
+// Geometry and normal PSNR exactly as `mcgim compare` measures an MCGIM: 1M samples per side, the §3
+// central-difference normals per sample.
+DistanceReport compareAsMcgim(const Mesh& reference, const GeometryImage& image) {
+  std::vector<uint32_t> vertex_sample;
+  Mesh approx = reconstructionMesh(image, false, &vertex_sample);
+  Reconstruction r = reconstruct(image);
+  std::vector<Vec3> normals(vertex_sample.size());
+  for (size_t v = 0; v < vertex_sample.size(); ++v) {
+    const Float3& n = r.normals[vertex_sample[v]];
+    normals[v] = {n[0], n[1], n[2]};
+  }
+  CompareOptions o;
+  o.samples = 1000000;
+  return compareSurfaces(reference, vertexNormals(reference), approx, normals, o);
+}
+
+struct RefitFigures {
+  DistanceReport before, after;
+  OptimizeReport report;
+  bool watertight_before = false, watertight_after = false;
+};
+
+RefitFigures refitAsset(const std::string& name) {
+  RefitFigures f;
+  Mesh mesh = loadAssetMesh(name);
+  std::optional<ZipperedImage> z = zipperedAsset(mesh, 65536);
+  EXPECT_TRUE(z.has_value()) << name;
+  if (!z) return f;
+  MeshStats stats = measureMesh(mesh);
+  ZipperedImage fitted = optimize(mesh, *z, {}, &f.report);
+  f.before = compareAsMcgim(mesh, z->image);
+  f.after = compareAsMcgim(mesh, fitted.image);
+  f.watertight_before = measureWatertightness(z->image, stats).watertight;
+  f.watertight_after = measureWatertightness(fitted.image, stats).watertight;
+  EXPECT_EQ(fitted.cluster, z->cluster);
+  EXPECT_TRUE(clustersIdentical(fitted));
+  std::printf("%s 64K: geometry %.2f -> %.2f dB, normal %.2f -> %.2f dB, %zu outer iterations\n", name.c_str(),
+              f.before.geometry_psnr, f.after.geometry_psnr, f.before.normal_psnr, f.after.normal_psnr,
+              f.report.energy.size() - 1);
+  return f;
+}
+
+// Lower bounds are what the code reaches today (measured on this build); the paper's Table 1 horse is
+// 84.6 dB / 30.8 dB, which the README compares against.
+TEST(Optimize, HorseRefitGainsThreeDecibelsAndStaysWatertight) {
+  RefitFigures f = refitAsset("horse.ply");
+  EXPECT_TRUE(energyNeverIncreases(f.report));
+  EXPECT_TRUE(f.watertight_before);
+  EXPECT_TRUE(f.watertight_after);
+  EXPECT_GE(f.after.geometry_psnr, f.before.geometry_psnr + 3.0);
+  EXPECT_GE(f.after.geometry_psnr, 82.8);
+  EXPECT_GE(f.after.normal_psnr, f.before.normal_psnr + 1.0);
+  EXPECT_GE(f.after.normal_psnr, 28.2);
+}
+
+TEST(Optimize, FandiskRefitGainsThreeDecibelsAndStaysWatertight) {
+  RefitFigures f = refitAsset("fandisk.obj");
+  EXPECT_TRUE(energyNeverIncreases(f.report));
+  EXPECT_TRUE(f.watertight_before);
+  EXPECT_TRUE(f.watertight_after);
+  EXPECT_GE(f.after.geometry_psnr, f.before.geometry_psnr + 3.0);
 }
 
 }  // namespace

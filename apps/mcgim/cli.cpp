@@ -120,6 +120,16 @@ void addBuildOptions(CLI::App& app, BuildOptions& o) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_flag("!--no-optimize", o.optimize_enabled, "skip the geometry image optimization (§4.6)");
+  app.add_option("--optimize-outer", o.optimize.outer_iterations,
+                 "§4.6 outer iterations (closest-point projections recomputed)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000));
+  app.add_option("--optimize-inner", o.optimize.inner_iterations, "§4.6 solver iterations per projection")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  app.add_option("--smoothness", o.optimize.smoothness, "§4.6 weight of the L^p dihedral term (relative)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
 }
 
 void printLoadReport(const LoadReport& r) {
