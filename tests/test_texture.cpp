@@ -474,7 +474,11 @@ void saveOutput(const RenderedImage& im, const std::string& name) {
   (void)writePng(im, std::string(MCGIM_TEST_OUTPUT_DIR) + "/" + name);
 }
 
-void renderViews(Engine* engine_, std::vector<PixelErrors>& results) {
+struct ViewErrors {
+  PixelErrors texture, geometry;
+};
+
+void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
   const Spot& s = spot();
   Device& device = *engine_->device;
   auto gpu = uploadMcgim(device, *engine_->expand, s.image);
@@ -518,20 +522,27 @@ void renderViews(Engine* engine_, std::vector<PixelErrors>& results) {
     auto lit_b = draw(*engine_, **target, source_input, RenderMode::Texture, camera);
     ASSERT_TRUE(a && b && ids && lit_a && lit_b);
     const PixelCharts charts = decodeSampleIds(*ids, s.image);
+    // The geometry's own error at the same pixels: both surfaces in the normals mode (n·0.5 + 0.5).
+    const DrawInput plain_source{(*mesh)->vertices.buffer, (*mesh)->indices.buffer, (*mesh)->index_count, 1,
+                                 VK_NULL_HANDLE};
+    auto na = draw(*engine_, **target, drawInput(**gpu), RenderMode::Normals, camera);
+    auto nb = draw(*engine_, **target, plain_source, RenderMode::Normals, camera);
+    ASSERT_TRUE(na && nb);
+    PixelErrors geometry = compareRenders(*na, *nb, charts, seam_distance);
     RenderedImage heat;
     PixelErrors e = compareRenders(*a, *b, charts, seam_distance, &heat);
     PixelErrors lit = compareRenders(*lit_a, *lit_b, charts, seam_distance);
     std::printf("view %4.0f,%4.0f: PSNR %.2f dB over %zu pixels (lit %.2f dB); boundary MSE %.2f over %zu pixels, "
-                "interior MSE %.2f, ratio %.2f\n",
+                "interior MSE %.2f, ratio %.2f; geometry (normals) ratio %.2f\n",
                 yaw, pitch, e.psnr, e.model_pixels, lit.psnr, e.boundary_mse, e.boundary_pixels, e.interior_mse,
-                e.boundary_mse / e.interior_mse);
+                e.boundary_mse / e.interior_mse, geometry.boundary_mse / geometry.interior_mse);
     std::string tag = std::to_string(int(yaw)) + "_" + std::to_string(int(pitch));
     saveOutput(*a, "spot_mcgim_texture_" + tag + ".png");
     saveOutput(*b, "spot_source_texture_" + tag + ".png");
     saveOutput(heat, "spot_texture_error_" + tag + ".png");
     EXPECT_GT(e.model_pixels, size_t(size) * size / 8) << "the model fills the view";
     EXPECT_GT(e.boundary_pixels, 1000u);
-    results.push_back(e);
+    results.push_back({e, geometry});
   }
 }
 
@@ -539,8 +550,8 @@ void renderViews(Engine* engine_, std::vector<PixelErrors>& results) {
 // mesh and UVs), both through the engine, from the same four cameras, 512×512, unlit (the signal alone; the lit
 // figure is printed). Chart boundary pixels: the sample-id render shows another chart within a pixel, at a
 // nearby surface point (occlusion contours count for neither set).
-const std::vector<PixelErrors>& spotViews(Engine* engine) {
-  static std::vector<PixelErrors> results;
+const std::vector<ViewErrors>& spotViews(Engine* engine) {
+  static std::vector<ViewErrors> results;
   if (results.empty()) renderViews(engine, results);
   return results;
 }
@@ -549,19 +560,33 @@ TEST_F(TextureRender, TexturedSpotMatchesTheTexturedSourceAbove30dB) {
   REQUIRE_SPOT();
   const auto& views = spotViews(engine_);
   ASSERT_EQ(views.size(), 4u);
-  for (size_t v = 0; v < views.size(); ++v) EXPECT_GE(views[v].psnr, 30.0) << "view " << v;
+  for (size_t v = 0; v < views.size(); ++v) EXPECT_GE(views[v].texture.psnr, 30.0) << "view " << v;
+}
+
+// The texture adds no seam of its own: its error at chart boundaries, relative to the interior, stays below that
+// of the MCGIM's geometry (its normals against the source's, same pixels). Mismatched boundary texels, bleeding
+// across the atlas gutters or mips that mix charts would raise the texture's ratio above the geometry's.
+TEST_F(TextureRender, TextureSeamErrorStaysBelowTheGeometrysOwn) {
+  REQUIRE_SPOT();
+  const auto& views = spotViews(engine_);
+  ASSERT_EQ(views.size(), 4u);
+  for (size_t v = 0; v < views.size(); ++v) {
+    const PixelErrors &t = views[v].texture, &g = views[v].geometry;
+    EXPECT_LE(t.boundary_mse / t.interior_mse, g.boundary_mse / g.interior_mse) << "view " << v;
+  }
 }
 
 // Disabled: the seam criterion (boundary error <= 1.5x interior) fails on spot at 64K, k = 8, with ratios
-// 0.8-3.4 by view (measured 2026-12-12, lavapipe). The texels of both sides are identical
-// (ZipperedBoundaryTexelsMatchOnBothSides); the excess error sits where texture edges (the patches) cross
-// zippered triangles, which are longer than interior ones, the local undersampling Figure 10's caption names.
+// 0.75-3.6 by view (measured 2026-12-12, lavapipe). The texels of both sides are identical
+// (ZipperedBoundaryTexelsMatchOnBothSides) and the texture's ratio stays below the geometry's own (3.7-5.3, the
+// normals renders): the excess is the zippered geometry's (§4.5 moves boundary samples; Figure 10's caption names
+// the longer zippered triangles), a handful of pixels where thin texture features sit slightly displaced.
 TEST_F(TextureRender, DISABLED_ChartBoundaryErrorIsAtMostOneAndAHalfTimesTheInterior) {
   REQUIRE_SPOT();
   const auto& views = spotViews(engine_);
   ASSERT_EQ(views.size(), 4u);
   for (size_t v = 0; v < views.size(); ++v)
-    EXPECT_LE(views[v].boundary_mse, 1.5 * views[v].interior_mse) << "seam at chart boundaries, view " << v;
+    EXPECT_LE(views[v].texture.boundary_mse, 1.5 * views[v].texture.interior_mse) << "seam, view " << v;
 }
 
 // The same through renderMcgim (RenderOptions::texture), as `mcgim render --mode texture` draws it.

@@ -337,6 +337,7 @@ Viewer::~Viewer() {
   if (imgui_context_) ImGui::DestroyContext();
   gpu_.reset();
   source_gpu_.reset();
+  texture_.reset();
   pick_target_.reset();
   picture_.reset();
   screenshot_buffer_.reset();
