@@ -23,7 +23,17 @@ constexpr int kMaxDilationPasses = 64;
 constexpr int kMaxFillRounds = 4;
 // Hole filling: an enclosed undefined sample this close (in samples) to the chart boundary lies in a notch
 // the boundary band closed (the band reaches 0.5, so a notch sample sits between 0.5 and about 1).
-constexpr double kNotchDistance = 1.0;  // hole filling and dilation alternate until neither changes anything
+constexpr double kNotchDistance = 1.0;
+// Hole opening: an interior sample this close (in samples) to the chart boundary may be removed to open a
+// slit (two parts of the uv boundary within a sample of each other); it costs as much as this many band
+// samples, so the opening runs through band samples where it can.
+constexpr float kMouthDistance = 1.0f;
+constexpr float kInteriorMouthCost = 2.0f;
+// Two boundary points this far apart along the boundary (in samples) but within a sample or two in uv are
+// the two sides of a slit (three samples: farther than any two points of one side a sample apart).
+constexpr double kSlitArc = 3.0;
+// Reach of the closest-boundary field (nearBoundary): the larger of the two distances above.
+constexpr double kNearDistance = 1.0;
 constexpr uint32_t kNoFace = 0xFFFFFFFFu;
 
 // The 4 grid neighbours G_k and the 4 diagonal neighbours D_k of a sample, counter-clockwise; quad k lies
@@ -72,6 +82,12 @@ struct Grid {
   std::vector<uint8_t> forbidden;  // opened mouths (see openHole): dilation may not define these
   std::vector<Vec3> position;
   std::vector<uint32_t> face;
+  // The boundary edge (index into boundaryEdges) whose point a band or filled sample holds; a dilated
+  // sample's source's; kNoFace for interior samples (hole opening).
+  std::vector<uint32_t> anchor;
+  std::vector<float> near_dist;     // nearBoundary, computed when the first hole is found
+  std::vector<Vec3> near_position;
+  std::vector<uint32_t> near_edge;
   size_t index(int i, int j) const { return size_t(j) * size_t(width) + size_t(i); }
   bool defined(int i, int j) const {
     return i >= 0 && j >= 0 && i < width && j < height && kind[index(i, j)] != SampleKind::Undefined;
@@ -152,7 +168,8 @@ std::vector<std::pair<uint32_t, uint32_t>> boundaryEdges(const ChartParam& param
 void boundaryRasterize(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, const std::vector<Vec3>& p,
                        const std::vector<std::pair<uint32_t, uint32_t>>& edges) {
   std::vector<double> best(grid.kind.size(), std::numeric_limits<double>::infinity());
-  for (auto [ua, ub] : edges) {
+  for (uint32_t edge = 0; edge < edges.size(); ++edge) {
+    auto [ua, ub] = edges[edge];
     Vec2 a = q[ua], b = q[ub], e = b - a;
     double len2 = dot(e, e);
     int i0 = std::max(0, int(std::ceil(std::min(a.x, b.x) - kBandHalfWidth)) - ox);
@@ -172,58 +189,242 @@ void boundaryRasterize(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, c
         best[idx] = dist;
         grid.kind[idx] = SampleKind::Boundary;
         grid.position[idx] = p[ua] + (p[ub] - p[ua]) * t;
+        grid.anchor[idx] = edge;
         grid.face[idx] = kNoFace;
       }
     }
   }
 }
 
-// Opens a large hole (see fillHoles) at its mouth: the fewest band or dilated samples (never interior ones)
-// whose removal joins the hole to the outside through 8-connected undefined samples, found breadth-first
-// (ties: lowest sample index first). They become undefined and forbidden to dilation. Returns false when
-// interior samples close the mouth: the chart is undersampled there and stays an annulus.
-bool openHole(Grid& grid, const std::vector<uint32_t>& hole, const std::vector<uint8_t>& outside) {
-  std::vector<uint32_t> from(grid.kind.size(), kNoFace);
-  std::vector<uint32_t> frontier = hole, next;
-  for (uint32_t h : hole) from[h] = h;
-  uint32_t reached = kNoFace, via = kNoFace;
-  while (!frontier.empty() && reached == kNoFace) {
-    next.clear();
-    for (uint32_t idx : frontier) {
-      int i = int(idx % uint32_t(grid.width)), j = int(idx / uint32_t(grid.width));
-      for (int dj = -1; dj <= 1 && reached == kNoFace; ++dj)
-        for (int di = -1; di <= 1 && reached == kNoFace; ++di) {
-          int x = i + di, y = j + dj;
-          if (x < 0 || y < 0 || x >= grid.width || y >= grid.height) continue;
-          uint32_t n = uint32_t(grid.index(x, y));
-          if (from[n] != kNoFace) continue;
-          if (outside[n]) {
-            reached = n;
-            via = idx;
-            break;
-          }
-          SampleKind k = grid.kind[n];
-          if (k != SampleKind::Boundary && k != SampleKind::Dilated) continue;
-          from[n] = idx;
-          next.push_back(n);
-        }
-      if (reached != kNoFace) break;
+// The closest boundary point of every sample within kNearDistance of a boundary edge (hole filling and
+// opening read it): near_dist is the distance in samples (infinity farther away), near_position the surface
+// point; among several edges the first in edge order wins a tie.
+void nearBoundary(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, const std::vector<Vec3>& p,
+                  const std::vector<std::pair<uint32_t, uint32_t>>& edges) {
+  grid.near_dist.assign(grid.kind.size(), std::numeric_limits<float>::infinity());
+  grid.near_position.assign(grid.kind.size(), Vec3{});
+  grid.near_edge.assign(grid.kind.size(), kNoFace);
+  for (uint32_t edge = 0; edge < edges.size(); ++edge) {
+    auto [ua, ub] = edges[edge];
+    Vec2 a = q[ua], b = q[ub], e = b - a;
+    double len2 = dot(e, e);
+    int i0 = std::max(0, int(std::ceil(std::min(a.x, b.x) - kNearDistance)) - ox);
+    int i1 = std::min(grid.width - 1, int(std::floor(std::max(a.x, b.x) + kNearDistance)) - ox);
+    int j0 = std::max(0, int(std::ceil(std::min(a.y, b.y) - kNearDistance)) - oy);
+    int j1 = std::min(grid.height - 1, int(std::floor(std::max(a.y, b.y) + kNearDistance)) - oy);
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) {
+        size_t idx = grid.index(i, j);
+        Vec2 x{double(i + ox), double(j + oy)};
+        double t = len2 > 0 ? std::clamp(dot(x - a, e) / len2, 0.0, 1.0) : 0.0;
+        Vec2 d = x - (a + e * t);
+        double dist = std::sqrt(dot(d, d));
+        if (dist > kNearDistance || !(dist < double(grid.near_dist[idx]))) continue;
+        grid.near_dist[idx] = float(dist);
+        grid.near_position[idx] = p[ua] + (p[ub] - p[ua]) * t;
+        grid.near_edge[idx] = edge;
+      }
     }
-    std::sort(next.begin(), next.end());
-    frontier.swap(next);
+  }
+}
+
+// Arc-length position (in samples) of each boundary edge's start along its boundary loop, and the loop's
+// length, so hole opening can tell the two sides of a slit (near in uv, far along the boundary).
+struct BoundaryArcs {
+  std::vector<double> position, loop_length;  // per edge
+  std::vector<uint32_t> loop;                 // per edge
+};
+BoundaryArcs boundaryArcs(const std::vector<Vec2>& q, const std::vector<std::pair<uint32_t, uint32_t>>& edges) {
+  BoundaryArcs arcs;
+  size_t n = edges.size();
+  arcs.position.assign(n, 0);
+  arcs.loop_length.assign(n, 0);
+  arcs.loop.assign(n, kNoFace);
+  // edges are sorted by their first vertex: the edge leaving vertex v is found by binary search.
+  auto leaving = [&](uint32_t v) {
+    auto it = std::lower_bound(edges.begin(), edges.end(), std::make_pair(v, uint32_t(0)));
+    return it != edges.end() && it->first == v ? uint32_t(it - edges.begin()) : kNoFace;
+  };
+  std::vector<uint32_t> members;
+  for (uint32_t first = 0; first < n; ++first) {
+    if (arcs.loop[first] != kNoFace) continue;
+    members.clear();
+    double at = 0;
+    for (uint32_t e = first; e != kNoFace && arcs.loop[e] == kNoFace; e = leaving(edges[e].second)) {
+      arcs.loop[e] = first;
+      arcs.position[e] = at;
+      Vec2 d = q[edges[e].second] - q[edges[e].first];
+      at += std::sqrt(dot(d, d));
+      members.push_back(e);
+    }
+    for (uint32_t e : members) arcs.loop_length[e] = at;
+  }
+  return arcs;
+}
+
+// Distance along the boundary between two edges' starts (infinity on different loops or unknown edges).
+double arcDistance(const BoundaryArcs& arcs, uint32_t a, uint32_t b) {
+  if (a == kNoFace || b == kNoFace || arcs.loop[a] != arcs.loop[b]) return std::numeric_limits<double>::infinity();
+  double d = std::abs(arcs.position[a] - arcs.position[b]);
+  return std::min(d, arcs.loop_length[a] - d);
+}
+
+// The chart's boundary edges bucketed by the raster cells their uv bounding boxes cover (hole opening).
+struct EdgeBuckets {
+  int width = 0, height = 0, ox = 0, oy = 0;
+  std::vector<uint32_t> start, edge;  // cell c holds edge[start[c] .. start[c+1])
+};
+EdgeBuckets bucketEdges(const Grid& grid, int ox, int oy, const std::vector<Vec2>& q,
+                        const std::vector<std::pair<uint32_t, uint32_t>>& edges) {
+  EdgeBuckets b;
+  b.width = grid.width;
+  b.height = grid.height;
+  b.ox = ox;
+  b.oy = oy;
+  b.start.assign(size_t(b.width) * size_t(b.height) + 1, 0);
+  auto cells = [&](size_t e, auto&& visit) {
+    Vec2 p0 = q[edges[e].first], p1 = q[edges[e].second];
+    int i0 = std::max(0, int(std::floor(std::min(p0.x, p1.x))) - ox);
+    int i1 = std::min(b.width - 1, int(std::floor(std::max(p0.x, p1.x))) - ox);
+    int j0 = std::max(0, int(std::floor(std::min(p0.y, p1.y))) - oy);
+    int j1 = std::min(b.height - 1, int(std::floor(std::max(p0.y, p1.y))) - oy);
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) visit(size_t(j) * size_t(b.width) + size_t(i));
+  };
+  for (size_t e = 0; e < edges.size(); ++e) cells(e, [&](size_t c) { ++b.start[c + 1]; });
+  for (size_t c = 0; c + 1 < b.start.size(); ++c) b.start[c + 1] += b.start[c];
+  b.edge.resize(b.start.back());
+  std::vector<uint32_t> fill(b.start.begin(), b.start.end() - 1);
+  for (size_t e = 0; e < edges.size(); ++e) cells(e, [&](size_t c) { b.edge[fill[c]++] = uint32_t(e); });
+  return b;
+}
+
+// Whether the uv segment s0 -> s1 properly crosses a boundary edge (touching at an end does not count).
+bool crossesBoundary(const EdgeBuckets& b, const std::vector<Vec2>& q,
+                     const std::vector<std::pair<uint32_t, uint32_t>>& edges, Vec2 s0, Vec2 s1) {
+  int i0 = std::max(0, int(std::floor(std::min(s0.x, s1.x))) - b.ox);
+  int i1 = std::min(b.width - 1, int(std::floor(std::max(s0.x, s1.x))) - b.ox);
+  int j0 = std::max(0, int(std::floor(std::min(s0.y, s1.y))) - b.oy);
+  int j1 = std::min(b.height - 1, int(std::floor(std::max(s0.y, s1.y))) - b.oy);
+  Vec2 d = s1 - s0;
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      size_t c = size_t(j) * size_t(b.width) + size_t(i);
+      for (uint32_t k = b.start[c]; k < b.start[c + 1]; ++k) {
+        Vec2 a = q[edges[b.edge[k]].first], e = q[edges[b.edge[k]].second] - a;
+        double d0 = cross(e, s0 - a), d1 = cross(e, s1 - a);
+        double d2 = cross(d, a - s0), d3 = cross(d, a + e - s0);
+        if (((d0 < 0 && d1 > 0) || (d0 > 0 && d1 < 0)) && ((d2 < 0 && d3 > 0) || (d2 > 0 && d3 < 0))) return true;
+      }
+    }
+  return false;
+}
+
+// Closest point of edge `edge` to x.
+Vec2 closestOnEdge(const std::vector<Vec2>& q, const std::vector<std::pair<uint32_t, uint32_t>>& edges, uint32_t edge,
+                   Vec2 x) {
+  Vec2 a = q[edges[edge].first], e = q[edges[edge].second] - a;
+  double len2 = dot(e, e);
+  return a + e * (len2 > 0 ? std::clamp(dot(x - a, e) / len2, 0.0, 1.0) : 0.0);
+}
+
+// An interior sample torn across a slit: it lies near one part of the boundary, and a defined neighbour
+// stands for a point of (band, filled, dilated: Grid::anchor) or lies near (interior: Grid::near_edge) a part
+// more than kSlitArc samples away along the boundary, with uv the chart does not cover between the two (the
+// segment from the sample to that point crosses the boundary). In the reconstruction the two would share a
+// triangle spanning that uv. (Both sides of a strip a few samples wide are far apart along the boundary too,
+// but the chart covers the uv between them.)
+bool tornAcrossSlit(const Grid& grid, const BoundaryArcs& arcs, const EdgeBuckets& buckets, const std::vector<Vec2>& q,
+                    const std::vector<std::pair<uint32_t, uint32_t>>& edges, uint32_t idx) {
+  uint32_t own = grid.near_edge[idx];
+  if (own == kNoFace) return false;
+  int i = int(idx % uint32_t(grid.width)), j = int(idx / uint32_t(grid.width));
+  for (int dj = -1; dj <= 1; ++dj)
+    for (int di = -1; di <= 1; ++di) {
+      if (!(di || dj) || !grid.defined(i + di, j + dj)) continue;
+      size_t t = grid.index(i + di, j + dj);
+      bool interior = grid.kind[t] == SampleKind::Interior;
+      uint32_t other = interior ? grid.near_edge[t] : grid.anchor[t];
+      if (other == kNoFace || !(arcDistance(arcs, own, other) > kSlitArc)) continue;
+      Vec2 x{double(i + buckets.ox), double(j + buckets.oy)}, y{double(i + di + buckets.ox), double(j + dj + buckets.oy)};
+      if (crossesBoundary(buckets, q, edges, x, interior ? y : closestOnEdge(q, edges, other, y))) return true;
+    }
+  return false;
+}
+
+// Opens a large hole (see fillHoles) along its mouth: the cheapest 8-connected chain of samples joining the
+// hole to the outside, found by Dijkstra from the hole (ties: lowest sample index first). A band or dilated
+// sample costs 1; an interior sample costs kInteriorMouthCost and may be crossed only within kMouthDistance
+// of the chart boundary and where it is torn across a slit (tornAcrossSlit), so the chain follows the slit
+// where two parts of the uv boundary come within a sample of each other, never a fresh cut through the
+// chart; other enclosed undefined samples cost nothing.
+// The chain's samples (and the hole sample it starts from) become undefined and forbidden to dilation, and
+// they and the hole join the outside.
+// Returns false when no such chain exists: the chart is undersampled there and stays an annulus.
+bool openHole(Grid& grid, const std::vector<uint32_t>& hole, std::vector<uint8_t>& outside, const BoundaryArcs& arcs,
+              const EdgeBuckets& buckets, const std::vector<Vec2>& q,
+              const std::vector<std::pair<uint32_t, uint32_t>>& edges) {
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<float> cost(grid.kind.size(), inf);
+  std::vector<uint32_t> from(grid.kind.size(), kNoFace);
+  using Entry = std::pair<float, uint32_t>;
+  std::vector<Entry> heap;
+  auto later = [](const Entry& a, const Entry& b) { return a > b; };
+  for (uint32_t h : hole) {
+    cost[h] = 0;
+    from[h] = h;
+    heap.push_back({0.0f, h});
+  }
+  std::make_heap(heap.begin(), heap.end(), later);
+  uint32_t reached = kNoFace;
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), later);
+    auto [c, idx] = heap.back();
+    heap.pop_back();
+    if (c > cost[idx]) continue;
+    if (outside[idx]) {
+      reached = idx;
+      break;
+    }
+    int i = int(idx % uint32_t(grid.width)), j = int(idx / uint32_t(grid.width));
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) {
+        int x = i + di, y = j + dj;
+        if (!(di || dj) || x < 0 || y < 0 || x >= grid.width || y >= grid.height) continue;
+        uint32_t n = uint32_t(grid.index(x, y));
+        float step = 0;
+        switch (grid.kind[n]) {
+          case SampleKind::Undefined: step = 0; break;
+          case SampleKind::Interior:
+            if (!(grid.near_dist[n] <= kMouthDistance) || !tornAcrossSlit(grid, arcs, buckets, q, edges, n)) continue;
+            step = kInteriorMouthCost;
+            break;
+          default: step = 1; break;
+        }
+        if (!(c + step < cost[n])) continue;
+        cost[n] = c + step;
+        from[n] = idx;
+        heap.push_back({cost[n], n});
+        std::push_heap(heap.begin(), heap.end(), later);
+      }
   }
   if (reached == kNoFace) return false;
-  for (uint32_t at = via; grid.kind[at] != SampleKind::Undefined; at = from[at]) {
+  uint32_t at = from[reached];
+  for (; from[at] != at; at = from[at]) {
     grid.kind[at] = SampleKind::Undefined;
+    grid.face[at] = kNoFace;
     grid.forbidden[at] = 1;
+    outside[at] = 1;
   }
+  grid.forbidden[at] = 1;  // the hole's end of the chain, so dilation cannot close the hole off again
+  for (uint32_t h : hole) outside[h] = 1;
   return true;
 }
 
 // Holes: undefined samples that no 8-connected path of undefined samples joins to the grid border. (Two
 // undefined samples diagonal in a quad are joined: such a quad holds no triangle.) A hole appears where the
 // boundary band closes a notch of the chart narrower than a sample; it is filled like the band, with the
-// closest boundary point, so the discrete chart stays a disk. Returns whether anything was filled.
+// closest boundary point, so the discrete chart stays a disk. Returns whether anything changed.
 bool fillHoles(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, const std::vector<Vec3>& p,
                const std::vector<std::pair<uint32_t, uint32_t>>& edges) {
   std::vector<uint8_t> outside(grid.kind.size(), 0);
@@ -253,12 +454,13 @@ bool fillHoles(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, const std
   // Enclosed components (8-connected), each filled only if every sample is a notch sample: within
   // kNotchDistance of the chart boundary. A larger enclosed region is uv the chart surrounds but does not
   // cover (other charts, a mesh hole) closed off at a mouth narrower than a sample: filling it would cover
-  // that surface, so it is opened at its mouth instead (openHole), or, where interior samples close the
-  // mouth, left as a hole, and the raster is not a disk.
-  bool filled = false;
+  // that surface, so it is opened at its mouth instead (openHole), or, where no mouth is found, left as a
+  // hole, and the raster is not a disk.
+  bool changed = false;
   std::vector<uint8_t> seen(grid.kind.size(), 0);
   std::vector<uint32_t> component;
-  std::vector<Vec3> fill_position;
+  BoundaryArcs arcs;
+  EdgeBuckets buckets;
   for (size_t start = 0; start < grid.kind.size(); ++start) {
     if (outside[start] || seen[start] || grid.kind[start] != SampleKind::Undefined) continue;
     component.clear();
@@ -274,42 +476,32 @@ bool fillHoles(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, const std
           int x = i + di, y = j + dj;
           if (x < 0 || y < 0 || x >= grid.width || y >= grid.height) continue;
           size_t n = grid.index(x, y);
-          if (seen[n] || grid.kind[n] != SampleKind::Undefined) continue;
+          if (seen[n] || outside[n] || grid.kind[n] != SampleKind::Undefined) continue;
           seen[n] = 1;
           stack.push_back(uint32_t(n));
         }
     }
     std::sort(component.begin(), component.end());
-    fill_position.assign(component.size(), Vec3{});
+    if (grid.near_dist.empty()) nearBoundary(grid, ox, oy, q, p, edges);
     bool notch = true;
-    for (size_t k = 0; k < component.size() && notch; ++k) {
-      int i = int(component[k] % uint32_t(grid.width)), j = int(component[k] / uint32_t(grid.width));
-      Vec2 x{double(i + ox), double(j + oy)};
-      double best = std::numeric_limits<double>::infinity();
-      for (auto [ua, ub] : edges) {
-        Vec2 a = q[ua], e = q[ub] - a;
-        double len2 = dot(e, e);
-        double t = len2 > 0 ? std::clamp(dot(x - a, e) / len2, 0.0, 1.0) : 0.0;
-        Vec2 d = x - (a + e * t);
-        if (double dist = dot(d, d); dist < best) {
-          best = dist;
-          fill_position[k] = p[ua] + (p[ub] - p[ua]) * t;
-        }
-      }
-      notch = best <= kNotchDistance * kNotchDistance;
-    }
+    for (size_t k = 0; k < component.size() && notch; ++k) notch = grid.near_dist[component[k]] <= kNotchDistance;
     if (!notch) {
-      filled = openHole(grid, component, outside) || filled;
+      if (arcs.loop.empty()) {
+        arcs = boundaryArcs(q, edges);
+        buckets = bucketEdges(grid, ox, oy, q, edges);
+      }
+      changed = openHole(grid, component, outside, arcs, buckets, q, edges) || changed;
       continue;
     }
-    for (size_t k = 0; k < component.size(); ++k) {
-      grid.kind[component[k]] = SampleKind::Boundary;
-      grid.position[component[k]] = fill_position[k];
-      grid.face[component[k]] = kNoFace;
+    for (uint32_t idx : component) {
+      grid.kind[idx] = SampleKind::Boundary;
+      grid.position[idx] = grid.near_position[idx];
+      grid.anchor[idx] = grid.near_edge[idx];
+      grid.face[idx] = kNoFace;
     }
-    filled = true;
+    changed = true;
   }
-  return filled;
+  return changed;
 }
 
 // Unsettled samples within `r` of (i, j).
@@ -363,11 +555,13 @@ void dilate(Grid& grid) {
         }
         if (best_mask == 0) continue;
         Vec3 pos = grid.position[grid.index(i, j)];
+        uint32_t anchor = grid.anchor[grid.index(i, j)];
         for (int c = 0; c < n; ++c) {
           if (!(best_mask >> c & 1)) continue;
           size_t idx = grid.index(cand_x[c], cand_y[c]);
           grid.kind[idx] = SampleKind::Dilated;
           grid.position[idx] = pos;
+          grid.anchor[idx] = anchor;
           grid.face[idx] = kNoFace;
         }
         changed = true;
@@ -426,11 +620,13 @@ ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartPara
   grid.position.assign(grid.kind.size(), Vec3{});
   grid.face.assign(grid.kind.size(), kNoFace);
   grid.forbidden.assign(grid.kind.size(), 0);
+  grid.anchor.assign(grid.kind.size(), kNoFace);
 
   std::vector<std::pair<uint32_t, uint32_t>> edges = boundaryEdges(param);
   interiorRasterize(grid, ox, oy, q, p, param, chart);
   boundaryRasterize(grid, ox, oy, q, p, edges);
   dilate(grid);
+  // Hole filling and dilation alternate until neither changes anything.
   for (int round = 0; round < kMaxFillRounds && fillHoles(grid, ox, oy, q, p, edges); ++round) dilate(grid);
 
   int i0 = grid.width, i1 = -1, j0 = grid.height, j1 = -1;

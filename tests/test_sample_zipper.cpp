@@ -452,15 +452,68 @@ TEST(Zipper, HemisphereKeepsItsHole) {
   }
 }
 
-TEST(Sample, UndersampledRingChartIsRefusedWithBudget) {
-  // A planar chart bent in uv into a ring whose ends nearly touch: at a coarse scale the mouth closes and
-  // the discrete chart is an annulus, which must be an error naming the budget, never a cracked image.
+// A planar grid chart bent in uv into a ring whose two ends (x = 0 and x = 1) come within `gap` radians.
+GridChart ringChart(double gap) {
   GridChart g = makeGridChart(40, flat);
   for (Vec2& uv : g.param.uv) {
-    double angle = uv.x * (2 * 3.14159265358979323846 - 0.002), radius = 1.0 + 0.4 * uv.y;
+    double angle = uv.x * (2 * 3.14159265358979323846 - gap), radius = 1.0 + 0.4 * uv.y;
     uv = {radius * std::cos(angle), radius * std::sin(angle)};
   }
-  ChartRaster r = rasterizeChart(g.mesh, g.chart, g.param, 8.0, 0, 16);
+  return g;
+}
+
+// Longest 3D grid edge of the raster's §3 reconstruction (grid edges of quads with 3 or 4 defined corners).
+double longestReconstructedEdge(const ChartRaster& r) {
+  auto def = [&](int i, int j) {
+    return i >= 0 && j >= 0 && i < r.width && j < r.height && r.kind[size_t(j) * r.width + i] != SampleKind::Undefined;
+  };
+  double longest = 0;
+  for (int j = -1; j < r.height; ++j)
+    for (int i = -1; i < r.width; ++i) {
+      int n = def(i, j) + def(i + 1, j) + def(i + 1, j + 1) + def(i, j + 1);
+      if (n < 3) continue;
+      int cx[4] = {i, i + 1, i + 1, i}, cy[4] = {j, j, j + 1, j + 1};
+      for (int k = 0; k < 4; ++k) {
+        int a = k, b = (k + 1) % 4;
+        if (!def(cx[a], cy[a]) || !def(cx[b], cy[b])) continue;
+        Vec3 pa = r.position[size_t(cy[a]) * r.width + cx[a]], pb = r.position[size_t(cy[b]) * r.width + cx[b]];
+        longest = std::max(longest, length(pa - pb));
+      }
+    }
+  return longest;
+}
+
+TEST(Raster, SlitNarrowerThanASampleIsOpenedAlongItself) {
+  // The ring's slit is 0.016 samples wide at scale 8: boundary rasterization closes it, and the enclosed
+  // centre must be opened along the slit (through interior samples where needed), giving a disk whose
+  // reconstruction never joins the two ends (1 apart in 3D; neighbouring samples are at most ~0.3 apart).
+  GridChart g = ringChart(0.002);
+  for (int orientation : {0, 3, 8}) {
+    ChartRaster r = rasterizeChart(g.mesh, g.chart, g.param, 8.0, orientation, 16);
+    RasterTopology t = measureRaster(r);
+    EXPECT_TRUE(r.disk) << "orientation " << orientation << ": components " << t.components << " euler " << t.euler
+                        << " nonmanifold " << t.nonmanifold_samples;
+    EXPECT_LT(longestReconstructedEdge(r), 0.5) << "orientation " << orientation;
+  }
+}
+
+TEST(Sample, ChartRasterizedAsAnAnnulusIsRefusedWithBudget) {
+  // A chart with a hole in its middle (no slit to open): its raster is an annulus, which must be an error
+  // naming the budget, never a cracked image.
+  GridChart g = makeGridChart(12, flat);
+  std::vector<Face> kept;
+  std::vector<uint32_t> kept_faces;
+  for (uint32_t f = 0; f < g.param.faces.size(); ++f) {
+    Vec3 c = (g.mesh.positions[g.mesh.faces[f][0]] + g.mesh.positions[g.mesh.faces[f][1]] +
+              g.mesh.positions[g.mesh.faces[f][2]]) / 3.0;
+    if (std::abs(c.x - 0.5) < 0.2 && std::abs(c.y - 0.5) < 0.2) continue;
+    kept.push_back(g.param.faces[f]);
+    kept_faces.push_back(f);
+  }
+  g.param.faces = kept;
+  g.chart.faces = kept_faces;
+  const double scale = 30.0;
+  ChartRaster r = rasterizeChart(g.mesh, g.chart, g.param, scale, 0, 16);
   EXPECT_FALSE(r.disk);
   Charts charts;
   charts.charts.push_back(g.chart);
@@ -469,11 +522,12 @@ TEST(Sample, UndersampledRingChartIsRefusedWithBudget) {
   Layout layout;
   layout.width = r.width + 2;
   layout.height = r.height + 2;
-  layout.scale = 8.0;
-  layout.placements.push_back({0, 1, 1, 8.0});
+  layout.scale = scale;
+  layout.placements.push_back({0, 1, 1, scale});
   auto sampled = sample(g.mesh, charts, atlas, layout);
   ASSERT_FALSE(sampled);
   EXPECT_EQ(sampled.error().code, ErrorCode::Budget);
+  EXPECT_NE(sampled.error().message.find("larger budget"), std::string::npos) << sampled.error().message;
 }
 
 TEST(Sample, RejectsMismatchedInputs) {
@@ -578,17 +632,13 @@ TEST(SampleZipper, HorseIsWatertightAt16KWith25Charts) {
   EXPECT_TRUE(r.water.watertight) << r.water.reason;
 }
 
-// Bunny at 16K with 25 charts: either watertight with its five holes, or (chartify can make a chart wrap
-// around the big hole so tightly that its uv closes within a sample) a Budget error naming the chart.
-// Never a cracked image.
-TEST(SampleZipper, BunnyKeepsItsFiveHolesOrAsksForBudget) {
+// Bunny at 16K with 25 charts: chart 11 wraps the big bottom hole, and its uv closes over the slit to the
+// hole within a sample; the raster must open the slit, and the zippered image keep all five holes.
+TEST(SampleZipper, BunnyIsWatertightWithItsFiveHoles) {
   Mesh m = loadAsset("stanford-bunny.obj");
   ASSERT_EQ(measureMesh(m).boundary_loops, 5u);
   EndToEnd r = runStages(std::move(m), 25, 16384);
-  if (!r.error.empty()) {
-    EXPECT_NE(r.error.find("use a larger budget"), std::string::npos) << r.error;
-    return;
-  }
+  ASSERT_EQ(r.error, "");
   EXPECT_TRUE(r.water.watertight) << r.water.reason;
   EXPECT_EQ(r.water.stats.boundary_loops, 5u);
 }
