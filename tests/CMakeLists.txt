@@ -34,4 +34,4 @@ if(TARGET mcgim_viewer)  # the viewer (apps/viewer): window tests start their ow
   mcgim_test(viewer mcgim_viewer)
 endif()
 mcgim_test(robust mcgim_build mcgim_engine)
-mcgim_test(texture mcgim_engine mcgim_builder)
+mcgim_test(texture mcgim_viewer mcgim_engine mcgim_builder)

@@ -6,6 +6,11 @@
 // Re-blessing goldens: MCGIM_BLESS=1 ./build-X/tests/test_texture --gtest_filter='*Golden*' (tests/golden/README.md).
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -22,6 +27,9 @@
 #include "renderer.h"
 #include "synthetic.h"
 #include "texture.h"
+#include "viewer.h"
+
+extern char** environ;
 
 namespace mcgim {
 namespace {
@@ -667,6 +675,83 @@ TEST_F(TextureRender, StoredSpotTexturesMatchGoldens) {
     ASSERT_TRUE(im) << im.error().message;
     expectMatchesGolden(*im, std::string("spot_texture_") + textureSignalName(signal));
   }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// The viewer's texture mode (`mcgim view FILE --texture TEX.png`), scripted in a window: the X server in DISPLAY,
+// else an Xvfb started here (test-local: test_viewer.cpp keeps its own).
+
+class TextureViewer : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    setenv("MCGIM_DEVICE", "llvmpipe", 1);
+    const char* display = std::getenv("DISPLAY");
+    if (display && *display) return;
+    int fds[2];
+    if (pipe(fds) != 0) return;
+    std::string fd = std::to_string(fds[1]);
+    const char* argv[] = {"Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1280x800x24", "-nolisten", "tcp", nullptr};
+    if (posix_spawnp(&xvfb_, "Xvfb", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
+      xvfb_ = 0;
+      close(fds[0]);
+      close(fds[1]);
+      return;
+    }
+    close(fds[1]);
+    std::string number;
+    char c = 0;
+    while (read(fds[0], &c, 1) == 1 && c != '\n') number.push_back(c);
+    close(fds[0]);
+    if (!number.empty()) setenv("DISPLAY", (":" + number).c_str(), 1);
+  }
+  static void TearDownTestSuite() {
+    unsetenv("MCGIM_DEVICE");
+    if (xvfb_ > 0) {
+      kill(xvfb_, SIGTERM);
+      waitpid(xvfb_, nullptr, 0);
+      xvfb_ = 0;
+    }
+  }
+  void SetUp() override {
+    const char* display = std::getenv("DISPLAY");
+    ASSERT_TRUE(display && *display) << "no X display: install xvfb (Xvfb) or set DISPLAY";
+  }
+  static pid_t xvfb_;
+};
+pid_t TextureViewer::xvfb_ = 0;
+
+TEST_F(TextureViewer, ShowsTheTextureModeWithoutValidationMessagesAndRefusesAForeignTexture) {
+  const std::string exr = golden("spot_mcgim.exr");
+  auto image = readMcgim(exr);
+  ASSERT_TRUE(image) << image.error().message;
+  TextureOptions to;
+  to.signal = TextureSignal::Checker;
+  auto texture = transferTexture(*image, {}, {}, to);
+  ASSERT_TRUE(texture) << texture.error().message;
+  const std::string png = std::string(MCGIM_TEST_OUTPUT_DIR) + "/viewer_spot_checker.png";
+  ASSERT_TRUE(writePng(RenderedImage{texture->width, texture->height, texture->rgba, {}}, png));
+  ViewerOptions o;
+  o.file = exr;
+  o.texture = png;
+  o.width = 960;
+  o.height = 540;
+  o.frames = 3;
+  o.validation = true;
+  o.psnr_samples = 0;
+  o.screenshot = std::string(MCGIM_TEST_OUTPUT_DIR) + "/viewer_spot_texture.png";
+  auto report = runViewer(o);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_EQ(report->frames, 3);
+  EXPECT_TRUE(report->drew_texture);
+  EXPECT_EQ(report->validation_messages, 0u);
+  // A texture made for another MCGIM is refused (scripted runs fail on it).
+  const std::string other = std::string(MCGIM_TEST_OUTPUT_DIR) + "/viewer_other.png";
+  RgbaImage small = redIsland(33, 17);
+  ASSERT_TRUE(writePng(RenderedImage{small.width, small.height, small.rgba, {}}, other));
+  o.texture = other;
+  auto refused = runViewer(o);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::BadInput);
 }
 
 }  // namespace
