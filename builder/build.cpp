@@ -1,7 +1,9 @@
 // The builder pipeline (§4): each stage a pure function of the previous stages' outputs.
 #include "build.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
 namespace mcgim {
@@ -26,6 +28,44 @@ class StageClock {
   const char* name_;
   std::chrono::steady_clock::time_point start_;
 };
+
+// Whether pack → sample → zipper succeed at `budget` (the stages a budget decides).
+bool budgetWorks(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options, size_t budget) {
+  PackOptions po = options.pack;
+  po.budget = budget;
+  auto layout = pack(mesh, a.charts, a.atlas, po);
+  if (!layout) return false;
+  auto sampled = sample(mesh, a.charts, a.atlas, *layout, options.sample);
+  return sampled && zipper(mesh, a.topology, a.charts, *sampled, options.zipper);
+}
+
+// A Budget error of pack, sample or zipper, completed with the smallest budget that gets through all three:
+// budgets grow by kBudgetGrowth from the one given until one works, then bisection between the last that
+// failed and the first that worked (budgets need not be monotone, so it is the smallest found this way).
+Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options, Error error,
+                  Progress& progress) {
+  if (error.code != ErrorCode::Budget) return error;
+  constexpr double kBudgetGrowth = 1.5;
+  constexpr int kMaxGrowth = 10;  // up to 57 times the budget asked for
+  progress.stage("budget search");
+  size_t failed = options.pack.budget, works = 0;
+  for (int i = 0; i < kMaxGrowth && works == 0 && !progress.cancelled(); ++i) {
+    progress.update(double(i) / kMaxGrowth);
+    size_t next = std::max(failed + 1, size_t(std::ceil(double(failed) * kBudgetGrowth)));
+    if (budgetWorks(mesh, a, options, next)) works = next;
+    else failed = next;
+  }
+  std::string head = (mesh.source.empty() ? std::string() : mesh.source + ": ") + error.message;
+  if (works == 0) return makeError(ErrorCode::Budget, head + "; no budget up to " + std::to_string(failed) + " works");
+  while (works - failed > 1 && !progress.cancelled()) {
+    size_t mid = failed + (works - failed) / 2;
+    if (budgetWorks(mesh, a, options, mid)) works = mid;
+    else failed = mid;
+  }
+  // pack's own suggestion (when it made one) is replaced by the end-to-end figure.
+  if (size_t cut = head.find("; the smallest budget"); cut != std::string::npos) head.resize(cut);
+  return makeError(ErrorCode::Budget, head + "; the smallest budget that fits is " + std::to_string(works));
+}
 
 }  // namespace
 
@@ -58,10 +98,11 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
       report->param_repairs = a.atlas.repairs;
     }
   }
+  Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not zippered");
   {
     StageClock clock(report, progress, "pack");
     auto layout = pack(mesh, a.charts, a.atlas, options.pack, progress);
-    if (!layout) return layout.error();
+    if (!layout) return budgetError(mesh, a, options, layout.error(), progress);
     a.layout = std::move(*layout);
     if (report) {
       report->width = a.layout.width;
@@ -73,13 +114,12 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
   {
     StageClock clock(report, progress, "sample");
     sampled = sample(mesh, a.charts, a.atlas, a.layout, options.sample, progress);
-    if (!sampled) return sampled.error();
+    if (!sampled) return budgetError(mesh, a, options, sampled.error(), progress);
   }
-  Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not zippered");
   {
     StageClock clock(report, progress, "zipper");
     zippered = zipper(mesh, a.topology, a.charts, *sampled, options.zipper, progress);
-    if (!zippered) return zippered.error();
+    if (!zippered) return budgetError(mesh, a, options, zippered.error(), progress);
     if (report) {
       report->cut_node_samples = zippered->cut_node_samples;
       report->unified_samples = zippered->unified_samples;

@@ -199,11 +199,9 @@ TEST(Cli, BudgetTooSmallIsOneLineErrorAndNoOutput) {
   }
 }
 
-// ... and names the smallest budget that would work, and that budget does work. DISABLED: pack names the
-// smallest budget its packing fits (woody, 10 charts, --budget 64: "the smallest budget that fits is 70"), but
-// at 70 zipper refuses ("chart 0 has 4 boundary samples for 5 cut-nodes; use a larger budget"); sample and
-// zipper Budget errors name no budget at all (horse at 1024).
-TEST(Cli, DISABLED_BudgetTooSmallNamesTheSmallestBudgetThatWorks) {
+// ... and names the smallest budget that would work end to end (pack, sample and zipper), and that budget does
+// work.
+TEST(Cli, BudgetTooSmallNamesTheSmallestBudgetThatWorks) {
   std::string out = output("small_budget.exr");
   removeAll(out);
   Outcome r = run("build " + asset("woody.obj") + " -o " + out + " --budget 64 --charts 10 -q --metric-samples 0");
