@@ -384,6 +384,31 @@ TEST_F(ViewerWindow, EveryRenderModeDrawsWithoutValidationMessages) {
   EXPECT_EQ(report.error().code, ErrorCode::BadUsage);
 }
 
+// A file dropped on the window (through GLFW's drop callback) replaces the model once it is built; a file that
+// cannot be loaded leaves the model shown and is reported in the window, not as a failure of the run.
+TEST_F(ViewerWindow, DroppedFileIsBuiltAndReplacesTheModel) {
+  ViewerOptions o = scripted(sphereFile(), 6);
+  o.drop_file = std::string(MCGIM_ASSETS_DIR) + "/fandisk.obj";
+  o.build.pack.budget = 4096;
+  o.build.chartify.charts = 12;
+  o.build.optimize_enabled = false;
+  o.psnr_samples = 20000;
+  auto report = runViewer(o);
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  EXPECT_EQ(report->validation_messages, 0u);
+  EXPECT_EQ(report->models_shown, 2);
+  EXPECT_EQ(report->shown_file, o.drop_file);
+  EXPECT_GT(report->triangles, 0u);
+
+  ViewerOptions bad = scripted(sphereFile(), 4);
+  bad.drop_file = kOut + "/dropped_but_missing.obj";
+  auto kept = runViewer(bad);
+  ASSERT_TRUE(kept.ok()) << kept.error().message;
+  EXPECT_EQ(kept->validation_messages, 0u);
+  EXPECT_EQ(kept->models_shown, 1);
+  EXPECT_EQ(kept->shown_file, sphereFile());
+}
+
 TEST_F(ViewerWindow, MissingFileIsAnErrorNotACrash) {
   ViewerOptions o = scripted(kOut + "/does_not_exist.exr", 2);
   auto report = runViewer(o);

@@ -552,6 +552,8 @@ Status Viewer::showModel(LoadedModel model) {
   selected_ = -1;
   hovered_chart_ = -1;
   report_.triangles = model.expected_triangles;
+  report_.shown_file = model.path;
+  ++report_.models_shown;
   model_ = std::move(model);
   picture_dirty_ = true;
   if (model_->source && options_.psnr_samples > 0) {
@@ -982,6 +984,7 @@ Result<ViewerReport> Viewer::run() {
   const auto start = Clock::now();
   auto last = Clock::now();
   int shown_frames = 0;
+  bool dropped = false;
   while (!glfwWindowShouldClose(window_)) {
     glfwPollEvents();
     if (!pending_drop_.empty()) {
@@ -1010,6 +1013,11 @@ Result<ViewerReport> Viewer::run() {
         if (auto s = pickAt(options_.pick_x, options_.pick_y); !s) return s.error();
       if (options_.resize_width > 0 && shown_frames == options_.frames / 3)
         glfwSetWindowSize(window_, options_.resize_width, options_.resize_height);
+      if (!options_.drop_file.empty() && !dropped && shown_frames == options_.frames / 2) {
+        const char* paths[1] = {options_.drop_file.c_str()};
+        dropCallback(window_, 1, paths);
+        dropped = true;
+      }
       if (shown_frames == options_.frames - 1 && !options_.screenshot.empty()) screenshot_request_ = options_.screenshot;
     }
     if (auto s = refreshPicture(); !s) return s.error();
@@ -1029,7 +1037,9 @@ Result<ViewerReport> Viewer::run() {
     if (had_model) {
       if (shown_frames > 0) frame_ms_.push_back(ms);
       ++shown_frames;
-      if (scripted && shown_frames >= options_.frames) break;
+      // A scripted drop holds the exit until its load has finished (shown, or reported in the status line).
+      const bool drop_pending = dropped && (load_.running || !pending_drop_.empty());
+      if (scripted && shown_frames >= options_.frames && !drop_pending) break;
     }
   }
   VK_CHECK(vkDeviceWaitIdle(device_->device));

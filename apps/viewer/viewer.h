@@ -29,6 +29,8 @@ struct ViewerOptions {
   long select_chart = -1;         // chart selected from the first scripted frame
   int pick_x = -1, pick_y = -1;   // framebuffer pixel clicked in the last scripted frame (picks a chart)
   int resize_width = 0, resize_height = 0;  // window resized to this at a third of the scripted frames
+  std::string drop_file;          // dropped on the window (through the GLFW drop callback) halfway; the run
+                                  // then goes on until that file is shown (or fails to load)
   double load_timeout_s = 600;    // scripted: give up when the model is not shown after this long
 };
 
@@ -42,6 +44,8 @@ struct ViewerReport {
   size_t triangles = 0;           // drawn per frame (at exit)
   bool drew_source = false;       // the source mesh was drawn instead of the MCGIM (at exit)
   bool drew_texture = false;      // the MCGIM was drawn textured (at exit)
+  std::string shown_file;         // the file whose model is shown at exit
+  int models_shown = 0;           // models loaded and shown during the run
   std::string device;
 };
 

@@ -32,6 +32,7 @@ void addViewerOptions(CLI::App& app, ViewerOptions& o, bool with_build_options) 
       "--resize",
       [&o](const std::string& s) { std::tie(o.resize_width, o.resize_height) = parsePair(s, 'x', "--resize", "800x600"); },
       "scripted: resize the window to WxH a third of the way through");
+  app.add_option("--drop", o.drop_file, "scripted: drop this file on the window halfway through (then wait for it)");
   app.add_option_function<std::string>(
       "--size",
       [&o](const std::string& s) {
