@@ -343,12 +343,16 @@ Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, con
   // moves its next sample onto the current cluster; advancing both starts a new cluster at the left chain's
   // sample, moving the right one. The move that alters its updated sample least wins (ties: both, left,
   // right). The last cluster is the end node's.
+  const std::vector<Vec3> snapped = position;
+  std::vector<std::vector<uint32_t>> clusters;  // of one cut-path, made by advancing both chains
+  std::vector<Vec3> poly;
   for (size_t p = 0; p < charts.cut_paths.size(); ++p) {
     if (charts.cut_paths[p].right == CutPath::kNoChart) continue;
     const std::vector<uint32_t>& a = chain_left[p];
     const std::vector<uint32_t>& b = chain_right[p];
     size_t ma = a.size() - 1, mb = b.size() - 1, i = 0, j = 0;
     uint32_t current = a[0];
+    clusters.clear();
     while (i < ma || j < mb) {
       const double inf = std::numeric_limits<double>::infinity();
       bool finish = i + 1 == ma && j + 1 == mb;
@@ -366,15 +370,30 @@ Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, con
         position[b[j]] = position[a[i]];
         uf.unite(a[i], b[j]);
         current = a[i];
+        clusters.push_back({a[i], b[j]});
       } else if (cost_a <= cost_b) {
         ++i;
         position[a[i]] = position[current];
         uf.unite(current, a[i]);
+        if (!clusters.empty()) clusters.back().push_back(a[i]);
       } else {
         ++j;
         position[b[j]] = position[current];
         uf.unite(current, b[j]);
+        if (!clusters.empty()) clusters.back().push_back(b[j]);
       }
+    }
+    // Accuracy (beyond the paper, which keeps one sample's position): each cluster the traversal made moves
+    // to the point of the continuous cut-path closest to the mean of its members' snapped positions, so both
+    // charts' samples move about equally and stay on the cut-path. The node clusters keep the node's position.
+    const CutPath& cp = charts.cut_paths[p];
+    poly.resize(cp.vertices.size());
+    for (size_t k = 0; k < poly.size(); ++k) poly[k] = mesh.positions[cp.vertices[k]];
+    for (const auto& cluster : clusters) {
+      Vec3 mean{};
+      for (uint32_t s : cluster) mean += snapped[s];
+      Vec3 q = closestOnPolyline(poly, mean / double(cluster.size()));
+      for (uint32_t s : cluster) position[s] = q;
     }
     progress.update(0.5 + 0.5 * double(p + 1) / double(charts.cut_paths.size()));
   }

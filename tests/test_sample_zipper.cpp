@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "chartify.h"
+#include "metrics.h"
 #include "pack.h"
 #include "parametrize.h"
 #include "procedural.h"
@@ -626,10 +627,28 @@ TEST(SampleZipper, ProceduralMeshesAreWatertightAfterTheRealStages) {
   }
 }
 
+const EndToEnd& horse16K() {
+  static const EndToEnd r = runStages(loadAsset("horse.ply"), 25, 16384);
+  return r;
+}
+
 TEST(SampleZipper, HorseIsWatertightAt16KWith25Charts) {
-  EndToEnd r = runStages(loadAsset("horse.ply"), 25, 16384);
+  const EndToEnd& r = horse16K();
   ASSERT_EQ(r.error, "");
   EXPECT_TRUE(r.water.watertight) << r.water.reason;
+}
+
+// §4.5 snap and unify move seam samples only along the cut-paths: the zippered image is about as accurate as
+// its cracked samples (the paper's choice of one chain's position for each cluster lost 0.6 dB here).
+TEST(SampleZipper, ZipperingKeepsTheHorseAsAccurateAsItsSamples) {
+  const EndToEnd& r = horse16K();
+  ASSERT_EQ(r.error, "");
+  CompareOptions o;
+  o.samples = 400000;
+  DistanceReport raw = compareSurfaces(r.p.mesh, {}, reconstructionMesh(r.sampled.image, false), {}, o);
+  DistanceReport zipped = compareSurfaces(r.p.mesh, {}, reconstructionMesh(r.z.image, true), {}, o);
+  EXPECT_GT(zipped.geometry_psnr, raw.geometry_psnr - 0.4) << "raw " << raw.geometry_psnr;
+  EXPECT_GT(zipped.normal_psnr, raw.normal_psnr - 0.4) << "raw " << raw.normal_psnr;
 }
 
 // Bunny at 16K with 25 charts: chart 11 wraps the big bottom hole, and its uv closes over the slit to the
