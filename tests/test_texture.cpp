@@ -585,9 +585,9 @@ TEST_F(TextureRender, TextureSeamErrorStaysBelowTheGeometrysOwn) {
 }
 
 // Disabled: the seam criterion (boundary error <= 1.5x interior) fails on spot at 64K, k = 8, with ratios
-// 0.75-3.6 by view (measured 2026-12-12, lavapipe). The texels of both sides are identical
-// (ZipperedBoundaryTexelsMatchOnBothSides) and the texture's ratio stays below the geometry's own (3.7-5.3, the
-// normals renders): the excess is the zippered geometry's (§4.5 moves boundary samples; Figure 10's caption names
+// 0.5-3.6 by view over the builder revisions of 2026-12-12 (lavapipe). The texels of both sides are identical
+// (ZipperedBoundaryTexelsMatchOnBothSides) and the texture's ratio stays below the geometry's own (the
+// normals renders, 3.7-5.3): the excess is the zippered geometry's (§4.5 moves boundary samples; Figure 10's caption names
 // the longer zippered triangles), a handful of pixels where thin texture features sit slightly displaced.
 TEST_F(TextureRender, DISABLED_ChartBoundaryErrorIsAtMostOneAndAHalfTimesTheInterior) {
   REQUIRE_SPOT();
