@@ -572,12 +572,13 @@ Status Viewer::showModel(LoadedModel model) {
 }
 
 // The texture of --texture, mip levels built per chart coverage (builder/texture.h); a texture that does not fit
-// the model is reported in the window (an error only for scripted runs).
+// the model is reported in the window (an error for the first model of a scripted run; models dropped or rebuilt
+// later are shown untextured).
 Status Viewer::loadTexture() {
   if (options_.texture.empty() || !model_) return okStatus();
   auto refuse = [&](const Error& e) -> Status {
     status_line_ = e.message;
-    if (options_.frames > 0) return e;
+    if (options_.frames > 0 && report_.models_shown <= 1) return e;
     return okStatus();
   };
   auto png = readPng(options_.texture);
