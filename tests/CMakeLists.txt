@@ -32,6 +32,6 @@ mcgim_test(engine mcgim_engine mcgim_image)
 mcgim_test(optimize mcgim_build)
 if(TARGET mcgim_viewer)  # the viewer (apps/viewer): window tests start their own Xvfb when DISPLAY is unset
   mcgim_test(viewer mcgim_viewer)
+  mcgim_test(texture mcgim_viewer mcgim_engine mcgim_builder)  # includes the viewer's texture mode
 endif()
 mcgim_test(robust mcgim_build mcgim_engine)
-mcgim_test(texture mcgim_viewer mcgim_engine mcgim_builder)
