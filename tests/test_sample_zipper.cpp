@@ -683,6 +683,14 @@ void dumpPinches(const EndToEnd& r) {
       }
       std::printf("\n");
     }
+    if (std::getenv("MCGIM_MATRIX_DUMP_IDS"))
+      for (int y = by + 2; y >= by - 2; --y)
+        for (int x = bx - 2; x <= bx + 2; ++x)
+          if (im.defined(x, y)) {
+            size_t s = im.index(x, y);
+            std::printf("(%d,%d) cluster %u pos %.9g %.9g %.9g\n", x, y, z.cluster[s], im.position[s][0], im.position[s][1],
+                        im.position[s][2]);
+          }
   }
 }
 
