@@ -215,6 +215,79 @@ std::vector<uint32_t> badWeldedVertices(const GeometryImage& im, const std::vect
   return bad;
 }
 
+Vec3 toVec3(Float3 f) { return {f[0], f[1], f[2]}; }
+
+// Samples of different clusters can end at the same point, and the welded reconstruction would join them
+// into a pinched vertex: snapping two samples of a mesh-boundary chain to the same polyline corner, or a
+// cut-node moved onto a sample that already sat exactly at that vertex. Samples sharing a final position
+// are grouped by cluster and as dilation's copies (neighbours of one chart with equal sampled positions,
+// meant to weld); every group
+// but one (the one holding a cut-node sample, else the one with the smallest sample) moves a thousandth of
+// the way towards its smallest sample's sampled position, or, where that is the shared point, towards the
+// mean of that sample's defined grid neighbours in its chart: far below the sample spacing.
+void separateAccidentalWelds(const GeometryImage& sampled, const std::vector<uint8_t>& is_node_sample, UnionFind& uf,
+                             GeometryImage& im) {
+  std::vector<uint32_t> order;
+  for (size_t s = 0; s < im.size(); ++s)
+    if (im.defined(s)) order.push_back(uint32_t(s));
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    return im.position[a] != im.position[b] ? im.position[a] < im.position[b] : a < b;
+  });
+  // Dilation's copies: neighbours in one chart with equal sampled positions.
+  auto copies = [&](uint32_t a, uint32_t b) {
+    int ax = int(a % uint32_t(im.width)), ay = int(a / uint32_t(im.width));
+    int bx = int(b % uint32_t(im.width)), by = int(b / uint32_t(im.width));
+    return std::abs(ax - bx) <= 1 && std::abs(ay - by) <= 1 && sampled.chart[a] == sampled.chart[b] &&
+           sampled.position[a] == sampled.position[b];
+  };
+  std::vector<uint32_t> run;
+  for (size_t k = 0; k < order.size();) {
+    size_t e = k + 1;
+    while (e < order.size() && im.position[order[e]] == im.position[order[k]]) ++e;
+    if (e - k > 1) {
+      run.assign(order.begin() + long(k), order.begin() + long(e));  // ascending sample index
+      size_t n = run.size();
+      UnionFind groups(n);
+      for (size_t a = 0; a < n; ++a)
+        for (size_t b = a + 1; b < n; ++b)
+          if (uf.find(run[a]) == uf.find(run[b]) || copies(run[a], run[b])) groups.unite(uint32_t(a), uint32_t(b));
+      uint32_t keep = 0;
+      for (size_t a = 0; a < n; ++a)
+        if (is_node_sample[run[a]]) {
+          keep = groups.find(uint32_t(a));
+          break;
+        }
+      for (size_t a = 0; a < n; ++a) {
+        uint32_t g = groups.find(uint32_t(a));
+        if (g == keep || g != a) continue;  // a is the smallest sample of its group
+        uint32_t s = run[a];
+        Vec3 shared = toVec3(im.position[s]), back = toVec3(sampled.position[s]);
+        if (sampled.position[s] == im.position[s]) {
+          int x = int(s % uint32_t(im.width)), y = int(s / uint32_t(im.width)), count = 0;
+          Vec3 sum{};
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              if (!(dx || dy) || !sampled.defined(x + dx, y + dy)) continue;
+              size_t t = sampled.index(x + dx, y + dy);
+              if (sampled.chart[t] != sampled.chart[s] || sampled.position[t] == sampled.position[s]) continue;
+              sum += toVec3(sampled.position[t]);
+              ++count;
+            }
+          if (count > 0) back = sum / double(count);
+        }
+        Float3 moved = im.position[s];
+        for (double t = 1e-3; t <= 1.0 && moved == im.position[s]; t *= 10) {
+          Vec3 q = shared + (back - shared) * t;
+          moved = Float3{float(q.x), float(q.y), float(q.z)};
+        }
+        for (size_t b = 0; b < n; ++b)
+          if (groups.find(uint32_t(b)) == g) im.position[run[b]] = moved;
+      }
+    }
+    k = e;
+  }
+}
+
 }  // namespace
 
 Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, const Charts& charts,
@@ -404,6 +477,7 @@ Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, con
     Vec3 q = position[uf.find(uint32_t(s))];
     out.image.position[s] = Float3{float(q.x), float(q.y), float(q.z)};
   }
+  separateAccidentalWelds(im, is_node_sample, uf, out.image);
   std::vector<uint8_t> in_cluster(im.size(), 0);  // on a discrete boundary loop, or absorbed into a cluster
   for (const auto& loop : loops)
     for (uint32_t s : loop) in_cluster[s] = 1;
@@ -471,6 +545,17 @@ Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, con
       break;
     }
     out.repaired_samples += absorbed;
+  }
+  // Fans alone do not see a mesh hole zipped shut or two merged: the welded reconstruction's components,
+  // genus and boundary loops must equal the mesh's (reconstruct.h's acceptance test).
+  if (out.failure.empty()) {
+    Watertightness water = measureWatertightness(out.image, measureMesh(mesh));
+    if (!water.watertight) {
+      std::string why = "zipper: the zippered image changes the surface's topology (" + water.reason +
+                        "): a chart or mesh hole is too coarse; use a larger budget";
+      if (!options.keep_on_failure) return makeError(ErrorCode::Budget, why);
+      out.failure = why;
+    }
   }
 
   out.cluster.assign(im.size(), kUndefinedChart);

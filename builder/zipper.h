@@ -29,7 +29,8 @@ struct ZipperedImage {
 
 // ErrorCode::Budget when a discrete chart is too coarse to zipper (the message suggests a larger budget).
 // Zipper checks its own result: in the welded reconstruction (reconstruct.h) every vertex has one fan, open
-// only on the mesh boundary; an image failing that is an error, never returned cracked.
+// only on the mesh boundary, and the components, genus and boundary loops equal the mesh's
+// (measureWatertightness); an image failing that is an error, never returned cracked.
 Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& topology, const Charts& charts,
                              const SampledImage& sampled, const ZipperOptions& options = {},
                              Progress& progress = nullProgress());

@@ -498,6 +498,47 @@ TEST(Raster, SlitNarrowerThanASampleIsOpenedAlongItself) {
   }
 }
 
+TEST(Zipper, SampleLyingExactlyOnACutNodeIsNotWeldedToIt) {
+  // An interior sample of a chart that sits bit-exactly at a cut-node's position (a lattice point on a mesh
+  // vertex) must not weld to the cut-node's cluster: it is a different vertex of the reconstruction.
+  Pipeline p = cubeCharts(makeIcosphere(3), {0.013, -0.021, 0.007});
+  MeshStats ref = measureMesh(p.mesh);
+  Zippered z = sampleAndZipper(p, 11.3);
+  ASSERT_TRUE(z.sampled) << z.sampled.error().message;
+  SampledImage sampled = *z.sampled;
+  const GeometryImage& im = sampled.image;
+  size_t planted = 0;
+  for (uint32_t node : {0u, 3u}) {
+    Vec3 q = p.mesh.positions[p.charts.cut_nodes[node]];
+    // The interior sample farthest from any undefined sample, in the chart of the node's first cut-path.
+    uint32_t chart = kUndefinedChart;
+    for (const CutPath& cp : p.charts.cut_paths)
+      if (cp.start_node == node) chart = cp.left;
+    size_t best = im.size();
+    int best_depth = 0;
+    for (int y = 0; y < im.height; ++y)
+      for (int x = 0; x < im.width; ++x) {
+        size_t s = im.index(x, y);
+        if (im.chart[s] != chart || sampled.kind[s] != SampleKind::Interior) continue;
+        int depth = 0;
+        while (depth < 6 && im.defined(x - depth - 1, y) && im.defined(x + depth + 1, y) && im.defined(x, y - depth - 1) &&
+               im.defined(x, y + depth + 1))
+          ++depth;
+        if (depth > best_depth) {
+          best_depth = depth;
+          best = s;
+        }
+      }
+    ASSERT_GE(best_depth, 2);
+    sampled.image.position[best] = Float3{float(q.x), float(q.y), float(q.z)};
+    ++planted;
+  }
+  auto zippered = zipper(p.mesh, p.topology, p.charts, sampled);
+  ASSERT_TRUE(zippered) << zippered.error().message;
+  EXPECT_EQ(watertightness(zippered->image, ref), "");
+  EXPECT_EQ(planted, 2u);
+}
+
 TEST(Sample, ChartRasterizedAsAnAnnulusIsRefusedWithBudget) {
   // A chart with a hole in its middle (no slit to open): its raster is an annulus, which must be an error
   // naming the budget, never a cracked image.
