@@ -21,7 +21,7 @@ constexpr double kInsideTolerance = 1e-9;
 constexpr double kBandHalfWidth = 0.5;
 constexpr int kMaxDilationPasses = 64;
 // Hole filling and dilation alternate: dilation next to an opened slit can close off part of the hole again
-// (horse at 256K), and each round opens what is left; 12 rounds were enough on every mesh of the matrix.
+// (horse at 256K), and each round opens what is left; 4 rounds were too few there, 12 were enough.
 constexpr int kMaxFillRounds = 12;
 // Hole filling: an enclosed undefined sample this close (in samples) to the chart boundary lies in a notch
 // the boundary band closed (the band reaches 0.5, so a notch sample sits between 0.5 and about 1).
