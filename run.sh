@@ -50,9 +50,17 @@ lavapipe_env() {
 }
 
 FUZZ_HARNESSES=(obj ply off gltf glb exr build)
-# Tests the CI's ASan run leaves out (ctest -E regex), to keep CI under its time budget; ./run.sh asan -R . runs all.
-ASAN_EXCLUDE='^$'
+# Tests the CI's ASan run leaves out (ctest -E regex): each took over ~20 s under ASan (measured on the shared
+# 2-core machine), and Release runs them anyway. MCGIM_ASAN_FULL=1 ./run.sh asan runs everything.
+ASAN_EXCLUDE='^Robust\.(EveryAsset|Stress)|^SampleZipper\.(ProceduralMeshes|Bunny|HorseIs)|^ParametrizeAssets\.Horse'
+ASAN_EXCLUDE+='|^Metrics\.PerturbedHorse|^Pack\.(IsDeterministic|SpotLayout)|^Chartify\.EveryChartIsADiskOnAssets'
+ASAN_EXCLUDE+='|^Optimize\.(NoisyTorus|MeshBoundary)'
+# Tests that create a Vulkan device (run without leak detection, see asan).
+ASAN_VULKAN='^(EngineTest|RobustVulkan|ViewerWindow|Viewer|Texture[A-Za-z]*Gpu)\.'
 
+# Seconds one input may take before libFuzzer calls it a hang: the builder's scale walk in pack takes ~10 s
+# on a tetrahedron under ASan (issue 12 report), the loaders milliseconds.
+fuzz_timeout() { [ "$1" = build ] && echo 120 || echo 20; }
 build_fuzzers() {
   cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
     -DMCGIM_FUZZ=ON -DMCGIM_BUILD_TESTS=OFF -DMCGIM_BUILD_APPS=OFF >/dev/null
@@ -83,21 +91,27 @@ case "$cmd" in
     install_packages; configure_and_build
     ;;
   asan)
-    # ./run.sh asan [CTEST_ARGS...]: the test suite built with ASan + UBSan (gcc, assertions on) in build-asan.
-    # Undefined behaviour aborts; leaks inside Mesa, the Vulkan loader and Xlib are suppressed (.ci/lsan.supp).
-    # CI runs the subset in ASAN_SUBSET (see below); pass e.g. `-R .` for everything.
+    # ./run.sh asan [CTEST_ARGS...]: the tests built with ASan + UBSan (gcc, assertions on) in build-asan; undefined
+    # behaviour aborts. Vulkan tests run without leak detection: Mesa and the Vulkan loader leak from libraries
+    # they dlclose, which LeakSanitizer can only report as "<unknown module>" (other driver leaks: .ci/lsan.supp).
+    # CI (default): no apps (so no CLI/viewer tests), and not the tests in ASAN_EXCLUDE. MCGIM_ASAN_FULL=1: all.
     install_packages
+    full=${MCGIM_ASAN_FULL:-0}
     cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" \
-      -DMCGIM_SANITIZE=ON -DMCGIM_WERROR=${MCGIM_WERROR:-ON} >/dev/null
+      -DMCGIM_SANITIZE=ON -DMCGIM_WERROR=${MCGIM_WERROR:-ON} -DMCGIM_BUILD_APPS=$([ "$full" = 1 ] && echo ON || echo OFF) \
+      >/dev/null
     mapfile -t test_targets < <(cmake --build build-asan --target help | sed -n 's/^\.\.\. \(test_[a-z_0-9]*\).*/\1/p')
     cmake --build build-asan -j"$JOBS" --target "${test_targets[@]}"
     lavapipe_env
-    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}
+    export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}
     export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
     export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/.ci/lsan.supp:print_suppressions=0}
+    exclude=$([ "$full" = 1 ] && echo '^$' || echo "$ASAN_EXCLUDE")
     cd build-asan
-    if [ $# -gt 1 ]; then exec ctest --output-on-failure -j"$JOBS" "${@:2}"; fi
-    exec ctest --output-on-failure -j"$JOBS" -E "$ASAN_EXCLUDE"
+    rc=0
+    ASAN_OPTIONS=$ASAN_OPTIONS:detect_leaks=1 ctest --output-on-failure -j"$JOBS" -E "$exclude|$ASAN_VULKAN" "${@:2}" || rc=1
+    ASAN_OPTIONS=$ASAN_OPTIONS:detect_leaks=0 ctest --output-on-failure -j"$JOBS" -R "$ASAN_VULKAN" -E "$exclude" "${@:2}" || rc=1
+    exit $rc
     ;;
   fuzz)
     # ./run.sh fuzz [SECONDS] [RUNS]: every libFuzzer harness, one at a time at low priority, under ASan + UBSan,
@@ -112,7 +126,7 @@ case "$cmd" in
     for h in "${FUZZ_HARNESSES[@]}"; do
       mkdir -p "build-fuzz/corpus/$h"
       echo "== fuzz_$h for ${seconds} s or ${runs} runs" >&2
-      nice -n 19 build-fuzz/fuzz/fuzz_$h -max_total_time="$seconds" -runs="$runs" -max_len=65536 -timeout=20 \
+      nice -n 19 build-fuzz/fuzz/fuzz_$h -max_total_time="$seconds" -runs="$runs" -max_len=65536 -timeout="$(fuzz_timeout "$h")" \
         -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix="build-fuzz/artifacts/$h-" \
         "build-fuzz/corpus/$h" "fuzz/corpus/$h" 2>&1 | tee "build-fuzz/logs/fuzz_$h.log" | grep -E "^(#[0-9]+ +DONE|stat::|==|SUMMARY)" >&2 \
         || true
@@ -130,7 +144,7 @@ case "$cmd" in
       scratch=$(mktemp -d)
       dirs=("$scratch" "fuzz/corpus/$h")
       [ -d "fuzz/regressions/$h" ] && dirs+=("fuzz/regressions/$h")
-      build-fuzz/fuzz/fuzz_$h -max_total_time="$seconds" -max_len=65536 -timeout=20 -rss_limit_mb=4096 \
+      build-fuzz/fuzz/fuzz_$h -max_total_time="$seconds" -max_len=65536 -timeout="$(fuzz_timeout "$h")" -rss_limit_mb=4096 \
         -artifact_prefix="$scratch/" "${dirs[@]}" >"$scratch/log" 2>&1 \
         || { tail -40 "$scratch/log" >&2; echo "run.sh: fuzz_$h smoke run failed" >&2; exit 1; }
       rm -rf "$scratch"

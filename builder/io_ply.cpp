@@ -323,11 +323,12 @@ Result<Mesh> readPly(const std::string& path, LoadReport& report) {
         double count_value;
         if (!body.read(p.count_type, count_value) || count_value < 0 || !isIndex(count_value))
           return bad("truncated or malformed " + e.name + " list (record " + std::to_string(r) + ")");
-        const uint64_t count = uint64_t(count_value);
         const size_t item = format == PlyFormat::Ascii ? 2 : typeSize(p.type);
-        if (count > body.remaining() / item)
-          return bad(e.name + " " + std::to_string(r) + " declares " + std::to_string(count) +
+        // Compared as doubles first: an ascii count may exceed every integer type.
+        if (count_value > double(body.remaining() / item))
+          return bad(e.name + " " + std::to_string(r) + " declares " + formatIndex(count_value) +
                      " list entries beyond the end of the file");
+        const uint64_t count = uint64_t(count_value);
         const bool keep = ipi == il;
         if (keep) poly.clear();
         if (ipi == it) poly_uv.clear();

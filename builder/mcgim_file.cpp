@@ -20,6 +20,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 namespace mcgim {
 
@@ -67,8 +68,48 @@ Imf::FrameBuffer frameBuffer(GeometryImage& image) {
   return fb;
 }
 
+// Value size of the OpenEXR 3.1 attribute types whose readers read a fixed number of bytes whatever the
+// declared size (a mismatch would desynchronize OpenEXR's parse from the walk below); 0 for other types.
+int fixedAttributeSize(const std::string& type) {
+  static const std::pair<const char*, int> kSizes[] = {
+      {"box2i", 16}, {"box2f", 16}, {"chromaticities", 32}, {"compression", 1}, {"double", 8}, {"envmap", 1},
+      {"float", 4},  {"int", 4},    {"keycode", 28},        {"lineOrder", 1},   {"m33f", 36},  {"m33d", 72},
+      {"m44f", 64},  {"m44d", 128}, {"rational", 8},        {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+      {"v2f", 8},    {"v2d", 16},   {"v3i", 12},            {"v3f", 12},        {"v3d", 24},   {"deepImageState", 1}};
+  for (const auto& [name, size] : kSizes)
+    if (type == name) return size;
+  return 0;
+}
+
+// True when a variable-size value that OpenEXR parses by its content rather than its size ends exactly at its
+// declared size: chlist (channel names, 16 bytes each, an empty name last) and preview (width, height, then
+// 4 bytes per pixel).
+bool contentMatchesSize(const std::string& type, const std::vector<char>& v) {
+  if (type == "chlist") {
+    size_t p = 0;
+    for (;;) {
+      if (p >= v.size()) return false;
+      const void* end = std::memchr(v.data() + p, 0, v.size() - p);
+      if (!end) return false;
+      const size_t name_end = size_t(static_cast<const char*>(end) - v.data());
+      if (name_end == p) return name_end + 1 == v.size();
+      p = name_end + 1 + 16;
+      if (p > v.size()) return false;
+    }
+  }
+  if (type == "preview") {
+    if (v.size() < 8) return false;
+    uint32_t w = 0, h = 0;
+    std::memcpy(&w, v.data(), 4);  // little-endian, as the file (and every platform OpenEXR 3.1 runs on)
+    std::memcpy(&h, v.data() + 4, 4);
+    return uint64_t(w) * h * 4 + 8 == v.size();
+  }
+  return true;
+}
+
 // Walks the attribute list of a single-part header (name\0 type\0 int32 size, value; an empty name ends it)
-// and checks every size against the file size, so that OpenEXR never allocates for a corrupt size.
+// and checks every size against the file size and, where OpenEXR reads by type or content instead of by
+// size, against the type and the content, so that OpenEXR never allocates for a corrupt size.
 std::string checkAttributeSizes(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   const std::streamoff file_size = in.tellg();
@@ -98,6 +139,15 @@ std::string checkAttributeSizes(const std::string& path) {
     const int64_t size = int32_t(uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24);
     if (size < 0 || size > file_size - std::streamoff(in.tellg()))
       return "header attribute " + shown() + " has an impossible size";
+    if (const int fixed = fixedAttributeSize(type); fixed > 0 && size != fixed)
+      return "header attribute " + shown() + " of type " + type + " has size " + std::to_string(size) + ", not " +
+             std::to_string(fixed);
+    if (type == "chlist" || type == "preview") {
+      std::vector<char> value(static_cast<size_t>(size));
+      if (!in.read(value.data(), size)) return "truncated header";
+      if (!contentMatchesSize(type, value)) return "header attribute " + shown() + " (" + type + ") is corrupt";
+      continue;
+    }
     in.seekg(size, std::ios::cur);
   }
   return "too many header attributes";

@@ -1,7 +1,7 @@
 // The byte format of fuzz_build, shared with its regression replay in tests/test_robust.cpp: data[0] picks the
 // vertex count (3 + data[0] % 62), the chart count (1 + data[0] % 4) and whether §4.6 optimization runs
-// (data[0] & 1); then 3 bytes per vertex (coordinates mod 16, a coarse lattice so coincidences happen), then
-// 3 bytes per face (indices mod the vertex count, at most 128 faces). The mesh comes out cleaned (cleanMesh).
+// (data[0] & 1), at a budget of 4096 samples; then 3 bytes per vertex (coordinates mod 16, a coarse lattice
+// so coincidences happen), then 3 bytes per face (indices mod the vertex count, at most 128 faces). The mesh comes out cleaned (cleanMesh).
 #pragma once
 
 #include <cstddef>
