@@ -14,7 +14,9 @@
 #include "optimize.h"
 
 #include <algorithm>
+#include <cstring>
 #include <numeric>
+#include <unordered_map>
 
 #include "bvh.h"
 #include "metrics.h"
@@ -393,6 +395,117 @@ size_t repairFolds(const Triangulation& t, const Mesh& reference, const Bvh& ref
   return count;
 }
 
+// Float positions as the MCGIM stores them, hashed: the watertightness test welds samples by exact position.
+struct PositionKey {
+  float x, y, z;
+  explicit PositionKey(const Vec3& v) : x(float(v.x)), y(float(v.y)), z(float(v.z)) {}
+  bool operator==(const PositionKey& o) const { return x == o.x && y == o.y && z == o.z; }
+};
+struct PositionHash {
+  size_t operator()(const PositionKey& k) const {
+    uint32_t b[3];
+    std::memcpy(b, &k, sizeof b);
+    return size_t(b[0]) * 0x9E3779B97F4A7C15ull ^ size_t(b[1]) * 0xC2B2AE3D27D4EB4Full ^ size_t(b[2]);
+  }
+};
+
+// Variables that were apart in `before` and coincide in `after` would be welded into one vertex and pinch
+// the surface: each such variable, after the first in index order, goes back to its `before` position, until
+// no new coincidence is left (or all of `after` goes back). Coincidences already in `before` are kept.
+void keepVariablesApart(const std::vector<Vec3>& before, std::vector<Vec3>& after) {
+  for (int pass = 0; pass < 4; ++pass) {
+    std::unordered_map<PositionKey, uint32_t, PositionHash> first;
+    first.reserve(after.size());
+    bool changed = false;
+    for (uint32_t j = 0; j < after.size(); ++j) {
+      auto [it, inserted] = first.emplace(PositionKey(after[j]), j);
+      if (inserted || before[it->second] == before[j]) continue;
+      if (!(after[j] == before[j])) {
+        after[j] = before[j];
+        changed = true;
+      } else if (!(after[it->second] == before[it->second])) {
+        after[it->second] = before[it->second];
+        it->second = j;
+        changed = true;
+      }
+    }
+    if (!changed) return;
+  }
+  after = before;
+}
+
+// The variables on edges with more than two faces in the welded reconstruction of positions `x` (samples
+// welded by position, degenerate and duplicate triangles dropped, as measureWatertightness does). Moving
+// samples re-chooses diagonals (§3), and at a zippered seam a new diagonal can duplicate an edge the other
+// chart already has.
+std::vector<uint32_t> nonManifoldVariables(const GeometryImage& image, const std::vector<uint32_t>& sample_var,
+                                           const std::vector<Vec3>& x) {
+  std::unordered_map<PositionKey, uint32_t, PositionHash> weld;
+  weld.reserve(x.size());
+  std::vector<uint32_t> welded(x.size());
+  for (uint32_t j = 0; j < x.size(); ++j) welded[j] = weld.emplace(PositionKey(x[j]), j).first->second;
+  std::vector<Face> faces;
+  faces.reserve(2 * x.size());
+  for (int y = 0; y + 1 < image.height; ++y)
+    for (int xx = 0; xx + 1 < image.width; ++xx) {
+      std::array<Face, 2> quad;
+      int n = quadTriangles(image, xx, y, quad);
+      for (int k = 0; k < n; ++k) {
+        Face f{welded[sample_var[quad[size_t(k)][0]]], welded[sample_var[quad[size_t(k)][1]]],
+               welded[sample_var[quad[size_t(k)][2]]]};
+        if (f[0] == f[1] || f[1] == f[2] || f[2] == f[0]) continue;
+        std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());  // canonical, orientation kept
+        faces.push_back(f);
+      }
+    }
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  std::vector<std::array<uint32_t, 3>> edges;  // lo, hi, face
+  edges.reserve(3 * faces.size());
+  for (uint32_t i = 0; i < faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t a = faces[i][size_t(k)], b = faces[i][size_t((k + 1) % 3)];
+      edges.push_back({std::min(a, b), std::max(a, b), i});
+    }
+  std::sort(edges.begin(), edges.end());
+  std::vector<uint8_t> bad_welded(x.size(), 0);
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1]) ++j;
+    if (j - i > 2)
+      for (size_t e = i; e < j; ++e)
+        for (uint32_t v : faces[edges[e][2]]) bad_welded[v] = 1;
+    i = j;
+  }
+  std::vector<uint32_t> out;
+  for (uint32_t j = 0; j < x.size(); ++j)
+    if (bad_welded[welded[j]]) out.push_back(j);
+  return out;
+}
+
+// The zipper survives optimization (§4.5, issue 7): variables around edges that became non-manifold go back
+// to `before` (with everything welded to them) until no more edges are non-manifold than in `before`, or all
+// of `after` goes back.
+// `write` puts positions into `image` (whose diagonals the check follows).
+template <class Write>
+void keepManifold(const GeometryImage& image, const std::vector<uint32_t>& sample_var,
+                  const std::vector<Vec3>& before, size_t before_bad, std::vector<Vec3>& after, Write&& write) {
+  for (int pass = 0; pass < 8; ++pass) {
+    write(after);
+    std::vector<uint32_t> bad = nonManifoldVariables(image, sample_var, after);
+    if (bad.size() <= before_bad) return;
+    bool changed = false;
+    for (uint32_t j : bad)
+      if (!(after[j] == before[j])) {
+        after[j] = before[j];
+        changed = true;
+      }
+    if (!changed) break;
+  }
+  after = before;
+  write(after);
+}
+
 }  // namespace
 
 double dihedralAngle(Vec3 a, Vec3 b, Vec3 c, Vec3 d, std::array<Vec3, 4>* gradient) {
@@ -504,6 +617,8 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   rep.fit.push_back(fit);
   rep.smoothness.push_back(smooth);
 
+  // Samples on non-manifold welded edges of the input (none for a zippered MCGIM); never more afterwards.
+  const size_t nonmanifold_before = nonManifoldVariables(image, sample_var, x).size();
   progress.stage("optimize");
   for (int outer = 0; outer < options.outer_iterations; ++outer) {
     if (progress.cancelled()) break;
@@ -521,7 +636,9 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
       double t = std::ldexp(1.0, -back);
       for (size_t j = 0; j < n; ++j) x_try[j] = x[j] + (x_new[j] - x[j]) * t;
       roundToFloat(x_try);
+      keepVariablesApart(x, x_try);
       writeBack(x_try);
+      keepManifold(image, sample_var, x, nonmanifold_before, x_try, writeBack);
       Triangulation tri_try = triangulate(image, sample_var);
       std::vector<uint32_t> face_try;
       // Triangle i stays the same quad's triangle as diagonals flip: the last faces are good hints.

@@ -275,9 +275,9 @@ TEST(Optimize, HorseRefitGainsThreeDecibelsAndStaysWatertight) {
   EXPECT_TRUE(f.watertight_before);
   EXPECT_TRUE(f.watertight_after);
   EXPECT_GE(f.after.geometry_psnr, f.before.geometry_psnr + 3.0);
-  EXPECT_GE(f.after.geometry_psnr, 82.8);
+  EXPECT_GE(f.after.geometry_psnr, 84.6);  // the paper's figure
   EXPECT_GE(f.after.normal_psnr, f.before.normal_psnr + 1.0);
-  EXPECT_GE(f.after.normal_psnr, 28.2);
+  EXPECT_GE(f.after.normal_psnr, 29.5);
 }
 
 TEST(Optimize, FandiskRefitGainsThreeDecibelsAndStaysWatertight) {
