@@ -54,7 +54,8 @@ FUZZ_HARNESSES=(obj ply off gltf glb exr build)
 # 2-core machine), and Release runs them anyway. MCGIM_ASAN_FULL=1 ./run.sh asan runs everything.
 ASAN_EXCLUDE='^Robust\.(EveryAsset|Stress)|^SampleZipper\.(ProceduralMeshes|Bunny|HorseIs)|^ParametrizeAssets\.Horse'
 ASAN_EXCLUDE+='|^Metrics\.PerturbedHorse|^Pack\.(IsDeterministic|SpotLayout)|^Chartify\.EveryChartIsADiskOnAssets'
-ASAN_EXCLUDE+='|^Optimize\.(NoisyTorus|MeshBoundary)'
+ASAN_EXCLUDE+='|^Optimize\.(NoisyTorus|MeshBoundary|HorseRefit|FandiskRefit)|^SampleZipper\.ZipperingKeepsTheHorse'
+ASAN_EXCLUDE+='|^Assets/ChartCounts\.|^Assets/EveryAsset\.'
 # Tests that create a Vulkan device (run without leak detection, see asan).
 ASAN_VULKAN='^(EngineTest|RobustVulkan|ViewerWindow|Viewer|Texture[A-Za-z]*Gpu)\.'
 
