@@ -47,17 +47,23 @@ Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions&
   if (error.code != ErrorCode::Budget) return error;
   constexpr double kBudgetGrowth = 1.5;
   constexpr int kMaxGrowth = 10;  // up to 57 times the budget asked for
+  // The search may not take much longer than the build that failed (meshes with many charts pack slowly).
+  constexpr double kSearchSeconds = 20;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(kSearchSeconds);
+  auto late = [&] { return std::chrono::steady_clock::now() > deadline; };
   progress.stage("budget search");
   size_t failed = options.pack.budget, works = 0;
-  for (int i = 0; i < kMaxGrowth && works == 0 && !progress.cancelled(); ++i) {
+  for (int i = 0; i < kMaxGrowth && works == 0 && !progress.cancelled() && !late(); ++i) {
     progress.update(double(i) / kMaxGrowth);
     size_t next = std::max(failed + 1, size_t(std::ceil(double(failed) * kBudgetGrowth)));
     if (budgetWorks(mesh, a, options, next)) works = next;
     else failed = next;
   }
   std::string head = (mesh.source.empty() ? std::string() : mesh.source + ": ") + error.message;
-  if (works == 0) return makeError(ErrorCode::Budget, head + "; no budget up to " + std::to_string(failed) + " works");
-  while (works - failed > 1 && !progress.cancelled()) {
+  if (works == 0)
+    return makeError(ErrorCode::Budget, head + "; no budget up to " + std::to_string(failed) + " works" +
+                                            (late() ? " (search stopped after 20 s)" : ""));
+  while (works - failed > 1 && !progress.cancelled() && !late()) {
     size_t mid = failed + (works - failed) / 2;
     if (budgetWorks(mesh, a, options, mid)) works = mid;
     else failed = mid;

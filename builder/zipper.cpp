@@ -290,8 +290,10 @@ void separateAccidentalWelds(const GeometryImage& sampled, const std::vector<uin
 
 }  // namespace
 
-Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, const Charts& charts,
-                             const SampledImage& sampled, const ZipperOptions& options, Progress& progress) {
+namespace {
+
+Result<ZipperedImage> zipperWith(const Mesh& mesh, const Charts& charts, const SampledImage& sampled,
+                                 const ZipperOptions& options, Progress& progress) {
   const GeometryImage& im = sampled.image;
   size_t chart_count = charts.charts.size();
   if (im.position.size() != im.size() || im.chart.size() != im.size())
@@ -463,6 +465,7 @@ Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, con
     poly.resize(cp.vertices.size());
     for (size_t k = 0; k < poly.size(); ++k) poly[k] = mesh.positions[cp.vertices[k]];
     for (const auto& cluster : clusters) {
+      if (!options.mean_positions) break;
       Vec3 mean{};
       for (uint32_t s : cluster) mean += snapped[s];
       Vec3 q = closestOnPolyline(poly, mean / double(cluster.size()));
@@ -578,6 +581,22 @@ Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, con
   std::sort(defined_positions.begin(), defined_positions.end());
   out.unique_positions = size_t(std::unique(defined_positions.begin(), defined_positions.end()) - defined_positions.begin());
   return out;
+}
+
+}  // namespace
+
+Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& /*topology*/, const Charts& charts,
+                             const SampledImage& sampled, const ZipperOptions& options, Progress& progress) {
+  Result<ZipperedImage> z = zipperWith(mesh, charts, sampled, options, progress);
+  // The mean positions can pinch a fan the paper's one-sample positions leave manifold (cow, 64K, 25 charts):
+  // then the paper's positions, before giving up.
+  const bool failed = z ? !z->failure.empty() : z.error().code == ErrorCode::Budget;
+  if (!failed || !options.mean_positions) return z;
+  ZipperOptions paper = options;
+  paper.mean_positions = false;
+  Result<ZipperedImage> retry = zipperWith(mesh, charts, sampled, paper, progress);
+  const bool retry_failed = retry ? !retry->failure.empty() : true;
+  return retry_failed ? z : std::move(retry);
 }
 
 }  // namespace mcgim

@@ -13,6 +13,10 @@ struct ZipperOptions {
   // Diagnostics (viewer, tests): when the self-check fails, return the image anyway with `failure` set
   // instead of the Budget error. Never for output files.
   bool keep_on_failure = false;
+  // Each unified cluster at the cut-path point closest to its members' mean snapped position (beyond the
+  // paper, more accurate); false: the paper's, one member's position. When the mean positions fail the
+  // self-check, zipper retries with the paper's before reporting the failure.
+  bool mean_positions = true;
 };
 
 struct ZipperedImage {
