@@ -295,11 +295,6 @@ std::vector<Case> knownFailures() {
                    }});
   // parametrize takes 145 s on these 4800 needles (aspect ~1e4), pack 16 s more.
   cases.push_back({"rod 1e6 long", [] { return cleanMesh(makeCylinderPatch(1, 1e6, 7, 12, 200)); }});
-  // Watertight without §4.6 optimization, "1 non-manifold edges" after the default 16 outer iterations (as
-  // `mcgim build assets/rocker-arm.off --budget 16384 --charts 25`).
-  for (Case& c : assetCases(16384, 25))
-    if (c.name == "rocker-arm.off")
-      cases.push_back({"rocker-arm.off optimized", c.mesh, c.charts, c.budget, true, OptimizeOptions{}.outer_iterations});
   return cases;
 }
 
@@ -327,10 +322,7 @@ TEST(Robust, EveryAssetBuildsWatertightOrStopsWithAClearError) {
     for (const Case& c : assetCases(0, 0)) listed |= c.name == entry.path().filename().string();
     EXPECT_TRUE(listed) << entry.path() << " is not in assetCases";
   }
-  std::vector<Case> cases = assetCases(16384, 25);
-  for (Case& c : cases)
-    if (c.name == "rocker-arm.off") c.optimize = false;  // optimized, it is a known failure (knownFailures)
-  runCases(cases);
+  runCases(assetCases(16384, 25));
 }
 
 // Bigger variants, by hand: ./test_robust --gtest_also_run_disabled_tests --gtest_filter=*DISABLED_*
