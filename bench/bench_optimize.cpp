@@ -47,13 +47,7 @@ Case makeCase(const std::string& file, int charts, size_t budget) {
 DistanceReport compareImage(const Mesh& reference, const GeometryImage& image) {
   std::vector<uint32_t> vertex_sample;
   Mesh m = reconstructionMesh(image, false, &vertex_sample);
-  Reconstruction r = reconstruct(image);
-  std::vector<Vec3> normals(m.positions.size());
-  for (size_t v = 0; v < normals.size(); ++v) {
-    const Float3& n = r.normals[vertex_sample[v]];
-    normals[v] = {n[0], n[1], n[2]};
-  }
-  return compareSurfaces(reference, {}, m, normals, {});
+  return compareSurfaces(reference, {}, m, vertexSampleNormals(image, vertex_sample), {});
 }
 
 void run(benchmark::State& state, const char* file, int charts, size_t budget) {

@@ -94,6 +94,16 @@ Float3 sampleNormal(const GeometryImage& image, int x, int y) {
   return Float3{nx / len, ny / len, nz / len};
 }
 
+std::vector<Vec3> vertexSampleNormals(const GeometryImage& image, const std::vector<uint32_t>& vertex_sample) {
+  std::vector<Vec3> normals(vertex_sample.size());
+  for (size_t v = 0; v < vertex_sample.size(); ++v) {
+    const size_t s = vertex_sample[v];
+    const Float3 n = sampleNormal(image, int(s % size_t(image.width)), int(s / size_t(image.width)));
+    normals[v] = {n[0], n[1], n[2]};
+  }
+  return normals;
+}
+
 Reconstruction reconstruct(const GeometryImage& image) {
   Reconstruction r;
   r.normals.resize(image.size());

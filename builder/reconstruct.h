@@ -36,6 +36,9 @@ Reconstruction reconstruct(const GeometryImage& image);
 // (weld = true, which also drops degenerate and duplicate triangles, as the watertightness test does).
 // `vertex_sample`, when given, receives the sample index of each vertex (the first one when welded).
 Mesh reconstructionMesh(const GeometryImage& image, bool weld, std::vector<uint32_t>* vertex_sample = nullptr);
+// The §3 normal of each vertex's sample (vertex_sample as reconstructionMesh returns it): the approximation's
+// normals for the normal PSNR (`mcgim compare`, tests).
+std::vector<Vec3> vertexSampleNormals(const GeometryImage& image, const std::vector<uint32_t>& vertex_sample);
 
 struct ReconstructionStats {
   size_t samples = 0;             // width*height

@@ -230,15 +230,9 @@ std::optional<ZipperedImage> zipperedAsset(const Mesh& mesh, size_t budget) {
 DistanceReport compareAsMcgim(const Mesh& reference, const GeometryImage& image) {
   std::vector<uint32_t> vertex_sample;
   Mesh approx = reconstructionMesh(image, false, &vertex_sample);
-  Reconstruction r = reconstruct(image);
-  std::vector<Vec3> normals(vertex_sample.size());
-  for (size_t v = 0; v < vertex_sample.size(); ++v) {
-    const Float3& n = r.normals[vertex_sample[v]];
-    normals[v] = {n[0], n[1], n[2]};
-  }
   CompareOptions o;
   o.samples = 1000000;
-  return compareSurfaces(reference, vertexNormals(reference), approx, normals, o);
+  return compareSurfaces(reference, vertexNormals(reference), approx, vertexSampleNormals(image, vertex_sample), o);
 }
 
 struct RefitFigures {

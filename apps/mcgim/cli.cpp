@@ -66,12 +66,7 @@ Surface mcgimSurface(const GeometryImage& image) {
   Surface s;
   std::vector<uint32_t> vertex_sample;
   s.mesh = reconstructionMesh(image, /*weld=*/false, &vertex_sample);
-  Reconstruction r = reconstruct(image);
-  s.normals.resize(vertex_sample.size());
-  for (size_t v = 0; v < vertex_sample.size(); ++v) {
-    const Float3& n = r.normals[vertex_sample[v]];
-    s.normals[v] = {n[0], n[1], n[2]};
-  }
+  s.normals = vertexSampleNormals(image, vertex_sample);
   return s;
 }
 

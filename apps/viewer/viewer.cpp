@@ -136,15 +136,9 @@ Result<LoadedModel> loadModel(const std::string& path, std::optional<Mesh> rebui
 DistanceReport measurePsnr(const Mesh& source, const GeometryImage& image, size_t samples) {
   std::vector<uint32_t> vertex_sample;
   Mesh approx = reconstructionMesh(image, false, &vertex_sample);
-  Reconstruction rec = reconstruct(image);
-  std::vector<Vec3> normals(vertex_sample.size());
-  for (size_t v = 0; v < vertex_sample.size(); ++v) {
-    const Float3& n = rec.normals[vertex_sample[v]];
-    normals[v] = {n[0], n[1], n[2]};
-  }
   CompareOptions options;
   options.samples = samples;
-  return compareSurfaces(source, {}, approx, normals, options);
+  return compareSurfaces(source, {}, approx, vertexSampleNormals(image, vertex_sample), options);
 }
 
 // A background job with a result slot the window polls.
