@@ -6,11 +6,6 @@
 // Re-blessing goldens: MCGIM_BLESS=1 ./build-X/tests/test_texture --gtest_filter='*Golden*' (tests/golden/README.md).
 #include <gtest/gtest.h>
 
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -28,8 +23,8 @@
 #include "synthetic.h"
 #include "texture.h"
 #include "viewer.h"
+#include "x_display.h"
 
-extern char** environ;
 
 namespace mcgim {
 namespace {
@@ -100,7 +95,7 @@ TEST(TextureLayout, EachQuadOwnsAKPlusOneSquareBlockOfTexels) {
   off.width -= 1;
   auto refused = textureScaleFor(s.image, off, "off.png");
   ASSERT_FALSE(refused);
-  EXPECT_EQ(refused.error().code, ErrorCode::BadInput);
+  EXPECT_EQ(refused.error().code, ErrorCode::BadInput) << refused.error().message;
   EXPECT_NE(refused.error().message.find("off.png"), std::string::npos);
   // Grid points land on texel centres: sample (x, y) is texel (xk, yk).
   TextureMapping m = mcgimTextureMapping(k, s.texture.width, s.texture.height);
@@ -679,46 +674,20 @@ TEST_F(TextureRender, StoredSpotTexturesMatchGoldens) {
 
 // ---------------------------------------------------------------------------------------------------------
 // The viewer's texture mode (`mcgim view FILE --texture TEX.png`), scripted in a window: the X server in DISPLAY,
-// else an Xvfb started here (test-local: test_viewer.cpp keeps its own).
+// else a private Xvfb (x_display.h).
 
 class TextureViewer : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     setenv("MCGIM_DEVICE", "llvmpipe", 1);
-    const char* display = std::getenv("DISPLAY");
-    if (display && *display) return;
-    int fds[2];
-    if (pipe(fds) != 0) return;
-    std::string fd = std::to_string(fds[1]);
-    const char* argv[] = {"Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1280x800x24", "-nolisten", "tcp", nullptr};
-    if (posix_spawnp(&xvfb_, "Xvfb", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
-      xvfb_ = 0;
-      close(fds[0]);
-      close(fds[1]);
-      return;
-    }
-    close(fds[1]);
-    std::string number;
-    char c = 0;
-    while (read(fds[0], &c, 1) == 1 && c != '\n') number.push_back(c);
-    close(fds[0]);
-    if (!number.empty()) setenv("DISPLAY", (":" + number).c_str(), 1);
+    test::XDisplay::start("1280x800x24");
   }
   static void TearDownTestSuite() {
     unsetenv("MCGIM_DEVICE");
-    if (xvfb_ > 0) {
-      kill(xvfb_, SIGTERM);
-      waitpid(xvfb_, nullptr, 0);
-      xvfb_ = 0;
-    }
+    test::XDisplay::stop();
   }
-  void SetUp() override {
-    const char* display = std::getenv("DISPLAY");
-    ASSERT_TRUE(display && *display) << "no X display: install xvfb (Xvfb) or set DISPLAY";
-  }
-  static pid_t xvfb_;
+  void SetUp() override { ASSERT_TRUE(test::XDisplay::available()) << "no X display: install xvfb (Xvfb) or set DISPLAY"; }
 };
-pid_t TextureViewer::xvfb_ = 0;
 
 TEST_F(TextureViewer, ShowsTheTextureModeWithoutValidationMessagesAndRefusesAForeignTexture) {
   const std::string exr = golden("spot_mcgim.exr");
@@ -751,7 +720,7 @@ TEST_F(TextureViewer, ShowsTheTextureModeWithoutValidationMessagesAndRefusesAFor
   o.texture = other;
   auto refused = runViewer(o);
   ASSERT_FALSE(refused);
-  EXPECT_EQ(refused.error().code, ErrorCode::BadInput);
+  EXPECT_EQ(refused.error().code, ErrorCode::BadInput) << refused.error().message;
 }
 
 }  // namespace

@@ -2,12 +2,6 @@
 // runs in a real window under Xvfb on lavapipe with the validation layers on (any message fails).
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -20,8 +14,8 @@
 #include "synthetic.h"
 #include "viewer_cli.h"
 #include "viewer_model.h"
+#include "x_display.h"
 
-extern char** environ;
 
 namespace mcgim {
 namespace {
@@ -177,37 +171,10 @@ class ViewerWindow : public ::testing::Test {
     setenv("LP_NUM_THREADS", "2", 1);
     setenv("MCGIM_DEVICE", "llvmpipe", 1);
     std::filesystem::create_directories(kOut);
-    const char* display = std::getenv("DISPLAY");
-    if (display && *display) return;
-    int fds[2];
-    if (pipe(fds) != 0) return;
-    std::string fd = std::to_string(fds[1]);
-    const char* argv[] = {"Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1600x1200x24", "-nolisten", "tcp",
-                          nullptr};
-    if (posix_spawnp(&xvfb_, "Xvfb", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
-      xvfb_ = 0;
-      close(fds[0]);
-      close(fds[1]);
-      return;
-    }
-    close(fds[1]);
-    std::string number;
-    char c = 0;
-    while (read(fds[0], &c, 1) == 1 && c != '\n') number.push_back(c);
-    close(fds[0]);
-    if (!number.empty()) setenv("DISPLAY", (":" + number).c_str(), 1);
+    test::XDisplay::start("1600x1200x24");
   }
-  static void TearDownTestSuite() {
-    if (xvfb_ > 0) {
-      kill(xvfb_, SIGTERM);
-      waitpid(xvfb_, nullptr, 0);
-      xvfb_ = 0;
-    }
-  }
-  void SetUp() override {
-    const char* display = std::getenv("DISPLAY");
-    ASSERT_TRUE(display && *display) << "no X display: install xvfb (Xvfb) or set DISPLAY";
-  }
+  static void TearDownTestSuite() { test::XDisplay::stop(); }
+  void SetUp() override { ASSERT_TRUE(test::XDisplay::available()) << "no X display: install xvfb (Xvfb) or set DISPLAY"; }
   static std::string sphereFile() {
     std::string path = kOut + "/sphere.exr";
     EXPECT_TRUE(writeMcgim(syntheticSphere(24), path).ok());
@@ -221,9 +188,7 @@ class ViewerWindow : public ::testing::Test {
     o.vsync = false;
     return o;
   }
-  static pid_t xvfb_;
 };
-pid_t ViewerWindow::xvfb_ = 0;
 
 struct Rgb {
   int r, g, b;
