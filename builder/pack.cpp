@@ -791,24 +791,35 @@ Result<Layout> pack(const Mesh& mesh, const Charts& charts, const Atlas& atlas, 
                     Progress& progress) {
   if (atlas.charts.size() != charts.charts.size())
     return makeError(ErrorCode::BadInput, "pack: atlas and charts disagree on the chart count");
+  const std::vector<double>& m = options.chart_scale;
+  if (!m.empty() && m.size() != charts.charts.size())
+    return makeError(ErrorCode::BadUsage, "pack: chart_scale has " + std::to_string(m.size()) + " multipliers for " +
+                                              std::to_string(charts.charts.size()) + " charts");
+  for (double x : m)
+    if (!(x > 0) || !std::isfinite(x)) return makeError(ErrorCode::BadUsage, "pack: chart_scale must be positive");
+  auto multiplier = [&](size_t c) { return m.empty() ? 1.0 : m[c]; };
   double uv_area = 0;
-  for (const ChartParam& p : atlas.charts) {
+  for (size_t c = 0; c < atlas.charts.size(); ++c) {
+    const ChartParam& p = atlas.charts[c];
     double a = p.uv_area;
     if (!(a > 0)) {
       a = 0;
       for (const Face& f : p.faces)
         a += 0.5 * std::abs(cross(p.uv[f[1]] - p.uv[f[0]], p.uv[f[2]] - p.uv[f[0]]));
     }
-    uv_area += a;
+    uv_area += a * multiplier(c) * multiplier(c);
   }
   const int K = options.orientations;
   FootprintFn fn = [&](size_t c, double scale, int k) {
-    ChartRaster r = rasterizeChart(mesh, charts.charts[c], atlas.charts[c], scale, k, K);
+    ChartRaster r = rasterizeChart(mesh, charts.charts[c], atlas.charts[c], scale * multiplier(c), k, K);
     std::vector<uint8_t> defined(r.kind.size());
     for (size_t i = 0; i < r.kind.size(); ++i) defined[i] = r.kind[i] != SampleKind::Undefined;
     return makeFootprint(r.width, r.height, defined);
   };
-  return packFootprints(charts.charts.size(), uv_area, fn, options, progress);
+  Result<Layout> layout = packFootprints(charts.charts.size(), uv_area, fn, options, progress);
+  if (layout)
+    for (size_t c = 0; c < layout->placements.size(); ++c) layout->placements[c].scale = layout->scale * multiplier(c);
+  return layout;
 }
 
 std::vector<uint32_t> layoutChartMap(const Layout& layout, const std::vector<Footprint>& placed) {
@@ -832,8 +843,8 @@ std::vector<Footprint> layoutFootprints(const Mesh& mesh, const Charts& charts, 
   std::vector<Footprint> f(std::min(layout.placements.size(), charts.charts.size()));
   parallelFor(f.size(), threads, [&](size_t c) {
     const ChartPlacement& p = layout.placements[c];
-    ChartRaster r = rasterizeChart(mesh, charts.charts[c], atlas.charts[c], layout.scale, p.orientation,
-                                   layout.orientations);
+    ChartRaster r = rasterizeChart(mesh, charts.charts[c], atlas.charts[c], p.scale > 0 ? p.scale : layout.scale,
+                                   p.orientation, layout.orientations);
     std::vector<uint8_t> defined(r.kind.size());
     for (size_t i = 0; i < r.kind.size(); ++i) defined[i] = r.kind[i] != SampleKind::Undefined;
     f[c] = makeFootprint(r.width, r.height, defined);

@@ -25,18 +25,22 @@ struct PackOptions {
   // Added by pack2: charts may also drop into the gaps left under overhanging charts (a skyline with holes),
   // chosen by the same wasted-space cost with each column's gap measured down to the chart below it.
   bool use_holes = true;
+  // Per-chart multipliers of the common scale (empty: all 1), for charts too coarse at the common scale to
+  // sample as disks or to keep a mesh hole open (§4.4 "some discretized charts could become annuli"; build
+  // enlarges them and packs again). ChartPlacement::scale is the common scale times the chart's multiplier.
+  std::vector<double> chart_scale;
 };
 
 struct ChartPlacement {
   int orientation = 0;  // rotation k * 360°/orientations of the chart's uv
   int x = 0, y = 0;     // image position of sample (0,0) of the chart's raster (see sample.h)
-  double scale = 0;     // image samples per uv unit
+  double scale = 0;     // image samples per uv unit of this chart (Layout::scale × its chart_scale multiplier)
 };
 
 struct Layout {
   int width = 0, height = 0;
   int orientations = 16;
-  double scale = 0;                        // samples per uv unit, common to all charts
+  double scale = 0;                        // samples per uv unit common to the charts (see chart_scale)
   std::vector<ChartPlacement> placements;  // indexed like Atlas::charts
   size_t defined_samples = 0;
   double packing_efficiency = 0;           // defined_samples / (width*height)

@@ -405,6 +405,51 @@ TEST(Pack, SpotLayoutHoldsItsRasterizedCharts) {
   }
 }
 
+// PackOptions::chart_scale: a chart packed at twice the common scale holds about four times the samples it
+// would at the common scale, and every chart's raster at its placed scale is what was packed.
+TEST(Pack, ChartScaleMultipliesOneChartsScale) {
+  auto loaded = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/spot.obj");
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  const Mesh& mesh = *loaded;
+  Charts charts = chartify(mesh, buildTopology(mesh), {});
+  Atlas atlas = parametrize(mesh, charts, {});
+  PackOptions o;
+  o.budget = 16384;
+  o.chart_scale.assign(charts.charts.size(), 1.0);
+  const size_t big = 0;
+  o.chart_scale[big] = 2.0;
+  auto layout = pack(mesh, charts, atlas, o);
+  ASSERT_TRUE(layout) << layout.error().message;
+  const Layout& l = *layout;
+  EXPECT_LE(size_t(l.width) * l.height, o.budget);
+  for (size_t c = 0; c < l.placements.size(); ++c)
+    EXPECT_DOUBLE_EQ(l.placements[c].scale, l.scale * o.chart_scale[c]) << "chart " << c;
+  std::vector<Footprint> placed = layoutFootprints(mesh, charts, atlas, l);
+  std::vector<ChartPlacement> as_single = l.placements;
+  for (auto& p : as_single) p.orientation = 0;
+  size_t defined = 0;
+  EXPECT_EQ(checkPacking(placed, 1, l.width, l.height, as_single, o.gutter, &defined), "");
+  EXPECT_EQ(defined, l.defined_samples);
+  Layout common = l;
+  for (auto& p : common.placements) p.scale = l.scale;
+  std::vector<Footprint> at_common = layoutFootprints(mesh, charts, atlas, common);
+  const double ratio = double(placed[big].defined) / double(at_common[big].defined);
+  EXPECT_GT(ratio, 3.5);
+  EXPECT_LT(ratio, 4.5);
+  for (size_t c = 1; c < placed.size(); ++c) EXPECT_EQ(placed[c].defined, at_common[c].defined) << "chart " << c;
+
+  PackOptions wrong_size = o;
+  wrong_size.chart_scale.pop_back();
+  auto refused = pack(mesh, charts, atlas, wrong_size);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::BadUsage);
+  PackOptions zero = o;
+  zero.chart_scale[1] = 0;
+  refused = pack(mesh, charts, atlas, zero);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::BadUsage);
+}
+
 TEST(Pack, ChartsWithoutSamplesInSomeOrientationsArePackedInTheOthers) {
   // Chart 1 is empty in orientation 0, chart 2 in every orientation.
   std::vector<Footprint> f{rectFootprint(3, 2), rectFootprint(2, 3), Footprint{}, rectFootprint(4, 1),
