@@ -19,7 +19,10 @@ class StageClock {
   ~StageClock() {
     if (report_) {
       double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-      report_->times.push_back({name_, s});
+      auto it = std::find_if(report_->times.begin(), report_->times.end(),
+                             [&](const StageTime& t) { return t.stage == name_; });
+      if (it != report_->times.end()) it->seconds += s;  // a stage run again (enlarged charts) adds up
+      else report_->times.push_back({name_, s});
     }
   }
 
@@ -29,15 +32,7 @@ class StageClock {
   std::chrono::steady_clock::time_point start_;
 };
 
-// Whether pack → sample → zipper succeed at `budget` (the stages a budget decides).
-bool budgetWorks(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options, size_t budget) {
-  PackOptions po = options.pack;
-  po.budget = budget;
-  auto layout = pack(mesh, a.charts, a.atlas, po);
-  if (!layout) return false;
-  auto sampled = sample(mesh, a.charts, a.atlas, *layout, options.sample);
-  return sampled && zipper(mesh, a.topology, a.charts, *sampled, options.zipper);
-}
+bool budgetWorks(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options, size_t budget);
 
 // A Budget error of pack, sample or zipper, completed with the smallest budget that gets through all three:
 // budgets grow by kBudgetGrowth from the one given until one works, then bisection between the last that
@@ -73,6 +68,110 @@ Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions&
   return makeError(ErrorCode::Budget, head + "; the smallest budget that fits is " + std::to_string(works));
 }
 
+// §4.4 "some discretized charts could become annuli for coarse samplings": the charts a Budget error of
+// sample or zipper names get a larger scale (at least kEnlargeGrowth times, and enough for kMinChartSamples
+// expected samples) and the atlas is packed again, up to kMaxEnlargements times. False when the error names
+// no chart or the enlargements are used up.
+constexpr int kMaxEnlargements = 12;
+constexpr double kEnlargeGrowth = 1.25;
+constexpr double kMinChartSamples = 16;
+
+bool enlargeCharts(const Error& error, const Atlas& atlas, const Layout& layout, int& enlargements,
+                   std::vector<double>& chart_scale) {
+  if (error.code != ErrorCode::Budget || error.remedy != Error::Remedy::Enlarge || error.charts.empty() ||
+      enlargements >= kMaxEnlargements)
+    return false;
+  if (chart_scale.empty()) chart_scale.assign(atlas.charts.size(), 1.0);
+  for (uint32_t c : error.charts) {
+    if (c >= chart_scale.size()) return false;
+    const double s = c < layout.placements.size() && layout.placements[c].scale > 0 ? layout.placements[c].scale
+                                                                                     : layout.scale * chart_scale[c];
+    const double expected = atlas.charts[c].uv_area * s * s;
+    double growth = kEnlargeGrowth;
+    if (expected > 0 && expected < kMinChartSamples) growth = std::max(growth, std::sqrt(kMinChartSamples / expected));
+    chart_scale[c] *= growth;
+  }
+  ++enlargements;
+  return true;
+}
+
+// pack → sample → zipper (§4.3–4.5) with `pack_options`, whose chart_scale enlargeCharts grows on the way.
+// On success `layout` holds the layout zippered; otherwise the last attempt's error.
+Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options,
+                                       PackOptions& pack_options, Layout& layout, BuildReport* report,
+                                       Progress& progress) {
+  for (int enlargements = 0;;) {
+    {
+      StageClock clock(report, progress, "pack");
+      auto packed = pack(mesh, a.charts, a.atlas, pack_options, progress);
+      if (!packed) return packed.error();
+      layout = std::move(*packed);
+    }
+    Result<SampledImage> sampled = makeError(ErrorCode::Internal, "not sampled");
+    {
+      StageClock clock(report, progress, "sample");
+      sampled = sample(mesh, a.charts, a.atlas, layout, options.sample, progress);
+    }
+    if (!sampled) {
+      if (enlargeCharts(sampled.error(), a.atlas, layout, enlargements, pack_options.chart_scale)) continue;
+      return sampled.error();
+    }
+    Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not zippered");
+    {
+      StageClock clock(report, progress, "zipper");
+      zippered = zipper(mesh, a.topology, a.charts, *sampled, options.zipper, progress);
+    }
+    if (zippered || !enlargeCharts(zippered.error(), a.atlas, layout, enlargements, pack_options.chart_scale))
+      return zippered;
+  }
+}
+
+// Whether pack → sample → zipper (with enlarged charts) succeed at `budget`, the stages a budget decides.
+bool budgetWorks(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options, size_t budget) {
+  PackOptions po = options.pack;
+  po.budget = budget;
+  Layout layout;
+  return bool(packSampleZipper(mesh, a, options, po, layout, nullptr, nullProgress()));
+}
+
+// A chart whose parametrization nearly touches itself is sampled across the gap at any scale (zipper then
+// matches a cut-path to the wrong part of its boundary): such charts are split, each by a new seed at its face
+// farthest from its seed, and the charts regrown from the seeds (§4.1 phase 1), up to kMaxSplits times.
+constexpr int kMaxSplits = 4;
+
+Charts splitCharts(const Mesh& mesh, const Topology& topology, const Charts& charts,
+                   const std::vector<uint32_t>& which, const ChartifyOptions& options) {
+  auto centroid = [&](uint32_t f) {
+    const Face& t = mesh.faces[f];
+    return (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) * (1.0 / 3.0);
+  };
+  std::vector<uint32_t> seeds;
+  for (const Chart& c : charts.charts) seeds.push_back(c.seed_face);
+  for (uint32_t c : which) {
+    if (c >= charts.charts.size()) continue;
+    const Chart& chart = charts.charts[c];
+    const Vec3 seed = centroid(chart.seed_face);
+    uint32_t far = chart.seed_face;
+    double far_d = -1;
+    for (uint32_t f : chart.faces)
+      if (double d = length2(centroid(f) - seed); d > far_d) {
+        far_d = d;
+        far = f;
+      }
+    if (far != chart.seed_face) seeds.push_back(far);
+  }
+  std::sort(seeds.begin(), seeds.end());
+  seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
+  Charts split = growChartsFromSeeds(mesh, topology, seeds, options);
+  // The Lloyd iterations that made the seeds are the ones to report.
+  split.iterations = charts.iterations;
+  split.bootstrap_iterations = charts.bootstrap_iterations;
+  split.converged = charts.converged;
+  split.cycled = charts.cycled;
+  split.capped = charts.capped;
+  return split;
+}
+
 }  // namespace
 
 std::string describeOptions(const BuildOptions& o) {
@@ -93,43 +192,43 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
     StageClock clock(report, progress, "chartify");
     a.topology = buildTopology(mesh);
     a.charts = chartify(mesh, a.topology, options.chartify, progress);
-    if (report) report->chartify = measureCharts(a.charts);
-  }
-  {
-    StageClock clock(report, progress, "parametrize");
-    a.atlas = parametrize(mesh, a.charts, options.parametrize, progress);
-    if (report) {
-      report->stretch_efficiency = a.atlas.stretch_efficiency;
-      report->flipped_triangles = a.atlas.flipped_triangles;
-      report->param_repairs = a.atlas.repairs;
-    }
   }
   Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not zippered");
-  {
-    StageClock clock(report, progress, "pack");
-    auto layout = pack(mesh, a.charts, a.atlas, options.pack, progress);
-    if (!layout) return budgetError(mesh, a, options, layout.error(), progress);
-    a.layout = std::move(*layout);
-    if (report) {
-      report->width = a.layout.width;
-      report->height = a.layout.height;
-      report->packing_efficiency = a.layout.packing_efficiency;
+  PackOptions pack_options = options.pack;  // chart_scale grown by enlargeCharts
+  size_t split_charts = 0;
+  for (int splits = 0;; ++splits) {
+    {
+      StageClock clock(report, progress, "parametrize");
+      a.atlas = parametrize(mesh, a.charts, options.parametrize, progress);
     }
-  }
-  Result<SampledImage> sampled = makeError(ErrorCode::Internal, "not sampled");
-  {
-    StageClock clock(report, progress, "sample");
-    sampled = sample(mesh, a.charts, a.atlas, a.layout, options.sample, progress);
-    if (!sampled) return budgetError(mesh, a, options, sampled.error(), progress);
-  }
-  {
-    StageClock clock(report, progress, "zipper");
-    zippered = zipper(mesh, a.topology, a.charts, *sampled, options.zipper, progress);
-    if (!zippered) return budgetError(mesh, a, options, zippered.error(), progress);
-    if (report) {
-      report->cut_node_samples = zippered->cut_node_samples;
-      report->unified_samples = zippered->unified_samples;
+    pack_options = options.pack;
+    zippered = packSampleZipper(mesh, a, options, pack_options, a.layout, report, progress);
+    if (zippered) break;
+    const Error& e = zippered.error();
+    if (e.code != ErrorCode::Budget || e.remedy != Error::Remedy::Split || splits >= kMaxSplits) {
+      BuildOptions failed = options;
+      failed.pack = pack_options;
+      return budgetError(mesh, a, failed, e, progress);
     }
+    StageClock clock(report, progress, "chartify");
+    const size_t before = a.charts.charts.size();
+    a.charts = splitCharts(mesh, a.topology, a.charts, e.charts, options.chartify);
+    split_charts += a.charts.charts.size() - std::min(before, a.charts.charts.size());
+  }
+  if (report) {
+    report->chartify = measureCharts(a.charts);
+    report->split_charts = split_charts;
+    report->stretch_efficiency = a.atlas.stretch_efficiency;
+    report->flipped_triangles = a.atlas.flipped_triangles;
+    report->param_repairs = a.atlas.repairs;
+    report->width = a.layout.width;
+    report->height = a.layout.height;
+    report->packing_efficiency = a.layout.packing_efficiency;
+    report->cut_node_samples = zippered->cut_node_samples;
+    report->unified_samples = zippered->unified_samples;
+    const std::vector<double>& m = pack_options.chart_scale;
+    report->enlarged_charts = size_t(std::count_if(m.begin(), m.end(), [](double x) { return x > 1; }));
+    report->largest_chart_scale = m.empty() ? 1.0 : *std::max_element(m.begin(), m.end());
   }
   if (options.optimize_enabled) {
     StageClock clock(report, progress, "optimize");

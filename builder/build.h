@@ -34,6 +34,11 @@ struct BuildReport {
   double packing_efficiency = 0;
   ReconstructionStats reconstruction;
   size_t cut_node_samples = 0, unified_samples = 0;
+  // Charts given a larger scale than the common one (too coarse to sample as disks or to keep a hole open,
+  // §4.4), and the largest of their multipliers (1 when none).
+  size_t enlarged_charts = 0;
+  size_t split_charts = 0;  // charts added by splitting charts sampled across a uv gap (chartify's count includes them)
+  double largest_chart_scale = 1;
   OptimizeReport optimize;
 };
 

@@ -12,6 +12,7 @@
 #include <string_view>
 #include <utility>
 #include <variant>
+#include <vector>
 
 namespace mcgim {
 
@@ -78,6 +79,10 @@ enum class ErrorCode { BadUsage, BadInput, Budget, Topology, Io, Vulkan, Interna
 struct Error {
   ErrorCode code = ErrorCode::Internal;
   std::string message;  // one line; names the file when there is one: "horse.ply: truncated vertex data"
+  // Budget errors of sample and zipper: the charts at fault and what build may try against them (§4.4).
+  enum class Remedy { None, Enlarge, Split };
+  std::vector<uint32_t> charts;
+  Remedy remedy = Remedy::None;  // Enlarge: too coarse at their scale; Split: sampled across a uv gap at any scale
 };
 
 inline int exitCode(ErrorCode c) {
@@ -98,7 +103,13 @@ inline std::string oneLine(std::string message) {
   return message;
 }
 
-inline Error makeError(ErrorCode code, std::string message) { return Error{code, oneLine(std::move(message))}; }
+inline Error makeError(ErrorCode code, std::string message) {
+  return Error{code, oneLine(std::move(message)), {}, Error::Remedy::None};
+}
+inline Error makeError(ErrorCode code, std::string message, std::vector<uint32_t> charts,
+                       Error::Remedy remedy = Error::Remedy::Enlarge) {
+  return Error{code, oneLine(std::move(message)), std::move(charts), remedy};
+}
 
 // Value or Error. Access to the wrong alternative is a broken invariant (assert).
 template <class T>

@@ -45,7 +45,8 @@ Result<SampledImage> sample(const Mesh& mesh, const Charts& charts, const Atlas&
                        "sample: chart " + std::to_string(c) + " (" + std::to_string(charts.charts[c].faces.size()) +
                            " faces) is not a disk at " + std::to_string(r.defined) + " samples (components " +
                            std::to_string(t.components) + ", Euler " + std::to_string(t.euler) +
-                           "); use a larger budget");
+                           "); use a larger budget",
+                       {uint32_t(c)});
     }
     for (int j = 0; j < r.height; ++j) {
       for (int i = 0; i < r.width; ++i) {

@@ -15,6 +15,52 @@ namespace {
 constexpr uint32_t kNone = 0xFFFFFFFFu;
 constexpr int kMaxRepairRounds = 8;
 
+constexpr double kMaxMoveSpacings = 8;
+
+std::vector<uint32_t> uniqueCharts(std::vector<uint32_t> charts);
+
+double distance(const Float3& a, const Float3& b) {
+  const double x = double(a[0]) - b[0], y = double(a[1]) - b[1], z = double(a[2]) - b[2];
+  return std::sqrt(x * x + y * y + z * z);
+}
+
+// The charts with a sample that zippering moved more than kMaxMoveSpacings median spacings of its chart (the
+// 3D distance between 4-neighbours of one chart in `before`).
+std::vector<uint32_t> movedTooFar(const GeometryImage& before, const GeometryImage& after) {
+  std::vector<std::vector<float>> spacing(before.chart_count);
+  for (int y = 0; y < before.height; ++y)
+    for (int x = 0; x < before.width; ++x) {
+      if (!before.defined(x, y)) continue;
+      const size_t i = before.index(x, y);
+      const uint32_t c = before.chart[i];
+      if (c >= spacing.size()) continue;
+      for (auto [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
+        if (!before.defined(x + dx, y + dy)) continue;
+        const size_t j = before.index(x + dx, y + dy);
+        if (before.chart[j] == c) spacing[c].push_back(float(distance(before.position[i], before.position[j])));
+      }
+    }
+  std::vector<double> limit(spacing.size(), std::numeric_limits<double>::infinity());
+  for (size_t c = 0; c < spacing.size(); ++c) {
+    auto& v = spacing[c];
+    if (v.empty()) continue;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    limit[c] = kMaxMoveSpacings * v[v.size() / 2];
+  }
+  std::vector<uint32_t> far;
+  for (size_t i = 0; i < before.size(); ++i) {
+    if (!before.defined(i) || before.chart[i] >= limit.size()) continue;
+    if (distance(before.position[i], after.position[i]) > limit[before.chart[i]]) far.push_back(before.chart[i]);
+  }
+  return uniqueCharts(std::move(far));
+}
+
+std::vector<uint32_t> uniqueCharts(std::vector<uint32_t> charts) {
+  std::sort(charts.begin(), charts.end());
+  charts.erase(std::unique(charts.begin(), charts.end()), charts.end());
+  return charts;
+}
+
 Vec3 closestOnPolyline(const std::vector<Vec3>& poly, Vec3 p) {
   Vec3 best = poly.front();
   double best_d = length2(p - best);
@@ -56,8 +102,10 @@ Result<std::vector<uint32_t>> boundaryNext(const GeometryImage& im) {
     uint32_t from = uint32_t(h >> 32), to = uint32_t(h & 0xFFFFFFFFu);
     if (std::binary_search(half.begin(), half.end(), uint64_t(to) << 32 | from)) continue;
     if (next[from] != kNone)
-      return makeError(ErrorCode::Budget, "zipper: chart " + std::to_string(im.chart[from]) +
-                                              " is not a disk (a boundary sample is pinched); use a larger budget");
+      return makeError(ErrorCode::Budget,
+                       "zipper: chart " + std::to_string(im.chart[from]) +
+                           " is not a disk (a boundary sample is pinched); use a larger budget",
+                       {im.chart[from]});
     next[from] = to;
   }
   return next;
@@ -314,8 +362,9 @@ Result<ZipperedImage> zipperWith(const Mesh& mesh, const Charts& charts, const S
     if (next[s] == kNone || visited[s]) continue;
     uint32_t c = im.chart[s];
     if (!loops[c].empty())
-      return makeError(ErrorCode::Budget, "zipper: chart " + std::to_string(c) +
-                                              " is not a disk (several boundary loops); use a larger budget");
+      return makeError(ErrorCode::Budget,
+                       "zipper: chart " + std::to_string(c) + " is not a disk (several boundary loops); use a larger budget",
+                       {c});
     for (uint32_t t = uint32_t(s); !visited[t]; t = next[t]) {
       if (next[t] == kNone || im.chart[t] != c)
         return makeError(ErrorCode::Internal, "zipper: open boundary chain in chart " + std::to_string(c));
@@ -370,7 +419,8 @@ Result<ZipperedImage> zipperWith(const Mesh& mesh, const Charts& charts, const S
     if (loop.size() < std::max<size_t>(occ.size(), 3))
       return makeError(ErrorCode::Budget, "zipper: chart " + std::to_string(c) + " has " +
                                               std::to_string(loop.size()) + " boundary samples for " +
-                                              std::to_string(occ.size()) + " cut-nodes; use a larger budget");
+                                              std::to_string(occ.size()) + " cut-nodes; use a larger budget",
+                       {uint32_t(c)});
     placeCutNodes(node_pos, loop, position, occ);
     size_t m = occ.size(), n = loop.size();
     for (size_t k = 0; k < m; ++k) {
@@ -538,7 +588,12 @@ Result<ZipperedImage> zipperWith(const Mesh& mesh, const Charts& charts, const S
       std::string why = "zipper: chart " + std::to_string(im.chart[s0]) + " cannot be zippered at (" +
                         std::to_string(s0 % uint32_t(im.width)) + ", " + std::to_string(s0 / uint32_t(im.width)) +
                         "): " + std::to_string(bad.size()) + " pinched vertices remain; use a larger budget";
-      if (!options.keep_on_failure) return makeError(ErrorCode::Budget, why);
+      if (!options.keep_on_failure) {
+        std::vector<uint32_t> pinched;
+        for (size_t s = 0; s < im.size(); ++s)
+          if (im.defined(s) && is_bad[id[s]]) pinched.push_back(im.chart[s]);
+        return makeError(ErrorCode::Budget, why, uniqueCharts(std::move(pinched)));
+      }
       out.failure = why;
       for (size_t s = 0; s < im.size(); ++s)
         if (im.defined(s) && is_bad[id[s]]) {
@@ -549,6 +604,18 @@ Result<ZipperedImage> zipperWith(const Mesh& mesh, const Charts& charts, const S
     }
     out.repaired_samples += absorbed;
   }
+  // A discrete cut-path matched to the wrong stretch of its chart's boundary moves its samples far; no sample
+  // may move more than kMaxMoveSpacings times its chart's median sample spacing (before zippering).
+  if (out.failure.empty()) {
+    std::vector<uint32_t> far = movedTooFar(im, out.image);
+    if (!far.empty()) {
+      std::string why = "zipper: chart " + std::to_string(far.front()) + " has samples moved more than " +
+                        std::to_string(int(kMaxMoveSpacings)) +
+                        " sample spacings (a cut-path matched the wrong part of its boundary: the chart's uv nearly touches itself); use more charts";
+      if (!options.keep_on_failure) return makeError(ErrorCode::Budget, why, far, Error::Remedy::Split);
+      out.failure = why;
+    }
+  }
   // Fans alone do not see a mesh hole zipped shut or two merged: the welded reconstruction's components,
   // genus and boundary loops must equal the mesh's (reconstruct.h's acceptance test).
   if (out.failure.empty()) {
@@ -556,7 +623,13 @@ Result<ZipperedImage> zipperWith(const Mesh& mesh, const Charts& charts, const S
     if (!water.watertight) {
       std::string why = "zipper: the zippered image changes the surface's topology (" + water.reason +
                         "): a chart or mesh hole is too coarse; use a larger budget";
-      if (!options.keep_on_failure) return makeError(ErrorCode::Budget, why);
+      if (!options.keep_on_failure) {
+        // The charts along the mesh's holes (a hole narrower than a sample closes up).
+        std::vector<uint32_t> along_holes;
+        for (size_t s = 0; s < im.size(); ++s)
+          if (im.defined(s) && out.on_mesh_boundary[s]) along_holes.push_back(im.chart[s]);
+        return makeError(ErrorCode::Budget, why, uniqueCharts(std::move(along_holes)));
+      }
       out.failure = why;
     }
   }

@@ -34,7 +34,10 @@ struct ZipperedImage {
 // ErrorCode::Budget when a discrete chart is too coarse to zipper (the message suggests a larger budget).
 // Zipper checks its own result: in the welded reconstruction (reconstruct.h) every vertex has one fan, open
 // only on the mesh boundary, and the components, genus and boundary loops equal the mesh's
-// (measureWatertightness); an image failing that is an error, never returned cracked.
+// (measureWatertightness); an image failing that is an error, never returned cracked. No sample moves more
+// than 8 median sample spacings of its chart (else a cut-path was matched to the wrong part of a boundary
+// whose uv nearly touches itself). Budget errors name the charts at fault (Error::charts) and the remedy:
+// Enlarge (too coarse: pinched, several loops, a hole closed) or Split (the far moves).
 Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& topology, const Charts& charts,
                              const SampledImage& sampled, const ZipperOptions& options = {},
                              Progress& progress = nullProgress());

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,12 +18,14 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "../fuzz/fuzz_build_input.h"
 #include "build.h"
 #include "mcgim_file.h"
+#include "metrics.h"
 #include "resources.h"
 #include "procedural.h"
 #include "reconstruct.h"
@@ -260,6 +263,13 @@ std::vector<Case> stressCases(bool big) {
   cases.push_back({"torus scaled 1e-6", [] {
                      return cleanMesh(transformed(makeTorus(1, 0.35, 48, 24), {1e-6, 1e-6, 1e-6}, {}, "torus_1e-6"));
                    }});
+  // At the common scale the small sphere's charts get no sample (the sphere was lost); build enlarges them.
+  cases.push_back({"sphere + 1e6 sphere", [] {
+                     Mesh m = appended(makeIcosphere(3), transformed(makeIcosphere(2), {1e6, 1e6, 1e6}, {3e6, 0, 0},
+                                                                     "big"));
+                     m.source = "sphere_and_big_sphere";
+                     return cleanMesh(std::move(m));
+                   }});
   return cases;
 }
 
@@ -286,13 +296,6 @@ std::vector<Case> knownFailures() {
   std::vector<Case> cases;
   // pack: no result after 300 s. pack alone: 30 tetrahedra 6.6 s, 100 21 s, 300 over 100 s (at 65536).
   cases.push_back({"tetrahedra 100K", [] { return cleanMesh(makeTetrahedra(100000, 0.01)); }, 10, 65536, false});
-  // Builds, but the small sphere is lost: "not watertight: components 1 (reference 2)".
-  cases.push_back({"sphere + 1e6 sphere", [] {
-                     Mesh m = appended(makeIcosphere(3), transformed(makeIcosphere(2), {1e6, 1e6, 1e6}, {3e6, 0, 0},
-                                                                     "big"));
-                     m.source = "sphere_and_big_sphere";
-                     return cleanMesh(std::move(m));
-                   }});
   // parametrize takes 145 s on these 4800 needles (aspect ~1e4), pack 16 s more.
   cases.push_back({"rod 1e6 long", [] { return cleanMesh(makeCylinderPatch(1, 1e6, 7, 12, 200)); }});
   return cases;
@@ -323,6 +326,120 @@ TEST(Robust, EveryAssetBuildsWatertightOrStopsWithAClearError) {
     EXPECT_TRUE(listed) << entry.path() << " is not in assetCases";
   }
   runCases(assetCases(16384, 25));
+}
+
+Mesh asset(const std::string& name) {
+  auto m = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/" + name);
+  EXPECT_TRUE(m) << name << ": " << (m ? "" : m.error().message);
+  return m ? std::move(*m) : Mesh{};
+}
+
+// §4.4 "some discretized charts could become annuli for coarse samplings": cow at 16K with 25 charts has
+// charts that pinch at the common scale (a Budget error before); build gives them a larger scale.
+TEST(Robust, ChartsTooCoarseAtTheCommonScaleAreEnlarged) {
+  Mesh cow = asset("cow.ply");
+  BuildOptions o;
+  o.chartify.charts = 25;
+  o.pack.budget = 16384;
+  o.optimize_enabled = false;
+  BuildReport report;
+  BuildArtifacts a;
+  auto image = build(cow, o, nullProgress(), &report, &a);
+  ASSERT_TRUE(image) << image.error().message;
+  EXPECT_EQ(checkImage(*image, cow), "");
+  EXPECT_GT(report.enlarged_charts, 0u);
+  EXPECT_GT(report.largest_chart_scale, 1.0);
+  EXPECT_LE(size_t(image->width) * size_t(image->height), o.pack.budget);
+  size_t larger = 0;
+  for (const ChartPlacement& p : a.layout.placements) {
+    EXPECT_GE(p.scale, a.layout.scale);
+    larger += p.scale > a.layout.scale;
+  }
+  EXPECT_EQ(larger, report.enlarged_charts);
+}
+
+// A chart whose uv nearly touches itself is sampled across the gap at any scale, and zipper then matches a
+// cut-path to the wrong part of its boundary (bunny, 64K, 10 charts: samples moved 14% of the diagonal,
+// geometry PSNR 54.8 dB, normal 16.5 dB, yet watertight). build splits such charts.
+TEST(Robust, ChartsSampledAcrossAUvGapAreSplit) {
+  Mesh bunny = asset("stanford-bunny.obj");
+  BuildOptions o;
+  o.chartify.charts = 10;
+  o.pack.budget = 65536;
+  o.optimize_enabled = false;
+  BuildReport report;
+  auto image = build(bunny, o, nullProgress(), &report);
+  ASSERT_TRUE(image) << image.error().message;
+  EXPECT_EQ(checkImage(*image, bunny), "");
+  EXPECT_GT(report.split_charts, 0u);
+  EXPECT_EQ(report.chartify.charts, image->chart_count);
+  CompareOptions co;
+  co.samples = 400000;
+  DistanceReport d = compareSurfaces(bunny, {}, reconstructionMesh(*image, true), {}, co);
+  EXPECT_GT(d.geometry_psnr, 75.0);
+  EXPECT_GT(d.normal_psnr, 27.0);
+}
+
+// The acceptance matrix of issue 6 through `mcgim build` (no §4.6 optimization): every mesh at 16K, 64K and
+// 256K samples with 10, 25 and 50 charts, watertight, with its geometry PSNR printed. By hand (about 20
+// minutes): --gtest_also_run_disabled_tests --gtest_filter=*Matrix*; subsets: MCGIM_MATRIX_MESHES="horse bunny",
+// MCGIM_MATRIX_BUDGETS="16384", MCGIM_MATRIX_CHARTS="25".
+TEST(Robust, DISABLED_AcceptanceMatrix) {
+  std::vector<std::pair<std::string, std::function<Mesh()>>> meshes = {
+      {"sphere", [] { return makeIcosphere(4); }},
+      {"torus", [] { return makeTorus(1.0, 0.35, 64, 32); }},
+      {"genus3", [] { return makeGenus3(4); }},
+      {"horse", [] { return asset("horse.ply"); }},
+      {"rocker-arm", [] { return asset("rocker-arm.off"); }},
+      {"spot", [] { return asset("spot.obj"); }},
+      {"fandisk", [] { return asset("fandisk.obj"); }},
+      {"bunny", [] { return asset("stanford-bunny.obj"); }},
+      {"teapot", [] { return asset("teapot.obj"); }},
+      {"cow", [] { return asset("cow.ply"); }},
+      {"woody", [] { return asset("woody.obj"); }},
+  };
+  auto list = [](const char* env, const std::string& fallback) {
+    const char* v = std::getenv(env);
+    std::istringstream in(v ? v : fallback);
+    std::vector<std::string> out;
+    for (std::string w; in >> w;) out.push_back(w);
+    return out;
+  };
+  const std::vector<std::string> names = list("MCGIM_MATRIX_MESHES", "");
+  const std::vector<std::string> budgets = list("MCGIM_MATRIX_BUDGETS", "16384 65536 262144");
+  const std::vector<std::string> chart_counts = list("MCGIM_MATRIX_CHARTS", "10 25 50");
+  int pass = 0, total = 0;
+  for (auto& [name, make] : meshes) {
+    if (!names.empty() && std::find(names.begin(), names.end(), name) == names.end()) continue;
+    const Mesh mesh = make();
+    for (const std::string& budget : budgets)
+      for (const std::string& charts : chart_counts) {
+        BuildOptions o;
+        o.chartify.charts = std::stoi(charts);
+        o.pack.budget = std::stoul(budget);
+        o.optimize_enabled = false;
+        BuildReport report;
+        const auto t0 = std::chrono::steady_clock::now();
+        auto image = build(mesh, o, nullProgress(), &report);
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::string why = image ? checkImage(*image, mesh) : image.error().message;
+        double psnr = 0;
+        if (image) {
+          CompareOptions co;
+          co.samples = 200000;
+          psnr = compareSurfaces(mesh, {}, reconstructionMesh(*image, true), {}, co).geometry_psnr;
+        }
+        const bool ok = why.empty();
+        pass += ok;
+        ++total;
+        std::printf("%-10s %6s %2s  %-4s %6.2f s  %5.1f dB  charts %zu (split +%zu, enlarged %zu)  %s\n", name.c_str(),
+                    budget.c_str(), charts.c_str(), ok ? "ok" : "FAIL", seconds, psnr, report.chartify.charts,
+                    report.split_charts, report.enlarged_charts, why.c_str());
+        std::fflush(stdout);
+      }
+  }
+  std::printf("%d / %d watertight\n", pass, total);
+  EXPECT_EQ(pass, total);
 }
 
 // Bigger variants, by hand: ./test_robust --gtest_also_run_disabled_tests --gtest_filter=*DISABLED_*

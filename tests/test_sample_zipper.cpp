@@ -692,6 +692,44 @@ TEST(SampleZipper, ZipperingKeepsTheHorseAsAccurateAsItsSamples) {
   EXPECT_GT(zipped.normal_psnr, raw.normal_psnr - 0.4) << "raw " << raw.normal_psnr;
 }
 
+// Bunny at 64K with 10 charts: two charts' uv nearly touch themselves, the boundary band samples across the
+// gap, and the discrete cut-paths of chart 9 match the wrong part of its boundary (samples moved 14% of the
+// diagonal; watertight, but 54.8 dB). Zipper refuses it, naming the charts to split (build.h splits them).
+TEST(SampleZipper, ZipperRefusesCutPathsMatchedToTheWrongPartOfABoundary) {
+  Mesh m = loadAsset("stanford-bunny.obj");
+  Topology topology = buildTopology(m);
+  ChartifyOptions co;
+  co.charts = 10;
+  Charts charts = chartify(m, topology, co);
+  Atlas atlas = parametrize(m, charts);
+  PackOptions po;
+  po.budget = 65536;
+  auto layout = pack(m, charts, atlas, po);
+  ASSERT_TRUE(layout) << layout.error().message;
+  auto sampled = sample(m, charts, atlas, *layout);
+  ASSERT_TRUE(sampled) << sampled.error().message;
+  auto zippered = zipper(m, topology, charts, *sampled);
+  ASSERT_FALSE(zippered);
+  EXPECT_EQ(zippered.error().code, ErrorCode::Budget);
+  EXPECT_EQ(zippered.error().remedy, Error::Remedy::Split);
+  EXPECT_FALSE(zippered.error().charts.empty());
+  EXPECT_NE(zippered.error().message.find("moved more than"), std::string::npos) << zippered.error().message;
+  // Kept for diagnostics, the image shows why: samples far from where they were sampled.
+  ZipperOptions keep;
+  keep.keep_on_failure = true;
+  auto kept = zipper(m, topology, charts, *sampled, keep);
+  ASSERT_TRUE(kept) << kept.error().message;
+  EXPECT_NE(kept->failure, "");
+  const double diagonal = measureMesh(m).bbox.diagonal();
+  double moved = 0;
+  for (size_t s = 0; s < kept->image.size(); ++s)
+    if (kept->image.defined(s))
+      moved = std::max(moved, length(Vec3{kept->image.position[s][0] - sampled->image.position[s][0],
+                                          kept->image.position[s][1] - sampled->image.position[s][1],
+                                          kept->image.position[s][2] - sampled->image.position[s][2]}));
+  EXPECT_GT(moved, 0.05 * diagonal);
+}
+
 // Bunny at 16K with 25 charts: chart 11 wraps the big bottom hole, and its uv closes over the slit to the
 // hole within a sample; the raster must open the slit, and the zippered image keep all five holes.
 TEST(SampleZipper, BunnyIsWatertightWithItsFiveHoles) {
@@ -701,90 +739,6 @@ TEST(SampleZipper, BunnyIsWatertightWithItsFiveHoles) {
   ASSERT_EQ(r.error, "");
   EXPECT_TRUE(r.water.watertight) << r.water.reason;
   EXPECT_EQ(r.water.stats.boundary_loops, 5u);
-}
-
-// Diagnostics: the neighbourhood of each pinched vertex (chart id, sample kind, '+' unified, '#' pinched).
-void dumpPinches(const EndToEnd& r) {
-  const ZipperedImage& z = r.z;
-  const GeometryImage& im = z.image;
-  std::printf("%s%s\n", r.error.c_str(), z.failure.c_str());
-  for (size_t b = 0; b < z.bad_samples.size() && b < 4; ++b) {
-    int bx = int(z.bad_samples[b] % im.width), by = int(z.bad_samples[b] / im.width);
-    std::printf("pinch at (%d,%d) chart %u mb %d\n", bx, by, im.chart[z.bad_samples[b]], int(z.on_mesh_boundary[z.bad_samples[b]]));
-    for (int y = by + 5; y >= by - 5; --y) {
-      for (int x = bx - 7; x <= bx + 7; ++x) {
-        if (!im.defined(x, y)) {
-          std::printf("  . ");
-          continue;
-        }
-        size_t s = im.index(x, y);
-        bool pinched = std::find(z.bad_samples.begin(), z.bad_samples.end(), uint32_t(s)) != z.bad_samples.end();
-        bool unified = z.cluster[s] != s || std::count(z.cluster.begin(), z.cluster.end(), uint32_t(s)) > 1;
-        std::printf("%2u%c%c", im.chart[s] % 100, ".IBD"[int(r.sampled.kind[s])], pinched ? '#' : (unified ? '+' : ' '));
-      }
-      std::printf("\n");
-    }
-    if (std::getenv("MCGIM_MATRIX_DUMP_IDS"))
-      for (int y = by + 2; y >= by - 2; --y)
-        for (int x = bx - 2; x <= bx + 2; ++x)
-          if (im.defined(x, y)) {
-            size_t s = im.index(x, y);
-            std::printf("(%d,%d) cluster %u pos %.9g %.9g %.9g\n", x, y, z.cluster[s], im.position[s][0], im.position[s][1],
-                        im.position[s][2]);
-          }
-  }
-}
-
-// The whole acceptance matrix of issue 6, by hand: --gtest_also_run_disabled_tests --gtest_filter=*Matrix*
-TEST(SampleZipper, DISABLED_AcceptanceMatrix) {
-  std::vector<std::pair<std::string, std::function<Mesh()>>> meshes = {
-      {"sphere", [] { return makeIcosphere(4); }},
-      {"torus", [] { return makeTorus(1.0, 0.35, 64, 32); }},
-      {"genus3", [] { return makeGenus3(4); }},
-      {"horse", [] { return loadAsset("horse.ply"); }},
-      {"rocker-arm", [] { return loadAsset("rocker-arm.off"); }},
-      {"spot", [] { return loadAsset("spot.obj"); }},
-      {"fandisk", [] { return loadAsset("fandisk.obj"); }},
-      {"bunny", [] { return loadAsset("stanford-bunny.obj"); }},
-      {"teapot", [] { return loadAsset("teapot.obj"); }},
-      {"cow", [] { return loadAsset("cow.ply"); }},
-      {"woody", [] { return loadAsset("woody.obj"); }},
-  };
-  // Optional subsets: MCGIM_MATRIX_MESHES="horse bunny", MCGIM_MATRIX_BUDGETS="16384", MCGIM_MATRIX_CHARTS="25".
-  auto list = [](const char* env, const std::string& fallback) {
-    const char* v = std::getenv(env);
-    std::istringstream in(v ? v : fallback);
-    std::vector<std::string> out;
-    for (std::string w; in >> w;) out.push_back(w);
-    return out;
-  };
-  std::vector<std::string> names = list("MCGIM_MATRIX_MESHES", "");
-  std::vector<std::string> budgets = list("MCGIM_MATRIX_BUDGETS", "16384 65536 262144");
-  std::vector<std::string> chart_counts = list("MCGIM_MATRIX_CHARTS", "10 25 50");
-  int pass = 0, total = 0;
-  for (auto& [name, make] : meshes) {
-    if (!names.empty() && std::find(names.begin(), names.end(), name) == names.end()) continue;
-    Mesh mesh = make();
-    for (const std::string& budget_text : budgets) {
-      size_t budget = std::stoul(budget_text);
-      for (const std::string& charts_text : chart_counts) {
-        int charts = std::stoi(charts_text);
-        ZipperOptions zo;
-        zo.keep_on_failure = std::getenv("MCGIM_MATRIX_DUMP") != nullptr;  // print pinches instead of failing
-        EndToEnd r = runStages(mesh, charts, budget, zo);
-        if (!r.z.failure.empty()) dumpPinches(r);
-        bool ok = r.error.empty() && r.z.failure.empty() && r.water.watertight;
-        pass += ok;
-        ++total;
-        printf("%-10s %6zu %2d  %-4s sample %.3fs zipper %.3fs repaired %zu  %s%s\n", name.c_str(), budget, charts,
-               ok ? "ok" : "FAIL", r.sample_seconds, r.zipper_seconds, r.z.repaired_samples, r.error.c_str(),
-               r.error.empty() ? r.water.reason.c_str() : "");
-        fflush(stdout);
-      }
-    }
-  }
-  printf("%d / %d watertight\n", pass, total);
-  EXPECT_EQ(pass, total);
 }
 
 }  // namespace

@@ -151,6 +151,11 @@ void printBuildReport(const BuildReport& r) {
   std::printf("stretch efficiency %.2f%% (flipped %zu, repairs %zu)\n", 100 * r.stretch_efficiency, r.flipped_triangles,
               r.param_repairs);
   std::printf("dimensions         %dx%d = %d samples\n", r.width, r.height, r.width * r.height);
+  if (r.split_charts > 0)
+    std::printf("split charts       %zu added (charts whose uv nearly touched itself)\n", r.split_charts);
+  if (r.enlarged_charts > 0)
+    std::printf("enlarged charts    %zu (largest scale x%.3g, too coarse at the common scale)\n", r.enlarged_charts,
+                r.largest_chart_scale);
   std::printf("packing efficiency %.2f%%\n", 100 * rec.packing_efficiency);
   std::printf("defined samples    %zu\nunique vertices    %zu\ntriangles          %zu (%zu degenerate)\n",
               rec.defined_samples, rec.unique_vertices, rec.triangles, rec.degenerate_triangles);
