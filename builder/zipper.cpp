@@ -15,6 +15,10 @@ namespace {
 constexpr uint32_t kNone = 0xFFFFFFFFu;
 constexpr int kMaxRepairRounds = 8;
 
+// Zippering moves samples by a few median spacings near cut-nodes, up to 8.4 on the horse; a cut-path matched
+// to the wrong part of a boundary moves them by the size of the feature the uv gap spans (bunny 64K/10: 21–46
+// spacings, 14% of the diagonal). Between the two the tail is mixed (bunny 16K/10: 15 spacings, 43 dB instead
+// of 68 when split; horse 64K/50: 10.8, harmless), so the limit errs on the side of splitting.
 constexpr double kMaxMoveSpacings = 8;
 
 std::vector<uint32_t> uniqueCharts(std::vector<uint32_t> charts);
