@@ -204,7 +204,16 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
     pack_options = options.pack;
     zippered = packSampleZipper(mesh, a, options, pack_options, a.layout, report, progress);
     if (zippered) break;
-    const Error& e = zippered.error();
+    const Error e = zippered.error();  // a copy: zippered is reassigned below
+    if (e.code == ErrorCode::Budget && e.remedy == Error::Remedy::Split && splits >= kMaxSplits) {
+      // Splitting did not help: the far moves are accepted (the image is still watertight), and reported.
+      BuildOptions accept = options;
+      accept.zipper.max_move_spacings = 0;
+      pack_options = options.pack;
+      zippered = packSampleZipper(mesh, a, accept, pack_options, a.layout, report, progress);
+      if (report) report->far_moves_accepted = true;
+      if (zippered) break;
+    }
     if (e.code != ErrorCode::Budget || e.remedy != Error::Remedy::Split || splits >= kMaxSplits) {
       BuildOptions failed = options;
       failed.pack = pack_options;

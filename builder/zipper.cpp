@@ -15,11 +15,6 @@ namespace {
 constexpr uint32_t kNone = 0xFFFFFFFFu;
 constexpr int kMaxRepairRounds = 8;
 
-// Zippering moves samples by a few median spacings near cut-nodes, up to 8.4 on the horse; a cut-path matched
-// to the wrong part of a boundary moves them by the size of the feature the uv gap spans (bunny 64K/10: 21–46
-// spacings, 14% of the diagonal). Between the two the tail is mixed (bunny 16K/10: 15 spacings, 43 dB instead
-// of 68 when split; horse 64K/50: 10.8, harmless), so the limit errs on the side of splitting.
-constexpr double kMaxMoveSpacings = 8;
 
 std::vector<uint32_t> uniqueCharts(std::vector<uint32_t> charts);
 
@@ -28,9 +23,9 @@ double distance(const Float3& a, const Float3& b) {
   return std::sqrt(x * x + y * y + z * z);
 }
 
-// The charts with a sample that zippering moved more than kMaxMoveSpacings median spacings of its chart (the
+// The charts with a sample that zippering moved more than `max_spacings` median spacings of its chart (the
 // 3D distance between 4-neighbours of one chart in `before`).
-std::vector<uint32_t> movedTooFar(const GeometryImage& before, const GeometryImage& after) {
+std::vector<uint32_t> movedTooFar(const GeometryImage& before, const GeometryImage& after, double max_spacings) {
   std::vector<std::vector<float>> spacing(before.chart_count);
   for (int y = 0; y < before.height; ++y)
     for (int x = 0; x < before.width; ++x) {
@@ -49,7 +44,7 @@ std::vector<uint32_t> movedTooFar(const GeometryImage& before, const GeometryIma
     auto& v = spacing[c];
     if (v.empty()) continue;
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    limit[c] = kMaxMoveSpacings * v[v.size() / 2];
+    limit[c] = max_spacings * v[v.size() / 2];
   }
   std::vector<uint32_t> far;
   for (size_t i = 0; i < before.size(); ++i) {
@@ -609,12 +604,12 @@ Result<ZipperedImage> zipperWith(const Mesh& mesh, const Charts& charts, const S
     out.repaired_samples += absorbed;
   }
   // A discrete cut-path matched to the wrong stretch of its chart's boundary moves its samples far; no sample
-  // may move more than kMaxMoveSpacings times its chart's median sample spacing (before zippering).
-  if (out.failure.empty()) {
-    std::vector<uint32_t> far = movedTooFar(im, out.image);
+  // may move more than max_move_spacings times its chart's median sample spacing (before zippering).
+  if (out.failure.empty() && options.max_move_spacings > 0) {
+    std::vector<uint32_t> far = movedTooFar(im, out.image, options.max_move_spacings);
     if (!far.empty()) {
       std::string why = "zipper: chart " + std::to_string(far.front()) + " has samples moved more than " +
-                        std::to_string(int(kMaxMoveSpacings)) +
+                        std::to_string(int(options.max_move_spacings)) +
                         " sample spacings (a cut-path matched the wrong part of its boundary: the chart's uv nearly touches itself); use more charts";
       if (!options.keep_on_failure) return makeError(ErrorCode::Budget, why, far, Error::Remedy::Split);
       out.failure = why;

@@ -17,6 +17,13 @@ struct ZipperOptions {
   // paper, more accurate); false: the paper's, one member's position. When the mean positions fail the
   // self-check, zipper retries with the paper's before reporting the failure.
   bool mean_positions = true;
+  // Refuse (Budget, remedy Split) an image where a sample moved more than this many median sample spacings of
+  // its chart: a cut-path matched to the wrong part of a boundary whose uv nearly touches itself. Legitimate
+  // moves near cut-nodes reach 8.4 on the horse; defects move samples by the size of the feature the uv gap
+  // spans (bunny 64K/10: 21-46 spacings, 14% of the diagonal). The tail between is mixed (bunny 16K/10: 15,
+  // 43 dB instead of 68 when split; horse 64K/50: 10.8, harmless), so the limit errs on the side of
+  // splitting. 0 turns the check off.
+  double max_move_spacings = 8;
 };
 
 struct ZipperedImage {
@@ -35,8 +42,7 @@ struct ZipperedImage {
 // Zipper checks its own result: in the welded reconstruction (reconstruct.h) every vertex has one fan, open
 // only on the mesh boundary, and the components, genus and boundary loops equal the mesh's
 // (measureWatertightness); an image failing that is an error, never returned cracked. No sample moves more
-// than 8 median sample spacings of its chart (else a cut-path was matched to the wrong part of a boundary
-// whose uv nearly touches itself). Budget errors name the charts at fault (Error::charts) and the remedy:
+// than ZipperOptions::max_move_spacings median sample spacings of its chart. Budget errors name the charts at fault (Error::charts) and the remedy:
 // Enlarge (too coarse: pinched, several loops, a hole closed) or Split (the far moves).
 Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& topology, const Charts& charts,
                              const SampledImage& sampled, const ZipperOptions& options = {},

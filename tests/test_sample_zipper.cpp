@@ -728,6 +728,12 @@ TEST(SampleZipper, ZipperRefusesCutPathsMatchedToTheWrongPartOfABoundary) {
                                           kept->image.position[s][1] - sampled->image.position[s][1],
                                           kept->image.position[s][2] - sampled->image.position[s][2]}));
   EXPECT_GT(moved, 0.05 * diagonal);
+  // With the check off (build's last resort when splitting does not help) the image is returned, watertight.
+  ZipperOptions unchecked;
+  unchecked.max_move_spacings = 0;
+  auto accepted = zipper(m, topology, charts, *sampled, unchecked);
+  ASSERT_TRUE(accepted) << accepted.error().message;
+  EXPECT_TRUE(measureWatertightness(accepted->image, measureMesh(m)).watertight);
 }
 
 // Bunny at 16K with 25 charts: chart 11 wraps the big bottom hole, and its uv closes over the slit to the

@@ -153,6 +153,8 @@ void printBuildReport(const BuildReport& r) {
   std::printf("dimensions         %dx%d = %d samples\n", r.width, r.height, r.width * r.height);
   if (r.split_charts > 0)
     std::printf("split charts       %zu added (charts whose uv nearly touched itself)\n", r.split_charts);
+  if (r.far_moves_accepted)
+    std::printf("warning            zipper moved samples far on charts whose uv nearly touches itself, even after splitting\n");
   if (r.enlarged_charts > 0)
     std::printf("enlarged charts    %zu (largest scale x%.3g, too coarse at the common scale)\n", r.enlarged_charts,
                 r.largest_chart_scale);
