@@ -374,12 +374,38 @@ TEST(Pack, ChartMapPngIsWritten) {
 
 // The whole stage on spot (chartify → parametrize → pack; the horse is in bench_pack): the charts rasterized again at the layout's
 // scale and orientations are exactly what was packed, inside the budget and aspect limit, with the gutter.
+// spot.obj chartified (25 charts) and parametrized, shared by the pack() tests on it.
+struct SpotAtlas {
+  Mesh mesh;
+  Charts charts;
+  Atlas atlas;
+};
+const SpotAtlas& spotAtlas() {
+  static const SpotAtlas s = [] {
+    SpotAtlas r;
+    auto loaded = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/spot.obj");
+    EXPECT_TRUE(loaded) << loaded.error().message;
+    if (loaded) r.mesh = std::move(*loaded);
+    r.charts = chartify(r.mesh, buildTopology(r.mesh), {});
+    r.atlas = parametrize(r.mesh, r.charts, {});
+    return r;
+  }();
+  return s;
+}
+
+// The charts rasterized again at their placed scale and orientation (`placed`, layoutFootprints) lie in the
+// layout without overlap and with the gutter, and hold its defined samples. Returns their count.
+size_t expectPackedAsRasterized(const std::vector<Footprint>& placed, const Layout& l, int gutter) {
+  std::vector<ChartPlacement> as_single = l.placements;
+  for (auto& p : as_single) p.orientation = 0;
+  size_t defined = 0;
+  EXPECT_EQ(checkPacking(placed, 1, l.width, l.height, as_single, gutter, &defined), "");
+  EXPECT_EQ(defined, l.defined_samples);
+  return defined;
+}
+
 TEST(Pack, SpotLayoutHoldsItsRasterizedCharts) {
-  auto loaded = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/spot.obj");
-  ASSERT_TRUE(loaded) << loaded.error().message;
-  const Mesh& mesh = *loaded;
-  Charts charts = chartify(mesh, buildTopology(mesh), {});
-  Atlas atlas = parametrize(mesh, charts, {});
+  const auto& [mesh, charts, atlas] = spotAtlas();
   PackOptions o;
   o.budget = 16384;
   auto layout = pack(mesh, charts, atlas, o);
@@ -389,11 +415,7 @@ TEST(Pack, SpotLayoutHoldsItsRasterizedCharts) {
   EXPECT_LT(double(std::max(l.width, l.height)) / std::min(l.width, l.height), o.max_aspect);
   ASSERT_EQ(l.placements.size(), charts.charts.size());
   std::vector<Footprint> placed = layoutFootprints(mesh, charts, atlas, l);
-  std::vector<ChartPlacement> as_single = l.placements;
-  for (auto& p : as_single) p.orientation = 0;
-  size_t defined = 0;
-  EXPECT_EQ(checkPacking(placed, 1, l.width, l.height, as_single, o.gutter, &defined), "");
-  EXPECT_EQ(defined, l.defined_samples);
+  const size_t defined = expectPackedAsRasterized(placed, l, o.gutter);
   EXPECT_DOUBLE_EQ(l.packing_efficiency, double(defined) / (double(l.width) * l.height));
   std::vector<uint32_t> map = layoutChartMap(l, placed);
   EXPECT_TRUE(quadsHoldOneChart(map, l.width, l.height));
@@ -408,11 +430,7 @@ TEST(Pack, SpotLayoutHoldsItsRasterizedCharts) {
 // PackOptions::chart_scale: a chart packed at twice the common scale holds about four times the samples it
 // would at the common scale, and every chart's raster at its placed scale is what was packed.
 TEST(Pack, ChartScaleMultipliesOneChartsScale) {
-  auto loaded = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/spot.obj");
-  ASSERT_TRUE(loaded) << loaded.error().message;
-  const Mesh& mesh = *loaded;
-  Charts charts = chartify(mesh, buildTopology(mesh), {});
-  Atlas atlas = parametrize(mesh, charts, {});
+  const auto& [mesh, charts, atlas] = spotAtlas();
   PackOptions o;
   o.budget = 16384;
   o.chart_scale.assign(charts.charts.size(), 1.0);
@@ -425,11 +443,7 @@ TEST(Pack, ChartScaleMultipliesOneChartsScale) {
   for (size_t c = 0; c < l.placements.size(); ++c)
     EXPECT_DOUBLE_EQ(l.placements[c].scale, l.scale * o.chart_scale[c]) << "chart " << c;
   std::vector<Footprint> placed = layoutFootprints(mesh, charts, atlas, l);
-  std::vector<ChartPlacement> as_single = l.placements;
-  for (auto& p : as_single) p.orientation = 0;
-  size_t defined = 0;
-  EXPECT_EQ(checkPacking(placed, 1, l.width, l.height, as_single, o.gutter, &defined), "");
-  EXPECT_EQ(defined, l.defined_samples);
+  expectPackedAsRasterized(placed, l, o.gutter);
   Layout common = l;
   for (auto& p : common.placements) p.scale = l.scale;
   std::vector<Footprint> at_common = layoutFootprints(mesh, charts, atlas, common);

@@ -328,6 +328,15 @@ TEST(Robust, EveryAssetBuildsWatertightOrStopsWithAClearError) {
   runCases(assetCases(16384, 25));
 }
 
+// Options of an unoptimized build (the stages a remedy changes are before §4.6).
+BuildOptions unoptimized(int charts, size_t budget) {
+  BuildOptions o;
+  o.chartify.charts = charts;
+  o.pack.budget = budget;
+  o.optimize_enabled = false;
+  return o;
+}
+
 Mesh asset(const std::string& name) {
   auto m = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/" + name);
   EXPECT_TRUE(m) << name << ": " << (m ? "" : m.error().message);
@@ -338,10 +347,7 @@ Mesh asset(const std::string& name) {
 // charts that pinch at the common scale (a Budget error before); build gives them a larger scale.
 TEST(Robust, ChartsTooCoarseAtTheCommonScaleAreEnlarged) {
   Mesh cow = asset("cow.ply");
-  BuildOptions o;
-  o.chartify.charts = 25;
-  o.pack.budget = 16384;
-  o.optimize_enabled = false;
+  const BuildOptions o = unoptimized(25, 16384);
   BuildReport report;
   BuildArtifacts a;
   auto image = build(cow, o, nullProgress(), &report, &a);
@@ -363,11 +369,8 @@ TEST(Robust, ChartsTooCoarseAtTheCommonScaleAreEnlarged) {
 // geometry PSNR 54.8 dB, normal 16.5 dB, yet watertight). build splits such charts.
 TEST(Robust, ChartsSampledAcrossAUvGapAreSplit) {
   Mesh bunny = asset("stanford-bunny.obj");
-  BuildOptions o;
-  o.chartify.charts = 10;
-  o.pack.budget = 65536;
-  o.optimize_enabled = false;
   BuildReport report;
+  const BuildOptions o = unoptimized(10, 65536);
   auto image = build(bunny, o, nullProgress(), &report);
   ASSERT_TRUE(image) << image.error().message;
   EXPECT_EQ(checkImage(*image, bunny), "");
@@ -414,10 +417,7 @@ TEST(Robust, DISABLED_AcceptanceMatrix) {
     const Mesh mesh = make();
     for (const std::string& budget : budgets)
       for (const std::string& charts : chart_counts) {
-        BuildOptions o;
-        o.chartify.charts = std::stoi(charts);
-        o.pack.budget = std::stoul(budget);
-        o.optimize_enabled = false;
+        const BuildOptions o = unoptimized(std::stoi(charts), std::stoul(budget));
         BuildReport report;
         const auto t0 = std::chrono::steady_clock::now();
         auto image = build(mesh, o, nullProgress(), &report);
