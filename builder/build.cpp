@@ -84,8 +84,8 @@ bool enlargeCharts(const Error& error, const Atlas& atlas, const Layout& layout,
   if (chart_scale.empty()) chart_scale.assign(atlas.charts.size(), 1.0);
   for (uint32_t c : error.charts) {
     if (c >= chart_scale.size()) return false;
-    const double s = c < layout.placements.size() && layout.placements[c].scale > 0 ? layout.placements[c].scale
-                                                                                     : layout.scale * chart_scale[c];
+    if (c >= layout.placements.size()) return false;
+    const double s = layout.placements[c].scale;  // the common scale times chart_scale[c] (pack)
     const double expected = atlas.charts[c].uv_area * s * s;
     double growth = kEnlargeGrowth;
     if (expected > 0 && expected < kMinChartSamples) growth = std::max(growth, std::sqrt(kMinChartSamples / expected));
@@ -205,7 +205,15 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
     zippered = packSampleZipper(mesh, a, options, pack_options, a.layout, report, progress);
     if (zippered) break;
     const Error e = zippered.error();  // a copy: zippered is reassigned below
-    if (e.code == ErrorCode::Budget && e.remedy == Error::Remedy::Split && splits >= kMaxSplits) {
+    const bool split = e.code == ErrorCode::Budget && e.remedy == Error::Remedy::Split;
+    if (split && splits < kMaxSplits) {
+      StageClock clock(report, progress, "chartify");
+      const size_t before = a.charts.charts.size();
+      a.charts = splitCharts(mesh, a.topology, a.charts, e.charts, options.chartify);
+      split_charts += a.charts.charts.size() - std::min(before, a.charts.charts.size());
+      continue;
+    }
+    if (split) {
       // Splitting did not help: the far moves are accepted (the image is still watertight), and reported.
       BuildOptions accept = options;
       accept.zipper.max_move_spacings = 0;
@@ -214,15 +222,9 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
       if (report) report->far_moves_accepted = true;
       if (zippered) break;
     }
-    if (e.code != ErrorCode::Budget || e.remedy != Error::Remedy::Split || splits >= kMaxSplits) {
-      BuildOptions failed = options;
-      failed.pack = pack_options;
-      return budgetError(mesh, a, failed, e, progress);
-    }
-    StageClock clock(report, progress, "chartify");
-    const size_t before = a.charts.charts.size();
-    a.charts = splitCharts(mesh, a.topology, a.charts, e.charts, options.chartify);
-    split_charts += a.charts.charts.size() - std::min(before, a.charts.charts.size());
+    BuildOptions failed = options;
+    failed.pack = pack_options;
+    return budgetError(mesh, a, failed, e, progress);
   }
   if (report) {
     report->chartify = measureCharts(a.charts);

@@ -37,9 +37,9 @@ struct BuildReport {
   // Charts given a larger scale than the common one (too coarse to sample as disks or to keep a hole open,
   // §4.4), and the largest of their multipliers (1 when none).
   size_t enlarged_charts = 0;
-  size_t split_charts = 0;
-  bool far_moves_accepted = false;  // samples still moved far after the splits (ZipperOptions::max_move_spacings)  // charts added by splitting charts sampled across a uv gap (chartify's count includes them)
   double largest_chart_scale = 1;
+  size_t split_charts = 0;          // charts added by splitting charts sampled across a uv gap (chartify's count includes them)
+  bool far_moves_accepted = false;  // samples still moved far after the splits (ZipperOptions::max_move_spacings)
   OptimizeReport optimize;
 };
 

@@ -15,12 +15,13 @@ namespace {
 constexpr uint32_t kNone = 0xFFFFFFFFu;
 constexpr int kMaxRepairRounds = 8;
 
+Vec3 toVec3(Float3 f) { return {f[0], f[1], f[2]}; }
+double distance(const Float3& a, const Float3& b) { return length(toVec3(a) - toVec3(b)); }
 
-std::vector<uint32_t> uniqueCharts(std::vector<uint32_t> charts);
-
-double distance(const Float3& a, const Float3& b) {
-  const double x = double(a[0]) - b[0], y = double(a[1]) - b[1], z = double(a[2]) - b[2];
-  return std::sqrt(x * x + y * y + z * z);
+std::vector<uint32_t> uniqueCharts(std::vector<uint32_t> charts) {
+  std::sort(charts.begin(), charts.end());
+  charts.erase(std::unique(charts.begin(), charts.end()), charts.end());
+  return charts;
 }
 
 // The charts with a sample that zippering moved more than `max_spacings` median spacings of its chart (the
@@ -52,12 +53,6 @@ std::vector<uint32_t> movedTooFar(const GeometryImage& before, const GeometryIma
     if (distance(before.position[i], after.position[i]) > limit[before.chart[i]]) far.push_back(before.chart[i]);
   }
   return uniqueCharts(std::move(far));
-}
-
-std::vector<uint32_t> uniqueCharts(std::vector<uint32_t> charts) {
-  std::sort(charts.begin(), charts.end());
-  charts.erase(std::unique(charts.begin(), charts.end()), charts.end());
-  return charts;
 }
 
 Vec3 closestOnPolyline(const std::vector<Vec3>& poly, Vec3 p) {
@@ -261,8 +256,6 @@ std::vector<uint32_t> badWeldedVertices(const GeometryImage& im, const std::vect
   (void)count;
   return bad;
 }
-
-Vec3 toVec3(Float3 f) { return {f[0], f[1], f[2]}; }
 
 // Samples of different clusters can end at the same point, and the welded reconstruction would join them
 // into a pinched vertex: snapping two samples of a mesh-boundary chain to the same polyline corner, or a
