@@ -29,6 +29,11 @@ function(mcgim_warnings target)
   endif()
   if(MCGIM_FUZZ)
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+    # Comparison tracing guides the fuzzer through parsers (the loaders, the MCGIM reader); in the numeric
+    # stages (rasterization, packing, ...) it spent 70% of fuzz_build's time, 100 s for one tetrahedron.
+    if(NOT target MATCHES "^mcgim_(core|image)$")
+      target_compile_options(${target} PRIVATE -fno-sanitize-coverage=trace-cmp)
+    endif()
   endif()
 endfunction()
 

@@ -59,8 +59,8 @@ ASAN_EXCLUDE+='|^Assets/ChartCounts\.|^Assets/EveryAsset\.'
 # Tests that create a Vulkan device (run without leak detection, see asan).
 ASAN_VULKAN='^(EngineTest|RobustVulkan|ViewerWindow|Viewer|Texture[A-Za-z]*Gpu)\.'
 
-# Seconds one input may take before libFuzzer calls it a hang: the builder's scale walk in pack takes ~10 s
-# on a tetrahedron under ASan (issue 12 report), the loaders milliseconds.
+# Seconds one input may take before libFuzzer calls it a hang: a tiny mesh through the whole builder takes up
+# to ~10 s under ASan + UBSan (the seed tetrahedron 5 s), a file through a loader milliseconds.
 fuzz_timeout() { [ "$1" = build ] && echo 120 || echo 20; }
 build_fuzzers() {
   cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 namespace mcgim {
 namespace {
@@ -40,11 +41,14 @@ bool budgetWorks(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& 
 Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options, Error error,
                   Progress& progress) {
   if (error.code != ErrorCode::Budget) return error;
+  std::string head = (mesh.source.empty() ? std::string() : mesh.source + ": ") + error.message;
+  if (error.remedy == Error::Remedy::Final || !(options.budget_search_seconds > 0))
+    return makeError(ErrorCode::Budget, head);
   constexpr double kBudgetGrowth = 1.5;
   constexpr int kMaxGrowth = 10;  // up to 57 times the budget asked for
   // The search may not take much longer than the build that failed (meshes with many charts pack slowly).
-  constexpr double kSearchSeconds = 20;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(kSearchSeconds);
+  const double seconds = options.budget_search_seconds;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   auto late = [&] { return std::chrono::steady_clock::now() > deadline; };
   progress.stage("budget search");
   size_t failed = options.pack.budget, works = 0;
@@ -54,10 +58,9 @@ Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions&
     if (budgetWorks(mesh, a, options, next)) works = next;
     else failed = next;
   }
-  std::string head = (mesh.source.empty() ? std::string() : mesh.source + ": ") + error.message;
   if (works == 0)
     return makeError(ErrorCode::Budget, head + "; no budget up to " + std::to_string(failed) + " works" +
-                                            (late() ? " (search stopped after 20 s)" : ""));
+                                            (late() ? " (search stopped after " + std::to_string(int(std::ceil(seconds))) + " s)" : ""));
   while (works - failed > 1 && !progress.cancelled() && !late()) {
     size_t mid = failed + (works - failed) / 2;
     if (budgetWorks(mesh, a, options, mid)) works = mid;
@@ -95,11 +98,14 @@ bool enlargeCharts(const Error& error, const Atlas& atlas, const Layout& layout,
   return true;
 }
 
-// pack → sample → zipper (§4.3–4.5) with `pack_options`, whose chart_scale enlargeCharts grows on the way.
+// pack → sample → zipper (§4.3–4.5) with `pack_options`, whose chart_scale enlargeCharts grows on the way,
+// until an error comes back word for word after an enlargement (the relative scales cannot change a chart
+// that dominates the atlas, and a pinch at a sharp corner is not one of coarseness).
 // On success `layout` holds the layout zippered; otherwise the last attempt's error.
 Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options,
                                        PackOptions& pack_options, Layout& layout, BuildReport* report,
                                        Progress& progress) {
+  std::string last_error;  // an error that comes back unchanged after an enlargement is not one of coarseness
   for (int enlargements = 0;;) {
     {
       StageClock clock(report, progress, "pack");
@@ -113,7 +119,9 @@ Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildArtifacts& a
       sampled = sample(mesh, a.charts, a.atlas, layout, options.sample, progress);
     }
     if (!sampled) {
-      if (enlargeCharts(sampled.error(), a.atlas, layout, enlargements, pack_options.chart_scale)) continue;
+      if (sampled.error().message != std::exchange(last_error, sampled.error().message) &&
+          enlargeCharts(sampled.error(), a.atlas, layout, enlargements, pack_options.chart_scale))
+        continue;
       return sampled.error();
     }
     Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not zippered");
@@ -121,7 +129,8 @@ Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildArtifacts& a
       StageClock clock(report, progress, "zipper");
       zippered = zipper(mesh, a.topology, a.charts, *sampled, options.zipper, progress);
     }
-    if (zippered || !enlargeCharts(zippered.error(), a.atlas, layout, enlargements, pack_options.chart_scale))
+    if (zippered || zippered.error().message == std::exchange(last_error, zippered.error().message) ||
+        !enlargeCharts(zippered.error(), a.atlas, layout, enlargements, pack_options.chart_scale))
       return zippered;
   }
 }

@@ -17,6 +17,9 @@ struct BuildOptions {
   ZipperOptions zipper;
   OptimizeOptions optimize;
   bool optimize_enabled = true;
+  // After a Budget error, build searches for the smallest budget that works (bisection over whole pack →
+  // sample → zipper runs) for at most this long, then reports what it found; 0 reports the error as it came.
+  double budget_search_seconds = 20;
 };
 
 struct StageTime {

@@ -80,7 +80,8 @@ struct Error {
   ErrorCode code = ErrorCode::Internal;
   std::string message;  // one line; names the file when there is one: "horse.ply: truncated vertex data"
   // Budget errors of sample and zipper: the charts at fault and what build may try against them (§4.4).
-  enum class Remedy { None, Enlarge, Split };
+  // Final: the message already states the budget needed (too many charts for the budget), nothing to search.
+  enum class Remedy { None, Enlarge, Split, Final };
   std::vector<uint32_t> charts;
   Remedy remedy = Remedy::None;  // Enlarge: too coarse at their scale; Split: sampled across a uv gap at any scale
 };

@@ -797,9 +797,25 @@ Result<Layout> pack(const Mesh& mesh, const Charts& charts, const Atlas& atlas, 
                                               std::to_string(charts.charts.size()) + " charts");
   for (double x : m)
     if (!(x > 0) || !std::isfinite(x)) return makeError(ErrorCode::BadUsage, "pack: chart_scale must be positive");
+  const size_t n = charts.charts.size();
+  // Refused at once: more charts than any rectangle under the budget can hold. A chart has at least 3 defined
+  // samples (a discrete boundary loop, §4.5), so with its gutter it covers at least (1+g)(3+g) cells of the
+  // (W+g)×(H+g) padded rectangle (see the packer's area bound), and W+H < 2.5·sqrt(budget) at aspect < 4.
+  if (Status st = checkOptions(options); !st) return st.error();
+  const double g = options.gutter;
+  const double per_chart = (1 + g) * (3 + g);
+  const double room = double(options.budget) + 2.5 * g * std::sqrt(double(options.budget)) + g * g;
+  if (double(n) * per_chart > room) {
+    const size_t need = size_t(std::ceil(double(n) * per_chart));
+    return makeError(ErrorCode::Budget,
+                     "pack: " + std::to_string(n) + " charts need more than " + std::to_string(need) +
+                         " samples (each at least 3 and its gutter), more than the budget of " +
+                         std::to_string(options.budget) + " holds; use fewer charts (a mesh has one per connected component at least)",
+                     {}, Error::Remedy::Final);
+  }
   auto multiplier = [&](size_t c) { return m.empty() ? 1.0 : m[c]; };
   double uv_area = 0;
-  for (size_t c = 0; c < atlas.charts.size(); ++c) {
+  for (size_t c = 0; c < n; ++c) {
     const ChartParam& p = atlas.charts[c];
     double a = p.uv_area;
     if (!(a > 0)) {

@@ -1,7 +1,10 @@
 // The byte format of fuzz_build, shared with its regression replay in tests/test_robust.cpp: data[0] picks the
-// vertex count (3 + data[0] % 62), the chart count (1 + data[0] % 4) and whether §4.6 optimization runs
-// (data[0] & 1), at a budget of 4096 samples; then 3 bytes per vertex (coordinates mod 16, a coarse lattice
-// so coincidences happen), then 3 bytes per face (indices mod the vertex count, at most 128 faces). The mesh comes out cleaned (cleanMesh).
+// vertex count (3 + data[0] % 62), the chart count (1 + data[0] % 4), whether §4.6 optimization runs
+// (data[0] & 1) and whether faces are grown (data[0] & 0x80), at a budget of 4096 samples and a 1 s budget
+// search; then 3 bytes per vertex (coordinates mod 16, a coarse lattice so coincidences happen), then 3 bytes
+// per face (at most 128 faces): three vertex indices mod the vertex count, or, grown, an edge (b0 % 3) of an
+// earlier face (b2 mod the face count) and a new apex (b1 mod the vertex count), so that meshes are mostly
+// connected surfaces rather than soups of one-face components. The mesh comes out cleaned (cleanMesh).
 #pragma once
 
 #include <cstddef>
@@ -27,14 +30,25 @@ inline std::optional<BuildInput> decodeBuildInput(const uint8_t* data, size_t si
   for (size_t i = 0; i < nv; ++i)
     in.mesh.positions.push_back(
         {double(data[1 + 3 * i] % 16), double(data[2 + 3 * i] % 16), double(data[3 + 3 * i] % 16)});
-  for (size_t o = 1 + 3 * nv; o + 3 <= size && in.mesh.faces.size() < 128; o += 3)
-    in.mesh.faces.push_back({uint32_t(data[o] % nv), uint32_t(data[o + 1] % nv), uint32_t(data[o + 2] % nv)});
+  const bool grown = (data[0] & 0x80) != 0;
+  for (size_t o = 1 + 3 * nv; o + 3 <= size && in.mesh.faces.size() < 128; o += 3) {
+    auto& faces = in.mesh.faces;
+    if (!grown || faces.empty()) {
+      faces.push_back({uint32_t(data[o] % nv), uint32_t(data[o + 1] % nv), uint32_t(data[o + 2] % nv)});
+      continue;
+    }
+    // Grown: a new face on an edge of an earlier face, reversed (consistently oriented), to a new apex.
+    const Face f = faces[data[o + 2] % faces.size()];
+    const int e = data[o] % 3;
+    faces.push_back({f[(e + 1) % 3], f[e], uint32_t(data[o + 1] % nv)});
+  }
   in.mesh = cleanMesh(std::move(in.mesh));
   if (in.mesh.faces.empty()) return std::nullopt;
   in.options.chartify.charts = 1 + data[0] % 4;
   in.options.pack.budget = 4096;
   in.options.optimize_enabled = (data[0] & 1) != 0;
   in.options.optimize.outer_iterations = 1;
+  in.options.budget_search_seconds = 1;  // the search runs, briefly: a fuzzed mesh is no place to spend 20 s
   return in;
 }
 

@@ -18,6 +18,7 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -270,19 +271,17 @@ std::vector<Case> stressCases(bool big) {
                      m.source = "sphere_and_big_sphere";
                      return cleanMesh(std::move(m));
                    }});
+  // Many tiny components (before: 280 s, then "no budget up to 944784 works"; the 100K of issue 12 are
+  // Robust.MoreChartsThanTheBudgetHoldsAreRefusedAtOnce).
+  cases.push_back({"tetrahedra 30", [] { return cleanMesh(makeTetrahedra(30, 0.01)); }, 10, 16384});
   return cases;
 }
 
-// Cases that end in a clear Budget error, but only after build's search for a working budget, which takes
-// minutes (issue 12 report): tetrahedra 30 at 16384 about 280 s; the unit sphere at a 1e6 offset (float samples
-// resolve 1/16 of its radius) 105 s, "no budget up to 944784 works".
-// 8 tetrahedra: 148 s, "no budget up to 944784 works" (so no many-component case runs in CI today).
+// Cases that end in a clear Budget error, but only after build's search for a working budget (issue 12
+// report): the unit sphere at a 1e6 offset (float samples resolve 1/16 of its radius) 105 s, "no budget up
+// to 944784 works".
 std::vector<Case> slowErrors() {
   std::vector<Case> cases;
-  const char* count = std::getenv("MCGIM_ROBUST_TETRAHEDRA");
-  const int tetrahedra = count ? std::atoi(count) : 30;
-  cases.push_back({"tetrahedra " + std::to_string(tetrahedra),
-                   [tetrahedra] { return cleanMesh(makeTetrahedra(tetrahedra, 0.01)); }, 10, 16384});
   cases.push_back({"sphere at 1e6 offset", [] {
                      return cleanMesh(transformed(makeIcosphere(3), {1, 1, 1}, {1e6, -1e6, 1e6}, "sphere_far"));
                    }});
@@ -294,8 +293,6 @@ std::vector<Case> assetCases(size_t budget, int charts);
 // Stress cases a stage fails today (issue 12 report): each must build watertight or stop with a clear error.
 std::vector<Case> knownFailures() {
   std::vector<Case> cases;
-  // pack: no result after 300 s. pack alone: 30 tetrahedra 6.6 s, 100 21 s, 300 over 100 s (at 65536).
-  cases.push_back({"tetrahedra 100K", [] { return cleanMesh(makeTetrahedra(100000, 0.01)); }, 10, 65536, false});
   // parametrize takes 145 s on these 4800 needles (aspect ~1e4), pack 16 s more.
   cases.push_back({"rod 1e6 long", [] { return cleanMesh(makeCylinderPatch(1, 1e6, 7, 12, 200)); }});
   return cases;
@@ -381,6 +378,51 @@ TEST(Robust, ChartsSampledAcrossAUvGapAreSplit) {
   DistanceReport d = compareSurfaces(bunny, {}, reconstructionMesh(*image, true), {}, co);
   EXPECT_GT(d.geometry_psnr, 75.0);
   EXPECT_GT(d.normal_psnr, 27.0);
+}
+
+// Counts the stages build enters by name.
+class StageCount : public Progress {
+ public:
+  void stage(std::string_view name) override { ++counts_[std::string(name)]; }
+  int operator[](const std::string& name) const {
+    auto it = counts_.find(name);
+    return it == counts_.end() ? 0 : it->second;
+  }
+
+ private:
+  std::map<std::string, int> counts_;
+};
+
+// More charts than the budget can hold (100K tetrahedra are 200K charts, each needing at least 3 samples and
+// a gutter) is a Budget error at once, naming the chart count, without a scale walk or a budget search.
+TEST(Robust, MoreChartsThanTheBudgetHoldsAreRefusedAtOnce) {
+  Mesh m = cleanMesh(makeTetrahedra(100000, 0.01));
+  StageCount stages;
+  auto image = build(m, unoptimized(10, 65536), stages);
+  ASSERT_FALSE(image);
+  EXPECT_EQ(image.error().code, ErrorCode::Budget);
+  EXPECT_NE(image.error().message.find("200000 charts need more than 1600000 samples"), std::string::npos)
+      << image.error().message;
+  EXPECT_EQ(stages["pack"], 1);
+  EXPECT_EQ(stages["budget search"], 0);
+}
+
+// A tetrahedron in two charts pinches at a sharp corner of the one-triangle chart at every scale: enlarging
+// a chart that dominates the atlas changes nothing, so the error comes back word for word and build stops
+// enlarging (it packed 13 times before). budget_search_seconds = 0 reports the error without a search.
+TEST(Robust, ABudgetErrorThatEnlargingDoesNotChangeEndsTheEnlargements) {
+  Mesh m = cleanMesh(makeTetrahedra(1, 0.01));
+  BuildOptions o = unoptimized(2, 16384);
+  o.budget_search_seconds = 0;
+  StageCount stages;
+  auto image = build(m, o, stages);
+  if (image) {
+    EXPECT_EQ(checkImage(*image, m), "");
+    return;
+  }
+  EXPECT_EQ(image.error().code, ErrorCode::Budget);
+  EXPECT_LE(stages["pack"], 3) << image.error().message;
+  EXPECT_EQ(stages["budget search"], 0);
 }
 
 // The acceptance matrix of issue 6 through `mcgim build` (no §4.6 optimization): every mesh at 16K, 64K and
