@@ -141,9 +141,6 @@ case "$cmd" in
     seconds=${2:-5}
     build_fuzzers
     for h in "${FUZZ_HARNESSES[@]}"; do
-      # The builder harness is left to `./run.sh fuzz`: under ASan one tiny mesh takes about a minute in pack,
-      # so a smoke run cannot stay within seconds (and its 120 s per-input limit made CI flaky).
-      [ "$h" = build ] && continue
       echo "== fuzz_$h smoke, ${seconds} s" >&2
       scratch=$(mktemp -d)
       dirs=("$scratch" "fuzz/corpus/$h")

@@ -145,7 +145,7 @@ bool budgetWorks(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& 
 
 // A chart whose parametrization nearly touches itself is sampled across the gap at any scale (zipper then
 // matches a cut-path to the wrong part of its boundary): such charts are split, each by a new seed at its face
-// farthest from its seed, and the charts regrown from the seeds (§4.1 phase 1), up to kMaxSplits times.
+// farthest from its seed, and regrown from their two seeds (§4.1 phase 1), up to kMaxSplits times.
 constexpr int kMaxSplits = 4;
 
 Charts splitCharts(const Mesh& mesh, const Topology& topology, const Charts& charts,
@@ -167,11 +167,23 @@ Charts splitCharts(const Mesh& mesh, const Topology& topology, const Charts& cha
         far_d = d;
         far = f;
       }
-    if (far != chart.seed_face) seeds.push_back(far);
+    if (std::find(seeds.begin(), seeds.end(), far) == seeds.end()) seeds.push_back(far);
   }
-  std::sort(seeds.begin(), seeds.end());
-  seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
-  Charts split = growChartsFromSeeds(mesh, topology, seeds, options);
+  // Only the split charts and their neighbours are regrown (§4.1 phase 1 over their faces: the neighbours'
+  // boundaries move with the new charts; regrowing the split charts alone kept a poor cut, horse 16K/10
+  // 66.5 dB); the other charts keep their faces, so parametrize's cache keeps their maps.
+  std::vector<uint8_t> regrow(charts.charts.size(), 0);
+  for (uint32_t c : which)
+    if (c < charts.charts.size()) {
+      regrow[c] = 1;
+      for (uint32_t f : charts.charts[c].faces)
+        for (uint32_t h = 3 * f; h < 3 * f + 3; ++h)
+          if (uint32_t t = topology.twin[h]; t != Topology::kNone) regrow[charts.face_chart[Topology::face(t)]] = 1;
+    }
+  std::vector<uint32_t> fixed = charts.face_chart;
+  for (uint32_t f = 0; f < fixed.size(); ++f)
+    if (regrow[fixed[f]]) fixed[f] = CutPath::kNoChart;
+  Charts split = regrowCharts(mesh, topology, seeds, fixed, options);
   // The Lloyd iterations that made the seeds are the ones to report.
   split.iterations = charts.iterations;
   split.bootstrap_iterations = charts.bootstrap_iterations;
@@ -205,10 +217,11 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
   Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not zippered");
   PackOptions pack_options = options.pack;  // chart_scale grown by enlargeCharts
   size_t split_charts = 0;
+  ParamCache maps;  // the charts a split leaves unchanged keep their maps
   for (int splits = 0;; ++splits) {
     {
       StageClock clock(report, progress, "parametrize");
-      a.atlas = parametrize(mesh, a.charts, options.parametrize, progress);
+      a.atlas = parametrize(mesh, a.charts, options.parametrize, progress, &maps);
     }
     pack_options = options.pack;
     zippered = packSampleZipper(mesh, a, options, pack_options, a.layout, report, progress);
@@ -238,6 +251,7 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
   if (report) {
     report->chartify = measureCharts(a.charts);
     report->split_charts = split_charts;
+    report->reused_maps = maps.hits;
     report->stretch_efficiency = a.atlas.stretch_efficiency;
     report->flipped_triangles = a.atlas.flipped_triangles;
     report->param_repairs = a.atlas.repairs;

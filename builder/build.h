@@ -42,6 +42,7 @@ struct BuildReport {
   size_t enlarged_charts = 0;
   double largest_chart_scale = 1;
   size_t split_charts = 0;          // charts added by splitting charts sampled across a uv gap (chartify's count includes them)
+  size_t reused_maps = 0;           // chart maps a split round took from the earlier rounds (ParamCache) instead of flattening
   bool far_moves_accepted = false;  // samples still moved far after the splits (ZipperOptions::max_move_spacings)
   OptimizeReport optimize;
 };

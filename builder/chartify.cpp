@@ -181,8 +181,10 @@ struct Work {
 // counts as 0, which keeps the search a Dijkstra search. A face that no chart can take under the topology
 // constraint (the first such in failure order), or the smallest face of a component without a seed, becomes
 // a new seed appended to `seeds`, until every face has a chart.
+// fixed (optional, per face): the chart (an index into seeds) a face keeps, or kUnassigned for the faces to
+// grow over; fixed faces are taken from the start and their charts do not grow.
 void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
-                std::vector<uint32_t>& seeds, Work& w) {
+                std::vector<uint32_t>& seeds, Work& w, const std::vector<uint32_t>* fixed = nullptr) {
   const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
   w.face_chart.assign(nf + 1, kUnassigned);
   w.face_chart[nf] = kOutside;
@@ -227,7 +229,21 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
       if (fn(face_chart[g.vertex_faces[i]])) return true;
     return false;
   };
-  for (uint32_t c = 0; c < seeds.size(); ++c) join(seeds[c], c, 0.0);
+  std::vector<uint8_t> grows(seeds.size(), 1);
+  if (fixed)
+    for (uint32_t f = 0; f < nf; ++f) {
+      const uint32_t c = (*fixed)[f];
+      if (c == kUnassigned || c >= seeds.size()) continue;
+      face_chart[f] = c;
+      w.order.push_back(f);
+      for (uint32_t v : mesh.faces[f]) {
+        uint32_t& vc = w.vertex_chart[v];
+        vc = vc == kUnassigned ? c : (vc == c ? c : kMixed);
+      }
+      grows[c] = 0;
+    }
+  for (uint32_t c = 0; c < seeds.size(); ++c)
+    if (grows[c]) join(seeds[c], c, 0.0);
   size_t next_failed = 0;
   uint32_t next_free = 0;
   for (;;) {
@@ -556,19 +572,46 @@ Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOption
 
 Charts growChartsFromSeeds(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& seeds,
                            const ChartifyOptions& options) {
+  return regrowCharts(mesh, topology, seeds, {}, options);
+}
+
+Charts regrowCharts(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& seeds,
+                    const std::vector<uint32_t>& fixed_chart, const ChartifyOptions& options) {
   Charts out;
   const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
   assert(topology.twin.size() == 3 * size_t{nf});
+  const bool fixing = fixed_chart.size() == nf && nf > 0;
   std::vector<uint32_t> grown;
-  std::vector<uint8_t> taken(nf, 0);
-  for (uint32_t s : seeds) {
-    if (s < nf && !taken[s]) grown.push_back(s);
-    if (s < nf) taken[s] = 1;
+  std::vector<uint32_t> fixed;  // per face: its chart's index in `grown`, or kUnassigned
+  if (fixing) {
+    // The seeds keep their order (and so the kept charts their ids); a kept chart's seed must be one of its faces.
+    grown = seeds;
+    fixed.assign(nf, kUnassigned);
+    for (uint32_t f = 0; f < nf; ++f)
+      if (fixed_chart[f] != CutPath::kNoChart) {
+        if (fixed_chart[f] >= seeds.size() || seeds[fixed_chart[f]] >= nf ||
+            fixed_chart[seeds[fixed_chart[f]]] != fixed_chart[f])
+          return growChartsFromSeeds(mesh, topology, seeds, options);
+        fixed[f] = fixed_chart[f];
+      }
+    std::vector<uint8_t> taken(nf, 0);
+    for (uint32_t c = 0; c < seeds.size(); ++c) {
+      if (seeds[c] >= nf || taken[seeds[c]] ||
+          (fixed_chart[seeds[c]] != CutPath::kNoChart && fixed_chart[seeds[c]] != c))
+        return growChartsFromSeeds(mesh, topology, seeds, options);
+      taken[seeds[c]] = 1;
+    }
+  } else {
+    std::vector<uint8_t> taken(nf, 0);
+    for (uint32_t s : seeds) {
+      if (s < nf && !taken[s]) grown.push_back(s);
+      if (s < nf) taken[s] = 1;
+    }
   }
   if (nf == 0) return out;
   const DualGraph g = makeDualGraph(mesh, topology);
   Work w;
-  growCharts(mesh, g, options.lambda, grown, w);
+  growCharts(mesh, g, options.lambda, grown, w, fixing ? &fixed : nullptr);
   out.face_chart = std::move(w.face_chart);
   describeCharts(mesh, topology, g, grown, out);
   out.face_chart.resize(nf);

@@ -60,6 +60,12 @@ Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOption
 // topology constraint or seedless components add. Charts::iterations is 0; the rest as chartify's output.
 Charts growChartsFromSeeds(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& seeds,
                            const ChartifyOptions& options = {});
+// Phase 1 over part of the mesh: faces with fixed_chart[f] != CutPath::kNoChart stay in that chart (an index
+// into seeds, whose seed face is one of them); the other faces are grown over from the remaining seeds.
+// Chart c is grown from (or kept with) seeds[c], so kept charts keep their ids; charts the topology constraint
+// adds come last. With fixed_chart empty (or malformed) it is growChartsFromSeeds.
+Charts regrowCharts(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& seeds,
+                    const std::vector<uint32_t>& fixed_chart, const ChartifyOptions& options = {});
 
 struct ChartifyMetrics {
   size_t charts = 0;

@@ -1162,30 +1162,43 @@ void alignBoundingBox(std::vector<Vec2>& uv) {
 
 }  // namespace
 
-Atlas parametrize(const Mesh& mesh, const Charts& charts, const ParametrizeOptions& options, Progress& progress) {
+Atlas parametrize(const Mesh& mesh, const Charts& charts, const ParametrizeOptions& options, Progress& progress,
+                  ParamCache* cache) {
   Atlas atlas;
   const size_t n = charts.charts.size();
   atlas.charts.resize(n);
   progress.stage("parametrize");
   // Largest charts first so the threads finish together; results do not depend on the order.
-  std::vector<uint32_t> order(n);
-  for (uint32_t i = 0; i < n; ++i) order[i] = i;
+  std::vector<uint32_t> order;
+  for (uint32_t i = 0; i < n; ++i) {
+    if (cache)
+      if (auto hit = cache->maps.find(charts.charts[i].faces); hit != cache->maps.end()) {
+        atlas.charts[i] = hit->second;
+        ++cache->hits;
+        continue;
+      }
+    order.push_back(i);
+  }
+  if (cache) cache->misses += order.size();
   std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
     return charts.charts[a].faces.size() > charts.charts[b].faces.size();
   });
+  const size_t todo = order.size();
   std::atomic<size_t> next{0}, done{0};
   auto work = [&](bool report) {
-    for (size_t i; (i = next.fetch_add(1)) < n;) {
+    for (size_t i; (i = next.fetch_add(1)) < todo;) {
       atlas.charts[order[i]] = parametrizeChart(mesh, charts.charts[order[i]], options);
       size_t d = done.fetch_add(1) + 1;
-      if (report) progress.update(static_cast<double>(d) / static_cast<double>(std::max<size_t>(1, n)));
+      if (report) progress.update(static_cast<double>(d) / static_cast<double>(std::max<size_t>(1, todo)));
     }
   };
   std::vector<std::thread> pool;
   const int threads = std::clamp(options.threads, 1, 64);
-  for (int t = 1; t < threads && static_cast<size_t>(t) < n; ++t) pool.emplace_back(work, false);
+  for (int t = 1; t < threads && static_cast<size_t>(t) < todo; ++t) pool.emplace_back(work, false);
   work(true);
   for (auto& t : pool) t.join();
+  if (cache)
+    for (uint32_t i : order) cache->maps.emplace(charts.charts[i].faces, atlas.charts[i]);
 
   // Per-chart stretch (chart-normalized), then relative scaling: uv area_i ∝ A_i·L_i (s_i ∝ sqrt(L_i)),
   // total uv area = total surface area.

@@ -2,6 +2,8 @@
 // boundary free, injective; charts scaled relative to each other by their stretch (Sander et al. 2002).
 #pragma once
 
+#include <map>
+
 #include <string>
 #include <vector>
 
@@ -52,8 +54,16 @@ struct Atlas {
   double linf_stretch = 0;  // max per-triangle L∞ stretch over the atlas (same scaling)
 };
 
+// parametrizeChart's maps of earlier parametrize calls on one mesh with the same options, keyed by the
+// chart's faces (the only input it reads): a chart met again, e.g. one that build's splitting of other charts
+// left as it was, is not flattened again. The atlas is the same with or without the cache.
+struct ParamCache {
+  std::map<std::vector<uint32_t>, ChartParam> maps;
+  size_t hits = 0, misses = 0;
+};
+
 Atlas parametrize(const Mesh& mesh, const Charts& charts, const ParametrizeOptions& options = {},
-                  Progress& progress = nullProgress());
+                  Progress& progress = nullProgress(), ParamCache* cache = nullptr);
 
 struct StretchMetrics {
   double l2 = 0, linf = 0, efficiency = 0;

@@ -1,6 +1,6 @@
 // The byte format of fuzz_build, shared with its regression replay in tests/test_robust.cpp: data[0] picks the
 // vertex count (3 + data[0] % 62), the chart count (1 + data[0] % 4), whether §4.6 optimization runs
-// (data[0] & 1) and whether faces are grown (data[0] & 0x80), at a budget of 4096 samples and a 1 s budget
+// (data[0] & 1) and whether faces are grown (data[0] & 0x80), at a budget of 1024 samples and a 1 s budget
 // search; then 3 bytes per vertex (coordinates mod 16, a coarse lattice so coincidences happen), then 3 bytes
 // per face (at most 128 faces): three vertex indices mod the vertex count, or, grown, an edge (b0 % 3) of an
 // earlier face (b2 mod the face count) and a new apex (b1 mod the vertex count), so that meshes are mostly
@@ -45,7 +45,7 @@ inline std::optional<BuildInput> decodeBuildInput(const uint8_t* data, size_t si
   in.mesh = cleanMesh(std::move(in.mesh));
   if (in.mesh.faces.empty()) return std::nullopt;
   in.options.chartify.charts = 1 + data[0] % 4;
-  in.options.pack.budget = 4096;
+  in.options.pack.budget = 1024;
   in.options.optimize_enabled = (data[0] & 1) != 0;
   in.options.optimize.outer_iterations = 1;
   in.options.budget_search_seconds = 1;  // the search runs, briefly: a fuzzed mesh is no place to spend 20 s

@@ -307,6 +307,37 @@ TEST(Chartify, SameSeedGivesTheSameCharts) {
   EXPECT_TRUE(validateCharts(c.mesh, c.topology, d, &why)) << why;
 }
 
+// build's split: one chart regrown from its seed and a new one, the others kept. Kept charts keep their ids
+// and faces, the split chart's faces go to it and the new chart, and every chart is still a valid disk.
+TEST(Chartify, RegrowingOneChartKeepsTheOthersAndMakesValidDisks) {
+  for (const Case& c : proceduralCases()) {
+    ChartifyOptions o;
+    o.charts = 12;
+    const Charts before = chartify(c.mesh, c.topology, o);
+    const uint32_t split = 0;
+    const Chart& old = before.charts[split];
+    if (old.faces.size() < 4) continue;
+    std::vector<uint32_t> seeds;
+    for (const Chart& ch : before.charts) seeds.push_back(ch.seed_face);
+    const uint32_t extra = old.faces.back() != old.seed_face ? old.faces.back() : old.faces.front();
+    seeds.push_back(extra);
+    std::vector<uint32_t> fixed = before.face_chart;
+    for (uint32_t f : old.faces) fixed[f] = CutPath::kNoChart;
+    const Charts after = regrowCharts(c.mesh, c.topology, seeds, fixed, o);
+    std::string why;
+    EXPECT_TRUE(validateCharts(c.mesh, c.topology, after, &why)) << c.name << ": " << why;
+    ASSERT_GE(after.charts.size(), before.charts.size() + 1) << c.name;
+    for (uint32_t k = 0; k < before.charts.size(); ++k) {
+      if (k == split) continue;
+      EXPECT_EQ(after.charts[k].faces, before.charts[k].faces) << c.name << " chart " << k;
+    }
+    EXPECT_EQ(after.face_chart[extra], before.charts.size()) << c.name;
+    for (uint32_t f : old.faces) {
+      EXPECT_TRUE(after.face_chart[f] == split || after.face_chart[f] >= before.charts.size()) << c.name;
+    }
+  }
+}
+
 TEST(Chartify, CutPathsMeetAtNodesWhereThreeChartsMeet) {
   Case c = makeCase("icosphere", makeIcosphere(4));
   ChartifyOptions o;

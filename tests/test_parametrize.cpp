@@ -291,6 +291,52 @@ TEST(Parametrize, ResultDoesNotDependOnThreads) {
   EXPECT_EQ(a.stretch_efficiency, b.stretch_efficiency);
 }
 
+// build's split rounds parametrize again with a ParamCache: charts with the same faces take their earlier
+// maps, the others are flattened, and the atlas equals one made without the cache bit for bit.
+TEST(Parametrize, CachedMapsGiveTheSameAtlasAndFlattenOnlyNewCharts) {
+  Mesh hemi = hemisphere(10, 40);
+  Mesh m = hemi;
+  for (int k = 1; k < 3; ++k) {
+    uint32_t base = uint32_t(m.positions.size());
+    for (const Vec3& p : hemi.positions) m.positions.push_back(p * (1 + 0.3 * k) + Vec3{3.0 * k, 0, 0});
+    for (const Face& f : hemi.faces) m.faces.push_back({f[0] + base, f[1] + base, f[2] + base});
+  }
+  const uint32_t per = uint32_t(hemi.faces.size());
+  auto charts = [&](bool split_last) {
+    Charts c;
+    c.charts.resize(split_last ? 4 : 3);
+    for (uint32_t f = 0; f < m.faces.size(); ++f) {
+      uint32_t k = f / per;
+      if (split_last && k == 2 && (f - 2 * per) >= per / 2) k = 3;  // the third hemisphere in two (ring order)
+      c.face_chart.push_back(k);
+      c.charts[k].faces.push_back(f);
+    }
+    return c;
+  };
+  auto same = [](const Atlas& a, const Atlas& b) {
+    ASSERT_EQ(a.charts.size(), b.charts.size());
+    for (size_t i = 0; i < a.charts.size(); ++i) {
+      ASSERT_EQ(a.charts[i].uv.size(), b.charts[i].uv.size());
+      for (size_t v = 0; v < a.charts[i].uv.size(); ++v) {
+        EXPECT_EQ(a.charts[i].uv[v].x, b.charts[i].uv[v].x);
+        EXPECT_EQ(a.charts[i].uv[v].y, b.charts[i].uv[v].y);
+      }
+      EXPECT_EQ(a.charts[i].uv_area, b.charts[i].uv_area);
+    }
+    EXPECT_EQ(a.stretch_efficiency, b.stretch_efficiency);
+  };
+  ParamCache cache;
+  const Charts whole = charts(false), split = charts(true);
+  same(parametrize(m, whole, {}, nullProgress(), &cache), parametrize(m, whole));
+  EXPECT_EQ(cache.misses, 3u);
+  EXPECT_EQ(cache.hits, 0u);
+  same(parametrize(m, split, {}, nullProgress(), &cache), parametrize(m, split));
+  EXPECT_EQ(cache.hits, 2u);    // the first two hemispheres
+  EXPECT_EQ(cache.misses, 5u);  // and the two halves of the third
+  same(parametrize(m, whole, {}, nullProgress(), &cache), parametrize(m, whole));
+  EXPECT_EQ(cache.hits, 5u);
+}
+
 TEST(Parametrize, AtlasObjHasOneUvPerChartCorner) {
   Mesh m = hemisphere(6, 24);
   Atlas a = parametrize(m, singleChart(m));

@@ -152,7 +152,8 @@ void printBuildReport(const BuildReport& r) {
               r.param_repairs);
   std::printf("dimensions         %dx%d = %d samples\n", r.width, r.height, r.width * r.height);
   if (r.split_charts > 0)
-    std::printf("split charts       %zu added (charts whose uv nearly touched itself)\n", r.split_charts);
+    std::printf("split charts       %zu added (charts whose uv nearly touched itself; %zu unchanged maps reused)\n",
+                r.split_charts, r.reused_maps);
   if (r.far_moves_accepted)
     std::printf("warning            zipper moved samples far on charts whose uv nearly touches itself, even after splitting\n");
   if (r.enlarged_charts > 0)
