@@ -290,10 +290,11 @@ std::vector<Case> slowErrors() {
 
 std::vector<Case> assetCases(size_t budget, int charts);
 
-// Stress cases a stage fails today (issue 12 report): each must build watertight or stop with a clear error.
+// Stress cases too slow for CI (issue 12): each must build watertight or stop with a clear error.
 std::vector<Case> knownFailures() {
   std::vector<Case> cases;
-  // parametrize takes 145 s on these 4800 needles (aspect ~1e4), pack 16 s more.
+  // Builds watertight (64x255, 10 charts) but takes 144 s, most of it parametrizing these 4800 needles
+  // (aspect ~1e4): too slow for CI.
   cases.push_back({"rod 1e6 long", [] { return cleanMesh(makeCylinderPatch(1, 1e6, 7, 12, 200)); }});
   return cases;
 }
