@@ -197,13 +197,16 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
   w.normal_sum.assign(seeds.size(), Vec3{});
   w.chart_normal.assign(seeds.size(), Vec3{});
   uint32_t* face_chart = w.face_chart.data();
-  auto join = [&](uint32_t f, uint32_t c, double d) {
+  auto take = [&](uint32_t f, uint32_t c) {
     face_chart[f] = c;
     w.order.push_back(f);
     for (uint32_t v : mesh.faces[f]) {
       uint32_t& vc = w.vertex_chart[v];
       vc = vc == kUnassigned ? c : (vc == c ? c : kMixed);
     }
+  };
+  auto join = [&](uint32_t f, uint32_t c, double d) {
+    take(f, c);
     w.normal_sum[c] += g.normal[f] * g.area[f];
     w.chart_normal[c] = normalize(w.normal_sum[c]);
     const Vec3 nc = w.chart_normal[c];
@@ -234,12 +237,7 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
     for (uint32_t f = 0; f < nf; ++f) {
       const uint32_t c = (*fixed)[f];
       if (c == kUnassigned || c >= seeds.size()) continue;
-      face_chart[f] = c;
-      w.order.push_back(f);
-      for (uint32_t v : mesh.faces[f]) {
-        uint32_t& vc = w.vertex_chart[v];
-        vc = vc == kUnassigned ? c : (vc == c ? c : kMixed);
-      }
+      take(f, c);
       grows[c] = 0;
     }
   for (uint32_t c = 0; c < seeds.size(); ++c)

@@ -262,24 +262,20 @@ TEST(Parametrize, EmptyChartGivesEmptyParam) {
   EXPECT_NEAR(a.charts[0].l2_stretch, 1, 1e-9);
 }
 
-TEST(Parametrize, ResultDoesNotDependOnThreads) {
+// `count` hemispheres side by side, the k-th scaled by 1 + 0.3k (different stretch, so different scales).
+Mesh hemispheres(int count) {
   Mesh hemi = hemisphere(10, 40);
   Mesh m = hemi;
-  for (int k = 1; k < 4; ++k) {
+  for (int k = 1; k < count; ++k) {
     uint32_t base = uint32_t(m.positions.size());
     for (const Vec3& p : hemi.positions) m.positions.push_back(p * (1 + 0.3 * k) + Vec3{3.0 * k, 0, 0});
     for (const Face& f : hemi.faces) m.faces.push_back({f[0] + base, f[1] + base, f[2] + base});
   }
-  Charts c;
-  c.charts.resize(4);
-  for (uint32_t f = 0; f < m.faces.size(); ++f) {
-    c.face_chart.push_back(f / uint32_t(hemi.faces.size()));
-    c.charts[f / hemi.faces.size()].faces.push_back(f);
-  }
-  ParametrizeOptions one, two;
-  one.threads = 1;
-  two.threads = 2;
-  Atlas a = parametrize(m, c, one), b = parametrize(m, c, two);
+  return m;
+}
+
+// The same uv bit for bit, the same uv areas and the same stretch efficiency.
+void expectSameAtlas(const Atlas& a, const Atlas& b) {
   ASSERT_EQ(a.charts.size(), b.charts.size());
   for (size_t i = 0; i < a.charts.size(); ++i) {
     ASSERT_EQ(a.charts[i].uv.size(), b.charts[i].uv.size());
@@ -287,21 +283,31 @@ TEST(Parametrize, ResultDoesNotDependOnThreads) {
       EXPECT_EQ(a.charts[i].uv[v].x, b.charts[i].uv[v].x);
       EXPECT_EQ(a.charts[i].uv[v].y, b.charts[i].uv[v].y);
     }
+    EXPECT_EQ(a.charts[i].uv_area, b.charts[i].uv_area);
   }
   EXPECT_EQ(a.stretch_efficiency, b.stretch_efficiency);
+}
+
+TEST(Parametrize, ResultDoesNotDependOnThreads) {
+  Mesh m = hemispheres(4);
+  const uint32_t per = uint32_t(m.faces.size() / 4);
+  Charts c;
+  c.charts.resize(4);
+  for (uint32_t f = 0; f < m.faces.size(); ++f) {
+    c.face_chart.push_back(f / per);
+    c.charts[f / per].faces.push_back(f);
+  }
+  ParametrizeOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  expectSameAtlas(parametrize(m, c, one), parametrize(m, c, two));
 }
 
 // build's split rounds parametrize again with a ParamCache: charts with the same faces take their earlier
 // maps, the others are flattened, and the atlas equals one made without the cache bit for bit.
 TEST(Parametrize, CachedMapsGiveTheSameAtlasAndFlattenOnlyNewCharts) {
-  Mesh hemi = hemisphere(10, 40);
-  Mesh m = hemi;
-  for (int k = 1; k < 3; ++k) {
-    uint32_t base = uint32_t(m.positions.size());
-    for (const Vec3& p : hemi.positions) m.positions.push_back(p * (1 + 0.3 * k) + Vec3{3.0 * k, 0, 0});
-    for (const Face& f : hemi.faces) m.faces.push_back({f[0] + base, f[1] + base, f[2] + base});
-  }
-  const uint32_t per = uint32_t(hemi.faces.size());
+  Mesh m = hemispheres(3);
+  const uint32_t per = uint32_t(m.faces.size() / 3);
   auto charts = [&](bool split_last) {
     Charts c;
     c.charts.resize(split_last ? 4 : 3);
@@ -313,27 +319,15 @@ TEST(Parametrize, CachedMapsGiveTheSameAtlasAndFlattenOnlyNewCharts) {
     }
     return c;
   };
-  auto same = [](const Atlas& a, const Atlas& b) {
-    ASSERT_EQ(a.charts.size(), b.charts.size());
-    for (size_t i = 0; i < a.charts.size(); ++i) {
-      ASSERT_EQ(a.charts[i].uv.size(), b.charts[i].uv.size());
-      for (size_t v = 0; v < a.charts[i].uv.size(); ++v) {
-        EXPECT_EQ(a.charts[i].uv[v].x, b.charts[i].uv[v].x);
-        EXPECT_EQ(a.charts[i].uv[v].y, b.charts[i].uv[v].y);
-      }
-      EXPECT_EQ(a.charts[i].uv_area, b.charts[i].uv_area);
-    }
-    EXPECT_EQ(a.stretch_efficiency, b.stretch_efficiency);
-  };
   ParamCache cache;
   const Charts whole = charts(false), split = charts(true);
-  same(parametrize(m, whole, {}, nullProgress(), &cache), parametrize(m, whole));
+  expectSameAtlas(parametrize(m, whole, {}, nullProgress(), &cache), parametrize(m, whole));
   EXPECT_EQ(cache.misses, 3u);
   EXPECT_EQ(cache.hits, 0u);
-  same(parametrize(m, split, {}, nullProgress(), &cache), parametrize(m, split));
+  expectSameAtlas(parametrize(m, split, {}, nullProgress(), &cache), parametrize(m, split));
   EXPECT_EQ(cache.hits, 2u);    // the first two hemispheres
   EXPECT_EQ(cache.misses, 5u);  // and the two halves of the third
-  same(parametrize(m, whole, {}, nullProgress(), &cache), parametrize(m, whole));
+  expectSameAtlas(parametrize(m, whole, {}, nullProgress(), &cache), parametrize(m, whole));
   EXPECT_EQ(cache.hits, 5u);
 }
 
