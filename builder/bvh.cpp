@@ -217,6 +217,38 @@ Bvh buildBvh(const std::vector<Vec3>& positions, const std::vector<Face>& faces,
   return bvh;
 }
 
+bool refitBvh(Bvh& bvh, const std::vector<Vec3>& positions, const std::vector<Face>& faces) {
+  if (faces.size() != bvh.slot.size() || bvh.empty()) return false;
+  for (BvhTriangle& t : bvh.triangles) {
+    const Face& f = faces[t.face];
+    const Vec3 a = positions[f[0]];
+    t.a = a;
+    t.ab = positions[f[1]] - a;
+    t.ac = positions[f[2]] - a;
+  }
+  // Children (n + 1 and first) follow their parent in depth-first order.
+  for (size_t n = bvh.nodes.size(); n-- > 0;) {
+    BvhNode& node = bvh.nodes[n];
+    Box3 box;
+    if (node.count) {
+      for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+        const BvhTriangle& t = bvh.triangles[i];
+        box.add(t.a);
+        box.add(t.a + t.ab);
+        box.add(t.a + t.ac);
+      }
+    } else {
+      for (uint32_t c : {uint32_t(n + 1), node.first}) {
+        box.add(bvh.nodes[c].lo);
+        box.add(bvh.nodes[c].hi);
+      }
+    }
+    node.lo = box.lo;
+    node.hi = box.hi;
+  }
+  return true;
+}
+
 namespace {
 
 // Search with an initial best (possibly from a hint); updates `best` in place.

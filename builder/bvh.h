@@ -37,6 +37,13 @@ struct Bvh {
 // Every face, degenerate ones included (their closest points stay exact). Faces must index `positions`.
 Bvh buildBvh(const std::vector<Vec3>& positions, const std::vector<Face>& faces, const BvhOptions& options = {});
 
+// The same tree over moved triangles: `faces` has as many faces as the BVH was built from, face f taking
+// triangle slot[f]'s place (its vertices may differ, e.g. a flipped quad diagonal), and every node's box is
+// recomputed bottom-up. O(n), for §4.6's projections onto a surface that moves a little per iteration;
+// queries stay exact (only their speed depends on how well the old tree fits). Returns false, leaving the
+// BVH untouched, when the face count differs.
+bool refitBvh(Bvh& bvh, const std::vector<Vec3>& positions, const std::vector<Face>& faces);
+
 // The closest point of a triangle: point = (1 - u - v)·a + u·b + v·c, with u, v, 1 - u - v in [0, 1].
 struct ClosestPoint {
   uint32_t face = Topology::kNone;  // kNone when nothing lies within the search radius

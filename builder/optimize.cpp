@@ -124,14 +124,16 @@ Triangulation triangulate(const GeometryImage& image, const std::vector<uint32_t
   return t;
 }
 
+// Exact closest points of `points` on t at positions x, seeded by hint_face. `bvh` is refit to t and x when
+// it was built over as many triangles (else built anew).
 Projections project(const Triangulation& t, const std::vector<Vec3>& x, const std::vector<Vec3>& points,
-                    const std::vector<uint32_t>& hint_face, std::vector<uint32_t>* faces_out) {
+                    const std::vector<uint32_t>& hint_face, std::vector<uint32_t>* faces_out, Bvh& bvh) {
   Projections p;
   size_t n = points.size();
   p.corners.resize(n);
   p.weight.resize(n);
   std::vector<uint32_t> face(n);
-  Bvh bvh = buildBvh(x, t.triangles);
+  if (!refitBvh(bvh, x, t.triangles)) bvh = buildBvh(x, t.triangles);
   std::vector<double> partial((n + kChunk - 1) / kChunk, 0.0);
   parallelChunks(n, kChunk, 0, [&](size_t begin, size_t end) {
     uint32_t hint = kNone;
@@ -591,7 +593,9 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   Triangulation tri = triangulate(image, sample_var);
   if (tri.triangles.empty()) return out;
   std::vector<uint32_t> point_face;
-  Projections proj = project(tri, x, points, {}, &point_face);
+  // One tree for every projection, refit as the samples move (the triangle count never changes).
+  Bvh approx_bvh;
+  Projections proj = project(tri, x, points, {}, &point_face, approx_bvh);
   Bvh reference_bvh = buildBvh(reference.positions, reference.faces);
   anchorVariables(reference_bvh, x, proj);
   double rho = std::max(0.0, options.reverse_weight);
@@ -642,7 +646,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
       Triangulation tri_try = triangulate(image, sample_var);
       std::vector<uint32_t> face_try;
       // Triangle i stays the same quad's triangle as diagonals flip: the last faces are good hints.
-      Projections proj_try = project(tri_try, x_try, points, point_face, &face_try);
+      Projections proj_try = project(tri_try, x_try, points, point_face, &face_try, approx_bvh);
       anchorVariables(reference_bvh, x_try, proj_try);
       double f_try = 0, s_try = 0;
       double e_try = trueEnergy(tri_try, proj_try, x_try, &f_try, &s_try);

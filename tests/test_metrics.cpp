@@ -193,6 +193,28 @@ TEST(Bvh, ClosestPointEqualsBruteForceOnRandomQueries) {
   }
 }
 
+// §4.6 refits one tree as the samples move: after moving every vertex and flipping triangles (other vertices,
+// same count), the refit tree answers exactly like brute force; a different face count is refused.
+TEST(Bvh, RefitTreeOverMovedAndFlippedTrianglesStaysExact) {
+  Mesh m = jitteredSphere(4, 0.2, 3);
+  Bvh bvh = buildBvh(m.positions, m.faces);
+  const double diag = boundsOf(m).diagonal();
+  std::mt19937_64 rng(5);
+  for (Vec3& p : m.positions) p = p * (1 + 0.3 * (2 * uniform01(rng) - 1)) + Vec3{0.1, -0.2, 0.05};
+  for (size_t f = 0; f < m.faces.size(); f += 7) std::swap(m.faces[f][0], m.faces[(f * 31 + 3) % m.faces.size()][1]);
+  ASSERT_TRUE(refitBvh(bvh, m.positions, m.faces));
+  for (int i = 0; i < 2000; ++i) {
+    const double r = i % 2 ? 1 + 0.1 * (2 * uniform01(rng) - 1) : 2.5 * uniform01(rng);
+    const Vec3 q = normalize({2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1}) * r;
+    const ClosestPoint got = closestPoint(bvh, q);
+    ASSERT_NEAR(got.distance2, bruteForceDistance2(m, q), 1e-12 * diag * diag) << "query " << i;
+  }
+  std::vector<Face> fewer(m.faces.begin(), m.faces.end() - 1);
+  const Vec3 lo = bvh.nodes[0].lo;
+  EXPECT_FALSE(refitBvh(bvh, m.positions, fewer));
+  EXPECT_EQ(bvh.nodes[0].lo.x, lo.x);
+}
+
 TEST(Bvh, EmptySoupFindsNothing) {
   Bvh bvh = buildBvh({}, {});
   EXPECT_TRUE(bvh.empty());
