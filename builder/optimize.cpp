@@ -281,7 +281,7 @@ double dotFree(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
 // Preconditioned nonlinear CG (Polak–Ribière+) on the frozen energy; returns the final frozen energy.
 double minimizeFrozen(const Frozen& f, std::vector<Vec3>& x, int iterations) {
   size_t n = x.size();
-  std::vector<Vec3> g, z(n), d(n), x_try(n);
+  std::vector<Vec3> g, z(n), d(n), x_try(n), x_star(n);
   std::vector<double> diag;
   double e = f.evaluate(x, g, diag);
   // A floor on the preconditioner for variables no point projects to (relative to the mean diagonal).
@@ -304,20 +304,19 @@ double minimizeFrozen(const Frozen& f, std::vector<Vec3>& x, int iterations) {
     }
     // Step: the minimizer of the parabola through E(0), E'(0) and E(α0), α0 the previous step, kept when
     // it beats α0; then Armijo backtracking by halving.
-    auto at = [&](double a) {
-      for (size_t j = 0; j < n; ++j) x_try[j] = x[j] + d[j] * a;
-      return f.energy(x_try);
+    auto at = [&](double a, std::vector<Vec3>& out) {
+      for (size_t j = 0; j < n; ++j) out[j] = x[j] + d[j] * a;
+      return f.energy(out);
     };
-    double alpha = step, e_try = at(alpha);
+    double alpha = step, e_try = at(alpha, x_try);
     double curvature = e_try - e - slope * alpha;
     if (curvature > 0) {
       double a_star = std::clamp(-slope * alpha * alpha / (2 * curvature), 0.1 * alpha, 10 * alpha);
-      double e_star = at(a_star);
+      double e_star = at(a_star, x_star);
       if (e_star < e_try) {
         alpha = a_star;
         e_try = e_star;
-      } else {
-        e_try = at(alpha);
+        x_try.swap(x_star);
       }
     }
     bool accepted = false;
@@ -327,7 +326,7 @@ double minimizeFrozen(const Frozen& f, std::vector<Vec3>& x, int iterations) {
         break;
       }
       alpha *= 0.5;
-      e_try = at(alpha);
+      e_try = at(alpha, x_try);
     }
     step = alpha;
     if (!accepted) break;
