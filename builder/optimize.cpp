@@ -58,11 +58,76 @@ struct Projections {
   // Per variable: its closest point on the reference, and Σ of those squared distances.
   std::vector<Vec3> anchor;
   double anchor_distance2 = 0;
+  std::vector<Vec3> anchor_normal;  // per variable: unit normal of the reference face of its anchor
+};
+
+// The §3 normal stencil of one defined sample: its variable and those of its right, left, up and down
+// neighbours, the sample's own where a neighbour is undefined (as sampleNormal reads them).
+struct NormalStencil {
+  uint32_t p, r, l, u, d;
+};
+
+// Orientation term (beyond the paper, §4.6 "to keep the mesh from folding over" applied to the §3 sample
+// normals): a stencil whose central differences a = x_r − x_l, b = x_u − x_d turn against the reference,
+// f = (a × b)·n_p below tau·A (A the mean squared hinge length), costs kappa·(f/A − tau)². Zippering snaps
+// boundary samples onto the cut-paths, past their interior neighbours where the boundary runs diagonally to
+// the grid, and their normals come out flipped although every triangle keeps its orientation; the fit and
+// smoothness terms are blind to it (sliding along the surface costs them nothing).
+struct Orientation {
+  const std::vector<NormalStencil>* stencils = nullptr;
+  double kappa = 0, inv_area = 0, tau = 0;
+
+  // Σ kappa·h², h = min(0, f/A − tau); with `gradient`, adds its gradient and Gauss–Newton diagonal.
+  double evaluate(const std::vector<Vec3>& x, const std::vector<Vec3>& normal, std::vector<Vec3>* gradient,
+                  std::vector<double>* diagonal) const {
+    if (!stencils || !(kappa > 0)) return 0;
+    const std::vector<NormalStencil>& st = *stencils;
+    constexpr size_t kStencilChunk = 8192;
+    std::vector<double> partial((st.size() + kStencilChunk - 1) / kStencilChunk, 0.0);
+    std::vector<double> active(gradient ? st.size() : 0, 0.0);
+    parallelChunks(st.size(), kStencilChunk, 0, [&](size_t begin, size_t end) {
+      double sum = 0;
+      for (size_t i = begin; i < end; ++i) {
+        const NormalStencil& t = st[i];
+        const Vec3 a = x[t.r] - x[t.l], b = x[t.u] - x[t.d];
+        const double h = std::min(0.0, dot(cross(a, b), normal[t.p]) * inv_area - tau);
+        sum += h * h;
+        if (gradient) active[i] = h;
+      }
+      partial[begin / kStencilChunk] = sum;
+    });
+    double sum = 0;
+    for (double v : partial) sum += v;
+    if (gradient)
+      for (size_t i = 0; i < st.size(); ++i) {
+        if (active[i] == 0) continue;
+        const NormalStencil& t = st[i];
+        const Vec3& n = normal[t.p];
+        const Vec3 a = x[t.r] - x[t.l], b = x[t.u] - x[t.d];
+        // ∂f/∂x_r = b × n = −∂f/∂x_l, ∂f/∂x_u = n × a = −∂f/∂x_d.
+        const Vec3 ga = cross(b, n) * inv_area, gb = cross(n, a) * inv_area;
+        const double c = 2 * kappa * active[i];
+        (*gradient)[t.r] += ga * c;
+        (*gradient)[t.l] -= ga * c;
+        (*gradient)[t.u] += gb * c;
+        (*gradient)[t.d] -= gb * c;
+        if (diagonal) {
+          const double da = 2 * kappa * length2(ga), db = 2 * kappa * length2(gb);
+          (*diagonal)[t.r] += da;
+          (*diagonal)[t.l] += da;
+          (*diagonal)[t.u] += db;
+          (*diagonal)[t.d] += db;
+        }
+      }
+    return kappa * sum;
+  }
 };
 
 // The reverse (approx → reference) vertex term: closest reference points of the variables.
-void anchorVariables(const Bvh& reference, const std::vector<Vec3>& x, Projections& p) {
+void anchorVariables(const Mesh& mesh, const std::vector<Vec3>& normals, const Bvh& reference, const std::vector<Vec3>& x,
+                     Projections& p) {
   p.anchor.resize(x.size());
+  p.anchor_normal.resize(x.size());
   std::vector<double> partial((x.size() + kChunk - 1) / kChunk, 0.0);
   parallelChunks(x.size(), kChunk, 0, [&](size_t begin, size_t end) {
     double sum = 0;
@@ -71,6 +136,9 @@ void anchorVariables(const Bvh& reference, const std::vector<Vec3>& x, Projectio
       ClosestPoint cp = closestPointHinted(reference, x[j], hint);
       hint = cp.face;
       p.anchor[j] = cp.point;
+      const Face& f = mesh.faces[cp.face];
+      const Vec3 n = normals[f[0]] * (1 - cp.u - cp.v) + normals[f[1]] * cp.u + normals[f[2]] * cp.v;
+      p.anchor_normal[j] = length2(n) > 0 ? normalize(n) : Vec3{};
       sum += cp.distance2;
     }
     partial[begin / kChunk] = sum;
@@ -221,6 +289,7 @@ struct Frozen {
   const std::vector<uint8_t>& fixed;
   int p;
   double mu, rho;
+  Orientation orientation;
   mutable std::vector<Vec3> residual;  // scratch of evaluate()
 
   double fit(const std::vector<Vec3>& x, std::vector<Vec3>* residual) const {
@@ -244,7 +313,10 @@ struct Frozen {
     return s + rho * r;
   }
 
-  double energy(const std::vector<Vec3>& x) const { return fit(x, nullptr) + mu * smoothness(tri, x, p, 1, nullptr, nullptr); }
+  double energy(const std::vector<Vec3>& x) const {
+    return fit(x, nullptr) + mu * smoothness(tri, x, p, 1, nullptr, nullptr) +
+           orientation.evaluate(x, proj.anchor_normal, nullptr, nullptr);
+  }
 
   // Energy, gradient (zero on fixed variables) and the Gauss–Newton diagonal (for the preconditioner).
   double evaluate(const std::vector<Vec3>& x, std::vector<Vec3>& gradient, std::vector<double>& diagonal) const {
@@ -266,6 +338,7 @@ struct Frozen {
       }
     });
     e += mu * smoothness(tri, x, p, mu, &gradient, &diagonal);
+    e += orientation.evaluate(x, proj.anchor_normal, &gradient, &diagonal);
     for (size_t j = 0; j < x.size(); ++j)
       if (fixed[j]) gradient[j] = Vec3{};
     return e;
@@ -596,7 +669,8 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   Bvh approx_bvh;
   Projections proj = project(tri, x, points, {}, &point_face, approx_bvh);
   Bvh reference_bvh = buildBvh(reference.positions, reference.faces);
-  anchorVariables(reference_bvh, x, proj);
+  const std::vector<Vec3> reference_normals = vertexNormals(reference);
+  anchorVariables(reference, reference_normals, reference_bvh, x, proj);
   double rho = std::max(0.0, options.reverse_weight);
 
   // μ makes the smoothness term scale-free: `smoothness` × (mean squared hinge edge length) × (points per
@@ -607,18 +681,42 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   int p = std::max(2, options.p);
   double mu = options.smoothness * mean_edge2 * double(points.size()) / double(std::max<size_t>(tri.hinges.size(), 1));
 
+  // Orientation term: one stencil per defined sample; kappa = orientation_weight·A·(points per sample), so a
+  // fully flipped stencil costs about as much as that sample's share of reference points one hinge length off.
+  std::vector<NormalStencil> stencils;
+  for (int yy = 0; yy < image.height; ++yy)
+    for (int xx = 0; xx < image.width; ++xx) {
+      const size_t sidx = image.index(xx, yy);
+      if (sample_var[sidx] == kNone) continue;
+      const uint32_t v = sample_var[sidx];
+      auto at = [&](int ax, int ay) { return image.defined(ax, ay) ? sample_var[image.index(ax, ay)] : v; };
+      const NormalStencil st{v, at(xx + 1, yy), at(xx - 1, yy), at(xx, yy + 1), at(xx, yy - 1)};
+      // A stencil whose difference is one variable minus itself has a zero normal wherever it moves.
+      if (st.r != st.l && st.u != st.d) stencils.push_back(st);
+    }
+  Orientation orientation;
+  if (options.orientation_weight > 0 && mean_edge2 > 0) {
+    orientation.stencils = &stencils;
+    orientation.inv_area = 1 / mean_edge2;
+    orientation.tau = options.orientation_margin;
+    orientation.kappa = options.orientation_weight * mean_edge2 * double(points.size()) / double(std::max<size_t>(defined, 1));
+  }
+
   auto trueEnergy = [&](const Triangulation& t, const Projections& pr, const std::vector<Vec3>& xs, double* fit,
-                        double* smooth) {
+                        double* smooth, double* orient) {
     double s = smoothness(t, xs, p, 1, nullptr, nullptr);
+    double o = orientation.evaluate(xs, pr.anchor_normal, nullptr, nullptr);
     if (fit) *fit = pr.distance2 + rho * pr.anchor_distance2;
     if (smooth) *smooth = mu * s;
-    return pr.distance2 + rho * pr.anchor_distance2 + mu * s;
+    if (orient) *orient = o;
+    return pr.distance2 + rho * pr.anchor_distance2 + mu * s + o;
   };
-  double fit = 0, smooth = 0;
-  double energy = trueEnergy(tri, proj, x, &fit, &smooth);
+  double fit = 0, smooth = 0, orient = 0;
+  double energy = trueEnergy(tri, proj, x, &fit, &smooth, &orient);
   rep.energy.push_back(energy);
   rep.fit.push_back(fit);
   rep.smoothness.push_back(smooth);
+  rep.orientation.push_back(orient);
 
   // Samples on non-manifold welded edges of the input (none for a zippered MCGIM); never more afterwards.
   const size_t nonmanifold_before = nonManifoldVariables(image, sample_var, x).size();
@@ -628,7 +726,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
     progress.update(double(outer) / double(std::max(1, options.outer_iterations)));
     std::vector<Vec3> x_new = x;
     if (options.repair_folds) repairFolds(tri, reference, reference_bvh, fixed, x_new);
-    Frozen frozen{tri, proj, points, fixed, p, mu, rho, {}};
+    Frozen frozen{tri, proj, points, fixed, p, mu, rho, orientation, {}};
     minimizeFrozen(frozen, x_new, options.inner_iterations);
     for (size_t j = 0; j < n; ++j)
       if (fixed[j]) x_new[j] = x[j];
@@ -646,9 +744,9 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
       std::vector<uint32_t> face_try;
       // Triangle i stays the same quad's triangle as diagonals flip: the last faces are good hints.
       Projections proj_try = project(tri_try, x_try, points, point_face, &face_try, approx_bvh);
-      anchorVariables(reference_bvh, x_try, proj_try);
-      double f_try = 0, s_try = 0;
-      double e_try = trueEnergy(tri_try, proj_try, x_try, &f_try, &s_try);
+      anchorVariables(reference, reference_normals, reference_bvh, x_try, proj_try);
+      double f_try = 0, s_try = 0, o_try = 0;
+      double e_try = trueEnergy(tri_try, proj_try, x_try, &f_try, &s_try, &o_try);
       if (e_try <= energy) {
         accepted = true;
         x.swap(x_try);
@@ -658,12 +756,14 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
         energy = e_try;
         fit = f_try;
         smooth = s_try;
+        orient = o_try;
       }
     }
     if (!accepted) writeBack(x);
     rep.energy.push_back(energy);
     rep.fit.push_back(fit);
     rep.smoothness.push_back(smooth);
+    rep.orientation.push_back(orient);
     if (!accepted) break;
   }
   writeBack(x);

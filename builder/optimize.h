@@ -24,19 +24,30 @@ struct OptimizeOptions {
   // Before each outer iteration's solve, the variables of folded triangles (normal opposite the reference's)
   // move to the reference point nearest their neighbours' mean; the step is kept only if the energy falls.
   bool repair_folds = true;
+  // Orientation term (beyond the paper): weight (0 turns it off) and margin of the penalty on §3 sample
+  // normals that turn against the reference (see the energy below). Horse, 64K: 57 flipped sample normals
+  // after zippering; 0 ends at 29.8 dB normal PSNR, 1, 3 and 10 at 31.0 dB and 1 flipped (geometry 84.8 dB).
+  double orientation_weight = 3;
+  double orientation_margin = 0.1;
 };
 
 struct OptimizeReport {
   std::vector<double> energy;  // after each outer iteration (first entry: before); never increases
-  std::vector<double> fit, smoothness;  // the two terms of each energy entry (squared length units)
+  std::vector<double> fit, smoothness, orientation;  // the terms of each energy entry (squared length units)
   size_t variables = 0, points = 0;
 };
 
-// Energy (§4.6): Σ_i d²(p_i, M) + reverse_weight·Σ_j d²(x_j, reference) + μ·Σ_e θ_e^p (the report's
-// `fit` holds the first two), with p_i the reference vertices plus
+// Energy (§4.6): Σ_i d²(p_i, M) + reverse_weight·Σ_j d²(x_j, reference) + μ·Σ_e θ_e^p + κ·Σ_s h_s² (the
+// report's `fit` holds the first two, `orientation` the last), with p_i the reference vertices plus
 // points_per_sample·(defined samples) area-uniform points, M the §3 reconstruction (shorter diagonals of the
 // current positions, clusters welded, collapsed triangles dropped), θ_e the dihedral angle of each interior
 // edge, and μ = smoothness · (mean squared edge length) · (points / edges), which makes the term scale-free.
+// h_s = min(0, ((x_r − x_l) × (x_u − x_d))·n_s / A − orientation_margin) for each defined sample s with its §3
+// central-difference neighbours (reconstruct.h), n_s the reference's interpolated normal at the closest point
+// of s, A the mean squared edge length, κ = orientation_weight·A·(points per defined sample): zippering snaps
+// boundary samples past their interior neighbours where a boundary runs diagonally to the grid, which flips
+// their normals while every triangle keeps its orientation. Stencils whose difference is a variable minus
+// itself are left out (their normal is zero wherever they move).
 // One variable per cluster (ZipperedImage::cluster; identity when empty), so unified samples stay
 // bit-identical; clusters with an on_mesh_boundary sample stay fixed. Deterministic for a given seed.
 // An image with no defined samples or a reference without area comes back unchanged.

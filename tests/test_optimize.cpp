@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "build.h"
+#include "bvh.h"
 #include "metrics.h"
 #include "optimize.h"
 #include "procedural.h"
@@ -235,10 +236,29 @@ DistanceReport compareAsMcgim(const Mesh& reference, const GeometryImage& image)
   return compareSurfaces(reference, vertexNormals(reference), approx, vertexSampleNormals(image, vertex_sample), o);
 }
 
+// Defined samples whose §3 normal turns against the reference's interpolated normal at their closest point.
+size_t flippedSampleNormals(const Mesh& reference, const GeometryImage& image) {
+  const Bvh bvh = buildBvh(reference.positions, reference.faces);
+  const std::vector<Vec3> normals = vertexNormals(reference);
+  size_t flipped = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      if (!image.defined(x, y)) continue;
+      const Float3 n = sampleNormal(image, x, y);
+      const Float3& p = image.position[image.index(x, y)];
+      const ClosestPoint cp = closestPoint(bvh, {p[0], p[1], p[2]});
+      const Face& f = reference.faces[cp.face];
+      const Vec3 r = normals[f[0]] * (1 - cp.u - cp.v) + normals[f[1]] * cp.u + normals[f[2]] * cp.v;
+      flipped += dot(Vec3{n[0], n[1], n[2]}, r) < 0;
+    }
+  return flipped;
+}
+
 struct RefitFigures {
   DistanceReport before, after;
   OptimizeReport report;
   bool watertight_before = false, watertight_after = false;
+  size_t flipped_before = 0, flipped_after = 0;
 };
 
 RefitFigures refitAsset(const std::string& name) {
@@ -253,11 +273,14 @@ RefitFigures refitAsset(const std::string& name) {
   f.after = compareAsMcgim(mesh, fitted.image);
   f.watertight_before = measureWatertightness(z->image, stats).watertight;
   f.watertight_after = measureWatertightness(fitted.image, stats).watertight;
+  f.flipped_before = flippedSampleNormals(mesh, z->image);
+  f.flipped_after = flippedSampleNormals(mesh, fitted.image);
   EXPECT_EQ(fitted.cluster, z->cluster);
   EXPECT_TRUE(clustersIdentical(fitted));
-  std::printf("%s 64K: geometry %.2f -> %.2f dB, normal %.2f -> %.2f dB, %zu outer iterations\n", name.c_str(),
-              f.before.geometry_psnr, f.after.geometry_psnr, f.before.normal_psnr, f.after.normal_psnr,
-              f.report.energy.size() - 1);
+  std::printf("%s 64K: geometry %.2f -> %.2f dB, normal %.2f -> %.2f dB, flipped sample normals %zu -> %zu, %zu outer "
+              "iterations\n",
+              name.c_str(), f.before.geometry_psnr, f.after.geometry_psnr, f.before.normal_psnr, f.after.normal_psnr,
+              f.flipped_before, f.flipped_after, f.report.energy.size() - 1);
   return f;
 }
 
@@ -271,7 +294,8 @@ TEST(Optimize, HorseRefitGainsThreeDecibelsAndStaysWatertight) {
   EXPECT_GE(f.after.geometry_psnr, f.before.geometry_psnr + 3.0);
   EXPECT_GE(f.after.geometry_psnr, 84.6);  // the paper's figure
   EXPECT_GE(f.after.normal_psnr, f.before.normal_psnr + 1.0);
-  EXPECT_GE(f.after.normal_psnr, 29.5);
+  EXPECT_GE(f.after.normal_psnr, 30.8);  // the paper's figure (29.8 without the orientation term)
+  EXPECT_LE(f.flipped_after * 10, f.flipped_before);
 }
 
 TEST(Optimize, FandiskRefitGainsThreeDecibelsAndStaysWatertight) {
@@ -280,6 +304,7 @@ TEST(Optimize, FandiskRefitGainsThreeDecibelsAndStaysWatertight) {
   EXPECT_TRUE(f.watertight_before);
   EXPECT_TRUE(f.watertight_after);
   EXPECT_GE(f.after.geometry_psnr, f.before.geometry_psnr + 3.0);
+  EXPECT_LE(f.flipped_after * 10, f.flipped_before);
 }
 
 }  // namespace
