@@ -58,13 +58,13 @@ struct Projections {
   // Per variable: its closest point on the reference, and Σ of those squared distances.
   std::vector<Vec3> anchor;
   double anchor_distance2 = 0;
-  std::vector<Vec3> anchor_normal;  // per variable: unit normal of the reference face of its anchor
 };
 
 // The §3 normal stencil of one defined sample: its variable and those of its right, left, up and down
 // neighbours, the sample's own where a neighbour is undefined (as sampleNormal reads them).
 struct NormalStencil {
   uint32_t p, r, l, u, d;
+  Vec3 n;  // the reference's interpolated unit normal at the closest point of the sample's input position
 };
 
 // Orientation term (beyond the paper, §4.6 "to keep the mesh from folding over" applied to the §3 sample
@@ -78,8 +78,7 @@ struct Orientation {
   double kappa = 0, inv_area = 0, tau = 0;
 
   // Σ kappa·h², h = min(0, f/A − tau); with `gradient`, adds its gradient and Gauss–Newton diagonal.
-  double evaluate(const std::vector<Vec3>& x, const std::vector<Vec3>& normal, std::vector<Vec3>* gradient,
-                  std::vector<double>* diagonal) const {
+  double evaluate(const std::vector<Vec3>& x, std::vector<Vec3>* gradient, std::vector<double>* diagonal) const {
     if (!stencils || !(kappa > 0)) return 0;
     const std::vector<NormalStencil>& st = *stencils;
     constexpr size_t kStencilChunk = 8192;
@@ -90,7 +89,7 @@ struct Orientation {
       for (size_t i = begin; i < end; ++i) {
         const NormalStencil& t = st[i];
         const Vec3 a = x[t.r] - x[t.l], b = x[t.u] - x[t.d];
-        const double h = std::min(0.0, dot(cross(a, b), normal[t.p]) * inv_area - tau);
+        const double h = std::min(0.0, dot(cross(a, b), t.n) * inv_area - tau);
         sum += h * h;
         if (gradient) active[i] = h;
       }
@@ -102,7 +101,7 @@ struct Orientation {
       for (size_t i = 0; i < st.size(); ++i) {
         if (active[i] == 0) continue;
         const NormalStencil& t = st[i];
-        const Vec3& n = normal[t.p];
+        const Vec3& n = t.n;
         const Vec3 a = x[t.r] - x[t.l], b = x[t.u] - x[t.d];
         // ∂f/∂x_r = b × n = −∂f/∂x_l, ∂f/∂x_u = n × a = −∂f/∂x_d.
         const Vec3 ga = cross(b, n) * inv_area, gb = cross(n, a) * inv_area;
@@ -124,10 +123,8 @@ struct Orientation {
 };
 
 // The reverse (approx → reference) vertex term: closest reference points of the variables.
-void anchorVariables(const Mesh& mesh, const std::vector<Vec3>& normals, const Bvh& reference, const std::vector<Vec3>& x,
-                     Projections& p) {
+void anchorVariables(const Bvh& reference, const std::vector<Vec3>& x, Projections& p) {
   p.anchor.resize(x.size());
-  p.anchor_normal.resize(x.size());
   std::vector<double> partial((x.size() + kChunk - 1) / kChunk, 0.0);
   parallelChunks(x.size(), kChunk, 0, [&](size_t begin, size_t end) {
     double sum = 0;
@@ -136,9 +133,6 @@ void anchorVariables(const Mesh& mesh, const std::vector<Vec3>& normals, const B
       ClosestPoint cp = closestPointHinted(reference, x[j], hint);
       hint = cp.face;
       p.anchor[j] = cp.point;
-      const Face& f = mesh.faces[cp.face];
-      const Vec3 n = normals[f[0]] * (1 - cp.u - cp.v) + normals[f[1]] * cp.u + normals[f[2]] * cp.v;
-      p.anchor_normal[j] = length2(n) > 0 ? normalize(n) : Vec3{};
       sum += cp.distance2;
     }
     partial[begin / kChunk] = sum;
@@ -315,7 +309,7 @@ struct Frozen {
 
   double energy(const std::vector<Vec3>& x) const {
     return fit(x, nullptr) + mu * smoothness(tri, x, p, 1, nullptr, nullptr) +
-           orientation.evaluate(x, proj.anchor_normal, nullptr, nullptr);
+           orientation.evaluate(x, nullptr, nullptr);
   }
 
   // Energy, gradient (zero on fixed variables) and the Gauss–Newton diagonal (for the preconditioner).
@@ -338,7 +332,7 @@ struct Frozen {
       }
     });
     e += mu * smoothness(tri, x, p, mu, &gradient, &diagonal);
-    e += orientation.evaluate(x, proj.anchor_normal, &gradient, &diagonal);
+    e += orientation.evaluate(x, &gradient, &diagonal);
     for (size_t j = 0; j < x.size(); ++j)
       if (fixed[j]) gradient[j] = Vec3{};
     return e;
@@ -670,7 +664,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   Projections proj = project(tri, x, points, {}, &point_face, approx_bvh);
   Bvh reference_bvh = buildBvh(reference.positions, reference.faces);
   const std::vector<Vec3> reference_normals = vertexNormals(reference);
-  anchorVariables(reference, reference_normals, reference_bvh, x, proj);
+  anchorVariables(reference_bvh, x, proj);
   double rho = std::max(0.0, options.reverse_weight);
 
   // μ makes the smoothness term scale-free: `smoothness` × (mean squared hinge edge length) × (points per
@@ -690,9 +684,16 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
       if (sample_var[sidx] == kNone) continue;
       const uint32_t v = sample_var[sidx];
       auto at = [&](int ax, int ay) { return image.defined(ax, ay) ? sample_var[image.index(ax, ay)] : v; };
-      const NormalStencil st{v, at(xx + 1, yy), at(xx - 1, yy), at(xx, yy + 1), at(xx, yy - 1)};
+      NormalStencil st{v, at(xx + 1, yy), at(xx - 1, yy), at(xx, yy + 1), at(xx, yy - 1), {}};
       // A stencil whose difference is one variable minus itself has a zero normal wherever it moves.
-      if (st.r != st.l && st.u != st.d) stencils.push_back(st);
+      if (st.r == st.l || st.u == st.d) continue;
+      const ClosestPoint cp = closestPoint(reference_bvh, x[v]);
+      const Face& f = reference.faces[cp.face];
+      const Vec3 rn = reference_normals[f[0]] * (1 - cp.u - cp.v) + reference_normals[f[1]] * cp.u +
+                      reference_normals[f[2]] * cp.v;
+      if (!(length2(rn) > 0)) continue;
+      st.n = normalize(rn);
+      stencils.push_back(st);
     }
   Orientation orientation;
   if (options.orientation_weight > 0 && mean_edge2 > 0) {
@@ -705,7 +706,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   auto trueEnergy = [&](const Triangulation& t, const Projections& pr, const std::vector<Vec3>& xs, double* fit,
                         double* smooth, double* orient) {
     double s = smoothness(t, xs, p, 1, nullptr, nullptr);
-    double o = orientation.evaluate(xs, pr.anchor_normal, nullptr, nullptr);
+    double o = orientation.evaluate(xs, nullptr, nullptr);
     if (fit) *fit = pr.distance2 + rho * pr.anchor_distance2;
     if (smooth) *smooth = mu * s;
     if (orient) *orient = o;
@@ -744,7 +745,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
       std::vector<uint32_t> face_try;
       // Triangle i stays the same quad's triangle as diagonals flip: the last faces are good hints.
       Projections proj_try = project(tri_try, x_try, points, point_face, &face_try, approx_bvh);
-      anchorVariables(reference, reference_normals, reference_bvh, x_try, proj_try);
+      anchorVariables(reference_bvh, x_try, proj_try);
       double f_try = 0, s_try = 0, o_try = 0;
       double e_try = trueEnergy(tri_try, proj_try, x_try, &f_try, &s_try, &o_try);
       if (e_try <= energy) {
