@@ -18,7 +18,7 @@ mcgim_test(mesh_io mcgim_core)
 
 # The command line, run as a user would (needs the apps).
 if(TARGET mcgim)
-  mcgim_test(cli)
+  mcgim_test(cli mcgim_engine)
   target_compile_definitions(test_cli PRIVATE MCGIM_EXE="$<TARGET_FILE:mcgim>")
   add_dependencies(test_cli mcgim)
 endif()

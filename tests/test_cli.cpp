@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "png.h"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -159,6 +161,36 @@ TEST(Cli, BuildWritesWatertightMcgimThatRoundTripsThroughInfoAndExport) {
   Outcome c = run("compare " + asset("woody.obj") + " " + exr + " --samples 20000");
   ASSERT_EQ(c.code, 0) << c.out;
   EXPECT_NE(c.out.find("geometry PSNR"), std::string::npos);
+}
+
+// Pixels of a render that differ from its top-left (background) pixel.
+size_t coveredPixels(const std::string& png) {
+  auto im = mcgim::readPng(png);
+  EXPECT_TRUE(im) << png;
+  if (!im) return 0;
+  size_t covered = 0;
+  for (size_t i = 0; i < im->rgba.size(); i += 4)
+    covered += !std::equal(im->rgba.begin() + long(i), im->rgba.begin() + long(i) + 3, im->rgba.begin());
+  return covered;
+}
+
+// `render --zoom` magnifies towards the box centre: the model covers more of the picture, and an
+// out-of-range zoom is refused.
+TEST(Cli, RenderZoomMagnifiesAndOutOfRangeZoomIsRefused) {
+  setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
+  const std::string framed = output("zoom1.png"), zoomed = output("zoom3.png");
+  fs::remove(framed);
+  fs::remove(zoomed);
+  const std::string args = " --budget 4096 --charts 10 --no-optimize --size 160x120 --mode normals";
+  Outcome a = run("render " + asset("woody.obj") + " -o " + framed + args);
+  ASSERT_EQ(a.code, 0) << a.out;
+  Outcome b = run("render " + asset("woody.obj") + " -o " + zoomed + args + " --zoom 3");
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_GT(coveredPixels(zoomed), 2 * coveredPixels(framed));
+  Outcome c = run("render " + asset("woody.obj") + " -o " + output("zoom0.png") + args + " --zoom 0");
+  EXPECT_EQ(c.code, 2);
+  EXPECT_NE(c.out.find("--zoom"), std::string::npos) << c.out;
+  EXPECT_FALSE(fs::exists(output("zoom0.png")));
 }
 
 // Issue 12's corpus: every malformed file is refused with exit code 2 and one line naming the file, by the

@@ -49,7 +49,7 @@ void addRender(CLI::App& app, Handler& handler) {
   auto* cmd = app.add_subcommand("render", "render an MCGIM (or a mesh, built first) to a PNG, headless");
   struct Args {
     std::string input, output, size = "1024x768", mode = "shaded", view, texture;
-    double fov = 40;
+    double fov = 40, zoom = 1;
     std::string device;
     bool validation = false;
     BuildOptions build;
@@ -63,6 +63,9 @@ void addRender(CLI::App& app, Handler& handler) {
   cmd->add_option("--texture", a->texture, "the MCGIM's k× texture (mcgim texture) for the texture modes");
   cmd->add_option("--view", a->view, "camera yaw,pitch in degrees (default 30,20)");
   cmd->add_option("--fov", a->fov, "vertical field of view in degrees")->capture_default_str()->check(CLI::Range(1.0, 170.0));
+  cmd->add_option("--zoom", a->zoom, "magnification towards the bounding box centre (1 frames the whole model)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1000.0));
   cmd->add_option("--device", a->device, "Vulkan device name substring (default: $MCGIM_DEVICE, else discrete > integrated > CPU)");
   cmd->add_flag("--validation", a->validation, "enable the Vulkan validation layers");
   addBuildOptions(*cmd, a->build);
@@ -84,6 +87,7 @@ void addRender(CLI::App& app, Handler& handler) {
         options.camera.pitch_deg = view->second;
       }
       options.camera.fov_deg = a->fov;
+      options.camera.margin /= a->zoom;
       options.device = a->device;
       options.validation = a->validation;
       ConsoleProgress progress;
