@@ -69,10 +69,11 @@ struct NormalStencil {
 
 // Orientation term (beyond the paper, §4.6 "to keep the mesh from folding over" applied to the §3 sample
 // normals): a stencil whose central differences a = x_r − x_l, b = x_u − x_d turn against the reference,
-// f = (a × b)·n_p below tau·A (A the mean squared hinge length), costs kappa·(f/A − tau)². Zippering snaps
-// boundary samples onto the cut-paths, past their interior neighbours where the boundary runs diagonally to
-// the grid, and their normals come out flipped although every triangle keeps its orientation; the fit and
-// smoothness terms are blind to it (sliding along the surface costs them nothing).
+// f = (a × b)·n below tau·A (n the stencil's reference normal, A the mean squared hinge length), costs
+// kappa·(f/A − tau)². Zippering snaps boundary samples onto the cut-paths, past their interior neighbours
+// where the boundary runs diagonally to the grid, and their normals come out flipped although every triangle
+// keeps its orientation; the fit and smoothness terms are blind to it (sliding along the surface costs them
+// nothing).
 struct Orientation {
   const std::vector<NormalStencil>* stencils = nullptr;
   double kappa = 0, inv_area = 0, tau = 0;
@@ -659,7 +660,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   Triangulation tri = triangulate(image, sample_var);
   if (tri.triangles.empty()) return out;
   std::vector<uint32_t> point_face;
-  // One tree for every projection, refit as the samples move (the triangle count never changes).
+  // One tree for every projection, refit as the samples move (built again only if the triangle count changes).
   Bvh approx_bvh;
   Projections proj = project(tri, x, points, {}, &point_face, approx_bvh);
   Bvh reference_bvh = buildBvh(reference.positions, reference.faces);
