@@ -294,7 +294,7 @@ TEST(Optimize, HorseRefitGainsThreeDecibelsAndStaysWatertight) {
   EXPECT_GE(f.after.geometry_psnr, f.before.geometry_psnr + 3.0);
   EXPECT_GE(f.after.geometry_psnr, 84.6);  // the paper's figure
   EXPECT_GE(f.after.normal_psnr, f.before.normal_psnr + 1.0);
-  EXPECT_GE(f.after.normal_psnr, 30.8);  // the paper's figure (29.8 without the orientation term)
+  EXPECT_GE(f.after.normal_psnr, 30.8);  // the paper's figure (29.7 without the orientation term)
   EXPECT_LE(f.flipped_after * 10, f.flipped_before);
 }
 
