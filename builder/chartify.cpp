@@ -360,6 +360,63 @@ uint32_t nextBoundary(const DualGraph& g, const Topology& topology, const uint32
   return n;
 }
 
+// Boundary clean-up after phase 1 (beyond the paper; Sander et al. 2001 straighten boundaries too): a face
+// sharing two edges with one other chart B moves to B when both charts stay disks, until no face does. Each
+// move shortens the chart boundary (the triangle inequality), so it ends. It removes the one-face-wide teeth
+// where two growth fronts met: narrower than a sample, a tooth runs along one cut-path twice, zippering
+// (§4.5) collapses it into a point and the triangles around the point span several sample spacings.
+// Seeds and fixed faces (fixed[f] != kUnassigned) stay, and no face joins a fixed chart. face_chart has the
+// sentinel entry face_chart[g.faces] = kOutside. Returns the faces moved.
+size_t smoothChartBoundaries(const Mesh& mesh, const Topology& topology, const DualGraph& g,
+                             const std::vector<uint32_t>& seeds, const std::vector<uint32_t>* fixed,
+                             std::vector<uint32_t>& face_chart) {
+  const uint32_t nf = g.faces;
+  std::vector<uint8_t> is_seed(nf, 0), fixed_chart(seeds.size(), 0);
+  for (uint32_t s : seeds)
+    if (s < nf) is_seed[s] = 1;
+  if (fixed)
+    for (uint32_t f = 0; f < nf; ++f)
+      if ((*fixed)[f] < seeds.size()) fixed_chart[(*fixed)[f]] = 1;
+  std::vector<uint32_t> queue(nf);
+  for (uint32_t f = 0; f < nf; ++f) queue[f] = f;
+  std::vector<uint8_t> queued(nf, 1);
+  size_t moved = 0;
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const uint32_t f = queue[head];
+    queued[f] = 0;
+    const uint32_t a = face_chart[f];
+    if (is_seed[f] || (fixed && (*fixed)[f] != kUnassigned)) continue;
+    const uint32_t n[3] = {face_chart[g.neighbour[3 * f]], face_chart[g.neighbour[3 * f + 1]],
+                           face_chart[g.neighbour[3 * f + 2]]};
+    // k: the edge f keeps with its own chart; the other two lie on one chart b.
+    int k = -1;
+    for (int e = 0; e < 3; ++e)
+      if (n[e] == a && n[(e + 1) % 3] == n[(e + 2) % 3] && n[(e + 1) % 3] != a) k = e;
+    if (k < 0) continue;
+    const uint32_t b = n[(k + 1) % 3];
+    if (b >= seeds.size() || fixed_chart[b]) continue;
+    // A \ f stays a disk iff the vertex opposite edge k touches no other face of A (canJoinChart's rule
+    // for putting f back); B u f is a disk (two shared edges).
+    const uint32_t opposite = mesh.faces[f][(k + 2) % 3];
+    bool touches = false;
+    for (uint32_t i = topology.vertex_offsets[opposite]; i < topology.vertex_offsets[opposite + 1] && !touches; ++i) {
+      const uint32_t t = Topology::face(topology.vertex_halfedges[i]);
+      touches = t != f && face_chart[t] == a;
+    }
+    if (touches) continue;
+    face_chart[f] = b;
+    ++moved;
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t t = g.neighbour[3 * f + e];
+      if (t < nf && !queued[t]) {
+        queued[t] = 1;
+        queue.push_back(t);
+      }
+    }
+  }
+  return moved;
+}
+
 // Per chart: faces, boundary loop, area, normal, planarity, compactness; then cut-nodes and cut-paths.
 void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph& g,
                     const std::vector<uint32_t>& seeds, Charts& out) {
@@ -562,6 +619,7 @@ Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOption
   }
   // The partition of the last phase 1, grown from `seeds`.
   out.face_chart = std::move(w.face_chart);  // with the sentinel entry until described
+  if (options.smooth_boundaries) out.smoothed_faces = smoothChartBoundaries(mesh, topology, g, seeds, nullptr, out.face_chart);
   describeCharts(mesh, topology, g, seeds, out);
   out.face_chart.resize(nf);
   progress.update(1.0);
@@ -611,6 +669,8 @@ Charts regrowCharts(const Mesh& mesh, const Topology& topology, const std::vecto
   Work w;
   growCharts(mesh, g, options.lambda, grown, w, fixing ? &fixed : nullptr);
   out.face_chart = std::move(w.face_chart);
+  if (options.smooth_boundaries)
+    out.smoothed_faces = smoothChartBoundaries(mesh, topology, g, grown, fixing ? &fixed : nullptr, out.face_chart);
   describeCharts(mesh, topology, g, grown, out);
   out.face_chart.resize(nf);
   return out;

@@ -15,6 +15,9 @@ struct ChartifyOptions {
   double lambda = 1.0;       // λ: weight of the normal term against distance (the paper: 1)
   uint64_t seed = 1;         // picks the first seed face
   int max_iterations = 200;  // cap on phase 1 + phase 2 rounds after bootstrapping
+  // After the last phase 1, faces that share two edges with another chart move to it while both charts stay
+  // disks (beyond the paper; see chartify.cpp). Phase 2's seeds are those of the unsmoothed partition.
+  bool smooth_boundaries = true;
 };
 
 struct Chart {
@@ -51,6 +54,7 @@ struct Charts {
   bool cycled = false;     // seeds repeated an earlier set; a chartification of the cycle was taken
   bool capped = false;     // stopped at max_iterations
   bool cancelled = false;  // stopped because Progress::cancelled(); the charts of the last round, valid disks
+  size_t smoothed_faces = 0;  // faces ChartifyOptions::smooth_boundaries moved to another chart
 };
 
 Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOptions& options = {},

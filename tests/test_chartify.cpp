@@ -221,6 +221,57 @@ TEST(Chartify, EveryChartIsADiskOnAssets) {
   }
 }
 
+// Faces that ChartifyOptions::smooth_boundaries would move: sharing two edges with one other chart, not a
+// seed, and leaving their own chart a disk (checked by the independent isDisk).
+size_t movableTeeth(const Case& c, const Charts& charts) {
+  std::vector<uint8_t> is_seed(c.mesh.faces.size(), 0);
+  for (const Chart& chart : charts.charts) is_seed[chart.seed_face] = 1;
+  size_t teeth = 0;
+  for (uint32_t f = 0; f < c.mesh.faces.size(); ++f) {
+    const uint32_t a = charts.face_chart[f];
+    uint32_t n[3];
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t t = c.topology.twin[3 * f + k];
+      n[k] = t == Topology::kNone ? kFree : charts.face_chart[t / 3];
+    }
+    bool tooth = false;
+    for (int k = 0; k < 3; ++k)
+      tooth = tooth || (n[k] == a && n[(k + 1) % 3] == n[(k + 2) % 3] && n[(k + 1) % 3] != a &&
+                        n[(k + 1) % 3] != kFree);
+    if (!tooth || is_seed[f]) continue;
+    std::vector<uint8_t> rest(c.mesh.faces.size(), 0);
+    for (uint32_t g : charts.charts[a].faces) rest[g] = g != f;
+    teeth += isDisk(c.mesh, c.topology, rest);
+  }
+  return teeth;
+}
+
+// Smoothing leaves no face that could move and shortens the boundaries; without it, the horse has teeth.
+TEST(Chartify, SmoothedBoundariesHaveNoMovableTeeth) {
+  Case horse = loadAsset("horse.ply");
+  ASSERT_FALSE(horse.mesh.faces.empty());
+  ChartifyOptions o;
+  Charts smooth = chartify(horse.mesh, horse.topology, o);
+  o.smooth_boundaries = false;
+  Charts rough = chartify(horse.mesh, horse.topology, o);
+  expectValidCharts(horse, 25, smooth);
+  EXPECT_GT(smooth.smoothed_faces, 0u);
+  EXPECT_EQ(rough.smoothed_faces, 0u);
+  EXPECT_EQ(movableTeeth(horse, smooth), 0u);
+  EXPECT_GT(movableTeeth(horse, rough), 0u);
+  auto boundary_length = [&](const Charts& charts) {
+    double sum = 0;
+    for (const Chart& chart : charts.charts)
+      for (size_t k = 0; k < chart.boundary.size(); ++k)
+        sum += length(horse.mesh.positions[chart.boundary[k]] -
+                      horse.mesh.positions[chart.boundary[(k + 1) % chart.boundary.size()]]);
+    return sum;
+  };
+  EXPECT_LT(boundary_length(smooth), boundary_length(rough));
+  std::printf("horse 25 charts: %zu faces moved, %zu movable teeth before, boundary %.4f -> %.4f\n",
+              smooth.smoothed_faces, movableTeeth(horse, rough), boundary_length(rough), boundary_length(smooth));
+}
+
 TEST(Chartify, OneChartOnASphereBecomesAtLeastTwo) {
   Case c = makeCase("icosphere", makeIcosphere(3));
   ChartifyOptions o;

@@ -292,9 +292,10 @@ TEST(Optimize, HorseRefitGainsThreeDecibelsAndStaysWatertight) {
   EXPECT_TRUE(f.watertight_before);
   EXPECT_TRUE(f.watertight_after);
   EXPECT_GE(f.after.geometry_psnr, f.before.geometry_psnr + 3.0);
-  EXPECT_GE(f.after.geometry_psnr, 84.6);  // the paper's figure
-  EXPECT_GE(f.after.normal_psnr, f.before.normal_psnr + 1.0);
-  EXPECT_GE(f.after.normal_psnr, 30.8);  // the paper's figure (29.7 without the orientation term)
+  EXPECT_GE(f.after.geometry_psnr, 86.0);  // the aim (the paper: 84.6); 86.14 measured
+  // Smoothed chart boundaries left few normals to mend (28.1 dB before them, 31.1 now): 31.13 -> 31.37 measured.
+  EXPECT_GE(f.after.normal_psnr, f.before.normal_psnr + 0.2);
+  EXPECT_GE(f.after.normal_psnr, 31.2);  // the paper: 30.8
   EXPECT_LE(f.flipped_after * 10, f.flipped_before);
 }
 

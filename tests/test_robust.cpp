@@ -341,11 +341,13 @@ Mesh asset(const std::string& name) {
   return m ? std::move(*m) : Mesh{};
 }
 
-// §4.4 "some discretized charts could become annuli for coarse samplings": cow at 16K with 25 charts has
-// charts that pinch at the common scale (a Budget error before); build gives them a larger scale.
+// §4.4 "some discretized charts could become annuli for coarse samplings": cow at 16K with 25 charts and
+// unsmoothed chart boundaries has charts that pinch at the common scale (a Budget error before); build gives
+// them a larger scale. (With ChartifyOptions::smooth_boundaries the same charts need no enlargement.)
 TEST(Robust, ChartsTooCoarseAtTheCommonScaleAreEnlarged) {
   Mesh cow = asset("cow.ply");
-  const BuildOptions o = unoptimized(25, 16384);
+  BuildOptions o = unoptimized(25, 16384);
+  o.chartify.smooth_boundaries = false;
   BuildReport report;
   BuildArtifacts a;
   auto image = build(cow, o, nullProgress(), &report, &a);
