@@ -190,6 +190,7 @@ Charts splitCharts(const Mesh& mesh, const Topology& topology, const Charts& cha
   split.converged = charts.converged;
   split.cycled = charts.cycled;
   split.capped = charts.capped;
+  split.smoothed_faces += charts.smoothed_faces;  // moves summed over the partitions this build made
   return split;
 }
 

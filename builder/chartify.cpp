@@ -686,6 +686,7 @@ ChartifyMetrics measureCharts(const Charts& charts) {
   m.capped = charts.capped;
   m.cut_nodes = charts.cut_nodes.size();
   m.cut_paths = charts.cut_paths.size();
+  m.smoothed_faces = charts.smoothed_faces;
   double area = 0, planarity = 0, compactness = 0;
   for (const Chart& c : charts.charts) {
     area += c.area;

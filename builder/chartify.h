@@ -80,6 +80,7 @@ struct ChartifyMetrics {
   size_t min_faces = 0, max_faces = 0;  // faces of the smallest and largest chart
   double mean_compactness = 0;          // unweighted mean over charts
   size_t cut_nodes = 0, cut_paths = 0;
+  size_t smoothed_faces = 0;  // Charts::smoothed_faces
 };
 ChartifyMetrics measureCharts(const Charts& charts);
 

@@ -87,6 +87,20 @@ TEST(Cli, InfoPrintsMeshStatistics) {
   EXPECT_NE(r.out.find("boundary loops"), std::string::npos);
 }
 
+// `chartify` reports the faces boundary smoothing moved; --no-smooth-boundaries keeps §4.1's partition.
+TEST(Cli, ChartifyReportsSmoothedFacesAndCanKeepTheGrownBoundaries) {
+  auto smoothed = [](const std::string& out) {
+    size_t at = out.find("smoothed faces");
+    return at == std::string::npos ? -1L : std::stol(out.substr(at + 14));
+  };
+  Outcome a = run("chartify " + asset("horse.ply") + " -o " + output("smooth.ply"));
+  ASSERT_EQ(a.code, 0) << a.out;
+  EXPECT_GT(smoothed(a.out), 0) << a.out;
+  Outcome b = run("chartify " + asset("horse.ply") + " -o " + output("rough.ply") + " --no-smooth-boundaries");
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_EQ(smoothed(b.out), 0) << b.out;
+}
+
 TEST(Cli, MissingInputIsOneLineErrorNamingTheFile) {
   Outcome r = run("info /nonexistent/mesh.obj");
   EXPECT_EQ(r.code, 2) << r.out;

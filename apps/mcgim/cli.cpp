@@ -114,6 +114,8 @@ void addBuildOptions(CLI::App& app, BuildOptions& o) {
   app.add_option("--lambda", o.chartify.lambda, "normal/distance weight of chart growth (§4.1)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_flag("!--no-smooth-boundaries", o.chartify.smooth_boundaries,
+               "keep the chart boundaries as §4.1 grows them (no smoothing of one-face teeth)");
   app.add_flag("!--no-optimize", o.optimize_enabled, "skip the geometry image optimization (§4.6)");
   app.add_option("--optimize-outer", o.optimize.outer_iterations,
                  "§4.6 outer iterations (closest-point projections recomputed)")
@@ -146,8 +148,9 @@ void printMeshStats(const MeshStats& s) {
 
 void printBuildReport(const BuildReport& r) {
   const auto& rec = r.reconstruction;
-  std::printf("charts             %zu (%d iterations, %s)\n", r.chartify.charts, r.chartify.iterations,
-              r.chartify.converged ? "converged" : (r.chartify.cycled ? "cycle" : (r.chartify.capped ? "capped" : "-")));
+  std::printf("charts             %zu (%d iterations, %s; %zu faces smoothed)\n", r.chartify.charts, r.chartify.iterations,
+              r.chartify.converged ? "converged" : (r.chartify.cycled ? "cycle" : (r.chartify.capped ? "capped" : "-")),
+              r.chartify.smoothed_faces);
   std::printf("stretch efficiency %.2f%% (flipped %zu, repairs %zu)\n", 100 * r.stretch_efficiency, r.flipped_triangles,
               r.param_repairs);
   std::printf("dimensions         %dx%d = %d samples\n", r.width, r.height, r.width * r.height);

@@ -23,6 +23,8 @@ void addChartify(CLI::App& app, Handler& handler) {
   cmd->add_option("--charts", a->chartify.charts, "requested number of charts")->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--seed", a->chartify.seed, "random seed")->capture_default_str();
   cmd->add_option("--lambda", a->chartify.lambda, "normal/distance weight (§4.1)")->capture_default_str();
+  cmd->add_flag("!--no-smooth-boundaries", a->chartify.smooth_boundaries,
+                "keep the chart boundaries as §4.1 grows them (no smoothing of one-face teeth)");
   cmd->callback([&handler, a] {
     handler = [a]() -> int {
       if (auto s = checkOutputPath(a->output, {a->input}); !s) return fail(s.error());
@@ -44,9 +46,10 @@ void addChartify(CLI::App& app, Handler& handler) {
       if (!written) return fail(written.error());
       progress.stage("");
       std::printf("charts             %zu (%d iterations, %s)\nmean planarity     %.4g\nmax compactness    %.4g\n"
-                  "cut-nodes          %zu\ncut-paths          %zu\n",
+                  "cut-nodes          %zu\ncut-paths          %zu\nsmoothed faces     %zu\n",
                   m.charts, m.iterations, m.converged ? "converged" : (m.cycled ? "cycle" : (m.capped ? "capped" : "-")),
-                  m.mean_planarity, m.max_compactness, charts.cut_nodes.size(), charts.cut_paths.size());
+                  m.mean_planarity, m.max_compactness, charts.cut_nodes.size(), charts.cut_paths.size(),
+                  m.smoothed_faces);
       if (atlas)
         std::printf("stretch efficiency %.2f%%\nflipped triangles  %zu\nboundary overlaps  %zu\nrepairs            %zu\n",
                     100 * atlas->stretch_efficiency, atlas->flipped_triangles, atlas->boundary_overlaps, atlas->repairs);
