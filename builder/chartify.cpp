@@ -362,7 +362,7 @@ uint32_t nextBoundary(const DualGraph& g, const Topology& topology, const uint32
 
 // Boundary clean-up after phase 1 (beyond the paper; Sander et al. 2001 straighten boundaries too): a face
 // sharing two edges with one other chart B moves to B when both charts stay disks, until no face does. Each
-// move shortens the chart boundary (the triangle inequality), so it ends. It removes the one-face-wide teeth
+// move puts one boundary edge in place of two (never longer: the triangle inequality), so it ends. It removes the one-face-wide teeth
 // where two growth fronts met: narrower than a sample, a tooth runs along one cut-path twice, zippering
 // (§4.5) collapses it into a point and the triangles around the point span several sample spacings.
 // Seeds and fixed faces (fixed[f] != kUnassigned) stay, and no face joins a fixed chart. face_chart has the
