@@ -1,6 +1,7 @@
 #include "engine_bench.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 
 #include "synthetic.h"
@@ -23,6 +24,7 @@ Result<std::unique_ptr<GpuTimer>> GpuTimer::create(Device& device) {
   t->device_ = &device;
   t->period_ns_ = device.properties.limits.timestampPeriod;
   t->mask_ = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
+  t->wall_clock_ = device.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
   VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
   info.queryType = VK_QUERY_TYPE_TIMESTAMP;
   info.queryCount = 2;
@@ -31,6 +33,7 @@ Result<std::unique_ptr<GpuTimer>> GpuTimer::create(Device& device) {
 }
 
 Result<double> GpuTimer::time(const std::function<void(VkCommandBuffer)>& record) {
+  const auto start = std::chrono::steady_clock::now();
   Status st = submitAndWait(*device_, [&](VkCommandBuffer cmd) {
     vkCmdResetQueryPool(cmd, pool_, 0, 2);
     vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, pool_, 0);
@@ -38,6 +41,7 @@ Result<double> GpuTimer::time(const std::function<void(VkCommandBuffer)>& record
     vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, pool_, 1);
   });
   if (!st) return st.error();
+  if (wall_clock_) return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   uint64_t ts[2] = {0, 0};
   VK_CHECK(vkGetQueryPoolResults(device_->device, pool_, 0, 2, sizeof(ts), ts, sizeof(uint64_t),
                                  VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
@@ -110,6 +114,7 @@ Result<EngineBenchReport> benchmarkEngine(Engine& engine, const EngineBenchOptio
   if (!timer) return timer.error();
   EngineBenchReport report;
   report.device = engine.device->name();
+  if ((*timer)->wallClock()) report.clock = "wall clock";
   progress.stage("bench engine");
   for (size_t k = 0; k < options.sizes.size(); ++k) {
     auto scene = createBenchScene(engine, options.sizes[k], options.frame_size);
@@ -147,7 +152,7 @@ Result<EngineBenchReport> benchmarkEngine(Engine& engine, const EngineBenchOptio
 }
 
 std::string formatEngineBench(const EngineBenchReport& report) {
-  std::string out = "device: " + report.device + " (GPU timestamps, minimum of the repetitions, ms)\n";
+  std::string out = "device: " + report.device + " (" + report.clock + ", minimum of the repetitions, ms)\n";
   char line[512];
   std::snprintf(line, sizeof line, "%6s %10s %9s %9s %9s %8s %10s %10s %10s %9s %9s\n", "N", "triangles", "expand",
                 "+compact", "copy", "exp/copy", "draw_cmp", "draw_fixed", "draw_ord", "cmp/ord", "fixed/ord");

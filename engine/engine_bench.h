@@ -1,5 +1,5 @@
 // Engine performance figures (issue 8), shared by bench/bench_engine.cpp (Google Benchmark) and the CLI's
-// `mcgim bench engine`: GPU-timestamp times, on one device in one run, of
+// `mcgim bench engine`: GPU-timestamp times (wall clock on a CPU device), on one device in one run, of
 //  - the §3 expansion of an N×N MCGIM (syntheticHeightField(N)) into the fixed layout, and with compaction,
 //    against a plain vkCmdCopyBuffer of the bytes the expansion writes (vertex + fixed index buffers);
 //  - one frame (clear + draw, shaded) of the expanded MCGIM as the renderer draws it (compacted, indirect),
@@ -21,11 +21,15 @@ class GpuTimer {
  public:
   ~GpuTimer();
   static Result<std::unique_ptr<GpuTimer>> create(Device& device);
-  // GPU seconds between the start and the end of `record`, submitted alone and waited for.
+  // GPU seconds between the start and the end of `record`, submitted alone and waited for. On a CPU device
+  // (lavapipe) the timestamps do not bracket the work (a 234 MB copy measured 0.05 ms), so there it is the
+  // wall-clock time of the submission and the wait.
   Result<double> time(const std::function<void(VkCommandBuffer)>& record);
+  bool wallClock() const { return wall_clock_; }
 
  private:
   Device* device_ = nullptr;
+  bool wall_clock_ = false;
   VkQueryPool pool_ = VK_NULL_HANDLE;
   double period_ns_ = 1;
   uint64_t mask_ = ~0ull;
@@ -65,6 +69,7 @@ struct EngineBenchRow {
 
 struct EngineBenchReport {
   std::string device;
+  std::string clock = "GPU timestamps";  // or "wall clock" on a CPU device (GpuTimer::time)
   std::vector<EngineBenchRow> rows;
 };
 

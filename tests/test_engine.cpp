@@ -496,6 +496,21 @@ TEST_F(EngineTest, EngineBenchmarkReportsEveryFigure) {
   EXPECT_NE(formatEngineBench(*report).find("exp/copy"), std::string::npos);
 }
 
+// The timer brackets the work: copying the expanded buffers of a 512² MCGIM (14.7 MB) cannot take less than
+// the bytes over 200 GB/s (more than any of the machines here moves). lavapipe's timestamps gave 0.04 ms.
+TEST_F(EngineTest, BenchmarkTimerBracketsTheWork) {
+  auto timer = GpuTimer::create(device());
+  ASSERT_TRUE(timer) << timer.error().message;
+  auto scene = createBenchScene(*engine_, 512, 64);
+  ASSERT_TRUE(scene) << scene.error().message;
+  const BenchScene& s = **scene;
+  const double bytes = double(s.mcgim->vertices.size + s.mcgim->indices.size);
+  auto t = (*timer)->time([&](VkCommandBuffer c) { s.recordCopy(c); });
+  ASSERT_TRUE(t) << t.error().message;
+  EXPECT_GE(*t, bytes / 200e9) << "copied " << bytes << " bytes in " << *t * 1e3 << " ms";
+  EXPECT_EQ((*timer)->wallClock(), device().properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU);
+}
+
 // ---------------------------------------------------------------------------------------------------------
 // Pixel-diff against tests/golden/. llvmpipe compiles shaders for the host CPU, so pixels may move slightly:
 // a pixel differs when a channel is off by more than kPixelThreshold, and at most kMaxDifferingFraction of
