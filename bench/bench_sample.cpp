@@ -1,5 +1,6 @@
 // §4.4 sampling and §4.5 zippering time on the horse at budgets 16K/64K/256K with 25 charts (upstream stages
-// run once, outside the timing). Counters: image size, defined, cut-node and unified samples, repairs,
+// run once, outside the timing, through build() so that charts too coarse at the common scale are enlarged as
+// `mcgim build` enlarges them). Counters: image size, defined, cut-node and unified samples, repairs,
 // watertight (1/0), and geometry/normal PSNR of the zippered (unoptimized) image against the horse.
 #include <benchmark/benchmark.h>
 
@@ -7,6 +8,7 @@
 #include <map>
 #include <memory>
 
+#include "build.h"
 #include "chartify.h"
 #include "metrics.h"
 #include "pack.h"
@@ -38,16 +40,20 @@ const Prepared& prepared(size_t budget) {
     return p;
   }
   p.mesh = std::move(*mesh);
-  p.topology = buildTopology(p.mesh);
-  ChartifyOptions co;
-  co.charts = 25;
-  p.charts = chartify(p.mesh, p.topology, co);
-  p.atlas = parametrize(p.mesh, p.charts);
-  PackOptions po;
-  po.budget = budget;
-  auto layout = pack(p.mesh, p.charts, p.atlas, po);
-  if (layout) p.layout = *layout;
-  else p.error = layout.error().message;
+  BuildOptions o;
+  o.chartify.charts = 25;
+  o.pack.budget = budget;
+  o.optimize_enabled = false;
+  BuildArtifacts a;
+  auto image = build(p.mesh, o, nullProgress(), nullptr, &a);
+  if (!image) {
+    p.error = image.error().message;
+    return p;
+  }
+  p.topology = std::move(a.topology);
+  p.charts = std::move(a.charts);
+  p.atlas = std::move(a.atlas);
+  p.layout = std::move(a.layout);
   return p;
 }
 
