@@ -362,9 +362,10 @@ uint32_t nextBoundary(const DualGraph& g, const Topology& topology, const uint32
 
 // Boundary clean-up after phase 1 (beyond the paper; Sander et al. 2001 straighten boundaries too): a face
 // sharing two edges with one other chart B moves to B when both charts stay disks, until no face does. Each
-// move puts one boundary edge in place of two (never longer: the triangle inequality), so it ends. It removes the one-face-wide teeth
-// where two growth fronts met: narrower than a sample, a tooth runs along one cut-path twice, zippering
-// (§4.5) collapses it into a point and the triangles around the point span several sample spacings.
+// move puts one boundary edge in place of two (never longer: the triangle inequality), so it ends. It
+// removes the one-face-wide teeth where two growth fronts met: narrower than a sample, a tooth runs along
+// one cut-path twice, zippering (§4.5) collapses it into a point and the triangles around the point span
+// several sample spacings.
 // Seeds and fixed faces (fixed[f] != kUnassigned) stay, and no face joins a fixed chart. face_chart has the
 // sentinel entry face_chart[g.faces] = kOutside. Returns the faces moved.
 size_t smoothChartBoundaries(const Mesh& mesh, const Topology& topology, const DualGraph& g,
@@ -619,7 +620,8 @@ Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOption
   }
   // The partition of the last phase 1, grown from `seeds`.
   out.face_chart = std::move(w.face_chart);  // with the sentinel entry until described
-  if (options.smooth_boundaries) out.smoothed_faces = smoothChartBoundaries(mesh, topology, g, seeds, nullptr, out.face_chart);
+  if (options.smooth_boundaries)
+    out.smoothed_faces = smoothChartBoundaries(mesh, topology, g, seeds, nullptr, out.face_chart);
   describeCharts(mesh, topology, g, seeds, out);
   out.face_chart.resize(nf);
   progress.update(1.0);

@@ -148,9 +148,10 @@ void printMeshStats(const MeshStats& s) {
 
 void printBuildReport(const BuildReport& r) {
   const auto& rec = r.reconstruction;
-  std::printf("charts             %zu (%d iterations, %s; %zu faces smoothed)\n", r.chartify.charts, r.chartify.iterations,
-              r.chartify.converged ? "converged" : (r.chartify.cycled ? "cycle" : (r.chartify.capped ? "capped" : "-")),
-              r.chartify.smoothed_faces);
+  const char* state =
+      r.chartify.converged ? "converged" : (r.chartify.cycled ? "cycle" : (r.chartify.capped ? "capped" : "-"));
+  std::printf("charts             %zu (%d iterations, %s; %zu faces smoothed)\n", r.chartify.charts,
+              r.chartify.iterations, state, r.chartify.smoothed_faces);
   std::printf("stretch efficiency %.2f%% (flipped %zu, repairs %zu)\n", 100 * r.stretch_efficiency, r.flipped_triangles,
               r.param_repairs);
   std::printf("dimensions         %dx%d = %d samples\n", r.width, r.height, r.width * r.height);
