@@ -25,10 +25,6 @@ struct Side {
   double sum_d2 = 0, max_d = 0, sum_n2 = 0;
 };
 
-Vec3 interpolate(const std::vector<Vec3>& normals, const Face& f, double u, double v) {
-  return normalize(normals[f[0]] * (1 - u - v) + normals[f[1]] * u + normals[f[2]] * v);
-}
-
 // Distances and normal differences from `count` area-uniform samples of `from` to the surface `to`.
 Side measureSide(const Mesh& from, const std::vector<Vec3>& from_normals, const AreaTable& table,
                  const Mesh& to, const std::vector<Vec3>& to_normals, const Bvh& to_bvh, size_t count,
@@ -49,8 +45,8 @@ Side measureSide(const Mesh& from, const std::vector<Vec3>& from_normals, const 
       double d2 = cp.distance2 < floor2 ? 0.0 : cp.distance2;
       s.sum_d2 += d2;
       s.max_d = std::max(s.max_d, std::sqrt(d2));
-      Vec3 n_from = interpolate(from_normals, f, sp.u, sp.v);
-      Vec3 n_to = interpolate(to_normals, to.faces[cp.face], cp.u, cp.v);
+      Vec3 n_from = interpolateNormal(from_normals, f, sp.u, sp.v);
+      Vec3 n_to = interpolateNormal(to_normals, to.faces[cp.face], cp.u, cp.v);
       double n2 = length2(n_from - n_to);
       s.sum_n2 += n2 < kNormalFloor * kNormalFloor ? 0.0 : n2;
     }
@@ -70,6 +66,10 @@ double psnr(double peak, double d) {
 }
 
 }  // namespace
+
+Vec3 interpolateNormal(const std::vector<Vec3>& normals, const Face& f, double u, double v) {
+  return normalize(normals[f[0]] * (1 - u - v) + normals[f[1]] * u + normals[f[2]] * v);
+}
 
 uint64_t mixSeed(uint64_t seed, uint64_t stream) {
   uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);

@@ -24,6 +24,10 @@ struct DistanceReport {
   size_t samples = 0;
 };
 
+// The per-vertex `normals` of face f interpolated at (1 − u − v, u, v) and normalized; zero where they cancel.
+// The normal of a closest point, as the metrics, §4.6 optimization and texture transfer read it.
+Vec3 interpolateNormal(const std::vector<Vec3>& normals, const Face& f, double u, double v);
+
 // `*_normals` are per-vertex normals interpolated barycentrically (empty: vertexNormals(mesh)).
 // Normals are interpolated at each sample and at its closest point on the other surface, then normalized
 // (a zero interpolated normal stays zero); normal_psnr takes the worse of the two directions, like the

@@ -689,12 +689,8 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
       // A stencil whose difference is one variable minus itself has a zero normal wherever it moves.
       if (st.r == st.l || st.u == st.d) continue;
       const ClosestPoint cp = closestPoint(reference_bvh, x[v]);
-      const Face& f = reference.faces[cp.face];
-      const Vec3 rn = reference_normals[f[0]] * (1 - cp.u - cp.v) + reference_normals[f[1]] * cp.u +
-                      reference_normals[f[2]] * cp.v;
-      if (!(length2(rn) > 0)) continue;
-      st.n = normalize(rn);
-      stencils.push_back(st);
+      st.n = interpolateNormal(reference_normals, reference.faces[cp.face], cp.u, cp.v);
+      if (length2(st.n) > 0) stencils.push_back(st);
     }
   Orientation orientation;
   if (options.orientation_weight > 0 && mean_edge2 > 0) {

@@ -25,7 +25,8 @@ struct OptimizeOptions {
   // move to the reference point nearest their neighbours' mean; the step is kept only if the energy falls.
   bool repair_folds = true;
   // Orientation term (beyond the paper): weight (0 turns it off) and margin of the penalty on §3 sample
-  // normals that turn against the reference (see the energy below). Horse, geometry / normal PSNR:
+  // normals that turn against the reference (see the energy below). Horse, geometry / normal PSNR (measured
+  // before chart boundary smoothing; with it, 1 and 0.3 give 86.14 / 31.37 dB at 65,536):
   //   budget 65,536: off 84.80 / 29.68 dB; 1, 0.3: 85.12 / 30.82; 3, 0.3: 85.07 / 30.93; 1, 0.1: 85.18 / 30.75
   //   budget 66,049: off 83.08 / 29.24 dB; 1, 0.3: 83.86 / 30.82; 3, 0.3: 83.03 / 30.27; 1, 0.1: 83.95 / 30.70
   //   budget 95,100: off 87.57 / 29.20 dB; 1, 0.3: 86.63 / 31.02; 3, 0.3: 86.68 / 31.12; 1, 0.1: 86.93 / 31.08
@@ -46,10 +47,11 @@ struct OptimizeReport {
 // edge, and μ = smoothness · (mean squared edge length) · (points / edges), which makes the term scale-free.
 // h_s = min(0, ((x_r − x_l) × (x_u − x_d))·n_s / A − orientation_margin) for each defined sample s with its §3
 // central-difference neighbours (reconstruct.h), n_s the reference's interpolated normal at the closest point
-// of s's input position (fixed, so the term is one smooth function of x), A the mean squared edge length, κ = orientation_weight·A·(points per defined sample): zippering snaps
-// boundary samples past their interior neighbours where a boundary runs diagonally to the grid, which flips
-// their normals while every triangle keeps its orientation. Stencils whose difference is a variable minus
-// itself are left out (their normal is zero wherever they move).
+// of s's input position (fixed, so the term is one smooth function of x), A the mean squared edge length,
+// κ = orientation_weight·A·(points per defined sample): zippering snaps boundary samples past their interior
+// neighbours where a boundary runs diagonally to the grid, which flips their normals while every triangle
+// keeps its orientation. Stencils whose difference is a variable minus itself are left out (their normal is
+// zero wherever they move).
 // One variable per cluster (ZipperedImage::cluster; identity when empty), so unified samples stay
 // bit-identical; clusters with an on_mesh_boundary sample stay fixed. Deterministic for a given seed.
 // An image with no defined samples or a reference without area comes back unchanged.

@@ -11,6 +11,7 @@
 #include <filesystem>
 
 #include "bvh.h"
+#include "metrics.h"
 #include "reconstruct.h"
 
 namespace mcgim {
@@ -305,8 +306,7 @@ Result<RgbaImage> transferTexture(const GeometryImage& image, const Mesh& source
             const Vec2* uv = &source.corner_uvs[size_t(cp.face) * 3];
             c = sampleBilinear(source_texture, uv[0] * w0 + uv[1] * cp.u + uv[2] * cp.v);
           } else {
-            const Face& f = source.faces[cp.face];
-            Vec3 n = normalize(normals[f[0]] * w0 + normals[f[1]] * cp.u + normals[f[2]] * cp.v);
+            Vec3 n = interpolateNormal(normals, source.faces[cp.face], cp.u, cp.v);
             c = {(n.x * 0.5 + 0.5) * 255, (n.y * 0.5 + 0.5) * 255, (n.z * 0.5 + 0.5) * 255};
           }
         }

@@ -191,7 +191,7 @@ size_t coveredPixels(const std::string& png) {
 // `render --zoom` magnifies towards the box centre: the model covers more of the picture, and an
 // out-of-range zoom is refused.
 TEST(Cli, RenderZoomMagnifiesAndOutOfRangeZoomIsRefused) {
-  setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
+  setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 0);  // lavapipe unless set
   const std::string framed = output("zoom1.png"), zoomed = output("zoom3.png");
   fs::remove(framed);
   fs::remove(zoomed);

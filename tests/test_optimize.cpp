@@ -247,8 +247,7 @@ size_t flippedSampleNormals(const Mesh& reference, const GeometryImage& image) {
       const Float3 n = sampleNormal(image, x, y);
       const Float3& p = image.position[image.index(x, y)];
       const ClosestPoint cp = closestPoint(bvh, {p[0], p[1], p[2]});
-      const Face& f = reference.faces[cp.face];
-      const Vec3 r = normals[f[0]] * (1 - cp.u - cp.v) + normals[f[1]] * cp.u + normals[f[2]] * cp.v;
+      const Vec3 r = interpolateNormal(normals, reference.faces[cp.face], cp.u, cp.v);
       flipped += dot(Vec3{n[0], n[1], n[2]}, r) < 0;
     }
   return flipped;
