@@ -291,10 +291,12 @@ TEST(Optimize, HorseRefitGainsThreeDecibelsAndStaysWatertight) {
   EXPECT_TRUE(f.watertight_before);
   EXPECT_TRUE(f.watertight_after);
   EXPECT_GE(f.after.geometry_psnr, f.before.geometry_psnr + 3.0);
-  EXPECT_GE(f.after.geometry_psnr, 86.0);  // the aim (the paper: 84.6); 86.14 measured
-  // Smoothed chart boundaries left few normals to mend (28.1 dB before them, 31.1 now): 31.13 -> 31.37 measured.
-  EXPECT_GE(f.after.normal_psnr, f.before.normal_psnr + 0.2);
-  EXPECT_GE(f.after.normal_psnr, 31.2);  // the paper: 30.8
+  EXPECT_GE(f.after.geometry_psnr, 86.5);  // the aim 86 (the paper: 84.6); 86.79 measured
+  // The refit targets positions; normals gained only where the unoptimized ones were poor (28.1 dB before chart
+  // boundary smoothing: +3 dB; 31.13 after it: +0.24). With §4.1's unrenormalized chart normal the unoptimized
+  // horse is at 31.84 dB and the refit keeps it (31.83 measured): no loss, and above the earlier optimized 31.37.
+  EXPECT_GE(f.after.normal_psnr, f.before.normal_psnr - 0.05);
+  EXPECT_GE(f.after.normal_psnr, 31.6);  // the paper: 30.8
   EXPECT_LE(f.flipped_after * 10, f.flipped_before);
 }
 

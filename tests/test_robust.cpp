@@ -341,18 +341,16 @@ Mesh asset(const std::string& name) {
   return m ? std::move(*m) : Mesh{};
 }
 
-// §4.4 "some discretized charts could become annuli for coarse samplings": cow at 16K with 25 charts and
-// unsmoothed chart boundaries has charts that pinch at the common scale (a Budget error before); build gives
-// them a larger scale. (With ChartifyOptions::smooth_boundaries the same charts need no enlargement.)
+// §4.4 "some discretized charts could become annuli for coarse samplings": the bunny at 16K with 10 charts has
+// charts that pinch at the common scale (a Budget error without enlargement); build gives them a larger scale.
 TEST(Robust, ChartsTooCoarseAtTheCommonScaleAreEnlarged) {
-  Mesh cow = asset("cow.ply");
-  BuildOptions o = unoptimized(25, 16384);
-  o.chartify.smooth_boundaries = false;
+  Mesh bunny = asset("stanford-bunny.obj");
+  BuildOptions o = unoptimized(10, 16384);
   BuildReport report;
   BuildArtifacts a;
-  auto image = build(cow, o, nullProgress(), &report, &a);
+  auto image = build(bunny, o, nullProgress(), &report, &a);
   ASSERT_TRUE(image) << image.error().message;
-  EXPECT_EQ(checkImage(*image, cow), "");
+  EXPECT_EQ(checkImage(*image, bunny), "");
   EXPECT_GT(report.enlarged_charts, 0u);
   EXPECT_GT(report.largest_chart_scale, 1.0);
   EXPECT_LE(size_t(image->width) * size_t(image->height), o.pack.budget);
@@ -365,12 +363,12 @@ TEST(Robust, ChartsTooCoarseAtTheCommonScaleAreEnlarged) {
 }
 
 // A chart whose uv nearly touches itself is sampled across the gap at any scale, and zipper then matches a
-// cut-path to the wrong part of its boundary (bunny, 64K, 10 charts: samples moved 14% of the diagonal,
-// geometry PSNR 54.8 dB, normal 16.5 dB, yet watertight). build splits such charts.
+// cut-path to the wrong part of its boundary (bunny, 32K, 25 charts; SampleZipper.ZipperRefuses... shows the
+// samples it would move). build splits such charts: 2 more charts, 74.07 / 32.45 dB measured.
 TEST(Robust, ChartsSampledAcrossAUvGapAreSplit) {
   Mesh bunny = asset("stanford-bunny.obj");
   BuildReport report;
-  const BuildOptions o = unoptimized(10, 65536);
+  const BuildOptions o = unoptimized(25, 32768);
   auto image = build(bunny, o, nullProgress(), &report);
   ASSERT_TRUE(image) << image.error().message;
   EXPECT_EQ(checkImage(*image, bunny), "");
@@ -379,8 +377,8 @@ TEST(Robust, ChartsSampledAcrossAUvGapAreSplit) {
   CompareOptions co;
   co.samples = 400000;
   DistanceReport d = compareSurfaces(bunny, {}, reconstructionMesh(*image, true), {}, co);
-  EXPECT_GT(d.geometry_psnr, 75.0);
-  EXPECT_GT(d.normal_psnr, 27.0);
+  EXPECT_GT(d.geometry_psnr, 72.0);
+  EXPECT_GT(d.normal_psnr, 30.0);
 }
 
 // Counts the stages build enters by name.

@@ -692,18 +692,18 @@ TEST(SampleZipper, ZipperingKeepsTheHorseAsAccurateAsItsSamples) {
   EXPECT_GT(zipped.normal_psnr, raw.normal_psnr - 0.4) << "raw " << raw.normal_psnr;
 }
 
-// Bunny at 64K with 10 charts: two charts' uv nearly touch themselves, the boundary band samples across the
-// gap, and the discrete cut-paths of chart 9 match the wrong part of its boundary (samples moved 14% of the
-// diagonal; watertight, but 54.8 dB). Zipper refuses it, naming the charts to split (build.h splits them).
+// Bunny at 16K with 25 charts: a chart's uv nearly touches itself, the boundary band samples across the gap,
+// and the discrete cut-paths of chart 10 match the wrong part of its boundary (samples moved more than 8
+// spacings). Zipper refuses it, naming the charts to split (build.h splits them).
 TEST(SampleZipper, ZipperRefusesCutPathsMatchedToTheWrongPartOfABoundary) {
   Mesh m = loadAsset("stanford-bunny.obj");
   Topology topology = buildTopology(m);
   ChartifyOptions co;
-  co.charts = 10;
+  co.charts = 25;
   Charts charts = chartify(m, topology, co);
   Atlas atlas = parametrize(m, charts);
   PackOptions po;
-  po.budget = 65536;
+  po.budget = 16384;
   auto layout = pack(m, charts, atlas, po);
   ASSERT_TRUE(layout) << layout.error().message;
   auto sampled = sample(m, charts, atlas, *layout);
@@ -736,12 +736,12 @@ TEST(SampleZipper, ZipperRefusesCutPathsMatchedToTheWrongPartOfABoundary) {
   EXPECT_TRUE(measureWatertightness(accepted->image, measureMesh(m)).watertight);
 }
 
-// Bunny at 16K with 25 charts: chart 11 wraps the big bottom hole, and its uv closes over the slit to the
-// hole within a sample; the raster must open the slit, and the zippered image keep all five holes.
+// Bunny at 16K with 15 charts, through the stages alone (no splitting or enlargement by build): the charts
+// around the holes have notches and slits the raster fills or opens, and the zippered image keeps all five holes.
 TEST(SampleZipper, BunnyIsWatertightWithItsFiveHoles) {
   Mesh m = loadAsset("stanford-bunny.obj");
   ASSERT_EQ(measureMesh(m).boundary_loops, 5u);
-  EndToEnd r = runStages(std::move(m), 25, 16384);
+  EndToEnd r = runStages(std::move(m), 15, 16384);
   ASSERT_EQ(r.error, "");
   EXPECT_TRUE(r.water.watertight) << r.water.reason;
   EXPECT_EQ(r.water.stats.boundary_loops, 5u);
