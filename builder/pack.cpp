@@ -14,7 +14,10 @@
 // at its tallest allowed height and the rectangle cropped to the charts; a Tetris run stops as soon as the
 // charts left exceed the free space above its horizon. Only at the scale that fits are lower heights tried
 // as well (refine_heights), to find a smaller rectangle: a lower height can change the greedy choices, and
-// one that fits where the tallest does not is not searched for at the scales that fail.
+// one that fits where the tallest does not is not searched for at the scales that fail. That refined sweep
+// also lets a small chart with no place on the horizon or in a gap go anywhere clear (placeAnywhere): too
+// slow for every scale of the walk, it shrinks the rectangle at the one that fits (horse, 64K: 495×132 →
+// 318×204, packing 73.9% → 74.4%, pack 2.42 → 2.46 s).
 #include "pack.h"
 
 #include <algorithm>
@@ -188,6 +191,10 @@ struct ShapeSet {
   int min_width = 0, min_height = 0; // no rectangle narrower/lower holds every chart in some orientation
   int max_dh = 0;
   std::vector<uint8_t> empty_chart;  // no defined sample in any orientation: placed at (0,0), unpacked
+  // At most half the mean chart size (orientation 0): such a chart, with no place on the horizon or in a region,
+  // may still go anywhere (placeAnywhere). Larger ones end the run: they rarely find a place that way, and
+  // searching for it costs more than the rest of the run.
+  std::vector<uint8_t> small_chart;
 };
 
 ShapeSet prepareShapes(const std::vector<Footprint>& footprints, int orientations, int gutter, int threads) {
@@ -201,6 +208,10 @@ ShapeSet prepareShapes(const std::vector<Footprint>& footprints, int orientation
   std::iota(set.order.begin(), set.order.end(), 0u);
   auto key = [&](uint32_t a) { return set.shapes[size_t(a) * orientations].defined; };
   std::stable_sort(set.order.begin(), set.order.end(), [&](uint32_t a, uint32_t b) { return key(a) > key(b); });
+  size_t total = 0;
+  for (size_t c = 0; c < set.charts; ++c) total += set.shapes[c * orientations].defined;
+  set.small_chart.assign(set.charts, 0);
+  for (size_t c = 0; c < set.charts; ++c) set.small_chart[c] = 2 * set.charts * key(uint32_t(c)) <= total;
   set.min_ur.assign(set.charts, 0);
   set.empty_chart.assign(set.charts, 1);
   for (size_t c = 0; c < set.charts; ++c) {
@@ -267,6 +278,7 @@ struct Heuristic {
   int holes_weight = 1;
   int top_weight = 0;
   bool use_holes = false;  // also place charts into the gaps under overhangs (see placeInHoles)
+  bool anywhere = false;   // with use_holes: a small chart with no place goes anywhere clear (placeAnywhere)
 };
 
 // The best placement of one chart over all its orientations and columns, in horizon element type T
@@ -379,6 +391,43 @@ void placeInHoles(const ShapeSet& set, uint32_t chart, const Spans& spans, const
   }
 }
 
+// The last resort of a chart with no place on the horizon or in a region: the lowest position anywhere in the
+// rectangle clear of every span (columns solid, as for the horizon), lowest top first, then the first
+// orientation and column. Per orientation and column the position rises from row 0 past each span it meets,
+// so it finds the lowest clear one. Only small charts that would end the run come here (ShapeSet::small_chart):
+// a run that fits without it packs exactly as before, so no scale or rectangle that fitted is lost.
+Placement placeAnywhere(const ShapeSet& set, uint32_t chart, const Spans& spans, int wp, int hp) {
+  const int K = set.orientations;
+  Placement best;
+  for (int k = 0; k < K; ++k) {
+    const Shape& s = set.shapes[size_t(chart) * K + size_t(k)];
+    if (s.defined == 0 || s.dw > wp || s.dh > hp) continue;
+    for (int x = 0; x + s.dw <= wp; ++x) {
+      int y = 0;
+      for (int c = 0; c < s.dw && y + s.dh < best.top && y + s.dh <= hp;) {
+        if (s.bottom[size_t(c)] == kEmptyColumn) {
+          ++c;
+          continue;
+        }
+        const int lo = y + s.bottom[size_t(c)], hi = y + s.top[size_t(c)];
+        int lift = -1;
+        for (const auto& sp : spans[size_t(x + c)])
+          if (sp.first < hi && lo < sp.second) lift = std::max(lift, sp.second - s.bottom[size_t(c)]);
+        if (lift < 0) {
+          ++c;
+        } else {
+          y = lift;
+          c = 0;
+        }
+      }
+      const int top = y + s.dh;
+      if (top > hp || top >= best.top) continue;
+      best = {0, top, k, x, y};
+    }
+  }
+  return best;
+}
+
 // The regions a placed chart leaves: under its raw columns down to the span below, and (when it was placed
 // in a gap) above them up to the span above. Call before the chart's spans are added.
 void addRegions(const Shape& s, int x, int y, int g, const Spans& spans, std::vector<Region>& regions) {
@@ -435,6 +484,8 @@ RunResult runTetrisAs(const ShapeSet& set, int width, int height, size_t area_ca
     if (set.empty_chart[chart]) continue;
     Placement best = placeChart(set, chart, horizon, prefix, wp, hp, heur, lift);
     if (heur.use_holes && !regions.empty()) placeInHoles(set, chart, spans, regions, wp, hp, heur, best);
+    if (best.k < 0 && heur.anywhere && heur.use_holes && set.small_chart[chart])
+      best = placeAnywhere(set, chart, spans, wp, hp);
     if (best.k < 0) return r;
     const Shape& s = set.shapes[size_t(chart) * K + size_t(best.k)];
     if (heur.use_holes) {
@@ -527,6 +578,7 @@ std::optional<Packing> sweepRectangles(const ShapeSet& set, const PackOptions& o
     std::optional<Packing> best_w;
     for (Heuristic heur : kPortfolio) {
       heur.use_holes = o.use_holes;
+      heur.anywhere = refine;
       // With refinement a width's first run is not capped: its lower heights may still win.
       RunResult r = runTetris(set, w, hh, refine ? SIZE_MAX : best_area.load(), heur);
       if (!r.fits) continue;

@@ -23,7 +23,9 @@ struct PackOptions {
   // loops over widths and heights), keeping the smallest rectangle.
   bool refine_heights = true;
   // Added by pack2: charts may also drop into the gaps left under overhanging charts (a skyline with holes),
-  // chosen by the same wasted-space cost with each column's gap measured down to the chart below it.
+  // chosen by the same wasted-space cost with each column's gap measured down to the chart below it. In the
+  // refined sweep (refine_heights), a small chart (at most half the mean size) that finds no place there or on
+  // the horizon takes the lowest clear place anywhere in the rectangle rather than ending the run.
   bool use_holes = true;
   // Per-chart multipliers of the common scale (empty: all 1), for charts too coarse at the common scale to
   // sample as disks or to keep a mesh hole open (§4.4 "some discretized charts could become annuli"; build
@@ -85,8 +87,8 @@ std::optional<Packing> packTetris(const std::vector<Footprint>& footprints, int 
                                   int gutter);
 
 // §4.3 domain dimensions: the smallest rectangle with W·H <= budget and aspect < max_aspect that a Tetris
-// packing fits. Every width is tried at its tallest allowed height (then, with refine_heights, at lower
-// heights) under two placement costs (packTetris's, and one that also weighs the chart's top), keeping the
+// packing fits. Every width is tried at its tallest allowed height (then, with refine_heights and once some
+// rectangle fits, again with small charts placed anywhere, and at lower heights) under two placement costs (packTetris's, and one that also weighs the chart's top), keeping the
 // smallest rectangle, then the squarest, then the narrowest. nullopt when none fits. budget = SIZE_MAX
 // means unbounded (widths are then searched until no smaller rectangle is possible).
 std::optional<Packing> packBestRectangle(const std::vector<Footprint>& footprints, const PackOptions& options);

@@ -475,6 +475,34 @@ TEST(Pack, ChartsWithoutSamplesInSomeOrientationsArePackedInTheOthers) {
   EXPECT_EQ(checkPacking(f, 2, 8, 4, p->placements, 1), "");
 }
 
+// Two one-legged 9×12 tables side by side (3-column legs outside, tops in rows 9-11) leave a gap 13 columns
+// wide under their tops, split by the gutter column between them; an 11×1 bar fits there but in neither
+// table's own gap nor on the horizon within 12 rows. The refined sweep's small-chart placement anywhere (the bar is at most
+// half the mean chart size) puts it under both tops, so the tables' own 19×12 rectangle holds all three.
+TEST(Pack, SmallChartGoesUnderTwoOverhangsAtOnceInTheRefinedSweep) {
+  auto table = [](bool leg_left) {
+    std::vector<uint8_t> m(9 * 12, 0);
+    for (int y = 0; y < 12; ++y)
+      for (int x = 0; x < 9; ++x) m[size_t(y) * 9 + x] = y >= 9 || (leg_left ? x < 3 : x >= 6);
+    return makeFootprint(9, 12, m);
+  };
+  std::vector<Footprint> f{table(true), table(false), rectFootprint(11, 1)};
+  PackOptions o;
+  o.orientations = 1;
+  o.budget = 19 * 14;
+  o.refine_heights = false;
+  auto plain = packBestRectangle(f, o);
+  ASSERT_TRUE(plain);
+  EXPECT_GT(size_t(plain->width) * plain->height, size_t(19 * 12)) << "the bar has no place under the tops";
+  o.refine_heights = true;
+  auto p = packBestRectangle(f, o);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(checkPacking(f, 1, p->width, p->height, p->placements, 1), "");
+  EXPECT_EQ(p->width, 19);
+  EXPECT_EQ(p->height, 12);
+  EXPECT_LE(p->placements[2].y + 1, 8) << "under the tops, with the gutter";
+}
+
 TEST(Pack, ChartDropsIntoTheGapUnderAnOverhang) {
   // A 9×8 table (legs in columns 0 and 8, a 2-row top) leaves a 7×6 gap under its top; a 3×3 square fits
   // there with its gutter but not above the table, which fills the 9×8 rectangle.
