@@ -36,6 +36,8 @@ constexpr int kOuterBacktracks = 4;
 constexpr double kDegenerateHinge = 1e-20;
 // Inner iterations stop when the frozen energy falls by less than this fraction per iteration.
 constexpr double kInnerTolerance = 1e-7;
+// The alignment term skips samples whose closest reference face has a vertex normal more than 30° off (creases).
+const double kAlignmentCos = std::cos(30.0 * 3.14159265358979323846 / 180.0);
 
 struct Hinge {
   uint32_t a, b, c, d;  // edge a→b in triangle (a, b, c); its twin b→a in (b, a, d)
@@ -65,6 +67,9 @@ struct Projections {
 struct NormalStencil {
   uint32_t p, r, l, u, d;
   Vec3 n;  // the reference's interpolated unit normal at the closest point of the sample's input position
+  // Whether the alignment term applies: the vertex normals of the closest face are all within 30° of the
+  // face's own (at a crease they average the two sides, and aligning to them would round the crease).
+  bool smooth = false;
 };
 
 // Orientation term (beyond the paper, §4.6 "to keep the mesh from folding over" applied to the §3 sample
@@ -74,13 +79,21 @@ struct NormalStencil {
 // where the boundary runs diagonally to the grid, and their normals come out flipped although every triangle
 // keeps its orientation; the fit and smoothness terms are blind to it (sliding along the surface costs them
 // nothing).
+//
+// Alignment (beyond the paper): kappa_align·|t|²/A², t = a × b − ((a × b)·n) n the part of the stencil's
+// unnormalized normal across the reference normal. The fit term leaves samples free to slide along the
+// surface; sliding makes the grid uneven, and central differences over an uneven grid tilt, so without it
+// the refit loses normal accuracy where it gains distance.
 struct Orientation {
   const std::vector<NormalStencil>* stencils = nullptr;
   double kappa = 0, inv_area = 0, tau = 0;
+  double kappa_align = 0;
 
-  // Σ kappa·h², h = min(0, f/A − tau); with `gradient`, adds its gradient and Gauss–Newton diagonal.
+  // Σ kappa·h² + kappa_align·|t|²/A², h = min(0, f/A − tau); with `gradient`, adds its gradient and
+  // Gauss–Newton diagonal.
   double evaluate(const std::vector<Vec3>& x, std::vector<Vec3>* gradient, std::vector<double>* diagonal) const {
-    if (!stencils || !(kappa > 0)) return 0;
+    if (!stencils || !(kappa > 0 || kappa_align > 0)) return 0;
+    const double inv_area2 = inv_area * inv_area;
     const std::vector<NormalStencil>& st = *stencils;
     constexpr size_t kStencilChunk = 8192;
     std::vector<double> partial((st.size() + kStencilChunk - 1) / kStencilChunk, 0.0);
@@ -90,15 +103,38 @@ struct Orientation {
       for (size_t i = begin; i < end; ++i) {
         const NormalStencil& t = st[i];
         const Vec3 a = x[t.r] - x[t.l], b = x[t.u] - x[t.d];
-        const double h = std::min(0.0, dot(cross(a, b), t.n) * inv_area - tau);
-        sum += h * h;
+        const Vec3 m = cross(a, b);
+        const double mn = dot(m, t.n);
+        const double h = kappa > 0 ? std::min(0.0, mn * inv_area - tau) : 0.0;
+        sum += kappa * h * h + (t.smooth ? kappa_align * length2(m - t.n * mn) * inv_area2 : 0.0);
         if (gradient) active[i] = h;
       }
       partial[begin / kStencilChunk] = sum;
     });
     double sum = 0;
     for (double v : partial) sum += v;
-    if (gradient)
+    if (gradient && kappa_align > 0)
+      for (const NormalStencil& t : st) {
+        if (!t.smooth) continue;
+        const Vec3 a = x[t.r] - x[t.l], b = x[t.u] - x[t.d];
+        const Vec3 m = cross(a, b);
+        const Vec3 tm = m - t.n * dot(m, t.n);
+        // ∂|t|²/∂a = 2 b × t, ∂|t|²/∂b = 2 t × a (t's projection is idempotent).
+        const double c = 2 * kappa_align * inv_area2;
+        const Vec3 ga = cross(b, tm) * c, gb = cross(tm, a) * c;
+        (*gradient)[t.r] += ga;
+        (*gradient)[t.l] -= ga;
+        (*gradient)[t.u] += gb;
+        (*gradient)[t.d] -= gb;
+        if (diagonal) {
+          const double da = c * length2(b), db = c * length2(a);
+          (*diagonal)[t.r] += da;
+          (*diagonal)[t.l] += da;
+          (*diagonal)[t.u] += db;
+          (*diagonal)[t.d] += db;
+        }
+      }
+    if (gradient && kappa > 0)
       for (size_t i = 0; i < st.size(); ++i) {
         if (active[i] == 0) continue;
         const NormalStencil& t = st[i];
@@ -119,7 +155,7 @@ struct Orientation {
           (*diagonal)[t.d] += db;
         }
       }
-    return kappa * sum;
+    return sum;
   }
 };
 
@@ -690,14 +726,21 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
       if (st.r == st.l || st.u == st.d) continue;
       const ClosestPoint cp = closestPoint(reference_bvh, x[v]);
       st.n = interpolateNormal(reference_normals, reference.faces[cp.face], cp.u, cp.v);
+      const Face& rf = reference.faces[cp.face];
+      const Vec3 fn = normalize(cross(reference.positions[rf[1]] - reference.positions[rf[0]],
+                                      reference.positions[rf[2]] - reference.positions[rf[0]]));
+      st.smooth = true;
+      for (uint32_t corner : rf) st.smooth = st.smooth && dot(fn, reference_normals[corner]) >= kAlignmentCos;
       if (length2(st.n) > 0) stencils.push_back(st);
     }
   Orientation orientation;
-  if (options.orientation_weight > 0 && mean_edge2 > 0) {
+  if ((options.orientation_weight > 0 || options.alignment_weight > 0) && mean_edge2 > 0) {
+    const double per_sample = mean_edge2 * double(points.size()) / double(std::max<size_t>(defined, 1));
     orientation.stencils = &stencils;
     orientation.inv_area = 1 / mean_edge2;
     orientation.tau = options.orientation_margin;
-    orientation.kappa = options.orientation_weight * mean_edge2 * double(points.size()) / double(std::max<size_t>(defined, 1));
+    orientation.kappa = std::max(0.0, options.orientation_weight) * per_sample;
+    orientation.kappa_align = std::max(0.0, options.alignment_weight) * per_sample;
   }
 
   auto trueEnergy = [&](const Triangulation& t, const Projections& pr, const std::vector<Vec3>& xs, double* fit,

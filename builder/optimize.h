@@ -32,6 +32,12 @@ struct OptimizeOptions {
   //   budget 95,100: off 87.57 / 29.20 dB; 1, 0.3: 86.63 / 31.02; 3, 0.3: 86.68 / 31.12; 1, 0.1: 86.93 / 31.08
   double orientation_weight = 1;
   double orientation_margin = 0.3;
+  // Alignment term (beyond the paper; see optimize.cpp): weight of the §3 sample normals' deviation from the
+  // reference normals, per sample like the orientation term, away from creases. 0 turns it off. Horse 64K
+  // (300K samples each way): off 86.82 / 31.80 dB (unoptimized 81.44 / 32.03); 0.001: 86.83 / 32.03; 0.003:
+  // 86.78 / 32.07; 0.01: 86.55 / 32.45; 0.1: 83.79 / 34.27 (before the crease test). Fandisk: off 93.50 dB,
+  // 0.003: 93.11, 0.01: 91.66 (unoptimized 87.25).
+  double alignment_weight = 0.003;
 };
 
 struct OptimizeReport {

@@ -291,13 +291,15 @@ TEST(Optimize, HorseRefitGainsThreeDecibelsAndStaysWatertight) {
   EXPECT_TRUE(f.watertight_before);
   EXPECT_TRUE(f.watertight_after);
   EXPECT_GE(f.after.geometry_psnr, f.before.geometry_psnr + 3.0);
-  EXPECT_GE(f.after.geometry_psnr, 86.5);  // the aim 86 (the paper: 84.6); 86.79 measured
-  // The refit targets positions; normals gained only where the unoptimized ones were poor (28.1 dB before chart
-  // boundary smoothing: +3 dB; 31.13 after it: +0.24). With §4.1's unrenormalized chart normal the unoptimized
-  // horse is at 31.84 dB and the refit keeps it (31.83 measured): no loss, and above the earlier optimized 31.37.
+  EXPECT_GE(f.after.geometry_psnr, 86.5);  // the aim 86 (the paper: 84.6); 86.75 measured
+  // The fit term gains distance by sliding samples along the surface, which tilts their central differences:
+  // without OptimizeOptions::alignment_weight the horse's normals fall 31.93 -> 31.68 dB; with it they hold
+  // (31.92 measured). Both are far above the paper's 30.8.
   EXPECT_GE(f.after.normal_psnr, f.before.normal_psnr - 0.05);
-  EXPECT_GE(f.after.normal_psnr, 31.6);  // the paper: 30.8
-  EXPECT_LE(f.flipped_after * 10, f.flipped_before);
+  EXPECT_GE(f.after.normal_psnr, 31.6);
+  // Flipped §3 sample normals: 11 -> 1 before §4.1's unrenormalized chart normal, 4 -> 1 with it.
+  EXPECT_LT(f.flipped_after, f.flipped_before);
+  EXPECT_LE(f.flipped_after, 1u);
 }
 
 TEST(Optimize, FandiskRefitGainsThreeDecibelsAndStaysWatertight) {
