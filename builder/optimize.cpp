@@ -1,7 +1,8 @@
 // §4.6 Geometry image optimization, after Hoppe et al. 1993: E(x) = Σ_i d²(p_i, M(x)) + ρ Σ_j d²(x_j, R)
 // + μ Σ_e θ_e^p, with p_i a dense area-uniform point set of the reference R, M(x) the §3 reconstruction of
 // the sample positions x (its diagonals chosen by the shorter-diagonal rule), θ_e the dihedral angles of
-// its edges, and the ρ term (an addition to the paper) pulling vertices no p_i reaches back onto R.
+// its edges, and the ρ term (an addition to the paper) pulling vertices no p_i reaches back onto R; plus the
+// orientation and alignment terms on the §3 sample normals (additions too; see Orientation below).
 //
 // Outer iterations (Hoppe's alternation): freeze the triangulation and the closest-point projections
 // (face + barycentrics) of the p_i, and minimize the frozen energy — quadratic fit plus the exact dihedral

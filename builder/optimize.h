@@ -42,7 +42,8 @@ struct OptimizeOptions {
 
 struct OptimizeReport {
   std::vector<double> energy;  // after each outer iteration (first entry: before); never increases
-  std::vector<double> fit, smoothness, orientation;  // the terms of each energy entry (squared length units)
+  // The terms of each energy entry (squared length units); `orientation` holds the orientation and alignment terms.
+  std::vector<double> fit, smoothness, orientation;
   size_t variables = 0, points = 0;
 };
 

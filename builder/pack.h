@@ -86,11 +86,12 @@ struct Packing {
 std::optional<Packing> packTetris(const std::vector<Footprint>& footprints, int orientations, int width, int height,
                                   int gutter);
 
-// §4.3 domain dimensions: the smallest rectangle with W·H <= budget and aspect < max_aspect that a Tetris
-// packing fits. Every width is tried at its tallest allowed height (then, with refine_heights and once some
-// rectangle fits, again with small charts placed anywhere, and at lower heights) under two placement costs (packTetris's, and one that also weighs the chart's top), keeping the
-// smallest rectangle, then the squarest, then the narrowest. nullopt when none fits. budget = SIZE_MAX
-// means unbounded (widths are then searched until no smaller rectangle is possible).
+// §4.3 domain dimensions: the smallest rectangle with W·H <= budget and aspect < max_aspect that a Tetris packing
+// fits. Every width is tried at its tallest allowed height (then, with refine_heights and once some rectangle fits,
+// again with small charts placed anywhere, and at lower heights) under two placement costs (packTetris's, and one
+// that also weighs the chart's top), keeping the smallest rectangle, then the squarest, then the narrowest. nullopt
+// when none fits. budget = SIZE_MAX means unbounded (widths are then searched until no smaller rectangle is
+// possible).
 std::optional<Packing> packBestRectangle(const std::vector<Footprint>& footprints, const PackOptions& options);
 
 // Footprint of chart `chart` at a scale and orientation; must be a pure function, callable from two threads.

@@ -475,10 +475,10 @@ TEST(Pack, ChartsWithoutSamplesInSomeOrientationsArePackedInTheOthers) {
   EXPECT_EQ(checkPacking(f, 2, 8, 4, p->placements, 1), "");
 }
 
-// Two one-legged 9×12 tables side by side (3-column legs outside, tops in rows 9-11) leave a gap 13 columns
-// wide under their tops, split by the gutter column between them; an 11×1 bar fits there but in neither
-// table's own gap nor on the horizon within 12 rows. The refined sweep's small-chart placement anywhere (the bar is at most
-// half the mean chart size) puts it under both tops, so the tables' own 19×12 rectangle holds all three.
+// Two one-legged 9×12 tables side by side (3-column legs outside, tops in rows 9-11) leave a gap 13 columns wide
+// under their tops, split by the gutter column between them; an 11×1 bar fits there but in neither table's own gap
+// nor on the horizon within 12 rows. The refined sweep's small-chart placement anywhere (the bar is at most half
+// the mean chart size) puts it under both tops, so the tables' own 19×12 rectangle holds all three.
 TEST(Pack, SmallChartGoesUnderTwoOverhangsAtOnceInTheRefinedSweep) {
   auto table = [](bool leg_left) {
     std::vector<uint8_t> m(9 * 12, 0);
