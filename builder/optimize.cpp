@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <numbers>
 #include <numeric>
 #include <unordered_map>
 
@@ -38,7 +39,7 @@ constexpr double kDegenerateHinge = 1e-20;
 // Inner iterations stop when the frozen energy falls by less than this fraction per iteration.
 constexpr double kInnerTolerance = 1e-7;
 // The alignment term skips samples whose closest reference face has a vertex normal more than 30° off (creases).
-const double kAlignmentCos = std::cos(30.0 * 3.14159265358979323846 / 180.0);
+const double kAlignmentCos = std::cos(std::numbers::pi / 6);
 
 struct Hinge {
   uint32_t a, b, c, d;  // edge a→b in triangle (a, b, c); its twin b→a in (b, a, d)
@@ -114,42 +115,39 @@ struct Orientation {
     });
     double sum = 0;
     for (double v : partial) sum += v;
-    if (gradient && kappa_align > 0)
-      for (const NormalStencil& t : st) {
-        if (!t.smooth) continue;
+    if (gradient)
+      for (size_t i = 0; i < st.size(); ++i) {
+        const NormalStencil& t = st[i];
+        const bool align = t.smooth && kappa_align > 0;
+        if (active[i] == 0 && !align) continue;
+        const Vec3& n = t.n;
         const Vec3 a = x[t.r] - x[t.l], b = x[t.u] - x[t.d];
-        const Vec3 m = cross(a, b);
-        const Vec3 tm = m - t.n * dot(m, t.n);
-        // ∂|t|²/∂a = 2 b × t, ∂|t|²/∂b = 2 t × a (t's projection is idempotent).
-        const double c = 2 * kappa_align * inv_area2;
-        const Vec3 ga = cross(b, tm) * c, gb = cross(tm, a) * c;
+        Vec3 ga, gb;
+        double da = 0, db = 0;
+        if (active[i] != 0) {
+          // ∂f/∂x_r = b × n = −∂f/∂x_l, ∂f/∂x_u = n × a = −∂f/∂x_d.
+          const Vec3 fa = cross(b, n) * inv_area, fb = cross(n, a) * inv_area;
+          const double c = 2 * kappa * active[i];
+          ga += fa * c;
+          gb += fb * c;
+          da += 2 * kappa * length2(fa);
+          db += 2 * kappa * length2(fb);
+        }
+        if (align) {
+          // ∂|t|²/∂a = 2 b × t, ∂|t|²/∂b = 2 t × a (t's projection is idempotent).
+          const Vec3 m = cross(a, b);
+          const Vec3 tm = m - n * dot(m, n);
+          const double c = 2 * kappa_align * inv_area2;
+          ga += cross(b, tm) * c;
+          gb += cross(tm, a) * c;
+          da += c * length2(b);
+          db += c * length2(a);
+        }
         (*gradient)[t.r] += ga;
         (*gradient)[t.l] -= ga;
         (*gradient)[t.u] += gb;
         (*gradient)[t.d] -= gb;
         if (diagonal) {
-          const double da = c * length2(b), db = c * length2(a);
-          (*diagonal)[t.r] += da;
-          (*diagonal)[t.l] += da;
-          (*diagonal)[t.u] += db;
-          (*diagonal)[t.d] += db;
-        }
-      }
-    if (gradient && kappa > 0)
-      for (size_t i = 0; i < st.size(); ++i) {
-        if (active[i] == 0) continue;
-        const NormalStencil& t = st[i];
-        const Vec3& n = t.n;
-        const Vec3 a = x[t.r] - x[t.l], b = x[t.u] - x[t.d];
-        // ∂f/∂x_r = b × n = −∂f/∂x_l, ∂f/∂x_u = n × a = −∂f/∂x_d.
-        const Vec3 ga = cross(b, n) * inv_area, gb = cross(n, a) * inv_area;
-        const double c = 2 * kappa * active[i];
-        (*gradient)[t.r] += ga * c;
-        (*gradient)[t.l] -= ga * c;
-        (*gradient)[t.u] += gb * c;
-        (*gradient)[t.d] -= gb * c;
-        if (diagonal) {
-          const double da = 2 * kappa * length2(ga), db = 2 * kappa * length2(gb);
           (*diagonal)[t.r] += da;
           (*diagonal)[t.l] += da;
           (*diagonal)[t.u] += db;

@@ -737,7 +737,8 @@ TEST(SampleZipper, ZipperRefusesCutPathsMatchedToTheWrongPartOfABoundary) {
 }
 
 // Bunny at 16K with 15 charts, through the stages alone (no splitting or enlargement by build): the charts
-// around the holes have notches and slits the raster fills or opens, and the zippered image keeps all five holes.
+// around the holes leave enclosed undefined samples that the raster fills or opens, and the zippered image keeps
+// all five holes.
 TEST(SampleZipper, BunnyIsWatertightWithItsFiveHoles) {
   Mesh m = loadAsset("stanford-bunny.obj");
   ASSERT_EQ(measureMesh(m).boundary_loops, 5u);
