@@ -56,4 +56,33 @@ void BM_CompareHorseWithMovedCopy1M(benchmark::State& state) {
 }
 BENCHMARK(BM_CompareHorseWithMovedCopy1M)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// 500K area-uniform points of the horse against a copy moved along its normals (as §4.6 projects its
+// reference points onto the moving MCGIM), queried in sampling order (the faces' file order, which jumps
+// across the model) and in mortonOrder. Same tree, same queries; compare the two times.
+std::vector<mcgim::Vec3> horsePoints(bool morton) {
+  const mcgim::Mesh& m = horse();
+  mcgim::AreaTable t = mcgim::areaTable(m);
+  std::vector<mcgim::Vec3> p;
+  for (const mcgim::SurfacePoint& sp : mcgim::sampleSurface(m, t, 500000, 7))
+    p.push_back(mcgim::surfacePosition(m, sp));
+  if (!morton) return p;
+  std::vector<mcgim::Vec3> sorted;
+  for (uint32_t i : mcgim::mortonOrder(p)) sorted.push_back(p[i]);
+  return sorted;
+}
+void BM_ClosestPointsHorse500K(benchmark::State& state) {
+  const mcgim::Mesh& m = horse();
+  mcgim::Mesh moved = m;
+  std::vector<mcgim::Vec3> n = mcgim::vertexNormals(m);
+  double diag = mcgim::measureMesh(m).bbox.diagonal();
+  for (size_t v = 0; v < moved.positions.size(); ++v)
+    moved.positions[v] += n[v] * (1e-4 * diag * double(int(v % 7) - 3) / 3.0);
+  mcgim::Bvh bvh = mcgim::buildBvh(moved.positions, moved.faces);
+  const std::vector<mcgim::Vec3> points = horsePoints(state.range(0) != 0);
+  for (auto _ : state) benchmark::DoNotOptimize(mcgim::closestPoints(bvh, points, 1));
+  state.counters["queries_per_s"] =
+      benchmark::Counter(double(points.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ClosestPointsHorse500K)->ArgName("morton")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 }  // namespace

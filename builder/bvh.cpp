@@ -3,6 +3,8 @@
 #include "bvh.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace mcgim {
@@ -21,7 +23,7 @@ double boxArea(const Box3& b) {
 double boxDistance2(const BvhNode& n, Vec3 p) {
   double d2 = 0;
   for (int k = 0; k < 3; ++k) {
-    double d = std::max({n.lo[k] - p[k], 0.0, p[k] - n.hi[k]});
+    double d = std::max({double(n.lo[k]) - p[k], 0.0, p[k] - double(n.hi[k])});
     d2 += d * d;
   }
   return d2;
@@ -50,8 +52,7 @@ struct Builder {
       box.add(b.hi);
       cbox.add(centroid[order[i]]);
     }
-    nodes[index].lo = box.lo;
-    nodes[index].hi = box.hi;
+    nodes[index].setBox(box);
     uint32_t count = end - begin;
     if (count <= uint32_t(std::max(1, options.max_leaf_triangles))) {
       nodes[index].first = begin;
@@ -239,14 +240,22 @@ bool refitBvh(Bvh& bvh, const std::vector<Vec3>& positions, const std::vector<Fa
       }
     } else {
       for (uint32_t c : {uint32_t(n + 1), node.first}) {
-        box.add(bvh.nodes[c].lo);
-        box.add(bvh.nodes[c].hi);
+        box.add(bvh.nodes[c].low());
+        box.add(bvh.nodes[c].high());
       }
     }
-    node.lo = box.lo;
-    node.hi = box.hi;
+    node.setBox(box);
   }
   return true;
+}
+
+void BvhNode::setBox(const Box3& box) {
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = float(box.lo[k]);
+    if (double(lo[k]) > box.lo[k]) lo[k] = std::nextafter(lo[k], -std::numeric_limits<float>::infinity());
+    hi[k] = float(box.hi[k]);
+    if (double(hi[k]) < box.hi[k]) hi[k] = std::nextafter(hi[k], std::numeric_limits<float>::infinity());
+  }
 }
 
 namespace {
@@ -268,7 +277,16 @@ void search(const Bvh& bvh, Vec3 p, ClosestPoint& best) {
     if (n.count) {
       for (uint32_t i = n.first; i < n.first + n.count; ++i) {
         const BvhTriangle& t = bvh.triangles[i];
-        ClosestPoint c = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
+        const Vec3 b = t.a + t.ab, c3 = t.a + t.ac;
+        // The triangle's box is no farther than the triangle: past the best, the triangle cannot win.
+        double box2 = 0;
+        for (int k = 0; k < 3; ++k) {
+          const double lo = std::min({t.a[k], b[k], c3[k]}), hi = std::max({t.a[k], b[k], c3[k]});
+          const double d = std::max({lo - p[k], 0.0, p[k] - hi});
+          box2 += d * d;
+        }
+        if (box2 >= best.distance2) continue;
+        ClosestPoint c = closestPointOnTriangle(p, t.a, b, c3);
         if (c.distance2 < best.distance2) {
           best = c;
           best.face = t.face;
@@ -308,6 +326,36 @@ ClosestPoint closestPointHinted(const Bvh& bvh, Vec3 p, uint32_t hint) {
   }
   search(bvh, p, best);
   return best;
+}
+
+std::vector<uint32_t> mortonOrder(const std::vector<Vec3>& points) {
+  Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity()};
+  Vec3 hi = -lo;
+  for (const Vec3& p : points) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+  const double to_cell = extent > 0 ? 1023.0 / extent : 0.0;
+  // Spreads the 10 low bits of v to every third bit.
+  auto spread = [](uint32_t v) {
+    v = (v | (v << 16)) & 0x030000FFu;
+    v = (v | (v << 8)) & 0x0300F00Fu;
+    v = (v | (v << 4)) & 0x030C30C3u;
+    v = (v | (v << 2)) & 0x09249249u;
+    return v;
+  };
+  auto cell = [&](double c, double l) { return uint32_t(std::clamp((c - l) * to_cell, 0.0, 1023.0)); };
+  std::vector<std::pair<uint32_t, uint32_t>> keyed(points.size());
+  for (uint32_t i = 0; i < points.size(); ++i) {
+    const Vec3& p = points[i];
+    keyed[i] = {spread(cell(p.x, lo.x)) | spread(cell(p.y, lo.y)) << 1 | spread(cell(p.z, lo.z)) << 2, i};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<uint32_t> order(points.size());
+  for (size_t i = 0; i < keyed.size(); ++i) order[i] = keyed[i].second;
+  return order;
 }
 
 std::vector<ClosestPoint> closestPoints(const Bvh& bvh, const std::vector<Vec3>& queries, int threads) {

@@ -16,9 +16,13 @@ struct BvhOptions {
 
 // Node n is inner when count == 0: its children are n + 1 and `first`. A leaf holds the triangles
 // [first, first + count) of Bvh::triangles.
+// The box is stored in float, rounded outwards (it still bounds its triangles), so a node is 32 bytes.
 struct BvhNode {
-  Vec3 lo, hi;
+  float lo[3] = {}, hi[3] = {};
   uint32_t first = 0, count = 0;
+  void setBox(const Box3& box);
+  Vec3 low() const { return {lo[0], lo[1], lo[2]}; }
+  Vec3 high() const { return {hi[0], hi[1], hi[2]}; }
 };
 
 // One triangle as a, b - a, c - a, with the index of its face in the input.
@@ -68,6 +72,10 @@ ClosestPoint closestPointHinted(const Bvh& bvh, Vec3 p, uint32_t hint);
 // closestPoint for every query, on `threads` threads (0: std::thread::hardware_concurrency()). The result
 // does not depend on the thread count. Queries given in a spatially coherent order run fastest.
 std::vector<ClosestPoint> closestPoints(const Bvh& bvh, const std::vector<Vec3>& queries, int threads = 0);
+
+// A permutation of `points` along a Z-order (Morton) curve of their bounding box (30 bits per point, ties by
+// index): queries issued in this order visit neighbouring BVH nodes one after another. Deterministic.
+std::vector<uint32_t> mortonOrder(const std::vector<Vec3>& points);
 
 // Runs fn(begin, end) over [0, n) in chunks of `chunk` on `threads` threads (0: hardware concurrency).
 // Chunk boundaries depend only on n and chunk, so per-chunk results are deterministic.

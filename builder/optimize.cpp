@@ -679,6 +679,13 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   size_t wanted = size_t(std::ceil(std::max(10.0, options.points_per_sample) * double(defined)));
   std::vector<SurfacePoint> random = sampleSurface(reference, table, wanted, mixSeed(options.seed, 0x6f7074));
   for (const SurfacePoint& sp : random) points.push_back(surfacePosition(reference, sp));
+  {
+    // Every projection queries the points in this order: neighbours in space, neighbours in the BVHs.
+    std::vector<Vec3> sorted(points.size());
+    const std::vector<uint32_t> order = mortonOrder(points);
+    for (size_t i = 0; i < order.size(); ++i) sorted[i] = points[order[i]];
+    points.swap(sorted);
+  }
   rep.variables = n;
   rep.points = points.size();
 

@@ -210,15 +210,37 @@ TEST(Bvh, RefitTreeOverMovedAndFlippedTrianglesStaysExact) {
     ASSERT_NEAR(got.distance2, bruteForceDistance2(m, q), 1e-12 * diag * diag) << "query " << i;
   }
   std::vector<Face> fewer(m.faces.begin(), m.faces.end() - 1);
-  const Vec3 lo = bvh.nodes[0].lo;
+  const Vec3 lo = bvh.nodes[0].low();
   EXPECT_FALSE(refitBvh(bvh, m.positions, fewer));
-  EXPECT_EQ(bvh.nodes[0].lo.x, lo.x);
+  EXPECT_EQ(bvh.nodes[0].low().x, lo.x);
 }
 
 TEST(Bvh, EmptySoupFindsNothing) {
   Bvh bvh = buildBvh({}, {});
   EXPECT_TRUE(bvh.empty());
   EXPECT_EQ(closestPoint(bvh, {0, 0, 0}).face, Topology::kNone);
+}
+
+// mortonOrder is a permutation (every index once, deterministic) along which consecutive points are close: on
+// random points in a box, more than ten times closer than in the input order (measured: 17 times).
+TEST(Bvh, MortonOrderIsAPermutationOfSpatialNeighbours) {
+  std::mt19937_64 rng(5);
+  std::vector<Vec3> points(20000);
+  for (Vec3& p : points) p = {uniform01(rng), 2 * uniform01(rng), 0.5 * uniform01(rng)};
+  const std::vector<uint32_t> order = mortonOrder(points);
+  ASSERT_EQ(order.size(), points.size());
+  std::vector<uint32_t> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  for (uint32_t i = 0; i < sorted.size(); ++i) ASSERT_EQ(sorted[i], i);
+  EXPECT_EQ(mortonOrder(points), order);
+  double input = 0, morton = 0;
+  for (size_t i = 1; i < points.size(); ++i) {
+    input += length(points[i] - points[i - 1]);
+    morton += length(points[order[i]] - points[order[i - 1]]);
+  }
+  EXPECT_LT(morton, input / 10) << "mean step " << morton / double(points.size()) << " against "
+                                << input / double(points.size());
+  EXPECT_TRUE(mortonOrder({}).empty());
 }
 
 TEST(Bvh, TrianglesWithIdenticalCentroidsStillBuild) {
