@@ -215,17 +215,6 @@ Bvh buildBvh(const std::vector<Vec3>& positions, const std::vector<Face>& faces,
     Vec3 a = positions[faces[f][0]];
     bvh.triangles[i] = {a, positions[faces[f][1]] - a, positions[faces[f][2]] - a, f};
   }
-  bvh.parent.assign(bvh.nodes.size(), 0);
-  bvh.leaf_of.assign(faces.size(), 0);
-  for (uint32_t n = 0; n < bvh.nodes.size(); ++n) {
-    const BvhNode& node = bvh.nodes[n];
-    if (node.count) {
-      for (uint32_t i = node.first; i < node.first + node.count; ++i) bvh.leaf_of[i] = n;
-    } else {
-      bvh.parent[n + 1] = n;
-      bvh.parent[node.first] = n;
-    }
-  }
   return bvh;
 }
 
@@ -272,44 +261,37 @@ void BvhNode::setBox(const Box3& box) {
 namespace {
 
 // Search with an initial best (possibly from a hint); updates `best` in place.
-// The triangles [first, first + count) of a leaf against `best`, skipping entry `skip`.
-void searchLeaf(const Bvh& bvh, const BvhNode& n, Vec3 p, ClosestPoint& best, uint32_t skip = UINT32_MAX) {
-  for (uint32_t i = n.first; i < n.first + n.count; ++i) {
-    if (i == skip) continue;
-    const BvhTriangle& t = bvh.triangles[i];
-    const Vec3 b = t.a + t.ab, c3 = t.a + t.ac;
-    // The triangle's box is no farther than the triangle: past the best, the triangle cannot win.
-    double box2 = 0;
-    for (int k = 0; k < 3; ++k) {
-      const double lo = std::min({t.a[k], b[k], c3[k]}), hi = std::max({t.a[k], b[k], c3[k]});
-      const double d = std::max({lo - p[k], 0.0, p[k] - hi});
-      box2 += d * d;
-    }
-    if (box2 >= best.distance2) continue;
-    ClosestPoint c = closestPointOnTriangle(p, t.a, b, c3);
-    if (c.distance2 < best.distance2) {
-      best = c;
-      best.face = t.face;
-    }
-  }
-}
-
-// Search of the subtree under `root` with an initial best (possibly from a hint); updates `best` in place.
-void search(const Bvh& bvh, Vec3 p, ClosestPoint& best, uint32_t root = 0) {
+void search(const Bvh& bvh, Vec3 p, ClosestPoint& best) {
   struct Entry {
     uint32_t node;
     double d2;
   };
   Entry stack[kStack];
   int top = 0;
-  double d_root = boxDistance2(bvh.nodes[root], p);
-  if (d_root < best.distance2) stack[top++] = {root, d_root};
+  double d_root = boxDistance2(bvh.nodes[0], p);
+  if (d_root < best.distance2) stack[top++] = {0, d_root};
   while (top > 0) {
     Entry e = stack[--top];
     if (e.d2 >= best.distance2) continue;
     const BvhNode& n = bvh.nodes[e.node];
     if (n.count) {
-      searchLeaf(bvh, n, p, best);
+      for (uint32_t i = n.first; i < n.first + n.count; ++i) {
+        const BvhTriangle& t = bvh.triangles[i];
+        const Vec3 b = t.a + t.ab, c3 = t.a + t.ac;
+        // The triangle's box is no farther than the triangle: past the best, the triangle cannot win.
+        double box2 = 0;
+        for (int k = 0; k < 3; ++k) {
+          const double lo = std::min({t.a[k], b[k], c3[k]}), hi = std::max({t.a[k], b[k], c3[k]});
+          const double d = std::max({lo - p[k], 0.0, p[k] - hi});
+          box2 += d * d;
+        }
+        if (box2 >= best.distance2) continue;
+        ClosestPoint c = closestPointOnTriangle(p, t.a, b, c3);
+        if (c.distance2 < best.distance2) {
+          best = c;
+          best.face = t.face;
+        }
+      }
       continue;
     }
     uint32_t near = e.node + 1, far = n.first;
@@ -337,22 +319,12 @@ ClosestPoint closestPoint(const Bvh& bvh, Vec3 p, double max_distance2) {
 ClosestPoint closestPointHinted(const Bvh& bvh, Vec3 p, uint32_t hint) {
   if (bvh.empty()) return {};
   ClosestPoint best;
-  if (hint >= bvh.slot.size() || bvh.leaf_of.size() != bvh.triangles.size()) {
-    search(bvh, p, best);
-    return best;
+  if (hint < bvh.slot.size()) {
+    const BvhTriangle& t = bvh.triangles[bvh.slot[hint]];
+    best = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
+    best.face = hint;
   }
-  const uint32_t entry = bvh.slot[hint];
-  const BvhTriangle& t = bvh.triangles[entry];
-  best = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
-  best.face = hint;
-  uint32_t node = bvh.leaf_of[entry];
-  searchLeaf(bvh, bvh.nodes[node], p, best, entry);
-  while (node != 0) {
-    const uint32_t up = bvh.parent[node];
-    const uint32_t other = node == up + 1 ? bvh.nodes[up].first : up + 1;
-    search(bvh, p, best, other);
-    node = up;
-  }
+  search(bvh, p, best);
   return best;
 }
 

@@ -35,8 +35,6 @@ struct Bvh {
   std::vector<BvhNode> nodes;  // nodes[0] is the root; empty when there are no triangles
   std::vector<BvhTriangle> triangles;
   std::vector<uint32_t> slot;  // per input face: its index in `triangles`
-  std::vector<uint32_t> parent;   // per node: its parent (the root: itself)
-  std::vector<uint32_t> leaf_of;  // per entry of `triangles`: the leaf that holds it
   bool empty() const { return nodes.empty(); }
 };
 
@@ -68,8 +66,7 @@ ClosestPoint closestPoint(const Bvh& bvh, Vec3 p,
                           double max_distance2 = std::numeric_limits<double>::infinity());
 
 // closestPoint, seeded with the distance to face `hint` (an input face index, or kNone): the same distance,
-// found faster when the hint is near; on exact ties the face may differ from closestPoint's. From the hint's
-// leaf upwards: the leaf, then each ancestor's other child, the subtrees every triangle lies in once.
+// found faster when the hint is near; on exact ties the face may differ from closestPoint's.
 ClosestPoint closestPointHinted(const Bvh& bvh, Vec3 p, uint32_t hint);
 
 // closestPoint for every query, on `threads` threads (0: std::thread::hardware_concurrency()). The result

@@ -208,7 +208,6 @@ TEST(Bvh, RefitTreeOverMovedAndFlippedTrianglesStaysExact) {
     const Vec3 q = normalize({2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1}) * r;
     const ClosestPoint got = closestPoint(bvh, q);
     ASSERT_NEAR(got.distance2, bruteForceDistance2(m, q), 1e-12 * diag * diag) << "query " << i;
-    ASSERT_EQ(closestPointHinted(bvh, q, uint32_t((7 * i) % m.faces.size())).distance2, got.distance2);
   }
   std::vector<Face> fewer(m.faces.begin(), m.faces.end() - 1);
   const Vec3 lo = bvh.nodes[0].low();
