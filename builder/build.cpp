@@ -196,6 +196,30 @@ Charts splitCharts(const Mesh& mesh, const Topology& topology, const Charts& cha
 
 }  // namespace
 
+SeedChoice chooseSeed(const Mesh& mesh, const Topology& topology, const BuildOptions& options, Progress& progress) {
+  SeedChoice best;
+  for (int k = 0; k < std::max(1, options.seed_tries) && !progress.cancelled(); ++k) {
+    SeedChoice c;
+    ChartifyOptions co = options.chartify;
+    co.seed = c.seed = options.chartify.seed + uint64_t(k);
+    c.charts = chartify(mesh, topology, co, progress);
+    c.atlas = parametrize(mesh, c.charts, options.parametrize, progress, &c.maps);
+    SeedTry t{co.seed, 0, 0};
+    if (auto packed = pack(mesh, c.charts, c.atlas, options.pack, progress)) {
+      t.defined_samples = packed->defined_samples;
+      t.packing_efficiency = packed->packing_efficiency;
+      c.layout = std::move(*packed);
+    }
+    best.tries.push_back(t);
+    const size_t best_defined = best.layout ? best.layout->defined_samples : 0;
+    if (k == 0 || t.defined_samples > best_defined) {
+      c.tries = std::move(best.tries);
+      best = std::move(c);
+    }
+  }
+  return best;
+}
+
 std::string describeOptions(const BuildOptions& o) {
   std::ostringstream s;
   s << "charts=" << o.chartify.charts << " lambda=" << o.chartify.lambda << " seed=" << o.chartify.seed
@@ -210,15 +234,29 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
   BuildArtifacts local;
   BuildArtifacts& a = artifacts ? *artifacts : local;
 
-  {
+  ChartifyOptions chartify_options = options.chartify;
+  ParamCache maps;  // the charts a split leaves unchanged keep their maps
+  if (options.seed_tries > 1) {
+    SeedChoice choice;
+    {
+      StageClock clock(report, progress, "seeds");
+      a.topology = buildTopology(mesh);
+      choice = chooseSeed(mesh, a.topology, options, progress);
+    }
+    chartify_options.seed = choice.seed;
+    a.charts = std::move(choice.charts);
+    maps = std::move(choice.maps);
+    maps.hits = maps.misses = 0;
+    if (report) report->seed_tries = std::move(choice.tries);
+  } else {
     StageClock clock(report, progress, "chartify");
     a.topology = buildTopology(mesh);
-    a.charts = chartify(mesh, a.topology, options.chartify, progress);
+    a.charts = chartify(mesh, a.topology, chartify_options, progress);
   }
+  if (report) report->seed = chartify_options.seed;
   Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not zippered");
   PackOptions pack_options = options.pack;  // chart_scale grown by enlargeCharts
   size_t split_charts = 0;
-  ParamCache maps;  // the charts a split leaves unchanged keep their maps
   for (int splits = 0;; ++splits) {
     {
       StageClock clock(report, progress, "parametrize");
@@ -232,7 +270,7 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
     if (split && splits < kMaxSplits) {
       StageClock clock(report, progress, "chartify");
       const size_t before = a.charts.charts.size();
-      a.charts = splitCharts(mesh, a.topology, a.charts, e.charts, options.chartify);
+      a.charts = splitCharts(mesh, a.topology, a.charts, e.charts, chartify_options);
       split_charts += a.charts.charts.size() - std::min(before, a.charts.charts.size());
       continue;
     }
@@ -273,7 +311,10 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
   GeometryImage image = std::move(zippered->image);
   image.chart_count = uint32_t(a.charts.charts.size());
   image.source = mesh.source;
-  image.attributes["options"] = describeOptions(options);
+  BuildOptions built = options;  // the header names the seed built, so the MCGIM can be rebuilt from it
+  built.chartify.seed = chartify_options.seed;
+  built.seed_tries = 1;
+  image.attributes["options"] = describeOptions(built);
   if (report) report->reconstruction = measureReconstruction(image);
   return image;
 }

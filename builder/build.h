@@ -1,6 +1,7 @@
 // The whole builder pipeline (§4), top to bottom: chartify → parametrize → pack → sample → zipper → optimize.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,9 +18,21 @@ struct BuildOptions {
   ZipperOptions zipper;
   OptimizeOptions optimize;
   bool optimize_enabled = true;
+  // Chartification seeds tried (beyond the paper, whose Lloyd clustering starts from a random face): seeds
+  // chartify.seed .. chartify.seed + seed_tries − 1 are each chartified, parametrized and packed, and the one
+  // whose packing holds the most defined samples (the finest sampling the budget allows; ties: the lower seed)
+  // goes on through the pipeline. The partition decides the packing: horse 64K, seeds 1–9: 74.0–76.5%.
+  int seed_tries = 1;
   // After a Budget error, build searches for the smallest budget that works (bisection over whole pack →
   // sample → zipper runs) for at most this long, then reports what it found; 0 reports the error as it came.
   double budget_search_seconds = 20;
+};
+
+// One chartification seed of BuildOptions::seed_tries and the packing it gave (0 samples when none fitted).
+struct SeedTry {
+  uint64_t seed = 0;
+  size_t defined_samples = 0;
+  double packing_efficiency = 0;
 };
 
 struct StageTime {
@@ -45,6 +58,8 @@ struct BuildReport {
   size_t reused_maps = 0;           // chart maps a split round took from the earlier rounds (ParamCache) instead of flattening
   bool far_moves_accepted = false;  // samples still moved far after the splits (ZipperOptions::max_move_spacings)
   OptimizeReport optimize;
+  uint64_t seed = 0;               // the chartification seed built
+  std::vector<SeedTry> seed_tries;  // with BuildOptions::seed_tries > 1, every seed tried, in order
 };
 
 // Intermediate results, for tools that show them (the viewer's chart table, `mcgim chartify`).
@@ -54,6 +69,20 @@ struct BuildArtifacts {
   Atlas atlas;
   Layout layout;
 };
+
+// BuildOptions::seed_tries: the seeds options.chartify.seed, +1, ... each chartified, parametrized and packed
+// (options.pack); the one whose packing holds the most defined samples wins (ties: the lower seed; the first
+// when none fits). Deterministic.
+struct SeedChoice {
+  uint64_t seed = 0;
+  Charts charts;
+  Atlas atlas;
+  ParamCache maps;               // the winner's chart maps, so parametrizing its charts again is a lookup
+  std::optional<Layout> layout;  // the winner's packing (none when no seed fitted)
+  std::vector<SeedTry> tries;
+};
+SeedChoice chooseSeed(const Mesh& mesh, const Topology& topology, const BuildOptions& options,
+                      Progress& progress = nullProgress());
 
 Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progress& progress = nullProgress(),
                             BuildReport* report = nullptr, BuildArtifacts* artifacts = nullptr);

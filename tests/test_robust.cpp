@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -379,6 +380,49 @@ TEST(Robust, ChartsSampledAcrossAUvGapAreSplit) {
   DistanceReport d = compareSurfaces(bunny, {}, reconstructionMesh(*image, true), {}, co);
   EXPECT_GT(d.geometry_psnr, 72.0);
   EXPECT_GT(d.normal_psnr, 30.0);
+}
+
+// BuildOptions::seed_tries: every seed is packed, the one whose packing holds the most samples is built, and
+// the result is the plain build of that seed (same samples, the header naming it). Woody, 4K, 10 charts.
+TEST(Robust, SeedTriesBuildTheSeedWhosePackingHoldsTheMostSamples) {
+  Mesh woody = asset("woody.obj");
+  BuildOptions o = unoptimized(10, 4096);
+  o.seed_tries = 4;
+  BuildReport report;
+  auto image = build(woody, o, nullProgress(), &report);
+  ASSERT_TRUE(image) << image.error().message;
+  ASSERT_EQ(report.seed_tries.size(), 4u);
+  size_t most = 0;
+  for (size_t k = 0; k < 4; ++k) {
+    const SeedTry& t = report.seed_tries[k];
+    EXPECT_EQ(t.seed, o.chartify.seed + k);
+    // Each try is that seed's own chartify → parametrize → pack.
+    ChartifyOptions co = o.chartify;
+    co.seed = t.seed;
+    Topology topology = buildTopology(woody);
+    Charts charts = chartify(woody, topology, co);
+    auto layout = pack(woody, charts, parametrize(woody, charts, o.parametrize), o.pack);
+    ASSERT_TRUE(layout) << layout.error().message;
+    EXPECT_EQ(t.defined_samples, layout->defined_samples) << "seed " << t.seed;
+    most = std::max(most, t.defined_samples);
+  }
+  const auto winner = std::find_if(report.seed_tries.begin(), report.seed_tries.end(),
+                                   [&](const SeedTry& t) { return t.defined_samples == most; });
+  EXPECT_EQ(report.seed, winner->seed) << "the first seed with the most samples";
+  BuildOptions plain = o;
+  plain.seed_tries = 1;
+  plain.chartify.seed = report.seed;
+  auto same = build(woody, plain);
+  ASSERT_TRUE(same) << same.error().message;
+  ASSERT_EQ(image->position.size(), same->position.size());
+  // Bit for bit (undefined samples are NaN, which == would call different).
+  EXPECT_EQ(std::memcmp(image->position.data(), same->position.data(), image->position.size() * sizeof(Float3)), 0);
+  EXPECT_EQ(image->chart, same->chart);
+  for (const SeedTry& t : report.seed_tries)
+    std::printf("seed %llu: %zu defined samples, %.2f%%\n", (unsigned long long)t.seed, t.defined_samples,
+                100 * t.packing_efficiency);
+  EXPECT_EQ(image->attributes.at("options"), same->attributes.at("options"));
+  EXPECT_NE(image->attributes.at("options").find("seed=" + std::to_string(report.seed)), std::string::npos);
 }
 
 // Counts the stages build enters by name.

@@ -111,6 +111,10 @@ void addBuildOptions(CLI::App& app, BuildOptions& o) {
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
   app.add_option("--seed", o.chartify.seed, "random seed of the chartification")->capture_default_str();
+  app.add_option("--seeds", o.seed_tries,
+                 "chartification seeds tried, from --seed on; the one whose packing holds the most samples is built")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   app.add_option("--lambda", o.chartify.lambda, "normal/distance weight of chart growth (§4.1)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -152,6 +156,13 @@ void printBuildReport(const BuildReport& r) {
       r.chartify.converged ? "converged" : (r.chartify.cycled ? "cycle" : (r.chartify.capped ? "capped" : "-"));
   std::printf("charts             %zu (%d iterations, %s; %zu faces smoothed)\n", r.chartify.charts,
               r.chartify.iterations, state, r.chartify.smoothed_faces);
+  if (r.seed_tries.size() > 1) {
+    std::printf("seeds tried        ");
+    for (const SeedTry& t : r.seed_tries)
+      std::printf("%s%llu: %zu (%.2f%%)", &t == &r.seed_tries.front() ? "" : ", ", (unsigned long long)t.seed,
+                  t.defined_samples, 100 * t.packing_efficiency);
+    std::printf("; built seed %llu\n", (unsigned long long)r.seed);
+  }
   std::printf("stretch efficiency %.2f%% (flipped %zu, repairs %zu)\n", 100 * r.stretch_efficiency, r.flipped_triangles,
               r.param_repairs);
   std::printf("dimensions         %dx%d = %d samples\n", r.width, r.height, r.width * r.height);

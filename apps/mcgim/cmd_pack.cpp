@@ -23,20 +23,42 @@ void addPack(CLI::App& app, Handler& handler) {
       if (!mesh) return fail(mesh.error());
       Layout layout;
       double stretch = 0;
+      std::vector<SeedTry> tries;
+      uint64_t seed = a->options.chartify.seed;
       {
         ConsoleProgress progress;
         progress.stage("chartify");
         Topology topology = buildTopology(*mesh);
-        Charts charts = chartify(*mesh, topology, a->options.chartify, progress);
-        progress.stage("parametrize");
-        Atlas atlas = parametrize(*mesh, charts, a->options.parametrize, progress);
+        Charts charts;
+        Atlas atlas;
+        if (a->options.seed_tries > 1) {
+          SeedChoice choice = chooseSeed(*mesh, topology, a->options, progress);
+          charts = std::move(choice.charts);
+          atlas = std::move(choice.atlas);
+          tries = std::move(choice.tries);
+          seed = choice.seed;
+          if (choice.layout) layout = std::move(*choice.layout);
+        } else {
+          charts = chartify(*mesh, topology, a->options.chartify, progress);
+          progress.stage("parametrize");
+          atlas = parametrize(*mesh, charts, a->options.parametrize, progress);
+        }
         stretch = atlas.stretch_efficiency;
-        progress.stage("pack");
-        auto packed = pack(*mesh, charts, atlas, a->options.pack, progress);
-        if (!packed) return fail(packed.error());
-        layout = std::move(*packed);
+        if (layout.placements.empty()) {
+          progress.stage("pack");
+          auto packed = pack(*mesh, charts, atlas, a->options.pack, progress);
+          if (!packed) return fail(packed.error());
+          layout = std::move(*packed);
+        }
         progress.stage("write");
         if (auto s = writeLayoutPng(*mesh, charts, atlas, layout, a->png); !s) return fail(s.error());
+      }
+      if (tries.size() > 1) {
+        std::printf("seeds tried        ");
+        for (const SeedTry& t : tries)
+          std::printf("%s%llu: %.2f%%", &t == &tries.front() ? "" : ", ", (unsigned long long)t.seed,
+                      100 * t.packing_efficiency);
+        std::printf("; packed seed %llu\n", (unsigned long long)seed);
       }
       std::printf("charts             %zu\nstretch efficiency %.2f%%\ndimensions         %dx%d = %d samples (budget %zu)\n"
                   "defined samples    %zu\npacking efficiency %.2f%%\nscale              %.6g samples per uv unit (%d attempts)\n",
