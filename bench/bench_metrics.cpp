@@ -40,14 +40,21 @@ void BM_CompareHorseWithItself1M(benchmark::State& state) {
 }
 BENCHMARK(BM_CompareHorseWithItself1M)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// A slightly moved copy: queries no longer land exactly on the surface.
-void BM_CompareHorseWithMovedCopy1M(benchmark::State& state) {
+// The horse with its vertices moved along their normals by up to 1e-4 of its diagonal: queries from the
+// horse no longer land exactly on this surface.
+mcgim::Mesh movedHorse() {
   const mcgim::Mesh& m = horse();
   mcgim::Mesh moved = m;
   std::vector<mcgim::Vec3> n = mcgim::vertexNormals(m);
   double diag = mcgim::measureMesh(m).bbox.diagonal();
   for (size_t v = 0; v < moved.positions.size(); ++v)
     moved.positions[v] += n[v] * (1e-4 * diag * double(int(v % 7) - 3) / 3.0);
+  return moved;
+}
+
+void BM_CompareHorseWithMovedCopy1M(benchmark::State& state) {
+  const mcgim::Mesh& m = horse();
+  const mcgim::Mesh moved = movedHorse();
   mcgim::CompareOptions o;
   for (auto _ : state) {
     mcgim::DistanceReport r = mcgim::compareSurfaces(m, {}, moved, {}, o);
@@ -71,12 +78,7 @@ std::vector<mcgim::Vec3> horsePoints(bool morton) {
   return sorted;
 }
 void BM_ClosestPointsHorse500K(benchmark::State& state) {
-  const mcgim::Mesh& m = horse();
-  mcgim::Mesh moved = m;
-  std::vector<mcgim::Vec3> n = mcgim::vertexNormals(m);
-  double diag = mcgim::measureMesh(m).bbox.diagonal();
-  for (size_t v = 0; v < moved.positions.size(); ++v)
-    moved.positions[v] += n[v] * (1e-4 * diag * double(int(v % 7) - 3) / 3.0);
+  const mcgim::Mesh moved = movedHorse();
   mcgim::Bvh bvh = mcgim::buildBvh(moved.positions, moved.faces);
   const std::vector<mcgim::Vec3> points = horsePoints(state.range(0) != 0);
   for (auto _ : state) benchmark::DoNotOptimize(mcgim::closestPoints(bvh, points, 1));
