@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <cmath>
 #include <sstream>
 #include <utility>
@@ -101,17 +102,20 @@ bool enlargeCharts(const Error& error, const Atlas& atlas, const Layout& layout,
 // pack → sample → zipper (§4.3–4.5) with `pack_options`, whose chart_scale enlargeCharts grows on the way,
 // until an error comes back word for word after an enlargement (the relative scales cannot change a chart
 // that dominates the atlas, and a pinch at a sharp corner is not one of coarseness).
-// On success `layout` holds the layout zippered; otherwise the last attempt's error.
+// On success `layout` holds the layout zippered; otherwise the last attempt's error. `packed`: the first pack's
+// result when it is already known (chooseSeed packed these charts with pack_options).
 Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options,
                                        PackOptions& pack_options, Layout& layout, BuildReport* report,
-                                       Progress& progress) {
+                                       Progress& progress, std::optional<Layout> packed = std::nullopt) {
   std::string last_error;  // an error that comes back unchanged after an enlargement is not one of coarseness
   for (int enlargements = 0;;) {
-    {
+    if (packed) {
+      layout = std::move(*std::exchange(packed, std::nullopt));
+    } else {
       StageClock clock(report, progress, "pack");
-      auto packed = pack(mesh, a.charts, a.atlas, pack_options, progress);
-      if (!packed) return packed.error();
-      layout = std::move(*packed);
+      auto result = pack(mesh, a.charts, a.atlas, pack_options, progress);
+      if (!result) return result.error();
+      layout = std::move(*result);
     }
     Result<SampledImage> sampled = makeError(ErrorCode::Internal, "not sampled");
     {
@@ -236,6 +240,8 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
 
   ChartifyOptions chartify_options = options.chartify;
   ParamCache maps;  // the charts a split leaves unchanged keep their maps
+  std::optional<Atlas> first_atlas;    // the winning seed's, from chooseSeed
+  std::optional<Layout> first_layout;
   if (options.seed_tries > 1) {
     SeedChoice choice;
     {
@@ -245,8 +251,9 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
     }
     chartify_options.seed = choice.seed;
     a.charts = std::move(choice.charts);
+    first_atlas = std::move(choice.atlas);
+    first_layout = std::move(choice.layout);
     maps = std::move(choice.maps);
-    maps.hits = maps.misses = 0;
     if (report) report->seed_tries = std::move(choice.tries);
   } else {
     StageClock clock(report, progress, "chartify");
@@ -258,12 +265,15 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
   PackOptions pack_options = options.pack;  // chart_scale grown by enlargeCharts
   size_t split_charts = 0;
   for (int splits = 0;; ++splits) {
-    {
+    if (first_atlas) {
+      a.atlas = std::move(*std::exchange(first_atlas, std::nullopt));
+    } else {
       StageClock clock(report, progress, "parametrize");
       a.atlas = parametrize(mesh, a.charts, options.parametrize, progress, &maps);
     }
     pack_options = options.pack;
-    zippered = packSampleZipper(mesh, a, options, pack_options, a.layout, report, progress);
+    zippered = packSampleZipper(mesh, a, options, pack_options, a.layout, report, progress,
+                                std::exchange(first_layout, std::nullopt));
     if (zippered) break;
     const Error e = zippered.error();  // a copy: zippered is reassigned below
     const bool split = e.code == ErrorCode::Budget && e.remedy == Error::Remedy::Split;

@@ -101,14 +101,14 @@ TEST(Cli, ChartifyReportsSmoothedFacesAndCanKeepTheGrownBoundaries) {
   EXPECT_EQ(smoothed(b.out), 0) << b.out;
 }
 
-// `--seeds N` lists every seed's packing and names the seed it packed; --seeds 0 is bad usage.
+// `--seeds N` lists every seed's packing and names the seed it packs; --seeds 0 is bad usage.
 TEST(Cli, PackWithSeedsListsEveryTryAndTheSeedPacked) {
   Outcome r = run("pack " + asset("woody.obj") + " --png " + output("seeds.png") +
                   " --budget 4096 --charts 10 --seeds 3");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("seeds tried        1: "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(", 3: "), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("; packed seed "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("; kept seed "), std::string::npos) << r.out;
   EXPECT_EQ(run("pack " + asset("woody.obj") + " --png " + output("seeds0.png") + " --seeds 0").code, 2);
 }
 

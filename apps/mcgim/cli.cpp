@@ -150,19 +150,22 @@ void printMeshStats(const MeshStats& s) {
               s.bbox.lo.x, s.bbox.lo.y, s.bbox.lo.z, s.bbox.hi.x, s.bbox.hi.y, s.bbox.hi.z, s.bbox.diagonal(), s.area);
 }
 
+void printSeedTries(const std::vector<SeedTry>& tries, uint64_t seed) {
+  if (tries.size() < 2) return;
+  std::printf("seeds tried        ");
+  for (const SeedTry& t : tries)
+    std::printf("%s%llu: %zu (%.2f%%)", &t == &tries.front() ? "" : ", ", (unsigned long long)t.seed,
+                t.defined_samples, 100 * t.packing_efficiency);
+  std::printf("; kept seed %llu\n", (unsigned long long)seed);
+}
+
 void printBuildReport(const BuildReport& r) {
   const auto& rec = r.reconstruction;
   const char* state =
       r.chartify.converged ? "converged" : (r.chartify.cycled ? "cycle" : (r.chartify.capped ? "capped" : "-"));
   std::printf("charts             %zu (%d iterations, %s; %zu faces smoothed)\n", r.chartify.charts,
               r.chartify.iterations, state, r.chartify.smoothed_faces);
-  if (r.seed_tries.size() > 1) {
-    std::printf("seeds tried        ");
-    for (const SeedTry& t : r.seed_tries)
-      std::printf("%s%llu: %zu (%.2f%%)", &t == &r.seed_tries.front() ? "" : ", ", (unsigned long long)t.seed,
-                  t.defined_samples, 100 * t.packing_efficiency);
-    std::printf("; built seed %llu\n", (unsigned long long)r.seed);
-  }
+  printSeedTries(r.seed_tries, r.seed);
   std::printf("stretch efficiency %.2f%% (flipped %zu, repairs %zu)\n", 100 * r.stretch_efficiency, r.flipped_triangles,
               r.param_repairs);
   std::printf("dimensions         %dx%d = %d samples\n", r.width, r.height, r.width * r.height);

@@ -58,6 +58,8 @@ void addBuildOptions(CLI::App& app, BuildOptions& options);
 void printLoadReport(const LoadReport& report);
 void printMeshStats(const MeshStats& stats);
 void printBuildReport(const BuildReport& report);
+// "seeds tried        1: 48255 (74.38%), 2: ...; kept seed 6" for BuildOptions::seed_tries (nothing for one try).
+void printSeedTries(const std::vector<SeedTry>& tries, uint64_t seed);
 void printDistanceReport(const DistanceReport& report);
 // Watertightness and (with samples > 0) PSNR of an MCGIM against the mesh it was built from; false when not
 // watertight.

@@ -53,13 +53,7 @@ void addPack(CLI::App& app, Handler& handler) {
         progress.stage("write");
         if (auto s = writeLayoutPng(*mesh, charts, atlas, layout, a->png); !s) return fail(s.error());
       }
-      if (tries.size() > 1) {
-        std::printf("seeds tried        ");
-        for (const SeedTry& t : tries)
-          std::printf("%s%llu: %.2f%%", &t == &tries.front() ? "" : ", ", (unsigned long long)t.seed,
-                      100 * t.packing_efficiency);
-        std::printf("; packed seed %llu\n", (unsigned long long)seed);
-      }
+      printSeedTries(tries, seed);
       std::printf("charts             %zu\nstretch efficiency %.2f%%\ndimensions         %dx%d = %d samples (budget %zu)\n"
                   "defined samples    %zu\npacking efficiency %.2f%%\nscale              %.6g samples per uv unit (%d attempts)\n",
                   layout.placements.size(), 100 * stretch, layout.width, layout.height, layout.width * layout.height,
