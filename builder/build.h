@@ -48,6 +48,11 @@ struct BuildReport {
   size_t flipped_triangles = 0, param_repairs = 0;
   int width = 0, height = 0;
   double packing_efficiency = 0;
+  // PackOptions::grow_charts: the walk's packing efficiency before growth, the charts grown, and the stretch
+  // efficiency as packed (every chart at its placed scale; stretch_efficiency is the parametrization's).
+  double walk_packing_efficiency = 0;
+  size_t grown_charts = 0;
+  double packed_stretch_efficiency = 0;
   ReconstructionStats reconstruction;
   size_t cut_node_samples = 0, unified_samples = 0;
   // Charts given a larger scale than the common one (too coarse to sample as disks or to keep a hole open,

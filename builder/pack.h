@@ -31,12 +31,19 @@ struct PackOptions {
   // sample as disks or to keep a mesh hole open (§4.4 "some discretized charts could become annuli"; build
   // enlarges them and packs again). ChartPlacement::scale is the common scale times the chart's multiplier.
   std::vector<double> chart_scale;
+  // Added by pack3 (beyond the paper): after the walk, charts grow into the free space around them (growCharts):
+  // more samples in the same rectangle, for at most grow_stretch_loss of L2 stretch efficiency as packed.
+  bool grow_charts = true;
+  double grow_step = 0.0025;         // relative scale added per growth step
+  int grow_window = 4;               // samples a grown chart may shift from its re-centred place, per step
+  double grow_stretch_loss = 0.001;  // largest loss of stretch efficiency (absolute: 0.001 = 0.1 point)
 };
 
 struct ChartPlacement {
   int orientation = 0;  // rotation k * 360°/orientations of the chart's uv
   int x = 0, y = 0;     // image position of sample (0,0) of the chart's raster (see sample.h)
-  double scale = 0;     // image samples per uv unit of this chart (Layout::scale × its chart_scale multiplier)
+  double scale = 0;     // image samples per uv unit of this chart: Layout::scale × its chart_scale multiplier ×
+                        // its growth (PackOptions::grow_charts)
 };
 
 struct Layout {
@@ -51,6 +58,11 @@ struct Layout {
   double start_scale = 0;                  // s0 = sqrt(budget / uv area); scale = s0·(1 − scale_step)^scale_index
   int scale_index = 0;                     // scale_attempts counts the scales packed from the walk's start
   int gutter = 1;
+  // Added by pack3: chart growth (PackOptions::grow_charts).
+  size_t walk_defined_samples = 0;  // defined samples of the walk's packing, before growth
+  size_t grown_charts = 0;          // charts whose scale grew
+  int grow_steps = 0;
+  double stretch_efficiency = 0;    // L2 stretch efficiency as packed (every chart at its placement's scale)
 };
 
 // ErrorCode::Budget when no scale fits (the message gives the smallest budget that would).
@@ -103,6 +115,32 @@ using FootprintFn = std::function<Footprint(size_t chart, double scale, int orie
 // Budget when no scale fits, naming the smallest budget found to fit.
 Result<Layout> packFootprints(size_t chart_count, double uv_area, const FootprintFn& footprint,
                               const PackOptions& options = {}, Progress& progress = nullProgress());
+
+// ---- Added by pack3: chart growth. ----
+
+// What the L2 stretch efficiency of an atlas needs per chart: its surface area, uv area (final, relatively
+// scaled) and L2 stretch (ChartParam::l2_stretch, domain scaled to the chart's surface area).
+struct ChartStretch {
+  double surface_area = 0, uv_area = 0, l2 = 0;
+};
+std::vector<ChartStretch> chartStretch(const Atlas& atlas);
+// DEVELOPERS.md's L2 stretch efficiency of the atlas with chart c's uv scaled by multipliers[c] (all 1: the
+// atlas's own): chart c contributes W_c = A_c²·L2_c²/U_c to Σ A·L2², which scales by 1/m² while its uv area
+// U_c scales by m², so efficiency = (Σ A_c)² / (Σ W_c/m_c² · Σ U_c·m_c²). Uniform multipliers leave it unchanged.
+double stretchEfficiency(const std::vector<ChartStretch>& charts, const std::vector<double>& multipliers);
+
+// Grows the charts of a layout into the free space around them (beyond the paper, after §4.3's walk): the
+// chart with the smallest scale relative to Layout::scale (ties: more samples, then the lower index) takes
+// grow_step more scale when its footprint at that scale, placed so its centroid stays put and shifted by at
+// most grow_window samples (nearest shift first, then row by row), lies inside the rectangle and `gutter`
+// samples clear of every other chart, and the stretch efficiency as packed stays within grow_stretch_loss of
+// the layout's before growth; otherwise that chart grows no further. The rectangle, orientations and the other
+// charts do not change, so defined samples only increase. `footprint(c, s, k)` rasterizes chart c at absolute
+// scale s (no chart_scale applied); `stretch` is indexed like the placements. Updates placements, defined_samples,
+// packing_efficiency, walk_defined_samples, grown_charts, grow_steps and stretch_efficiency (only the figures
+// when options.grow_charts is false). Deterministic.
+void growCharts(Layout& layout, const FootprintFn& footprint, const std::vector<ChartStretch>& stretch,
+                const PackOptions& options);
 
 // Per image sample: the chart whose packed footprint covers it, or kNoPackedChart.
 constexpr uint32_t kNoPackedChart = 0xFFFFFFFFu;

@@ -408,6 +408,7 @@ TEST(Pack, SpotLayoutHoldsItsRasterizedCharts) {
   const auto& [mesh, charts, atlas] = spotAtlas();
   PackOptions o;
   o.budget = 16384;
+  o.grow_charts = false;  // the walk's layout; ChartGrowth* below check the grown one
   auto layout = pack(mesh, charts, atlas, o);
   ASSERT_TRUE(layout) << layout.error().message;
   const Layout& l = *layout;
@@ -433,6 +434,7 @@ TEST(Pack, ChartScaleMultipliesOneChartsScale) {
   const auto& [mesh, charts, atlas] = spotAtlas();
   PackOptions o;
   o.budget = 16384;
+  o.grow_charts = false;
   o.chart_scale.assign(charts.charts.size(), 1.0);
   const size_t big = 0;
   o.chart_scale[big] = 2.0;
@@ -462,6 +464,101 @@ TEST(Pack, ChartScaleMultipliesOneChartsScale) {
   refused = pack(mesh, charts, atlas, zero);
   ASSERT_FALSE(refused);
   EXPECT_EQ(refused.error().code, ErrorCode::BadUsage);
+}
+
+// PackOptions::grow_charts on spot at 16K and 64K: the same rectangle and orientations as the walk's layout,
+// every chart at least its walk scale, the grown charts rasterized at their placed scale lie in the layout
+// without overlap and with the gutter (no quad holds two charts), more defined samples than the walk's, and the
+// stretch efficiency as packed within grow_stretch_loss of the walk's.
+TEST(Pack, ChartGrowthAddsSamplesInsideTheSameRectangleWithTheGutter) {
+  const auto& [mesh, charts, atlas] = spotAtlas();
+  for (size_t budget : {size_t(16384), size_t(65536)}) {
+    PackOptions walk_only;
+    walk_only.budget = budget;
+    walk_only.grow_charts = false;
+    PackOptions o = walk_only;
+    o.grow_charts = true;
+    auto w = pack(mesh, charts, atlas, walk_only);
+    auto g = pack(mesh, charts, atlas, o);
+    ASSERT_TRUE(w && g);
+    EXPECT_EQ(g->width, w->width);
+    EXPECT_EQ(g->height, w->height);
+    EXPECT_EQ(g->scale, w->scale);
+    EXPECT_EQ(g->walk_defined_samples, w->defined_samples);
+    EXPECT_GT(g->defined_samples, w->defined_samples) << budget;
+    EXPECT_GT(g->grown_charts, 0u);
+    size_t larger = 0;
+    for (size_t c = 0; c < g->placements.size(); ++c) {
+      EXPECT_EQ(g->placements[c].orientation, w->placements[c].orientation);
+      EXPECT_GE(g->placements[c].scale, w->placements[c].scale);
+      larger += g->placements[c].scale > w->placements[c].scale;
+    }
+    EXPECT_EQ(larger, g->grown_charts);
+    std::vector<Footprint> placed = layoutFootprints(mesh, charts, atlas, *g);
+    const size_t defined = expectPackedAsRasterized(placed, *g, o.gutter);
+    EXPECT_DOUBLE_EQ(g->packing_efficiency, double(defined) / (double(g->width) * g->height));
+    EXPECT_TRUE(quadsHoldOneChart(layoutChartMap(*g, placed), g->width, g->height));
+    EXPECT_NEAR(w->stretch_efficiency, atlas.stretch_efficiency, 1e-12);
+    EXPECT_LT(g->stretch_efficiency, w->stretch_efficiency);
+    EXPECT_GE(g->stretch_efficiency, w->stretch_efficiency - o.grow_stretch_loss);
+    std::printf("spot %zu: %dx%d, %zu -> %zu defined (%.2f%% -> %.2f%%), %zu charts grown in %d steps, stretch %.3f%% -> "
+                "%.3f%%\n",
+                budget, g->width, g->height, w->defined_samples, g->defined_samples, 100 * w->packing_efficiency,
+                100 * g->packing_efficiency, g->grown_charts, g->grow_steps, 100 * w->stretch_efficiency,
+                100 * g->stretch_efficiency);
+    auto again = pack(mesh, charts, atlas, o);
+    ASSERT_TRUE(again);
+    for (size_t c = 0; c < g->placements.size(); ++c) {
+      EXPECT_EQ(again->placements[c].x, g->placements[c].x);
+      EXPECT_EQ(again->placements[c].y, g->placements[c].y);
+      EXPECT_EQ(again->placements[c].scale, g->placements[c].scale);
+    }
+  }
+}
+
+// Issue 5's target: the horse, 25 charts, 65,536 samples packs at least as efficiently as the paper's Table 1
+// (75.6%), inside the budget and aspect limit, with the stretch efficiency as packed at least the paper's 99.2%.
+TEST(Pack, HorseAt64KPacksAtLeastAsEfficientlyAsThePaper) {
+  auto loaded = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/horse.ply");
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  const Mesh& mesh = *loaded;
+  const Charts charts = chartify(mesh, buildTopology(mesh), {});
+  ASSERT_EQ(charts.charts.size(), 25u);
+  const Atlas atlas = parametrize(mesh, charts, {});
+  PackOptions o;
+  o.budget = 65536;
+  auto l = pack(mesh, charts, atlas, o);
+  ASSERT_TRUE(l) << l.error().message;
+  std::printf("horse 64K: %dx%d, %zu defined, %.2f%% (%.2f%% before growth), stretch %.3f%% as packed\n", l->width,
+              l->height, l->defined_samples, 100 * l->packing_efficiency,
+              100 * double(l->walk_defined_samples) / (double(l->width) * l->height), 100 * l->stretch_efficiency);
+  EXPECT_LE(size_t(l->width) * l->height, o.budget);
+  EXPECT_LT(double(std::max(l->width, l->height)) / std::min(l->width, l->height), o.max_aspect);
+  EXPECT_GE(l->packing_efficiency, 0.756);
+  EXPECT_GE(l->stretch_efficiency, 0.992);
+  std::vector<Footprint> placed = layoutFootprints(mesh, charts, atlas, *l);
+  expectPackedAsRasterized(placed, *l, o.gutter);
+  EXPECT_TRUE(quadsHoldOneChart(layoutChartMap(*l, placed), l->width, l->height));
+}
+
+// stretchEfficiency is DEVELOPERS.md's figure: all multipliers 1 give measureAtlas's efficiency; a common
+// multiplier changes nothing; scaling one chart changes it exactly as measuring the scaled atlas does.
+TEST(Pack, StretchEfficiencyOfScaledChartsMatchesMeasuringTheScaledAtlas) {
+  const auto& [mesh, charts, atlas] = spotAtlas();
+  const std::vector<ChartStretch> s = chartStretch(atlas);
+  std::vector<double> m(s.size(), 1.0);
+  EXPECT_NEAR(stretchEfficiency(s, m), measureAtlas(mesh, atlas).efficiency, 1e-9);
+  std::vector<double> common(s.size(), 1.7);
+  EXPECT_NEAR(stretchEfficiency(s, common), stretchEfficiency(s, m), 1e-12);
+  m[3] = 1.2;
+  m[7] = 0.9;
+  Atlas scaled = atlas;
+  for (size_t c = 0; c < scaled.charts.size(); ++c) {
+    for (Vec2& u : scaled.charts[c].uv) u = u * m[c];
+    scaled.charts[c].uv_area *= m[c] * m[c];
+  }
+  EXPECT_NEAR(stretchEfficiency(s, m), measureAtlas(mesh, scaled).efficiency, 1e-9);
+  EXPECT_LT(stretchEfficiency(s, m), stretchEfficiency(s, common));
 }
 
 TEST(Pack, ChartsWithoutSamplesInSomeOrientationsArePackedInTheOthers) {

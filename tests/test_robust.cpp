@@ -347,6 +347,7 @@ Mesh asset(const std::string& name) {
 TEST(Robust, ChartsTooCoarseAtTheCommonScaleAreEnlarged) {
   Mesh bunny = asset("stanford-bunny.obj");
   BuildOptions o = unoptimized(10, 16384);
+  o.pack.grow_charts = false;  // so only enlargement sets a chart's scale above the common one
   BuildReport report;
   BuildArtifacts a;
   auto image = build(bunny, o, nullProgress(), &report, &a);

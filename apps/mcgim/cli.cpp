@@ -120,6 +120,12 @@ void addBuildOptions(CLI::App& app, BuildOptions& o) {
       ->check(CLI::PositiveNumber);
   app.add_flag("!--no-smooth-boundaries", o.chartify.smooth_boundaries,
                "keep the chart boundaries as §4.1 grows them (no smoothing of one-face teeth)");
+  app.add_flag("!--no-grow-charts", o.pack.grow_charts,
+               "keep every chart at the packing's common scale (no growth into the free space around it)");
+  app.add_option("--grow-stretch-loss", o.pack.grow_stretch_loss,
+                 "stretch efficiency chart growth may give up, as a fraction (0.001 = 0.1 point)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   app.add_flag("!--no-optimize", o.optimize_enabled, "skip the geometry image optimization (§4.6)");
   app.add_option("--optimize-outer", o.optimize.outer_iterations,
                  "§4.6 outer iterations (closest-point projections recomputed)")
@@ -166,8 +172,8 @@ void printBuildReport(const BuildReport& r) {
   std::printf("charts             %zu (%d iterations, %s; %zu faces smoothed)\n", r.chartify.charts,
               r.chartify.iterations, state, r.chartify.smoothed_faces);
   printSeedTries(r.seed_tries, r.seed);
-  std::printf("stretch efficiency %.2f%% (flipped %zu, repairs %zu)\n", 100 * r.stretch_efficiency, r.flipped_triangles,
-              r.param_repairs);
+  std::printf("stretch efficiency %.2f%% (flipped %zu, repairs %zu); %.2f%% as packed\n", 100 * r.stretch_efficiency,
+              r.flipped_triangles, r.param_repairs, 100 * r.packed_stretch_efficiency);
   std::printf("dimensions         %dx%d = %d samples\n", r.width, r.height, r.width * r.height);
   if (r.split_charts > 0)
     std::printf("split charts       %zu added (charts whose uv nearly touched itself; %zu unchanged maps reused)\n",
@@ -177,7 +183,8 @@ void printBuildReport(const BuildReport& r) {
   if (r.enlarged_charts > 0)
     std::printf("enlarged charts    %zu (largest scale x%.3g, too coarse at the common scale)\n", r.enlarged_charts,
                 r.largest_chart_scale);
-  std::printf("packing efficiency %.2f%%\n", 100 * rec.packing_efficiency);
+  std::printf("packing efficiency %.2f%% (%.2f%% before %zu charts grew into free space)\n", 100 * rec.packing_efficiency,
+              100 * r.walk_packing_efficiency, r.grown_charts);
   std::printf("defined samples    %zu\nunique vertices    %zu\ntriangles          %zu (%zu degenerate)\n",
               rec.defined_samples, rec.unique_vertices, rec.triangles, rec.degenerate_triangles);
   std::printf("zipper             %zu cut-node samples, %zu unified samples\n", r.cut_node_samples, r.unified_samples);
