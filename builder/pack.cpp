@@ -748,6 +748,14 @@ Status checkOptions(const PackOptions& o) {
   return okStatus();
 }
 
+// A chart's footprint (§4.3: its defined samples, as §4.4 rasterizes them) at a scale and orientation.
+Footprint rasterFootprint(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale, int k, int K) {
+  ChartRaster r = rasterizeChart(mesh, chart, param, scale, k, K);
+  std::vector<uint8_t> defined(r.kind.size());
+  for (size_t i = 0; i < r.kind.size(); ++i) defined[i] = r.kind[i] != SampleKind::Undefined;
+  return makeFootprint(r.width, r.height, defined);
+}
+
 // Colour of chart c: hues spaced by the golden angle, so neighbouring ids differ.
 std::array<uint8_t, 3> chartColour(uint32_t c) {
   const double hue = std::fmod(double(c) * 0.6180339887498949, 1.0) * 6.0;
@@ -882,21 +890,13 @@ Result<Layout> pack(const Mesh& mesh, const Charts& charts, const Atlas& atlas, 
     uv_area += a * multiplier(c) * multiplier(c);
   }
   const int K = options.orientations;
-  FootprintFn fn = [&](size_t c, double scale, int k) {
-    ChartRaster r = rasterizeChart(mesh, charts.charts[c], atlas.charts[c], scale * multiplier(c), k, K);
-    std::vector<uint8_t> defined(r.kind.size());
-    for (size_t i = 0; i < r.kind.size(); ++i) defined[i] = r.kind[i] != SampleKind::Undefined;
-    return makeFootprint(r.width, r.height, defined);
+  FootprintFn at_scale = [&](size_t c, double scale, int k) {
+    return rasterFootprint(mesh, charts.charts[c], atlas.charts[c], scale, k, K);
   };
+  FootprintFn fn = [&](size_t c, double scale, int k) { return at_scale(c, scale * multiplier(c), k); };
   Result<Layout> layout = packFootprints(charts.charts.size(), uv_area, fn, options, progress);
   if (layout) {
     for (size_t c = 0; c < layout->placements.size(); ++c) layout->placements[c].scale = layout->scale * multiplier(c);
-    FootprintFn at_scale = [&](size_t c, double scale, int k) {
-      ChartRaster r = rasterizeChart(mesh, charts.charts[c], atlas.charts[c], scale, k, K);
-      std::vector<uint8_t> defined(r.kind.size());
-      for (size_t i = 0; i < r.kind.size(); ++i) defined[i] = r.kind[i] != SampleKind::Undefined;
-      return makeFootprint(r.width, r.height, defined);
-    };
     growCharts(*layout, at_scale, chartStretch(atlas), options);
   }
   return layout;
@@ -1042,11 +1042,8 @@ std::vector<Footprint> layoutFootprints(const Mesh& mesh, const Charts& charts, 
   std::vector<Footprint> f(std::min(layout.placements.size(), charts.charts.size()));
   parallelFor(f.size(), threads, [&](size_t c) {
     const ChartPlacement& p = layout.placements[c];
-    ChartRaster r = rasterizeChart(mesh, charts.charts[c], atlas.charts[c], p.scale > 0 ? p.scale : layout.scale,
-                                   p.orientation, layout.orientations);
-    std::vector<uint8_t> defined(r.kind.size());
-    for (size_t i = 0; i < r.kind.size(); ++i) defined[i] = r.kind[i] != SampleKind::Undefined;
-    f[c] = makeFootprint(r.width, r.height, defined);
+    f[c] = rasterFootprint(mesh, charts.charts[c], atlas.charts[c], p.scale > 0 ? p.scale : layout.scale,
+                           p.orientation, layout.orientations);
   });
   return f;
 }
