@@ -1,5 +1,6 @@
 // §4.3 Chart packing: the Tetris packing of Lévy et al. 2002 with 16 orientations per chart, into the best
-// rectangle under a sample budget, at the largest chart scale (1% steps down from 100% efficiency) that fits.
+// rectangle under a sample budget, at the largest chart scale (1% steps down from 100% efficiency) that fits;
+// then (beyond the paper) charts grow into the free space around them (growCharts).
 #pragma once
 
 #include <functional>
@@ -29,7 +30,8 @@ struct PackOptions {
   bool use_holes = true;
   // Per-chart multipliers of the common scale (empty: all 1), for charts too coarse at the common scale to
   // sample as disks or to keep a mesh hole open (§4.4 "some discretized charts could become annuli"; build
-  // enlarges them and packs again). ChartPlacement::scale is the common scale times the chart's multiplier.
+  // enlarges them and packs again). ChartPlacement::scale is the common scale times the chart's multiplier
+  // (times its growth, grow_charts).
   std::vector<double> chart_scale;
   // Added by pack3 (beyond the paper): after the walk, charts grow into the free space around them (growCharts):
   // more samples in the same rectangle, for at most grow_stretch_loss of L2 stretch efficiency as packed.
@@ -145,7 +147,7 @@ void growCharts(Layout& layout, const FootprintFn& footprint, const std::vector<
 // Per image sample: the chart whose packed footprint covers it, or kNoPackedChart.
 constexpr uint32_t kNoPackedChart = 0xFFFFFFFFu;
 std::vector<uint32_t> layoutChartMap(const Layout& layout, const std::vector<Footprint>& placed_footprints);
-// The footprints of a layout's charts at their placed orientation and the layout's scale (rasterizeChart).
+// The footprints of a layout's charts at their placed orientation and scale (rasterizeChart).
 std::vector<Footprint> layoutFootprints(const Mesh& mesh, const Charts& charts, const Atlas& atlas,
                                         const Layout& layout, int threads = 2);
 
