@@ -53,8 +53,7 @@ void packMesh(benchmark::State& state, const std::string& name, bool holes = tru
   }
   state.counters["charts"] = double(p.charts.charts.size());
   state.counters["efficiency_pct"] = 100.0 * layout.packing_efficiency;
-  state.counters["walk_efficiency_pct"] =
-      100.0 * double(layout.walk_defined_samples) / (double(layout.width) * double(layout.height));
+  state.counters["walk_efficiency_pct"] = 100.0 * layout.walk_packing_efficiency;
   state.counters["grown"] = double(layout.grown_charts);
   state.counters["packed_stretch_pct"] = 100.0 * layout.stretch_efficiency;
   state.counters["W"] = layout.width;

@@ -307,8 +307,7 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
     report->width = a.layout.width;
     report->height = a.layout.height;
     report->packing_efficiency = a.layout.packing_efficiency;
-    report->walk_packing_efficiency =
-        double(a.layout.walk_defined_samples) / (double(a.layout.width) * double(a.layout.height));
+    report->walk_packing_efficiency = a.layout.walk_packing_efficiency;
     report->grown_charts = a.layout.grown_charts;
     report->packed_stretch_efficiency = a.layout.stretch_efficiency;
     report->cut_node_samples = zippered->cut_node_samples;

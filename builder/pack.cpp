@@ -947,6 +947,7 @@ void growCharts(Layout& layout, const FootprintFn& footprint, const std::vector<
     if (layout.scale > 0 && layout.placements[c].scale > 0) multiplier[c] = layout.placements[c].scale / layout.scale;
   const double start_efficiency = stretchEfficiency(stretch, multiplier);
   layout.walk_defined_samples = layout.defined_samples;
+  layout.walk_packing_efficiency = layout.packing_efficiency;
   layout.stretch_efficiency = start_efficiency;
   layout.grown_charts = 0;
   layout.grow_steps = 0;
@@ -1018,8 +1019,10 @@ void growCharts(Layout& layout, const FootprintFn& footprint, const std::vector<
       done[c] = 1;
       continue;
     }
-    for (uint32_t& v : map)
-      if (v == c) v = kNoPackedChart;
+    const Footprint& old = placed[c];
+    for (int j = 0; j < old.height; ++j)
+      for (int i = 0; i < old.width; ++i)
+        if (old.mask[size_t(j) * old.width + i]) map[size_t(p.y + old.y0 + j) * w + size_t(p.x + old.x0 + i)] = kNoPackedChart;
     for (int j = 0; j < f.height; ++j)
       for (int i = 0; i < f.width; ++i)
         if (f.mask[size_t(j) * f.width + i]) map[size_t(fy + f.y0 + j) * w + size_t(fx + f.x0 + i)] = uint32_t(c);

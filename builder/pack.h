@@ -62,6 +62,7 @@ struct Layout {
   int gutter = 1;
   // Added by pack3: chart growth (PackOptions::grow_charts).
   size_t walk_defined_samples = 0;  // defined samples of the walk's packing, before growth
+  double walk_packing_efficiency = 0;  // walk_defined_samples / (width*height)
   size_t grown_charts = 0;          // charts whose scale grew
   int grow_steps = 0;
   double stretch_efficiency = 0;    // L2 stretch efficiency as packed (every chart at its placement's scale)
@@ -139,7 +140,7 @@ double stretchEfficiency(const std::vector<ChartStretch>& charts, const std::vec
 // the layout's before growth; otherwise that chart grows no further. The rectangle, orientations and the other
 // charts do not change, so defined samples only increase. `footprint(c, s, k)` rasterizes chart c at absolute
 // scale s (no chart_scale applied); `stretch` is indexed like the placements. Updates placements, defined_samples,
-// packing_efficiency, walk_defined_samples, grown_charts, grow_steps and stretch_efficiency (only the figures
+// packing_efficiency, walk_defined_samples, walk_packing_efficiency, grown_charts, grow_steps and stretch_efficiency (only the figures
 // when options.grow_charts is false). Deterministic.
 void growCharts(Layout& layout, const FootprintFn& footprint, const std::vector<ChartStretch>& stretch,
                 const PackOptions& options);

@@ -485,6 +485,7 @@ TEST(Pack, ChartGrowthAddsSamplesInsideTheSameRectangleWithTheGutter) {
     EXPECT_EQ(g->height, w->height);
     EXPECT_EQ(g->scale, w->scale);
     EXPECT_EQ(g->walk_defined_samples, w->defined_samples);
+    EXPECT_DOUBLE_EQ(g->walk_packing_efficiency, w->packing_efficiency);
     EXPECT_GT(g->defined_samples, w->defined_samples) << budget;
     EXPECT_GT(g->grown_charts, 0u);
     size_t larger = 0;
@@ -531,7 +532,7 @@ TEST(Pack, HorseAt64KPacksAtLeastAsEfficientlyAsThePaper) {
   ASSERT_TRUE(l) << l.error().message;
   std::printf("horse 64K: %dx%d, %zu defined, %.2f%% (%.2f%% before growth), stretch %.3f%% as packed\n", l->width,
               l->height, l->defined_samples, 100 * l->packing_efficiency,
-              100 * double(l->walk_defined_samples) / (double(l->width) * l->height), 100 * l->stretch_efficiency);
+              100 * l->walk_packing_efficiency, 100 * l->stretch_efficiency);
   EXPECT_LE(size_t(l->width) * l->height, o.budget);
   EXPECT_LT(double(std::max(l->width, l->height)) / std::min(l->width, l->height), o.max_aspect);
   EXPECT_GE(l->packing_efficiency, 0.756);

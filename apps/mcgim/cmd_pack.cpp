@@ -61,7 +61,7 @@ void addPack(CLI::App& app, Handler& handler) {
                   layout.placements.size(), 100 * stretch, 100 * layout.stretch_efficiency, layout.width, layout.height,
                   layout.width * layout.height, a->options.pack.budget, layout.defined_samples,
                   layout.walk_defined_samples, layout.grown_charts, 100 * layout.packing_efficiency,
-                  100 * double(layout.walk_defined_samples) / (double(layout.width) * double(layout.height)),
+                  100 * layout.walk_packing_efficiency,
                   layout.scale, layout.scale_attempts);
       std::printf("wrote %s\n", a->png.c_str());
       return 0;
