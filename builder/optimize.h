@@ -10,9 +10,11 @@ namespace mcgim {
 
 struct OptimizeOptions {
   // Re-projecting often pays more than solving each frozen problem far (fandisk, 64K: 16×6 reaches
-  // 88.9 dB where 8×30 reaches 86.7 dB, in less time).
+  // 88.9 dB where 8×30 reaches 86.7 dB, in less time). Inner 6 → 4 (2026-12-19, 64K, geometry PSNR): horse
+  // 86.95 → 86.93 dB, fandisk 93.25 → 93.25, bunny 83.73 → 83.72, cow 84.00 → 83.92, rocker arm 84.18 →
+  // 84.17, spot and teapot unchanged, woody 120.18 → 120.26, for 10-25% less optimization time.
   int outer_iterations = 16;    // closest-point projections recomputed this many times
-  int inner_iterations = 6;     // solver iterations per projection
+  int inner_iterations = 4;     // solver iterations per projection
   double points_per_sample = 10;  // reference points per defined sample (at least 10)
   int p = 4;                    // L^p norm of the dihedral angles
   double smoothness = 1e-3;     // weight of the smoothness term, relative (scale-free)
