@@ -67,23 +67,29 @@ BENCHMARK(BM_PackHorse)->Arg(65536)->Unit(benchmark::kMillisecond)->UseRealTime(
 void BM_PackHorseSkyline(benchmark::State& state) { packMesh(state, "horse.ply", false); }
 BENCHMARK(BM_PackHorseSkyline)->Arg(65536)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
-// One scale's rasterization as the walk does it (25 charts × 16 orientations, one thread), near the scale
-// the horse fits at 64K: the floor under the walk's cost per scale.
+// One scale's rasterization (25 charts × 16 orientations, one thread), near the scale the horse fits at 64K:
+// the floor under the walk's cost per scale. cached:1 as the walk does it (each chart's uv boundary edges
+// computed once, chartBoundaryEdges), cached:0 with rasterizeChart finding them on every call.
 void BM_RasterizeHorseOneScale(benchmark::State& state) {
   const Prepared& p = prepared("horse.ply");
   double uv_area = 0;
   for (const auto& c : p.atlas.charts) uv_area += c.uv_area;
   const double scale = 0.85 * std::sqrt(65536.0 / uv_area);
+  const bool cached = state.range(0) != 0;
+  std::vector<mcgim::UvEdges> edges;
+  for (const auto& c : p.atlas.charts) edges.push_back(mcgim::chartBoundaryEdges(c));
   size_t defined = 0;
   for (auto _ : state) {
     defined = 0;
     for (size_t c = 0; c < p.charts.charts.size(); ++c)
       for (int k = 0; k < 16; ++k)
-        defined += mcgim::rasterizeChart(p.mesh, p.charts.charts[c], p.atlas.charts[c], scale, k, 16).defined;
+        defined += (cached ? mcgim::rasterizeChart(p.mesh, p.charts.charts[c], p.atlas.charts[c], scale, k, 16, edges[c])
+                           : mcgim::rasterizeChart(p.mesh, p.charts.charts[c], p.atlas.charts[c], scale, k, 16))
+                       .defined;
   }
   state.counters["defined"] = double(defined);
 }
-BENCHMARK(BM_RasterizeHorseOneScale)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RasterizeHorseOneScale)->ArgName("cached")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Every shared mesh at 16K, 64K and 256K samples (one run each: the figures of issue 5).
 void BM_PackAll(benchmark::State& state, const char* name) { packMesh(state, name); }

@@ -749,8 +749,9 @@ Status checkOptions(const PackOptions& o) {
 }
 
 // A chart's footprint (§4.3: its defined samples, as §4.4 rasterizes them) at a scale and orientation.
-Footprint rasterFootprint(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale, int k, int K) {
-  ChartRaster r = rasterizeChart(mesh, chart, param, scale, k, K);
+Footprint rasterFootprint(const Mesh& mesh, const Chart& chart, const ChartParam& param, const UvEdges& edges,
+                          double scale, int k, int K) {
+  ChartRaster r = rasterizeChart(mesh, chart, param, scale, k, K, edges);
   std::vector<uint8_t> defined(r.kind.size());
   for (size_t i = 0; i < r.kind.size(); ++i) defined[i] = r.kind[i] != SampleKind::Undefined;
   return makeFootprint(r.width, r.height, defined);
@@ -890,8 +891,10 @@ Result<Layout> pack(const Mesh& mesh, const Charts& charts, const Atlas& atlas, 
     uv_area += a * multiplier(c) * multiplier(c);
   }
   const int K = options.orientations;
+  std::vector<UvEdges> edges(n);
+  parallelFor(n, options.threads, [&](size_t c) { edges[c] = chartBoundaryEdges(atlas.charts[c]); });
   FootprintFn at_scale = [&](size_t c, double scale, int k) {
-    return rasterFootprint(mesh, charts.charts[c], atlas.charts[c], scale, k, K);
+    return rasterFootprint(mesh, charts.charts[c], atlas.charts[c], edges[c], scale, k, K);
   };
   FootprintFn fn = [&](size_t c, double scale, int k) { return at_scale(c, scale * multiplier(c), k); };
   Result<Layout> layout = packFootprints(charts.charts.size(), uv_area, fn, options, progress);
@@ -1045,8 +1048,8 @@ std::vector<Footprint> layoutFootprints(const Mesh& mesh, const Charts& charts, 
   std::vector<Footprint> f(std::min(layout.placements.size(), charts.charts.size()));
   parallelFor(f.size(), threads, [&](size_t c) {
     const ChartPlacement& p = layout.placements[c];
-    f[c] = rasterFootprint(mesh, charts.charts[c], atlas.charts[c], p.scale > 0 ? p.scale : layout.scale,
-                           p.orientation, layout.orientations);
+    f[c] = rasterFootprint(mesh, charts.charts[c], atlas.charts[c], chartBoundaryEdges(atlas.charts[c]),
+                           p.scale > 0 ? p.scale : layout.scale, p.orientation, layout.orientations);
   });
   return f;
 }

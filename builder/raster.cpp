@@ -596,8 +596,15 @@ Transform2D chartTransform(double scale, int orientation, int orientations) {
   return t;
 }
 
+UvEdges chartBoundaryEdges(const ChartParam& param) { return boundaryEdges(param); }
+
 ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale,
                            int orientation, int orientations) {
+  return rasterizeChart(mesh, chart, param, scale, orientation, orientations, boundaryEdges(param));
+}
+
+ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale,
+                           int orientation, int orientations, const UvEdges& edges) {
   ChartRaster out;
   if (param.faces.empty() || param.uv.empty() || !(scale > 0)) return out;
   Transform2D transform = chartTransform(scale, orientation, orientations);
@@ -624,7 +631,6 @@ ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartPara
   grid.forbidden.assign(grid.kind.size(), 0);
   grid.anchor.assign(grid.kind.size(), kNoFace);
 
-  std::vector<std::pair<uint32_t, uint32_t>> edges = boundaryEdges(param);
   interiorRasterize(grid, ox, oy, q, p, param, chart);
   boundaryRasterize(grid, ox, oy, q, p, edges);
   dilate(grid);

@@ -3,6 +3,7 @@
 // so a chart's packed footprint is exactly its defined samples.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include "geometry_image.h"
@@ -37,6 +38,15 @@ struct ChartRaster {
 // Deterministic for the same inputs; a pure function of (chart, uv, scale, orientation).
 ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale,
                            int orientation, int orientations);
+
+// A chart's uv boundary: the directed edges of ChartParam::faces with no reverse edge, in ascending
+// (from, to) order. It depends on the faces alone, so §4.3's walk, which rasterizes every chart at many
+// scales and orientations, computes it once per chart.
+using UvEdges = std::vector<std::pair<uint32_t, uint32_t>>;
+UvEdges chartBoundaryEdges(const ChartParam& param);
+// rasterizeChart given chartBoundaryEdges(param); the same raster.
+ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale,
+                           int orientation, int orientations, const UvEdges& boundary_edges);
 
 // Topology of a raster's §3 reconstruction, from its defined mask alone (the diagonal choice of a full quad
 // changes neither vertex fans nor the boundary). A discrete chart is usable iff `disk`.
