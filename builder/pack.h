@@ -38,7 +38,10 @@ struct PackOptions {
   bool grow_charts = true;
   double grow_step = 0.0025;         // relative scale added per growth step
   int grow_window = 4;               // samples a grown chart may shift from its re-centred place, per step
-  double grow_stretch_loss = 0.001;  // largest loss of stretch efficiency (absolute: 0.001 = 0.1 point)
+  // Largest loss of stretch efficiency as packed (absolute: 0.001 = 0.1 point). Horse 64K, unoptimized: 0.001
+  // 75.67%, 81.55 dB, 99.29%; 0.0015 75.85%, 81.63 dB, 99.25% (the paper's atlas: 99.2%); 0.002 76.01%, 81.67 dB,
+  // 99.20%. 0.0015 since §4.6 runs 4 inner iterations: 3 flipped §3 sample normals before it, 1 after (with 6, 2).
+  double grow_stretch_loss = 0.0015;
 };
 
 struct ChartPlacement {
