@@ -84,7 +84,7 @@ struct Grid {
   std::vector<uint8_t> forbidden;  // opened mouths (see openHole): dilation may not define these
   std::vector<Vec3> position;
   std::vector<uint32_t> face;
-  // The boundary edge (index into boundaryEdges) whose point a band or filled sample holds; a dilated
+  // The boundary edge (index into chartBoundaryEdges) whose point a band or filled sample holds; a dilated
   // sample's source's; kNoFace for interior samples (hole opening).
   std::vector<uint32_t> anchor;
   std::vector<float> near_dist;     // nearBoundary, computed when the first hole is found
@@ -143,9 +143,11 @@ void interiorRasterize(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, c
   }
 }
 
-// Directed uv edges of the chart's faces with no reverse edge, in ascending (from, to) order. Linear in the
-// faces: out-edges bucketed by their first vertex (each bucket sorted), the reverse looked up in its bucket.
-std::vector<std::pair<uint32_t, uint32_t>> boundaryEdges(const ChartParam& param) {
+}  // namespace
+
+// Linear in the faces: out-edges bucketed by their first vertex (each bucket sorted), the reverse looked up in
+// its bucket.
+UvEdges chartBoundaryEdges(const ChartParam& param) {
   const size_t nv = param.uv.size();
   std::vector<uint32_t> start(nv + 1, 0), to(param.faces.size() * 3);
   for (const Face& f : param.faces)
@@ -158,12 +160,14 @@ std::vector<std::pair<uint32_t, uint32_t>> boundaryEdges(const ChartParam& param
   auto has = [&](uint32_t a, uint32_t b) {
     return std::binary_search(to.begin() + start[a], to.begin() + start[a + 1], b);
   };
-  std::vector<std::pair<uint32_t, uint32_t>> out;
+  UvEdges out;
   for (uint32_t a = 0; a < nv; ++a)
     for (uint32_t e = start[a]; e < start[a + 1]; ++e)
       if (!has(to[e], a)) out.emplace_back(a, to[e]);
   return out;
 }
+
+namespace {
 
 // §4.4 boundary rasterization: undefined samples within half a sample of a boundary edge get the closest
 // boundary point; among several edges the closest wins (the first in edge order on a tie).
@@ -596,11 +600,9 @@ Transform2D chartTransform(double scale, int orientation, int orientations) {
   return t;
 }
 
-UvEdges chartBoundaryEdges(const ChartParam& param) { return boundaryEdges(param); }
-
 ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale,
                            int orientation, int orientations) {
-  return rasterizeChart(mesh, chart, param, scale, orientation, orientations, boundaryEdges(param));
+  return rasterizeChart(mesh, chart, param, scale, orientation, orientations, chartBoundaryEdges(param));
 }
 
 ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale,
