@@ -101,7 +101,8 @@ Result<std::unique_ptr<GpuTexture>> uploadTexture(Device& device, const RenderPi
   if (!copied) return copied.error();
 
   VkSamplerCreateInfo s{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-  const bool linear = filter == TextureFilter::Trilinear;
+  const bool linear = filter != TextureFilter::Nearest;
+  t->max_anisotropy = filter == TextureFilter::Anisotropic ? kMaxTextureAnisotropy : 1;
   s.magFilter = s.minFilter = linear ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
   s.mipmapMode = linear ? VK_SAMPLER_MIPMAP_MODE_LINEAR : VK_SAMPLER_MIPMAP_MODE_NEAREST;
   s.addressModeU = s.addressModeV = s.addressModeW =
@@ -179,6 +180,7 @@ Result<std::unique_ptr<GpuTexturedMesh>> uploadTexturedMesh(Device& device, cons
 DrawInput texturedDrawInput(const GpuMcgim& mcgim, const GpuTexture& texture, int scale, bool fixed_layout) {
   DrawInput in = drawInput(mcgim, fixed_layout);
   in.texture = texture.set;
+  in.max_anisotropy = texture.max_anisotropy;
   in.grid_width = mcgim.width;
   TextureMapping map = mcgimTextureMapping(scale, int(texture.image.width), int(texture.image.height));
   in.uv_scale[0] = map.scale[0];
@@ -191,6 +193,7 @@ DrawInput texturedDrawInput(const GpuMcgim& mcgim, const GpuTexture& texture, in
 DrawInput texturedDrawInput(const GpuTexturedMesh& mesh, const GpuTexture& texture) {
   DrawInput in{mesh.vertices.buffer, mesh.indices.buffer, mesh.index_count, 1, VK_NULL_HANDLE};
   in.texture = texture.set;
+  in.max_anisotropy = texture.max_anisotropy;
   in.uvs = mesh.uvs.buffer;
   return in;
 }

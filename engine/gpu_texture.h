@@ -17,16 +17,13 @@ enum class TextureAddress {
   Repeat,  // REPEAT: source textures, whose UVs may leave [0, 1]
 };
 
-enum class TextureFilter {
-  Trilinear,  // linear texels, linear between mip levels
-  Nearest,    // nearest texel, nearest level (lookup textures, e.g. sample ids in tests)
-};
 
 struct GpuTexture {
   VkDevice device = VK_NULL_HANDLE;
   Image image;  // R8G8B8A8_UNORM, `levels` mip levels, SHADER_READ_ONLY_OPTIMAL once uploaded
   uint32_t levels = 0;
-  VkSampler sampler = VK_NULL_HANDLE;  // TextureFilter
+  VkSampler sampler = VK_NULL_HANDLE;  // linear for Anisotropic and Trilinear, nearest for Nearest
+  uint32_t max_anisotropy = 1;         // taps a pixel: kMaxTextureAnisotropy for Anisotropic, else 1
   VkDescriptorPool pool = VK_NULL_HANDLE;
   VkDescriptorSet set = VK_NULL_HANDLE;  // RenderPipelines::texture_set_layout
 
@@ -41,7 +38,7 @@ struct GpuTexture {
 // maxImageDimension2D; ErrorCode::Vulkan otherwise.
 Result<std::unique_ptr<GpuTexture>> uploadTexture(Device& device, const RenderPipelines& pipelines,
                                                   const std::vector<RgbaImage>& levels, TextureAddress address,
-                                                  TextureFilter filter = TextureFilter::Trilinear);
+                                                  TextureFilter filter = TextureFilter::Anisotropic);
 
 // An ordinary indexed mesh with texture coordinates: one gpu::GpuVertex per distinct (vertex, uv) corner
 // (position, area-weighted normal of the welded vertex, chart 0, no flags), a vec2 per vertex, and indices.

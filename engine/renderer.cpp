@@ -25,6 +25,14 @@ Result<RenderMode> parseRenderMode(std::string_view name) {
                                             "' (shaded, charts, normals, wireframe, seams, texture, texture-unlit)");
 }
 
+Result<TextureFilter> parseTextureFilter(std::string_view name) {
+  if (name == "anisotropic") return TextureFilter::Anisotropic;
+  if (name == "trilinear") return TextureFilter::Trilinear;
+  if (name == "nearest") return TextureFilter::Nearest;
+  return makeError(ErrorCode::BadUsage,
+                   "unknown texture filter '" + std::string(name) + "' (anisotropic, trilinear, nearest)");
+}
+
 const char* renderModeName(RenderMode mode) {
   switch (mode) {
     case RenderMode::Shaded: return "shaded";
@@ -235,6 +243,7 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
   const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
   if (textured) {
     params.grid_width = std::max(1u, input.grid_width);
+    params.max_anisotropy = std::max(1u, input.max_anisotropy);
     params.texture_map = {input.uv_scale[0], input.uv_scale[1], input.uv_offset[0], input.uv_offset[1]};
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, input.uvs ? pipelines.texture_mesh : pipelines.texture_grid);
     vkCmdSetViewport(cmd, 0, 1, &viewport);
@@ -400,7 +409,8 @@ Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, co
                                                 " needs a texture (mcgim texture; --texture TEX.png)");
     auto scale = textureScaleFor(image, options.texture->front(), "texture");
     if (!scale) return scale.error();
-    auto texture = uploadTexture(*engine.device, *engine.render, *options.texture, TextureAddress::Clamp);
+    auto texture = uploadTexture(*engine.device, *engine.render, *options.texture, TextureAddress::Clamp,
+                                 options.texture_filter);
     if (!texture) return texture.error();
     return renderToImage(*engine.device, *engine.render, **target, texturedDrawInput(**mcgim, **texture, *scale),
                          options.mode, camera);

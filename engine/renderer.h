@@ -21,6 +21,18 @@ enum class RenderMode { Shaded, Charts, Normals, Wireframe, Seams, Texture, Text
 Result<RenderMode> parseRenderMode(std::string_view name);
 const char* renderModeName(RenderMode mode);
 
+enum class TextureFilter {
+  // Trilinear taps along the major axis of the pixel's footprint at the LOD of its minor axis, at most
+  // kMaxTextureAnisotropy (shaders/mesh_texture.frag): the blur follows the footprint on the surface, not the
+  // stretch of the parametrization (a source mesh's UVs and an MCGIM's charts are filtered alike).
+  Anisotropic,
+  Trilinear,  // linear texels, linear between mip levels, one tap at the LOD of the footprint's major axis
+  Nearest,    // nearest texel, nearest level (lookup textures, e.g. sample ids in tests)
+};
+constexpr uint32_t kMaxTextureAnisotropy = 16;
+// "anisotropic", "trilinear", "nearest"; ErrorCode::BadUsage otherwise.
+Result<TextureFilter> parseTextureFilter(std::string_view name);
+
 constexpr VkFormat kColorFormat = VK_FORMAT_R8G8B8A8_UNORM;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 
@@ -57,6 +69,7 @@ struct DrawInput {
   // coordinates `uvs` (vec2, an ordinary mesh) or the implicit ones of an expanded MCGIM: vertex i is grid point
   // (i % grid_width, i / grid_width) and uv = grid · uv_scale + uv_offset.
   VkDescriptorSet texture = VK_NULL_HANDLE;
+  uint32_t max_anisotropy = 1;  // GpuTexture::max_anisotropy
   VkBuffer uvs = VK_NULL_HANDLE;
   uint32_t grid_width = 0;
   float uv_scale[2] = {1, 1}, uv_offset[2] = {0, 0};
@@ -101,6 +114,7 @@ struct RenderOptions {
   // Texture modes: the MCGIM's k× texture with its mip chain (mcgimMipChain), level 0 first; k is derived from
   // its size (textureScaleFor). Required by renderMcgim for the texture modes.
   const std::vector<RgbaImage>* texture = nullptr;
+  TextureFilter texture_filter = TextureFilter::Anisotropic;
   CameraOptions camera;   // frames the bounding box of the defined samples
   std::string device;     // substring of the device name (else MCGIM_DEVICE, else the default ranking)
   bool validation = false;

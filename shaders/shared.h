@@ -91,7 +91,7 @@ struct DrawParams {
   uint mode;
   uint chart_count;
   uint grid_width;   // mesh_texture.vert: vertex i is grid point (i % grid_width, i / grid_width)
-  uint pad1;
+  uint max_anisotropy;  // mesh_texture.frag: at most this many trilinear taps a pixel (1: the sampler's filter alone)
   vec4 texture_map;  // mesh_texture.vert: uv = grid * texture_map.xy + texture_map.zw
 };
 
@@ -103,7 +103,8 @@ static_assert(sizeof(CompactParams) == 16);
 static_assert(sizeof(DrawIndexedIndirect) == 20);
 static_assert(sizeof(DrawParams) == 128 && offsetof(DrawParams, eye) == 64 && offsetof(DrawParams, color) == 80 &&
               offsetof(DrawParams, mode) == 96 && offsetof(DrawParams, chart_count) == 100 &&
-              offsetof(DrawParams, grid_width) == 104 && offsetof(DrawParams, texture_map) == 112);
+              offsetof(DrawParams, grid_width) == 104 && offsetof(DrawParams, max_anisotropy) == 108 &&
+              offsetof(DrawParams, texture_map) == 112);
 static_assert(sizeof(DrawParams) <= 128, "push constants: 128 bytes guaranteed");
 }  // namespace mcgim::gpu
 #endif

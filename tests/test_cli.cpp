@@ -200,7 +200,7 @@ size_t coveredPixels(const std::string& png) {
 }
 
 // `render --zoom` magnifies towards the box centre: the model covers more of the picture, and an
-// out-of-range zoom is refused.
+// out-of-range zoom or an unknown --filter is refused.
 TEST(Cli, RenderZoomMagnifiesAndOutOfRangeZoomIsRefused) {
   setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 0);  // lavapipe unless set
   const std::string framed = output("zoom1.png"), zoomed = output("zoom3.png");
@@ -216,6 +216,11 @@ TEST(Cli, RenderZoomMagnifiesAndOutOfRangeZoomIsRefused) {
   EXPECT_EQ(c.code, 2);
   EXPECT_NE(c.out.find("--zoom"), std::string::npos) << c.out;
   EXPECT_FALSE(fs::exists(output("zoom0.png")));
+  Outcome d = run("render " + asset("woody.obj") + " -o " + output("filter.png") + args + " --filter bilinear");
+  EXPECT_EQ(d.code, 2);
+  EXPECT_EQ(lines(d.out), 1u) << d.out;
+  EXPECT_NE(d.out.find("unknown texture filter 'bilinear'"), std::string::npos) << d.out;
+  EXPECT_FALSE(fs::exists(output("filter.png")));
 }
 
 // Issue 12's corpus: every malformed file is refused with exit code 2 and one line naming the file, by the

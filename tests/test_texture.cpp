@@ -479,6 +479,7 @@ void saveOutput(const RenderedImage& im, const std::string& name) {
 
 struct ViewErrors {
   PixelErrors texture, geometry;
+  PixelErrors trilinear;  // both textures with TextureFilter::Trilinear (one tap a pixel)
 };
 
 void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
@@ -493,6 +494,11 @@ void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
   ASSERT_TRUE(mesh) << mesh.error().message;
   auto source_texture = uploadTexture(device, *engine_->render, plainMipChain(s.source_texture), TextureAddress::Repeat);
   ASSERT_TRUE(source_texture) << source_texture.error().message;
+  auto mcgim_trilinear = uploadTexture(device, *engine_->render, mcgimMipChain(s.texture), TextureAddress::Clamp,
+                                       TextureFilter::Trilinear);
+  auto source_trilinear = uploadTexture(device, *engine_->render, plainMipChain(s.source_texture),
+                                        TextureAddress::Repeat, TextureFilter::Trilinear);
+  ASSERT_TRUE(mcgim_trilinear && source_trilinear);
   const uint32_t size = 512;
   auto target = createRenderTarget(device, size, size);
   ASSERT_TRUE(target);
@@ -502,6 +508,8 @@ void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
   const DrawInput mcgim_input = texturedDrawInput(**gpu, **mcgim_texture, TextureOptions{}.scale);
   const DrawInput id_input = texturedDrawInput(**gpu, **id_texture, 1);
   const DrawInput source_input = texturedDrawInput(**mesh, **source_texture);
+  const DrawInput mcgim_trilinear_input = texturedDrawInput(**gpu, **mcgim_trilinear, TextureOptions{}.scale);
+  const DrawInput source_trilinear_input = texturedDrawInput(**mesh, **source_trilinear);
   // Neighbouring pixels farther apart than a few sample spacings lie across an occlusion contour.
   double edge_sum = 0;
   size_t edges = 0;
@@ -523,7 +531,9 @@ void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
     auto ids = draw(*engine_, **target, id_input, RenderMode::TextureUnlit, camera);
     auto lit_a = draw(*engine_, **target, mcgim_input, RenderMode::Texture, camera);
     auto lit_b = draw(*engine_, **target, source_input, RenderMode::Texture, camera);
-    ASSERT_TRUE(a && b && ids && lit_a && lit_b);
+    auto tri_a = draw(*engine_, **target, mcgim_trilinear_input, RenderMode::TextureUnlit, camera);
+    auto tri_b = draw(*engine_, **target, source_trilinear_input, RenderMode::TextureUnlit, camera);
+    ASSERT_TRUE(a && b && ids && lit_a && lit_b && tri_a && tri_b);
     const PixelCharts charts = decodeSampleIds(*ids, s.image);
     // The geometry's own error at the same pixels: both surfaces in the normals mode (n·0.5 + 0.5).
     const DrawInput plain_source{(*mesh)->vertices.buffer, (*mesh)->indices.buffer, (*mesh)->index_count, 1,
@@ -535,17 +545,19 @@ void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
     RenderedImage heat;
     PixelErrors e = compareRenders(*a, *b, charts, seam_distance, &heat);
     PixelErrors lit = compareRenders(*lit_a, *lit_b, charts, seam_distance);
-    std::printf("view %4.0f,%4.0f: PSNR %.2f dB over %zu pixels (lit %.2f dB); boundary MSE %.2f over %zu pixels, "
-                "interior MSE %.2f, ratio %.2f; geometry (normals) ratio %.2f\n",
-                yaw, pitch, e.psnr, e.model_pixels, lit.psnr, e.boundary_mse, e.boundary_pixels, e.interior_mse,
-                e.boundary_mse / e.interior_mse, geometry.boundary_mse / geometry.interior_mse);
+    PixelErrors trilinear = compareRenders(*tri_a, *tri_b, charts, seam_distance);
+    std::printf("view %4.0f,%4.0f: PSNR %.2f dB over %zu pixels (lit %.2f dB, trilinear %.2f dB); boundary MSE %.2f "
+                "over %zu pixels, interior MSE %.2f, ratio %.2f (trilinear %.2f); geometry (normals) ratio %.2f\n",
+                yaw, pitch, e.psnr, e.model_pixels, lit.psnr, trilinear.psnr, e.boundary_mse, e.boundary_pixels,
+                e.interior_mse, e.boundary_mse / e.interior_mse, trilinear.boundary_mse / trilinear.interior_mse,
+                geometry.boundary_mse / geometry.interior_mse);
     std::string tag = std::to_string(int(yaw)) + "_" + std::to_string(int(pitch));
     saveOutput(*a, "spot_mcgim_texture_" + tag + ".png");
     saveOutput(*b, "spot_source_texture_" + tag + ".png");
     saveOutput(heat, "spot_texture_error_" + tag + ".png");
     EXPECT_GT(e.model_pixels, size_t(size) * size / 8) << "the model fills the view";
     EXPECT_GT(e.boundary_pixels, 1000u);
-    results.push_back({e, geometry});
+    results.push_back({e, geometry, trilinear});
   }
 }
 
@@ -566,6 +578,16 @@ TEST_F(TextureRender, TexturedSpotMatchesTheTexturedSourceAbove30dB) {
   for (size_t v = 0; v < views.size(); ++v) EXPECT_GE(views[v].texture.psnr, 30.0) << "view " << v;
 }
 
+// Anisotropic filtering (the default) blurs each pixel over its footprint on the surface, so the MCGIM's charts and
+// the source's own UVs, stretched differently, filter alike: closer to the source than one trilinear tap a pixel
+// (whose blur follows the major axis of the footprint in each parametrization's texels).
+TEST_F(TextureRender, AnisotropicFilteringMatchesTheSourceCloserThanTrilinear) {
+  REQUIRE_SPOT();
+  const auto& views = spotViews(engine_);
+  ASSERT_EQ(views.size(), 4u);
+  for (size_t v = 0; v < views.size(); ++v) EXPECT_GE(views[v].texture.psnr, views[v].trilinear.psnr + 3) << "view " << v;
+}
+
 // The texture adds no seam of its own: its error at chart boundaries, relative to the interior, stays below that
 // of the MCGIM's geometry (its normals against the source's, same pixels). Mismatched boundary texels, bleeding
 // across the atlas gutters or mips that mix charts would raise the texture's ratio above the geometry's.
@@ -579,11 +601,13 @@ TEST_F(TextureRender, TextureSeamErrorStaysBelowTheGeometrysOwn) {
   }
 }
 
-// Disabled: the seam criterion (boundary error <= 1.5x interior) fails on spot at 64K, k = 8, with ratios
-// 0.5-3.6 by view over the builder revisions of 2026-12-12 (lavapipe). The texels of both sides are identical
-// (ZipperedBoundaryTexelsMatchOnBothSides) and the texture's ratio stays below the geometry's own (the
-// normals renders, 3.7-5.3): the excess is the zippered geometry's (§4.5 moves boundary samples; Figure 10's caption names
-// the longer zippered triangles), a handful of pixels where thin texture features sit slightly displaced.
+// Disabled: the seam criterion (boundary error <= 1.5x interior) fails on spot at 64K, k = 8 (lavapipe).
+// With anisotropic filtering (2026-12-20) the boundary MSE fell 2-7x (16.3 -> 3.2 in view 30,20) but the interior's
+// fell more: ratios 3.84 / 1.24 / 0.89 / 1.68 by view. The texels of both sides are identical
+// (ZipperedBoundaryTexelsMatchOnBothSides) and the texture's ratio stays below the geometry's own (the normals
+// renders, 4.0-5.2): the excess is the geometry's at chart boundaries, where the view ray grazes a crease (one pixel
+// at the right horn's base holds a third of view 30,20's boundary error: the two surfaces, 0.014 sample spacings
+// apart there, are hit 0.55 spacings apart) and where colour edges cross next to §4.5 cut-nodes.
 TEST_F(TextureRender, DISABLED_ChartBoundaryErrorIsAtMostOneAndAHalfTimesTheInterior) {
   REQUIRE_SPOT();
   const auto& views = spotViews(engine_);
@@ -617,6 +641,22 @@ TEST_F(TextureRender, RenderMcgimDrawsTheTextureModesAndRefusesAMissingTexture) 
   ASSERT_TRUE(shaded);
   EXPECT_NE(textured->rgba, shaded->rgba);
   EXPECT_TRUE(parseRenderMode("texture") && parseRenderMode("texture-unlit"));
+  // RenderOptions::texture_filter reaches the sampler and the shader: the three filters draw different pictures.
+  o.mode = RenderMode::Texture;
+  std::vector<std::vector<uint8_t>> pictures;
+  for (TextureFilter f : {TextureFilter::Anisotropic, TextureFilter::Trilinear, TextureFilter::Nearest}) {
+    o.texture_filter = f;
+    auto filtered = renderMcgim(*engine_, s.image, o);
+    ASSERT_TRUE(filtered) << filtered.error().message;
+    pictures.push_back(filtered->rgba);
+  }
+  EXPECT_EQ(pictures[0], textured->rgba);
+  EXPECT_NE(pictures[0], pictures[1]);
+  EXPECT_NE(pictures[1], pictures[2]);
+  EXPECT_TRUE(parseTextureFilter("anisotropic") && parseTextureFilter("trilinear") && parseTextureFilter("nearest"));
+  auto bad = parseTextureFilter("bilinear");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::BadUsage);
   EXPECT_EQ(*parseRenderMode(renderModeName(RenderMode::TextureUnlit)), RenderMode::TextureUnlit);
 }
 

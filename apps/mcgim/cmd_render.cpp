@@ -48,7 +48,7 @@ int renderToPng(const GeometryImage& image, const std::string& output, const std
 void addRender(CLI::App& app, Handler& handler) {
   auto* cmd = app.add_subcommand("render", "render an MCGIM (or a mesh, built first) to a PNG, headless");
   struct Args {
-    std::string input, output, size = "1024x768", mode = "shaded", view, texture;
+    std::string input, output, size = "1024x768", mode = "shaded", view, texture, filter = "anisotropic";
     double fov = 40, zoom = 1;
     std::string device;
     bool validation = false;
@@ -61,6 +61,9 @@ void addRender(CLI::App& app, Handler& handler) {
   cmd->add_option("--mode", a->mode, "shaded | charts | normals | wireframe | seams | texture | texture-unlit")
       ->capture_default_str();
   cmd->add_option("--texture", a->texture, "the MCGIM's k× texture (mcgim texture) for the texture modes");
+  cmd->add_option("--filter", a->filter,
+                  "texture filter: anisotropic (up to 16 trilinear taps along the pixel's footprint) | trilinear | nearest")
+      ->capture_default_str();
   cmd->add_option("--view", a->view, "camera yaw,pitch in degrees (default 30,20)");
   cmd->add_option("--fov", a->fov, "vertical field of view in degrees")->capture_default_str()->check(CLI::Range(1.0, 170.0));
   cmd->add_option("--zoom", a->zoom, "magnification towards the bounding box centre (1 frames the whole model)")
@@ -80,6 +83,9 @@ void addRender(CLI::App& app, Handler& handler) {
       auto mode = parseRenderMode(a->mode);
       if (!mode) return fail(mode.error());
       options.mode = *mode;
+      auto filter = parseTextureFilter(a->filter);
+      if (!filter) return fail(filter.error());
+      options.texture_filter = *filter;
       if (!a->view.empty()) {
         auto view = parseView(a->view);
         if (!view) return fail(view.error());

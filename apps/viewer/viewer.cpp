@@ -274,6 +274,7 @@ class Viewer {
   std::unique_ptr<GpuTexture> texture_;
   int texture_scale_ = 0;
   bool draw_texture_ = false;
+  bool anisotropic_ = true;  // TextureFilter::Anisotropic, else one trilinear tap a pixel
   Status loadTexture();
   viewer::OrbitCamera orbit_;
   Box3 bounds_;
@@ -606,7 +607,11 @@ void Viewer::select(long chart) {
 DrawInput Viewer::drawInput() const {
   if (draw_source_ && source_gpu_)
     return {source_gpu_->vertices.buffer, source_gpu_->indices.buffer, source_gpu_->index_count, 1, VK_NULL_HANDLE};
-  if (draw_texture_ && texture_) return texturedDrawInput(*gpu_, *texture_, texture_scale_);
+  if (draw_texture_ && texture_) {
+    DrawInput in = texturedDrawInput(*gpu_, *texture_, texture_scale_);
+    if (!anisotropic_) in.max_anisotropy = 1;
+    return in;
+  }
   return mcgim::drawInput(*gpu_);
 }
 
@@ -810,6 +815,10 @@ void Viewer::drawUi(double frame_ms) {
     if (texture_) {
       ImGui::SameLine();
       ImGui::Checkbox("texture (T)", &draw_texture_);
+      ImGui::SameLine();
+      ImGui::BeginDisabled(!draw_texture_);
+      ImGui::Checkbox("anisotropic", &anisotropic_);
+      ImGui::EndDisabled();
     }
     ImGui::SameLine();
     if (ImGui::Button("screenshot (P)")) screenshot_request_ = "mcgim_view.png";
