@@ -188,7 +188,9 @@ Result<RgbaImage> transferTexture(const GeometryImage& image, const Mesh& source
   quad_first.back() = uint32_t(triangles.size());
   if (triangles.empty()) return makeError(ErrorCode::BadInput, "MCGIM " + image.source + " has no triangles to texture");
 
-  // Owner triangle of every texel inside or on a triangle: the first in quad order, then triangle order.
+  // Owner triangle of every texel inside or on a non-degenerate triangle: the first in quad order, then triangle
+  // order. A degenerate triangle covers no surface and is never drawn; texels only it covers get the extrapolated
+  // signal of a neighbour (guard) or dilation, so filters reaching into them read the continued surface.
   const size_t texels = size_t(tw) * size_t(th);
   std::vector<uint32_t> owner(texels, kNoTriangle);
   std::vector<uint8_t> coverage(texels, 0);
@@ -197,6 +199,7 @@ Result<RgbaImage> transferTexture(const GeometryImage& image, const Mesh& source
       size_t q = size_t(qy) * size_t(image.width - 1) + size_t(qx);
       for (uint32_t t = quad_first[q]; t < quad_first[q + 1]; ++t) {
         const GridTriangle& g = triangles[t];
+        if (g.degenerate) continue;
         const int64_t area = edgeFunction(g.texel[0], g.texel[1], g.texel[2][0], g.texel[2][1]);
         for (int64_t ty = int64_t(qy) * k; ty <= int64_t(qy + 1) * k; ++ty)
           for (int64_t tx = int64_t(qx) * k; tx <= int64_t(qx + 1) * k; ++tx) {
@@ -212,7 +215,7 @@ Result<RgbaImage> transferTexture(const GeometryImage& image, const Mesh& source
           }
       }
     }
-  // Guard rings: the nearest inside texel's triangle (non-degenerate ones first), extrapolated.
+  // Guard rings: the nearest inside texel's triangle, extrapolated.
   const int guard = std::max(0, options.guard);
   if (guard > 0) {
     std::vector<uint32_t> guard_owner(texels, kNoTriangle);
@@ -222,7 +225,6 @@ Result<RgbaImage> transferTexture(const GeometryImage& image, const Mesh& source
         if (owner[i] != kNoTriangle) continue;
         int64_t best = std::numeric_limits<int64_t>::max();
         uint32_t best_t = kNoTriangle;
-        bool best_degenerate = true;
         for (int64_t dy = -guard; dy <= guard; ++dy)
           for (int64_t dx = -guard; dx <= guard; ++dx) {
             int64_t x = tx + dx, y = ty + dy;
@@ -230,11 +232,9 @@ Result<RgbaImage> transferTexture(const GeometryImage& image, const Mesh& source
             uint32_t t = owner[size_t(y) * size_t(tw) + size_t(x)];
             if (t == kNoTriangle) continue;
             int64_t d = dx * dx + dy * dy;
-            bool deg = triangles[t].degenerate;
-            if ((best_degenerate && !deg) || (deg == best_degenerate && d < best)) {
+            if (d < best) {
               best = d;
               best_t = t;
-              best_degenerate = deg;
             }
           }
         if (best_t != kNoTriangle) {

@@ -9,9 +9,11 @@
 // maps grid points to texel centres (mcgimTextureMapping). Texel surface points interpolate the §3 triangles
 // of builder/reconstruct.h linearly in the grid, exactly as the rasterizer interpolates uv over them.
 //
-// Alpha is coverage: kTexelInside for texels inside or on a §3 triangle, kTexelGuard for texels within
-// TextureOptions::guard texels of one (their surface point extrapolates the nearest triangle's affine map, so
-// bilinear filtering across a chart boundary reads the continued signal), 0 for texels filled by dilation.
+// Alpha is coverage: kTexelInside for texels inside or on a non-degenerate §3 triangle, kTexelGuard for texels
+// within TextureOptions::guard texels of one (their surface point extrapolates the nearest triangle's affine map,
+// so filtering across a chart boundary reads the continued signal), 0 for texels filled by dilation. A
+// degenerate triangle (two corners at one position, §4.5 cut-nodes) covers no surface and is never drawn: its
+// texels are guard or dilated texels of its neighbours.
 // Mip levels are built from level 0 weighted by coverage (mcgimMipChain), so no level blends dilated texels
 // into chart texels. A PNG written by `mcgim texture` keeps the alpha, so its mip chain can be rebuilt.
 #pragma once

@@ -107,11 +107,20 @@ TEST(TextureLayout, EachQuadOwnsAKPlusOneSquareBlockOfTexels) {
     double v = y * double(m.scale[1]) + m.offset[1];
     EXPECT_NEAR(v * s.texture.height - 0.5, double(y) * k, 1e-3);
   }
-  // Coverage: exactly the texels of §3 triangles are inside; a texel at a sample no triangle uses is not.
+  // Coverage: exactly the texels of non-degenerate §3 triangles are inside; a texel at a sample no triangle uses,
+  // or only triangles with two corners at one position (§4.5 cut-nodes, never drawn), is not.
   Reconstruction r = reconstruct(s.image);
   std::vector<uint8_t> used(s.image.size(), 0);
-  for (const Face& f : r.triangles)
+  size_t degenerate = 0;
+  for (const Face& f : r.triangles) {
+    const Float3 &a = s.image.position[f[0]], &b = s.image.position[f[1]], &c = s.image.position[f[2]];
+    if (a == b || b == c || a == c) {
+      ++degenerate;
+      continue;
+    }
     for (uint32_t v : f) used[v] = 1;
+  }
+  EXPECT_GT(degenerate, 0u) << "spot's MCGIM has zippered cut-nodes";
   for (size_t i = 0; i < s.image.size(); ++i) {
     int64_t x = int64_t(i % size_t(s.image.width)) * k, y = int64_t(i / size_t(s.image.width)) * k;
     EXPECT_EQ(texel(s.texture, x, y)[3] == kTexelInside, used[i] != 0) << "sample " << i;
@@ -602,12 +611,16 @@ TEST_F(TextureRender, TextureSeamErrorStaysBelowTheGeometrysOwn) {
 }
 
 // Disabled: the seam criterion (boundary error <= 1.5x interior) fails on spot at 64K, k = 8 (lavapipe).
-// With anisotropic filtering (2026-12-20) the boundary MSE fell 2-7x (16.3 -> 3.2 in view 30,20) but the interior's
-// fell more: ratios 3.84 / 1.24 / 0.89 / 1.68 by view. The texels of both sides are identical
+// With anisotropic filtering (2026-12-20) the boundary MSE fell 2-7x (16.3 -> 2.9 in view 30,20) but the interior's
+// fell more: ratios 3.58 / 1.23 / 0.87 / 1.70 by view. The texels of both sides are identical
 // (ZipperedBoundaryTexelsMatchOnBothSides) and the texture's ratio stays below the geometry's own (the normals
-// renders, 4.0-5.2): the excess is the geometry's at chart boundaries, where the view ray grazes a crease (one pixel
-// at the right horn's base holds a third of view 30,20's boundary error: the two surfaces, 0.014 sample spacings
-// apart there, are hit 0.55 spacings apart) and where colour edges cross next to §4.5 cut-nodes.
+// renders, 4.0-5.2). Measured on the worst boundary pixels (ray casts into both surfaces, the pixel's footprint
+// supersampled 8x8 at level 0): one pixel at the right horn's base holds a third of view 30,20's boundary error and
+// there the *source's* render is off (233 against its own supersampled 198; the MCGIM 197): its filter reads past
+// the horn's UV island, a seam of the source. Most others are the MCGIM's: its render strays from its own
+// supersampled colour by 10-20 levels where the filter's texture-space footprint, extended from the pixel's
+// triangle, crosses zippered boundary quads whose grid-to-surface map kinks (guard rings of 4-12 texels change
+// nothing, so it is not the gutter).
 TEST_F(TextureRender, DISABLED_ChartBoundaryErrorIsAtMostOneAndAHalfTimesTheInterior) {
   REQUIRE_SPOT();
   const auto& views = spotViews(engine_);
