@@ -33,9 +33,9 @@ struct ZipperedImage {
   std::vector<uint32_t> cluster;
   std::vector<uint8_t> on_mesh_boundary;  // per sample: lies on a mesh boundary (stays there when optimized)
   size_t cut_node_samples = 0, snapped_samples = 0, unified_samples = 0, unique_positions = 0;
-  size_t repaired_samples = 0;
+  size_t repaired_samples = 0;     // samples enclosed by a unified run, joined to that cluster (see zipper.cpp)
   std::string failure;              // the self-check's complaint, only with ZipperOptions::keep_on_failure
-  std::vector<uint32_t> bad_samples;  // with `failure`: one sample of each pinched welded vertex  // samples enclosed by a unified run, joined to that cluster (see zipper.cpp)
+  std::vector<uint32_t> bad_samples;  // with `failure`: one sample of each pinched welded vertex
 };
 
 // ErrorCode::Budget when a discrete chart is too coarse to zipper (the message suggests a larger budget).

@@ -17,7 +17,7 @@ enum class TextureAddress {
   Repeat,  // REPEAT: source textures, whose UVs may leave [0, 1]
 };
 
-
+// TextureFilter (renderer.h): Anisotropic by default; Nearest for lookup textures.
 struct GpuTexture {
   VkDevice device = VK_NULL_HANDLE;
   Image image;  // R8G8B8A8_UNORM, `levels` mip levels, SHADER_READ_ONLY_OPTIMAL once uploaded
