@@ -5,6 +5,9 @@
 //  - DrawCompacted/N (indirect), DrawCompactedDirect/N (count read back, as renderMcgim draws), DrawFixedLayout/N (6 indices per quad with fillers) and
 //    DrawIndexed/N (the same triangles from an ordinary indexed vertex buffer): one 1024² shaded frame.
 //    Goal: within 5% of DrawIndexed.
+//  - DrawTextured/N/filter: the compacted MCGIM in the texture mode with a 4× checker texture (transferred from
+//    the MCGIM itself, outside the timing), filter 0 = TextureFilter::Anisotropic (up to 16 taps), 1 = Trilinear:
+//    the cost of anisotropic filtering, as a ratio of the two in one run.
 // The device is printed in the context header (vulkan_device); MCGIM_DEVICE chooses it. On a shared machine
 // run with --benchmark_repetitions=5 and read the "min" aggregate.
 #include <benchmark/benchmark.h>
@@ -15,6 +18,9 @@
 #include <memory>
 
 #include "engine_bench.h"
+#include "gpu_texture.h"
+#include "synthetic.h"
+#include "texture.h"
 
 namespace mcgim {
 namespace {
@@ -90,6 +96,37 @@ void drawFrame(benchmark::State& state, DrawKind kind) {
   state.counters["triangles"] = double(s->ordinary_index_count / 3);
 }
 
+std::map<std::pair<int, int>, std::unique_ptr<GpuTexture>>& textures() {
+  static std::map<std::pair<int, int>, std::unique_ptr<GpuTexture>> cache;  // cleared before the device goes
+  return cache;
+}
+
+// The scene's 4× checker texture, per size and filter (uploaded once).
+GpuTexture* checkerTexture(benchmark::State& state, BenchScene& s, TextureFilter filter) {
+  auto& cache = textures();
+  auto key = std::make_pair(s.size, int(filter));
+  if (auto it = cache.find(key); it != cache.end()) return it->second.get();
+  TextureOptions o;
+  o.scale = 4;
+  o.signal = TextureSignal::Checker;
+  auto level0 = transferTexture(syntheticHeightField(s.size), Mesh{}, RgbaImage{}, o);
+  if (!level0) return state.SkipWithError(level0.error().message.c_str()), nullptr;
+  auto t = uploadTexture(*g_engine->device, *g_engine->render, mcgimMipChain(*level0), TextureAddress::Clamp, filter);
+  if (!t) return state.SkipWithError(t.error().message.c_str()), nullptr;
+  return (cache[key] = std::move(*t)).get();
+}
+
+void DrawTextured(benchmark::State& state) {
+  BenchScene* s = scene(state);
+  if (!s) return;
+  const TextureFilter filter = state.range(1) == 0 ? TextureFilter::Anisotropic : TextureFilter::Trilinear;
+  GpuTexture* t = checkerTexture(state, *s, filter);
+  if (!t) return;
+  DrawInput input = texturedDrawInput(*s->mcgim, *t, 4);
+  runTimed(state, [&](VkCommandBuffer cmd) { s->recordFrame(cmd, *g_engine->render, input, RenderMode::Texture); });
+  state.counters["taps"] = double(t->max_anisotropy);
+}
+
 void DrawCompacted(benchmark::State& state) { drawFrame(state, DrawKind::Compacted); }
 void DrawCompactedDirect(benchmark::State& state) { drawFrame(state, DrawKind::CompactedDirect); }
 void DrawFixedLayout(benchmark::State& state) { drawFrame(state, DrawKind::FixedLayout); }
@@ -106,6 +143,12 @@ BENCHMARK(DrawCompacted) MCGIM_SIZES;
 BENCHMARK(DrawCompactedDirect) MCGIM_SIZES;
 BENCHMARK(DrawFixedLayout) MCGIM_SIZES;
 BENCHMARK(DrawIndexed) MCGIM_SIZES;
+BENCHMARK(DrawTextured)
+    ->ArgsProduct({{256, 512, 1024}, {0, 1}})
+    ->ArgNames({"n", "trilinear"})
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", minimum);
 
 }  // namespace
 }  // namespace mcgim
@@ -127,6 +170,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("vulkan_device", mcgim::g_engine->device->name());
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
+  mcgim::textures().clear();
   mcgim::scenes().clear();
   return 0;
 }

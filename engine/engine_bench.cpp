@@ -55,9 +55,10 @@ void BenchScene::recordCopy(VkCommandBuffer cmd) const {
   vkCmdCopyBuffer(cmd, mcgim->indices.buffer, copy_dst.buffer, 1, &i);
 }
 
-void BenchScene::recordFrame(VkCommandBuffer cmd, const RenderPipelines& pipelines, const DrawInput& input) const {
+void BenchScene::recordFrame(VkCommandBuffer cmd, const RenderPipelines& pipelines, const DrawInput& input,
+                             RenderMode mode) const {
   recordBeginRendering(cmd, *target);
-  recordDraw(cmd, pipelines, input, RenderMode::Shaded, camera, target->width, target->height);
+  recordDraw(cmd, pipelines, input, mode, camera, target->width, target->height);
   vkCmdEndRendering(cmd);
 }
 

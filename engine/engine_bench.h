@@ -49,7 +49,8 @@ struct BenchScene {
     return {ordinary_vertices.buffer, ordinary_indices.buffer, ordinary_index_count, mcgim->chart_count};
   }
   void recordCopy(VkCommandBuffer cmd) const;
-  void recordFrame(VkCommandBuffer cmd, const RenderPipelines& pipelines, const DrawInput& input) const;
+  void recordFrame(VkCommandBuffer cmd, const RenderPipelines& pipelines, const DrawInput& input,
+                   RenderMode mode = RenderMode::Shaded) const;
 };
 Result<std::unique_ptr<BenchScene>> createBenchScene(Engine& engine, int size, uint32_t frame_size = 1024);
 
