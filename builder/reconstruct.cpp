@@ -44,6 +44,11 @@ std::vector<uint32_t> samplesByPosition(const GeometryImage& image) {
 
 }  // namespace
 
+bool degenerateTriangle(const GeometryImage& image, const Face& t) {
+  const Float3 &p = image.position[t[0]], &q = image.position[t[1]], &r = image.position[t[2]];
+  return samePosition(p, q) || samePosition(q, r) || samePosition(r, p);
+}
+
 int quadTriangles(const GeometryImage& image, int x, int y, std::array<Face, 2>& out) {
   assert(x >= 0 && y >= 0 && x + 1 < image.width && y + 1 < image.height);
   const uint32_t a = uint32_t(image.index(x, y));
@@ -195,10 +200,7 @@ ReconstructionStats measureReconstruction(const GeometryImage& image) {
       const int n = quadTriangles(image, x, y, quad);
       s.triangles += size_t(n);
       for (int k = 0; k < n; ++k) {
-        const Float3& p = image.position[quad[k][0]];
-        const Float3& q = image.position[quad[k][1]];
-        const Float3& r = image.position[quad[k][2]];
-        if (samePosition(p, q) || samePosition(q, r) || samePosition(r, p)) ++s.degenerate_triangles;
+        if (degenerateTriangle(image, quad[k])) ++s.degenerate_triangles;
       }
     }
   s.packing_efficiency = s.samples ? double(s.defined_samples) / double(s.samples) : 0.0;

@@ -24,6 +24,8 @@ namespace mcgim {
 
 // The triangles of quad (x, y) as sample indices; returns how many (0, 1 or 2).
 int quadTriangles(const GeometryImage& image, int x, int y, std::array<Face, 2>& out);
+// Whether two corners of the triangle hold the same position (samples unified by §4.5): a line, never drawn.
+bool degenerateTriangle(const GeometryImage& image, const Face& triangle);
 Float3 sampleNormal(const GeometryImage& image, int x, int y);
 
 struct Reconstruction {

@@ -180,8 +180,7 @@ Result<RgbaImage> transferTexture(const GeometryImage& image, const Mesh& source
           g.sample[c] = tris[t][c];
           g.texel[c] = {int64_t(tris[t][c] % uint32_t(image.width)) * k, int64_t(tris[t][c] / uint32_t(image.width)) * k};
         }
-        const Float3 &a = image.position[g.sample[0]], &b = image.position[g.sample[1]], &c = image.position[g.sample[2]];
-        g.degenerate = a == b || b == c || a == c;
+        g.degenerate = degenerateTriangle(image, tris[t]);
         triangles.push_back(g);
       }
     }

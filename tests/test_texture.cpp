@@ -113,14 +113,14 @@ TEST(TextureLayout, EachQuadOwnsAKPlusOneSquareBlockOfTexels) {
   std::vector<uint8_t> used(s.image.size(), 0);
   size_t degenerate = 0;
   for (const Face& f : r.triangles) {
-    const Float3 &a = s.image.position[f[0]], &b = s.image.position[f[1]], &c = s.image.position[f[2]];
-    if (a == b || b == c || a == c) {
+    if (degenerateTriangle(s.image, f)) {
       ++degenerate;
       continue;
     }
     for (uint32_t v : f) used[v] = 1;
   }
   EXPECT_GT(degenerate, 0u) << "spot's MCGIM has zippered cut-nodes";
+  EXPECT_EQ(degenerate, measureReconstruction(s.image).degenerate_triangles);
   for (size_t i = 0; i < s.image.size(); ++i) {
     int64_t x = int64_t(i % size_t(s.image.width)) * k, y = int64_t(i / size_t(s.image.width)) * k;
     EXPECT_EQ(texel(s.texture, x, y)[3] == kTexelInside, used[i] != 0) << "sample " << i;
@@ -503,11 +503,6 @@ void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
   ASSERT_TRUE(mesh) << mesh.error().message;
   auto source_texture = uploadTexture(device, *engine_->render, plainMipChain(s.source_texture), TextureAddress::Repeat);
   ASSERT_TRUE(source_texture) << source_texture.error().message;
-  auto mcgim_trilinear = uploadTexture(device, *engine_->render, mcgimMipChain(s.texture), TextureAddress::Clamp,
-                                       TextureFilter::Trilinear);
-  auto source_trilinear = uploadTexture(device, *engine_->render, plainMipChain(s.source_texture),
-                                        TextureAddress::Repeat, TextureFilter::Trilinear);
-  ASSERT_TRUE(mcgim_trilinear && source_trilinear);
   const uint32_t size = 512;
   auto target = createRenderTarget(device, size, size);
   ASSERT_TRUE(target);
@@ -517,8 +512,9 @@ void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
   const DrawInput mcgim_input = texturedDrawInput(**gpu, **mcgim_texture, TextureOptions{}.scale);
   const DrawInput id_input = texturedDrawInput(**gpu, **id_texture, 1);
   const DrawInput source_input = texturedDrawInput(**mesh, **source_texture);
-  const DrawInput mcgim_trilinear_input = texturedDrawInput(**gpu, **mcgim_trilinear, TextureOptions{}.scale);
-  const DrawInput source_trilinear_input = texturedDrawInput(**mesh, **source_trilinear);
+  // The same textures with one trilinear tap a pixel (TextureFilter::Trilinear: the same sampler).
+  DrawInput mcgim_trilinear_input = mcgim_input, source_trilinear_input = source_input;
+  mcgim_trilinear_input.max_anisotropy = source_trilinear_input.max_anisotropy = 1;
   // Neighbouring pixels farther apart than a few sample spacings lie across an occlusion contour.
   double edge_sum = 0;
   size_t edges = 0;
