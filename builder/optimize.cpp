@@ -15,7 +15,9 @@
 #include "optimize.h"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
+#include <limits>
 #include <numbers>
 #include <numeric>
 #include <unordered_map>
@@ -633,6 +635,90 @@ double dihedralAngle(Vec3 a, Vec3 b, Vec3 c, Vec3 d, std::array<Vec3, 4>* gradie
   return theta;
 }
 
+// Free variables with a sample fewer than `band` 4-neighbour steps from its chart's boundary (a sample with a
+// 4-neighbour outside the grid, undefined or of another chart).
+std::vector<uint8_t> boundaryBand(const GeometryImage& image, const std::vector<uint32_t>& sample_var,
+                                  const std::vector<uint8_t>& fixed, int band) {
+  const int w = image.width, h = image.height;
+  const std::array<std::array<int, 2>, 4> steps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
+  std::vector<int> dist(image.size(), std::numeric_limits<int>::max());
+  std::vector<size_t> queue;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t i = image.index(x, y);
+      if (!image.defined(i)) continue;
+      for (auto [dx, dy] : steps)
+        if (!image.defined(x + dx, y + dy) || image.chart[image.index(x + dx, y + dy)] != image.chart[i]) {
+          dist[i] = 0;
+          queue.push_back(i);
+          break;
+        }
+    }
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const size_t i = queue[q];
+    const int x = int(i % size_t(w)), y = int(i / size_t(w));
+    if (dist[i] + 1 >= band) continue;
+    for (auto [dx, dy] : steps) {
+      if (!image.defined(x + dx, y + dy)) continue;
+      const size_t k = image.index(x + dx, y + dy);
+      if (image.chart[k] == image.chart[i] && dist[k] > dist[i] + 1) {
+        dist[k] = dist[i] + 1;
+        queue.push_back(k);
+      }
+    }
+  }
+  std::vector<uint8_t> moving(fixed.size(), 0);
+  for (size_t s = 0; s < image.size(); ++s)
+    if (sample_var[s] != kNone && dist[s] < band && !fixed[sample_var[s]]) moving[sample_var[s]] = 1;
+  return moving;
+}
+
+// OptimizeOptions::regularize_iterations Jacobi steps on the variables `moving` (see optimize.h). A sample
+// votes for the mean of its in-chart 4-neighbours of other variables when it has at least two; a variable
+// moves towards the mean of its samples' votes, then onto the reference. Returns the variables moved.
+size_t regularize(const GeometryImage& image, const std::vector<uint32_t>& sample_var,
+                  const std::vector<uint8_t>& moving, const Bvh& reference_bvh, const OptimizeOptions& options,
+                  std::vector<Vec3>& x) {
+  const size_t n = x.size();
+  const std::array<std::array<int, 2>, 4> steps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
+  std::vector<uint8_t> moved(n, 0);
+  for (int it = 0; it < options.regularize_iterations; ++it) {
+    std::vector<Vec3> vote(n, Vec3{});
+    std::vector<double> votes(n, 0);
+    for (int y = 0; y < image.height; ++y)
+      for (int xx = 0; xx < image.width; ++xx) {
+        const size_t i = image.index(xx, y);
+        const uint32_t v = sample_var[i];
+        if (v == kNone || !moving[v]) continue;
+        Vec3 sum{};
+        double count = 0;
+        for (auto [dx, dy] : steps) {
+          if (!image.defined(xx + dx, y + dy)) continue;
+          const size_t k = image.index(xx + dx, y + dy);
+          if (image.chart[k] != image.chart[i] || sample_var[k] == v) continue;
+          sum += x[sample_var[k]];
+          count += 1;
+        }
+        if (count < 2) continue;
+        vote[v] += sum / count;
+        votes[v] += 1;
+      }
+    std::vector<uint32_t> vars;
+    std::vector<Vec3> targets;
+    for (size_t j = 0; j < n; ++j)
+      if (votes[j] > 0) {
+        vars.push_back(uint32_t(j));
+        targets.push_back(x[j] + (vote[j] / votes[j] - x[j]) * options.regularize_step);
+      }
+    const std::vector<ClosestPoint> cps = closestPoints(reference_bvh, targets);
+    for (size_t k = 0; k < vars.size(); ++k) {
+      x[vars[k]] = cps[k].point;
+      moved[vars[k]] = 1;
+    }
+  }
+  return size_t(std::count(moved.begin(), moved.end(), uint8_t(1)));
+}
+
 ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const OptimizeOptions& options,
                        OptimizeReport* report, Progress& progress) {
   OptimizeReport local;
@@ -699,13 +785,26 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   };
   roundToFloat(x);
 
+  Bvh reference_bvh = buildBvh(reference.positions, reference.faces);
+  // Samples on non-manifold welded edges of the input (none for a zippered MCGIM); never more afterwards.
+  const size_t nonmanifold_before = nonManifoldVariables(image, sample_var, x).size();
+  if (options.regularize_iterations > 0 && options.regularize_band > 0 && options.regularize_step > 0) {
+    std::vector<Vec3> x_reg = x;
+    rep.regularized = regularize(image, sample_var, boundaryBand(image, sample_var, fixed, options.regularize_band),
+                                 reference_bvh, options, x_reg);
+    roundToFloat(x_reg);
+    keepVariablesApart(x, x_reg);
+    writeBack(x_reg);
+    keepManifold(image, sample_var, x, nonmanifold_before, x_reg, writeBack);
+    x.swap(x_reg);
+  }
+
   Triangulation tri = triangulate(image, sample_var);
   if (tri.triangles.empty()) return out;
   std::vector<uint32_t> point_face;
   // One tree for every projection, refit as the samples move (built again only if the triangle count changes).
   Bvh approx_bvh;
   Projections proj = project(tri, x, points, {}, &point_face, approx_bvh);
-  Bvh reference_bvh = buildBvh(reference.positions, reference.faces);
   const std::vector<Vec3> reference_normals = vertexNormals(reference);
   anchorVariables(reference_bvh, x, proj);
   double rho = std::max(0.0, options.reverse_weight);
@@ -765,8 +864,6 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   rep.smoothness.push_back(smooth);
   rep.orientation.push_back(orient);
 
-  // Samples on non-manifold welded edges of the input (none for a zippered MCGIM); never more afterwards.
-  const size_t nonmanifold_before = nonManifoldVariables(image, sample_var, x).size();
   progress.stage("optimize");
   for (int outer = 0; outer < options.outer_iterations; ++outer) {
     if (progress.cancelled()) break;

@@ -40,6 +40,21 @@ struct OptimizeOptions {
   // 86.78 / 32.07; 0.01: 86.55 / 32.45; 0.1: 83.79 / 34.27 (before the crease test). Fandisk: off 93.50 dB,
   // 0.003: 93.11, 0.01: 91.66 (unoptimized 87.25).
   double alignment_weight = 0.003;
+  // §4.6 "smooth and regularize the sample positions across the zippered chart boundaries", before the fit:
+  // each of `regularize_iterations` Jacobi steps moves every free variable with a sample fewer than
+  // `regularize_band` grid steps from its chart's boundary `regularize_step` of the way to the mean, over its
+  // samples, of their in-chart 4-neighbours' mean, then to the closest reference point. Zippering snaps the
+  // boundary samples onto the cut-paths, so the boundary quads are squeezed or stretched across the boundary
+  // (spot: boundary-to-inner edges of 0.56-0.67 sample spacings beside 0.89 inside); the fit cannot see it
+  // (sliding along the surface costs it nothing), a texture whose texels follow the grid (texture.h) can.
+  // 0 (the default) turns it off: the fit alone is more accurate. Measured with 10 iterations, band 2: horse
+  // 64K geometry / normal PSNR 86.92 / 32.04 -> 86.83 / 31.99 dB; spot 16K 77.48 / 30.07 -> 77.11 / 30.28 dB,
+  // unevenness across boundaries 0.237 -> 0.181 (tests/test_optimize.cpp), along them 0.211 -> 0.247; spot 64K
+  // textured (tests/test_texture.cpp), boundary / interior error by view 3.58 / 1.23 / 0.87 / 1.70 -> 1.69 /
+  // 1.08 / 0.46 / 1.32.
+  int regularize_iterations = 0;
+  int regularize_band = 2;
+  double regularize_step = 0.5;
 };
 
 struct OptimizeReport {
@@ -47,6 +62,7 @@ struct OptimizeReport {
   // The terms of each energy entry (squared length units); `orientation` holds the orientation and alignment terms.
   std::vector<double> fit, smoothness, orientation;
   size_t variables = 0, points = 0;
+  size_t regularized = 0;  // variables the boundary regularization moved (0 when off)
 };
 
 // Energy (§4.6): Σ_i d²(p_i, M) + reverse_weight·Σ_j d²(x_j, reference) + μ·Σ_e θ_e^p + κ·Σ_s h_s² (the

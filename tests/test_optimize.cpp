@@ -311,5 +311,66 @@ TEST(Optimize, FandiskRefitGainsThreeDecibelsAndStaysWatertight) {
   EXPECT_LE(f.flipped_after * 10, f.flipped_before);
 }
 
+// Unevenness of the grid-to-surface map across chart boundaries: the mean |log(|x_s − x_i| / |x_i − x_ii|)| over
+// boundary samples s whose neighbour on one side of a grid line is outside s's chart, i and ii the next two
+// samples of the chart on the other side; edges of zero length left out. 0 for an evenly spaced grid line.
+double boundaryUnevenness(const GeometryImage& image) {
+  auto at = [&](int x, int y) {
+    const Float3& p = image.position[image.index(x, y)];
+    return Vec3{p[0], p[1], p[2]};
+  };
+  auto inChart = [&](int x, int y, uint32_t chart) {
+    return image.defined(x, y) && image.chart[image.index(x, y)] == chart;
+  };
+  double sum = 0;
+  size_t count = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      if (!image.defined(x, y)) continue;
+      const uint32_t c = image.chart[image.index(x, y)];
+      for (auto [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}, std::pair{-1, 0}, std::pair{0, -1}}) {
+        if (inChart(x - dx, y - dy, c) || !inChart(x + dx, y + dy, c) || !inChart(x + 2 * dx, y + 2 * dy, c)) continue;
+        const double a = length(at(x + dx, y + dy) - at(x, y)), b = length(at(x + 2 * dx, y + 2 * dy) - at(x + dx, y + dy));
+        if (a > 0 && b > 0) {
+          sum += std::abs(std::log(a / b));
+          ++count;
+        }
+      }
+    }
+  return count ? sum / double(count) : 0;
+}
+
+// §4.6's regularization across the zippered boundaries (OptimizeOptions::regularize_iterations) evens the
+// spacing of the samples from the boundary inwards, keeps the zipper (clusters, watertightness) and costs the
+// fit little; off by default.
+TEST(Optimize, RegularizationEvensTheSpacingAcrossZipperedBoundaries) {
+  Mesh mesh = loadAssetMesh("spot.obj");
+  std::optional<ZipperedImage> z = zipperedAsset(mesh, 16384);
+  ASSERT_TRUE(z.has_value());
+  const MeshStats stats = measureMesh(mesh);
+  OptimizeReport off_report, on_report;
+  const ZipperedImage off = optimize(mesh, *z, {}, &off_report);
+  OptimizeOptions o;
+  o.regularize_iterations = 10;
+  const ZipperedImage on = optimize(mesh, *z, o, &on_report);
+  EXPECT_EQ(off_report.regularized, 0u);
+  EXPECT_GT(on_report.regularized, 0u);
+  EXPECT_LT(on_report.regularized, on_report.variables);  // only the band around the boundaries
+  EXPECT_EQ(on.cluster, z->cluster);
+  EXPECT_TRUE(clustersIdentical(on));
+  EXPECT_TRUE(measureWatertightness(on.image, stats).watertight);
+  EXPECT_TRUE(energyNeverIncreases(on_report));
+  const double zippered = boundaryUnevenness(z->image), uneven_off = boundaryUnevenness(off.image),
+               uneven_on = boundaryUnevenness(on.image);
+  const DistanceReport d_off = compareAsMcgim(mesh, off.image), d_on = compareAsMcgim(mesh, on.image);
+  std::printf("spot 16K unevenness across boundaries: zippered %.3f, optimized %.3f, regularized and optimized %.3f (%zu of %zu "
+              "variables moved); geometry %.2f -> %.2f dB, normal %.2f -> %.2f dB\n",
+              zippered, uneven_off, uneven_on, on_report.regularized, on_report.variables, d_off.geometry_psnr,
+              d_on.geometry_psnr, d_off.normal_psnr, d_on.normal_psnr);
+  EXPECT_LT(uneven_on, 0.9 * uneven_off);
+  EXPECT_GE(d_on.geometry_psnr, d_off.geometry_psnr - 0.5);
+  EXPECT_GE(d_on.normal_psnr, d_off.normal_psnr - 0.5);
+}
+
 }  // namespace
 }  // namespace mcgim

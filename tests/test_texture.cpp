@@ -60,6 +60,7 @@ const Spot& spot() {
     s.source_texture = std::move(*tex);
     BuildOptions o;
     o.pack.budget = 65536;
+    o.optimize.regularize_iterations = 10;  // evener texels at the seams, as texture-demo builds (optimize.h)
     auto image = build(s.mesh, o);
     if (!image) return s.error = image.error().message, s;
     s.image = std::move(*image);
@@ -606,17 +607,14 @@ TEST_F(TextureRender, TextureSeamErrorStaysBelowTheGeometrysOwn) {
   }
 }
 
-// Disabled: the seam criterion (boundary error <= 1.5x interior) fails on spot at 64K, k = 8 (lavapipe).
-// With anisotropic filtering (2026-12-20) the boundary MSE fell 2-7x (16.3 -> 2.9 in view 30,20) but the interior's
-// fell more: ratios 3.58 / 1.23 / 0.87 / 1.70 by view. The texels of both sides are identical
-// (ZipperedBoundaryTexelsMatchOnBothSides) and the texture's ratio stays below the geometry's own (the normals
-// renders, 4.0-5.2). Measured on the worst boundary pixels (ray casts into both surfaces, the pixel's footprint
-// supersampled 8x8 at level 0): one pixel at the right horn's base holds a third of view 30,20's boundary error and
-// there the *source's* render is off (233 against its own supersampled 198; the MCGIM 197): its filter reads past
-// the horn's UV island, a seam of the source. Most others are the MCGIM's: its render strays from its own
-// supersampled colour by 10-20 levels where the filter's texture-space footprint, extended from the pixel's
-// triangle, crosses zippered boundary quads whose grid-to-surface map kinks (guard rings of 4-12 texels change
-// nothing, so it is not the gutter).
+// Disabled: the seam criterion (boundary error <= 1.5x interior) fails on spot at 64K, k = 8 (lavapipe)
+// in view 30,20. Ratios by view: 3.58 / 1.23 / 0.87 / 1.70 with anisotropic filtering alone; 1.69 / 1.08 / 0.46 /
+// 1.32 with §4.6's regularization across the zippered boundaries (OptimizeOptions::regularize_iterations = 10, as
+// built above; other settings of it give 1.7-2.3 in view 30,20 and pass the other three). The texels of both sides
+// are identical (ZipperedBoundaryTexelsMatchOnBothSides) and the texture's ratio stays below the geometry's own
+// (the normals renders, 3.8-4.9). What is left in view 30,20 is a few pixels at the horns' bases, where a chart
+// boundary, the texture's brown-to-white edge and a crease seen at a grazing angle coincide: the top pixel alone
+// is a tenth of the boundary error, and a sub-pixel shift of the crease moves the colour edge by a pixel.
 TEST_F(TextureRender, DISABLED_ChartBoundaryErrorIsAtMostOneAndAHalfTimesTheInterior) {
   REQUIRE_SPOT();
   const auto& views = spotViews(engine_);

@@ -137,6 +137,11 @@ void addBuildOptions(CLI::App& app, BuildOptions& o) {
   app.add_option("--smoothness", o.optimize.smoothness, "§4.6 weight of the L^p dihedral term (relative)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--regularize", o.optimize.regularize_iterations,
+                 "§4.6 regularization steps across the zippered chart boundaries before the fit (for texture "
+                 "mapping: evener texels at the seams, about 0.1 dB of geometry; 0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
 }
 
 void printLoadReport(const LoadReport& r) {
@@ -191,6 +196,9 @@ void printBuildReport(const BuildReport& r) {
   if (!r.optimize.energy.empty())
     std::printf("optimize energy    %.6g -> %.6g (%zu outer iterations)\n", r.optimize.energy.front(),
                 r.optimize.energy.back(), r.optimize.energy.size() - 1);
+  if (r.optimize.regularized)
+    std::printf("regularized        %zu of %zu variables near the chart boundaries (§4.6)\n", r.optimize.regularized,
+                r.optimize.variables);
   double total = 0;
   for (const auto& t : r.times) total += t.seconds;
   std::printf("time               %.2f s (", total);

@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
   else if (*signal == TextureSignal::Source) return fail(t.error());
   BuildOptions build_options;
   build_options.pack.budget = budget;
+  build_options.optimize.regularize_iterations = 10;  // evener texels at the seams (optimize.h)
   BuildReport report;
   auto image = build(*mesh, build_options, nullProgress(), &report);
   if (!image) return fail(image.error());
