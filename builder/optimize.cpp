@@ -673,15 +673,40 @@ std::vector<uint8_t> boundaryBand(const GeometryImage& image, const std::vector<
   return moving;
 }
 
+Vec3 closestOnSegment(Vec3 a, Vec3 b, Vec3 p) {
+  const Vec3 e = b - a;
+  const double len2 = length2(e);
+  return a + e * (len2 > 0 ? std::clamp(dot(p - a, e) / len2, 0.0, 1.0) : 0.0);
+}
+
 // OptimizeOptions::regularize_iterations Jacobi steps on the variables `moving` (see optimize.h). A sample
 // votes for the mean of its in-chart 4-neighbours of other variables when it has at least two; a variable
-// moves towards the mean of its samples' votes, then onto the reference. Returns the variables moved.
+// moves towards the mean of its samples' votes (along its seam when it joins two charts), then onto the
+// reference. Returns the variables moved.
 size_t regularize(const GeometryImage& image, const std::vector<uint32_t>& sample_var,
                   const std::vector<uint8_t>& moving, const Bvh& reference_bvh, const OptimizeOptions& options,
                   std::vector<Vec3>& x) {
   const size_t n = x.size();
   const std::array<std::array<int, 2>, 4> steps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
   std::vector<uint8_t> moved(n, 0);
+  // Seam variables (samples in two or more charts) and their seam neighbours (4-neighbours of their samples
+  // that are seam variables too): along a cut-path, the previous and the next.
+  std::vector<std::vector<uint32_t>> charts_of(n), seam_neighbours(n);
+  auto addOnce = [](std::vector<uint32_t>& list, uint32_t value) {
+    if (std::find(list.begin(), list.end(), value) == list.end()) list.push_back(value);
+  };
+  for (size_t s = 0; s < image.size(); ++s)
+    if (sample_var[s] != kNone) addOnce(charts_of[sample_var[s]], image.chart[s]);
+  for (int y = 0; y < image.height; ++y)
+    for (int xx = 0; xx < image.width; ++xx) {
+      const uint32_t v = sample_var[image.index(xx, y)];
+      if (v == kNone || charts_of[v].size() < 2) continue;
+      for (auto [dx, dy] : steps) {
+        if (!image.defined(xx + dx, y + dy)) continue;
+        const uint32_t k = sample_var[image.index(xx + dx, y + dy)];
+        if (k != v && charts_of[k].size() >= 2) addOnce(seam_neighbours[v], k);
+      }
+    }
   for (int it = 0; it < options.regularize_iterations; ++it) {
     std::vector<Vec3> vote(n, Vec3{});
     std::vector<double> votes(n, 0);
@@ -708,7 +733,15 @@ size_t regularize(const GeometryImage& image, const std::vector<uint32_t>& sampl
     for (size_t j = 0; j < n; ++j)
       if (votes[j] > 0) {
         vars.push_back(uint32_t(j));
-        targets.push_back(x[j] + (vote[j] / votes[j] - x[j]) * options.regularize_step);
+        Vec3 t = x[j] + (vote[j] / votes[j] - x[j]) * options.regularize_step;
+        // A seam variable between two charts slides along its seam (the polyline through its seam neighbours),
+        // which zippering put on the cut-path, so creases along cut-paths stay sharp.
+        if (charts_of[j].size() == 2 && seam_neighbours[j].size() == 2) {
+          const Vec3 a = x[seam_neighbours[j][0]], m = x[j], b = x[seam_neighbours[j][1]];
+          const Vec3 on_a = closestOnSegment(a, m, t), on_b = closestOnSegment(m, b, t);
+          t = length2(t - on_a) <= length2(t - on_b) ? on_a : on_b;
+        }
+        targets.push_back(t);
       }
     const std::vector<ClosestPoint> cps = closestPoints(reference_bvh, targets);
     for (size_t k = 0; k < vars.size(); ++k) {

@@ -47,11 +47,12 @@ struct OptimizeOptions {
   // boundary samples onto the cut-paths, so the boundary quads are squeezed or stretched across the boundary
   // (spot: boundary-to-inner edges of 0.56-0.67 sample spacings beside 0.89 inside); the fit cannot see it
   // (sliding along the surface costs it nothing), a texture whose texels follow the grid (texture.h) can.
-  // 0 (the default) turns it off: the fit alone is more accurate. Measured with 10 iterations, band 2: horse
-  // 64K geometry / normal PSNR 86.92 / 32.04 -> 86.83 / 31.99 dB; spot 16K 77.48 / 30.07 -> 77.11 / 30.28 dB,
-  // unevenness across boundaries 0.237 -> 0.181 (tests/test_optimize.cpp), along them 0.211 -> 0.247; spot 64K
-  // textured (tests/test_texture.cpp), boundary / interior error by view 3.58 / 1.23 / 0.87 / 1.70 -> 1.69 /
-  // 1.08 / 0.46 / 1.32.
+  // Seam variables between two charts slide along their seam, so creases along cut-paths stay sharp. 0 (the
+  // default) turns it off: the fit alone is more accurate. Measured with 10 iterations, band 2: horse 64K
+  // geometry / normal PSNR 86.92 / 32.04 -> 86.87 / 32.02 dB; spot 16K 77.48 / 30.07 -> 77.32 / 30.10 dB and
+  // unevenness across the boundaries 0.237 -> 0.176 (tests/test_optimize.cpp); spot 64K textured
+  // (tests/test_texture.cpp), boundary / interior error by view 3.58 / 1.23 / 0.87 / 1.70 -> 1.64 / 0.95 /
+  // 0.45 / 1.34.
   int regularize_iterations = 0;
   int regularize_band = 2;
   double regularize_step = 0.5;
