@@ -188,6 +188,22 @@ TEST(Cli, BuildWritesWatertightMcgimThatRoundTripsThroughInfoAndExport) {
   EXPECT_NE(c.out.find("geometry PSNR"), std::string::npos);
 }
 
+// `--regularize N` (§4.6 regularization across the zippered boundaries) reports the variables it moved and keeps
+// the MCGIM watertight; a negative count is bad usage and writes nothing.
+TEST(Cli, BuildRegularizeReportsTheMovedSamplesAndRefusesANegativeCount) {
+  std::string exr = output("woody_regularized.exr");
+  fs::remove(exr);
+  Outcome bad = run("build " + asset("woody.obj") + " -o " + exr + " --budget 16384 --charts 10 --regularize -1");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_FALSE(fs::exists(exr));
+  Outcome b = run("build " + asset("woody.obj") + " -o " + exr +
+                  " --budget 16384 --charts 10 -q --metric-samples 20000 --regularize 5");
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_NE(b.out.find("regularized        "), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("watertight         yes"), std::string::npos) << b.out;
+  EXPECT_TRUE(fs::exists(exr));
+}
+
 // Pixels of a render that differ from its top-left (background) pixel.
 size_t coveredPixels(const std::string& png) {
   auto im = mcgim::readPng(png);
