@@ -59,7 +59,8 @@ struct OptimizeOptions {
 };
 
 struct OptimizeReport {
-  std::vector<double> energy;  // after each outer iteration (first entry: before); never increases
+  // After each outer iteration (first entry: before the fit, after any regularization); never increases.
+  std::vector<double> energy;
   // The terms of each energy entry (squared length units); `orientation` holds the orientation and alignment terms.
   std::vector<double> fit, smoothness, orientation;
   size_t variables = 0, points = 0;

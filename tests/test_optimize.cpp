@@ -330,7 +330,8 @@ double boundaryUnevenness(const GeometryImage& image) {
       const uint32_t c = image.chart[image.index(x, y)];
       for (auto [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}, std::pair{-1, 0}, std::pair{0, -1}}) {
         if (inChart(x - dx, y - dy, c) || !inChart(x + dx, y + dy, c) || !inChart(x + 2 * dx, y + 2 * dy, c)) continue;
-        const double a = length(at(x + dx, y + dy) - at(x, y)), b = length(at(x + 2 * dx, y + 2 * dy) - at(x + dx, y + dy));
+        const double a = length(at(x + dx, y + dy) - at(x, y));
+        const double b = length(at(x + 2 * dx, y + 2 * dy) - at(x + dx, y + dy));
         if (a > 0 && b > 0) {
           sum += std::abs(std::log(a / b));
           ++count;
@@ -363,8 +364,8 @@ TEST(Optimize, RegularizationEvensTheSpacingAcrossZipperedBoundaries) {
   const double zippered = boundaryUnevenness(z->image), uneven_off = boundaryUnevenness(off.image),
                uneven_on = boundaryUnevenness(on.image);
   const DistanceReport d_off = compareAsMcgim(mesh, off.image), d_on = compareAsMcgim(mesh, on.image);
-  std::printf("spot 16K unevenness across boundaries: zippered %.3f, optimized %.3f, regularized and optimized %.3f (%zu of %zu "
-              "variables moved); geometry %.2f -> %.2f dB, normal %.2f -> %.2f dB\n",
+  std::printf("spot 16K unevenness across boundaries: zippered %.3f, optimized %.3f, regularized and optimized %.3f "
+              "(%zu of %zu variables moved); geometry %.2f -> %.2f dB, normal %.2f -> %.2f dB\n",
               zippered, uneven_off, uneven_on, on_report.regularized, on_report.variables, d_off.geometry_psnr,
               d_on.geometry_psnr, d_off.normal_psnr, d_on.normal_psnr);
   EXPECT_LT(uneven_on, 0.9 * uneven_off);

@@ -139,7 +139,7 @@ void addBuildOptions(CLI::App& app, BuildOptions& o) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--regularize", o.optimize.regularize_iterations,
                  "§4.6 regularization steps across the zippered chart boundaries before the fit (for texture "
-                 "mapping: evener texels at the seams, about 0.1 dB of geometry; 0: off)")
+                 "mapping: evener texels at the seams, 0.01-0.2 dB of geometry on the assets; 0: off)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
 }
