@@ -635,19 +635,21 @@ double dihedralAngle(Vec3 a, Vec3 b, Vec3 c, Vec3 d, std::array<Vec3, 4>* gradie
   return theta;
 }
 
+// The 4-neighbour steps of the grid.
+constexpr std::array<std::array<int, 2>, 4> kSteps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
+
 // Free variables with a sample fewer than `band` 4-neighbour steps from its chart's boundary (a sample with a
 // 4-neighbour outside the grid, undefined or of another chart).
 std::vector<uint8_t> boundaryBand(const GeometryImage& image, const std::vector<uint32_t>& sample_var,
                                   const std::vector<uint8_t>& fixed, int band) {
   const int w = image.width, h = image.height;
-  const std::array<std::array<int, 2>, 4> steps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
   std::vector<int> dist(image.size(), std::numeric_limits<int>::max());
   std::vector<size_t> queue;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const size_t i = image.index(x, y);
       if (!image.defined(i)) continue;
-      for (auto [dx, dy] : steps)
+      for (auto [dx, dy] : kSteps)
         if (!image.defined(x + dx, y + dy) || image.chart[image.index(x + dx, y + dy)] != image.chart[i]) {
           dist[i] = 0;
           queue.push_back(i);
@@ -658,7 +660,7 @@ std::vector<uint8_t> boundaryBand(const GeometryImage& image, const std::vector<
     const size_t i = queue[q];
     const int x = int(i % size_t(w)), y = int(i / size_t(w));
     if (dist[i] + 1 >= band) continue;
-    for (auto [dx, dy] : steps) {
+    for (auto [dx, dy] : kSteps) {
       if (!image.defined(x + dx, y + dy)) continue;
       const size_t k = image.index(x + dx, y + dy);
       if (image.chart[k] == image.chart[i] && dist[k] > dist[i] + 1) {
@@ -687,7 +689,6 @@ size_t regularize(const GeometryImage& image, const std::vector<uint32_t>& sampl
                   const std::vector<uint8_t>& moving, const Bvh& reference_bvh, const OptimizeOptions& options,
                   std::vector<Vec3>& x) {
   const size_t n = x.size();
-  const std::array<std::array<int, 2>, 4> steps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
   std::vector<uint8_t> moved(n, 0);
   // Seam variables (samples in two or more charts) and their seam neighbours (4-neighbours of their samples
   // that are seam variables too): along a cut-path, the previous and the next.
@@ -701,7 +702,7 @@ size_t regularize(const GeometryImage& image, const std::vector<uint32_t>& sampl
     for (int xx = 0; xx < image.width; ++xx) {
       const uint32_t v = sample_var[image.index(xx, y)];
       if (v == kNone || charts_of[v].size() < 2) continue;
-      for (auto [dx, dy] : steps) {
+      for (auto [dx, dy] : kSteps) {
         if (!image.defined(xx + dx, y + dy)) continue;
         const uint32_t k = sample_var[image.index(xx + dx, y + dy)];
         if (k != v && charts_of[k].size() >= 2) addOnce(seam_neighbours[v], k);
@@ -717,7 +718,7 @@ size_t regularize(const GeometryImage& image, const std::vector<uint32_t>& sampl
         if (v == kNone || !moving[v]) continue;
         Vec3 sum{};
         double count = 0;
-        for (auto [dx, dy] : steps) {
+        for (auto [dx, dy] : kSteps) {
           if (!image.defined(xx + dx, y + dy)) continue;
           const size_t k = image.index(xx + dx, y + dy);
           if (image.chart[k] != image.chart[i] || sample_var[k] == v) continue;

@@ -45,7 +45,7 @@ struct OptimizeOptions {
   // `regularize_band` grid steps from its chart's boundary `regularize_step` of the way to the mean, over its
   // samples, of their in-chart 4-neighbours' mean, then to the closest reference point. Zippering snaps the
   // boundary samples onto the cut-paths, so the boundary quads are squeezed or stretched across the boundary
-  // (spot: boundary-to-inner edges of 0.56-0.67 sample spacings beside 0.89 inside); the fit cannot see it
+  // (spot 64K: boundary-to-inner edges of 0.56-0.67 sample spacings beside 0.89 inside); the fit cannot see it
   // (sliding along the surface costs it nothing), a texture whose texels follow the grid (texture.h) can.
   // Seam variables between two charts slide along their seam, so creases along cut-paths stay sharp. 0 (the
   // default) turns it off: the fit alone is more accurate. Measured with 10 iterations, band 2: horse 64K

@@ -610,11 +610,13 @@ TEST_F(TextureRender, TextureSeamErrorStaysBelowTheGeometrysOwn) {
 // Disabled: the seam criterion (boundary error <= 1.5x interior) fails on spot at 64K, k = 8 (lavapipe)
 // in view 30,20. Ratios by view: 3.58 / 1.23 / 0.87 / 1.70 with anisotropic filtering alone; 1.64 / 0.95 / 0.45 /
 // 1.34 with §4.6's regularization across the zippered boundaries (OptimizeOptions::regularize_iterations = 10, as
-// built above; 20 or 40 iterations or a band of 3 give 1.6-2.1 in view 30,20 and pass the other three). The texels
-// of both sides are identical (ZipperedBoundaryTexelsMatchOnBothSides) and the texture's ratio stays below the
-// geometry's own (the normals renders, 3.9-5.0). What is left in view 30,20 is a few pixels at the horns' bases, where a chart
-// boundary, the texture's brown-to-white edge and a crease seen at a grazing angle coincide: the top pixel alone
-// is a tenth of the boundary error, and a sub-pixel shift of the crease moves the colour edge by a pixel.
+// built above; 20 or 40 iterations or a band of 3 give 1.77-2.12 in view 30,20 and pass the other three). The
+// texels of both sides are identical (ZipperedBoundaryTexelsMatchOnBothSides) and the texture's ratio stays below
+// the geometry's own (the normals renders, 3.9-5.0). At the ten worst boundary pixels of view 30,20 (ray casts
+// into both surfaces, the footprint supersampled 8x8 at level 0) the two surfaces' ideal colours agree within 1-2
+// levels at all but one, while both renders stray 5-15 levels from them at the spots' sharp edges, differently;
+// the worst, a tenth of the boundary error, is the right horn's base (a crease at a grazing angle), where the
+// MCGIM is 0.06 sample spacings off the source (ideal 240 vs 236) and the source's render is 10 levels off its own.
 TEST_F(TextureRender, DISABLED_ChartBoundaryErrorIsAtMostOneAndAHalfTimesTheInterior) {
   REQUIRE_SPOT();
   const auto& views = spotViews(engine_);
