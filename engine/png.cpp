@@ -1,6 +1,7 @@
 #include "png.h"
 
 #include <stb_image.h>
+#include <stb_image_resize.h>
 #include <stb_image_write.h>
 
 #include <algorithm>
@@ -54,6 +55,20 @@ ImageDiff diffImages(const RenderedImage& a, const RenderedImage& b, int thresho
   }
   d.fraction = pixels ? double(d.differing) / double(pixels) : 0.0;
   return d;
+}
+
+RenderedImage downsampleImage(const RenderedImage& image, int factor) {
+  if (factor <= 1) return image;
+  RenderedImage out;
+  out.width = image.width / factor;
+  out.height = image.height / factor;
+  out.device = image.device;
+  out.rgba.resize(size_t(out.width) * size_t(out.height) * 4);
+  // The box filter is exact for integer ratios; no alpha channel, so colour is not weighted by alpha.
+  stbir_resize_uint8_generic(image.rgba.data(), image.width, image.height, image.width * 4, out.rgba.data(),
+                             out.width, out.height, out.width * 4, 4, STBIR_ALPHA_CHANNEL_NONE, 0, STBIR_EDGE_CLAMP,
+                             STBIR_FILTER_BOX, STBIR_COLORSPACE_LINEAR, nullptr);
+  return out;
 }
 
 }  // namespace mcgim

@@ -1,4 +1,5 @@
-// RGBA8 images: PNG write/read (stb) and the per-pixel comparison the pixel-diff tests and `compare` use.
+// RGBA8 images: PNG write/read (stb), the per-pixel comparison the pixel-diff tests and `compare` use, and the
+// box reduction of supersampled renders.
 #pragma once
 
 #include <cstdint>
@@ -28,5 +29,9 @@ struct ImageDiff {
   RenderedImage diff;         // black where equal, |a − b| scaled ×4, red where above the threshold
 };
 ImageDiff diffImages(const RenderedImage& a, const RenderedImage& b, int threshold);
+
+// `image` reduced by `factor` per axis (the sizes must divide): each pixel the box mean of its factor×factor block,
+// every channel alike, rounded to nearest (stb_image_resize). Supersampled renders (RenderTarget) end here.
+RenderedImage downsampleImage(const RenderedImage& image, int factor);
 
 }  // namespace mcgim

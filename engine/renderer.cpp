@@ -286,8 +286,22 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
   }
 }
 
-Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_t width, uint32_t height) {
+Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_t width, uint32_t height,
+                                                         uint32_t supersample) {
+  if (supersample < 1 || supersample > uint32_t(kMaxSupersample))
+    return makeError(ErrorCode::BadUsage, "supersample " + std::to_string(supersample) + " is outside [1, " +
+                                              std::to_string(kMaxSupersample) + "]");
+  const VkPhysicalDeviceLimits& limits = device.properties.limits;
+  if (width < 1 || height < 1 || uint64_t(width) * supersample > limits.maxFramebufferWidth ||
+      uint64_t(height) * supersample > limits.maxFramebufferHeight)
+    return makeError(ErrorCode::BadUsage, "render target " + std::to_string(width) + "x" + std::to_string(height) +
+                                              " at supersample " + std::to_string(supersample) + " exceeds " +
+                                              std::to_string(limits.maxFramebufferWidth) + "x" +
+                                              std::to_string(limits.maxFramebufferHeight));
   auto t = std::make_unique<RenderTarget>();
+  t->supersample = supersample;
+  width *= supersample;
+  height *= supersample;
   t->width = width;
   t->height = height;
   auto color = createImage(device, width, height, kColorFormat,
@@ -371,7 +385,7 @@ Result<RenderedImage> renderToImage(Device& device, const RenderPipelines& pipel
   im.device = device.name();
   const auto* bytes = static_cast<const uint8_t*>(target.readback.mapped);
   im.rgba.assign(bytes, bytes + size_t(target.width) * target.height * 4);
-  return im;
+  return downsampleImage(im, int(target.supersample));
 }
 
 Result<std::unique_ptr<Engine>> createEngine(const DeviceOptions& options) {
@@ -389,18 +403,25 @@ Result<std::unique_ptr<Engine>> createEngine(const DeviceOptions& options) {
 }
 
 Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, const RenderOptions& options) {
-  const int max_dim = int(engine.device->properties.limits.maxFramebufferWidth);
+  if (options.supersample < 1 || options.supersample > kMaxSupersample)
+    return makeError(ErrorCode::BadUsage, "supersample " + std::to_string(options.supersample) + " is outside [1, " +
+                                              std::to_string(kMaxSupersample) + "]");
+  const int max_dim = int(engine.device->properties.limits.maxFramebufferWidth) / options.supersample;
   if (options.width < 1 || options.height < 1 || options.width > max_dim || options.height > max_dim)
     return makeError(ErrorCode::BadUsage, "render size " + std::to_string(options.width) + "x" +
                                               std::to_string(options.height) + " is outside [1, " +
-                                              std::to_string(max_dim) + "]");
+                                              std::to_string(max_dim) + "]" +
+                                              (options.supersample > 1 ? " at supersample " +
+                                                                             std::to_string(options.supersample)
+                                                                       : std::string()));
   if (expandIndexCount(image) == 0 || countDefined(image) < 3)
     return makeError(ErrorCode::BadInput, "MCGIM " + image.source + " has no triangles to render");
   auto mcgim = uploadMcgim(*engine.device, *engine.expand, image);
   if (!mcgim) return mcgim.error();
   Status st = expand(*engine.device, *engine.expand, **mcgim);
   if (!st) return st.error();
-  auto target = createRenderTarget(*engine.device, uint32_t(options.width), uint32_t(options.height));
+  auto target = createRenderTarget(*engine.device, uint32_t(options.width), uint32_t(options.height),
+                                   uint32_t(options.supersample));
   if (!target) return target.error();
   Camera camera = frameBox((*mcgim)->bounds, double(options.width) / double(options.height), options.camera);
   if (options.mode == RenderMode::Texture || options.mode == RenderMode::TextureUnlit) {

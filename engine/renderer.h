@@ -86,15 +86,23 @@ inline DrawInput drawInput(const GpuMcgim& m, bool fixed_layout = false) {
 void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const DrawInput& input, RenderMode mode,
                 const Camera& camera, uint32_t width, uint32_t height);
 
+// Supersampling antialiases geometry and texture alike: the attachments hold supersample² samples a pixel, each
+// drawn (and texture-filtered) at its own position, and renderToImage returns their box mean. Lines keep one
+// attachment pixel's width, so they come out 1/supersample of a pixel wide.
+constexpr int kMaxSupersample = 8;
 struct RenderTarget {
-  uint32_t width = 0, height = 0;
+  uint32_t width = 0, height = 0;  // the attachments: the output size × supersample
+  uint32_t supersample = 1;
   Image color, depth;
   Buffer readback;  // width*height*4 bytes
 };
-Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_t width, uint32_t height);
+// An output of width×height pixels with supersample (1..kMaxSupersample) samples per axis a pixel.
+Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_t width, uint32_t height,
+                                                         uint32_t supersample = 1);
 // Begin: transitions both attachments and clears them; end: copies colour into `readback`.
 void recordBeginRendering(VkCommandBuffer cmd, const RenderTarget& target);
 void recordEndRendering(VkCommandBuffer cmd, const RenderTarget& target);
+// The output image: target.width/supersample × target.height/supersample, downsampleImage of the attachment.
 Result<RenderedImage> renderToImage(Device& device, const RenderPipelines& pipelines, RenderTarget& target,
                                     const DrawInput& input, RenderMode mode, const Camera& camera);
 
@@ -115,13 +123,14 @@ struct RenderOptions {
   // its size (textureScaleFor). Required by renderMcgim for the texture modes.
   const std::vector<RgbaImage>* texture = nullptr;
   TextureFilter texture_filter = TextureFilter::Anisotropic;
+  int supersample = 1;    // samples per axis a pixel (RenderTarget), 1..kMaxSupersample
   CameraOptions camera;   // frames the bounding box of the defined samples
   std::string device;     // substring of the device name (else MCGIM_DEVICE, else the default ranking)
   bool validation = false;
 };
 
-// Uploads, expands (§3) and renders `image` with `engine`. ErrorCode::BadUsage for a size outside
-// [1, maxImageDimension2D], or a texture mode without options.texture; ErrorCode::BadInput for an MCGIM with no
+// Uploads, expands (§3) and renders `image` with `engine`. ErrorCode::BadUsage for a size × supersample outside
+// [1, maxFramebufferWidth], a supersample outside [1, kMaxSupersample], or a texture mode without options.texture; ErrorCode::BadInput for an MCGIM with no
 // triangles or a texture that is not a k× texture of it.
 Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, const RenderOptions& options);
 // The one-call version for `mcgim render`: creates an Engine from options.device / options.validation.

@@ -422,6 +422,57 @@ TEST_F(EngineTest, RenderRejectsBadSizesAndEmptyImages) {
     EXPECT_EQ(*parseRenderMode(renderModeName(m)), m);
 }
 
+TEST_F(EngineTest, SupersampledRenderIsTheBoxMeanOfTheLargerRender) {
+  RenderOptions o;
+  o.width = 96;
+  o.height = 64;
+  o.supersample = 3;
+  auto ss = renderMcgim(*engine_, syntheticTorus(24, 12, 3), o);
+  ASSERT_TRUE(ss) << ss.error().message;
+  EXPECT_EQ(ss->width, 96);
+  EXPECT_EQ(ss->height, 64);
+  o.supersample = 1;
+  auto one = renderMcgim(*engine_, syntheticTorus(24, 12, 3), o);
+  o.width *= 3;
+  o.height *= 3;
+  auto large = renderMcgim(*engine_, syntheticTorus(24, 12, 3), o);
+  ASSERT_TRUE(one && large);
+  EXPECT_TRUE(downsampleImage(*large, 3).rgba == ss->rgba);
+  // Antialiased: silhouette pixels blend the object with the background, so the pictures differ there.
+  EXPECT_NE(one->rgba, ss->rgba);
+  for (int bad : {0, kMaxSupersample + 1}) {
+    o.supersample = bad;
+    auto r = renderMcgim(*engine_, syntheticTorus(24, 12, 3), o);
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, ErrorCode::BadUsage);
+    EXPECT_NE(r.error().message.find("supersample"), std::string::npos) << r.error().message;
+  }
+  o.supersample = kMaxSupersample;
+  o.width = int(device().properties.limits.maxFramebufferWidth) / kMaxSupersample + 1;
+  o.height = 8;
+  auto wide = renderMcgim(*engine_, syntheticTorus(24, 12, 3), o);
+  ASSERT_FALSE(wide);
+  EXPECT_EQ(wide.error().code, ErrorCode::BadUsage);
+  EXPECT_FALSE(createRenderTarget(device(), 8, 8, 0));
+}
+
+TEST(Png, DownsampleIsTheRoundedBoxMeanOfEachBlock) {
+  RenderedImage im;
+  im.width = 4;
+  im.height = 2;
+  // Block 0: a channel of 0, 2, 4, 6 (mean 3), one of 255s, one of 1, 2, 2, 2 (1.75 -> 2), alpha 10, 20, 30, 40;
+  // block 1: 9, 9, 9, 5 (mean 8), then 9s.
+  const uint8_t px[8][4] = {{0, 255, 1, 10}, {2, 255, 2, 20}, {9, 9, 9, 9}, {9, 9, 9, 9},
+                            {4, 255, 2, 30}, {6, 255, 2, 40}, {9, 9, 9, 9}, {5, 9, 9, 9}};
+  for (const auto& p : px) im.rgba.insert(im.rgba.end(), p, p + 4);
+  RenderedImage d = downsampleImage(im, 2);
+  ASSERT_EQ(d.width, 2);
+  ASSERT_EQ(d.height, 1);
+  const std::vector<uint8_t> expected = {3, 255, 2, 25, 8, 9, 9, 9};
+  EXPECT_EQ(d.rgba, expected);
+  EXPECT_EQ(downsampleImage(im, 1).rgba, im.rgba);
+}
+
 TEST_F(EngineTest, RenderingTwiceGivesIdenticalImages) {
   RenderOptions o;
   o.width = 160;
