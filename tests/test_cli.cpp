@@ -239,6 +239,34 @@ TEST(Cli, RenderZoomMagnifiesAndOutOfRangeZoomIsRefused) {
   EXPECT_FALSE(fs::exists(output("filter.png")));
 }
 
+// `render --supersample N` antialiases at the same output size; N outside [1, 8] is refused before any work.
+TEST(Cli, RenderSupersampleAntialiasesAtTheSameSizeAndRefusesZero) {
+  setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 0);  // lavapipe unless set
+  const std::string exr = output("supersample_woody.exr"), one = output("ss1.png"), two = output("ss2.png");
+  Outcome b = run("build " + asset("woody.obj") + " -o " + exr + " --budget 4096 --charts 10 --no-optimize -q "
+                  "--metric-samples 0");
+  ASSERT_EQ(b.code, 0) << b.out;
+  const std::string args = " --size 160x120 --mode shaded";
+  Outcome r1 = run("render " + exr + " -o " + one + args);
+  ASSERT_EQ(r1.code, 0) << r1.out;
+  Outcome r2 = run("render " + exr + " -o " + two + args + " --supersample 2");
+  ASSERT_EQ(r2.code, 0) << r2.out;
+  EXPECT_NE(r2.out.find("rendered 160x120"), std::string::npos) << r2.out;
+  auto a = mcgim::readPng(one), c = mcgim::readPng(two);
+  ASSERT_TRUE(a && c);
+  EXPECT_EQ(c->width, 160);
+  EXPECT_EQ(c->height, 120);
+  EXPECT_NE(a->rgba, c->rgba);
+  for (const char* bad : {"0", "9"}) {
+    fs::remove(output("ss_bad.png"));
+    Outcome r = run("render " + exr + " -o " + output("ss_bad.png") + args + " --supersample " + bad);
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_EQ(lines(r.out), 1u) << r.out;
+    EXPECT_NE(r.out.find("--supersample"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(output("ss_bad.png")));
+  }
+}
+
 // Issue 12's corpus: every malformed file is refused with exit code 2 and one line naming the file, by the
 // subcommand a user would run first, and `build` leaves no output behind.
 TEST(Cli, EveryBadFileIsOneLineErrorWithExitCode2) {

@@ -50,6 +50,7 @@ void addRender(CLI::App& app, Handler& handler) {
   struct Args {
     std::string input, output, size = "1024x768", mode = "shaded", view, texture, filter = "anisotropic";
     double fov = 40, zoom = 1;
+    int supersample = 1;
     std::string device;
     bool validation = false;
     BuildOptions build;
@@ -64,6 +65,10 @@ void addRender(CLI::App& app, Handler& handler) {
   cmd->add_option("--filter", a->filter,
                   "texture filter: anisotropic (up to 16 trilinear taps along the pixel's footprint) | trilinear | nearest")
       ->capture_default_str();
+  cmd->add_option("--supersample", a->supersample,
+                  "antialiasing: N×N samples a pixel, each drawn and texture-filtered at its own position, averaged")
+      ->capture_default_str()
+      ->check(CLI::Range(1, kMaxSupersample));
   cmd->add_option("--view", a->view, "camera yaw,pitch in degrees (default 30,20)");
   cmd->add_option("--fov", a->fov, "vertical field of view in degrees")->capture_default_str()->check(CLI::Range(1.0, 170.0));
   cmd->add_option("--zoom", a->zoom, "magnification towards the bounding box centre (1 frames the whole model)")
@@ -86,6 +91,7 @@ void addRender(CLI::App& app, Handler& handler) {
       auto filter = parseTextureFilter(a->filter);
       if (!filter) return fail(filter.error());
       options.texture_filter = *filter;
+      options.supersample = a->supersample;
       if (!a->view.empty()) {
         auto view = parseView(a->view);
         if (!view) return fail(view.error());

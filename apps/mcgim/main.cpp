@@ -9,6 +9,10 @@ int main(int argc, char** argv) {
   CLI::App app{"mcgim: multi-chart geometry images (Sander, Wood, Gortler, Snyder, Hoppe 2003)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "mcgim 0.1");
+  // Usage errors are one line, like every other error.
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return "mcgim: " + std::string(e.what()) + " (--help for usage)\n";
+  });
   Handler handler;
   addBuild(app, handler);
   addInfo(app, handler);
