@@ -52,7 +52,7 @@ struct OptimizeOptions {
   // geometry / normal PSNR 86.92 / 32.04 -> 86.87 / 32.02 dB; spot 16K 77.48 / 30.07 -> 77.32 / 30.10 dB and
   // unevenness across the boundaries 0.237 -> 0.176 (tests/test_optimize.cpp); spot 64K textured
   // (tests/test_texture.cpp), boundary / interior error by view 3.58 / 1.23 / 0.87 / 1.70 -> 1.64 / 0.95 /
-  // 0.45 / 1.34.
+  // 0.45 / 1.34 (2×2 supersampled renders: 1.68 / 1.77 / 2.48 / 0.92 -> 1.07 / 1.08 / 0.79 / 0.77).
   int regularize_iterations = 0;
   int regularize_band = 2;
   double regularize_step = 0.5;

@@ -415,10 +415,14 @@ struct PixelErrors {
 };
 
 // Model pixels: covered in both renders and not next to the background in either (silhouettes move by
-// sub-pixel amounts between the two surfaces). Boundary pixels: model pixels whose 3×3 neighbourhood in the
-// MCGIM's chart-id render holds another chart's colour.
+// sub-pixel amounts between the two surfaces); `cover_a` / `cover_b` (default: a, b) are the renders whose
+// background decides it, one sample a pixel, so that supersampled renders compare on the same pixels. Boundary
+// pixels: model pixels whose 3×3 neighbourhood in the MCGIM's chart-id render holds another chart's colour.
 PixelErrors compareRenders(const RenderedImage& a, const RenderedImage& b, const PixelCharts& charts,
-                           double seam_distance, RenderedImage* heat = nullptr) {
+                           double seam_distance, RenderedImage* heat = nullptr,
+                           const RenderedImage* cover_a = nullptr, const RenderedImage* cover_b = nullptr) {
+  if (!cover_a) cover_a = &a;
+  if (!cover_b) cover_b = &b;
   const int margin = 1;
   const int w = a.width, h = a.height;
   if (heat) {
@@ -430,7 +434,7 @@ PixelErrors compareRenders(const RenderedImage& a, const RenderedImage& b, const
       for (int dx = -margin; dx <= margin; ++dx) {
         int nx = std::clamp(x + dx, 0, w - 1), ny = std::clamp(y + dy, 0, h - 1);
         size_t j = size_t(ny) * size_t(w) + size_t(nx);
-        if (isBackground(a, j) || isBackground(b, j) || charts.chart[j] == kUndefinedChart) return false;
+        if (isBackground(*cover_a, j) || isBackground(*cover_b, j) || charts.chart[j] == kUndefinedChart) return false;
       }
     return true;
   };
@@ -489,16 +493,26 @@ void saveOutput(const RenderedImage& im, const std::string& name) {
 
 struct ViewErrors {
   PixelErrors texture, geometry;
-  PixelErrors trilinear;  // both textures with TextureFilter::Trilinear (one tap a pixel)
+  PixelErrors trilinear;     // both textures with TextureFilter::Trilinear (one tap a pixel)
+  PixelErrors supersampled;  // both textures anisotropic, kSupersample² samples a pixel (RenderTarget)
+  // With `decompose` (kFootprintSamples² samples a pixel, each texture-filtered over 1/kFootprintSamples of the
+  // pixel: the pixel's footprint integrated): the two surfaces' integrated colours against each other, and each
+  // one-sample render against its own.
+  PixelErrors footprint, mcgim_filter, source_filter;
 };
+constexpr uint32_t kSupersample = 2;
+constexpr uint32_t kFootprintSamples = 8;
 
-void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
+// The spot views with `texture` as the MCGIM's (spot().texture or a defective copy); renders go to
+// MCGIM_TEST_OUTPUT_DIR as PREFIX_*_YAW_PITCH.png.
+void renderViews(Engine* engine_, const RgbaImage& texture, const std::string& prefix, bool decompose,
+                 std::vector<ViewErrors>& results) {
   const Spot& s = spot();
   Device& device = *engine_->device;
   auto gpu = uploadMcgim(device, *engine_->expand, s.image);
   ASSERT_TRUE(gpu) << gpu.error().message;
   ASSERT_TRUE(expand(device, *engine_->expand, **gpu));
-  auto mcgim_texture = uploadTexture(device, *engine_->render, mcgimMipChain(s.texture), TextureAddress::Clamp);
+  auto mcgim_texture = uploadTexture(device, *engine_->render, mcgimMipChain(texture), TextureAddress::Clamp);
   ASSERT_TRUE(mcgim_texture) << mcgim_texture.error().message;
   auto mesh = uploadTexturedMesh(device, s.mesh);
   ASSERT_TRUE(mesh) << mesh.error().message;
@@ -507,6 +521,14 @@ void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
   const uint32_t size = 512;
   auto target = createRenderTarget(device, size, size);
   ASSERT_TRUE(target);
+  auto supersampled_target = createRenderTarget(device, size, size, kSupersample);
+  ASSERT_TRUE(supersampled_target) << supersampled_target.error().message;
+  std::unique_ptr<RenderTarget> footprint_target;
+  if (decompose) {
+    auto t = createRenderTarget(device, size, size, kFootprintSamples);
+    ASSERT_TRUE(t) << t.error().message;
+    footprint_target = std::move(*t);
+  }
   auto id_texture = uploadTexture(device, *engine_->render, {sampleIdTexture(s.image)}, TextureAddress::Clamp,
                                  TextureFilter::Nearest);
   ASSERT_TRUE(id_texture) << id_texture.error().message;
@@ -527,6 +549,7 @@ void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
     }
   const double seam_distance = 4 * edge_sum / double(edges);
   const std::pair<double, double> views[] = {{30, 20}, {120, 10}, {210, 35}, {300, -20}};
+  auto ratio = [](const PixelErrors& e) { return e.boundary_mse / e.interior_mse; };
   for (auto [yaw, pitch] : views) {
     CameraOptions co;
     co.yaw_deg = yaw;
@@ -539,7 +562,10 @@ void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
     auto lit_b = draw(*engine_, **target, source_input, RenderMode::Texture, camera);
     auto tri_a = draw(*engine_, **target, mcgim_trilinear_input, RenderMode::TextureUnlit, camera);
     auto tri_b = draw(*engine_, **target, source_trilinear_input, RenderMode::TextureUnlit, camera);
-    ASSERT_TRUE(a && b && ids && lit_a && lit_b && tri_a && tri_b);
+    auto ss_a = draw(*engine_, **supersampled_target, mcgim_input, RenderMode::TextureUnlit, camera);
+    auto ss_b = draw(*engine_, **supersampled_target, source_input, RenderMode::TextureUnlit, camera);
+    ASSERT_TRUE(a && b && ids && lit_a && lit_b && tri_a && tri_b && ss_a && ss_b);
+    ASSERT_EQ(ss_a->width, a->width);
     const PixelCharts charts = decodeSampleIds(*ids, s.image);
     // The geometry's own error at the same pixels: both surfaces in the normals mode (n·0.5 + 0.5).
     const DrawInput plain_source{(*mesh)->vertices.buffer, (*mesh)->indices.buffer, (*mesh)->index_count, 1,
@@ -547,24 +573,65 @@ void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
     auto na = draw(*engine_, **target, drawInput(**gpu), RenderMode::Normals, camera);
     auto nb = draw(*engine_, **target, plain_source, RenderMode::Normals, camera);
     ASSERT_TRUE(na && nb);
-    PixelErrors geometry = compareRenders(*na, *nb, charts, seam_distance);
+    ViewErrors v;
+    v.geometry = compareRenders(*na, *nb, charts, seam_distance);
     RenderedImage heat;
-    PixelErrors e = compareRenders(*a, *b, charts, seam_distance, &heat);
+    v.texture = compareRenders(*a, *b, charts, seam_distance, &heat);
     PixelErrors lit = compareRenders(*lit_a, *lit_b, charts, seam_distance);
-    PixelErrors trilinear = compareRenders(*tri_a, *tri_b, charts, seam_distance);
-    std::printf("view %4.0f,%4.0f: PSNR %.2f dB over %zu pixels (lit %.2f dB, trilinear %.2f dB); boundary MSE %.2f "
-                "over %zu pixels, interior MSE %.2f, ratio %.2f (trilinear %.2f); geometry (normals) ratio %.2f\n",
-                yaw, pitch, e.psnr, e.model_pixels, lit.psnr, trilinear.psnr, e.boundary_mse, e.boundary_pixels,
-                e.interior_mse, e.boundary_mse / e.interior_mse, trilinear.boundary_mse / trilinear.interior_mse,
-                geometry.boundary_mse / geometry.interior_mse);
+    v.trilinear = compareRenders(*tri_a, *tri_b, charts, seam_distance);
+    // Supersampled renders compare on the one-sample renders' model pixels.
+    v.supersampled = compareRenders(*ss_a, *ss_b, charts, seam_distance, nullptr, &*a, &*b);
+    const PixelErrors& e = v.texture;
+    std::printf("%s view %4.0f,%4.0f: PSNR %.2f dB over %zu pixels (lit %.2f dB, trilinear %.2f dB); boundary MSE "
+                "%.2f over %zu pixels, interior MSE %.2f, ratio %.2f (trilinear %.2f); geometry (normals) ratio %.2f\n",
+                prefix.c_str(), yaw, pitch, e.psnr, e.model_pixels, lit.psnr, v.trilinear.psnr, e.boundary_mse,
+                e.boundary_pixels, e.interior_mse, ratio(e), ratio(v.trilinear), ratio(v.geometry));
+    std::printf("  supersampled %ux%u: PSNR %.2f dB; boundary MSE %.3f, interior MSE %.3f, ratio %.2f\n", kSupersample,
+                kSupersample, v.supersampled.psnr, v.supersampled.boundary_mse, v.supersampled.interior_mse,
+                ratio(v.supersampled));
+    if (decompose) {
+      auto fa = draw(*engine_, *footprint_target, mcgim_input, RenderMode::TextureUnlit, camera);
+      auto fb = draw(*engine_, *footprint_target, source_input, RenderMode::TextureUnlit, camera);
+      ASSERT_TRUE(fa && fb);
+      v.footprint = compareRenders(*fa, *fb, charts, seam_distance, nullptr, &*a, &*b);
+      v.mcgim_filter = compareRenders(*a, *fa, charts, seam_distance, nullptr, &*a, &*b);
+      v.source_filter = compareRenders(*b, *fb, charts, seam_distance, nullptr, &*a, &*b);
+      std::printf("  footprint %ux%u: MCGIM against source: PSNR %.2f dB, ratio %.2f; one sample against its own: "
+                  "MCGIM ratio %.2f (boundary MSE %.2f), source ratio %.2f (boundary MSE %.2f)\n",
+                  kFootprintSamples, kFootprintSamples, v.footprint.psnr, ratio(v.footprint), ratio(v.mcgim_filter),
+                  v.mcgim_filter.boundary_mse, ratio(v.source_filter), v.source_filter.boundary_mse);
+    }
     std::string tag = std::to_string(int(yaw)) + "_" + std::to_string(int(pitch));
-    saveOutput(*a, "spot_mcgim_texture_" + tag + ".png");
-    saveOutput(*b, "spot_source_texture_" + tag + ".png");
-    saveOutput(heat, "spot_texture_error_" + tag + ".png");
+    saveOutput(*a, prefix + "_mcgim_texture_" + tag + ".png");
+    saveOutput(*b, prefix + "_source_texture_" + tag + ".png");
+    saveOutput(*ss_a, prefix + "_mcgim_texture_supersampled_" + tag + ".png");
+    saveOutput(heat, prefix + "_texture_error_" + tag + ".png");
     EXPECT_GT(e.model_pixels, size_t(size) * size / 8) << "the model fills the view";
     EXPECT_GT(e.boundary_pixels, 1000u);
-    results.push_back({e, geometry, trilinear});
+    results.push_back(v);
   }
+}
+
+// A seam of `levels` in the texture: the inside texels next to a non-inside one (each chart's outer ring) shifted by
+// ±levels, the sign alternating in 8×8 texel blocks, as mismatched colours on the two sides of a boundary would be.
+RgbaImage withBoundaryRingSeam(const RgbaImage& texture, int levels) {
+  RgbaImage out = texture;
+  const int w = texture.width, h = texture.height;
+  auto inside = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < w && y < h && texture.rgba[(size_t(y) * size_t(w) + size_t(x)) * 4 + 3] == kTexelInside;
+  };
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (!inside(x, y)) continue;
+      bool ring = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) ring = ring || !inside(x + dx, y + dy);
+      if (!ring) continue;
+      const int shift = (x / 8 + y / 8) % 2 ? levels : -levels;
+      uint8_t* t = &out.rgba[(size_t(y) * size_t(w) + size_t(x)) * 4];
+      for (int c = 0; c < 3; ++c) t[c] = uint8_t(std::clamp(int(t[c]) + shift, 0, 255));
+    }
+  return out;
 }
 
 // The acceptance test of issue 10: the textured MCGIM (implicit coordinates) against the textured source (its own
@@ -573,7 +640,7 @@ void renderViews(Engine* engine_, std::vector<ViewErrors>& results) {
 // nearby surface point (occlusion contours count for neither set).
 const std::vector<ViewErrors>& spotViews(Engine* engine) {
   static std::vector<ViewErrors> results;
-  if (results.empty()) renderViews(engine, results);
+  if (results.empty()) renderViews(engine, spot().texture, "spot", true, results);
   return results;
 }
 
@@ -607,22 +674,33 @@ TEST_F(TextureRender, TextureSeamErrorStaysBelowTheGeometrysOwn) {
   }
 }
 
-// Disabled: the issue's seam criterion (boundary error <= 1.5x interior) fails on spot at 64K, k = 8 (lavapipe)
-// in view 30,20. Ratios by view: 3.58 / 1.23 / 0.87 / 1.70 with anisotropic filtering alone; 1.64 / 0.95 / 0.45 /
-// 1.34 with §4.6's regularization across the zippered boundaries (OptimizeOptions::regularize_iterations = 10, as
-// built above; 20 or 40 iterations or a band of 3 give 1.77-2.12 in view 30,20 and pass the other three). The
-// texels of both sides are identical (ZipperedBoundaryTexelsMatchOnBothSides) and the texture's ratio stays below
-// the geometry's own (the normals renders, 3.9-5.0). At the ten worst boundary pixels of view 30,20 (ray casts
-// into both surfaces, the footprint supersampled 8x8 at level 0) the two surfaces' ideal colours agree within 1-2
-// levels at all but one, while both renders stray 5-15 levels from them at the spots' sharp edges, differently;
-// the worst, a tenth of the boundary error, is the right horn's base (a crease at a grazing angle), where the
-// MCGIM is 0.06 sample spacings off the source (ideal 240 vs 236) and the source's render is 10 levels off its own.
-TEST_F(TextureRender, DISABLED_ChartBoundaryErrorIsAtMostOneAndAHalfTimesTheInterior) {
+// The issue's seam criterion, boundary error <= 1.5x interior, on antialiased renders (kSupersample² samples a
+// pixel, as `mcgim render --supersample 2` draws) and on the integrated footprint (kFootprintSamples²). With one
+// sample a pixel the ratios are 1.64 / 0.95 / 0.45 / 1.34 (lavapipe, spot 64K, k = 8), and the footprint shows why
+// view 30,20 exceeds 1.5 there: the two surfaces' integrated colours differ alike at boundary and interior pixels
+// (ratio 1.05), while each one-sample render strays from its own integrated colours about twice as much at that
+// view's boundary pixels as inside (MCGIM 2.2, the source mesh through its own UVs 2.1): the boundary pixels there
+// hold more of the cow's sharp spot edges, where one filtered sample a pixel errs for any parametrization.
+TEST_F(TextureRender, ChartBoundaryErrorIsAtMostOneAndAHalfTimesTheInterior) {
   REQUIRE_SPOT();
   const auto& views = spotViews(engine_);
   ASSERT_EQ(views.size(), 4u);
-  for (size_t v = 0; v < views.size(); ++v)
-    EXPECT_LE(views[v].texture.boundary_mse, 1.5 * views[v].texture.interior_mse) << "seam, view " << v;
+  for (size_t v = 0; v < views.size(); ++v) {
+    EXPECT_LE(views[v].supersampled.boundary_mse, 1.5 * views[v].supersampled.interior_mse) << "seam, view " << v;
+    EXPECT_LE(views[v].footprint.boundary_mse, 1.5 * views[v].footprint.interior_mse) << "seam, view " << v;
+    EXPECT_GE(views[v].supersampled.psnr, views[v].texture.psnr) << "antialiasing, view " << v;
+  }
+}
+
+// The criterion sees a seam: colours off by ±4 levels in each chart's outermost ring of texels (what two charts
+// sampling a boundary at different points would give) raise the supersampled ratio above 1.5 in every view.
+TEST_F(TextureRender, SeamCriterionDetectsAFourLevelSeamAtTheChartBoundaries) {
+  REQUIRE_SPOT();
+  std::vector<ViewErrors> seamed;
+  renderViews(engine_, withBoundaryRingSeam(spot().texture, 4), "seamed", false, seamed);
+  ASSERT_EQ(seamed.size(), 4u);
+  for (size_t v = 0; v < seamed.size(); ++v)
+    EXPECT_GT(seamed[v].supersampled.boundary_mse, 1.5 * seamed[v].supersampled.interior_mse) << "view " << v;
 }
 
 // The same through renderMcgim (RenderOptions::texture), as `mcgim render --mode texture` draws it.

@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   CLI::App app{"texture-demo: an MCGIM texture-mapped with implicit texture coordinates (Figure 10)"};
   std::string mesh_path = std::string(MCGIM_ASSETS_DIR) + "/spot.glb", output = "spot_textured.png", texture_out;
   size_t budget = 65536;
-  int scale = 8, width = 1200, height = 600;
+  int scale = 8, width = 1200, height = 600, supersample = 2;
   double yaw = 35, pitch = 15;
   std::string signal_name = "source";
   app.add_option("MESH", mesh_path, "textured mesh (glTF/GLB with a texture, or OBJ + material)")->capture_default_str();
@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
   app.add_option("--signal", signal_name, "source | checker | normals")->capture_default_str();
   app.add_option("--width", width, "image width (two panels)")->capture_default_str()->check(CLI::Range(2, 8192));
   app.add_option("--height", height, "image height")->capture_default_str()->check(CLI::Range(1, 8192));
+  app.add_option("--supersample", supersample, "antialiasing: N×N samples a pixel")
+      ->capture_default_str()
+      ->check(CLI::Range(1, kMaxSupersample));
   app.add_option("--yaw", yaw, "camera yaw in degrees")->capture_default_str();
   app.add_option("--pitch", pitch, "camera pitch in degrees")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -77,7 +80,7 @@ int main(int argc, char** argv) {
   auto mcgim_texture = uploadTexture(device, *(*engine)->render, mcgimMipChain(*texture), TextureAddress::Clamp);
   if (!mcgim_texture) return fail(mcgim_texture.error());
   const int panel = width / 2;
-  auto target = createRenderTarget(device, uint32_t(panel), uint32_t(height));
+  auto target = createRenderTarget(device, uint32_t(panel), uint32_t(height), uint32_t(supersample));
   if (!target) return fail(target.error());
   CameraOptions camera_options;
   camera_options.yaw_deg = yaw;
