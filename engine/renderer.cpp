@@ -403,26 +403,20 @@ Result<std::unique_ptr<Engine>> createEngine(const DeviceOptions& options) {
 }
 
 Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, const RenderOptions& options) {
-  if (options.supersample < 1 || options.supersample > kMaxSupersample)
-    return makeError(ErrorCode::BadUsage, "supersample " + std::to_string(options.supersample) + " is outside [1, " +
-                                              std::to_string(kMaxSupersample) + "]");
-  const int max_dim = int(engine.device->properties.limits.maxFramebufferWidth) / options.supersample;
-  if (options.width < 1 || options.height < 1 || options.width > max_dim || options.height > max_dim)
+  if (options.width < 1 || options.height < 1 || options.supersample < 1)
     return makeError(ErrorCode::BadUsage, "render size " + std::to_string(options.width) + "x" +
-                                              std::to_string(options.height) + " is outside [1, " +
-                                              std::to_string(max_dim) + "]" +
-                                              (options.supersample > 1 ? " at supersample " +
-                                                                             std::to_string(options.supersample)
-                                                                       : std::string()));
+                                              std::to_string(options.height) + " at supersample " +
+                                              std::to_string(options.supersample) + " is empty");
+  // The target first: it refuses sizes and supersampling the device cannot hold before any upload.
+  auto target = createRenderTarget(*engine.device, uint32_t(options.width), uint32_t(options.height),
+                                   uint32_t(options.supersample));
+  if (!target) return target.error();
   if (expandIndexCount(image) == 0 || countDefined(image) < 3)
     return makeError(ErrorCode::BadInput, "MCGIM " + image.source + " has no triangles to render");
   auto mcgim = uploadMcgim(*engine.device, *engine.expand, image);
   if (!mcgim) return mcgim.error();
   Status st = expand(*engine.device, *engine.expand, **mcgim);
   if (!st) return st.error();
-  auto target = createRenderTarget(*engine.device, uint32_t(options.width), uint32_t(options.height),
-                                   uint32_t(options.supersample));
-  if (!target) return target.error();
   Camera camera = frameBox((*mcgim)->bounds, double(options.width) / double(options.height), options.camera);
   if (options.mode == RenderMode::Texture || options.mode == RenderMode::TextureUnlit) {
     if (!options.texture || options.texture->empty())

@@ -129,9 +129,10 @@ struct RenderOptions {
   bool validation = false;
 };
 
-// Uploads, expands (§3) and renders `image` with `engine`. ErrorCode::BadUsage for a size × supersample outside
-// [1, maxFramebufferWidth], a supersample outside [1, kMaxSupersample], or a texture mode without options.texture; ErrorCode::BadInput for an MCGIM with no
-// triangles or a texture that is not a k× texture of it.
+// Uploads, expands (§3) and renders `image` with `engine`. ErrorCode::BadUsage for an empty size, a size ×
+// supersample over maxFramebufferWidth/Height, a supersample outside [1, kMaxSupersample], or a texture mode
+// without options.texture; ErrorCode::BadInput for an MCGIM with no triangles or a texture that is not a k×
+// texture of it.
 Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, const RenderOptions& options);
 // The one-call version for `mcgim render`: creates an Engine from options.device / options.validation.
 Result<RenderedImage> renderOffscreen(const GeometryImage& image, const RenderOptions& options);
