@@ -77,7 +77,7 @@ gpu::mat4 toGpu(const glm::mat4& m) {
 }  // namespace
 
 Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, VkFormat color, VkFormat depth,
-                                                               VkRenderPass render_pass) {
+                                                               VkRenderPass render_pass, VkSampleCountFlagBits samples) {
   auto p = std::make_unique<RenderPipelines>();
   p->device = device.device;
   VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::DrawParams)};
@@ -125,7 +125,7 @@ Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, V
   raster.depthBiasEnable = VK_TRUE;
   raster.lineWidth = 1.0f;
   VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-  multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+  multisample.rasterizationSamples = samples;
   VkPipelineDepthStencilStateCreateInfo depth_state{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
   depth_state.depthTestEnable = VK_TRUE;
   depth_state.depthWriteEnable = VK_TRUE;

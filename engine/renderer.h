@@ -53,10 +53,11 @@ struct RenderPipelines {
   ~RenderPipelines();
 };
 // For dynamic rendering with these formats, or, when `render_pass` is given, for its subpass 0 (Dear ImGui
-// 1.86 needs a VkRenderPass; the formats must then match its attachments).
+// 1.86 needs a VkRenderPass; the formats and `samples` must then match its attachments).
 Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, VkFormat color = kColorFormat,
                                                                VkFormat depth = kDepthFormat,
-                                                               VkRenderPass render_pass = VK_NULL_HANDLE);
+                                                               VkRenderPass render_pass = VK_NULL_HANDLE,
+                                                               VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
 
 // Geometry to draw: gpu::GpuVertex vertices and uint32 indices (an expanded MCGIM or any indexed mesh).
 struct DrawInput {

@@ -141,7 +141,8 @@ Result<Buffer> createBuffer(Device& device, VkDeviceSize size, VkBufferUsageFlag
   return b;
 }
 
-Result<Image> createImage(Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage) {
+Result<Image> createImage(Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                          VkSampleCountFlagBits samples) {
   const uint32_t max_side = device.properties.limits.maxImageDimension2D;
   if (width == 0 || height == 0 || width > max_side || height > max_side)
     return makeError(ErrorCode::Vulkan, "an image of " + std::to_string(width) + "x" + std::to_string(height) +
@@ -158,7 +159,7 @@ Result<Image> createImage(Device& device, uint32_t width, uint32_t height, VkFor
   info.extent = {width, height, 1};
   info.mipLevels = 1;
   info.arrayLayers = 1;
-  info.samples = VK_SAMPLE_COUNT_1_BIT;
+  info.samples = samples;
   info.tiling = VK_IMAGE_TILING_OPTIMAL;
   info.usage = usage;
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;

@@ -59,9 +59,10 @@ int findMemoryType(const VkPhysicalDeviceMemoryProperties& memory, uint32_t type
 // memory heap holds, an allocation the driver refuses ("cannot allocate N bytes of device memory:
 // VK_ERROR_OUT_OF_DEVICE_MEMORY"), a lost device.
 Result<Buffer> createBuffer(Device& device, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use);
-// A 2D image with one mip level and layer, layout UNDEFINED, and a colour or depth view. Errors as createBuffer,
-// and a side of 0 or beyond maxImageDimension2D.
-Result<Image> createImage(Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage);
+// A 2D image with one mip level and layer, layout UNDEFINED, and a colour or depth view (`samples` > 1: a
+// multisampled attachment). Errors as createBuffer, and a side of 0 or beyond maxImageDimension2D.
+Result<Image> createImage(Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                          VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
 
 // Copies `bytes` into `dst` (any memory) through a staging buffer when dst is not mapped.
 Status uploadBuffer(Device& device, Buffer& dst, const void* data, size_t bytes);
