@@ -258,6 +258,41 @@ TEST_F(ViewerWindow, ScriptedRunShowsTheModelAndTheOverlay) {
   EXPECT_GT(picture_bright, 500u) << "the selected chart shows in the 2D view";
 }
 
+// Multisampling (the default, --msaa 4) antialiases the silhouette: against the single-sample picture of the same
+// frame, the pixels that change by more than a few levels lie on the single-sample silhouette (a 3×3 neighbourhood
+// with background and model pixels), and there are many of them.
+TEST_F(ViewerWindow, MultisamplingAntialiasesTheSilhouette) {
+  const std::string file = sphereFile();
+  RenderedImage shots[2];
+  for (int k = 0; k < 2; ++k) {
+    ViewerOptions o = scripted(file, 3);
+    o.mode = "normals";  // bright against the background (the shaded silhouette is dark, like the clear colour)
+    o.msaa = k == 0 ? 1 : 4;
+    o.screenshot = kOut + (k == 0 ? "/msaa1.png" : "/msaa4.png");
+    auto report = runViewer(o);
+    ASSERT_TRUE(report.ok()) << report.error().message;
+    EXPECT_EQ(report->validation_messages, 0u);
+    EXPECT_EQ(report->msaa_samples, o.msaa);
+    auto shot = readPng(o.screenshot);
+    ASSERT_TRUE(shot.ok()) << shot.error().message;
+    shots[k] = std::move(*shot);
+  }
+  ASSERT_EQ(shots[0].width, shots[1].width);
+  size_t changed = 0, on_silhouette = 0;
+  for (int y = 1; y + 1 < shots[0].height; ++y)
+    for (int x = 441; x + 1 < shots[0].width; ++x) {
+      Rgb a = pixel(shots[0], x, y), b = pixel(shots[1], x, y);
+      if (std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)}) <= 16) continue;
+      ++changed;
+      bool background = false, model = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) (isBackground(pixel(shots[0], x + dx, y + dy)) ? background : model) = true;
+      on_silhouette += background && model;
+    }
+  EXPECT_GT(changed, 200u);
+  EXPECT_GE(double(on_silhouette), 0.9 * double(changed)) << on_silhouette << " of " << changed;
+}
+
 TEST_F(ViewerWindow, WindowResizeDuringTheRunDoesNotCrash) {
   ViewerOptions o = scripted(sphereFile(), 9);
   o.resize_width = 700;

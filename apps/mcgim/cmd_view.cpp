@@ -19,9 +19,9 @@ void addView(CLI::App& app, Handler& handler) {
       auto report = runViewer(*options);
       if (!report) return fail(report.error());
       if (options->frames > 0)
-        std::printf("mcgim view: %d frames on %s, frame time mean %.2f ms, median %.2f ms, %zu triangles\n",
-                    report->frames, report->device.c_str(), report->mean_frame_ms, report->median_frame_ms,
-                    report->triangles);
+        std::printf("mcgim view: %d frames on %s (%dx MSAA), frame time mean %.2f ms, median %.2f ms, %zu triangles\n",
+                    report->frames, report->device.c_str(), report->msaa_samples, report->mean_frame_ms,
+                    report->median_frame_ms, report->triangles);
       if (report->validation_messages > 0) {
         std::fprintf(stderr, "mcgim view: %zu Vulkan validation messages\n", report->validation_messages);
         return 1;

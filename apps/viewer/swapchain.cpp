@@ -21,10 +21,19 @@ VkSurfaceFormatKHR chooseSurfaceFormat(const std::vector<VkSurfaceFormatKHR>& av
                            : available.front();
 }
 
-Result<VkRenderPass> createViewerRenderPass(Device& device, VkFormat color_format) {
-  VkAttachmentDescription attachments[2]{};
+VkSampleCountFlagBits supportedSamples(const Device& device, int wanted) {
+  const VkSampleCountFlags offered =
+      device.properties.limits.framebufferColorSampleCounts & device.properties.limits.framebufferDepthSampleCounts;
+  for (int n = 64; n > 1; n /= 2)
+    if (n <= wanted && (offered & VkSampleCountFlags(n))) return VkSampleCountFlagBits(n);
+  return VK_SAMPLE_COUNT_1_BIT;
+}
+
+Result<VkRenderPass> createViewerRenderPass(Device& device, VkFormat color_format, VkSampleCountFlagBits samples) {
+  const bool msaa = samples != VK_SAMPLE_COUNT_1_BIT;
+  VkAttachmentDescription attachments[3]{};
   attachments[0].format = color_format;
-  attachments[0].samples = VK_SAMPLE_COUNT_1_BIT;
+  attachments[0].samples = samples;
   attachments[0].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
   attachments[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
   attachments[0].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
@@ -35,25 +44,34 @@ Result<VkRenderPass> createViewerRenderPass(Device& device, VkFormat color_forma
   attachments[1].format = kDepthFormat;
   attachments[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
   attachments[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+  if (msaa) {
+    attachments[2] = attachments[0];
+    attachments[2].samples = VK_SAMPLE_COUNT_1_BIT;
+    attachments[2].loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    attachments[0].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    attachments[0].finalLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+  }
   VkAttachmentReference color_ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
   VkAttachmentReference depth_ref{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+  VkAttachmentReference resolve_ref{2, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
   VkSubpassDescription subpass{};
   subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
   subpass.colorAttachmentCount = 1;
   subpass.pColorAttachments = &color_ref;
+  subpass.pResolveAttachments = msaa ? &resolve_ref : nullptr;
   subpass.pDepthStencilAttachment = &depth_ref;
   // The image comes from vkAcquireNextImageKHR (its semaphore waited at COLOR_ATTACHMENT_OUTPUT); the depth
-  // buffer is shared by consecutive frames.
+  // buffer and the multisampled colour are shared by consecutive frames.
   VkSubpassDependency dependency{};
   dependency.srcSubpass = VK_SUBPASS_EXTERNAL;
   dependency.dstSubpass = 0;
   dependency.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
   dependency.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT;
-  dependency.srcAccessMask = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  dependency.srcAccessMask = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
   dependency.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
                              VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
   VkRenderPassCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-  info.attachmentCount = 2;
+  info.attachmentCount = msaa ? 3 : 2;
   info.pAttachments = attachments;
   info.subpassCount = 1;
   info.pSubpasses = &subpass;
@@ -74,6 +92,7 @@ void Swapchain::destroyViews() {
   render_finished.clear();
   images.clear();
   depth.reset();
+  color.reset();
 }
 
 void Swapchain::destroy() {
@@ -91,7 +110,7 @@ Result<VkSurfaceFormatKHR> surfaceFormat(Device& device) {
 }
 
 Status createSwapchain(Device& device, VkRenderPass render_pass, uint32_t width, uint32_t height, bool vsync,
-                       Swapchain& sc) {
+                       VkSampleCountFlagBits samples, Swapchain& sc) {
   auto format = surfaceFormat(device);
   if (!format) return format.error();
   VkSurfaceCapabilitiesKHR caps{};
@@ -148,9 +167,17 @@ Status createSwapchain(Device& device, VkRenderPass render_pass, uint32_t width,
   VK_CHECK(vkGetSwapchainImagesKHR(device.device, sc.swapchain, &count, nullptr));
   sc.images.resize(count);
   VK_CHECK(vkGetSwapchainImagesKHR(device.device, sc.swapchain, &count, sc.images.data()));
-  auto depth = createImage(device, extent.width, extent.height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+  sc.samples = samples;
+  auto depth = createImage(device, extent.width, extent.height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                           samples);
   if (!depth) return depth.error();
   sc.depth = std::move(*depth);
+  if (samples != VK_SAMPLE_COUNT_1_BIT) {
+    auto color = createImage(device, extent.width, extent.height, sc.format.format,
+                             VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT, samples);
+    if (!color) return color.error();
+    sc.color = std::move(*color);
+  }
   for (VkImage image : sc.images) {
     VkImageViewCreateInfo view_info{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
     view_info.image = image;
@@ -160,10 +187,11 @@ Status createSwapchain(Device& device, VkRenderPass render_pass, uint32_t width,
     VkImageView view = VK_NULL_HANDLE;
     VK_CHECK(vkCreateImageView(device.device, &view_info, nullptr, &view));
     sc.views.push_back(view);
-    VkImageView attachments[2] = {view, sc.depth.view};
+    const bool msaa = samples != VK_SAMPLE_COUNT_1_BIT;
+    VkImageView attachments[3] = {msaa ? sc.color.view : view, sc.depth.view, view};
     VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
     fb.renderPass = render_pass;
-    fb.attachmentCount = 2;
+    fb.attachmentCount = msaa ? 3 : 2;
     fb.pAttachments = attachments;
     fb.width = extent.width;
     fb.height = extent.height;

@@ -18,8 +18,13 @@ VkPresentModeKHR choosePresentMode(const std::vector<VkPresentModeKHR>& availabl
 VkSurfaceFormatKHR chooseSurfaceFormat(const std::vector<VkSurfaceFormatKHR>& available);
 
 // Colour (cleared, ending in PRESENT_SRC_KHR) + depth (kDepthFormat, cleared) in one subpass: the engine's
-// pipelines, the viewer's highlight and Dear ImGui 1.86 (which needs a VkRenderPass) all draw in it.
-Result<VkRenderPass> createViewerRenderPass(Device& device, VkFormat color_format);
+// pipelines, the viewer's highlight and Dear ImGui 1.86 (which needs a VkRenderPass) all draw in it. With
+// `samples` > 1 (MSAA): attachment 0 is a multisampled colour, 1 a multisampled depth, and 2 the swapchain image,
+// which the subpass resolves into.
+Result<VkRenderPass> createViewerRenderPass(Device& device, VkFormat color_format,
+                                            VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
+// The largest sample count up to `wanted` that the device offers for both colour and depth framebuffers.
+VkSampleCountFlagBits supportedSamples(const Device& device, int wanted);
 
 struct Swapchain {
   VkDevice device = VK_NULL_HANDLE;
@@ -32,7 +37,9 @@ struct Swapchain {
   std::vector<VkImageView> views;
   std::vector<VkFramebuffer> framebuffers;
   std::vector<VkSemaphore> render_finished;  // one per image: signalled by its submit, waited by its present
+  VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
   Image depth;
+  Image color;  // samples > 1: the multisampled colour attachment, shared by the frames like the depth buffer
 
   Swapchain() = default;
   Swapchain(const Swapchain&) = delete;
@@ -47,7 +54,8 @@ struct Swapchain {
 Result<VkSurfaceFormatKHR> surfaceFormat(Device& device);
 // (Re)creates `sc` for a framebuffer of width×height (clamped to the surface's limits), retiring the old
 // swapchain. The caller waits for the device to be idle first. ErrorCode::Vulkan on failure.
+// `samples` must be the render pass's.
 Status createSwapchain(Device& device, VkRenderPass render_pass, uint32_t width, uint32_t height, bool vsync,
-                       Swapchain& sc);
+                       VkSampleCountFlagBits samples, Swapchain& sc);
 
 }  // namespace mcgim::viewer

@@ -248,6 +248,7 @@ class Viewer {
   viewer::Swapchain swapchain_;
   bool swapchain_dirty_ = true;
   bool vsync_ = true;
+  VkSampleCountFlagBits samples_ = VK_SAMPLE_COUNT_1_BIT;
   struct Frame {
     VkCommandBuffer cmd = VK_NULL_HANDLE;
     VkFence fence = VK_NULL_HANDLE;
@@ -396,16 +397,17 @@ Status Viewer::init() {
 
   auto format = viewer::surfaceFormat(*device_);
   if (!format) return format.error();
-  auto pass = viewer::createViewerRenderPass(*device_, format->format);
+  samples_ = viewer::supportedSamples(*device_, options_.msaa);
+  auto pass = viewer::createViewerRenderPass(*device_, format->format, samples_);
   if (!pass) return pass.error();
   render_pass_ = *pass;
   auto expand = createExpandPipeline(*device_);
   if (!expand) return expand.error();
   expand_ = std::move(*expand);
-  auto render = createRenderPipelines(*device_, format->format, kDepthFormat, render_pass_);
+  auto render = createRenderPipelines(*device_, format->format, kDepthFormat, render_pass_, samples_);
   if (!render) return render.error();
   render_ = std::move(*render);
-  auto passes = viewer::createViewerPipelines(*device_, render_pass_);
+  auto passes = viewer::createViewerPipelines(*device_, render_pass_, samples_);
   if (!passes) return passes.error();
   passes_ = std::move(*passes);
 
@@ -427,7 +429,8 @@ Status Viewer::init() {
   }
   int fb_w = 0, fb_h = 0;
   glfwGetFramebufferSize(window_, &fb_w, &fb_h);
-  if (auto s = viewer::createSwapchain(*device_, render_pass_, uint32_t(fb_w), uint32_t(fb_h), vsync_, swapchain_); !s)
+  if (auto s = viewer::createSwapchain(*device_, render_pass_, uint32_t(fb_w), uint32_t(fb_h), vsync_, samples_,
+                                        swapchain_); !s)
     return s;
   swapchain_dirty_ = false;
 
@@ -457,7 +460,7 @@ Status Viewer::init() {
   info.Subpass = 0;
   info.MinImageCount = swapchain_.min_image_count;
   info.ImageCount = uint32_t(swapchain_.images.size());
-  info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
+  info.MSAASamples = samples_;
   info.CheckVkResultFn = checkImGuiVk;
   if (!ImGui_ImplVulkan_Init(&info, render_pass_)) return makeError(ErrorCode::Vulkan, "ImGui Vulkan backend init failed");
   imgui_vulkan_ = true;
@@ -472,7 +475,7 @@ Status Viewer::recreateSwapchain() {
   glfwGetFramebufferSize(window_, &w, &h);
   if (w == 0 || h == 0) return okStatus();  // minimized: wait until it has an area again
   VK_CHECK(vkDeviceWaitIdle(device_->device));
-  if (auto s = viewer::createSwapchain(*device_, render_pass_, uint32_t(w), uint32_t(h), vsync_, swapchain_); !s)
+  if (auto s = viewer::createSwapchain(*device_, render_pass_, uint32_t(w), uint32_t(h), vsync_, samples_, swapchain_); !s)
     return s;
   ImGui_ImplVulkan_SetMinImageCount(swapchain_.min_image_count);
   pick_target_.reset();
@@ -710,8 +713,8 @@ void Viewer::drawStatistics(double frame_ms) {
     ImGui::TextDisabled("PSNR: measuring (%s samples)...", formatCount(options_.psnr_samples).c_str());
   else
     ImGui::TextDisabled("PSNR: source mesh not known");
-  ImGui::Text("frame %.2f ms (%.0f fps), %ux%u", frame_ms, frame_ms > 0 ? 1000.0 / frame_ms : 0.0,
-              swapchain_.extent.width, swapchain_.extent.height);
+  ImGui::Text("frame %.2f ms (%.0f fps), %ux%u, %dx MSAA", frame_ms, frame_ms > 0 ? 1000.0 / frame_ms : 0.0,
+              swapchain_.extent.width, swapchain_.extent.height, int(samples_));
   ImGui::TextDisabled("%s", report_.device.c_str());
 }
 
@@ -1053,6 +1056,7 @@ Result<ViewerReport> Viewer::run() {
   if (draw_source_ && source_gpu_) report_.triangles = source_gpu_->index_count / 3;
   report_.drew_source = draw_source_ && source_gpu_;
   report_.drew_texture = draw_texture_ && texture_ && !report_.drew_source;
+  report_.msaa_samples = int(samples_);
   report_.framebuffer_width = int(swapchain_.extent.width);
   report_.framebuffer_height = int(swapchain_.extent.height);
   if (!frame_ms_.empty()) {

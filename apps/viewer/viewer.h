@@ -16,6 +16,7 @@ struct ViewerOptions {
   int width = 1280, height = 720;  // window size in screen coordinates
   std::string mode = "shaded";    // engine render mode: shaded | charts | normals | wireframe | seams
   bool vsync = true;              // FIFO; off: MAILBOX, else IMMEDIATE
+  int msaa = 4;                   // multisample antialiasing: samples a pixel (1: off; the device's largest up to it)
   bool validation = false;        // Vulkan validation layers; every message counts in ViewerReport
   std::string device;             // Vulkan device name substring (else MCGIM_DEVICE, else the engine's ranking)
   BuildOptions build;             // for meshes, and the Rebuild button's starting values
@@ -41,6 +42,7 @@ struct ViewerReport {
   long selected_chart = -1;       // at exit
   long picked_chart = -1;         // result of the scripted pick (-1: background or none)
   int framebuffer_width = 0, framebuffer_height = 0;  // at exit
+  int msaa_samples = 1;           // samples a pixel of the window's framebuffer
   size_t triangles = 0;           // drawn per frame (at exit)
   bool drew_source = false;       // the source mesh was drawn instead of the MCGIM (at exit)
   bool drew_texture = false;      // the MCGIM was drawn textured (at exit)

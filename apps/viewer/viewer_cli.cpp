@@ -42,6 +42,9 @@ void addViewerOptions(CLI::App& app, ViewerOptions& o, bool with_build_options) 
       "window size WxH (default 1280x720)");
   app.add_option("--mode", o.mode, "shaded | charts | normals | wireframe | seams")->capture_default_str();
   app.add_flag("!--no-vsync", o.vsync, "present with MAILBOX/IMMEDIATE instead of FIFO");
+  app.add_option("--msaa", o.msaa, "multisample antialiasing: samples a pixel (1 = off; the device's largest up to N)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({1, 2, 4, 8, 16}));
   app.add_flag("--validation", o.validation, "enable the Vulkan validation layers (messages make the exit code 1)");
   app.add_option("--device", o.device, "Vulkan device name substring (default: $MCGIM_DEVICE, else the ranking)");
   app.add_option("--psnr-samples", o.psnr_samples, "surface samples of the overlay's PSNR")->capture_default_str();

@@ -59,7 +59,8 @@ ViewerPipelines::~ViewerPipelines() {
   if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
 }
 
-Result<std::unique_ptr<ViewerPipelines>> createViewerPipelines(Device& device, VkRenderPass render_pass) {
+Result<std::unique_ptr<ViewerPipelines>> createViewerPipelines(Device& device, VkRenderPass render_pass,
+                                                               VkSampleCountFlagBits samples) {
   auto p = std::make_unique<ViewerPipelines>();
   p->device = device.device;
   VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::ViewerParams)};
@@ -163,6 +164,7 @@ Result<std::unique_ptr<ViewerPipelines>> createViewerPipelines(Device& device, V
     info.pNext = nullptr;
     info.renderPass = render_pass;
     info.subpass = 0;
+    multisample.rasterizationSamples = samples;
     stages[1].module = modules[2];
     depth_state.depthWriteEnable = VK_FALSE;
     // Pulled towards the eye: the engine's fill of the same triangles comes from another pipeline, whose

@@ -25,7 +25,9 @@ struct ViewerPipelines {
   ViewerPipelines& operator=(const ViewerPipelines&) = delete;
   ~ViewerPipelines();
 };
-Result<std::unique_ptr<ViewerPipelines>> createViewerPipelines(Device& device, VkRenderPass render_pass);
+// `samples`: the render pass's (highlight and picture draw in it; the pick target is single-sampled).
+Result<std::unique_ptr<ViewerPipelines>> createViewerPipelines(Device& device, VkRenderPass render_pass,
+                                                               VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
 
 // Draws chart `selected` of `input` in `rgba` (blended over what the engine drew, same depth).
 void recordHighlight(VkCommandBuffer cmd, const ViewerPipelines& pipelines, const DrawInput& input,
