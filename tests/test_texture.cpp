@@ -679,8 +679,10 @@ TEST_F(TextureRender, TextureSeamErrorStaysBelowTheGeometrysOwn) {
 // sample a pixel the ratios are 1.64 / 0.95 / 0.45 / 1.34 (lavapipe, spot 64K, k = 8), and the footprint shows why
 // view 30,20 exceeds 1.5 there: the two surfaces' integrated colours differ alike at boundary and interior pixels
 // (ratio 1.05), while each one-sample render strays from its own integrated colours about twice as much at that
-// view's boundary pixels as inside (MCGIM 2.2, the source mesh through its own UVs 2.1): the boundary pixels there
-// hold more of the cow's sharp spot edges, where one filtered sample a pixel errs for any parametrization.
+// view's boundary pixels as inside (MCGIM 2.2, the source mesh through its own UVs 2.1): the excess is the
+// one-sample filter's at those pixels (sharp spot edges, where the two textures sit at different LODs), and the
+// source mesh has it too. Built without §4.6's regularization (above: 10 iterations) the supersampled ratios are
+// 1.68 / 1.77 / 2.48 / 0.92.
 TEST_F(TextureRender, ChartBoundaryErrorIsAtMostOneAndAHalfTimesTheInterior) {
   REQUIRE_SPOT();
   const auto& views = spotViews(engine_);
