@@ -496,9 +496,8 @@ struct ViewErrors {
   PixelErrors trilinear;     // both textures with TextureFilter::Trilinear (one tap a pixel)
   PixelErrors supersampled;  // both textures anisotropic, kSupersample² samples a pixel (RenderTarget)
   // With `decompose` (kFootprintSamples² samples a pixel, each texture-filtered over 1/kFootprintSamples of the
-  // pixel: the pixel's footprint integrated): the two surfaces' integrated colours against each other, and each
-  // one-sample render against its own.
-  PixelErrors footprint, mcgim_filter, source_filter;
+  // pixel: the pixel's footprint integrated): the two surfaces' integrated colours against each other.
+  PixelErrors footprint;
 };
 constexpr uint32_t kSupersample = 2;
 constexpr uint32_t kFootprintSamples = 8;
@@ -594,12 +593,13 @@ void renderViews(Engine* engine_, const RgbaImage& texture, const std::string& p
       auto fb = draw(*engine_, *footprint_target, source_input, RenderMode::TextureUnlit, camera);
       ASSERT_TRUE(fa && fb);
       v.footprint = compareRenders(*fa, *fb, charts, seam_distance, nullptr, &*a, &*b);
-      v.mcgim_filter = compareRenders(*a, *fa, charts, seam_distance, nullptr, &*a, &*b);
-      v.source_filter = compareRenders(*b, *fb, charts, seam_distance, nullptr, &*a, &*b);
+      // Each one-sample render against its own integrated colours (printed: where the one-sample error comes from).
+      const PixelErrors mcgim_filter = compareRenders(*a, *fa, charts, seam_distance, nullptr, &*a, &*b);
+      const PixelErrors source_filter = compareRenders(*b, *fb, charts, seam_distance, nullptr, &*a, &*b);
       std::printf("  footprint %ux%u: MCGIM against source: PSNR %.2f dB, ratio %.2f; one sample against its own: "
                   "MCGIM ratio %.2f (boundary MSE %.2f), source ratio %.2f (boundary MSE %.2f)\n",
-                  kFootprintSamples, kFootprintSamples, v.footprint.psnr, ratio(v.footprint), ratio(v.mcgim_filter),
-                  v.mcgim_filter.boundary_mse, ratio(v.source_filter), v.source_filter.boundary_mse);
+                  kFootprintSamples, kFootprintSamples, v.footprint.psnr, ratio(v.footprint), ratio(mcgim_filter),
+                  mcgim_filter.boundary_mse, ratio(source_filter), source_filter.boundary_mse);
     }
     std::string tag = std::to_string(int(yaw)) + "_" + std::to_string(int(pitch));
     saveOutput(*a, prefix + "_mcgim_texture_" + tag + ".png");

@@ -167,12 +167,12 @@ Status createSwapchain(Device& device, VkRenderPass render_pass, uint32_t width,
   VK_CHECK(vkGetSwapchainImagesKHR(device.device, sc.swapchain, &count, nullptr));
   sc.images.resize(count);
   VK_CHECK(vkGetSwapchainImagesKHR(device.device, sc.swapchain, &count, sc.images.data()));
-  sc.samples = samples;
+  const bool msaa = samples != VK_SAMPLE_COUNT_1_BIT;
   auto depth = createImage(device, extent.width, extent.height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                            samples);
   if (!depth) return depth.error();
   sc.depth = std::move(*depth);
-  if (samples != VK_SAMPLE_COUNT_1_BIT) {
+  if (msaa) {
     auto color = createImage(device, extent.width, extent.height, sc.format.format,
                              VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT, samples);
     if (!color) return color.error();
@@ -187,7 +187,6 @@ Status createSwapchain(Device& device, VkRenderPass render_pass, uint32_t width,
     VkImageView view = VK_NULL_HANDLE;
     VK_CHECK(vkCreateImageView(device.device, &view_info, nullptr, &view));
     sc.views.push_back(view);
-    const bool msaa = samples != VK_SAMPLE_COUNT_1_BIT;
     VkImageView attachments[3] = {msaa ? sc.color.view : view, sc.depth.view, view};
     VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
     fb.renderPass = render_pass;

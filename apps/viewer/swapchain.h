@@ -37,7 +37,6 @@ struct Swapchain {
   std::vector<VkImageView> views;
   std::vector<VkFramebuffer> framebuffers;
   std::vector<VkSemaphore> render_finished;  // one per image: signalled by its submit, waited by its present
-  VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
   Image depth;
   Image color;  // samples > 1: the multisampled colour attachment, shared by the frames like the depth buffer
 
