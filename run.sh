@@ -15,6 +15,7 @@ PACKAGES=(
   libeigen3-dev libopenexr-dev libglm-dev libglfw3-dev libimgui-dev
   glslang-tools libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
   libtinyobjloader-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcli11-dev
+  libzstd-dev zlib1g-dev
   libgtest-dev libbenchmark-dev xvfb xauth
   clang libclang-rt-14-dev  # libFuzzer + its ASan/UBSan runtimes (./run.sh fuzz); gcc brings its own (asan)
 )

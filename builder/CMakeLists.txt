@@ -15,15 +15,22 @@ mcgim_stage(mcgim_core
   SOURCES common.cpp mesh.cpp io_obj.cpp io_ply.cpp io_off.cpp io_gltf.cpp procedural.cpp geometry_image.cpp
   DEPS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json Threads::Threads)
 
-# MCGIM files, §3 reconstruction, export, synthetic MCGIMs for tests.
+# MCGIM files (OpenEXR and the compact .mcz: zstd for the streams, zlib's CRC-32), §3 reconstruction, export,
+# synthetic MCGIMs for tests.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 mcgim_stage(mcgim_image
-  SOURCES mcgim_file.cpp reconstruct.cpp export.cpp synthetic.cpp
-  DEPS mcgim_core OpenEXR::OpenEXR)
-# The §3 diagonal test must match the GPU bit for bit: no contraction into fused multiply-adds.
-set_source_files_properties(reconstruct.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+  SOURCES mcgim_file.cpp mcz.cpp reconstruct.cpp export.cpp synthetic.cpp
+  DEPS mcgim_core OpenEXR::OpenEXR PkgConfig::ZSTD PkgConfig::ZLIB)
+# The §3 diagonal test and the dequantization must match the GPU bit for bit: no fused multiply-adds.
+set_source_files_properties(reconstruct.cpp mcz.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
 # Closest-point BVH and surface-distance metrics (PSNR).
 mcgim_stage(mcgim_metrics SOURCES bvh.cpp metrics.cpp DEPS mcgim_core)
+
+# The .mcz quantization chosen by measured PSNR.
+mcgim_stage(mcgim_mcz_bits SOURCES mcz_bits.cpp DEPS mcgim_metrics mcgim_image)
 
 mcgim_stage(mcgim_chartify SOURCES chartify.cpp DEPS mcgim_core)
 mcgim_stage(mcgim_parametrize SOURCES parametrize.cpp DEPS mcgim_chartify Eigen3::Eigen)
@@ -34,10 +41,9 @@ mcgim_stage(mcgim_sample SOURCES sample.cpp zipper.cpp DEPS mcgim_raster mcgim_p
 mcgim_stage(mcgim_optimize SOURCES optimize.cpp DEPS mcgim_metrics mcgim_image)
 mcgim_stage(mcgim_build SOURCES build.cpp DEPS mcgim_optimize mcgim_sample)
 # Texture transfer onto the implicit MCGIM parametrization (Figure 10); stb decodes the source's image.
-find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 mcgim_stage(mcgim_texture SOURCES texture.cpp DEPS mcgim_metrics mcgim_image PkgConfig::STB)
 
 add_library(mcgim_builder INTERFACE)
-target_link_libraries(mcgim_builder INTERFACE mcgim_build mcgim_texture mcgim_optimize mcgim_sample mcgim_pack mcgim_raster
+target_link_libraries(mcgim_builder INTERFACE mcgim_build mcgim_mcz_bits mcgim_texture mcgim_optimize mcgim_sample mcgim_pack mcgim_raster
   mcgim_parametrize mcgim_chartify mcgim_metrics mcgim_image mcgim_core)

@@ -149,4 +149,8 @@ class Progress {
 // A Progress that ignores everything; stages take `Progress&` and default to this.
 Progress& nullProgress();
 
+// Writes `bytes` to PATH.tmp-XXXXXX next to PATH and renames it to PATH: PATH is either the whole new file or
+// untouched. ErrorCode::Io "PATH: problem" on failure, nothing left behind.
+Status writeFileAtomically(const std::string& path, std::string_view bytes);
+
 }  // namespace mcgim

@@ -3,12 +3,9 @@
 #include "export.h"
 
 #include <tiny_gltf.h>
-#include <unistd.h>
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <bit>
-#include <cerrno>
 #include <charconv>
 #include <cstring>
 #include <filesystem>
@@ -232,38 +229,6 @@ Result<std::string> gltfBytes(const GeometryImage& image, const ExportMesh& m, b
   return stream.str();
 }
 
-// Writes `bytes` to PATH.tmp-XXXXXX and renames it to PATH.
-Status writeAtomically(const std::string& path, const std::string& bytes) {
-  std::string tmp = path + ".tmp-XXXXXX";
-  const int fd = mkstemp(tmp.data());
-  if (fd < 0) return makeError(ErrorCode::Io, path + ": cannot create temporary file: " + std::strerror(errno));
-  fchmod(fd, 0644);
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) {
-      const std::string why = std::strerror(errno);
-      close(fd);
-      unlink(tmp.c_str());
-      return makeError(ErrorCode::Io, path + ": write failed: " + why);
-    }
-    done += size_t(w);
-  }
-  if (close(fd) != 0) {
-    const std::string why = std::strerror(errno);
-    unlink(tmp.c_str());
-    return makeError(ErrorCode::Io, path + ": write failed: " + why);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    unlink(tmp.c_str());
-    return makeError(ErrorCode::Io, path + ": cannot rename temporary file: " + ec.message());
-  }
-  return okStatus();
-}
-
 }  // namespace
 
 bool isExportPath(const std::string& path) { return formatOf(path) != Format::Unknown; }
@@ -277,13 +242,13 @@ Status exportReconstruction(const GeometryImage& image, const std::string& path)
   const ExportMesh m = exportMesh(image);
   if (m.triangles.empty()) return makeError(ErrorCode::BadInput, path + ": the reconstruction has no triangles");
   switch (format) {
-    case Format::Ply: return writeAtomically(path, plyBytes(image, m));
-    case Format::Obj: return writeAtomically(path, objBytes(image, m));
+    case Format::Ply: return writeFileAtomically(path, plyBytes(image, m));
+    case Format::Obj: return writeFileAtomically(path, objBytes(image, m));
     case Format::Gltf:
     case Format::Glb: {
       Result<std::string> bytes = gltfBytes(image, m, format == Format::Glb);
       if (!bytes) return makeError(bytes.error().code, path + ": " + bytes.error().message);
-      return writeAtomically(path, *bytes);
+      return writeFileAtomically(path, *bytes);
     }
     case Format::Unknown: break;
   }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,14 @@ namespace mcgim {
 constexpr uint32_t kUndefinedChart = 0xFFFFFFFFu;
 using Float3 = std::array<float, 3>;
 
+// Positions on a uniform grid of codes: coordinate k of a defined sample is origin[k] + float(code) * step in
+// float arithmetic without fused multiply-add (dequantizeCoordinate in mcz.h), code in [0, 2^bits).
+struct PositionQuantization {
+  int bits = 0;      // code bits per coordinate, 1..24
+  Float3 origin{};   // the position of code (0, 0, 0)
+  float step = 0;    // distance between neighbouring codes, the same on every axis (> 0)
+};
+
 struct GeometryImage {
   int width = 0, height = 0;
   std::vector<Float3> position;  // width*height
@@ -20,6 +29,8 @@ struct GeometryImage {
   uint32_t chart_count = 0;
   std::string source;                              // the mesh it was built from
   std::map<std::string, std::string> attributes;   // builder options and other header text
+  // Set when every defined position lies on this grid of codes (an image read from a .mcz file).
+  std::optional<PositionQuantization> quantization;
 
   size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
   size_t size() const { return size_t(width) * size_t(height); }

@@ -2,6 +2,8 @@
 // ZIP compression (lossless, keeps NaN), header attributes mcgim.*. OpenEXR 3.1 C++ API, FrameBuffer slices.
 #include "mcgim_file.h"
 
+#include "mcz.h"
+
 #include <ImfChannelList.h>
 #include <ImfCompression.h>
 #include <ImfFrameBuffer.h>
@@ -17,6 +19,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -30,6 +33,8 @@ constexpr const char* kChannels[4] = {"X", "Y", "Z", "chart"};
 constexpr const char* kVersionKey = "mcgim.version";
 constexpr const char* kChartsKey = "mcgim.charts";
 constexpr const char* kSourceKey = "mcgim.source";
+// "BITS ORIGIN_X ORIGIN_Y ORIGIN_Z STEP", floats in hexadecimal (exact): GeometryImage::quantization.
+constexpr const char* kQuantizationKey = "mcgim.quantization";
 constexpr std::string_view kPrefix = "mcgim.";
 
 Error badInput(const std::string& path, const std::string& problem) {
@@ -38,6 +43,28 @@ Error badInput(const std::string& path, const std::string& problem) {
 
 std::string sampleName(const GeometryImage& image, size_t i) {
   return "sample (" + std::to_string(i % size_t(image.width)) + ", " + std::to_string(i / size_t(image.width)) + ")";
+}
+
+std::string formatQuantization(const PositionQuantization& q) {
+  char text[160];
+  std::snprintf(text, sizeof(text), "%d %a %a %a %a", q.bits, double(q.origin[0]), double(q.origin[1]),
+                double(q.origin[2]), double(q.step));
+  return text;
+}
+
+std::optional<PositionQuantization> parseQuantization(const std::string& text) {
+  PositionQuantization q;
+  double o[3], step;
+  int used = 0;
+  if (std::sscanf(text.c_str(), "%d %la %la %la %la%n", &q.bits, &o[0], &o[1], &o[2], &step, &used) != 5 ||
+      size_t(used) != text.size())
+    return std::nullopt;
+  for (int k = 0; k < 3; ++k) q.origin[size_t(k)] = float(o[k]);
+  q.step = float(step);
+  if (q.bits < 1 || q.bits > kMaxQuantizationBits || !(q.step > 0) || !std::isfinite(q.step) ||
+      !std::isfinite(q.origin[0]) || !std::isfinite(q.origin[1]) || !std::isfinite(q.origin[2]))
+    return std::nullopt;
+  return q;
 }
 
 // The consistency rules of the format; empty when the image satisfies them.
@@ -232,11 +259,24 @@ Result<GeometryImage> readChecked(const std::string& path) {
     const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
     if (!text) return badInput(path, "attribute " + name + " must be a string");
     if (name == kSourceKey) image.source = text->value();
-    else image.attributes[name.substr(kPrefix.size())] = text->value();
+    else if (name == kQuantizationKey) {
+      auto q = parseQuantization(text->value());
+      if (!q) return badInput(path, "malformed mcgim.quantization '" + text->value() + "'");
+      image.quantization = *q;
+    } else image.attributes[name.substr(kPrefix.size())] = text->value();
   }
   file.setFrameBuffer(frameBuffer(image));
   file.readPixels(dw.min.y, dw.max.y);
   if (std::string problem = checkConsistency(image); !problem.empty()) return badInput(path, problem);
+  if (image.quantization)
+    for (size_t i = 0; i < image.size(); ++i)
+      if (image.defined(i))
+        for (size_t k = 0; k < 3; ++k) {
+          const PositionQuantization& q = *image.quantization;
+          const float p = image.position[i][k];
+          if (dequantizeCoordinate(quantizeCoordinate(p, q.origin[k], q.step, q.bits), q.origin[k], q.step) != p)
+            return badInput(path, sampleName(image, i) + ": position off the grid of mcgim.quantization");
+        }
   return image;
 }
 
@@ -246,6 +286,14 @@ Result<GeometryImage> readMcgim(const std::string& path) {
   {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) return makeError(ErrorCode::BadInput, path + ": cannot open: " + std::strerror(errno));
+    std::string magic(8, '\0');
+    probe.read(magic.data(), 8);
+    magic.resize(size_t(probe.gcount()));
+    if (hasMczMagic(magic)) {
+      auto levels = readMcz(path);
+      if (!levels) return levels.error();
+      return std::move(levels->front());
+    }
   }
   try {
     return readChecked(path);
@@ -275,7 +323,7 @@ Status writeMcgim(const GeometryImage& image, const std::string& path) {
     const std::string name = std::string(kPrefix) + key;
     if (key.empty() || key.find('\0') != std::string::npos || name.size() > 255)
       return makeError(ErrorCode::BadInput, path + ": invalid attribute key '" + key + "'");
-    if (name == kVersionKey || name == kChartsKey || name == kSourceKey)
+    if (name == kVersionKey || name == kChartsKey || name == kSourceKey || name == kQuantizationKey)
       return makeError(ErrorCode::BadInput, path + ": attribute key '" + key + "' is reserved");
     (void)value;
   }
@@ -304,6 +352,7 @@ Status writeMcgim(const GeometryImage& image, const std::string& path) {
       header.insert(kVersionKey, Imf::IntAttribute(kMcgimFormatVersion));
       header.insert(kChartsKey, Imf::IntAttribute(int(image.chart_count)));
       header.insert(kSourceKey, Imf::StringAttribute(image.source));
+      if (image.quantization) header.insert(kQuantizationKey, Imf::StringAttribute(formatQuantization(*image.quantization)));
       for (const auto& [key, value] : image.attributes)
         header.insert(std::string(kPrefix) + key, Imf::StringAttribute(value));
       Imf::OutputFile file(stream, header);
@@ -323,10 +372,15 @@ Status writeMcgim(const GeometryImage& image, const std::string& path) {
   return okStatus();
 }
 
-bool isMcgimPath(const std::string& path) {
-  const std::string ext = std::filesystem::path(path).extension().string();
-  return ext.size() == 4 && ext[0] == '.' && std::tolower(uint8_t(ext[1])) == 'e' &&
-         std::tolower(uint8_t(ext[2])) == 'x' && std::tolower(uint8_t(ext[3])) == 'r';
+namespace {
+bool hasExtension(const std::string& path, std::string_view want) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](char c) { return char(std::tolower(uint8_t(c))); });
+  return ext == want;
 }
+}  // namespace
+
+bool isMcgimPath(const std::string& path) { return hasExtension(path, ".exr") || isMczPath(path); }
+bool isMczPath(const std::string& path) { return hasExtension(path, ".mcz"); }
 
 }  // namespace mcgim

@@ -1,6 +1,6 @@
 find_package(CLI11 REQUIRED CONFIG)
 add_executable(mcgim main.cpp cli.cpp cmd_info.cpp cmd_compare.cpp cmd_export.cpp cmd_build.cpp cmd_demo.cpp
-  cmd_chartify.cpp cmd_pack.cpp cmd_render.cpp cmd_table1.cpp cmd_bench.cpp cmd_view.cpp cmd_texture.cpp)
+  cmd_chartify.cpp cmd_pack.cpp cmd_render.cpp cmd_table1.cpp cmd_bench.cpp cmd_view.cpp cmd_texture.cpp cmd_encode.cpp)
 target_include_directories(mcgim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mcgim PRIVATE mcgim_builder mcgim_engine mcgim_viewer CLI11::CLI11)
 mcgim_warnings(mcgim)

@@ -9,6 +9,8 @@
 #include "build.h"
 #include "geometry_image.h"
 #include "mesh.h"
+#include "mcz.h"
+#include "mcz_bits.h"
 #include "metrics.h"
 
 namespace mcgim::cli {
@@ -67,6 +69,21 @@ bool printQuality(const Mesh& mesh, const GeometryImage& image, size_t samples);
 // Renders `image` offscreen in `mode` (engine defaults otherwise) and writes the PNG; returns an exit code.
 int renderToPng(const GeometryImage& image, const std::string& output, const std::string& mode);
 
+// Options of a .mcz output (encode, build -o OUT.mcz).
+struct MczArgs {
+  std::optional<int> bits;
+  BitsOptions bits_options;
+  EncodeOptions encode;
+};
+void addMczOptions(CLI::App& app, MczArgs& args);
+// The encoding options: --bits, else an already quantized image's own bits, else the fewest bits within
+// --max-loss measured against `reference` (printing the tries); BadUsage "NAME: ..." when that is needed and
+// there is no reference.
+Result<EncodeOptions> chooseMczOptions(const MczArgs& args, const GeometryImage& image, const Mesh* reference,
+                                       const std::string& name);
+// Encodes one level to `output` (atomically) and prints its size.
+Status writeMczReporting(const GeometryImage& image, const std::string& output, const EncodeOptions& options);
+
 // Subcommands: each registers its options and sets `handler` to run when selected.
 using Handler = std::function<int()>;
 void addInfo(CLI::App& app, Handler& handler);
@@ -81,5 +98,7 @@ void addTable1(CLI::App& app, Handler& handler);
 void addBench(CLI::App& app, Handler& handler);
 void addView(CLI::App& app, Handler& handler);
 void addTexture(CLI::App& app, Handler& handler);
+void addEncode(CLI::App& app, Handler& handler);
+void addDecode(CLI::App& app, Handler& handler);
 
 }  // namespace mcgim::cli

@@ -26,18 +26,20 @@ void addBuild(CLI::App& app, Handler& handler) {
     BuildOptions options;
     size_t samples = 1000000;
     bool quiet = false;
+    MczArgs mcz;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("MESH", a->input, "input mesh (.obj .ply .off .gltf .glb)")->required();
-  cmd->add_option("-o,--output", a->output, "output MCGIM (.exr)")->required();
+  cmd->add_option("-o,--output", a->output, "output MCGIM (.exr, or .mcz for the compact form)")->required();
   addBuildOptions(*cmd, a->options);
+  addMczOptions(*cmd, a->mcz);
   cmd->add_option("--metric-samples", a->samples, "samples per surface for the PSNR figures (0: skip them)")
       ->capture_default_str();
   cmd->add_flag("-q,--quiet", a->quiet, "no progress display");
   cmd->callback([&handler, a] {
     handler = [a]() -> int {
       if (!isMcgimPath(a->output))
-        return fail(makeError(ErrorCode::BadUsage, a->output + ": the output must be an .exr file"));
+        return fail(makeError(ErrorCode::BadUsage, a->output + ": the output must be an .exr or .mcz file"));
       if (auto s = checkOutputPath(a->output, {a->input}); !s) return fail(s.error());
       ConsoleProgress progress(a->quiet);
       progress.stage("load");
@@ -47,8 +49,22 @@ void addBuild(CLI::App& app, Handler& handler) {
       BuildReport report;
       auto image = build(*mesh, a->options, progress, &report);
       if (!image) return fail(image.error());
+      std::optional<EncodeOptions> mcz;
+      if (isMczPath(a->output)) {
+        progress.stage("choose bits");
+        MczArgs args = a->mcz;
+        if (a->samples > 0) args.bits_options.samples = a->samples;
+        auto options = chooseMczOptions(args, *image, &*mesh, a->output);
+        if (!options) return fail(options.error());
+        mcz = *options;
+        *image = quantizePositions(*image, quantizationFor(*image, mcz->bits));  // what the file holds is measured
+      }
       progress.stage("write");
-      if (auto s = writeMcgim(*image, a->output); !s) return fail(s.error());
+      if (mcz) {
+        if (auto s = writeMczReporting(*image, a->output, *mcz); !s) return fail(s.error());
+      } else if (auto s = writeMcgim(*image, a->output); !s) {
+        return fail(s.error());
+      }
       progress.stage("measure");
       progress.update(0);
       std::fflush(stderr);

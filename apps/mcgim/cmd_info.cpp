@@ -1,5 +1,7 @@
 // mcgim info FILE: statistics of a mesh (load report, topology) or of an MCGIM (grid, charts, reconstruction).
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 
 #include "cli.h"
 #include "mcgim_file.h"
@@ -19,6 +21,15 @@ void addInfo(CLI::App& app, Handler& handler) {
         ReconstructionStats r = measureReconstruction(*image);
         std::printf("file               %s\nsource             %s\n", path->c_str(), image->source.c_str());
         for (const auto& [k, v] : image->attributes) std::printf("%-18s %s\n", k.c_str(), v.c_str());
+        if (const auto& q = image->quantization) {
+          const double diagonal = measureMesh(reconstructionMesh(*image, /*weld=*/false)).bbox.diagonal();
+          std::printf("quantization       %d bits per coordinate, step %g (%.3g of the diagonal)\n", q->bits,
+                      double(q->step), diagonal > 0 ? double(q->step) / diagonal : 0.0);
+        }
+        std::error_code ec;
+        if (const auto bytes = std::filesystem::file_size(*path, ec); !ec)
+          std::printf("file size          %ju bytes (%.2f bits per defined sample)\n", uintmax_t(bytes),
+                      8.0 * double(bytes) / double(std::max<size_t>(1, countDefined(*image))));
         std::printf("dimensions         %dx%d = %zu samples\ncharts             %u\n", image->width, image->height,
                     r.samples, image->chart_count);
         std::printf("defined samples    %zu\nunique vertices    %zu\ntriangles          %zu (%zu degenerate)\n"

@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   addBench(app, handler);
   addView(app, handler);
   addTexture(app, handler);
+  addEncode(app, handler);
+  addDecode(app, handler);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

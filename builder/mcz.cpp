@@ -1,0 +1,635 @@
+// Compact MCGIM files: quantization, prediction within charts, zstd-coded byte planes (mcz.h). Compiled with
+// -ffp-contract=off: dequantizeCoordinate must round as shaders/expand.comp does.
+#include "mcz.h"
+
+#include <zlib.h>
+#include <zstd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+
+#include "mcgim_file.h"
+
+namespace mcgim {
+
+namespace {
+
+constexpr char kMagic[8] = {'\x89', 'M', 'C', 'Z', '\r', '\n', '\x1a', '\n'};
+constexpr int kHierarchySpacing = 8;  // the coarsest grid of McgimPredictor::Hierarchical
+// Largest file the reader takes: every sample's floats and chart id uncompressed, with room to spare.
+constexpr uint64_t kMaxMczFile = uint64_t(kMaxMcgimSamples) * 32;
+
+using Codes = std::vector<std::array<int32_t, 3>>;
+
+int planeCount(uint64_t max_value) {
+  int n = 1;
+  while (n < 4 && (max_value >> (8 * n)) != 0) ++n;
+  return n;
+}
+int residualPlanes(int bits) { return planeCount((uint64_t(1) << (bits + 1)) - 1); }
+
+uint32_t zigzag(int32_t r) { return (uint32_t(r) << 1) ^ uint32_t(r >> 31); }
+int32_t unzigzag(uint32_t u) { return int32_t(u >> 1) ^ -int32_t(u & 1); }
+
+// ---- Prediction: one traversal for both directions. `visit(i, prediction)` sees the defined samples in
+// decoding order; codes[j] of every sample j visited before i is final when i is visited. Which rule predicts
+// a sample depends on the chart map alone, so the decoder knows each residual's group before its value. ----
+
+// Residuals are coded in groups of like statistics, each with its own zstd streams (entropy tables).
+enum ResidualGroup : int {
+  kGroupFar = 0, kGroupLinear = 1, kGroupSmooth = 2, kGroupFinest = 3, kGroupSeam = 4, kResidualGroups = 5
+};
+
+struct Prediction {
+  std::array<int32_t, 3> code;
+  int group;
+};
+
+struct PredictionGrid {
+  int width, height;
+  const std::vector<uint32_t>& chart;
+  const Codes& codes;
+  int32_t max_code;
+  std::array<int32_t, 3> last;  // the code of the sample visited last (mid-range before the first)
+
+  bool same(int x, int y, uint32_t c) const {
+    return x >= 0 && y >= 0 && x < width && y < height && chart[size_t(y) * size_t(width) + size_t(x)] == c;
+  }
+  const std::array<int32_t, 3>& at(int x, int y) const { return codes[size_t(y) * size_t(width) + size_t(x)]; }
+  template <class F>
+  Prediction make(F f, int group) const {
+    Prediction p{{}, group};
+    for (int k = 0; k < 3; ++k) p.code[size_t(k)] = int32_t(std::clamp<int64_t>(f(k), 0, max_code));
+    return p;
+  }
+};
+
+// Row-major traversal at spacing s over the samples whose coordinates are multiples of s: left + up −
+// up-left, else linear extrapolation along the row or the column, else the nearest decoded neighbour.
+Prediction parallelogramPrediction(const PredictionGrid& g, int x, int y, int s, uint32_t c) {
+  const bool l = g.same(x - s, y, c), u = g.same(x, y - s, c), ul = g.same(x - s, y - s, c);
+  const int group = s == 1 ? kGroupFinest : kGroupFar;
+  if (l && u && ul) {
+    const auto &a = g.at(x - s, y), &b = g.at(x, y - s), &d = g.at(x - s, y - s);
+    return g.make([&](int k) { return int64_t(a[k]) + b[k] - d[k]; }, group);
+  }
+  for (const auto& [dx, dy] : {std::array<int, 2>{1, 0}, std::array<int, 2>{0, 1}})
+    if (g.same(x - dx * s, y - dy * s, c) && g.same(x - 2 * dx * s, y - 2 * dy * s, c)) {
+      const auto &a = g.at(x - dx * s, y - dy * s), &b = g.at(x - 2 * dx * s, y - 2 * dy * s);
+      return g.make([&](int k) { return 2 * int64_t(a[k]) - b[k]; }, s == 1 ? kGroupLinear : kGroupFar);
+    }
+  for (const auto& [dx, dy] : {std::array<int, 2>{-1, 0}, std::array<int, 2>{0, -1}, std::array<int, 2>{-1, -1},
+                               std::array<int, 2>{1, -1}})
+    if (g.same(x + dx * s, y + dy * s, c)) return {g.at(x + dx * s, y + dy * s), kGroupFar};
+  return {g.last, kGroupFar};
+}
+
+// Sample (x, y) from samples at ±s and ±3s along (dx, dy), all decoded before it: the cubic rule, else the
+// midpoint, else quadratic extrapolation from one side, else the nearest along the line; else the first
+// same-chart sample among `fallback` offsets (in units of s); else the last visited code.
+Prediction interpolationPrediction(const PredictionGrid& g, int x, int y, int s, int dx, int dy, uint32_t c,
+                                   const std::array<std::array<int, 2>, 5>& fallback, int fallback_count) {
+  const int ax = x - dx * s, ay = y - dy * s, bx = x + dx * s, by = y + dy * s;
+  const int aax = x - 3 * dx * s, aay = y - 3 * dy * s, bbx = x + 3 * dx * s, bby = y + 3 * dy * s;
+  const bool a = g.same(ax, ay, c), b = g.same(bx, by, c);
+  const bool aa = a && g.same(aax, aay, c), bb = b && g.same(bbx, bby, c);
+  if (a && b) {
+    const auto &pa = g.at(ax, ay), &pb = g.at(bx, by);
+    if (aa && bb) {
+      const auto &paa = g.at(aax, aay), &pbb = g.at(bbx, bby);
+      return g.make([&](int k) { return (9 * (int64_t(pa[k]) + pb[k]) - paa[k] - pbb[k] + 8) >> 4; },
+                    s == 1 ? kGroupFinest : kGroupSmooth);
+    }
+    if (aa || bb) {  // quadratic through -3s, -s, +s (or its mirror)
+      const auto &near = aa ? pa : pb, &far_side = aa ? pb : pa, &outer = aa ? g.at(aax, aay) : g.at(bbx, bby);
+      return g.make([&](int k) { return (6 * int64_t(near[k]) + 3 * far_side[k] - outer[k] + 4) >> 3; }, kGroupLinear);
+    }
+    return g.make([&](int k) { return (int64_t(pa[k]) + pb[k] + 1) >> 1; }, kGroupLinear);
+  }
+  if (aa || bb) {
+    const auto &p1 = aa ? g.at(ax, ay) : g.at(bx, by), &p3 = aa ? g.at(aax, aay) : g.at(bbx, bby);
+    return g.make([&](int k) { return (3 * int64_t(p1[k]) - p3[k] + 1) >> 1; }, kGroupLinear);
+  }
+  if (a) return {g.at(ax, ay), kGroupFar};
+  if (b) return {g.at(bx, by), kGroupFar};
+  for (int k = 0; k < fallback_count; ++k) {
+    const int fx = x + fallback[size_t(k)][0] * s, fy = y + fallback[size_t(k)][1] * s;
+    if (g.same(fx, fy, c)) return {g.at(fx, fy), kGroupFar};
+  }
+  return {g.last, kGroupFar};
+}
+
+// §4.5 zippering gives the samples along a cut-path the same position in both charts it separates. The
+// decoded boundary samples (a 4-neighbour outside the chart) of every chart, by cell of side 2^shift codes:
+// a boundary sample whose prediction has another chart's boundary sample within `radius` (L∞, in codes) is
+// predicted by the nearest such sample instead (ties: the smaller L1 distance, then the smaller index).
+struct SeamIndex {
+  static constexpr uint64_t kEmpty = ~uint64_t(0);
+  int32_t radius = 0;
+  int shift = 0;  // cells of 2^shift >= 2 * radius codes: the box p ± radius meets at most two per axis
+  int table_bits = 0;
+  std::vector<uint64_t> keys;   // open addressing, linear probing
+  std::vector<uint32_t> heads;  // per slot: the last sample inserted into its cell
+  std::vector<uint32_t> next;   // per sample: the sample inserted into its cell before it (UINT32_MAX: none)
+
+  SeamIndex(int32_t r, size_t capacity, size_t samples) : radius(r) {
+    if (radius <= 0) return;
+    while ((int32_t(1) << shift) < 2 * radius) ++shift;
+    while ((size_t(1) << table_bits) < 2 * capacity + 2) ++table_bits;
+    keys.assign(size_t(1) << table_bits, kEmpty);
+    heads.assign(keys.size(), UINT32_MAX);
+    next.assign(samples, UINT32_MAX);
+  }
+  static uint64_t key(int64_t cx, int64_t cy, int64_t cz) {
+    return uint64_t(cx & 0x1FFFFF) | uint64_t(cy & 0x1FFFFF) << 21 | uint64_t(cz & 0x1FFFFF) << 42;
+  }
+  size_t slot(uint64_t k) const {
+    size_t h = size_t((k * 0x9E3779B97F4A7C15ull) >> (64 - table_bits));
+    while (keys[h] != kEmpty && keys[h] != k) h = (h + 1) & (keys.size() - 1);
+    return h;
+  }
+  void insert(const std::array<int32_t, 3>& code, uint32_t i) {
+    const uint64_t k = key(code[0] >> shift, code[1] >> shift, code[2] >> shift);
+    const size_t h = slot(k);
+    keys[h] = k;
+    next[i] = heads[h];
+    heads[h] = i;
+  }
+  // The nearest indexed sample of a chart other than c, or UINT32_MAX.
+  uint32_t nearest(const PredictionGrid& g, const std::array<int32_t, 3>& p, uint32_t c) const {
+    uint32_t best = UINT32_MAX;
+    int64_t best_inf = int64_t(radius) + 1, best_l1 = 0;
+    std::array<int64_t, 3> lo, hi;
+    for (size_t k = 0; k < 3; ++k) {
+      lo[k] = (int64_t(p[k]) - radius) >> shift;
+      hi[k] = (int64_t(p[k]) + radius) >> shift;
+    }
+    for (int64_t cz = lo[2]; cz <= hi[2]; ++cz)
+      for (int64_t cy = lo[1]; cy <= hi[1]; ++cy)
+        for (int64_t cx = lo[0]; cx <= hi[0]; ++cx) {
+          const size_t h = slot(key(cx, cy, cz));
+          if (keys[h] == kEmpty) continue;
+          for (uint32_t j = heads[h]; j != UINT32_MAX; j = next[j]) {
+            if (g.chart[j] == c) continue;
+            int64_t inf = 0, l1 = 0;
+            for (size_t k = 0; k < 3; ++k) {
+              const int64_t d = std::abs(int64_t(g.codes[j][k]) - p[k]);
+              inf = std::max(inf, d);
+              l1 += d;
+            }
+            if (inf < best_inf || (inf == best_inf && (l1 < best_l1 || (l1 == best_l1 && j < best)))) {
+              best = j;
+              best_inf = inf;
+              best_l1 = l1;
+            }
+          }
+        }
+    return best;
+  }
+};
+
+template <class Visit>
+void forEachPrediction(PredictionGrid& g, McgimPredictor predictor, int32_t seam_radius, Visit visit) {
+  auto chartOf = [&](int x, int y) { return g.chart[size_t(y) * size_t(g.width) + size_t(x)]; };
+  auto boundary = [&](int x, int y, uint32_t c) {
+    return !g.same(x - 1, y, c) || !g.same(x + 1, y, c) || !g.same(x, y - 1, c) || !g.same(x, y + 1, c);
+  };
+  size_t boundary_count = 0;
+  if (seam_radius > 0)
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x)
+        if (const uint32_t c = chartOf(x, y); c != kUndefinedChart && boundary(x, y, c)) ++boundary_count;
+  SeamIndex seams(seam_radius, boundary_count, g.chart.size());
+  auto step = [&](int x, int y, Prediction prediction) {
+    const size_t i = size_t(y) * size_t(g.width) + size_t(x);
+    const uint32_t c = chartOf(x, y);
+    const bool on_boundary = seam_radius > 0 && boundary(x, y, c);
+    if (on_boundary)
+      if (const uint32_t j = seams.nearest(g, prediction.code, c); j != UINT32_MAX) prediction = {g.codes[j], kGroupSeam};
+    visit(i, prediction);
+    g.last = g.codes[i];
+    if (on_boundary) seams.insert(g.codes[i], uint32_t(i));
+  };
+  const int coarse = predictor == McgimPredictor::Parallelogram ? 1 : kHierarchySpacing;
+  for (int y = 0; y < g.height; y += coarse)
+    for (int x = 0; x < g.width; x += coarse)
+      if (chartOf(x, y) != kUndefinedChart) step(x, y, parallelogramPrediction(g, x, y, coarse, chartOf(x, y)));
+  // Spacing 2s -> s: first the new columns of the rows already decoded (along x), then the new rows (along y).
+  static constexpr std::array<std::array<int, 2>, 5> kAlongX = {{{-1, -2}, {1, -2}, {-1, 2}, {1, 2}, {0, 0}}};
+  static constexpr std::array<std::array<int, 2>, 5> kAlongY = {{{-1, 0}, {-1, -1}, {1, -1}, {-1, 1}, {1, 1}}};
+  for (int s = coarse / 2; s >= 1; s /= 2) {
+    for (int y = 0; y < g.height; y += 2 * s)
+      for (int x = s; x < g.width; x += 2 * s)
+        if (const uint32_t c = chartOf(x, y); c != kUndefinedChart)
+          step(x, y, interpolationPrediction(g, x, y, s, 1, 0, c, kAlongX, 4));
+    for (int y = s; y < g.height; y += 2 * s)
+      for (int x = 0; x < g.width; x += s)
+        if (const uint32_t c = chartOf(x, y); c != kUndefinedChart) {
+          Prediction p = interpolationPrediction(g, x, y, s, 0, 1, c, kAlongY, 5);
+          step(x, y, p);
+        }
+  }
+}
+
+// ---- Byte streams ----
+
+void putU32(std::string& out, uint32_t v) {
+  for (int k = 0; k < 4; ++k) out.push_back(char(uint8_t(v >> (8 * k))));
+}
+void putU64(std::string& out, uint64_t v) {
+  for (int k = 0; k < 8; ++k) out.push_back(char(uint8_t(v >> (8 * k))));
+}
+void putF32(std::string& out, float f) {
+  uint32_t v;
+  std::memcpy(&v, &f, 4);
+  putU32(out, v);
+}
+void putString(std::string& out, const std::string& s) {
+  putU32(out, uint32_t(s.size()));
+  out += s;
+}
+
+// A bounded reader: every read checks the bytes left; a failed read sets `ok` false and returns zeros.
+struct Reader {
+  std::string_view bytes;
+  size_t pos = 0;
+  bool ok = true;
+
+  bool has(uint64_t n) const { return ok && n <= bytes.size() - pos; }
+  uint64_t unsignedLE(int n) {
+    if (!has(uint64_t(n))) return ok = false, 0;
+    uint64_t v = 0;
+    for (int k = 0; k < n; ++k) v |= uint64_t(uint8_t(bytes[pos + size_t(k)])) << (8 * k);
+    pos += size_t(n);
+    return v;
+  }
+  uint32_t u32() { return uint32_t(unsignedLE(4)); }
+  uint64_t u64() { return unsignedLE(8); }
+  uint8_t u8() { return uint8_t(unsignedLE(1)); }
+  float f32() {
+    const uint32_t v = u32();
+    float f;
+    std::memcpy(&f, &v, 4);
+    return f;
+  }
+  std::string string() {
+    const uint32_t n = u32();
+    if (!has(n)) return ok = false, std::string();
+    std::string s(bytes.substr(pos, n));
+    pos += n;
+    return s;
+  }
+};
+
+// Byte k of every value.
+std::string bytePlane(const std::vector<uint32_t>& values, int k) {
+  std::string out(values.size(), '\0');
+  for (size_t i = 0; i < values.size(); ++i) out[i] = char(uint8_t(values[i] >> (8 * k)));
+  return out;
+}
+
+Result<std::string> compress(std::string_view raw, int level) {
+  std::string out(ZSTD_compressBound(raw.size()), '\0');
+  const size_t n = ZSTD_compress(out.data(), out.size(), raw.data(), raw.size(), level);
+  if (ZSTD_isError(n)) return makeError(ErrorCode::Internal, std::string("zstd: ") + ZSTD_getErrorName(n));
+  out.resize(n);
+  return out;
+}
+
+// One zstd frame whose declared and actual content size is exactly `size`; empty string on any mismatch.
+bool decompress(std::string_view frame, size_t size, std::string& out) {
+  if (ZSTD_getFrameContentSize(frame.data(), frame.size()) != size) return false;
+  if (ZSTD_findFrameCompressedSize(frame.data(), frame.size()) != frame.size()) return false;
+  out.assign(size, '\0');
+  const size_t n = ZSTD_decompress(out.data(), out.size(), frame.data(), frame.size());
+  return !ZSTD_isError(n) && n == size;
+}
+
+std::string checkImage(const GeometryImage& image) {
+  if (image.width < 1 || image.height < 1) return "empty geometry image";
+  if (image.width > kMaxMcgimDimension || image.height > kMaxMcgimDimension ||
+      int64_t(image.width) * image.height > kMaxMcgimSamples)
+    return "geometry image too large to store";
+  if (image.position.size() != image.size() || image.chart.size() != image.size())
+    return "geometry image arrays do not match its size";
+  for (size_t i = 0; i < image.size(); ++i) {
+    const uint32_t c = image.chart[i];
+    if (c != kUndefinedChart && c >= image.chart_count) return "chart id out of range";
+    const Float3& p = image.position[i];
+    if (c != kUndefinedChart && !(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])))
+      return "a defined sample has a non-finite position";
+  }
+  return {};
+}
+
+// One level's header fields (appended to `header`) and streams (returned), with this seam radius.
+Result<std::string> encodeLevel(const GeometryImage& image, const EncodeOptions& options, int32_t seam_radius,
+                                std::string& header) {
+  const bool keep = image.quantization && image.quantization->bits == options.bits;
+  const PositionQuantization q = keep ? *image.quantization : quantizationFor(image, options.bits);
+  Codes codes(image.size(), {0, 0, 0});
+  for (size_t i = 0; i < image.size(); ++i)
+    if (image.defined(i))
+      for (size_t k = 0; k < 3; ++k)
+        codes[i][k] = int32_t(quantizeCoordinate(image.position[i][k], q.origin[k], q.step, q.bits));
+
+  // residuals[g][axis]: zigzagged, in visiting order.
+  std::array<std::array<std::vector<uint32_t>, 3>, kResidualGroups> residuals;
+  PredictionGrid grid{image.width, image.height, image.chart, codes, int32_t((uint64_t(1) << q.bits) - 1), {}};
+  grid.last.fill(int32_t(1) << (q.bits - 1));
+  forEachPrediction(grid, options.predictor, seam_radius, [&](size_t i, const Prediction& p) {
+    for (size_t k = 0; k < 3; ++k) residuals[size_t(p.group)][k].push_back(zigzag(codes[i][k] - p.code[k]));
+  });
+
+  std::vector<std::string> streams;
+  std::vector<uint32_t> chart_values(image.size());
+  for (size_t i = 0; i < image.size(); ++i) chart_values[i] = image.defined(i) ? image.chart[i] + 1 : 0;
+  const int chart_planes = planeCount(uint64_t(image.chart_count));
+  for (int k = 0; k < chart_planes; ++k) streams.push_back(bytePlane(chart_values, k));
+  for (const auto& group : residuals)
+    for (int k = 0; k < residualPlanes(q.bits); ++k) {
+      std::string plane;
+      for (const auto& axis : group) plane += bytePlane(axis, k);
+      streams.push_back(std::move(plane));
+    }
+
+  putU32(header, uint32_t(image.width));
+  putU32(header, uint32_t(image.height));
+  putU32(header, image.chart_count);
+  header.push_back(char(q.bits));
+  header.push_back(char(options.predictor));
+  header.append(2, '\0');
+  for (float o : q.origin) putF32(header, o);
+  putF32(header, q.step);
+  putU32(header, uint32_t(seam_radius));
+  putString(header, image.source);
+  putU32(header, uint32_t(image.attributes.size()));
+  for (const auto& [key, value] : image.attributes) {
+    putString(header, key);
+    putString(header, value);
+  }
+  for (const auto& group : residuals) putU32(header, uint32_t(group[0].size()));
+  putU32(header, uint32_t(streams.size()));
+  std::string payload;
+  for (const std::string& raw : streams) {
+    auto frame = compress(raw, options.zstd_level);
+    if (!frame) return frame.error();
+    putU64(header, frame->size());
+    payload += *frame;
+  }
+  return payload;
+}
+
+// One level from its header fields (checked) and its streams, read from `payload` at `payload_pos` on.
+Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size_t& payload_pos, const std::string& name,
+                                  int level) {
+  auto bad = [&](const std::string& problem) {
+    return makeError(ErrorCode::BadInput, name + ": level " + std::to_string(level) + ": " + problem);
+  };
+  const uint32_t width = header.u32(), height = header.u32(), chart_count = header.u32();
+  const int bits = header.u8();
+  const uint8_t predictor = header.u8();
+  const uint32_t zero = uint32_t(header.unsignedLE(2));
+  PositionQuantization q;
+  q.bits = bits;
+  for (float& o : q.origin) o = header.f32();
+  q.step = header.f32();
+  const uint32_t seam_radius = header.u32();
+  if (!header.ok) return bad("truncated header");
+  if (seam_radius > (uint32_t(1) << bits)) return bad("seam radius " + std::to_string(seam_radius) + " exceeds the code range");
+  if (width < 1 || height < 1) return bad("empty grid");
+  if (width > uint32_t(kMaxMcgimDimension) || height > uint32_t(kMaxMcgimDimension) ||
+      uint64_t(width) * height > uint64_t(kMaxMcgimSamples))
+    return bad("absurd dimensions " + std::to_string(width) + "x" + std::to_string(height));
+  if (chart_count > uint32_t(std::numeric_limits<int>::max())) return bad("absurd chart count");
+  if (bits < 1 || bits > kMaxQuantizationBits) return bad("unsupported bits " + std::to_string(bits));
+  if (predictor > uint8_t(McgimPredictor::Hierarchical)) return bad("unknown predictor " + std::to_string(predictor));
+  if (zero != 0) return bad("reserved header bytes are not zero");
+  if (!(std::isfinite(q.origin[0]) && std::isfinite(q.origin[1]) && std::isfinite(q.origin[2]) &&
+        std::isfinite(q.step) && q.step > 0))
+    return bad("invalid quantization grid");
+
+  GeometryImage image = makeGeometryImage(int(width), int(height));
+  image.chart_count = chart_count;
+  image.source = header.string();
+  const uint32_t attribute_count = header.u32();
+  for (uint32_t k = 0; k < attribute_count && header.ok; ++k) {
+    std::string key = header.string();
+    std::string value = header.string();
+    if (header.ok && (key.empty() || image.attributes.count(key))) return bad("empty or repeated attribute key");
+    image.attributes[std::move(key)] = std::move(value);
+  }
+  std::array<uint64_t, kResidualGroups> group_sizes{};
+  for (uint64_t& n : group_sizes) n = header.u32();
+  const uint32_t stream_count = header.u32();
+  const int chart_planes = planeCount(uint64_t(chart_count)), planes = residualPlanes(bits);
+  if (!header.ok) return bad("truncated header");
+  if (stream_count != uint32_t(chart_planes + kResidualGroups * planes))
+    return bad(std::to_string(stream_count) + " streams, not " + std::to_string(chart_planes + kResidualGroups * planes));
+  std::vector<std::string_view> frames;
+  for (uint32_t k = 0; k < stream_count; ++k) {
+    const uint64_t size = header.u64();
+    if (!header.ok) return bad("truncated header");
+    if (size > payload.size() - payload_pos) return bad("stream " + std::to_string(k) + " runs past the end of the file");
+    frames.push_back(payload.substr(payload_pos, size_t(size)));
+    payload_pos += size_t(size);
+  }
+
+  std::string raw;
+  std::vector<uint32_t> chart_values(image.size(), 0);
+  for (int k = 0; k < chart_planes; ++k) {
+    if (!decompress(frames[size_t(k)], image.size(), raw)) return bad("corrupt chart map");
+    for (size_t i = 0; i < image.size(); ++i) chart_values[i] |= uint32_t(uint8_t(raw[i])) << (8 * k);
+  }
+  uint64_t defined = 0;
+  for (size_t i = 0; i < image.size(); ++i) {
+    if (chart_values[i] == 0) continue;
+    if (chart_values[i] - 1 >= chart_count) return bad("chart id " + std::to_string(chart_values[i] - 1) + " >= chart count");
+    image.chart[i] = chart_values[i] - 1;
+    ++defined;
+  }
+  uint64_t grouped = 0;
+  for (uint64_t n : group_sizes) grouped += n;
+  if (grouped != defined) return bad("residual counts do not match the chart map");
+  // residuals[g]: the group's X residuals, then its Y, then its Z.
+  std::array<std::vector<uint32_t>, kResidualGroups> residuals;
+  for (size_t g = 0; g < size_t(kResidualGroups); ++g) {
+    residuals[g].assign(size_t(3 * group_sizes[g]), 0);
+    for (int k = 0; k < planes; ++k) {
+      if (!decompress(frames[size_t(chart_planes) + g * size_t(planes) + size_t(k)], residuals[g].size(), raw))
+        return bad("corrupt position stream");
+      for (size_t i = 0; i < raw.size(); ++i) residuals[g][i] |= uint32_t(uint8_t(raw[i])) << (8 * k);
+    }
+  }
+
+  Codes codes(image.size(), {0, 0, 0});
+  PredictionGrid grid{image.width, image.height, image.chart, codes, int32_t((uint64_t(1) << bits) - 1), {}};
+  grid.last.fill(int32_t(1) << (bits - 1));
+  std::array<size_t, kResidualGroups> next{};
+  bool valid = true;
+  forEachPrediction(grid, McgimPredictor(predictor), int32_t(seam_radius), [&](size_t i, const Prediction& p) {
+    const size_t g = size_t(p.group), n = size_t(group_sizes[g]);
+    if (next[g] >= n) {
+      valid = false;
+      return;
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      const int64_t code = int64_t(p.code[k]) + unzigzag(residuals[g][k * n + next[g]]);
+      valid = valid && code >= 0 && code <= grid.max_code;
+      codes[i][k] = int32_t(std::clamp<int64_t>(code, 0, grid.max_code));
+      image.position[i][k] = dequantizeCoordinate(uint32_t(codes[i][k]), q.origin[k], q.step);
+    }
+    ++next[g];
+  });
+  if (!valid) return bad("corrupt position stream (a code out of range)");
+  for (size_t i = 0; i < image.size(); ++i)
+    if (image.defined(i))
+      for (float c : image.position[i])
+        if (!std::isfinite(c)) return bad("a decoded position is not finite");
+  image.quantization = q;
+  return image;
+}
+
+}  // namespace
+
+PositionQuantization quantizationFor(const GeometryImage& image, int bits) {
+  PositionQuantization q;
+  q.bits = bits;
+  Float3 lo{}, hi{};
+  bool any = false;
+  for (size_t i = 0; i < image.size(); ++i) {
+    if (!image.defined(i)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const float c = image.position[i][size_t(k)];
+      lo[size_t(k)] = any ? std::min(lo[size_t(k)], c) : c;
+      hi[size_t(k)] = any ? std::max(hi[size_t(k)], c) : c;
+    }
+    any = true;
+  }
+  q.origin = lo;
+  double extent = 0;
+  for (int k = 0; k < 3; ++k) extent = std::max(extent, double(hi[size_t(k)]) - double(lo[size_t(k)]));
+  const double max_code = double((uint64_t(1) << bits) - 1);
+  q.step = extent > 0 ? std::nextafter(float(extent / max_code), std::numeric_limits<float>::infinity()) : 1.0f;
+  return q;
+}
+
+uint32_t quantizeCoordinate(float value, float origin, float step, int bits) {
+  const double code = std::nearbyint((double(value) - double(origin)) / double(step));
+  return uint32_t(std::clamp(code, 0.0, double((uint64_t(1) << bits) - 1)));
+}
+
+float dequantizeCoordinate(uint32_t code, float origin, float step) {
+  const float offset = float(code) * step;
+  return origin + offset;
+}
+
+GeometryImage quantizePositions(const GeometryImage& image, const PositionQuantization& q) {
+  GeometryImage out = image;
+  for (size_t i = 0; i < out.size(); ++i)
+    if (out.defined(i))
+      for (int k = 0; k < 3; ++k)
+        out.position[i][size_t(k)] = dequantizeCoordinate(
+            quantizeCoordinate(image.position[i][size_t(k)], q.origin[size_t(k)], q.step, q.bits), q.origin[size_t(k)], q.step);
+  out.quantization = q;
+  return out;
+}
+
+bool hasMczMagic(std::string_view bytes) {
+  return bytes.size() >= sizeof(kMagic) && std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) == 0;
+}
+
+Result<std::string> encodeMcz(const std::vector<GeometryImage>& levels, const EncodeOptions& options) {
+  if (levels.empty() || levels.size() > kMaxMczLevels)
+    return makeError(ErrorCode::BadUsage, "a .mcz file holds 1 to " + std::to_string(kMaxMczLevels) + " levels");
+  if (options.bits < 1 || options.bits > kMaxQuantizationBits)
+    return makeError(ErrorCode::BadUsage, "bits must be 1 to " + std::to_string(kMaxQuantizationBits));
+  if (options.zstd_level < 1 || options.zstd_level > ZSTD_maxCLevel())
+    return makeError(ErrorCode::BadUsage, "zstd level must be 1 to " + std::to_string(ZSTD_maxCLevel()));
+  std::string header, payload;
+  putU32(header, uint32_t(levels.size()));
+  for (size_t l = 0; l < levels.size(); ++l) {
+    if (std::string problem = checkImage(levels[l]); !problem.empty())
+      return makeError(ErrorCode::BadInput, "level " + std::to_string(l) + ": " + problem);
+    // The seam radius that codes this level smallest, of none and three in proportion to the code range.
+    std::string best_header, best_payload;
+    for (int32_t radius : {0, 1 << std::max(0, options.bits - 9), 1 << std::max(0, options.bits - 8),
+                           1 << std::max(0, options.bits - 7)}) {
+      std::string level_header;
+      auto level = encodeLevel(levels[l], options, radius, level_header);
+      if (!level) return level.error();
+      if (best_payload.empty() || level->size() + level_header.size() < best_payload.size() + best_header.size()) {
+        best_header = std::move(level_header);
+        best_payload = std::move(*level);
+      }
+    }
+    header += best_header;
+    payload += best_payload;
+  }
+  if (header.size() > kMaxMczHeader) return makeError(ErrorCode::BadInput, "header too large (attributes?)");
+  std::string out(kMagic, sizeof(kMagic));
+  putU32(out, uint32_t(kMczFormatVersion));
+  putU32(out, uint32_t(header.size()));
+  out += header;
+  out += payload;
+  putU32(out, uint32_t(crc32_z(0L, reinterpret_cast<const Bytef*>(out.data()), out.size())));
+  return out;
+}
+
+Result<std::vector<GeometryImage>> decodeMcz(std::string_view bytes, const std::string& name) {
+  auto bad = [&](const std::string& problem) { return makeError(ErrorCode::BadInput, name + ": " + problem); };
+  if (!hasMczMagic(bytes)) return bad("not a .mcz file");
+  if (bytes.size() > kMaxMczFile) return bad("file too large");
+  Reader r{bytes, sizeof(kMagic)};
+  const uint32_t version = r.u32(), header_size = r.u32();
+  if (!r.ok) return bad("truncated header");
+  if (version != uint32_t(kMczFormatVersion)) return bad("unsupported .mcz version " + std::to_string(version));
+  if (header_size > kMaxMczHeader) return bad("header size " + std::to_string(header_size) + " exceeds the limit");
+  if (uint64_t(header_size) + 4 > bytes.size() - r.pos) return bad("truncated file (header size past the end)");
+  const size_t body = bytes.size() - 4;
+  Reader trailer{bytes, body};
+  const uint32_t stored = trailer.u32();
+  if (stored != uint32_t(crc32_z(0L, reinterpret_cast<const Bytef*>(bytes.data()), body)))
+    return bad("checksum mismatch (truncated or corrupt file)");
+
+  Reader header{bytes.substr(r.pos, header_size)};
+  const std::string_view payload = bytes.substr(r.pos + header_size, body - r.pos - header_size);
+  const uint32_t count = header.u32();
+  if (!header.ok || count < 1 || count > kMaxMczLevels) return bad("level count must be 1 to " + std::to_string(kMaxMczLevels));
+  std::vector<GeometryImage> levels;
+  size_t payload_pos = 0;
+  for (uint32_t l = 0; l < count; ++l) {
+    auto level = decodeLevel(header, payload, payload_pos, name, int(l));
+    if (!level) return level.error();
+    levels.push_back(std::move(*level));
+  }
+  if (header.pos != header.bytes.size()) return bad("header has trailing bytes");
+  if (payload_pos != payload.size()) return bad("trailing bytes after the last stream");
+  return levels;
+}
+
+Result<std::vector<GeometryImage>> readMcz(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return makeError(ErrorCode::BadInput, path + ": cannot open: " + std::strerror(errno));
+  const std::streamoff size = in.tellg();
+  if (size < 0) return makeError(ErrorCode::BadInput, path + ": cannot read");
+  if (uint64_t(size) > kMaxMczFile) return makeError(ErrorCode::BadInput, path + ": file too large");
+  std::string bytes(size_t(size), '\0');
+  in.seekg(0);
+  if (!in.read(bytes.data(), size)) return makeError(ErrorCode::BadInput, path + ": cannot read");
+  try {
+    return decodeMcz(bytes, path);
+  } catch (const std::bad_alloc&) {
+    return makeError(ErrorCode::BadInput, path + ": out of memory while reading");
+  }
+}
+
+Status writeMcz(const std::vector<GeometryImage>& levels, const std::string& path, const EncodeOptions& options) {
+  auto bytes = encodeMcz(levels, options);
+  if (!bytes) return makeError(bytes.error().code, path + ": " + bytes.error().message);
+  return writeFileAtomically(path, *bytes);
+}
+
+}  // namespace mcgim
