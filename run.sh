@@ -16,6 +16,7 @@ PACKAGES=(
   glslang-tools libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
   libtinyobjloader-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcli11-dev
   libzstd-dev zlib1g-dev
+  draco libdraco-dev gnuplot-nox  # mcgim bench compress: Draco beside .mcz, its plot
   libgtest-dev libbenchmark-dev xvfb xauth
   clang libclang-rt-14-dev  # libFuzzer + its ASan/UBSan runtimes (./run.sh fuzz); gcc brings its own (asan)
 )
@@ -50,7 +51,7 @@ lavapipe_env() {
   export LP_NUM_THREADS=${LP_NUM_THREADS:-2}
 }
 
-FUZZ_HARNESSES=(obj ply off gltf glb exr build)
+FUZZ_HARNESSES=(obj ply off gltf glb exr mcz build)
 # Tests the CI's ASan run leaves out (ctest -E regex): each took over ~20 s under ASan (measured on the shared
 # 2-core machine), and Release runs them anyway. MCGIM_ASAN_FULL=1 ./run.sh asan runs everything.
 ASAN_EXCLUDE='^Robust\.(EveryAsset|Stress|ChartsSampledAcross)|^SampleZipper\.(ProceduralMeshes|Bunny|HorseIs)|^ParametrizeAssets\.Horse'

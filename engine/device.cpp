@@ -274,6 +274,11 @@ Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
   f13.dynamicRendering = VK_TRUE;
   VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f13};
   features.features.fillModeNonSolid = VK_TRUE;
+  VkPhysicalDeviceFeatures supported{};
+  vkGetPhysicalDeviceFeatures(dev->physical, &supported);
+  dev->storage_rgba16ui =
+      supported.shaderStorageImageExtendedFormats && storageFormat(dev->physical, VK_FORMAT_R16G16B16A16_UINT);
+  features.features.shaderStorageImageExtendedFormats = dev->storage_rgba16ui ? VK_TRUE : VK_FALSE;
   VkDeviceCreateInfo device_info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
   device_info.queueCreateInfoCount = 1;
   device_info.pQueueCreateInfos = &queue_info;

@@ -74,6 +74,9 @@ class Device {
   VkPhysicalDeviceProperties properties{};
   VkPhysicalDeviceMemoryProperties memory{};
   bool print_messages = true;
+  // R16G16B16A16_UINT storage images (and shaderStorageImageExtendedFormats, enabled): quantized positions
+  // upload as 16-bit codes (expand.h).
+  bool storage_rgba16ui = false;
 
   // Added by reliab (issue 12): GPU work never hangs the host. submitAndWait waits this long for its fence
   // (default 120 s; MCGIM_GPU_TIMEOUT=seconds overrides at createDevice), then gives up with an Error.

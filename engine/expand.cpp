@@ -6,10 +6,13 @@
 #include <cstring>
 #include <tuple>
 
+#include "mcz.h"
+
 #include "compact_count_comp.spv.h"
 #include "compact_scan_comp.spv.h"
 #include "compact_scatter_comp.spv.h"
 #include "expand_comp.spv.h"
+#include "expand_q16_comp.spv.h"
 
 namespace mcgim {
 
@@ -100,7 +103,7 @@ std::vector<std::array<uint32_t, 3>> nonDegenerateTriangles(const std::vector<ui
 
 ExpandPipeline::~ExpandPipeline() {
   if (!device) return;
-  for (VkPipeline p : {pipeline, compact_count, compact_scan, compact_scatter})
+  for (VkPipeline p : {pipeline, pipeline_q16, compact_count, compact_scan, compact_scatter})
     if (p) vkDestroyPipeline(device, p, nullptr);
   if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
   if (compact_layout) vkDestroyPipelineLayout(device, compact_layout, nullptr);
@@ -171,6 +174,9 @@ Result<std::unique_ptr<ExpandPipeline>> createExpandPipeline(Device& device) {
   Status st = setLayout(device, {image, image, image, buffer, buffer}, &p->set_layout);
   if (st) st = pipelineLayout(device, p->set_layout, sizeof(gpu::ExpandParams), &p->layout);
   if (st) st = computePipeline(device, p->layout, kExpandCompSpv, sizeof(kExpandCompSpv), "expand.comp", &p->pipeline);
+  if (st && device.storage_rgba16ui)
+    st = computePipeline(device, p->layout, kExpandQ16CompSpv, sizeof(kExpandQ16CompSpv), "expand_q16.comp",
+                         &p->pipeline_q16);
   if (st) st = setLayout(device, {buffer, buffer, buffer, buffer, buffer}, &p->compact_set_layout);
   if (st) st = pipelineLayout(device, p->compact_set_layout, sizeof(gpu::CompactParams), &p->compact_layout);
   if (st)
@@ -226,7 +232,10 @@ Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeli
 
   const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
   const uint32_t w = m->width, h = m->height;
-  auto positions = createImage(device, w, h, VK_FORMAT_R32G32B32A32_SFLOAT, usage);
+  if (options.quantized_positions && image.quantization && image.quantization->bits <= 16 && pipeline.pipeline_q16)
+    m->quantization = image.quantization;
+  auto positions = createImage(device, w, h, m->quantization ? VK_FORMAT_R16G16B16A16_UINT : VK_FORMAT_R32G32B32A32_SFLOAT,
+                               usage);
   if (!positions) return positions.error();
   m->positions = std::move(*positions);
   auto charts = createImage(device, w, h, VK_FORMAT_R32_UINT, usage);
@@ -236,12 +245,22 @@ Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeli
   if (!flag_image) return flag_image.error();
   m->flags = std::move(*flag_image);
 
-  std::vector<float> rgba(image.size() * 4);
-  for (size_t i = 0; i < image.size(); ++i) {
-    std::memcpy(&rgba[4 * i], image.position[i].data(), 3 * sizeof(float));
-    rgba[4 * i + 3] = 1.0f;
+  Status st = okStatus();
+  if (const auto& q = m->quantization) {
+    std::vector<uint16_t> codes(image.size() * 4, 0);
+    for (size_t i = 0; i < image.size(); ++i)
+      if (image.defined(i))
+        for (size_t k = 0; k < 3; ++k)
+          codes[4 * i + k] = uint16_t(quantizeCoordinate(image.position[i][k], q->origin[k], q->step, q->bits));
+    st = uploadImage(device, m->positions, codes.data(), codes.size() * sizeof(uint16_t), VK_IMAGE_LAYOUT_GENERAL);
+  } else {
+    std::vector<float> rgba(image.size() * 4);
+    for (size_t i = 0; i < image.size(); ++i) {
+      std::memcpy(&rgba[4 * i], image.position[i].data(), 3 * sizeof(float));
+      rgba[4 * i + 3] = 1.0f;
+    }
+    st = uploadImage(device, m->positions, rgba.data(), rgba.size() * sizeof(float), VK_IMAGE_LAYOUT_GENERAL);
   }
-  Status st = uploadImage(device, m->positions, rgba.data(), rgba.size() * sizeof(float), VK_IMAGE_LAYOUT_GENERAL);
   if (!st) return st.error();
   st = uploadImage(device, m->charts, image.chart.data(), image.size() * sizeof(uint32_t), VK_IMAGE_LAYOUT_GENERAL);
   if (!st) return st.error();
@@ -341,11 +360,15 @@ Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeli
 }
 
 void recordExpandFixed(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const GpuMcgim& mcgim) {
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.pipeline);
+  const bool q16 = mcgim.quantization.has_value();
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, q16 ? pipeline.pipeline_q16 : pipeline.pipeline);
+  gpu::vec4 quantization{0, 0, 0, 0};
+  if (q16) quantization = {mcgim.quantization->origin[0], mcgim.quantization->origin[1], mcgim.quantization->origin[2],
+                           mcgim.quantization->step};
   for (size_t b = 0; b < mcgim.bands.size(); ++b) {
     const ExpandBand& band = mcgim.bands[b];
     gpu::ExpandParams params{mcgim.width, mcgim.height, band.row_begin, band.row_end,
-                             band.vertex_base, band.index_base, 0, 0};
+                             band.vertex_base, band.index_base, 0, 0, quantization};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout, 0, 1, &mcgim.sets[b], 0, nullptr);
     vkCmdPushConstants(cmd, pipeline.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);
     uint32_t rows = band.row_end - band.row_begin;

@@ -1,5 +1,7 @@
 // §3 MCGIM expansion on the GPU (shaders/expand.comp): the grid is uploaded as storage images (positions
-// RGBA32F, chart ids R32_UINT, per-sample flags R32_UINT) and one compute pass writes a vertex per sample and
+// RGBA32F, or RGBA16UI codes for an image quantized to 16 bits or fewer (GeometryImage::quantization), which
+// shaders/expand_q16.comp dequantizes exactly as the CPU does; chart ids R32_UINT, per-sample flags R32_UINT)
+// and one compute pass writes a vertex per sample and
 // a fixed layout of 6 indices per quad: vertex i = sample i = y*W + x; quad (x, y) owns indices
 // [6q, 6q+6), q = y*(W-1) + x, holding the triangles of builder/reconstruct.h in its order, the rest filled
 // with (u, u, u) for an undefined corner u. Dropping the triangles with a repeated index gives exactly
@@ -44,6 +46,7 @@ struct ExpandPipeline {
   VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkPipeline pipeline = VK_NULL_HANDLE;
+  VkPipeline pipeline_q16 = VK_NULL_HANDLE;  // RGBA16UI positions; null where Device::storage_rgba16ui is false
   VkDescriptorSetLayout compact_set_layout = VK_NULL_HANDLE;
   VkPipelineLayout compact_layout = VK_NULL_HANDLE;
   VkPipeline compact_count = VK_NULL_HANDLE, compact_scan = VK_NULL_HANDLE, compact_scatter = VK_NULL_HANDLE;
@@ -61,6 +64,7 @@ struct GpuMcgim {
   uint32_t chart_count = 0;
   Box3 bounds;  // of the defined samples
   Image positions, charts, flags;
+  std::optional<PositionQuantization> quantization;  // set when `positions` holds 16-bit codes on this grid
   Buffer vertices, indices;  // usage also VERTEX/INDEX and TRANSFER_SRC/DST
   uint32_t vertex_count = 0, index_count = 0;
   std::vector<ExpandBand> bands;
@@ -83,6 +87,9 @@ struct UploadOptions {
   std::vector<uint32_t> flags;       // per sample; empty: seamFlags(image)
   VkDeviceSize max_storage_range = 0;  // bytes one band binds (0: the device's maxStorageBufferRange)
   bool compact = true;               // also compact (when the index buffers fit one storage range)
+  // Positions of an image quantized to at most 16 bits uploaded as RGBA16UI codes (8 bytes a sample instead
+  // of 16), where the device supports it (ExpandPipeline::pipeline_q16).
+  bool quantized_positions = true;
 };
 // Uploads the grid and allocates the outputs (not yet expanded).
 // ErrorCode::BadInput for an empty image or one larger than maxImageDimension2D; ErrorCode::Vulkan otherwise.

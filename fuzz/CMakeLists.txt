@@ -1,5 +1,5 @@
 # libFuzzer harnesses (clang, configured with -DMCGIM_FUZZ=ON; see ./run.sh fuzz). Seed corpora in corpus/<name>.
-foreach(kind obj ply off gltf glb exr)
+foreach(kind obj ply off gltf glb exr mcz)
   add_executable(fuzz_${kind} fuzz_loader.cpp)
   target_compile_definitions(fuzz_${kind} PRIVATE MCGIM_FUZZ_EXT=".${kind}")
   target_link_libraries(fuzz_${kind} PRIVATE mcgim_image mcgim_core)

@@ -1,14 +1,16 @@
 // libFuzzer harness for one loader, chosen at compile time by MCGIM_FUZZ_EXT (".obj", ".ply", ".off", ".gltf",
-// ".glb", ".exr"). The loaders read files, so each input is written to a private file first. The property:
+// ".glb", ".exr", ".mcz"). The loaders read files, so each input is written to a private file first. The property:
 // no crash, no sanitizer report, and a rejected input always carries a one-line message.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
 #include "mcgim_file.h"
+#include "mcz.h"
 #include "mesh.h"
 
 namespace {
@@ -36,6 +38,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (ext == ".exr") {
     auto image = mcgim::readMcgim(scratchPath());
     if (!image) checkMessage(image.error());
+  } else if (ext == ".mcz") {
+    auto levels = mcgim::readMcz(scratchPath());
+    if (!levels) {
+      checkMessage(levels.error());
+    } else {
+      for (const mcgim::GeometryImage& image : *levels)
+        for (size_t i = 0; i < image.size(); ++i) {
+          if (!image.defined(i)) continue;
+          if (image.chart[i] >= image.chart_count) std::abort();
+          for (float c : image.position[i])
+            if (!std::isfinite(c)) std::abort();
+        }
+    }
   } else {
     auto mesh = mcgim::loadMesh(scratchPath());
     if (!mesh) {

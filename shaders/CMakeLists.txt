@@ -44,7 +44,7 @@ endfunction()
 set(MCGIM_SHADERS_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "shaders/ (shared.h)")
 set(spv_dir ${CMAKE_CURRENT_BINARY_DIR}/spv)
 mcgim_spirv_headers(mcgim_shaders_spv SPV_DIR ${spv_dir}
-  SOURCES expand.comp compact_count.comp compact_scan.comp compact_scatter.comp mesh.vert mesh.frag
+  SOURCES expand.comp expand_q16.comp compact_count.comp compact_scan.comp compact_scatter.comp mesh.vert mesh.frag
   mesh_texture.vert mesh_texture_uv.vert mesh_texture.frag)
 
 add_library(mcgim_shaders INTERFACE)

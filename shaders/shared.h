@@ -52,9 +52,10 @@ struct GpuVertex {
   uint flags;
 };
 
-// Push constants of expand.comp. The dispatch covers sample rows [row_begin, row_end); vertex_base and
-// index_base are element offsets into the bound (aligned) buffer ranges of vertex row_begin*width and
-// of quad row_begin*(width-1).
+// Push constants of expand.comp and expand_q16.comp. The dispatch covers sample rows [row_begin, row_end);
+// vertex_base and index_base are element offsets into the bound (aligned) buffer ranges of vertex
+// row_begin*width and of quad row_begin*(width-1). expand_q16.comp: position = quantization.xyz (the
+// origin) + code * quantization.w (the step).
 struct ExpandParams {
   uint width;
   uint height;
@@ -64,6 +65,7 @@ struct ExpandParams {
   uint index_base;
   uint pad0;
   uint pad1;
+  vec4 quantization;
 };
 
 // Push constants of the compaction passes.
@@ -98,7 +100,7 @@ struct DrawParams {
 #ifdef __cplusplus
 static_assert(sizeof(GpuVertex) == 32 && offsetof(GpuVertex, chart) == 12 && offsetof(GpuVertex, normal) == 16 &&
               offsetof(GpuVertex, flags) == 28);
-static_assert(sizeof(ExpandParams) == 32);
+static_assert(sizeof(ExpandParams) == 48 && offsetof(ExpandParams, quantization) == 32);
 static_assert(sizeof(CompactParams) == 16);
 static_assert(sizeof(DrawIndexedIndirect) == 20);
 static_assert(sizeof(DrawParams) == 128 && offsetof(DrawParams, eye) == 64 && offsetof(DrawParams, color) == 80 &&

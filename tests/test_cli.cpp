@@ -188,6 +188,48 @@ TEST(Cli, BuildWritesWatertightMcgimThatRoundTripsThroughInfoAndExport) {
   EXPECT_NE(c.out.find("geometry PSNR"), std::string::npos);
 }
 
+// The compact form: `build -o X.mcz` writes it directly, every reader takes it, decode → encode reproduces its
+// bytes, and the default bits are measured against the source.
+TEST(Cli, McZFilesRoundTripThroughEveryReaderAndBackToTheSameBytes) {
+  const std::string mcz = output("woody.mcz"), exr = output("woody_decoded.exr"), again = output("woody_again.mcz");
+  const std::string measured = output("woody_measured.mcz"), ply = output("woody_mcz.ply"), png = output("woody_mcz.png");
+  for (const std::string& f : {mcz, exr, again, measured, ply, png}) fs::remove(f);
+  Outcome b = run("build " + asset("woody.obj") + " -o " + mcz + " --budget 4096 --charts 10 --bits 12 -q --metric-samples 20000");
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_NE(b.out.find("watertight         yes"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("12 bits per coordinate"), std::string::npos) << b.out;
+  Outcome i = run("info " + mcz);
+  ASSERT_EQ(i.code, 0) << i.out;
+  EXPECT_NE(i.out.find("quantization       12 bits per coordinate"), std::string::npos) << i.out;
+  EXPECT_EQ(run("export " + mcz + " -o " + ply).code, 0);
+  EXPECT_TRUE(fs::exists(ply));
+  EXPECT_EQ(run("compare " + asset("woody.obj") + " " + mcz + " --samples 20000").code, 0);
+  Outcome r = run("render " + mcz + " -o " + png + " --size 64x64");
+  EXPECT_EQ(r.code, 0) << r.out;
+  Outcome d = run("decode " + mcz + " -o " + exr);
+  ASSERT_EQ(d.code, 0) << d.out;
+  Outcome e = run("encode " + exr + " -o " + again);
+  ASSERT_EQ(e.code, 0) << e.out;
+  EXPECT_EQ(slurp(again), slurp(mcz)) << "decode then encode must give the same file";
+  // Without --bits, an unquantized MCGIM is measured against its source (recorded in the header).
+  const std::string plain = output("woody_plain.exr");
+  ASSERT_EQ(run("build " + asset("woody.obj") + " -o " + plain + " --budget 4096 --charts 10 -q --metric-samples 0").code, 0);
+  Outcome m = run("encode " + plain + " -o " + measured + " --metric-samples 20000");
+  ASSERT_EQ(m.code, 0) << m.out;
+  EXPECT_NE(m.out.find("bits tried"), std::string::npos) << m.out;
+  EXPECT_NE(m.out.find("the fewest within 0.50 dB"), std::string::npos) << m.out;
+  // Refusals: one line, exit 2, nothing written.
+  for (const std::string& args : {"encode " + plain + " -o " + output("x.exr"), "decode " + mcz + " -o " + output("x.mcz"),
+                                   "encode " + plain + " -o " + output("x.mcz") + " --bits 0",
+                                   "encode " + plain + " -o " + output("x.mcz") + " --bits 25"}) {
+    Outcome bad = run(args);
+    EXPECT_EQ(bad.code, 2) << args << ": " << bad.out;
+    EXPECT_EQ(lines(bad.out), 1u) << args << ": " << bad.out;
+  }
+  EXPECT_FALSE(fs::exists(output("x.mcz")));
+  EXPECT_FALSE(fs::exists(output("x.exr")));
+}
+
 // `--regularize N` (§4.6 regularization across the zippered boundaries) reports the variables it moved and keeps
 // the MCGIM watertight; a negative count is bad usage and writes nothing.
 TEST(Cli, BuildRegularizeReportsTheMovedSamplesAndRefusesANegativeCount) {
@@ -279,7 +321,7 @@ TEST(Cli, EveryBadFileIsOneLineErrorWithExitCode2) {
     EXPECT_EQ(r.code, 2) << path << ": " << r.out;
     EXPECT_EQ(lines(r.out), 1u) << path << ": " << r.out;
     EXPECT_NE(r.out.find(path), std::string::npos) << r.out;
-    if (entry.path().extension() != ".exr") {
+    if (entry.path().extension() != ".exr" && entry.path().extension() != ".mcz") {
       std::string out = output("bad_build.exr");
       fs::remove(out);
       Outcome b = run("build '" + path + "' -o " + out + " -q --metric-samples 0");
@@ -384,6 +426,8 @@ TEST(Cli, NoFailureLeavesAFileBehind) {
            {"chartify " + bad_mesh + " -o " + out + ".ply", 2},
            {"pack " + bad_mesh + " --png " + out + ".png", 2},
            {"render " + bad_exr + " -o " + out + ".png", 2},
+           {"encode " + bad_exr + " -o " + out + ".mcz --bits 12", 2},
+           {"decode " + std::string(MCGIM_TEST_DATA_DIR) + "/bad/bad_checksum.mcz -o " + out + ".exr", 2},
        }) {
     Outcome r = run(a.args);
     EXPECT_EQ(r.code, a.code) << a.args << ": " << r.out;

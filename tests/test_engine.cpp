@@ -17,6 +17,7 @@
 #include "engine_bench.h"
 #include "expand.h"
 #include "mcgim_file.h"
+#include "mcz.h"
 #include "reconstruct.h"
 #include "renderer.h"
 #include "synthetic.h"
@@ -372,6 +373,24 @@ TEST_F(EngineTest, BandedExpansionMatchesCpuWhenOutputsExceedTheStorageRange) {
   // 37 columns: 1184 vertex bytes and 864 index bytes per row; 8 KiB bands force ~7 rows per band.
   expectExpansionMatchesCpu(*engine_, nearTieGrid(37, 50, 7), 8192);
   expectExpansionMatchesCpu(*engine_, syntheticSphere(9), 4096);
+}
+
+// Images quantized to 16 bits or fewer upload their codes as RGBA16UI (half the position memory) and the
+// shader's dequantization reproduces the CPU's floats bit for bit; 17 bits and more stay RGBA32F.
+TEST_F(EngineTest, QuantizedPositionsUploadAs16BitCodesAndExpandAsTheCpu) {
+  ASSERT_TRUE(device().storage_rgba16ui) << "the device lacks RGBA16UI storage images";
+  for (const GeometryImage& image : {syntheticTorus(20, 10, 3), nearTieGrid(61, 47, 2), equalDiagonalQuads(32, 4)})
+    for (int bits : {6, 12, 16, 17}) {
+      SCOPED_TRACE(image.source + " at " + std::to_string(bits) + " bits");
+      const GeometryImage q = quantizePositions(image, quantizationFor(image, bits));
+      auto gpu = uploadMcgim(device(), *engine_->expand, q);
+      ASSERT_TRUE(gpu) << gpu.error().message;
+      EXPECT_EQ((*gpu)->quantization.has_value(), bits <= 16);
+      EXPECT_EQ((*gpu)->positions.format, bits <= 16 ? VK_FORMAT_R16G16B16A16_UINT : VK_FORMAT_R32G32B32A32_SFLOAT);
+      expectExpansionMatchesCpu(*engine_, q);
+    }
+  const GeometryImage banded = quantizePositions(nearTieGrid(37, 50, 7), quantizationFor(nearTieGrid(37, 50, 7), 12));
+  expectExpansionMatchesCpu(*engine_, banded, 8192);
 }
 
 TEST_F(EngineTest, CompactionScansMoreChunksThanOneScanWorkgroupHolds) {

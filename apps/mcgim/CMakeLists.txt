@@ -1,6 +1,7 @@
 find_package(CLI11 REQUIRED CONFIG)
+find_package(draco REQUIRED CONFIG)  # Debian libdraco-dev: the decoder `mcgim bench compress` times
 add_executable(mcgim main.cpp cli.cpp cmd_info.cpp cmd_compare.cpp cmd_export.cpp cmd_build.cpp cmd_demo.cpp
-  cmd_chartify.cpp cmd_pack.cpp cmd_render.cpp cmd_table1.cpp cmd_bench.cpp cmd_view.cpp cmd_texture.cpp cmd_encode.cpp)
+  cmd_chartify.cpp cmd_pack.cpp cmd_render.cpp cmd_table1.cpp cmd_bench.cpp cmd_view.cpp cmd_texture.cpp cmd_encode.cpp cmd_bench_compress.cpp)
 target_include_directories(mcgim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mcgim PRIVATE mcgim_builder mcgim_engine mcgim_viewer CLI11::CLI11)
+target_link_libraries(mcgim PRIVATE mcgim_builder mcgim_engine mcgim_viewer CLI11::CLI11 draco::draco)
 mcgim_warnings(mcgim)

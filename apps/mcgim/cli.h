@@ -96,6 +96,7 @@ void addRender(CLI::App& app, Handler& handler);
 void addDemo(CLI::App& app, Handler& handler);
 void addTable1(CLI::App& app, Handler& handler);
 void addBench(CLI::App& app, Handler& handler);
+void addCompressBench(CLI::App& bench, Handler& handler);
 void addView(CLI::App& app, Handler& handler);
 void addTexture(CLI::App& app, Handler& handler);
 void addEncode(CLI::App& app, Handler& handler);
