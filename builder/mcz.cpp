@@ -6,9 +6,11 @@
 #include <zstd.h>
 
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <memory>
 
 #include "mcgim_file.h"
 
@@ -21,7 +23,7 @@ constexpr int kHierarchySpacing = 8;  // the coarsest grid of McgimPredictor::Hi
 // Largest file the reader takes: every sample's floats and chart id uncompressed, with room to spare.
 constexpr uint64_t kMaxMczFile = uint64_t(kMaxMcgimSamples) * 32;
 
-using Codes = std::vector<std::array<int32_t, 3>>;
+using Code3 = std::array<int32_t, 3>;
 
 int planeCount(uint64_t max_value) {
   int n = 1;
@@ -34,12 +36,18 @@ uint32_t zigzag(int32_t r) { return (uint32_t(r) << 1) ^ uint32_t(r >> 31); }
 int32_t unzigzag(uint32_t u) { return int32_t(u >> 1) ^ -int32_t(u & 1); }
 
 // ---- Prediction: one traversal for both directions. `visit(i, prediction)` sees the defined samples in
-// decoding order; codes[j] of every sample j visited before i is final when i is visited. Which rule predicts
+// decoding order and returns the code of sample i; codes[j] of every sample j visited before i is final when i
+// is visited. Which rule predicts
 // a sample depends on the chart map alone, so the decoder knows each residual's group before its value. ----
 
 // Residuals are coded in groups of like statistics, each with its own zstd streams (entropy tables).
 enum ResidualGroup : int {
-  kGroupFar = 0, kGroupLinear = 1, kGroupSmooth = 2, kGroupFinest = 3, kGroupSeam = 4, kResidualGroups = 5
+  kGroupFar = 0,
+  kGroupLinear = 1,
+  kGroupSmooth = 2,
+  kGroupFinest = 3,
+  kGroupSeam = 4,
+  kResidualGroups = 5
 };
 
 struct Prediction {
@@ -50,14 +58,16 @@ struct Prediction {
 struct PredictionGrid {
   int width, height;
   const std::vector<uint32_t>& chart;
-  const Codes& codes;
+  Code3* codes;  // width*height: a visited sample's code; read only where the chart map is defined
   int32_t max_code;
-  std::array<int32_t, 3> last;  // the code of the sample visited last (mid-range before the first)
+  Code3 last;  // the code of the sample visited last (mid-range before the first)
 
   bool same(int x, int y, uint32_t c) const {
     return x >= 0 && y >= 0 && x < width && y < height && chart[size_t(y) * size_t(width) + size_t(x)] == c;
   }
-  const std::array<int32_t, 3>& at(int x, int y) const { return codes[size_t(y) * size_t(width) + size_t(x)]; }
+  const Code3& code(size_t i) const { return codes[i]; }
+  void setCode(size_t i, const Code3& c) { codes[i] = c; }
+  const Code3& at(int x, int y) const { return code(size_t(y) * size_t(width) + size_t(x)); }
   template <class F>
   Prediction make(F f, int group) const {
     Prediction p{{}, group};
@@ -80,8 +90,8 @@ Prediction parallelogramPrediction(const PredictionGrid& g, int x, int y, int s,
       const auto &a = g.at(x - dx * s, y - dy * s), &b = g.at(x - 2 * dx * s, y - 2 * dy * s);
       return g.make([&](int k) { return 2 * int64_t(a[k]) - b[k]; }, s == 1 ? kGroupLinear : kGroupFar);
     }
-  for (const auto& [dx, dy] : {std::array<int, 2>{-1, 0}, std::array<int, 2>{0, -1}, std::array<int, 2>{-1, -1},
-                               std::array<int, 2>{1, -1}})
+  for (const auto& [dx, dy] :
+       {std::array<int, 2>{-1, 0}, std::array<int, 2>{0, -1}, std::array<int, 2>{-1, -1}, std::array<int, 2>{1, -1}})
     if (g.same(x + dx * s, y + dy * s, c)) return {g.at(x + dx * s, y + dy * s), kGroupFar};
   return {g.last, kGroupFar};
 }
@@ -127,39 +137,45 @@ Prediction interpolationPrediction(const PredictionGrid& g, int x, int y, int s,
 // predicted by the nearest such sample instead (ties: the smaller L1 distance, then the smaller index).
 struct SeamIndex {
   static constexpr uint64_t kEmpty = ~uint64_t(0);
+  struct Slot {
+    uint64_t key = kEmpty;
+    uint32_t head = UINT32_MAX;  // the entry inserted last into this cell
+  };
+  struct Entry {
+    Code3 code;
+    uint32_t chart, sample;
+    uint32_t next;  // the entry inserted into the same cell before it (UINT32_MAX: none)
+  };
   int32_t radius = 0;
-  int shift = 0;  // cells of 2^shift >= 2 * radius codes: the box p ± radius meets at most two per axis
+  int shift = 0;  // cells of 2^shift >= 4 * radius codes: the box p ± radius meets one or two per axis
   int table_bits = 0;
-  std::vector<uint64_t> keys;   // open addressing, linear probing
-  std::vector<uint32_t> heads;  // per slot: the last sample inserted into its cell
-  std::vector<uint32_t> next;   // per sample: the sample inserted into its cell before it (UINT32_MAX: none)
+  std::vector<Slot> slots;  // open addressing, linear probing
+  std::vector<Entry> entries;
 
-  SeamIndex(int32_t r, size_t capacity, size_t samples) : radius(r) {
+  SeamIndex(int32_t r, size_t capacity) : radius(r) {
     if (radius <= 0) return;
-    while ((int32_t(1) << shift) < 2 * radius) ++shift;
+    while ((int32_t(1) << shift) < 4 * radius) ++shift;
     while ((size_t(1) << table_bits) < 2 * capacity + 2) ++table_bits;
-    keys.assign(size_t(1) << table_bits, kEmpty);
-    heads.assign(keys.size(), UINT32_MAX);
-    next.assign(samples, UINT32_MAX);
+    slots.assign(size_t(1) << table_bits, Slot{});
+    entries.reserve(capacity);
   }
   static uint64_t key(int64_t cx, int64_t cy, int64_t cz) {
     return uint64_t(cx & 0x1FFFFF) | uint64_t(cy & 0x1FFFFF) << 21 | uint64_t(cz & 0x1FFFFF) << 42;
   }
   size_t slot(uint64_t k) const {
     size_t h = size_t((k * 0x9E3779B97F4A7C15ull) >> (64 - table_bits));
-    while (keys[h] != kEmpty && keys[h] != k) h = (h + 1) & (keys.size() - 1);
+    while (slots[h].key != kEmpty && slots[h].key != k) h = (h + 1) & (slots.size() - 1);
     return h;
   }
-  void insert(const std::array<int32_t, 3>& code, uint32_t i) {
-    const uint64_t k = key(code[0] >> shift, code[1] >> shift, code[2] >> shift);
-    const size_t h = slot(k);
-    keys[h] = k;
-    next[i] = heads[h];
-    heads[h] = i;
+  void insert(const Code3& code, uint32_t chart, uint32_t sample) {
+    Slot& s = slots[slot(key(code[0] >> shift, code[1] >> shift, code[2] >> shift))];
+    s.key = key(code[0] >> shift, code[1] >> shift, code[2] >> shift);
+    entries.push_back({code, chart, sample, s.head});
+    s.head = uint32_t(entries.size() - 1);
   }
-  // The nearest indexed sample of a chart other than c, or UINT32_MAX.
-  uint32_t nearest(const PredictionGrid& g, const std::array<int32_t, 3>& p, uint32_t c) const {
-    uint32_t best = UINT32_MAX;
+  // The nearest indexed sample of a chart other than c, or nullptr.
+  const Entry* nearest(const Code3& p, uint32_t c) const {
+    const Entry* best = nullptr;
     int64_t best_inf = int64_t(radius) + 1, best_l1 = 0;
     std::array<int64_t, 3> lo, hi;
     for (size_t k = 0; k < 3; ++k) {
@@ -169,18 +185,19 @@ struct SeamIndex {
     for (int64_t cz = lo[2]; cz <= hi[2]; ++cz)
       for (int64_t cy = lo[1]; cy <= hi[1]; ++cy)
         for (int64_t cx = lo[0]; cx <= hi[0]; ++cx) {
-          const size_t h = slot(key(cx, cy, cz));
-          if (keys[h] == kEmpty) continue;
-          for (uint32_t j = heads[h]; j != UINT32_MAX; j = next[j]) {
-            if (g.chart[j] == c) continue;
+          const Slot& s = slots[slot(key(cx, cy, cz))];
+          for (uint32_t e = s.head; e != UINT32_MAX; e = entries[e].next) {
+            const Entry& entry = entries[e];
+            if (entry.chart == c) continue;
             int64_t inf = 0, l1 = 0;
             for (size_t k = 0; k < 3; ++k) {
-              const int64_t d = std::abs(int64_t(g.codes[j][k]) - p[k]);
+              const int64_t d = std::abs(int64_t(entry.code[k]) - p[k]);
               inf = std::max(inf, d);
               l1 += d;
             }
-            if (inf < best_inf || (inf == best_inf && (l1 < best_l1 || (l1 == best_l1 && j < best)))) {
-              best = j;
+            if (inf < best_inf ||
+                (inf == best_inf && (l1 < best_l1 || (l1 == best_l1 && entry.sample < best->sample)))) {
+              best = &entry;
               best_inf = inf;
               best_l1 = l1;
             }
@@ -193,24 +210,32 @@ struct SeamIndex {
 template <class Visit>
 void forEachPrediction(PredictionGrid& g, McgimPredictor predictor, int32_t seam_radius, Visit visit) {
   auto chartOf = [&](int x, int y) { return g.chart[size_t(y) * size_t(g.width) + size_t(x)]; };
-  auto boundary = [&](int x, int y, uint32_t c) {
-    return !g.same(x - 1, y, c) || !g.same(x + 1, y, c) || !g.same(x, y - 1, c) || !g.same(x, y + 1, c);
-  };
+  // Chart boundary samples: a 4-neighbour outside the chart.
+  std::vector<uint8_t> boundary;
   size_t boundary_count = 0;
-  if (seam_radius > 0)
-    for (int y = 0; y < g.height; ++y)
-      for (int x = 0; x < g.width; ++x)
-        if (const uint32_t c = chartOf(x, y); c != kUndefinedChart && boundary(x, y, c)) ++boundary_count;
-  SeamIndex seams(seam_radius, boundary_count, g.chart.size());
+  if (seam_radius > 0) {
+    boundary.assign(g.chart.size(), 0);
+    const size_t w = size_t(g.width);
+    for (int y = 0; y < g.height; ++y) {
+      const uint32_t* row = g.chart.data() + size_t(y) * w;
+      for (size_t x = 0; x < w; ++x) {
+        const uint32_t c = row[x];
+        const bool b = c != kUndefinedChart && (x == 0 || row[x - 1] != c || x + 1 == w || row[x + 1] != c || y == 0 ||
+                                                row[x - w] != c || y + 1 == g.height || row[x + w] != c);
+        boundary[size_t(y) * w + x] = b;
+        boundary_count += b;
+      }
+    }
+  }
+  SeamIndex seams(seam_radius, boundary_count);
   auto step = [&](int x, int y, Prediction prediction) {
     const size_t i = size_t(y) * size_t(g.width) + size_t(x);
     const uint32_t c = chartOf(x, y);
-    const bool on_boundary = seam_radius > 0 && boundary(x, y, c);
+    const bool on_boundary = seam_radius > 0 && boundary[i];
     if (on_boundary)
-      if (const uint32_t j = seams.nearest(g, prediction.code, c); j != UINT32_MAX) prediction = {g.codes[j], kGroupSeam};
-    visit(i, prediction);
-    g.last = g.codes[i];
-    if (on_boundary) seams.insert(g.codes[i], uint32_t(i));
+      if (const SeamIndex::Entry* twin = seams.nearest(prediction.code, c)) prediction = {twin->code, kGroupSeam};
+    g.last = visit(i, prediction);
+    if (on_boundary) seams.insert(g.last, c, uint32_t(i));
   };
   const int coarse = predictor == McgimPredictor::Parallelogram ? 1 : kHierarchySpacing;
   for (int y = 0; y < g.height; y += coarse)
@@ -226,10 +251,8 @@ void forEachPrediction(PredictionGrid& g, McgimPredictor predictor, int32_t seam
           step(x, y, interpolationPrediction(g, x, y, s, 1, 0, c, kAlongX, 4));
     for (int y = s; y < g.height; y += 2 * s)
       for (int x = 0; x < g.width; x += s)
-        if (const uint32_t c = chartOf(x, y); c != kUndefinedChart) {
-          Prediction p = interpolationPrediction(g, x, y, s, 0, 1, c, kAlongY, 5);
-          step(x, y, p);
-        }
+        if (const uint32_t c = chartOf(x, y); c != kUndefinedChart)
+          step(x, y, interpolationPrediction(g, x, y, s, 0, 1, c, kAlongY, 5));
   }
 }
 
@@ -298,14 +321,24 @@ Result<std::string> compress(std::string_view raw, int level) {
   return out;
 }
 
-// One zstd frame whose declared and actual content size is exactly `size`; empty string on any mismatch.
-bool decompress(std::string_view frame, size_t size, std::string& out) {
-  if (ZSTD_getFrameContentSize(frame.data(), frame.size()) != size) return false;
-  if (ZSTD_findFrameCompressedSize(frame.data(), frame.size()) != frame.size()) return false;
-  out.assign(size, '\0');
-  const size_t n = ZSTD_decompress(out.data(), out.size(), frame.data(), frame.size());
-  return !ZSTD_isError(n) && n == size;
-}
+// A zstd decompression context for every stream of one file.
+struct Decompressor {
+  ZSTD_DCtx* context = ZSTD_createDCtx();
+  Decompressor() = default;
+  Decompressor(const Decompressor&) = delete;
+  Decompressor& operator=(const Decompressor&) = delete;
+  ~Decompressor() { ZSTD_freeDCtx(context); }
+
+  // One zstd frame whose declared and actual content size is exactly `size`, into out[0, size); false on any
+  // mismatch.
+  bool operator()(std::string_view frame, size_t size, uint8_t* out) const {
+    if (!context) return false;
+    if (ZSTD_getFrameContentSize(frame.data(), frame.size()) != size) return false;
+    if (ZSTD_findFrameCompressedSize(frame.data(), frame.size()) != frame.size()) return false;
+    const size_t n = ZSTD_decompressDCtx(context, out, size, frame.data(), frame.size());
+    return !ZSTD_isError(n) && n == size;
+  }
+};
 
 std::string checkImage(const GeometryImage& image) {
   if (image.width < 1 || image.height < 1) return "empty geometry image";
@@ -329,7 +362,7 @@ Result<std::string> encodeLevel(const GeometryImage& image, const EncodeOptions&
                                 std::string& header) {
   const bool keep = image.quantization && image.quantization->bits == options.bits;
   const PositionQuantization q = keep ? *image.quantization : quantizationFor(image, options.bits);
-  Codes codes(image.size(), {0, 0, 0});
+  std::vector<Code3> codes(image.size(), {0, 0, 0});
   for (size_t i = 0; i < image.size(); ++i)
     if (image.defined(i))
       for (size_t k = 0; k < 3; ++k)
@@ -337,10 +370,11 @@ Result<std::string> encodeLevel(const GeometryImage& image, const EncodeOptions&
 
   // residuals[g][axis]: zigzagged, in visiting order.
   std::array<std::array<std::vector<uint32_t>, 3>, kResidualGroups> residuals;
-  PredictionGrid grid{image.width, image.height, image.chart, codes, int32_t((uint64_t(1) << q.bits) - 1), {}};
+  PredictionGrid grid{image.width, image.height, image.chart, codes.data(), int32_t((uint64_t(1) << q.bits) - 1), {}};
   grid.last.fill(int32_t(1) << (q.bits - 1));
   forEachPrediction(grid, options.predictor, seam_radius, [&](size_t i, const Prediction& p) {
     for (size_t k = 0; k < 3; ++k) residuals[size_t(p.group)][k].push_back(zigzag(codes[i][k] - p.code[k]));
+    return codes[i];
   });
 
   std::vector<std::string> streams;
@@ -383,8 +417,8 @@ Result<std::string> encodeLevel(const GeometryImage& image, const EncodeOptions&
 }
 
 // One level from its header fields (checked) and its streams, read from `payload` at `payload_pos` on.
-Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size_t& payload_pos, const std::string& name,
-                                  int level) {
+Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size_t& payload_pos,
+                                  const std::string& name, int level, const Decompressor& decompress) {
   auto bad = [&](const std::string& problem) {
     return makeError(ErrorCode::BadInput, name + ": level " + std::to_string(level) + ": " + problem);
   };
@@ -398,7 +432,8 @@ Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size
   q.step = header.f32();
   const uint32_t seam_radius = header.u32();
   if (!header.ok) return bad("truncated header");
-  if (seam_radius > (uint32_t(1) << bits)) return bad("seam radius " + std::to_string(seam_radius) + " exceeds the code range");
+  if (seam_radius > (uint32_t(1) << bits))
+    return bad("seam radius " + std::to_string(seam_radius) + " exceeds the code range");
   if (width < 1 || height < 1) return bad("empty grid");
   if (width > uint32_t(kMaxMcgimDimension) || height > uint32_t(kMaxMcgimDimension) ||
       uint64_t(width) * height > uint64_t(kMaxMcgimSamples))
@@ -427,67 +462,98 @@ Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size
   const int chart_planes = planeCount(uint64_t(chart_count)), planes = residualPlanes(bits);
   if (!header.ok) return bad("truncated header");
   if (stream_count != uint32_t(chart_planes + kResidualGroups * planes))
-    return bad(std::to_string(stream_count) + " streams, not " + std::to_string(chart_planes + kResidualGroups * planes));
+    return bad(std::to_string(stream_count) + " streams, not " +
+               std::to_string(chart_planes + kResidualGroups * planes));
   std::vector<std::string_view> frames;
   for (uint32_t k = 0; k < stream_count; ++k) {
     const uint64_t size = header.u64();
     if (!header.ok) return bad("truncated header");
-    if (size > payload.size() - payload_pos) return bad("stream " + std::to_string(k) + " runs past the end of the file");
+    if (size > payload.size() - payload_pos)
+      return bad("stream " + std::to_string(k) + " runs past the end of the file");
     frames.push_back(payload.substr(payload_pos, size_t(size)));
     payload_pos += size_t(size);
   }
 
-  std::string raw;
-  std::vector<uint32_t> chart_values(image.size(), 0);
-  for (int k = 0; k < chart_planes; ++k) {
-    if (!decompress(frames[size_t(k)], image.size(), raw)) return bad("corrupt chart map");
-    for (size_t i = 0; i < image.size(); ++i) chart_values[i] |= uint32_t(uint8_t(raw[i])) << (8 * k);
-  }
+  // Buffers of uninitialized bytes: every byte is written by the decompressor before it is read.
+  auto bytes = [](size_t n) { return std::unique_ptr<uint8_t[]>(new uint8_t[std::max<size_t>(n, 1)]); };
+  std::unique_ptr<uint8_t[]> raw = bytes(image.size());
   uint64_t defined = 0;
-  for (size_t i = 0; i < image.size(); ++i) {
-    if (chart_values[i] == 0) continue;
-    if (chart_values[i] - 1 >= chart_count) return bad("chart id " + std::to_string(chart_values[i] - 1) + " >= chart count");
-    image.chart[i] = chart_values[i] - 1;
-    ++defined;
+  if (chart_planes == 1) {
+    if (!decompress(frames[0], image.size(), raw.get())) return bad("corrupt chart map");
+    for (size_t i = 0; i < image.size(); ++i) {
+      if (raw[i] == 0) continue;
+      if (uint32_t(raw[i]) > chart_count) return bad("chart id " + std::to_string(raw[i] - 1) + " >= chart count");
+      image.chart[i] = uint32_t(raw[i]) - 1;
+      ++defined;
+    }
+  } else {
+    std::vector<uint32_t> chart_values(image.size(), 0);
+    for (int k = 0; k < chart_planes; ++k) {
+      if (!decompress(frames[size_t(k)], image.size(), raw.get())) return bad("corrupt chart map");
+      for (size_t i = 0; i < image.size(); ++i) chart_values[i] |= uint32_t(raw[i]) << (8 * k);
+    }
+    for (size_t i = 0; i < image.size(); ++i) {
+      if (chart_values[i] == 0) continue;
+      if (chart_values[i] - 1 >= chart_count)
+        return bad("chart id " + std::to_string(chart_values[i] - 1) + " >= chart count");
+      image.chart[i] = chart_values[i] - 1;
+      ++defined;
+    }
   }
   uint64_t grouped = 0;
   for (uint64_t n : group_sizes) grouped += n;
   if (grouped != defined) return bad("residual counts do not match the chart map");
-  // residuals[g]: the group's X residuals, then its Y, then its Z.
-  std::array<std::vector<uint32_t>, kResidualGroups> residuals;
+  // residuals[g]: the group's residuals, sample by sample (x, y, z), from its byte planes (byte k of every X
+  // residual, then of every Y, then of every Z).
+  std::array<std::unique_ptr<int32_t[]>, kResidualGroups> residuals;
   for (size_t g = 0; g < size_t(kResidualGroups); ++g) {
-    residuals[g].assign(size_t(3 * group_sizes[g]), 0);
+    const size_t n = size_t(group_sizes[g]);
+    std::vector<uint32_t> zigzagged(3 * n, 0);
+    std::unique_ptr<uint8_t[]> plane = bytes(3 * n);
     for (int k = 0; k < planes; ++k) {
-      if (!decompress(frames[size_t(chart_planes) + g * size_t(planes) + size_t(k)], residuals[g].size(), raw))
+      if (!decompress(frames[size_t(chart_planes) + g * size_t(planes) + size_t(k)], 3 * n, plane.get()))
         return bad("corrupt position stream");
-      for (size_t i = 0; i < raw.size(); ++i) residuals[g][i] |= uint32_t(uint8_t(raw[i])) << (8 * k);
+      for (size_t j = 0; j < 3 * n; ++j) zigzagged[j] |= uint32_t(plane[j]) << (8 * k);
     }
+    residuals[g].reset(new int32_t[std::max<size_t>(3 * n, 1)]);
+    for (size_t t = 0; t < n; ++t)
+      for (size_t k = 0; k < 3; ++k) residuals[g][3 * t + k] = unzigzag(zigzagged[k * n + t]);
   }
 
-  Codes codes(image.size(), {0, 0, 0});
-  PredictionGrid grid{image.width, image.height, image.chart, codes, int32_t((uint64_t(1) << bits) - 1), {}};
+  // Codes are read only where the chart map is defined, after they are written: no initialization.
+  std::unique_ptr<Code3[]> codes(new Code3[std::max<size_t>(image.size(), 1)]);
+  PredictionGrid grid{image.width, image.height, image.chart, codes.get(), int32_t((uint64_t(1) << bits) - 1), {}};
   grid.last.fill(int32_t(1) << (bits - 1));
+  // The largest code of each axis stays finite, hence every code does (dequantization is monotone).
+  for (size_t k = 0; k < 3; ++k)
+    if (!std::isfinite(dequantizeCoordinate(uint32_t(grid.max_code), q.origin[k], q.step)))
+      return bad("quantization grid overflows");
   std::array<size_t, kResidualGroups> next{};
   bool valid = true;
   forEachPrediction(grid, McgimPredictor(predictor), int32_t(seam_radius), [&](size_t i, const Prediction& p) {
-    const size_t g = size_t(p.group), n = size_t(group_sizes[g]);
-    if (next[g] >= n) {
+    const size_t g = size_t(p.group);
+    if (next[g] >= group_sizes[g]) {
       valid = false;
-      return;
+      grid.setCode(i, p.code);
+      return p.code;
     }
+    const int32_t* r = &residuals[g][3 * next[g]];
+    Code3 c;
     for (size_t k = 0; k < 3; ++k) {
-      const int64_t code = int64_t(p.code[k]) + unzigzag(residuals[g][k * n + next[g]]);
+      const int64_t code = int64_t(p.code[k]) + r[k];
       valid = valid && code >= 0 && code <= grid.max_code;
-      codes[i][k] = int32_t(std::clamp<int64_t>(code, 0, grid.max_code));
-      image.position[i][k] = dequantizeCoordinate(uint32_t(codes[i][k]), q.origin[k], q.step);
+      c[k] = int32_t(std::clamp<int64_t>(code, 0, grid.max_code));
     }
+    grid.setCode(i, c);
     ++next[g];
+    return c;
   });
   if (!valid) return bad("corrupt position stream (a code out of range)");
-  for (size_t i = 0; i < image.size(); ++i)
-    if (image.defined(i))
-      for (float c : image.position[i])
-        if (!std::isfinite(c)) return bad("a decoded position is not finite");
+  for (size_t i = 0; i < image.size(); ++i) {
+    if (!image.defined(i)) continue;
+    const Code3 c = grid.code(i);
+    for (size_t k = 0; k < 3; ++k) image.position[i][k] = dequantizeCoordinate(uint32_t(c[k]), q.origin[k], q.step);
+  }
   image.quantization = q;
   return image;
 }
@@ -531,8 +597,9 @@ GeometryImage quantizePositions(const GeometryImage& image, const PositionQuanti
   for (size_t i = 0; i < out.size(); ++i)
     if (out.defined(i))
       for (int k = 0; k < 3; ++k)
-        out.position[i][size_t(k)] = dequantizeCoordinate(
-            quantizeCoordinate(image.position[i][size_t(k)], q.origin[size_t(k)], q.step, q.bits), q.origin[size_t(k)], q.step);
+        out.position[i][size_t(k)] =
+            dequantizeCoordinate(quantizeCoordinate(image.position[i][size_t(k)], q.origin[size_t(k)], q.step, q.bits),
+                                 q.origin[size_t(k)], q.step);
   out.quantization = q;
   return out;
 }
@@ -553,10 +620,13 @@ Result<std::string> encodeMcz(const std::vector<GeometryImage>& levels, const En
   for (size_t l = 0; l < levels.size(); ++l) {
     if (std::string problem = checkImage(levels[l]); !problem.empty())
       return makeError(ErrorCode::BadInput, "level " + std::to_string(l) + ": " + problem);
-    // The seam radius that codes this level smallest, of none and three in proportion to the code range.
+    // With seam prediction, the seam radius that codes this level smallest, of three in proportion to the
+    // code range and none.
     std::string best_header, best_payload;
-    for (int32_t radius : {0, 1 << std::max(0, options.bits - 9), 1 << std::max(0, options.bits - 8),
-                           1 << std::max(0, options.bits - 7)}) {
+    std::vector<int32_t> radii{0};
+    if (options.seam_prediction)
+      for (int shift : {9, 8, 7}) radii.push_back(int32_t(1) << std::max(0, options.bits - shift));
+    for (int32_t radius : radii) {
       std::string level_header;
       auto level = encodeLevel(levels[l], options, radius, level_header);
       if (!level) return level.error();
@@ -597,11 +667,13 @@ Result<std::vector<GeometryImage>> decodeMcz(std::string_view bytes, const std::
   Reader header{bytes.substr(r.pos, header_size)};
   const std::string_view payload = bytes.substr(r.pos + header_size, body - r.pos - header_size);
   const uint32_t count = header.u32();
-  if (!header.ok || count < 1 || count > kMaxMczLevels) return bad("level count must be 1 to " + std::to_string(kMaxMczLevels));
+  if (!header.ok || count < 1 || count > kMaxMczLevels)
+    return bad("level count must be 1 to " + std::to_string(kMaxMczLevels));
   std::vector<GeometryImage> levels;
   size_t payload_pos = 0;
+  const Decompressor decompress;
   for (uint32_t l = 0; l < count; ++l) {
-    auto level = decodeLevel(header, payload, payload_pos, name, int(l));
+    auto level = decodeLevel(header, payload, payload_pos, name, int(l), decompress);
     if (!level) return level.error();
     levels.push_back(std::move(*level));
   }

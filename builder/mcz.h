@@ -3,9 +3,10 @@
 //  - positions are quantized to `bits` per coordinate on one uniform grid over the bounding box of the
 //    defined samples (PositionQuantization). One grid for every chart: a zippered sample shared by several
 //    charts (§4.5) has one float position, hence one code, so the decoded surface stays watertight;
-//  - each code is predicted from already decoded samples of the same chart (McgimPredictor); a chart
-//    boundary sample whose prediction lies within the seam radius of a decoded boundary sample of another
-//    chart is predicted by that sample (its zippered twin, usually); the encoder picks the radius. The
+//  - each code is predicted from already decoded samples of the same chart (McgimPredictor); with seam
+//    prediction (EncodeOptions::seam_prediction), a chart boundary sample whose prediction lies within the
+//    seam radius of a decoded boundary sample of another chart is predicted by that sample (its zippered
+//    twin, usually), the encoder picking the radius. The
 //    prediction residuals, zigzag-mapped, split by the rule that predicted them into groups of like statistics
 //    and into byte planes, are compressed with zstd, as is the chart map (chart + 1, 0 where undefined). The
 //    round trip is lossless on the codes.
@@ -51,6 +52,9 @@ struct EncodeOptions {
   int bits = 12;  // code bits per coordinate, 1..kMaxQuantizationBits; an image already quantized at these
                   // bits keeps its codes exactly
   McgimPredictor predictor = McgimPredictor::Hierarchical;
+  // Predict chart boundary samples by their zippered twins (the seam radius); files get smaller, decoding
+  // slower (a spatial index of the boundary samples).
+  bool seam_prediction = false;
   int zstd_level = 19;  // 1..22 (zstd's levels; decoding speed hardly depends on it)
 };
 

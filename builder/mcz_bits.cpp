@@ -22,6 +22,24 @@ double geometryPsnr(const Mesh& reference, const std::vector<Vec3>& reference_no
 
 }  // namespace
 
+std::string topologyChange(const GeometryImage& original, const GeometryImage& quantized) {
+  const Watertightness before = measureWatertightness(original, MeshStats{});
+  const Watertightness after = measureWatertightness(quantized, before.stats);
+  const MeshStats &a = before.stats, &b = after.stats;
+  auto differs = [](const char* what, long x, long y) {
+    return std::string(what) + " " + std::to_string(y) + " (unquantized " + std::to_string(x) + ")";
+  };
+  if (b.nonmanifold_edges != a.nonmanifold_edges)
+    return differs("non-manifold edges", long(a.nonmanifold_edges), long(b.nonmanifold_edges));
+  if (b.nonmanifold_vertices != a.nonmanifold_vertices)
+    return differs("non-manifold vertices", long(a.nonmanifold_vertices), long(b.nonmanifold_vertices));
+  if (b.components != a.components) return differs("components", long(a.components), long(b.components));
+  if (b.genus != a.genus) return differs("genus", a.genus, b.genus);
+  if (b.boundary_loops != a.boundary_loops)
+    return differs("boundary loops", long(a.boundary_loops), long(b.boundary_loops));
+  return {};
+}
+
 BitsReport chooseBits(const Mesh& reference, const GeometryImage& image, const BitsOptions& options) {
   BitsReport report;
   const std::vector<Vec3> normals = vertexNormals(reference);
@@ -30,18 +48,31 @@ BitsReport chooseBits(const Mesh& reference, const GeometryImage& image, const B
   int lo = std::clamp(options.min_bits, 1, kMaxQuantizationBits);
   int hi = std::clamp(options.max_bits, lo, kMaxQuantizationBits);
   report.bits = hi;
+  auto measure = [&](int bits) {
+    const GeometryImage q = quantizePositions(image, quantizationFor(image, bits));
+    report.tried.push_back(
+        {bits, geometryPsnr(reference, normals, q, options.samples), topologyChange(image, q).empty()});
+    return report.tried.back();
+  };
   while (lo <= hi) {
     const int mid = lo + (hi - lo) / 2;
-    const double psnr = geometryPsnr(reference, normals, quantizePositions(image, quantizationFor(image, mid)), options.samples);
-    report.tried.push_back({mid, psnr});
-    if (psnr >= floor) {
+    if (measure(mid).geometry_psnr >= floor) {
       report.bits = mid;
       hi = mid - 1;
     } else {
       lo = mid + 1;
     }
   }
-  std::sort(report.tried.begin(), report.tried.end(), [](const BitsTry& a, const BitsTry& b) { return a.bits < b.bits; });
+  const int top = std::clamp(options.max_bits, 1, kMaxQuantizationBits);
+  for (;;) {
+    auto it =
+        std::find_if(report.tried.begin(), report.tried.end(), [&](const BitsTry& t) { return t.bits == report.bits; });
+    const bool kept = it != report.tried.end() ? it->topology_kept : measure(report.bits).topology_kept;
+    if (kept || report.bits >= top) break;
+    ++report.bits;
+  }
+  std::sort(report.tried.begin(), report.tried.end(),
+            [](const BitsTry& a, const BitsTry& b) { return a.bits < b.bits; });
   return report;
 }
 

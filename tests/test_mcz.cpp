@@ -64,10 +64,12 @@ void expectSameGrid(const GeometryImage& a, const GeometryImage& b) {
   }
 }
 
-std::string encoded(const GeometryImage& image, int bits = 12, McgimPredictor p = McgimPredictor::Hierarchical) {
+std::string encoded(const GeometryImage& image, int bits = 12, McgimPredictor p = McgimPredictor::Hierarchical,
+                    bool seams = false) {
   EncodeOptions options;
   options.bits = bits;
   options.predictor = p;
+  options.seam_prediction = seams;
   auto bytes = encodeMcz({image}, options);
   EXPECT_TRUE(bytes.ok()) << (bytes ? "" : bytes.error().message);
   return bytes ? *bytes : std::string();
@@ -90,16 +92,18 @@ void putU32At(std::string& bytes, size_t at, uint32_t v) {
 TEST(Mcz, RoundTripEqualsTheQuantizedImageBitForBit) {
   for (const GeometryImage& image : inputs())
     for (int bits : {4, 8, 12, 16, 24})
-      for (McgimPredictor p : {McgimPredictor::Parallelogram, McgimPredictor::Hierarchical}) {
-        SCOPED_TRACE("bits " + std::to_string(bits) + " predictor " + std::to_string(int(p)));
-        auto levels = decodeMcz(encoded(image, bits, p), "x.mcz");
-        ASSERT_TRUE(levels.ok()) << levels.error().message;
-        ASSERT_EQ(levels->size(), 1u);
-        const GeometryImage expected = quantizePositions(image, quantizationFor(image, bits));
-        expectSameGrid(expected, levels->front());
-        ASSERT_TRUE(levels->front().quantization.has_value());
-        EXPECT_EQ(levels->front().quantization->bits, bits);
-      }
+      for (McgimPredictor p : {McgimPredictor::Parallelogram, McgimPredictor::Hierarchical})
+        for (bool seams : {false, true}) {
+          SCOPED_TRACE("bits " + std::to_string(bits) + " predictor " + std::to_string(int(p)) + " seams " +
+                       std::to_string(seams));
+          auto levels = decodeMcz(encoded(image, bits, p, seams), "x.mcz");
+          ASSERT_TRUE(levels.ok()) << levels.error().message;
+          ASSERT_EQ(levels->size(), 1u);
+          const GeometryImage expected = quantizePositions(image, quantizationFor(image, bits));
+          expectSameGrid(expected, levels->front());
+          ASSERT_TRUE(levels->front().quantization.has_value());
+          EXPECT_EQ(levels->front().quantization->bits, bits);
+        }
 }
 
 TEST(Mcz, EveryCoordinateIsWithinHalfAStepOfTheInput) {
@@ -112,8 +116,10 @@ TEST(Mcz, EveryCoordinateIsWithinHalfAStepOfTheInput) {
           for (size_t k = 0; k < 3; ++k) {
             const float p = image.position[i][k], d = out.position[i][k];
             // Half a step, and the rounding of the dequantization's float multiply and add.
-            const float rounding = 2 * std::numeric_limits<float>::epsilon() * std::max(std::abs(p), std::abs(q.origin[k]));
-            ASSERT_LE(std::abs(double(p) - double(d)), 0.5 * double(q.step) + double(rounding)) << i << " bits " << bits;
+            const float rounding =
+                2 * std::numeric_limits<float>::epsilon() * std::max(std::abs(p), std::abs(q.origin[k]));
+            ASSERT_LE(std::abs(double(p) - double(d)), 0.5 * double(q.step) + double(rounding))
+                << i << " bits " << bits;
           }
     }
 }
@@ -123,7 +129,8 @@ TEST(Mcz, ZipperedSeamsDecodeToOnePositionAndStayWatertight) {
   const MeshStats reference = measureMesh(b.mesh);
   ASSERT_TRUE(measureWatertightness(b.image, reference).watertight);
   for (int bits : {10, 12, 16}) {
-    const GeometryImage out = decodeMcz(encoded(b.image, bits), "x.mcz")->front();
+    const GeometryImage out =
+        decodeMcz(encoded(b.image, bits, McgimPredictor::Hierarchical, bits == 12), "x.mcz")->front();
     Watertightness w = measureWatertightness(out, reference);
     EXPECT_TRUE(w.watertight) << "bits " << bits << ": " << w.reason;
     // Samples that shared a position before share one after, whatever their charts.
@@ -203,7 +210,8 @@ TEST(Mcz, ReadMcgimReadsAMczFileByItsMagicAndWritesAtomically) {
 
 TEST(Mcz, TruncatedFilesAreRefused) {
   const std::string bytes = encoded(syntheticTorus(16, 12, 3));
-  for (size_t n = 0; n < bytes.size(); n += std::max<size_t>(1, bytes.size() / 97)) expectRefused(bytes.substr(0, n), "prefix");
+  for (size_t n = 0; n < bytes.size(); n += std::max<size_t>(1, bytes.size() / 97))
+    expectRefused(bytes.substr(0, n), "prefix");
   expectRefused(bytes.substr(0, bytes.size() - 1), "last byte");
 }
 
@@ -246,8 +254,8 @@ TEST(Mcz, InconsistentContentUnderAValidChecksumIsRefused) {
     return b;
   };
   // Header layout from offset 16: level count, width, height, chart count, bits, predictor, 2 zeros, ...
-  for (auto [at, value] : std::vector<std::pair<size_t, uint32_t>>{{16, 0}, {16, 99}, {20, 0}, {20, 1u << 20},
-                                                                    {24, 5}, {28, 0}, {28, 0x7FFFFFFF}})
+  for (auto [at, value] : std::vector<std::pair<size_t, uint32_t>>{
+           {16, 0}, {16, 99}, {20, 0}, {20, 1u << 20}, {24, 5}, {28, 0}, {28, 0x7FFFFFFF}})
     expectRefused(resealed([&] {
                     std::string b = bytes;
                     putU32At(b, at, value);
@@ -288,15 +296,24 @@ TEST(Mcz, EncodingRefusesBadOptionsAndImages) {
 }
 
 // The coarse-to-fine cubic prediction and the residual groups code a built MCGIM in fewer bytes than the
-// row-by-row parallelogram rule, and both far fewer than the OpenEXR file.
+// row-by-row parallelogram rule, seam prediction in fewer still, and all far fewer than the OpenEXR file.
 TEST(Mcz, HierarchicalPredictionCodesABuiltMcgimSmallerThanParallelogram) {
   const GeometryImage& image = spot().image;
   const size_t hierarchical = encoded(image, 12, McgimPredictor::Hierarchical).size();
   const size_t parallelogram = encoded(image, 12, McgimPredictor::Parallelogram).size();
   EXPECT_LT(hierarchical, parallelogram);
+  EXPECT_LT(encoded(image, 12, McgimPredictor::Hierarchical, true).size(), hierarchical);
   const std::string exr = output("spot16k.exr");
   ASSERT_TRUE(writeMcgim(image, exr).ok());
   EXPECT_LT(hierarchical * 5, std::filesystem::file_size(exr));
+}
+
+// Distinct samples closer than a step share a code and weld: the topology check sees it.
+TEST(ChooseBits, BitsCoarseEnoughToWeldDistinctSamplesChangeTheTopology) {
+  const GeometryImage& image = spot().image;
+  EXPECT_FALSE(topologyChange(image, quantizePositions(image, quantizationFor(image, 4))).empty());
+  EXPECT_EQ(topologyChange(image, quantizePositions(image, quantizationFor(image, 16))), "");
+  EXPECT_EQ(topologyChange(image, image), "");
 }
 
 TEST(ChooseBits, PicksTheFewestBitsWithinTheAllowedLoss) {
@@ -313,6 +330,9 @@ TEST(ChooseBits, PicksTheFewestBitsWithinTheAllowedLoss) {
     return 0.0;
   };
   EXPECT_GE(psnr(r.bits), r.unquantized_psnr - options.max_loss_db);
+  for (const BitsTry& t : r.tried) {
+    EXPECT_TRUE(t.bits != r.bits || t.topology_kept) << t.bits;
+  }
   EXPECT_LT(psnr(r.bits - 1), r.unquantized_psnr - options.max_loss_db);
   for (size_t k = 1; k < r.tried.size(); ++k) EXPECT_LT(r.tried[k - 1].bits, r.tried[k].bits);
 }

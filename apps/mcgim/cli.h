@@ -78,7 +78,7 @@ struct MczArgs {
 void addMczOptions(CLI::App& app, MczArgs& args);
 // The encoding options: --bits, else an already quantized image's own bits, else the fewest bits within
 // --max-loss measured against `reference` (printing the tries); BadUsage "NAME: ..." when that is needed and
-// there is no reference.
+// there is no reference, BadInput when the bits would change the reconstruction's topology.
 Result<EncodeOptions> chooseMczOptions(const MczArgs& args, const GeometryImage& image, const Mesh* reference,
                                        const std::string& name);
 // Encodes one level to `output` (atomically) and prints its size.

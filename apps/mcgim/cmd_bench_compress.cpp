@@ -28,10 +28,12 @@ struct CompressRow {
   size_t budget = 0;        // mcz: the build's sample budget
   int bits = 0;             // mcz: bits per coordinate; draco: -qp
   size_t bytes = 0;
-  double psnr = 0;          // geometry PSNR against the source
-  double decode_ms = 0;     // best of the repetitions, one thread
+  double psnr = 0;           // geometry PSNR against the source
+  double decode_ms = 0;      // best of the repetitions, one thread
   size_t decoded_bytes = 0;  // of decoded floats: W×H×3 (mcz) or points×3 (draco), 4 bytes each
-  bool watertight = false;  // mcz: the decoded MCGIM; draco: not measured
+  // mcz: the decoded MCGIM is watertight and keeps the unquantized topology (else `mcgim encode` refuses these
+  // bits); draco: not measured.
+  bool watertight = false;
   double decodeMBs() const { return decode_ms > 0 ? double(decoded_bytes) / 1e6 / (decode_ms / 1e3) : 0; }
 };
 
@@ -70,11 +72,12 @@ double dracoBytesAt(const std::vector<CompressRow>& draco, double target) {
   return 0;
 }
 
-// The smallest .mcz of this mesh at `target` dB or more; nullptr when none reaches it.
+// The smallest .mcz of this mesh at `target` dB or more that keeps the topology (what `mcgim encode` writes);
+// nullptr when none reaches it.
 const CompressRow* smallestMczAt(const std::vector<CompressRow>& mcz, double target) {
   const CompressRow* best = nullptr;
   for (const CompressRow& r : mcz)
-    if (r.psnr >= target && (!best || r.bytes < best->bytes)) best = &r;
+    if (r.watertight && r.psnr >= target && (!best || r.bytes < best->bytes)) best = &r;
   return best;
 }
 
@@ -84,8 +87,10 @@ void writePlot(const std::string& csv, const std::string& png, const std::vector
   script += "set multiplot layout 2," + std::to_string((meshes.size() + 1) / 2) + "\n";
   for (const std::string& m : meshes) {
     script += "set title '" + m + "'\nset xlabel 'bytes'\nset ylabel 'geometry PSNR (dB)'\nset yrange [60:100]\n";
-    script += "plot '" + csv + "' using (strcol(1) eq '" + m + "' && strcol(2) eq 'mcz' ? $5 : 1/0):6 with points pt 7 ps 0.6 title '.mcz (budgets x bits)', ";
-    script += "'" + csv + "' using (strcol(1) eq '" + m + "' && strcol(2) eq 'draco' ? $5 : 1/0):6 with linespoints lw 2 pt 5 title 'Draco -qp 8..16'\n";
+    script += "plot '" + csv + "' using (strcol(1) eq '" + m +
+              "' && strcol(2) eq 'mcz' ? $5 : 1/0):6 with points pt 7 ps 0.6 title '.mcz (budgets x bits)', ";
+    script += "'" + csv + "' using (strcol(1) eq '" + m +
+              "' && strcol(2) eq 'draco' ? $5 : 1/0):6 with linespoints lw 2 pt 5 title 'Draco -qp 8..16'\n";
   }
   script += "unset multiplot\n";
   const std::string path = png + ".gp";
@@ -109,6 +114,7 @@ void addCompressBench(CLI::App& bench, Handler& handler) {
     std::vector<double> targets{70, 72.5, 75, 77.5, 80, 82.5, 85};
     size_t samples = 1000000;
     int repetitions = 5;
+    bool seams = false;
     std::string out_dir = "bench-compress";
   };
   auto a = std::make_shared<Args>();
@@ -118,7 +124,9 @@ void addCompressBench(CLI::App& bench, Handler& handler) {
   cmd->add_option("--qp", a->qps, "Draco position quantization bits")->capture_default_str()->delimiter(',');
   cmd->add_option("--targets", a->targets, "geometry PSNRs (dB) of the summary")->capture_default_str()->delimiter(',');
   cmd->add_option("--metric-samples", a->samples, "samples per surface of each PSNR")->capture_default_str();
-  cmd->add_option("--repetitions", a->repetitions, "decodes timed per file (the fastest is kept)")->capture_default_str();
+  cmd->add_option("--repetitions", a->repetitions, "decodes timed per file (the fastest is kept)")
+      ->capture_default_str();
+  cmd->add_flag("--seams", a->seams, ".mcz files with seam prediction (encode --seams)");
   cmd->add_option("--out-dir", a->out_dir, "folder for the CSV, JSON, PNG and the Draco files")->capture_default_str();
   cmd->callback([&handler, a] {
     handler = [a]() -> int {
@@ -130,8 +138,8 @@ void addCompressBench(CLI::App& bench, Handler& handler) {
       std::printf("%-18s %-6s %7s %5s %9s %9s %10s %11s %s\n", "mesh", "codec", "budget", "bits", "bytes", "PSNR",
                   "decode ms", "decode MB/s", "watertight");
       auto print = [](const CompressRow& r) {
-        std::printf("%-18s %-6s %7zu %5d %9zu %9.2f %10.3f %11.1f %s\n", r.mesh.c_str(), r.codec.c_str(), r.budget, r.bits,
-                    r.bytes, r.psnr, r.decode_ms, r.decodeMBs(),
+        std::printf("%-18s %-6s %7zu %5d %9zu %9.2f %10.3f %11.1f %s\n", r.mesh.c_str(), r.codec.c_str(), r.budget,
+                    r.bits, r.bytes, r.psnr, r.decode_ms, r.decodeMBs(),
                     r.codec == "mcz" ? (r.watertight ? "yes" : "NO") : "-");
         std::fflush(stdout);
       };
@@ -153,6 +161,7 @@ void addCompressBench(CLI::App& bench, Handler& handler) {
           for (int bits : a->bits) {
             EncodeOptions e;
             e.bits = bits;
+            e.seam_prediction = a->seams;
             auto bytes = encodeMcz({*image}, e);
             if (!bytes) return fail(bytes.error());
             Result<std::vector<GeometryImage>> decoded = decodeMcz(*bytes, name);
@@ -161,7 +170,7 @@ void addCompressBench(CLI::App& bench, Handler& handler) {
             if (!decoded) return fail(decoded.error());
             const GeometryImage& out = decoded->front();
             r.decoded_bytes = out.size() * 12;
-            r.watertight = measureWatertightness(out, stats).watertight;
+            r.watertight = measureWatertightness(out, stats).watertight && topologyChange(*image, out).empty();
             std::vector<uint32_t> vs;
             const Mesh approx = reconstructionMesh(out, /*weld=*/false, &vs);
             r.psnr = psnrOf(*mesh, normals, approx, a->samples);
@@ -172,8 +181,8 @@ void addCompressBench(CLI::App& bench, Handler& handler) {
         for (int qp : a->qps) {
           const std::string drc = a->out_dir + "/" + name + "-qp" + std::to_string(qp) + ".drc";
           const std::string ply = a->out_dir + "/" + name + "-qp" + std::to_string(qp) + ".ply";
-          const std::string encode = "draco_encoder -i '" + path + "' -o '" + drc + "' -cl 10 -qp " + std::to_string(qp) +
-                                     " --skip NORMAL >/dev/null 2>&1";
+          const std::string encode = "draco_encoder -i '" + path + "' -o '" + drc + "' -cl 10 -qp " +
+                                     std::to_string(qp) + " --skip NORMAL >/dev/null 2>&1";
           const std::string decode = "draco_decoder -i '" + drc + "' -o '" + ply + "' >/dev/null 2>&1";
           if (std::system(encode.c_str()) != 0 || std::system(decode.c_str()) != 0)
             return fail(makeError(ErrorCode::Io, "draco_encoder/draco_decoder failed on " + path + " (install draco)"));
@@ -196,8 +205,9 @@ void addCompressBench(CLI::App& bench, Handler& handler) {
         }
       }
 
-      std::printf("\nbytes at equal geometry PSNR (Draco interpolated log-linearly between -qp settings; .mcz the "
-                  "smallest file at or above the target)\n");
+      std::printf(
+          "\nbytes at equal geometry PSNR (Draco interpolated log-linearly between -qp settings; .mcz the "
+          "smallest file at or above the target)\n");
       std::printf("%-18s %7s %9s %12s %9s %7s %11s %14s\n", "mesh", "PSNR", "Draco B", ".mcz B", "ratio", "budget",
                   "bits", "decode speedup");
       for (const std::string& name : names) {
@@ -234,15 +244,14 @@ void addCompressBench(CLI::App& bench, Handler& handler) {
         j << "  {\"mesh\": \"" << r.mesh << "\", \"codec\": \"" << r.codec << "\", \"budget\": " << r.budget
           << ", \"bits\": " << r.bits << ", \"bytes\": " << r.bytes << ", \"psnr\": " << r.psnr
           << ", \"decode_ms\": " << r.decode_ms << ", \"decode_mbs\": " << r.decodeMBs()
-          << ", \"watertight\": " << (r.watertight ? "true" : "false") << "}" << (i + 1 < rows.size() ? "," : "") << "\n";
+          << ", \"watertight\": " << (r.watertight ? "true" : "false") << "}" << (i + 1 < rows.size() ? "," : "")
+          << "\n";
       }
       j << "]\n";
       c.close();
       std::printf("wrote %s and %s\n", csv.c_str(), json.c_str());
       writePlot(csv, a->out_dir + "/compress.png", names);
-      bool watertight = true;
-      for (const CompressRow& r : rows) watertight = watertight && (r.codec != "mcz" || r.watertight);
-      return watertight ? 0 : 1;
+      return 0;
     };
   });
 }

@@ -17,6 +17,8 @@ void addMczOptions(CLI::App& app, MczArgs& a) {
   app.add_option("--max-loss", a.bits_options.max_loss_db, "geometry PSNR (dB) the quantization may cost")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_flag("--seams", a.encode.seam_prediction,
+               "predict chart boundary samples by their zippered twins (smaller files, slower decoding)");
   app.add_option("--zstd-level", a.encode.zstd_level, "zstd compression level of the streams (1-22)")
       ->capture_default_str()
       ->check(CLI::Range(1, 22));
@@ -31,12 +33,22 @@ Result<EncodeOptions> chooseMczOptions(const MczArgs& a, const GeometryImage& im
     options.bits = image.quantization->bits;  // its own codes, losslessly
   } else {
     if (!reference)
-      return makeError(ErrorCode::BadUsage, name + ": no source mesh to choose the bits against (give --bits or --reference)");
+      return makeError(ErrorCode::BadUsage,
+                       name + ": no source mesh to choose the bits against (give --bits or --reference)");
     BitsReport r = chooseBits(*reference, image, a.bits_options);
     std::printf("unquantized PSNR   %.2f dB\nbits tried        ", r.unquantized_psnr);
-    for (const BitsTry& t : r.tried) std::printf(" %d: %.2f dB", t.bits, t.geometry_psnr);
-    std::printf("\nbits               %d (the fewest within %.2f dB)\n", r.bits, a.bits_options.max_loss_db);
+    for (const BitsTry& t : r.tried)
+      std::printf(" %d: %.2f dB%s", t.bits, t.geometry_psnr, t.topology_kept ? "" : " (topology changed)");
+    std::printf("\nbits               %d (the fewest within %.2f dB that keep the topology)\n", r.bits,
+                a.bits_options.max_loss_db);
     options.bits = r.bits;
+  }
+  if (!image.quantization || image.quantization->bits != options.bits) {
+    const PositionQuantization q = quantizationFor(image, options.bits);
+    if (std::string change = topologyChange(image, quantizePositions(image, q)); !change.empty())
+      return makeError(ErrorCode::BadInput, name + ": " + std::to_string(options.bits) +
+                                                " bits change the reconstruction's topology (" + change +
+                                                "): distinct samples closer than a step share a code; use more bits");
   }
   return options;
 }
@@ -68,7 +80,8 @@ void addEncode(CLI::App& app, Handler& handler) {
   addMczOptions(*cmd, a->mcz);
   cmd->callback([&handler, a] {
     handler = [a]() -> int {
-      if (!isMczPath(a->output)) return fail(makeError(ErrorCode::BadUsage, a->output + ": the output must be a .mcz file"));
+      if (!isMczPath(a->output))
+        return fail(makeError(ErrorCode::BadUsage, a->output + ": the output must be a .mcz file"));
       if (auto s = checkOutputPath(a->output, {a->input}); !s) return fail(s.error());
       auto image = readMcgim(a->input);
       if (!image) return fail(image.error());
@@ -108,8 +121,8 @@ void addDecode(CLI::App& app, Handler& handler) {
       auto levels = readMcz(a->input);
       if (!levels) return fail(levels.error());
       if (levels->size() > 1)
-        return fail(makeError(ErrorCode::BadUsage, a->input + ": " + std::to_string(levels->size()) +
-                                                       " levels; an .exr MCGIM holds one"));
+        return fail(makeError(ErrorCode::BadUsage,
+                              a->input + ": " + std::to_string(levels->size()) + " levels; an .exr MCGIM holds one"));
       if (auto s = writeMcgim(levels->front(), a->output); !s) return fail(s.error());
       std::printf("wrote %s\n", a->output.c_str());
       return 0;
