@@ -508,16 +508,27 @@ Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size
   std::array<std::unique_ptr<int32_t[]>, kResidualGroups> residuals;
   for (size_t g = 0; g < size_t(kResidualGroups); ++g) {
     const size_t n = size_t(group_sizes[g]);
-    std::vector<uint32_t> zigzagged(3 * n, 0);
-    std::unique_ptr<uint8_t[]> plane = bytes(3 * n);
+    std::array<std::unique_ptr<uint8_t[]>, 4> plane;
     for (int k = 0; k < planes; ++k) {
-      if (!decompress(frames[size_t(chart_planes) + g * size_t(planes) + size_t(k)], 3 * n, plane.get()))
+      plane[size_t(k)] = bytes(3 * n);
+      if (!decompress(frames[size_t(chart_planes) + g * size_t(planes) + size_t(k)], 3 * n, plane[size_t(k)].get()))
         return bad("corrupt position stream");
-      for (size_t j = 0; j < 3 * n; ++j) zigzagged[j] |= uint32_t(plane[j]) << (8 * k);
     }
     residuals[g].reset(new int32_t[std::max<size_t>(3 * n, 1)]);
-    for (size_t t = 0; t < n; ++t)
-      for (size_t k = 0; k < 3; ++k) residuals[g][3 * t + k] = unzigzag(zigzagged[k * n + t]);
+    int32_t* out = residuals[g].get();
+    if (planes == 2) {  // bits 8 to 15
+      const uint8_t *lo = plane[0].get(), *hi = plane[1].get();
+      for (size_t k = 0; k < 3; ++k)
+        for (size_t t = 0; t < n; ++t)
+          out[3 * t + k] = unzigzag(uint32_t(lo[k * n + t]) | uint32_t(hi[k * n + t]) << 8);
+    } else {
+      for (size_t k = 0; k < 3; ++k)
+        for (size_t t = 0; t < n; ++t) {
+          uint32_t u = 0;
+          for (int b = 0; b < planes; ++b) u |= uint32_t(plane[size_t(b)][k * n + t]) << (8 * b);
+          out[3 * t + k] = unzigzag(u);
+        }
+    }
   }
 
   // Codes are read only where the chart map is defined, after they are written: no initialization.

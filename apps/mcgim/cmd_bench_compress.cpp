@@ -108,12 +108,12 @@ void addCompressBench(CLI::App& bench, Handler& handler) {
   struct Args {
     std::vector<std::string> meshes{"assets/horse.ply", "assets/stanford-bunny.obj", "assets/fandisk.obj",
                                     "assets/spot.obj"};
-    std::vector<size_t> budgets{4096, 8192, 16384, 32768, 65536};
+    std::vector<size_t> budgets{4096, 8192, 12288, 16384, 24576, 32768, 49152, 65536};
     std::vector<int> bits{8, 9, 10, 11, 12, 13, 14, 16};
     std::vector<int> qps{8, 9, 10, 11, 12, 13, 14, 16};
     std::vector<double> targets{70, 72.5, 75, 77.5, 80, 82.5, 85};
     size_t samples = 1000000;
-    int repetitions = 5;
+    int repetitions = 15;
     bool seams = false;
     std::string out_dir = "bench-compress";
   };
