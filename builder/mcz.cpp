@@ -216,16 +216,17 @@ void forEachPrediction(PredictionGrid& g, McgimPredictor predictor, int32_t seam
   if (seam_radius > 0) {
     boundary.assign(g.chart.size(), 0);
     const size_t w = size_t(g.width);
-    for (int y = 0; y < g.height; ++y) {
-      const uint32_t* row = g.chart.data() + size_t(y) * w;
+    const size_t h = size_t(g.height);
+    const std::vector<uint32_t>& ch = g.chart;
+    for (size_t y = 0; y < h; ++y)
       for (size_t x = 0; x < w; ++x) {
-        const uint32_t c = row[x];
-        const bool b = c != kUndefinedChart && (x == 0 || row[x - 1] != c || x + 1 == w || row[x + 1] != c || y == 0 ||
-                                                row[x - w] != c || y + 1 == g.height || row[x + w] != c);
-        boundary[size_t(y) * w + x] = b;
+        const size_t i = y * w + x;
+        const uint32_t c = ch[i];
+        const bool b = c != kUndefinedChart && (x == 0 || ch[i - 1] != c || x + 1 == w || ch[i + 1] != c || y == 0 ||
+                                                ch[i - w] != c || y + 1 == h || ch[i + w] != c);
+        boundary[i] = b;
         boundary_count += b;
       }
-    }
   }
   SeamIndex seams(seam_radius, boundary_count);
   auto step = [&](int x, int y, Prediction prediction) {
@@ -432,6 +433,7 @@ Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size
   q.step = header.f32();
   const uint32_t seam_radius = header.u32();
   if (!header.ok) return bad("truncated header");
+  if (bits < 1 || bits > kMaxQuantizationBits) return bad("unsupported bits " + std::to_string(bits));
   if (seam_radius > (uint32_t(1) << bits))
     return bad("seam radius " + std::to_string(seam_radius) + " exceeds the code range");
   if (width < 1 || height < 1) return bad("empty grid");
@@ -439,7 +441,6 @@ Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size
       uint64_t(width) * height > uint64_t(kMaxMcgimSamples))
     return bad("absurd dimensions " + std::to_string(width) + "x" + std::to_string(height));
   if (chart_count > uint32_t(std::numeric_limits<int>::max())) return bad("absurd chart count");
-  if (bits < 1 || bits > kMaxQuantizationBits) return bad("unsupported bits " + std::to_string(bits));
   if (predictor > uint8_t(McgimPredictor::Hierarchical)) return bad("unknown predictor " + std::to_string(predictor));
   if (zero != 0) return bad("reserved header bytes are not zero");
   if (!(std::isfinite(q.origin[0]) && std::isfinite(q.origin[1]) && std::isfinite(q.origin[2]) &&

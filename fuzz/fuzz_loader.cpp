@@ -3,6 +3,8 @@
 // no crash, no sanitizer report, and a rejected input always carries a one-line message.
 #include <unistd.h>
 
+#include <zlib.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -39,10 +41,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     auto image = mcgim::readMcgim(scratchPath());
     if (!image) checkMessage(image.error());
   } else if (ext == ".mcz") {
-    auto levels = mcgim::readMcz(scratchPath());
-    if (!levels) {
-      checkMessage(levels.error());
-    } else {
+    // The file as it is (mostly refused by its checksum), then with the checksum made right, so that mutations
+    // reach the header and stream parsers.
+    auto check = [](const mcgim::Result<std::vector<mcgim::GeometryImage>>& levels) {
+      if (!levels) return checkMessage(levels.error());
       for (const mcgim::GeometryImage& image : *levels)
         for (size_t i = 0; i < image.size(); ++i) {
           if (!image.defined(i)) continue;
@@ -50,6 +52,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           for (float c : image.position[i])
             if (!std::isfinite(c)) std::abort();
         }
+    };
+    check(mcgim::readMcz(scratchPath()));
+    if (size >= 4) {
+      std::string bytes(reinterpret_cast<const char*>(data), size);
+      const uint32_t crc = uint32_t(crc32_z(0L, reinterpret_cast<const Bytef*>(bytes.data()), size - 4));
+      for (int k = 0; k < 4; ++k) bytes[size - 4 + size_t(k)] = char(uint8_t(crc >> (8 * k)));
+      check(mcgim::decodeMcz(bytes, "fuzz.mcz"));
     }
   } else {
     auto mesh = mcgim::loadMesh(scratchPath());
