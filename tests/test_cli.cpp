@@ -88,6 +88,16 @@ TEST(Cli, InfoPrintsMeshStatistics) {
 }
 
 // `chartify` reports the faces boundary smoothing moved; --no-smooth-boundaries keeps §4.1's partition.
+// Every mesh format loads through the command line (the loaders' tests link the builder alone; a library linked
+// into the executable must not take the place of one of theirs).
+TEST(Cli, InfoReadsEveryMeshFormat) {
+  for (const char* name : {"woody.obj", "cow.ply", "rocker-arm.off", "fandisk.gltf", "spot.glb"}) {
+    Outcome r = run("info " + asset(name));
+    EXPECT_EQ(r.code, 0) << name << ": " << r.out;
+    EXPECT_NE(r.out.find("faces"), std::string::npos) << name << ": " << r.out;
+  }
+}
+
 TEST(Cli, ChartifyReportsSmoothedFacesAndCanKeepTheGrownBoundaries) {
   auto smoothed = [](const std::string& out) {
     size_t at = out.find("smoothed faces");

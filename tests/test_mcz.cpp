@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <map>
 
-#include "build.h"
 #include "mcgim_file.h"
 #include "mcz.h"
 #include "mcz_bits.h"
@@ -23,7 +22,8 @@ std::string output(const std::string& name) {
   return std::string(MCGIM_TEST_OUTPUT_DIR) + "/mcz_" + name;
 }
 
-// Spot at 16K samples, 25 charts: a zippered, optimized MCGIM of a closed mesh, built once.
+// Spot's MCGIM at 8K samples, 25 charts (zippered, optimized; built by `mcgim build assets/spot.obj --budget
+// 8192` and frozen in tests/data, so that builder changes do not retarget these tests), and its source mesh.
 struct Built {
   Mesh mesh;
   GeometryImage image;
@@ -34,9 +34,7 @@ const Built& spot() {
     auto mesh = loadMesh(asset("spot.obj"));
     EXPECT_TRUE(mesh.ok());
     b.mesh = std::move(*mesh);
-    BuildOptions options;
-    options.pack.budget = 16384;
-    auto image = build(b.mesh, options);
+    auto image = readMcgim(std::string(MCGIM_TEST_DATA_DIR) + "/spot_8k.exr");
     EXPECT_TRUE(image.ok()) << (image ? "" : image.error().message);
     b.image = std::move(*image);
     return b;
@@ -303,7 +301,7 @@ TEST(Mcz, HierarchicalPredictionCodesABuiltMcgimSmallerThanParallelogram) {
   const size_t parallelogram = encoded(image, 12, McgimPredictor::Parallelogram).size();
   EXPECT_LT(hierarchical, parallelogram);
   EXPECT_LT(encoded(image, 12, McgimPredictor::Hierarchical, true).size(), hierarchical);
-  const std::string exr = output("spot16k.exr");
+  const std::string exr = output("spot8k.exr");
   ASSERT_TRUE(writeMcgim(image, exr).ok());
   EXPECT_LT(hierarchical * 5, std::filesystem::file_size(exr));
 }

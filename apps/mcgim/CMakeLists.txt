@@ -1,7 +1,13 @@
 find_package(CLI11 REQUIRED CONFIG)
-find_package(draco REQUIRED CONFIG)  # Debian libdraco-dev: the decoder `mcgim bench compress` times
 add_executable(mcgim main.cpp cli.cpp cmd_info.cpp cmd_compare.cpp cmd_export.cpp cmd_build.cpp cmd_demo.cpp
   cmd_chartify.cpp cmd_pack.cpp cmd_render.cpp cmd_table1.cpp cmd_bench.cpp cmd_view.cpp cmd_texture.cpp cmd_encode.cpp cmd_bench_compress.cpp)
 target_include_directories(mcgim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mcgim PRIVATE mcgim_builder mcgim_engine mcgim_viewer CLI11::CLI11 draco::draco)
+target_link_libraries(mcgim PRIVATE mcgim_builder mcgim_engine mcgim_viewer CLI11::CLI11)
 mcgim_warnings(mcgim)
+
+# The Draco decoder `mcgim bench compress` times (Debian libdraco-dev), beside the mcgim executable: libdraco
+# exports its own tinygltf, which must stay out of the process that loads glTF files.
+find_package(draco REQUIRED CONFIG)
+add_executable(mcgim-draco-decode draco_decode_timer.cpp)
+target_link_libraries(mcgim-draco-decode PRIVATE draco::draco)
+add_dependencies(mcgim mcgim-draco-decode)

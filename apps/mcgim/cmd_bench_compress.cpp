@@ -1,9 +1,9 @@
 // mcgim bench compress: bytes against geometry PSNR to the source mesh for .mcz files (several budgets and bit
 // depths) beside Draco (draco_encoder -cl 10 -qp Q --skip NORMAL on the source, decoded by draco_decoder,
-// measured by the same metrics), and single-thread decode speed of both (Draco through libdraco in this
-// process). Prints the table and, per mesh and target PSNR, the bytes each needs; writes CSV, JSON and a
-// gnuplot PNG.
-#include <draco/compression/decode.h>
+// measured by the same metrics), and single-thread decode speed of both (Draco's through libdraco in
+// mcgim-draco-decode, the program beside this one). Prints the table and, per mesh and target PSNR, the bytes each
+// needs; writes CSV, JSON and a gnuplot PNG.
+#include <malloc.h>
 
 #include <algorithm>
 #include <chrono>
@@ -48,11 +48,18 @@ double bestMilliseconds(int repetitions, F f) {
   return best;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+// mcgim-draco-decode's (points, fastest milliseconds) for a .drc file; nothing when it fails.
+std::optional<std::pair<size_t, double>> dracoDecodeTime(const std::string& drc, int repetitions) {
+  std::error_code ec;
+  const fs::path helper = fs::read_symlink("/proc/self/exe", ec).parent_path() / "mcgim-draco-decode";
+  if (ec || !fs::exists(helper)) return std::nullopt;
+  FILE* p = popen(("'" + helper.string() + "' '" + drc + "' " + std::to_string(repetitions)).c_str(), "r");
+  if (!p) return std::nullopt;
+  size_t points = 0;
+  double ms = 0;
+  const int read = std::fscanf(p, "%zu %lf", &points, &ms);
+  if (pclose(p) != 0 || read != 2) return std::nullopt;
+  return std::make_pair(points, ms);
 }
 
 double psnrOf(const Mesh& source, const std::vector<Vec3>& normals, const Mesh& approx, size_t samples) {
@@ -130,6 +137,9 @@ void addCompressBench(CLI::App& bench, Handler& handler) {
   cmd->add_option("--out-dir", a->out_dir, "folder for the CSV, JSON, PNG and the Draco files")->capture_default_str();
   cmd->callback([&handler, a] {
     handler = [a]() -> int {
+      // As in mcgim-draco-decode: freed memory stays in the process, for both decoders alike.
+      mallopt(M_MMAP_THRESHOLD, 32 << 20);
+      mallopt(M_TRIM_THRESHOLD, 256 << 20);
       std::error_code ec;
       fs::create_directories(a->out_dir, ec);
       if (ec) return fail(makeError(ErrorCode::Io, a->out_dir + ": " + ec.message()));
@@ -188,17 +198,12 @@ void addCompressBench(CLI::App& bench, Handler& handler) {
             return fail(makeError(ErrorCode::Io, "draco_encoder/draco_decoder failed on " + path + " (install draco)"));
           auto decoded = loadMesh(ply);
           if (!decoded) return fail(decoded.error());
-          const std::string data = slurp(drc);
-          CompressRow r{name, "draco", 0, qp, data.size()};
-          size_t points = 0;
-          r.decode_ms = bestMilliseconds(a->repetitions, [&] {
-            draco::DecoderBuffer buffer;
-            buffer.Init(data.data(), data.size());
-            draco::Decoder decoder;
-            auto m = decoder.DecodeMeshFromBuffer(&buffer);
-            points = m.ok() ? m.value()->num_points() : 0;
-          });
-          r.decoded_bytes = points * 12;
+          auto timed = dracoDecodeTime(drc, a->repetitions);
+          if (!timed)
+            return fail(makeError(ErrorCode::Io, drc + ": mcgim-draco-decode (beside mcgim) failed or is missing"));
+          CompressRow r{name, "draco", 0, qp, size_t(fs::file_size(drc))};
+          r.decode_ms = timed->second;
+          r.decoded_bytes = timed->first * 12;
           r.psnr = psnrOf(*mesh, normals, *decoded, a->samples);
           rows.push_back(r);
           print(r);
