@@ -67,6 +67,19 @@ std::optional<PositionQuantization> parseQuantization(const std::string& text) {
   return q;
 }
 
+// The first defined sample whose position is not on image.quantization's grid; image.size() when none is.
+size_t offGrid(const GeometryImage& image) {
+  const PositionQuantization& q = *image.quantization;
+  for (size_t i = 0; i < image.size(); ++i)
+    if (image.defined(i))
+      for (size_t k = 0; k < 3; ++k) {
+        const float p = image.position[i][k];
+        const uint32_t code = quantizeCoordinate(p, q.origin[k], q.step, q.bits);
+        if (dequantizeCoordinate(code, q.origin[k], q.step) != p) return i;
+      }
+  return image.size();
+}
+
 // The consistency rules of the format; empty when the image satisfies them.
 std::string checkConsistency(const GeometryImage& image) {
   for (size_t i = 0; i < image.size(); ++i) {
@@ -269,14 +282,8 @@ Result<GeometryImage> readChecked(const std::string& path) {
   file.readPixels(dw.min.y, dw.max.y);
   if (std::string problem = checkConsistency(image); !problem.empty()) return badInput(path, problem);
   if (image.quantization)
-    for (size_t i = 0; i < image.size(); ++i)
-      if (image.defined(i))
-        for (size_t k = 0; k < 3; ++k) {
-          const PositionQuantization& q = *image.quantization;
-          const float p = image.position[i][k];
-          if (dequantizeCoordinate(quantizeCoordinate(p, q.origin[k], q.step, q.bits), q.origin[k], q.step) != p)
-            return badInput(path, sampleName(image, i) + ": position off the grid of mcgim.quantization");
-        }
+    if (const size_t i = offGrid(image); i < image.size())
+      return badInput(path, sampleName(image, i) + ": position off the grid of mcgim.quantization");
   return image;
 }
 
@@ -352,7 +359,9 @@ Status writeMcgim(const GeometryImage& image, const std::string& path) {
       header.insert(kVersionKey, Imf::IntAttribute(kMcgimFormatVersion));
       header.insert(kChartsKey, Imf::IntAttribute(int(image.chart_count)));
       header.insert(kSourceKey, Imf::StringAttribute(image.source));
-      if (image.quantization) header.insert(kQuantizationKey, Imf::StringAttribute(formatQuantization(*image.quantization)));
+      // Recorded only while it holds (positions moved after decoding leave the grid).
+      if (image.quantization && offGrid(image) == image.size())
+        header.insert(kQuantizationKey, Imf::StringAttribute(formatQuantization(*image.quantization)));
       for (const auto& [key, value] : image.attributes)
         header.insert(std::string(kPrefix) + key, Imf::StringAttribute(value));
       Imf::OutputFile file(stream, header);

@@ -6,7 +6,6 @@
 #include <zstd.h>
 
 #include <algorithm>
-#include <bit>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -37,8 +36,8 @@ int32_t unzigzag(uint32_t u) { return int32_t(u >> 1) ^ -int32_t(u & 1); }
 
 // ---- Prediction: one traversal for both directions. `visit(i, prediction)` sees the defined samples in
 // decoding order and returns the code of sample i; codes[j] of every sample j visited before i is final when i
-// is visited. Which rule predicts
-// a sample depends on the chart map alone, so the decoder knows each residual's group before its value. ----
+// is visited. Which rule predicts a sample depends on the chart map alone, so the decoder knows each
+// residual's group before its value. ----
 
 // Residuals are coded in groups of like statistics, each with its own zstd streams (entropy tables).
 enum ResidualGroup : int {
@@ -168,15 +167,16 @@ struct SeamIndex {
     return h;
   }
   void insert(const Code3& code, uint32_t chart, uint32_t sample) {
-    Slot& s = slots[slot(key(code[0] >> shift, code[1] >> shift, code[2] >> shift))];
-    s.key = key(code[0] >> shift, code[1] >> shift, code[2] >> shift);
+    const uint64_t k = key(code[0] >> shift, code[1] >> shift, code[2] >> shift);
+    Slot& s = slots[slot(k)];
+    s.key = k;
     entries.push_back({code, chart, sample, s.head});
     s.head = uint32_t(entries.size() - 1);
   }
   // The nearest indexed sample of a chart other than c, or nullptr.
   const Entry* nearest(const Code3& p, uint32_t c) const {
     const Entry* best = nullptr;
-    int64_t best_inf = int64_t(radius) + 1, best_l1 = 0;
+    int64_t best_inf = 0, best_l1 = 0;
     std::array<int64_t, 3> lo, hi;
     for (size_t k = 0; k < 3; ++k) {
       lo[k] = (int64_t(p[k]) - radius) >> shift;
@@ -195,7 +195,8 @@ struct SeamIndex {
               inf = std::max(inf, d);
               l1 += d;
             }
-            if (inf < best_inf ||
+            if (inf > radius) continue;
+            if (!best || inf < best_inf ||
                 (inf == best_inf && (l1 < best_l1 || (l1 == best_l1 && entry.sample < best->sample)))) {
               best = &entry;
               best_inf = inf;

@@ -20,12 +20,9 @@ double geometryPsnr(const Mesh& reference, const std::vector<Vec3>& reference_no
       .geometry_psnr;
 }
 
-}  // namespace
-
-std::string topologyChange(const GeometryImage& original, const GeometryImage& quantized) {
-  const Watertightness before = measureWatertightness(original, MeshStats{});
-  const Watertightness after = measureWatertightness(quantized, before.stats);
-  const MeshStats &a = before.stats, &b = after.stats;
+// topologyChange against the welded statistics of the unquantized image.
+std::string topologyChangeFrom(const MeshStats& a, const GeometryImage& quantized) {
+  const MeshStats b = measureWatertightness(quantized, a).stats;
   auto differs = [](const char* what, long x, long y) {
     return std::string(what) + " " + std::to_string(y) + " (unquantized " + std::to_string(x) + ")";
   };
@@ -40,6 +37,14 @@ std::string topologyChange(const GeometryImage& original, const GeometryImage& q
   return {};
 }
 
+MeshStats weldedStats(const GeometryImage& image) { return measureWatertightness(image, MeshStats{}).stats; }
+
+}  // namespace
+
+std::string topologyChange(const GeometryImage& original, const GeometryImage& quantized) {
+  return topologyChangeFrom(weldedStats(original), quantized);
+}
+
 BitsReport chooseBits(const Mesh& reference, const GeometryImage& image, const BitsOptions& options) {
   BitsReport report;
   const std::vector<Vec3> normals = vertexNormals(reference);
@@ -48,10 +53,11 @@ BitsReport chooseBits(const Mesh& reference, const GeometryImage& image, const B
   int lo = std::clamp(options.min_bits, 1, kMaxQuantizationBits);
   int hi = std::clamp(options.max_bits, lo, kMaxQuantizationBits);
   report.bits = hi;
+  const MeshStats unquantized = weldedStats(image);
   auto measure = [&](int bits) {
     const GeometryImage q = quantizePositions(image, quantizationFor(image, bits));
     report.tried.push_back(
-        {bits, geometryPsnr(reference, normals, q, options.samples), topologyChange(image, q).empty()});
+        {bits, geometryPsnr(reference, normals, q, options.samples), topologyChangeFrom(unquantized, q).empty()});
     return report.tried.back();
   };
   while (lo <= hi) {

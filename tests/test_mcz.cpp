@@ -1,5 +1,9 @@
 // The compact .mcz format: lossless on the quantized codes, within half a step of the input, watertight
 // where the zipper made it so, and every malformed file refused with one line.
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
 #include <gtest/gtest.h>
 #include <zlib.h>
 
@@ -159,18 +163,42 @@ TEST(Mcz, ReencodingADecodedFileReproducesItsBytes) {
   EXPECT_EQ(encoded(*back, 11), first);
 }
 
+// An OpenEXR MCGIM whose header names a quantization grid its positions leave is refused; the writer records
+// the grid only while the positions lie on it.
 TEST(Mcz, AnExrWhosePositionsLeaveItsQuantizationGridIsRefused) {
   GeometryImage image = quantizePositions(syntheticSphere(8), quantizationFor(syntheticSphere(8), 8));
-  for (size_t i = 0; i < image.size(); ++i)
-    if (image.defined(i)) {
-      image.position[i][1] += image.quantization->step * 0.25f;
-      break;
-    }
+  size_t moved = 0;
+  while (!image.defined(moved)) ++moved;
+  const float off = image.position[moved][1] + image.quantization->step * 0.25f;
   const std::string exr = output("off_grid.exr");
   ASSERT_TRUE(writeMcgim(image, exr).ok());
+  {  // Move one sample off the grid in the file, the header (and its mcgim.quantization) kept.
+    Imf::InputFile in(exr.c_str());
+    const Imf::Header header = in.header();
+    const int w = image.width, h = image.height;
+    std::vector<float> x(size_t(w) * size_t(h)), y(x.size()), z(x.size());
+    std::vector<uint32_t> chart(x.size());
+    Imf::FrameBuffer fb;
+    fb.insert("X", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(x.data()), 4, 4 * size_t(w)));
+    fb.insert("Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(y.data()), 4, 4 * size_t(w)));
+    fb.insert("Z", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(z.data()), 4, 4 * size_t(w)));
+    fb.insert("chart", Imf::Slice(Imf::UINT, reinterpret_cast<char*>(chart.data()), 4, 4 * size_t(w)));
+    in.setFrameBuffer(fb);
+    in.readPixels(0, h - 1);
+    y[moved] = off;
+    Imf::OutputFile out(exr.c_str(), header);
+    out.setFrameBuffer(fb);
+    out.writePixels(h);
+  }
   auto r = readMcgim(exr);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("off the grid"), std::string::npos) << r.error().message;
+  // Written from the moved image itself, the file carries no grid and reads back.
+  image.position[moved][1] = off;
+  ASSERT_TRUE(writeMcgim(image, exr).ok());
+  auto moved_back = readMcgim(exr);
+  ASSERT_TRUE(moved_back.ok()) << moved_back.error().message;
+  EXPECT_FALSE(moved_back->quantization.has_value());
 }
 
 TEST(Mcz, SeveralLevelsRoundTripInOrder) {

@@ -1,4 +1,5 @@
 // mcgim encode MCGIM -o OUT.mcz and mcgim decode IN.mcz -o OUT.exr: the compact file format (mcz.h).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -27,6 +28,7 @@ void addMczOptions(CLI::App& app, MczArgs& a) {
 Result<EncodeOptions> chooseMczOptions(const MczArgs& a, const GeometryImage& image, const Mesh* reference,
                                        const std::string& name) {
   EncodeOptions options = a.encode;
+  bool topology_checked = false;
   if (a.bits) {
     options.bits = *a.bits;
   } else if (image.quantization) {
@@ -42,8 +44,10 @@ Result<EncodeOptions> chooseMczOptions(const MczArgs& a, const GeometryImage& im
     std::printf("\nbits               %d (the fewest within %.2f dB that keep the topology)\n", r.bits,
                 a.bits_options.max_loss_db);
     options.bits = r.bits;
+    topology_checked = std::any_of(r.tried.begin(), r.tried.end(),
+                                   [&](const BitsTry& t) { return t.bits == r.bits && t.topology_kept; });
   }
-  if (!image.quantization || image.quantization->bits != options.bits) {
+  if (!topology_checked && (!image.quantization || image.quantization->bits != options.bits)) {
     const PositionQuantization q = quantizationFor(image, options.bits);
     if (std::string change = topologyChange(image, quantizePositions(image, q)); !change.empty())
       return makeError(ErrorCode::BadInput, name + ": " + std::to_string(options.bits) +
