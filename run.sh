@@ -21,6 +21,14 @@ PACKAGES=(
   clang libclang-rt-14-dev  # libFuzzer + its ASan/UBSan runtimes (./run.sh fuzz); gcc brings its own (asan)
 )
 
+# Commands some machines have from elsewhere (NodeSource's nodejs conflicts with Debian's npm): their Debian
+# packages are installed only where the command is missing. node + npm run the Khronos glTF validator.
+COMMAND_PACKAGES=(node:nodejs npm:npm)
+# The Khronos glTF validator (npm package), installed once outside the tests; Export.GltfPassesKhronosValidator
+# runs it, and fails under CI (CI=true) where it is missing.
+GLTF_VALIDATOR_VERSION=2.0.0-dev.3.10
+export MCGIM_GLTF_VALIDATOR_DIR=${MCGIM_GLTF_VALIDATOR_DIR:-$PWD/.cache/gltf-validator}
+
 BUILD_DIR=${MCGIM_BUILD_DIR:-build}
 JOBS=${MCGIM_JOBS:-2}
 
@@ -29,12 +37,28 @@ install_packages() {
   for p in "${PACKAGES[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
+  for cp in "${COMMAND_PACKAGES[@]}"; do
+    command -v "${cp%%:*}" >/dev/null 2>&1 || missing+=("${cp#*:}")
+  done
   [ ${#missing[@]} -eq 0 ] && return 0
   echo "run.sh: installing ${missing[*]}" >&2
   local sudo=""
   [ "$(id -u)" -ne 0 ] && sudo="sudo"
   $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq
   $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+install_gltf_validator() {
+  local dir=$MCGIM_GLTF_VALIDATOR_DIR
+  grep -qs "\"version\": \"$GLTF_VALIDATOR_VERSION\"" "$dir/node_modules/gltf-validator/package.json" && return 0
+  mkdir -p "$dir"
+  local try
+  for try in 1 2 3; do
+    npm install --silent --no-audit --no-fund --prefix "$dir" "gltf-validator@$GLTF_VALIDATOR_VERSION" \
+      >"$dir/install.log" 2>&1 && return 0
+    sleep $((try * 5))
+  done
+  echo "run.sh: npm could not install gltf-validator@$GLTF_VALIDATOR_VERSION (see $dir/install.log)" >&2
 }
 
 configure_and_build() {
@@ -77,7 +101,7 @@ case "$cmd" in
     exec "$BUILD_DIR/apps/mcgim/mcgim" demo assets/horse.ply --out-dir "$BUILD_DIR/demo"
     ;;
   test)
-    install_packages; configure_and_build; lavapipe_env
+    install_packages; install_gltf_validator; configure_and_build; lavapipe_env
     cd "$BUILD_DIR" && exec ctest --output-on-failure -j"$JOBS"
     ;;
   bench)
@@ -98,7 +122,7 @@ case "$cmd" in
     # behaviour aborts. Vulkan tests run without leak detection: Mesa and the Vulkan loader leak from libraries
     # they dlclose, which LeakSanitizer can only report as "<unknown module>" (other driver leaks: .ci/lsan.supp).
     # CI (default): no apps (so no CLI/viewer tests), and not the tests in ASAN_EXCLUDE. MCGIM_ASAN_FULL=1: all.
-    install_packages
+    install_packages; install_gltf_validator
     full=${MCGIM_ASAN_FULL:-0}
     cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" \
       -DMCGIM_SANITIZE=ON -DMCGIM_WERROR=${MCGIM_WERROR:-ON} -DMCGIM_BUILD_APPS=$([ "$full" = 1 ] && echo ON || echo OFF) \

@@ -600,4 +600,20 @@ std::vector<Vec3> vertexNormals(const Mesh& mesh) {
   return normals;
 }
 
+std::vector<Vec3> angleWeightedNormals(const Mesh& mesh) {
+  std::vector<Vec3> normals(mesh.positions.size());
+  for (const Face& f : mesh.faces) {
+    const Vec3 n = normalize(cross(mesh.positions[f[1]] - mesh.positions[f[0]],
+                                   mesh.positions[f[2]] - mesh.positions[f[0]]));
+    if (!(length2(n) > 0)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 p = mesh.positions[f[k]];
+      const Vec3 a = normalize(mesh.positions[f[(k + 1) % 3]] - p), b = normalize(mesh.positions[f[(k + 2) % 3]] - p);
+      normals[f[k]] += n * std::acos(std::clamp(dot(a, b), -1.0, 1.0));
+    }
+  }
+  for (Vec3& n : normals) n = normalize(n);
+  return normals;
+}
+
 }  // namespace mcgim

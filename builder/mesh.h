@@ -94,6 +94,9 @@ MeshStats measureMesh(const Mesh& mesh);
 
 // Area-weighted unit vertex normals (zero for isolated vertices).
 std::vector<Vec3> vertexNormals(const Mesh& mesh);
+// Unit vertex normals weighting each face's unit normal by its angle at the vertex (Thürmer and Wüthrich;
+// Hoppe's MeshDistance default); faces without area add nothing; zero for isolated vertices.
+std::vector<Vec3> angleWeightedNormals(const Mesh& mesh);
 
 // Format readers behind loadMesh: parse, validate indices and coordinates, fan-triangulate, fill the
 // report's input counts; no clean-up. Exposed for tests and benchmarks of the parsers alone.

@@ -1,6 +1,14 @@
-// Surface distance metrics (DEVELOPERS.md definitions): geometry PSNR = 20·log10(diag_ref / d), d the larger
-// of the two one-sided RMS surface distances, each from area-uniform samples with exact closest points;
-// normal PSNR = 20·log10(2 / RMS‖n_ref − n_approx‖), normals interpolated at the closest points.
+// Surface distance metrics. Geometry PSNR = 20·log10(diag_ref / d), d the larger of the two one-sided RMS
+// surface distances, each from area-uniform samples with exact closest points. Normal PSNR = 20·log10(2 /
+// RMS‖n_ref − n_approx‖) in two forms:
+// - normal_psnr, the figure of the MCGIM paper's Table 1 (Hoppe's MeshDistance): each mesh's own
+//   angle-weighted vertex normals (angleWeightedNormals; an MCGIM's reconstruction is a mesh with a vertex per
+//   defined sample) interpolated linearly, not renormalized, at each sample and at its closest point; the RMS
+//   over the samples of both directions together;
+// - shading_normal_psnr: the normals a renderer shades with (given per vertex, e.g. an MCGIM's §3 normals;
+//   else the angle-weighted ones) interpolated and renormalized; the worse of the two directions, like the
+//   geometry PSNR.
+// Both read the approximation's normals oriented per connected component to agree with the reference.
 #pragma once
 
 #include <vector>
@@ -15,28 +23,34 @@ struct CompareOptions {
 };
 
 struct DistanceReport {
-  double diagonal = 0;                 // of the reference's bounding box
+  double diagonal = 0;  // of the reference's bounding box
   double rms_ref_to_approx = 0, rms_approx_to_ref = 0;
-  double max_ref_to_approx = 0, max_approx_to_ref = 0;  // one-sided Hausdorff
-  double normal_rms_ref_to_approx = 0, normal_rms_approx_to_ref = 0;
-  double geometry_psnr = 0;            // +inf when d = 0
-  double normal_psnr = 0;              // +inf when the normals agree exactly
+  double max_ref_to_approx = 0, max_approx_to_ref = 0;                                // one-sided Hausdorff
+  double normal_rms_ref_to_approx = 0, normal_rms_approx_to_ref = 0;                  // angle-weighted, linear
+  double shading_normal_rms_ref_to_approx = 0, shading_normal_rms_approx_to_ref = 0;  // renormalized
+  double geometry_psnr = 0;                                                           // +inf when d = 0
+  double normal_psnr = 0;          // the paper's (MeshDistance); +inf when the normals agree exactly
+  double shading_normal_psnr = 0;  // renormalized normals, the worse direction
   size_t samples = 0;
+  // Connected components of the approximation (faces sharing a vertex or a vertex position), and those whose
+  // normals were negated for both normal figures because, summed over the samples of both directions that
+  // fall on them, they point against the reference's (dot product of the angle-weighted normals below 0).
+  size_t components = 0, flipped_components = 0;
 };
 
 // The per-vertex `normals` of face f interpolated at (1 − u − v, u, v) and normalized; zero where they cancel.
 // The normal of a closest point, as the metrics, §4.6 optimization and texture transfer read it.
 Vec3 interpolateNormal(const std::vector<Vec3>& normals, const Face& f, double u, double v);
 
-// `*_normals` are per-vertex normals interpolated barycentrically (empty: vertexNormals(mesh)).
-// Normals are interpolated at each sample and at its closest point on the other surface, then normalized
-// (a zero interpolated normal stays zero); normal_psnr takes the worse of the two directions, like the
-// geometry PSNR. Normals of the wrong size are replaced by vertexNormals. When either surface has no
-// area (or samples == 0) every figure is NaN and samples is 0. Uses all hardware threads; the result
-// depends only on the inputs and options, not on the thread count.
-DistanceReport compareSurfaces(const Mesh& reference, const std::vector<Vec3>& reference_normals,
-                               const Mesh& approx, const std::vector<Vec3>& approx_normals,
-                               const CompareOptions& options = {});
+// The per-vertex `normals` of face f interpolated at (1 − u − v, u, v), not normalized.
+Vec3 interpolateNormalLinear(const std::vector<Vec3>& normals, const Face& f, double u, double v);
+
+// `*_normals` are the per-vertex shading normals; empty (or of the wrong size): angleWeightedNormals(mesh).
+// A renormalized zero normal stays zero. When either
+// surface has no area (or samples == 0) every figure is NaN and samples is 0. Uses all hardware threads; the
+// result depends only on the inputs and options, not on the thread count.
+DistanceReport compareSurfaces(const Mesh& reference, const std::vector<Vec3>& reference_normals, const Mesh& approx,
+                               const std::vector<Vec3>& approx_normals, const CompareOptions& options = {});
 
 // Area-uniform points on a mesh (shared by the metrics and §4.6 optimization).
 struct SurfacePoint {

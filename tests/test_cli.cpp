@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "mesh.h"
 #include "png.h"
 
 namespace fs = std::filesystem;
@@ -176,6 +177,33 @@ TEST(Cli, CompareMeshWithItselfIsInfinitePsnr) {
   Outcome r = run("compare " + asset("woody.obj") + " " + asset("woody.obj") + " --samples 20000");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("geometry PSNR      inf"), std::string::npos) << r.out;
+}
+
+// A copy of the horse with three holes and every face reversed: the loader cannot orient it outward (it is
+// open), so compare orients it by agreement with the reference and says so; its normals then agree.
+TEST(Cli, CompareOrientsAnInsideOutHoledCopyAndSaysSo) {
+  mcgim::Result<mcgim::Mesh> horse = mcgim::loadMesh(asset("horse.ply"));
+  ASSERT_TRUE(horse.ok()) << horse.error().message;
+  std::string off = output("horse_holed_reversed.off");
+  {
+    std::ofstream f(off);
+    f.precision(17);
+    f << "OFF\n" << horse->positions.size() << ' ' << horse->faces.size() - 3 << " 0\n";
+    for (mcgim::Vec3 p : horse->positions) f << p.x << ' ' << p.y << ' ' << p.z << '\n';
+    for (size_t i = 0; i < horse->faces.size(); ++i) {
+      if (i == 7 || i == 40007 || i == 80007) continue;  // three holes
+      const mcgim::Face& t = horse->faces[i];
+      f << "3 " << t[0] << ' ' << t[2] << ' ' << t[1] << '\n';
+    }
+  }
+  Outcome r = run("compare " + asset("horse.ply") + " " + off + " --samples 50000");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("orientation        1 of 1 components of APPROX flipped"), std::string::npos) << r.out;
+  double normal = 0;
+  const size_t at = r.out.find("normal PSNR        ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  normal = std::stod(r.out.substr(at + 19));
+  EXPECT_GT(normal, 40) << r.out;  // unoriented: 0 dB
 }
 
 TEST(Cli, BuildWritesWatertightMcgimThatRoundTripsThroughInfoAndExport) {

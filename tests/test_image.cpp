@@ -848,19 +848,24 @@ TEST(Export, RejectsUnknownFormatEmptyImageAndMissingDirectory) {
   EXPECT_FALSE(isExportPath("a.exr"));
 }
 
-// The Khronos glTF validator (npm package gltf-validator), installed into the build tree on first use.
-// Skipped when node or npm is missing, or the package cannot be installed (no network).
+// The Khronos glTF validator (npm package gltf-validator), which ./run.sh installs into
+// $MCGIM_GLTF_VALIDATOR_DIR (default: the source tree's .cache/gltf-validator). Where node or the package is
+// missing the test fails under CI (CI=true) and is skipped elsewhere.
 TEST(Export, GltfPassesKhronosValidator) {
-  if (std::system("node --version > /dev/null 2>&1") != 0 || std::system("npm --version > /dev/null 2>&1") != 0)
-    GTEST_SKIP() << "node/npm not available";
-  const fs::path prefix = fs::path(MCGIM_TEST_OUTPUT_DIR).parent_path() / "gltf-validator";
-  if (!fs::exists(prefix / "node_modules" / "gltf-validator")) {
-    fs::create_directories(prefix);
-    const std::string install = "npm install --silent --no-audit --no-fund --prefix '" + prefix.string() +
-                                "' gltf-validator > '" + (prefix / "install.log").string() + "' 2>&1";
-    if (std::system(install.c_str()) != 0) GTEST_SKIP() << "npm install gltf-validator failed (offline?)";
+  const char* env = std::getenv("MCGIM_GLTF_VALIDATOR_DIR");
+  const fs::path prefix = env && *env ? fs::path(env) : fs::path(MCGIM_ASSETS_DIR).parent_path() / ".cache/gltf-validator";
+  const char* ci = std::getenv("CI");
+  const bool required = ci && std::string(ci) == "true";
+  std::string missing;
+  if (std::system("node --version > /dev/null 2>&1") != 0)
+    missing = "node is not installed";
+  else if (!fs::exists(prefix / "node_modules" / "gltf-validator" / "package.json"))
+    missing = "gltf-validator is not installed in " + prefix.string();
+  if (!missing.empty()) {
+    if (required) FAIL() << missing << " (./run.sh test installs it)";
+    GTEST_SKIP() << missing << " (./run.sh test installs it)";
   }
-  const fs::path script = prefix / "validate.js";
+  const fs::path script = outputPath("validate.js");
   std::ofstream(script) << R"JS(
 const validator = require('gltf-validator');
 const fs = require('fs');
@@ -879,7 +884,8 @@ validator.validateBytes(new Uint8Array(fs.readFileSync(path)), {maxIssues: 100})
       const std::string path = outputPath(std::string("validate") + ext);
       ASSERT_TRUE(exportReconstruction(image, path).ok());
       const std::string log = outputPath("validate.log");
-      const std::string cmd = "cd '" + prefix.string() + "' && node validate.js '" + path + "' > '" + log + "' 2>&1";
+      const std::string cmd = "NODE_PATH='" + (prefix / "node_modules").string() + "' node '" + script.string() + "' '" +
+                              path + "' > '" + log + "' 2>&1";
       const int rc = std::system(cmd.c_str());
       const std::vector<char> out = readBytes(log);
       EXPECT_EQ(rc, 0) << image.source << ext << "\n" << std::string(out.begin(), out.end());

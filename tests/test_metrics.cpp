@@ -264,6 +264,7 @@ TEST(Metrics, SurfaceAgainstItselfHasInfinitePsnr) {
   EXPECT_EQ(r.max_ref_to_approx, 0);
   EXPECT_TRUE(std::isinf(r.geometry_psnr) && r.geometry_psnr > 0);
   EXPECT_TRUE(std::isinf(r.normal_psnr) && r.normal_psnr > 0);
+  EXPECT_TRUE(std::isinf(r.shading_normal_psnr) && r.shading_normal_psnr > 0);
 }
 
 TEST(Metrics, SphereAgainstScaledSphereMatchesAnalyticDistance) {
@@ -296,6 +297,162 @@ TEST(Metrics, DeterministicForSeedAndSensitiveToIt) {
   DistanceReport r3 = compareSurfaces(a, {}, b, {}, o);
   EXPECT_NE(r1.rms_ref_to_approx, r3.rms_ref_to_approx);
   EXPECT_NEAR(r1.geometry_psnr, r3.geometry_psnr, 0.1);  // a different seed, the same measurement
+}
+
+// The closest point of `m` to p by brute force, with the barycentrics (u, v) of its face (Cramer's rule on the
+// plane of the face, from the point triangleDistance2's construction finds).
+struct BruteClosest {
+  uint32_t face = 0;
+  double u = 0, v = 0;
+};
+BruteClosest bruteForceClosest(const Mesh& m, Vec3 p) {
+  BruteClosest best;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (uint32_t f = 0; f < m.faces.size(); ++f) {
+    const Vec3 a = m.positions[m.faces[f][0]], b = m.positions[m.faces[f][1]], c = m.positions[m.faces[f][2]];
+    const double d2 = triangleDistance2(p, a, b, c);
+    if (d2 >= best_d2) continue;
+    best_d2 = d2;
+    best.face = f;
+    // The nearest point: the plane projection when inside, else the nearest point on the nearest edge.
+    const Vec3 n = cross(b - a, c - a);
+    Vec3 q = p - n * (dot(p - a, n) / length2(n));
+    const double wa = dot(cross(c - b, q - b), n), wb = dot(cross(a - c, q - c), n), wc = dot(cross(b - a, q - a), n);
+    if (!(wa >= 0 && wb >= 0 && wc >= 0)) {
+      double e = std::numeric_limits<double>::infinity();
+      for (auto [s, t] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
+        const double l2 = length2(t - s), k = std::clamp(dot(p - s, t - s) / l2, 0.0, 1.0);
+        const Vec3 r = s + (t - s) * k;
+        if (length2(p - r) < e) e = length2(p - r), q = r;
+      }
+    }
+    const Vec3 e1 = b - a, e2 = c - a, w = q - a;
+    const double d11 = dot(e1, e1), d12 = dot(e1, e2), d22 = dot(e2, e2), det = d11 * d22 - d12 * d12;
+    best.u = (d22 * dot(w, e1) - d12 * dot(w, e2)) / det;
+    best.v = (d11 * dot(w, e2) - d12 * dot(w, e1)) / det;
+  }
+  return best;
+}
+
+// Angle-weighted vertex normals computed apart from angleWeightedNormals (angles by atan2).
+std::vector<Vec3> angleNormalsByAtan2(const Mesh& m) {
+  std::vector<Vec3> n(m.positions.size());
+  for (const Face& f : m.faces) {
+    const Vec3 fn = normalize(cross(m.positions[f[1]] - m.positions[f[0]], m.positions[f[2]] - m.positions[f[0]]));
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 e1 = m.positions[f[(k + 1) % 3]] - m.positions[f[k]], e2 = m.positions[f[(k + 2) % 3]] - m.positions[f[k]];
+      n[f[k]] += fn * std::atan2(length(cross(e1, e2)), dot(e1, e2));
+    }
+  }
+  for (Vec3& v : n) v = normalize(v);
+  return n;
+}
+
+// normal_psnr is MeshDistance's figure: each mesh's angle-weighted normals (whatever normals are given),
+// interpolated linearly at the sample and at its closest point, the RMS over both directions' samples
+// together; shading_normal_psnr interpolates the given normals, renormalizes them and takes the worse
+// direction. Checked against a brute-force evaluation on the same samples (one chunk of the sampler).
+TEST(Metrics, NormalPsnrIsMeshDistancesDefinitionAndShadingUsesTheGivenNormals) {
+  const Mesh a = jitteredSphere(2, 0.08, 1), b = jitteredSphere(2, 0.08, 2);
+  const std::vector<Vec3> a_shading = vertexNormals(a), b_shading = vertexNormals(b);
+  CompareOptions o;
+  o.samples = 8000;
+  o.seed = 7;
+  const DistanceReport r = compareSurfaces(a, a_shading, b, b_shading, o);
+  const std::vector<Vec3> a_angle = angleNormalsByAtan2(a), b_angle = angleNormalsByAtan2(b);
+  const auto lerp = [](const std::vector<Vec3>& n, const Face& f, double u, double v) {
+    return n[f[0]] * (1 - u - v) + n[f[1]] * u + n[f[2]] * v;
+  };
+  double linear[2] = {0, 0}, shading[2] = {0, 0};
+  for (int side = 0; side < 2; ++side) {
+    const Mesh &from = side ? b : a, &to = side ? a : b;
+    const std::vector<Vec3>&fa = side ? b_angle : a_angle, &ta = side ? a_angle : b_angle;
+    const std::vector<Vec3>&fs = side ? b_shading : a_shading, &ts = side ? a_shading : b_shading;
+    for (const SurfacePoint& sp : sampleSurface(from, areaTable(from), o.samples, mixSeed(mixSeed(o.seed, side + 1), 0))) {
+      const BruteClosest cp = bruteForceClosest(to, surfacePosition(from, sp));
+      const Face &f = from.faces[sp.face], &g = to.faces[cp.face];
+      linear[side] += length2(lerp(fa, f, sp.u, sp.v) - lerp(ta, g, cp.u, cp.v));
+      shading[side] += length2(normalize(lerp(fs, f, sp.u, sp.v)) - normalize(lerp(ts, g, cp.u, cp.v)));
+    }
+  }
+  const double n = double(o.samples);
+  EXPECT_NEAR(r.normal_rms_ref_to_approx, std::sqrt(linear[0] / n), 1e-9);
+  EXPECT_NEAR(r.normal_rms_approx_to_ref, std::sqrt(linear[1] / n), 1e-9);
+  EXPECT_NEAR(r.normal_psnr, 20 * std::log10(2 / std::sqrt((linear[0] + linear[1]) / (2 * n))), 1e-6);
+  EXPECT_NEAR(r.shading_normal_psnr, 20 * std::log10(2 / std::sqrt(std::max(shading[0], shading[1]) / n)), 1e-6);
+  // The two weightings differ on these irregular triangles, so the test tells them apart.
+  EXPECT_GT(std::abs(r.normal_psnr - r.shading_normal_psnr), 0.1);
+  EXPECT_EQ(r.components, 1u);
+  EXPECT_EQ(r.flipped_components, 0u);
+}
+
+Mesh reversed(Mesh m, size_t first_face = 0, size_t end_face = SIZE_MAX) {
+  for (size_t f = first_face; f < std::min(end_face, m.faces.size()); ++f) std::swap(m.faces[f][1], m.faces[f][2]);
+  return m;
+}
+
+// Two surfaces that agree in geometry agree in their normal figures however each connected component of the
+// approximation is wound: the approximation is oriented per component to agree with the reference. Checked
+// on a copy wholly reversed, one with one of its two components reversed, one with holes, and on components
+// that touch only at equal vertex positions (unwelded, like an MCGIM's charts).
+TEST(Metrics, NormalPsnrOrientsEachComponentOfTheApproximationAsTheReference) {
+  const auto twoSpheres = [](uint64_t seed) {
+    Mesh m = jitteredSphere(3, 0.03, seed), other = jitteredSphere(3, 0.03, seed + 10);
+    const uint32_t offset = uint32_t(m.positions.size());
+    for (Vec3 p : other.positions) m.positions.push_back(p + Vec3{3, 0, 0});
+    for (Face f : other.faces) m.faces.push_back({f[0] + offset, f[1] + offset, f[2] + offset});
+    return m;
+  };
+  const Mesh reference = twoSpheres(1), approx = twoSpheres(2);
+  const size_t half = approx.faces.size() / 2;
+  Mesh holed = approx;
+  holed.faces.erase(holed.faces.begin() + half + 7);
+  holed.faces.erase(holed.faces.begin() + 3);
+  holed.faces.erase(holed.faces.begin() + 1);
+  CompareOptions o;
+  o.samples = 100000;
+  const DistanceReport as_is = compareSurfaces(reference, {}, approx, {}, o);
+  const DistanceReport holed_as_is = compareSurfaces(reference, {}, holed, {}, o);
+  ASSERT_GT(as_is.normal_psnr, 20);
+  EXPECT_EQ(as_is.components, 2u);
+  EXPECT_EQ(as_is.flipped_components, 0u);
+  struct Case {
+    const char* name;
+    Mesh mesh;
+    const DistanceReport& expected;
+    size_t flipped;
+  };
+  const Case cases[] = {
+      {"wholly reversed", reversed(approx), as_is, 2},
+      {"one component reversed", reversed(approx, 0, half), as_is, 1},
+      {"holed, the other component reversed", reversed(holed, half - 2), holed_as_is, 1},
+  };
+  for (const Case& c : cases) {
+    const DistanceReport r = compareSurfaces(reference, {}, c.mesh, {}, o);
+    EXPECT_EQ(r.components, 2u) << c.name;
+    EXPECT_EQ(r.flipped_components, c.flipped) << c.name;
+    // From the reference's samples (the same points) the figures are the same; from the approximation's, a
+    // reversed face puts its samples elsewhere, so they agree to the sampling noise only.
+    EXPECT_NEAR(r.normal_rms_ref_to_approx, c.expected.normal_rms_ref_to_approx, 1e-12) << c.name;
+    EXPECT_NEAR(r.shading_normal_rms_ref_to_approx, c.expected.shading_normal_rms_ref_to_approx, 1e-12) << c.name;
+    EXPECT_NEAR(r.normal_psnr, c.expected.normal_psnr, 0.02) << c.name;
+    EXPECT_NEAR(r.shading_normal_psnr, c.expected.shading_normal_psnr, 0.02) << c.name;
+    EXPECT_NEAR(r.rms_ref_to_approx, c.expected.rms_ref_to_approx, 1e-15) << c.name;
+  }
+  // Unwelded: the first sphere's faces each with their own three vertices are still one component.
+  Mesh unwelded;
+  for (size_t f = 0; f < approx.faces.size(); ++f) {
+    Face g;
+    for (int k = 0; k < 3; ++k) {
+      g[k] = uint32_t(unwelded.positions.size());
+      unwelded.positions.push_back(approx.positions[approx.faces[f][k]]);
+    }
+    unwelded.faces.push_back(g);
+  }
+  const DistanceReport r = compareSurfaces(reference, {}, reversed(unwelded, 0, half), {}, o);
+  EXPECT_EQ(r.components, 2u);
+  EXPECT_EQ(r.flipped_components, 1u);
+  EXPECT_GT(r.normal_psnr, 10);  // faceted (each face its own normal), but oriented
 }
 
 TEST(Metrics, SurfaceWithoutAreaGivesNaN) {

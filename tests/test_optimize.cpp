@@ -226,8 +226,8 @@ std::optional<ZipperedImage> zipperedAsset(const Mesh& mesh, size_t budget) {
   return std::move(*z);
 }
 
-// Geometry and normal PSNR exactly as `mcgim compare` measures an MCGIM: 1M samples per side, the §3
-// central-difference normals per sample.
+// Geometry and normal PSNR of an MCGIM: 1M samples per side; shading_normal_psnr reads the §3
+// central-difference normals per sample against the reference's area-weighted vertex normals.
 DistanceReport compareAsMcgim(const Mesh& reference, const GeometryImage& image) {
   std::vector<uint32_t> vertex_sample;
   Mesh approx = reconstructionMesh(image, false, &vertex_sample);
@@ -278,7 +278,7 @@ RefitFigures refitAsset(const std::string& name) {
   EXPECT_TRUE(clustersIdentical(fitted));
   std::printf("%s 64K: geometry %.2f -> %.2f dB, normal %.2f -> %.2f dB, flipped sample normals %zu -> %zu, %zu outer "
               "iterations\n",
-              name.c_str(), f.before.geometry_psnr, f.after.geometry_psnr, f.before.normal_psnr, f.after.normal_psnr,
+              name.c_str(), f.before.geometry_psnr, f.after.geometry_psnr, f.before.shading_normal_psnr, f.after.shading_normal_psnr,
               f.flipped_before, f.flipped_after, f.report.energy.size() - 1);
   return f;
 }
@@ -295,8 +295,8 @@ TEST(Optimize, HorseRefitGainsThreeDecibelsAndStaysWatertight) {
   // The fit term gains distance by sliding samples along the surface, which tilts their central differences:
   // without OptimizeOptions::alignment_weight the horse's normals fall 31.93 -> 31.68 dB; with it they hold
   // (31.92 measured). Both are far above the paper's 30.8.
-  EXPECT_GE(f.after.normal_psnr, f.before.normal_psnr - 0.05);
-  EXPECT_GE(f.after.normal_psnr, 31.6);
+  EXPECT_GE(f.after.shading_normal_psnr, f.before.shading_normal_psnr - 0.05);
+  EXPECT_GE(f.after.shading_normal_psnr, 31.6);
   // Flipped §3 sample normals: 11 -> 1 before §4.1's unrenormalized chart normal, 4 -> 1 with it.
   EXPECT_LT(f.flipped_after, f.flipped_before);
   EXPECT_LE(f.flipped_after, 1u);
@@ -367,10 +367,10 @@ TEST(Optimize, RegularizationEvensTheSpacingAcrossZipperedBoundaries) {
   std::printf("spot 16K unevenness across boundaries: zippered %.3f, optimized %.3f, regularized and optimized %.3f "
               "(%zu of %zu variables moved); geometry %.2f -> %.2f dB, normal %.2f -> %.2f dB\n",
               zippered, uneven_off, uneven_on, on_report.regularized, on_report.variables, d_off.geometry_psnr,
-              d_on.geometry_psnr, d_off.normal_psnr, d_on.normal_psnr);
+              d_on.geometry_psnr, d_off.shading_normal_psnr, d_on.shading_normal_psnr);
   EXPECT_LT(uneven_on, 0.9 * uneven_off);
   EXPECT_GE(d_on.geometry_psnr, d_off.geometry_psnr - 0.5);
-  EXPECT_GE(d_on.normal_psnr, d_off.normal_psnr - 0.5);
+  EXPECT_GE(d_on.shading_normal_psnr, d_off.shading_normal_psnr - 0.5);
 }
 
 }  // namespace

@@ -74,7 +74,7 @@ DistanceReport compareWithMcgim(const Mesh& reference, const GeometryImage& imag
   Surface approx = mcgimSurface(image);
   CompareOptions options;
   options.samples = samples;
-  return compareSurfaces(reference, vertexNormals(reference), approx.mesh, approx.normals, options);
+  return compareSurfaces(reference, {}, approx.mesh, approx.normals, options);
 }
 
 Result<Surface> loadSurface(const std::string& path) {
@@ -90,7 +90,7 @@ Result<Surface> loadSurface(const std::string& path) {
   if (!mesh) return mesh.error();
   Surface s;
   s.mesh = std::move(*mesh);
-  s.normals = vertexNormals(s.mesh);
+  s.normals = angleWeightedNormals(s.mesh);
   return s;
 }
 

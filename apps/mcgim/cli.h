@@ -47,7 +47,7 @@ struct Surface {
 Result<Surface> loadSurface(const std::string& path);
 // The reconstruction of an MCGIM as a Surface: one vertex per defined sample, its §3 normal.
 Surface mcgimSurface(const GeometryImage& image);
-// PSNR figures of an MCGIM against the mesh it approximates (reference normals: vertexNormals).
+// PSNR figures of an MCGIM against the mesh it approximates (reference normals: angleWeightedNormals).
 DistanceReport compareWithMcgim(const Mesh& reference, const GeometryImage& image, size_t samples);
 
 // A mesh file or an MCGIM, as a GeometryImage (a mesh is built first with `options`).

@@ -14,7 +14,8 @@ bool printQuality(const Mesh& mesh, const GeometryImage& image, size_t samples) 
   std::printf("watertight         %s\n", w.watertight ? "yes" : ("NO: " + w.reason).c_str());
   if (samples > 0) {
     DistanceReport d = compareWithMcgim(mesh, image, samples);
-    std::printf("geometry PSNR      %.2f dB\nnormal PSNR        %.2f dB\n", d.geometry_psnr, d.normal_psnr);
+    std::printf("geometry PSNR      %.2f dB\nnormal PSNR        %.2f dB (shading normals %.2f dB)\n", d.geometry_psnr,
+                d.normal_psnr, d.shading_normal_psnr);
   }
   return w.watertight;
 }

@@ -1,4 +1,4 @@
-// mcgim compare REFERENCE APPROX: geometry and normal PSNR (DEVELOPERS.md definitions).
+// mcgim compare REFERENCE APPROX: geometry and normal PSNR (metrics.h definitions).
 #include <cstdio>
 
 #include "cli.h"
@@ -12,7 +12,13 @@ void printDistanceReport(const DistanceReport& d) {
   std::printf("max distance       ref->approx %.6g, approx->ref %.6g\n", d.max_ref_to_approx, d.max_approx_to_ref);
   std::printf("normal rms         ref->approx %.6g, approx->ref %.6g\n", d.normal_rms_ref_to_approx,
               d.normal_rms_approx_to_ref);
-  std::printf("geometry PSNR      %.2f dB\nnormal PSNR        %.2f dB\n", d.geometry_psnr, d.normal_psnr);
+  std::printf("shading normal rms ref->approx %.6g, approx->ref %.6g\n", d.shading_normal_rms_ref_to_approx,
+              d.shading_normal_rms_approx_to_ref);
+  std::printf("orientation        %zu of %zu components of APPROX flipped to agree with REFERENCE\n",
+              d.flipped_components, d.components);
+  std::printf("geometry PSNR      %.2f dB\nnormal PSNR        %.2f dB (MeshDistance)\n", d.geometry_psnr,
+              d.normal_psnr);
+  std::printf("shading normal     %.2f dB (renormalized, the worse direction)\n", d.shading_normal_psnr);
 }
 
 void addCompare(CLI::App& app, Handler& handler) {
