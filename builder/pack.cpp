@@ -247,8 +247,18 @@ struct RunResult {
 
 // Occupancy below the horizon for the hole placements: per padded column, the raw spans [low, top) of the
 // charts packed so far (dilated rows; a chart's column counts as solid between its lowest and highest raw
-// sample, as the horizon does), in insertion order.
-using Spans = std::vector<std::vector<std::pair<int, int>>>;
+// sample, as the horizon does). The spans of a column are disjoint (a chart goes where its dilated envelope
+// meets none), kept in increasing order, so their ends increase too.
+using Span = std::pair<int, int>;
+using Spans = std::vector<std::vector<Span>>;
+
+// The first span of `col` that ends above `row` (col.end() when none): the span under `row` is the one before.
+std::vector<Span>::const_iterator firstEndingAbove(const std::vector<Span>& col, int row) {
+  return std::partition_point(col.begin(), col.end(), [row](const Span& sp) { return sp.second <= row; });
+}
+void insertSpan(std::vector<Span>& col, Span span) {
+  col.insert(std::partition_point(col.begin(), col.end(), [&](const Span& sp) { return sp.first < span.first; }), span);
+}
 
 // Upper bound on the ur-dilated area still available (see Shape::ur_area): above the horizon, plus, when
 // `spans` is given, every cell of rows [g, horizon) outside the spans (a chart's dilation never meets a span).
@@ -342,50 +352,74 @@ struct Region {
 };
 
 // One past the highest span of `col` that ends at or below `row` (0 when none): the floor under `row`.
-int supportBelow(const std::vector<std::pair<int, int>>& col, int row) {
-  int s = 0;
-  for (const auto& sp : col)
-    if (sp.second <= row) s = std::max(s, sp.second);
-  return s;
+int supportBelow(const std::vector<Span>& col, int row) {
+  const auto it = firstEndingAbove(col, row);
+  return it == col.begin() ? 0 : std::prev(it)->second;
 }
-bool meetsSpan(const std::vector<std::pair<int, int>>& col, int lo, int hi) {
-  for (const auto& sp : col)
-    if (sp.first < hi && lo < sp.second) return true;
-  return false;
-}
+
+// Work arrays of placeInHoles, kept across the calls of one Tetris run.
+struct HoleScratch {
+  std::vector<int> floor, py;
+};
 
 // §4.3 wasted space generalized to the gaps below the horizon: a chart resting on a region's floor, clear
 // of every span, costs the same terms as on the horizon with each column's gap measured down to the span
 // under it. Replaces `best` only when strictly cheaper (then lower top), so horizon placements keep ties.
+
 void placeInHoles(const ShapeSet& set, uint32_t chart, const Spans& spans, const std::vector<Region>& regions, int wp,
-                  int hp, Heuristic heur, Placement& best) {
+                  int hp, Heuristic heur, Placement& best, HoleScratch& scratch) {
   const int g = set.gutter, K = set.orientations;
+  constexpr int kNoFloor = -(1 << 30);  // a column outside the region: lifts nothing
   for (int k = 0; k < K; ++k) {
     const Shape& s = set.shapes[size_t(chart) * K + size_t(k)];
     if (s.defined == 0 || s.dw > wp || s.dh > hp) continue;
-    const long long fixed = s.bottom_sum + (long long)heur.holes_weight * s.holes + (long long)heur.top_weight * s.dh;
-    const long long slope = s.nonempty + heur.top_weight;
+    // py ≥ 0: the holes and top terms of the lowest position bound every position's waste from below.
+    if ((long long)heur.holes_weight * s.holes + (long long)heur.top_weight * s.dh > best.waste) continue;
     for (const Region& rg : regions) {
       if (s.dh > rg.max_gap || s.w > rg.x1 - rg.x0) continue;
       const int xa = std::max(0, rg.x0 - g), xb = std::min(wp - s.dw, rg.x1 + g - s.dw);
+      if (xb < xa) continue;
+      // The rest height of every position at once, py[i] = max over the chart's columns c of the region's
+      // floor under column xa + i + c minus the chart's lower envelope there (0 at least): column-major, so
+      // the inner loop runs over contiguous positions.
+      const int n = xb - xa + 1, base = xa - rg.x0, rw = rg.x1 - rg.x0;
+      std::vector<int>& fl = scratch.floor;
+      std::vector<int>& pys = scratch.py;
+      fl.resize(size_t(n + s.dw - 1));
+      for (int j = 0; j < n + s.dw - 1; ++j) {
+        const int r = base + j;
+        fl[size_t(j)] = r >= 0 && r < rw ? rg.floor[size_t(r)] : kNoFloor;
+      }
+      pys.assign(size_t(n), 0);
+      for (int c = 0; c < s.dw; ++c) {
+        const int b = s.bottom[size_t(c)];
+        if (b == kEmptyColumn) continue;
+        const int* f = fl.data() + c;
+        int* py = pys.data();
+        for (int i = 0; i < n; ++i) py[i] = std::max(py[i], f[i] - b);
+      }
       for (int x = xa; x <= xb; ++x) {
-        int py = 0;
-        for (int c = std::max(0, rg.x0 - x); c < s.dw && x + c < rg.x1; ++c)
-          if (s.bottom[size_t(c)] != kEmptyColumn) py = std::max(py, rg.floor[size_t(x + c - rg.x0)] - s.bottom[size_t(c)]);
+        const int py = pys[size_t(x - xa)];
         const int top = py + s.dh;
         if (top > hp) continue;
-        // Every gap is non-negative, so the holes and top terms alone bound the waste from below.
-        if ((long long)heur.holes_weight * s.holes + (long long)heur.top_weight * top > best.waste) continue;
-        long long waste = slope * py + fixed;
-        bool clear = true;
-        for (int c = 0; c < s.dw && clear; ++c) {
+        // The waste, slope·py + fixed − Σ support, is the holes and top terms plus one gap per raw column
+        // (its lower envelope's row minus the span end under it), each non-negative: summed column by column
+        // it only grows, so a position stops as soon as it costs more than the best.
+        long long waste = (long long)heur.holes_weight * s.holes + (long long)heur.top_weight * top;
+        if (waste > best.waste) continue;
+        bool fits = true;
+        for (int c = 0; c < s.dw && fits; ++c) {
           if (s.bottom[size_t(c)] == kEmptyColumn) continue;
           const auto& col = spans[size_t(x + c)];
           const int lo = py + s.bottom[size_t(c)];
-          clear = !meetsSpan(col, lo, py + s.top[size_t(c)]);
-          if (s.raw_top[size_t(c)] >= 0) waste -= supportBelow(col, lo);
+          const auto above = firstEndingAbove(col, lo);  // the only span [lo, top) can meet first
+          fits = above == col.end() || above->first >= py + s.top[size_t(c)];
+          if (s.raw_top[size_t(c)] >= 0) {
+            waste += lo - (above == col.begin() ? 0 : std::prev(above)->second);
+            fits = fits && waste <= best.waste;
+          }
         }
-        if (clear && (waste < best.waste || (waste == best.waste && top < best.top))) best = {waste, top, k, x, py};
+        if (fits && (waste < best.waste || (waste == best.waste && top < best.top))) best = {waste, top, k, x, py};
       }
     }
   }
@@ -410,9 +444,10 @@ Placement placeAnywhere(const ShapeSet& set, uint32_t chart, const Spans& spans,
           continue;
         }
         const int lo = y + s.bottom[size_t(c)], hi = y + s.top[size_t(c)];
-        int lift = -1;
-        for (const auto& sp : spans[size_t(x + c)])
-          if (sp.first < hi && lo < sp.second) lift = std::max(lift, sp.second - s.bottom[size_t(c)]);
+        int lift = -1;  // past the highest span [lo, hi) meets
+        const auto& col = spans[size_t(x + c)];
+        for (auto it = firstEndingAbove(col, lo); it != col.end() && it->first < hi; ++it)
+          lift = it->second - s.bottom[size_t(c)];
         if (lift < 0) {
           ++c;
         } else {
@@ -446,10 +481,8 @@ void addRegions(const Shape& s, int x, int y, int g, const Spans& spans, std::ve
           gap = y + s.raw_low[size_t(c)] - floor;
         } else {
           floor = y + s.raw_top[size_t(c)];
-          int ceil = INT32_MAX;
-          for (const auto& sp : col)
-            if (sp.first >= floor) ceil = std::min(ceil, sp.first);
-          gap = ceil == INT32_MAX ? 0 : ceil - floor;
+          const auto ceil = std::partition_point(col.begin(), col.end(), [&](const Span& sp) { return sp.first < floor; });
+          gap = ceil == col.end() ? 0 : ceil->first - floor;
         }
       }
       if (gap < 1 + 2 * g) {
@@ -477,13 +510,14 @@ RunResult runTetrisAs(const ShapeSet& set, int width, int height, size_t area_ca
   std::vector<long long> prefix(size_t(wp) + 1, 0);
   Spans spans(heur.use_holes ? size_t(wp) : 0);
   std::vector<Region> regions;
+  HoleScratch holes;
   r.placements.assign(set.charts, ChartPlacement{});
   for (size_t step = 0; step < set.charts; ++step) {
     if (set.remaining_ur[step] > freeArea(horizon_int, width, height, g, heur.use_holes ? &spans : nullptr)) return r;
     const uint32_t chart = set.order[step];
     if (set.empty_chart[chart]) continue;
     Placement best = placeChart(set, chart, horizon, prefix, wp, hp, heur, lift);
-    if (heur.use_holes && !regions.empty()) placeInHoles(set, chart, spans, regions, wp, hp, heur, best);
+    if (heur.use_holes && !regions.empty()) placeInHoles(set, chart, spans, regions, wp, hp, heur, best, holes);
     if (best.k < 0 && heur.anywhere && heur.use_holes && set.small_chart[chart])
       best = placeAnywhere(set, chart, spans, wp, hp);
     if (best.k < 0) return r;
@@ -492,7 +526,7 @@ RunResult runTetrisAs(const ShapeSet& set, int width, int height, size_t area_ca
       addRegions(s, best.x, best.y, g, spans, regions);
       for (int c = 0; c < s.dw; ++c)
         if (s.raw_top[size_t(c)] >= 0)
-          spans[size_t(best.x + c)].emplace_back(best.y + s.raw_low[size_t(c)], best.y + s.raw_top[size_t(c)]);
+          insertSpan(spans[size_t(best.x + c)], {best.y + s.raw_low[size_t(c)], best.y + s.raw_top[size_t(c)]});
     }
     for (int c = 0; c < s.dw; ++c)
       if (s.raw_top[size_t(c)] >= 0) {
