@@ -78,7 +78,7 @@ lavapipe_env() {
 FUZZ_HARNESSES=(obj ply off gltf glb exr mcz build)
 # Tests the CI's ASan run leaves out (ctest -E regex): each took over ~20 s under ASan (measured on the shared
 # 2-core machine), and Release runs them anyway. MCGIM_ASAN_FULL=1 ./run.sh asan runs everything.
-ASAN_EXCLUDE='^Robust\.(EveryAsset|Stress|ChartsSampledAcross)|^SampleZipper\.(ProceduralMeshes|Bunny|HorseIs)|^ParametrizeAssets\.Horse'
+ASAN_EXCLUDE='^Robust\.(EveryAsset|Stress|ChartsSampledAcross|OpenComponents|MeshHolesOfOneFace)|^SampleZipper\.(ProceduralMeshes|Bunny|HorseIs)|^ParametrizeAssets\.Horse'
 ASAN_EXCLUDE+='|^Metrics\.PerturbedHorse|^Pack\.(IsDeterministic|SpotLayout|HorseAt64K|ChartGrowth)|^Chartify\.EveryChartIsADiskOnAssets'
 ASAN_EXCLUDE+='|^Optimize\.(NoisyTorus|MeshBoundary|HorseRefit|FandiskRefit)|^SampleZipper\.ZipperingKeepsTheHorse'
 ASAN_EXCLUDE+='|^Assets/ChartCounts\.|^Assets/EveryAsset\.'

@@ -6,7 +6,10 @@
 #include <optional>
 #include <cmath>
 #include <sstream>
+#include <unordered_map>
 #include <utility>
+
+#include "union_find.h"
 
 namespace mcgim {
 namespace {
@@ -97,6 +100,51 @@ bool enlargeCharts(const Error& error, const Atlas& atlas, const Layout& layout,
   }
   ++enlargements;
   return true;
+}
+
+// §4.4 samples a mesh hole only as finely as its charts: a hole whose boundary loop gets a few samples (a
+// missing face at about one sample per face: 2–6 measured) closes or pinches when zippered, and a larger
+// budget helps only as much as it refines everything. The charts around such a loop get a larger scale
+// before packing, so that each boundary loop is expected to get kMinLoopSamples samples: its length in uv
+// times the common scale predicted at kPredictedPacking efficiency (8 left the bunny with five one-face
+// holes open at 64K samples, 12 builds it). Empty when every loop has enough: such meshes pack as before.
+constexpr double kMinLoopSamples = 12;
+constexpr double kPredictedPacking = 0.75;
+constexpr double kMaxLoopScale = 16;
+
+std::vector<double> smallHoleChartScale(const Mesh& mesh, const Topology& topology, const Charts& charts,
+                                        const Atlas& atlas, size_t budget) {
+  double uv_area = 0;
+  for (const ChartParam& p : atlas.charts) uv_area += p.uv_area;
+  if (!(uv_area > 0) || atlas.charts.size() != charts.charts.size()) return {};
+  const double scale = std::sqrt(kPredictedPacking * double(budget) / uv_area);
+  std::vector<uint32_t> local(mesh.faces.size(), 0);  // the face's index in its chart
+  for (const Chart& c : charts.charts)
+    for (size_t i = 0; i < c.faces.size(); ++i) local[c.faces[i]] = uint32_t(i);
+  UnionFind loops(mesh.positions.size());
+  for (size_t h = 0; h < topology.twin.size(); ++h)
+    if (topology.twin[h] == Topology::kNone) loops.unite(mesh.faces[h / 3][h % 3], mesh.faces[h / 3][(h + 1) % 3]);
+  std::unordered_map<uint32_t, double> samples;  // per loop (its smallest vertex): expected samples along it
+  for (size_t h = 0; h < topology.twin.size(); ++h) {
+    if (topology.twin[h] != Topology::kNone) continue;
+    const uint32_t f = uint32_t(h / 3), k = uint32_t(h % 3);
+    const ChartParam& p = atlas.charts[charts.face_chart[f]];
+    const Face& t = p.faces[local[f]];
+    const Vec2 e = p.uv[t[(k + 1) % 3]] - p.uv[t[k]];
+    samples[loops.find(mesh.faces[f][k])] += std::hypot(e.x, e.y) * scale;
+  }
+  std::vector<double> m(charts.charts.size(), 1.0);
+  bool any = false;
+  for (size_t h = 0; h < topology.twin.size(); ++h) {
+    if (topology.twin[h] != Topology::kNone) continue;
+    const uint32_t f = uint32_t(h / 3);
+    const double n = samples[loops.find(mesh.faces[f][h % 3])];
+    if (!(n > 0) || n >= kMinLoopSamples) continue;
+    double& mc = m[charts.face_chart[f]];
+    mc = std::max(mc, std::min(kMaxLoopScale, kMinLoopSamples / n));
+    any = true;
+  }
+  return any ? m : std::vector<double>{};
 }
 
 // pack → sample → zipper (§4.3–4.5) with `pack_options`, whose chart_scale enlargeCharts grows on the way,
@@ -272,6 +320,9 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
       a.atlas = parametrize(mesh, a.charts, options.parametrize, progress, &maps);
     }
     pack_options = options.pack;
+    if (pack_options.chart_scale.empty())
+      pack_options.chart_scale = smallHoleChartScale(mesh, a.topology, a.charts, a.atlas, pack_options.budget);
+    if (!pack_options.chart_scale.empty()) first_layout.reset();  // chooseSeed packed without the enlargement
     zippered = packSampleZipper(mesh, a, options, pack_options, a.layout, report, progress,
                                 std::exchange(first_layout, std::nullopt));
     if (zippered) break;
@@ -289,6 +340,8 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
       BuildOptions accept = options;
       accept.zipper.max_move_spacings = 0;
       pack_options = options.pack;
+      if (pack_options.chart_scale.empty())
+        pack_options.chart_scale = smallHoleChartScale(mesh, a.topology, a.charts, a.atlas, pack_options.budget);
       zippered = packSampleZipper(mesh, a, accept, pack_options, a.layout, report, progress);
       if (report) report->far_moves_accepted = true;
       if (zippered) break;

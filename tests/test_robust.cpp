@@ -13,13 +13,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iterator>
 #include <map>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,9 +29,9 @@
 #include "build.h"
 #include "mcgim_file.h"
 #include "metrics.h"
-#include "resources.h"
 #include "procedural.h"
 #include "reconstruct.h"
+#include "resources.h"
 
 namespace mcgim {
 namespace {
@@ -42,7 +43,8 @@ namespace fs = std::filesystem;
 struct Outcome {
   std::string line;
   double seconds = 0;
-  bool ok() const { return line.rfind("ok", 0) == 0 || line.rfind("error", 0) == 0; }
+  bool ok() const { return built() || line.rfind("error", 0) == 0; }
+  bool built() const { return line.rfind("ok", 0) == 0; }
 };
 
 // A case gets this long before it counts as a hang (MCGIM_ROBUST_TIMEOUT seconds overrides): a backstop far
@@ -112,13 +114,20 @@ Outcome isolated(const std::function<std::string()>& body) {
 
 const char* codeName(ErrorCode c) {
   switch (c) {
-    case ErrorCode::BadUsage: return "BadUsage";
-    case ErrorCode::BadInput: return "BadInput";
-    case ErrorCode::Budget: return "Budget";
-    case ErrorCode::Topology: return "Topology";
-    case ErrorCode::Io: return "Io";
-    case ErrorCode::Vulkan: return "Vulkan";
-    case ErrorCode::Internal: return "Internal";
+    case ErrorCode::BadUsage:
+      return "BadUsage";
+    case ErrorCode::BadInput:
+      return "BadInput";
+    case ErrorCode::Budget:
+      return "Budget";
+    case ErrorCode::Topology:
+      return "Topology";
+    case ErrorCode::Io:
+      return "Io";
+    case ErrorCode::Vulkan:
+      return "Vulkan";
+    case ErrorCode::Internal:
+      return "Internal";
   }
   return "?";
 }
@@ -196,8 +205,8 @@ BuildOptions caseOptions(const Case& c) {
   return o;
 }
 
-// MCGIM_ROBUST_ONLY=text runs only the cases whose name contains it.
-void runCases(const std::vector<Case>& cases) {
+// MCGIM_ROBUST_ONLY=text runs only the cases whose name contains it. must_build: a clear error fails too.
+void runCases(const std::vector<Case>& cases, bool must_build = false) {
   const char* only = std::getenv("MCGIM_ROBUST_ONLY");
   for (const Case& c : cases) {
     if (only && c.name.find(only) == std::string::npos) continue;
@@ -207,7 +216,7 @@ void runCases(const std::vector<Case>& cases) {
       return buildAndCheck(m, caseOptions(c));
     });
     std::printf("%-28s %7.2f s  %s\n", c.name.c_str(), r.seconds, r.line.c_str());
-    EXPECT_TRUE(r.ok()) << c.name << ": " << r.line;
+    EXPECT_TRUE(must_build ? r.built() : r.ok()) << c.name << ": " << r.line;
   }
 }
 
@@ -246,7 +255,8 @@ std::vector<Case> stressCases(bool big) {
   std::vector<Case> cases;
   cases.push_back({"needle bicone", [big] { return cleanMesh(makeNeedleBicone(big ? 20000 : 2000, 0.05)); }, 10,
                    big ? 65536u : 16384u});
-  cases.push_back({"needle fan, open", [big] {
+  cases.push_back({"needle fan, open",
+                   [big] {
                      Mesh m = makeNeedleBicone(big ? 20000 : 2000, 0.05);
                      m.faces.resize(m.faces.size() / 2 + 1);  // the top fan and one bottom face
                      return cleanMesh(std::move(m));
@@ -266,16 +276,111 @@ std::vector<Case> stressCases(bool big) {
                      return cleanMesh(transformed(makeTorus(1, 0.35, 48, 24), {1e-6, 1e-6, 1e-6}, {}, "torus_1e-6"));
                    }});
   // At the common scale the small sphere's charts get no sample (the sphere was lost); build enlarges them.
-  cases.push_back({"sphere + 1e6 sphere", [] {
-                     Mesh m = appended(makeIcosphere(3), transformed(makeIcosphere(2), {1e6, 1e6, 1e6}, {3e6, 0, 0},
-                                                                     "big"));
-                     m.source = "sphere_and_big_sphere";
-                     return cleanMesh(std::move(m));
-                   }});
+  cases.push_back(
+      {"sphere + 1e6 sphere", [] {
+         Mesh m = appended(makeIcosphere(3), transformed(makeIcosphere(2), {1e6, 1e6, 1e6}, {3e6, 0, 0}, "big"));
+         m.source = "sphere_and_big_sphere";
+         return cleanMesh(std::move(m));
+       }});
   // Many tiny components (before: 280 s, then "no budget up to 944784 works"; the 100K of issue 12 are
   // Robust.MoreChartsThanTheBudgetHoldsAreRefusedAtOnce).
   cases.push_back({"tetrahedra 30", [] { return cleanMesh(makeTetrahedra(30, 0.01)); }, 10, 16384});
   return cases;
+}
+
+// Real models' trouble, made procedurally (seeded, so each mesh is fixed): many small open components; a
+// body with missing single faces, fins on its edges (non-manifold edges the loader splits), thin open
+// tubes of three sides and lone triangles and pairs; one-face-wide slivers between square holes.
+Mesh scattered(Mesh m, double scale, Vec3 at, double turn) {
+  const double c = std::cos(turn), s = std::sin(turn);
+  for (Vec3& p : m.positions) p = Vec3{c * p.x - s * p.y, s * p.x + c * p.y, p.z} * scale + at;
+  return m;
+}
+
+Mesh openComponents() {
+  std::mt19937_64 rng(3);
+  const auto u = [&] { return double(rng() >> 11) * 0x1.0p-53; };
+  Mesh m = scattered(makeTorus(1, 0.3, 64, 24), 1, {2, 2, 2}, 0);
+  for (int i = 0; i < 40; ++i) {
+    Mesh part = i % 3 == 0   ? makeHemisphere(1 + i % 3)
+                : i % 3 == 1 ? makeGrid(1 + i % 4, 1)
+                             : makeCylinderPatch(0.1, 0.3, 7, 5, 1);
+    m = appended(std::move(m), scattered(std::move(part), 0.2 + 0.1 * u(), {4 * u(), 4 * u(), 4 * u()}, 6 * u()));
+  }
+  m.source = "open_components";
+  return cleanMesh(std::move(m));
+}
+
+Mesh finsTubesAndLoneTriangles() {
+  std::mt19937_64 rng(3);
+  const auto u = [&] { return double(rng() >> 11) * 0x1.0p-53; };
+  Mesh body = makeIcosphere(2);
+  std::vector<Face> kept;
+  for (size_t f = 0; f < body.faces.size(); ++f)
+    if (f % 37 != 5) kept.push_back(body.faces[f]);  // single-face holes
+  body.faces = kept;
+  const size_t n = body.faces.size();
+  for (size_t f = 0; f < n; f += 9) {  // a fin on an edge: a third face there
+    const Face t = body.faces[f];
+    body.positions.push_back((body.positions[t[0]] + body.positions[t[1]]) * 0.7);
+    body.faces.push_back({t[1], t[0], uint32_t(body.positions.size() - 1)});
+  }
+  Mesh m = body;
+  for (int i = 0; i < 16; ++i)
+    m = appended(std::move(m), scattered(makeCylinderPatch(0.02, 0.9, 7, 3, 6), 1,
+                                         {std::cos(i * 0.4) * 0.9, std::sin(i * 0.4) * 0.9, -0.7}, 0.4 * i));
+  for (int i = 0; i < 10; ++i) {
+    Mesh t;
+    const Vec3 o{2 * u() - 1, 2 * u() - 1, 1.2 + u()};
+    t.positions = {o, o + Vec3{0.05, 0, 0}, o + Vec3{0, 0.05, 0.01}, o + Vec3{0.05, 0.05, 0.02}};
+    t.faces = {{0, 1, 2}};
+    if (i % 2) t.faces.push_back({1, 3, 2});
+    m = appended(std::move(m), t);
+  }
+  m.source = "fins_tubes_lone_triangles";
+  return cleanMesh(std::move(m));
+}
+
+Mesh sliversBetweenHoles() {
+  Mesh m = makeGrid(60, 60);
+  std::vector<Face> kept;
+  for (size_t f = 0; f < m.faces.size(); ++f) {
+    const size_t q = f / 2, x = q % 60, y = q / 60;
+    if ((x % 4 == 1 || x % 4 == 2) && (y % 4 == 1 || y % 4 == 2)) continue;  // 2×2-quad holes, 2 quads apart
+    kept.push_back(m.faces[f]);
+  }
+  m.faces = kept;
+  m.source = "slivers_between_holes";
+  return cleanMesh(std::move(m));
+}
+
+// Each builds watertight (a clear error is a failure here) at 25 charts and 16K samples, without §4.6.
+TEST(Robust, OpenComponentsFinsAndSliversBuildWatertight) {
+  std::vector<Case> cases;
+  cases.push_back({"open components", openComponents, 25, 16384, false});
+  cases.push_back({"fins, tubes, lone triangles", finsTubesAndLoneTriangles, 25, 16384, false});
+  cases.push_back({"slivers between holes", sliversBetweenHoles, 25, 16384, false});
+  runCases(cases, true);
+}
+
+Mesh asset(const std::string& name);
+
+// A mesh hole of one missing face gets about as many samples around it as the face has (4–6 at the default
+// budget), too few to stay open when zippered: build enlarges the charts around such holes before packing.
+// The bunny with five faces removed: watertight at the default settings (before: no budget up to 331,776
+// worked within the search's 20 s).
+TEST(Robust, MeshHolesOfOneFaceBuildWatertightAtTheDefaultBudget) {
+  Case c{"bunny with 5 one-face holes",
+         [] {
+           Mesh m = asset("stanford-bunny.obj");
+           std::vector<Face> kept;
+           for (size_t f = 0; f < m.faces.size(); ++f)
+             if (f % 14000 != 3) kept.push_back(m.faces[f]);
+           m.faces = kept;
+           return cleanMesh(std::move(m));
+         },
+         BuildOptions{}.chartify.charts, BuildOptions{}.pack.budget, false};
+  runCases({c}, true);
 }
 
 // Cases that end in a clear Budget error, but only after build's search for a working budget (issue 12
@@ -302,10 +407,11 @@ std::vector<Case> knownFailures() {
 
 std::vector<Case> assetCases(size_t budget, int charts) {
   std::vector<Case> cases;
-  for (const char* name : {"woody.obj", "cow.ply", "teapot.obj", "spot.obj", "spot.glb", "fandisk.obj",
-                           "fandisk.gltf", "rocker-arm.off", "stanford-bunny.obj", "horse.ply"}) {
+  for (const char* name : {"woody.obj", "cow.ply", "teapot.obj", "spot.obj", "spot.glb", "fandisk.obj", "fandisk.gltf",
+                           "rocker-arm.off", "stanford-bunny.obj", "horse.ply"}) {
     std::string path = std::string(MCGIM_ASSETS_DIR) + "/" + name;
-    cases.push_back({name, [path] {
+    cases.push_back({name,
+                     [path] {
                        auto m = loadMesh(path);
                        return m ? std::move(*m) : Mesh{};
                      },
@@ -578,13 +684,15 @@ TEST(Robust, FuzzRegressionInputsLoadOrFailCleanly) {
         }
         if (harness == "exr") {
           auto image = readMcgim(path);
-          if (!image) return image.error().message.find('\n') == std::string::npos ? "error " + image.error().message
-                                                                                   : "multi-line error";
+          if (!image)
+            return image.error().message.find('\n') == std::string::npos ? "error " + image.error().message
+                                                                         : "multi-line error";
           return "ok";
         }
         auto mesh = loadMesh(path);
-        if (!mesh) return mesh.error().message.find('\n') == std::string::npos ? "error " + mesh.error().message
-                                                                               : "multi-line error";
+        if (!mesh)
+          return mesh.error().message.find('\n') == std::string::npos ? "error " + mesh.error().message
+                                                                      : "multi-line error";
         for (const Vec3& p : mesh->positions)
           if (!isFinite(p)) return std::string("loaded a non-finite coordinate");
         for (const Face& f : mesh->faces)
@@ -677,8 +785,8 @@ TEST(RobustVulkan, GpuWorkThatDoesNotFinishTimesOutInsteadOfHanging) {
   ASSERT_EQ(vkCreateEvent(dev->device, &event_info, nullptr, &event), VK_SUCCESS);
   auto start = std::chrono::steady_clock::now();
   Status s = submitAndWait(*dev, [&](VkCommandBuffer cmd) {
-    vkCmdWaitEvents(cmd, 1, &event, VK_PIPELINE_STAGE_HOST_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, nullptr, 0,
-                    nullptr, 0, nullptr);
+    vkCmdWaitEvents(cmd, 1, &event, VK_PIPELINE_STAGE_HOST_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, nullptr, 0, nullptr,
+                    0, nullptr);
   });
   double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_FALSE(s);

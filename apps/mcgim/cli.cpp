@@ -186,7 +186,7 @@ void printBuildReport(const BuildReport& r) {
   if (r.far_moves_accepted)
     std::printf("warning            zipper moved samples far on charts whose uv nearly touches itself, even after splitting\n");
   if (r.enlarged_charts > 0)
-    std::printf("enlarged charts    %zu (largest scale x%.3g, too coarse at the common scale)\n", r.enlarged_charts,
+    std::printf("enlarged charts    %zu (largest scale x%.3g: too coarse at the common scale, or around small mesh holes)\n", r.enlarged_charts,
                 r.largest_chart_scale);
   std::printf("packing efficiency %.2f%% (%.2f%% before %zu charts grew into free space)\n", 100 * rec.packing_efficiency,
               100 * r.walk_packing_efficiency, r.grown_charts);
