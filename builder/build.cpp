@@ -172,8 +172,10 @@ Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildArtifacts& a
     }
     if (!sampled) {
       if (sampled.error().message != std::exchange(last_error, sampled.error().message) &&
-          enlargeCharts(sampled.error(), a.atlas, layout, enlargements, pack_options.chart_scale))
+          enlargeCharts(sampled.error(), a.atlas, layout, enlargements, pack_options.chart_scale)) {
+        pack_options.start_scale_hint = layout.scale;
         continue;
+      }
       return sampled.error();
     }
     Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not zippered");
@@ -184,6 +186,7 @@ Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildArtifacts& a
     if (zippered || zippered.error().message == std::exchange(last_error, zippered.error().message) ||
         !enlargeCharts(zippered.error(), a.atlas, layout, enlargements, pack_options.chart_scale))
       return zippered;
+    pack_options.start_scale_hint = layout.scale;
   }
 }
 
@@ -191,6 +194,7 @@ Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildArtifacts& a
 bool budgetWorks(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options, size_t budget) {
   PackOptions po = options.pack;
   po.budget = budget;
+  po.start_scale_hint = 0;  // found at another budget
   Layout layout;
   return bool(packSampleZipper(mesh, a, options, po, layout, nullptr, nullProgress()));
 }
@@ -312,6 +316,7 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
   Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not zippered");
   PackOptions pack_options = options.pack;  // chart_scale grown by enlargeCharts
   size_t split_charts = 0;
+  double previous_scale = 0;
   for (int splits = 0;; ++splits) {
     if (first_atlas) {
       a.atlas = std::move(*std::exchange(first_atlas, std::nullopt));
@@ -320,12 +325,14 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
       a.atlas = parametrize(mesh, a.charts, options.parametrize, progress, &maps);
     }
     pack_options = options.pack;
+    pack_options.start_scale_hint = previous_scale;
     if (pack_options.chart_scale.empty())
       pack_options.chart_scale = smallHoleChartScale(mesh, a.topology, a.charts, a.atlas, pack_options.budget);
     if (!pack_options.chart_scale.empty()) first_layout.reset();  // chooseSeed packed without the enlargement
     zippered = packSampleZipper(mesh, a, options, pack_options, a.layout, report, progress,
                                 std::exchange(first_layout, std::nullopt));
     if (zippered) break;
+    previous_scale = a.layout.scale;  // the split charts pack at about the scale these did
     const Error e = zippered.error();  // a copy: zippered is reassigned below
     const bool split = e.code == ErrorCode::Budget && e.remedy == Error::Remedy::Split;
     if (split && splits < kMaxSplits) {
@@ -340,6 +347,7 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
       BuildOptions accept = options;
       accept.zipper.max_move_spacings = 0;
       pack_options = options.pack;
+      pack_options.start_scale_hint = previous_scale;
       if (pack_options.chart_scale.empty())
         pack_options.chart_scale = smallHoleChartScale(mesh, a.topology, a.charts, a.atlas, pack_options.budget);
       zippered = packSampleZipper(mesh, a, accept, pack_options, a.layout, report, progress);

@@ -723,46 +723,77 @@ Result<WalkResult> walkScales(size_t chart_count, double uv_area, const Footprin
       stagnant = d < lowest ? (lowest = d, 0) : stagnant + 1;
     while (start > 1 && d <= o.budget && orientation0(start - 1) <= o.budget) --start;
   }
-  size_t lowest_lb = SIZE_MAX;
-  int stagnant = 0;
-  for (int index = start, attempt = 1;; ++index, ++attempt) {
-    if (progress.cancelled()) return makeError(ErrorCode::Internal, "pack: cancelled");
-    const double s = scaleAt(index);
+  // One attempt: the charts at scale index `index`, all orientations, swept over the rectangles at their
+  // tallest heights (whether the scale fits); `finish` then refines the rectangle of a scale that fits.
+  struct Attempt {
+    int index = 0;
+    std::vector<Footprint> footprints;
+    ShapeSet set;
+    std::optional<Packing> packing;
+  };
+  int attempts = 0;
+  auto attemptAt = [&](int index) {
+    Attempt a;
+    ++attempts;
+    a.index = index;
     std::vector<Footprint>* cached = nullptr;
     for (size_t j = 0; j < first_index.size(); ++j)
       if (first_index[j] == index) cached = &first_orientation[j];
-    std::vector<Footprint> footprints = footprintsAt(chart_count, fn, s, K, o.threads, cached);
-    ShapeSet set = prepareShapes(footprints, K, o.gutter, o.threads);
-    std::optional<Packing> p = sweepRectangles(set, o, false);
-    if (p && o.refine_heights) p = sweepRectangles(set, o, true);
-    if (p) {
-      Layout l;
-      l.width = p->width;
-      l.height = p->height;
-      l.orientations = K;
-      l.scale = s;
-      l.placements = std::move(p->placements);
-      for (auto& pl : l.placements) pl.scale = s;
-      l.defined_samples = p->defined;
-      l.packing_efficiency = double(p->defined) / (double(l.width) * double(l.height));
-      l.scale_attempts = attempt;
-      l.scale_index = index;
-      l.start_scale = s0;
-      l.gutter = o.gutter;
+    a.footprints = footprintsAt(chart_count, fn, scaleAt(index), K, o.threads, cached);
+    a.set = prepareShapes(a.footprints, K, o.gutter, o.threads);
+    a.packing = sweepRectangles(a.set, o, false);
+    return a;
+  };
+  auto finish = [&](Attempt& a) {
+    if (o.refine_heights)
+      if (std::optional<Packing> refined = sweepRectangles(a.set, o, true)) a.packing = std::move(refined);
+    Packing& p = *a.packing;
+    Layout l;
+    l.width = p.width;
+    l.height = p.height;
+    l.orientations = K;
+    l.scale = scaleAt(a.index);
+    l.placements = std::move(p.placements);
+    for (auto& pl : l.placements) pl.scale = l.scale;
+    l.defined_samples = p.defined;
+    l.packing_efficiency = double(p.defined) / (double(l.width) * double(l.height));
+    l.scale_attempts = attempts;
+    l.scale_index = a.index;
+    l.start_scale = s0;
+    l.gutter = o.gutter;
+    return l;
+  };
+  int first = start;
+  if (o.start_scale_hint > 0 && std::isfinite(o.start_scale_hint)) {
+    const int hinted = int(std::lround(std::log(o.start_scale_hint / s0) / std::log(1.0 - o.scale_step))) - 1;
+    first = std::clamp(hinted, start, last_index);
+  }
+  size_t lowest_lb = SIZE_MAX;
+  int stagnant = 0;
+  for (int index = first;; ++index) {
+    if (progress.cancelled()) return makeError(ErrorCode::Internal, "pack: cancelled");
+    Attempt a = attemptAt(index);
+    if (a.packing) {
+      // A hinted start that fits: the scales above it may fit too.
+      for (int up = index - 1; index == first && up >= start && !progress.cancelled(); --up) {
+        Attempt above = attemptAt(up);
+        if (!above.packing) break;
+        a = std::move(above);
+      }
+      out.layout = finish(a);
       progress.update(1.0);
-      out.layout = std::move(l);
       return out;
     }
-    const size_t lb = set.remaining_ur.empty() ? 0 : set.remaining_ur[0];
-    if (lb < lowest_lb) {
-      lowest_lb = lb;
+    const size_t lower_bound = a.set.remaining_ur.empty() ? 0 : a.set.remaining_ur[0];
+    if (lower_bound < lowest_lb) {
+      lowest_lb = lower_bound;
       stagnant = 0;
     } else {
       ++stagnant;
     }
     if (stagnant >= kStagnantScales || scaleAt(index + 1) < s0 * kMinScaleFraction) {
-      out.last_footprints = std::move(footprints);
-      out.last_scale = s;
+      out.last_footprints = std::move(a.footprints);
+      out.last_scale = scaleAt(index);
       return out;
     }
     progress.update(std::min(0.99, 1.0 - (scaleAt(index + 1) / s0) * (scaleAt(index + 1) / s0)));

@@ -33,6 +33,11 @@ struct PackOptions {
   // enlarges them and packs again). ChartPlacement::scale is the common scale times the chart's multiplier
   // (times its growth, grow_charts).
   std::vector<double> chart_scale;
+  // The common scale at which a packing of nearly the same charts fitted (a remedy's previous attempt: charts
+  // enlarged or split), 0 for none. The walk then starts one step above it instead of at 100% packing
+  // efficiency; when that scale fits, the walk goes up while the scales above fit too. A packing found so is
+  // the walk's from the top wherever fitting is monotone in the scale, in a few attempts instead of ~16.
+  double start_scale_hint = 0;
   // Added by pack3 (beyond the paper): after the walk, charts grow into the free space around them (growCharts):
   // more samples in the same rectangle, for at most grow_stretch_loss of L2 stretch efficiency as packed.
   bool grow_charts = true;

@@ -284,6 +284,37 @@ TEST(Pack, IsDeterministicAndIndependentOfThreads) {
   }
 }
 
+// A hint (the scale a remedy's previous attempt packed at) gives the walk's packing from the top in fewer
+// attempts, whether the hint is a little below the scale that fits, at it, or above it.
+TEST(Pack, AHintedWalkFindsTheSamePackingInFewerAttempts) {
+  auto blobs = blobSet(7, 20);
+  const int K = 16;
+  const double area = totalArea(blobs);
+  FootprintFn fn = [&](size_t c, double s, int k) { return rasterizeBlob(blobs[c], s, k, K); };
+  PackOptions o;
+  o.budget = 8000;
+  auto plain = packFootprints(blobs.size(), area, fn, o);
+  ASSERT_TRUE(plain);
+  ASSERT_GT(plain->scale_attempts, 4);
+  for (double f : {0.95, 1.0, 1.02}) {
+    PackOptions h = o;
+    h.start_scale_hint = plain->scale * f;
+    auto l = packFootprints(blobs.size(), area, fn, h);
+    ASSERT_TRUE(l) << f;
+    EXPECT_EQ(l->scale, plain->scale) << f;
+    EXPECT_EQ(l->width, plain->width) << f;
+    EXPECT_EQ(l->height, plain->height) << f;
+    ASSERT_EQ(l->placements.size(), plain->placements.size());
+    for (size_t i = 0; i < l->placements.size(); ++i) {
+      EXPECT_EQ(l->placements[i].x, plain->placements[i].x) << f;
+      EXPECT_EQ(l->placements[i].y, plain->placements[i].y) << f;
+      EXPECT_EQ(l->placements[i].orientation, plain->placements[i].orientation) << f;
+    }
+    EXPECT_LT(l->scale_attempts, plain->scale_attempts) << f;
+    std::printf("hint x%.2f: %d attempts (no hint: %d)\n", f, l->scale_attempts, plain->scale_attempts);
+  }
+}
+
 TEST(Pack, ScaleWalkStopsAtTheFirstScaleThatFits) {
   auto blobs = blobSet(3, 15);
   const int K = 16;
