@@ -43,16 +43,16 @@ bool budgetWorks(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& 
 // budgets grow by kBudgetGrowth from the one given until one works, then bisection between the last that
 // failed and the first that worked (budgets need not be monotone, so it is the smallest found this way).
 Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options, Error error,
-                  Progress& progress) {
+                  std::chrono::steady_clock::time_point build_start, Progress& progress) {
   if (error.code != ErrorCode::Budget) return error;
   std::string head = (mesh.source.empty() ? std::string() : mesh.source + ": ") + error.message;
   if (error.remedy == Error::Remedy::Final || !(options.budget_search_seconds > 0))
     return makeError(ErrorCode::Budget, head);
   constexpr double kBudgetGrowth = 1.5;
   constexpr int kMaxGrowth = 10;  // up to 57 times the budget asked for
-  // The search may not take much longer than the build that failed (meshes with many charts pack slowly).
+  // The search ends budget_search_seconds after the build began: a bound on the whole command.
   const double seconds = options.budget_search_seconds;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  const auto deadline = build_start + std::chrono::duration<double>(seconds);
   auto late = [&] { return std::chrono::steady_clock::now() > deadline; };
   progress.stage("budget search");
   size_t failed = options.pack.budget, works = 0;
@@ -62,9 +62,12 @@ Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions&
     if (budgetWorks(mesh, a, options, next)) works = next;
     else failed = next;
   }
+  const std::string bound = std::to_string(int(std::ceil(seconds))) + " s after the build began";
+  if (works == 0 && failed == options.pack.budget)
+    return makeError(ErrorCode::Budget, head + "; no larger budget tried (the search ends " + bound + ")");
   if (works == 0)
     return makeError(ErrorCode::Budget, head + "; no budget up to " + std::to_string(failed) + " works" +
-                                            (late() ? " (search stopped after " + std::to_string(int(std::ceil(seconds))) + " s)" : ""));
+                                            (late() ? " (search stopped " + bound + ")" : ""));
   while (works - failed > 1 && !progress.cancelled() && !late()) {
     size_t mid = failed + (works - failed) / 2;
     if (budgetWorks(mesh, a, options, mid)) works = mid;
@@ -287,6 +290,7 @@ std::string describeOptions(const BuildOptions& o) {
 Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progress& progress, BuildReport* report,
                             BuildArtifacts* artifacts) {
   if (mesh.faces.empty()) return makeError(ErrorCode::BadInput, mesh.source + ": the mesh has no faces");
+  const auto build_start = std::chrono::steady_clock::now();
   BuildArtifacts local;
   BuildArtifacts& a = artifacts ? *artifacts : local;
 
@@ -356,7 +360,7 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
     }
     BuildOptions failed = options;
     failed.pack = pack_options;
-    return budgetError(mesh, a, failed, e, progress);
+    return budgetError(mesh, a, failed, e, build_start, progress);
   }
   if (report) {
     report->chartify = measureCharts(a.charts);

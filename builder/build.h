@@ -24,7 +24,9 @@ struct BuildOptions {
   // goes on through the pipeline. The partition decides the packing: horse 64K, seeds 1–9: 74.0–76.5%.
   int seed_tries = 1;
   // After a Budget error, build searches for the smallest budget that works (bisection over whole pack →
-  // sample → zipper runs) for at most this long, then reports what it found; 0 reports the error as it came.
+  // sample → zipper runs) until this many seconds after build began, then reports what it found; 0 reports
+  // the error as it came. The remedies before (enlargements, splits) are bounded by count, not by time, so
+  // whether a build succeeds never depends on the machine's speed.
   double budget_search_seconds = 20;
 };
 
