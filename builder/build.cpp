@@ -109,8 +109,8 @@ bool enlargeCharts(const Error& error, const Atlas& atlas, const Layout& layout,
 // missing face at about one sample per face: 2–6 measured) closes or pinches when zippered, and a larger
 // budget helps only as much as it refines everything. The charts around such a loop get a larger scale
 // before packing, so that each boundary loop is expected to get kMinLoopSamples samples: its length in uv
-// times the common scale predicted at kPredictedPacking efficiency (8 left the bunny with five one-face
-// holes open at 64K samples, 12 builds it). Empty when every loop has enough: such meshes pack as before.
+// times the common scale predicted at kPredictedPacking efficiency. Empty when every loop has enough: such
+// meshes pack as before.
 constexpr double kMinLoopSamples = 12;
 constexpr double kPredictedPacking = 0.75;
 constexpr double kMaxLoopScale = 16;
