@@ -41,12 +41,13 @@ struct NormalSums {
 
 double floored(double n2) { return n2 < kNormalFloor * kNormalFloor ? 0.0 : n2; }
 
-// Distances and normal differences from `count` area-uniform samples of `from` to the surface `to`; `normals`
-// receives the normal sums per component of the approximation (`from` when from_is_approx, else `to`).
 // Per vertex of a surface: the normals of normal_psnr (angle-weighted) and of shading_normal_psnr.
 struct SurfaceNormals {
   std::vector<Vec3> geometric, shading;
 };
+
+// Distances and normal differences from `count` area-uniform samples of `from` to the surface `to`; `normals`
+// receives the normal sums per component of the approximation (`from` when from_is_approx, else `to`).
 
 Side measureSide(const Mesh& from, const SurfaceNormals& from_normals, const AreaTable& table, const Mesh& to,
                  const SurfaceNormals& to_normals, const Bvh& to_bvh, size_t count, uint64_t seed, double diagonal,
@@ -60,7 +61,8 @@ Side measureSide(const Mesh& from, const SurfaceNormals& from_normals, const Are
     std::vector<SurfacePoint> points = sampleSurface(from, table, end - begin, mixSeed(seed, c));
     Side s;
     std::unordered_map<uint32_t, NormalSums>& sums = partial_normals[c];
-    uint32_t hint = Topology::kNone;
+    uint32_t hint = Topology::kNone, last_component = Topology::kNone;
+    NormalSums* n = nullptr;  // the sums of last_component (samples come in face order: it rarely changes)
     for (const SurfacePoint& sp : points) {
       const Face& f = from.faces[sp.face];
       Vec3 p = surfacePosition(from, sp);
@@ -74,12 +76,13 @@ Side measureSide(const Mesh& from, const SurfaceNormals& from_normals, const Are
       const Vec3 n_to = interpolateNormalLinear(to_normals.geometric, g, cp.u, cp.v);
       const Vec3 u_from = interpolateNormal(from_normals.shading, f, sp.u, sp.v);
       const Vec3 u_to = interpolateNormal(to_normals.shading, g, cp.u, cp.v);
-      NormalSums& n = sums[approx_component[from_is_approx ? sp.face : cp.face]];
-      n.vote += dot(n_from, n_to);
-      n.linear[0] += floored(length2(n_from - n_to));
-      n.linear[1] += floored(length2(n_from + n_to));
-      n.shading[0] += floored(length2(u_from - u_to));
-      n.shading[1] += floored(length2(u_from + u_to));
+      const uint32_t component = approx_component[from_is_approx ? sp.face : cp.face];
+      if (component != last_component) n = &sums[last_component = component];
+      n->vote += dot(n_from, n_to);
+      n->linear[0] += floored(length2(n_from - n_to));
+      n->linear[1] += floored(length2(n_from + n_to));
+      n->shading[0] += floored(length2(u_from - u_to));
+      n->shading[1] += floored(length2(u_from + u_to));
     }
     partial[c] = s;
   });
