@@ -17,6 +17,7 @@ PACKAGES=(
   libtinyobjloader-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcli11-dev
   libzstd-dev zlib1g-dev
   draco libdraco-dev gnuplot-nox  # mcgim bench compress: Draco beside .mcz, its plot
+  libmeshoptimizer-dev  # mcgim bench lod: meshopt_simplify beside every level
   libgtest-dev libbenchmark-dev xvfb xauth
   clang libclang-rt-14-dev  # libFuzzer + its ASan/UBSan runtimes (./run.sh fuzz); gcc brings its own (asan)
 )

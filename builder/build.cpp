@@ -5,10 +5,12 @@
 #include <chrono>
 #include <optional>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <unordered_map>
 #include <utility>
 
+#include "metrics.h"
 #include "union_find.h"
 
 namespace mcgim {
@@ -287,12 +289,13 @@ std::string describeOptions(const BuildOptions& o) {
   return s.str();
 }
 
-Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progress& progress, BuildReport* report,
-                            BuildArtifacts* artifacts) {
+namespace {
+
+// build(), also returning the pack options of the image built (its charts' enlargements).
+Result<GeometryImage> buildFinest(const Mesh& mesh, const BuildOptions& options, Progress& progress,
+                                  BuildReport* report, BuildArtifacts& a, PackOptions& final_pack) {
   if (mesh.faces.empty()) return makeError(ErrorCode::BadInput, mesh.source + ": the mesh has no faces");
   const auto build_start = std::chrono::steady_clock::now();
-  BuildArtifacts local;
-  BuildArtifacts& a = artifacts ? *artifacts : local;
 
   ChartifyOptions chartify_options = options.chartify;
   ParamCache maps;  // the charts a split leaves unchanged keep their maps
@@ -394,7 +397,187 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
   built.seed_tries = 1;
   image.attributes["options"] = describeOptions(built);
   if (report) report->reconstruction = measureReconstruction(image);
+  final_pack = pack_options;
   return image;
+}
+
+// FNV-1a of the face → chart map: equal in every level of one chain.
+std::string chartsId(const Charts& charts) {
+  uint64_t h = 1469598103934665603ull;
+  for (uint32_t c : charts.face_chart)
+    for (int k = 0; k < 4; ++k) {
+      h ^= (c >> (8 * k)) & 0xFF;
+      h *= 1099511628211ull;
+    }
+  char text[17];
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+// A coarser level with level 0's charts and atlas (`a`): packed under `budget`, lowered until the image has
+// at most `max_defined` defined samples; `chart_scale` are level 0's enlargements.
+Result<GeometryImage> buildCoarser(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options,
+                                   const std::vector<double>& chart_scale, size_t budget, size_t max_defined,
+                                   double scale_hint, Progress& progress, LevelReport& level) {
+  constexpr int kMaxTries = 4;
+  Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not zippered");
+  PackOptions po;
+  for (int t = 0; t < kMaxTries; ++t) {
+    po = options.pack;
+    po.budget = budget;
+    po.start_scale_hint = scale_hint;
+    po.chart_scale = chart_scale;
+    const std::vector<double> holes = smallHoleChartScale(mesh, a.topology, a.charts, a.atlas, budget);
+    if (po.chart_scale.empty()) po.chart_scale = holes;
+    else
+      for (size_t c = 0; c < holes.size() && c < po.chart_scale.size(); ++c)
+        po.chart_scale[c] = std::max(po.chart_scale[c], holes[c]);
+    Layout layout;
+    zippered = packSampleZipper(mesh, a, options, po, layout, nullptr, progress);
+    level.far_moves_accepted = false;
+    if (!zippered && zippered.error().code == ErrorCode::Budget && zippered.error().remedy == Error::Remedy::Split) {
+      // A split would change the charts every level shares: the far moves are accepted instead.
+      BuildOptions accept = options;
+      accept.zipper.max_move_spacings = 0;
+      po.chart_scale = chart_scale;
+      if (po.chart_scale.empty()) po.chart_scale = holes;
+      zippered = packSampleZipper(mesh, a, accept, po, layout, nullptr, progress);
+      level.far_moves_accepted = true;
+    }
+    if (!zippered) return zippered.error();
+    level.width = layout.width;
+    level.height = layout.height;
+    level.scale = layout.scale;
+    const size_t defined = countDefined(zippered->image);
+    if (defined <= max_defined) break;
+    if (t + 1 == kMaxTries)
+      return makeError(ErrorCode::Budget, std::to_string(defined) + " defined samples at budget " +
+                                              std::to_string(budget) + ", more than a quarter of the finer level's");
+    const double shrink = double(max_defined) / double(defined) * 0.99;
+    budget = std::min(budget - 1, size_t(double(budget) * shrink));
+    scale_hint = layout.scale * std::sqrt(shrink);
+  }
+  level.budget = budget;
+  level.enlarged_charts =
+      size_t(std::count_if(po.chart_scale.begin(), po.chart_scale.end(), [](double x) { return x > 1; }));
+  if (options.optimize_enabled) zippered = optimize(mesh, *zippered, options.optimize, nullptr, progress);
+  GeometryImage image = std::move(zippered->image);
+  image.chart_count = uint32_t(a.charts.charts.size());
+  image.source = mesh.source;
+  BuildOptions built = options;
+  built.pack.budget = budget;
+  built.seed_tries = 1;
+  image.attributes["options"] = describeOptions(built);
+  return image;
+}
+
+LevelReport describeLevel(const GeometryImage& image, size_t budget) {
+  LevelReport r;
+  r.budget = budget;
+  r.width = image.width;
+  r.height = image.height;
+  const ReconstructionStats stats = measureReconstruction(image);
+  r.defined_samples = stats.defined_samples;
+  r.triangles = stats.triangles;
+  r.packing_efficiency = stats.packing_efficiency;
+  return r;
+}
+
+}  // namespace
+
+Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progress& progress, BuildReport* report,
+                            BuildArtifacts* artifacts) {
+  BuildArtifacts local;
+  PackOptions final_pack;
+  return buildFinest(mesh, options, progress, report, artifacts ? *artifacts : local, final_pack);
+}
+
+SourceError measureSourceError(const Mesh& mesh, const GeometryImage& image, size_t samples, uint64_t seed) {
+  const Mesh approx = reconstructionMesh(image, /*weld=*/false);
+  CompareOptions co;
+  co.samples = samples;
+  co.seed = seed;
+  const DistanceReport d = compareSurfaces(mesh, {}, approx, {}, co);
+  SourceError e;
+  e.samples = d.samples;
+  if (d.diagonal > 0) {
+    e.rms = std::max(d.rms_ref_to_approx, d.rms_approx_to_ref) / d.diagonal;
+    e.max = std::max(d.max_ref_to_approx, d.max_approx_to_ref) / d.diagonal;
+  }
+  return e;
+}
+
+Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOptions& options, Progress& progress,
+                                               BuildReport* report, BuildArtifacts* artifacts) {
+  if (options.levels < 0 || options.levels > int(kMaxLevels))
+    return makeError(ErrorCode::BadUsage, "levels must be 0 (automatic) to " + std::to_string(kMaxLevels));
+  BuildArtifacts local;
+  BuildArtifacts& a = artifacts ? *artifacts : local;
+  PackOptions final_pack;
+  auto start = std::chrono::steady_clock::now();
+  auto finest = buildFinest(mesh, options, progress, report, a, final_pack);
+  if (!finest) return finest.error();
+  std::vector<GeometryImage> levels;
+  levels.push_back(std::move(*finest));
+  std::vector<LevelReport> reports;
+  reports.push_back(describeLevel(levels[0], options.pack.budget));
+  reports[0].enlarged_charts = report ? report->enlarged_charts : 0;
+  reports[0].far_moves_accepted = report && report->far_moves_accepted;
+  reports[0].scale = a.layout.scale;
+  const std::string id = chartsId(a.charts);
+  const bool automatic = options.levels == 0;
+  std::string chain_end;
+  auto measure = [&](size_t k) {
+    if (options.level_error_samples == 0) return;
+    progress.stage("level error");
+    levels[k].error = measureSourceError(mesh, levels[k], options.level_error_samples);
+    reports[k].error = levels[k].error;
+  };
+  auto seconds = [](std::chrono::steady_clock::time_point since) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+  };
+  measure(0);
+  reports[0].seconds = seconds(start);
+  for (size_t k = 1; automatic ? k < kMaxLevels : k < size_t(options.levels); ++k) {
+    const GeometryImage& finer = levels.back();
+    const size_t finer_defined = reports.back().defined_samples;
+    if (automatic && finer_defined <= kAutoCoarsestSamples) {
+      chain_end = "level " + std::to_string(k - 1) + " has " + std::to_string(finer_defined) +
+                  " defined samples, at most " + std::to_string(kAutoCoarsestSamples);
+      break;
+    }
+    const auto level_start = std::chrono::steady_clock::now();
+    progress.stage(("level " + std::to_string(k)).c_str());
+    LevelReport r;
+    // A quarter of the samples at about half the scale: the walk starts near it (PackOptions::start_scale_hint).
+    auto image = buildCoarser(mesh, a, options, final_pack.chart_scale, finer.size() / 4, finer_defined / 4,
+                              reports.back().scale * 0.5, progress, r);
+    if (!image) {
+      const std::string why = "level " + std::to_string(k) + " (budget " + std::to_string(finer.size() / 4) +
+                              "): " + image.error().message;
+      if (automatic) {
+        chain_end = why;
+        break;
+      }
+      return makeError(image.error().code, (mesh.source.empty() ? "" : mesh.source + ": ") + why);
+    }
+    levels.push_back(std::move(*image));
+    LevelReport d = describeLevel(levels.back(), r.budget);
+    d.enlarged_charts = r.enlarged_charts;
+    d.scale = r.scale;
+    d.far_moves_accepted = r.far_moves_accepted;
+    reports.push_back(d);
+    measure(k);
+    reports[k].seconds = seconds(level_start);
+  }
+  if (automatic && chain_end.empty() && levels.size() == kMaxLevels)
+    chain_end = std::to_string(kMaxLevels) + " levels, the most a file holds";
+  for (GeometryImage& level : levels) level.attributes["charts_id"] = id;
+  if (report) {
+    report->levels = std::move(reports);
+    report->chain_end = chain_end;
+  }
+  return levels;
 }
 
 }  // namespace mcgim

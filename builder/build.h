@@ -28,6 +28,26 @@ struct BuildOptions {
   // the error as it came. The remedies before (enlargements, splits) are bounded by count, not by time, so
   // whether a build succeeds never depends on the machine's speed.
   double budget_search_seconds = 20;
+  // Levels of detail (buildLevels): 1 is build()'s one image; 0 adds levels while the coarsest has more than
+  // kAutoCoarsestSamples defined samples (the coarsest ends with about 1,000: between a quarter of that and it).
+  int levels = 1;
+  // Area-uniform samples on each surface for every level's SourceError (0: not measured).
+  size_t level_error_samples = 100000;
+};
+
+constexpr size_t kAutoCoarsestSamples = 2000;
+
+// One level of a chain (buildLevels), level 0 the finest.
+struct LevelReport {
+  size_t budget = 0;  // the sample budget it was packed under
+  int width = 0, height = 0;
+  size_t defined_samples = 0, triangles = 0;
+  double packing_efficiency = 0;
+  double scale = 0;  // the packing's common scale, samples per uv unit (Layout::scale)
+  size_t enlarged_charts = 0;
+  bool far_moves_accepted = false;
+  std::optional<SourceError> error;
+  double seconds = 0;  // pack, sample, zipper, optimize and the error measurement of this level
 };
 
 // One chartification seed of BuildOptions::seed_tries and the packing it gave (0 samples when none fitted).
@@ -67,6 +87,8 @@ struct BuildReport {
   OptimizeReport optimize;
   uint64_t seed = 0;               // the chartification seed built
   std::vector<SeedTry> seed_tries;  // with BuildOptions::seed_tries > 1, every seed tried, in order
+  std::vector<LevelReport> levels;  // buildLevels: every level built, finest first
+  std::string chain_end;            // buildLevels with levels = 0: why no coarser level was added
 };
 
 // Intermediate results, for tools that show them (the viewer's chart table, `mcgim chartify`).
@@ -93,6 +115,22 @@ SeedChoice chooseSeed(const Mesh& mesh, const Topology& topology, const BuildOpt
 
 Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progress& progress = nullProgress(),
                             BuildReport* report = nullptr, BuildArtifacts* artifacts = nullptr);
+
+// A level-of-detail chain: chartify and parametrize once (§4.1–4.2), then for every level pack → sample →
+// zipper → optimize (§4.3–4.6) with the same charts, so that every level is watertight with the mesh's
+// topology by itself. Level k+1 is packed under a budget of a quarter of level k's samples (width × height),
+// lowered until it also has at most a quarter of level k's defined samples. Coarser levels take the
+// enlargement remedy (a chart's scale) but not a split (it would change the charts): where one would be
+// needed the far moves are accepted. Every level gets `error` (level_error_samples; none when 0), the
+// attribute "charts_id" (the same in every level: a hash of the face → chart map).
+// With options.levels = 0, a level that cannot be built ends the chain (report->chain_end says why); with
+// levels = L > 1, it is an error naming the level. Level 0 is build()'s image (budget search included).
+Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOptions& options,
+                                               Progress& progress = nullProgress(), BuildReport* report = nullptr,
+                                               BuildArtifacts* artifacts = nullptr);
+
+// The surface distance between `image`'s reconstruction and `mesh` (GeometryImage::error).
+SourceError measureSourceError(const Mesh& mesh, const GeometryImage& image, size_t samples, uint64_t seed = 1);
 
 // Options as the text stored in the MCGIM header ("charts=25 budget=65536 seed=1 ...").
 std::string describeOptions(const BuildOptions& options);

@@ -1,6 +1,9 @@
 // The MCGIM grid (§3): undefined samples are NaN in X, Y, Z together with chart kUndefinedChart.
 #include "geometry_image.h"
 
+#include <cmath>
+#include <cstdio>
+
 namespace mcgim {
 
 namespace {
@@ -27,6 +30,23 @@ size_t countDefined(const GeometryImage& image) {
   size_t n = 0;
   for (uint32_t c : image.chart) n += c != kUndefinedChart;
   return n;
+}
+
+std::string formatSourceError(const SourceError& e) {
+  char text[96];
+  std::snprintf(text, sizeof(text), "%.17g %.17g %zu", e.rms, e.max, e.samples);
+  return text;
+}
+
+std::optional<SourceError> parseSourceError(const std::string& text) {
+  SourceError e;
+  unsigned long long samples = 0;
+  int used = 0;
+  if (std::sscanf(text.c_str(), "%lf %lf %llu%n", &e.rms, &e.max, &samples, &used) != 3 || size_t(used) != text.size())
+    return std::nullopt;
+  if (!(e.rms >= 0) || !(e.max >= e.rms) || !std::isfinite(e.max)) return std::nullopt;
+  e.samples = size_t(samples);
+  return e;
 }
 
 }  // namespace mcgim

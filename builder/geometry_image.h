@@ -12,6 +12,8 @@
 namespace mcgim {
 
 constexpr uint32_t kUndefinedChart = 0xFFFFFFFFu;
+// The most levels of detail a chain (and a file) holds.
+constexpr size_t kMaxLevels = 16;
 using Float3 = std::array<float, 3>;
 
 // Positions on a uniform grid of codes: coordinate k of a defined sample is origin[k] + float(code) * step in
@@ -20,6 +22,14 @@ struct PositionQuantization {
   int bits = 0;      // code bits per coordinate, 1..24
   Float3 origin{};   // the position of code (0, 0, 0)
   float step = 0;    // distance between neighbouring codes, the same on every axis (> 0)
+};
+
+// Surface distance between an image's reconstruction (§3) and the mesh it was built from, in units of that
+// mesh's bounding-box diagonal: the larger of the two one-sided RMS distances and of the two one-sided maxima,
+// from `samples` area-uniform samples on each surface (a level of detail's error).
+struct SourceError {
+  double rms = 0, max = 0;
+  size_t samples = 0;
 };
 
 struct GeometryImage {
@@ -31,6 +41,7 @@ struct GeometryImage {
   std::map<std::string, std::string> attributes;   // builder options and other header text
   // Set when every defined position lies on this grid of codes (an image read from a .mcz file).
   std::optional<PositionQuantization> quantization;
+  std::optional<SourceError> error;  // set by the builder's level chain, kept by the MCGIM file
 
   size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
   size_t size() const { return size_t(width) * size_t(height); }
@@ -45,5 +56,9 @@ GeometryImage makeGeometryImage(int width, int height);
 // Marks sample i undefined (NaN position, kUndefinedChart).
 void undefineSample(GeometryImage& image, size_t i);
 size_t countDefined(const GeometryImage& image);
+// SourceError as header text, "RMS MAX SAMPLES" (RMS and MAX with 17 significant digits: exact), and back (nullopt
+// unless 0 <= RMS <= MAX < inf and nothing else follows).
+std::string formatSourceError(const SourceError& error);
+std::optional<SourceError> parseSourceError(const std::string& text);
 
 }  // namespace mcgim

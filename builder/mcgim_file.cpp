@@ -9,6 +9,11 @@
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
+#include <ImfInputPart.h>
+#include <ImfMultiPartInputFile.h>
+#include <ImfMultiPartOutputFile.h>
+#include <ImfOutputPart.h>
+#include <ImfPartType.h>
 #include <ImfIntAttribute.h>
 #include <ImfOutputFile.h>
 #include <ImfStdIO.h>
@@ -35,7 +40,18 @@ constexpr const char* kChartsKey = "mcgim.charts";
 constexpr const char* kSourceKey = "mcgim.source";
 // "BITS ORIGIN_X ORIGIN_Y ORIGIN_Z STEP", floats in hexadecimal (exact): GeometryImage::quantization.
 constexpr const char* kQuantizationKey = "mcgim.quantization";
+// "RMS MAX SAMPLES": GeometryImage::error.
+constexpr const char* kErrorKey = "mcgim.error";
+// A chain of levels (multi-part files): the part's level and the chain's level count, both int.
+constexpr const char* kLevelKey = "mcgim.level";
+constexpr const char* kLevelsKey = "mcgim.levels";
 constexpr std::string_view kPrefix = "mcgim.";
+
+bool reservedKey(const std::string& name) {
+  return name == kVersionKey || name == kChartsKey || name == kSourceKey || name == kQuantizationKey ||
+         name == kErrorKey || name == kLevelKey || name == kLevelsKey;
+}
+
 
 Error badInput(const std::string& path, const std::string& problem) {
   return makeError(ErrorCode::BadInput, path + ": " + problem);
@@ -147,10 +163,11 @@ bool contentMatchesSize(const std::string& type, const std::vector<char>& v) {
   return true;
 }
 
-// Walks the attribute list of a single-part header (name\0 type\0 int32 size, value; an empty name ends it)
-// and checks every size against the file size and, where OpenEXR reads by type or content instead of by
-// size, against the type and the content, so that OpenEXR never allocates for a corrupt size.
-std::string checkAttributeSizes(const std::string& path) {
+// Walks the attribute lists of the headers (name\0 type\0 int32 size, value; an empty name ends a header; in a
+// multi-part file an empty header ends the list, at most kMaxLevels parts) and checks every size against the
+// file size and, where OpenEXR reads by type or content instead of by size, against the type and the content,
+// so that OpenEXR never allocates for a corrupt size.
+std::string checkAttributeSizes(const std::string& path, bool multipart) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   const std::streamoff file_size = in.tellg();
   in.seekg(8);
@@ -170,9 +187,17 @@ std::string checkAttributeSizes(const std::string& path) {
     bool printable = std::all_of(name.begin(), name.end(), [](char c) { return c >= 0x20 && c < 0x7F; });
     return printable ? "'" + name + "'" : "with an unreadable " + std::to_string(name.size()) + "-byte name";
   };
+  size_t parts = 0;
   for (int count = 0; count < 10000; ++count) {
     if (!readName(name)) return "truncated or corrupt header";
-    if (name.empty()) return {};
+    if (name.empty()) {
+      if (!multipart) return {};
+      if (++parts > kMaxLevels) return "more than " + std::to_string(kMaxLevels) + " parts";
+      const int next = in.peek();
+      if (next == EOF) return "truncated header";
+      if (next == 0) return {};
+      continue;
+    }
     if (!readName(type) || type.empty()) return "corrupt header attribute " + shown();
     unsigned char b[4];
     if (!in.read(reinterpret_cast<char*>(b), 4)) return "truncated header";
@@ -193,9 +218,9 @@ std::string checkAttributeSizes(const std::string& path) {
   return "too many header attributes";
 }
 
-// Checks the header before OpenEXR sizes anything by it: the magic number, attribute sizes, then the data
-// window.
-std::string checkHeaderFirst(const std::string& path) {
+// Checks the headers before OpenEXR sizes anything by them: the magic number, attribute sizes, then each data
+// window. `multipart`: whether the file has several parts (one per level).
+std::string checkHeaderFirst(const std::string& path, bool& multipart) {
   Imf::StdIFStream is(path.c_str());
   char magic[4], vbytes[4];
   try {
@@ -212,24 +237,32 @@ std::string checkHeaderFirst(const std::string& path) {
   int version = int(uint32_t(uint8_t(vbytes[0])) | uint32_t(uint8_t(vbytes[1])) << 8 |
                           uint32_t(uint8_t(vbytes[2])) << 16 | uint32_t(uint8_t(vbytes[3])) << 24);
   if (Imf::getVersion(version) != Imf::EXR_VERSION) return "unsupported OpenEXR version " + std::to_string(Imf::getVersion(version));
-  if (Imf::isMultiPart(version)) return "multi-part OpenEXR files are not MCGIMs";
   if (Imf::isNonImage(version)) return "deep OpenEXR files are not MCGIMs";
-  if (std::string problem = checkAttributeSizes(path); !problem.empty()) return problem;
-  Imf::Header header;
-  header.readFrom(is, version);
-  const Imath::Box2i dw = header.dataWindow();
-  if (dw.min.x != 0 || dw.min.y != 0) return "data window must start at (0, 0)";
-  const int64_t w = int64_t(dw.max.x) + 1, h = int64_t(dw.max.y) + 1;
-  if (w < 1 || h < 1) return "empty data window";
-  if (w > kMaxMcgimDimension || h > kMaxMcgimDimension || w * h > kMaxMcgimSamples)
-    return "absurd dimensions " + std::to_string(w) + "x" + std::to_string(h);
-  return {};
+  multipart = Imf::isMultiPart(version);
+  if (std::string problem = checkAttributeSizes(path, multipart); !problem.empty()) return problem;
+  for (size_t part = 0;; ++part) {
+    Imf::Header header;
+    header.readFrom(is, version);
+    const std::string where = multipart ? "part " + std::to_string(part) + ": " : "";
+    const Imath::Box2i dw = header.dataWindow();
+    if (dw.min.x != 0 || dw.min.y != 0) return where + "data window must start at (0, 0)";
+    const int64_t w = int64_t(dw.max.x) + 1, h = int64_t(dw.max.y) + 1;
+    if (w < 1 || h < 1) return where + "empty data window";
+    if (w > kMaxMcgimDimension || h > kMaxMcgimDimension || w * h > kMaxMcgimSamples)
+      return where + "absurd dimensions " + std::to_string(w) + "x" + std::to_string(h);
+    if (multipart && header.hasType() && header.type() != Imf::SCANLINEIMAGE)
+      return where + "only scanline parts hold MCGIM levels";
+    if (!multipart) return {};
+    char next = 0;
+    is.read(&next, 1);  // checkAttributeSizes found the empty header that ends the list
+    if (next == 0) return {};
+    is.seekg(is.tellg() - 1);
+  }
 }
 
-Result<GeometryImage> readChecked(const std::string& path) {
-  if (std::string problem = checkHeaderFirst(path); !problem.empty()) return badInput(path, problem);
-  Imf::InputFile file(path.c_str());
-  const Imf::Header& header = file.header();
+// An image of the size, chart count and attributes `header` gives, its samples not yet read; `name` prefixes
+// problems ("PATH" or "PATH: level K"). `level` / `levels` receive mcgim.level and mcgim.levels (-1 where absent).
+Result<GeometryImage> imageForHeader(const Imf::Header& header, const std::string& name, int& level, int& levels) {
   const Imath::Box2i dw = header.dataWindow();
   // Only lossless compression keeps positions and NaN exact (PXR24 and DWA damage FLOAT data).
   switch (header.compression()) {
@@ -238,58 +271,146 @@ Result<GeometryImage> readChecked(const std::string& path) {
     case Imf::ZIPS_COMPRESSION:
     case Imf::ZIP_COMPRESSION:
     case Imf::PIZ_COMPRESSION: break;
-    default: return badInput(path, "lossy compression (" + std::to_string(int(header.compression())) + ") cannot store an MCGIM");
+    default: return badInput(name, "lossy compression (" + std::to_string(int(header.compression())) + ") cannot store an MCGIM");
   }
   const Imf::ChannelList& channels = header.channels();
   for (auto it = channels.begin(); it != channels.end(); ++it) {
-    const std::string name = it.name();
-    if (std::find_if(std::begin(kChannels), std::end(kChannels), [&](const char* c) { return name == c; }) ==
+    const std::string channel = it.name();
+    if (std::find_if(std::begin(kChannels), std::end(kChannels), [&](const char* c) { return channel == c; }) ==
         std::end(kChannels))
-      return badInput(path, "unexpected channel '" + name + "'");
+      return badInput(name, "unexpected channel '" + channel + "'");
   }
   for (int k = 0; k < 4; ++k) {
     const Imf::Channel* c = channels.findChannel(kChannels[k]);
-    if (!c) return badInput(path, std::string("missing channel '") + kChannels[k] + "'");
+    if (!c) return badInput(name, std::string("missing channel '") + kChannels[k] + "'");
     const Imf::PixelType want = k < 3 ? Imf::FLOAT : Imf::UINT;
     if (c->type != want)
-      return badInput(path, std::string("channel '") + kChannels[k] + "' must be " + (k < 3 ? "FLOAT" : "UINT"));
+      return badInput(name, std::string("channel '") + kChannels[k] + "' must be " + (k < 3 ? "FLOAT" : "UINT"));
     if (c->xSampling != 1 || c->ySampling != 1)
-      return badInput(path, std::string("channel '") + kChannels[k] + "' is subsampled");
+      return badInput(name, std::string("channel '") + kChannels[k] + "' is subsampled");
   }
   const auto* version = header.findTypedAttribute<Imf::IntAttribute>(kVersionKey);
-  if (!version) return badInput(path, "missing int attribute mcgim.version");
+  if (!version) return badInput(name, "missing int attribute mcgim.version");
   if (version->value() != kMcgimFormatVersion)
-    return badInput(path, "unsupported mcgim.version " + std::to_string(version->value()));
+    return badInput(name, "unsupported mcgim.version " + std::to_string(version->value()));
   const auto* charts = header.findTypedAttribute<Imf::IntAttribute>(kChartsKey);
-  if (!charts) return badInput(path, "missing int attribute mcgim.charts");
-  if (charts->value() < 0) return badInput(path, "negative mcgim.charts");
+  if (!charts) return badInput(name, "missing int attribute mcgim.charts");
+  if (charts->value() < 0) return badInput(name, "negative mcgim.charts");
+  level = levels = -1;
+  for (const char* key : {kLevelKey, kLevelsKey}) {
+    if (header.find(key) == header.end()) continue;
+    const auto* value = header.findTypedAttribute<Imf::IntAttribute>(key);
+    if (!value) return badInput(name, std::string("attribute ") + key + " must be an int");
+    (key == kLevelKey ? level : levels) = value->value();
+  }
 
   GeometryImage image = makeGeometryImage(dw.max.x + 1, dw.max.y + 1);
   image.chart_count = uint32_t(charts->value());
   for (auto it = header.begin(); it != header.end(); ++it) {
-    const std::string name = it.name();
-    if (name.compare(0, kPrefix.size(), kPrefix) != 0 || name == kVersionKey || name == kChartsKey) continue;
+    const std::string key = it.name();
+    if (key.compare(0, kPrefix.size(), kPrefix) != 0 || key == kVersionKey || key == kChartsKey ||
+        key == kLevelKey || key == kLevelsKey)
+      continue;
     const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
-    if (!text) return badInput(path, "attribute " + name + " must be a string");
-    if (name == kSourceKey) image.source = text->value();
-    else if (name == kQuantizationKey) {
+    if (!text) return badInput(name, "attribute " + key + " must be a string");
+    if (key == kSourceKey) image.source = text->value();
+    else if (key == kQuantizationKey) {
       auto q = parseQuantization(text->value());
-      if (!q) return badInput(path, "malformed mcgim.quantization '" + text->value() + "'");
+      if (!q) return badInput(name, "malformed mcgim.quantization '" + text->value() + "'");
       image.quantization = *q;
-    } else image.attributes[name.substr(kPrefix.size())] = text->value();
+    } else if (key == kErrorKey) {
+      auto e = parseSourceError(text->value());
+      if (!e) return badInput(name, "malformed mcgim.error '" + text->value() + "'");
+      image.error = *e;
+    } else image.attributes[key.substr(kPrefix.size())] = text->value();
   }
-  file.setFrameBuffer(frameBuffer(image));
-  file.readPixels(dw.min.y, dw.max.y);
-  if (std::string problem = checkConsistency(image); !problem.empty()) return badInput(path, problem);
+  return image;
+}
+
+// The checks after the samples are read.
+Status checkSamples(const GeometryImage& image, const std::string& name) {
+  if (std::string problem = checkConsistency(image); !problem.empty()) return badInput(name, problem);
   if (image.quantization)
     if (const size_t i = offGrid(image); i < image.size())
-      return badInput(path, sampleName(image, i) + ": position off the grid of mcgim.quantization");
-  return image;
+      return badInput(name, sampleName(image, i) + ": position off the grid of mcgim.quantization");
+  return okStatus();
+}
+
+// The rules that make levels one chain: level k in part k, as many parts as mcgim.levels (`numbering`, the
+// parts' mcgim.level and mcgim.levels, -1 where absent; empty for a format that orders its levels itself),
+// one chart set.
+Status checkChain(const std::vector<GeometryImage>& levels, const std::vector<std::pair<int, int>>& numbering,
+                  const std::string& path) {
+  const int count = int(levels.size());
+  for (int k = 0; k < count; ++k) {
+    const auto [level, declared] = numbering.empty() ? std::pair<int, int>(k, count) : numbering[size_t(k)];
+    const std::string where = "level " + std::to_string(k) + ": ";
+    if (count > 1 && (level < 0 || declared < 0)) return badInput(path, where + "missing int attribute mcgim.level or mcgim.levels");
+    if (level >= 0 && level != k)
+      return badInput(path, "part " + std::to_string(k) + " holds level " + std::to_string(level) + ": level " +
+                                std::to_string(std::min(k, level)) + " is missing");
+    if (declared >= 0 && declared != count)
+      return badInput(path, "holds " + std::to_string(count) + " of " + std::to_string(declared) + " levels" +
+                                (declared > count ? ": level " + std::to_string(count) + " is missing" : ""));
+    if (k == 0) continue;
+    if (levels[size_t(k)].chart_count != levels[0].chart_count)
+      return badInput(path, where + std::to_string(levels[size_t(k)].chart_count) + " charts, level 0 has " +
+                                std::to_string(levels[0].chart_count));
+    auto id = [](const GeometryImage& image) {
+      auto it = image.attributes.find("charts_id");
+      return it == image.attributes.end() ? std::string("(none)") : it->second;
+    };
+    if (id(levels[size_t(k)]) != id(levels[0]))
+      return badInput(path, where + "charts " + id(levels[size_t(k)]) + " differ from level 0's (" + id(levels[0]) + ")");
+  }
+  return okStatus();
+}
+
+Result<std::vector<GeometryImage>> readChecked(const std::string& path) {
+  bool multipart = false;
+  if (std::string problem = checkHeaderFirst(path, multipart); !problem.empty()) return badInput(path, problem);
+  std::vector<GeometryImage> levels;
+  std::vector<std::pair<int, int>> numbering;
+  if (!multipart) {
+    Imf::InputFile file(path.c_str());
+    int level = -1, count = -1;
+    auto image = imageForHeader(file.header(), path, level, count);
+    if (!image) return image.error();
+    const Imath::Box2i dw = file.header().dataWindow();
+    file.setFrameBuffer(frameBuffer(*image));
+    file.readPixels(dw.min.y, dw.max.y);
+    if (auto s = checkSamples(*image, path); !s) return s.error();
+    levels.push_back(std::move(*image));
+    numbering.push_back({level, count});
+  } else {
+    Imf::MultiPartInputFile file(path.c_str());
+    for (int part = 0; part < file.parts(); ++part) {
+      const std::string name = path + ": level " + std::to_string(part);
+      int level = -1, count = -1;
+      auto image = imageForHeader(file.header(part), name, level, count);
+      if (!image) return image.error();
+      Imf::InputPart input(file, part);
+      const Imath::Box2i dw = file.header(part).dataWindow();
+      input.setFrameBuffer(frameBuffer(*image));
+      try {
+        input.readPixels(dw.min.y, dw.max.y);
+      } catch (const std::exception& e) {
+        std::string what = e.what();
+        std::replace(what.begin(), what.end(), '\n', ' ');
+        return badInput(name, "truncated or corrupt samples: " + what);
+      }
+      if (auto s = checkSamples(*image, name); !s) return s.error();
+      levels.push_back(std::move(*image));
+      numbering.push_back({level, count});
+    }
+  }
+  if (auto s = checkChain(levels, numbering, path); !s) return s.error();
+  return levels;
 }
 
 }  // namespace
 
-Result<GeometryImage> readMcgim(const std::string& path) {
+Result<std::vector<GeometryImage>> readMcgimLevels(const std::string& path) {
   {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) return makeError(ErrorCode::BadInput, path + ": cannot open: " + std::strerror(errno));
@@ -299,7 +420,9 @@ Result<GeometryImage> readMcgim(const std::string& path) {
     if (hasMczMagic(magic)) {
       auto levels = readMcz(path);
       if (!levels) return levels.error();
-      return std::move(levels->front());
+      if (auto s = checkChain(*levels, {}, path); !s)
+        return s.error();
+      return levels;
     }
   }
   try {
@@ -315,24 +438,79 @@ Result<GeometryImage> readMcgim(const std::string& path) {
   }
 }
 
-Status writeMcgim(const GeometryImage& image, const std::string& path) {
-  if (image.width < 1 || image.height < 1) return makeError(ErrorCode::BadInput, path + ": empty geometry image");
+Result<GeometryImage> readMcgim(const std::string& path) {
+  auto levels = readMcgimLevels(path);
+  if (!levels) return levels.error();
+  return std::move(levels->front());
+}
+
+namespace {
+
+// The problem that keeps `image` out of a file; empty when none.
+std::string checkWritable(const GeometryImage& image) {
+  if (image.width < 1 || image.height < 1) return "empty geometry image";
   if (image.width > kMaxMcgimDimension || image.height > kMaxMcgimDimension ||
       int64_t(image.width) * image.height > kMaxMcgimSamples)
-    return makeError(ErrorCode::BadInput, path + ": geometry image too large to store");
+    return "geometry image too large to store";
   if (image.position.size() != image.size() || image.chart.size() != image.size())
-    return makeError(ErrorCode::Internal, path + ": geometry image arrays do not match its size");
-  if (image.chart_count > uint32_t(std::numeric_limits<int>::max()))
-    return makeError(ErrorCode::BadInput, path + ": chart count too large to store");
-  if (std::string problem = checkConsistency(image); !problem.empty())
-    return makeError(ErrorCode::BadInput, path + ": " + problem);
+    return "geometry image arrays do not match its size";
+  if (image.chart_count > uint32_t(std::numeric_limits<int>::max())) return "chart count too large to store";
+  if (std::string problem = checkConsistency(image); !problem.empty()) return problem;
   for (const auto& [key, value] : image.attributes) {
     const std::string name = std::string(kPrefix) + key;
     if (key.empty() || key.find('\0') != std::string::npos || name.size() > 255)
-      return makeError(ErrorCode::BadInput, path + ": invalid attribute key '" + key + "'");
-    if (name == kVersionKey || name == kChartsKey || name == kSourceKey || name == kQuantizationKey)
-      return makeError(ErrorCode::BadInput, path + ": attribute key '" + key + "' is reserved");
+      return "invalid attribute key '" + key + "'";
+    if (reservedKey(name)) return "attribute key '" + key + "' is reserved";
     (void)value;
+  }
+  if (image.error && !parseSourceError(formatSourceError(*image.error))) return "invalid level error";
+  return {};
+}
+
+Imf::Header headerFor(const GeometryImage& image) {
+  Imf::Header header(image.width, image.height);
+  header.compression() = Imf::ZIP_COMPRESSION;
+  header.channels().insert(kChannels[0], Imf::Channel(Imf::FLOAT));
+  header.channels().insert(kChannels[1], Imf::Channel(Imf::FLOAT));
+  header.channels().insert(kChannels[2], Imf::Channel(Imf::FLOAT));
+  header.channels().insert(kChannels[3], Imf::Channel(Imf::UINT));
+  header.insert(kVersionKey, Imf::IntAttribute(kMcgimFormatVersion));
+  header.insert(kChartsKey, Imf::IntAttribute(int(image.chart_count)));
+  header.insert(kSourceKey, Imf::StringAttribute(image.source));
+  // Recorded only while it holds (positions moved after decoding leave the grid).
+  if (image.quantization && offGrid(image) == image.size())
+    header.insert(kQuantizationKey, Imf::StringAttribute(formatQuantization(*image.quantization)));
+  if (image.error) header.insert(kErrorKey, Imf::StringAttribute(formatSourceError(*image.error)));
+  for (const auto& [key, value] : image.attributes)
+    header.insert(std::string(kPrefix) + key, Imf::StringAttribute(value));
+  return header;
+}
+
+// writeMcgimLevels without copying the images.
+Status writeLevels(const std::vector<const GeometryImage*>& level_ptrs, const std::string& path) {
+  struct Levels {
+    const std::vector<const GeometryImage*>& p;
+    size_t size() const { return p.size(); }
+    bool empty() const { return p.empty(); }
+    const GeometryImage& operator[](size_t k) const { return *p[k]; }
+  } levels{level_ptrs};
+  if (levels.empty() || levels.size() > kMaxLevels)
+    return makeError(ErrorCode::BadUsage, path + ": a chain holds 1 to " + std::to_string(kMaxLevels) + " levels");
+  for (size_t k = 0; k < levels.size(); ++k)
+    if (std::string problem = checkWritable(levels[k]); !problem.empty()) {
+      const ErrorCode code = problem == "geometry image arrays do not match its size" ? ErrorCode::Internal
+                                                                                        : ErrorCode::BadInput;
+      return makeError(code, path + ": " + (levels.size() > 1 ? "level " + std::to_string(k) + ": " : "") + problem);
+    }
+  if (levels.size() > 1) {
+    std::vector<GeometryImage> heads;  // chart counts and attributes only: what checkChain compares
+    for (size_t k = 0; k < levels.size(); ++k) {
+      GeometryImage h;
+      h.chart_count = levels[k].chart_count;
+      h.attributes = levels[k].attributes;
+      heads.push_back(std::move(h));
+    }
+    if (auto s = checkChain(heads, {}, path); !s) return s.error();
   }
 
   std::string tmp = path + ".tmp-XXXXXX";
@@ -350,24 +528,29 @@ Status writeMcgim(const GeometryImage& image, const std::string& path) {
     if (!os) return fail(ErrorCode::Io, std::string("cannot write: ") + std::strerror(errno));
     {
       Imf::StdOFStream stream(os, tmp.c_str());
-      Imf::Header header(image.width, image.height);
-      header.compression() = Imf::ZIP_COMPRESSION;
-      header.channels().insert(kChannels[0], Imf::Channel(Imf::FLOAT));
-      header.channels().insert(kChannels[1], Imf::Channel(Imf::FLOAT));
-      header.channels().insert(kChannels[2], Imf::Channel(Imf::FLOAT));
-      header.channels().insert(kChannels[3], Imf::Channel(Imf::UINT));
-      header.insert(kVersionKey, Imf::IntAttribute(kMcgimFormatVersion));
-      header.insert(kChartsKey, Imf::IntAttribute(int(image.chart_count)));
-      header.insert(kSourceKey, Imf::StringAttribute(image.source));
-      // Recorded only while it holds (positions moved after decoding leave the grid).
-      if (image.quantization && offGrid(image) == image.size())
-        header.insert(kQuantizationKey, Imf::StringAttribute(formatQuantization(*image.quantization)));
-      for (const auto& [key, value] : image.attributes)
-        header.insert(std::string(kPrefix) + key, Imf::StringAttribute(value));
-      Imf::OutputFile file(stream, header);
-      // OpenEXR only reads from the slices; the const_cast never writes.
-      file.setFrameBuffer(frameBuffer(const_cast<GeometryImage&>(image)));
-      file.writePixels(image.height);
+      // OpenEXR only reads from the slices; the const_casts never write.
+      if (levels.size() == 1) {
+        Imf::OutputFile file(stream, headerFor(levels[0]));
+        file.setFrameBuffer(frameBuffer(const_cast<GeometryImage&>(levels[0])));
+        file.writePixels(levels[0].height);
+      } else {
+        std::vector<Imf::Header> headers;
+        for (size_t k = 0; k < levels.size(); ++k) {
+          Imf::Header h = headerFor(levels[k]);
+          h.setName("level" + std::to_string(k));
+          h.displayWindow() = Imath::Box2i({0, 0}, {levels[0].width - 1, levels[0].height - 1});  // shared by all parts
+          h.setType(Imf::SCANLINEIMAGE);
+          h.insert(kLevelKey, Imf::IntAttribute(int(k)));
+          h.insert(kLevelsKey, Imf::IntAttribute(int(levels.size())));
+          headers.push_back(std::move(h));
+        }
+        Imf::MultiPartOutputFile file(stream, headers.data(), int(headers.size()));
+        for (size_t k = 0; k < levels.size(); ++k) {
+          Imf::OutputPart part(file, int(k));
+          part.setFrameBuffer(frameBuffer(const_cast<GeometryImage&>(levels[k])));
+          part.writePixels(levels[k].height);
+        }
+      }
     }
     os.flush();
     os.close();
@@ -380,6 +563,16 @@ Status writeMcgim(const GeometryImage& image, const std::string& path) {
   if (ec) return fail(ErrorCode::Io, "cannot rename temporary file: " + ec.message());
   return okStatus();
 }
+
+}  // namespace
+
+Status writeMcgimLevels(const std::vector<GeometryImage>& levels, const std::string& path) {
+  std::vector<const GeometryImage*> p;
+  for (const GeometryImage& level : levels) p.push_back(&level);
+  return writeLevels(p, path);
+}
+
+Status writeMcgim(const GeometryImage& image, const std::string& path) { return writeLevels({&image}, path); }
 
 namespace {
 bool hasExtension(const std::string& path, std::string_view want) {

@@ -21,6 +21,8 @@ constexpr char kMagic[8] = {'\x89', 'M', 'C', 'Z', '\r', '\n', '\x1a', '\n'};
 constexpr int kHierarchySpacing = 8;  // the coarsest grid of McgimPredictor::Hierarchical
 // Largest file the reader takes: every sample's floats and chart id uncompressed, with room to spare.
 constexpr uint64_t kMaxMczFile = uint64_t(kMaxMcgimSamples) * 32;
+// The attribute key that holds GeometryImage::error (reserved: an image's own attribute of that key is refused).
+constexpr const char* kErrorAttribute = "error";
 
 using Code3 = std::array<int32_t, 3>;
 
@@ -356,6 +358,8 @@ std::string checkImage(const GeometryImage& image) {
     if (c != kUndefinedChart && !(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])))
       return "a defined sample has a non-finite position";
   }
+  if (image.attributes.count(kErrorAttribute)) return std::string("attribute key '") + kErrorAttribute + "' is reserved";
+  if (image.error && !parseSourceError(formatSourceError(*image.error))) return "invalid level error";
   return {};
 }
 
@@ -401,10 +405,14 @@ Result<std::string> encodeLevel(const GeometryImage& image, const EncodeOptions&
   putF32(header, q.step);
   putU32(header, uint32_t(seam_radius));
   putString(header, image.source);
-  putU32(header, uint32_t(image.attributes.size()));
+  putU32(header, uint32_t(image.attributes.size() + (image.error ? 1 : 0)));
   for (const auto& [key, value] : image.attributes) {
     putString(header, key);
     putString(header, value);
+  }
+  if (image.error) {
+    putString(header, kErrorAttribute);
+    putString(header, formatSourceError(*image.error));
   }
   for (const auto& group : residuals) putU32(header, uint32_t(group[0].size()));
   putU32(header, uint32_t(streams.size()));
@@ -455,7 +463,13 @@ Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size
   for (uint32_t k = 0; k < attribute_count && header.ok; ++k) {
     std::string key = header.string();
     std::string value = header.string();
-    if (header.ok && (key.empty() || image.attributes.count(key))) return bad("empty or repeated attribute key");
+    if (header.ok && (key.empty() || image.attributes.count(key) || (key == kErrorAttribute && image.error)))
+      return bad("empty or repeated attribute key");
+    if (header.ok && key == kErrorAttribute) {
+      image.error = parseSourceError(value);
+      if (!image.error) return bad("malformed level error '" + value + "'");
+      continue;
+    }
     image.attributes[std::move(key)] = std::move(value);
   }
   std::array<uint64_t, kResidualGroups> group_sizes{};

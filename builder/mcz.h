@@ -35,7 +35,7 @@ namespace mcgim {
 
 constexpr int kMczFormatVersion = 1;
 constexpr uint32_t kMaxMczHeader = 1u << 20;  // bytes
-constexpr uint32_t kMaxMczLevels = 16;
+constexpr uint32_t kMaxMczLevels = uint32_t(kMaxLevels);
 constexpr int kMaxQuantizationBits = 24;  // codes stay exact in float
 
 // The order in which samples are decoded and what each is predicted from (always samples of its own chart

@@ -6,6 +6,7 @@
 #include <ImfHeader.h>
 #include <ImfIntAttribute.h>
 #include <ImfOutputFile.h>
+#include <ImfVersion.h>
 
 #include <algorithm>
 #include <cstring>
@@ -713,6 +714,141 @@ TEST(McgimFile, ByteCorruptionNeverCrashes) {
     Result<GeometryImage> r = readMcgim(bad);
     if (r.ok()) {
       EXPECT_EQ(r->position.size(), r->size());
+    } else {
+      EXPECT_EQ(r.error().code, ErrorCode::BadInput);
+    }
+  }
+}
+
+// A chain of three levels: tori of falling resolution, the same three charts, each with an error.
+std::vector<GeometryImage> threeLevels() {
+  std::vector<GeometryImage> levels;
+  for (int k = 0; k < 3; ++k) {
+    GeometryImage image = syntheticTorus(24 >> k, 16 >> k, 3);
+    image.source = "assets/torus.obj";
+    image.attributes["charts_id"] = "0123456789abcdef";
+    image.error = SourceError{1e-4 * (k + 1), 1e-3 * (k + 1), 100000};
+    levels.push_back(std::move(image));
+  }
+  return levels;
+}
+
+// The offsets of every int attribute `name` in a file's headers (its 4-byte value).
+std::vector<size_t> intAttributeValues(const std::vector<char>& bytes, const std::string& name) {
+  const std::string key = name + std::string("\0int\0", 5);
+  std::vector<size_t> at;
+  for (auto it = bytes.begin(); (it = std::search(it, bytes.end(), key.begin(), key.end())) != bytes.end(); ++it)
+    at.push_back(size_t(it - bytes.begin()) + key.size() + 4);
+  return at;
+}
+
+TEST(McgimFile, LevelsRoundTripAsOneMultiPartFileAndOneLevelStaysSinglePart) {
+  const std::vector<GeometryImage> levels = threeLevels();
+  const std::string path = outputPath("levels.exr");
+  ASSERT_TRUE(writeMcgimLevels(levels, path).ok());
+  auto back = readMcgimLevels(path);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  ASSERT_EQ(back->size(), 3u);
+  for (size_t k = 0; k < 3; ++k) {
+    expectSameImage(levels[k], (*back)[k]);
+    ASSERT_TRUE((*back)[k].error.has_value());
+    EXPECT_EQ((*back)[k].error->rms, levels[k].error->rms);
+    EXPECT_EQ((*back)[k].error->max, levels[k].error->max);
+    EXPECT_EQ((*back)[k].error->samples, levels[k].error->samples);
+  }
+  auto first = readMcgim(path);
+  ASSERT_TRUE(first.ok()) << first.error().message;
+  expectSameImage(levels[0], *first);
+  // One level: a single-part file, read as a chain of one.
+  const std::string single = outputPath("levels_one.exr");
+  ASSERT_TRUE(writeMcgimLevels({levels[1]}, single).ok());
+  int version = 0;
+  std::vector<char> bytes = readBytes(single);
+  std::memcpy(&version, bytes.data() + 4, 4);
+  EXPECT_FALSE(Imf::isMultiPart(version));
+  bytes = readBytes(path);
+  std::memcpy(&version, bytes.data() + 4, 4);
+  EXPECT_TRUE(Imf::isMultiPart(version));
+  auto one = readMcgimLevels(single);
+  ASSERT_TRUE(one.ok()) << one.error().message;
+  ASSERT_EQ(one->size(), 1u);
+  expectSameImage(levels[1], one->front());
+}
+
+TEST(McgimFile, ChainWithAMissingMisnumberedOrTruncatedLevelIsRefused) {
+  const std::string path = outputPath("levels_src.exr"), bad = outputPath("levels_bad.exr");
+  ASSERT_TRUE(writeMcgimLevels(threeLevels(), path).ok());
+  const std::vector<char> bytes = readBytes(path);
+  const std::vector<size_t> count_at = intAttributeValues(bytes, "mcgim.levels");
+  const std::vector<size_t> level_at = intAttributeValues(bytes, "mcgim.level");
+  ASSERT_EQ(count_at.size(), 3u);
+  ASSERT_EQ(level_at.size(), 3u);
+  auto expectRefused = [&](const std::vector<char>& b, const std::string& part) {
+    writeBytes(bad, b);
+    auto r = readMcgimLevels(bad);
+    ASSERT_FALSE(r.ok()) << part;
+    EXPECT_EQ(r.error().code, ErrorCode::BadInput);
+    EXPECT_NE(r.error().message.find(bad), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find(part), std::string::npos) << r.error().message;
+    EXPECT_EQ(r.error().message.find('\n'), std::string::npos) << r.error().message;
+    EXPECT_FALSE(readMcgim(bad).ok());
+  };
+  {  // every part says the chain has four levels: the last is missing
+    std::vector<char> b = bytes;
+    for (size_t at : count_at) b[at] = 4;
+    expectRefused(b, "holds 3 of 4 levels: level 3 is missing");
+  }
+  {  // part 1 claims level 2: level 1 is missing
+    std::vector<char> b = bytes;
+    b[level_at[1]] = 2;
+    expectRefused(b, "part 1 holds level 2: level 1 is missing");
+  }
+  {  // level 2 of other charts
+    std::vector<char> b = bytes;
+    const std::string id = "0123456789abcdef";
+    auto it = std::find_end(b.begin(), b.end(), id.begin(), id.end());
+    ASSERT_NE(it, b.end());
+    *it = '9';
+    expectRefused(b, "level 2: charts 9123456789abcdef differ from level 0's");
+  }
+  // Truncated anywhere in the samples: refused, never a crash.
+  for (double keep : {0.5, 0.8, 0.95, 0.99}) {
+    std::vector<char> b(bytes.begin(), bytes.begin() + std::ptrdiff_t(double(bytes.size()) * keep));
+    writeBytes(bad, b);
+    auto r = readMcgimLevels(bad);
+    ASSERT_FALSE(r.ok()) << keep;
+    EXPECT_EQ(r.error().code, ErrorCode::BadInput) << r.error().message;
+  }
+}
+
+TEST(McgimFile, LevelsOfDifferentChartsAreNotWritten) {
+  std::vector<GeometryImage> levels = threeLevels();
+  levels[1].chart_count = 4;
+  const std::string path = outputPath("levels_mismatch.exr");
+  fs::remove(path);
+  auto s = writeMcgimLevels(levels, path);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("level 1: 4 charts, level 0 has 3"), std::string::npos) << s.error().message;
+  EXPECT_FALSE(fs::exists(path));
+  levels = threeLevels();
+  levels[2].attributes["charts_id"] = "fedcba9876543210";
+  ASSERT_FALSE(writeMcgimLevels(levels, path).ok());
+  EXPECT_FALSE(fs::exists(path));
+}
+
+// Every single-byte corruption of a two-level file is rejected or read consistently, never a crash.
+TEST(McgimFile, ByteCorruptionOfAChainNeverCrashes) {
+  std::vector<GeometryImage> levels = {syntheticSphere(3), syntheticSphere(2)};
+  const std::string path = outputPath("corrupt_levels_src.exr"), bad = outputPath("corrupt_levels.exr");
+  ASSERT_TRUE(writeMcgimLevels(levels, path).ok());
+  const std::vector<char> bytes = readBytes(path);
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    std::vector<char> b = bytes;
+    b[i] = char(b[i] ^ 0x5a);
+    writeBytes(bad, b);
+    auto r = readMcgimLevels(bad);
+    if (r.ok()) {
+      for (const GeometryImage& level : *r) EXPECT_EQ(level.position.size(), level.size());
     } else {
       EXPECT_EQ(r.error().code, ErrorCode::BadInput);
     }

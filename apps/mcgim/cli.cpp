@@ -103,6 +103,15 @@ Result<GeometryImage> loadOrBuild(const std::string& path, const BuildOptions& o
   return build(*mesh, options, progress, report);
 }
 
+Result<std::vector<GeometryImage>> loadOrBuildLevels(const std::string& path, const BuildOptions& options,
+                                                     Progress& progress) {
+  if (isMcgimPath(path)) return readMcgimLevels(path);
+  progress.stage("load");
+  auto mesh = loadMesh(path);
+  if (!mesh) return mesh.error();
+  return buildLevels(*mesh, options, progress);
+}
+
 void addBuildOptions(CLI::App& app, BuildOptions& o) {
   app.add_option("--budget", o.pack.budget, "upper bound on the number of samples (width*height)")
       ->capture_default_str()
@@ -205,6 +214,25 @@ void printBuildReport(const BuildReport& r) {
   for (size_t i = 0; i < r.times.size(); ++i)
     std::printf("%s%s %.2f", i ? ", " : "", r.times[i].stage.c_str(), r.times[i].seconds);
   std::printf(")\n");
+}
+
+void printLevels(const std::vector<GeometryImage>& levels, const BuildReport* report) {
+  std::printf("levels             %zu", levels.size());
+  if (report && !report->chain_end.empty()) std::printf(" (no coarser level: %s)", report->chain_end.c_str());
+  std::printf("\n  level  dimensions   defined  triangles  error RMS  error max (of the bounding-box diagonal)%s\n",
+              report ? "  time" : "");
+  for (size_t k = 0; k < levels.size(); ++k) {
+    const ReconstructionStats r = measureReconstruction(levels[k]);
+    char size[32], rms[16] = "-", max[16] = "-";
+    std::snprintf(size, sizeof(size), "%dx%d", levels[k].width, levels[k].height);
+    if (const auto& e = levels[k].error) {
+      std::snprintf(rms, sizeof(rms), "%.3g", e->rms);
+      std::snprintf(max, sizeof(max), "%.3g", e->max);
+    }
+    std::printf("  %-5zu  %-11s %8zu %10zu  %-9s  %-9s", k, size, r.defined_samples, r.triangles, rms, max);
+    if (report && k < report->levels.size()) std::printf("%44.2f s", report->levels[k].seconds);
+    std::printf("\n");
+  }
 }
 
 }  // namespace mcgim::cli

@@ -54,12 +54,19 @@ DistanceReport compareWithMcgim(const Mesh& reference, const GeometryImage& imag
 Result<GeometryImage> loadOrBuild(const std::string& path, const BuildOptions& options, Progress& progress,
                                   BuildReport* report = nullptr);
 
+// Every level of an MCGIM file, or of a mesh's chain (buildLevels with `options`).
+Result<std::vector<GeometryImage>> loadOrBuildLevels(const std::string& path, const BuildOptions& options,
+                                                     Progress& progress);
+
 // Options of `mcgim build` shared by the subcommands that may build (build, render, demo, view).
 void addBuildOptions(CLI::App& app, BuildOptions& options);
 
 void printLoadReport(const LoadReport& report);
 void printMeshStats(const MeshStats& stats);
 void printBuildReport(const BuildReport& report);
+// The levels of a chain: dimensions, defined samples, triangles, GeometryImage::error; with a report, each
+// level's time and why the chain ends.
+void printLevels(const std::vector<GeometryImage>& levels, const BuildReport* report);
 // "seeds tried        1: 48255 (74.38%), 2: ...; kept seed 6" for BuildOptions::seed_tries (nothing for one try).
 void printSeedTries(const std::vector<SeedTry>& tries, uint64_t seed);
 void printDistanceReport(const DistanceReport& report);
@@ -81,8 +88,10 @@ void addMczOptions(CLI::App& app, MczArgs& args);
 // there is no reference, BadInput when the bits would change the reconstruction's topology.
 Result<EncodeOptions> chooseMczOptions(const MczArgs& args, const GeometryImage& image, const Mesh* reference,
                                        const std::string& name);
-// Encodes one level to `output` (atomically) and prints its size.
-Status writeMczReporting(const GeometryImage& image, const std::string& output, const EncodeOptions& options);
+// Every level quantized at options.bits (each on its own grid, quantizationFor, unless already on a grid of
+// those bits) and encoded to `output` (atomically); prints the size.
+Status writeMczReporting(const std::vector<GeometryImage>& levels, const std::string& output,
+                         const EncodeOptions& options);
 
 // Subcommands: each registers its options and sets `handler` to run when selected.
 using Handler = std::function<int()>;

@@ -1,4 +1,5 @@
-// mcgim build MESH -o OUT.exr: the whole builder pipeline (§4), with progress and every stage's figures.
+// mcgim build MESH -o OUT.exr: the whole builder pipeline (§4) for every level of detail, with progress and every
+// stage's figures.
 #include <cmath>
 #include <cstdio>
 
@@ -33,6 +34,12 @@ void addBuild(CLI::App& app, Handler& handler) {
   cmd->add_option("MESH", a->input, "input mesh (.obj .ply .off .gltf .glb)")->required();
   cmd->add_option("-o,--output", a->output, "output MCGIM (.exr, or .mcz for the compact form)")->required();
   addBuildOptions(*cmd, a->options);
+  a->options.levels = 0;
+  cmd->add_option("--levels", a->options.levels,
+                  "levels of detail, each with at most a quarter of the samples of the one above (0: until the "
+                  "coarsest has about 1,000 defined samples; 1: one image)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, int(kMaxLevels)));
   addMczOptions(*cmd, a->mcz);
   cmd->add_option("--metric-samples", a->samples, "samples per surface for the PSNR figures (0: skip them)")
       ->capture_default_str();
@@ -48,8 +55,9 @@ void addBuild(CLI::App& app, Handler& handler) {
       auto mesh = loadMesh(a->input, {}, &load);
       if (!mesh) return fail(mesh.error());
       BuildReport report;
-      auto image = build(*mesh, a->options, progress, &report);
-      if (!image) return fail(image.error());
+      auto levels = buildLevels(*mesh, a->options, progress, &report);
+      if (!levels) return fail(levels.error());
+      GeometryImage* image = &levels->front();
       std::optional<EncodeOptions> mcz;
       if (isMczPath(a->output)) {
         progress.stage("choose bits");
@@ -58,12 +66,13 @@ void addBuild(CLI::App& app, Handler& handler) {
         auto options = chooseMczOptions(args, *image, &*mesh, a->output);
         if (!options) return fail(options.error());
         mcz = *options;
-        *image = quantizePositions(*image, quantizationFor(*image, mcz->bits));  // what the file holds is measured
+        for (GeometryImage& level : *levels)  // what the file holds is measured
+          level = quantizePositions(level, quantizationFor(level, mcz->bits));
       }
       progress.stage("write");
       if (mcz) {
-        if (auto s = writeMczReporting(*image, a->output, *mcz); !s) return fail(s.error());
-      } else if (auto s = writeMcgim(*image, a->output); !s) {
+        if (auto s = writeMczReporting(*levels, a->output, *mcz); !s) return fail(s.error());
+      } else if (auto s = writeMcgimLevels(*levels, a->output); !s) {
         return fail(s.error());
       }
       progress.stage("measure");
@@ -71,6 +80,13 @@ void addBuild(CLI::App& app, Handler& handler) {
       std::fflush(stderr);
       printBuildReport(report);
       bool watertight = printQuality(*mesh, *image, a->samples);
+      const MeshStats stats = measureMesh(*mesh);
+      for (size_t k = 1; k < levels->size(); ++k) {
+        const Watertightness w = measureWatertightness((*levels)[k], stats);
+        if (!w.watertight) std::printf("level %zu             NOT watertight: %s\n", k, w.reason.c_str());
+        watertight = watertight && w.watertight;
+      }
+      printLevels(*levels, &report);
       std::printf("wrote %s\n", a->output.c_str());
       return watertight ? 0 : 1;
     };

@@ -57,13 +57,21 @@ Result<EncodeOptions> chooseMczOptions(const MczArgs& a, const GeometryImage& im
   return options;
 }
 
-Status writeMczReporting(const GeometryImage& image, const std::string& output, const EncodeOptions& options) {
-  auto bytes = encodeMcz({image}, options);
+Status writeMczReporting(const std::vector<GeometryImage>& levels, const std::string& output,
+                         const EncodeOptions& options) {
+  std::vector<GeometryImage> quantized;
+  for (const GeometryImage& level : levels)
+    quantized.push_back(level.quantization && level.quantization->bits == options.bits
+                            ? level
+                            : quantizePositions(level, quantizationFor(level, options.bits)));
+  auto bytes = encodeMcz(quantized, options);
   if (!bytes) return makeError(bytes.error().code, output + ": " + bytes.error().message);
   if (auto s = writeFileAtomically(output, *bytes); !s) return s;
-  const size_t defined = countDefined(image);
-  std::printf("encoded            %zu bytes, %d bits per coordinate, %.2f bits per defined sample\n", bytes->size(),
-              options.bits, defined ? 8.0 * double(bytes->size()) / double(defined) : 0.0);
+  size_t defined = 0;
+  for (const GeometryImage& level : levels) defined += countDefined(level);
+  std::printf("encoded            %zu bytes, %zu level%s, %d bits per coordinate, %.2f bits per defined sample\n",
+              bytes->size(), levels.size(), levels.size() == 1 ? "" : "s", options.bits,
+              defined ? 8.0 * double(bytes->size()) / double(defined) : 0.0);
   return okStatus();
 }
 
@@ -87,8 +95,9 @@ void addEncode(CLI::App& app, Handler& handler) {
       if (!isMczPath(a->output))
         return fail(makeError(ErrorCode::BadUsage, a->output + ": the output must be a .mcz file"));
       if (auto s = checkOutputPath(a->output, {a->input}); !s) return fail(s.error());
-      auto image = readMcgim(a->input);
-      if (!image) return fail(image.error());
+      auto levels = readMcgimLevels(a->input);
+      if (!levels) return fail(levels.error());
+      const GeometryImage* image = &levels->front();
       std::optional<Mesh> reference;
       const bool measure = !a->mcz.bits && !image->quantization;
       if (measure) {
@@ -102,7 +111,7 @@ void addEncode(CLI::App& app, Handler& handler) {
       }
       auto options = chooseMczOptions(a->mcz, *image, reference ? &*reference : nullptr, a->input);
       if (!options) return fail(options.error());
-      if (auto s = writeMczReporting(*image, a->output, *options); !s) return fail(s.error());
+      if (auto s = writeMczReporting(*levels, a->output, *options); !s) return fail(s.error());
       std::printf("wrote %s\n", a->output.c_str());
       return 0;
     };
@@ -122,12 +131,9 @@ void addDecode(CLI::App& app, Handler& handler) {
       if (!isMcgimPath(a->output) || isMczPath(a->output))
         return fail(makeError(ErrorCode::BadUsage, a->output + ": the output must be an .exr file"));
       if (auto s = checkOutputPath(a->output, {a->input}); !s) return fail(s.error());
-      auto levels = readMcz(a->input);
+      auto levels = readMcgimLevels(a->input);
       if (!levels) return fail(levels.error());
-      if (levels->size() > 1)
-        return fail(makeError(ErrorCode::BadUsage,
-                              a->input + ": " + std::to_string(levels->size()) + " levels; an .exr MCGIM holds one"));
-      if (auto s = writeMcgim(levels->front(), a->output); !s) return fail(s.error());
+      if (auto s = writeMcgimLevels(*levels, a->output); !s) return fail(s.error());
       std::printf("wrote %s\n", a->output.c_str());
       return 0;
     };

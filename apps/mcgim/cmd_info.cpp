@@ -12,12 +12,13 @@ namespace mcgim::cli {
 void addInfo(CLI::App& app, Handler& handler) {
   auto* cmd = app.add_subcommand("info", "print the statistics of a mesh or an MCGIM");
   auto path = std::make_shared<std::string>();
-  cmd->add_option("FILE", *path, "mesh (.obj .ply .off .gltf .glb) or MCGIM (.exr)")->required();
+  cmd->add_option("FILE", *path, "mesh (.obj .ply .off .gltf .glb) or MCGIM (.exr .mcz)")->required();
   cmd->callback([&handler, path] {
     handler = [path]() -> int {
       if (isMcgimPath(*path)) {
-        auto image = readMcgim(*path);
-        if (!image) return fail(image.error());
+        auto levels = readMcgimLevels(*path);
+        if (!levels) return fail(levels.error());
+        const GeometryImage* image = &levels->front();
         ReconstructionStats r = measureReconstruction(*image);
         std::printf("file               %s\nsource             %s\n", path->c_str(), image->source.c_str());
         for (const auto& [k, v] : image->attributes) std::printf("%-18s %s\n", k.c_str(), v.c_str());
@@ -26,18 +27,21 @@ void addInfo(CLI::App& app, Handler& handler) {
           std::printf("quantization       %d bits per coordinate, step %g (%.3g of the diagonal)\n", q->bits,
                       double(q->step), diagonal > 0 ? double(q->step) / diagonal : 0.0);
         }
+        size_t defined = 0;  // of every level
+        for (const GeometryImage& level : *levels) defined += countDefined(level);
         std::error_code ec;
         if (const auto bytes = std::filesystem::file_size(*path, ec); !ec)
-          std::printf("file size          %ju bytes (%.2f bits per defined sample)\n", uintmax_t(bytes),
-                      8.0 * double(bytes) / double(std::max<size_t>(1, countDefined(*image))));
+          std::printf("file size          %ju bytes (%.2f bits per defined sample of all levels)\n", uintmax_t(bytes),
+                      8.0 * double(bytes) / double(std::max<size_t>(1, defined)));
         std::printf("dimensions         %dx%d = %zu samples\ncharts             %u\n", image->width, image->height,
                     r.samples, image->chart_count);
         std::printf("defined samples    %zu\nunique vertices    %zu\ntriangles          %zu (%zu degenerate)\n"
                     "packing efficiency %.2f%%\n",
                     r.defined_samples, r.unique_vertices, r.triangles, r.degenerate_triangles,
                     100 * r.packing_efficiency);
+        printLevels(*levels, nullptr);
         Mesh welded = reconstructionMesh(*image, /*weld=*/true);
-        std::printf("-- reconstruction (welded) --\n");
+        std::printf("-- reconstruction of level 0 (welded) --\n");
         printMeshStats(measureMesh(welded));
         return 0;
       }

@@ -1,0 +1,140 @@
+// Levels of detail (build.h buildLevels, mcgim_file.h chains): every level watertight with the mesh's
+// topology, each with at most a quarter of the samples of the one above, one chart set, errors that grow
+// towards the coarse end.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "build.h"
+#include "mcgim_file.h"
+#include "reconstruct.h"
+
+namespace mcgim {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string asset(const std::string& name) { return std::string(MCGIM_ASSETS_DIR) + "/" + name; }
+
+const char* const kAssets[] = {"cow.ply",    "fandisk.obj", "horse.ply",         "rocker-arm.off",
+                               "spot.obj",   "teapot.obj",  "stanford-bunny.obj", "woody.obj"};
+
+class EveryAsset : public testing::TestWithParam<const char*> {};
+
+TEST_P(EveryAsset, EveryLevelIsWatertightWithAQuarterOfTheSamplesAndOneChartSet) {
+  auto mesh = loadMesh(asset(GetParam()));
+  ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+  BuildOptions options;
+  options.pack.budget = 16384;
+  options.levels = 0;
+  BuildReport report;
+  auto levels = buildLevels(*mesh, options, nullProgress(), &report);
+  ASSERT_TRUE(levels.ok()) << levels.error().message;
+  ASSERT_GE(levels->size(), 2u) << report.chain_end;
+  ASSERT_EQ(report.levels.size(), levels->size());
+  const MeshStats stats = measureMesh(*mesh);
+  for (size_t k = 0; k < levels->size(); ++k) {
+    const GeometryImage& level = (*levels)[k];
+    std::printf("%s level %zu: %dx%d, %zu defined, error RMS %.3g max %.3g\n", GetParam(), k, level.width, level.height,
+                countDefined(level), level.error ? level.error->rms : 0.0, level.error ? level.error->max : 0.0);
+    SCOPED_TRACE("level " + std::to_string(k));
+    const Watertightness w = measureWatertightness(level, stats);
+    EXPECT_TRUE(w.watertight) << w.reason;
+    EXPECT_EQ(level.chart_count, (*levels)[0].chart_count);
+    EXPECT_EQ(level.attributes.at("charts_id"), (*levels)[0].attributes.at("charts_id"));
+    ASSERT_TRUE(level.error.has_value());
+    EXPECT_GT(level.error->rms, 0);
+    EXPECT_GE(level.error->max, level.error->rms);
+    EXPECT_EQ(report.levels[k].defined_samples, countDefined(level));
+    if (k == 0) continue;
+    const GeometryImage& finer = (*levels)[k - 1];
+    EXPECT_LE(4 * level.size(), finer.size());
+    EXPECT_LE(4 * countDefined(level), countDefined(finer));
+    EXPECT_GT(level.error->rms, finer.error->rms);
+  }
+  // The automatic chain ends at about 1,000 defined samples: the coarsest has at most kAutoCoarsestSamples,
+  // or the chain says which level could not be built.
+  const size_t coarsest = countDefined(levels->back());
+  if (report.chain_end.find("defined samples, at most") != std::string::npos) {
+    EXPECT_LE(coarsest, kAutoCoarsestSamples);
+    EXPECT_GT(4 * coarsest, kAutoCoarsestSamples / 4);
+  } else {
+    EXPECT_NE(report.chain_end.find("level " + std::to_string(levels->size())), std::string::npos) << report.chain_end;
+  }
+  // The file keeps every level and its error.
+  const std::string path = std::string(MCGIM_TEST_OUTPUT_DIR) + "/levels_" + fs::path(GetParam()).stem().string() + ".exr";
+  ASSERT_TRUE(writeMcgimLevels(*levels, path).ok());
+  auto back = readMcgimLevels(path);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  ASSERT_EQ(back->size(), levels->size());
+  for (size_t k = 0; k < levels->size(); ++k) {
+    EXPECT_EQ((*back)[k].width, (*levels)[k].width);
+    ASSERT_TRUE((*back)[k].error.has_value());
+    EXPECT_EQ((*back)[k].error->max, (*levels)[k].error->max);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Levels, EveryAsset, testing::ValuesIn(kAssets), [](const auto& param) {
+  std::string name = fs::path(param.param).stem().string();
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return name;
+});
+
+TEST(Levels, OneLevelIsBuildsImage) {
+  auto mesh = loadMesh(asset("fandisk.obj"));
+  ASSERT_TRUE(mesh.ok());
+  BuildOptions options;
+  options.pack.budget = 4096;
+  options.levels = 1;
+  auto levels = buildLevels(*mesh, options);
+  ASSERT_TRUE(levels.ok()) << levels.error().message;
+  ASSERT_EQ(levels->size(), 1u);
+  auto image = build(*mesh, options);
+  ASSERT_TRUE(image.ok());
+  ASSERT_EQ(image->width, levels->front().width);
+  ASSERT_EQ(image->height, levels->front().height);
+  EXPECT_EQ(image->chart, levels->front().chart);
+  for (size_t i = 0; i < image->size(); ++i)
+    if (image->defined(i)) {
+      ASSERT_EQ(image->position[i], levels->front().position[i]) << i;
+    }
+}
+
+TEST(Levels, DeterministicForASeed) {
+  auto mesh = loadMesh(asset("fandisk.obj"));
+  ASSERT_TRUE(mesh.ok());
+  BuildOptions options;
+  options.pack.budget = 4096;
+  options.levels = 0;
+  auto a = buildLevels(*mesh, options), b = buildLevels(*mesh, options);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->size(), b->size());
+  for (size_t k = 0; k < a->size(); ++k) {
+    EXPECT_EQ((*a)[k].chart, (*b)[k].chart);
+    EXPECT_EQ((*a)[k].error->max, (*b)[k].error->max);
+  }
+}
+
+TEST(Levels, AnExplicitLevelThatCannotBeBuiltIsAnErrorNamingIt) {
+  auto mesh = loadMesh(asset("fandisk.obj"));
+  ASSERT_TRUE(mesh.ok());
+  BuildOptions options;
+  options.pack.budget = 4096;
+  options.levels = 8;  // level 5 would get 4 samples
+  auto levels = buildLevels(*mesh, options);
+  ASSERT_FALSE(levels.ok());
+  EXPECT_EQ(levels.error().code, ErrorCode::Budget);
+  EXPECT_NE(levels.error().message.find("level "), std::string::npos) << levels.error().message;
+  EXPECT_NE(levels.error().message.find(mesh->source), std::string::npos) << levels.error().message;
+  options.levels = int(kMaxLevels) + 1;
+  auto too_many = buildLevels(*mesh, options);
+  ASSERT_FALSE(too_many.ok());
+  EXPECT_EQ(too_many.error().code, ErrorCode::BadUsage);
+}
+
+}  // namespace
+}  // namespace mcgim
