@@ -402,22 +402,25 @@ Result<std::unique_ptr<Engine>> createEngine(const DeviceOptions& options) {
   return e;
 }
 
-Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, const RenderOptions& options) {
+namespace {
+
+Status checkRenderSize(const RenderOptions& options) {
   if (options.width < 1 || options.height < 1 || options.supersample < 1)
     return makeError(ErrorCode::BadUsage, "render size " + std::to_string(options.width) + "x" +
                                               std::to_string(options.height) + " at supersample " +
                                               std::to_string(options.supersample) + " is empty");
-  // The target first: it refuses sizes and supersampling the device cannot hold before any upload.
-  auto target = createRenderTarget(*engine.device, uint32_t(options.width), uint32_t(options.height),
-                                   uint32_t(options.supersample));
-  if (!target) return target.error();
+  return okStatus();
+}
+
+Status checkDrawable(const GeometryImage& image) {
   if (expandIndexCount(image) == 0 || countDefined(image) < 3)
     return makeError(ErrorCode::BadInput, "MCGIM " + image.source + " has no triangles to render");
-  auto mcgim = uploadMcgim(*engine.device, *engine.expand, image);
-  if (!mcgim) return mcgim.error();
-  Status st = expand(*engine.device, *engine.expand, **mcgim);
-  if (!st) return st.error();
-  Camera camera = frameBox((*mcgim)->bounds, double(options.width) / double(options.height), options.camera);
+  return okStatus();
+}
+
+// Draws `mcgim` (the expanded `image`) framed by `bounds`.
+Result<RenderedImage> drawExpanded(Engine& engine, RenderTarget& target, const GeometryImage& image,
+                                   const GpuMcgim& mcgim, const Camera& camera, const RenderOptions& options) {
   if (options.mode == RenderMode::Texture || options.mode == RenderMode::TextureUnlit) {
     if (!options.texture || options.texture->empty())
       return makeError(ErrorCode::BadUsage, std::string("render mode ") + renderModeName(options.mode) +
@@ -427,10 +430,27 @@ Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, co
     auto texture = uploadTexture(*engine.device, *engine.render, *options.texture, TextureAddress::Clamp,
                                  options.texture_filter);
     if (!texture) return texture.error();
-    return renderToImage(*engine.device, *engine.render, **target, texturedDrawInput(**mcgim, **texture, *scale),
+    return renderToImage(*engine.device, *engine.render, target, texturedDrawInput(mcgim, **texture, *scale),
                          options.mode, camera);
   }
-  return renderToImage(*engine.device, *engine.render, **target, drawInput(**mcgim), options.mode, camera);
+  return renderToImage(*engine.device, *engine.render, target, drawInput(mcgim), options.mode, camera);
+}
+
+}  // namespace
+
+Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, const RenderOptions& options) {
+  if (auto s = checkRenderSize(options); !s) return s.error();
+  // The target first: it refuses sizes and supersampling the device cannot hold before any upload.
+  auto target = createRenderTarget(*engine.device, uint32_t(options.width), uint32_t(options.height),
+                                   uint32_t(options.supersample));
+  if (!target) return target.error();
+  if (auto s = checkDrawable(image); !s) return s.error();
+  auto mcgim = uploadMcgim(*engine.device, *engine.expand, image);
+  if (!mcgim) return mcgim.error();
+  Status st = expand(*engine.device, *engine.expand, **mcgim);
+  if (!st) return st.error();
+  Camera camera = frameBox((*mcgim)->bounds, double(options.width) / double(options.height), options.camera);
+  return drawExpanded(engine, **target, image, **mcgim, camera, options);
 }
 
 Result<RenderedImage> renderOffscreen(const GeometryImage& image, const RenderOptions& options) {
@@ -440,6 +460,49 @@ Result<RenderedImage> renderOffscreen(const GeometryImage& image, const RenderOp
   auto engine = createEngine(device_options);
   if (!engine) return engine.error();
   return renderMcgim(**engine, image, options);
+}
+
+Result<RenderedImage> renderMcgimLevels(Engine& engine, const std::vector<GeometryImage>& levels,
+                                        const RenderOptions& options, size_t* drawn) {
+  if (levels.empty()) return makeError(ErrorCode::BadInput, "an MCGIM chain needs at least one level");
+  if (options.level != kAutoLevel && (options.level < 0 || size_t(options.level) >= levels.size()))
+    return makeError(ErrorCode::BadUsage, "MCGIM " + levels[0].source + " has no level " +
+                                              std::to_string(options.level) + " (it has " +
+                                              std::to_string(levels.size()) + ")");
+  if (options.level == kAutoLevel && !(options.pixel_error > 0))
+    return makeError(ErrorCode::BadUsage, "the pixel error must be positive");
+  if (auto s = checkRenderSize(options); !s) return s.error();
+  auto target = createRenderTarget(*engine.device, uint32_t(options.width), uint32_t(options.height),
+                                   uint32_t(options.supersample));
+  if (!target) return target.error();
+  for (const GeometryImage& level : levels)
+    if (auto s = checkDrawable(level); !s) return s.error();
+  auto chain = uploadMcgimChain(*engine.device, *engine.expand, levels);
+  if (!chain) return chain.error();
+  if (Status st = expandChain(*engine.device, *engine.expand, **chain); !st) return st.error();
+  const Camera camera = frameBox((*chain)->bounds, double(options.width) / double(options.height), options.camera);
+  size_t level = size_t(std::max(0, options.level));
+  if (options.level == kAutoLevel) {
+    const Vec3 eye{camera.eye.x, camera.eye.y, camera.eye.z};
+    const double fov_y = std::clamp(options.camera.fov_deg, 1.0, 170.0) * 3.14159265358979323846 / 180.0;
+    level = chooseLevel((*chain)->errors, distanceToBounds(eye, (*chain)->bounds), fov_y, options.height,
+                        options.pixel_error);
+  }
+  if (level > 0 && (options.mode == RenderMode::Texture || options.mode == RenderMode::TextureUnlit))
+    return makeError(ErrorCode::BadUsage, "a texture follows level 0's grid; level " + std::to_string(level) +
+                                              " cannot be drawn textured");
+  if (drawn) *drawn = level;
+  return drawExpanded(engine, **target, levels[level], *(*chain)->levels[level], camera, options);
+}
+
+Result<RenderedImage> renderOffscreenLevels(const std::vector<GeometryImage>& levels, const RenderOptions& options,
+                                            size_t* drawn) {
+  DeviceOptions device_options;
+  device_options.name = options.device;
+  device_options.validation = options.validation;
+  auto engine = createEngine(device_options);
+  if (!engine) return engine.error();
+  return renderMcgimLevels(**engine, levels, options, drawn);
 }
 
 }  // namespace mcgim

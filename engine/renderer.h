@@ -10,6 +10,7 @@
 #include "camera.h"
 #include "device.h"
 #include "expand.h"
+#include "lod.h"
 #include "png.h"
 #include "resources.h"
 
@@ -125,7 +126,11 @@ struct RenderOptions {
   const std::vector<RgbaImage>* texture = nullptr;
   TextureFilter texture_filter = TextureFilter::Anisotropic;
   int supersample = 1;    // samples per axis a pixel (RenderTarget), 1..kMaxSupersample
-  CameraOptions camera;   // frames the bounding box of the defined samples
+  CameraOptions camera;   // frames the bounding box of the defined samples (of level 0)
+  // The level of a chain to draw (renderMcgimLevels), or kAutoLevel: the coarsest whose error projects to at
+  // most pixel_error pixels (chooseLevel at the eye's distance to level 0's bounds).
+  int level = 0;
+  double pixel_error = 1;
   std::string device;     // substring of the device name (else MCGIM_DEVICE, else the default ranking)
   bool validation = false;
 };
@@ -137,5 +142,14 @@ struct RenderOptions {
 Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, const RenderOptions& options);
 // The one-call version for `mcgim render`: creates an Engine from options.device / options.validation.
 Result<RenderedImage> renderOffscreen(const GeometryImage& image, const RenderOptions& options);
+
+constexpr int kAutoLevel = -1;
+// renderMcgim for a chain (finest first): every level uploaded and expanded once, options.level drawn,
+// framed by level 0; `drawn` receives the level drawn. ErrorCode::BadUsage for a level the chain lacks, or a
+// texture mode at a level other than 0 (a k× texture follows level 0's grid).
+Result<RenderedImage> renderMcgimLevels(Engine& engine, const std::vector<GeometryImage>& levels,
+                                        const RenderOptions& options, size_t* drawn = nullptr);
+Result<RenderedImage> renderOffscreenLevels(const std::vector<GeometryImage>& levels, const RenderOptions& options,
+                                            size_t* drawn = nullptr);
 
 }  // namespace mcgim

@@ -12,10 +12,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <random>
 
 #include "engine_bench.h"
 #include "expand.h"
+#include "lod.h"
 #include "mcgim_file.h"
 #include "mcz.h"
 #include "reconstruct.h"
@@ -160,6 +162,50 @@ TEST(Camera, FramesEveryCornerOfTheBoxInsideTheView) {
           EXPECT_LE(ndc.z, 1.0f);
         }
       }
+}
+
+TEST(Lod, ProjectedPixelsFollowThePerspectiveScale) {
+  const double fov = 40 * 3.14159265358979323846 / 180;
+  EXPECT_NEAR(projectedPixels(0.01, 1.0, fov, 768), 0.01 * 768 / (2 * std::tan(fov / 2)), 1e-9);
+  EXPECT_NEAR(projectedPixels(0.01, 2.0, fov, 768), 0.5 * projectedPixels(0.01, 1.0, fov, 768), 1e-12);
+  EXPECT_TRUE(std::isinf(projectedPixels(0.01, 0.0, fov, 768)));
+  Box3 box;
+  box.add({-1, -1, -1});
+  box.add({1, 1, 1});
+  EXPECT_NEAR(distanceToBounds({0, 0, 10}, box), 10 - std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(distanceToBounds({0.5, 0, 0}, box), 0.0);
+}
+
+TEST(Lod, TheCoarsestLevelWithinThePixelErrorIsChosen) {
+  const double fov = 0.7;
+  const std::vector<double> errors = {0.001, 0.004, 0.016, 0.064};
+  // At distance d, level k projects to errors[k] * 100 / (2 tan(0.35) d) pixels.
+  const double scale = 100 / (2 * std::tan(0.35));
+  for (size_t want = 0; want < errors.size(); ++want) {
+    const double d = errors[want] * scale / 1.0 * 1.0001;  // level `want` just within 1 pixel
+    EXPECT_EQ(chooseLevel(errors, d, fov, 100, 1.0), want) << d;
+  }
+  EXPECT_EQ(chooseLevel(errors, 0.0, fov, 100, 1.0), 0u);   // from inside: the finest
+  EXPECT_EQ(chooseLevel(errors, 1e-9, fov, 100, 1.0), 0u);  // even level 0 is too coarse: still level 0
+  EXPECT_EQ(chooseLevel({0.0}, 5.0, fov, 100, 1.0), 0u);
+}
+
+TEST(Lod, TheLevelIsNeverFinerFartherAway) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<double> errors(1 + rng() % 6);
+    for (double& e : errors) e = std::pow(10.0, -4 + 3 * u(rng));  // any order, not only growing
+    if (trial % 5 == 0) errors.back() = std::numeric_limits<double>::infinity();  // a level without an error
+    const double pixel_error = 0.25 + 4 * u(rng);
+    size_t previous = 0;
+    for (double d = 1e-3; d < 1e3; d *= 1.1) {
+      const size_t level = chooseLevel(errors, d, 0.7, 720, pixel_error);
+      ASSERT_GE(level, previous) << "trial " << trial << " distance " << d;
+      EXPECT_TRUE(level == 0 || projectedPixels(errors[level], d, 0.7, 720) <= pixel_error);
+      previous = level;
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -661,6 +707,76 @@ TEST_F(EngineTest, RenderModesMatchGoldens) {
   auto height = renderMcgim(*engine_, syntheticHeightField(24), o);
   ASSERT_TRUE(height);
   expectMatchesGolden(*height, "heightfield_charts");
+}
+
+// A chain built from assets/horse.ply (--budget 16384: three levels, stored as the test's input).
+std::vector<GeometryImage> horseLevels() {
+  auto levels = readMcgimLevels(std::string(MCGIM_TEST_DATA_DIR) + "/../golden/horse_levels.exr");
+  EXPECT_TRUE(levels) << levels.error().message;
+  return levels ? std::move(*levels) : std::vector<GeometryImage>{};
+}
+
+TEST_F(EngineTest, EveryLevelOfAChainExpandsOnceAsTheCpuAndTwoLevelsMatchGoldens) {
+  const std::vector<GeometryImage> levels = horseLevels();
+  ASSERT_EQ(levels.size(), 3u);
+  for (const GeometryImage& level : levels) expectExpansionMatchesCpu(*engine_, level);
+  // The chain resident at once, expanded in one submission: each level's triangles are its own CPU ones.
+  auto chain = uploadMcgimChain(device(), *engine_->expand, levels);
+  ASSERT_TRUE(chain) << chain.error().message;
+  ASSERT_TRUE(expandChain(device(), *engine_->expand, **chain));
+  ASSERT_EQ((*chain)->levels.size(), levels.size());
+  for (size_t k = 0; k < levels.size(); ++k) {
+    auto out = readExpanded(device(), *(*chain)->levels[k]);
+    ASSERT_TRUE(out) << out.error().message;
+    std::vector<uint32_t> flat;
+    for (const Face& t : reconstruct(levels[k]).triangles) flat.insert(flat.end(), t.begin(), t.end());
+    EXPECT_TRUE(out->compact_indices == flat) << "level " << k;
+    EXPECT_EQ((*chain)->errors[k], levels[k].error->max * (*chain)->bounds.diagonal());
+  }
+  RenderOptions o;
+  o.width = 256;
+  o.height = 192;
+  o.camera.yaw_deg = 60;
+  o.camera.pitch_deg = 10;
+  for (int k : {1, 2}) {
+    o.level = k;
+    size_t drawn = 99;
+    auto im = renderMcgimLevels(*engine_, levels, o, &drawn);
+    ASSERT_TRUE(im) << im.error().message;
+    EXPECT_EQ(drawn, size_t(k));
+    expectMatchesGolden(*im, "horse_level" + std::to_string(k) + "_shaded");
+  }
+  o.level = 3;
+  auto missing = renderMcgimLevels(*engine_, levels, o);
+  ASSERT_FALSE(missing);
+  EXPECT_EQ(missing.error().code, ErrorCode::BadUsage);
+}
+
+TEST_F(EngineTest, AutoLevelIsNeverFinerAtTwiceTheDistanceAndCoarsensFarAway) {
+  const std::vector<GeometryImage> levels = horseLevels();
+  ASSERT_EQ(levels.size(), 3u);
+  RenderOptions o;
+  o.width = 256;
+  o.height = 256;
+  o.level = kAutoLevel;
+  size_t previous = 0, coarsest = 0;
+  for (double margin : {0.6, 1.05, 2.1, 4.2, 8.4, 16.8}) {  // each twice as far as the last (from 1.05 on)
+    o.camera.margin = margin;
+    size_t drawn = 99;
+    auto im = renderMcgimLevels(*engine_, levels, o, &drawn);
+    ASSERT_TRUE(im) << im.error().message;
+    EXPECT_GE(drawn, previous) << "margin " << margin;
+    // The level drawn is the one chooseLevel picks for this camera.
+    const Camera camera = frameBox(measureMesh(reconstructionMesh(levels[0], false)).bbox, 1.0, o.camera);
+    const double fov = o.camera.fov_deg * 3.14159265358979323846 / 180;
+    EXPECT_EQ(drawn, chooseLevel(levelErrors(levels),
+                                 distanceToBounds({camera.eye.x, camera.eye.y, camera.eye.z},
+                                                  measureMesh(reconstructionMesh(levels[0], false)).bbox),
+                                 fov, o.height, o.pixel_error));
+    previous = drawn;
+    coarsest = std::max(coarsest, drawn);
+  }
+  EXPECT_EQ(coarsest, levels.size() - 1) << "far away, the coarsest level is drawn";
 }
 
 }  // namespace
