@@ -11,8 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "mcgim_file.h"
 #include "mesh.h"
 #include "png.h"
+#include "reconstruct.h"
 
 namespace fs = std::filesystem;
 
@@ -224,6 +226,57 @@ TEST(Cli, BuildWritesWatertightMcgimThatRoundTripsThroughInfoAndExport) {
   Outcome c = run("compare " + asset("woody.obj") + " " + exr + " --samples 20000");
   ASSERT_EQ(c.code, 0) << c.out;
   EXPECT_NE(c.out.find("geometry PSNR"), std::string::npos);
+}
+
+// Levels of detail from the command line: build writes the chain, info lists it, export takes any level,
+// render --lod picks one (auto: never finer farther away), and a level the file lacks is one line, exit 2.
+TEST(Cli, LevelsAreBuiltListedExportedAndRenderedByProjectedError) {
+  const std::string exr = output("fandisk_levels.exr"), ply = output("fandisk_level2.ply"), png = output("lod.png");
+  for (const std::string& f : {exr, ply, png}) fs::remove(f);
+  Outcome b = run("build " + asset("fandisk.obj") + " -o " + exr + " --budget 16384 --levels 3 -q --metric-samples 0");
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_NE(b.out.find("levels             3\n"), std::string::npos) << b.out;
+  Outcome i = run("info " + exr);
+  ASSERT_EQ(i.code, 0) << i.out;
+  EXPECT_NE(i.out.find("levels             3"), std::string::npos) << i.out;
+  for (const char* row : {"\n  0  ", "\n  1  ", "\n  2  "}) EXPECT_NE(i.out.find(row), std::string::npos) << row << i.out;
+  Outcome e = run("export " + exr + " --level 2 -o " + ply);
+  ASSERT_EQ(e.code, 0) << e.out;
+  ASSERT_TRUE(fs::exists(ply));
+  auto level2 = mcgim::loadMesh(ply);
+  ASSERT_TRUE(level2.ok());
+  auto levels = mcgim::readMcgimLevels(exr);
+  ASSERT_TRUE(levels.ok());
+  EXPECT_EQ(level2->faces.size(), mcgim::measureReconstruction((*levels)[2]).triangles -
+                                      mcgim::measureReconstruction((*levels)[2]).degenerate_triangles);
+  auto drawnAt = [&](const std::string& zoom) {
+    Outcome r = run("render " + exr + " -o " + png + " --size 256x256 --lod auto --zoom " + zoom);
+    EXPECT_EQ(r.code, 0) << r.out;
+    const size_t at = r.out.find("level              ");
+    EXPECT_NE(at, std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("the coarsest within 1 pixel"), std::string::npos) << r.out;
+    return at == std::string::npos ? -1 : std::atoi(r.out.c_str() + at + 19);
+  };
+  int previous = 0;
+  for (const char* zoom : {"2", "1", "0.5", "0.25", "0.125"}) {  // each twice as far as the last
+    const int drawn = drawnAt(zoom);
+    EXPECT_GE(drawn, previous) << "zoom " << zoom;
+    previous = drawn;
+  }
+  EXPECT_EQ(previous, 2) << "far away, the coarsest level";
+  Outcome fixed = run("render " + exr + " -o " + png + " --size 64x64 --lod 1");
+  EXPECT_EQ(fixed.code, 0) << fixed.out;
+  EXPECT_NE(fixed.out.find("level              1 of 3"), std::string::npos) << fixed.out;
+  for (const std::string& args : {"export " + exr + " --level 3 -o " + output("x.ply"),
+                                   "render " + exr + " -o " + output("x.png") + " --lod 3",
+                                   "render " + exr + " -o " + output("x.png") + " --lod fine",
+                                   "render " + exr + " -o " + output("x.png") + " --lod auto --pixel-error 0"}) {
+    Outcome bad = run(args);
+    EXPECT_EQ(bad.code, 2) << args << ": " << bad.out;
+    EXPECT_EQ(lines(bad.out), 1u) << args << ": " << bad.out;
+  }
+  EXPECT_FALSE(fs::exists(output("x.ply")));
+  EXPECT_FALSE(fs::exists(output("x.png")));
 }
 
 // The compact form: `build -o X.mcz` writes it directly, every reader takes it, decode → encode reproduces its

@@ -3,6 +3,7 @@
 
 #include "cli.h"
 #include "png.h"
+#include "reconstruct.h"
 #include "renderer.h"
 #include "texture.h"
 
@@ -24,6 +25,15 @@ Result<std::pair<double, double>> parseView(const std::string& s) {
   if (std::sscanf(s.c_str(), "%lf%c%lf%c", &yaw, &comma, &pitch, &extra) != 3 || comma != ',')
     return makeError(ErrorCode::BadUsage, "--view " + s + ": expected YAW,PITCH in degrees, e.g. 30,20");
   return std::pair{yaw, pitch};
+}
+
+Result<int> parseLod(const std::string& s) {
+  if (s == "auto") return kAutoLevel;
+  int level = -1;
+  char extra = 0;
+  if (std::sscanf(s.c_str(), "%d%c", &level, &extra) != 1 || level < 0)
+    return makeError(ErrorCode::BadUsage, "--lod " + s + ": expected auto or a level number (0: the finest)");
+  return level;
 }
 
 int renderAndWrite(const GeometryImage& image, const std::string& output, const RenderOptions& options) {
@@ -48,7 +58,8 @@ int renderToPng(const GeometryImage& image, const std::string& output, const std
 void addRender(CLI::App& app, Handler& handler) {
   auto* cmd = app.add_subcommand("render", "render an MCGIM (or a mesh, built first) to a PNG, headless");
   struct Args {
-    std::string input, output, size = "1024x768", mode = "shaded", view, texture, filter = "anisotropic";
+    std::string input, output, size = "1024x768", mode = "shaded", view, texture, filter = "anisotropic", lod = "0";
+    double pixel_error = 1;
     double fov = 40, zoom = 1;
     int supersample = 1;
     std::string device;
@@ -74,6 +85,13 @@ void addRender(CLI::App& app, Handler& handler) {
   cmd->add_option("--zoom", a->zoom, "magnification towards the bounding box centre (1 frames the whole model)")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 1000.0));
+  cmd->add_option("--lod", a->lod,
+                  "level of detail: a level number (0: the finest) or auto, the coarsest whose error projects to at "
+                  "most --pixel-error pixels")
+      ->capture_default_str();
+  cmd->add_option("--pixel-error", a->pixel_error, "--lod auto: the largest projected error, in pixels")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--device", a->device, "Vulkan device name substring (default: $MCGIM_DEVICE, else discrete > integrated > CPU)");
   cmd->add_flag("--validation", a->validation, "enable the Vulkan validation layers");
   addBuildOptions(*cmd, a->build);
@@ -102,19 +120,35 @@ void addRender(CLI::App& app, Handler& handler) {
       options.camera.margin /= a->zoom;
       options.device = a->device;
       options.validation = a->validation;
+      auto lod = parseLod(a->lod);
+      if (!lod) return fail(lod.error());
+      options.level = *lod;
+      options.pixel_error = a->pixel_error;
       ConsoleProgress progress;
-      auto image = loadOrBuild(a->input, a->build, progress);
-      if (!image) return fail(image.error());
-      std::vector<RgbaImage> levels;
+      BuildOptions build = a->build;
+      build.levels = *lod == 0 ? 1 : 0;  // a mesh is built as a chain where a coarser level may be drawn
+      auto levels = loadOrBuildLevels(a->input, build, progress);
+      if (!levels) return fail(levels.error());
+      const GeometryImage* image = &levels->front();
+      std::vector<RgbaImage> mips;
       if (!a->texture.empty()) {
         auto png = readPng(a->texture);
         if (!png) return fail(png.error());
         RgbaImage level0{png->width, png->height, std::move(png->rgba)};
         if (auto k = textureScaleFor(*image, level0, a->texture); !k) return fail(k.error());
-        levels = mcgimMipChain(level0);
-        options.texture = &levels;
+        mips = mcgimMipChain(level0);
+        options.texture = &mips;
       }
-      return renderAndWrite(*image, a->output, options);
+      size_t drawn = 0;
+      auto rendered = renderOffscreenLevels(*levels, options, &drawn);
+      if (!rendered) return fail(rendered.error());
+      if (auto s = writePng(*rendered, a->output); !s) return fail(s.error());
+      char how[96] = "";
+      if (*lod == kAutoLevel) std::snprintf(how, sizeof(how), ", the coarsest within %g pixel%s", a->pixel_error, a->pixel_error == 1 ? "" : "s");
+      std::printf("rendered %dx%d %s on %s: %s\nlevel              %zu of %zu (%zu triangles)%s\n", rendered->width,
+                  rendered->height, renderModeName(options.mode), rendered->device.c_str(), a->output.c_str(), drawn,
+                  levels->size(), measureReconstruction((*levels)[drawn]).triangles, how);
+      return 0;
     };
   });
 }
