@@ -208,6 +208,8 @@ bool budgetWorks(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& 
 // matches a cut-path to the wrong part of its boundary): such charts are split, each by a new seed at its face
 // farthest from its seed, and regrown from their two seeds (§4.1 phase 1), up to kMaxSplits times.
 constexpr int kMaxSplits = 4;
+// The budgets a coarse level tries fall by this fraction each (BuildOptions::coarse_budget_tries).
+constexpr double kCoarseBudgetStep = 0.03;
 
 Charts splitCharts(const Mesh& mesh, const Topology& topology, const Charts& charts,
                    const std::vector<uint32_t>& which, const ChartifyOptions& options) {
@@ -460,7 +462,9 @@ Result<GeometryImage> buildCoarser(const Mesh& mesh, const BuildArtifacts& a, co
   level.budget = budget;
   level.enlarged_charts =
       size_t(std::count_if(po.chart_scale.begin(), po.chart_scale.end(), [](double x) { return x > 1; }));
-  if (options.optimize_enabled) zippered = optimize(mesh, *zippered, options.optimize, nullptr, progress);
+  OptimizeOptions oo = options.optimize;
+  oo.outer_iterations = options.coarse_outer_iterations;
+  if (options.optimize_enabled) zippered = optimize(mesh, *zippered, oo, nullptr, progress);
   GeometryImage image = std::move(zippered->image);
   image.chart_count = uint32_t(a.charts.charts.size());
   image.source = mesh.source;
@@ -548,26 +552,48 @@ Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOpti
     }
     const auto level_start = std::chrono::steady_clock::now();
     progress.stage(("level " + std::to_string(k)).c_str());
-    LevelReport r;
     // A quarter of the samples at about half the scale: the walk starts near it (PackOptions::start_scale_hint).
-    auto image = buildCoarser(mesh, a, options, final_pack.chart_scale, finer.size() / 4, finer_defined / 4,
-                              reports.back().scale * 0.5, progress, r);
-    if (!image) {
+    // Levels from 2 on (at most 1/16 of level 0's samples each) try coarse_budget_tries budgets and keep the
+    // one of the lowest RMS error.
+    const int tries = k >= 2 && options.level_error_samples > 0 ? std::max(1, options.coarse_budget_tries) : 1;
+    std::optional<GeometryImage> best;
+    LevelReport best_report;
+    Error first_error = makeError(ErrorCode::Internal, "no level built");
+    for (int t = 0; t < tries; ++t) {
+      LevelReport r;
+      const size_t budget = size_t(double(finer.size() / 4) * (1.0 - kCoarseBudgetStep * t));
+      auto image = buildCoarser(mesh, a, options, final_pack.chart_scale, budget, finer_defined / 4,
+                                reports.back().scale * 0.5 * std::sqrt(double(budget) / double(finer.size() / 4)),
+                                progress, r);
+      if (!image) {
+        if (t == 0) first_error = image.error();
+        continue;
+      }
+      if (options.level_error_samples > 0) {
+        progress.stage("level error");
+        image->error = measureSourceError(mesh, *image, options.level_error_samples);
+      }
+      if (!best || image->error->rms < best->error->rms) {
+        best = std::move(*image);
+        best_report = r;
+      }
+    }
+    if (!best) {
       const std::string why = "level " + std::to_string(k) + " (budget " + std::to_string(finer.size() / 4) +
-                              "): " + image.error().message;
+                              "): " + first_error.message;
       if (automatic) {
         chain_end = why;
         break;
       }
-      return makeError(image.error().code, (mesh.source.empty() ? "" : mesh.source + ": ") + why);
+      return makeError(first_error.code, (mesh.source.empty() ? "" : mesh.source + ": ") + why);
     }
-    levels.push_back(std::move(*image));
-    LevelReport d = describeLevel(levels.back(), r.budget);
-    d.enlarged_charts = r.enlarged_charts;
-    d.scale = r.scale;
-    d.far_moves_accepted = r.far_moves_accepted;
+    levels.push_back(std::move(*best));
+    LevelReport d = describeLevel(levels.back(), best_report.budget);
+    d.enlarged_charts = best_report.enlarged_charts;
+    d.scale = best_report.scale;
+    d.far_moves_accepted = best_report.far_moves_accepted;
+    d.error = levels.back().error;
     reports.push_back(d);
-    measure(k);
     reports[k].seconds = seconds(level_start);
   }
   if (automatic && chain_end.empty() && levels.size() == kMaxLevels)

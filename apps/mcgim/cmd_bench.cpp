@@ -121,10 +121,11 @@ void addEngineBench(CLI::App& bench, Handler& handler) {
 }
 
 void addBench(CLI::App& app, Handler& handler) {
-  auto* bench = app.add_subcommand("bench", "benchmarks: `bench builder`, `bench engine` and `bench compress`");
+  auto* bench = app.add_subcommand("bench", "benchmarks: `bench builder`, `bench engine`, `bench compress` and `bench lod`");
   bench->require_subcommand(1);
   addEngineBench(*bench, handler);
   addCompressBench(*bench, handler);
+  addLodBench(*bench, handler);
   auto* cmd = bench->add_subcommand("builder", "builder benchmark: time per stage and peak memory");
   struct Args {
     std::string mesh = "assets/horse.ply", csv = "bench-builder.csv", json = "bench-builder.json";

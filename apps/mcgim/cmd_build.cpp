@@ -40,6 +40,10 @@ void addBuild(CLI::App& app, Handler& handler) {
                   "coarsest has about 1,000 defined samples; 1: one image)")
       ->capture_default_str()
       ->check(CLI::Range(0, int(kMaxLevels)));
+  cmd->add_option("--level-tries", a->options.coarse_budget_tries,
+                  "budgets tried for each level from 2 on, the one of the lowest error kept (1: faster builds)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
   addMczOptions(*cmd, a->mcz);
   cmd->add_option("--metric-samples", a->samples, "samples per surface for the PSNR figures (0: skip them)")
       ->capture_default_str();

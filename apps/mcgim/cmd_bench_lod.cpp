@@ -1,0 +1,246 @@
+// mcgim bench lod: every level of each mesh's chain (samples, triangles, geometry and normal PSNR against the
+// source) beside meshoptimizer's simplifier at the level's triangle count, measured by the same metrics in the
+// same run; the chain's build time against one level's; the frame time of a scene of many instances at
+// several distances drawn with the level each one's projected error allows against level 0 everywhere.
+#include <meshoptimizer.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "cli.h"
+#include "lod.h"
+#include "reconstruct.h"
+#include "renderer.h"
+
+namespace mcgim::cli {
+
+namespace {
+
+struct LevelRow {
+  std::string mesh;
+  size_t level = 0;
+  int width = 0, height = 0;
+  size_t defined = 0, triangles = 0;
+  double geometry_psnr = 0, normal_psnr = 0;
+  size_t simplified_triangles = 0;  // meshopt_simplify's, targeted at `triangles`
+  double simplified_geometry_psnr = 0, simplified_normal_psnr = 0;
+};
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// meshopt_simplify of `mesh` to about `triangles` triangles (no error bound: the target decides).
+Mesh simplified(const Mesh& mesh, size_t triangles) {
+  std::vector<unsigned int> indices;
+  for (const Face& f : mesh.faces) indices.insert(indices.end(), f.begin(), f.end());
+  std::vector<float> positions;
+  for (const Vec3& p : mesh.positions) positions.insert(positions.end(), {float(p.x), float(p.y), float(p.z)});
+  std::vector<unsigned int> out(indices.size());
+  const size_t n = meshopt_simplify(out.data(), indices.data(), indices.size(), positions.data(),
+                                    mesh.positions.size(), 3 * sizeof(float), std::min(indices.size(), 3 * triangles),
+                                    1.0f, 0, nullptr);
+  Mesh s;
+  s.positions = mesh.positions;
+  for (size_t i = 0; i + 2 < n; i += 3) s.faces.push_back({out[i], out[i + 1], out[i + 2]});
+  s.source = mesh.source + " (meshopt_simplify)";
+  return s;
+}
+
+// Frame times of `instances` copies of the chain on a ground grid receding from the camera.
+struct SceneFigures {
+  double lod_ms = 0, finest_ms = 0;  // median frame
+  size_t lod_triangles = 0, finest_triangles = 0;
+  std::vector<size_t> instances_per_level;
+};
+
+double medianMs(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+Result<SceneFigures> benchScene(Engine& engine, const std::vector<GeometryImage>& levels, int side, int width,
+                                int height, int frames, double pixel_error) {
+  auto target = createRenderTarget(*engine.device, uint32_t(width), uint32_t(height));
+  if (!target) return target.error();
+  auto chain = uploadMcgimChain(*engine.device, *engine.expand, levels);
+  if (!chain) return chain.error();
+  if (Status s = expandChain(*engine.device, *engine.expand, **chain); !s) return s.error();
+  const Box3& box = (*chain)->bounds;
+  const double spacing = 1.5 * box.diagonal();
+  // The grid spans x in ±(side − 1)/2 spacings and z from 0 to −(side − 1) spacings; the camera frames the
+  // front row's middle instance and looks along −z, slightly down.
+  CameraOptions co;
+  co.yaw_deg = 0;
+  co.pitch_deg = 15;
+  const Camera base = frameBox(box, double(width) / double(height), co);
+  const double fov_y = co.fov_deg * 3.14159265358979323846 / 180;
+  std::vector<Vec3> offsets;
+  for (int row = 0; row < side; ++row)
+    for (int col = 0; col < side; ++col)
+      offsets.push_back({(col - 0.5 * (side - 1)) * spacing, 0.0, -row * 1.0 * spacing});
+  const Vec3 eye{base.eye.x, base.eye.y, base.eye.z};
+  std::vector<size_t> chosen;
+  SceneFigures f;
+  f.instances_per_level.assign(levels.size(), 0);
+  for (const Vec3& t : offsets) {
+    Box3 moved;
+    moved.add(box.lo + t);
+    moved.add(box.hi + t);
+    chosen.push_back(chooseLevel((*chain)->errors, distanceToBounds(eye, moved), fov_y, height, pixel_error));
+    ++f.instances_per_level[chosen.back()];
+  }
+  // The far plane of the base camera covers one instance; the scene's reaches the last row.
+  Camera scene = base;
+  const double far_plane = length(eye - (box.center() + offsets.back())) + box.diagonal();
+  scene.proj = glm::perspectiveRH_ZO(float(fov_y), float(width) / float(height), float(0.01 * box.diagonal()),
+                                     float(far_plane));
+  scene.proj[1][1] *= -1.0f;
+  auto frame = [&](bool lod) -> Result<double> {
+    const auto t0 = std::chrono::steady_clock::now();
+    Status s = submitAndWait(*engine.device, [&](VkCommandBuffer cmd) {
+      recordBeginRendering(cmd, **target);
+      for (size_t i = 0; i < offsets.size(); ++i) {
+        const glm::vec3 t(float(offsets[i].x), float(offsets[i].y), float(offsets[i].z));
+        Camera c = scene;
+        c.view = scene.view * glm::translate(glm::mat4(1.0f), t);
+        c.view_proj = scene.proj * c.view;
+        c.eye = scene.eye - t;
+        const GpuMcgim& m = *(*chain)->levels[lod ? chosen[i] : 0];
+        recordDraw(cmd, *engine.render, drawInput(m), RenderMode::Shaded, c, uint32_t(width), uint32_t(height));
+      }
+      recordEndRendering(cmd, **target);
+    });
+    if (!s) return s.error();
+    return 1e3 * secondsSince(t0);
+  };
+  std::vector<double> lod_ms, finest_ms;
+  for (int k = 0; k < frames + 1; ++k) {  // alternating, the first of each a warm-up
+    auto a = frame(true);
+    if (!a) return a.error();
+    auto b = frame(false);
+    if (!b) return b.error();
+    if (k > 0) {
+      lod_ms.push_back(*a);
+      finest_ms.push_back(*b);
+    }
+  }
+  f.lod_ms = medianMs(lod_ms);
+  f.finest_ms = medianMs(finest_ms);
+  std::vector<size_t> triangles;
+  for (const GeometryImage& level : levels) triangles.push_back(measureReconstruction(level).triangles);
+  for (size_t i = 0; i < offsets.size(); ++i) {
+    f.lod_triangles += triangles[chosen[i]];
+    f.finest_triangles += triangles[0];
+  }
+  return f;
+}
+
+}  // namespace
+
+void addLodBench(CLI::App& bench, Handler& handler) {
+  auto* cmd = bench.add_subcommand(
+      "lod", "levels of detail: every level's PSNR beside meshoptimizer's simplifier, chain build time, LOD frame time");
+  struct Args {
+    std::vector<std::string> meshes{"assets/horse.ply", "assets/stanford-bunny.obj", "assets/fandisk.obj",
+                                    "assets/spot.obj"};
+    size_t samples = 1000000;
+    int side = 8, frames = 15;
+    std::string size = "1280x720", scene_mesh = "assets/horse.ply", csv = "bench-lod.csv";
+    double pixel_error = 1;
+    BuildOptions options;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--meshes", a->meshes, "meshes")->capture_default_str()->delimiter(',');
+  cmd->add_option("--samples", a->samples, "area-uniform samples per surface for each PSNR")->capture_default_str();
+  cmd->add_option("--budget", a->options.pack.budget, "level 0's sample budget")->capture_default_str();
+  cmd->add_option("--scene-side", a->side, "the scene is side × side instances")->capture_default_str();
+  cmd->add_option("--frames", a->frames, "frames timed per mode (the median is kept)")->capture_default_str();
+  cmd->add_option("--pixel-error", a->pixel_error, "the scene's LOD pixel error")->capture_default_str();
+  cmd->add_option("--csv", a->csv, "CSV output of the level table")->capture_default_str();
+  cmd->callback([&handler, a] {
+    handler = [a]() -> int {
+      std::vector<LevelRow> rows;
+      std::optional<std::vector<GeometryImage>> scene_levels;
+      std::printf("%-16s %5s %9s %8s %9s %9s %8s | %10s %9s %8s %7s\n", "mesh", "level", "size", "defined",
+                  "triangles", "geometry", "normal", "meshopt tri", "geometry", "normal", "delta");
+      for (const std::string& path : a->meshes) {
+        auto mesh = loadMesh(path);
+        if (!mesh) return fail(mesh.error());
+        BuildOptions one = a->options, chain = a->options;
+        one.levels = 1;
+        chain.levels = 0;
+        auto t0 = std::chrono::steady_clock::now();
+        auto single = buildLevels(*mesh, one);
+        const double one_s = secondsSince(t0);
+        if (!single) return fail(single.error());
+        t0 = std::chrono::steady_clock::now();
+        BuildReport report;
+        auto levels = buildLevels(*mesh, chain, nullProgress(), &report);
+        const double chain_s = secondsSince(t0);
+        if (!levels) return fail(levels.error());
+        const std::string name = std::filesystem::path(path).stem().string();
+        for (size_t k = 0; k < levels->size(); ++k) {
+          const GeometryImage& level = (*levels)[k];
+          LevelRow r;
+          r.mesh = name;
+          r.level = k;
+          r.width = level.width;
+          r.height = level.height;
+          const ReconstructionStats stats = measureReconstruction(level);
+          r.defined = stats.defined_samples;
+          r.triangles = stats.triangles;
+          const DistanceReport d = compareWithMcgim(*mesh, level, a->samples);
+          r.geometry_psnr = d.geometry_psnr;
+          r.normal_psnr = d.normal_psnr;
+          const Mesh s = simplified(*mesh, r.triangles);
+          r.simplified_triangles = s.faces.size();
+          CompareOptions co;
+          co.samples = a->samples;
+          const DistanceReport m = compareSurfaces(*mesh, {}, s, {}, co);
+          r.simplified_geometry_psnr = m.geometry_psnr;
+          r.simplified_normal_psnr = m.normal_psnr;
+          std::printf("%-16s %5zu %4dx%-4d %8zu %9zu %6.2f dB %5.2f dB | %10zu %6.2f dB %5.2f dB %+6.2f\n",
+                      name.c_str(), k, r.width, r.height, r.defined, r.triangles, r.geometry_psnr, r.normal_psnr,
+                      r.simplified_triangles, r.simplified_geometry_psnr, r.simplified_normal_psnr,
+                      r.geometry_psnr - r.simplified_geometry_psnr);
+          std::fflush(stdout);
+          rows.push_back(r);
+        }
+        std::printf("%-16s chain of %zu levels built in %.2f s, one level in %.2f s: x%.2f%s%s\n", name.c_str(),
+                    levels->size(), chain_s, one_s, chain_s / one_s, report.chain_end.empty() ? "" : "; ",
+                    report.chain_end.c_str());
+        if (path == a->scene_mesh) scene_levels = std::move(*levels);
+      }
+      std::ofstream csv(a->csv);
+      csv << "mesh,level,width,height,defined,triangles,geometry_psnr,normal_psnr,meshopt_triangles,"
+             "meshopt_geometry_psnr,meshopt_normal_psnr\n";
+      for (const LevelRow& r : rows)
+        csv << r.mesh << ',' << r.level << ',' << r.width << ',' << r.height << ',' << r.defined << ',' << r.triangles
+            << ',' << r.geometry_psnr << ',' << r.normal_psnr << ',' << r.simplified_triangles << ','
+            << r.simplified_geometry_psnr << ',' << r.simplified_normal_psnr << '\n';
+      std::printf("wrote %s\n", a->csv.c_str());
+      if (!scene_levels) return 0;
+      int width = 0, height = 0;
+      if (std::sscanf(a->size.c_str(), "%dx%d", &width, &height) != 2 || width < 1 || height < 1)
+        return fail(makeError(ErrorCode::BadUsage, "--size " + a->size + ": expected WIDTHxHEIGHT"));
+      auto engine = createEngine({});
+      if (!engine) return fail(engine.error());
+      auto f = benchScene(**engine, *scene_levels, a->side, width, height, a->frames, a->pixel_error);
+      if (!f) return fail(f.error());
+      std::printf("scene              %d instances of %s at %dx%d on %s; instances per level:", a->side * a->side,
+                  a->scene_mesh.c_str(), width, height, (*engine)->device->name().c_str());
+      for (size_t n : f->instances_per_level) std::printf(" %zu", n);
+      std::printf("\nframe              LOD (%g pixel) %.2f ms, %zu triangles; level 0 everywhere %.2f ms, %zu triangles: "
+                  "x%.2f faster\n",
+                  a->pixel_error, f->lod_ms, f->lod_triangles, f->finest_ms, f->finest_triangles,
+                  f->finest_ms / std::max(1e-9, f->lod_ms));
+      return 0;
+    };
+  });
+}
+
+}  // namespace mcgim::cli
