@@ -367,6 +367,42 @@ TEST_F(ViewerWindow, MeshIsBuiltInTheBackgroundAndShown) {
   EXPECT_EQ(source->triangles, mesh->faces.size());
 }
 
+// A chain of levels: a forced level is drawn (its triangles reported), the automatic choice coarsens when the
+// camera moves away (the scripted orbit does not change the distance: the window shrinks instead, halving the
+// pixels the error covers), and a level the file lacks is refused.
+TEST_F(ViewerWindow, ForcedAndAutomaticLevelsOfDetailAreDrawnAndReported) {
+  const std::string chain = std::string(MCGIM_TEST_DATA_DIR) + "/../golden/horse_levels.exr";
+  auto levels = readMcgimLevels(chain);
+  ASSERT_TRUE(levels.ok()) << levels.error().message;
+  ASSERT_EQ(levels->size(), 3u);
+  for (int level : {0, 1, 2}) {
+    ViewerOptions o = scripted(chain, 2);
+    o.level = level;
+    auto report = runViewer(o);
+    ASSERT_TRUE(report.ok()) << report.error().message;
+    EXPECT_EQ(report->validation_messages, 0u);
+    EXPECT_EQ(report->levels, 3u);
+    EXPECT_EQ(report->drawn_level, size_t(level));
+    EXPECT_EQ(report->triangles, measureReconstruction((*levels)[size_t(level)]).triangles);
+  }
+  size_t previous = 0;
+  for (int height : {720, 180, 45}) {
+    ViewerOptions o = scripted(chain, 2);
+    o.width = 4 * height / 3 + 440;
+    o.height = height;
+    auto report = runViewer(o);
+    ASSERT_TRUE(report.ok()) << report.error().message;
+    EXPECT_GE(report->drawn_level, previous) << "window height " << height;
+    previous = report->drawn_level;
+  }
+  EXPECT_GT(previous, 0u) << "a small window draws a coarser level";
+  ViewerOptions bad = scripted(chain, 2);
+  bad.level = 3;
+  auto refused = runViewer(bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("no level 3"), std::string::npos) << refused.error().message;
+}
+
 TEST_F(ViewerWindow, EveryRenderModeDrawsWithoutValidationMessages) {
   for (const char* mode : {"shaded", "charts", "normals", "wireframe", "seams"}) {
     ViewerOptions o = scripted(sphereFile(), 2);

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "gpu_texture.h"
+#include "lod.h"
 #include "mcgim_file.h"
 #include "png.h"
 #include "metrics.h"
@@ -62,7 +63,9 @@ class LoadProgress : public Progress {
 
 // What the background thread hands to the window.
 struct LoadedModel {
-  GeometryImage image;
+  GeometryImage image;               // level 0
+  std::vector<GeometryImage> coarser;  // levels 1, 2, ... of a chain
+  std::vector<size_t> level_triangles;  // per level, 0 first
   std::optional<Mesh> source;  // the mesh it was built from, when known (PSNR, --draw-source)
   std::optional<Atlas> atlas;  // when built here
   BuildReport report;
@@ -98,9 +101,10 @@ Result<LoadedModel> loadModel(const std::string& path, std::optional<Mesh> rebui
   m.path = path;
   if (!rebuild_from && isMcgimPath(path)) {
     progress.stage("read MCGIM");
-    auto image = readMcgim(path);
-    if (!image) return image.error();
-    m.image = std::move(*image);
+    auto levels = readMcgimLevels(path);
+    if (!levels) return levels.error();
+    m.image = std::move(levels->front());
+    for (size_t k = 1; k < levels->size(); ++k) m.coarser.push_back(std::move((*levels)[k]));
     // The source mesh, when its file can be found (for PSNR and the mesh comparison).
     std::string source = findSource(m.image.source, path);
     if (!source.empty()) {
@@ -126,6 +130,8 @@ Result<LoadedModel> loadModel(const std::string& path, std::optional<Mesh> rebui
   progress.stage("statistics");
   Reconstruction rec = reconstruct(m.image);
   m.expected_triangles = rec.triangles.size();
+  m.level_triangles.push_back(m.expected_triangles);
+  for (const GeometryImage& level : m.coarser) m.level_triangles.push_back(measureReconstruction(level).triangles);
   m.stats = viewer::modelStats(m.image, m.atlas ? &*m.atlas : nullptr);
   m.rows = viewer::chartTable(m.image, rec, m.atlas ? &*m.atlas : nullptr);
   m.seconds = std::chrono::duration<double>(Clock::now() - start).count();
@@ -260,7 +266,12 @@ class Viewer {
 
   // The model on screen.
   std::optional<LoadedModel> model_;
-  std::unique_ptr<GpuMcgim> gpu_;
+  std::unique_ptr<GpuMcgim> gpu_;                   // level 0
+  std::vector<std::unique_ptr<GpuMcgim>> coarser_;  // levels 1, 2, ...: uploaded and expanded with level 0
+  std::vector<double> level_errors_;                // GpuMcgimChain::errors
+  int forced_level_ = -1;                           // -1: the coarsest within one pixel (chooseLevel)
+  size_t drawn_level_ = 0;
+  size_t levelToDraw() const;
   std::optional<SourceMeshGpu> source_gpu_;
   std::unique_ptr<viewer::PickTarget> pick_target_;
   std::unique_ptr<viewer::PictureTexture> picture_ = std::make_unique<viewer::PictureTexture>();
@@ -332,6 +343,7 @@ Viewer::~Viewer() {
   if (imgui_glfw_) ImGui_ImplGlfw_Shutdown();
   if (imgui_context_) ImGui::DestroyContext();
   gpu_.reset();
+  coarser_.clear();
   source_gpu_.reset();
   texture_.reset();
   pick_target_.reset();
@@ -540,6 +552,25 @@ Status Viewer::showModel(LoadedModel model) {
   if (!gpu) return gpu.error();
   gpu_ = std::move(*gpu);
   if (auto s = expand(*device_, *expand_, *gpu_); !s) return s;
+  for (const GeometryImage& level : model.coarser) {
+    auto c = uploadMcgim(*device_, *expand_, level);
+    if (!c) return c.error();
+    if (auto s = expand(*device_, *expand_, **c); !s) return s;
+    coarser_.push_back(std::move(*c));
+  }
+  {
+    std::vector<GeometryImage> heads(1 + model.coarser.size());  // levelErrors reads level 0's samples only
+    heads[0] = model.image;
+    for (size_t k = 0; k < model.coarser.size(); ++k) heads[k + 1].error = model.coarser[k].error;
+    level_errors_ = levelErrors(heads);
+  }
+  forced_level_ = options_.level;
+  if (forced_level_ > int(model.coarser.size())) {
+    status_line_ = model.path + ": no level " + std::to_string(forced_level_) + " (it has " +
+                   std::to_string(model.coarser.size() + 1) + ")";
+    if (options_.frames > 0 && report_.models_shown == 0) return makeError(ErrorCode::BadUsage, status_line_);
+    forced_level_ = -1;
+  }
   if (model.source) {
     auto src = uploadSourceMesh(*device_, *model.source);
     if (src) source_gpu_ = std::move(*src);
@@ -607,6 +638,19 @@ void Viewer::select(long chart) {
   picture_dirty_ = true;
 }
 
+// The level forced in the overlay, else the coarsest whose error projects to at most one pixel from the
+// orbit camera; level 0 while textured (a k× texture follows level 0's grid).
+size_t Viewer::levelToDraw() const {
+  if (coarser_.empty() || (draw_texture_ && texture_)) return 0;
+  if (forced_level_ >= 0) return std::min(size_t(forced_level_), coarser_.size());
+  const Camera cam = viewer::toCamera(orbit_, swapchain_.extent.height ? double(swapchain_.extent.width) /
+                                                                            double(swapchain_.extent.height)
+                                                                      : 1.0);
+  const Vec3 eye{cam.eye.x, cam.eye.y, cam.eye.z};
+  return chooseLevel(level_errors_, distanceToBounds(eye, bounds_), orbit_.fov_deg * 3.14159265358979323846 / 180,
+                     int(swapchain_.extent.height), 1.0);
+}
+
 DrawInput Viewer::drawInput() const {
   if (draw_source_ && source_gpu_)
     return {source_gpu_->vertices.buffer, source_gpu_->indices.buffer, source_gpu_->index_count, 1, VK_NULL_HANDLE};
@@ -615,7 +659,7 @@ DrawInput Viewer::drawInput() const {
     if (!anisotropic_) in.max_anisotropy = 1;
     return in;
   }
-  return mcgim::drawInput(*gpu_);
+  return mcgim::drawInput(drawn_level_ == 0 ? *gpu_ : *coarser_[drawn_level_ - 1]);
 }
 
 Result<long> Viewer::chartUnder(int x, int y) {
@@ -704,6 +748,19 @@ void Viewer::drawStatistics(double frame_ms) {
   ImGui::Text("defined samples %s, unique %s", formatCount(s.defined_samples).c_str(),
               formatCount(s.unique_samples).c_str());
   ImGui::Text("triangles %s", formatCount(s.triangles).c_str());
+  if (!model_->coarser.empty()) {
+    ImGui::Text("level %zu of %zu drawn: %s triangles", drawn_level_, model_->coarser.size() + 1,
+                formatCount(model_->level_triangles[drawn_level_]).c_str());
+    std::string items = "auto (1 pixel)";
+    items.push_back('\0');
+    for (size_t k = 0; k <= model_->coarser.size(); ++k) {
+      items += "level " + std::to_string(k);
+      items.push_back('\0');
+    }
+    int choice = forced_level_ + 1;
+    ImGui::SetNextItemWidth(160);
+    if (ImGui::Combo("level of detail", &choice, items.c_str())) forced_level_ = choice - 1;
+  }
   ImGui::Text("packing efficiency %.1f%%", 100.0 * s.packing_efficiency);
   if (s.stretch_efficiency >= 0) ImGui::Text("stretch efficiency %.1f%%", 100.0 * s.stretch_efficiency);
   else ImGui::TextDisabled("stretch efficiency: not in the file");
@@ -885,6 +942,7 @@ Status Viewer::renderFrame(bool screenshot) {
   const uint32_t w = swapchain_.extent.width, h = swapchain_.extent.height;
   if (gpu_) {
     Camera cam = viewer::toCamera(orbit_, double(w) / h);
+    drawn_level_ = levelToDraw();
     DrawInput input = drawInput();
     const bool textured = draw_texture_ && texture_ && !(draw_source_ && source_gpu_);
     recordDraw(f.cmd, *render_, input, textured ? RenderMode::Texture : mode_, cam, w, h);
@@ -1053,6 +1111,9 @@ Result<ViewerReport> Viewer::run() {
   report_.frames = shown_frames;
   report_.validation_messages = device_->messageCount();
   report_.selected_chart = selected_;
+  if (model_ && !model_->level_triangles.empty()) report_.triangles = model_->level_triangles[drawn_level_];
+  report_.drawn_level = drawn_level_;
+  report_.levels = model_ ? model_->coarser.size() + 1 : 0;
   if (draw_source_ && source_gpu_) report_.triangles = source_gpu_->index_count / 3;
   report_.drew_source = draw_source_ && source_gpu_;
   report_.drew_texture = draw_texture_ && texture_ && !report_.drew_source;

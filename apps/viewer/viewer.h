@@ -23,6 +23,7 @@ struct ViewerOptions {
   size_t psnr_samples = 200000;   // area-uniform samples of the overlay's PSNR (figures to report use 1M)
   bool draw_source = false;       // draw the source mesh as an ordinary indexed mesh instead of the MCGIM
   std::string texture;            // the MCGIM's k× texture (`mcgim texture`): enables and starts the texture mode
+  int level = -1;                 // a chain's level to draw; -1: the coarsest whose error projects to <= 1 pixel
   // Scripted run.
   int frames = 0;                 // > 0: exit after this many frames with the model shown
   std::string screenshot;         // PNG of the last frame (window with overlay), written before exiting
@@ -44,6 +45,8 @@ struct ViewerReport {
   int framebuffer_width = 0, framebuffer_height = 0;  // at exit
   int msaa_samples = 1;           // samples a pixel of the window's framebuffer
   size_t triangles = 0;           // drawn per frame (at exit)
+  size_t drawn_level = 0;         // the level of detail drawn in the last frame
+  size_t levels = 0;              // levels of the model shown (1 for a single image)
   bool drew_source = false;       // the source mesh was drawn instead of the MCGIM (at exit)
   bool drew_texture = false;      // the MCGIM was drawn textured (at exit)
   std::string shown_file;         // the file whose model is shown at exit

@@ -50,6 +50,15 @@ void addViewerOptions(CLI::App& app, ViewerOptions& o, bool with_build_options) 
   app.add_option("--psnr-samples", o.psnr_samples, "surface samples of the overlay's PSNR")->capture_default_str();
   app.add_flag("--draw-source", o.draw_source, "draw the source mesh as an ordinary indexed mesh (for timing)");
   app.add_option("--texture", o.texture, "the MCGIM's k× texture (mcgim texture): shown textured, toggle T");
+  app.add_option_function<std::string>(
+      "--lod",
+      [&o](const std::string& s) {
+        char extra = 0;
+        if (s == "auto") o.level = -1;
+        else if (std::sscanf(s.c_str(), "%d%c", &o.level, &extra) != 1 || o.level < 0)
+          throw CLI::ValidationError("--lod", s + ": expected auto or a level number (0: the finest)");
+      },
+      "level of detail drawn: auto (the coarsest within one pixel, the default) or a level number");
   if (with_build_options) {
     app.add_option("--charts", o.build.chartify.charts, "requested number of charts")->capture_default_str();
     app.add_option("--budget", o.build.pack.budget, "upper bound on the number of samples")->capture_default_str();
