@@ -464,4 +464,31 @@ std::vector<RgbaImage> chain(const RgbaImage& level0, int max_levels, bool weigh
 std::vector<RgbaImage> mcgimMipChain(const RgbaImage& level0, int max_levels) { return chain(level0, max_levels, true); }
 std::vector<RgbaImage> plainMipChain(const RgbaImage& level0, int max_levels) { return chain(level0, max_levels, false); }
 
+int normalMapScale(const std::vector<GeometryImage>& levels, size_t level, int scale) {
+  if (level == 0 || level >= levels.size()) return scale;
+  const double ratio = double(countDefined(levels[0])) / double(std::max<size_t>(1, countDefined(levels[level])));
+  return std::max(scale, int(std::lround(double(scale) * std::sqrt(ratio))));
+}
+
+Result<std::vector<RgbaImage>> bakeNormalMaps(const std::vector<GeometryImage>& levels, const Mesh& source, int scale,
+                                              std::vector<TextureReport>* reports) {
+  std::vector<RgbaImage> maps;
+  for (size_t l = 0; l < levels.size(); ++l) {
+    TextureOptions options;
+    options.signal = TextureSignal::Normals;
+    options.scale = normalMapScale(levels, l, scale);
+    TextureReport report;
+    auto map = transferTexture(levels[l], source, {}, options, &report);
+    if (!map) return map.error();
+    maps.push_back(std::move(*map));
+    if (reports) reports->push_back(report);
+  }
+  return maps;
+}
+
+std::string normalMapPath(const std::string& mcgim_path, size_t level) {
+  const std::filesystem::path p(mcgim_path);
+  return (p.parent_path() / (p.stem().string() + ".normals" + std::to_string(level) + ".png")).string();
+}
+
 }  // namespace mcgim

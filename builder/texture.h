@@ -100,6 +100,17 @@ std::vector<RgbaImage> mcgimMipChain(const RgbaImage& level0, int max_levels = 0
 // A plain box-filtered chain (every texel counts), for source textures.
 std::vector<RgbaImage> plainMipChain(const RgbaImage& level0, int max_levels = 0);
 
+// Normal maps of a chain of levels (a coarse geometry image shaded with fine normals): level l gets the
+// TextureSignal::Normals texture of its own grid at normalMapScale(levels, l, scale), so that every level's map
+// has about level 0's `scale`× texel density on the surface. The normals are the source's area-weighted vertex
+// normals interpolated at the closest point (TextureSignal::Normals). Errors as transferTexture's.
+Result<std::vector<RgbaImage>> bakeNormalMaps(const std::vector<GeometryImage>& levels, const Mesh& source, int scale,
+                                              std::vector<TextureReport>* reports = nullptr);
+// round(scale · sqrt(defined samples of level 0 / of level l)), at least `scale`.
+int normalMapScale(const std::vector<GeometryImage>& levels, size_t level, int scale);
+// The PNG beside an MCGIM file that holds level l's normal map: DIR/STEM.normals<l>.png.
+std::string normalMapPath(const std::string& mcgim_path, size_t level);
+
 // Fills every texel with alpha 0 from its nearest covered texels (breadth-first rings, each texel the mean of
 // the already-filled 8-neighbours of the previous rings); covered texels are unchanged, alpha stays 0.
 void dilateTexture(RgbaImage& image);

@@ -5,6 +5,7 @@
 #include <stb_image_write.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 
@@ -16,6 +17,39 @@ Status writePng(const RenderedImage& image, const std::string& path) {
   if (!stbi_write_png(path.c_str(), image.width, image.height, 4, image.rgba.data(), image.width * 4))
     return makeError(ErrorCode::Io, path + ": cannot write PNG");
   return okStatus();
+}
+
+std::string encodePng(const RenderedImage& image) {
+  std::string bytes;
+  if (image.width <= 0 || image.height <= 0 || image.rgba.size() != size_t(image.width) * size_t(image.height) * 4)
+    return bytes;
+  auto append = [](void* context, void* data, int size) {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data), size_t(size));
+  };
+  if (!stbi_write_png_to_func(append, &bytes, image.width, image.height, 4, image.rgba.data(), image.width * 4))
+    bytes.clear();
+  return bytes;
+}
+
+double coveredPsnr(const RenderedImage& a, const RenderedImage& b, const std::array<uint8_t, 3>& background) {
+  if (a.width != b.width || a.height != b.height || a.rgba.size() != b.rgba.size()) return 0;
+  auto covered = [&](const RenderedImage& im, size_t i) {
+    for (size_t c = 0; c < 3; ++c)
+      if (std::abs(int(im.rgba[4 * i + c]) - int(background[c])) > 2) return true;
+    return false;
+  };
+  double sum = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < size_t(a.width) * size_t(a.height); ++i) {
+    if (!covered(a, i) && !covered(b, i)) continue;
+    for (size_t c = 0; c < 3; ++c) {
+      const double d = double(a.rgba[4 * i + c]) - double(b.rgba[4 * i + c]);
+      sum += d * d;
+    }
+    n += 3;
+  }
+  if (n == 0) return 0;
+  return 10 * std::log10(255.0 * 255.0 / std::max(sum / double(n), 1e-12));
 }
 
 Result<RenderedImage> readPng(const std::string& path) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,8 @@ struct RenderedImage {
 
 // ErrorCode::Io "PATH: cannot write PNG" on failure.
 Status writePng(const RenderedImage& image, const std::string& path);
+// The PNG file's bytes (empty when encoding fails).
+std::string encodePng(const RenderedImage& image);
 // ErrorCode::Io when the file cannot be read or decoded (forced to RGBA).
 Result<RenderedImage> readPng(const std::string& path);
 
@@ -29,6 +32,12 @@ struct ImageDiff {
   RenderedImage diff;         // black where equal, |a − b| scaled ×4, red where above the threshold
 };
 ImageDiff diffImages(const RenderedImage& a, const RenderedImage& b, int threshold);
+
+// PSNR (dB, 255 peak, RGB) of `a` against `b` over the pixels where either differs from `background` by more
+// than 2 in some channel (the model's pixels of two renders); 0 when there are none or the sizes differ.
+double coveredPsnr(const RenderedImage& a, const RenderedImage& b, const std::array<uint8_t, 3>& background);
+// The renderer's clear colour (0.16, 0.17, 0.20) in 8 bits.
+constexpr std::array<uint8_t, 3> kClearColor = {41, 43, 51};
 
 // `image` reduced by `factor` per axis (the sizes must divide): each pixel the box mean of its factor×factor block,
 // every channel alike, rounded to nearest (stb_image_resize). Supersampled renders (RenderTarget) end here.

@@ -21,8 +21,9 @@ Result<RenderMode> parseRenderMode(std::string_view name) {
   if (name == "seams") return RenderMode::Seams;
   if (name == "texture") return RenderMode::Texture;
   if (name == "texture-unlit") return RenderMode::TextureUnlit;
+  if (name == "normal-map") return RenderMode::NormalMap;
   return makeError(ErrorCode::BadUsage, "unknown render mode '" + std::string(name) +
-                                            "' (shaded, charts, normals, wireframe, seams, texture, texture-unlit)");
+                                            "' (shaded, charts, normals, wireframe, seams, texture, texture-unlit, normal-map)");
 }
 
 Result<TextureFilter> parseTextureFilter(std::string_view name) {
@@ -42,6 +43,7 @@ const char* renderModeName(RenderMode mode) {
     case RenderMode::Seams: return "seams";
     case RenderMode::Texture: return "texture";
     case RenderMode::TextureUnlit: return "texture-unlit";
+    case RenderMode::NormalMap: return "normal-map";
   }
   return "?";
 }
@@ -229,8 +231,8 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
   params.eye = {camera.eye.x, camera.eye.y, camera.eye.z, 1.0f};
   params.color = {0.95f, 0.15f, 0.1f, 1.0f};
   params.chart_count = input.chart_count;
-  const bool textured = (mode == RenderMode::Texture || mode == RenderMode::TextureUnlit) && input.texture;
-  if ((mode == RenderMode::Texture || mode == RenderMode::TextureUnlit) && !input.texture) mode = RenderMode::Shaded;
+  const bool textured = texturedMode(mode) && input.texture;
+  if (texturedMode(mode) && !input.texture) mode = RenderMode::Shaded;
   switch (mode) {
     case RenderMode::Shaded: params.mode = gpu::kModeShaded; break;
     case RenderMode::Charts: params.mode = gpu::kModeCharts; break;
@@ -239,6 +241,7 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
     case RenderMode::Seams: params.mode = gpu::kModeSeams; break;
     case RenderMode::Texture: params.mode = gpu::kModeTexture; break;
     case RenderMode::TextureUnlit: params.mode = gpu::kModeTextureUnlit; break;
+    case RenderMode::NormalMap: params.mode = gpu::kModeNormalMap; break;
   }
   const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
   if (textured) {
@@ -421,7 +424,7 @@ Status checkDrawable(const GeometryImage& image) {
 // Draws `mcgim` (the expanded `image`) framed by `bounds`.
 Result<RenderedImage> drawExpanded(Engine& engine, RenderTarget& target, const GeometryImage& image,
                                    const GpuMcgim& mcgim, const Camera& camera, const RenderOptions& options) {
-  if (options.mode == RenderMode::Texture || options.mode == RenderMode::TextureUnlit) {
+  if (texturedMode(options.mode)) {
     if (!options.texture || options.texture->empty())
       return makeError(ErrorCode::BadUsage, std::string("render mode ") + renderModeName(options.mode) +
                                                 " needs a texture (mcgim texture; --texture TEX.png)");
@@ -488,11 +491,17 @@ Result<RenderedImage> renderMcgimLevels(Engine& engine, const std::vector<Geomet
     level = chooseLevel((*chain)->errors, distanceToBounds(eye, (*chain)->bounds), fov_y, options.height,
                         options.pixel_error);
   }
-  if (level > 0 && (options.mode == RenderMode::Texture || options.mode == RenderMode::TextureUnlit))
+  RenderOptions drawn_options = options;
+  if (texturedMode(options.mode) && options.level_textures) {
+    if (level >= options.level_textures->size())
+      return makeError(ErrorCode::BadUsage, "no texture for level " + std::to_string(level));
+    drawn_options.texture = &(*options.level_textures)[level];
+  } else if (level > 0 && texturedMode(options.mode)) {
     return makeError(ErrorCode::BadUsage, "a texture follows level 0's grid; level " + std::to_string(level) +
                                               " cannot be drawn textured");
+  }
   if (drawn) *drawn = level;
-  return drawExpanded(engine, **target, levels[level], *(*chain)->levels[level], camera, options);
+  return drawExpanded(engine, **target, levels[level], *(*chain)->levels[level], camera, drawn_options);
 }
 
 Result<RenderedImage> renderOffscreenLevels(const std::vector<GeometryImage>& levels, const RenderOptions& options,

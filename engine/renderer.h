@@ -16,9 +16,14 @@
 
 namespace mcgim {
 
-// Texture / TextureUnlit need DrawInput::texture (engine/gpu_texture.h); without one they draw as Shaded.
-enum class RenderMode { Shaded, Charts, Normals, Wireframe, Seams, Texture, TextureUnlit };
-// "shaded", "charts", "normals", "wireframe", "seams", "texture", "texture-unlit"; ErrorCode::BadUsage otherwise.
+// Texture / TextureUnlit / NormalMap need DrawInput::texture (engine/gpu_texture.h); without one they draw as Shaded.
+// NormalMap: shaded with the texture as the normal (a normal map baked by normalMapsFor, builder/texture.h).
+enum class RenderMode { Shaded, Charts, Normals, Wireframe, Seams, Texture, TextureUnlit, NormalMap };
+// "shaded", "charts", "normals", "wireframe", "seams", "texture", "texture-unlit", "normal-map"; ErrorCode::BadUsage
+// otherwise.
+inline bool texturedMode(RenderMode mode) {
+  return mode == RenderMode::Texture || mode == RenderMode::TextureUnlit || mode == RenderMode::NormalMap;
+}
 Result<RenderMode> parseRenderMode(std::string_view name);
 const char* renderModeName(RenderMode mode);
 
@@ -124,6 +129,9 @@ struct RenderOptions {
   // Texture modes: the MCGIM's k× texture with its mip chain (mcgimMipChain), level 0 first; k is derived from
   // its size (textureScaleFor). Required by renderMcgim for the texture modes.
   const std::vector<RgbaImage>* texture = nullptr;
+  // renderMcgimLevels: per level, its own k× texture with its mip chain (e.g. each level's normal map); the
+  // level drawn takes its own instead of `texture`.
+  const std::vector<std::vector<RgbaImage>>* level_textures = nullptr;
   TextureFilter texture_filter = TextureFilter::Anisotropic;
   int supersample = 1;    // samples per axis a pixel (RenderTarget), 1..kMaxSupersample
   CameraOptions camera;   // frames the bounding box of the defined samples (of level 0)
@@ -146,7 +154,7 @@ Result<RenderedImage> renderOffscreen(const GeometryImage& image, const RenderOp
 constexpr int kAutoLevel = -1;
 // renderMcgim for a chain (finest first): every level uploaded and expanded once, options.level drawn,
 // framed by level 0; `drawn` receives the level drawn. ErrorCode::BadUsage for a level the chain lacks, or a
-// texture mode at a level other than 0 (a k× texture follows level 0's grid).
+// texture mode at a level other than 0 without options.level_textures (a k× texture follows its level's grid).
 Result<RenderedImage> renderMcgimLevels(Engine& engine, const std::vector<GeometryImage>& levels,
                                         const RenderOptions& options, size_t* drawn = nullptr);
 Result<RenderedImage> renderOffscreenLevels(const std::vector<GeometryImage>& levels, const RenderOptions& options,

@@ -1,6 +1,7 @@
 #version 450
 // Texture modes (shared.h): kModeTexture = the texture as albedo under mesh.frag's headlight Blinn-Phong;
-// kModeTextureUnlit = the filtered texel colour alone (the signal, for comparisons). Anisotropic or trilinear
+// kModeTextureUnlit = the filtered texel colour alone (the signal, for comparisons); kModeNormalMap = the
+// filtered texel as the normal (n·0.5 + 0.5 stored) under the headlight, with mesh.frag's shaded albedo. Anisotropic or trilinear
 // filtering (below);
 // the MCGIM texture's mip levels are coverage-weighted per chart (builder/texture.h).
 #extension GL_GOOGLE_include_directive : require
@@ -44,8 +45,13 @@ void main() {
     return;
   }
   vec3 view = normalize(p.eye.xyz - v_world);
-  float len = length(v_normal);
-  vec3 n = len > 0.0 ? v_normal / len : view;
+  vec3 normal = v_normal;
+  if (p.mode == kModeNormalMap) {
+    normal = albedo * 2.0 - 1.0;
+    albedo = vec3(0.78, 0.78, 0.80);
+  }
+  float len = length(normal);
+  vec3 n = len > 0.0 ? normal / len : view;
   if (dot(n, view) < 0.0) n = -n;
   float diffuse = max(dot(n, view), 0.0);
   float specular = pow(diffuse, 48.0);

@@ -42,6 +42,7 @@ MCGIM_CONST uint kModeSeams = 4u;
 MCGIM_CONST uint kModeWireLines = 5u;
 MCGIM_CONST uint kModeTexture = 6u;        // mesh_texture.frag: texture albedo, headlight
 MCGIM_CONST uint kModeTextureUnlit = 7u;   // mesh_texture.frag: the texel colour alone
+MCGIM_CONST uint kModeNormalMap = 8u;      // mesh_texture.frag: the texel as the shading normal (rgb·2 − 1)
 
 // One vertex per sample, vertex i = sample i = y*width + x. Undefined samples keep NaN positions and
 // chart kGpuUndefinedChart; the vertex shader moves them outside the clip volume.

@@ -11,9 +11,11 @@
 #include <fstream>
 
 #include "cli.h"
+#include "gpu_texture.h"
 #include "lod.h"
 #include "reconstruct.h"
 #include "renderer.h"
+#include "texture.h"
 
 namespace mcgim::cli {
 
@@ -139,6 +141,48 @@ Result<SceneFigures> benchScene(Engine& engine, const std::vector<GeometryImage>
   return f;
 }
 
+// The level chosen at `size`×`size` for `pixel_error` in the default view, drawn shaded and with its normal map,
+// each against the source mesh drawn with its own (area-weighted vertex) normals from the same camera.
+struct NormalMapFigures {
+  size_t level = 0;
+  double plain_psnr = 0, mapped_psnr = 0;
+};
+Result<NormalMapFigures> benchNormalMap(Engine& engine, const Mesh& mesh, const std::vector<GeometryImage>& levels,
+                                        int scale, int size, double pixel_error) {
+  auto baked = bakeNormalMaps(levels, mesh, scale);
+  if (!baked) return baked.error();
+  std::vector<std::vector<RgbaImage>> maps;
+  for (const RgbaImage& map : *baked) maps.push_back(mcgimMipChain(map));
+  RenderOptions o;
+  o.width = o.height = size;
+  o.level = kAutoLevel;
+  o.pixel_error = pixel_error;
+  NormalMapFigures f;
+  auto plain = renderMcgimLevels(engine, levels, o, &f.level);
+  if (!plain) return plain.error();
+  o.mode = RenderMode::NormalMap;
+  o.level_textures = &maps;
+  auto mapped = renderMcgimLevels(engine, levels, o);
+  if (!mapped) return mapped.error();
+  Mesh drawn = mesh;
+  drawn.corner_uvs.assign(3 * mesh.faces.size(), Vec2{0, 0});
+  auto gpu = uploadTexturedMesh(*engine.device, drawn);
+  if (!gpu) return gpu.error();
+  auto target = createRenderTarget(*engine.device, uint32_t(size), uint32_t(size));
+  if (!target) return target.error();
+  Box3 bounds;  // what renderMcgimLevels frames: level 0's defined samples
+  for (size_t i = 0; i < levels[0].size(); ++i)
+    if (levels[0].defined(i)) bounds.add(Vec3{levels[0].position[i][0], levels[0].position[i][1], levels[0].position[i][2]});
+  const Camera camera = frameBox(bounds, 1.0, o.camera);
+  auto source = renderToImage(*engine.device, *engine.render, **target,
+                              {(*gpu)->vertices.buffer, (*gpu)->indices.buffer, (*gpu)->index_count, 1, VK_NULL_HANDLE},
+                              RenderMode::Shaded, camera);
+  if (!source) return source.error();
+  f.plain_psnr = coveredPsnr(*plain, *source, kClearColor);
+  f.mapped_psnr = coveredPsnr(*mapped, *source, kClearColor);
+  return f;
+}
+
 }  // namespace
 
 void addLodBench(CLI::App& bench, Handler& handler) {
@@ -151,6 +195,7 @@ void addLodBench(CLI::App& bench, Handler& handler) {
     int side = 8, frames = 15;
     std::string size = "1280x720", scene_mesh = "assets/horse.ply", csv = "bench-lod.csv";
     double pixel_error = 1;
+    int normal_map = 2, image_size = 256;
     BuildOptions options;
   };
   auto a = std::make_shared<Args>();
@@ -161,10 +206,15 @@ void addLodBench(CLI::App& bench, Handler& handler) {
   cmd->add_option("--frames", a->frames, "frames timed per mode (the median is kept)")->capture_default_str();
   cmd->add_option("--pixel-error", a->pixel_error, "the scene's LOD pixel error")->capture_default_str();
   cmd->add_option("--csv", a->csv, "CSV output of the level table")->capture_default_str();
+  cmd->add_option("--normal-map", a->normal_map, "normal map scale K (bakeNormalMaps) of the image comparison")
+      ->capture_default_str();
+  cmd->add_option("--image-size", a->image_size, "side of the image comparison's renders")->capture_default_str();
   cmd->callback([&handler, a] {
     handler = [a]() -> int {
       std::vector<LevelRow> rows;
       std::optional<std::vector<GeometryImage>> scene_levels;
+      auto engine = createEngine({});
+      if (!engine) return fail(engine.error());
       std::printf("%-16s %5s %9s %8s %9s %9s %8s | %10s %9s %8s %7s\n", "mesh", "level", "size", "defined",
                   "triangles", "geometry", "normal", "meshopt tri", "geometry", "normal", "delta");
       for (const std::string& path : a->meshes) {
@@ -213,6 +263,12 @@ void addLodBench(CLI::App& bench, Handler& handler) {
         std::printf("%-16s chain of %zu levels built in %.2f s, one level in %.2f s: x%.2f%s%s\n", name.c_str(),
                     levels->size(), chain_s, one_s, chain_s / one_s, report.chain_end.empty() ? "" : "; ",
                     report.chain_end.c_str());
+        auto nm = benchNormalMap(**engine, *mesh, *levels, a->normal_map, a->image_size, a->pixel_error);
+        if (!nm) return fail(nm.error());
+        std::printf("%-16s image PSNR against the source at %dx%d, level %zu (the coarsest within %g pixel): %.2f dB "
+                    "shaded, %.2f dB with its %dx normal map\n",
+                    name.c_str(), a->image_size, a->image_size, nm->level, a->pixel_error, nm->plain_psnr,
+                    nm->mapped_psnr, a->normal_map);
         if (path == a->scene_mesh) scene_levels = std::move(*levels);
       }
       std::ofstream csv(a->csv);
@@ -227,8 +283,6 @@ void addLodBench(CLI::App& bench, Handler& handler) {
       int width = 0, height = 0;
       if (std::sscanf(a->size.c_str(), "%dx%d", &width, &height) != 2 || width < 1 || height < 1)
         return fail(makeError(ErrorCode::BadUsage, "--size " + a->size + ": expected WIDTHxHEIGHT"));
-      auto engine = createEngine({});
-      if (!engine) return fail(engine.error());
       auto f = benchScene(**engine, *scene_levels, a->side, width, height, a->frames, a->pixel_error);
       if (!f) return fail(f.error());
       std::printf("scene              %d instances of %s at %dx%d on %s; instances per level:", a->side * a->side,

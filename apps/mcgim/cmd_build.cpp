@@ -2,11 +2,14 @@
 // stage's figures.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "cli.h"
 #include "mcgim_file.h"
 #include "metrics.h"
+#include "png.h"
 #include "reconstruct.h"
+#include "texture.h"
 
 namespace mcgim::cli {
 
@@ -27,6 +30,7 @@ void addBuild(CLI::App& app, Handler& handler) {
     std::string input, output;
     BuildOptions options;
     size_t samples = 1000000;
+    int normal_map = 0;
     bool quiet = false;
     MczArgs mcz;
   };
@@ -44,6 +48,11 @@ void addBuild(CLI::App& app, Handler& handler) {
                   "budgets tried for each level from 2 on, the one of the lowest error kept (1: faster builds)")
       ->capture_default_str()
       ->check(CLI::Range(1, 16));
+  cmd->add_option("--normal-map", a->normal_map,
+                  "also bake each level's normal map of the source's normals at about K times level 0's resolution, "
+                  "written beside the output as STEM.normals<level>.png (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
   addMczOptions(*cmd, a->mcz);
   cmd->add_option("--metric-samples", a->samples, "samples per surface for the PSNR figures (0: skip them)")
       ->capture_default_str();
@@ -73,10 +82,30 @@ void addBuild(CLI::App& app, Handler& handler) {
         for (GeometryImage& level : *levels)  // what the file holds is measured
           level = quantizePositions(level, quantizationFor(level, mcz->bits));
       }
+      std::vector<std::pair<std::string, std::string>> maps;  // path, PNG bytes
+      if (a->normal_map > 0) {
+        progress.stage("normal maps");
+        auto baked = bakeNormalMaps(*levels, *mesh, a->normal_map);
+        if (!baked) return fail(baked.error());
+        for (size_t k = 0; k < baked->size(); ++k) {
+          RenderedImage png{(*baked)[k].width, (*baked)[k].height, std::move((*baked)[k].rgba), {}};
+          maps.push_back({normalMapPath(a->output, k), encodePng(png)});
+          if (maps.back().second.empty())
+            return fail(makeError(ErrorCode::Io, maps.back().first + ": cannot encode PNG"));
+        }
+      }
       progress.stage("write");
-      if (mcz) {
-        if (auto s = writeMczReporting(*levels, a->output, *mcz); !s) return fail(s.error());
-      } else if (auto s = writeMcgimLevels(*levels, a->output); !s) {
+      auto removeMaps = [&] {
+        std::error_code ec;
+        for (const auto& written : maps) std::filesystem::remove(written.first, ec);
+      };
+      for (const auto& [path, bytes] : maps)
+        if (auto s = writeFileAtomically(path, bytes); !s) {
+          removeMaps();
+          return fail(s.error());
+        }
+      if (auto s = mcz ? writeMczReporting(*levels, a->output, *mcz) : writeMcgimLevels(*levels, a->output); !s) {
+        removeMaps();
         return fail(s.error());
       }
       progress.stage("measure");
@@ -91,6 +120,9 @@ void addBuild(CLI::App& app, Handler& handler) {
         watertight = watertight && w.watertight;
       }
       printLevels(*levels, &report);
+      for (size_t k = 0; k < maps.size(); ++k)
+        std::printf("normal map         level %zu: %s (%dx scale)\n", k, maps[k].first.c_str(),
+                    normalMapScale(*levels, k, a->normal_map));
       std::printf("wrote %s\n", a->output.c_str());
       return watertight ? 0 : 1;
     };

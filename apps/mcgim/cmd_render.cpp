@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "cli.h"
+#include "mcgim_file.h"
 #include "png.h"
 #include "reconstruct.h"
 #include "renderer.h"
@@ -60,6 +61,7 @@ void addRender(CLI::App& app, Handler& handler) {
   struct Args {
     std::string input, output, size = "1024x768", mode = "shaded", view, texture, filter = "anisotropic", lod = "0";
     double pixel_error = 1;
+    bool normal_map = false;
     double fov = 40, zoom = 1;
     int supersample = 1;
     std::string device;
@@ -70,7 +72,8 @@ void addRender(CLI::App& app, Handler& handler) {
   cmd->add_option("IN", a->input, "MCGIM (.exr) or mesh")->required();
   cmd->add_option("-o,--output", a->output, "output PNG")->required();
   cmd->add_option("--size", a->size, "image size WIDTHxHEIGHT")->capture_default_str();
-  cmd->add_option("--mode", a->mode, "shaded | charts | normals | wireframe | seams | texture | texture-unlit")
+  cmd->add_option("--mode", a->mode,
+                  "shaded | charts | normals | wireframe | seams | texture | texture-unlit (normal-map: --normal-map)")
       ->capture_default_str();
   cmd->add_option("--texture", a->texture, "the MCGIM's k× texture (mcgim texture) for the texture modes");
   cmd->add_option("--filter", a->filter,
@@ -92,6 +95,8 @@ void addRender(CLI::App& app, Handler& handler) {
   cmd->add_option("--pixel-error", a->pixel_error, "--lod auto: the largest projected error, in pixels")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--normal-map", a->normal_map,
+                "shade with the normal maps beside the MCGIM (mcgim build --normal-map: STEM.normals<level>.png)");
   cmd->add_option("--device", a->device, "Vulkan device name substring (default: $MCGIM_DEVICE, else discrete > integrated > CPU)");
   cmd->add_flag("--validation", a->validation, "enable the Vulkan validation layers");
   addBuildOptions(*cmd, a->build);
@@ -138,6 +143,22 @@ void addRender(CLI::App& app, Handler& handler) {
         if (auto k = textureScaleFor(*image, level0, a->texture); !k) return fail(k.error());
         mips = mcgimMipChain(level0);
         options.texture = &mips;
+      }
+      std::vector<std::vector<RgbaImage>> maps;
+      if (a->normal_map) {
+        if (!isMcgimPath(a->input))
+          return fail(makeError(ErrorCode::BadUsage, a->input + ": --normal-map needs an MCGIM built with --normal-map"));
+        for (size_t k = 0; k < levels->size(); ++k) {
+          const std::string path = normalMapPath(a->input, k);
+          auto png = readPng(path);
+          if (!png) return fail(makeError(ErrorCode::BadInput, path + ": no normal map for level " + std::to_string(k) +
+                                                                   " (mcgim build --normal-map K)"));
+          RgbaImage map{png->width, png->height, std::move(png->rgba)};
+          if (auto k_ok = textureScaleFor((*levels)[k], map, path); !k_ok) return fail(k_ok.error());
+          maps.push_back(mcgimMipChain(map));
+        }
+        options.mode = RenderMode::NormalMap;
+        options.level_textures = &maps;
       }
       size_t drawn = 0;
       auto rendered = renderOffscreenLevels(*levels, options, &drawn);
