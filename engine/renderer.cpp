@@ -504,6 +504,23 @@ Result<RenderedImage> renderMcgimLevels(Engine& engine, const std::vector<Geomet
   return drawExpanded(engine, **target, levels[level], *(*chain)->levels[level], camera, drawn_options);
 }
 
+Result<RenderedImage> renderMesh(Engine& engine, const Mesh& mesh, const Box3& framed, const RenderOptions& options) {
+  if (texturedMode(options.mode))
+    return makeError(ErrorCode::BadUsage, std::string("a mesh is not drawn in mode ") + renderModeName(options.mode));
+  if (auto s = checkRenderSize(options); !s) return s.error();
+  auto target = createRenderTarget(*engine.device, uint32_t(options.width), uint32_t(options.height),
+                                   uint32_t(options.supersample));
+  if (!target) return target.error();
+  Mesh drawn = mesh;  // uploadTexturedMesh's vertices, without a texture
+  drawn.corner_uvs.assign(3 * mesh.faces.size(), Vec2{0, 0});
+  auto gpu = uploadTexturedMesh(*engine.device, drawn);
+  if (!gpu) return gpu.error();
+  const Camera camera = frameBox(framed, double(options.width) / double(options.height), options.camera);
+  return renderToImage(*engine.device, *engine.render, **target,
+                       {(*gpu)->vertices.buffer, (*gpu)->indices.buffer, (*gpu)->index_count, 1, VK_NULL_HANDLE},
+                       options.mode, camera);
+}
+
 Result<RenderedImage> renderOffscreenLevels(const std::vector<GeometryImage>& levels, const RenderOptions& options,
                                             size_t* drawn) {
   DeviceOptions device_options;

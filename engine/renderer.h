@@ -11,6 +11,7 @@
 #include "device.h"
 #include "expand.h"
 #include "lod.h"
+#include "mesh.h"
 #include "png.h"
 #include "resources.h"
 
@@ -150,6 +151,11 @@ struct RenderOptions {
 Result<RenderedImage> renderMcgim(Engine& engine, const GeometryImage& image, const RenderOptions& options);
 // The one-call version for `mcgim render`: creates an Engine from options.device / options.validation.
 Result<RenderedImage> renderOffscreen(const GeometryImage& image, const RenderOptions& options);
+
+// An ordinary mesh drawn with its area-weighted vertex normals, framed as an MCGIM whose defined samples have the
+// bounding box `framed` (compare a source mesh with its MCGIM from the same camera); options.mode must not be a
+// texture mode. ErrorCode::BadInput for a mesh without faces.
+Result<RenderedImage> renderMesh(Engine& engine, const Mesh& mesh, const Box3& framed, const RenderOptions& options);
 
 constexpr int kAutoLevel = -1;
 // renderMcgim for a chain (finest first): every level uploaded and expanded once, options.level drawn,

@@ -279,6 +279,34 @@ TEST(Cli, LevelsAreBuiltListedExportedAndRenderedByProjectedError) {
   EXPECT_FALSE(fs::exists(output("x.png")));
 }
 
+// --normal-map K writes each level's normal map beside the chain; render --normal-map shades every level with
+// its own and names a missing one.
+TEST(Cli, NormalMapsAreWrittenBesideTheChainAndShadeEveryLevel) {
+  const std::string exr = output("nm_fandisk.exr"), png = output("nm.png");
+  const std::string map0 = output("nm_fandisk.normals0.png"), map1 = output("nm_fandisk.normals1.png");
+  for (const std::string& f : {exr, png, map0, map1}) fs::remove(f);
+  Outcome b = run("build " + asset("fandisk.obj") + " -o " + exr + " --budget 4096 --levels 2 --normal-map 2 -q --metric-samples 0");
+  ASSERT_EQ(b.code, 0) << b.out;
+  ASSERT_TRUE(fs::exists(map0)) << b.out;
+  ASSERT_TRUE(fs::exists(map1)) << b.out;
+  auto levels = mcgim::readMcgimLevels(exr);
+  ASSERT_TRUE(levels.ok());
+  auto m1 = mcgim::readPng(map1);
+  ASSERT_TRUE(m1.ok());
+  EXPECT_EQ((m1->width - 1) % ((*levels)[1].width - 1), 0) << "a k× texture of level 1's grid";
+  for (const char* lod : {"0", "1", "auto"}) {
+    Outcome r = run("render " + exr + " -o " + png + " --size 96x96 --normal-map --lod " + lod);
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("normal-map"), std::string::npos) << r.out;
+  }
+  fs::remove(map1);
+  Outcome missing = run("render " + exr + " -o " + output("nm_missing.png") + " --normal-map --lod 1");
+  EXPECT_EQ(missing.code, 2) << missing.out;
+  EXPECT_EQ(lines(missing.out), 1u) << missing.out;
+  EXPECT_NE(missing.out.find(map1), std::string::npos) << missing.out;
+  EXPECT_FALSE(fs::exists(output("nm_missing.png")));
+}
+
 // The compact form: `build -o X.mcz` writes it directly, every reader takes it, decode → encode reproduces its
 // bytes, and the default bits are measured against the source.
 TEST(Cli, McZFilesRoundTripThroughEveryReaderAndBackToTheSameBytes) {

@@ -775,6 +775,53 @@ void expectMatchesGolden(const RenderedImage& actual, const std::string& name) {
       << MCGIM_TEST_OUTPUT_DIR;
 }
 
+// GIM's coarse geometry with a fine normal map: each coarse level of the stored horse chain, drawn with its own
+// baked normal map, is closer to the source mesh drawn with its own normals (same camera) than the level shaded
+// with its §3 normals alone; every map is a k× texture of its level's grid.
+TEST_F(TextureRender, CoarseLevelsWithTheirNormalMapsShadeCloserToTheSource) {
+  auto levels = readMcgimLevels(std::string(MCGIM_TEST_DATA_DIR) + "/../golden/horse_levels.exr");
+  ASSERT_TRUE(levels.ok()) << levels.error().message;
+  auto source = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/horse.ply");
+  ASSERT_TRUE(source.ok());
+  auto maps = bakeNormalMaps(*levels, *source, 2);
+  ASSERT_TRUE(maps.ok()) << maps.error().message;
+  ASSERT_EQ(maps->size(), levels->size());
+  std::vector<std::vector<RgbaImage>> chains;
+  for (size_t k = 0; k < maps->size(); ++k) {
+    auto scale = textureScaleFor((*levels)[k], (*maps)[k], "map");
+    ASSERT_TRUE(scale.ok()) << scale.error().message;
+    EXPECT_EQ(*scale, normalMapScale(*levels, k, 2));
+    EXPECT_GE(*scale, 2 << k) << "about level 0's texel density";
+    chains.push_back(mcgimMipChain((*maps)[k]));
+  }
+  Box3 bounds;
+  for (size_t i = 0; i < (*levels)[0].size(); ++i)
+    if ((*levels)[0].defined(i)) {
+      const Float3& p = (*levels)[0].position[i];
+      bounds.add(Vec3{p[0], p[1], p[2]});
+    }
+  RenderOptions o;
+  o.width = o.height = 256;
+  auto reference = renderMesh(*engine_, *source, bounds, o);
+  ASSERT_TRUE(reference) << reference.error().message;
+  for (int level : {1, 2}) {
+    o.level = level;
+    o.mode = RenderMode::Shaded;
+    o.level_textures = nullptr;
+    auto plain = renderMcgimLevels(*engine_, *levels, o);
+    ASSERT_TRUE(plain) << plain.error().message;
+    o.mode = RenderMode::NormalMap;
+    o.level_textures = &chains;
+    auto mapped = renderMcgimLevels(*engine_, *levels, o);
+    ASSERT_TRUE(mapped) << mapped.error().message;
+    const double plain_psnr = coveredPsnr(*plain, *reference, kClearColor);
+    const double mapped_psnr = coveredPsnr(*mapped, *reference, kClearColor);
+    std::printf("horse level %d: image PSNR against the source %.2f dB shaded, %.2f dB normal-mapped\n", level,
+                plain_psnr, mapped_psnr);
+    EXPECT_GT(mapped_psnr, plain_psnr + 1.0) << "level " << level;
+  }
+}
+
 TEST_F(TextureRender, StoredSpotTexturesMatchGoldens) {
   auto image = readMcgim(golden("spot_mcgim.exr"));
   ASSERT_TRUE(image) << image.error().message;

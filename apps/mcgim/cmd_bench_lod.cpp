@@ -11,7 +11,6 @@
 #include <fstream>
 
 #include "cli.h"
-#include "gpu_texture.h"
 #include "lod.h"
 #include "reconstruct.h"
 #include "renderer.h"
@@ -164,19 +163,12 @@ Result<NormalMapFigures> benchNormalMap(Engine& engine, const Mesh& mesh, const 
   o.level_textures = &maps;
   auto mapped = renderMcgimLevels(engine, levels, o);
   if (!mapped) return mapped.error();
-  Mesh drawn = mesh;
-  drawn.corner_uvs.assign(3 * mesh.faces.size(), Vec2{0, 0});
-  auto gpu = uploadTexturedMesh(*engine.device, drawn);
-  if (!gpu) return gpu.error();
-  auto target = createRenderTarget(*engine.device, uint32_t(size), uint32_t(size));
-  if (!target) return target.error();
   Box3 bounds;  // what renderMcgimLevels frames: level 0's defined samples
   for (size_t i = 0; i < levels[0].size(); ++i)
     if (levels[0].defined(i)) bounds.add(Vec3{levels[0].position[i][0], levels[0].position[i][1], levels[0].position[i][2]});
-  const Camera camera = frameBox(bounds, 1.0, o.camera);
-  auto source = renderToImage(*engine.device, *engine.render, **target,
-                              {(*gpu)->vertices.buffer, (*gpu)->indices.buffer, (*gpu)->index_count, 1, VK_NULL_HANDLE},
-                              RenderMode::Shaded, camera);
+  RenderOptions so;
+  so.width = so.height = size;
+  auto source = renderMesh(engine, mesh, bounds, so);
   if (!source) return source.error();
   f.plain_psnr = coveredPsnr(*plain, *source, kClearColor);
   f.mapped_psnr = coveredPsnr(*mapped, *source, kClearColor);
