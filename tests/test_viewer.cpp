@@ -12,6 +12,7 @@
 #include "png.h"
 #include "swapchain.h"
 #include "synthetic.h"
+#include "texture.h"
 #include "viewer_cli.h"
 #include "viewer_model.h"
 #include "x_display.h"
@@ -401,6 +402,38 @@ TEST_F(ViewerWindow, ForcedAndAutomaticLevelsOfDetailAreDrawnAndReported) {
   auto refused = runViewer(bad);
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.error().message.find("no level 3"), std::string::npos) << refused.error().message;
+}
+
+// Normal maps beside a chain: every level shades with its own (the checkbox's state at exit is reported), and a
+// scripted run asking for maps that are not there fails with a clear error.
+TEST_F(ViewerWindow, NormalMapsBesideAChainShadeEveryLevel) {
+  const std::string chain = kOut + "/nm_horse.exr";
+  std::filesystem::copy_file(std::string(MCGIM_TEST_DATA_DIR) + "/../golden/horse_levels.exr", chain,
+                             std::filesystem::copy_options::overwrite_existing);
+  auto levels = readMcgimLevels(chain);
+  ASSERT_TRUE(levels.ok());
+  for (size_t k = 0; k < levels->size(); ++k) std::filesystem::remove(normalMapPath(chain, k));
+  ViewerOptions without = scripted(chain, 2);
+  without.normal_map = true;
+  auto refused = runViewer(without);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("no normal maps"), std::string::npos) << refused.error().message;
+  auto source = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/horse.ply");
+  ASSERT_TRUE(source.ok());
+  auto maps = bakeNormalMaps(*levels, *source, 1);
+  ASSERT_TRUE(maps.ok()) << maps.error().message;
+  for (size_t k = 0; k < maps->size(); ++k)
+    ASSERT_TRUE(writePng({(*maps)[k].width, (*maps)[k].height, (*maps)[k].rgba, {}}, normalMapPath(chain, k)).ok());
+  for (int level : {0, 2}) {
+    ViewerOptions o = scripted(chain, 2);
+    o.normal_map = true;
+    o.level = level;
+    auto report = runViewer(o);
+    ASSERT_TRUE(report.ok()) << report.error().message;
+    EXPECT_EQ(report->validation_messages, 0u);
+    EXPECT_TRUE(report->drew_normal_map);
+    EXPECT_EQ(report->drawn_level, size_t(level));
+  }
 }
 
 TEST_F(ViewerWindow, EveryRenderModeDrawsWithoutValidationMessages) {

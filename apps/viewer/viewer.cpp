@@ -21,6 +21,7 @@
 #include "png.h"
 #include "metrics.h"
 #include "swapchain.h"
+#include "texture.h"
 #include "viewer_model.h"
 #include "viewer_passes.h"
 
@@ -288,6 +289,12 @@ class Viewer {
   bool draw_texture_ = false;
   bool anisotropic_ = true;  // TextureFilter::Anisotropic, else one trilinear tap a pixel
   Status loadTexture();
+  // Normal maps beside an MCGIM file (mcgim build --normal-map: STEM.normals<level>.png), one per level.
+  std::vector<std::unique_ptr<GpuTexture>> normal_maps_;
+  std::vector<int> normal_map_scales_;
+  bool draw_normal_map_ = false;
+  void loadNormalMaps();
+  bool normalMapped() const { return draw_normal_map_ && !normal_maps_.empty() && !(draw_texture_ && texture_); }
   viewer::OrbitCamera orbit_;
   Box3 bounds_;
   float picture_zoom_ = 1.0f;
@@ -344,6 +351,8 @@ Viewer::~Viewer() {
   if (imgui_context_) ImGui::DestroyContext();
   gpu_.reset();
   coarser_.clear();
+  normal_maps_.clear();
+  normal_map_scales_.clear();
   source_gpu_.reset();
   texture_.reset();
   pick_target_.reset();
@@ -597,6 +606,10 @@ Status Viewer::showModel(LoadedModel model) {
     });
   }
   glfwSetWindowTitle(window_, ("mcgim view: " + model_->path).c_str());
+  loadNormalMaps();
+  draw_normal_map_ = options_.normal_map && !normal_maps_.empty();
+  if (options_.normal_map && normal_maps_.empty() && options_.frames > 0 && report_.models_shown <= 1)
+    return makeError(ErrorCode::BadInput, model_->path + ": no normal maps beside it (mcgim build --normal-map K)");
   return loadTexture();
 }
 
@@ -620,6 +633,36 @@ Status Viewer::loadTexture() {
   texture_ = std::move(*texture);
   texture_scale_ = *scale;
   return okStatus();
+}
+
+// All or nothing: a chain shades with normal maps only when every level has its own.
+void Viewer::loadNormalMaps() {
+  if (!model_ || model_->built || !isMcgimPath(model_->path)) return;
+  std::vector<std::unique_ptr<GpuTexture>> maps;
+  std::vector<int> scales;
+  for (size_t k = 0; k <= model_->coarser.size(); ++k) {
+    const std::string path = normalMapPath(model_->path, k);
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return;
+    auto png = readPng(path);
+    if (!png) return;
+    RgbaImage map{png->width, png->height, std::move(png->rgba)};
+    const GeometryImage& level = k == 0 ? model_->image : model_->coarser[k - 1];
+    auto scale = textureScaleFor(level, map, path);
+    if (!scale) {
+      status_line_ = scale.error().message;
+      return;
+    }
+    auto texture = uploadTexture(*device_, *render_, mcgimMipChain(map), TextureAddress::Clamp);
+    if (!texture) {
+      status_line_ = texture.error().message;
+      return;
+    }
+    maps.push_back(std::move(*texture));
+    scales.push_back(*scale);
+  }
+  normal_maps_ = std::move(maps);
+  normal_map_scales_ = std::move(scales);
 }
 
 Status Viewer::refreshPicture() {
@@ -659,7 +702,10 @@ DrawInput Viewer::drawInput() const {
     if (!anisotropic_) in.max_anisotropy = 1;
     return in;
   }
-  return mcgim::drawInput(drawn_level_ == 0 ? *gpu_ : *coarser_[drawn_level_ - 1]);
+  const GpuMcgim& level = drawn_level_ == 0 ? *gpu_ : *coarser_[drawn_level_ - 1];
+  if (normalMapped())
+    return texturedDrawInput(level, *normal_maps_[drawn_level_], normal_map_scales_[drawn_level_]);
+  return mcgim::drawInput(level);
 }
 
 Result<long> Viewer::chartUnder(int x, int y) {
@@ -880,6 +926,10 @@ void Viewer::drawUi(double frame_ms) {
       ImGui::Checkbox("anisotropic", &anisotropic_);
       ImGui::EndDisabled();
     }
+    if (!normal_maps_.empty()) {
+      ImGui::SameLine();
+      ImGui::Checkbox("normal map", &draw_normal_map_);
+    }
     ImGui::SameLine();
     if (ImGui::Button("screenshot (P)")) screenshot_request_ = "mcgim_view.png";
     ImGui::TextDisabled("drag: orbit, shift/right drag: pan, wheel: zoom, R reset, F frame all");
@@ -945,7 +995,9 @@ Status Viewer::renderFrame(bool screenshot) {
     drawn_level_ = levelToDraw();
     DrawInput input = drawInput();
     const bool textured = draw_texture_ && texture_ && !(draw_source_ && source_gpu_);
-    recordDraw(f.cmd, *render_, input, textured ? RenderMode::Texture : mode_, cam, w, h);
+    const bool normal_mapped = normalMapped() && !(draw_source_ && source_gpu_);
+    recordDraw(f.cmd, *render_, input,
+               textured ? RenderMode::Texture : (normal_mapped ? RenderMode::NormalMap : mode_), cam, w, h);
     if (selected_ >= 0 && !(draw_source_ && source_gpu_))
       viewer::recordHighlight(f.cmd, *passes_, input, cam, uint32_t(selected_), kHighlight, w, h);
   }
@@ -1117,6 +1169,7 @@ Result<ViewerReport> Viewer::run() {
   if (draw_source_ && source_gpu_) report_.triangles = source_gpu_->index_count / 3;
   report_.drew_source = draw_source_ && source_gpu_;
   report_.drew_texture = draw_texture_ && texture_ && !report_.drew_source;
+  report_.drew_normal_map = normalMapped() && !report_.drew_source;
   report_.msaa_samples = int(samples_);
   report_.framebuffer_width = int(swapchain_.extent.width);
   report_.framebuffer_height = int(swapchain_.extent.height);

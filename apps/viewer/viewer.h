@@ -24,6 +24,7 @@ struct ViewerOptions {
   bool draw_source = false;       // draw the source mesh as an ordinary indexed mesh instead of the MCGIM
   std::string texture;            // the MCGIM's k× texture (`mcgim texture`): enables and starts the texture mode
   int level = -1;                 // a chain's level to draw; -1: the coarsest whose error projects to <= 1 pixel
+  bool normal_map = false;        // start shading with the normal maps beside the MCGIM (a scripted run fails without)
   // Scripted run.
   int frames = 0;                 // > 0: exit after this many frames with the model shown
   std::string screenshot;         // PNG of the last frame (window with overlay), written before exiting
@@ -49,6 +50,7 @@ struct ViewerReport {
   size_t levels = 0;              // levels of the model shown (1 for a single image)
   bool drew_source = false;       // the source mesh was drawn instead of the MCGIM (at exit)
   bool drew_texture = false;      // the MCGIM was drawn textured (at exit)
+  bool drew_normal_map = false;   // the MCGIM was shaded with its normal maps (at exit)
   std::string shown_file;         // the file whose model is shown at exit
   int models_shown = 0;           // models loaded and shown during the run
   std::string device;

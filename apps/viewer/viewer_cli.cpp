@@ -59,6 +59,8 @@ void addViewerOptions(CLI::App& app, ViewerOptions& o, bool with_build_options) 
           throw CLI::ValidationError("--lod", s + ": expected auto or a level number (0: the finest)");
       },
       "level of detail drawn: auto (the coarsest within one pixel, the default) or a level number");
+  app.add_flag("--normal-map", o.normal_map,
+               "shade with the normal maps beside the MCGIM (mcgim build --normal-map: STEM.normals<level>.png)");
   if (with_build_options) {
     app.add_option("--charts", o.build.chartify.charts, "requested number of charts")->capture_default_str();
     app.add_option("--budget", o.build.pack.budget, "upper bound on the number of samples")->capture_default_str();
