@@ -194,9 +194,11 @@ void addLodBench(CLI::App& bench, Handler& handler) {
   cmd->add_option("--meshes", a->meshes, "meshes")->capture_default_str()->delimiter(',');
   cmd->add_option("--samples", a->samples, "area-uniform samples per surface for each PSNR")->capture_default_str();
   cmd->add_option("--budget", a->options.pack.budget, "level 0's sample budget")->capture_default_str();
+  cmd->add_option("--scene-mesh", a->scene_mesh, "the scene's mesh (one of --meshes)")->capture_default_str();
   cmd->add_option("--scene-side", a->side, "the scene is side × side instances")->capture_default_str();
   cmd->add_option("--frames", a->frames, "frames timed per mode (the median is kept)")->capture_default_str();
   cmd->add_option("--pixel-error", a->pixel_error, "the scene's LOD pixel error")->capture_default_str();
+  cmd->add_option("--size", a->size, "the scene's frame size WIDTHxHEIGHT")->capture_default_str();
   cmd->add_option("--csv", a->csv, "CSV output of the level table")->capture_default_str();
   cmd->add_option("--normal-map", a->normal_map, "normal map scale K (bakeNormalMaps) of the image comparison")
       ->capture_default_str();
@@ -224,6 +226,12 @@ void addLodBench(CLI::App& bench, Handler& handler) {
         auto levels = buildLevels(*mesh, chain, nullProgress(), &report);
         const double chain_s = secondsSince(t0);
         if (!levels) return fail(levels.error());
+        BuildOptions fast = chain;
+        fast.coarse_budget_tries = 1;
+        t0 = std::chrono::steady_clock::now();
+        auto fast_levels = buildLevels(*mesh, fast);
+        const double fast_s = secondsSince(t0);
+        if (!fast_levels) return fail(fast_levels.error());
         const std::string name = std::filesystem::path(path).stem().string();
         for (size_t k = 0; k < levels->size(); ++k) {
           const GeometryImage& level = (*levels)[k];
@@ -252,9 +260,10 @@ void addLodBench(CLI::App& bench, Handler& handler) {
           std::fflush(stdout);
           rows.push_back(r);
         }
-        std::printf("%-16s chain of %zu levels built in %.2f s, one level in %.2f s: x%.2f%s%s\n", name.c_str(),
-                    levels->size(), chain_s, one_s, chain_s / one_s, report.chain_end.empty() ? "" : "; ",
-                    report.chain_end.c_str());
+        std::printf("%-16s chain of %zu levels built in %.2f s, one level in %.2f s: x%.2f (x%.2f with --level-tries 1, "
+                    "%zu levels)%s%s\n",
+                    name.c_str(), levels->size(), chain_s, one_s, chain_s / one_s, fast_s / one_s, fast_levels->size(),
+                    report.chain_end.empty() ? "" : "; ", report.chain_end.c_str());
         auto nm = benchNormalMap(**engine, *mesh, *levels, a->normal_map, a->image_size, a->pixel_error);
         if (!nm) return fail(nm.error());
         std::printf("%-16s image PSNR against the source at %dx%d, level %zu (the coarsest within %g pixel): %.2f dB "
