@@ -59,6 +59,14 @@ std::vector<std::string> leftovers(const std::string& prefix) {
 void removeAll(const std::string& prefix) {
   for (const std::string& f : leftovers(prefix)) fs::remove(f);
 }
+// Each command is refused with one line and exit code 2.
+void expectRefusedInOneLine(const std::vector<std::string>& commands) {
+  for (const std::string& args : commands) {
+    Outcome bad = run(args);
+    EXPECT_EQ(bad.code, 2) << args << ": " << bad.out;
+    EXPECT_EQ(lines(bad.out), 1u) << args << ": " << bad.out;
+  }
+}
 std::string slurp(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   std::stringstream s;
@@ -267,14 +275,10 @@ TEST(Cli, LevelsAreBuiltListedExportedAndRenderedByProjectedError) {
   Outcome fixed = run("render " + exr + " -o " + png + " --size 64x64 --lod 1");
   EXPECT_EQ(fixed.code, 0) << fixed.out;
   EXPECT_NE(fixed.out.find("level              1 of 3"), std::string::npos) << fixed.out;
-  for (const std::string& args : {"export " + exr + " --level 3 -o " + output("x.ply"),
-                                   "render " + exr + " -o " + output("x.png") + " --lod 3",
-                                   "render " + exr + " -o " + output("x.png") + " --lod fine",
-                                   "render " + exr + " -o " + output("x.png") + " --lod auto --pixel-error 0"}) {
-    Outcome bad = run(args);
-    EXPECT_EQ(bad.code, 2) << args << ": " << bad.out;
-    EXPECT_EQ(lines(bad.out), 1u) << args << ": " << bad.out;
-  }
+  expectRefusedInOneLine({"export " + exr + " --level 3 -o " + output("x.ply"),
+                          "render " + exr + " -o " + output("x.png") + " --lod 3",
+                          "render " + exr + " -o " + output("x.png") + " --lod fine",
+                          "render " + exr + " -o " + output("x.png") + " --lod auto --pixel-error 0"});
   EXPECT_FALSE(fs::exists(output("x.ply")));
   EXPECT_FALSE(fs::exists(output("x.png")));
 }
@@ -338,13 +342,9 @@ TEST(Cli, McZFilesRoundTripThroughEveryReaderAndBackToTheSameBytes) {
   EXPECT_NE(m.out.find("bits tried"), std::string::npos) << m.out;
   EXPECT_NE(m.out.find("the fewest within 0.50 dB"), std::string::npos) << m.out;
   // Refusals: one line, exit 2, nothing written.
-  for (const std::string& args : {"encode " + plain + " -o " + output("x.exr"), "decode " + mcz + " -o " + output("x.mcz"),
-                                   "encode " + plain + " -o " + output("x.mcz") + " --bits 0",
-                                   "encode " + plain + " -o " + output("x.mcz") + " --bits 25"}) {
-    Outcome bad = run(args);
-    EXPECT_EQ(bad.code, 2) << args << ": " << bad.out;
-    EXPECT_EQ(lines(bad.out), 1u) << args << ": " << bad.out;
-  }
+  expectRefusedInOneLine({"encode " + plain + " -o " + output("x.exr"), "decode " + mcz + " -o " + output("x.mcz"),
+                          "encode " + plain + " -o " + output("x.mcz") + " --bits 0",
+                          "encode " + plain + " -o " + output("x.mcz") + " --bits 25"});
   EXPECT_FALSE(fs::exists(output("x.mcz")));
   EXPECT_FALSE(fs::exists(output("x.exr")));
 }

@@ -84,12 +84,18 @@ INSTANTIATE_TEST_SUITE_P(Levels, EveryAsset, testing::ValuesIn(kAssets), [](cons
   return name;
 });
 
+// Fandisk at a budget of 4,096 with `levels` levels.
+BuildOptions smallFandisk(int levels) {
+  BuildOptions options;
+  options.pack.budget = 4096;
+  options.levels = levels;
+  return options;
+}
+
 TEST(Levels, OneLevelIsBuildsImage) {
   auto mesh = loadMesh(asset("fandisk.obj"));
   ASSERT_TRUE(mesh.ok());
-  BuildOptions options;
-  options.pack.budget = 4096;
-  options.levels = 1;
+  const BuildOptions options = smallFandisk(1);
   auto levels = buildLevels(*mesh, options);
   ASSERT_TRUE(levels.ok()) << levels.error().message;
   ASSERT_EQ(levels->size(), 1u);
@@ -107,9 +113,7 @@ TEST(Levels, OneLevelIsBuildsImage) {
 TEST(Levels, DeterministicForASeed) {
   auto mesh = loadMesh(asset("fandisk.obj"));
   ASSERT_TRUE(mesh.ok());
-  BuildOptions options;
-  options.pack.budget = 4096;
-  options.levels = 0;
+  const BuildOptions options = smallFandisk(0);
   auto a = buildLevels(*mesh, options), b = buildLevels(*mesh, options);
   ASSERT_TRUE(a.ok() && b.ok());
   ASSERT_EQ(a->size(), b->size());
@@ -122,9 +126,7 @@ TEST(Levels, DeterministicForASeed) {
 TEST(Levels, AnExplicitLevelThatCannotBeBuiltIsAnErrorNamingIt) {
   auto mesh = loadMesh(asset("fandisk.obj"));
   ASSERT_TRUE(mesh.ok());
-  BuildOptions options;
-  options.pack.budget = 4096;
-  options.levels = 8;  // level 5 would get 4 samples
+  BuildOptions options = smallFandisk(8);  // level 5 would get 4 samples
   auto levels = buildLevels(*mesh, options);
   ASSERT_FALSE(levels.ok());
   EXPECT_EQ(levels.error().code, ErrorCode::Budget);

@@ -235,14 +235,8 @@ void addLodBench(CLI::App& bench, Handler& handler) {
         const std::string name = std::filesystem::path(path).stem().string();
         for (size_t k = 0; k < levels->size(); ++k) {
           const GeometryImage& level = (*levels)[k];
-          LevelRow r;
-          r.mesh = name;
-          r.level = k;
-          r.width = level.width;
-          r.height = level.height;
-          const ReconstructionStats stats = measureReconstruction(level);
-          r.defined = stats.defined_samples;
-          r.triangles = stats.triangles;
+          const LevelReport& figures = report.levels[k];
+          LevelRow r{name, k, figures.width, figures.height, figures.defined_samples, figures.triangles};
           const DistanceReport d = compareWithMcgim(*mesh, level, a->samples);
           r.geometry_psnr = d.geometry_psnr;
           r.normal_psnr = d.normal_psnr;
