@@ -82,7 +82,7 @@ FUZZ_HARNESSES=(obj ply off gltf glb exr mcz build)
 ASAN_EXCLUDE='^Robust\.(EveryAsset|Stress|ChartsSampledAcross|OpenComponents|MeshHolesOfOneFace)|^SampleZipper\.(ProceduralMeshes|Bunny|HorseIs)|^ParametrizeAssets\.Horse'
 ASAN_EXCLUDE+='|^Metrics\.PerturbedHorse|^Pack\.(IsDeterministic|SpotLayout|HorseAt64K|ChartGrowth)|^Chartify\.EveryChartIsADiskOnAssets'
 ASAN_EXCLUDE+='|^Optimize\.(NoisyTorus|MeshBoundary|HorseRefit|FandiskRefit)|^SampleZipper\.ZipperingKeepsTheHorse'
-ASAN_EXCLUDE+='|^Assets/ChartCounts\.|^Assets/EveryAsset\.'
+ASAN_EXCLUDE+='|^Assets/ChartCounts\.|^Assets/EveryAsset\.|^Levels/EveryAsset\.'
 # Tests that create a Vulkan device (run without leak detection, see asan).
 ASAN_VULKAN='^(EngineTest|RobustVulkan|ViewerWindow|Viewer|Texture[A-Za-z]*Gpu)\.'
 
