@@ -281,6 +281,13 @@ TEST(Cli, LevelsAreBuiltListedExportedAndRenderedByProjectedError) {
                           "render " + exr + " -o " + output("x.png") + " --lod auto --pixel-error 0"});
   EXPECT_FALSE(fs::exists(output("x.ply")));
   EXPECT_FALSE(fs::exists(output("x.png")));
+  // A chain cut short (its last level's samples gone) is refused by every reader in one line.
+  const std::string cut = output("fandisk_levels_cut.exr");
+  const std::string bytes = slurp(exr);
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() * 9 / 10);
+  expectRefusedInOneLine({"info " + cut, "export " + cut + " --level 0 -o " + output("x.ply"),
+                          "render " + cut + " -o " + output("x.png")});
+  EXPECT_FALSE(fs::exists(output("x.ply")));
 }
 
 // --normal-map K writes each level's normal map beside the chain; render --normal-map shades every level with
