@@ -15,7 +15,7 @@ struct Mesh {
   std::vector<Vec3> positions;
   std::vector<Face> faces;  // counter-clockwise seen from outside
   // Optional per-corner texture coordinates: empty, or 3 per face in the order of `faces`. Kept through
-  // welding, so UV seams do not split the surface (issue 10).
+  // welding, so UV seams do not split the surface.
   std::vector<Vec2> corner_uvs;
   std::string texture_path;                 // image referenced by the material, resolved to a path, or empty
   std::vector<unsigned char> texture_data;  // encoded image embedded in the file (GLB), or empty

@@ -589,7 +589,7 @@ std::vector<uint32_t> nonManifoldVariables(const GeometryImage& image, const std
   return out;
 }
 
-// The zipper survives optimization (§4.5, issue 7): variables around edges that became non-manifold go back
+// The zipper survives optimization (§4.5): variables around edges that became non-manifold go back
 // to `before` (with everything welded to them) until no more edges are non-manifold than in `before`, or all
 // of `after` goes back.
 // `write` puts positions into `image` (whose diagonals the check follows).

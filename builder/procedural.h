@@ -39,7 +39,7 @@ Mesh makeCylinderPatch(double radius, double height, double angle, int nu, int n
 // not carried. For benchmarks of growing size (the horse: 97K → 388K → 1.55M faces).
 Mesh subdivideMidpoint(const Mesh& mesh);
 
-// ---- Stress meshes (issue 12): inputs the builder must either turn into a watertight MCGIM or refuse. ----
+// ---- Stress meshes: inputs the builder must either turn into a watertight MCGIM or refuse. ----
 
 // `count` disjoint regular tetrahedra of edge length `edge` (clamped to (0, 0.5]), centred on the points
 // (i mod n, (i / n) mod n, i / n²) of the unit cubic lattice, n = ceil(cbrt(count)): 4·count vertices,

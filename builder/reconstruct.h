@@ -52,7 +52,7 @@ struct ReconstructionStats {
 };
 ReconstructionStats measureReconstruction(const GeometryImage& image);
 
-// The acceptance test of zippering (issue 6): weld identical positions, drop degenerate and duplicate
+// The acceptance test of zippering: weld identical positions, drop degenerate and duplicate
 // triangles, then every edge has two faces (one on a mesh boundary), every vertex one fan, and the
 // components, genus and boundary loops equal the reference's. "Degenerate" means a repeated welded vertex
 // (unified samples, §4.5); triangles of zero area with three distinct positions are kept. Samples no

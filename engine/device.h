@@ -78,7 +78,7 @@ class Device {
   // upload as 16-bit codes (expand.h).
   bool storage_rgba16ui = false;
 
-  // Added by reliab (issue 12): GPU work never hangs the host. submitAndWait waits this long for its fence
+  // GPU work never hangs the host. submitAndWait waits this long for its fence
   // (default 120 s; MCGIM_GPU_TIMEOUT=seconds overrides at createDevice), then gives up with an Error.
   uint64_t fence_timeout_ns = 120'000'000'000ull;
   // Set once the driver reports VK_ERROR_DEVICE_LOST or a submission outlives fence_timeout_ns; every later

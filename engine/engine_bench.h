@@ -1,4 +1,4 @@
-// Engine performance figures (issue 8), shared by bench/bench_engine.cpp (Google Benchmark) and the CLI's
+// Engine performance figures, shared by bench/bench_engine.cpp (Google Benchmark) and the CLI's
 // `mcgim bench engine`: GPU-timestamp times (wall clock on a CPU device), on one device in one run, of
 //  - the §3 expansion of an N×N MCGIM (syntheticHeightField(N)) into the fixed layout, and with compaction,
 //    against a plain vkCmdCopyBuffer of the bytes the expansion writes (vertex + fixed index buffers);

@@ -435,7 +435,7 @@ TEST(Cli, RenderSupersampleAntialiasesAtTheSameSizeAndRefusesZero) {
   }
 }
 
-// Issue 12's corpus: every malformed file is refused with exit code 2 and one line naming the file, by the
+// The corpus of malformed files: every one is refused with exit code 2 and one line naming the file, by the
 // subcommand a user would run first, and `build` leaves no output behind.
 TEST(Cli, EveryBadFileIsOneLineErrorWithExitCode2) {
   size_t files = 0;
@@ -458,7 +458,7 @@ TEST(Cli, EveryBadFileIsOneLineErrorWithExitCode2) {
   EXPECT_GE(files, 30u);
 }
 
-// Issue 12: a budget too small for the charts is a one-line error (exit code 2) about the budget, and nothing
+// A budget too small for the charts is a one-line error (exit code 2) about the budget, and nothing
 // is written.
 TEST(Cli, BudgetTooSmallIsOneLineErrorAndNoOutput) {
   std::string out = output("tiny_budget.exr");

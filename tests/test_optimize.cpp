@@ -202,7 +202,7 @@ TEST(Optimize, InconsistentImageComesBackUnchanged) {
   EXPECT_TRUE(report.energy.empty());
 }
 
-// ---- Issue 7 acceptance on real meshes: the pipeline to a zippered MCGIM, then §4.6. ----
+// ---- Acceptance on real meshes: the pipeline to a zippered MCGIM, then §4.6. ----
 
 Mesh loadAssetMesh(const std::string& name) {
   auto m = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/" + name);

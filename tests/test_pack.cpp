@@ -548,7 +548,7 @@ TEST(Pack, ChartGrowthAddsSamplesInsideTheSameRectangleWithTheGutter) {
   }
 }
 
-// Issue 5's target: the horse, 25 charts, 65,536 samples packs at least as efficiently as the paper's Table 1
+// The packing target: the horse, 25 charts, 65,536 samples packs at least as efficiently as the paper's Table 1
 // (75.6%), inside the budget and aspect limit, with the stretch efficiency as packed at least the paper's 99.2%.
 TEST(Pack, HorseAt64KPacksAtLeastAsEfficientlyAsThePaper) {
   auto loaded = loadMesh(std::string(MCGIM_ASSETS_DIR) + "/horse.ply");
@@ -573,7 +573,7 @@ TEST(Pack, HorseAt64KPacksAtLeastAsEfficientlyAsThePaper) {
   EXPECT_TRUE(quadsHoldOneChart(layoutChartMap(*l, placed), l->width, l->height));
 }
 
-// stretchEfficiency is DEVELOPERS.md's figure: all multipliers 1 give measureAtlas's efficiency; a common
+// stretchEfficiency is the L2 stretch efficiency of the definitions: all multipliers 1 give measureAtlas's efficiency; a common
 // multiplier changes nothing; scaling one chart changes it exactly as measuring the scaled atlas does.
 TEST(Pack, StretchEfficiencyOfScaledChartsMatchesMeasuringTheScaledAtlas) {
   const auto& [mesh, charts, atlas] = spotAtlas();

@@ -1,4 +1,4 @@
-// Issue 12, robust builder: every mesh in assets/ and procedural stress meshes (100K tiny components, a needle
+// Robust builder: every mesh in assets/ and procedural stress meshes (100K tiny components, a needle
 // fan, a nearly flat mesh, duplicate overlapping faces, a 1e6 coordinate range) either build a watertight MCGIM
 // without NaN or stop with a clear Error. Each case runs in a forked child, so a crash or a hang fails that
 // case by name instead of taking the others down. Also replays the fuzzers' regression inputs, and checks that
@@ -282,7 +282,7 @@ std::vector<Case> stressCases(bool big) {
          m.source = "sphere_and_big_sphere";
          return cleanMesh(std::move(m));
        }});
-  // Many tiny components (before: 280 s, then "no budget up to 944784 works"; the 100K of issue 12 are
+  // Many tiny components (before: 280 s, then "no budget up to 944784 works"; the 100K are
   // Robust.MoreChartsThanTheBudgetHoldsAreRefusedAtOnce).
   cases.push_back({"tetrahedra 30", [] { return cleanMesh(makeTetrahedra(30, 0.01)); }, 10, 16384});
   return cases;
@@ -383,9 +383,8 @@ TEST(Robust, MeshHolesOfOneFaceBuildWatertightAtTheDefaultBudget) {
   runCases({c}, true);
 }
 
-// Cases that end in a clear Budget error, but only after build's search for a working budget (issue 12
-// report): the unit sphere at a 1e6 offset (float samples resolve 1/16 of its radius) 105 s, "no budget up
-// to 944784 works".
+// Cases that end in a clear Budget error, but only after build's search for a working budget: the unit sphere
+// at a 1e6 offset (float samples resolve 1/16 of its radius) 105 s, "no budget up to 944784 works".
 std::vector<Case> slowErrors() {
   std::vector<Case> cases;
   cases.push_back({"sphere at 1e6 offset", [] {
@@ -396,7 +395,7 @@ std::vector<Case> slowErrors() {
 
 std::vector<Case> assetCases(size_t budget, int charts);
 
-// Stress cases too slow for CI (issue 12): each must build watertight or stop with a clear error.
+// Stress cases too slow for CI: each must build watertight or stop with a clear error.
 std::vector<Case> knownFailures() {
   std::vector<Case> cases;
   // Builds watertight (64x255, 10 charts) but takes 144 s, most of it parametrizing these 4800 needles
@@ -577,7 +576,7 @@ TEST(Robust, ABudgetErrorThatEnlargingDoesNotChangeEndsTheEnlargements) {
   EXPECT_EQ(stages["budget search"], 0);
 }
 
-// The acceptance matrix of issue 6 through `mcgim build` (no §4.6 optimization): every mesh at 16K, 64K and
+// The watertightness acceptance matrix through `mcgim build` (no §4.6 optimization): every mesh at 16K, 64K and
 // 256K samples with 10, 25 and 50 charts, watertight, with its geometry PSNR printed. By hand (about 20
 // minutes): --gtest_also_run_disabled_tests --gtest_filter=*Matrix*; subsets: MCGIM_MATRIX_MESHES="horse bunny",
 // MCGIM_MATRIX_BUDGETS="16384", MCGIM_MATRIX_CHARTS="25".
@@ -708,7 +707,7 @@ TEST(Robust, FuzzRegressionInputsLoadOrFailCleanly) {
 }
 
 // ---------------------------------------------------------------------------------------------------------
-// Vulkan (issue 12), on lavapipe with the validation layers: errors, never a hang, and no validation message.
+// Vulkan, on lavapipe with the validation layers: errors, never a hang, and no validation message.
 
 const bool kLavapipeEnvironment = [] {
   setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);

@@ -256,7 +256,7 @@ Pipeline torusCharts(int nu, int nv) {
       });
 }
 
-// The acceptance test of issue 6 (as measureWatertightness in reconstruct.h states it).
+// The watertightness acceptance test (as measureWatertightness in reconstruct.h states it).
 std::string watertightness(const GeometryImage& image, const MeshStats& ref) {
   Mesh m = reconstructionMesh(image, true);
   MeshStats s = measureMesh(m);

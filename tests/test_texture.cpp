@@ -1,4 +1,4 @@
-// Texture mapping with implicit MCGIM coordinates (issue 10, Figure 10): the texture transfer and its seams,
+// Texture mapping with implicit MCGIM coordinates (Figure 10): the texture transfer and its seams,
 // dilation and chart-respecting mip levels (GPU-free), and the engine's texture modes on lavapipe with the
 // validation layers on: the textured spot MCGIM against the textured source spot drawn as an ordinary mesh
 // from the same cameras (PSNR over the model's pixels, no seam), and pixel-diff goldens.
@@ -634,7 +634,7 @@ RgbaImage withBoundaryRingSeam(const RgbaImage& texture, int levels) {
   return out;
 }
 
-// The acceptance test of issue 10: the textured MCGIM (implicit coordinates) against the textured source (its own
+// The acceptance test of texture mapping: the textured MCGIM (implicit coordinates) against the textured source (its own
 // mesh and UVs), both through the engine, from the same four cameras, 512×512, unlit (the signal alone; the lit
 // figure is printed). Chart boundary pixels: the sample-id render shows another chart within a pixel, at a
 // nearby surface point (occlusion contours count for neither set).

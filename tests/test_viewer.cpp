@@ -1,4 +1,4 @@
-// The viewer (issue 9): GPU-free logic (camera, chart table, 2D picture, present mode, flags), then scripted
+// The viewer: GPU-free logic (camera, chart table, 2D picture, present mode, flags), then scripted
 // runs in a real window under Xvfb on lavapipe with the validation layers on (any message fails).
 #include <gtest/gtest.h>
 
@@ -357,7 +357,7 @@ TEST_F(ViewerWindow, MeshIsBuiltInTheBackgroundAndShown) {
   EXPECT_GT(report->triangles, 0u);
   EXPECT_FALSE(report->drew_source);
 
-  // The same mesh drawn as an ordinary indexed mesh (the performance comparison of issue 9).
+  // The same mesh drawn as an ordinary indexed mesh (the performance comparison).
   o.draw_source = true;
   auto source = runViewer(o);
   ASSERT_TRUE(source.ok()) << source.error().message;

@@ -1,4 +1,4 @@
-// mcgim view [FILE]: the interactive viewer (apps/viewer, issue 9). Scripted runs (--frames N) exit 0 only when
+// mcgim view [FILE]: the interactive viewer (apps/viewer). Scripted runs (--frames N) exit 0 only when
 // the frames were shown and, with --validation, the validation layers reported nothing.
 #include <cstdio>
 

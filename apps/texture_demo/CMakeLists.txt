@@ -1,4 +1,4 @@
-# texture-demo (issue 10, Figure 10): spot's MCGIM texture-mapped with implicit coordinates, rendered headless.
+# texture-demo (Figure 10): spot's MCGIM texture-mapped with implicit coordinates, rendered headless.
 find_package(CLI11 REQUIRED CONFIG)
 add_executable(texture_demo main.cpp)
 set_target_properties(texture_demo PROPERTIES OUTPUT_NAME texture-demo)

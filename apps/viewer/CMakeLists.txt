@@ -1,5 +1,6 @@
-# The interactive viewer (`mcgim view`, issue 9): GLFW window, Vulkan swapchain, Dear ImGui 1.86 overlay.
-# GLFW and ImGui stay here (STYLE.md); the engine provides the device, the §3 expansion and the draw.
+# The interactive viewer (`mcgim view`): GLFW window, Vulkan swapchain, Dear ImGui 1.86 overlay.
+# GLFW and ImGui stay here (the libraries know no window system); the engine provides the device, the §3
+# expansion and the draw.
 find_package(glfw3 REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)

@@ -283,7 +283,7 @@ class Viewer {
   Clock::time_point hover_moved_{};
   RenderMode mode_ = RenderMode::Shaded;
   bool draw_source_ = false;
-  // Texture mode (issue 10): the MCGIM's k× texture from ViewerOptions::texture, when it fits the model.
+  // Texture mode: the MCGIM's k× texture from ViewerOptions::texture, when it fits the model.
   std::unique_ptr<GpuTexture> texture_;
   int texture_scale_ = 0;
   bool draw_texture_ = false;

@@ -1,4 +1,4 @@
-// `mcgim view` (issue 9): a GLFW window with a Vulkan swapchain showing an MCGIM expanded on the GPU (§3) by
+// `mcgim view`: a GLFW window with a Vulkan swapchain showing an MCGIM expanded on the GPU (§3) by
 // the engine, with a Dear ImGui 1.86 overlay (statistics, chart table, 2D geometry-image view, render modes,
 // builder options with Rebuild, screenshots). A mesh is built (§4) in a background thread with a progress bar.
 // Scripted runs (frames > 0) render a fixed number of frames once the model is shown, then exit; they are how

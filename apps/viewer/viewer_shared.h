@@ -1,5 +1,5 @@
 // Push constants of the viewer's shaders (shaders/viewer_*.{vert,frag}), written once for C++ and GLSL;
-// C++ checks the layout with static_assert (STYLE.md: no hand-synced layouts).
+// C++ checks the layout with static_assert (no hand-synced layouts).
 #ifndef MCGIM_VIEWER_SHARED_H
 #define MCGIM_VIEWER_SHARED_H
 
