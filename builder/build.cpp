@@ -3,9 +3,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <optional>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 #include <utility>
@@ -430,7 +430,8 @@ Result<GeometryImage> buildCoarser(const Mesh& mesh, const BuildArtifacts& a, co
     po.start_scale_hint = scale_hint;
     po.chart_scale = chart_scale;
     const std::vector<double> holes = smallHoleChartScale(mesh, a.topology, a.charts, a.atlas, budget);
-    if (po.chart_scale.empty()) po.chart_scale = holes;
+    if (po.chart_scale.empty())
+      po.chart_scale = holes;
     else
       for (size_t c = 0; c < holes.size() && c < po.chart_scale.size(); ++c)
         po.chart_scale[c] = std::max(po.chart_scale[c], holes[c]);
@@ -562,9 +563,9 @@ Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOpti
     for (int t = 0; t < tries; ++t) {
       LevelReport r;
       const size_t budget = size_t(double(finer.size() / 4) * (1.0 - kCoarseBudgetStep * t));
-      auto image = buildCoarser(mesh, a, options, final_pack.chart_scale, budget, finer_defined / 4,
-                                reports.back().scale * 0.5 * std::sqrt(double(budget) / double(finer.size() / 4)),
-                                progress, r);
+      auto image =
+          buildCoarser(mesh, a, options, final_pack.chart_scale, budget, finer_defined / 4,
+                       reports.back().scale * 0.5 * std::sqrt(double(budget) / double(finer.size() / 4)), progress, r);
       if (!image) {
         if (t == 0) first_error = image.error();
         continue;
@@ -579,8 +580,8 @@ Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOpti
       }
     }
     if (!best) {
-      const std::string why = "level " + std::to_string(k) + " (budget " + std::to_string(finer.size() / 4) +
-                              "): " + first_error.message;
+      const std::string why =
+          "level " + std::to_string(k) + " (budget " + std::to_string(finer.size() / 4) + "): " + first_error.message;
       if (automatic) {
         chain_end = why;
         break;

@@ -2,25 +2,23 @@
 // ZIP compression (lossless, keeps NaN), header attributes mcgim.*. OpenEXR 3.1 C++ API, FrameBuffer slices.
 #include "mcgim_file.h"
 
-#include "mcz.h"
-
 #include <ImfChannelList.h>
 #include <ImfCompression.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfInputPart.h>
+#include <ImfIntAttribute.h>
 #include <ImfMultiPartInputFile.h>
 #include <ImfMultiPartOutputFile.h>
+#include <ImfOutputFile.h>
 #include <ImfOutputPart.h>
 #include <ImfPartType.h>
-#include <ImfIntAttribute.h>
-#include <ImfOutputFile.h>
 #include <ImfStdIO.h>
 #include <ImfStringAttribute.h>
 #include <ImfVersion.h>
-#include <unistd.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -29,6 +27,8 @@
 #include <filesystem>
 #include <fstream>
 #include <vector>
+
+#include "mcz.h"
 
 namespace mcgim {
 
@@ -51,7 +51,6 @@ bool reservedKey(const std::string& name) {
   return name == kVersionKey || name == kChartsKey || name == kSourceKey || name == kQuantizationKey ||
          name == kErrorKey || name == kLevelKey || name == kLevelsKey;
 }
-
 
 Error badInput(const std::string& path, const std::string& problem) {
   return makeError(ErrorCode::BadInput, path + ": " + problem);
@@ -236,7 +235,8 @@ std::string checkHeaderFirst(const std::string& path, bool& multipart) {
   }
   int version = int(uint32_t(uint8_t(vbytes[0])) | uint32_t(uint8_t(vbytes[1])) << 8 |
                           uint32_t(uint8_t(vbytes[2])) << 16 | uint32_t(uint8_t(vbytes[3])) << 24);
-  if (Imf::getVersion(version) != Imf::EXR_VERSION) return "unsupported OpenEXR version " + std::to_string(Imf::getVersion(version));
+  if (Imf::getVersion(version) != Imf::EXR_VERSION)
+    return "unsupported OpenEXR version " + std::to_string(Imf::getVersion(version));
   if (Imf::isNonImage(version)) return "deep OpenEXR files are not MCGIMs";
   multipart = Imf::isMultiPart(version);
   if (std::string problem = checkAttributeSizes(path, multipart); !problem.empty()) return problem;
@@ -271,7 +271,9 @@ Result<GeometryImage> imageForHeader(const Imf::Header& header, const std::strin
     case Imf::ZIPS_COMPRESSION:
     case Imf::ZIP_COMPRESSION:
     case Imf::PIZ_COMPRESSION: break;
-    default: return badInput(name, "lossy compression (" + std::to_string(int(header.compression())) + ") cannot store an MCGIM");
+    default:
+      return badInput(name,
+                      "lossy compression (" + std::to_string(int(header.compression())) + ") cannot store an MCGIM");
   }
   const Imf::ChannelList& channels = header.channels();
   for (auto it = channels.begin(); it != channels.end(); ++it) {
@@ -308,12 +310,13 @@ Result<GeometryImage> imageForHeader(const Imf::Header& header, const std::strin
   image.chart_count = uint32_t(charts->value());
   for (auto it = header.begin(); it != header.end(); ++it) {
     const std::string key = it.name();
-    if (key.compare(0, kPrefix.size(), kPrefix) != 0 || key == kVersionKey || key == kChartsKey ||
-        key == kLevelKey || key == kLevelsKey)
+    if (key.compare(0, kPrefix.size(), kPrefix) != 0 || key == kVersionKey || key == kChartsKey || key == kLevelKey ||
+        key == kLevelsKey)
       continue;
     const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
     if (!text) return badInput(name, "attribute " + key + " must be a string");
-    if (key == kSourceKey) image.source = text->value();
+    if (key == kSourceKey)
+      image.source = text->value();
     else if (key == kQuantizationKey) {
       auto q = parseQuantization(text->value());
       if (!q) return badInput(name, "malformed mcgim.quantization '" + text->value() + "'");
@@ -322,7 +325,8 @@ Result<GeometryImage> imageForHeader(const Imf::Header& header, const std::strin
       auto e = parseSourceError(text->value());
       if (!e) return badInput(name, "malformed mcgim.error '" + text->value() + "'");
       image.error = *e;
-    } else image.attributes[key.substr(kPrefix.size())] = text->value();
+    } else
+      image.attributes[key.substr(kPrefix.size())] = text->value();
   }
   return image;
 }
@@ -345,7 +349,8 @@ Status checkChain(const std::vector<GeometryImage>& levels, const std::vector<st
   for (int k = 0; k < count; ++k) {
     const auto [level, declared] = numbering.empty() ? std::pair<int, int>(k, count) : numbering[size_t(k)];
     const std::string where = "level " + std::to_string(k) + ": ";
-    if (count > 1 && (level < 0 || declared < 0)) return badInput(path, where + "missing int attribute mcgim.level or mcgim.levels");
+    if (count > 1 && (level < 0 || declared < 0))
+      return badInput(path, where + "missing int attribute mcgim.level or mcgim.levels");
     if (level >= 0 && level != k)
       return badInput(path, "part " + std::to_string(k) + " holds level " + std::to_string(level) + ": level " +
                                 std::to_string(std::min(k, level)) + " is missing");
@@ -361,7 +366,8 @@ Status checkChain(const std::vector<GeometryImage>& levels, const std::vector<st
       return it == image.attributes.end() ? std::string("(none)") : it->second;
     };
     if (id(levels[size_t(k)]) != id(levels[0]))
-      return badInput(path, where + "charts " + id(levels[size_t(k)]) + " differ from level 0's (" + id(levels[0]) + ")");
+      return badInput(path,
+                      where + "charts " + id(levels[size_t(k)]) + " differ from level 0's (" + id(levels[0]) + ")");
   }
   return okStatus();
 }
@@ -420,8 +426,7 @@ Result<std::vector<GeometryImage>> readMcgimLevels(const std::string& path) {
     if (hasMczMagic(magic)) {
       auto levels = readMcz(path);
       if (!levels) return levels.error();
-      if (auto s = checkChain(*levels, {}, path); !s)
-        return s.error();
+      if (auto s = checkChain(*levels, {}, path); !s) return s.error();
       return levels;
     }
   }
@@ -498,8 +503,8 @@ Status writeLevels(const std::vector<const GeometryImage*>& level_ptrs, const st
     return makeError(ErrorCode::BadUsage, path + ": a chain holds 1 to " + std::to_string(kMaxLevels) + " levels");
   for (size_t k = 0; k < levels.size(); ++k)
     if (std::string problem = checkWritable(levels[k]); !problem.empty()) {
-      const ErrorCode code = problem == "geometry image arrays do not match its size" ? ErrorCode::Internal
-                                                                                        : ErrorCode::BadInput;
+      const ErrorCode code =
+          problem == "geometry image arrays do not match its size" ? ErrorCode::Internal : ErrorCode::BadInput;
       return makeError(code, path + ": " + (levels.size() > 1 ? "level " + std::to_string(k) + ": " : "") + problem);
     }
   if (levels.size() > 1) {

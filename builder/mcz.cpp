@@ -358,7 +358,8 @@ std::string checkImage(const GeometryImage& image) {
     if (c != kUndefinedChart && !(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])))
       return "a defined sample has a non-finite position";
   }
-  if (image.attributes.count(kErrorAttribute)) return std::string("attribute key '") + kErrorAttribute + "' is reserved";
+  if (image.attributes.count(kErrorAttribute))
+    return std::string("attribute key '") + kErrorAttribute + "' is reserved";
   if (image.error && !parseSourceError(formatSourceError(*image.error))) return "invalid level error";
   return {};
 }

@@ -17,8 +17,10 @@ std::vector<double> levelErrors(const std::vector<GeometryImage>& levels) {
   const double diagonal = bounds.empty() ? 0.0 : bounds.diagonal();
   std::vector<double> errors;
   for (size_t k = 0; k < levels.size(); ++k) {
-    if (levels[k].error) errors.push_back(levels[k].error->max * diagonal);
-    else errors.push_back(k == 0 ? 0.0 : std::numeric_limits<double>::infinity());
+    if (levels[k].error)
+      errors.push_back(levels[k].error->max * diagonal);
+    else
+      errors.push_back(k == 0 ? 0.0 : std::numeric_limits<double>::infinity());
   }
   return errors;
 }

@@ -2,8 +2,8 @@
 // box reduction of supersampled renders.
 #pragma once
 
-#include <cstdint>
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 

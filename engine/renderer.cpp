@@ -22,8 +22,9 @@ Result<RenderMode> parseRenderMode(std::string_view name) {
   if (name == "texture") return RenderMode::Texture;
   if (name == "texture-unlit") return RenderMode::TextureUnlit;
   if (name == "normal-map") return RenderMode::NormalMap;
-  return makeError(ErrorCode::BadUsage, "unknown render mode '" + std::string(name) +
-                                            "' (shaded, charts, normals, wireframe, seams, texture, texture-unlit, normal-map)");
+  return makeError(ErrorCode::BadUsage,
+                   "unknown render mode '" + std::string(name) +
+                       "' (shaded, charts, normals, wireframe, seams, texture, texture-unlit, normal-map)");
 }
 
 Result<TextureFilter> parseTextureFilter(std::string_view name) {
@@ -43,7 +44,8 @@ const char* renderModeName(RenderMode mode) {
     case RenderMode::Seams: return "seams";
     case RenderMode::Texture: return "texture";
     case RenderMode::TextureUnlit: return "texture-unlit";
-    case RenderMode::NormalMap: return "normal-map";
+    case RenderMode::NormalMap:
+      return "normal-map";
   }
   return "?";
 }
@@ -241,7 +243,9 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
     case RenderMode::Seams: params.mode = gpu::kModeSeams; break;
     case RenderMode::Texture: params.mode = gpu::kModeTexture; break;
     case RenderMode::TextureUnlit: params.mode = gpu::kModeTextureUnlit; break;
-    case RenderMode::NormalMap: params.mode = gpu::kModeNormalMap; break;
+    case RenderMode::NormalMap:
+      params.mode = gpu::kModeNormalMap;
+      break;
   }
   const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
   if (textured) {
@@ -497,8 +501,8 @@ Result<RenderedImage> renderMcgimLevels(Engine& engine, const std::vector<Geomet
       return makeError(ErrorCode::BadUsage, "no texture for level " + std::to_string(level));
     drawn_options.texture = &(*options.level_textures)[level];
   } else if (level > 0 && texturedMode(options.mode)) {
-    return makeError(ErrorCode::BadUsage, "a texture follows level 0's grid; level " + std::to_string(level) +
-                                              " cannot be drawn textured");
+    return makeError(ErrorCode::BadUsage,
+                     "a texture follows level 0's grid; level " + std::to_string(level) + " cannot be drawn textured");
   }
   if (drawn) *drawn = level;
   return drawExpanded(engine, **target, levels[level], *(*chain)->levels[level], camera, drawn_options);

@@ -247,7 +247,8 @@ TEST(Cli, LevelsAreBuiltListedExportedAndRenderedByProjectedError) {
   Outcome i = run("info " + exr);
   ASSERT_EQ(i.code, 0) << i.out;
   EXPECT_NE(i.out.find("levels             3"), std::string::npos) << i.out;
-  for (const char* row : {"\n  0  ", "\n  1  ", "\n  2  "}) EXPECT_NE(i.out.find(row), std::string::npos) << row << i.out;
+  for (const char* row : {"\n  0  ", "\n  1  ", "\n  2  "})
+    EXPECT_NE(i.out.find(row), std::string::npos) << row << i.out;
   Outcome e = run("export " + exr + " --level 2 -o " + ply);
   ASSERT_EQ(e.code, 0) << e.out;
   ASSERT_TRUE(fs::exists(ply));
@@ -296,7 +297,8 @@ TEST(Cli, NormalMapsAreWrittenBesideTheChainAndShadeEveryLevel) {
   const std::string exr = output("nm_fandisk.exr"), png = output("nm.png");
   const std::string map0 = output("nm_fandisk.normals0.png"), map1 = output("nm_fandisk.normals1.png");
   for (const std::string& f : {exr, png, map0, map1}) fs::remove(f);
-  Outcome b = run("build " + asset("fandisk.obj") + " -o " + exr + " --budget 4096 --levels 2 --normal-map 2 -q --metric-samples 0");
+  Outcome b = run("build " + asset("fandisk.obj") + " -o " + exr +
+                  " --budget 4096 --levels 2 --normal-map 2 -q --metric-samples 0");
   ASSERT_EQ(b.code, 0) << b.out;
   ASSERT_TRUE(fs::exists(map0)) << b.out;
   ASSERT_TRUE(fs::exists(map1)) << b.out;

@@ -195,7 +195,7 @@ TEST(Lod, TheLevelIsNeverFinerFartherAway) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int trial = 0; trial < 200; ++trial) {
     std::vector<double> errors(1 + rng() % 6);
-    for (double& e : errors) e = std::pow(10.0, -4 + 3 * u(rng));  // any order, not only growing
+    for (double& e : errors) e = std::pow(10.0, -4 + 3 * u(rng));                 // any order, not only growing
     if (trial % 5 == 0) errors.back() = std::numeric_limits<double>::infinity();  // a level without an error
     const double pixel_error = 0.25 + 4 * u(rng);
     size_t previous = 0;

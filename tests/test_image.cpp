@@ -1,12 +1,12 @@
 // MCGIM files, §3 reconstruction, synthetic MCGIMs, export.
-#include <gtest/gtest.h>
-
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfIntAttribute.h>
 #include <ImfOutputFile.h>
 #include <ImfVersion.h>
+#include <gtest/gtest.h>
+#include <tiny_gltf.h>
 
 #include <algorithm>
 #include <cstring>
@@ -15,8 +15,6 @@
 #include <numbers>
 #include <set>
 #include <sstream>
-
-#include <tiny_gltf.h>
 
 #include "export.h"
 #include "mcgim_file.h"

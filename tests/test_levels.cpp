@@ -19,8 +19,8 @@ namespace fs = std::filesystem;
 
 std::string asset(const std::string& name) { return std::string(MCGIM_ASSETS_DIR) + "/" + name; }
 
-const char* const kAssets[] = {"cow.ply",    "fandisk.obj", "horse.ply",         "rocker-arm.off",
-                               "spot.obj",   "teapot.obj",  "stanford-bunny.obj", "woody.obj"};
+const char* const kAssets[] = {"cow.ply",  "fandisk.obj", "horse.ply",          "rocker-arm.off",
+                               "spot.obj", "teapot.obj",  "stanford-bunny.obj", "woody.obj"};
 
 class EveryAsset : public testing::TestWithParam<const char*> {};
 
@@ -65,7 +65,8 @@ TEST_P(EveryAsset, EveryLevelIsWatertightWithAQuarterOfTheSamplesAndOneChartSet)
     EXPECT_NE(report.chain_end.find("level " + std::to_string(levels->size())), std::string::npos) << report.chain_end;
   }
   // The file keeps every level and its error.
-  const std::string path = std::string(MCGIM_TEST_OUTPUT_DIR) + "/levels_" + fs::path(GetParam()).stem().string() + ".exr";
+  const std::string path =
+      std::string(MCGIM_TEST_OUTPUT_DIR) + "/levels_" + fs::path(GetParam()).stem().string() + ".exr";
   ASSERT_TRUE(writeMcgimLevels(*levels, path).ok());
   auto back = readMcgimLevels(path);
   ASSERT_TRUE(back.ok()) << back.error().message;

@@ -573,8 +573,8 @@ TEST(Pack, HorseAt64KPacksAtLeastAsEfficientlyAsThePaper) {
   EXPECT_TRUE(quadsHoldOneChart(layoutChartMap(*l, placed), l->width, l->height));
 }
 
-// stretchEfficiency is the L2 stretch efficiency of the definitions: all multipliers 1 give measureAtlas's efficiency; a common
-// multiplier changes nothing; scaling one chart changes it exactly as measuring the scaled atlas does.
+// stretchEfficiency is the L2 stretch efficiency of the definitions: all multipliers 1 give measureAtlas's efficiency;
+// a common multiplier changes nothing; scaling one chart changes it exactly as measuring the scaled atlas does.
 TEST(Pack, StretchEfficiencyOfScaledChartsMatchesMeasuringTheScaledAtlas) {
   const auto& [mesh, charts, atlas] = spotAtlas();
   const std::vector<ChartStretch> s = chartStretch(atlas);

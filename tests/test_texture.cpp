@@ -634,8 +634,8 @@ RgbaImage withBoundaryRingSeam(const RgbaImage& texture, int levels) {
   return out;
 }
 
-// The acceptance test of texture mapping: the textured MCGIM (implicit coordinates) against the textured source (its own
-// mesh and UVs), both through the engine, from the same four cameras, 512×512, unlit (the signal alone; the lit
+// The acceptance test of texture mapping: the textured MCGIM (implicit coordinates) against the textured source (its
+// own mesh and UVs), both through the engine, from the same four cameras, 512×512, unlit (the signal alone; the lit
 // figure is printed). Chart boundary pixels: the sample-id render shows another chart within a pixel, at a
 // nearby surface point (occlusion contours count for neither set).
 const std::vector<ViewErrors>& spotViews(Engine* engine) {

@@ -41,9 +41,8 @@ Mesh simplified(const Mesh& mesh, size_t triangles) {
   std::vector<float> positions;
   for (const Vec3& p : mesh.positions) positions.insert(positions.end(), {float(p.x), float(p.y), float(p.z)});
   std::vector<unsigned int> out(indices.size());
-  const size_t n = meshopt_simplify(out.data(), indices.data(), indices.size(), positions.data(),
-                                    mesh.positions.size(), 3 * sizeof(float), std::min(indices.size(), 3 * triangles),
-                                    1.0f, 0, nullptr);
+  const size_t n = meshopt_simplify(out.data(), indices.data(), indices.size(), positions.data(), mesh.positions.size(),
+                                    3 * sizeof(float), std::min(indices.size(), 3 * triangles), 1.0f, 0, nullptr);
   Mesh s;
   s.positions = mesh.positions;
   for (size_t i = 0; i + 2 < n; i += 3) s.faces.push_back({out[i], out[i + 1], out[i + 2]});
@@ -97,8 +96,8 @@ Result<SceneFigures> benchScene(Engine& engine, const std::vector<GeometryImage>
   // The far plane of the base camera covers one instance; the scene's reaches the last row.
   Camera scene = base;
   const double far_plane = length(eye - (box.center() + offsets.back())) + box.diagonal();
-  scene.proj = glm::perspectiveRH_ZO(float(fov_y), float(width) / float(height), float(0.01 * box.diagonal()),
-                                     float(far_plane));
+  scene.proj =
+      glm::perspectiveRH_ZO(float(fov_y), float(width) / float(height), float(0.01 * box.diagonal()), float(far_plane));
   scene.proj[1][1] *= -1.0f;
   auto frame = [&](bool lod) -> Result<double> {
     const auto t0 = std::chrono::steady_clock::now();
@@ -165,7 +164,8 @@ Result<NormalMapFigures> benchNormalMap(Engine& engine, const Mesh& mesh, const 
   if (!mapped) return mapped.error();
   Box3 bounds;  // what renderMcgimLevels frames: level 0's defined samples
   for (size_t i = 0; i < levels[0].size(); ++i)
-    if (levels[0].defined(i)) bounds.add(Vec3{levels[0].position[i][0], levels[0].position[i][1], levels[0].position[i][2]});
+    if (levels[0].defined(i))
+      bounds.add(Vec3{levels[0].position[i][0], levels[0].position[i][1], levels[0].position[i][2]});
   RenderOptions so;
   so.width = so.height = size;
   auto source = renderMesh(engine, mesh, bounds, so);
@@ -179,7 +179,8 @@ Result<NormalMapFigures> benchNormalMap(Engine& engine, const Mesh& mesh, const 
 
 void addLodBench(CLI::App& bench, Handler& handler) {
   auto* cmd = bench.add_subcommand(
-      "lod", "levels of detail: every level's PSNR beside meshoptimizer's simplifier, chain build time, LOD frame time");
+      "lod",
+      "levels of detail: every level's PSNR beside meshoptimizer's simplifier, chain build time, LOD frame time");
   struct Args {
     std::vector<std::string> meshes{"assets/horse.ply", "assets/stanford-bunny.obj", "assets/fandisk.obj",
                                     "assets/spot.obj"};
@@ -209,8 +210,8 @@ void addLodBench(CLI::App& bench, Handler& handler) {
       std::optional<std::vector<GeometryImage>> scene_levels;
       auto engine = createEngine({});
       if (!engine) return fail(engine.error());
-      std::printf("%-16s %5s %9s %8s %9s %9s %8s | %10s %9s %8s %7s\n", "mesh", "level", "size", "defined",
-                  "triangles", "geometry", "normal", "meshopt tri", "geometry", "normal", "delta");
+      std::printf("%-16s %5s %9s %8s %9s %9s %8s | %10s %9s %8s %7s\n", "mesh", "level", "size", "defined", "triangles",
+                  "geometry", "normal", "meshopt tri", "geometry", "normal", "delta");
       for (const std::string& path : a->meshes) {
         auto mesh = loadMesh(path);
         if (!mesh) return fail(mesh.error());
@@ -254,16 +255,18 @@ void addLodBench(CLI::App& bench, Handler& handler) {
           std::fflush(stdout);
           rows.push_back(r);
         }
-        std::printf("%-16s chain of %zu levels built in %.2f s, one level in %.2f s: x%.2f (x%.2f with --level-tries 1, "
-                    "%zu levels)%s%s\n",
-                    name.c_str(), levels->size(), chain_s, one_s, chain_s / one_s, fast_s / one_s, fast_levels->size(),
-                    report.chain_end.empty() ? "" : "; ", report.chain_end.c_str());
+        std::printf(
+            "%-16s chain of %zu levels built in %.2f s, one level in %.2f s: x%.2f (x%.2f with --level-tries 1, "
+            "%zu levels)%s%s\n",
+            name.c_str(), levels->size(), chain_s, one_s, chain_s / one_s, fast_s / one_s, fast_levels->size(),
+            report.chain_end.empty() ? "" : "; ", report.chain_end.c_str());
         auto nm = benchNormalMap(**engine, *mesh, *levels, a->normal_map, a->image_size, a->pixel_error);
         if (!nm) return fail(nm.error());
-        std::printf("%-16s image PSNR against the source at %dx%d, level %zu (the coarsest within %g pixel): %.2f dB "
-                    "shaded, %.2f dB with its %dx normal map\n",
-                    name.c_str(), a->image_size, a->image_size, nm->level, a->pixel_error, nm->plain_psnr,
-                    nm->mapped_psnr, a->normal_map);
+        std::printf(
+            "%-16s image PSNR against the source at %dx%d, level %zu (the coarsest within %g pixel): %.2f dB "
+            "shaded, %.2f dB with its %dx normal map\n",
+            name.c_str(), a->image_size, a->image_size, nm->level, a->pixel_error, nm->plain_psnr, nm->mapped_psnr,
+            a->normal_map);
         if (path == a->scene_mesh) scene_levels = std::move(*levels);
       }
       std::ofstream csv(a->csv);
@@ -283,10 +286,11 @@ void addLodBench(CLI::App& bench, Handler& handler) {
       std::printf("scene              %d instances of %s at %dx%d on %s; instances per level:", a->side * a->side,
                   a->scene_mesh.c_str(), width, height, (*engine)->device->name().c_str());
       for (size_t n : f->instances_per_level) std::printf(" %zu", n);
-      std::printf("\nframe              LOD (%g pixel) %.2f ms, %zu triangles; level 0 everywhere %.2f ms, %zu triangles: "
-                  "x%.2f faster\n",
-                  a->pixel_error, f->lod_ms, f->lod_triangles, f->finest_ms, f->finest_triangles,
-                  f->finest_ms / std::max(1e-9, f->lod_ms));
+      std::printf(
+          "\nframe              LOD (%g pixel) %.2f ms, %zu triangles; level 0 everywhere %.2f ms, %zu triangles: "
+          "x%.2f faster\n",
+          a->pixel_error, f->lod_ms, f->lod_triangles, f->finest_ms, f->finest_triangles,
+          f->finest_ms / std::max(1e-9, f->lod_ms));
       return 0;
     };
   });

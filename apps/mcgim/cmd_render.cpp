@@ -147,12 +147,14 @@ void addRender(CLI::App& app, Handler& handler) {
       std::vector<std::vector<RgbaImage>> maps;
       if (a->normal_map) {
         if (!isMcgimPath(a->input))
-          return fail(makeError(ErrorCode::BadUsage, a->input + ": --normal-map needs an MCGIM built with --normal-map"));
+          return fail(
+              makeError(ErrorCode::BadUsage, a->input + ": --normal-map needs an MCGIM built with --normal-map"));
         for (size_t k = 0; k < levels->size(); ++k) {
           const std::string path = normalMapPath(a->input, k);
           auto png = readPng(path);
-          if (!png) return fail(makeError(ErrorCode::BadInput, path + ": no normal map for level " + std::to_string(k) +
-                                                                   " (mcgim build --normal-map K)"));
+          if (!png)
+            return fail(makeError(ErrorCode::BadInput, path + ": no normal map for level " + std::to_string(k) +
+                                                           " (mcgim build --normal-map K)"));
           RgbaImage map{png->width, png->height, std::move(png->rgba)};
           if (auto k_ok = textureScaleFor((*levels)[k], map, path); !k_ok) return fail(k_ok.error());
           maps.push_back(mcgimMipChain(map));
@@ -165,7 +167,9 @@ void addRender(CLI::App& app, Handler& handler) {
       if (!rendered) return fail(rendered.error());
       if (auto s = writePng(*rendered, a->output); !s) return fail(s.error());
       char how[96] = "";
-      if (*lod == kAutoLevel) std::snprintf(how, sizeof(how), ", the coarsest within %g pixel%s", a->pixel_error, a->pixel_error == 1 ? "" : "s");
+      if (*lod == kAutoLevel)
+        std::snprintf(how, sizeof(how), ", the coarsest within %g pixel%s", a->pixel_error,
+                      a->pixel_error == 1 ? "" : "s");
       std::printf("rendered %dx%d %s on %s: %s\nlevel              %zu of %zu (%zu triangles)%s\n", rendered->width,
                   rendered->height, renderModeName(options.mode), rendered->device.c_str(), a->output.c_str(), drawn,
                   levels->size(), measureReconstruction((*levels)[drawn]).triangles, how);

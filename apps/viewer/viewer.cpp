@@ -18,8 +18,8 @@
 #include "gpu_texture.h"
 #include "lod.h"
 #include "mcgim_file.h"
-#include "png.h"
 #include "metrics.h"
+#include "png.h"
 #include "swapchain.h"
 #include "texture.h"
 #include "viewer_model.h"
@@ -64,8 +64,8 @@ class LoadProgress : public Progress {
 
 // What the background thread hands to the window.
 struct LoadedModel {
-  GeometryImage image;               // level 0
-  std::vector<GeometryImage> coarser;  // levels 1, 2, ... of a chain
+  GeometryImage image;                  // level 0
+  std::vector<GeometryImage> coarser;   // levels 1, 2, ... of a chain
   std::vector<size_t> level_triangles;  // per level, 0 first
   std::optional<Mesh> source;  // the mesh it was built from, when known (PSNR, --draw-source)
   std::optional<Atlas> atlas;  // when built here
@@ -686,9 +686,8 @@ void Viewer::select(long chart) {
 size_t Viewer::levelToDraw() const {
   if (coarser_.empty() || (draw_texture_ && texture_)) return 0;
   if (forced_level_ >= 0) return std::min(size_t(forced_level_), coarser_.size());
-  const Camera cam = viewer::toCamera(orbit_, swapchain_.extent.height ? double(swapchain_.extent.width) /
-                                                                            double(swapchain_.extent.height)
-                                                                      : 1.0);
+  const Camera cam = viewer::toCamera(
+      orbit_, swapchain_.extent.height ? double(swapchain_.extent.width) / double(swapchain_.extent.height) : 1.0);
   const Vec3 eye{cam.eye.x, cam.eye.y, cam.eye.z};
   return chooseLevel(level_errors_, distanceToBounds(eye, bounds_), orbit_.fov_deg * 3.14159265358979323846 / 180,
                      int(swapchain_.extent.height), 1.0);
@@ -703,8 +702,7 @@ DrawInput Viewer::drawInput() const {
     return in;
   }
   const GpuMcgim& level = drawn_level_ == 0 ? *gpu_ : *coarser_[drawn_level_ - 1];
-  if (normalMapped())
-    return texturedDrawInput(level, *normal_maps_[drawn_level_], normal_map_scales_[drawn_level_]);
+  if (normalMapped()) return texturedDrawInput(level, *normal_maps_[drawn_level_], normal_map_scales_[drawn_level_]);
   return mcgim::drawInput(level);
 }
 
@@ -996,8 +994,8 @@ Status Viewer::renderFrame(bool screenshot) {
     DrawInput input = drawInput();
     const bool textured = draw_texture_ && texture_ && !(draw_source_ && source_gpu_);
     const bool normal_mapped = normalMapped() && !(draw_source_ && source_gpu_);
-    recordDraw(f.cmd, *render_, input,
-               textured ? RenderMode::Texture : (normal_mapped ? RenderMode::NormalMap : mode_), cam, w, h);
+    recordDraw(f.cmd, *render_, input, textured ? RenderMode::Texture : (normal_mapped ? RenderMode::NormalMap : mode_),
+               cam, w, h);
     if (selected_ >= 0 && !(draw_source_ && source_gpu_))
       viewer::recordHighlight(f.cmd, *passes_, input, cam, uint32_t(selected_), kHighlight, w, h);
   }

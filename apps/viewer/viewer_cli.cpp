@@ -54,7 +54,8 @@ void addViewerOptions(CLI::App& app, ViewerOptions& o, bool with_build_options) 
       "--lod",
       [&o](const std::string& s) {
         char extra = 0;
-        if (s == "auto") o.level = -1;
+        if (s == "auto")
+          o.level = -1;
         else if (std::sscanf(s.c_str(), "%d%c", &o.level, &extra) != 1 || o.level < 0)
           throw CLI::ValidationError("--lod", s + ": expected auto or a level number (0: the finest)");
       },
