@@ -31,13 +31,11 @@ struct BuildOptions {
   // Levels of detail (buildLevels): 1 is build()'s one image; 0 adds levels while the coarsest has more than
   // kAutoCoarsestSamples defined samples (the coarsest ends with about 1,000: between a quarter of that and it).
   int levels = 1;
-  // §4.6 outer iterations of the levels after 0 (optimize.outer_iterations is level 0's): a coarse level's
-  // optimization still gains after 16 (horse, 11.7K / 2.7K defined samples: +0.6 / +0.8 dB at 32; 64 gives
-  // what 32 gives, the iterations stop once no step lowers the energy).
+  // §4.6 outer iterations of the levels after 0 (optimize.outer_iterations is level 0's); the iterations also
+  // stop once no step lowers the energy.
   int coarse_outer_iterations = 32;
   // Levels from 2 on try this many budgets, 3% apart below a quarter of the finer level's samples, and keep
-  // the one of the lowest RMS error: at a few thousand samples the packing moves the error by over 1 dB from
-  // one budget to the next (horse, budgets 3,885–3,978: 64.1–66.4 dB). Needs level_error_samples > 0.
+  // the one of the lowest RMS error (1: one budget; needs level_error_samples > 0).
   int coarse_budget_tries = 3;
   // Area-uniform samples on each surface for every level's SourceError (0: not measured).
   size_t level_error_samples = 100000;
