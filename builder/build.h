@@ -21,7 +21,7 @@ struct BuildOptions {
   // Chartification seeds tried (beyond the paper, whose Lloyd clustering starts from a random face): seeds
   // chartify.seed .. chartify.seed + seed_tries − 1 are each chartified, parametrized and packed, and the one
   // whose packing holds the most defined samples (the finest sampling the budget allows; ties: the lower seed)
-  // goes on through the pipeline. The partition decides the packing: horse 64K, seeds 1–9: 74.0–76.5%.
+  // goes on through the pipeline (the partition decides the packing).
   int seed_tries = 1;
   // After a Budget error, build searches for the smallest budget that works (bisection over whole pack →
   // sample → zipper runs) until this many seconds after build began, then reports what it found; 0 reports

@@ -9,10 +9,7 @@
 namespace mcgim {
 
 struct OptimizeOptions {
-  // Re-projecting often pays more than solving each frozen problem far (fandisk, 64K: 16×6 reaches
-  // 88.9 dB where 8×30 reaches 86.7 dB, in less time). Inner 6 → 4 (2026-12-19, 64K, geometry PSNR): horse
-  // 86.95 → 86.93 dB, fandisk 93.25 → 93.25, bunny 83.73 → 83.72, cow 84.00 → 83.92, rocker arm 84.18 →
-  // 84.17, spot and teapot unchanged, woody 120.18 → 120.26, for 10-25% less optimization time.
+  // Re-projecting often pays more than solving each frozen problem far: many outer iterations of few inner ones.
   int outer_iterations = 16;    // closest-point projections recomputed this many times
   int inner_iterations = 4;     // solver iterations per projection
   double points_per_sample = 10;  // reference points per defined sample (at least 10)
@@ -27,32 +24,20 @@ struct OptimizeOptions {
   // move to the reference point nearest their neighbours' mean; the step is kept only if the energy falls.
   bool repair_folds = true;
   // Orientation term (beyond the paper): weight (0 turns it off) and margin of the penalty on §3 sample
-  // normals that turn against the reference (see the energy below). Horse, geometry / normal PSNR (measured
-  // before chart boundary smoothing; with it, 1 and 0.3 give 86.14 / 31.37 dB at 65,536):
-  //   budget 65,536: off 84.80 / 29.68 dB; 1, 0.3: 85.12 / 30.82; 3, 0.3: 85.07 / 30.93; 1, 0.1: 85.18 / 30.75
-  //   budget 66,049: off 83.08 / 29.24 dB; 1, 0.3: 83.86 / 30.82; 3, 0.3: 83.03 / 30.27; 1, 0.1: 83.95 / 30.70
-  //   budget 95,100: off 87.57 / 29.20 dB; 1, 0.3: 86.63 / 31.02; 3, 0.3: 86.68 / 31.12; 1, 0.1: 86.93 / 31.08
+  // normals that turn against the reference (see the energy below).
   double orientation_weight = 1;
   double orientation_margin = 0.3;
   // Alignment term (beyond the paper; see optimize.cpp): weight of the §3 sample normals' deviation from the
-  // reference normals, per sample like the orientation term, away from creases. 0 turns it off. Horse 64K
-  // (300K samples each way): off 86.82 / 31.80 dB (unoptimized 81.44 / 32.03); 0.001: 86.83 / 32.03; 0.003:
-  // 86.78 / 32.07; 0.01: 86.55 / 32.45; 0.1: 83.79 / 34.27 (before the crease test). Fandisk: off 93.50 dB,
-  // 0.003: 93.11, 0.01: 91.66 (unoptimized 87.25).
+  // reference normals, per sample like the orientation term, away from creases. 0 turns it off.
   double alignment_weight = 0.003;
   // §4.6 "smooth and regularize the sample positions across the zippered chart boundaries", before the fit:
   // each of `regularize_iterations` Jacobi steps moves every free variable with a sample fewer than
   // `regularize_band` grid steps from its chart's boundary `regularize_step` of the way to the mean, over its
   // samples, of their in-chart 4-neighbours' mean, then to the closest reference point. Zippering snaps the
-  // boundary samples onto the cut-paths, so the boundary quads are squeezed or stretched across the boundary
-  // (spot 64K: boundary-to-inner edges of 0.56-0.67 sample spacings beside 0.89 inside); the fit cannot see it
-  // (sliding along the surface costs it nothing), a texture whose texels follow the grid (texture.h) can.
-  // Seam variables between two charts slide along their seam, so creases along cut-paths stay sharp. 0 (the
-  // default) turns it off: the fit alone is more accurate. Measured with 10 iterations, band 2: horse 64K
-  // geometry / normal PSNR 86.92 / 32.04 -> 86.87 / 32.02 dB; spot 16K 77.48 / 30.07 -> 77.32 / 30.10 dB and
-  // unevenness across the boundaries 0.237 -> 0.176 (tests/test_optimize.cpp); spot 64K textured
-  // (tests/test_texture.cpp), boundary / interior error by view 3.58 / 1.23 / 0.87 / 1.70 -> 1.64 / 0.95 /
-  // 0.45 / 1.34 (2×2 supersampled renders: 1.68 / 1.77 / 2.48 / 0.92 -> 1.07 / 1.08 / 0.79 / 0.77).
+  // boundary samples onto the cut-paths, so the boundary quads are squeezed or stretched across the boundary;
+  // the fit cannot see it (sliding along the surface costs it nothing), a texture whose texels follow the grid
+  // (texture.h) can. Seam variables between two charts slide along their seam, so creases along cut-paths stay
+  // sharp. 0 (the default) turns it off: the fit alone is more accurate (figures in the README).
   int regularize_iterations = 0;
   int regularize_band = 2;
   double regularize_step = 0.5;

@@ -38,14 +38,12 @@ struct PackOptions {
   // efficiency; when that scale fits, the walk goes up while the scales above fit too. A packing found so is
   // the walk's from the top wherever fitting is monotone in the scale, in a few attempts instead of ~16.
   double start_scale_hint = 0;
-  // Added by pack3 (beyond the paper): after the walk, charts grow into the free space around them (growCharts):
+  // Beyond the paper: after the walk, charts grow into the free space around them (growCharts):
   // more samples in the same rectangle, for at most grow_stretch_loss of L2 stretch efficiency as packed.
   bool grow_charts = true;
   double grow_step = 0.0025;         // relative scale added per growth step
   int grow_window = 4;               // samples a grown chart may shift from its re-centred place, per step
-  // Largest loss of stretch efficiency as packed (absolute: 0.001 = 0.1 point). Horse 64K, unoptimized: 0.001
-  // 75.67%, 81.55 dB, 99.29%; 0.0015 75.85%, 81.63 dB, 99.25% (the paper's atlas: 99.2%); 0.002 76.01%, 81.67 dB,
-  // 99.20%. 0.0015 since §4.6 runs 4 inner iterations: 3 flipped §3 sample normals before it, 1 after (with 6, 2).
+  // Largest loss of stretch efficiency as packed (absolute: 0.001 = 0.1 point).
   double grow_stretch_loss = 0.0015;
 };
 

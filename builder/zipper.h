@@ -19,10 +19,8 @@ struct ZipperOptions {
   bool mean_positions = true;
   // Refuse (Budget, remedy Split) an image where a sample moved more than this many median sample spacings of
   // its chart: a cut-path matched to the wrong part of a boundary whose uv nearly touches itself. Legitimate
-  // moves near cut-nodes reach 8.4 on the horse; defects move samples by the size of the feature the uv gap
-  // spans (bunny 64K/10: 21-46 spacings, 14% of the diagonal). The tail between is mixed (bunny 16K/10: 15,
-  // 43 dB instead of 68 when split; horse 64K/50: 10.8, harmless), so the limit errs on the side of
-  // splitting. 0 turns the check off.
+  // moves near cut-nodes stay within a few spacings; defects move samples by the size of the feature the uv
+  // gap spans. The limit errs on the side of splitting. 0 turns the check off.
   double max_move_spacings = 8;
 };
 
