@@ -428,13 +428,14 @@ Result<GeometryImage> buildCoarser(const Mesh& mesh, const BuildArtifacts& a, co
     po = options.pack;
     po.budget = budget;
     po.start_scale_hint = scale_hint;
-    po.chart_scale = chart_scale;
+    // Level 0's enlargements, and those this budget's small holes need; both attempts below start from them.
+    std::vector<double> start = chart_scale;
     const std::vector<double> holes = smallHoleChartScale(mesh, a.topology, a.charts, a.atlas, budget);
-    if (po.chart_scale.empty())
-      po.chart_scale = holes;
+    if (start.empty())
+      start = holes;
     else
-      for (size_t c = 0; c < holes.size() && c < po.chart_scale.size(); ++c)
-        po.chart_scale[c] = std::max(po.chart_scale[c], holes[c]);
+      for (size_t c = 0; c < holes.size() && c < start.size(); ++c) start[c] = std::max(start[c], holes[c]);
+    po.chart_scale = start;
     Layout layout;
     zippered = packSampleZipper(mesh, a, options, po, layout, nullptr, progress);
     level.far_moves_accepted = false;
@@ -442,8 +443,7 @@ Result<GeometryImage> buildCoarser(const Mesh& mesh, const BuildArtifacts& a, co
       // A split would change the charts every level shares: the far moves are accepted instead.
       BuildOptions accept = options;
       accept.zipper.max_move_spacings = 0;
-      po.chart_scale = chart_scale;
-      if (po.chart_scale.empty()) po.chart_scale = holes;
+      po.chart_scale = start;
       zippered = packSampleZipper(mesh, a, accept, po, layout, nullptr, progress);
       level.far_moves_accepted = true;
     }

@@ -32,6 +32,13 @@ size_t countDefined(const GeometryImage& image) {
   return n;
 }
 
+Box3 definedBounds(const GeometryImage& image) {
+  Box3 box;
+  for (size_t i = 0; i < image.size(); ++i)
+    if (image.defined(i)) box.add(Vec3{image.position[i][0], image.position[i][1], image.position[i][2]});
+  return box;
+}
+
 std::string formatSourceError(const SourceError& e) {
   char text[96];
   std::snprintf(text, sizeof(text), "%.17g %.17g %zu", e.rms, e.max, e.samples);

@@ -56,6 +56,8 @@ GeometryImage makeGeometryImage(int width, int height);
 // Marks sample i undefined (NaN position, kUndefinedChart).
 void undefineSample(GeometryImage& image, size_t i);
 size_t countDefined(const GeometryImage& image);
+// The bounding box of the defined samples' positions (empty when none is defined).
+Box3 definedBounds(const GeometryImage& image);
 // SourceError as header text, "RMS MAX SAMPLES" (RMS and MAX with 17 significant digits: exact), and back (nullopt
 // unless 0 <= RMS <= MAX < inf and nothing else follows).
 std::string formatSourceError(const SourceError& error);

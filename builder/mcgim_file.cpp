@@ -492,17 +492,11 @@ Imf::Header headerFor(const GeometryImage& image) {
 }
 
 // writeMcgimLevels without copying the images.
-Status writeLevels(const std::vector<const GeometryImage*>& level_ptrs, const std::string& path) {
-  struct Levels {
-    const std::vector<const GeometryImage*>& p;
-    size_t size() const { return p.size(); }
-    bool empty() const { return p.empty(); }
-    const GeometryImage& operator[](size_t k) const { return *p[k]; }
-  } levels{level_ptrs};
+Status writeLevels(const std::vector<const GeometryImage*>& levels, const std::string& path) {
   if (levels.empty() || levels.size() > kMaxLevels)
     return makeError(ErrorCode::BadUsage, path + ": a chain holds 1 to " + std::to_string(kMaxLevels) + " levels");
   for (size_t k = 0; k < levels.size(); ++k)
-    if (std::string problem = checkWritable(levels[k]); !problem.empty()) {
+    if (std::string problem = checkWritable((*levels[k])); !problem.empty()) {
       const ErrorCode code =
           problem == "geometry image arrays do not match its size" ? ErrorCode::Internal : ErrorCode::BadInput;
       return makeError(code, path + ": " + (levels.size() > 1 ? "level " + std::to_string(k) + ": " : "") + problem);
@@ -511,8 +505,8 @@ Status writeLevels(const std::vector<const GeometryImage*>& level_ptrs, const st
     std::vector<GeometryImage> heads;  // chart counts and attributes only: what checkChain compares
     for (size_t k = 0; k < levels.size(); ++k) {
       GeometryImage h;
-      h.chart_count = levels[k].chart_count;
-      h.attributes = levels[k].attributes;
+      h.chart_count = (*levels[k]).chart_count;
+      h.attributes = (*levels[k]).attributes;
       heads.push_back(std::move(h));
     }
     if (auto s = checkChain(heads, {}, path); !s) return s.error();
@@ -535,15 +529,15 @@ Status writeLevels(const std::vector<const GeometryImage*>& level_ptrs, const st
       Imf::StdOFStream stream(os, tmp.c_str());
       // OpenEXR only reads from the slices; the const_casts never write.
       if (levels.size() == 1) {
-        Imf::OutputFile file(stream, headerFor(levels[0]));
-        file.setFrameBuffer(frameBuffer(const_cast<GeometryImage&>(levels[0])));
-        file.writePixels(levels[0].height);
+        Imf::OutputFile file(stream, headerFor((*levels[0])));
+        file.setFrameBuffer(frameBuffer(const_cast<GeometryImage&>((*levels[0]))));
+        file.writePixels((*levels[0]).height);
       } else {
         std::vector<Imf::Header> headers;
         for (size_t k = 0; k < levels.size(); ++k) {
-          Imf::Header h = headerFor(levels[k]);
+          Imf::Header h = headerFor((*levels[k]));
           h.setName("level" + std::to_string(k));
-          h.displayWindow() = Imath::Box2i({0, 0}, {levels[0].width - 1, levels[0].height - 1});  // shared by all parts
+          h.displayWindow() = Imath::Box2i({0, 0}, {(*levels[0]).width - 1, (*levels[0]).height - 1});  // shared by all parts
           h.setType(Imf::SCANLINEIMAGE);
           h.insert(kLevelKey, Imf::IntAttribute(int(k)));
           h.insert(kLevelsKey, Imf::IntAttribute(int(levels.size())));
@@ -552,8 +546,8 @@ Status writeLevels(const std::vector<const GeometryImage*>& level_ptrs, const st
         Imf::MultiPartOutputFile file(stream, headers.data(), int(headers.size()));
         for (size_t k = 0; k < levels.size(); ++k) {
           Imf::OutputPart part(file, int(k));
-          part.setFrameBuffer(frameBuffer(const_cast<GeometryImage&>(levels[k])));
-          part.writePixels(levels[k].height);
+          part.setFrameBuffer(frameBuffer(const_cast<GeometryImage&>((*levels[k]))));
+          part.writePixels((*levels[k]).height);
         }
       }
     }

@@ -218,8 +218,7 @@ Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeli
   m->width = uint32_t(image.width);
   m->height = uint32_t(image.height);
   m->chart_count = image.chart_count;
-  for (size_t i = 0; i < image.size(); ++i)
-    if (image.defined(i)) m->bounds.add(Vec3{image.position[i][0], image.position[i][1], image.position[i][2]});
+  m->bounds = definedBounds(image);
   m->vertex_count = uint32_t(expandVertexCount(image));
   m->index_count = uint32_t(expandIndexCount(image));
   VkDeviceSize range = device.properties.limits.maxStorageBufferRange;

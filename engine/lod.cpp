@@ -6,23 +6,23 @@
 
 namespace mcgim {
 
-std::vector<double> levelErrors(const std::vector<GeometryImage>& levels) {
-  Box3 bounds;
-  if (!levels.empty())
-    for (size_t i = 0; i < levels[0].size(); ++i)
-      if (levels[0].defined(i)) {
-        const Float3& p = levels[0].position[i];
-        bounds.add(Vec3{p[0], p[1], p[2]});
-      }
-  const double diagonal = bounds.empty() ? 0.0 : bounds.diagonal();
-  std::vector<double> errors;
-  for (size_t k = 0; k < levels.size(); ++k) {
-    if (levels[k].error)
-      errors.push_back(levels[k].error->max * diagonal);
+std::vector<double> levelErrors(double diagonal, const std::vector<std::optional<SourceError>>& errors) {
+  std::vector<double> world;
+  for (size_t k = 0; k < errors.size(); ++k) {
+    if (errors[k])
+      world.push_back(errors[k]->max * diagonal);
     else
-      errors.push_back(k == 0 ? 0.0 : std::numeric_limits<double>::infinity());
+      world.push_back(k == 0 ? 0.0 : std::numeric_limits<double>::infinity());
   }
-  return errors;
+  return world;
+}
+
+std::vector<double> levelErrors(const std::vector<GeometryImage>& levels) {
+  if (levels.empty()) return {};
+  const Box3 bounds = definedBounds(levels[0]);
+  std::vector<std::optional<SourceError>> errors;
+  for (const GeometryImage& level : levels) errors.push_back(level.error);
+  return levelErrors(bounds.empty() ? 0.0 : bounds.diagonal(), errors);
 }
 
 Result<std::unique_ptr<GpuMcgimChain>> uploadMcgimChain(Device& device, const ExpandPipeline& pipeline,
@@ -35,8 +35,10 @@ Result<std::unique_ptr<GpuMcgimChain>> uploadMcgimChain(Device& device, const Ex
     if (!gpu) return gpu.error();
     chain->levels.push_back(std::move(*gpu));
   }
-  chain->errors = levelErrors(levels);
   chain->bounds = chain->levels.front()->bounds;
+  std::vector<std::optional<SourceError>> errors;
+  for (const GeometryImage& level : levels) errors.push_back(level.error);
+  chain->errors = levelErrors(chain->bounds.empty() ? 0.0 : chain->bounds.diagonal(), errors);
   return chain;
 }
 

@@ -18,7 +18,9 @@ struct GpuMcgimChain {
   std::vector<double> errors;
   Box3 bounds;  // level 0's defined samples
 };
-// The world-space errors of a chain's levels as GpuMcgimChain::errors defines them.
+// The world-space errors of a chain's levels as GpuMcgimChain::errors defines them, from level 0's bounding-box
+// diagonal and each level's GeometryImage::error (level 0 first).
+std::vector<double> levelErrors(double diagonal, const std::vector<std::optional<SourceError>>& errors);
 std::vector<double> levelErrors(const std::vector<GeometryImage>& levels);
 // Uploads every level (uploadMcgim with `options`, flags computed per level). ErrorCode::BadInput for no level.
 Result<std::unique_ptr<GpuMcgimChain>> uploadMcgimChain(Device& device, const ExpandPipeline& pipeline,

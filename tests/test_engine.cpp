@@ -182,7 +182,7 @@ TEST(Lod, TheCoarsestLevelWithinThePixelErrorIsChosen) {
   // At distance d, level k projects to errors[k] * 100 / (2 tan(0.35) d) pixels.
   const double scale = 100 / (2 * std::tan(0.35));
   for (size_t want = 0; want < errors.size(); ++want) {
-    const double d = errors[want] * scale / 1.0 * 1.0001;  // level `want` just within 1 pixel
+    const double d = errors[want] * scale * 1.0001;  // level `want` just within 1 pixel
     EXPECT_EQ(chooseLevel(errors, d, fov, 100, 1.0), want) << d;
   }
   EXPECT_EQ(chooseLevel(errors, 0.0, fov, 100, 1.0), 0u);   // from inside: the finest

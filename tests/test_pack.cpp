@@ -8,6 +8,7 @@
 #include <random>
 #include <algorithm>
 #include <set>
+#include <string>
 
 #include "pack.h"
 #include "sample.h"
@@ -259,57 +260,55 @@ TEST(Pack, RectangleSearchRespectsBudgetAndAspect) {
   EXPECT_FALSE(packBestRectangle(f, tight));
 }
 
-TEST(Pack, IsDeterministicAndIndependentOfThreads) {
-  auto blobs = blobSet(7, 20);
-  const int K = 16;
-  const double area = totalArea(blobs);
-  FootprintFn fn = [&](size_t c, double s, int k) { return rasterizeBlob(blobs[c], s, k, K); };
-  PackOptions o;
-  o.budget = 8000;
-  auto a = packFootprints(blobs.size(), area, fn, o);
-  auto b = packFootprints(blobs.size(), area, fn, o);
-  o.threads = 1;
-  auto c = packFootprints(blobs.size(), area, fn, o);
-  ASSERT_TRUE(a && b && c);
-  for (const auto* l : {&*b, &*c}) {
-    EXPECT_EQ(a->width, l->width);
-    EXPECT_EQ(a->height, l->height);
-    EXPECT_EQ(a->scale, l->scale);
-    ASSERT_EQ(a->placements.size(), l->placements.size());
-    for (size_t i = 0; i < a->placements.size(); ++i) {
-      EXPECT_EQ(a->placements[i].orientation, l->placements[i].orientation);
-      EXPECT_EQ(a->placements[i].x, l->placements[i].x);
-      EXPECT_EQ(a->placements[i].y, l->placements[i].y);
-    }
+// The same rectangle, scale and placement of every chart.
+void expectSameLayout(const Layout& a, const Layout& b, const std::string& label) {
+  EXPECT_EQ(a.width, b.width) << label;
+  EXPECT_EQ(a.height, b.height) << label;
+  EXPECT_EQ(a.scale, b.scale) << label;
+  ASSERT_EQ(a.placements.size(), b.placements.size()) << label;
+  for (size_t i = 0; i < a.placements.size(); ++i) {
+    EXPECT_EQ(a.placements[i].orientation, b.placements[i].orientation) << label;
+    EXPECT_EQ(a.placements[i].x, b.placements[i].x) << label;
+    EXPECT_EQ(a.placements[i].y, b.placements[i].y) << label;
   }
+}
+
+// Twenty blobs (seed 7), 16 orientations, packed under a budget of 8,000.
+struct BlobPacking {
+  std::vector<Blob> blobs = blobSet(7, 20);
+  FootprintFn fn = [this](size_t c, double s, int k) { return rasterizeBlob(blobs[c], s, k, 16); };
+  Result<Layout> pack(PackOptions o) const {
+    o.budget = 8000;
+    return packFootprints(blobs.size(), totalArea(blobs), fn, o);
+  }
+};
+
+TEST(Pack, IsDeterministicAndIndependentOfThreads) {
+  const BlobPacking p;
+  PackOptions o;
+  auto a = p.pack(o);
+  auto b = p.pack(o);
+  o.threads = 1;
+  auto c = p.pack(o);
+  ASSERT_TRUE(a && b && c);
+  expectSameLayout(*a, *b, "run twice");
+  expectSameLayout(*a, *c, "one thread");
 }
 
 // A hint (the scale a remedy's previous attempt packed at) gives the walk's packing from the top in fewer
 // attempts, whether the hint is a little below the scale that fits, at it, or above it.
 TEST(Pack, AHintedWalkFindsTheSamePackingInFewerAttempts) {
-  auto blobs = blobSet(7, 20);
-  const int K = 16;
-  const double area = totalArea(blobs);
-  FootprintFn fn = [&](size_t c, double s, int k) { return rasterizeBlob(blobs[c], s, k, K); };
-  PackOptions o;
-  o.budget = 8000;
-  auto plain = packFootprints(blobs.size(), area, fn, o);
+  const BlobPacking p;
+  const PackOptions o;
+  auto plain = p.pack(o);
   ASSERT_TRUE(plain);
   ASSERT_GT(plain->scale_attempts, 4);
   for (double f : {0.95, 1.0, 1.02}) {
     PackOptions h = o;
     h.start_scale_hint = plain->scale * f;
-    auto l = packFootprints(blobs.size(), area, fn, h);
+    auto l = p.pack(h);
     ASSERT_TRUE(l) << f;
-    EXPECT_EQ(l->scale, plain->scale) << f;
-    EXPECT_EQ(l->width, plain->width) << f;
-    EXPECT_EQ(l->height, plain->height) << f;
-    ASSERT_EQ(l->placements.size(), plain->placements.size());
-    for (size_t i = 0; i < l->placements.size(); ++i) {
-      EXPECT_EQ(l->placements[i].x, plain->placements[i].x) << f;
-      EXPECT_EQ(l->placements[i].y, plain->placements[i].y) << f;
-      EXPECT_EQ(l->placements[i].orientation, plain->placements[i].orientation) << f;
-    }
+    expectSameLayout(*l, *plain, "hint x" + std::to_string(f));
     EXPECT_LT(l->scale_attempts, plain->scale_attempts) << f;
     std::printf("hint x%.2f: %d attempts (no hint: %d)\n", f, l->scale_attempts, plain->scale_attempts);
   }

@@ -794,15 +794,9 @@ TEST_F(TextureRender, CoarseLevelsWithTheirNormalMapsShadeCloserToTheSource) {
     EXPECT_GE(*scale, 2 << k) << "about level 0's texel density";
     chains.push_back(mcgimMipChain((*maps)[k]));
   }
-  Box3 bounds;
-  for (size_t i = 0; i < (*levels)[0].size(); ++i)
-    if ((*levels)[0].defined(i)) {
-      const Float3& p = (*levels)[0].position[i];
-      bounds.add(Vec3{p[0], p[1], p[2]});
-    }
   RenderOptions o;
   o.width = o.height = 256;
-  auto reference = renderMesh(*engine_, *source, bounds, o);
+  auto reference = renderMesh(*engine_, *source, definedBounds((*levels)[0]), o);
   ASSERT_TRUE(reference) << reference.error().message;
   for (int level : {1, 2}) {
     o.level = level;

@@ -162,13 +162,9 @@ Result<NormalMapFigures> benchNormalMap(Engine& engine, const Mesh& mesh, const 
   o.level_textures = &maps;
   auto mapped = renderMcgimLevels(engine, levels, o);
   if (!mapped) return mapped.error();
-  Box3 bounds;  // what renderMcgimLevels frames: level 0's defined samples
-  for (size_t i = 0; i < levels[0].size(); ++i)
-    if (levels[0].defined(i))
-      bounds.add(Vec3{levels[0].position[i][0], levels[0].position[i][1], levels[0].position[i][2]});
   RenderOptions so;
   so.width = so.height = size;
-  auto source = renderMesh(engine, mesh, bounds, so);
+  auto source = renderMesh(engine, mesh, definedBounds(levels[0]), so);  // framed as renderMcgimLevels frames
   if (!source) return source.error();
   f.plain_psnr = coveredPsnr(*plain, *source, kClearColor);
   f.mapped_psnr = coveredPsnr(*mapped, *source, kClearColor);

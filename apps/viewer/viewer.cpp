@@ -568,10 +568,9 @@ Status Viewer::showModel(LoadedModel model) {
     coarser_.push_back(std::move(*c));
   }
   {
-    std::vector<GeometryImage> heads(1 + model.coarser.size());  // levelErrors reads level 0's samples only
-    heads[0] = model.image;
-    for (size_t k = 0; k < model.coarser.size(); ++k) heads[k + 1].error = model.coarser[k].error;
-    level_errors_ = levelErrors(heads);
+    std::vector<std::optional<SourceError>> errors{model.image.error};
+    for (const GeometryImage& level : model.coarser) errors.push_back(level.error);
+    level_errors_ = levelErrors(gpu_->bounds.empty() ? 0.0 : gpu_->bounds.diagonal(), errors);
   }
   forced_level_ = options_.level;
   if (forced_level_ > int(model.coarser.size())) {
