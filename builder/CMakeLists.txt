@@ -39,7 +39,7 @@ mcgim_stage(mcgim_raster SOURCES raster.cpp DEPS mcgim_parametrize mcgim_image)
 mcgim_stage(mcgim_pack SOURCES pack.cpp DEPS mcgim_raster)
 mcgim_stage(mcgim_sample SOURCES sample.cpp zipper.cpp DEPS mcgim_raster mcgim_pack mcgim_image)
 mcgim_stage(mcgim_optimize SOURCES optimize.cpp DEPS mcgim_metrics mcgim_image)
-mcgim_stage(mcgim_build SOURCES build.cpp DEPS mcgim_optimize mcgim_sample)
+mcgim_stage(mcgim_build SOURCES build.cpp remedies.cpp levels.cpp DEPS mcgim_optimize mcgim_sample)
 # Texture transfer onto the implicit MCGIM parametrization (Figure 10); stb decodes the source's image.
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 mcgim_stage(mcgim_texture SOURCES texture.cpp DEPS mcgim_metrics mcgim_image PkgConfig::STB)

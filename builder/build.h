@@ -119,8 +119,21 @@ struct SeedChoice {
 SeedChoice chooseSeed(const Mesh& mesh, const Topology& topology, const BuildOptions& options,
                       Progress& progress = nullProgress());
 
+// The whole pipeline: chartify (§4.1; seed_tries seeds) → parametrize (§4.2) → pack (§4.3) → sample (§4.4)
+// → zipper (§4.5) → optimize (§4.6). When pack, sample or zipper refuse, build takes the remedy their error
+// names (Error::Remedy: enlarge the charts named, split them, accept far moves) and, for a Budget error left,
+// searches for the smallest budget that works and names it (budget_search_seconds).
 Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progress& progress = nullProgress(),
                             BuildReport* report = nullptr, BuildArtifacts* artifacts = nullptr);
+
+// The stages buildUntil can stop after.
+enum class Stage { Chartify, Parametrize, Pack };
+
+// The pipeline as build() runs it, through `last`: the artifacts up to it (topology and charts; the atlas; the
+// layout of build()'s first packing: small holes' charts enlarged, no remedies). Errors: an empty mesh, pack's.
+// The report gets the seed (and seed tries) and, from Parametrize on, the stretch efficiency.
+Result<BuildArtifacts> buildUntil(const Mesh& mesh, const BuildOptions& options, Stage last,
+                                  Progress& progress = nullProgress(), BuildReport* report = nullptr);
 
 // A level-of-detail chain: chartify and parametrize once (§4.1–4.2), then for every level pack → sample →
 // zipper → optimize (§4.3–4.6) with the same charts, so that every level is watertight with the mesh's

@@ -84,6 +84,9 @@ struct Error {
   enum class Remedy { None, Enlarge, Split, Final };
   std::vector<uint32_t> charts;
   Remedy remedy = Remedy::None;  // Enlarge: too coarse at their scale; Split: sampled across a uv gap at any scale
+  // Budget errors that name the smallest budget found to fit (0: none); the message then ends with
+  // smallestBudgetClause(smallest_budget).
+  size_t smallest_budget = 0;
 };
 
 inline int exitCode(ErrorCode c) {
@@ -106,6 +109,21 @@ inline std::string oneLine(std::string message) {
 
 inline Error makeError(ErrorCode code, std::string message) {
   return Error{code, oneLine(std::move(message)), {}, Error::Remedy::None};
+}
+inline std::string smallestBudgetClause(size_t budget) {
+  return "; the smallest budget that fits is " + std::to_string(budget);
+}
+// A Budget error whose `why` is completed with the smallest budget that fits.
+inline Error makeBudgetError(const std::string& why, size_t smallest_budget) {
+  Error e = makeError(ErrorCode::Budget, why + smallestBudgetClause(smallest_budget));
+  e.smallest_budget = smallest_budget;
+  return e;
+}
+// The message without its smallest-budget clause (the whole message when it names none or was cut short).
+inline std::string withoutSmallestBudget(const Error& e) {
+  const std::string clause = e.smallest_budget > 0 ? smallestBudgetClause(e.smallest_budget) : std::string();
+  if (clause.empty() || !e.message.ends_with(clause)) return e.message;
+  return e.message.substr(0, e.message.size() - clause.size());
 }
 inline Error makeError(ErrorCode code, std::string message, std::vector<uint32_t> charts,
                        Error::Remedy remedy = Error::Remedy::Enlarge) {

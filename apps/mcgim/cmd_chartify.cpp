@@ -12,18 +12,19 @@ void addChartify(CLI::App& app, Handler& handler) {
   struct Args {
     std::string input, output;
     bool param = false;
-    ChartifyOptions chartify;
-    ParametrizeOptions parametrize;
+    BuildOptions options;  // chartify and parametrize only
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("MESH", a->input, "input mesh")->required();
   cmd->add_option("-o,--output", a->output, "output: PLY with per-face chart colours, or with --param an OBJ with UVs")
       ->required();
   cmd->add_flag("--param", a->param, "also parametrize (§4.2) and write the mesh with chart UVs (OBJ)");
-  cmd->add_option("--charts", a->chartify.charts, "requested number of charts")->capture_default_str()->check(CLI::Range(1, 100000));
-  cmd->add_option("--seed", a->chartify.seed, "random seed")->capture_default_str();
-  cmd->add_option("--lambda", a->chartify.lambda, "normal/distance weight (§4.1)")->capture_default_str();
-  cmd->add_flag("!--no-smooth-boundaries", a->chartify.smooth_boundaries,
+  cmd->add_option("--charts", a->options.chartify.charts, "requested number of charts")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--seed", a->options.chartify.seed, "random seed")->capture_default_str();
+  cmd->add_option("--lambda", a->options.chartify.lambda, "normal/distance weight (§4.1)")->capture_default_str();
+  cmd->add_flag("!--no-smooth-boundaries", a->options.chartify.smooth_boundaries,
                 "keep the chart boundaries as §4.1 grows them (no smoothing of one-face teeth)");
   cmd->callback([&handler, a] {
     handler = [a]() -> int {
@@ -31,15 +32,12 @@ void addChartify(CLI::App& app, Handler& handler) {
       auto mesh = loadMesh(a->input);
       if (!mesh) return fail(mesh.error());
       ConsoleProgress progress;
-      progress.stage("chartify");
-      Topology topology = buildTopology(*mesh);
-      Charts charts = chartify(*mesh, topology, a->chartify, progress);
+      auto built = buildUntil(*mesh, a->options, a->param ? Stage::Parametrize : Stage::Chartify, progress);
+      if (!built) return fail(built.error());
+      const Charts& charts = built->charts;
       ChartifyMetrics m = measureCharts(charts);
       std::optional<Atlas> atlas;
-      if (a->param) {
-        progress.stage("parametrize");
-        atlas = parametrize(*mesh, charts, a->parametrize, progress);
-      }
+      if (a->param) atlas = std::move(built->atlas);
       progress.stage("write");
       Status written = atlas ? writeAtlasObj(*mesh, charts, *atlas, a->output)
                              : writeChartColoredPly(*mesh, charts, a->output);

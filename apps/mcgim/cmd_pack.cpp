@@ -21,39 +21,19 @@ void addPack(CLI::App& app, Handler& handler) {
       if (auto s = checkOutputPath(a->png, {a->input}); !s) return fail(s.error());
       auto mesh = loadMesh(a->input);
       if (!mesh) return fail(mesh.error());
-      Layout layout;
-      double stretch = 0;
-      std::vector<SeedTry> tries;
-      uint64_t seed = a->options.chartify.seed;
+      BuildReport report;
+      Result<BuildArtifacts> built = makeError(ErrorCode::Internal, "not packed");
       {
         ConsoleProgress progress;
-        progress.stage("chartify");
-        Topology topology = buildTopology(*mesh);
-        Charts charts;
-        Atlas atlas;
-        if (a->options.seed_tries > 1) {
-          SeedChoice choice = chooseSeed(*mesh, topology, a->options, progress);
-          charts = std::move(choice.charts);
-          atlas = std::move(choice.atlas);
-          tries = std::move(choice.tries);
-          seed = choice.seed;
-          if (choice.layout) layout = std::move(*choice.layout);
-        } else {
-          charts = chartify(*mesh, topology, a->options.chartify, progress);
-          progress.stage("parametrize");
-          atlas = parametrize(*mesh, charts, a->options.parametrize, progress);
-        }
-        stretch = atlas.stretch_efficiency;
-        if (layout.placements.empty()) {
-          progress.stage("pack");
-          auto packed = pack(*mesh, charts, atlas, a->options.pack, progress);
-          if (!packed) return fail(packed.error());
-          layout = std::move(*packed);
-        }
+        built = buildUntil(*mesh, a->options, Stage::Pack, progress, &report);
+        if (!built) return fail(built.error());
         progress.stage("write");
-        if (auto s = writeLayoutPng(*mesh, charts, atlas, layout, a->png); !s) return fail(s.error());
+        if (auto s = writeLayoutPng(*mesh, built->charts, built->atlas, built->layout, a->png); !s)
+          return fail(s.error());
       }
-      printSeedTries(tries, seed);
+      const Layout& layout = built->layout;
+      const double stretch = report.stretch_efficiency;
+      printSeedTries(report.seed_tries, report.seed);
       std::printf("charts             %zu\nstretch efficiency %.2f%%; %.2f%% as packed\n"
                   "dimensions         %dx%d = %d samples (budget %zu)\n"
                   "defined samples    %zu (%zu before %zu charts grew into free space)\npacking efficiency %.2f%% (%.2f%%)\n"

@@ -1,0 +1,224 @@
+// Levels of detail (buildLevels): level 0 as build() makes it, then coarser levels with its charts.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "build.h"
+#include "metrics.h"
+#include "remedies.h"
+
+namespace mcgim {
+namespace {
+
+// The budgets a coarse level tries fall by this fraction each (BuildOptions::coarse_budget_tries).
+constexpr double kCoarseBudgetStep = 0.03;
+
+double secondsSince(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+// FNV-1a of the face → chart map: equal in every level of one chain.
+std::string chartsId(const Charts& charts) {
+  uint64_t h = 1469598103934665603ull;
+  for (uint32_t c : charts.face_chart)
+    for (int k = 0; k < 4; ++k) {
+      h ^= (c >> (8 * k)) & 0xFF;
+      h *= 1099511628211ull;
+    }
+  char text[17];
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+// Level 0's enlargements (`chart_scale`) and those the small holes need at `budget`, the larger of the two.
+std::vector<double> coarseChartScale(const Mesh& mesh, const BuildArtifacts& a, const std::vector<double>& chart_scale,
+                                     size_t budget) {
+  std::vector<double> start = chart_scale;
+  const std::vector<double> holes = detail::smallHoleChartScale(mesh, a.topology, a.charts, a.atlas, budget);
+  if (start.empty()) return holes;
+  for (size_t c = 0; c < holes.size() && c < start.size(); ++c) start[c] = std::max(start[c], holes[c]);
+  return start;
+}
+
+// A coarser level with level 0's charts and atlas (`a`; its layout is overwritten): packed under `budget`,
+// lowered until the image has at most `max_defined` defined samples; `chart_scale` are level 0's enlargements.
+// Enlargement is its remedy, never a split (every level has the same charts): the far moves are accepted.
+Result<GeometryImage> buildCoarser(const Mesh& mesh, BuildArtifacts& a, const BuildOptions& options,
+                                   const std::vector<double>& chart_scale, size_t budget, size_t max_defined,
+                                   double scale_hint, Progress& progress, LevelReport& level) {
+  constexpr int kMaxTries = 4;
+  Result<ZipperedImage> zippered = makeError(ErrorCode::Internal, "not zippered");
+  detail::RecoveryReport recovered;
+  for (int t = 0; t < kMaxTries; ++t) {
+    detail::Recovery recovery;
+    recovery.restart = [&, start = coarseChartScale(mesh, a, chart_scale, budget)](const BuildArtifacts&, double) {
+      PackOptions po = options.pack;
+      po.budget = budget;
+      po.start_scale_hint = scale_hint;
+      po.chart_scale = start;
+      return po;
+    };
+    ParamCache maps;
+    recovered = {};
+    zippered = packSampleZipper(mesh, options, recovery, a, maps, recovered, nullptr, progress);
+    level.far_moves_accepted = recovered.far_moves_accepted;
+    if (!zippered) return zippered.error();
+    level.width = a.layout.width;
+    level.height = a.layout.height;
+    level.scale = a.layout.scale;
+    const size_t defined = countDefined(zippered->image);
+    if (defined <= max_defined) break;
+    if (t + 1 == kMaxTries)
+      return makeError(ErrorCode::Budget, std::to_string(defined) + " defined samples at budget " +
+                                              std::to_string(budget) + ", more than a quarter of the finer level's");
+    const double shrink = double(max_defined) / double(defined) * 0.99;
+    budget = std::min(budget - 1, size_t(double(budget) * shrink));
+    scale_hint = a.layout.scale * std::sqrt(shrink);
+  }
+  level.budget = budget;
+  const std::vector<double>& m = recovered.pack.chart_scale;
+  level.enlarged_charts = size_t(std::count_if(m.begin(), m.end(), [](double x) { return x > 1; }));
+  OptimizeOptions oo = options.optimize;
+  oo.outer_iterations = options.coarse_outer_iterations;
+  if (options.optimize_enabled) zippered = optimize(mesh, *zippered, oo, nullptr, progress);  // §4.6
+  BuildOptions built = options;
+  built.pack.budget = budget;
+  return detail::finishImage(std::move(*zippered), mesh, a, built);
+}
+
+LevelReport describeLevel(const GeometryImage& image, size_t budget) {
+  LevelReport r;
+  r.budget = budget;
+  r.width = image.width;
+  r.height = image.height;
+  const ReconstructionStats stats = measureReconstruction(image);
+  r.defined_samples = stats.defined_samples;
+  r.triangles = stats.triangles;
+  r.packing_efficiency = stats.packing_efficiency;
+  return r;
+}
+
+// Level k below `finer` (coarse_budget_tries budgets from level 2 on; the one of the lowest RMS error wins).
+// Errors: the first budget's.
+Result<GeometryImage> bestCoarseLevel(const Mesh& mesh, BuildArtifacts& work, const BuildOptions& options,
+                                      const std::vector<double>& chart_scale, size_t k, const GeometryImage& finer,
+                                      const LevelReport& finer_report, Progress& progress, LevelReport& best_report) {
+  // A quarter of the samples at about half the scale: the walk starts near it (PackOptions::start_scale_hint).
+  const int tries = k >= 2 && options.level_error_samples > 0 ? std::max(1, options.coarse_budget_tries) : 1;
+  std::optional<GeometryImage> best;
+  Error first_error = makeError(ErrorCode::Internal, "no level built");
+  for (int t = 0; t < tries; ++t) {
+    LevelReport r;
+    const size_t budget = size_t(double(finer.size() / 4) * (1.0 - kCoarseBudgetStep * t));
+    const double hint = finer_report.scale * 0.5 * std::sqrt(double(budget) / double(finer.size() / 4));
+    auto image =
+        buildCoarser(mesh, work, options, chart_scale, budget, finer_report.defined_samples / 4, hint, progress, r);
+    if (!image) {
+      if (t == 0) first_error = image.error();
+      continue;
+    }
+    if (options.level_error_samples > 0) {
+      progress.stage("level error");
+      image->error = measureSourceError(mesh, *image, options.level_error_samples);
+    }
+    if (!best || image->error->rms < best->error->rms) {
+      best = std::move(*image);
+      best_report = r;
+    }
+  }
+  if (!best) return first_error;
+  return std::move(*best);
+}
+
+// The report of a level built: its figures, and what building it took.
+LevelReport levelReport(const GeometryImage& image, const LevelReport& built) {
+  LevelReport d = describeLevel(image, built.budget);
+  d.enlarged_charts = built.enlarged_charts;
+  d.scale = built.scale;
+  d.far_moves_accepted = built.far_moves_accepted;
+  d.error = image.error;
+  return d;
+}
+
+}  // namespace
+
+SourceError measureSourceError(const Mesh& mesh, const GeometryImage& image, size_t samples, uint64_t seed) {
+  const Mesh approx = reconstructionMesh(image, /*weld=*/false);
+  CompareOptions co;
+  co.samples = samples;
+  co.seed = seed;
+  const DistanceReport d = compareSurfaces(mesh, {}, approx, {}, co);
+  SourceError e;
+  e.samples = d.samples;
+  if (d.diagonal > 0) {
+    e.rms = std::max(d.rms_ref_to_approx, d.rms_approx_to_ref) / d.diagonal;
+    e.max = std::max(d.max_ref_to_approx, d.max_approx_to_ref) / d.diagonal;
+  }
+  return e;
+}
+
+Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOptions& options, Progress& progress,
+                                               BuildReport* report, BuildArtifacts* artifacts) {
+  if (options.levels < 0 || options.levels > int(kMaxLevels))
+    return makeError(ErrorCode::BadUsage, "levels must be 0 (automatic) to " + std::to_string(kMaxLevels));
+  BuildArtifacts local;
+  BuildArtifacts& a = artifacts ? *artifacts : local;
+  detail::RecoveryReport recovered;
+  const auto start = std::chrono::steady_clock::now();
+  auto finest = detail::buildFinest(mesh, options, progress, report, a, recovered);
+  if (!finest) return finest.error();
+  if (options.level_error_samples > 0) {
+    progress.stage("level error");
+    finest->error = measureSourceError(mesh, *finest, options.level_error_samples);
+  }
+  LevelReport built;
+  built.budget = options.pack.budget;
+  built.enlarged_charts = report ? report->enlarged_charts : 0;
+  built.far_moves_accepted = recovered.far_moves_accepted;
+  built.scale = a.layout.scale;
+  std::vector<LevelReport> reports{levelReport(*finest, built)};
+  reports[0].seconds = secondsSince(start);
+  std::vector<GeometryImage> levels;
+  levels.push_back(std::move(*finest));
+  const bool automatic = options.levels == 0;
+  std::string chain_end;
+  BuildArtifacts work = a;  // the coarser levels' layouts
+  for (size_t k = 1; automatic ? k < kMaxLevels : k < size_t(options.levels); ++k) {
+    if (automatic && reports.back().defined_samples <= kAutoCoarsestSamples) {
+      chain_end = "level " + std::to_string(k - 1) + " has " + std::to_string(reports.back().defined_samples) +
+                  " defined samples, at most " + std::to_string(kAutoCoarsestSamples);
+      break;
+    }
+    const auto level_start = std::chrono::steady_clock::now();
+    progress.stage(("level " + std::to_string(k)).c_str());
+    LevelReport r;
+    auto level =
+        bestCoarseLevel(mesh, work, options, recovered.pack.chart_scale, k, levels.back(), reports.back(), progress, r);
+    if (!level) {
+      const std::string why = "level " + std::to_string(k) + " (budget " + std::to_string(levels.back().size() / 4) +
+                              "): " + level.error().message;
+      if (automatic) {
+        chain_end = why;
+        break;
+      }
+      return makeError(level.error().code, (mesh.source.empty() ? "" : mesh.source + ": ") + why);
+    }
+    levels.push_back(std::move(*level));
+    reports.push_back(levelReport(levels.back(), r));
+    reports.back().seconds = secondsSince(level_start);
+  }
+  if (automatic && chain_end.empty() && levels.size() == kMaxLevels)
+    chain_end = std::to_string(kMaxLevels) + " levels, the most a file holds";
+  const std::string id = chartsId(a.charts);
+  for (GeometryImage& level : levels) level.attributes["charts_id"] = id;
+  if (report) {
+    report->levels = std::move(reports);
+    report->chain_end = chain_end;
+  }
+  return levels;
+}
+
+}  // namespace mcgim
