@@ -332,22 +332,51 @@ void separateAccidentalWelds(const GeometryImage& sampled, const std::vector<uin
 
 namespace {
 
-Result<ZipperedImage> zipperWith(const Mesh& mesh, const Charts& charts, const SampledImage& sampled,
-                                 const ZipperOptions& options, Progress& progress) {
-  const GeometryImage& im = sampled.image;
-  size_t chart_count = charts.charts.size();
+// The samples through zippering: positions, unified clusters and the discrete cut-paths.
+struct ZipperState {
+  std::vector<Vec3> position;           // per sample; undefined samples at the origin
+  UnionFind uf;                         // unified samples; each root is its cluster's smallest sample
+  std::vector<uint8_t> is_node_sample;  // per sample: a cut-node sample
+  // Discrete cut-paths: for each cut-path, the chain in its left chart and (reversed) in its right chart,
+  // both from the start node's sample to the end node's sample.
+  std::vector<std::vector<uint32_t>> chain_left, chain_right;
+
+  ZipperState(const GeometryImage& im, size_t cut_paths)
+      : position(im.size()),
+        uf(im.size()),
+        is_node_sample(im.size(), 0),
+        chain_left(cut_paths),
+        chain_right(cut_paths) {
+    for (size_t s = 0; s < im.size(); ++s)
+      if (im.defined(s)) position[s] = {im.position[s][0], im.position[s][1], im.position[s][2]};
+  }
+};
+
+// The cut-nodes and cut-paths of Charts, looked up by mesh vertex.
+struct CutGraph {
+  std::vector<int32_t> node_of_vertex;  // per mesh vertex: its index in Charts::cut_nodes, -1 for none
+  std::vector<Vec3> node_pos;           // per cut-node: its mesh position
+  // Per directed mesh edge leaving a cut-node: the cut-path along it, and whether that traverses the path
+  // end -> start (the path's right chart).
+  std::map<std::pair<uint32_t, uint32_t>, std::pair<uint32_t, bool>> path_by_first_edge;
+};
+
+// BadUsage unless the sampled image's arrays fit its grid and its defined samples name charts below chart_count.
+Status checkSampledImage(const GeometryImage& im, size_t chart_count) {
   if (im.position.size() != im.size() || im.chart.size() != im.size())
     return makeError(ErrorCode::BadUsage, "zipper: malformed sampled image");
   for (size_t s = 0; s < im.size(); ++s)
     if (im.defined(s) && im.chart[s] >= chart_count)
       return makeError(ErrorCode::BadUsage, "zipper: sample chart id out of range");
-  progress.stage("zipper");
+  return okStatus();
+}
 
+// Discrete boundary loops, one per chart, each starting at its smallest sample index (Budget: a chart that is
+// not a disk).
+Result<std::vector<std::vector<uint32_t>>> boundaryLoops(const GeometryImage& im, size_t chart_count) {
   auto next_or = boundaryNext(im);
   if (!next_or) return next_or.error();
   const std::vector<uint32_t>& next = *next_or;
-
-  // Discrete boundary loops, one per chart, each starting at its smallest sample index.
   std::vector<std::vector<uint32_t>> loops(chart_count);
   std::vector<uint8_t> visited(im.size(), 0);
   for (size_t s = 0; s < im.size(); ++s) {
@@ -364,268 +393,358 @@ Result<ZipperedImage> zipperWith(const Mesh& mesh, const Charts& charts, const S
       loops[c].push_back(t);
     }
   }
+  return loops;
+}
 
-  std::vector<Vec3> position(im.size());
-  for (size_t s = 0; s < im.size(); ++s)
-    if (im.defined(s)) position[s] = {im.position[s][0], im.position[s][1], im.position[s][2]};
-
-  std::vector<int32_t> node_of_vertex(mesh.positions.size(), -1);
-  std::vector<Vec3> node_pos(charts.cut_nodes.size());
+// The cut graph of `charts` (BadUsage: a cut-node out of range, a cut-path of fewer than 2 vertices).
+Result<CutGraph> cutGraph(const Mesh& mesh, const Charts& charts) {
+  CutGraph g;
+  g.node_of_vertex.assign(mesh.positions.size(), -1);
+  g.node_pos.resize(charts.cut_nodes.size());
   for (size_t k = 0; k < charts.cut_nodes.size(); ++k) {
     uint32_t v = charts.cut_nodes[k];
     if (v >= mesh.positions.size()) return makeError(ErrorCode::BadUsage, "zipper: cut-node out of range");
-    node_of_vertex[v] = int32_t(k);
-    node_pos[k] = mesh.positions[v];
+    g.node_of_vertex[v] = int32_t(k);
+    g.node_pos[k] = mesh.positions[v];
   }
-  std::map<std::pair<uint32_t, uint32_t>, std::pair<uint32_t, bool>> path_by_first_edge;
   for (uint32_t p = 0; p < charts.cut_paths.size(); ++p) {
     const CutPath& cp = charts.cut_paths[p];
     if (cp.vertices.size() < 2) return makeError(ErrorCode::BadUsage, "zipper: cut-path with fewer than 2 vertices");
     size_t l = cp.vertices.size() - 1;
-    path_by_first_edge[{cp.vertices[0], cp.vertices[1]}] = {p, false};
-    if (cp.right != CutPath::kNoChart) path_by_first_edge[{cp.vertices[l], cp.vertices[l - 1]}] = {p, true};
+    g.path_by_first_edge[{cp.vertices[0], cp.vertices[1]}] = {p, false};
+    if (cp.right != CutPath::kNoChart) g.path_by_first_edge[{cp.vertices[l], cp.vertices[l - 1]}] = {p, true};
   }
+  return g;
+}
 
-  // Discrete cut-paths: for each cut-path, the chain in its left chart and (reversed) in its right chart,
-  // both from the start node's sample to the end node's sample.
-  std::vector<std::vector<uint32_t>> chain_left(charts.cut_paths.size()), chain_right(charts.cut_paths.size());
-  ZipperedImage out;
-  std::vector<uint8_t> is_node_sample(im.size(), 0);
-  UnionFind uf(im.size());
+// The cut-nodes on chart c's boundary, in boundary order, each with the cut-path leaving it (BadUsage: a
+// cut-node left along no cut-path, or a chart without cut-nodes).
+Result<std::vector<Occurrence>> chartOccurrences(const Mesh& mesh, const Charts& charts, const CutGraph& graph,
+                                                 size_t c) {
+  const std::vector<uint32_t>& boundary = charts.charts[c].boundary;
+  std::vector<Occurrence> occ;
+  for (size_t k = 0; k < boundary.size(); ++k) {
+    uint32_t v = boundary[k];
+    if (v >= mesh.positions.size() || graph.node_of_vertex[v] < 0) continue;
+    auto it = graph.path_by_first_edge.find({v, boundary[(k + 1) % boundary.size()]});
+    if (it == graph.path_by_first_edge.end())
+      return makeError(ErrorCode::BadUsage,
+                       "zipper: chart " + std::to_string(c) + " boundary leaves a cut-node along no cut-path");
+    occ.push_back({uint32_t(graph.node_of_vertex[v]), it->second.first, it->second.second, 0});
+  }
+  if (occ.empty()) return makeError(ErrorCode::BadUsage, "zipper: chart " + std::to_string(c) + " has no cut-node");
+  return occ;
+}
+
+// §4.5 cut-nodes of one chart: each placed occurrence's sample moves to its cut-node and joins the node's
+// first sample (node_first_sample); the loop stretch to the next occurrence becomes the discrete cut-path of
+// the chart's side (BadUsage: a cut-path twice on one side). Returns the cut-node samples.
+Result<size_t> addChartCutPaths(const CutGraph& graph, const std::vector<uint32_t>& loop,
+                                const std::vector<Occurrence>& occ, std::vector<uint32_t>& node_first_sample,
+                                ZipperState& z) {
+  size_t m = occ.size(), n = loop.size();
+  for (size_t k = 0; k < m; ++k) {
+    uint32_t s = loop[occ[k].loop_pos];
+    z.is_node_sample[s] = 1;
+    z.position[s] = graph.node_pos[occ[k].node];
+    if (node_first_sample[occ[k].node] == kNone) node_first_sample[occ[k].node] = s;
+    z.uf.unite(node_first_sample[occ[k].node], s);
+    size_t len = (occ[(k + 1) % m].loop_pos + n - occ[k].loop_pos) % n;
+    if (len == 0) len = n;  // a single cut-node: the chain runs once around the loop
+    std::vector<uint32_t> chain(len + 1);
+    for (size_t t = 0; t <= len; ++t) chain[t] = loop[(occ[k].loop_pos + t) % n];
+    auto& slot = occ[k].reversed ? z.chain_right[occ[k].path] : z.chain_left[occ[k].path];
+    if (!slot.empty())
+      return makeError(ErrorCode::BadUsage,
+                       "zipper: cut-path " + std::to_string(occ[k].path) + " appears twice on one side");
+    if (occ[k].reversed) std::reverse(chain.begin(), chain.end());
+    slot = std::move(chain);
+  }
+  return m;
+}
+
+// §4.5 cut-nodes of every chart mapped to distinct samples of its loop (placeCutNodes) and the discrete
+// cut-paths between them (Budget: a loop with fewer samples than cut-nodes, or than 3).
+Status discreteCutPaths(const Mesh& mesh, const Charts& charts, const CutGraph& graph,
+                        const std::vector<std::vector<uint32_t>>& loops, ZipperState& z, ZipperedImage& out,
+                        Progress& progress) {
+  const size_t chart_count = charts.charts.size();
   std::vector<uint32_t> node_first_sample(charts.cut_nodes.size(), kNone);
   for (size_t c = 0; c < chart_count; ++c) {
-    const std::vector<uint32_t>& boundary = charts.charts[c].boundary;
-    std::vector<Occurrence> occ;
-    for (size_t k = 0; k < boundary.size(); ++k) {
-      uint32_t v = boundary[k];
-      if (v >= mesh.positions.size() || node_of_vertex[v] < 0) continue;
-      auto it = path_by_first_edge.find({v, boundary[(k + 1) % boundary.size()]});
-      if (it == path_by_first_edge.end())
-        return makeError(ErrorCode::BadUsage, "zipper: chart " + std::to_string(c) +
-                                                  " boundary leaves a cut-node along no cut-path");
-      occ.push_back({uint32_t(node_of_vertex[v]), it->second.first, it->second.second, 0});
-    }
-    if (occ.empty())
-      return makeError(ErrorCode::BadUsage, "zipper: chart " + std::to_string(c) + " has no cut-node");
+    auto occ = chartOccurrences(mesh, charts, graph, c);
+    if (!occ) return occ.error();
     const std::vector<uint32_t>& loop = loops[c];
-    if (loop.size() < std::max<size_t>(occ.size(), 3))
-      return makeError(ErrorCode::Budget, "zipper: chart " + std::to_string(c) + " has " +
-                                              std::to_string(loop.size()) + " boundary samples for " +
-                                              std::to_string(occ.size()) + " cut-nodes; use a larger budget",
+    if (loop.size() < std::max<size_t>(occ->size(), 3))
+      return makeError(ErrorCode::Budget,
+                       "zipper: chart " + std::to_string(c) + " has " + std::to_string(loop.size()) +
+                           " boundary samples for " + std::to_string(occ->size()) + " cut-nodes; use a larger budget",
                        {uint32_t(c)});
-    placeCutNodes(node_pos, loop, position, occ);
-    size_t m = occ.size(), n = loop.size();
-    for (size_t k = 0; k < m; ++k) {
-      uint32_t s = loop[occ[k].loop_pos];
-      is_node_sample[s] = 1;
-      position[s] = node_pos[occ[k].node];
-      if (node_first_sample[occ[k].node] == kNone) node_first_sample[occ[k].node] = s;
-      uf.unite(node_first_sample[occ[k].node], s);
-      ++out.cut_node_samples;
-      size_t len = (occ[(k + 1) % m].loop_pos + n - occ[k].loop_pos) % n;
-      if (len == 0) len = n;  // a single cut-node: the chain runs once around the loop
-      std::vector<uint32_t> chain(len + 1);
-      for (size_t t = 0; t <= len; ++t) chain[t] = loop[(occ[k].loop_pos + t) % n];
-      auto& slot = occ[k].reversed ? chain_right[occ[k].path] : chain_left[occ[k].path];
-      if (!slot.empty())
-        return makeError(ErrorCode::BadUsage, "zipper: cut-path " + std::to_string(occ[k].path) +
-                                                  " appears twice on one side");
-      if (occ[k].reversed) std::reverse(chain.begin(), chain.end());
-      slot = std::move(chain);
-    }
+    placeCutNodes(graph.node_pos, loop, z.position, *occ);
+    auto placed = addChartCutPaths(graph, loop, *occ, node_first_sample, z);
+    if (!placed) return placed.error();
+    out.cut_node_samples += *placed;
     progress.update(0.5 * double(c + 1) / double(chart_count));
   }
+  return okStatus();
+}
 
-  // §4.5 snap: every sample strictly inside a discrete cut-path moves to the closest point of its cut-path.
-  out.on_mesh_boundary.assign(im.size(), 0);
+// Cut-path cp's continuous polyline (its mesh vertices' positions), into `poly`.
+void cutPathPolyline(const Mesh& mesh, const CutPath& cp, std::vector<Vec3>& poly) {
+  poly.resize(cp.vertices.size());
+  for (size_t k = 0; k < poly.size(); ++k) poly[k] = mesh.positions[cp.vertices[k]];
+}
+
+// §4.5 snap: every sample strictly inside a discrete cut-path moves to the closest point of its cut-path; the
+// samples of open cut-paths are marked on the mesh boundary (BadUsage: a cut-path missing from a chart boundary).
+Status snapToCutPaths(const Mesh& mesh, const Charts& charts, size_t samples, ZipperState& z, ZipperedImage& out) {
+  out.on_mesh_boundary.assign(samples, 0);
+  std::vector<Vec3> poly;
   for (size_t p = 0; p < charts.cut_paths.size(); ++p) {
     const CutPath& cp = charts.cut_paths[p];
     bool open = cp.right == CutPath::kNoChart;
-    if (chain_left[p].empty() || (!open && chain_right[p].empty()))
+    if (z.chain_left[p].empty() || (!open && z.chain_right[p].empty()))
       return makeError(ErrorCode::BadUsage, "zipper: cut-path " + std::to_string(p) + " is missing from a chart boundary");
-    std::vector<Vec3> poly(cp.vertices.size());
-    for (size_t k = 0; k < poly.size(); ++k) poly[k] = mesh.positions[cp.vertices[k]];
-    for (auto* chain : {&chain_left[p], &chain_right[p]}) {
+    cutPathPolyline(mesh, cp, poly);
+    for (auto* chain : {&z.chain_left[p], &z.chain_right[p]}) {
       for (size_t t = 0; t < chain->size(); ++t) {
         uint32_t s = (*chain)[t];
         if (open) out.on_mesh_boundary[s] = 1;
         if (t == 0 || t + 1 == chain->size()) continue;
-        position[s] = closestOnPolyline(poly, position[s]);
+        z.position[s] = closestOnPolyline(poly, z.position[s]);
         ++out.snapped_samples;
       }
     }
   }
+  return okStatus();
+}
 
-  // §4.5 unify: lock-step traversal of the two chains from the start node's samples. Advancing one chain
-  // moves its next sample onto the current cluster; advancing both starts a new cluster at the left chain's
-  // sample, moving the right one. The move that alters its updated sample least wins (ties: both, left,
-  // right). The last cluster is the end node's.
-  const std::vector<Vec3> snapped = position;
+// §4.5 unify of one cut-path: lock-step traversal of its chains a (left) and b (right) from the start node's
+// samples. Advancing one chain moves its next sample onto the current cluster; advancing both starts a new
+// cluster at the left chain's sample, moving the right one. The move that alters its updated sample least
+// wins (ties: both, left, right). The last cluster is the end node's. `clusters` receives those made by
+// advancing both chains.
+void unifyChains(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b, ZipperState& z,
+                 std::vector<std::vector<uint32_t>>& clusters) {
+  std::vector<Vec3>& position = z.position;
+  size_t ma = a.size() - 1, mb = b.size() - 1, i = 0, j = 0;
+  uint32_t current = a[0];
+  clusters.clear();
+  while (i < ma || j < mb) {
+    const double inf = std::numeric_limits<double>::infinity();
+    bool finish = i + 1 == ma && j + 1 == mb;
+    double cost_both = (i + 1 < ma && j + 1 < mb) ? length(position[a[i + 1]] - position[b[j + 1]]) : inf;
+    double cost_a = i + 1 < ma ? length(position[a[i + 1]] - position[current]) : inf;
+    double cost_b = j + 1 < mb ? length(position[b[j + 1]] - position[current]) : inf;
+    if (finish) {
+      i = ma;
+      j = mb;
+      break;
+    }
+    if (cost_both <= cost_a && cost_both <= cost_b) {
+      ++i;
+      ++j;
+      position[b[j]] = position[a[i]];
+      z.uf.unite(a[i], b[j]);
+      current = a[i];
+      clusters.push_back({a[i], b[j]});
+    } else if (cost_a <= cost_b) {
+      ++i;
+      position[a[i]] = position[current];
+      z.uf.unite(current, a[i]);
+      if (!clusters.empty()) clusters.back().push_back(a[i]);
+    } else {
+      ++j;
+      position[b[j]] = position[current];
+      z.uf.unite(current, b[j]);
+      if (!clusters.empty()) clusters.back().push_back(b[j]);
+    }
+  }
+}
+
+// Accuracy (beyond the paper, which keeps one sample's position): each cluster the traversal made moves to the
+// point of the continuous cut-path `poly` closest to the mean of its members' snapped positions, so both
+// charts' samples move about equally and stay on the cut-path. The node clusters keep the node's position.
+void meanClusterPositions(const std::vector<std::vector<uint32_t>>& clusters, const std::vector<Vec3>& poly,
+                          const std::vector<Vec3>& snapped, std::vector<Vec3>& position) {
+  for (const auto& cluster : clusters) {
+    Vec3 mean{};
+    for (uint32_t s : cluster) mean += snapped[s];
+    Vec3 q = closestOnPolyline(poly, mean / double(cluster.size()));
+    for (uint32_t s : cluster) position[s] = q;
+  }
+}
+
+// §4.5 unify of every cut-path between two charts (unifyChains), then (ZipperOptions::mean_positions) the
+// clusters' mean positions.
+void unifyCutPaths(const Mesh& mesh, const Charts& charts, const ZipperOptions& options, ZipperState& z,
+                   Progress& progress) {
+  const std::vector<Vec3> snapped = z.position;
   std::vector<std::vector<uint32_t>> clusters;  // of one cut-path, made by advancing both chains
   std::vector<Vec3> poly;
   for (size_t p = 0; p < charts.cut_paths.size(); ++p) {
     if (charts.cut_paths[p].right == CutPath::kNoChart) continue;
-    const std::vector<uint32_t>& a = chain_left[p];
-    const std::vector<uint32_t>& b = chain_right[p];
-    size_t ma = a.size() - 1, mb = b.size() - 1, i = 0, j = 0;
-    uint32_t current = a[0];
-    clusters.clear();
-    while (i < ma || j < mb) {
-      const double inf = std::numeric_limits<double>::infinity();
-      bool finish = i + 1 == ma && j + 1 == mb;
-      double cost_both = (i + 1 < ma && j + 1 < mb) ? length(position[a[i + 1]] - position[b[j + 1]]) : inf;
-      double cost_a = i + 1 < ma ? length(position[a[i + 1]] - position[current]) : inf;
-      double cost_b = j + 1 < mb ? length(position[b[j + 1]] - position[current]) : inf;
-      if (finish) {
-        i = ma;
-        j = mb;
-        break;
-      }
-      if (cost_both <= cost_a && cost_both <= cost_b) {
-        ++i;
-        ++j;
-        position[b[j]] = position[a[i]];
-        uf.unite(a[i], b[j]);
-        current = a[i];
-        clusters.push_back({a[i], b[j]});
-      } else if (cost_a <= cost_b) {
-        ++i;
-        position[a[i]] = position[current];
-        uf.unite(current, a[i]);
-        if (!clusters.empty()) clusters.back().push_back(a[i]);
-      } else {
-        ++j;
-        position[b[j]] = position[current];
-        uf.unite(current, b[j]);
-        if (!clusters.empty()) clusters.back().push_back(b[j]);
-      }
-    }
-    // Accuracy (beyond the paper, which keeps one sample's position): each cluster the traversal made moves
-    // to the point of the continuous cut-path closest to the mean of its members' snapped positions, so both
-    // charts' samples move about equally and stay on the cut-path. The node clusters keep the node's position.
-    const CutPath& cp = charts.cut_paths[p];
-    poly.resize(cp.vertices.size());
-    for (size_t k = 0; k < poly.size(); ++k) poly[k] = mesh.positions[cp.vertices[k]];
-    for (const auto& cluster : clusters) {
-      if (!options.mean_positions) break;
-      Vec3 mean{};
-      for (uint32_t s : cluster) mean += snapped[s];
-      Vec3 q = closestOnPolyline(poly, mean / double(cluster.size()));
-      for (uint32_t s : cluster) position[s] = q;
+    unifyChains(z.chain_left[p], z.chain_right[p], z, clusters);
+    if (options.mean_positions) {
+      cutPathPolyline(mesh, charts.cut_paths[p], poly);
+      meanClusterPositions(clusters, poly, snapped, z.position);
     }
     progress.update(0.5 + 0.5 * double(p + 1) / double(charts.cut_paths.size()));
   }
+}
 
-  out.image = im;
+// The zippered image: every defined sample of `im` at its cluster root's position, in float, with accidental
+// welds separated (separateAccidentalWelds).
+void weldClusters(const GeometryImage& im, ZipperState& z, GeometryImage& out) {
+  out = im;
   for (size_t s = 0; s < im.size(); ++s) {
     if (!im.defined(s)) continue;
-    Vec3 q = position[uf.find(uint32_t(s))];
-    out.image.position[s] = Float3{float(q.x), float(q.y), float(q.z)};
+    Vec3 q = z.position[z.uf.find(uint32_t(s))];
+    out.position[s] = Float3{float(q.x), float(q.y), float(q.z)};
   }
-  separateAccidentalWelds(im, is_node_sample, uf, out.image);
+  separateAccidentalWelds(im, z.is_node_sample, z.uf, out);
+}
+
+// The welded vertices of out.image (weldIds: ids into `id`, `count` of them) that fail the fan test
+// (badWeldedVertices); vertices with a sample on the mesh boundary may have an open fan.
+std::vector<uint32_t> pinchedVertices(const GeometryImage& im, const ZipperedImage& out, std::vector<uint32_t>& id,
+                                      uint32_t& count) {
+  count = 0;
+  id = weldIds(out.image, count);
+  std::vector<uint8_t> boundary_id(count, 0);
+  for (size_t s = 0; s < im.size(); ++s)
+    if (im.defined(s) && out.on_mesh_boundary[s]) boundary_id[id[s]] = 1;
+  return badWeldedVertices(out.image, id, count, boundary_id);
+}
+
+// One repair round: every defined sample not yet in a cluster, with a pinched welded vertex (is_bad) among
+// itself and its in-chart 8-neighbours, joins the cluster among those neighbours that it touches most (at least
+// twice; ties: the smallest sample). Returns the samples absorbed.
+size_t absorbEnclosedSamples(const GeometryImage& im, const std::vector<uint32_t>& id,
+                             const std::vector<uint8_t>& is_bad, std::vector<uint8_t>& in_cluster, UnionFind& uf,
+                             GeometryImage& out) {
+  size_t absorbed = 0;
+  for (size_t s = 0; s < im.size(); ++s) {
+    if (!im.defined(s) || in_cluster[s]) continue;
+    int x = int(s % size_t(im.width)), y = int(s / size_t(im.width));
+    // Cluster neighbours of an enclosed sample: loop samples of its chart among its 8 neighbours.
+    uint32_t nb[8];
+    int n = 0;
+    bool near_bad = is_bad[id[s]];
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (!(dx || dy) || !im.defined(x + dx, y + dy)) continue;
+        size_t t = im.index(x + dx, y + dy);
+        if (im.chart[t] != im.chart[s]) continue;
+        near_bad = near_bad || is_bad[id[t]];
+        if (in_cluster[t]) nb[n++] = uint32_t(t);
+      }
+    if (!near_bad) continue;
+    uint32_t best = kNone;
+    int best_count = 1;
+    for (int a = 0; a < n; ++a) {
+      int c = 0;
+      for (int b = 0; b < n; ++b) c += id[nb[b]] == id[nb[a]];
+      if (c > best_count || (c == best_count && best != kNone && nb[a] < best)) {
+        best_count = c;
+        best = nb[a];
+      }
+    }
+    if (best == kNone) continue;
+    out.position[s] = out.position[best];
+    uf.unite(uint32_t(s), best);
+    in_cluster[s] = 1;
+    ++absorbed;
+  }
+  return absorbed;
+}
+
+// The pinched vertices `bad` that repair could not mend: a Budget error naming their charts, or (with
+// keep_on_failure) out.failure and one sample of each in out.bad_samples.
+Status reportPinched(const GeometryImage& im, const std::vector<uint32_t>& id, const std::vector<uint32_t>& bad,
+                     std::vector<uint8_t>& is_bad, const ZipperOptions& options, ZipperedImage& out) {
+  uint32_t s0 = 0;
+  while (s0 < im.size() && !(im.defined(s0) && id[s0] == bad[0])) ++s0;
+  std::string why = "zipper: chart " + std::to_string(im.chart[s0]) + " cannot be zippered at (" +
+                    std::to_string(s0 % uint32_t(im.width)) + ", " + std::to_string(s0 / uint32_t(im.width)) +
+                    "): " + std::to_string(bad.size()) + " pinched vertices remain; use a larger budget";
+  if (!options.keep_on_failure) {
+    std::vector<uint32_t> pinched;
+    for (size_t s = 0; s < im.size(); ++s)
+      if (im.defined(s) && is_bad[id[s]]) pinched.push_back(im.chart[s]);
+    return makeError(ErrorCode::Budget, why, uniqueCharts(std::move(pinched)));
+  }
+  out.failure = why;
+  for (size_t s = 0; s < im.size(); ++s)
+    if (im.defined(s) && is_bad[id[s]]) {
+      out.bad_samples.push_back(uint32_t(s));
+      is_bad[id[s]] = 0;
+    }
+  return okStatus();
+}
+
+// Repair (beyond the paper): unification can contract a boundary run around a sample it encloses (a loop
+// turning around one sample, typically at a cut-node), which leaves that sample's fan pinched. Such a sample
+// joins the cluster it touches most; rounds repeat until the welded reconstruction passes the watertightness
+// test, else the image is too coarse (reportPinched).
+Status repairPinchedSamples(const GeometryImage& im, const std::vector<std::vector<uint32_t>>& loops,
+                            const ZipperOptions& options, UnionFind& uf, ZipperedImage& out) {
   std::vector<uint8_t> in_cluster(im.size(), 0);  // on a discrete boundary loop, or absorbed into a cluster
   for (const auto& loop : loops)
     for (uint32_t s : loop) in_cluster[s] = 1;
-
-  // Repair (beyond the paper): unification can contract a boundary run around a sample it encloses (a loop
-  // turning around one sample, typically at a cut-node), which leaves that sample's fan pinched. Such a
-  // sample joins the cluster it touches most; rounds repeat until the welded reconstruction passes the
-  // watertightness test, else the image is too coarse.
   for (int round = 0;; ++round) {
     uint32_t count = 0;
-    std::vector<uint32_t> id = weldIds(out.image, count);
-    std::vector<uint8_t> boundary_id(count, 0);
-    for (size_t s = 0; s < im.size(); ++s)
-      if (im.defined(s) && out.on_mesh_boundary[s]) boundary_id[id[s]] = 1;
-    std::vector<uint32_t> bad = badWeldedVertices(out.image, id, count, boundary_id);
+    std::vector<uint32_t> id;
+    std::vector<uint32_t> bad = pinchedVertices(im, out, id, count);
     if (bad.empty()) break;
     std::vector<uint8_t> is_bad(count, 0);
     for (uint32_t v : bad) is_bad[v] = 1;
-    size_t absorbed = 0;
-    for (size_t s = 0; s < im.size() && round < kMaxRepairRounds; ++s) {
-      if (!im.defined(s) || in_cluster[s]) continue;
-      int x = int(s % size_t(im.width)), y = int(s / size_t(im.width));
-      // Cluster neighbours of an enclosed sample: loop samples of its chart among its 8 neighbours.
-      uint32_t nb[8];
-      int n = 0;
-      bool near_bad = is_bad[id[s]];
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (!(dx || dy) || !im.defined(x + dx, y + dy)) continue;
-          size_t t = im.index(x + dx, y + dy);
-          if (im.chart[t] != im.chart[s]) continue;
-          near_bad = near_bad || is_bad[id[t]];
-          if (in_cluster[t]) nb[n++] = uint32_t(t);
-        }
-      if (!near_bad) continue;
-      uint32_t best = kNone;
-      int best_count = 1;
-      for (int a = 0; a < n; ++a) {
-        int c = 0;
-        for (int b = 0; b < n; ++b) c += id[nb[b]] == id[nb[a]];
-        if (c > best_count || (c == best_count && best != kNone && nb[a] < best)) {
-          best_count = c;
-          best = nb[a];
-        }
-      }
-      if (best == kNone) continue;
-      out.image.position[s] = out.image.position[best];
-      uf.unite(uint32_t(s), best);
-      in_cluster[s] = 1;
-      ++absorbed;
-    }
-    if (absorbed == 0) {
-      uint32_t s0 = 0;
-      while (s0 < im.size() && !(im.defined(s0) && id[s0] == bad[0])) ++s0;
-      std::string why = "zipper: chart " + std::to_string(im.chart[s0]) + " cannot be zippered at (" +
-                        std::to_string(s0 % uint32_t(im.width)) + ", " + std::to_string(s0 / uint32_t(im.width)) +
-                        "): " + std::to_string(bad.size()) + " pinched vertices remain; use a larger budget";
-      if (!options.keep_on_failure) {
-        std::vector<uint32_t> pinched;
-        for (size_t s = 0; s < im.size(); ++s)
-          if (im.defined(s) && is_bad[id[s]]) pinched.push_back(im.chart[s]);
-        return makeError(ErrorCode::Budget, why, uniqueCharts(std::move(pinched)));
-      }
-      out.failure = why;
-      for (size_t s = 0; s < im.size(); ++s)
-        if (im.defined(s) && is_bad[id[s]]) {
-          out.bad_samples.push_back(uint32_t(s));
-          is_bad[id[s]] = 0;
-        }
-      break;
-    }
+    const size_t absorbed =
+        round < kMaxRepairRounds ? absorbEnclosedSamples(im, id, is_bad, in_cluster, uf, out.image) : 0;
+    if (absorbed == 0) return reportPinched(im, id, bad, is_bad, options, out);
     out.repaired_samples += absorbed;
   }
-  // A discrete cut-path matched to the wrong stretch of its chart's boundary moves its samples far; no sample
-  // may move more than max_move_spacings times its chart's median sample spacing (before zippering).
-  if (out.failure.empty() && options.max_move_spacings > 0) {
-    std::vector<uint32_t> far = movedTooFar(im, out.image, options.max_move_spacings);
-    if (!far.empty()) {
-      std::string why = "zipper: chart " + std::to_string(far.front()) + " has samples moved more than " +
-                        std::to_string(int(options.max_move_spacings)) +
-                        " sample spacings (a cut-path matched the wrong part of its boundary: the chart's uv nearly touches itself); use more charts";
-      if (!options.keep_on_failure) return makeError(ErrorCode::Budget, why, far, Error::Remedy::Split);
-      out.failure = why;
-    }
-  }
-  // Fans alone do not see a mesh hole zipped shut or two merged: the welded reconstruction's components,
-  // genus and boundary loops must equal the mesh's (reconstruct.h's acceptance test).
-  if (out.failure.empty()) {
-    Watertightness water = measureWatertightness(out.image, measureMesh(mesh));
-    if (!water.watertight) {
-      std::string why = "zipper: the zippered image changes the surface's topology (" + water.reason +
-                        "): a chart or mesh hole is too coarse; use a larger budget";
-      if (!options.keep_on_failure) {
-        // The charts along the mesh's holes (a hole narrower than a sample closes up).
-        std::vector<uint32_t> along_holes;
-        for (size_t s = 0; s < im.size(); ++s)
-          if (im.defined(s) && out.on_mesh_boundary[s]) along_holes.push_back(im.chart[s]);
-        return makeError(ErrorCode::Budget, why, uniqueCharts(std::move(along_holes)));
-      }
-      out.failure = why;
-    }
-  }
+  return okStatus();
+}
 
+// A discrete cut-path matched to the wrong stretch of its chart's boundary moves its samples far; no sample
+// may move more than max_move_spacings times its chart's median sample spacing (before zippering): Budget
+// (remedy Split), or out.failure with keep_on_failure.
+Status checkMoves(const GeometryImage& im, const ZipperOptions& options, ZipperedImage& out) {
+  if (!out.failure.empty() || !(options.max_move_spacings > 0)) return okStatus();
+  std::vector<uint32_t> far = movedTooFar(im, out.image, options.max_move_spacings);
+  if (far.empty()) return okStatus();
+  std::string why = "zipper: chart " + std::to_string(far.front()) + " has samples moved more than " +
+                    std::to_string(int(options.max_move_spacings)) +
+                    " sample spacings (a cut-path matched the wrong part of its boundary: the chart's uv nearly "
+                    "touches itself); use more charts";
+  if (!options.keep_on_failure) return makeError(ErrorCode::Budget, why, far, Error::Remedy::Split);
+  out.failure = why;
+  return okStatus();
+}
+
+// Fans alone do not see a mesh hole zipped shut or two merged: the welded reconstruction's components, genus
+// and boundary loops must equal the mesh's (reconstruct.h's acceptance test). Budget naming the charts along
+// the mesh's holes, or out.failure with keep_on_failure.
+Status checkTopology(const Mesh& mesh, const GeometryImage& im, const ZipperOptions& options, ZipperedImage& out) {
+  if (!out.failure.empty()) return okStatus();
+  Watertightness water = measureWatertightness(out.image, measureMesh(mesh));
+  if (water.watertight) return okStatus();
+  std::string why = "zipper: the zippered image changes the surface's topology (" + water.reason +
+                    "): a chart or mesh hole is too coarse; use a larger budget";
+  if (!options.keep_on_failure) {
+    // The charts along the mesh's holes (a hole narrower than a sample closes up).
+    std::vector<uint32_t> along_holes;
+    for (size_t s = 0; s < im.size(); ++s)
+      if (im.defined(s) && out.on_mesh_boundary[s]) along_holes.push_back(im.chart[s]);
+    return makeError(ErrorCode::Budget, why, uniqueCharts(std::move(along_holes)));
+  }
+  out.failure = why;
+  return okStatus();
+}
+
+// The result's clusters (each sample's root), the mesh-boundary flag spread over each cluster, and the counts
+// of unified samples and unique positions.
+void recordClusters(const GeometryImage& im, UnionFind& uf, ZipperedImage& out) {
   out.cluster.assign(im.size(), kUndefinedChart);
   std::vector<uint32_t> cluster_size(im.size(), 0);
   for (size_t s = 0; s < im.size(); ++s) {
@@ -645,6 +764,29 @@ Result<ZipperedImage> zipperWith(const Mesh& mesh, const Charts& charts, const S
   }
   std::sort(defined_positions.begin(), defined_positions.end());
   out.unique_positions = size_t(std::unique(defined_positions.begin(), defined_positions.end()) - defined_positions.begin());
+}
+
+// §4.5 zippering with the given options, once (zipper() retries with the paper's positions).
+Result<ZipperedImage> zipperWith(const Mesh& mesh, const Charts& charts, const SampledImage& sampled,
+                                 const ZipperOptions& options, Progress& progress) {
+  const GeometryImage& im = sampled.image;
+  if (Status s = checkSampledImage(im, charts.charts.size()); !s) return s.error();
+  progress.stage("zipper");
+  auto loops = boundaryLoops(im, charts.charts.size());
+  if (!loops) return loops.error();
+  auto graph = cutGraph(mesh, charts);
+  if (!graph) return graph.error();
+
+  ZipperedImage out;
+  ZipperState z(im, charts.cut_paths.size());
+  if (Status s = discreteCutPaths(mesh, charts, *graph, *loops, z, out, progress); !s) return s.error();
+  if (Status s = snapToCutPaths(mesh, charts, im.size(), z, out); !s) return s.error();
+  unifyCutPaths(mesh, charts, options, z, progress);
+  weldClusters(im, z, out.image);
+  if (Status s = repairPinchedSamples(im, *loops, options, z.uf, out); !s) return s.error();
+  if (Status s = checkMoves(im, options, out); !s) return s.error();
+  if (Status s = checkTopology(mesh, im, options, out); !s) return s.error();
+  recordClusters(im, z.uf, out);
   return out;
 }
 
