@@ -182,6 +182,17 @@ void anchorVariables(const Bvh& reference, const std::vector<Vec3>& x, Projectio
 Vec3 toVec(const Float3& f) { return {double(f[0]), double(f[1]), double(f[2])}; }
 Float3 toFloat(Vec3 v) { return {float(v.x), float(v.y), float(v.z)}; }
 
+// Positions as the MCGIM stores them (float).
+void roundToFloat(std::vector<Vec3>& xs) {
+  for (Vec3& v : xs) v = toVec(toFloat(v));
+}
+
+// The variables' positions xs written into their samples of `image`.
+void writeBack(const std::vector<uint32_t>& sample_var, const std::vector<Vec3>& xs, GeometryImage& image) {
+  for (size_t s = 0; s < image.size(); ++s)
+    if (sample_var[s] != kNone) image.position[s] = toFloat(xs[sample_var[s]]);
+}
+
 Triangulation triangulate(const GeometryImage& image, const std::vector<uint32_t>& sample_var) {
   Triangulation t;
   for (int y = 0; y + 1 < image.height; ++y)
@@ -591,13 +602,11 @@ std::vector<uint32_t> nonManifoldVariables(const GeometryImage& image, const std
 
 // The zipper survives optimization (§4.5): variables around edges that became non-manifold go back
 // to `before` (with everything welded to them) until no more edges are non-manifold than in `before`, or all
-// of `after` goes back.
-// `write` puts positions into `image` (whose diagonals the check follows).
-template <class Write>
-void keepManifold(const GeometryImage& image, const std::vector<uint32_t>& sample_var,
-                  const std::vector<Vec3>& before, size_t before_bad, std::vector<Vec3>& after, Write&& write) {
+// of `after` goes back. Each try is written into `image` (whose diagonals the check follows), and so is the result.
+void keepManifold(GeometryImage& image, const std::vector<uint32_t>& sample_var, const std::vector<Vec3>& before,
+                  size_t before_bad, std::vector<Vec3>& after) {
   for (int pass = 0; pass < 8; ++pass) {
-    write(after);
+    writeBack(sample_var, after, image);
     std::vector<uint32_t> bad = nonManifoldVariables(image, sample_var, after);
     if (bad.size() <= before_bad) return;
     bool changed = false;
@@ -609,7 +618,7 @@ void keepManifold(const GeometryImage& image, const std::vector<uint32_t>& sampl
     if (!changed) break;
   }
   after = before;
-  write(after);
+  writeBack(sample_var, after, image);
 }
 
 }  // namespace
@@ -634,6 +643,8 @@ double dihedralAngle(Vec3 a, Vec3 b, Vec3 c, Vec3 d, std::array<Vec3, 4>* gradie
   }
   return theta;
 }
+
+namespace {
 
 // The 4-neighbour steps of the grid.
 constexpr std::array<std::array<int, 2>, 4> kSteps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
@@ -753,43 +764,50 @@ size_t regularize(const GeometryImage& image, const std::vector<uint32_t>& sampl
   return size_t(std::count(moved.begin(), moved.end(), uint8_t(1)));
 }
 
-ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const OptimizeOptions& options,
-                       OptimizeReport* report, Progress& progress) {
-  OptimizeReport local;
-  OptimizeReport& rep = report ? *report : local;
-  rep = OptimizeReport{};
-  ZipperedImage out = input;
-  GeometryImage& image = out.image;
-  size_t samples = image.size();
-  if (image.position.size() != samples || image.chart.size() != samples) return out;
+// One variable per cluster (ZipperedImage::cluster; one per sample without it): the variable of each sample and
+// the representative sample (the cluster's smallest sample index) of each variable, in sample order.
+struct Variables {
+  std::vector<uint32_t> sample_var;  // per sample: its variable, kNone where undefined
+  std::vector<uint32_t> var_sample;  // per variable: its representative sample
+  std::vector<uint8_t> fixed;        // per variable: a cluster with an on_mesh_boundary sample, held fixed
+};
 
-  // Variables: one per cluster representative (the cluster's smallest sample index).
+// The variables of `input`'s clusters.
+Variables clusterVariables(const ZipperedImage& input) {
+  const GeometryImage& image = input.image;
+  const size_t samples = image.size();
+  Variables v;
   bool have_clusters = input.cluster.size() == samples;
-  std::vector<uint32_t> sample_var(samples, kNone), var_sample;
+  v.sample_var.assign(samples, kNone);
   for (size_t s = 0; s < samples; ++s) {
     if (!image.defined(s)) continue;
     uint32_t rep_sample = have_clusters ? input.cluster[s] : uint32_t(s);
     if (rep_sample >= samples || !image.defined(rep_sample)) rep_sample = uint32_t(s);
-    if (sample_var[rep_sample] == kNone) {
-      sample_var[rep_sample] = uint32_t(var_sample.size());
-      var_sample.push_back(rep_sample);
+    if (v.sample_var[rep_sample] == kNone) {
+      v.sample_var[rep_sample] = uint32_t(v.var_sample.size());
+      v.var_sample.push_back(rep_sample);
     }
-    sample_var[s] = sample_var[rep_sample];
+    v.sample_var[s] = v.sample_var[rep_sample];
   }
-  size_t n = var_sample.size();
-  std::vector<uint8_t> fixed(n, 0);
+  v.fixed.assign(v.var_sample.size(), 0);
   if (input.on_mesh_boundary.size() == samples)
     for (size_t s = 0; s < samples; ++s)
-      if (sample_var[s] != kNone && input.on_mesh_boundary[s]) fixed[sample_var[s]] = 1;
-  std::vector<Vec3> x(n);
-  for (size_t j = 0; j < n; ++j) x[j] = toVec(image.position[var_sample[j]]);
+      if (v.sample_var[s] != kNone && input.on_mesh_boundary[s]) v.fixed[v.sample_var[s]] = 1;
+  return v;
+}
 
-  AreaTable table = areaTable(reference);
-  if (n == 0 || !(table.area > 0)) return out;
+// Per variable: its representative sample's position in `image`.
+std::vector<Vec3> variablePositions(const GeometryImage& image, const Variables& vars) {
+  std::vector<Vec3> x(vars.var_sample.size());
+  for (size_t j = 0; j < x.size(); ++j) x[j] = toVec(image.position[vars.var_sample[j]]);
+  return x;
+}
 
-  // Dense reference points (§4.6, Hoppe et al.): the reference vertices used by faces, then area-uniform
-  // random points, at least points_per_sample per defined sample in all.
-  size_t defined = countDefined(image);
+// Dense reference points (§4.6, Hoppe et al.): the reference vertices used by faces, then area-uniform random
+// points, at least points_per_sample per defined sample in all; in Morton order, which every projection queries
+// them in (neighbours in space, neighbours in the BVHs).
+std::vector<Vec3> referencePoints(const Mesh& reference, const AreaTable& table, size_t defined,
+                                  const OptimizeOptions& options) {
   std::vector<Vec3> points;
   std::vector<uint8_t> used(reference.positions.size(), 0);
   for (const Face& f : reference.faces)
@@ -799,60 +817,42 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   size_t wanted = size_t(std::ceil(std::max(10.0, options.points_per_sample) * double(defined)));
   std::vector<SurfacePoint> random = sampleSurface(reference, table, wanted, mixSeed(options.seed, 0x6f7074));
   for (const SurfacePoint& sp : random) points.push_back(surfacePosition(reference, sp));
-  {
-    // Every projection queries the points in this order: neighbours in space, neighbours in the BVHs.
-    std::vector<Vec3> sorted(points.size());
-    const std::vector<uint32_t> order = mortonOrder(points);
-    for (size_t i = 0; i < order.size(); ++i) sorted[i] = points[order[i]];
-    points.swap(sorted);
-  }
-  rep.variables = n;
-  rep.points = points.size();
+  std::vector<Vec3> sorted(points.size());
+  const std::vector<uint32_t> order = mortonOrder(points);
+  for (size_t i = 0; i < order.size(); ++i) sorted[i] = points[order[i]];
+  return sorted;
+}
 
-  auto writeBack = [&](const std::vector<Vec3>& xs) {
-    for (size_t s = 0; s < samples; ++s)
-      if (sample_var[s] != kNone) image.position[s] = toFloat(xs[sample_var[s]]);
-  };
-  // Positions as the MCGIM stores them (float), so the energy measures what is written.
-  auto roundToFloat = [](std::vector<Vec3>& xs) {
-    for (Vec3& v : xs) v = toVec(toFloat(v));
-  };
-  roundToFloat(x);
+// Trial positions x_try made storable: rounded to float, with no new coincidence of variables apart in x
+// (keepVariablesApart) and no more non-manifold edges than nonmanifold_before (keepManifold); written into
+// `image`.
+void settleTrial(GeometryImage& image, const std::vector<uint32_t>& sample_var, const std::vector<Vec3>& x,
+                 size_t nonmanifold_before, std::vector<Vec3>& x_try) {
+  roundToFloat(x_try);
+  keepVariablesApart(x, x_try);
+  writeBack(sample_var, x_try, image);
+  keepManifold(image, sample_var, x, nonmanifold_before, x_try);
+}
 
-  Bvh reference_bvh = buildBvh(reference.positions, reference.faces);
-  // Samples on non-manifold welded edges of the input (none for a zippered MCGIM); never more afterwards.
-  const size_t nonmanifold_before = nonManifoldVariables(image, sample_var, x).size();
-  if (options.regularize_iterations > 0 && options.regularize_band > 0 && options.regularize_step > 0) {
-    std::vector<Vec3> x_reg = x;
-    rep.regularized = regularize(image, sample_var, boundaryBand(image, sample_var, fixed, options.regularize_band),
-                                 reference_bvh, options, x_reg);
-    roundToFloat(x_reg);
-    keepVariablesApart(x, x_reg);
-    writeBack(x_reg);
-    keepManifold(image, sample_var, x, nonmanifold_before, x_reg, writeBack);
-    x.swap(x_reg);
-  }
+// §4.6 boundary regularization (regularize) of the positions x, settled (settleTrial). Returns the variables
+// the regularization moved.
+size_t regularizeBoundaries(GeometryImage& image, const Variables& vars, const Bvh& reference_bvh,
+                            const OptimizeOptions& options, size_t nonmanifold_before, std::vector<Vec3>& x) {
+  std::vector<Vec3> x_reg = x;
+  const size_t moved =
+      regularize(image, vars.sample_var, boundaryBand(image, vars.sample_var, vars.fixed, options.regularize_band),
+                 reference_bvh, options, x_reg);
+  settleTrial(image, vars.sample_var, x, nonmanifold_before, x_reg);
+  x.swap(x_reg);
+  return moved;
+}
 
-  Triangulation tri = triangulate(image, sample_var);
-  if (tri.triangles.empty()) return out;
-  std::vector<uint32_t> point_face;
-  // One tree for every projection, refit as the samples move (built again only if the triangle count changes).
-  Bvh approx_bvh;
-  Projections proj = project(tri, x, points, {}, &point_face, approx_bvh);
-  const std::vector<Vec3> reference_normals = vertexNormals(reference);
-  anchorVariables(reference_bvh, x, proj);
-  double rho = std::max(0.0, options.reverse_weight);
-
-  // μ makes the smoothness term scale-free: `smoothness` × (mean squared hinge edge length) × (points per
-  // hinge), so the two terms compare per edge as (fit error / edge length)² against smoothness·θ^p.
-  double mean_edge2 = 0;
-  for (const Hinge& h : tri.hinges) mean_edge2 += length2(x[h.b] - x[h.a]);
-  mean_edge2 /= double(std::max<size_t>(tri.hinges.size(), 1));
-  int p = std::max(2, options.p);
-  double mu = options.smoothness * mean_edge2 * double(points.size()) / double(std::max<size_t>(tri.hinges.size(), 1));
-
-  // Orientation term: one stencil per defined sample; kappa = orientation_weight·A·(points per sample), so a
-  // fully flipped stencil costs about as much as that sample's share of reference points one hinge length off.
+// The orientation term's stencils (§3 normals): one per defined sample, in grid order, except those whose
+// difference is one variable minus itself (a zero normal wherever it moves) or whose reference normal at the
+// closest point of x is zero.
+std::vector<NormalStencil> normalStencils(const GeometryImage& image, const std::vector<uint32_t>& sample_var,
+                                          const std::vector<Vec3>& x, const Mesh& reference, const Bvh& reference_bvh,
+                                          const std::vector<Vec3>& reference_normals) {
   std::vector<NormalStencil> stencils;
   for (int yy = 0; yy < image.height; ++yy)
     for (int xx = 0; xx < image.width; ++xx) {
@@ -861,7 +861,6 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
       const uint32_t v = sample_var[sidx];
       auto at = [&](int ax, int ay) { return image.defined(ax, ay) ? sample_var[image.index(ax, ay)] : v; };
       NormalStencil st{v, at(xx + 1, yy), at(xx - 1, yy), at(xx, yy + 1), at(xx, yy - 1), {}};
-      // A stencil whose difference is one variable minus itself has a zero normal wherever it moves.
       if (st.r == st.l || st.u == st.d) continue;
       const ClosestPoint cp = closestPoint(reference_bvh, x[v]);
       st.n = interpolateNormal(reference_normals, reference.faces[cp.face], cp.u, cp.v);
@@ -872,79 +871,182 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
       for (uint32_t corner : rf) st.smooth = st.smooth && dot(fn, reference_normals[corner]) >= kAlignmentCos;
       if (length2(st.n) > 0) stencils.push_back(st);
     }
+  return stencils;
+}
+
+// The weights of the true energy (optimize.h): the dihedral angles' norm p, mu, rho and the orientation term.
+struct EnergyWeights {
+  int p = 2;
+  double mu = 0, rho = 0;
   Orientation orientation;
+};
+
+// The weights for the triangulation `tri` of x, `points` reference points and `defined` samples.
+EnergyWeights energyWeights(const OptimizeOptions& options, const Triangulation& tri, const std::vector<Vec3>& x,
+                            size_t points, size_t defined, const std::vector<NormalStencil>& stencils) {
+  EnergyWeights w;
+  w.rho = std::max(0.0, options.reverse_weight);
+  // μ makes the smoothness term scale-free: `smoothness` × (mean squared hinge edge length) × (points per
+  // hinge), so the two terms compare per edge as (fit error / edge length)² against smoothness·θ^p.
+  double mean_edge2 = 0;
+  for (const Hinge& h : tri.hinges) mean_edge2 += length2(x[h.b] - x[h.a]);
+  mean_edge2 /= double(std::max<size_t>(tri.hinges.size(), 1));
+  w.p = std::max(2, options.p);
+  w.mu = options.smoothness * mean_edge2 * double(points) / double(std::max<size_t>(tri.hinges.size(), 1));
+  // Orientation term: kappa = orientation_weight·A·(points per sample), so a fully flipped stencil costs about
+  // as much as that sample's share of reference points one hinge length off.
   if ((options.orientation_weight > 0 || options.alignment_weight > 0) && mean_edge2 > 0) {
-    const double per_sample = mean_edge2 * double(points.size()) / double(std::max<size_t>(defined, 1));
-    orientation.stencils = &stencils;
-    orientation.inv_area = 1 / mean_edge2;
-    orientation.tau = options.orientation_margin;
-    orientation.kappa = std::max(0.0, options.orientation_weight) * per_sample;
-    orientation.kappa_align = std::max(0.0, options.alignment_weight) * per_sample;
+    const double per_sample = mean_edge2 * double(points) / double(std::max<size_t>(defined, 1));
+    w.orientation.stencils = &stencils;
+    w.orientation.inv_area = 1 / mean_edge2;
+    w.orientation.tau = options.orientation_margin;
+    w.orientation.kappa = std::max(0.0, options.orientation_weight) * per_sample;
+    w.orientation.kappa_align = std::max(0.0, options.alignment_weight) * per_sample;
   }
+  return w;
+}
 
-  auto trueEnergy = [&](const Triangulation& t, const Projections& pr, const std::vector<Vec3>& xs, double* fit,
-                        double* smooth, double* orient) {
-    double s = smoothness(t, xs, p, 1, nullptr, nullptr);
-    double o = orientation.evaluate(xs, nullptr, nullptr);
-    if (fit) *fit = pr.distance2 + rho * pr.anchor_distance2;
-    if (smooth) *smooth = mu * s;
-    if (orient) *orient = o;
-    return pr.distance2 + rho * pr.anchor_distance2 + mu * s + o;
-  };
-  double fit = 0, smooth = 0, orient = 0;
-  double energy = trueEnergy(tri, proj, x, &fit, &smooth, &orient);
-  rep.energy.push_back(energy);
-  rep.fit.push_back(fit);
-  rep.smoothness.push_back(smooth);
-  rep.orientation.push_back(orient);
+// The true energy and the terms the report holds: fit (points and reverse term), smoothness, and orientation
+// (with alignment).
+struct EnergyTerms {
+  double total = 0, fit = 0, smooth = 0, orient = 0;
+};
 
+// The true energy of positions xs on the triangulation t with the projections pr.
+EnergyTerms trueEnergy(const EnergyWeights& w, const Triangulation& t, const Projections& pr,
+                       const std::vector<Vec3>& xs) {
+  double s = smoothness(t, xs, w.p, 1, nullptr, nullptr);
+  double o = w.orientation.evaluate(xs, nullptr, nullptr);
+  EnergyTerms e;
+  e.fit = pr.distance2 + w.rho * pr.anchor_distance2;
+  e.smooth = w.mu * s;
+  e.orient = o;
+  e.total = pr.distance2 + w.rho * pr.anchor_distance2 + w.mu * s + o;
+  return e;
+}
+
+// Appends e to the report's energies and terms.
+void recordEnergy(OptimizeReport& rep, const EnergyTerms& e) {
+  rep.energy.push_back(e.total);
+  rep.fit.push_back(e.fit);
+  rep.smoothness.push_back(e.smooth);
+  rep.orientation.push_back(e.orient);
+}
+
+// The current positions with their triangulation, projections and energy.
+struct Iterate {
+  std::vector<Vec3> x;
+  Triangulation tri;
+  Projections proj;
+  std::vector<uint32_t> point_face;  // per reference point: the triangle it projected to (the next hints)
+  EnergyTerms energy;
+};
+
+// What every outer iteration uses: the image (its diagonals follow the positions), the variables, the
+// reference, its points, the energy's weights.
+struct Refit {
+  GeometryImage& image;
+  const Variables& vars;
+  const Mesh& reference;
+  const Bvh& reference_bvh;
+  const std::vector<Vec3>& points;
+  const EnergyWeights& weights;
+  size_t nonmanifold_before;
+  Bvh& approx_bvh;  // one tree for every projection, refit as the samples move
+};
+
+// The step from it.x 2^-back of the way to x_new, settled (settleTrial), with its diagonals re-chosen (§3) and
+// its points re-projected: it replaces `it` when its true energy is no higher. Returns whether it did.
+bool tryStep(Refit& f, const std::vector<Vec3>& x_new, int back, Iterate& it) {
+  const size_t n = it.x.size();
+  std::vector<Vec3> x_try(n);
+  double t = std::ldexp(1.0, -back);
+  for (size_t j = 0; j < n; ++j) x_try[j] = it.x[j] + (x_new[j] - it.x[j]) * t;
+  settleTrial(f.image, f.vars.sample_var, it.x, f.nonmanifold_before, x_try);
+  Triangulation tri_try = triangulate(f.image, f.vars.sample_var);
+  std::vector<uint32_t> face_try;
+  // Triangle i stays the same quad's triangle as diagonals flip: the last faces are good hints.
+  Projections proj_try = project(tri_try, x_try, f.points, it.point_face, &face_try, f.approx_bvh);
+  anchorVariables(f.reference_bvh, x_try, proj_try);
+  const EnergyTerms e_try = trueEnergy(f.weights, tri_try, proj_try, x_try);
+  if (!(e_try.total <= it.energy.total)) return false;
+  it.x.swap(x_try);
+  it.tri = std::move(tri_try);
+  it.proj = std::move(proj_try);
+  it.point_face = std::move(face_try);
+  it.energy = e_try;
+  return true;
+}
+
+// One outer iteration (Hoppe's alternation): fold repair (OptimizeOptions::repair_folds), the frozen energy
+// minimized, fixed variables kept, then the step halved while the true energy rises (tryStep). Returns whether
+// a step was accepted; else `it` is unchanged and the image holds its positions again.
+bool outerIteration(Refit& f, const OptimizeOptions& options, Iterate& it) {
+  const Variables& vars = f.vars;
+  std::vector<Vec3> x_new = it.x;
+  if (options.repair_folds) repairFolds(it.tri, f.reference, f.reference_bvh, vars.fixed, x_new);
+  const EnergyWeights& w = f.weights;
+  Frozen frozen{it.tri, it.proj, f.points, vars.fixed, w.p, w.mu, w.rho, w.orientation, {}};
+  minimizeFrozen(frozen, x_new, options.inner_iterations);
+  for (size_t j = 0; j < x_new.size(); ++j)
+    if (vars.fixed[j]) x_new[j] = it.x[j];
+  bool accepted = false;
+  for (int back = 0; back <= kOuterBacktracks && !accepted; ++back) accepted = tryStep(f, x_new, back, it);
+  if (!accepted) writeBack(vars.sample_var, it.x, f.image);
+  return accepted;
+}
+
+}  // namespace
+
+ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const OptimizeOptions& options,
+                       OptimizeReport* report, Progress& progress) {
+  OptimizeReport local;
+  OptimizeReport& rep = report ? *report : local;
+  rep = OptimizeReport{};
+  ZipperedImage out = input;
+  GeometryImage& image = out.image;
+  if (image.position.size() != image.size() || image.chart.size() != image.size()) return out;
+
+  const Variables vars = clusterVariables(input);
+  Iterate it;
+  it.x = variablePositions(image, vars);
+  AreaTable table = areaTable(reference);
+  if (it.x.empty() || !(table.area > 0)) return out;
+  const size_t defined = countDefined(image);
+  const std::vector<Vec3> points = referencePoints(reference, table, defined, options);
+  rep.variables = it.x.size();
+  rep.points = points.size();
+  // Positions as the MCGIM stores them (float), so the energy measures what is written.
+  roundToFloat(it.x);
+
+  Bvh reference_bvh = buildBvh(reference.positions, reference.faces);
+  // Samples on non-manifold welded edges of the input (none for a zippered MCGIM); never more afterwards.
+  const size_t nonmanifold_before = nonManifoldVariables(image, vars.sample_var, it.x).size();
+  if (options.regularize_iterations > 0 && options.regularize_band > 0 && options.regularize_step > 0)
+    rep.regularized = regularizeBoundaries(image, vars, reference_bvh, options, nonmanifold_before, it.x);
+
+  it.tri = triangulate(image, vars.sample_var);
+  if (it.tri.triangles.empty()) return out;
+  Bvh approx_bvh;  // built again only if the triangle count changes
+  it.proj = project(it.tri, it.x, points, {}, &it.point_face, approx_bvh);
+  const std::vector<Vec3> reference_normals = vertexNormals(reference);
+  anchorVariables(reference_bvh, it.x, it.proj);
+  const std::vector<NormalStencil> stencils =
+      normalStencils(image, vars.sample_var, it.x, reference, reference_bvh, reference_normals);
+  const EnergyWeights weights = energyWeights(options, it.tri, it.x, points.size(), defined, stencils);
+  it.energy = trueEnergy(weights, it.tri, it.proj, it.x);
+  recordEnergy(rep, it.energy);
+
+  Refit refit{image, vars, reference, reference_bvh, points, weights, nonmanifold_before, approx_bvh};
   progress.stage("optimize");
   for (int outer = 0; outer < options.outer_iterations; ++outer) {
     if (progress.cancelled()) break;
     progress.update(double(outer) / double(std::max(1, options.outer_iterations)));
-    std::vector<Vec3> x_new = x;
-    if (options.repair_folds) repairFolds(tri, reference, reference_bvh, fixed, x_new);
-    Frozen frozen{tri, proj, points, fixed, p, mu, rho, orientation, {}};
-    minimizeFrozen(frozen, x_new, options.inner_iterations);
-    for (size_t j = 0; j < n; ++j)
-      if (fixed[j]) x_new[j] = x[j];
-    // Re-choose the diagonals (§3) and re-project; halve the step while the true energy rises.
-    bool accepted = false;
-    for (int back = 0; back <= kOuterBacktracks && !accepted; ++back) {
-      std::vector<Vec3> x_try(n);
-      double t = std::ldexp(1.0, -back);
-      for (size_t j = 0; j < n; ++j) x_try[j] = x[j] + (x_new[j] - x[j]) * t;
-      roundToFloat(x_try);
-      keepVariablesApart(x, x_try);
-      writeBack(x_try);
-      keepManifold(image, sample_var, x, nonmanifold_before, x_try, writeBack);
-      Triangulation tri_try = triangulate(image, sample_var);
-      std::vector<uint32_t> face_try;
-      // Triangle i stays the same quad's triangle as diagonals flip: the last faces are good hints.
-      Projections proj_try = project(tri_try, x_try, points, point_face, &face_try, approx_bvh);
-      anchorVariables(reference_bvh, x_try, proj_try);
-      double f_try = 0, s_try = 0, o_try = 0;
-      double e_try = trueEnergy(tri_try, proj_try, x_try, &f_try, &s_try, &o_try);
-      if (e_try <= energy) {
-        accepted = true;
-        x.swap(x_try);
-        tri = std::move(tri_try);
-        proj = std::move(proj_try);
-        point_face = std::move(face_try);
-        energy = e_try;
-        fit = f_try;
-        smooth = s_try;
-        orient = o_try;
-      }
-    }
-    if (!accepted) writeBack(x);
-    rep.energy.push_back(energy);
-    rep.fit.push_back(fit);
-    rep.smoothness.push_back(smooth);
-    rep.orientation.push_back(orient);
+    const bool accepted = outerIteration(refit, options, it);
+    recordEnergy(rep, it.energy);
     if (!accepted) break;
   }
-  writeBack(x);
+  writeBack(vars.sample_var, it.x, image);
   progress.update(1);
   return out;
 }
