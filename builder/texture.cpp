@@ -141,11 +141,17 @@ Vec3 edgePoint(const Float3& from, const Float3& to, int64_t m, int64_t steps) {
   return a * (1 - t) + b * t;
 }
 
-}  // namespace
+// The texture layout of texture.h: k texels per sample spacing, tw × th texels.
+struct TexelGrid {
+  int k = 1;
+  int64_t tw = 0, th = 0;
+  size_t texels() const { return size_t(tw) * size_t(th); }
+};
 
-Result<RgbaImage> transferTexture(const GeometryImage& image, const Mesh& source, const RgbaImage& source_texture,
-                                  const TextureOptions& options, TextureReport* report) {
-  const auto start = std::chrono::steady_clock::now();
+// The texel grid of `image` at options.scale, once the inputs the signal needs are there (the errors of
+// transferTexture).
+Result<TexelGrid> texelGrid(const GeometryImage& image, const Mesh& source, const RgbaImage& source_texture,
+                            const TextureOptions& options) {
   const int k = options.scale;
   if (k < 1) return makeError(ErrorCode::BadUsage, "texture scale " + std::to_string(k) + " must be at least 1");
   if (image.width < 2 || image.height < 2)
@@ -165,169 +171,244 @@ Result<RgbaImage> transferTexture(const GeometryImage& image, const Mesh& source
         source_texture.rgba.size() != source_texture.size() * 4)
       return makeError(ErrorCode::BadInput, source.source + ": no source texture image");
   }
+  return TexelGrid{k, tw, th};
+}
 
-  // §3 triangles, quad by quad (their order decides which triangle owns a shared texel).
+// The §3 triangles of the image, quad by quad (their order decides which triangle owns a shared texel).
+struct TriangleGrid {
   std::vector<GridTriangle> triangles;
-  std::vector<uint32_t> quad_first(size_t(image.width - 1) * size_t(image.height - 1) + 1, 0);
+  std::vector<uint32_t> quad_first;  // per quad (row-major) and one past the last: its first triangle
+};
+
+// The §3 triangles of `image` with their grid points at scale k.
+TriangleGrid gridTriangles(const GeometryImage& image, int k) {
+  TriangleGrid g;
+  std::vector<GridTriangle>& triangles = g.triangles;
+  g.quad_first.assign(size_t(image.width - 1) * size_t(image.height - 1) + 1, 0);
   for (int y = 0; y + 1 < image.height; ++y)
     for (int x = 0; x + 1 < image.width; ++x) {
-      quad_first[size_t(y) * size_t(image.width - 1) + size_t(x)] = uint32_t(triangles.size());
+      g.quad_first[size_t(y) * size_t(image.width - 1) + size_t(x)] = uint32_t(triangles.size());
       std::array<Face, 2> tris;
       int n = quadTriangles(image, x, y, tris);
       for (int t = 0; t < n; ++t) {
-        GridTriangle g;
+        GridTriangle gt;
         for (int c = 0; c < 3; ++c) {
-          g.sample[c] = tris[t][c];
-          g.texel[c] = {int64_t(tris[t][c] % uint32_t(image.width)) * k, int64_t(tris[t][c] / uint32_t(image.width)) * k};
+          gt.sample[c] = tris[t][c];
+          gt.texel[c] = {int64_t(tris[t][c] % uint32_t(image.width)) * k,
+                         int64_t(tris[t][c] / uint32_t(image.width)) * k};
         }
-        g.degenerate = degenerateTriangle(image, tris[t]);
-        triangles.push_back(g);
+        gt.degenerate = degenerateTriangle(image, tris[t]);
+        triangles.push_back(gt);
       }
     }
-  quad_first.back() = uint32_t(triangles.size());
-  if (triangles.empty()) return makeError(ErrorCode::BadInput, "MCGIM " + image.source + " has no triangles to texture");
+  g.quad_first.back() = uint32_t(triangles.size());
+  return g;
+}
 
-  // Owner triangle of every texel inside or on a non-degenerate triangle: the first in quad order, then triangle
-  // order. A degenerate triangle covers no surface and is never drawn; texels only it covers get the extrapolated
-  // signal of a neighbour (guard) or dilation, so filters reaching into them read the continued surface.
-  const size_t texels = size_t(tw) * size_t(th);
-  std::vector<uint32_t> owner(texels, kNoTriangle);
-  std::vector<uint8_t> coverage(texels, 0);
+// Per texel: the triangle its surface point comes from (kNoTriangle: none), and its coverage (alpha).
+struct TexelOwners {
+  std::vector<uint32_t> owner;
+  std::vector<uint8_t> coverage;
+};
+
+// Owner triangle of every texel inside or on a non-degenerate triangle: the first in quad order, then triangle
+// order. A degenerate triangle covers no surface and is never drawn; texels only it covers get the extrapolated
+// signal of a neighbour (guard) or dilation, so filters reaching into them read the continued surface.
+TexelOwners rasterizeOwners(const GeometryImage& image, const TexelGrid& grid, const TriangleGrid& tris) {
+  const int k = grid.k;
+  TexelOwners o{std::vector<uint32_t>(grid.texels(), kNoTriangle), std::vector<uint8_t>(grid.texels(), 0)};
   for (int qy = 0; qy + 1 < image.height; ++qy)
     for (int qx = 0; qx + 1 < image.width; ++qx) {
       size_t q = size_t(qy) * size_t(image.width - 1) + size_t(qx);
-      for (uint32_t t = quad_first[q]; t < quad_first[q + 1]; ++t) {
-        const GridTriangle& g = triangles[t];
+      for (uint32_t t = tris.quad_first[q]; t < tris.quad_first[q + 1]; ++t) {
+        const GridTriangle& g = tris.triangles[t];
         if (g.degenerate) continue;
         const int64_t area = edgeFunction(g.texel[0], g.texel[1], g.texel[2][0], g.texel[2][1]);
         for (int64_t ty = int64_t(qy) * k; ty <= int64_t(qy + 1) * k; ++ty)
           for (int64_t tx = int64_t(qx) * k; tx <= int64_t(qx + 1) * k; ++tx) {
-            size_t i = size_t(ty) * size_t(tw) + size_t(tx);
-            if (owner[i] != kNoTriangle) continue;
+            size_t i = size_t(ty) * size_t(grid.tw) + size_t(tx);
+            if (o.owner[i] != kNoTriangle) continue;
             int64_t e0 = edgeFunction(g.texel[1], g.texel[2], tx, ty);
             int64_t e1 = edgeFunction(g.texel[2], g.texel[0], tx, ty);
             int64_t e2 = edgeFunction(g.texel[0], g.texel[1], tx, ty);
             bool inside = area > 0 ? (e0 >= 0 && e1 >= 0 && e2 >= 0) : (e0 <= 0 && e1 <= 0 && e2 <= 0);
             if (!inside) continue;
-            owner[i] = t;
-            coverage[i] = kTexelInside;
+            o.owner[i] = t;
+            o.coverage[i] = kTexelInside;
           }
       }
     }
-  // Guard rings: the nearest inside texel's triangle, extrapolated.
-  const int guard = std::max(0, options.guard);
-  if (guard > 0) {
-    std::vector<uint32_t> guard_owner(texels, kNoTriangle);
-    for (int64_t ty = 0; ty < th; ++ty)
-      for (int64_t tx = 0; tx < tw; ++tx) {
-        size_t i = size_t(ty) * size_t(tw) + size_t(tx);
-        if (owner[i] != kNoTriangle) continue;
-        int64_t best = std::numeric_limits<int64_t>::max();
-        uint32_t best_t = kNoTriangle;
-        for (int64_t dy = -guard; dy <= guard; ++dy)
-          for (int64_t dx = -guard; dx <= guard; ++dx) {
-            int64_t x = tx + dx, y = ty + dy;
-            if (x < 0 || y < 0 || x >= tw || y >= th) continue;
-            uint32_t t = owner[size_t(y) * size_t(tw) + size_t(x)];
-            if (t == kNoTriangle) continue;
-            int64_t d = dx * dx + dy * dy;
-            if (d < best) {
-              best = d;
-              best_t = t;
-            }
+  return o;
+}
+
+// Guard rings: every texel without an owner within `guard` texels of an inside texel takes the nearest one's
+// triangle (the first in row order among equals), extrapolated, and coverage kTexelGuard.
+void addGuardRings(const TexelGrid& grid, int guard, TexelOwners& o) {
+  if (guard <= 0) return;
+  const int64_t tw = grid.tw, th = grid.th;
+  std::vector<uint32_t> guard_owner(grid.texels(), kNoTriangle);
+  for (int64_t ty = 0; ty < th; ++ty)
+    for (int64_t tx = 0; tx < tw; ++tx) {
+      size_t i = size_t(ty) * size_t(tw) + size_t(tx);
+      if (o.owner[i] != kNoTriangle) continue;
+      int64_t best = std::numeric_limits<int64_t>::max();
+      uint32_t best_t = kNoTriangle;
+      for (int64_t dy = -guard; dy <= guard; ++dy)
+        for (int64_t dx = -guard; dx <= guard; ++dx) {
+          int64_t x = tx + dx, y = ty + dy;
+          if (x < 0 || y < 0 || x >= tw || y >= th) continue;
+          uint32_t t = o.owner[size_t(y) * size_t(tw) + size_t(x)];
+          if (t == kNoTriangle) continue;
+          int64_t d = dx * dx + dy * dy;
+          if (d < best) {
+            best = d;
+            best_t = t;
           }
-        if (best_t != kNoTriangle) {
-          guard_owner[i] = best_t;
-          coverage[i] = kTexelGuard;
         }
+      if (best_t != kNoTriangle) {
+        guard_owner[i] = best_t;
+        o.coverage[i] = kTexelGuard;
       }
-    for (size_t i = 0; i < texels; ++i)
-      if (coverage[i] == kTexelGuard) owner[i] = guard_owner[i];
-  }
+    }
+  for (size_t i = 0; i < grid.texels(); ++i)
+    if (o.coverage[i] == kTexelGuard) o.owner[i] = guard_owner[i];
+}
 
-  // Surface point of a texel from its owner triangle: vertices exactly, edges in canonical order, the interior
-  // (and guard texels, weights possibly negative) by barycentric interpolation in the grid.
-  auto texelPoint = [&](int64_t tx, int64_t ty, uint32_t t, bool& on_edge) -> Vec3 {
-    const GridTriangle& g = triangles[t];
-    const int64_t area = edgeFunction(g.texel[0], g.texel[1], g.texel[2][0], g.texel[2][1]);
-    int64_t e[3] = {edgeFunction(g.texel[1], g.texel[2], tx, ty), edgeFunction(g.texel[2], g.texel[0], tx, ty),
-                    edgeFunction(g.texel[0], g.texel[1], tx, ty)};
-    on_edge = false;
-    if (coverage[size_t(ty) * size_t(tw) + size_t(tx)] == kTexelInside)
-      for (int c = 0; c < 3; ++c)
-        if (e[c] == 0) {
-          on_edge = true;
-          // Edge opposite corner c runs from corner c+1 to c+2; every edge of a unit-quad triangle has k steps.
-          int a = (c + 1) % 3, b = (c + 2) % 3;
-          int64_t m = std::max(std::abs(tx - g.texel[a][0]), std::abs(ty - g.texel[a][1]));
-          return edgePoint(image.position[g.sample[a]], image.position[g.sample[b]], m, k);
-        }
-    Vec3 p{};
-    for (int c = 0; c < 3; ++c) p += toVec3(image.position[g.sample[c]]) * (double(e[c]) / double(area));
-    return p;
-  };
+// Surface point of texel (tx, ty) from its owner triangle g at scale k: vertices exactly, edges of an inside
+// texel in canonical order (on_edge set), the interior (and guard texels, weights possibly negative) by
+// barycentric interpolation in the grid.
+Vec3 texelPoint(const GeometryImage& image, const GridTriangle& g, int k, bool inside, int64_t tx, int64_t ty,
+                bool& on_edge) {
+  const int64_t area = edgeFunction(g.texel[0], g.texel[1], g.texel[2][0], g.texel[2][1]);
+  int64_t e[3] = {edgeFunction(g.texel[1], g.texel[2], tx, ty), edgeFunction(g.texel[2], g.texel[0], tx, ty),
+                  edgeFunction(g.texel[0], g.texel[1], tx, ty)};
+  on_edge = false;
+  if (inside)
+    for (int c = 0; c < 3; ++c)
+      if (e[c] == 0) {
+        on_edge = true;
+        // Edge opposite corner c runs from corner c+1 to c+2; every edge of a unit-quad triangle has k steps.
+        int a = (c + 1) % 3, b = (c + 2) % 3;
+        int64_t m = std::max(std::abs(tx - g.texel[a][0]), std::abs(ty - g.texel[a][1]));
+        return edgePoint(image.position[g.sample[a]], image.position[g.sample[b]], m, k);
+      }
+  Vec3 p{};
+  for (int c = 0; c < 3; ++c) p += toVec3(image.position[g.sample[c]]) * (double(e[c]) / double(area));
+  return p;
+}
 
+// What the signal reads: the source's closest-point tree (signals other than Checker), its vertex normals
+// (Normals) and the checkerboard's cell size (Checker).
+struct SignalSource {
+  const Mesh& source;
+  const RgbaImage& texture;
+  TextureSignal signal;
   Bvh bvh;
   std::vector<Vec3> normals;
-  if (needs_source) bvh = buildBvh(source.positions, source.faces);
-  if (options.signal == TextureSignal::Normals) normals = vertexNormals(source);
+  double cell = 0;
+};
+
+// The signal source of `options` for texturing `image`.
+SignalSource signalSource(const GeometryImage& image, const Mesh& source, const RgbaImage& source_texture,
+                          const TextureOptions& options) {
+  SignalSource s{source, source_texture, options.signal, {}, {}, 0};
+  if (options.signal != TextureSignal::Checker) s.bvh = buildBvh(source.positions, source.faces);
+  if (options.signal == TextureSignal::Normals) s.normals = vertexNormals(source);
   Box3 box;
   for (size_t i = 0; i < image.size(); ++i)
     if (image.defined(i)) box.add(toVec3(image.position[i]));
-  const double cell = std::max(box.diagonal(), 1e-300) / std::max(options.checker_cells, 1e-3);
+  s.cell = std::max(box.diagonal(), 1e-300) / std::max(options.checker_cells, 1e-3);
+  return s;
+}
 
+// The signal at surface point p into c (rgb in [0, 255]); false where the closest-point query finds no face.
+// `hint` is the last query's face, updated; a point on an edge is queried unhinted: the same point always gets
+// the same face, also at the source's UV seams.
+bool signalColour(const SignalSource& s, Vec3 p, bool on_edge, uint32_t& hint, std::array<double, 3>& c) {
+  if (s.signal == TextureSignal::Checker) {
+    long long parity =
+        (long long)std::floor(p.x / s.cell) + (long long)std::floor(p.y / s.cell) + (long long)std::floor(p.z / s.cell);
+    c = (parity & 1) ? std::array<double, 3>{235, 225, 205} : std::array<double, 3>{40, 70, 130};
+    return true;
+  }
+  ClosestPoint cp = on_edge ? closestPoint(s.bvh, p) : closestPointHinted(s.bvh, p, hint);
+  hint = cp.face;
+  if (cp.face == Topology::kNone) return false;
+  const double w0 = 1 - cp.u - cp.v;
+  if (s.signal == TextureSignal::Source) {
+    const Vec2* uv = &s.source.corner_uvs[size_t(cp.face) * 3];
+    c = sampleBilinear(s.texture, uv[0] * w0 + uv[1] * cp.u + uv[2] * cp.v);
+  } else {
+    Vec3 n = interpolateNormal(s.normals, s.source.faces[cp.face], cp.u, cp.v);
+    c = {(n.x * 0.5 + 0.5) * 255, (n.y * 0.5 + 0.5) * 255, (n.z * 0.5 + 0.5) * 255};
+  }
+  return true;
+}
+
+// Level 0 before dilation: every owned texel the signal at its surface point (texelPoint), alpha its coverage;
+// other texels 0. Rows in parallel chunks on options.threads; edge_counts receives per row the texels on a
+// triangle edge.
+RgbaImage shadeTexels(const GeometryImage& image, const SignalSource& signal, const TexelGrid& grid,
+                      const TriangleGrid& tris, const TexelOwners& o, int threads, std::vector<size_t>& edge_counts) {
+  const size_t tw = size_t(grid.tw);
   RgbaImage out;
-  out.width = int(tw);
-  out.height = int(th);
-  out.rgba.assign(texels * 4, 0);
-  std::vector<size_t> edge_counts(size_t(th), 0);
-  parallelChunks(size_t(th), 4, options.threads, [&](size_t row_begin, size_t row_end) {
+  out.width = int(grid.tw);
+  out.height = int(grid.th);
+  out.rgba.assign(grid.texels() * 4, 0);
+  edge_counts.assign(size_t(grid.th), 0);
+  parallelChunks(size_t(grid.th), 4, threads, [&](size_t row_begin, size_t row_end) {
     for (size_t ty = row_begin; ty < row_end; ++ty) {
       uint32_t hint = Topology::kNone;
-      for (size_t tx = 0; tx < size_t(tw); ++tx) {
-        size_t i = ty * size_t(tw) + tx;
-        if (owner[i] == kNoTriangle) continue;
+      for (size_t tx = 0; tx < tw; ++tx) {
+        size_t i = ty * tw + tx;
+        if (o.owner[i] == kNoTriangle) continue;
         bool on_edge = false;
-        Vec3 p = texelPoint(int64_t(tx), int64_t(ty), owner[i], on_edge);
+        Vec3 p = texelPoint(image, tris.triangles[o.owner[i]], grid.k, o.coverage[i] == kTexelInside, int64_t(tx),
+                            int64_t(ty), on_edge);
         edge_counts[ty] += on_edge;
         std::array<double, 3> c{0, 0, 0};
-        if (options.signal == TextureSignal::Checker) {
-          long long parity = (long long)std::floor(p.x / cell) + (long long)std::floor(p.y / cell) +
-                             (long long)std::floor(p.z / cell);
-          c = (parity & 1) ? std::array<double, 3>{235, 225, 205} : std::array<double, 3>{40, 70, 130};
-        } else {
-          // Unhinted on edges: the same point always gets the same face, also at the source's UV seams.
-          ClosestPoint cp = on_edge ? closestPoint(bvh, p) : closestPointHinted(bvh, p, hint);
-          hint = cp.face;
-          if (cp.face == Topology::kNone) continue;
-          const double w0 = 1 - cp.u - cp.v;
-          if (options.signal == TextureSignal::Source) {
-            const Vec2* uv = &source.corner_uvs[size_t(cp.face) * 3];
-            c = sampleBilinear(source_texture, uv[0] * w0 + uv[1] * cp.u + uv[2] * cp.v);
-          } else {
-            Vec3 n = interpolateNormal(normals, source.faces[cp.face], cp.u, cp.v);
-            c = {(n.x * 0.5 + 0.5) * 255, (n.y * 0.5 + 0.5) * 255, (n.z * 0.5 + 0.5) * 255};
-          }
-        }
-        uint8_t* o = &out.rgba[i * 4];
-        o[0] = toByte(c[0]);
-        o[1] = toByte(c[1]);
-        o[2] = toByte(c[2]);
-        o[3] = coverage[i];
+        if (!signalColour(signal, p, on_edge, hint, c)) continue;
+        uint8_t* px = &out.rgba[i * 4];
+        px[0] = toByte(c[0]);
+        px[1] = toByte(c[1]);
+        px[2] = toByte(c[2]);
+        px[3] = o.coverage[i];
       }
     }
   });
-  dilateTexture(out);
-  if (report) {
-    *report = {};
-    for (uint8_t c : coverage) {
-      report->inside_texels += c == kTexelInside;
-      report->guard_texels += c == kTexelGuard;
-    }
-    report->dilated_texels = texels - report->inside_texels - report->guard_texels;
-    for (size_t n : edge_counts) report->edge_texels += n;
-    report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+// The report's texel counts from the coverage and edge_counts, and the seconds since `start`.
+void fillReport(const std::vector<uint8_t>& coverage, const std::vector<size_t>& edge_counts,
+                std::chrono::steady_clock::time_point start, TextureReport& report) {
+  report = {};
+  for (uint8_t c : coverage) {
+    report.inside_texels += c == kTexelInside;
+    report.guard_texels += c == kTexelGuard;
   }
+  report.dilated_texels = coverage.size() - report.inside_texels - report.guard_texels;
+  for (size_t n : edge_counts) report.edge_texels += n;
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+Result<RgbaImage> transferTexture(const GeometryImage& image, const Mesh& source, const RgbaImage& source_texture,
+                                  const TextureOptions& options, TextureReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  auto grid = texelGrid(image, source, source_texture, options);
+  if (!grid) return grid.error();
+  const TriangleGrid tris = gridTriangles(image, grid->k);
+  if (tris.triangles.empty())
+    return makeError(ErrorCode::BadInput, "MCGIM " + image.source + " has no triangles to texture");
+  TexelOwners owners = rasterizeOwners(image, *grid, tris);
+  addGuardRings(*grid, std::max(0, options.guard), owners);
+  const SignalSource signal = signalSource(image, source, source_texture, options);
+  std::vector<size_t> edge_counts;
+  RgbaImage out = shadeTexels(image, signal, *grid, tris, owners, options.threads, edge_counts);
+  dilateTexture(out);
+  if (report) fillReport(owners.coverage, edge_counts, start, *report);
   return out;
 }
 
