@@ -181,9 +181,9 @@ class Reader {
   const tinygltf::Model& model_;
 };
 
-}  // namespace
-
-Result<Mesh> readGltf(const std::string& path, LoadReport& report) {
+// The file through tinygltf into `model` (GLB by the .glb extension, else glTF), images kept encoded;
+// tinygltf's error made one line.
+Status loadModel(const std::string& path, tinygltf::Model& model) {
   auto bad = [&](const std::string& what) { return makeError(ErrorCode::BadInput, path + ": " + what); };
   {
     std::FILE* probe = std::fopen(path.c_str(), "rb");
@@ -194,7 +194,6 @@ Result<Mesh> readGltf(const std::string& path, LoadReport& report) {
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keepEncodedImage, nullptr);
-  tinygltf::Model model;
   std::string err, warn;
   bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
                           : loader.LoadASCIIFromFile(&model, &err, &warn, path);
@@ -204,121 +203,185 @@ Result<Mesh> readGltf(const std::string& path, LoadReport& report) {
     while (!err.empty() && err.back() == ' ') err.pop_back();
     return bad(err.empty() ? "cannot parse glTF" : err);
   }
-  Reader reader(path, model);
+  return okStatus();
+}
 
-  // Mesh instances: (mesh, world transform) in scene order.
-  std::vector<std::pair<int, Mat4>> instances;
+using Instances = std::vector<std::pair<int, Mat4>>;  // (mesh, world transform)
+
+// The mesh instances in scene order: the default scene's nodes depth-first, or every mesh untransformed when
+// there is no scene.
+Result<Instances> meshInstances(const Reader& reader, const tinygltf::Model& model) {
+  Instances instances;
   if (model.scenes.empty()) {
     for (size_t m = 0; m < model.meshes.size(); ++m) instances.push_back({int(m), identity()});
-  } else {
-    int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
-    if (size_t(scene) >= model.scenes.size()) return bad("default scene does not exist");
-    // Depth-first with an explicit stack; a node visited twice means a cycle (glTF nodes form a forest).
-    std::vector<char> visited(model.nodes.size(), 0);
-    std::vector<std::pair<int, Mat4>> stack;
-    const auto& roots = model.scenes[size_t(scene)].nodes;
-    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, identity()});
-    while (!stack.empty()) {
-      auto [n, parent] = stack.back();
-      stack.pop_back();
-      if (n < 0 || size_t(n) >= model.nodes.size()) return bad("node " + std::to_string(n) + " does not exist");
-      if (visited[size_t(n)]) return bad("node " + std::to_string(n) + " is reached twice (cycle or shared child)");
-      visited[size_t(n)] = 1;
-      const tinygltf::Node& node = model.nodes[size_t(n)];
-      Mat4 world = multiply(parent, localTransform(node));
-      if (node.mesh >= 0) {
-        if (size_t(node.mesh) >= model.meshes.size()) return bad("node " + std::to_string(n) + " names a missing mesh");
-        instances.push_back({node.mesh, world});
-      }
-      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) stack.push_back({*it, world});
-    }
+    return instances;
   }
+  int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
+  if (size_t(scene) >= model.scenes.size()) return reader.bad("default scene does not exist");
+  // Depth-first with an explicit stack; a node visited twice means a cycle (glTF nodes form a forest).
+  std::vector<char> visited(model.nodes.size(), 0);
+  std::vector<std::pair<int, Mat4>> stack;
+  const auto& roots = model.scenes[size_t(scene)].nodes;
+  for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, identity()});
+  while (!stack.empty()) {
+    auto [n, parent] = stack.back();
+    stack.pop_back();
+    if (n < 0 || size_t(n) >= model.nodes.size()) return reader.bad("node " + std::to_string(n) + " does not exist");
+    if (visited[size_t(n)])
+      return reader.bad("node " + std::to_string(n) + " is reached twice (cycle or shared child)");
+    visited[size_t(n)] = 1;
+    const tinygltf::Node& node = model.nodes[size_t(n)];
+    Mat4 world = multiply(parent, localTransform(node));
+    if (node.mesh >= 0) {
+      if (size_t(node.mesh) >= model.meshes.size())
+        return reader.bad("node " + std::to_string(n) + " names a missing mesh");
+      instances.push_back({node.mesh, world});
+    }
+    for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) stack.push_back({*it, world});
+  }
+  return instances;
+}
 
+// The mesh the primitives build so far.
+struct GltfMeshState {
   Mesh mesh;
-  bool all_uvs = true;
-  int texture_material = -1;
-  for (const auto& [mesh_index, world] : instances) {
+  bool all_uvs = true;        // every primitive so far had TEXCOORD_0
+  int texture_material = -1;  // the first material with a base-colour texture
+};
+
+// A primitive's positions (accessor `accessor`) under `world`, each finite, appended to mesh.positions;
+// their count.
+Result<size_t> appendPositions(const Reader& reader, int accessor, const Mat4& world, Mesh& mesh) {
+  auto positions = reader.read(accessor, 3, false);
+  if (!positions) return positions.error();
+  const size_t nv = positions->size() / 3;
+  if (mesh.positions.size() + nv > 0xFFFFFFFEull) return reader.bad("too many vertices");
+  const uint32_t base = uint32_t(mesh.positions.size());
+  for (size_t v = 0; v < nv; ++v) {
+    Vec3 p = apply(world, {(*positions)[3 * v], (*positions)[3 * v + 1], (*positions)[3 * v + 2]});
+    if (!isFinite(p)) return reader.bad("vertex " + std::to_string(base + v) + " has a non-finite coordinate");
+    mesh.positions.push_back(p);
+  }
+  return nv;
+}
+
+// A primitive's TEXCOORD_0 (u v per vertex, nv vertices); empty, and all_uvs false, without one.
+Result<std::vector<double>> readUvs(const Reader& reader, const tinygltf::Primitive& prim, size_t nv, bool& all_uvs) {
+  std::vector<double> uvs;
+  auto uv_it = prim.attributes.find("TEXCOORD_0");
+  if (uv_it != prim.attributes.end()) {
+    auto read_uvs = reader.read(uv_it->second, 2, false);
+    if (!read_uvs) return read_uvs.error();
+    if (read_uvs->size() / 2 != nv) return reader.bad("TEXCOORD_0 and POSITION counts differ");
+    uvs = std::move(read_uvs.value());
+  } else {
+    all_uvs = false;
+  }
+  return uvs;
+}
+
+// A primitive's vertex indices, each below nv; 0 to nv - 1 without an index accessor.
+Result<std::vector<uint32_t>> readIndices(const Reader& reader, const tinygltf::Primitive& prim, size_t nv) {
+  std::vector<uint32_t> index;
+  if (prim.indices >= 0) {
+    auto read_indices = reader.read(prim.indices, 1, true);
+    if (!read_indices) return read_indices.error();
+    index.reserve(read_indices->size());
+    for (double i : *read_indices) {
+      if (i >= double(nv))
+        return reader.bad("index " + std::to_string(uint64_t(i)) + " out of range (" + std::to_string(nv) +
+                          " vertices)");
+      index.push_back(uint32_t(i));
+    }
+  } else {
+    index.resize(nv);
+    for (size_t i = 0; i < nv; ++i) index[i] = uint32_t(i);
+  }
+  return index;
+}
+
+using Triangles = std::vector<std::array<uint32_t, 3>>;
+
+// The triangles of a TRIANGLES, TRIANGLE_STRIP (winding alternating) or TRIANGLE_FAN index list.
+Result<Triangles> triangulate(const Reader& reader, int mode, const std::vector<uint32_t>& index) {
+  Triangles tris;
+  if (mode == TINYGLTF_MODE_TRIANGLES) {
+    if (index.size() % 3) return reader.bad("TRIANGLES primitive with " + std::to_string(index.size()) + " indices");
+    for (size_t i = 0; i + 2 < index.size(); i += 3) tris.push_back({index[i], index[i + 1], index[i + 2]});
+  } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+    for (size_t i = 2; i < index.size(); ++i)
+      tris.push_back(i % 2 ? std::array{index[i - 1], index[i - 2], index[i]}
+                           : std::array{index[i - 2], index[i - 1], index[i]});
+  } else {
+    for (size_t i = 2; i < index.size(); ++i) tris.push_back({index[0], index[i - 1], index[i]});
+  }
+  return tris;
+}
+
+// One primitive of an instance under `world` into the mesh: its vertices, triangles (winding flipped when
+// mirrored) and per-corner UVs; primitives of other modes than triangles are skipped.
+Status addPrimitive(const Reader& reader, const tinygltf::Model& model, const tinygltf::Primitive& prim,
+                    const Mat4& world, bool mirrored, GltfMeshState& s) {
+  const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+  if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN)
+    return okStatus();
+  auto pos_it = prim.attributes.find("POSITION");
+  if (pos_it == prim.attributes.end()) return reader.bad("primitive without POSITION");
+  const uint32_t base = uint32_t(s.mesh.positions.size());
+  auto nv = appendPositions(reader, pos_it->second, world, s.mesh);
+  if (!nv) return nv.error();
+  auto uvs = readUvs(reader, prim, *nv, s.all_uvs);
+  if (!uvs) return uvs.error();
+  auto index = readIndices(reader, prim, *nv);
+  if (!index) return index.error();
+  auto tris = triangulate(reader, mode, *index);
+  if (!tris) return tris.error();
+  for (auto t : *tris) {
+    if (mirrored) std::swap(t[1], t[2]);
+    s.mesh.faces.push_back({base + t[0], base + t[1], base + t[2]});
+    if (!uvs->empty())
+      for (uint32_t v : t) s.mesh.corner_uvs.push_back({(*uvs)[2 * v], (*uvs)[2 * v + 1]});
+  }
+  if (s.texture_material < 0 && prim.material >= 0 && size_t(prim.material) < model.materials.size() &&
+      model.materials[size_t(prim.material)].pbrMetallicRoughness.baseColorTexture.index >= 0)
+    s.texture_material = prim.material;
+  return okStatus();
+}
+
+// The base-colour texture of material `material`, where it names an image: an external image's path,
+// resolved against the file's folder, else the image's encoded bytes (GLB buffer view or data URI).
+void keepTexture(const std::string& path, const tinygltf::Model& model, int material, Mesh& mesh) {
+  int tex = model.materials[size_t(material)].pbrMetallicRoughness.baseColorTexture.index;
+  if (size_t(tex) >= model.textures.size()) return;
+  int source = model.textures[size_t(tex)].source;
+  if (source < 0 || size_t(source) >= model.images.size()) return;
+  const tinygltf::Image& image = model.images[size_t(source)];
+  if (!image.uri.empty() && image.uri.rfind("data:", 0) != 0)
+    mesh.texture_path = (std::filesystem::path(path).parent_path() / decodeUri(image.uri)).string();
+  else
+    mesh.texture_data = image.image;
+}
+
+}  // namespace
+
+Result<Mesh> readGltf(const std::string& path, LoadReport& report) {
+  tinygltf::Model model;
+  if (Status loaded = loadModel(path, model); !loaded) return loaded.error();
+  Reader reader(path, model);
+  auto instances = meshInstances(reader, model);
+  if (!instances) return instances.error();
+  GltfMeshState s;
+  for (const auto& [mesh_index, world] : *instances) {
     const bool mirrored = det3(world) < 0;
-    for (const tinygltf::Primitive& prim : model.meshes[size_t(mesh_index)].primitives) {
-      const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
-      if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN)
-        continue;
-      auto pos_it = prim.attributes.find("POSITION");
-      if (pos_it == prim.attributes.end()) return bad("primitive without POSITION");
-      auto positions = reader.read(pos_it->second, 3, false);
-      if (!positions) return positions.error();
-      const size_t nv = positions->size() / 3;
-      if (mesh.positions.size() + nv > 0xFFFFFFFEull) return bad("too many vertices");
-      const uint32_t base = uint32_t(mesh.positions.size());
-      for (size_t v = 0; v < nv; ++v) {
-        Vec3 p = apply(world, {(*positions)[3 * v], (*positions)[3 * v + 1], (*positions)[3 * v + 2]});
-        if (!isFinite(p)) return bad("vertex " + std::to_string(base + v) + " has a non-finite coordinate");
-        mesh.positions.push_back(p);
-      }
-      std::vector<double> uvs;
-      auto uv_it = prim.attributes.find("TEXCOORD_0");
-      if (uv_it != prim.attributes.end()) {
-        auto read_uvs = reader.read(uv_it->second, 2, false);
-        if (!read_uvs) return read_uvs.error();
-        if (read_uvs->size() / 2 != nv) return bad("TEXCOORD_0 and POSITION counts differ");
-        uvs = std::move(read_uvs.value());
-      } else {
-        all_uvs = false;
-      }
-      std::vector<uint32_t> index;
-      if (prim.indices >= 0) {
-        auto read_indices = reader.read(prim.indices, 1, true);
-        if (!read_indices) return read_indices.error();
-        index.reserve(read_indices->size());
-        for (double i : *read_indices) {
-          if (i >= double(nv))
-            return bad("index " + std::to_string(uint64_t(i)) + " out of range (" + std::to_string(nv) + " vertices)");
-          index.push_back(uint32_t(i));
-        }
-      } else {
-        index.resize(nv);
-        for (size_t i = 0; i < nv; ++i) index[i] = uint32_t(i);
-      }
-      std::vector<std::array<uint32_t, 3>> tris;
-      if (mode == TINYGLTF_MODE_TRIANGLES) {
-        if (index.size() % 3) return bad("TRIANGLES primitive with " + std::to_string(index.size()) + " indices");
-        for (size_t i = 0; i + 2 < index.size(); i += 3) tris.push_back({index[i], index[i + 1], index[i + 2]});
-      } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
-        for (size_t i = 2; i < index.size(); ++i)
-          tris.push_back(i % 2 ? std::array{index[i - 1], index[i - 2], index[i]}
-                               : std::array{index[i - 2], index[i - 1], index[i]});
-      } else {
-        for (size_t i = 2; i < index.size(); ++i) tris.push_back({index[0], index[i - 1], index[i]});
-      }
-      for (auto t : tris) {
-        if (mirrored) std::swap(t[1], t[2]);
-        mesh.faces.push_back({base + t[0], base + t[1], base + t[2]});
-        if (!uvs.empty())
-          for (uint32_t v : t) mesh.corner_uvs.push_back({uvs[2 * v], uvs[2 * v + 1]});
-      }
-      if (texture_material < 0 && prim.material >= 0 && size_t(prim.material) < model.materials.size() &&
-          model.materials[size_t(prim.material)].pbrMetallicRoughness.baseColorTexture.index >= 0)
-        texture_material = prim.material;
-    }
+    for (const tinygltf::Primitive& prim : model.meshes[size_t(mesh_index)].primitives)
+      if (Status added = addPrimitive(reader, model, prim, world, mirrored, s); !added) return added.error();
   }
-  if (!all_uvs || mesh.corner_uvs.size() != mesh.faces.size() * 3) mesh.corner_uvs.clear();
-  if (texture_material >= 0) {
-    int tex = model.materials[size_t(texture_material)].pbrMetallicRoughness.baseColorTexture.index;
-    if (size_t(tex) < model.textures.size()) {
-      int source = model.textures[size_t(tex)].source;
-      if (source >= 0 && size_t(source) < model.images.size()) {
-        const tinygltf::Image& image = model.images[size_t(source)];
-        if (!image.uri.empty() && image.uri.rfind("data:", 0) != 0)
-          mesh.texture_path = (std::filesystem::path(path).parent_path() / decodeUri(image.uri)).string();
-        else
-          mesh.texture_data = image.image;
-      }
-    }
-  }
-  report.input_vertices = mesh.positions.size();
-  report.input_faces = mesh.faces.size();
-  mesh.source = path;
-  return mesh;
+  if (!s.all_uvs || s.mesh.corner_uvs.size() != s.mesh.faces.size() * 3) s.mesh.corner_uvs.clear();
+  if (s.texture_material >= 0) keepTexture(path, model, s.texture_material, s.mesh);
+  report.input_vertices = s.mesh.positions.size();
+  report.input_faces = s.mesh.faces.size();
+  s.mesh.source = path;
+  return std::move(s.mesh);
 }
 
 }  // namespace mcgim::detail
