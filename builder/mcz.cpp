@@ -427,113 +427,148 @@ Result<std::string> encodeLevel(const GeometryImage& image, const EncodeOptions&
   return payload;
 }
 
-// One level from its header fields (checked) and its streams, read from `payload` at `payload_pos` on.
-Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size_t& payload_pos,
-                                  const std::string& name, int level, const Decompressor& decompress) {
-  auto bad = [&](const std::string& problem) {
-    return makeError(ErrorCode::BadInput, name + ": level " + std::to_string(level) + ": " + problem);
-  };
-  const uint32_t width = header.u32(), height = header.u32(), chart_count = header.u32();
-  const int bits = header.u8();
-  const uint8_t predictor = header.u8();
-  const uint32_t zero = uint32_t(header.unsignedLE(2));
+// ---- Decoding one level. Every step returns the problem it found, empty when none; decodeLevel prefixes it
+// with the file name and the level. ----
+
+// One level's fixed header fields.
+struct LevelFields {
+  uint32_t width = 0, height = 0, chart_count = 0;
+  uint8_t predictor = 0;
+  uint32_t seam_radius = 0;
   PositionQuantization q;
-  q.bits = bits;
-  for (float& o : q.origin) o = header.f32();
-  q.step = header.f32();
-  const uint32_t seam_radius = header.u32();
-  if (!header.ok) return bad("truncated header");
-  if (bits < 1 || bits > kMaxQuantizationBits) return bad("unsupported bits " + std::to_string(bits));
-  if (seam_radius > (uint32_t(1) << bits))
-    return bad("seam radius " + std::to_string(seam_radius) + " exceeds the code range");
-  if (width < 1 || height < 1) return bad("empty grid");
-  if (width > uint32_t(kMaxMcgimDimension) || height > uint32_t(kMaxMcgimDimension) ||
-      uint64_t(width) * height > uint64_t(kMaxMcgimSamples))
-    return bad("absurd dimensions " + std::to_string(width) + "x" + std::to_string(height));
-  if (chart_count > uint32_t(std::numeric_limits<int>::max())) return bad("absurd chart count");
-  if (predictor > uint8_t(McgimPredictor::Hierarchical)) return bad("unknown predictor " + std::to_string(predictor));
-  if (zero != 0) return bad("reserved header bytes are not zero");
+};
+
+// The level's fixed header fields, each checked: bits, seam radius, dimensions, chart count, predictor, reserved
+// bytes, quantization grid.
+std::string readLevelFields(Reader& header, LevelFields& f) {
+  f.width = header.u32();
+  f.height = header.u32();
+  f.chart_count = header.u32();
+  const int bits = header.u8();
+  f.predictor = header.u8();
+  const uint32_t zero = uint32_t(header.unsignedLE(2));
+  f.q.bits = bits;
+  for (float& o : f.q.origin) o = header.f32();
+  f.q.step = header.f32();
+  f.seam_radius = header.u32();
+  if (!header.ok) return "truncated header";
+  if (bits < 1 || bits > kMaxQuantizationBits) return "unsupported bits " + std::to_string(bits);
+  if (f.seam_radius > (uint32_t(1) << bits))
+    return "seam radius " + std::to_string(f.seam_radius) + " exceeds the code range";
+  if (f.width < 1 || f.height < 1) return "empty grid";
+  if (f.width > uint32_t(kMaxMcgimDimension) || f.height > uint32_t(kMaxMcgimDimension) ||
+      uint64_t(f.width) * f.height > uint64_t(kMaxMcgimSamples))
+    return "absurd dimensions " + std::to_string(f.width) + "x" + std::to_string(f.height);
+  if (f.chart_count > uint32_t(std::numeric_limits<int>::max())) return "absurd chart count";
+  if (f.predictor > uint8_t(McgimPredictor::Hierarchical)) return "unknown predictor " + std::to_string(f.predictor);
+  if (zero != 0) return "reserved header bytes are not zero";
+  const PositionQuantization& q = f.q;
   if (!(std::isfinite(q.origin[0]) && std::isfinite(q.origin[1]) && std::isfinite(q.origin[2]) &&
         std::isfinite(q.step) && q.step > 0))
-    return bad("invalid quantization grid");
+    return "invalid quantization grid";
+  return {};
+}
 
-  GeometryImage image = makeGeometryImage(int(width), int(height));
-  image.chart_count = chart_count;
+// The level's source and attributes into `image`; the reserved key's value, parsed, into image.error.
+std::string readLevelAttributes(Reader& header, GeometryImage& image) {
   image.source = header.string();
   const uint32_t attribute_count = header.u32();
   for (uint32_t k = 0; k < attribute_count && header.ok; ++k) {
     std::string key = header.string();
     std::string value = header.string();
     if (header.ok && (key.empty() || image.attributes.count(key) || (key == kErrorAttribute && image.error)))
-      return bad("empty or repeated attribute key");
+      return "empty or repeated attribute key";
     if (header.ok && key == kErrorAttribute) {
       image.error = parseSourceError(value);
-      if (!image.error) return bad("malformed level error '" + value + "'");
+      if (!image.error) return "malformed level error '" + value + "'";
       continue;
     }
     image.attributes[std::move(key)] = std::move(value);
   }
-  std::array<uint64_t, kResidualGroups> group_sizes{};
-  for (uint64_t& n : group_sizes) n = header.u32();
+  return {};
+}
+
+// One level's streams: the chart map's byte planes, then each residual group's.
+struct LevelStreams {
+  std::array<uint64_t, kResidualGroups> group_sizes{};  // residuals per group
+  int chart_planes = 0, planes = 0;                     // byte planes of the chart map, of a residual group
+  std::vector<std::string_view> frames;                 // one zstd frame per stream
+};
+
+// The level's residual group sizes and stream table, its stream count checked; the frames cut from `payload`
+// at payload_pos on (payload_pos advanced past them).
+std::string readStreams(Reader& header, const LevelFields& f, std::string_view payload, size_t& payload_pos,
+                        LevelStreams& s) {
+  for (uint64_t& n : s.group_sizes) n = header.u32();
   const uint32_t stream_count = header.u32();
-  const int chart_planes = planeCount(uint64_t(chart_count)), planes = residualPlanes(bits);
-  if (!header.ok) return bad("truncated header");
-  if (stream_count != uint32_t(chart_planes + kResidualGroups * planes))
-    return bad(std::to_string(stream_count) + " streams, not " +
-               std::to_string(chart_planes + kResidualGroups * planes));
-  std::vector<std::string_view> frames;
+  s.chart_planes = planeCount(uint64_t(f.chart_count));
+  s.planes = residualPlanes(f.q.bits);
+  if (!header.ok) return "truncated header";
+  if (stream_count != uint32_t(s.chart_planes + kResidualGroups * s.planes))
+    return std::to_string(stream_count) + " streams, not " +
+           std::to_string(s.chart_planes + kResidualGroups * s.planes);
   for (uint32_t k = 0; k < stream_count; ++k) {
     const uint64_t size = header.u64();
-    if (!header.ok) return bad("truncated header");
-    if (size > payload.size() - payload_pos)
-      return bad("stream " + std::to_string(k) + " runs past the end of the file");
-    frames.push_back(payload.substr(payload_pos, size_t(size)));
+    if (!header.ok) return "truncated header";
+    if (size > payload.size() - payload_pos) return "stream " + std::to_string(k) + " runs past the end of the file";
+    s.frames.push_back(payload.substr(payload_pos, size_t(size)));
     payload_pos += size_t(size);
   }
+  return {};
+}
 
-  // Buffers of uninitialized bytes: every byte is written by the decompressor before it is read.
-  auto bytes = [](size_t n) { return std::unique_ptr<uint8_t[]>(new uint8_t[std::max<size_t>(n, 1)]); };
-  std::unique_ptr<uint8_t[]> raw = bytes(image.size());
-  uint64_t defined = 0;
-  if (chart_planes == 1) {
-    if (!decompress(frames[0], image.size(), raw.get())) return bad("corrupt chart map");
+// A buffer of n (at least 1) uninitialized bytes: every byte is written by the decompressor before it is read.
+std::unique_ptr<uint8_t[]> uninitializedBytes(size_t n) {
+  return std::unique_ptr<uint8_t[]>(new uint8_t[std::max<size_t>(n, 1)]);
+}
+
+// The chart map from its byte planes into image.chart (stored id 0: undefined, id + 1 otherwise), each id
+// below the chart count; the number of defined samples into `defined`.
+std::string decodeChartMap(const LevelStreams& s, uint32_t chart_count, const Decompressor& decompress,
+                           GeometryImage& image, uint64_t& defined) {
+  std::unique_ptr<uint8_t[]> raw = uninitializedBytes(image.size());
+  if (s.chart_planes == 1) {
+    if (!decompress(s.frames[0], image.size(), raw.get())) return "corrupt chart map";
     for (size_t i = 0; i < image.size(); ++i) {
       if (raw[i] == 0) continue;
-      if (uint32_t(raw[i]) > chart_count) return bad("chart id " + std::to_string(raw[i] - 1) + " >= chart count");
+      if (uint32_t(raw[i]) > chart_count) return "chart id " + std::to_string(raw[i] - 1) + " >= chart count";
       image.chart[i] = uint32_t(raw[i]) - 1;
       ++defined;
     }
-  } else {
-    std::vector<uint32_t> chart_values(image.size(), 0);
-    for (int k = 0; k < chart_planes; ++k) {
-      if (!decompress(frames[size_t(k)], image.size(), raw.get())) return bad("corrupt chart map");
-      for (size_t i = 0; i < image.size(); ++i) chart_values[i] |= uint32_t(raw[i]) << (8 * k);
-    }
-    for (size_t i = 0; i < image.size(); ++i) {
-      if (chart_values[i] == 0) continue;
-      if (chart_values[i] - 1 >= chart_count)
-        return bad("chart id " + std::to_string(chart_values[i] - 1) + " >= chart count");
-      image.chart[i] = chart_values[i] - 1;
-      ++defined;
-    }
+    return {};
   }
-  uint64_t grouped = 0;
-  for (uint64_t n : group_sizes) grouped += n;
-  if (grouped != defined) return bad("residual counts do not match the chart map");
-  // residuals[g]: the group's residuals, sample by sample (x, y, z), from its byte planes (byte k of every X
-  // residual, then of every Y, then of every Z).
-  std::array<std::unique_ptr<int32_t[]>, kResidualGroups> residuals;
+  std::vector<uint32_t> chart_values(image.size(), 0);
+  for (int k = 0; k < s.chart_planes; ++k) {
+    if (!decompress(s.frames[size_t(k)], image.size(), raw.get())) return "corrupt chart map";
+    for (size_t i = 0; i < image.size(); ++i) chart_values[i] |= uint32_t(raw[i]) << (8 * k);
+  }
+  for (size_t i = 0; i < image.size(); ++i) {
+    if (chart_values[i] == 0) continue;
+    if (chart_values[i] - 1 >= chart_count)
+      return "chart id " + std::to_string(chart_values[i] - 1) + " >= chart count";
+    image.chart[i] = chart_values[i] - 1;
+    ++defined;
+  }
+  return {};
+}
+
+using Residuals = std::array<std::unique_ptr<int32_t[]>, kResidualGroups>;
+
+// residuals[g]: group g's residuals, sample by sample (x, y, z), from its byte planes (byte k of every X
+// residual, then of every Y, then of every Z).
+std::string decodeResiduals(const LevelStreams& s, const Decompressor& decompress, Residuals& residuals) {
   for (size_t g = 0; g < size_t(kResidualGroups); ++g) {
-    const size_t n = size_t(group_sizes[g]);
+    const size_t n = size_t(s.group_sizes[g]);
     std::array<std::unique_ptr<uint8_t[]>, 4> plane;
-    for (int k = 0; k < planes; ++k) {
-      plane[size_t(k)] = bytes(3 * n);
-      if (!decompress(frames[size_t(chart_planes) + g * size_t(planes) + size_t(k)], 3 * n, plane[size_t(k)].get()))
-        return bad("corrupt position stream");
+    for (int k = 0; k < s.planes; ++k) {
+      plane[size_t(k)] = uninitializedBytes(3 * n);
+      if (!decompress(s.frames[size_t(s.chart_planes) + g * size_t(s.planes) + size_t(k)], 3 * n,
+                      plane[size_t(k)].get()))
+        return "corrupt position stream";
     }
     residuals[g].reset(new int32_t[std::max<size_t>(3 * n, 1)]);
     int32_t* out = residuals[g].get();
-    if (planes == 2) {  // bits 8 to 15
+    if (s.planes == 2) {  // bits 8 to 15
       const uint8_t *lo = plane[0].get(), *hi = plane[1].get();
       for (size_t k = 0; k < 3; ++k)
         for (size_t t = 0; t < n; ++t)
@@ -542,25 +577,32 @@ Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size
       for (size_t k = 0; k < 3; ++k)
         for (size_t t = 0; t < n; ++t) {
           uint32_t u = 0;
-          for (int b = 0; b < planes; ++b) u |= uint32_t(plane[size_t(b)][k * n + t]) << (8 * b);
+          for (int b = 0; b < s.planes; ++b) u |= uint32_t(plane[size_t(b)][k * n + t]) << (8 * b);
           out[3 * t + k] = unzigzag(u);
         }
     }
   }
+  return {};
+}
 
+// The defined samples' codes, each its prediction plus its group's next residual (in range), in decoding
+// order; dequantized into image.position.
+std::string decodePositions(const LevelFields& f, const LevelStreams& s, const Residuals& residuals,
+                            GeometryImage& image) {
+  const PositionQuantization& q = f.q;
   // Codes are read only where the chart map is defined, after they are written: no initialization.
   std::unique_ptr<Code3[]> codes(new Code3[std::max<size_t>(image.size(), 1)]);
-  PredictionGrid grid{image.width, image.height, image.chart, codes.get(), int32_t((uint64_t(1) << bits) - 1), {}};
-  grid.last.fill(int32_t(1) << (bits - 1));
+  PredictionGrid grid{image.width, image.height, image.chart, codes.get(), int32_t((uint64_t(1) << q.bits) - 1), {}};
+  grid.last.fill(int32_t(1) << (q.bits - 1));
   // The largest code of each axis stays finite, hence every code does (dequantization is monotone).
   for (size_t k = 0; k < 3; ++k)
     if (!std::isfinite(dequantizeCoordinate(uint32_t(grid.max_code), q.origin[k], q.step)))
-      return bad("quantization grid overflows");
+      return "quantization grid overflows";
   std::array<size_t, kResidualGroups> next{};
   bool valid = true;
-  forEachPrediction(grid, McgimPredictor(predictor), int32_t(seam_radius), [&](size_t i, const Prediction& p) {
+  forEachPrediction(grid, McgimPredictor(f.predictor), int32_t(f.seam_radius), [&](size_t i, const Prediction& p) {
     const size_t g = size_t(p.group);
-    if (next[g] >= group_sizes[g]) {
+    if (next[g] >= s.group_sizes[g]) {
       valid = false;
       grid.setCode(i, p.code);
       return p.code;
@@ -576,13 +618,38 @@ Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size
     ++next[g];
     return c;
   });
-  if (!valid) return bad("corrupt position stream (a code out of range)");
+  if (!valid) return "corrupt position stream (a code out of range)";
   for (size_t i = 0; i < image.size(); ++i) {
     if (!image.defined(i)) continue;
     const Code3 c = grid.code(i);
     for (size_t k = 0; k < 3; ++k) image.position[i][k] = dequantizeCoordinate(uint32_t(c[k]), q.origin[k], q.step);
   }
-  image.quantization = q;
+  return {};
+}
+
+// One level from its header fields (checked) and its streams, read from `payload` at `payload_pos` on.
+Result<GeometryImage> decodeLevel(Reader& header, std::string_view payload, size_t& payload_pos,
+                                  const std::string& name, int level, const Decompressor& decompress) {
+  auto bad = [&](const std::string& problem) {
+    return makeError(ErrorCode::BadInput, name + ": level " + std::to_string(level) + ": " + problem);
+  };
+  LevelFields f;
+  if (std::string problem = readLevelFields(header, f); !problem.empty()) return bad(problem);
+  GeometryImage image = makeGeometryImage(int(f.width), int(f.height));
+  image.chart_count = f.chart_count;
+  if (std::string problem = readLevelAttributes(header, image); !problem.empty()) return bad(problem);
+  LevelStreams s;
+  if (std::string problem = readStreams(header, f, payload, payload_pos, s); !problem.empty()) return bad(problem);
+  uint64_t defined = 0;
+  if (std::string problem = decodeChartMap(s, f.chart_count, decompress, image, defined); !problem.empty())
+    return bad(problem);
+  uint64_t grouped = 0;
+  for (uint64_t n : s.group_sizes) grouped += n;
+  if (grouped != defined) return bad("residual counts do not match the chart map");
+  Residuals residuals;
+  if (std::string problem = decodeResiduals(s, decompress, residuals); !problem.empty()) return bad(problem);
+  if (std::string problem = decodePositions(f, s, residuals, image); !problem.empty()) return bad(problem);
+  image.quantization = f.q;
   return image;
 }
 
