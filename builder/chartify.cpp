@@ -177,19 +177,8 @@ struct Work {
   std::vector<uint32_t> chart_offsets, chart_faces, cursor;
 };
 
-// §4.1 phase 1, chart growth: all charts grow at once by Dijkstra on the dual graph with edge cost
-// (λ − N_C·N_F')·|P_F' − P_F|, N_C updated as faces join. N_C is the area-weighted average of the unit normals of
-// the chart's faces, not renormalized (§4.1: "the average normal of all faces already in the cluster"): its
-// length falls below 1 as a chart curves, so a curved chart pays for growth even along its mean direction and
-// stays compact (horse, 25 charts: packing 66.2% → 73.9% against the renormalized normal). A negative cost
-// (λ < 1, or N_C·N_F' rounding above 1) counts as 0, which keeps the search a Dijkstra search. A face that no
-// chart can take under the topology constraint (the first such in failure order), or the smallest face of a
-// component without a seed, becomes a new seed appended to `seeds`, until every face has a chart.
-// fixed (optional, per face): the chart (an index into seeds) a face keeps, or kUnassigned for the faces to
-// grow over; fixed faces are taken from the start and their charts do not grow.
-void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
-                std::vector<uint32_t>& seeds, Work& w, const std::vector<uint32_t>* fixed = nullptr) {
-  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
+// The work buffers reset for a growth over nf faces from `charts` seeds; face_chart gets its sentinel entry.
+void resetGrowth(const DualGraph& g, uint32_t nf, size_t charts, Work& w) {
   w.face_chart.assign(nf + 1, kUnassigned);
   w.face_chart[nf] = kOutside;
   w.pending.assign(nf, std::numeric_limits<double>::infinity());
@@ -198,19 +187,32 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
   w.order.clear();
   w.failed.clear();
   w.heap.clear();
-  w.normal_sum.assign(seeds.size(), Vec3{});
-  w.area_sum.assign(seeds.size(), 0.0);
-  w.chart_normal.assign(seeds.size(), Vec3{});
-  uint32_t* face_chart = w.face_chart.data();
-  auto take = [&](uint32_t f, uint32_t c) {
+  w.normal_sum.assign(charts, Vec3{});
+  w.area_sum.assign(charts, 0.0);
+  w.chart_normal.assign(charts, Vec3{});
+}
+
+// One phase 1 growth in progress (growCharts): the charts' faces, normals and the queue of candidate joins.
+struct Growth {
+  const Mesh& mesh;
+  const DualGraph& g;
+  double lambda;
+  Work& w;
+  uint32_t* face_chart;  // w.face_chart.data()
+
+  // Face f assigned to chart c, in phase 1 order; its vertices' vertex_chart updated. N_C unchanged.
+  void take(uint32_t f, uint32_t c) {
     face_chart[f] = c;
     w.order.push_back(f);
     for (uint32_t v : mesh.faces[f]) {
       uint32_t& vc = w.vertex_chart[v];
       vc = vc == kUnassigned ? c : (vc == c ? c : kMixed);
     }
-  };
-  auto join = [&](uint32_t f, uint32_t c, double d) {
+  }
+
+  // Face f joins chart c at distance d: N_C updated, f's unassigned neighbours queued for c at d plus the
+  // edge cost.
+  void join(uint32_t f, uint32_t c, double d) {
     take(f, c);
     w.normal_sum[c] += g.normal[f] * g.area[f];
     w.area_sum[c] += g.area[f];
@@ -229,28 +231,19 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
       }
       w.heap.push({key, nb, c});
     }
-  };
-  auto across = [&](uint32_t h) { return face_chart[g.neighbour[h]]; };
-  auto any_around = [&](uint32_t v, auto&& fn) {
-    const uint32_t vc = w.vertex_chart[v];
-    if (vc != kMixed) return vc != kUnassigned && fn(vc);
-    for (uint32_t i = g.vertex_face_offsets[v]; i < g.vertex_face_offsets[v + 1]; ++i)
-      if (fn(face_chart[g.vertex_faces[i]])) return true;
-    return false;
-  };
-  std::vector<uint8_t> grows(seeds.size(), 1);
-  if (fixed)
-    for (uint32_t f = 0; f < nf; ++f) {
-      const uint32_t c = (*fixed)[f];
-      if (c == kUnassigned || c >= seeds.size()) continue;
-      take(f, c);
-      grows[c] = 0;
-    }
-  for (uint32_t c = 0; c < seeds.size(); ++c)
-    if (grows[c]) join(seeds[c], c, 0.0);
-  size_t next_failed = 0;
-  uint32_t next_free = 0;
-  for (;;) {
+  }
+
+  // The queue popped until empty: each face still unassigned joins the chart it was queued for where the
+  // topology constraint allows, else is recorded in w.failed.
+  void drain() {
+    auto across = [&](uint32_t h) { return face_chart[g.neighbour[h]]; };
+    auto any_around = [&](uint32_t v, auto&& fn) {
+      const uint32_t vc = w.vertex_chart[v];
+      if (vc != kMixed) return vc != kUnassigned && fn(vc);
+      for (uint32_t i = g.vertex_face_offsets[v]; i < g.vertex_face_offsets[v + 1]; ++i)
+        if (fn(face_chart[g.vertex_faces[i]])) return true;
+      return false;
+    };
     while (!w.heap.empty()) {
       HeapEntry e = w.heap.pop();
       if (face_chart[e.face] != kUnassigned) continue;
@@ -261,20 +254,54 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
       }
       join(e.face, e.chart, e.key);
     }
-    if (w.order.size() == nf) break;
+  }
+
+  // The next new seed while faces are unassigned: the first unassigned face in failure order, else the
+  // smallest unassigned face. The cursors only advance across calls.
+  uint32_t nextSeed(size_t& next_failed, uint32_t& next_free) const {
     while (next_failed < w.failed.size() && face_chart[w.failed[next_failed]] != kUnassigned) ++next_failed;
-    uint32_t s;
-    if (next_failed < w.failed.size()) {
-      s = w.failed[next_failed];
-    } else {
-      while (face_chart[next_free] != kUnassigned) ++next_free;
-      s = next_free;
+    if (next_failed < w.failed.size()) return w.failed[next_failed];
+    while (face_chart[next_free] != kUnassigned) ++next_free;
+    return next_free;
+  }
+};
+
+// §4.1 phase 1, chart growth: all charts grow at once by Dijkstra on the dual graph with edge cost
+// (λ − N_C·N_F')·|P_F' − P_F|, N_C updated as faces join. N_C is the area-weighted average of the unit normals of
+// the chart's faces, not renormalized (§4.1: "the average normal of all faces already in the cluster"): its
+// length falls below 1 as a chart curves, so a curved chart pays for growth even along its mean direction and
+// stays compact (horse, 25 charts: packing 66.2% → 73.9% against the renormalized normal). A negative cost
+// (λ < 1, or N_C·N_F' rounding above 1) counts as 0, which keeps the search a Dijkstra search. A face that no
+// chart can take under the topology constraint (the first such in failure order), or the smallest face of a
+// component without a seed, becomes a new seed appended to `seeds`, until every face has a chart.
+// fixed (optional, per face): the chart (an index into seeds) a face keeps, or kUnassigned for the faces to
+// grow over; fixed faces are taken from the start and their charts do not grow.
+void growCharts(const Mesh& mesh, const DualGraph& g, double lambda, std::vector<uint32_t>& seeds, Work& w,
+                const std::vector<uint32_t>* fixed = nullptr) {
+  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
+  resetGrowth(g, nf, seeds.size(), w);
+  Growth growth{mesh, g, lambda, w, w.face_chart.data()};
+  std::vector<uint8_t> grows(seeds.size(), 1);
+  if (fixed)
+    for (uint32_t f = 0; f < nf; ++f) {
+      const uint32_t c = (*fixed)[f];
+      if (c == kUnassigned || c >= seeds.size()) continue;
+      growth.take(f, c);
+      grows[c] = 0;
     }
+  for (uint32_t c = 0; c < seeds.size(); ++c)
+    if (grows[c]) growth.join(seeds[c], c, 0.0);
+  size_t next_failed = 0;
+  uint32_t next_free = 0;
+  for (;;) {
+    growth.drain();
+    if (w.order.size() == nf) break;
+    const uint32_t s = growth.nextSeed(next_failed, next_free);
     seeds.push_back(s);
     w.normal_sum.push_back(Vec3{});
     w.area_sum.push_back(0.0);
     w.chart_normal.push_back(Vec3{});
-    join(s, static_cast<uint32_t>(seeds.size() - 1), 0.0);
+    growth.join(s, static_cast<uint32_t>(seeds.size() - 1), 0.0);
   }
 }
 
