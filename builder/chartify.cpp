@@ -452,61 +452,65 @@ size_t smoothChartBoundaries(const Mesh& mesh, const Topology& topology, const D
   return moved;
 }
 
-// Per chart: faces, boundary loop, area, normal, planarity, compactness; then cut-nodes and cut-paths.
-void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph& g,
-                    const std::vector<uint32_t>& seeds, Charts& out) {
-  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
-  const uint32_t nc = static_cast<uint32_t>(seeds.size());
-  const uint32_t* face_chart = out.face_chart.data();
-  out.charts.assign(nc, Chart{});
-  std::vector<Vec3> normal_sum(nc);
+// Per chart: its faces (ascending), area, and Σ area·N_F into normal_sum. face_chart: per face, a chart below
+// charts.size().
+void collectChartFaces(const DualGraph& g, uint32_t nf, const uint32_t* face_chart, std::vector<Chart>& charts,
+                       std::vector<Vec3>& normal_sum) {
   for (uint32_t f = 0; f < nf; ++f) {
-    Chart& c = out.charts[face_chart[f]];
+    Chart& c = charts[face_chart[f]];
     c.faces.push_back(f);
     c.area += g.area[f];
     normal_sum[face_chart[f]] += g.normal[f] * g.area[f];
   }
-  // Boundary loops, each starting at its smallest vertex; loop_halfedges[c] parallels charts[c].boundary.
-  std::vector<std::vector<uint32_t>> loop_halfedges(nc);
-  for (uint32_t ci = 0; ci < nc; ++ci) {
-    Chart& c = out.charts[ci];
-    c.seed_face = seeds[ci];
-    c.normal = normalize(normal_sum[ci]);
-    double planarity = 0;
-    uint32_t start = kNone;
-    size_t boundary_halfedges = 0;
-    for (uint32_t f : c.faces) {
-      planarity += g.area[f] * (1.0 - dot(c.normal, g.normal[f]));
-      for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
-        if (!isChartBoundary(g, face_chart, h)) continue;
-        ++boundary_halfedges;
-        if (start == kNone || Topology::from(mesh, h) < Topology::from(mesh, start)) start = h;
-      }
-    }
-    c.planarity = c.area > 0 ? planarity / c.area : 0.0;
-    double perimeter = 0;
-    if (start != kNone) {
-      uint32_t h = start;
-      do {
-        c.boundary.push_back(Topology::from(mesh, h));
-        loop_halfedges[ci].push_back(h);
-        perimeter += length(mesh.positions[Topology::to(mesh, h)] - mesh.positions[Topology::from(mesh, h)]);
-        h = nextBoundary(g, topology, face_chart, h);
-      } while (h != start && c.boundary.size() <= boundary_halfedges);
-      assert(h == start && c.boundary.size() == boundary_halfedges);
-    }
-    c.compactness = c.area > 0 ? perimeter * perimeter / (4.0 * std::numbers::pi * c.area) : 0.0;
-  }
+}
 
-  // Cut-nodes: vertices whose cut edges (edges with different sides, mesh boundary as a side) are not two
-  // edges between the same pair of sides.
+// Chart c's normal, planarity, boundary loop (from its smallest vertex, counter-clockwise; its halfedges into
+// loop_halfedges) and compactness, from its faces, area and normal_sum.
+void describeChart(const Mesh& mesh, const Topology& topology, const DualGraph& g, const uint32_t* face_chart,
+                   const Vec3& normal_sum, Chart& c, std::vector<uint32_t>& loop_halfedges) {
+  c.normal = normalize(normal_sum);
+  double planarity = 0;
+  uint32_t start = kNone;
+  size_t boundary_halfedges = 0;
+  for (uint32_t f : c.faces) {
+    planarity += g.area[f] * (1.0 - dot(c.normal, g.normal[f]));
+    for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
+      if (!isChartBoundary(g, face_chart, h)) continue;
+      ++boundary_halfedges;
+      if (start == kNone || Topology::from(mesh, h) < Topology::from(mesh, start)) start = h;
+    }
+  }
+  c.planarity = c.area > 0 ? planarity / c.area : 0.0;
+  double perimeter = 0;
+  if (start != kNone) {
+    uint32_t h = start;
+    do {
+      c.boundary.push_back(Topology::from(mesh, h));
+      loop_halfedges.push_back(h);
+      perimeter += length(mesh.positions[Topology::to(mesh, h)] - mesh.positions[Topology::from(mesh, h)]);
+      h = nextBoundary(g, topology, face_chart, h);
+    } while (h != start && c.boundary.size() <= boundary_halfedges);
+    assert(h == start && c.boundary.size() == boundary_halfedges);
+  }
+  c.compactness = c.area > 0 ? perimeter * perimeter / (4.0 * std::numbers::pi * c.area) : 0.0;
+}
+
+// The side of halfedge h other than its own face's chart: the chart across it, CutPath::kNoChart across the
+// mesh boundary.
+uint32_t sideAcross(const DualGraph& g, const uint32_t* face_chart, uint32_t h) {
+  uint32_t c = face_chart[g.neighbour[h]];
+  return c == kOutside ? CutPath::kNoChart : c;
+}
+
+// Per vertex, whether it is a cut-node: where its cut edges (edges with different sides, mesh boundary as a
+// side) are not two edges between the same pair of sides; plus the front (smallest id) of every boundary loop
+// that would otherwise have none.
+std::vector<uint8_t> findCutNodes(const Mesh& mesh, const Topology& topology, const DualGraph& g,
+                                  const uint32_t* face_chart, const std::vector<Chart>& charts) {
   const size_t nv = mesh.positions.size();
-  auto side = [&](uint32_t h) {
-    uint32_t c = face_chart[g.neighbour[h]];
-    return c == kOutside ? CutPath::kNoChart : c;
-  };
+  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
   auto pairKey = [&](uint32_t h) {
-    uint64_t a = face_chart[h / 3], b = side(h);
+    uint64_t a = face_chart[h / 3], b = sideAcross(g, face_chart, h);
     return a < b ? (a << 32 | b) : (b << 32 | a);
   };
   std::vector<uint32_t> degree(nv, 0);
@@ -524,21 +528,33 @@ void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph&
   }
   for (size_t v = 0; v < nv; ++v)
     if (degree[v] > 2 || degree[v] == 1) is_node[v] = 1;
-  for (const Chart& c : out.charts) {
+  for (const Chart& c : charts) {
     bool has_node = false;
     for (uint32_t v : c.boundary) has_node = has_node || is_node[v];
     if (!has_node && !c.boundary.empty()) is_node[c.boundary.front()] = 1;  // front is the loop's smallest id
   }
+  return is_node;
+}
+
+// The cut-nodes in vertex order into cut_nodes; per vertex, its index there (kNone for other vertices).
+std::vector<uint32_t> numberCutNodes(const std::vector<uint8_t>& is_node, std::vector<uint32_t>& cut_nodes) {
+  const size_t nv = is_node.size();
   std::vector<uint32_t> node_index(nv, kNone);
-  out.cut_nodes.clear();
+  cut_nodes.clear();
   for (uint32_t v = 0; v < nv; ++v) {
     if (!is_node[v]) continue;
-    node_index[v] = static_cast<uint32_t>(out.cut_nodes.size());
-    out.cut_nodes.push_back(v);
+    node_index[v] = static_cast<uint32_t>(cut_nodes.size());
+    cut_nodes.push_back(v);
   }
+  return node_index;
+}
 
-  // Cut-paths: each chart's loop split at its cut-nodes; a run between charts A < B is emitted from A's
-  // loop (left = A), a run on the mesh boundary from its only chart.
+// Cut-paths: each chart's loop split at its cut-nodes; a run between charts A < B is emitted from A's
+// loop (left = A), a run on the mesh boundary from its only chart.
+void traceCutPaths(const DualGraph& g, const uint32_t* face_chart, const std::vector<uint8_t>& is_node,
+                   const std::vector<uint32_t>& node_index, const std::vector<std::vector<uint32_t>>& loop_halfedges,
+                   Charts& out) {
+  const uint32_t nc = static_cast<uint32_t>(out.charts.size());
   out.cut_paths.clear();
   for (uint32_t ci = 0; ci < nc; ++ci) {
     const std::vector<uint32_t>& b = out.charts[ci].boundary;
@@ -553,7 +569,7 @@ void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph&
       if (is_node[b[i]]) {
         path.vertices.assign(1, b[i]);
         path.left = ci;
-        path.right = side(hs[i]);
+        path.right = sideAcross(g, face_chart, hs[i]);
         path.start_node = node_index[b[i]];
       }
       uint32_t to = b[(i + 1) % n];
@@ -564,6 +580,26 @@ void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph&
       }
     }
   }
+}
+
+// Per chart: faces, boundary loop, area, normal, planarity, compactness; then cut-nodes and cut-paths.
+void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph& g, const std::vector<uint32_t>& seeds,
+                    Charts& out) {
+  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
+  const uint32_t nc = static_cast<uint32_t>(seeds.size());
+  const uint32_t* face_chart = out.face_chart.data();
+  out.charts.assign(nc, Chart{});
+  std::vector<Vec3> normal_sum(nc);
+  collectChartFaces(g, nf, face_chart, out.charts, normal_sum);
+  // Boundary loops, each starting at its smallest vertex; loop_halfedges[c] parallels charts[c].boundary.
+  std::vector<std::vector<uint32_t>> loop_halfedges(nc);
+  for (uint32_t ci = 0; ci < nc; ++ci) {
+    out.charts[ci].seed_face = seeds[ci];
+    describeChart(mesh, topology, g, face_chart, normal_sum[ci], out.charts[ci], loop_halfedges[ci]);
+  }
+  const std::vector<uint8_t> is_node = findCutNodes(mesh, topology, g, face_chart, out.charts);
+  const std::vector<uint32_t> node_index = numberCutNodes(is_node, out.cut_nodes);
+  traceCutPaths(g, face_chart, is_node, node_index, loop_halfedges, out);
 }
 
 }  // namespace
