@@ -602,6 +602,213 @@ void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph&
   traceCutPaths(g, face_chart, is_node, node_index, loop_halfedges, out);
 }
 
+// ---- validateCharts' checks. Each returns the problem it found, empty when none. ----
+
+// The charts on the two sides of a halfedge, from the topology's twins.
+struct ChartSides {
+  const Topology& topology;
+  const std::vector<uint32_t>& face_chart;
+  // The chart across h, kUnassigned across the mesh boundary.
+  uint32_t sideOf(uint32_t h) const {
+    uint32_t t = topology.twin[h];
+    return t == kNone ? kUnassigned : face_chart[Topology::face(t)];
+  }
+  // Whether h lies on its chart's boundary (the mesh boundary included).
+  bool isCut(uint32_t h) const { return sideOf(h) != face_chart[h / 3]; }
+};
+
+// face_chart and the topology match the mesh; every face has a valid chart.
+std::string checkFaceCharts(const Mesh& mesh, const Topology& topology, const Charts& charts) {
+  const size_t nf = mesh.faces.size();
+  const size_t nc = charts.charts.size();
+  if (charts.face_chart.size() != nf)
+    return "face_chart has " + std::to_string(charts.face_chart.size()) + " entries for " + std::to_string(nf) +
+           " faces";
+  if (topology.twin.size() != 3 * nf) return "topology does not match the mesh";
+  for (size_t f = 0; f < nf; ++f)
+    if (charts.face_chart[f] >= nc) return "face " + std::to_string(f) + " has no valid chart";
+  return {};
+}
+
+// Buffers of the per-chart checks, stamped with the chart id so that no chart clears them.
+struct DiskCheck {
+  std::vector<uint32_t> vertex_stamp, out_halfedge, face_seen;
+  std::vector<uint32_t> stack;
+};
+
+// Chart ci's face list: not empty, ascending, each face of chart ci.
+std::string checkChartFaces(const Charts& charts, uint32_t ci, size_t nf, const std::string& name) {
+  const Chart& c = charts.charts[ci];
+  if (c.faces.empty()) return name + " is empty";
+  for (size_t i = 0; i < c.faces.size(); ++i) {
+    uint32_t f = c.faces[i];
+    if (f >= nf || charts.face_chart[f] != ci) return name + " lists face " + std::to_string(f) + " of another chart";
+    if (i > 0 && c.faces[i - 1] >= f) return name + " faces are not ascending";
+  }
+  return {};
+}
+
+// Chart ci (its face list checked) connected through edges.
+std::string checkChartConnected(const Topology& topology, const Charts& charts, uint32_t ci, const std::string& name,
+                                DiskCheck& d) {
+  const Chart& c = charts.charts[ci];
+  size_t reached = 0;
+  d.stack.assign(1, c.faces.front());
+  d.face_seen[c.faces.front()] = ci;
+  while (!d.stack.empty()) {
+    uint32_t f = d.stack.back();
+    d.stack.pop_back();
+    ++reached;
+    for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
+      uint32_t t = topology.twin[h];
+      if (t == kNone) continue;
+      uint32_t nb = Topology::face(t);
+      if (charts.face_chart[nb] == ci && d.face_seen[nb] != ci) {
+        d.face_seen[nb] = ci;
+        d.stack.push_back(nb);
+      }
+    }
+  }
+  if (reached != c.faces.size()) return name + " is not connected";
+  return {};
+}
+
+// Chart ci (connected) a disk: χ = V − E + F = 1, one outgoing boundary halfedge per boundary vertex (no
+// pinch), one boundary loop, which c.boundary is, counter-clockwise.
+std::string checkChartDisk(const Mesh& mesh, const ChartSides& sides, const Charts& charts, uint32_t ci,
+                           const std::string& name, DiskCheck& d) {
+  const Chart& c = charts.charts[ci];
+  const size_t nv = mesh.positions.size();
+  size_t vertices = 0, boundary = 0;
+  for (uint32_t f : c.faces) {
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = mesh.faces[f][k];
+      if (d.vertex_stamp[v] != ci) {
+        d.vertex_stamp[v] = ci;
+        d.out_halfedge[v] = kNone;
+        ++vertices;
+      }
+    }
+  }
+  for (uint32_t f : c.faces) {
+    for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
+      if (!sides.isCut(h)) continue;
+      ++boundary;
+      uint32_t v = Topology::from(mesh, h);
+      if (d.out_halfedge[v] != kNone) return name + " is pinched at vertex " + std::to_string(v);
+      d.out_halfedge[v] = h;
+    }
+  }
+  const long edges = static_cast<long>((3 * c.faces.size() + boundary) / 2);
+  const long chi = static_cast<long>(vertices) - edges + static_cast<long>(c.faces.size());
+  if (chi != 1) return name + " has Euler characteristic " + std::to_string(chi);
+  if (boundary == 0) return name + " is closed";
+  size_t loop = 0;
+  if (c.boundary.size() != boundary)
+    return name + " boundary loop has " + std::to_string(c.boundary.size()) + " vertices for " +
+           std::to_string(boundary) + " boundary edges";
+  for (size_t i = 0; i < c.boundary.size(); ++i) {
+    uint32_t v = c.boundary[i], next = c.boundary[(i + 1) % c.boundary.size()];
+    if (v >= nv || d.vertex_stamp[v] != ci || d.out_halfedge[v] == kNone ||
+        Topology::to(mesh, d.out_halfedge[v]) != next)
+      return name + " boundary loop is not its counter-clockwise boundary at position " + std::to_string(i);
+    d.out_halfedge[v] = kNone;  // each boundary vertex visited once: the loop is the whole boundary
+    ++loop;
+  }
+  if (loop != boundary) return name + " has more than one boundary loop";
+  return {};
+}
+
+// Every chart listed with its own faces, connected and a disk; the charts list every face once.
+std::string checkChartDisks(const Mesh& mesh, const Topology& topology, const ChartSides& sides, const Charts& charts) {
+  const size_t nf = mesh.faces.size(), nv = mesh.positions.size();
+  const size_t nc = charts.charts.size();
+  size_t total = 0;
+  DiskCheck d{std::vector<uint32_t>(nv, kNone), std::vector<uint32_t>(nv, kNone), std::vector<uint32_t>(nf, kNone), {}};
+  for (uint32_t ci = 0; ci < nc; ++ci) {
+    const std::string name = "chart " + std::to_string(ci);
+    std::string problem = checkChartFaces(charts, ci, nf, name);
+    if (problem.empty()) problem = checkChartConnected(topology, charts, ci, name, d);
+    if (problem.empty()) problem = checkChartDisk(mesh, sides, charts, ci, name, d);
+    if (!problem.empty()) return problem;
+    total += charts.charts[ci].faces.size();
+  }
+  if (total != nf) return "charts list " + std::to_string(total) + " faces for " + std::to_string(nf);
+  return {};
+}
+
+// The cut-nodes are vertices (marked in is_node), and every vertex that joins more than two chart-boundary
+// edges is one.
+std::string checkCutNodes(const Mesh& mesh, const Topology& topology, const ChartSides& sides, const Charts& charts,
+                          std::vector<uint8_t>& is_node) {
+  const size_t nf = mesh.faces.size(), nv = mesh.positions.size();
+  is_node.assign(nv, 0);
+  for (uint32_t v : charts.cut_nodes) {
+    if (v >= nv) return "cut-node " + std::to_string(v) + " is not a vertex";
+    is_node[v] = 1;
+  }
+  std::vector<uint32_t> degree(nv, 0);
+  for (uint32_t h = 0; h < 3 * nf; ++h) {
+    uint32_t t = topology.twin[h];
+    if (!sides.isCut(h) || (t != kNone && t < h)) continue;
+    ++degree[Topology::from(mesh, h)];
+    ++degree[Topology::to(mesh, h)];
+  }
+  for (uint32_t v = 0; v < nv; ++v)
+    if (degree[v] > 2 && !is_node[v])
+      return "vertex " + std::to_string(v) + " joins " + std::to_string(degree[v]) +
+             " chart-boundary edges but is no cut-node";
+  return {};
+}
+
+// Cut-path pi: valid charts, ends at its cut-nodes and passes through none, each edge a halfedge of its left
+// chart separating it from its right one and covered by no other cut-path (covered: per edge, its smaller
+// halfedge).
+std::string checkCutPath(const Mesh& mesh, const Topology& topology, const ChartSides& sides, const Charts& charts,
+                         const std::vector<uint8_t>& is_node, size_t pi, std::vector<uint8_t>& covered) {
+  const size_t nv = mesh.positions.size();
+  const size_t nc = charts.charts.size();
+  const CutPath& p = charts.cut_paths[pi];
+  const std::string name = "cut-path " + std::to_string(pi);
+  if (p.vertices.size() < 2) return name + " has fewer than 2 vertices";
+  if (p.left >= nc || (p.right != CutPath::kNoChart && p.right >= nc) || p.left == p.right)
+    return name + " names invalid charts";
+  if (p.start_node >= charts.cut_nodes.size() || p.end_node >= charts.cut_nodes.size() ||
+      charts.cut_nodes[p.start_node] != p.vertices.front() || charts.cut_nodes[p.end_node] != p.vertices.back())
+    return name + " does not end at its cut-nodes";
+  for (size_t i = 1; i + 1 < p.vertices.size(); ++i)
+    if (p.vertices[i] < nv && is_node[p.vertices[i]]) return name + " passes through a cut-node";
+  for (size_t i = 0; i + 1 < p.vertices.size(); ++i) {
+    uint32_t u = p.vertices[i], v = p.vertices[i + 1];
+    if (u >= nv || v >= nv) return name + " names a vertex out of range";
+    uint32_t found = kNone;
+    for (uint32_t j = topology.vertex_offsets[u]; j < topology.vertex_offsets[u + 1]; ++j) {
+      uint32_t h = topology.vertex_halfedges[j];
+      if (Topology::to(mesh, h) == v && charts.face_chart[h / 3] == p.left) found = h;
+    }
+    if (found == kNone) return name + " edge " + std::to_string(i) + " is not a halfedge of its left chart";
+    if (sides.sideOf(found) != p.right) return name + " edge " + std::to_string(i) + " does not separate its charts";
+    uint32_t t = topology.twin[found];
+    uint32_t key = t == kNone ? found : std::min(found, t);
+    if (covered[key]++) return name + " covers an edge another cut-path covers";
+  }
+  return {};
+}
+
+// Every chart-boundary edge lies on a cut-path (covered: per edge, its smaller halfedge).
+std::string checkCutCoverage(const Mesh& mesh, const Topology& topology, const ChartSides& sides,
+                             const std::vector<uint8_t>& covered) {
+  const size_t nf = mesh.faces.size();
+  for (uint32_t h = 0; h < 3 * nf; ++h) {
+    uint32_t t = topology.twin[h];
+    if (!sides.isCut(h) || (t != kNone && t < h)) continue;
+    if (!covered[h])
+      return "chart-boundary edge " + std::to_string(Topology::from(mesh, h)) + "-" +
+             std::to_string(Topology::to(mesh, h)) + " lies on no cut-path";
+  }
+  return {};
+}
+
 }  // namespace
 
 bool canJoinChart(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& face_chart,
@@ -778,139 +985,17 @@ bool validateCharts(const Mesh& mesh, const Topology& topology, const Charts& ch
     if (why) *why = std::move(message);
     return false;
   };
-  const size_t nf = mesh.faces.size(), nv = mesh.positions.size();
-  const size_t nc = charts.charts.size();
-  if (charts.face_chart.size() != nf) return fail("face_chart has " + std::to_string(charts.face_chart.size()) +
-                                                  " entries for " + std::to_string(nf) + " faces");
-  if (topology.twin.size() != 3 * nf) return fail("topology does not match the mesh");
-  for (size_t f = 0; f < nf; ++f)
-    if (charts.face_chart[f] >= nc) return fail("face " + std::to_string(f) + " has no valid chart");
-  auto sideOf = [&](uint32_t h) {
-    uint32_t t = topology.twin[h];
-    return t == kNone ? kUnassigned : charts.face_chart[Topology::face(t)];
-  };
-  auto isCut = [&](uint32_t h) { return sideOf(h) != charts.face_chart[h / 3]; };
-
-  size_t total = 0;
-  std::vector<uint32_t> vertex_stamp(nv, kNone), out_halfedge(nv, kNone), face_seen(nf, kNone);
-  std::vector<uint32_t> stack;
-  for (uint32_t ci = 0; ci < nc; ++ci) {
-    const Chart& c = charts.charts[ci];
-    const std::string name = "chart " + std::to_string(ci);
-    if (c.faces.empty()) return fail(name + " is empty");
-    total += c.faces.size();
-    for (size_t i = 0; i < c.faces.size(); ++i) {
-      uint32_t f = c.faces[i];
-      if (f >= nf || charts.face_chart[f] != ci) return fail(name + " lists face " + std::to_string(f) + " of another chart");
-      if (i > 0 && c.faces[i - 1] >= f) return fail(name + " faces are not ascending");
-    }
-    // Connected through edges.
-    size_t reached = 0;
-    stack.assign(1, c.faces.front());
-    face_seen[c.faces.front()] = ci;
-    while (!stack.empty()) {
-      uint32_t f = stack.back();
-      stack.pop_back();
-      ++reached;
-      for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
-        uint32_t t = topology.twin[h];
-        if (t == kNone) continue;
-        uint32_t nb = Topology::face(t);
-        if (charts.face_chart[nb] == ci && face_seen[nb] != ci) {
-          face_seen[nb] = ci;
-          stack.push_back(nb);
-        }
-      }
-    }
-    if (reached != c.faces.size()) return fail(name + " is not connected");
-    // χ = V − E + F, one outgoing boundary halfedge per boundary vertex (no pinch), one boundary loop.
-    size_t vertices = 0, boundary = 0;
-    for (uint32_t f : c.faces) {
-      for (int k = 0; k < 3; ++k) {
-        uint32_t v = mesh.faces[f][k];
-        if (vertex_stamp[v] != ci) {
-          vertex_stamp[v] = ci;
-          out_halfedge[v] = kNone;
-          ++vertices;
-        }
-      }
-    }
-    for (uint32_t f : c.faces) {
-      for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
-        if (!isCut(h)) continue;
-        ++boundary;
-        uint32_t v = Topology::from(mesh, h);
-        if (out_halfedge[v] != kNone) return fail(name + " is pinched at vertex " + std::to_string(v));
-        out_halfedge[v] = h;
-      }
-    }
-    const long edges = static_cast<long>((3 * c.faces.size() + boundary) / 2);
-    const long chi = static_cast<long>(vertices) - edges + static_cast<long>(c.faces.size());
-    if (chi != 1) return fail(name + " has Euler characteristic " + std::to_string(chi));
-    if (boundary == 0) return fail(name + " is closed");
-    size_t loop = 0;
-    if (c.boundary.size() != boundary) return fail(name + " boundary loop has " + std::to_string(c.boundary.size()) +
-                                                   " vertices for " + std::to_string(boundary) + " boundary edges");
-    for (size_t i = 0; i < c.boundary.size(); ++i) {
-      uint32_t v = c.boundary[i], next = c.boundary[(i + 1) % c.boundary.size()];
-      if (v >= nv || vertex_stamp[v] != ci || out_halfedge[v] == kNone || Topology::to(mesh, out_halfedge[v]) != next)
-        return fail(name + " boundary loop is not its counter-clockwise boundary at position " + std::to_string(i));
-      out_halfedge[v] = kNone;  // each boundary vertex visited once: the loop is the whole boundary
-      ++loop;
-    }
-    if (loop != boundary) return fail(name + " has more than one boundary loop");
-  }
-  if (total != nf) return fail("charts list " + std::to_string(total) + " faces for " + std::to_string(nf));
-
-  // Cut-nodes and cut-paths.
-  std::vector<uint8_t> is_node(nv, 0);
-  for (uint32_t v : charts.cut_nodes) {
-    if (v >= nv) return fail("cut-node " + std::to_string(v) + " is not a vertex");
-    is_node[v] = 1;
-  }
-  std::vector<uint32_t> degree(nv, 0);
-  for (uint32_t h = 0; h < 3 * nf; ++h) {
-    uint32_t t = topology.twin[h];
-    if (!isCut(h) || (t != kNone && t < h)) continue;
-    ++degree[Topology::from(mesh, h)];
-    ++degree[Topology::to(mesh, h)];
-  }
-  for (uint32_t v = 0; v < nv; ++v)
-    if (degree[v] > 2 && !is_node[v]) return fail("vertex " + std::to_string(v) + " joins " + std::to_string(degree[v]) +
-                                                  " chart-boundary edges but is no cut-node");
-  std::vector<uint8_t> covered(3 * nf, 0);
-  for (size_t pi = 0; pi < charts.cut_paths.size(); ++pi) {
-    const CutPath& p = charts.cut_paths[pi];
-    const std::string name = "cut-path " + std::to_string(pi);
-    if (p.vertices.size() < 2) return fail(name + " has fewer than 2 vertices");
-    if (p.left >= nc || (p.right != CutPath::kNoChart && p.right >= nc) || p.left == p.right)
-      return fail(name + " names invalid charts");
-    if (p.start_node >= charts.cut_nodes.size() || p.end_node >= charts.cut_nodes.size() ||
-        charts.cut_nodes[p.start_node] != p.vertices.front() || charts.cut_nodes[p.end_node] != p.vertices.back())
-      return fail(name + " does not end at its cut-nodes");
-    for (size_t i = 1; i + 1 < p.vertices.size(); ++i)
-      if (p.vertices[i] < nv && is_node[p.vertices[i]]) return fail(name + " passes through a cut-node");
-    for (size_t i = 0; i + 1 < p.vertices.size(); ++i) {
-      uint32_t u = p.vertices[i], v = p.vertices[i + 1];
-      if (u >= nv || v >= nv) return fail(name + " names a vertex out of range");
-      uint32_t found = kNone;
-      for (uint32_t j = topology.vertex_offsets[u]; j < topology.vertex_offsets[u + 1]; ++j) {
-        uint32_t h = topology.vertex_halfedges[j];
-        if (Topology::to(mesh, h) == v && charts.face_chart[h / 3] == p.left) found = h;
-      }
-      if (found == kNone) return fail(name + " edge " + std::to_string(i) + " is not a halfedge of its left chart");
-      if (sideOf(found) != p.right) return fail(name + " edge " + std::to_string(i) + " does not separate its charts");
-      uint32_t t = topology.twin[found];
-      uint32_t key = t == kNone ? found : std::min(found, t);
-      if (covered[key]++) return fail(name + " covers an edge another cut-path covers");
-    }
-  }
-  for (uint32_t h = 0; h < 3 * nf; ++h) {
-    uint32_t t = topology.twin[h];
-    if (!isCut(h) || (t != kNone && t < h)) continue;
-    if (!covered[h]) return fail("chart-boundary edge " + std::to_string(Topology::from(mesh, h)) + "-" +
-                                 std::to_string(Topology::to(mesh, h)) + " lies on no cut-path");
-  }
+  if (std::string problem = checkFaceCharts(mesh, topology, charts); !problem.empty()) return fail(problem);
+  const ChartSides sides{topology, charts.face_chart};
+  if (std::string problem = checkChartDisks(mesh, topology, sides, charts); !problem.empty()) return fail(problem);
+  std::vector<uint8_t> is_node;
+  if (std::string problem = checkCutNodes(mesh, topology, sides, charts, is_node); !problem.empty())
+    return fail(problem);
+  std::vector<uint8_t> covered(3 * mesh.faces.size(), 0);
+  for (size_t pi = 0; pi < charts.cut_paths.size(); ++pi)
+    if (std::string problem = checkCutPath(mesh, topology, sides, charts, is_node, pi, covered); !problem.empty())
+      return fail(problem);
+  if (std::string problem = checkCutCoverage(mesh, topology, sides, covered); !problem.empty()) return fail(problem);
   return true;
 }
 
