@@ -177,19 +177,8 @@ struct Work {
   std::vector<uint32_t> chart_offsets, chart_faces, cursor;
 };
 
-// §4.1 phase 1, chart growth: all charts grow at once by Dijkstra on the dual graph with edge cost
-// (λ − N_C·N_F')·|P_F' − P_F|, N_C updated as faces join. N_C is the area-weighted average of the unit normals of
-// the chart's faces, not renormalized (§4.1: "the average normal of all faces already in the cluster"): its
-// length falls below 1 as a chart curves, so a curved chart pays for growth even along its mean direction and
-// stays compact (horse, 25 charts: packing 66.2% → 73.9% against the renormalized normal). A negative cost
-// (λ < 1, or N_C·N_F' rounding above 1) counts as 0, which keeps the search a Dijkstra search. A face that no
-// chart can take under the topology constraint (the first such in failure order), or the smallest face of a
-// component without a seed, becomes a new seed appended to `seeds`, until every face has a chart.
-// fixed (optional, per face): the chart (an index into seeds) a face keeps, or kUnassigned for the faces to
-// grow over; fixed faces are taken from the start and their charts do not grow.
-void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
-                std::vector<uint32_t>& seeds, Work& w, const std::vector<uint32_t>* fixed = nullptr) {
-  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
+// The work buffers reset for a growth over nf faces from `charts` seeds; face_chart gets its sentinel entry.
+void resetGrowth(const DualGraph& g, uint32_t nf, size_t charts, Work& w) {
   w.face_chart.assign(nf + 1, kUnassigned);
   w.face_chart[nf] = kOutside;
   w.pending.assign(nf, std::numeric_limits<double>::infinity());
@@ -198,19 +187,32 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
   w.order.clear();
   w.failed.clear();
   w.heap.clear();
-  w.normal_sum.assign(seeds.size(), Vec3{});
-  w.area_sum.assign(seeds.size(), 0.0);
-  w.chart_normal.assign(seeds.size(), Vec3{});
-  uint32_t* face_chart = w.face_chart.data();
-  auto take = [&](uint32_t f, uint32_t c) {
+  w.normal_sum.assign(charts, Vec3{});
+  w.area_sum.assign(charts, 0.0);
+  w.chart_normal.assign(charts, Vec3{});
+}
+
+// One phase 1 growth in progress (growCharts): the charts' faces, normals and the queue of candidate joins.
+struct Growth {
+  const Mesh& mesh;
+  const DualGraph& g;
+  double lambda;
+  Work& w;
+  uint32_t* face_chart;  // w.face_chart.data()
+
+  // Face f assigned to chart c, in phase 1 order; its vertices' vertex_chart updated. N_C unchanged.
+  void take(uint32_t f, uint32_t c) {
     face_chart[f] = c;
     w.order.push_back(f);
     for (uint32_t v : mesh.faces[f]) {
       uint32_t& vc = w.vertex_chart[v];
       vc = vc == kUnassigned ? c : (vc == c ? c : kMixed);
     }
-  };
-  auto join = [&](uint32_t f, uint32_t c, double d) {
+  }
+
+  // Face f joins chart c at distance d: N_C updated, f's unassigned neighbours queued for c at d plus the
+  // edge cost.
+  void join(uint32_t f, uint32_t c, double d) {
     take(f, c);
     w.normal_sum[c] += g.normal[f] * g.area[f];
     w.area_sum[c] += g.area[f];
@@ -229,28 +231,19 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
       }
       w.heap.push({key, nb, c});
     }
-  };
-  auto across = [&](uint32_t h) { return face_chart[g.neighbour[h]]; };
-  auto any_around = [&](uint32_t v, auto&& fn) {
-    const uint32_t vc = w.vertex_chart[v];
-    if (vc != kMixed) return vc != kUnassigned && fn(vc);
-    for (uint32_t i = g.vertex_face_offsets[v]; i < g.vertex_face_offsets[v + 1]; ++i)
-      if (fn(face_chart[g.vertex_faces[i]])) return true;
-    return false;
-  };
-  std::vector<uint8_t> grows(seeds.size(), 1);
-  if (fixed)
-    for (uint32_t f = 0; f < nf; ++f) {
-      const uint32_t c = (*fixed)[f];
-      if (c == kUnassigned || c >= seeds.size()) continue;
-      take(f, c);
-      grows[c] = 0;
-    }
-  for (uint32_t c = 0; c < seeds.size(); ++c)
-    if (grows[c]) join(seeds[c], c, 0.0);
-  size_t next_failed = 0;
-  uint32_t next_free = 0;
-  for (;;) {
+  }
+
+  // The queue popped until empty: each face still unassigned joins the chart it was queued for where the
+  // topology constraint allows, else is recorded in w.failed.
+  void drain() {
+    auto across = [&](uint32_t h) { return face_chart[g.neighbour[h]]; };
+    auto any_around = [&](uint32_t v, auto&& fn) {
+      const uint32_t vc = w.vertex_chart[v];
+      if (vc != kMixed) return vc != kUnassigned && fn(vc);
+      for (uint32_t i = g.vertex_face_offsets[v]; i < g.vertex_face_offsets[v + 1]; ++i)
+        if (fn(face_chart[g.vertex_faces[i]])) return true;
+      return false;
+    };
     while (!w.heap.empty()) {
       HeapEntry e = w.heap.pop();
       if (face_chart[e.face] != kUnassigned) continue;
@@ -261,20 +254,54 @@ void growCharts(const Mesh& mesh, const DualGraph& g, double lambda,
       }
       join(e.face, e.chart, e.key);
     }
-    if (w.order.size() == nf) break;
+  }
+
+  // The next new seed while faces are unassigned: the first unassigned face in failure order, else the
+  // smallest unassigned face. The cursors only advance across calls.
+  uint32_t nextSeed(size_t& next_failed, uint32_t& next_free) const {
     while (next_failed < w.failed.size() && face_chart[w.failed[next_failed]] != kUnassigned) ++next_failed;
-    uint32_t s;
-    if (next_failed < w.failed.size()) {
-      s = w.failed[next_failed];
-    } else {
-      while (face_chart[next_free] != kUnassigned) ++next_free;
-      s = next_free;
+    if (next_failed < w.failed.size()) return w.failed[next_failed];
+    while (face_chart[next_free] != kUnassigned) ++next_free;
+    return next_free;
+  }
+};
+
+// §4.1 phase 1, chart growth: all charts grow at once by Dijkstra on the dual graph with edge cost
+// (λ − N_C·N_F')·|P_F' − P_F|, N_C updated as faces join. N_C is the area-weighted average of the unit normals of
+// the chart's faces, not renormalized (§4.1: "the average normal of all faces already in the cluster"): its
+// length falls below 1 as a chart curves, so a curved chart pays for growth even along its mean direction and
+// stays compact (horse, 25 charts: packing 66.2% → 73.9% against the renormalized normal). A negative cost
+// (λ < 1, or N_C·N_F' rounding above 1) counts as 0, which keeps the search a Dijkstra search. A face that no
+// chart can take under the topology constraint (the first such in failure order), or the smallest face of a
+// component without a seed, becomes a new seed appended to `seeds`, until every face has a chart.
+// fixed (optional, per face): the chart (an index into seeds) a face keeps, or kUnassigned for the faces to
+// grow over; fixed faces are taken from the start and their charts do not grow.
+void growCharts(const Mesh& mesh, const DualGraph& g, double lambda, std::vector<uint32_t>& seeds, Work& w,
+                const std::vector<uint32_t>* fixed = nullptr) {
+  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
+  resetGrowth(g, nf, seeds.size(), w);
+  Growth growth{mesh, g, lambda, w, w.face_chart.data()};
+  std::vector<uint8_t> grows(seeds.size(), 1);
+  if (fixed)
+    for (uint32_t f = 0; f < nf; ++f) {
+      const uint32_t c = (*fixed)[f];
+      if (c == kUnassigned || c >= seeds.size()) continue;
+      growth.take(f, c);
+      grows[c] = 0;
     }
+  for (uint32_t c = 0; c < seeds.size(); ++c)
+    if (grows[c]) growth.join(seeds[c], c, 0.0);
+  size_t next_failed = 0;
+  uint32_t next_free = 0;
+  for (;;) {
+    growth.drain();
+    if (w.order.size() == nf) break;
+    const uint32_t s = growth.nextSeed(next_failed, next_free);
     seeds.push_back(s);
     w.normal_sum.push_back(Vec3{});
     w.area_sum.push_back(0.0);
     w.chart_normal.push_back(Vec3{});
-    join(s, static_cast<uint32_t>(seeds.size() - 1), 0.0);
+    growth.join(s, static_cast<uint32_t>(seeds.size() - 1), 0.0);
   }
 }
 
@@ -425,61 +452,65 @@ size_t smoothChartBoundaries(const Mesh& mesh, const Topology& topology, const D
   return moved;
 }
 
-// Per chart: faces, boundary loop, area, normal, planarity, compactness; then cut-nodes and cut-paths.
-void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph& g,
-                    const std::vector<uint32_t>& seeds, Charts& out) {
-  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
-  const uint32_t nc = static_cast<uint32_t>(seeds.size());
-  const uint32_t* face_chart = out.face_chart.data();
-  out.charts.assign(nc, Chart{});
-  std::vector<Vec3> normal_sum(nc);
+// Per chart: its faces (ascending), area, and Σ area·N_F into normal_sum. face_chart: per face, a chart below
+// charts.size().
+void collectChartFaces(const DualGraph& g, uint32_t nf, const uint32_t* face_chart, std::vector<Chart>& charts,
+                       std::vector<Vec3>& normal_sum) {
   for (uint32_t f = 0; f < nf; ++f) {
-    Chart& c = out.charts[face_chart[f]];
+    Chart& c = charts[face_chart[f]];
     c.faces.push_back(f);
     c.area += g.area[f];
     normal_sum[face_chart[f]] += g.normal[f] * g.area[f];
   }
-  // Boundary loops, each starting at its smallest vertex; loop_halfedges[c] parallels charts[c].boundary.
-  std::vector<std::vector<uint32_t>> loop_halfedges(nc);
-  for (uint32_t ci = 0; ci < nc; ++ci) {
-    Chart& c = out.charts[ci];
-    c.seed_face = seeds[ci];
-    c.normal = normalize(normal_sum[ci]);
-    double planarity = 0;
-    uint32_t start = kNone;
-    size_t boundary_halfedges = 0;
-    for (uint32_t f : c.faces) {
-      planarity += g.area[f] * (1.0 - dot(c.normal, g.normal[f]));
-      for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
-        if (!isChartBoundary(g, face_chart, h)) continue;
-        ++boundary_halfedges;
-        if (start == kNone || Topology::from(mesh, h) < Topology::from(mesh, start)) start = h;
-      }
-    }
-    c.planarity = c.area > 0 ? planarity / c.area : 0.0;
-    double perimeter = 0;
-    if (start != kNone) {
-      uint32_t h = start;
-      do {
-        c.boundary.push_back(Topology::from(mesh, h));
-        loop_halfedges[ci].push_back(h);
-        perimeter += length(mesh.positions[Topology::to(mesh, h)] - mesh.positions[Topology::from(mesh, h)]);
-        h = nextBoundary(g, topology, face_chart, h);
-      } while (h != start && c.boundary.size() <= boundary_halfedges);
-      assert(h == start && c.boundary.size() == boundary_halfedges);
-    }
-    c.compactness = c.area > 0 ? perimeter * perimeter / (4.0 * std::numbers::pi * c.area) : 0.0;
-  }
+}
 
-  // Cut-nodes: vertices whose cut edges (edges with different sides, mesh boundary as a side) are not two
-  // edges between the same pair of sides.
+// Chart c's normal, planarity, boundary loop (from its smallest vertex, counter-clockwise; its halfedges into
+// loop_halfedges) and compactness, from its faces, area and normal_sum.
+void describeChart(const Mesh& mesh, const Topology& topology, const DualGraph& g, const uint32_t* face_chart,
+                   const Vec3& normal_sum, Chart& c, std::vector<uint32_t>& loop_halfedges) {
+  c.normal = normalize(normal_sum);
+  double planarity = 0;
+  uint32_t start = kNone;
+  size_t boundary_halfedges = 0;
+  for (uint32_t f : c.faces) {
+    planarity += g.area[f] * (1.0 - dot(c.normal, g.normal[f]));
+    for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
+      if (!isChartBoundary(g, face_chart, h)) continue;
+      ++boundary_halfedges;
+      if (start == kNone || Topology::from(mesh, h) < Topology::from(mesh, start)) start = h;
+    }
+  }
+  c.planarity = c.area > 0 ? planarity / c.area : 0.0;
+  double perimeter = 0;
+  if (start != kNone) {
+    uint32_t h = start;
+    do {
+      c.boundary.push_back(Topology::from(mesh, h));
+      loop_halfedges.push_back(h);
+      perimeter += length(mesh.positions[Topology::to(mesh, h)] - mesh.positions[Topology::from(mesh, h)]);
+      h = nextBoundary(g, topology, face_chart, h);
+    } while (h != start && c.boundary.size() <= boundary_halfedges);
+    assert(h == start && c.boundary.size() == boundary_halfedges);
+  }
+  c.compactness = c.area > 0 ? perimeter * perimeter / (4.0 * std::numbers::pi * c.area) : 0.0;
+}
+
+// The side of halfedge h other than its own face's chart: the chart across it, CutPath::kNoChart across the
+// mesh boundary.
+uint32_t sideAcross(const DualGraph& g, const uint32_t* face_chart, uint32_t h) {
+  uint32_t c = face_chart[g.neighbour[h]];
+  return c == kOutside ? CutPath::kNoChart : c;
+}
+
+// Per vertex, whether it is a cut-node: where its cut edges (edges with different sides, mesh boundary as a
+// side) are not two edges between the same pair of sides; plus the front (smallest id) of every boundary loop
+// that would otherwise have none.
+std::vector<uint8_t> findCutNodes(const Mesh& mesh, const Topology& topology, const DualGraph& g,
+                                  const uint32_t* face_chart, const std::vector<Chart>& charts) {
   const size_t nv = mesh.positions.size();
-  auto side = [&](uint32_t h) {
-    uint32_t c = face_chart[g.neighbour[h]];
-    return c == kOutside ? CutPath::kNoChart : c;
-  };
+  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
   auto pairKey = [&](uint32_t h) {
-    uint64_t a = face_chart[h / 3], b = side(h);
+    uint64_t a = face_chart[h / 3], b = sideAcross(g, face_chart, h);
     return a < b ? (a << 32 | b) : (b << 32 | a);
   };
   std::vector<uint32_t> degree(nv, 0);
@@ -497,21 +528,33 @@ void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph&
   }
   for (size_t v = 0; v < nv; ++v)
     if (degree[v] > 2 || degree[v] == 1) is_node[v] = 1;
-  for (const Chart& c : out.charts) {
+  for (const Chart& c : charts) {
     bool has_node = false;
     for (uint32_t v : c.boundary) has_node = has_node || is_node[v];
     if (!has_node && !c.boundary.empty()) is_node[c.boundary.front()] = 1;  // front is the loop's smallest id
   }
+  return is_node;
+}
+
+// The cut-nodes in vertex order into cut_nodes; per vertex, its index there (kNone for other vertices).
+std::vector<uint32_t> numberCutNodes(const std::vector<uint8_t>& is_node, std::vector<uint32_t>& cut_nodes) {
+  const size_t nv = is_node.size();
   std::vector<uint32_t> node_index(nv, kNone);
-  out.cut_nodes.clear();
+  cut_nodes.clear();
   for (uint32_t v = 0; v < nv; ++v) {
     if (!is_node[v]) continue;
-    node_index[v] = static_cast<uint32_t>(out.cut_nodes.size());
-    out.cut_nodes.push_back(v);
+    node_index[v] = static_cast<uint32_t>(cut_nodes.size());
+    cut_nodes.push_back(v);
   }
+  return node_index;
+}
 
-  // Cut-paths: each chart's loop split at its cut-nodes; a run between charts A < B is emitted from A's
-  // loop (left = A), a run on the mesh boundary from its only chart.
+// Cut-paths: each chart's loop split at its cut-nodes; a run between charts A < B is emitted from A's
+// loop (left = A), a run on the mesh boundary from its only chart.
+void traceCutPaths(const DualGraph& g, const uint32_t* face_chart, const std::vector<uint8_t>& is_node,
+                   const std::vector<uint32_t>& node_index, const std::vector<std::vector<uint32_t>>& loop_halfedges,
+                   Charts& out) {
+  const uint32_t nc = static_cast<uint32_t>(out.charts.size());
   out.cut_paths.clear();
   for (uint32_t ci = 0; ci < nc; ++ci) {
     const std::vector<uint32_t>& b = out.charts[ci].boundary;
@@ -526,7 +569,7 @@ void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph&
       if (is_node[b[i]]) {
         path.vertices.assign(1, b[i]);
         path.left = ci;
-        path.right = side(hs[i]);
+        path.right = sideAcross(g, face_chart, hs[i]);
         path.start_node = node_index[b[i]];
       }
       uint32_t to = b[(i + 1) % n];
@@ -537,6 +580,233 @@ void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph&
       }
     }
   }
+}
+
+// Per chart: faces, boundary loop, area, normal, planarity, compactness; then cut-nodes and cut-paths.
+void describeCharts(const Mesh& mesh, const Topology& topology, const DualGraph& g, const std::vector<uint32_t>& seeds,
+                    Charts& out) {
+  const uint32_t nf = static_cast<uint32_t>(mesh.faces.size());
+  const uint32_t nc = static_cast<uint32_t>(seeds.size());
+  const uint32_t* face_chart = out.face_chart.data();
+  out.charts.assign(nc, Chart{});
+  std::vector<Vec3> normal_sum(nc);
+  collectChartFaces(g, nf, face_chart, out.charts, normal_sum);
+  // Boundary loops, each starting at its smallest vertex; loop_halfedges[c] parallels charts[c].boundary.
+  std::vector<std::vector<uint32_t>> loop_halfedges(nc);
+  for (uint32_t ci = 0; ci < nc; ++ci) {
+    out.charts[ci].seed_face = seeds[ci];
+    describeChart(mesh, topology, g, face_chart, normal_sum[ci], out.charts[ci], loop_halfedges[ci]);
+  }
+  const std::vector<uint8_t> is_node = findCutNodes(mesh, topology, g, face_chart, out.charts);
+  const std::vector<uint32_t> node_index = numberCutNodes(is_node, out.cut_nodes);
+  traceCutPaths(g, face_chart, is_node, node_index, loop_halfedges, out);
+}
+
+// ---- validateCharts' checks. Each returns the problem it found, empty when none. ----
+
+// The charts on the two sides of a halfedge, from the topology's twins.
+struct ChartSides {
+  const Topology& topology;
+  const std::vector<uint32_t>& face_chart;
+  // The chart across h, kUnassigned across the mesh boundary.
+  uint32_t sideOf(uint32_t h) const {
+    uint32_t t = topology.twin[h];
+    return t == kNone ? kUnassigned : face_chart[Topology::face(t)];
+  }
+  // Whether h lies on its chart's boundary (the mesh boundary included).
+  bool isCut(uint32_t h) const { return sideOf(h) != face_chart[h / 3]; }
+};
+
+// face_chart and the topology match the mesh; every face has a valid chart.
+std::string checkFaceCharts(const Mesh& mesh, const Topology& topology, const Charts& charts) {
+  const size_t nf = mesh.faces.size();
+  const size_t nc = charts.charts.size();
+  if (charts.face_chart.size() != nf)
+    return "face_chart has " + std::to_string(charts.face_chart.size()) + " entries for " + std::to_string(nf) +
+           " faces";
+  if (topology.twin.size() != 3 * nf) return "topology does not match the mesh";
+  for (size_t f = 0; f < nf; ++f)
+    if (charts.face_chart[f] >= nc) return "face " + std::to_string(f) + " has no valid chart";
+  return {};
+}
+
+// Buffers of the per-chart checks, stamped with the chart id so that no chart clears them.
+struct DiskCheck {
+  std::vector<uint32_t> vertex_stamp, out_halfedge, face_seen;
+  std::vector<uint32_t> stack;
+};
+
+// Chart ci's face list: not empty, ascending, each face of chart ci.
+std::string checkChartFaces(const Charts& charts, uint32_t ci, size_t nf, const std::string& name) {
+  const Chart& c = charts.charts[ci];
+  if (c.faces.empty()) return name + " is empty";
+  for (size_t i = 0; i < c.faces.size(); ++i) {
+    uint32_t f = c.faces[i];
+    if (f >= nf || charts.face_chart[f] != ci) return name + " lists face " + std::to_string(f) + " of another chart";
+    if (i > 0 && c.faces[i - 1] >= f) return name + " faces are not ascending";
+  }
+  return {};
+}
+
+// Chart ci (its face list checked) connected through edges.
+std::string checkChartConnected(const Topology& topology, const Charts& charts, uint32_t ci, const std::string& name,
+                                DiskCheck& d) {
+  const Chart& c = charts.charts[ci];
+  size_t reached = 0;
+  d.stack.assign(1, c.faces.front());
+  d.face_seen[c.faces.front()] = ci;
+  while (!d.stack.empty()) {
+    uint32_t f = d.stack.back();
+    d.stack.pop_back();
+    ++reached;
+    for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
+      uint32_t t = topology.twin[h];
+      if (t == kNone) continue;
+      uint32_t nb = Topology::face(t);
+      if (charts.face_chart[nb] == ci && d.face_seen[nb] != ci) {
+        d.face_seen[nb] = ci;
+        d.stack.push_back(nb);
+      }
+    }
+  }
+  if (reached != c.faces.size()) return name + " is not connected";
+  return {};
+}
+
+// Chart ci (connected) a disk: χ = V − E + F = 1, one outgoing boundary halfedge per boundary vertex (no
+// pinch), one boundary loop, which c.boundary is, counter-clockwise.
+std::string checkChartDisk(const Mesh& mesh, const ChartSides& sides, const Charts& charts, uint32_t ci,
+                           const std::string& name, DiskCheck& d) {
+  const Chart& c = charts.charts[ci];
+  const size_t nv = mesh.positions.size();
+  size_t vertices = 0, boundary = 0;
+  for (uint32_t f : c.faces) {
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = mesh.faces[f][k];
+      if (d.vertex_stamp[v] != ci) {
+        d.vertex_stamp[v] = ci;
+        d.out_halfedge[v] = kNone;
+        ++vertices;
+      }
+    }
+  }
+  for (uint32_t f : c.faces) {
+    for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
+      if (!sides.isCut(h)) continue;
+      ++boundary;
+      uint32_t v = Topology::from(mesh, h);
+      if (d.out_halfedge[v] != kNone) return name + " is pinched at vertex " + std::to_string(v);
+      d.out_halfedge[v] = h;
+    }
+  }
+  const long edges = static_cast<long>((3 * c.faces.size() + boundary) / 2);
+  const long chi = static_cast<long>(vertices) - edges + static_cast<long>(c.faces.size());
+  if (chi != 1) return name + " has Euler characteristic " + std::to_string(chi);
+  if (boundary == 0) return name + " is closed";
+  size_t loop = 0;
+  if (c.boundary.size() != boundary)
+    return name + " boundary loop has " + std::to_string(c.boundary.size()) + " vertices for " +
+           std::to_string(boundary) + " boundary edges";
+  for (size_t i = 0; i < c.boundary.size(); ++i) {
+    uint32_t v = c.boundary[i], next = c.boundary[(i + 1) % c.boundary.size()];
+    if (v >= nv || d.vertex_stamp[v] != ci || d.out_halfedge[v] == kNone ||
+        Topology::to(mesh, d.out_halfedge[v]) != next)
+      return name + " boundary loop is not its counter-clockwise boundary at position " + std::to_string(i);
+    d.out_halfedge[v] = kNone;  // each boundary vertex visited once: the loop is the whole boundary
+    ++loop;
+  }
+  if (loop != boundary) return name + " has more than one boundary loop";
+  return {};
+}
+
+// Every chart listed with its own faces, connected and a disk; the charts list every face once.
+std::string checkChartDisks(const Mesh& mesh, const Topology& topology, const ChartSides& sides, const Charts& charts) {
+  const size_t nf = mesh.faces.size(), nv = mesh.positions.size();
+  const size_t nc = charts.charts.size();
+  size_t total = 0;
+  DiskCheck d{std::vector<uint32_t>(nv, kNone), std::vector<uint32_t>(nv, kNone), std::vector<uint32_t>(nf, kNone), {}};
+  for (uint32_t ci = 0; ci < nc; ++ci) {
+    const std::string name = "chart " + std::to_string(ci);
+    std::string problem = checkChartFaces(charts, ci, nf, name);
+    if (problem.empty()) problem = checkChartConnected(topology, charts, ci, name, d);
+    if (problem.empty()) problem = checkChartDisk(mesh, sides, charts, ci, name, d);
+    if (!problem.empty()) return problem;
+    total += charts.charts[ci].faces.size();
+  }
+  if (total != nf) return "charts list " + std::to_string(total) + " faces for " + std::to_string(nf);
+  return {};
+}
+
+// The cut-nodes are vertices (marked in is_node), and every vertex that joins more than two chart-boundary
+// edges is one.
+std::string checkCutNodes(const Mesh& mesh, const Topology& topology, const ChartSides& sides, const Charts& charts,
+                          std::vector<uint8_t>& is_node) {
+  const size_t nf = mesh.faces.size(), nv = mesh.positions.size();
+  is_node.assign(nv, 0);
+  for (uint32_t v : charts.cut_nodes) {
+    if (v >= nv) return "cut-node " + std::to_string(v) + " is not a vertex";
+    is_node[v] = 1;
+  }
+  std::vector<uint32_t> degree(nv, 0);
+  for (uint32_t h = 0; h < 3 * nf; ++h) {
+    uint32_t t = topology.twin[h];
+    if (!sides.isCut(h) || (t != kNone && t < h)) continue;
+    ++degree[Topology::from(mesh, h)];
+    ++degree[Topology::to(mesh, h)];
+  }
+  for (uint32_t v = 0; v < nv; ++v)
+    if (degree[v] > 2 && !is_node[v])
+      return "vertex " + std::to_string(v) + " joins " + std::to_string(degree[v]) +
+             " chart-boundary edges but is no cut-node";
+  return {};
+}
+
+// Cut-path pi: valid charts, ends at its cut-nodes and passes through none, each edge a halfedge of its left
+// chart separating it from its right one and covered by no other cut-path (covered: per edge, its smaller
+// halfedge).
+std::string checkCutPath(const Mesh& mesh, const Topology& topology, const ChartSides& sides, const Charts& charts,
+                         const std::vector<uint8_t>& is_node, size_t pi, std::vector<uint8_t>& covered) {
+  const size_t nv = mesh.positions.size();
+  const size_t nc = charts.charts.size();
+  const CutPath& p = charts.cut_paths[pi];
+  const std::string name = "cut-path " + std::to_string(pi);
+  if (p.vertices.size() < 2) return name + " has fewer than 2 vertices";
+  if (p.left >= nc || (p.right != CutPath::kNoChart && p.right >= nc) || p.left == p.right)
+    return name + " names invalid charts";
+  if (p.start_node >= charts.cut_nodes.size() || p.end_node >= charts.cut_nodes.size() ||
+      charts.cut_nodes[p.start_node] != p.vertices.front() || charts.cut_nodes[p.end_node] != p.vertices.back())
+    return name + " does not end at its cut-nodes";
+  for (size_t i = 1; i + 1 < p.vertices.size(); ++i)
+    if (p.vertices[i] < nv && is_node[p.vertices[i]]) return name + " passes through a cut-node";
+  for (size_t i = 0; i + 1 < p.vertices.size(); ++i) {
+    uint32_t u = p.vertices[i], v = p.vertices[i + 1];
+    if (u >= nv || v >= nv) return name + " names a vertex out of range";
+    uint32_t found = kNone;
+    for (uint32_t j = topology.vertex_offsets[u]; j < topology.vertex_offsets[u + 1]; ++j) {
+      uint32_t h = topology.vertex_halfedges[j];
+      if (Topology::to(mesh, h) == v && charts.face_chart[h / 3] == p.left) found = h;
+    }
+    if (found == kNone) return name + " edge " + std::to_string(i) + " is not a halfedge of its left chart";
+    if (sides.sideOf(found) != p.right) return name + " edge " + std::to_string(i) + " does not separate its charts";
+    uint32_t t = topology.twin[found];
+    uint32_t key = t == kNone ? found : std::min(found, t);
+    if (covered[key]++) return name + " covers an edge another cut-path covers";
+  }
+  return {};
+}
+
+// Every chart-boundary edge lies on a cut-path (covered: per edge, its smaller halfedge).
+std::string checkCutCoverage(const Mesh& mesh, const Topology& topology, const ChartSides& sides,
+                             const std::vector<uint8_t>& covered) {
+  const size_t nf = mesh.faces.size();
+  for (uint32_t h = 0; h < 3 * nf; ++h) {
+    uint32_t t = topology.twin[h];
+    if (!sides.isCut(h) || (t != kNone && t < h)) continue;
+    if (!covered[h])
+      return "chart-boundary edge " + std::to_string(Topology::from(mesh, h)) + "-" +
+             std::to_string(Topology::to(mesh, h)) + " lies on no cut-path";
+  }
+  return {};
 }
 
 }  // namespace
@@ -715,139 +985,17 @@ bool validateCharts(const Mesh& mesh, const Topology& topology, const Charts& ch
     if (why) *why = std::move(message);
     return false;
   };
-  const size_t nf = mesh.faces.size(), nv = mesh.positions.size();
-  const size_t nc = charts.charts.size();
-  if (charts.face_chart.size() != nf) return fail("face_chart has " + std::to_string(charts.face_chart.size()) +
-                                                  " entries for " + std::to_string(nf) + " faces");
-  if (topology.twin.size() != 3 * nf) return fail("topology does not match the mesh");
-  for (size_t f = 0; f < nf; ++f)
-    if (charts.face_chart[f] >= nc) return fail("face " + std::to_string(f) + " has no valid chart");
-  auto sideOf = [&](uint32_t h) {
-    uint32_t t = topology.twin[h];
-    return t == kNone ? kUnassigned : charts.face_chart[Topology::face(t)];
-  };
-  auto isCut = [&](uint32_t h) { return sideOf(h) != charts.face_chart[h / 3]; };
-
-  size_t total = 0;
-  std::vector<uint32_t> vertex_stamp(nv, kNone), out_halfedge(nv, kNone), face_seen(nf, kNone);
-  std::vector<uint32_t> stack;
-  for (uint32_t ci = 0; ci < nc; ++ci) {
-    const Chart& c = charts.charts[ci];
-    const std::string name = "chart " + std::to_string(ci);
-    if (c.faces.empty()) return fail(name + " is empty");
-    total += c.faces.size();
-    for (size_t i = 0; i < c.faces.size(); ++i) {
-      uint32_t f = c.faces[i];
-      if (f >= nf || charts.face_chart[f] != ci) return fail(name + " lists face " + std::to_string(f) + " of another chart");
-      if (i > 0 && c.faces[i - 1] >= f) return fail(name + " faces are not ascending");
-    }
-    // Connected through edges.
-    size_t reached = 0;
-    stack.assign(1, c.faces.front());
-    face_seen[c.faces.front()] = ci;
-    while (!stack.empty()) {
-      uint32_t f = stack.back();
-      stack.pop_back();
-      ++reached;
-      for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
-        uint32_t t = topology.twin[h];
-        if (t == kNone) continue;
-        uint32_t nb = Topology::face(t);
-        if (charts.face_chart[nb] == ci && face_seen[nb] != ci) {
-          face_seen[nb] = ci;
-          stack.push_back(nb);
-        }
-      }
-    }
-    if (reached != c.faces.size()) return fail(name + " is not connected");
-    // χ = V − E + F, one outgoing boundary halfedge per boundary vertex (no pinch), one boundary loop.
-    size_t vertices = 0, boundary = 0;
-    for (uint32_t f : c.faces) {
-      for (int k = 0; k < 3; ++k) {
-        uint32_t v = mesh.faces[f][k];
-        if (vertex_stamp[v] != ci) {
-          vertex_stamp[v] = ci;
-          out_halfedge[v] = kNone;
-          ++vertices;
-        }
-      }
-    }
-    for (uint32_t f : c.faces) {
-      for (uint32_t h = 3 * f; h < 3 * f + 3; ++h) {
-        if (!isCut(h)) continue;
-        ++boundary;
-        uint32_t v = Topology::from(mesh, h);
-        if (out_halfedge[v] != kNone) return fail(name + " is pinched at vertex " + std::to_string(v));
-        out_halfedge[v] = h;
-      }
-    }
-    const long edges = static_cast<long>((3 * c.faces.size() + boundary) / 2);
-    const long chi = static_cast<long>(vertices) - edges + static_cast<long>(c.faces.size());
-    if (chi != 1) return fail(name + " has Euler characteristic " + std::to_string(chi));
-    if (boundary == 0) return fail(name + " is closed");
-    size_t loop = 0;
-    if (c.boundary.size() != boundary) return fail(name + " boundary loop has " + std::to_string(c.boundary.size()) +
-                                                   " vertices for " + std::to_string(boundary) + " boundary edges");
-    for (size_t i = 0; i < c.boundary.size(); ++i) {
-      uint32_t v = c.boundary[i], next = c.boundary[(i + 1) % c.boundary.size()];
-      if (v >= nv || vertex_stamp[v] != ci || out_halfedge[v] == kNone || Topology::to(mesh, out_halfedge[v]) != next)
-        return fail(name + " boundary loop is not its counter-clockwise boundary at position " + std::to_string(i));
-      out_halfedge[v] = kNone;  // each boundary vertex visited once: the loop is the whole boundary
-      ++loop;
-    }
-    if (loop != boundary) return fail(name + " has more than one boundary loop");
-  }
-  if (total != nf) return fail("charts list " + std::to_string(total) + " faces for " + std::to_string(nf));
-
-  // Cut-nodes and cut-paths.
-  std::vector<uint8_t> is_node(nv, 0);
-  for (uint32_t v : charts.cut_nodes) {
-    if (v >= nv) return fail("cut-node " + std::to_string(v) + " is not a vertex");
-    is_node[v] = 1;
-  }
-  std::vector<uint32_t> degree(nv, 0);
-  for (uint32_t h = 0; h < 3 * nf; ++h) {
-    uint32_t t = topology.twin[h];
-    if (!isCut(h) || (t != kNone && t < h)) continue;
-    ++degree[Topology::from(mesh, h)];
-    ++degree[Topology::to(mesh, h)];
-  }
-  for (uint32_t v = 0; v < nv; ++v)
-    if (degree[v] > 2 && !is_node[v]) return fail("vertex " + std::to_string(v) + " joins " + std::to_string(degree[v]) +
-                                                  " chart-boundary edges but is no cut-node");
-  std::vector<uint8_t> covered(3 * nf, 0);
-  for (size_t pi = 0; pi < charts.cut_paths.size(); ++pi) {
-    const CutPath& p = charts.cut_paths[pi];
-    const std::string name = "cut-path " + std::to_string(pi);
-    if (p.vertices.size() < 2) return fail(name + " has fewer than 2 vertices");
-    if (p.left >= nc || (p.right != CutPath::kNoChart && p.right >= nc) || p.left == p.right)
-      return fail(name + " names invalid charts");
-    if (p.start_node >= charts.cut_nodes.size() || p.end_node >= charts.cut_nodes.size() ||
-        charts.cut_nodes[p.start_node] != p.vertices.front() || charts.cut_nodes[p.end_node] != p.vertices.back())
-      return fail(name + " does not end at its cut-nodes");
-    for (size_t i = 1; i + 1 < p.vertices.size(); ++i)
-      if (p.vertices[i] < nv && is_node[p.vertices[i]]) return fail(name + " passes through a cut-node");
-    for (size_t i = 0; i + 1 < p.vertices.size(); ++i) {
-      uint32_t u = p.vertices[i], v = p.vertices[i + 1];
-      if (u >= nv || v >= nv) return fail(name + " names a vertex out of range");
-      uint32_t found = kNone;
-      for (uint32_t j = topology.vertex_offsets[u]; j < topology.vertex_offsets[u + 1]; ++j) {
-        uint32_t h = topology.vertex_halfedges[j];
-        if (Topology::to(mesh, h) == v && charts.face_chart[h / 3] == p.left) found = h;
-      }
-      if (found == kNone) return fail(name + " edge " + std::to_string(i) + " is not a halfedge of its left chart");
-      if (sideOf(found) != p.right) return fail(name + " edge " + std::to_string(i) + " does not separate its charts");
-      uint32_t t = topology.twin[found];
-      uint32_t key = t == kNone ? found : std::min(found, t);
-      if (covered[key]++) return fail(name + " covers an edge another cut-path covers");
-    }
-  }
-  for (uint32_t h = 0; h < 3 * nf; ++h) {
-    uint32_t t = topology.twin[h];
-    if (!isCut(h) || (t != kNone && t < h)) continue;
-    if (!covered[h]) return fail("chart-boundary edge " + std::to_string(Topology::from(mesh, h)) + "-" +
-                                 std::to_string(Topology::to(mesh, h)) + " lies on no cut-path");
-  }
+  if (std::string problem = checkFaceCharts(mesh, topology, charts); !problem.empty()) return fail(problem);
+  const ChartSides sides{topology, charts.face_chart};
+  if (std::string problem = checkChartDisks(mesh, topology, sides, charts); !problem.empty()) return fail(problem);
+  std::vector<uint8_t> is_node;
+  if (std::string problem = checkCutNodes(mesh, topology, sides, charts, is_node); !problem.empty())
+    return fail(problem);
+  std::vector<uint8_t> covered(3 * mesh.faces.size(), 0);
+  for (size_t pi = 0; pi < charts.cut_paths.size(); ++pi)
+    if (std::string problem = checkCutPath(mesh, topology, sides, charts, is_node, pi, covered); !problem.empty())
+      return fail(problem);
+  if (std::string problem = checkCutCoverage(mesh, topology, sides, covered); !problem.empty()) return fail(problem);
   return true;
 }
 
