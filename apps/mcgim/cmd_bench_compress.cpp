@@ -108,157 +108,193 @@ void writePlot(const std::string& csv, const std::string& png, const std::vector
     std::printf("gnuplot failed or is missing: no %s (script %s)\n", png.c_str(), path.c_str());
 }
 
+// The options of `bench compress` (defaults: the four meshes, budgets, bits and -qp settings of the table).
+struct CompressArgs {
+  std::vector<std::string> meshes{"assets/horse.ply", "assets/stanford-bunny.obj", "assets/fandisk.obj",
+                                  "assets/spot.obj"};
+  std::vector<size_t> budgets{4096, 8192, 12288, 16384, 24576, 32768, 49152, 65536};
+  std::vector<int> bits{8, 9, 10, 11, 12, 13, 14, 16};
+  std::vector<int> qps{8, 9, 10, 11, 12, 13, 14, 16};
+  std::vector<double> targets{70, 72.5, 75, 77.5, 80, 82.5, 85};
+  size_t samples = 1000000;
+  int repetitions = 15;
+  bool seams = false;
+  std::string out_dir = "bench-compress";
+};
+
+// Declares the options of `bench compress` on `cmd`, bound to `a`.
+void addCompressOptions(CLI::App& cmd, CompressArgs& a) {
+  cmd.add_option("--meshes", a.meshes, "source meshes")->capture_default_str()->delimiter(',');
+  cmd.add_option("--budgets", a.budgets, "MCGIM sample budgets")->capture_default_str()->delimiter(',');
+  cmd.add_option("--bits", a.bits, ".mcz bits per coordinate")->capture_default_str()->delimiter(',');
+  cmd.add_option("--qp", a.qps, "Draco position quantization bits")->capture_default_str()->delimiter(',');
+  cmd.add_option("--targets", a.targets, "geometry PSNRs (dB) of the summary")->capture_default_str()->delimiter(',');
+  cmd.add_option("--metric-samples", a.samples, "samples per surface of each PSNR")->capture_default_str();
+  cmd.add_option("--repetitions", a.repetitions, "decodes timed per file (the fastest is kept)")->capture_default_str();
+  cmd.add_flag("--seams", a.seams, ".mcz files with seam prediction (encode --seams)");
+  cmd.add_option("--out-dir", a.out_dir, "folder for the CSV, JSON, PNG and the Draco files")->capture_default_str();
+}
+
+// The table's header line.
+void printCompressHeader() {
+  std::printf("%-18s %-6s %7s %5s %9s %9s %10s %11s %s\n", "mesh", "codec", "budget", "bits", "bytes", "PSNR",
+              "decode ms", "decode MB/s", "watertight");
+}
+
+// One line of the table, flushed.
+void printCompressRow(const CompressRow& r) {
+  std::printf("%-18s %-6s %7zu %5d %9zu %9.2f %10.3f %11.1f %s\n", r.mesh.c_str(), r.codec.c_str(), r.budget, r.bits,
+              r.bytes, r.psnr, r.decode_ms, r.decodeMBs(), r.codec == "mcz" ? (r.watertight ? "yes" : "NO") : "-");
+  std::fflush(stdout);
+}
+
+// The .mcz rows of `mesh` (named `name`, `normals` its vertex normals), printed and appended to `rows`: one build
+// per --budgets (a failed build is printed and skipped), encoded at each of --bits, decoded (timed), measured.
+Status benchMcz(const Mesh& mesh, const std::string& name, const std::vector<Vec3>& normals, const CompressArgs& a,
+                std::vector<CompressRow>& rows) {
+  const MeshStats stats = measureMesh(mesh);
+  for (size_t budget : a.budgets) {
+    BuildOptions options;
+    options.pack.budget = budget;
+    auto image = build(mesh, options);
+    if (!image) {
+      std::printf("%-18s mcz    %7zu: %s\n", name.c_str(), budget, image.error().message.c_str());
+      continue;
+    }
+    for (int bits : a.bits) {
+      EncodeOptions e;
+      e.bits = bits;
+      e.seam_prediction = a.seams;
+      auto bytes = encodeMcz({*image}, e);
+      if (!bytes) return bytes.error();
+      Result<std::vector<GeometryImage>> decoded = decodeMcz(*bytes, name);
+      CompressRow r{name, "mcz", budget, bits, bytes->size()};
+      r.decode_ms = bestMilliseconds(a.repetitions, [&] { decoded = decodeMcz(*bytes, name); });
+      if (!decoded) return decoded.error();
+      const GeometryImage& out = decoded->front();
+      r.decoded_bytes = out.size() * 12;
+      r.watertight = measureWatertightness(out, stats).watertight && topologyChange(*image, out).empty();
+      std::vector<uint32_t> vs;
+      const Mesh approx = reconstructionMesh(out, /*weld=*/false, &vs);
+      r.psnr = psnrOf(mesh, normals, approx, a.samples);
+      rows.push_back(r);
+      printCompressRow(r);
+    }
+  }
+  return okStatus();
+}
+
+// The Draco rows of `mesh` (read from `path`), printed and appended to `rows`: draco_encoder and draco_decoder at
+// each --qp (files in --out-dir), the decode timed by mcgim-draco-decode, the decoded mesh measured.
+Status benchDraco(const Mesh& mesh, const std::string& path, const std::string& name, const std::vector<Vec3>& normals,
+                  const CompressArgs& a, std::vector<CompressRow>& rows) {
+  for (int qp : a.qps) {
+    const std::string drc = a.out_dir + "/" + name + "-qp" + std::to_string(qp) + ".drc";
+    const std::string ply = a.out_dir + "/" + name + "-qp" + std::to_string(qp) + ".ply";
+    const std::string encode = "draco_encoder -i '" + path + "' -o '" + drc + "' -cl 10 -qp " + std::to_string(qp) +
+                               " --skip NORMAL >/dev/null 2>&1";
+    const std::string decode = "draco_decoder -i '" + drc + "' -o '" + ply + "' >/dev/null 2>&1";
+    if (std::system(encode.c_str()) != 0 || std::system(decode.c_str()) != 0)
+      return makeError(ErrorCode::Io, "draco_encoder/draco_decoder failed on " + path + " (install draco)");
+    auto decoded = loadMesh(ply);
+    if (!decoded) return decoded.error();
+    auto timed = dracoDecodeTime(drc, a.repetitions);
+    if (!timed) return makeError(ErrorCode::Io, drc + ": mcgim-draco-decode (beside mcgim) failed or is missing");
+    CompressRow r{name, "draco", 0, qp, size_t(fs::file_size(drc))};
+    r.decode_ms = timed->second;
+    r.decoded_bytes = timed->first * 12;
+    r.psnr = psnrOf(mesh, normals, *decoded, a.samples);
+    rows.push_back(r);
+    printCompressRow(r);
+  }
+  return okStatus();
+}
+
+// The summary: per mesh of `names` and PSNR of `targets`, the bytes Draco needs (interpolated) against the
+// smallest .mcz at or above it, and the .mcz's decode speed against Draco's fastest.
+void printEqualPsnrSummary(const std::vector<CompressRow>& rows, const std::vector<std::string>& names,
+                           const std::vector<double>& targets) {
+  std::printf(
+      "\nbytes at equal geometry PSNR (Draco interpolated log-linearly between -qp settings; .mcz the "
+      "smallest file at or above the target)\n");
+  std::printf("%-18s %7s %9s %12s %9s %7s %11s %14s\n", "mesh", "PSNR", "Draco B", ".mcz B", "ratio", "budget", "bits",
+              "decode speedup");
+  for (const std::string& name : names) {
+    std::vector<CompressRow> mcz, draco;
+    for (const CompressRow& r : rows) (r.codec == "mcz" ? mcz : draco).push_back(r);
+    auto keep = [&](std::vector<CompressRow>& v) {
+      v.erase(std::remove_if(v.begin(), v.end(), [&](const CompressRow& r) { return r.mesh != name; }), v.end());
+    };
+    keep(mcz);
+    keep(draco);
+    double draco_mbs = 0;
+    for (const CompressRow& r : draco) draco_mbs = std::max(draco_mbs, r.decodeMBs());
+    for (double target : targets) {
+      const double d = dracoBytesAt(draco, target);
+      const CompressRow* m = smallestMczAt(mcz, target);
+      if (d <= 0 || !m) {
+        std::printf("%-18s %7.1f %9s %12s\n", name.c_str(), target, d > 0 ? std::to_string(size_t(d)).c_str() : "-",
+                    m ? std::to_string(m->bytes).c_str() : "-");
+        continue;
+      }
+      std::printf("%-18s %7.1f %9.0f %12zu %9.2f %7zu %11d %13.1fx\n", name.c_str(), target, d, m->bytes,
+                  double(m->bytes) / d, m->budget, m->bits, draco_mbs > 0 ? m->decodeMBs() / draco_mbs : 0.0);
+    }
+  }
+}
+
+// Every row to the CSV file `csv` and the JSON file `json`.
+void writeCompressRows(const std::vector<CompressRow>& rows, const std::string& csv, const std::string& json) {
+  std::ofstream c(csv), j(json);
+  c << "mesh,codec,budget,bits,bytes,psnr,decode_ms,decode_mbs,watertight\n";
+  j << "[\n";
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const CompressRow& r = rows[i];
+    c << r.mesh << ',' << r.codec << ',' << r.budget << ',' << r.bits << ',' << r.bytes << ',' << r.psnr << ','
+      << r.decode_ms << ',' << r.decodeMBs() << ',' << r.watertight << '\n';
+    j << "  {\"mesh\": \"" << r.mesh << "\", \"codec\": \"" << r.codec << "\", \"budget\": " << r.budget
+      << ", \"bits\": " << r.bits << ", \"bytes\": " << r.bytes << ", \"psnr\": " << r.psnr
+      << ", \"decode_ms\": " << r.decode_ms << ", \"decode_mbs\": " << r.decodeMBs()
+      << ", \"watertight\": " << (r.watertight ? "true" : "false") << "}" << (i + 1 < rows.size() ? "," : "") << "\n";
+  }
+  j << "]\n";
+}
+
+// `mcgim bench compress`: the table of every mesh, the summary, the CSV, JSON and plot; an exit code.
+int runCompressBench(const CompressArgs& a) {
+  // As in mcgim-draco-decode: freed memory stays in the process, for both decoders alike.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  std::error_code ec;
+  fs::create_directories(a.out_dir, ec);
+  if (ec) return fail(makeError(ErrorCode::Io, a.out_dir + ": " + ec.message()));
+  std::vector<CompressRow> rows;
+  std::vector<std::string> names;
+  printCompressHeader();
+  for (const std::string& path : a.meshes) {
+    auto mesh = loadMesh(path);
+    if (!mesh) return fail(mesh.error());
+    const std::string name = fs::path(path).stem().string();
+    names.push_back(name);
+    const std::vector<Vec3> normals = vertexNormals(*mesh);
+    if (Status s = benchMcz(*mesh, name, normals, a, rows); !s) return fail(s.error());
+    if (Status s = benchDraco(*mesh, path, name, normals, a, rows); !s) return fail(s.error());
+  }
+  printEqualPsnrSummary(rows, names, a.targets);
+  const std::string csv = a.out_dir + "/compress.csv", json = a.out_dir + "/compress.json";
+  writeCompressRows(rows, csv, json);
+  std::printf("wrote %s and %s\n", csv.c_str(), json.c_str());
+  writePlot(csv, a.out_dir + "/compress.png", names);
+  return 0;
+}
+
 }  // namespace
 
 void addCompressBench(CLI::App& bench, Handler& handler) {
   auto* cmd = bench.add_subcommand("compress", ".mcz bytes and decode speed against geometry PSNR, beside Draco");
-  struct Args {
-    std::vector<std::string> meshes{"assets/horse.ply", "assets/stanford-bunny.obj", "assets/fandisk.obj",
-                                    "assets/spot.obj"};
-    std::vector<size_t> budgets{4096, 8192, 12288, 16384, 24576, 32768, 49152, 65536};
-    std::vector<int> bits{8, 9, 10, 11, 12, 13, 14, 16};
-    std::vector<int> qps{8, 9, 10, 11, 12, 13, 14, 16};
-    std::vector<double> targets{70, 72.5, 75, 77.5, 80, 82.5, 85};
-    size_t samples = 1000000;
-    int repetitions = 15;
-    bool seams = false;
-    std::string out_dir = "bench-compress";
-  };
-  auto a = std::make_shared<Args>();
-  cmd->add_option("--meshes", a->meshes, "source meshes")->capture_default_str()->delimiter(',');
-  cmd->add_option("--budgets", a->budgets, "MCGIM sample budgets")->capture_default_str()->delimiter(',');
-  cmd->add_option("--bits", a->bits, ".mcz bits per coordinate")->capture_default_str()->delimiter(',');
-  cmd->add_option("--qp", a->qps, "Draco position quantization bits")->capture_default_str()->delimiter(',');
-  cmd->add_option("--targets", a->targets, "geometry PSNRs (dB) of the summary")->capture_default_str()->delimiter(',');
-  cmd->add_option("--metric-samples", a->samples, "samples per surface of each PSNR")->capture_default_str();
-  cmd->add_option("--repetitions", a->repetitions, "decodes timed per file (the fastest is kept)")
-      ->capture_default_str();
-  cmd->add_flag("--seams", a->seams, ".mcz files with seam prediction (encode --seams)");
-  cmd->add_option("--out-dir", a->out_dir, "folder for the CSV, JSON, PNG and the Draco files")->capture_default_str();
-  cmd->callback([&handler, a] {
-    handler = [a]() -> int {
-      // As in mcgim-draco-decode: freed memory stays in the process, for both decoders alike.
-      mallopt(M_MMAP_THRESHOLD, 32 << 20);
-      mallopt(M_TRIM_THRESHOLD, 256 << 20);
-      std::error_code ec;
-      fs::create_directories(a->out_dir, ec);
-      if (ec) return fail(makeError(ErrorCode::Io, a->out_dir + ": " + ec.message()));
-      std::vector<CompressRow> rows;
-      std::vector<std::string> names;
-      std::printf("%-18s %-6s %7s %5s %9s %9s %10s %11s %s\n", "mesh", "codec", "budget", "bits", "bytes", "PSNR",
-                  "decode ms", "decode MB/s", "watertight");
-      auto print = [](const CompressRow& r) {
-        std::printf("%-18s %-6s %7zu %5d %9zu %9.2f %10.3f %11.1f %s\n", r.mesh.c_str(), r.codec.c_str(), r.budget,
-                    r.bits, r.bytes, r.psnr, r.decode_ms, r.decodeMBs(),
-                    r.codec == "mcz" ? (r.watertight ? "yes" : "NO") : "-");
-        std::fflush(stdout);
-      };
-      for (const std::string& path : a->meshes) {
-        auto mesh = loadMesh(path);
-        if (!mesh) return fail(mesh.error());
-        const std::string name = fs::path(path).stem().string();
-        names.push_back(name);
-        const std::vector<Vec3> normals = vertexNormals(*mesh);
-        const MeshStats stats = measureMesh(*mesh);
-        for (size_t budget : a->budgets) {
-          BuildOptions options;
-          options.pack.budget = budget;
-          auto image = build(*mesh, options);
-          if (!image) {
-            std::printf("%-18s mcz    %7zu: %s\n", name.c_str(), budget, image.error().message.c_str());
-            continue;
-          }
-          for (int bits : a->bits) {
-            EncodeOptions e;
-            e.bits = bits;
-            e.seam_prediction = a->seams;
-            auto bytes = encodeMcz({*image}, e);
-            if (!bytes) return fail(bytes.error());
-            Result<std::vector<GeometryImage>> decoded = decodeMcz(*bytes, name);
-            CompressRow r{name, "mcz", budget, bits, bytes->size()};
-            r.decode_ms = bestMilliseconds(a->repetitions, [&] { decoded = decodeMcz(*bytes, name); });
-            if (!decoded) return fail(decoded.error());
-            const GeometryImage& out = decoded->front();
-            r.decoded_bytes = out.size() * 12;
-            r.watertight = measureWatertightness(out, stats).watertight && topologyChange(*image, out).empty();
-            std::vector<uint32_t> vs;
-            const Mesh approx = reconstructionMesh(out, /*weld=*/false, &vs);
-            r.psnr = psnrOf(*mesh, normals, approx, a->samples);
-            rows.push_back(r);
-            print(r);
-          }
-        }
-        for (int qp : a->qps) {
-          const std::string drc = a->out_dir + "/" + name + "-qp" + std::to_string(qp) + ".drc";
-          const std::string ply = a->out_dir + "/" + name + "-qp" + std::to_string(qp) + ".ply";
-          const std::string encode = "draco_encoder -i '" + path + "' -o '" + drc + "' -cl 10 -qp " +
-                                     std::to_string(qp) + " --skip NORMAL >/dev/null 2>&1";
-          const std::string decode = "draco_decoder -i '" + drc + "' -o '" + ply + "' >/dev/null 2>&1";
-          if (std::system(encode.c_str()) != 0 || std::system(decode.c_str()) != 0)
-            return fail(makeError(ErrorCode::Io, "draco_encoder/draco_decoder failed on " + path + " (install draco)"));
-          auto decoded = loadMesh(ply);
-          if (!decoded) return fail(decoded.error());
-          auto timed = dracoDecodeTime(drc, a->repetitions);
-          if (!timed)
-            return fail(makeError(ErrorCode::Io, drc + ": mcgim-draco-decode (beside mcgim) failed or is missing"));
-          CompressRow r{name, "draco", 0, qp, size_t(fs::file_size(drc))};
-          r.decode_ms = timed->second;
-          r.decoded_bytes = timed->first * 12;
-          r.psnr = psnrOf(*mesh, normals, *decoded, a->samples);
-          rows.push_back(r);
-          print(r);
-        }
-      }
-
-      std::printf(
-          "\nbytes at equal geometry PSNR (Draco interpolated log-linearly between -qp settings; .mcz the "
-          "smallest file at or above the target)\n");
-      std::printf("%-18s %7s %9s %12s %9s %7s %11s %14s\n", "mesh", "PSNR", "Draco B", ".mcz B", "ratio", "budget",
-                  "bits", "decode speedup");
-      for (const std::string& name : names) {
-        std::vector<CompressRow> mcz, draco;
-        for (const CompressRow& r : rows) (r.codec == "mcz" ? mcz : draco).push_back(r);
-        auto keep = [&](std::vector<CompressRow>& v) {
-          v.erase(std::remove_if(v.begin(), v.end(), [&](const CompressRow& r) { return r.mesh != name; }), v.end());
-        };
-        keep(mcz);
-        keep(draco);
-        double draco_mbs = 0;
-        for (const CompressRow& r : draco) draco_mbs = std::max(draco_mbs, r.decodeMBs());
-        for (double target : a->targets) {
-          const double d = dracoBytesAt(draco, target);
-          const CompressRow* m = smallestMczAt(mcz, target);
-          if (d <= 0 || !m) {
-            std::printf("%-18s %7.1f %9s %12s\n", name.c_str(), target, d > 0 ? std::to_string(size_t(d)).c_str() : "-",
-                        m ? std::to_string(m->bytes).c_str() : "-");
-            continue;
-          }
-          std::printf("%-18s %7.1f %9.0f %12zu %9.2f %7zu %11d %13.1fx\n", name.c_str(), target, d, m->bytes,
-                      double(m->bytes) / d, m->budget, m->bits, draco_mbs > 0 ? m->decodeMBs() / draco_mbs : 0.0);
-        }
-      }
-
-      const std::string csv = a->out_dir + "/compress.csv", json = a->out_dir + "/compress.json";
-      std::ofstream c(csv), j(json);
-      c << "mesh,codec,budget,bits,bytes,psnr,decode_ms,decode_mbs,watertight\n";
-      j << "[\n";
-      for (size_t i = 0; i < rows.size(); ++i) {
-        const CompressRow& r = rows[i];
-        c << r.mesh << ',' << r.codec << ',' << r.budget << ',' << r.bits << ',' << r.bytes << ',' << r.psnr << ','
-          << r.decode_ms << ',' << r.decodeMBs() << ',' << r.watertight << '\n';
-        j << "  {\"mesh\": \"" << r.mesh << "\", \"codec\": \"" << r.codec << "\", \"budget\": " << r.budget
-          << ", \"bits\": " << r.bits << ", \"bytes\": " << r.bytes << ", \"psnr\": " << r.psnr
-          << ", \"decode_ms\": " << r.decode_ms << ", \"decode_mbs\": " << r.decodeMBs()
-          << ", \"watertight\": " << (r.watertight ? "true" : "false") << "}" << (i + 1 < rows.size() ? "," : "")
-          << "\n";
-      }
-      j << "]\n";
-      c.close();
-      std::printf("wrote %s and %s\n", csv.c_str(), json.c_str());
-      writePlot(csv, a->out_dir + "/compress.png", names);
-      return 0;
-    };
-  });
+  auto a = std::make_shared<CompressArgs>();
+  addCompressOptions(*cmd, *a);
+  cmd->callback([&handler, a] { handler = [a] { return runCompressBench(*a); }; });
 }
 
 }  // namespace mcgim::cli
