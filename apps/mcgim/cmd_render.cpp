@@ -46,6 +46,158 @@ int renderAndWrite(const GeometryImage& image, const std::string& output, const 
   return 0;
 }
 
+// The options of `mcgim render`.
+struct RenderArgs {
+  std::string input, output, size = "1024x768", mode = "shaded", view, texture, filter = "anisotropic", lod = "0";
+  double pixel_error = 1;
+  bool normal_map = false;
+  double fov = 40, zoom = 1;
+  int supersample = 1;
+  std::string device;
+  bool validation = false;
+  BuildOptions build;
+};
+
+// Declares the options of `mcgim render` on `cmd`, bound to `a`.
+void addRenderOptions(CLI::App& cmd, RenderArgs& a) {
+  cmd.add_option("IN", a.input, "MCGIM (.exr) or mesh")->required();
+  cmd.add_option("-o,--output", a.output, "output PNG")->required();
+  cmd.add_option("--size", a.size, "image size WIDTHxHEIGHT")->capture_default_str();
+  cmd.add_option("--mode", a.mode,
+                 "shaded | charts | normals | wireframe | seams | texture | texture-unlit (normal-map: --normal-map)")
+      ->capture_default_str();
+  cmd.add_option("--texture", a.texture, "the MCGIM's k× texture (mcgim texture) for the texture modes");
+  cmd.add_option(
+         "--filter", a.filter,
+         "texture filter: anisotropic (up to 16 trilinear taps along the pixel's footprint) | trilinear | nearest")
+      ->capture_default_str();
+  cmd.add_option("--supersample", a.supersample,
+                 "antialiasing: N×N samples a pixel, each drawn and texture-filtered at its own position, averaged")
+      ->capture_default_str()
+      ->check(CLI::Range(1, kMaxSupersample));
+  cmd.add_option("--view", a.view, "camera yaw,pitch in degrees (default 30,20)");
+  cmd.add_option("--fov", a.fov, "vertical field of view in degrees")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 170.0));
+  cmd.add_option("--zoom", a.zoom, "magnification towards the bounding box centre (1 frames the whole model)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1000.0));
+  cmd.add_option("--lod", a.lod,
+                 "level of detail: a level number (0: the finest) or auto, the coarsest whose error projects to at "
+                 "most --pixel-error pixels")
+      ->capture_default_str();
+  cmd.add_option("--pixel-error", a.pixel_error, "--lod auto: the largest projected error, in pixels")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd.add_flag("--normal-map", a.normal_map,
+               "shade with the normal maps beside the MCGIM (mcgim build --normal-map: STEM.normals<level>.png)");
+  cmd.add_option("--device", a.device,
+                 "Vulkan device name substring (default: $MCGIM_DEVICE, else discrete > integrated > CPU)");
+  cmd.add_flag("--validation", a.validation, "enable the Vulkan validation layers");
+  addBuildOptions(cmd, a.build);
+}
+
+// The RenderOptions of the flags (no textures yet); BadUsage for a malformed --size, --mode, --filter, --view or
+// --lod, checked in that order.
+Result<RenderOptions> renderOptionsOf(const RenderArgs& a) {
+  RenderOptions options;
+  auto size = parseSize(a.size);
+  if (!size) return size.error();
+  options.width = size->first;
+  options.height = size->second;
+  auto mode = parseRenderMode(a.mode);
+  if (!mode) return mode.error();
+  options.mode = *mode;
+  auto filter = parseTextureFilter(a.filter);
+  if (!filter) return filter.error();
+  options.texture_filter = *filter;
+  options.supersample = a.supersample;
+  if (!a.view.empty()) {
+    auto view = parseView(a.view);
+    if (!view) return view.error();
+    options.camera.yaw_deg = view->first;
+    options.camera.pitch_deg = view->second;
+  }
+  options.camera.fov_deg = a.fov;
+  options.camera.margin /= a.zoom;
+  options.device = a.device;
+  options.validation = a.validation;
+  auto lod = parseLod(a.lod);
+  if (!lod) return lod.error();
+  options.level = *lod;
+  options.pixel_error = a.pixel_error;
+  return options;
+}
+
+// The mip chain of the k× texture PNG at `path` for `image` (its size checked by textureScaleFor).
+Result<std::vector<RgbaImage>> textureMips(const std::string& path, const GeometryImage& image) {
+  auto png = readPng(path);
+  if (!png) return png.error();
+  RgbaImage level0{png->width, png->height, std::move(png->rgba)};
+  if (auto k = textureScaleFor(image, level0, path); !k) return k.error();
+  return mcgimMipChain(level0);
+}
+
+// The mip chain of each level's normal map beside the MCGIM `input` (STEM.normals<level>.png); BadUsage when
+// `input` is a mesh, BadInput when a level's map is missing.
+Result<std::vector<std::vector<RgbaImage>>> normalMapMips(const std::string& input,
+                                                          const std::vector<GeometryImage>& levels) {
+  if (!isMcgimPath(input))
+    return makeError(ErrorCode::BadUsage, input + ": --normal-map needs an MCGIM built with --normal-map");
+  std::vector<std::vector<RgbaImage>> maps;
+  for (size_t k = 0; k < levels.size(); ++k) {
+    const std::string path = normalMapPath(input, k);
+    auto png = readPng(path);
+    if (!png)
+      return makeError(ErrorCode::BadInput,
+                       path + ": no normal map for level " + std::to_string(k) + " (mcgim build --normal-map K)");
+    RgbaImage map{png->width, png->height, std::move(png->rgba)};
+    if (auto k_ok = textureScaleFor(levels[k], map, path); !k_ok) return k_ok.error();
+    maps.push_back(mcgimMipChain(map));
+  }
+  return maps;
+}
+
+// `mcgim render`: loads (or builds) the levels, draws the one --lod selects with the textures asked for, writes
+// the PNG and prints what was drawn; an exit code.
+int runRender(const RenderArgs& a) {
+  if (auto s = checkOutputPath(a.output, {a.input}); !s) return fail(s.error());
+  auto parsed = renderOptionsOf(a);
+  if (!parsed) return fail(parsed.error());
+  RenderOptions options = *parsed;
+  ConsoleProgress progress;
+  BuildOptions build = a.build;
+  build.levels = options.level == 0 ? 1 : 0;  // a mesh is built as a chain where a coarser level may be drawn
+  auto levels = loadOrBuildLevels(a.input, build, progress);
+  if (!levels) return fail(levels.error());
+  std::vector<RgbaImage> mips;
+  if (!a.texture.empty()) {
+    auto texture = textureMips(a.texture, levels->front());
+    if (!texture) return fail(texture.error());
+    mips = std::move(*texture);
+    options.texture = &mips;
+  }
+  std::vector<std::vector<RgbaImage>> maps;
+  if (a.normal_map) {
+    auto normal_maps = normalMapMips(a.input, *levels);
+    if (!normal_maps) return fail(normal_maps.error());
+    maps = std::move(*normal_maps);
+    options.mode = RenderMode::NormalMap;
+    options.level_textures = &maps;
+  }
+  size_t drawn = 0;
+  auto rendered = renderOffscreenLevels(*levels, options, &drawn);
+  if (!rendered) return fail(rendered.error());
+  if (auto s = writePng(*rendered, a.output); !s) return fail(s.error());
+  char how[96] = "";
+  if (options.level == kAutoLevel)
+    std::snprintf(how, sizeof(how), ", the coarsest within %g pixel%s", a.pixel_error, a.pixel_error == 1 ? "" : "s");
+  std::printf("rendered %dx%d %s on %s: %s\nlevel              %zu of %zu (%zu triangles)%s\n", rendered->width,
+              rendered->height, renderModeName(options.mode), rendered->device.c_str(), a.output.c_str(), drawn,
+              levels->size(), measureReconstruction((*levels)[drawn]).triangles, how);
+  return 0;
+}
+
 }  // namespace
 
 int renderToPng(const GeometryImage& image, const std::string& output, const std::string& mode) {
@@ -58,124 +210,9 @@ int renderToPng(const GeometryImage& image, const std::string& output, const std
 
 void addRender(CLI::App& app, Handler& handler) {
   auto* cmd = app.add_subcommand("render", "render an MCGIM (or a mesh, built first) to a PNG, headless");
-  struct Args {
-    std::string input, output, size = "1024x768", mode = "shaded", view, texture, filter = "anisotropic", lod = "0";
-    double pixel_error = 1;
-    bool normal_map = false;
-    double fov = 40, zoom = 1;
-    int supersample = 1;
-    std::string device;
-    bool validation = false;
-    BuildOptions build;
-  };
-  auto a = std::make_shared<Args>();
-  cmd->add_option("IN", a->input, "MCGIM (.exr) or mesh")->required();
-  cmd->add_option("-o,--output", a->output, "output PNG")->required();
-  cmd->add_option("--size", a->size, "image size WIDTHxHEIGHT")->capture_default_str();
-  cmd->add_option("--mode", a->mode,
-                  "shaded | charts | normals | wireframe | seams | texture | texture-unlit (normal-map: --normal-map)")
-      ->capture_default_str();
-  cmd->add_option("--texture", a->texture, "the MCGIM's k× texture (mcgim texture) for the texture modes");
-  cmd->add_option("--filter", a->filter,
-                  "texture filter: anisotropic (up to 16 trilinear taps along the pixel's footprint) | trilinear | nearest")
-      ->capture_default_str();
-  cmd->add_option("--supersample", a->supersample,
-                  "antialiasing: N×N samples a pixel, each drawn and texture-filtered at its own position, averaged")
-      ->capture_default_str()
-      ->check(CLI::Range(1, kMaxSupersample));
-  cmd->add_option("--view", a->view, "camera yaw,pitch in degrees (default 30,20)");
-  cmd->add_option("--fov", a->fov, "vertical field of view in degrees")->capture_default_str()->check(CLI::Range(1.0, 170.0));
-  cmd->add_option("--zoom", a->zoom, "magnification towards the bounding box centre (1 frames the whole model)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.01, 1000.0));
-  cmd->add_option("--lod", a->lod,
-                  "level of detail: a level number (0: the finest) or auto, the coarsest whose error projects to at "
-                  "most --pixel-error pixels")
-      ->capture_default_str();
-  cmd->add_option("--pixel-error", a->pixel_error, "--lod auto: the largest projected error, in pixels")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_flag("--normal-map", a->normal_map,
-                "shade with the normal maps beside the MCGIM (mcgim build --normal-map: STEM.normals<level>.png)");
-  cmd->add_option("--device", a->device, "Vulkan device name substring (default: $MCGIM_DEVICE, else discrete > integrated > CPU)");
-  cmd->add_flag("--validation", a->validation, "enable the Vulkan validation layers");
-  addBuildOptions(*cmd, a->build);
-  cmd->callback([&handler, a] {
-    handler = [a]() -> int {
-      if (auto s = checkOutputPath(a->output, {a->input}); !s) return fail(s.error());
-      RenderOptions options;
-      auto size = parseSize(a->size);
-      if (!size) return fail(size.error());
-      options.width = size->first;
-      options.height = size->second;
-      auto mode = parseRenderMode(a->mode);
-      if (!mode) return fail(mode.error());
-      options.mode = *mode;
-      auto filter = parseTextureFilter(a->filter);
-      if (!filter) return fail(filter.error());
-      options.texture_filter = *filter;
-      options.supersample = a->supersample;
-      if (!a->view.empty()) {
-        auto view = parseView(a->view);
-        if (!view) return fail(view.error());
-        options.camera.yaw_deg = view->first;
-        options.camera.pitch_deg = view->second;
-      }
-      options.camera.fov_deg = a->fov;
-      options.camera.margin /= a->zoom;
-      options.device = a->device;
-      options.validation = a->validation;
-      auto lod = parseLod(a->lod);
-      if (!lod) return fail(lod.error());
-      options.level = *lod;
-      options.pixel_error = a->pixel_error;
-      ConsoleProgress progress;
-      BuildOptions build = a->build;
-      build.levels = *lod == 0 ? 1 : 0;  // a mesh is built as a chain where a coarser level may be drawn
-      auto levels = loadOrBuildLevels(a->input, build, progress);
-      if (!levels) return fail(levels.error());
-      const GeometryImage* image = &levels->front();
-      std::vector<RgbaImage> mips;
-      if (!a->texture.empty()) {
-        auto png = readPng(a->texture);
-        if (!png) return fail(png.error());
-        RgbaImage level0{png->width, png->height, std::move(png->rgba)};
-        if (auto k = textureScaleFor(*image, level0, a->texture); !k) return fail(k.error());
-        mips = mcgimMipChain(level0);
-        options.texture = &mips;
-      }
-      std::vector<std::vector<RgbaImage>> maps;
-      if (a->normal_map) {
-        if (!isMcgimPath(a->input))
-          return fail(
-              makeError(ErrorCode::BadUsage, a->input + ": --normal-map needs an MCGIM built with --normal-map"));
-        for (size_t k = 0; k < levels->size(); ++k) {
-          const std::string path = normalMapPath(a->input, k);
-          auto png = readPng(path);
-          if (!png)
-            return fail(makeError(ErrorCode::BadInput, path + ": no normal map for level " + std::to_string(k) +
-                                                           " (mcgim build --normal-map K)"));
-          RgbaImage map{png->width, png->height, std::move(png->rgba)};
-          if (auto k_ok = textureScaleFor((*levels)[k], map, path); !k_ok) return fail(k_ok.error());
-          maps.push_back(mcgimMipChain(map));
-        }
-        options.mode = RenderMode::NormalMap;
-        options.level_textures = &maps;
-      }
-      size_t drawn = 0;
-      auto rendered = renderOffscreenLevels(*levels, options, &drawn);
-      if (!rendered) return fail(rendered.error());
-      if (auto s = writePng(*rendered, a->output); !s) return fail(s.error());
-      char how[96] = "";
-      if (*lod == kAutoLevel)
-        std::snprintf(how, sizeof(how), ", the coarsest within %g pixel%s", a->pixel_error,
-                      a->pixel_error == 1 ? "" : "s");
-      std::printf("rendered %dx%d %s on %s: %s\nlevel              %zu of %zu (%zu triangles)%s\n", rendered->width,
-                  rendered->height, renderModeName(options.mode), rendered->device.c_str(), a->output.c_str(), drawn,
-                  levels->size(), measureReconstruction((*levels)[drawn]).triangles, how);
-      return 0;
-    };
-  });
+  auto a = std::make_shared<RenderArgs>();
+  addRenderOptions(*cmd, *a);
+  cmd->callback([&handler, a] { handler = [a] { return runRender(*a); }; });
 }
 
 }  // namespace mcgim::cli
