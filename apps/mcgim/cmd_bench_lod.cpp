@@ -171,125 +171,180 @@ Result<NormalMapFigures> benchNormalMap(Engine& engine, const Mesh& mesh, const 
   return f;
 }
 
+// The options of `bench lod`.
+struct LodArgs {
+  std::vector<std::string> meshes{"assets/horse.ply", "assets/stanford-bunny.obj", "assets/fandisk.obj",
+                                  "assets/spot.obj"};
+  size_t samples = 1000000;
+  int side = 8, frames = 15;
+  std::string size = "1280x720", scene_mesh = "assets/horse.ply", csv = "bench-lod.csv";
+  double pixel_error = 1;
+  int normal_map = 2, image_size = 256;
+  BuildOptions options;
+};
+
+// Declares the options of `bench lod` on `cmd`, bound to `a`.
+void addLodOptions(CLI::App& cmd, LodArgs& a) {
+  cmd.add_option("--meshes", a.meshes, "meshes")->capture_default_str()->delimiter(',');
+  cmd.add_option("--samples", a.samples, "area-uniform samples per surface for each PSNR")->capture_default_str();
+  cmd.add_option("--budget", a.options.pack.budget, "level 0's sample budget")->capture_default_str();
+  cmd.add_option("--scene-mesh", a.scene_mesh, "the scene's mesh (one of --meshes)")->capture_default_str();
+  cmd.add_option("--scene-side", a.side, "the scene is side × side instances")->capture_default_str();
+  cmd.add_option("--frames", a.frames, "frames timed per mode (the median is kept)")->capture_default_str();
+  cmd.add_option("--pixel-error", a.pixel_error, "the scene's LOD pixel error")->capture_default_str();
+  cmd.add_option("--size", a.size, "the scene's frame size WIDTHxHEIGHT")->capture_default_str();
+  cmd.add_option("--csv", a.csv, "CSV output of the level table")->capture_default_str();
+  cmd.add_option("--normal-map", a.normal_map, "normal map scale K (bakeNormalMaps) of the image comparison")
+      ->capture_default_str();
+  cmd.add_option("--image-size", a.image_size, "side of the image comparison's renders")->capture_default_str();
+}
+
+// A mesh's chain and the seconds of three builds: one level, the chain, the chain with coarse_budget_tries 1.
+struct TimedChain {
+  std::vector<GeometryImage> levels;
+  BuildReport report;
+  double one_s = 0, chain_s = 0, fast_s = 0;
+  size_t fast_levels = 0;  // levels of the chain with coarse_budget_tries 1
+};
+
+// The three builds of TimedChain from `options` (levels overridden), in that order; the first build error.
+Result<TimedChain> buildTimedChain(const Mesh& mesh, const BuildOptions& options) {
+  TimedChain c;
+  BuildOptions one = options, chain = options;
+  one.levels = 1;
+  chain.levels = 0;
+  auto t0 = std::chrono::steady_clock::now();
+  auto single = buildLevels(mesh, one);
+  c.one_s = secondsSince(t0);
+  if (!single) return single.error();
+  t0 = std::chrono::steady_clock::now();
+  auto levels = buildLevels(mesh, chain, nullProgress(), &c.report);
+  c.chain_s = secondsSince(t0);
+  if (!levels) return levels.error();
+  BuildOptions fast = chain;
+  fast.coarse_budget_tries = 1;
+  t0 = std::chrono::steady_clock::now();
+  auto fast_levels = buildLevels(mesh, fast);
+  c.fast_s = secondsSince(t0);
+  if (!fast_levels) return fast_levels.error();
+  c.levels = std::move(*levels);
+  c.fast_levels = fast_levels->size();
+  return c;
+}
+
+// The level table's header line.
+void printLevelHeader() {
+  std::printf("%-16s %5s %9s %8s %9s %9s %8s | %10s %9s %8s %7s\n", "mesh", "level", "size", "defined", "triangles",
+              "geometry", "normal", "meshopt tri", "geometry", "normal", "delta");
+}
+
+// One row per level of `chain` (printed and appended to `rows`): its PSNRs against `mesh` with `samples` samples
+// per surface, beside meshopt_simplify's at the level's triangle count.
+void benchLevels(const Mesh& mesh, const std::string& name, const TimedChain& chain, size_t samples,
+                 std::vector<LevelRow>& rows) {
+  for (size_t k = 0; k < chain.levels.size(); ++k) {
+    const GeometryImage& level = chain.levels[k];
+    const LevelReport& figures = chain.report.levels[k];
+    LevelRow r{name, k, figures.width, figures.height, figures.defined_samples, figures.triangles};
+    const DistanceReport d = compareWithMcgim(mesh, level, samples);
+    r.geometry_psnr = d.geometry_psnr;
+    r.normal_psnr = d.normal_psnr;
+    const Mesh s = simplified(mesh, r.triangles);
+    r.simplified_triangles = s.faces.size();
+    CompareOptions co;
+    co.samples = samples;
+    const DistanceReport m = compareSurfaces(mesh, {}, s, {}, co);
+    r.simplified_geometry_psnr = m.geometry_psnr;
+    r.simplified_normal_psnr = m.normal_psnr;
+    std::printf("%-16s %5zu %4dx%-4d %8zu %9zu %6.2f dB %5.2f dB | %10zu %6.2f dB %5.2f dB %+6.2f\n", name.c_str(), k,
+                r.width, r.height, r.defined, r.triangles, r.geometry_psnr, r.normal_psnr, r.simplified_triangles,
+                r.simplified_geometry_psnr, r.simplified_normal_psnr, r.geometry_psnr - r.simplified_geometry_psnr);
+    std::fflush(stdout);
+    rows.push_back(r);
+  }
+}
+
+// The rows of the mesh at `path` (table lines, chain build times, the normal map's image PSNRs); its chain is
+// moved to `scene_levels` when it is --scene-mesh.
+Status benchMesh(Engine& engine, const std::string& path, const LodArgs& a, std::vector<LevelRow>& rows,
+                 std::optional<std::vector<GeometryImage>>& scene_levels) {
+  auto mesh = loadMesh(path);
+  if (!mesh) return mesh.error();
+  auto chain = buildTimedChain(*mesh, a.options);
+  if (!chain) return chain.error();
+  const std::string name = std::filesystem::path(path).stem().string();
+  benchLevels(*mesh, name, *chain, a.samples, rows);
+  std::printf(
+      "%-16s chain of %zu levels built in %.2f s, one level in %.2f s: x%.2f (x%.2f with --level-tries 1, "
+      "%zu levels)%s%s\n",
+      name.c_str(), chain->levels.size(), chain->chain_s, chain->one_s, chain->chain_s / chain->one_s,
+      chain->fast_s / chain->one_s, chain->fast_levels, chain->report.chain_end.empty() ? "" : "; ",
+      chain->report.chain_end.c_str());
+  auto nm = benchNormalMap(engine, *mesh, chain->levels, a.normal_map, a.image_size, a.pixel_error);
+  if (!nm) return nm.error();
+  std::printf(
+      "%-16s image PSNR against the source at %dx%d, level %zu (the coarsest within %g pixel): %.2f dB "
+      "shaded, %.2f dB with its %dx normal map\n",
+      name.c_str(), a.image_size, a.image_size, nm->level, a.pixel_error, nm->plain_psnr, nm->mapped_psnr,
+      a.normal_map);
+  if (path == a.scene_mesh) scene_levels = std::move(chain->levels);
+  return okStatus();
+}
+
+// The level table as CSV at `path`.
+void writeLevelCsv(const std::vector<LevelRow>& rows, const std::string& path) {
+  std::ofstream csv(path);
+  csv << "mesh,level,width,height,defined,triangles,geometry_psnr,normal_psnr,meshopt_triangles,"
+         "meshopt_geometry_psnr,meshopt_normal_psnr\n";
+  for (const LevelRow& r : rows)
+    csv << r.mesh << ',' << r.level << ',' << r.width << ',' << r.height << ',' << r.defined << ',' << r.triangles
+        << ',' << r.geometry_psnr << ',' << r.normal_psnr << ',' << r.simplified_triangles << ','
+        << r.simplified_geometry_psnr << ',' << r.simplified_normal_psnr << '\n';
+}
+
+// The scene of --scene-mesh's chain `levels` at --size: frame times with LOD against level 0 everywhere, printed;
+// an exit code.
+int runLodScene(Engine& engine, const std::vector<GeometryImage>& levels, const LodArgs& a) {
+  int width = 0, height = 0;
+  if (std::sscanf(a.size.c_str(), "%dx%d", &width, &height) != 2 || width < 1 || height < 1)
+    return fail(makeError(ErrorCode::BadUsage, "--size " + a.size + ": expected WIDTHxHEIGHT"));
+  auto f = benchScene(engine, levels, a.side, width, height, a.frames, a.pixel_error);
+  if (!f) return fail(f.error());
+  std::printf("scene              %d instances of %s at %dx%d on %s; instances per level:", a.side * a.side,
+              a.scene_mesh.c_str(), width, height, engine.device->name().c_str());
+  for (size_t n : f->instances_per_level) std::printf(" %zu", n);
+  std::printf(
+      "\nframe              LOD (%g pixel) %.2f ms, %zu triangles; level 0 everywhere %.2f ms, %zu triangles: "
+      "x%.2f faster\n",
+      a.pixel_error, f->lod_ms, f->lod_triangles, f->finest_ms, f->finest_triangles,
+      f->finest_ms / std::max(1e-9, f->lod_ms));
+  return 0;
+}
+
+// `mcgim bench lod`: the level table of every mesh, its CSV, then the scene; an exit code.
+int runLodBench(const LodArgs& a) {
+  std::vector<LevelRow> rows;
+  std::optional<std::vector<GeometryImage>> scene_levels;
+  auto engine = createEngine({});
+  if (!engine) return fail(engine.error());
+  printLevelHeader();
+  for (const std::string& path : a.meshes)
+    if (Status s = benchMesh(**engine, path, a, rows, scene_levels); !s) return fail(s.error());
+  writeLevelCsv(rows, a.csv);
+  std::printf("wrote %s\n", a.csv.c_str());
+  if (!scene_levels) return 0;
+  return runLodScene(**engine, *scene_levels, a);
+}
+
 }  // namespace
 
 void addLodBench(CLI::App& bench, Handler& handler) {
   auto* cmd = bench.add_subcommand(
       "lod",
       "levels of detail: every level's PSNR beside meshoptimizer's simplifier, chain build time, LOD frame time");
-  struct Args {
-    std::vector<std::string> meshes{"assets/horse.ply", "assets/stanford-bunny.obj", "assets/fandisk.obj",
-                                    "assets/spot.obj"};
-    size_t samples = 1000000;
-    int side = 8, frames = 15;
-    std::string size = "1280x720", scene_mesh = "assets/horse.ply", csv = "bench-lod.csv";
-    double pixel_error = 1;
-    int normal_map = 2, image_size = 256;
-    BuildOptions options;
-  };
-  auto a = std::make_shared<Args>();
-  cmd->add_option("--meshes", a->meshes, "meshes")->capture_default_str()->delimiter(',');
-  cmd->add_option("--samples", a->samples, "area-uniform samples per surface for each PSNR")->capture_default_str();
-  cmd->add_option("--budget", a->options.pack.budget, "level 0's sample budget")->capture_default_str();
-  cmd->add_option("--scene-mesh", a->scene_mesh, "the scene's mesh (one of --meshes)")->capture_default_str();
-  cmd->add_option("--scene-side", a->side, "the scene is side × side instances")->capture_default_str();
-  cmd->add_option("--frames", a->frames, "frames timed per mode (the median is kept)")->capture_default_str();
-  cmd->add_option("--pixel-error", a->pixel_error, "the scene's LOD pixel error")->capture_default_str();
-  cmd->add_option("--size", a->size, "the scene's frame size WIDTHxHEIGHT")->capture_default_str();
-  cmd->add_option("--csv", a->csv, "CSV output of the level table")->capture_default_str();
-  cmd->add_option("--normal-map", a->normal_map, "normal map scale K (bakeNormalMaps) of the image comparison")
-      ->capture_default_str();
-  cmd->add_option("--image-size", a->image_size, "side of the image comparison's renders")->capture_default_str();
-  cmd->callback([&handler, a] {
-    handler = [a]() -> int {
-      std::vector<LevelRow> rows;
-      std::optional<std::vector<GeometryImage>> scene_levels;
-      auto engine = createEngine({});
-      if (!engine) return fail(engine.error());
-      std::printf("%-16s %5s %9s %8s %9s %9s %8s | %10s %9s %8s %7s\n", "mesh", "level", "size", "defined", "triangles",
-                  "geometry", "normal", "meshopt tri", "geometry", "normal", "delta");
-      for (const std::string& path : a->meshes) {
-        auto mesh = loadMesh(path);
-        if (!mesh) return fail(mesh.error());
-        BuildOptions one = a->options, chain = a->options;
-        one.levels = 1;
-        chain.levels = 0;
-        auto t0 = std::chrono::steady_clock::now();
-        auto single = buildLevels(*mesh, one);
-        const double one_s = secondsSince(t0);
-        if (!single) return fail(single.error());
-        t0 = std::chrono::steady_clock::now();
-        BuildReport report;
-        auto levels = buildLevels(*mesh, chain, nullProgress(), &report);
-        const double chain_s = secondsSince(t0);
-        if (!levels) return fail(levels.error());
-        BuildOptions fast = chain;
-        fast.coarse_budget_tries = 1;
-        t0 = std::chrono::steady_clock::now();
-        auto fast_levels = buildLevels(*mesh, fast);
-        const double fast_s = secondsSince(t0);
-        if (!fast_levels) return fail(fast_levels.error());
-        const std::string name = std::filesystem::path(path).stem().string();
-        for (size_t k = 0; k < levels->size(); ++k) {
-          const GeometryImage& level = (*levels)[k];
-          const LevelReport& figures = report.levels[k];
-          LevelRow r{name, k, figures.width, figures.height, figures.defined_samples, figures.triangles};
-          const DistanceReport d = compareWithMcgim(*mesh, level, a->samples);
-          r.geometry_psnr = d.geometry_psnr;
-          r.normal_psnr = d.normal_psnr;
-          const Mesh s = simplified(*mesh, r.triangles);
-          r.simplified_triangles = s.faces.size();
-          CompareOptions co;
-          co.samples = a->samples;
-          const DistanceReport m = compareSurfaces(*mesh, {}, s, {}, co);
-          r.simplified_geometry_psnr = m.geometry_psnr;
-          r.simplified_normal_psnr = m.normal_psnr;
-          std::printf("%-16s %5zu %4dx%-4d %8zu %9zu %6.2f dB %5.2f dB | %10zu %6.2f dB %5.2f dB %+6.2f\n",
-                      name.c_str(), k, r.width, r.height, r.defined, r.triangles, r.geometry_psnr, r.normal_psnr,
-                      r.simplified_triangles, r.simplified_geometry_psnr, r.simplified_normal_psnr,
-                      r.geometry_psnr - r.simplified_geometry_psnr);
-          std::fflush(stdout);
-          rows.push_back(r);
-        }
-        std::printf(
-            "%-16s chain of %zu levels built in %.2f s, one level in %.2f s: x%.2f (x%.2f with --level-tries 1, "
-            "%zu levels)%s%s\n",
-            name.c_str(), levels->size(), chain_s, one_s, chain_s / one_s, fast_s / one_s, fast_levels->size(),
-            report.chain_end.empty() ? "" : "; ", report.chain_end.c_str());
-        auto nm = benchNormalMap(**engine, *mesh, *levels, a->normal_map, a->image_size, a->pixel_error);
-        if (!nm) return fail(nm.error());
-        std::printf(
-            "%-16s image PSNR against the source at %dx%d, level %zu (the coarsest within %g pixel): %.2f dB "
-            "shaded, %.2f dB with its %dx normal map\n",
-            name.c_str(), a->image_size, a->image_size, nm->level, a->pixel_error, nm->plain_psnr, nm->mapped_psnr,
-            a->normal_map);
-        if (path == a->scene_mesh) scene_levels = std::move(*levels);
-      }
-      std::ofstream csv(a->csv);
-      csv << "mesh,level,width,height,defined,triangles,geometry_psnr,normal_psnr,meshopt_triangles,"
-             "meshopt_geometry_psnr,meshopt_normal_psnr\n";
-      for (const LevelRow& r : rows)
-        csv << r.mesh << ',' << r.level << ',' << r.width << ',' << r.height << ',' << r.defined << ',' << r.triangles
-            << ',' << r.geometry_psnr << ',' << r.normal_psnr << ',' << r.simplified_triangles << ','
-            << r.simplified_geometry_psnr << ',' << r.simplified_normal_psnr << '\n';
-      std::printf("wrote %s\n", a->csv.c_str());
-      if (!scene_levels) return 0;
-      int width = 0, height = 0;
-      if (std::sscanf(a->size.c_str(), "%dx%d", &width, &height) != 2 || width < 1 || height < 1)
-        return fail(makeError(ErrorCode::BadUsage, "--size " + a->size + ": expected WIDTHxHEIGHT"));
-      auto f = benchScene(**engine, *scene_levels, a->side, width, height, a->frames, a->pixel_error);
-      if (!f) return fail(f.error());
-      std::printf("scene              %d instances of %s at %dx%d on %s; instances per level:", a->side * a->side,
-                  a->scene_mesh.c_str(), width, height, (*engine)->device->name().c_str());
-      for (size_t n : f->instances_per_level) std::printf(" %zu", n);
-      std::printf(
-          "\nframe              LOD (%g pixel) %.2f ms, %zu triangles; level 0 everywhere %.2f ms, %zu triangles: "
-          "x%.2f faster\n",
-          a->pixel_error, f->lod_ms, f->lod_triangles, f->finest_ms, f->finest_triangles,
-          f->finest_ms / std::max(1e-9, f->lod_ms));
-      return 0;
-    };
-  });
+  auto a = std::make_shared<LodArgs>();
+  addLodOptions(*cmd, *a);
+  cmd->callback([&handler, a] { handler = [a] { return runLodBench(*a); }; });
 }
 
 }  // namespace mcgim::cli
