@@ -92,6 +92,107 @@ BenchRow runChild(const Mesh& mesh, const std::string& name, size_t budget, cons
   return row;
 }
 
+// The options of `bench builder`.
+struct BuilderBenchArgs {
+  std::string mesh = "assets/horse.ply", csv = "bench-builder.csv", json = "bench-builder.json";
+  std::vector<size_t> budgets{16384, 65536, 262144};
+  int subdivisions = 2;
+  BuildOptions options;
+};
+
+// One line of the table, flushed.
+void printBenchRow(const BenchRow& r) {
+  std::printf("%-22s %9zu %8zu ", r.mesh.c_str(), r.faces, r.budget);
+  if (!r.ok) {
+    std::printf("FAILED: %s\n", r.error.c_str());
+    return;
+  }
+  std::printf("%8.2f s %8.0f MiB %8zu  ", r.total, r.peak_mib, r.defined);
+  for (const auto& t : r.times) std::printf(" %s %.2f", t.stage.c_str(), t.seconds);
+  std::printf("\n");
+  std::fflush(stdout);
+}
+
+// The growth exponent between successive subdivision levels, log(t2/t1) / log(n2/n1): `rows` holds the
+// `budgets` budgets' rows, then the subdivided meshes' (the first against the middle budget's).
+void printGrowth(const std::vector<BenchRow>& rows, size_t budgets) {
+  const BenchRow* prev = &rows[budgets / 2];
+  for (size_t i = budgets; i < rows.size(); prev = &rows[i++]) {
+    const BenchRow& q = rows[i];
+    if (!prev->ok || !q.ok) continue;
+    double tr = q.total / prev->total, nr = double(q.faces) / double(prev->faces);
+    std::printf("growth %zu -> %zu faces: time x%.2f for faces x%.2f (exponent %.2f; n log n would be %.2f)\n",
+                prev->faces, q.faces, tr, nr, std::log(tr) / std::log(nr),
+                std::log(nr * std::log(double(q.faces)) / std::log(double(prev->faces))) / std::log(nr));
+  }
+}
+
+// Every row to the CSV file `csv_path` and the JSON file `json_path`.
+void writeBenchRows(const std::vector<BenchRow>& rows, const std::string& csv_path, const std::string& json_path) {
+  std::ofstream csv(csv_path), json(json_path);
+  csv << "mesh,faces,budget,ok,total_s,peak_mib,defined,stages\n";
+  json << "[\n";
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    std::string stages;
+    json << "  {\"mesh\": \"" << r.mesh << "\", \"faces\": " << r.faces << ", \"budget\": " << r.budget
+         << ", \"ok\": " << (r.ok ? "true" : "false") << ", \"total_s\": " << r.total
+         << ", \"peak_mib\": " << r.peak_mib << ", \"defined\": " << r.defined << ", \"stages\": {";
+    for (size_t k = 0; k < r.times.size(); ++k) {
+      stages += (k ? ";" : "") + r.times[k].stage + "=" + std::to_string(r.times[k].seconds);
+      json << (k ? ", " : "") << "\"" << r.times[k].stage << "\": " << r.times[k].seconds;
+    }
+    json << "}}" << (i + 1 < rows.size() ? "," : "") << "\n";
+    csv << r.mesh << ',' << r.faces << ',' << r.budget << ',' << r.ok << ',' << r.total << ',' << r.peak_mib << ','
+        << r.defined << ',' << stages << '\n';
+  }
+  json << "]\n";
+}
+
+// `mcgim bench builder`: one child build per budget, then per subdivision at the middle budget, the growth
+// exponents, the CSV and JSON; 1 when a build failed.
+int runBuilderBench(const BuilderBenchArgs& a) {
+  auto mesh = loadMesh(a.mesh);
+  if (!mesh) return fail(mesh.error());
+  std::vector<BenchRow> rows;
+  std::printf("%-22s %9s %8s %10s %12s %8s   stages (s)\n", "mesh", "faces", "budget", "total", "peak", "defined");
+  std::string name = mesh->source;
+  for (size_t budget : a.budgets) {
+    rows.push_back(runChild(*mesh, name, budget, a.options));
+    printBenchRow(rows.back());
+  }
+  size_t mid = a.budgets[a.budgets.size() / 2];
+  Mesh sub = *mesh;
+  for (int level = 1; level <= a.subdivisions; ++level) {
+    sub = subdivideMidpoint(sub);
+    rows.push_back(runChild(sub, name + " /" + std::to_string(level), mid, a.options));
+    printBenchRow(rows.back());
+  }
+  printGrowth(rows, a.budgets.size());
+  writeBenchRows(rows, a.csv, a.json);
+  std::printf("wrote %s and %s\n", a.csv.c_str(), a.json.c_str());
+  bool all_ok = true;
+  for (const auto& r : rows) all_ok = all_ok && r.ok;
+  return all_ok ? 0 : 1;
+}
+
+// Registers `bench builder` under `bench`.
+void addBuilderBench(CLI::App& bench, Handler& handler) {
+  auto* cmd = bench.add_subcommand("builder", "builder benchmark: time per stage and peak memory");
+  auto a = std::make_shared<BuilderBenchArgs>();
+  a->options.chartify.charts = 25;
+  cmd->add_option("--mesh", a->mesh, "mesh to build")->capture_default_str();
+  cmd->add_option("--budgets", a->budgets, "sample budgets for the mesh")->capture_default_str()->delimiter(',');
+  cmd->add_option("--subdivisions", a->subdivisions,
+                  "also build the mesh subdivided 1..N times (1-to-4) at the middle budget")
+      ->capture_default_str();
+  cmd->add_option("--csv", a->csv, "CSV output")->capture_default_str();
+  cmd->add_option("--json", a->json, "JSON output")->capture_default_str();
+  cmd->add_option("--charts", a->options.chartify.charts, "charts")->capture_default_str();
+  cmd->add_flag("!--no-optimize", a->options.optimize_enabled, "skip the optimization stage");
+  cmd->callback([&handler, a] { handler = [a] { return runBuilderBench(*a); }; });
+}
+
 }  // namespace
 
 void addEngineBench(CLI::App& bench, Handler& handler) {
@@ -127,86 +228,7 @@ void addBench(CLI::App& app, Handler& handler) {
   addEngineBench(*bench, handler);
   addCompressBench(*bench, handler);
   addLodBench(*bench, handler);
-  auto* cmd = bench->add_subcommand("builder", "builder benchmark: time per stage and peak memory");
-  struct Args {
-    std::string mesh = "assets/horse.ply", csv = "bench-builder.csv", json = "bench-builder.json";
-    std::vector<size_t> budgets{16384, 65536, 262144};
-    int subdivisions = 2;
-    BuildOptions options;
-  };
-  auto a = std::make_shared<Args>();
-  a->options.chartify.charts = 25;
-  cmd->add_option("--mesh", a->mesh, "mesh to build")->capture_default_str();
-  cmd->add_option("--budgets", a->budgets, "sample budgets for the mesh")->capture_default_str()->delimiter(',');
-  cmd->add_option("--subdivisions", a->subdivisions,
-                  "also build the mesh subdivided 1..N times (1-to-4) at the middle budget")->capture_default_str();
-  cmd->add_option("--csv", a->csv, "CSV output")->capture_default_str();
-  cmd->add_option("--json", a->json, "JSON output")->capture_default_str();
-  cmd->add_option("--charts", a->options.chartify.charts, "charts")->capture_default_str();
-  cmd->add_flag("!--no-optimize", a->options.optimize_enabled, "skip the optimization stage");
-  cmd->callback([&handler, a] {
-    handler = [a]() -> int {
-      auto mesh = loadMesh(a->mesh);
-      if (!mesh) return fail(mesh.error());
-      std::vector<BenchRow> rows;
-      auto print = [](const BenchRow& r) {
-        std::printf("%-22s %9zu %8zu ", r.mesh.c_str(), r.faces, r.budget);
-        if (!r.ok) {
-          std::printf("FAILED: %s\n", r.error.c_str());
-          return;
-        }
-        std::printf("%8.2f s %8.0f MiB %8zu  ", r.total, r.peak_mib, r.defined);
-        for (const auto& t : r.times) std::printf(" %s %.2f", t.stage.c_str(), t.seconds);
-        std::printf("\n");
-        std::fflush(stdout);
-      };
-      std::printf("%-22s %9s %8s %10s %12s %8s   stages (s)\n", "mesh", "faces", "budget", "total", "peak", "defined");
-      std::string name = mesh->source;
-      for (size_t budget : a->budgets) {
-        rows.push_back(runChild(*mesh, name, budget, a->options));
-        print(rows.back());
-      }
-      size_t mid = a->budgets[a->budgets.size() / 2];
-      Mesh sub = *mesh;
-      for (int level = 1; level <= a->subdivisions; ++level) {
-        sub = subdivideMidpoint(sub);
-        rows.push_back(runChild(sub, name + " /" + std::to_string(level), mid, a->options));
-        print(rows.back());
-      }
-      // Growth exponent between successive subdivision levels: log(t2/t1) / log(n2/n1).
-      const BenchRow* prev = &rows[a->budgets.size() / 2];
-      for (size_t i = a->budgets.size(); i < rows.size(); prev = &rows[i++]) {
-        const BenchRow& q = rows[i];
-        if (!prev->ok || !q.ok) continue;
-        double tr = q.total / prev->total, nr = double(q.faces) / double(prev->faces);
-        std::printf("growth %zu -> %zu faces: time x%.2f for faces x%.2f (exponent %.2f; n log n would be %.2f)\n",
-                    prev->faces, q.faces, tr, nr, std::log(tr) / std::log(nr),
-                    std::log(nr * std::log(double(q.faces)) / std::log(double(prev->faces))) / std::log(nr));
-      }
-      std::ofstream csv(a->csv), json(a->json);
-      csv << "mesh,faces,budget,ok,total_s,peak_mib,defined,stages\n";
-      json << "[\n";
-      for (size_t i = 0; i < rows.size(); ++i) {
-        const auto& r = rows[i];
-        std::string stages;
-        json << "  {\"mesh\": \"" << r.mesh << "\", \"faces\": " << r.faces << ", \"budget\": " << r.budget
-             << ", \"ok\": " << (r.ok ? "true" : "false") << ", \"total_s\": " << r.total << ", \"peak_mib\": " << r.peak_mib
-             << ", \"defined\": " << r.defined << ", \"stages\": {";
-        for (size_t k = 0; k < r.times.size(); ++k) {
-          stages += (k ? ";" : "") + r.times[k].stage + "=" + std::to_string(r.times[k].seconds);
-          json << (k ? ", " : "") << "\"" << r.times[k].stage << "\": " << r.times[k].seconds;
-        }
-        json << "}}" << (i + 1 < rows.size() ? "," : "") << "\n";
-        csv << r.mesh << ',' << r.faces << ',' << r.budget << ',' << r.ok << ',' << r.total << ',' << r.peak_mib << ','
-            << r.defined << ',' << stages << '\n';
-      }
-      json << "]\n";
-      std::printf("wrote %s and %s\n", a->csv.c_str(), a->json.c_str());
-      bool all_ok = true;
-      for (const auto& r : rows) all_ok = all_ok && r.ok;
-      return all_ok ? 0 : 1;
-    };
-  });
+  addBuilderBench(*bench, handler);
 }
 
 }  // namespace mcgim::cli
