@@ -502,114 +502,171 @@ struct ViewErrors {
 constexpr uint32_t kSupersample = 2;
 constexpr uint32_t kFootprintSamples = 8;
 
-// The spot views with `texture` as the MCGIM's (spot().texture or a defective copy); renders go to
-// MCGIM_TEST_OUTPUT_DIR as PREFIX_*_YAW_PITCH.png.
-void renderViews(Engine* engine_, const RgbaImage& texture, const std::string& prefix, bool decompose,
-                 std::vector<ViewErrors>& results) {
+// What renderViews draws with: the spot MCGIM with the texture under test, the textured source mesh, the
+// sample-id texture, the render targets and the draw inputs (members in the order they are made).
+struct ViewScene {
+  std::unique_ptr<GpuMcgim> gpu;
+  std::unique_ptr<GpuTexture> mcgim_texture;
+  std::unique_ptr<GpuTexturedMesh> mesh;
+  std::unique_ptr<GpuTexture> source_texture;
+  std::unique_ptr<RenderTarget> target;               // one sample a pixel
+  std::unique_ptr<RenderTarget> supersampled_target;  // kSupersample²
+  std::unique_ptr<RenderTarget> footprint_target;     // kFootprintSamples², with `decompose` only
+  std::unique_ptr<GpuTexture> id_texture;             // sampleIdTexture, nearest
+  DrawInput mcgim_input, id_input, source_input;
+  // The same textures with one trilinear tap a pixel (TextureFilter::Trilinear: the same sampler).
+  DrawInput mcgim_trilinear_input, source_trilinear_input;
+};
+constexpr uint32_t kViewSize = 512;  // each render is kViewSize × kViewSize
+
+// Uploads and expands spot().image with `texture` as its k× texture, the source mesh with its own, and makes the
+// targets (the footprint one with `decompose`); fatal failures when any step fails.
+void createViewScene(Engine* engine_, const RgbaImage& texture, bool decompose, ViewScene& scene) {
   const Spot& s = spot();
   Device& device = *engine_->device;
   auto gpu = uploadMcgim(device, *engine_->expand, s.image);
   ASSERT_TRUE(gpu) << gpu.error().message;
-  ASSERT_TRUE(expand(device, *engine_->expand, **gpu));
+  scene.gpu = std::move(*gpu);
+  ASSERT_TRUE(expand(device, *engine_->expand, *scene.gpu));
   auto mcgim_texture = uploadTexture(device, *engine_->render, mcgimMipChain(texture), TextureAddress::Clamp);
   ASSERT_TRUE(mcgim_texture) << mcgim_texture.error().message;
+  scene.mcgim_texture = std::move(*mcgim_texture);
   auto mesh = uploadTexturedMesh(device, s.mesh);
   ASSERT_TRUE(mesh) << mesh.error().message;
+  scene.mesh = std::move(*mesh);
   auto source_texture = uploadTexture(device, *engine_->render, plainMipChain(s.source_texture), TextureAddress::Repeat);
   ASSERT_TRUE(source_texture) << source_texture.error().message;
-  const uint32_t size = 512;
-  auto target = createRenderTarget(device, size, size);
+  scene.source_texture = std::move(*source_texture);
+  auto target = createRenderTarget(device, kViewSize, kViewSize);
   ASSERT_TRUE(target);
-  auto supersampled_target = createRenderTarget(device, size, size, kSupersample);
+  scene.target = std::move(*target);
+  auto supersampled_target = createRenderTarget(device, kViewSize, kViewSize, kSupersample);
   ASSERT_TRUE(supersampled_target) << supersampled_target.error().message;
-  std::unique_ptr<RenderTarget> footprint_target;
+  scene.supersampled_target = std::move(*supersampled_target);
   if (decompose) {
-    auto t = createRenderTarget(device, size, size, kFootprintSamples);
+    auto t = createRenderTarget(device, kViewSize, kViewSize, kFootprintSamples);
     ASSERT_TRUE(t) << t.error().message;
-    footprint_target = std::move(*t);
+    scene.footprint_target = std::move(*t);
   }
   auto id_texture = uploadTexture(device, *engine_->render, {sampleIdTexture(s.image)}, TextureAddress::Clamp,
                                  TextureFilter::Nearest);
   ASSERT_TRUE(id_texture) << id_texture.error().message;
-  const DrawInput mcgim_input = texturedDrawInput(**gpu, **mcgim_texture, TextureOptions{}.scale);
-  const DrawInput id_input = texturedDrawInput(**gpu, **id_texture, 1);
-  const DrawInput source_input = texturedDrawInput(**mesh, **source_texture);
-  // The same textures with one trilinear tap a pixel (TextureFilter::Trilinear: the same sampler).
-  DrawInput mcgim_trilinear_input = mcgim_input, source_trilinear_input = source_input;
-  mcgim_trilinear_input.max_anisotropy = source_trilinear_input.max_anisotropy = 1;
-  // Neighbouring pixels farther apart than a few sample spacings lie across an occlusion contour.
+  scene.id_texture = std::move(*id_texture);
+  scene.mcgim_input = texturedDrawInput(*scene.gpu, *scene.mcgim_texture, TextureOptions{}.scale);
+  scene.id_input = texturedDrawInput(*scene.gpu, *scene.id_texture, 1);
+  scene.source_input = texturedDrawInput(*scene.mesh, *scene.source_texture);
+  scene.mcgim_trilinear_input = scene.mcgim_input;
+  scene.source_trilinear_input = scene.source_input;
+  scene.mcgim_trilinear_input.max_anisotropy = scene.source_trilinear_input.max_anisotropy = 1;
+}
+
+// Neighbouring pixels farther apart than this, four mean edge lengths of `image`'s reconstruction, lie across an
+// occlusion contour.
+double seamDistance(const GeometryImage& image) {
   double edge_sum = 0;
   size_t edges = 0;
-  for (const Face& f : reconstruct(s.image).triangles)
+  for (const Face& f : reconstruct(image).triangles)
     for (int c = 0; c < 3; ++c) {
-      const Float3 &p = s.image.position[f[size_t(c)]], &q = s.image.position[f[size_t(c + 1) % 3]];
+      const Float3 &p = image.position[f[size_t(c)]], &q = image.position[f[size_t(c + 1) % 3]];
       edge_sum += length(Vec3{p[0] - q[0], p[1] - q[1], p[2] - q[2]});
       ++edges;
     }
-  const double seam_distance = 4 * edge_sum / double(edges);
-  const std::pair<double, double> views[] = {{30, 20}, {120, 10}, {210, 35}, {300, -20}};
-  auto ratio = [](const PixelErrors& e) { return e.boundary_mse / e.interior_mse; };
-  for (auto [yaw, pitch] : views) {
-    CameraOptions co;
-    co.yaw_deg = yaw;
-    co.pitch_deg = pitch;
-    Camera camera = frameBox((*gpu)->bounds, 1.0, co);
-    auto a = draw(*engine_, **target, mcgim_input, RenderMode::TextureUnlit, camera);
-    auto b = draw(*engine_, **target, source_input, RenderMode::TextureUnlit, camera);
-    auto ids = draw(*engine_, **target, id_input, RenderMode::TextureUnlit, camera);
-    auto lit_a = draw(*engine_, **target, mcgim_input, RenderMode::Texture, camera);
-    auto lit_b = draw(*engine_, **target, source_input, RenderMode::Texture, camera);
-    auto tri_a = draw(*engine_, **target, mcgim_trilinear_input, RenderMode::TextureUnlit, camera);
-    auto tri_b = draw(*engine_, **target, source_trilinear_input, RenderMode::TextureUnlit, camera);
-    auto ss_a = draw(*engine_, **supersampled_target, mcgim_input, RenderMode::TextureUnlit, camera);
-    auto ss_b = draw(*engine_, **supersampled_target, source_input, RenderMode::TextureUnlit, camera);
-    ASSERT_TRUE(a && b && ids && lit_a && lit_b && tri_a && tri_b && ss_a && ss_b);
-    ASSERT_EQ(ss_a->width, a->width);
-    const PixelCharts charts = decodeSampleIds(*ids, s.image);
-    // The geometry's own error at the same pixels: both surfaces in the normals mode (n·0.5 + 0.5).
-    const DrawInput plain_source{(*mesh)->vertices.buffer, (*mesh)->indices.buffer, (*mesh)->index_count, 1,
-                                 VK_NULL_HANDLE};
-    auto na = draw(*engine_, **target, drawInput(**gpu), RenderMode::Normals, camera);
-    auto nb = draw(*engine_, **target, plain_source, RenderMode::Normals, camera);
-    ASSERT_TRUE(na && nb);
-    ViewErrors v;
-    v.geometry = compareRenders(*na, *nb, charts, seam_distance);
-    RenderedImage heat;
-    v.texture = compareRenders(*a, *b, charts, seam_distance, &heat);
-    PixelErrors lit = compareRenders(*lit_a, *lit_b, charts, seam_distance);
-    v.trilinear = compareRenders(*tri_a, *tri_b, charts, seam_distance);
-    // Supersampled renders compare on the one-sample renders' model pixels.
-    v.supersampled = compareRenders(*ss_a, *ss_b, charts, seam_distance, nullptr, &*a, &*b);
-    const PixelErrors& e = v.texture;
-    std::printf("%s view %4.0f,%4.0f: PSNR %.2f dB over %zu pixels (lit %.2f dB, trilinear %.2f dB); boundary MSE "
-                "%.2f over %zu pixels, interior MSE %.2f, ratio %.2f (trilinear %.2f); geometry (normals) ratio %.2f\n",
-                prefix.c_str(), yaw, pitch, e.psnr, e.model_pixels, lit.psnr, v.trilinear.psnr, e.boundary_mse,
-                e.boundary_pixels, e.interior_mse, ratio(e), ratio(v.trilinear), ratio(v.geometry));
-    std::printf("  supersampled %ux%u: PSNR %.2f dB; boundary MSE %.3f, interior MSE %.3f, ratio %.2f\n", kSupersample,
-                kSupersample, v.supersampled.psnr, v.supersampled.boundary_mse, v.supersampled.interior_mse,
-                ratio(v.supersampled));
-    if (decompose) {
-      auto fa = draw(*engine_, *footprint_target, mcgim_input, RenderMode::TextureUnlit, camera);
-      auto fb = draw(*engine_, *footprint_target, source_input, RenderMode::TextureUnlit, camera);
-      ASSERT_TRUE(fa && fb);
-      v.footprint = compareRenders(*fa, *fb, charts, seam_distance, nullptr, &*a, &*b);
-      // Each one-sample render against its own integrated colours (printed: where the one-sample error comes from).
-      const PixelErrors mcgim_filter = compareRenders(*a, *fa, charts, seam_distance, nullptr, &*a, &*b);
-      const PixelErrors source_filter = compareRenders(*b, *fb, charts, seam_distance, nullptr, &*a, &*b);
-      std::printf("  footprint %ux%u: MCGIM against source: PSNR %.2f dB, ratio %.2f; one sample against its own: "
-                  "MCGIM ratio %.2f (boundary MSE %.2f), source ratio %.2f (boundary MSE %.2f)\n",
-                  kFootprintSamples, kFootprintSamples, v.footprint.psnr, ratio(v.footprint), ratio(mcgim_filter),
-                  mcgim_filter.boundary_mse, ratio(source_filter), source_filter.boundary_mse);
-    }
-    std::string tag = std::to_string(int(yaw)) + "_" + std::to_string(int(pitch));
-    saveOutput(*a, prefix + "_mcgim_texture_" + tag + ".png");
-    saveOutput(*b, prefix + "_source_texture_" + tag + ".png");
-    saveOutput(*ss_a, prefix + "_mcgim_texture_supersampled_" + tag + ".png");
-    saveOutput(heat, prefix + "_texture_error_" + tag + ".png");
-    EXPECT_GT(e.model_pixels, size_t(size) * size / 8) << "the model fills the view";
-    EXPECT_GT(e.boundary_pixels, 1000u);
-    results.push_back(v);
+  return 4 * edge_sum / double(edges);
+}
+
+double boundaryRatio(const PixelErrors& e) { return e.boundary_mse / e.interior_mse; }
+
+// The figures of one view: the unlit texture's (with the lit and trilinear PSNRs), the geometry's ratio, the
+// supersampled renders'.
+void printViewErrors(const std::string& prefix, double yaw, double pitch, const ViewErrors& v, const PixelErrors& lit) {
+  const PixelErrors& e = v.texture;
+  std::printf(
+      "%s view %4.0f,%4.0f: PSNR %.2f dB over %zu pixels (lit %.2f dB, trilinear %.2f dB); boundary MSE "
+      "%.2f over %zu pixels, interior MSE %.2f, ratio %.2f (trilinear %.2f); geometry (normals) ratio %.2f\n",
+      prefix.c_str(), yaw, pitch, e.psnr, e.model_pixels, lit.psnr, v.trilinear.psnr, e.boundary_mse, e.boundary_pixels,
+      e.interior_mse, boundaryRatio(e), boundaryRatio(v.trilinear), boundaryRatio(v.geometry));
+  std::printf("  supersampled %ux%u: PSNR %.2f dB; boundary MSE %.3f, interior MSE %.3f, ratio %.2f\n", kSupersample,
+              kSupersample, v.supersampled.psnr, v.supersampled.boundary_mse, v.supersampled.interior_mse,
+              boundaryRatio(v.supersampled));
+}
+
+// The footprint renders from `camera` (kFootprintSamples² samples a pixel) against each other into v.footprint,
+// and each one-sample render `a` (MCGIM), `b` (source) against its own integrated colours, printed: where the
+// one-sample error comes from. All on the model pixels of `a` and `b`.
+void compareFootprints(Engine* engine_, const ViewScene& scene, const Camera& camera, const PixelCharts& charts,
+                       double seam_distance, const RenderedImage& a, const RenderedImage& b, ViewErrors& v) {
+  auto fa = draw(*engine_, *scene.footprint_target, scene.mcgim_input, RenderMode::TextureUnlit, camera);
+  auto fb = draw(*engine_, *scene.footprint_target, scene.source_input, RenderMode::TextureUnlit, camera);
+  ASSERT_TRUE(fa && fb);
+  v.footprint = compareRenders(*fa, *fb, charts, seam_distance, nullptr, &a, &b);
+  const PixelErrors mcgim_filter = compareRenders(a, *fa, charts, seam_distance, nullptr, &a, &b);
+  const PixelErrors source_filter = compareRenders(b, *fb, charts, seam_distance, nullptr, &a, &b);
+  std::printf(
+      "  footprint %ux%u: MCGIM against source: PSNR %.2f dB, ratio %.2f; one sample against its own: "
+      "MCGIM ratio %.2f (boundary MSE %.2f), source ratio %.2f (boundary MSE %.2f)\n",
+      kFootprintSamples, kFootprintSamples, v.footprint.psnr, boundaryRatio(v.footprint), boundaryRatio(mcgim_filter),
+      mcgim_filter.boundary_mse, boundaryRatio(source_filter), source_filter.boundary_mse);
+}
+
+// One view of `scene` from yaw, pitch (degrees): every render compared (printed), saved as
+// PREFIX_*_YAW_PITCH.png, and appended to `results`.
+void renderView(Engine* engine_, const ViewScene& scene, double yaw, double pitch, double seam_distance,
+                const std::string& prefix, bool decompose, std::vector<ViewErrors>& results) {
+  CameraOptions co;
+  co.yaw_deg = yaw;
+  co.pitch_deg = pitch;
+  Camera camera = frameBox(scene.gpu->bounds, 1.0, co);
+  RenderTarget& target = *scene.target;
+  auto a = draw(*engine_, target, scene.mcgim_input, RenderMode::TextureUnlit, camera);
+  auto b = draw(*engine_, target, scene.source_input, RenderMode::TextureUnlit, camera);
+  auto ids = draw(*engine_, target, scene.id_input, RenderMode::TextureUnlit, camera);
+  auto lit_a = draw(*engine_, target, scene.mcgim_input, RenderMode::Texture, camera);
+  auto lit_b = draw(*engine_, target, scene.source_input, RenderMode::Texture, camera);
+  auto tri_a = draw(*engine_, target, scene.mcgim_trilinear_input, RenderMode::TextureUnlit, camera);
+  auto tri_b = draw(*engine_, target, scene.source_trilinear_input, RenderMode::TextureUnlit, camera);
+  auto ss_a = draw(*engine_, *scene.supersampled_target, scene.mcgim_input, RenderMode::TextureUnlit, camera);
+  auto ss_b = draw(*engine_, *scene.supersampled_target, scene.source_input, RenderMode::TextureUnlit, camera);
+  ASSERT_TRUE(a && b && ids && lit_a && lit_b && tri_a && tri_b && ss_a && ss_b);
+  ASSERT_EQ(ss_a->width, a->width);
+  const PixelCharts charts = decodeSampleIds(*ids, spot().image);
+  // The geometry's own error at the same pixels: both surfaces in the normals mode (n·0.5 + 0.5).
+  const DrawInput plain_source{scene.mesh->vertices.buffer, scene.mesh->indices.buffer, scene.mesh->index_count, 1,
+                               VK_NULL_HANDLE};
+  auto na = draw(*engine_, target, drawInput(*scene.gpu), RenderMode::Normals, camera);
+  auto nb = draw(*engine_, target, plain_source, RenderMode::Normals, camera);
+  ASSERT_TRUE(na && nb);
+  ViewErrors v;
+  v.geometry = compareRenders(*na, *nb, charts, seam_distance);
+  RenderedImage heat;
+  v.texture = compareRenders(*a, *b, charts, seam_distance, &heat);
+  PixelErrors lit = compareRenders(*lit_a, *lit_b, charts, seam_distance);
+  v.trilinear = compareRenders(*tri_a, *tri_b, charts, seam_distance);
+  // Supersampled renders compare on the one-sample renders' model pixels.
+  v.supersampled = compareRenders(*ss_a, *ss_b, charts, seam_distance, nullptr, &*a, &*b);
+  printViewErrors(prefix, yaw, pitch, v, lit);
+  if (decompose) {
+    ASSERT_NO_FATAL_FAILURE(compareFootprints(engine_, scene, camera, charts, seam_distance, *a, *b, v));
   }
+  std::string tag = std::to_string(int(yaw)) + "_" + std::to_string(int(pitch));
+  saveOutput(*a, prefix + "_mcgim_texture_" + tag + ".png");
+  saveOutput(*b, prefix + "_source_texture_" + tag + ".png");
+  saveOutput(*ss_a, prefix + "_mcgim_texture_supersampled_" + tag + ".png");
+  saveOutput(heat, prefix + "_texture_error_" + tag + ".png");
+  EXPECT_GT(v.texture.model_pixels, size_t(kViewSize) * kViewSize / 8) << "the model fills the view";
+  EXPECT_GT(v.texture.boundary_pixels, 1000u);
+  results.push_back(v);
+}
+
+// The spot views with `texture` as the MCGIM's (spot().texture or a defective copy); renders go to
+// MCGIM_TEST_OUTPUT_DIR as PREFIX_*_YAW_PITCH.png.
+void renderViews(Engine* engine_, const RgbaImage& texture, const std::string& prefix, bool decompose,
+                 std::vector<ViewErrors>& results) {
+  ViewScene scene;
+  ASSERT_NO_FATAL_FAILURE(createViewScene(engine_, texture, decompose, scene));
+  const double seam_distance = seamDistance(spot().image);
+  const std::pair<double, double> views[] = {{30, 20}, {120, 10}, {210, 35}, {300, -20}};
+  for (auto [yaw, pitch] : views)
+    ASSERT_NO_FATAL_FAILURE(renderView(engine_, scene, yaw, pitch, seam_distance, prefix, decompose, results));
 }
 
 // A seam of `levels` in the texture: the inside texels next to a non-inside one (each chart's outer ring) shifted by
