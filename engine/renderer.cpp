@@ -10,6 +10,7 @@
 #include "mesh_texture_uv_vert.spv.h"
 #include "mesh_texture_vert.spv.h"
 #include "mesh_vert.spv.h"
+#include "pipeline.h"
 
 namespace mcgim {
 
@@ -63,164 +64,115 @@ RenderPipelines::~RenderPipelines() {
 
 namespace {
 
-Result<VkShaderModule> shaderModule(Device& device, const uint32_t* code, size_t bytes) {
-  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  info.codeSize = bytes;
-  info.pCode = code;
-  VkShaderModule module = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateShaderModule(device.device, &info, nullptr, &module));
-  return module;
-}
-
 gpu::mat4 toGpu(const glm::mat4& m) {
   gpu::mat4 out;
   std::memcpy(out.m, &m[0][0], sizeof(out.m));
   return out;
 }
 
-}  // namespace
+// The push constants of every render pipeline: gpu::DrawParams, vertex and fragment stages.
+constexpr VkPushConstantRange kDrawParamsRange{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                                               sizeof(gpu::DrawParams)};
 
-Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, VkFormat color, VkFormat depth,
-                                                               VkRenderPass render_pass, VkSampleCountFlagBits samples) {
-  auto p = std::make_unique<RenderPipelines>();
-  p->device = device.device;
-  VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::DrawParams)};
+// The fill state: triangles of gpu::GpuVertex, depth test + write, depth bias set per draw.
+GraphicsPipelineDesc fillDesc() {
+  GraphicsPipelineDesc desc;
+  desc.bindings = {&kGpuVertexBinding, 1};
+  desc.attributes = kGpuVertexAttributes;
+  desc.cull_mode = VK_CULL_MODE_NONE;  // charts are lit two-sided; orientation shows in the normals mode
+  desc.depth_bias = DepthBias::Dynamic;
+  return desc;
+}
+
+// The wireframe's lines: the fill state in polygon mode LINE, without depth bias or depth write.
+GraphicsPipelineDesc linesDesc() {
+  GraphicsPipelineDesc desc = fillDesc();
+  desc.polygon_mode = VK_POLYGON_MODE_LINE;
+  desc.depth_bias = DepthBias::Off;
+  desc.depth_write = false;
+  return desc;
+}
+
+// p->layout (push constants only), then p->fill and p->lines from mesh.vert + mesh.frag.
+Status createMeshPipelines(Device& device, RenderPipelines* p, const PipelineTarget& target) {
   VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   layout_info.pushConstantRangeCount = 1;
-  layout_info.pPushConstantRanges = &push;
+  layout_info.pPushConstantRanges = &kDrawParamsRange;
   VK_CHECK(vkCreatePipelineLayout(device.device, &layout_info, nullptr, &p->layout));
-
-  Result<VkShaderModule> vert = shaderModule(device, kMeshVertSpv, sizeof(kMeshVertSpv));
+  Result<VkShaderModule> vert = createShaderModule(device, kMeshVertSpv, sizeof(kMeshVertSpv));
   if (!vert) return vert.error();
-  Result<VkShaderModule> frag = shaderModule(device, kMeshFragSpv, sizeof(kMeshFragSpv));
+  Result<VkShaderModule> frag = createShaderModule(device, kMeshFragSpv, sizeof(kMeshFragSpv));
   if (!frag) {
     vkDestroyShaderModule(device.device, *vert, nullptr);
     return frag.error();
   }
-  VkPipelineShaderStageCreateInfo stages[2]{};
-  stages[0].sType = stages[1].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
-  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
-  stages[0].module = *vert;
-  stages[0].pName = "main";
-  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
-  stages[1].module = *frag;
-  stages[1].pName = "main";
-
-  VkVertexInputBindingDescription binding{0, sizeof(gpu::GpuVertex), VK_VERTEX_INPUT_RATE_VERTEX};
-  VkVertexInputAttributeDescription attributes[4] = {
-      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(gpu::GpuVertex, position)},
-      {1, 0, VK_FORMAT_R32_UINT, offsetof(gpu::GpuVertex, chart)},
-      {2, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(gpu::GpuVertex, normal)},
-      {3, 0, VK_FORMAT_R32_UINT, offsetof(gpu::GpuVertex, flags)}};
-  VkPipelineVertexInputStateCreateInfo vertex_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-  vertex_input.vertexBindingDescriptionCount = 1;
-  vertex_input.pVertexBindingDescriptions = &binding;
-  vertex_input.vertexAttributeDescriptionCount = 4;
-  vertex_input.pVertexAttributeDescriptions = attributes;
-  VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-  assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-  VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-  viewport.viewportCount = 1;
-  viewport.scissorCount = 1;
-  VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-  raster.polygonMode = VK_POLYGON_MODE_FILL;
-  raster.cullMode = VK_CULL_MODE_NONE;  // charts are lit two-sided; orientation shows in the normals mode
-  raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-  raster.depthBiasEnable = VK_TRUE;
-  raster.lineWidth = 1.0f;
-  VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-  multisample.rasterizationSamples = samples;
-  VkPipelineDepthStencilStateCreateInfo depth_state{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-  depth_state.depthTestEnable = VK_TRUE;
-  depth_state.depthWriteEnable = VK_TRUE;
-  depth_state.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
-  VkPipelineColorBlendAttachmentState blend_attachment{};
-  blend_attachment.colorWriteMask =
-      VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
-  VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-  blend.attachmentCount = 1;
-  blend.pAttachments = &blend_attachment;
-  VkDynamicState dynamic_states[3] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR, VK_DYNAMIC_STATE_DEPTH_BIAS};
-  VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-  dynamic.dynamicStateCount = 3;
-  dynamic.pDynamicStates = dynamic_states;
-  VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
-  rendering.colorAttachmentCount = 1;
-  rendering.pColorAttachmentFormats = &color;
-  rendering.depthAttachmentFormat = depth;
-
-  VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO,
-                                    render_pass ? nullptr : &rendering};
-  info.renderPass = render_pass;
-  info.subpass = 0;
-  info.stageCount = 2;
-  info.pStages = stages;
-  info.pVertexInputState = &vertex_input;
-  info.pInputAssemblyState = &assembly;
-  info.pViewportState = &viewport;
-  info.pRasterizationState = &raster;
-  info.pMultisampleState = &multisample;
-  info.pDepthStencilState = &depth_state;
-  info.pColorBlendState = &blend;
-  info.pDynamicState = &dynamic;
-  info.layout = p->layout;
-  VkResult r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->fill);
-  if (r == VK_SUCCESS) {
-    raster.polygonMode = VK_POLYGON_MODE_LINE;
-    raster.depthBiasEnable = VK_FALSE;
-    depth_state.depthWriteEnable = VK_FALSE;
-    dynamic.dynamicStateCount = 2;
-    r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->lines);
-  }
+  VkResult r = createGraphicsPipeline(device.device, *vert, *frag, p->layout, target, fillDesc(), &p->fill);
+  if (r == VK_SUCCESS)
+    r = createGraphicsPipeline(device.device, *vert, *frag, p->layout, target, linesDesc(), &p->lines);
   vkDestroyShaderModule(device.device, *vert, nullptr);
   vkDestroyShaderModule(device.device, *frag, nullptr);
   if (r != VK_SUCCESS) return vulkanError("vkCreateGraphicsPipelines(mesh.vert, mesh.frag)", r);
+  return okStatus();
+}
 
-  // Texture modes: the fill state with a sampler set; the MCGIM variant derives uv from gl_VertexIndex, the mesh
-  // variant reads them from binding 1.
+// Texture modes: p->texture_set_layout and p->texture_layout, then the fill state with a sampler set; the
+// MCGIM variant (p->texture_grid) derives uv from gl_VertexIndex, the mesh variant (p->texture_mesh) reads
+// them from binding 1.
+Status createTexturePipelines(Device& device, RenderPipelines* p, const PipelineTarget& target) {
   VkDescriptorSetLayoutBinding sampler_binding{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
                                                VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   set_info.bindingCount = 1;
   set_info.pBindings = &sampler_binding;
   VK_CHECK(vkCreateDescriptorSetLayout(device.device, &set_info, nullptr, &p->texture_set_layout));
+  VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   layout_info.setLayoutCount = 1;
   layout_info.pSetLayouts = &p->texture_set_layout;
+  layout_info.pushConstantRangeCount = 1;
+  layout_info.pPushConstantRanges = &kDrawParamsRange;
   VK_CHECK(vkCreatePipelineLayout(device.device, &layout_info, nullptr, &p->texture_layout));
-  Result<VkShaderModule> grid_vert = shaderModule(device, kMeshTextureVertSpv, sizeof(kMeshTextureVertSpv));
+  Result<VkShaderModule> grid_vert = createShaderModule(device, kMeshTextureVertSpv, sizeof(kMeshTextureVertSpv));
   if (!grid_vert) return grid_vert.error();
-  Result<VkShaderModule> uv_vert = shaderModule(device, kMeshTextureUvVertSpv, sizeof(kMeshTextureUvVertSpv));
-  Result<VkShaderModule> texture_frag = shaderModule(device, kMeshTextureFragSpv, sizeof(kMeshTextureFragSpv));
+  Result<VkShaderModule> uv_vert = createShaderModule(device, kMeshTextureUvVertSpv, sizeof(kMeshTextureUvVertSpv));
+  Result<VkShaderModule> texture_frag = createShaderModule(device, kMeshTextureFragSpv, sizeof(kMeshTextureFragSpv));
   if (!uv_vert || !texture_frag) {
     vkDestroyShaderModule(device.device, *grid_vert, nullptr);
     if (uv_vert) vkDestroyShaderModule(device.device, *uv_vert, nullptr);
     if (texture_frag) vkDestroyShaderModule(device.device, *texture_frag, nullptr);
     return uv_vert ? texture_frag.error() : uv_vert.error();
   }
-  raster.polygonMode = VK_POLYGON_MODE_FILL;
-  raster.depthBiasEnable = VK_TRUE;
-  depth_state.depthWriteEnable = VK_TRUE;
-  dynamic.dynamicStateCount = 3;
-  info.layout = p->texture_layout;
-  stages[0].module = *grid_vert;
-  stages[1].module = *texture_frag;
-  vertex_input.vertexAttributeDescriptionCount = 3;  // position, chart, normal
-  r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->texture_grid);
+  GraphicsPipelineDesc grid = fillDesc();
+  grid.attributes = grid.attributes.first(3);  // position, chart, normal
+  VkResult r = createGraphicsPipeline(device.device, *grid_vert, *texture_frag, p->texture_layout, target, grid,
+                                      &p->texture_grid);
   if (r == VK_SUCCESS) {
-    VkVertexInputBindingDescription mesh_bindings[2] = {binding, {1, 2 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX}};
-    VkVertexInputAttributeDescription mesh_attributes[3] = {attributes[0], attributes[2],
-                                                            {4, 1, VK_FORMAT_R32G32_SFLOAT, 0}};
-    vertex_input.vertexBindingDescriptionCount = 2;
-    vertex_input.pVertexBindingDescriptions = mesh_bindings;
-    vertex_input.vertexAttributeDescriptionCount = 3;
-    vertex_input.pVertexAttributeDescriptions = mesh_attributes;
-    stages[0].module = *uv_vert;
-    r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->texture_mesh);
+    const VkVertexInputBindingDescription mesh_bindings[2] = {kGpuVertexBinding,
+                                                              {1, 2 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX}};
+    const VkVertexInputAttributeDescription mesh_attributes[3] = {
+        kGpuVertexAttributes[0], kGpuVertexAttributes[2], {4, 1, VK_FORMAT_R32G32_SFLOAT, 0}};
+    GraphicsPipelineDesc mesh = fillDesc();
+    mesh.bindings = mesh_bindings;
+    mesh.attributes = mesh_attributes;
+    r = createGraphicsPipeline(device.device, *uv_vert, *texture_frag, p->texture_layout, target, mesh,
+                               &p->texture_mesh);
   }
   vkDestroyShaderModule(device.device, *grid_vert, nullptr);
   vkDestroyShaderModule(device.device, *uv_vert, nullptr);
   vkDestroyShaderModule(device.device, *texture_frag, nullptr);
   if (r != VK_SUCCESS) return vulkanError("vkCreateGraphicsPipelines(mesh_texture*.vert, mesh_texture.frag)", r);
+  return okStatus();
+}
+
+}  // namespace
+
+Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, VkFormat color, VkFormat depth,
+                                                               VkRenderPass render_pass,
+                                                               VkSampleCountFlagBits samples) {
+  auto p = std::make_unique<RenderPipelines>();
+  p->device = device.device;
+  const PipelineTarget target{render_pass, color, depth, samples};
+  if (Status st = createMeshPipelines(device, p.get(), target); !st) return st.error();
+  if (Status st = createTexturePipelines(device, p.get(), target); !st) return st.error();
   return p;
 }
 

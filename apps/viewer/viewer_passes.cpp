@@ -1,7 +1,9 @@
 #include "viewer_passes.h"
 
 #include <cstring>
+#include <span>
 
+#include "pipeline.h"
 #include "viewer_highlight_frag.spv.h"
 #include "viewer_pick_frag.spv.h"
 #include "viewer_pick_vert.spv.h"
@@ -14,15 +16,6 @@ namespace mcgim::viewer {
 namespace {
 
 constexpr VkFormat kPickFormat = VK_FORMAT_R32_UINT;
-
-Result<VkShaderModule> shaderModule(Device& device, const uint32_t* code, size_t bytes) {
-  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  info.codeSize = bytes;
-  info.pCode = code;
-  VkShaderModule module = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateShaderModule(device.device, &info, nullptr, &module));
-  return module;
-}
 
 gpu::ViewerParams viewerParams(const Camera& camera, uint32_t selected, const float rgba[4]) {
   gpu::ViewerParams p{};
@@ -59,10 +52,11 @@ ViewerPipelines::~ViewerPipelines() {
   if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
 }
 
-Result<std::unique_ptr<ViewerPipelines>> createViewerPipelines(Device& device, VkRenderPass render_pass,
-                                                               VkSampleCountFlagBits samples) {
-  auto p = std::make_unique<ViewerPipelines>();
-  p->device = device.device;
+namespace {
+
+// p->layout (push constants gpu::ViewerParams), p->picture_set_layout and p->picture_layout (the picture's
+// sampler set, push constants gpu::PictureParams).
+Status createViewerLayouts(Device& device, ViewerPipelines* p) {
   VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::ViewerParams)};
   VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   layout_info.pushConstantRangeCount = 1;
@@ -82,15 +76,20 @@ Result<std::unique_ptr<ViewerPipelines>> createViewerPipelines(Device& device, V
   picture_layout_info.pushConstantRangeCount = 1;
   picture_layout_info.pPushConstantRanges = &picture_push;
   VK_CHECK(vkCreatePipelineLayout(device.device, &picture_layout_info, nullptr, &p->picture_layout));
+  return okStatus();
+}
 
-  VkShaderModule modules[5] = {};
-  const std::pair<const uint32_t*, size_t> code[5] = {{kViewerPickVertSpv, sizeof(kViewerPickVertSpv)},
-                                                      {kViewerPickFragSpv, sizeof(kViewerPickFragSpv)},
-                                                      {kViewerHighlightFragSpv, sizeof(kViewerHighlightFragSpv)},
-                                                      {kViewerPictureVertSpv, sizeof(kViewerPictureVertSpv)},
-                                                      {kViewerPictureFragSpv, sizeof(kViewerPictureFragSpv)}};
-  for (int i = 0; i < 5; ++i) {
-    auto m = shaderModule(device, code[i].first, code[i].second);
+// The viewer's shader modules, in the order of ViewerShader; on failure none is left.
+enum ViewerShader { kPickVert, kPickFrag, kHighlightFrag, kPictureVert, kPictureFrag, kViewerShaderCount };
+Status createViewerShaders(Device& device, VkShaderModule (&modules)[kViewerShaderCount]) {
+  const std::pair<const uint32_t*, size_t> code[kViewerShaderCount] = {
+      {kViewerPickVertSpv, sizeof(kViewerPickVertSpv)},
+      {kViewerPickFragSpv, sizeof(kViewerPickFragSpv)},
+      {kViewerHighlightFragSpv, sizeof(kViewerHighlightFragSpv)},
+      {kViewerPictureVertSpv, sizeof(kViewerPictureVertSpv)},
+      {kViewerPictureFragSpv, sizeof(kViewerPictureFragSpv)}};
+  for (int i = 0; i < kViewerShaderCount; ++i) {
+    auto m = createShaderModule(device, code[i].first, code[i].second);
     if (!m) {
       for (VkShaderModule done : modules)
         if (done) vkDestroyShaderModule(device.device, done, nullptr);
@@ -98,104 +97,64 @@ Result<std::unique_ptr<ViewerPipelines>> createViewerPipelines(Device& device, V
     }
     modules[i] = *m;
   }
-  VkPipelineShaderStageCreateInfo stages[2]{};
-  stages[0].sType = stages[1].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
-  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
-  stages[0].module = modules[0];
-  stages[0].pName = "main";
-  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
-  stages[1].module = modules[1];
-  stages[1].pName = "main";
+  return okStatus();
+}
 
-  VkVertexInputBindingDescription binding{0, sizeof(gpu::GpuVertex), VK_VERTEX_INPUT_RATE_VERTEX};
-  VkVertexInputAttributeDescription attributes[2] = {
-      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(gpu::GpuVertex, position)},
-      {1, 0, VK_FORMAT_R32_UINT, offsetof(gpu::GpuVertex, chart)}};
-  VkPipelineVertexInputStateCreateInfo vertex_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-  vertex_input.vertexBindingDescriptionCount = 1;
-  vertex_input.pVertexBindingDescriptions = &binding;
-  vertex_input.vertexAttributeDescriptionCount = 2;
-  vertex_input.pVertexAttributeDescriptions = attributes;
-  VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-  assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-  VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-  viewport.viewportCount = 1;
-  viewport.scissorCount = 1;
-  VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-  raster.polygonMode = VK_POLYGON_MODE_FILL;
-  raster.cullMode = VK_CULL_MODE_NONE;
-  raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-  raster.lineWidth = 1.0f;
-  VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-  multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-  VkPipelineDepthStencilStateCreateInfo depth_state{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-  depth_state.depthTestEnable = VK_TRUE;
-  depth_state.depthWriteEnable = VK_TRUE;
-  depth_state.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
-  VkPipelineColorBlendAttachmentState blend_attachment{};
-  blend_attachment.colorWriteMask = VK_COLOR_COMPONENT_R_BIT;
-  VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-  blend.attachmentCount = 1;
-  blend.pAttachments = &blend_attachment;
-  VkDynamicState dynamic_states[2] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
-  VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-  dynamic.dynamicStateCount = 2;
-  dynamic.pDynamicStates = dynamic_states;
-  VkFormat pick_format = kPickFormat;
-  VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
-  rendering.colorAttachmentCount = 1;
-  rendering.pColorAttachmentFormats = &pick_format;
-  rendering.depthAttachmentFormat = kDepthFormat;
+// The pick state: triangles of the position and chart of gpu::GpuVertex, depth test + write, writing R only.
+GraphicsPipelineDesc pickDesc() {
+  GraphicsPipelineDesc desc;
+  desc.bindings = {&kGpuVertexBinding, 1};
+  desc.attributes = std::span(kGpuVertexAttributes).first(2);
+  desc.blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT;
+  return desc;
+}
 
-  VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
-  info.stageCount = 2;
-  info.pStages = stages;
-  info.pVertexInputState = &vertex_input;
-  info.pInputAssemblyState = &assembly;
-  info.pViewportState = &viewport;
-  info.pRasterizationState = &raster;
-  info.pMultisampleState = &multisample;
-  info.pDepthStencilState = &depth_state;
-  info.pColorBlendState = &blend;
-  info.pDynamicState = &dynamic;
-  info.layout = p->layout;
-  VkResult r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->pick);
-  if (r == VK_SUCCESS) {
-    info.pNext = nullptr;
-    info.renderPass = render_pass;
-    info.subpass = 0;
-    multisample.rasterizationSamples = samples;
-    stages[1].module = modules[2];
-    depth_state.depthWriteEnable = VK_FALSE;
-    // Pulled towards the eye: the engine's fill of the same triangles comes from another pipeline, whose
-    // depths need not match these bit for bit.
-    raster.depthBiasEnable = VK_TRUE;
-    raster.depthBiasConstantFactor = -4.0f;
-    raster.depthBiasSlopeFactor = -2.0f;
-    blend_attachment.blendEnable = VK_TRUE;
-    blend_attachment.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
-    blend_attachment.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
-    blend_attachment.colorBlendOp = VK_BLEND_OP_ADD;
-    blend_attachment.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
-    blend_attachment.dstAlphaBlendFactor = VK_BLEND_FACTOR_ZERO;
-    blend_attachment.alphaBlendOp = VK_BLEND_OP_ADD;
-    blend_attachment.colorWriteMask =
-        VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
-    r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->highlight);
-  }
-  if (r == VK_SUCCESS) {
-    stages[0].module = modules[3];
-    stages[1].module = modules[4];
-    VkPipelineVertexInputStateCreateInfo no_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    info.pVertexInputState = &no_input;
-    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_STRIP;
-    raster.depthBiasEnable = VK_FALSE;
-    raster.depthBiasConstantFactor = raster.depthBiasSlopeFactor = 0.0f;
-    depth_state.depthTestEnable = VK_FALSE;
-    blend_attachment.blendEnable = VK_FALSE;
-    info.layout = p->picture_layout;
-    r = vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &p->picture);
-  }
+// The highlight: the pick state blended over the colour, without depth write, pulled towards the eye.
+GraphicsPipelineDesc highlightDesc() {
+  GraphicsPipelineDesc desc = pickDesc();
+  desc.depth_write = false;
+  // Pulled towards the eye: the engine's fill of the same triangles comes from another pipeline, whose
+  // depths need not match these bit for bit.
+  desc.depth_bias = DepthBias::Static;
+  desc.depth_bias_constant = -4.0f;
+  desc.depth_bias_slope = -2.0f;
+  desc.blend = kAlphaBlend;
+  return desc;
+}
+
+// The picture: a triangle strip without vertex input, depth test or blending.
+GraphicsPipelineDesc pictureDesc() {
+  GraphicsPipelineDesc desc = highlightDesc();
+  desc.bindings = {};
+  desc.attributes = {};
+  desc.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_STRIP;
+  desc.depth_bias = DepthBias::Off;
+  desc.depth_bias_constant = desc.depth_bias_slope = 0.0f;
+  desc.depth_test = false;
+  desc.blend.blendEnable = VK_FALSE;  // the other blend fields stay the highlight's (unused)
+  return desc;
+}
+
+}  // namespace
+
+Result<std::unique_ptr<ViewerPipelines>> createViewerPipelines(Device& device, VkRenderPass render_pass,
+                                                               VkSampleCountFlagBits samples) {
+  auto p = std::make_unique<ViewerPipelines>();
+  p->device = device.device;
+  if (Status st = createViewerLayouts(device, p.get()); !st) return st.error();
+  VkShaderModule modules[kViewerShaderCount] = {};
+  if (Status st = createViewerShaders(device, modules); !st) return st.error();
+  // The pick target is single-sampled (dynamic rendering); highlight and picture draw in the render pass.
+  const PipelineTarget pick_target{.color = kPickFormat, .depth = kDepthFormat};
+  const PipelineTarget pass_target{.render_pass = render_pass, .samples = samples};
+  VkResult r = createGraphicsPipeline(device.device, modules[kPickVert], modules[kPickFrag], p->layout, pick_target,
+                                      pickDesc(), &p->pick);
+  if (r == VK_SUCCESS)
+    r = createGraphicsPipeline(device.device, modules[kPickVert], modules[kHighlightFrag], p->layout, pass_target,
+                               highlightDesc(), &p->highlight);
+  if (r == VK_SUCCESS)
+    r = createGraphicsPipeline(device.device, modules[kPictureVert], modules[kPictureFrag], p->picture_layout,
+                               pass_target, pictureDesc(), &p->picture);
   for (VkShaderModule m : modules) vkDestroyShaderModule(device.device, m, nullptr);
   if (r != VK_SUCCESS) return vulkanError("vkCreateGraphicsPipelines(viewer_pick, viewer_highlight)", r);
   return p;
