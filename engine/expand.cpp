@@ -196,10 +196,11 @@ GpuMcgim::~GpuMcgim() {
   if (device && pool) vkDestroyDescriptorPool(device, pool, nullptr);
 }
 
-Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeline& pipeline, const GeometryImage& image,
-                                              const UploadOptions& options) {
-  std::vector<uint32_t> flags = options.flags;
-  const VkDeviceSize max_storage_range = options.max_storage_range;
+namespace {
+
+// ErrorCode::BadInput for an image the device cannot hold: empty, a side over maxImageDimension2D, arrays that
+// do not match its size, 2^32 samples or more.
+Status checkUploadable(const Device& device, const GeometryImage& image) {
   const uint32_t max_dim = device.properties.limits.maxImageDimension2D;
   if (image.width <= 0 || image.height <= 0)
     return makeError(ErrorCode::BadInput, "MCGIM is empty (" + std::to_string(image.width) + "x" +
@@ -210,29 +211,36 @@ Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeli
   if (image.position.size() != image.size() || image.chart.size() != image.size())
     return makeError(ErrorCode::BadInput, "MCGIM arrays do not match its size");
   if (image.size() >= (size_t(1) << 32)) return makeError(ErrorCode::BadInput, "MCGIM has 2^32 samples or more");
-  if (flags.empty()) flags = seamFlags(image);
-  if (flags.size() != image.size()) return makeError(ErrorCode::Internal, "uploadMcgim: flags do not match the image");
+  return okStatus();
+}
 
-  auto m = std::make_unique<GpuMcgim>();
-  m->device = device.device;
+// The bytes one band may bind: maxStorageBufferRange, or less when options.max_storage_range says so.
+VkDeviceSize storageRange(const Device& device, const UploadOptions& options) {
+  VkDeviceSize range = device.properties.limits.maxStorageBufferRange;
+  if (options.max_storage_range > 0) range = std::min(range, options.max_storage_range);
+  return range;
+}
+
+// m's sizes, bounds and bands; ErrorCode::BadInput when one row does not fit `range`.
+Status planGpuMcgim(const Device& device, const GeometryImage& image, VkDeviceSize range, GpuMcgim* m) {
   m->width = uint32_t(image.width);
   m->height = uint32_t(image.height);
   m->chart_count = image.chart_count;
   m->bounds = definedBounds(image);
   m->vertex_count = uint32_t(expandVertexCount(image));
   m->index_count = uint32_t(expandIndexCount(image));
-  VkDeviceSize range = device.properties.limits.maxStorageBufferRange;
-  if (max_storage_range > 0) range = std::min(range, max_storage_range);
   m->bands = planExpandBands(m->width, m->height, range,
                              std::max<VkDeviceSize>(device.properties.limits.minStorageBufferOffsetAlignment, 4));
   if (m->bands.empty())
     return makeError(ErrorCode::BadInput, "MCGIM rows of " + std::to_string(image.width) +
                                               " samples exceed the device's maxStorageBufferRange");
+  return okStatus();
+}
 
+// The three input images (positions as 16-bit codes when m->quantization is set, else RGBA32F; charts; flags).
+Status createInputImages(Device& device, GpuMcgim* m) {
   const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
   const uint32_t w = m->width, h = m->height;
-  if (options.quantized_positions && image.quantization && image.quantization->bits <= 16 && pipeline.pipeline_q16)
-    m->quantization = image.quantization;
   auto positions = createImage(device, w, h, m->quantization ? VK_FORMAT_R16G16B16A16_UINT : VK_FORMAT_R32G32B32A32_SFLOAT,
                                usage);
   if (!positions) return positions.error();
@@ -243,29 +251,38 @@ Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeli
   auto flag_image = createImage(device, w, h, VK_FORMAT_R32_UINT, usage);
   if (!flag_image) return flag_image.error();
   m->flags = std::move(*flag_image);
+  return okStatus();
+}
 
-  Status st = okStatus();
+// Fills the positions image: quantizeCoordinate codes (0 where undefined), or xyz with w = 1.
+Status uploadPositions(Device& device, const GeometryImage& image, GpuMcgim* m) {
   if (const auto& q = m->quantization) {
     std::vector<uint16_t> codes(image.size() * 4, 0);
     for (size_t i = 0; i < image.size(); ++i)
       if (image.defined(i))
         for (size_t k = 0; k < 3; ++k)
           codes[4 * i + k] = uint16_t(quantizeCoordinate(image.position[i][k], q->origin[k], q->step, q->bits));
-    st = uploadImage(device, m->positions, codes.data(), codes.size() * sizeof(uint16_t), VK_IMAGE_LAYOUT_GENERAL);
-  } else {
-    std::vector<float> rgba(image.size() * 4);
-    for (size_t i = 0; i < image.size(); ++i) {
-      std::memcpy(&rgba[4 * i], image.position[i].data(), 3 * sizeof(float));
-      rgba[4 * i + 3] = 1.0f;
-    }
-    st = uploadImage(device, m->positions, rgba.data(), rgba.size() * sizeof(float), VK_IMAGE_LAYOUT_GENERAL);
+    return uploadImage(device, m->positions, codes.data(), codes.size() * sizeof(uint16_t), VK_IMAGE_LAYOUT_GENERAL);
   }
+  std::vector<float> rgba(image.size() * 4);
+  for (size_t i = 0; i < image.size(); ++i) {
+    std::memcpy(&rgba[4 * i], image.position[i].data(), 3 * sizeof(float));
+    rgba[4 * i + 3] = 1.0f;
+  }
+  return uploadImage(device, m->positions, rgba.data(), rgba.size() * sizeof(float), VK_IMAGE_LAYOUT_GENERAL);
+}
+
+// Fills the three input images (left in layout GENERAL).
+Status uploadInputs(Device& device, const GeometryImage& image, const std::vector<uint32_t>& flags, GpuMcgim* m) {
+  Status st = uploadPositions(device, image, m);
   if (!st) return st.error();
   st = uploadImage(device, m->charts, image.chart.data(), image.size() * sizeof(uint32_t), VK_IMAGE_LAYOUT_GENERAL);
   if (!st) return st.error();
-  st = uploadImage(device, m->flags, flags.data(), flags.size() * sizeof(uint32_t), VK_IMAGE_LAYOUT_GENERAL);
-  if (!st) return st.error();
+  return uploadImage(device, m->flags, flags.data(), flags.size() * sizeof(uint32_t), VK_IMAGE_LAYOUT_GENERAL);
+}
 
+// The fixed-layout outputs: vertices, and indices (at least 256 bytes).
+Status createOutputBuffers(Device& device, GpuMcgim* m) {
   const VkBufferUsageFlags out_usage =
       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   auto vertices = createBuffer(device, VkDeviceSize(m->vertex_count) * sizeof(gpu::GpuVertex),
@@ -276,28 +293,38 @@ Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeli
                               out_usage | VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryUse::Device);
   if (!indices) return indices.error();
   m->indices = std::move(*indices);
+  return okStatus();
+}
 
+// The compaction's counts and, when m->compacted, its buffers: compacted indices, per-chunk counts and
+// offsets, the indirect command.
+Status createCompactBuffers(Device& device, bool compact, VkDeviceSize range, GpuMcgim* m) {
   m->quad_count = uint32_t(m->index_count / gpu::kIndicesPerQuad);
   const VkDeviceSize chunk_quads = MCGIM_COMPACT_GROUP * MCGIM_COMPACT_QUADS;
   m->chunk_count = uint32_t((m->quad_count + chunk_quads - 1) / chunk_quads);
-  m->compacted = options.compact && m->quad_count > 0 && m->indices.size <= range;
-  if (m->compacted) {
-    const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
-    auto compact = createBuffer(device, m->indices.size, storage | VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryUse::Device);
-    if (!compact) return compact.error();
-    m->compact_indices = std::move(*compact);
-    auto counts = createBuffer(device, VkDeviceSize(m->chunk_count) * 4, storage, MemoryUse::Device);
-    if (!counts) return counts.error();
-    m->chunk_counts = std::move(*counts);
-    auto offsets = createBuffer(device, VkDeviceSize(m->chunk_count) * 4, storage, MemoryUse::Device);
-    if (!offsets) return offsets.error();
-    m->chunk_offsets = std::move(*offsets);
-    auto indirect = createBuffer(device, sizeof(gpu::DrawIndexedIndirect), storage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
-                                 MemoryUse::Device);
-    if (!indirect) return indirect.error();
-    m->indirect = std::move(*indirect);
-  }
+  m->compacted = compact && m->quad_count > 0 && m->indices.size <= range;
+  if (!m->compacted) return okStatus();
+  const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+  auto compact_indices =
+      createBuffer(device, m->indices.size, storage | VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryUse::Device);
+  if (!compact_indices) return compact_indices.error();
+  m->compact_indices = std::move(*compact_indices);
+  auto counts = createBuffer(device, VkDeviceSize(m->chunk_count) * 4, storage, MemoryUse::Device);
+  if (!counts) return counts.error();
+  m->chunk_counts = std::move(*counts);
+  auto offsets = createBuffer(device, VkDeviceSize(m->chunk_count) * 4, storage, MemoryUse::Device);
+  if (!offsets) return offsets.error();
+  m->chunk_offsets = std::move(*offsets);
+  auto indirect = createBuffer(device, sizeof(gpu::DrawIndexedIndirect), storage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
+                               MemoryUse::Device);
+  if (!indirect) return indirect.error();
+  m->indirect = std::move(*indirect);
+  return okStatus();
+}
 
+// m->pool (one set per band, and the compaction's) and the band sets: bindings 0-2 the input images, 3-4
+// the band's vertex and index ranges.
+Status createBandSets(Device& device, const ExpandPipeline& pipeline, GpuMcgim* m) {
   const uint32_t band_count = uint32_t(m->bands.size());
   const uint32_t set_count = band_count + (m->compacted ? 1 : 0);
   VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 3 * band_count},
@@ -333,28 +360,56 @@ Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeli
     }
     vkUpdateDescriptorSets(device.device, 5, writes, 0, nullptr);
   }
-  if (m->compacted) {
-    VkDescriptorSetAllocateInfo compact_alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    compact_alloc.descriptorPool = m->pool;
-    compact_alloc.descriptorSetCount = 1;
-    compact_alloc.pSetLayouts = &pipeline.compact_set_layout;
-    VK_CHECK(vkAllocateDescriptorSets(device.device, &compact_alloc, &m->compact_set));
-    VkDescriptorBufferInfo buffers[5] = {{m->indices.buffer, 0, VK_WHOLE_SIZE},
-                                         {m->chunk_counts.buffer, 0, VK_WHOLE_SIZE},
-                                         {m->chunk_offsets.buffer, 0, VK_WHOLE_SIZE},
-                                         {m->compact_indices.buffer, 0, VK_WHOLE_SIZE},
-                                         {m->indirect.buffer, 0, VK_WHOLE_SIZE}};
-    VkWriteDescriptorSet writes[5]{};
-    for (uint32_t i = 0; i < 5; ++i) {
-      writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-      writes[i].dstSet = m->compact_set;
-      writes[i].dstBinding = i;
-      writes[i].descriptorCount = 1;
-      writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-      writes[i].pBufferInfo = &buffers[i];
-    }
-    vkUpdateDescriptorSets(device.device, 5, writes, 0, nullptr);
+  return okStatus();
+}
+
+// m->compact_set from m->pool: the fixed indices, chunk counts, chunk offsets, compacted indices, indirect.
+Status createCompactSet(Device& device, const ExpandPipeline& pipeline, GpuMcgim* m) {
+  VkDescriptorSetAllocateInfo compact_alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  compact_alloc.descriptorPool = m->pool;
+  compact_alloc.descriptorSetCount = 1;
+  compact_alloc.pSetLayouts = &pipeline.compact_set_layout;
+  VK_CHECK(vkAllocateDescriptorSets(device.device, &compact_alloc, &m->compact_set));
+  VkDescriptorBufferInfo buffers[5] = {{m->indices.buffer, 0, VK_WHOLE_SIZE},
+                                       {m->chunk_counts.buffer, 0, VK_WHOLE_SIZE},
+                                       {m->chunk_offsets.buffer, 0, VK_WHOLE_SIZE},
+                                       {m->compact_indices.buffer, 0, VK_WHOLE_SIZE},
+                                       {m->indirect.buffer, 0, VK_WHOLE_SIZE}};
+  VkWriteDescriptorSet writes[5]{};
+  for (uint32_t i = 0; i < 5; ++i) {
+    writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    writes[i].dstSet = m->compact_set;
+    writes[i].dstBinding = i;
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[i].pBufferInfo = &buffers[i];
   }
+  vkUpdateDescriptorSets(device.device, 5, writes, 0, nullptr);
+  return okStatus();
+}
+
+}  // namespace
+
+Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeline& pipeline,
+                                              const GeometryImage& image, const UploadOptions& options) {
+  if (Status st = checkUploadable(device, image); !st) return st.error();
+  std::vector<uint32_t> flags = options.flags;
+  if (flags.empty()) flags = seamFlags(image);
+  if (flags.size() != image.size()) return makeError(ErrorCode::Internal, "uploadMcgim: flags do not match the image");
+
+  auto m = std::make_unique<GpuMcgim>();
+  m->device = device.device;
+  const VkDeviceSize range = storageRange(device, options);
+  if (Status st = planGpuMcgim(device, image, range, m.get()); !st) return st.error();
+  if (options.quantized_positions && image.quantization && image.quantization->bits <= 16 && pipeline.pipeline_q16)
+    m->quantization = image.quantization;
+  if (Status st = createInputImages(device, m.get()); !st) return st.error();
+  if (Status st = uploadInputs(device, image, flags, m.get()); !st) return st.error();
+  if (Status st = createOutputBuffers(device, m.get()); !st) return st.error();
+  if (Status st = createCompactBuffers(device, options.compact, range, m.get()); !st) return st.error();
+  if (Status st = createBandSets(device, pipeline, m.get()); !st) return st.error();
+  if (m->compacted)
+    if (Status st = createCompactSet(device, pipeline, m.get()); !st) return st.error();
   return m;
 }
 
