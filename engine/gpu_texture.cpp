@@ -11,9 +11,11 @@ GpuTexture::~GpuTexture() {
   if (sampler) vkDestroySampler(device, sampler, nullptr);
 }
 
-Result<std::unique_ptr<GpuTexture>> uploadTexture(Device& device, const RenderPipelines& pipelines,
-                                                  const std::vector<RgbaImage>& levels, TextureAddress address,
-                                                  TextureFilter filter) {
+namespace {
+
+// The bytes of the whole chain; ErrorCode::BadInput for an empty chain, a side over maxImageDimension2D or a
+// level that is not max(1, size/2) of the previous one.
+Result<VkDeviceSize> checkMipChain(const Device& device, const std::vector<RgbaImage>& levels) {
   if (levels.empty() || levels[0].width < 1 || levels[0].height < 1)
     return makeError(ErrorCode::BadInput, "texture has no pixels");
   const uint32_t max_dim = device.properties.limits.maxImageDimension2D;
@@ -29,14 +31,16 @@ Result<std::unique_ptr<GpuTexture>> uploadTexture(Device& device, const RenderPi
       return makeError(ErrorCode::BadInput, "texture mip level " + std::to_string(l) + " has the wrong size");
     bytes += levels[l].rgba.size();
   }
-  auto t = std::make_unique<GpuTexture>();
-  t->device = device.device;
-  t->levels = uint32_t(levels.size());
+  return bytes;
+}
+
+// t->image: R8G8B8A8_UNORM, width×height, t->levels mip levels, device-local memory, a view of every level.
+Status createTextureImage(Device& device, uint32_t width, uint32_t height, GpuTexture* t) {
   Image& im = t->image;
   im.device = device.device;
   im.format = VK_FORMAT_R8G8B8A8_UNORM;
-  im.width = uint32_t(levels[0].width);
-  im.height = uint32_t(levels[0].height);
+  im.width = width;
+  im.height = height;
   VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
   info.imageType = VK_IMAGE_TYPE_2D;
   info.format = im.format;
@@ -65,13 +69,15 @@ Result<std::unique_ptr<GpuTexture>> uploadTexture(Device& device, const RenderPi
   view.format = im.format;
   view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, t->levels, 0, 1};
   VK_CHECK(vkCreateImageView(device.device, &view, nullptr, &im.view));
+  return okStatus();
+}
 
-  Result<Buffer> staging = createBuffer(device, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
-  if (!staging) return staging.error();
+// Copies every level into `staging` (mapped, `levels` bytes back to back) and returns one copy region a level.
+std::vector<VkBufferImageCopy> stageLevels(const std::vector<RgbaImage>& levels, Buffer& staging) {
   std::vector<VkBufferImageCopy> regions;
   VkDeviceSize offset = 0;
   for (size_t l = 0; l < levels.size(); ++l) {
-    std::memcpy(static_cast<uint8_t*>(staging->mapped) + offset, levels[l].rgba.data(), levels[l].rgba.size());
+    std::memcpy(static_cast<uint8_t*>(staging.mapped) + offset, levels[l].rgba.data(), levels[l].rgba.size());
     VkBufferImageCopy r{};
     r.bufferOffset = offset;
     r.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, uint32_t(l), 0, 1};
@@ -79,17 +85,23 @@ Result<std::unique_ptr<GpuTexture>> uploadTexture(Device& device, const RenderPi
     regions.push_back(r);
     offset += levels[l].rgba.size();
   }
-  Status copied = submitAndWait(device, [&](VkCommandBuffer cmd) {
+  return regions;
+}
+
+// Copies `regions` of `staging` into `im` and leaves its `levels` levels SHADER_READ_ONLY_OPTIMAL; waits.
+Status copyLevels(Device& device, const Buffer& staging, const std::vector<VkBufferImageCopy>& regions, const Image& im,
+                  uint32_t levels) {
+  return submitAndWait(device, [&](VkCommandBuffer cmd) {
     VkImageMemoryBarrier barrier{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
     barrier.srcQueueFamilyIndex = barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     barrier.image = im.image;
-    barrier.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, t->levels, 0, 1};
+    barrier.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, levels, 0, 1};
     barrier.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
     barrier.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
     barrier.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0,
                          nullptr, 1, &barrier);
-    vkCmdCopyBufferToImage(cmd, staging->buffer, im.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+    vkCmdCopyBufferToImage(cmd, staging.buffer, im.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                            uint32_t(regions.size()), regions.data());
     barrier.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
     barrier.newLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
@@ -98,8 +110,11 @@ Result<std::unique_ptr<GpuTexture>> uploadTexture(Device& device, const RenderPi
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, 0, nullptr, 0,
                          nullptr, 1, &barrier);
   });
-  if (!copied) return copied.error();
+}
 
+// t->sampler for `address` and `filter` (and t->max_anisotropy), t->pool and t->set, bound to t->image.
+Status createTextureSet(Device& device, const RenderPipelines& pipelines, TextureAddress address, TextureFilter filter,
+                        GpuTexture* t) {
   VkSamplerCreateInfo s{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
   const bool linear = filter != TextureFilter::Nearest;
   t->max_anisotropy = filter == TextureFilter::Anisotropic ? kMaxTextureAnisotropy : 1;
@@ -121,13 +136,33 @@ Result<std::unique_ptr<GpuTexture>> uploadTexture(Device& device, const RenderPi
   set.descriptorSetCount = 1;
   set.pSetLayouts = &pipelines.texture_set_layout;
   VK_CHECK(vkAllocateDescriptorSets(device.device, &set, &t->set));
-  VkDescriptorImageInfo image_info{t->sampler, im.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkDescriptorImageInfo image_info{t->sampler, t->image.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
   write.dstSet = t->set;
   write.descriptorCount = 1;
   write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
   write.pImageInfo = &image_info;
   vkUpdateDescriptorSets(device.device, 1, &write, 0, nullptr);
+  return okStatus();
+}
+
+}  // namespace
+
+Result<std::unique_ptr<GpuTexture>> uploadTexture(Device& device, const RenderPipelines& pipelines,
+                                                  const std::vector<RgbaImage>& levels, TextureAddress address,
+                                                  TextureFilter filter) {
+  Result<VkDeviceSize> bytes = checkMipChain(device, levels);
+  if (!bytes) return bytes.error();
+  auto t = std::make_unique<GpuTexture>();
+  t->device = device.device;
+  t->levels = uint32_t(levels.size());
+  if (Status st = createTextureImage(device, uint32_t(levels[0].width), uint32_t(levels[0].height), t.get()); !st)
+    return st.error();
+  Result<Buffer> staging = createBuffer(device, *bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
+  if (!staging) return staging.error();
+  const std::vector<VkBufferImageCopy> regions = stageLevels(levels, *staging);
+  if (Status st = copyLevels(device, *staging, regions, t->image, t->levels); !st) return st.error();
+  if (Status st = createTextureSet(device, pipelines, address, filter, t.get()); !st) return st.error();
   return t;
 }
 
