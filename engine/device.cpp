@@ -197,9 +197,13 @@ void Device::recordMessage(std::string message) {
   ++message_count_;
 }
 
-Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
-  auto dev = std::make_unique<Device>();
-  dev->print_messages = options.print_messages;
+namespace {
+
+const char* const kValidation = "VK_LAYER_KHRONOS_validation";
+
+// dev->fence_timeout_ns from MCGIM_GPU_TIMEOUT (seconds) when it is set; ErrorCode::BadUsage when it is not a
+// number in (0, 1e6].
+Status readFenceTimeout(Device* dev) {
   if (const char* env = std::getenv("MCGIM_GPU_TIMEOUT")) {
     char* end = nullptr;
     double seconds = std::strtod(env, &end);
@@ -207,10 +211,12 @@ Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
       return makeError(ErrorCode::BadUsage, "MCGIM_GPU_TIMEOUT='" + std::string(env) + "' is not a number of seconds");
     dev->fence_timeout_ns = uint64_t(seconds * 1e9);
   }
-  const char* kValidation = "VK_LAYER_KHRONOS_validation";
-  if (options.validation && !hasLayer(kValidation))
-    return makeError(ErrorCode::Vulkan, "validation requested but VK_LAYER_KHRONOS_validation is not installed");
+  return okStatus();
+}
 
+// dev->instance (Vulkan 1.3, options.instance_extensions) and, with validation, the layer and dev->messenger,
+// whose callback records warnings and errors in `dev` (instance creation included).
+Status createInstance(const DeviceOptions& options, Device* dev) {
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "mcgim";
   app.apiVersion = VK_API_VERSION_1_3;
@@ -227,7 +233,7 @@ Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
                                VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
                                VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
   messenger_info.pfnUserCallback = debugCallback;
-  messenger_info.pUserData = dev.get();
+  messenger_info.pUserData = dev;
 
   VkInstanceCreateInfo instance_info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
   instance_info.pApplicationInfo = &app;
@@ -243,7 +249,12 @@ Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
     if (!create) return makeError(ErrorCode::Vulkan, "vkCreateDebugUtilsMessengerEXT is not available");
     VK_CHECK(create(dev->instance, &messenger_info, nullptr, &dev->messenger));
   }
+  return okStatus();
+}
 
+// dev->surface (options.make_surface) and dev->physical by chooseDevice (options.name, else MCGIM_DEVICE),
+// with its queue family, properties and memory properties.
+Status choosePhysicalDevice(const DeviceOptions& options, Device* dev) {
   uint32_t count = 0;
   VK_CHECK(vkEnumeratePhysicalDevices(dev->instance, &count, nullptr));
   std::vector<VkPhysicalDevice> physicals(count);
@@ -264,7 +275,12 @@ Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
   dev->queue_family = uint32_t(graphicsComputeFamily(dev->physical));
   vkGetPhysicalDeviceProperties(dev->physical, &dev->properties);
   vkGetPhysicalDeviceMemoryProperties(dev->physical, &dev->memory);
+  return okStatus();
+}
 
+// dev->device with one queue (dev->queue), dynamicRendering, fillModeNonSolid, shaderStorageImageExtendedFormats
+// where RGBA16UI storage images work (dev->storage_rgba16ui), and VK_KHR_swapchain with a surface.
+Status createLogicalDevice(Device* dev) {
   float priority = 1.0f;
   VkDeviceQueueCreateInfo queue_info{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
   queue_info.queueFamilyIndex = dev->queue_family;
@@ -289,11 +305,30 @@ Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
   }
   VK_CHECK(vkCreateDevice(dev->physical, &device_info, nullptr, &dev->device));
   vkGetDeviceQueue(dev->device, dev->queue_family, 0, &dev->queue);
+  return okStatus();
+}
 
+// dev->command_pool (resettable command buffers) of the queue's family.
+Status createCommandPool(Device* dev) {
   VkCommandPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pool_info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
   pool_info.queueFamilyIndex = dev->queue_family;
   VK_CHECK(vkCreateCommandPool(dev->device, &pool_info, nullptr, &dev->command_pool));
+  return okStatus();
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Device>> createDevice(const DeviceOptions& options) {
+  auto dev = std::make_unique<Device>();
+  dev->print_messages = options.print_messages;
+  if (Status st = readFenceTimeout(dev.get()); !st) return st.error();
+  if (options.validation && !hasLayer(kValidation))
+    return makeError(ErrorCode::Vulkan, "validation requested but VK_LAYER_KHRONOS_validation is not installed");
+  if (Status st = createInstance(options, dev.get()); !st) return st.error();
+  if (Status st = choosePhysicalDevice(options, dev.get()); !st) return st.error();
+  if (Status st = createLogicalDevice(dev.get()); !st) return st.error();
+  if (Status st = createCommandPool(dev.get()); !st) return st.error();
   return dev;
 }
 
