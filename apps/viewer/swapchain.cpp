@@ -109,34 +109,41 @@ Result<VkSurfaceFormatKHR> surfaceFormat(Device& device) {
   return chooseSurfaceFormat(formats);
 }
 
-Status createSwapchain(Device& device, VkRenderPass render_pass, uint32_t width, uint32_t height, bool vsync,
-                       VkSampleCountFlagBits samples, Swapchain& sc) {
-  auto format = surfaceFormat(device);
-  if (!format) return format.error();
-  VkSurfaceCapabilitiesKHR caps{};
+namespace {
+
+// What the surface offers: its capabilities and present modes.
+Status querySurface(Device& device, VkSurfaceCapabilitiesKHR& caps, std::vector<VkPresentModeKHR>& modes) {
   VK_CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(device.physical, device.surface, &caps));
   uint32_t mode_count = 0;
   VK_CHECK(vkGetPhysicalDeviceSurfacePresentModesKHR(device.physical, device.surface, &mode_count, nullptr));
-  std::vector<VkPresentModeKHR> modes(mode_count);
+  modes.resize(mode_count);
   VK_CHECK(vkGetPhysicalDeviceSurfacePresentModesKHR(device.physical, device.surface, &mode_count, modes.data()));
+  return okStatus();
+}
 
+// The surface's current extent, or width×height clamped to its limits where the window lets the swapchain
+// decide (currentExtent 0xFFFFFFFF).
+VkExtent2D swapchainExtent(const VkSurfaceCapabilitiesKHR& caps, uint32_t width, uint32_t height) {
   VkExtent2D extent = caps.currentExtent;
   if (extent.width == 0xFFFFFFFFu) {
     extent.width = std::clamp(width, caps.minImageExtent.width, caps.maxImageExtent.width);
     extent.height = std::clamp(height, caps.minImageExtent.height, caps.maxImageExtent.height);
   }
-  if (extent.width == 0 || extent.height == 0)
-    return makeError(ErrorCode::Vulkan, "swapchain: the window has no area (minimized)");
-  uint32_t image_count = std::max(caps.minImageCount + 1, 2u);
-  if (caps.maxImageCount > 0) image_count = std::min(image_count, caps.maxImageCount);
+  return extent;
+}
 
+// Replaces sc's views and VkSwapchainKHR by a new swapchain of `extent` (the old one retired as its
+// oldSwapchain, then destroyed) and records its format, present mode, extent and image count.
+Status replaceSwapchain(Device& device, const VkSurfaceFormatKHR& format, const VkSurfaceCapabilitiesKHR& caps,
+                        const std::vector<VkPresentModeKHR>& modes, VkExtent2D extent, uint32_t image_count, bool vsync,
+                        Swapchain& sc) {
   sc.destroyViews();
   sc.device = device.device;
   VkSwapchainCreateInfoKHR info{VK_STRUCTURE_TYPE_SWAPCHAIN_CREATE_INFO_KHR};
   info.surface = device.surface;
   info.minImageCount = image_count;
-  info.imageFormat = format->format;
-  info.imageColorSpace = format->colorSpace;
+  info.imageFormat = format.format;
+  info.imageColorSpace = format.colorSpace;
   info.imageExtent = extent;
   info.imageArrayLayers = 1;
   // TRANSFER_SRC: screenshots are read back from the presented image.
@@ -158,11 +165,16 @@ Status createSwapchain(Device& device, VkRenderPass render_pass, uint32_t width,
   sc.swapchain = VK_NULL_HANDLE;
   if (r != VK_SUCCESS) return vulkanError("vkCreateSwapchainKHR", r);
   sc.swapchain = created;
-  sc.format = *format;
+  sc.format = format;
   sc.present_mode = info.presentMode;
   sc.extent = extent;
   sc.min_image_count = image_count;
+  return okStatus();
+}
 
+// sc.images of the swapchain, the depth buffer and (samples > 1) the multisampled colour attachment.
+Status createAttachments(Device& device, VkSampleCountFlagBits samples, Swapchain& sc) {
+  const VkExtent2D extent = sc.extent;
   uint32_t count = 0;
   VK_CHECK(vkGetSwapchainImagesKHR(device.device, sc.swapchain, &count, nullptr));
   sc.images.resize(count);
@@ -178,6 +190,12 @@ Status createSwapchain(Device& device, VkRenderPass render_pass, uint32_t width,
     if (!color) return color.error();
     sc.color = std::move(*color);
   }
+  return okStatus();
+}
+
+// Per swapchain image: its view, its framebuffer of `render_pass` and its render_finished semaphore.
+Status createFramebuffers(Device& device, VkRenderPass render_pass, bool msaa, Swapchain& sc) {
+  const VkExtent2D extent = sc.extent;
   for (VkImage image : sc.images) {
     VkImageViewCreateInfo view_info{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
     view_info.image = image;
@@ -204,6 +222,26 @@ Status createSwapchain(Device& device, VkRenderPass render_pass, uint32_t width,
     sc.render_finished.push_back(sem);
   }
   return okStatus();
+}
+
+}  // namespace
+
+Status createSwapchain(Device& device, VkRenderPass render_pass, uint32_t width, uint32_t height, bool vsync,
+                       VkSampleCountFlagBits samples, Swapchain& sc) {
+  auto format = surfaceFormat(device);
+  if (!format) return format.error();
+  VkSurfaceCapabilitiesKHR caps{};
+  std::vector<VkPresentModeKHR> modes;
+  if (Status st = querySurface(device, caps, modes); !st) return st.error();
+  const VkExtent2D extent = swapchainExtent(caps, width, height);
+  if (extent.width == 0 || extent.height == 0)
+    return makeError(ErrorCode::Vulkan, "swapchain: the window has no area (minimized)");
+  uint32_t image_count = std::max(caps.minImageCount + 1, 2u);
+  if (caps.maxImageCount > 0) image_count = std::min(image_count, caps.maxImageCount);
+  if (Status st = replaceSwapchain(device, *format, caps, modes, extent, image_count, vsync, sc); !st)
+    return st.error();
+  if (Status st = createAttachments(device, samples, sc); !st) return st.error();
+  return createFramebuffers(device, render_pass, samples != VK_SAMPLE_COUNT_1_BIT, sc);
 }
 
 }  // namespace mcgim::viewer
