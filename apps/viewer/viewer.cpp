@@ -225,6 +225,11 @@ class Viewer {
 
  private:
   Status init();
+  Status openWindow();
+  Status createWindowDevice();
+  Status createPipelines();
+  Status createFrames();
+  Status initImGui();
   Status recreateSwapchain();
   void startLoad(const std::string& path, std::optional<Mesh> rebuild_from);
   Status pollJobs();
@@ -237,6 +242,10 @@ class Viewer {
   void drawGeometryImage();
   void handleCamera();
   Status renderFrame(bool screenshot);
+  void recordScene(VkCommandBuffer cmd, uint32_t image_index);
+  Status recordScreenshotCopy(VkCommandBuffer cmd, uint32_t image_index);
+  Status runScriptedActions(int shown_frames, bool* dropped);
+  void finishReport(int shown_frames);
   Status writeScreenshot(VkImage image);
   Result<long> chartUnder(int x, int y);
   Status pickAt(int x, int y);
@@ -263,6 +272,7 @@ class Viewer {
   };
   Frame frames_[kFramesInFlight];
   uint32_t frame_index_ = 0;
+  Status submitAndPresent(Frame& f, uint32_t image_index);
   Buffer screenshot_buffer_;
 
   // The model on screen.
@@ -376,19 +386,8 @@ Viewer::~Viewer() {
   if (glfw_) glfwTerminate();
 }
 
-Status Viewer::init() {
-  auto mode = parseRenderMode(options_.mode);
-  if (!mode) return mode.error();
-  mode_ = *mode;
-  vsync_ = options_.vsync;
-  draw_source_ = options_.draw_source;
-  draw_texture_ = !options_.texture.empty();
-  build_charts_ = options_.build.chartify.charts;
-  build_budget_ = int(options_.build.pack.budget);
-  if (options_.width < 1 || options_.height < 1)
-    return makeError(ErrorCode::BadUsage, "window size " + std::to_string(options_.width) + "x" +
-                                              std::to_string(options_.height) + " has no area");
-
+// glfw_ and window_ (resizable, no client API), with this Viewer as the window's user pointer.
+Status Viewer::openWindow() {
   if (!glfwInit()) return makeError(ErrorCode::Io, "mcgim view: cannot open a window (glfwInit failed: no display?)");
   glfw_ = true;
   if (!glfwVulkanSupported()) return makeError(ErrorCode::Vulkan, "mcgim view: GLFW finds no Vulkan loader");
@@ -397,7 +396,11 @@ Status Viewer::init() {
   window_ = glfwCreateWindow(options_.width, options_.height, "mcgim view", nullptr, nullptr);
   if (!window_) return makeError(ErrorCode::Io, "mcgim view: glfwCreateWindow failed");
   glfwSetWindowUserPointer(window_, this);
+  return okStatus();
+}
 
+// device_, with GLFW's instance extensions and a surface of window_; report_.device.
+Status Viewer::createWindowDevice() {
   DeviceOptions device_options;
   device_options.name = options_.device;
   device_options.validation = options_.validation;
@@ -415,7 +418,11 @@ Status Viewer::init() {
   device_ = std::move(*device);
   if (!device_->surface) return makeError(ErrorCode::Vulkan, "mcgim view: glfwCreateWindowSurface failed");
   report_.device = device_->name();
+  return okStatus();
+}
 
+// samples_, render_pass_ for the surface's format, and the pipelines: expand_, render_ and passes_ (in it).
+Status Viewer::createPipelines() {
   auto format = viewer::surfaceFormat(*device_);
   if (!format) return format.error();
   samples_ = viewer::supportedSamples(*device_, options_.msaa);
@@ -431,7 +438,11 @@ Status Viewer::init() {
   auto passes = viewer::createViewerPipelines(*device_, render_pass_, samples_);
   if (!passes) return passes.error();
   passes_ = std::move(*passes);
+  return okStatus();
+}
 
+// command_pool_ and, per frame in flight, its command buffer, fence (created signalled) and image_available.
+Status Viewer::createFrames() {
   VkCommandPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pool_info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
   pool_info.queueFamilyIndex = device_->queue_family;
@@ -448,14 +459,11 @@ Status Viewer::init() {
     VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
     VK_CHECK(vkCreateSemaphore(device_->device, &sem, nullptr, &f.image_available));
   }
-  int fb_w = 0, fb_h = 0;
-  glfwGetFramebufferSize(window_, &fb_w, &fb_h);
-  if (auto s = viewer::createSwapchain(*device_, render_pass_, uint32_t(fb_w), uint32_t(fb_h), vsync_, samples_,
-                                        swapchain_); !s)
-    return s;
-  swapchain_dirty_ = false;
+  return okStatus();
+}
 
-  // Dear ImGui 1.86: GLFW input, Vulkan drawing inside render_pass_, fonts uploaded by our own command buffer.
+// Dear ImGui 1.86: GLFW input, Vulkan drawing inside render_pass_, fonts uploaded by our own command buffer.
+Status Viewer::initImGui() {
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   imgui_context_ = true;
@@ -489,6 +497,32 @@ Status Viewer::init() {
     return s;
   ImGui_ImplVulkan_DestroyFontUploadObjects();
   return okStatus();
+}
+
+Status Viewer::init() {
+  auto mode = parseRenderMode(options_.mode);
+  if (!mode) return mode.error();
+  mode_ = *mode;
+  vsync_ = options_.vsync;
+  draw_source_ = options_.draw_source;
+  draw_texture_ = !options_.texture.empty();
+  build_charts_ = options_.build.chartify.charts;
+  build_budget_ = int(options_.build.pack.budget);
+  if (options_.width < 1 || options_.height < 1)
+    return makeError(ErrorCode::BadUsage, "window size " + std::to_string(options_.width) + "x" +
+                                              std::to_string(options_.height) + " has no area");
+  if (auto s = openWindow(); !s) return s;
+  if (auto s = createWindowDevice(); !s) return s;
+  if (auto s = createPipelines(); !s) return s;
+  if (auto s = createFrames(); !s) return s;
+  int fb_w = 0, fb_h = 0;
+  glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+  if (auto s =
+          viewer::createSwapchain(*device_, render_pass_, uint32_t(fb_w), uint32_t(fb_h), vsync_, samples_, swapchain_);
+      !s)
+    return s;
+  swapchain_dirty_ = false;
+  return initImGui();
 }
 
 Status Viewer::recreateSwapchain() {
@@ -958,6 +992,102 @@ void Viewer::drawUi(double frame_ms) {
   }
 }
 
+// The frame's render pass into framebuffer `image_index`: the model (the engine's draw, the selected chart's
+// highlight) and the ImGui overlay.
+void Viewer::recordScene(VkCommandBuffer cmd, uint32_t image_index) {
+  VkClearValue clears[2]{};
+  std::copy(kClear, kClear + 4, clears[0].color.float32);
+  clears[1].depthStencil = {1.0f, 0};
+  VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+  rp.renderPass = render_pass_;
+  rp.framebuffer = swapchain_.framebuffers[image_index];
+  rp.renderArea = {{0, 0}, swapchain_.extent};
+  rp.clearValueCount = 2;
+  rp.pClearValues = clears;
+  vkCmdBeginRenderPass(cmd, &rp, VK_SUBPASS_CONTENTS_INLINE);
+  const uint32_t w = swapchain_.extent.width, h = swapchain_.extent.height;
+  if (gpu_) {
+    Camera cam = viewer::toCamera(orbit_, double(w) / h);
+    drawn_level_ = levelToDraw();
+    DrawInput input = drawInput();
+    const bool textured = draw_texture_ && texture_ && !(draw_source_ && source_gpu_);
+    const bool normal_mapped = normalMapped() && !(draw_source_ && source_gpu_);
+    recordDraw(cmd, *render_, input, textured ? RenderMode::Texture : (normal_mapped ? RenderMode::NormalMap : mode_),
+               cam, w, h);
+    if (selected_ >= 0 && !(draw_source_ && source_gpu_))
+      viewer::recordHighlight(cmd, *passes_, input, cam, uint32_t(selected_), kHighlight, w, h);
+  }
+  recording_ = cmd;
+  ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
+  recording_ = VK_NULL_HANDLE;
+  vkCmdEndRenderPass(cmd);
+}
+
+// After the render pass: copies swapchain image `image_index` into screenshot_buffer_ (made for its size) and
+// returns the image to PRESENT_SRC_KHR.
+Status Viewer::recordScreenshotCopy(VkCommandBuffer cmd, uint32_t image_index) {
+  const uint32_t w = swapchain_.extent.width, h = swapchain_.extent.height;
+  VkDeviceSize bytes = VkDeviceSize(w) * h * 4;
+  if (screenshot_buffer_.size != bytes) {
+    auto b = createBuffer(*device_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback);
+    if (!b) return b.error();
+    screenshot_buffer_ = std::move(*b);
+  }
+  VkImageMemoryBarrier barrier{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+  barrier.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  barrier.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  barrier.oldLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+  barrier.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+  barrier.srcQueueFamilyIndex = barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  barrier.image = swapchain_.images[image_index];
+  barrier.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0,
+                       nullptr, 0, nullptr, 1, &barrier);
+  VkBufferImageCopy region{};
+  region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+  region.imageExtent = {w, h, 1};
+  vkCmdCopyImageToBuffer(cmd, barrier.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, screenshot_buffer_.buffer, 1,
+                         &region);
+  barrier.srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  barrier.dstAccessMask = 0;
+  barrier.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+  barrier.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0,
+                       nullptr, 1, &barrier);
+  VkMemoryBarrier host{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+  host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &host, 0, nullptr, 0,
+                       nullptr);
+  return okStatus();
+}
+
+// Submits f.cmd (waiting for f.image_available, signalling the image's render_finished and f.fence) and
+// presents image `image_index`; an out-of-date or suboptimal swapchain is marked dirty.
+Status Viewer::submitAndPresent(Frame& f, uint32_t image_index) {
+  VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  VkSemaphore done = swapchain_.render_finished[image_index];
+  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  submit.waitSemaphoreCount = 1;
+  submit.pWaitSemaphores = &f.image_available;
+  submit.pWaitDstStageMask = &wait_stage;
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &f.cmd;
+  submit.signalSemaphoreCount = 1;
+  submit.pSignalSemaphores = &done;
+  VK_CHECK(vkQueueSubmit(device_->queue, 1, &submit, f.fence));
+  VkPresentInfoKHR present{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
+  present.waitSemaphoreCount = 1;
+  present.pWaitSemaphores = &done;
+  present.swapchainCount = 1;
+  present.pSwapchains = &swapchain_.swapchain;
+  present.pImageIndices = &image_index;
+  VkResult r = vkQueuePresentKHR(device_->queue, &present);
+  if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) swapchain_dirty_ = true;
+  else if (r != VK_SUCCESS) return vulkanError("vkQueuePresentKHR", r);
+  return okStatus();
+}
+
 Status Viewer::renderFrame(bool screenshot) {
   Frame& f = frames_[frame_index_];
   VK_CHECK(vkWaitForFences(device_->device, 1, &f.fence, VK_TRUE, UINT64_MAX));
@@ -976,87 +1106,11 @@ Status Viewer::renderFrame(bool screenshot) {
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   VK_CHECK(vkBeginCommandBuffer(f.cmd, &begin));
-  VkClearValue clears[2]{};
-  std::copy(kClear, kClear + 4, clears[0].color.float32);
-  clears[1].depthStencil = {1.0f, 0};
-  VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
-  rp.renderPass = render_pass_;
-  rp.framebuffer = swapchain_.framebuffers[image_index];
-  rp.renderArea = {{0, 0}, swapchain_.extent};
-  rp.clearValueCount = 2;
-  rp.pClearValues = clears;
-  vkCmdBeginRenderPass(f.cmd, &rp, VK_SUBPASS_CONTENTS_INLINE);
-  const uint32_t w = swapchain_.extent.width, h = swapchain_.extent.height;
-  if (gpu_) {
-    Camera cam = viewer::toCamera(orbit_, double(w) / h);
-    drawn_level_ = levelToDraw();
-    DrawInput input = drawInput();
-    const bool textured = draw_texture_ && texture_ && !(draw_source_ && source_gpu_);
-    const bool normal_mapped = normalMapped() && !(draw_source_ && source_gpu_);
-    recordDraw(f.cmd, *render_, input, textured ? RenderMode::Texture : (normal_mapped ? RenderMode::NormalMap : mode_),
-               cam, w, h);
-    if (selected_ >= 0 && !(draw_source_ && source_gpu_))
-      viewer::recordHighlight(f.cmd, *passes_, input, cam, uint32_t(selected_), kHighlight, w, h);
-  }
-  recording_ = f.cmd;
-  ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), f.cmd);
-  recording_ = VK_NULL_HANDLE;
-  vkCmdEndRenderPass(f.cmd);
-  if (screenshot) {
-    VkDeviceSize bytes = VkDeviceSize(w) * h * 4;
-    if (screenshot_buffer_.size != bytes) {
-      auto b = createBuffer(*device_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback);
-      if (!b) return b.error();
-      screenshot_buffer_ = std::move(*b);
-    }
-    VkImageMemoryBarrier barrier{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-    barrier.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-    barrier.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-    barrier.oldLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-    barrier.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-    barrier.srcQueueFamilyIndex = barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    barrier.image = swapchain_.images[image_index];
-    barrier.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    vkCmdPipelineBarrier(f.cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0,
-                         nullptr, 0, nullptr, 1, &barrier);
-    VkBufferImageCopy region{};
-    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    region.imageExtent = {w, h, 1};
-    vkCmdCopyImageToBuffer(f.cmd, barrier.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, screenshot_buffer_.buffer, 1,
-                           &region);
-    barrier.srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-    barrier.dstAccessMask = 0;
-    barrier.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-    barrier.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-    vkCmdPipelineBarrier(f.cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0,
-                         nullptr, 1, &barrier);
-    VkMemoryBarrier host{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-    host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    vkCmdPipelineBarrier(f.cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &host, 0, nullptr, 0,
-                         nullptr);
-  }
+  recordScene(f.cmd, image_index);
+  if (screenshot)
+    if (auto s = recordScreenshotCopy(f.cmd, image_index); !s) return s;
   VK_CHECK(vkEndCommandBuffer(f.cmd));
-  VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  VkSemaphore done = swapchain_.render_finished[image_index];
-  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  submit.waitSemaphoreCount = 1;
-  submit.pWaitSemaphores = &f.image_available;
-  submit.pWaitDstStageMask = &wait_stage;
-  submit.commandBufferCount = 1;
-  submit.pCommandBuffers = &f.cmd;
-  submit.signalSemaphoreCount = 1;
-  submit.pSignalSemaphores = &done;
-  VK_CHECK(vkQueueSubmit(device_->queue, 1, &submit, f.fence));
-  VkPresentInfoKHR present{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
-  present.waitSemaphoreCount = 1;
-  present.pWaitSemaphores = &done;
-  present.swapchainCount = 1;
-  present.pSwapchains = &swapchain_.swapchain;
-  present.pImageIndices = &image_index;
-  r = vkQueuePresentKHR(device_->queue, &present);
-  if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) swapchain_dirty_ = true;
-  else if (r != VK_SUCCESS) return vulkanError("vkQueuePresentKHR", r);
+  if (auto s = submitAndPresent(f, image_index); !s) return s;
   frame_index_ = (frame_index_ + 1) % kFramesInFlight;
   if (screenshot) {
     VK_CHECK(vkWaitForFences(device_->device, 1, &f.fence, VK_TRUE, UINT64_MAX));
@@ -1091,6 +1145,49 @@ Status Viewer::writeScreenshot(VkImage) {
   return okStatus();
 }
 
+// The scripted run's actions at frame `shown_frames` (counted in frames with the model shown): select, orbit,
+// pick, resize, drop (once; *dropped), screenshot request.
+Status Viewer::runScriptedActions(int shown_frames, bool* dropped) {
+  if (shown_frames == 0 && options_.select_chart >= 0) select(options_.select_chart);
+  if (shown_frames > 0) orbit_.yaw_deg += options_.orbit_deg / options_.frames;
+  if (shown_frames == options_.frames - 1 && options_.pick_x >= 0)
+    if (auto s = pickAt(options_.pick_x, options_.pick_y); !s) return s;
+  if (options_.resize_width > 0 && shown_frames == options_.frames / 3)
+    glfwSetWindowSize(window_, options_.resize_width, options_.resize_height);
+  if (!options_.drop_file.empty() && !*dropped && shown_frames == options_.frames / 2) {
+    const char* paths[1] = {options_.drop_file.c_str()};
+    dropCallback(window_, 1, paths);
+    *dropped = true;
+  }
+  if (shown_frames == options_.frames - 1 && !options_.screenshot.empty()) screenshot_request_ = options_.screenshot;
+  return okStatus();
+}
+
+// report_ at the end of the run: frames, validation messages, what was drawn, the framebuffer, frame times.
+void Viewer::finishReport(int shown_frames) {
+  report_.frames = shown_frames;
+  report_.validation_messages = device_->messageCount();
+  report_.selected_chart = selected_;
+  if (model_ && !model_->level_triangles.empty()) report_.triangles = model_->level_triangles[drawn_level_];
+  report_.drawn_level = drawn_level_;
+  report_.levels = model_ ? model_->coarser.size() + 1 : 0;
+  if (draw_source_ && source_gpu_) report_.triangles = source_gpu_->index_count / 3;
+  report_.drew_source = draw_source_ && source_gpu_;
+  report_.drew_texture = draw_texture_ && texture_ && !report_.drew_source;
+  report_.drew_normal_map = normalMapped() && !report_.drew_source;
+  report_.msaa_samples = int(samples_);
+  report_.framebuffer_width = int(swapchain_.extent.width);
+  report_.framebuffer_height = int(swapchain_.extent.height);
+  if (!frame_ms_.empty()) {
+    double sum = 0;
+    for (double v : frame_ms_) sum += v;
+    report_.mean_frame_ms = sum / double(frame_ms_.size());
+    std::vector<double> sorted = frame_ms_;
+    std::sort(sorted.begin(), sorted.end());
+    report_.median_frame_ms = sorted[sorted.size() / 2];
+  }
+}
+
 Result<ViewerReport> Viewer::run() {
   if (auto s = init(); !s) return s.error();
   if (!options_.file.empty()) startLoad(options_.file, std::nullopt);
@@ -1119,21 +1216,8 @@ Result<ViewerReport> Viewer::run() {
       if (auto s = recreateSwapchain(); !s) return s.error();
       if (swapchain_dirty_) continue;
     }
-    // Scripted actions, counted in frames with the model shown.
-    if (scripted && model_) {
-      if (shown_frames == 0 && options_.select_chart >= 0) select(options_.select_chart);
-      if (shown_frames > 0) orbit_.yaw_deg += options_.orbit_deg / options_.frames;
-      if (shown_frames == options_.frames - 1 && options_.pick_x >= 0)
-        if (auto s = pickAt(options_.pick_x, options_.pick_y); !s) return s.error();
-      if (options_.resize_width > 0 && shown_frames == options_.frames / 3)
-        glfwSetWindowSize(window_, options_.resize_width, options_.resize_height);
-      if (!options_.drop_file.empty() && !dropped && shown_frames == options_.frames / 2) {
-        const char* paths[1] = {options_.drop_file.c_str()};
-        dropCallback(window_, 1, paths);
-        dropped = true;
-      }
-      if (shown_frames == options_.frames - 1 && !options_.screenshot.empty()) screenshot_request_ = options_.screenshot;
-    }
+    if (scripted && model_)
+      if (auto s = runScriptedActions(shown_frames, &dropped); !s) return s.error();
     if (auto s = refreshPicture(); !s) return s.error();
 
     auto now = Clock::now();
@@ -1157,27 +1241,7 @@ Result<ViewerReport> Viewer::run() {
     }
   }
   VK_CHECK(vkDeviceWaitIdle(device_->device));
-  report_.frames = shown_frames;
-  report_.validation_messages = device_->messageCount();
-  report_.selected_chart = selected_;
-  if (model_ && !model_->level_triangles.empty()) report_.triangles = model_->level_triangles[drawn_level_];
-  report_.drawn_level = drawn_level_;
-  report_.levels = model_ ? model_->coarser.size() + 1 : 0;
-  if (draw_source_ && source_gpu_) report_.triangles = source_gpu_->index_count / 3;
-  report_.drew_source = draw_source_ && source_gpu_;
-  report_.drew_texture = draw_texture_ && texture_ && !report_.drew_source;
-  report_.drew_normal_map = normalMapped() && !report_.drew_source;
-  report_.msaa_samples = int(samples_);
-  report_.framebuffer_width = int(swapchain_.extent.width);
-  report_.framebuffer_height = int(swapchain_.extent.height);
-  if (!frame_ms_.empty()) {
-    double sum = 0;
-    for (double v : frame_ms_) sum += v;
-    report_.mean_frame_ms = sum / double(frame_ms_.size());
-    std::vector<double> sorted = frame_ms_;
-    std::sort(sorted.begin(), sorted.end());
-    report_.median_frame_ms = sorted[sorted.size() / 2];
-  }
+  finishReport(shown_frames);
   return report_;
 }
 
