@@ -26,7 +26,7 @@
 #include <numeric>
 #include <thread>
 
-#include "sample.h"
+#include "raster.h"
 
 #if defined(__GNUC__)
 #pragma GCC diagnostic push

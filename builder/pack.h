@@ -49,7 +49,7 @@ struct PackOptions {
 
 struct ChartPlacement {
   int orientation = 0;  // rotation k * 360°/orientations of the chart's uv
-  int x = 0, y = 0;     // image position of sample (0,0) of the chart's raster (see sample.h)
+  int x = 0, y = 0;     // image position of sample (0,0) of the chart's raster (see raster.h)
   double scale = 0;     // image samples per uv unit of this chart: Layout::scale × its chart_scale multiplier ×
                         // its growth (PackOptions::grow_charts)
 };

@@ -1,11 +1,12 @@
 // §4.4 per-chart rasterization (Sander, Wood, Gortler, Snyder, Hoppe 2003, "Multi-chart geometry images"):
 // interior scan conversion, boundary rasterization and non-manifold dilation of one chart on its own grid.
 // Shared by packing (§4.3: a chart's footprint is its defined samples) and sampling.
+#include "raster.h"
+
 #include <algorithm>
 #include <bit>
 #include <numbers>
 
-#include "sample.h"
 #include "union_find.h"
 
 namespace mcgim {
