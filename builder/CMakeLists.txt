@@ -36,7 +36,8 @@ mcgim_stage(mcgim_chartify SOURCES chartify.cpp DEPS mcgim_core)
 mcgim_stage(mcgim_parametrize SOURCES parametrize.cpp DEPS mcgim_chartify Eigen3::Eigen)
 # Per-chart rasterization (§4.4), shared by packing and sampling.
 mcgim_stage(mcgim_raster SOURCES raster.cpp DEPS mcgim_parametrize mcgim_image)
-mcgim_stage(mcgim_pack SOURCES pack.cpp DEPS mcgim_raster)
+mcgim_stage(mcgim_pack SOURCES pack.cpp pack_tetris.cpp pack_rectangle.cpp pack_walk.cpp pack_grow.cpp pack_layout.cpp
+  DEPS mcgim_raster)
 mcgim_stage(mcgim_sample SOURCES sample.cpp zipper.cpp DEPS mcgim_raster mcgim_pack mcgim_image)
 mcgim_stage(mcgim_optimize SOURCES optimize.cpp DEPS mcgim_metrics mcgim_image)
 mcgim_stage(mcgim_build SOURCES build.cpp DEPS mcgim_optimize mcgim_sample)

@@ -1,0 +1,193 @@
+// §4.3 scale walk (Sander et al. 2003): the chart scale walked down in 1% steps from 100% packing efficiency
+// until a packing of the charts' footprints fits the budget.
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "pack.h"
+#include "pack_detail.h"
+
+namespace mcgim::detail {
+namespace {
+
+// The walk gives up when the footprints' area bound has not decreased for this many scales (the charts
+// have reached the smallest discrete shapes rasterization makes), or below this fraction of the start scale.
+constexpr int kStagnantScales = 25;
+constexpr double kMinScaleFraction = 1e-3;
+
+struct WalkResult {
+  std::optional<Layout> layout;
+  std::vector<Footprint> last_footprints;  // the smallest scale tried, when nothing fit
+  double last_scale = 0;
+};
+
+// All charts × orientations at one scale; orientation 0 is taken from `first` when given.
+std::vector<Footprint> footprintsAt(size_t chart_count, const FootprintFn& fn, double scale, int K, int threads,
+                                    std::vector<Footprint>* first = nullptr) {
+  std::vector<Footprint> f(chart_count * size_t(K));
+  parallelFor(f.size(), threads, [&](size_t i) {
+    const size_t c = i / size_t(K);
+    const int k = int(i % size_t(K));
+    if (k == 0 && first && first->size() == chart_count)
+      f[i] = std::move((*first)[c]);
+    else
+      f[i] = fn(c, scale, k);
+  });
+  return f;
+}
+
+size_t definedSum(const std::vector<Footprint>& f) {
+  size_t n = 0;
+  for (const Footprint& x : f) n += x.defined;
+  return n;
+}
+
+Result<WalkResult> walkScales(size_t chart_count, double uv_area, const FootprintFn& fn, const PackOptions& o,
+                              Progress& progress) {
+  WalkResult out;
+  const int K = o.orientations;
+  const double s0 = std::sqrt(double(o.budget) / uv_area);
+  auto scaleAt = [&](int i) { return s0 * std::pow(1.0 - o.scale_step, i); };
+  // §4.3 "we initially set this scaling factor assuming 100% packing efficiency": the walk starts at the
+  // first scale of the grid s0·(1−step)^i whose rasterized charts (orientation 0) hold at most the budget,
+  // found from a prediction by area (samples ∝ scale²) corrected by rasterizing orientation 0 only.
+  std::vector<std::vector<Footprint>> first_orientation;
+  std::vector<int> first_index;
+  auto orientation0 = [&](int i) {
+    std::vector<Footprint> f(chart_count);
+    parallelFor(chart_count, o.threads, [&](size_t c) { f[c] = fn(c, scaleAt(i), 0); });
+    const size_t d = definedSum(f);
+    first_orientation.push_back(std::move(f));
+    first_index.push_back(i);
+    return d;
+  };
+  const int last_index = int(std::floor(std::log(kMinScaleFraction) / std::log(1.0 - o.scale_step)));
+  int start = 0;
+  size_t d = orientation0(0);
+  if (d > o.budget) {
+    start = std::max(1, int(std::ceil(std::log(double(o.budget) / double(d)) / (2 * std::log(1.0 - o.scale_step)))));
+    start = std::min(start, last_index);
+    size_t lowest = SIZE_MAX;
+    // Past the smallest discrete shapes the count stops falling; the walk below then ends on its own tests.
+    for (int stagnant = 0; start < last_index && stagnant < kStagnantScales && (d = orientation0(start)) > o.budget;
+         ++start)
+      stagnant = d < lowest ? (lowest = d, 0) : stagnant + 1;
+    while (start > 1 && d <= o.budget && orientation0(start - 1) <= o.budget) --start;
+  }
+  // One attempt: the charts at scale index `index`, all orientations, swept over the rectangles at their
+  // tallest heights (whether the scale fits); `finish` then refines the rectangle of a scale that fits.
+  struct Attempt {
+    int index = 0;
+    std::vector<Footprint> footprints;
+    ShapeSet set;
+    std::optional<Packing> packing;
+  };
+  int attempts = 0;
+  auto attemptAt = [&](int index) {
+    Attempt a;
+    ++attempts;
+    a.index = index;
+    std::vector<Footprint>* cached = nullptr;
+    for (size_t j = 0; j < first_index.size(); ++j)
+      if (first_index[j] == index) cached = &first_orientation[j];
+    a.footprints = footprintsAt(chart_count, fn, scaleAt(index), K, o.threads, cached);
+    a.set = prepareShapes(a.footprints, K, o.gutter, o.threads);
+    a.packing = sweepRectangles(a.set, o, false);
+    return a;
+  };
+  auto finish = [&](Attempt& a) {
+    if (o.refine_heights)
+      if (std::optional<Packing> refined = sweepRectangles(a.set, o, true)) a.packing = std::move(refined);
+    Packing& p = *a.packing;
+    Layout l;
+    l.width = p.width;
+    l.height = p.height;
+    l.orientations = K;
+    l.scale = scaleAt(a.index);
+    l.placements = std::move(p.placements);
+    for (auto& pl : l.placements) pl.scale = l.scale;
+    l.defined_samples = p.defined;
+    l.packing_efficiency = double(p.defined) / (double(l.width) * double(l.height));
+    l.scale_attempts = attempts;
+    l.scale_index = a.index;
+    l.start_scale = s0;
+    l.gutter = o.gutter;
+    return l;
+  };
+  int first = start;
+  if (o.start_scale_hint > 0 && std::isfinite(o.start_scale_hint)) {
+    const int hinted = int(std::lround(std::log(o.start_scale_hint / s0) / std::log(1.0 - o.scale_step))) - 1;
+    first = std::clamp(hinted, start, last_index);
+  }
+  size_t lowest_lb = SIZE_MAX;
+  int stagnant = 0;
+  for (int index = first;; ++index) {
+    if (progress.cancelled()) return makeError(ErrorCode::Internal, "pack: cancelled");
+    Attempt a = attemptAt(index);
+    if (a.packing) {
+      // A hinted start that fits: the scales above it may fit too.
+      for (int up = index - 1; index == first && up >= start && !progress.cancelled(); --up) {
+        Attempt above = attemptAt(up);
+        if (!above.packing) break;
+        a = std::move(above);
+      }
+      out.layout = finish(a);
+      progress.update(1.0);
+      return out;
+    }
+    const size_t lower_bound = a.set.remaining_ur.empty() ? 0 : a.set.remaining_ur[0];
+    if (lower_bound < lowest_lb) {
+      lowest_lb = lower_bound;
+      stagnant = 0;
+    } else {
+      ++stagnant;
+    }
+    if (stagnant >= kStagnantScales || scaleAt(index + 1) < s0 * kMinScaleFraction) {
+      out.last_footprints = std::move(a.footprints);
+      out.last_scale = scaleAt(index);
+      return out;
+    }
+    progress.update(std::min(0.99, 1.0 - (scaleAt(index + 1) / s0) * (scaleAt(index + 1) / s0)));
+  }
+}
+
+}  // namespace
+}  // namespace mcgim::detail
+
+namespace mcgim {
+namespace {
+
+// Budget retries (×1.25 each) when re-checking the budget reported by a failed walk.
+constexpr int kBudgetChecks = 4;
+
+}  // namespace
+
+Result<Layout> packFootprints(size_t chart_count, double uv_area, const FootprintFn& footprint,
+                              const PackOptions& options, Progress& progress) {
+  if (Status st = detail::checkOptions(options); !st) return st.error();
+  if (chart_count == 0) return makeError(ErrorCode::BadInput, "pack: the atlas has no charts");
+  if (!(uv_area > 0) || !std::isfinite(uv_area))
+    return makeError(ErrorCode::BadInput, "pack: the charts' uv area is not positive");
+  auto walk = detail::walkScales(chart_count, uv_area, footprint, options, progress);
+  if (!walk) return walk.error();
+  if (walk->layout) return std::move(*walk->layout);
+  // Nothing fits: the smallest rectangle of the smallest scale tried, re-checked through the walk itself.
+  PackOptions unbounded = options;
+  unbounded.budget = SIZE_MAX;
+  unbounded.refine_heights = true;
+  std::optional<Packing> p = packBestRectangle(walk->last_footprints, unbounded);
+  std::string why = "pack: no chart scale fits a budget of " + std::to_string(options.budget) + " samples";
+  if (!p) return makeError(ErrorCode::Budget, why);
+  size_t need = detail::area(*p);
+  for (int i = 0; i < kBudgetChecks && need > options.budget; ++i) {
+    PackOptions retry = options;
+    retry.budget = need;
+    auto again = detail::walkScales(chart_count, uv_area, footprint, retry, progress);
+    if (again && again->layout)
+      return makeError(ErrorCode::Budget, why + "; the smallest budget that fits is " + std::to_string(need));
+    need = size_t(std::ceil(double(need) * 1.25));
+  }
+  return makeError(ErrorCode::Budget, why + "; it needs more than " + std::to_string(detail::area(*p)));
+}
+
+}  // namespace mcgim
