@@ -42,96 +42,144 @@ size_t definedSum(const std::vector<Footprint>& f) {
   return n;
 }
 
+// One attempt of the walk: the charts at scale index `index`, all orientations, and their packing swept over
+// the rectangles at their tallest heights (nullopt: the scale does not fit).
+struct Attempt {
+  int index = 0;
+  std::vector<Footprint> footprints;
+  ShapeSet set;
+  std::optional<Packing> packing;
+};
+
+// The §4.3 walk over the grid s0·(1 − scale_step)^i, s0 = sqrt(budget / uv_area): the orientation-0 footprints
+// rasterized while finding its start (reused by the attempt at the same index) and the attempts made.
+class ScaleWalk {
+ public:
+  ScaleWalk(size_t chart_count, double uv_area, const FootprintFn& fn, const PackOptions& o)
+      : chart_count_(chart_count),
+        fn_(fn),
+        o_(o),
+        s0_(std::sqrt(double(o.budget) / uv_area)),
+        last_index_(int(std::floor(std::log(kMinScaleFraction) / std::log(1.0 - o.scale_step)))) {}
+
+  double s0() const { return s0_; }
+  double scaleAt(int i) const { return s0_ * std::pow(1.0 - o_.scale_step, i); }
+  int startIndex();
+  int firstIndex(int start) const;
+  Attempt attemptAt(int index);
+  Layout finish(Attempt& a) const;
+
+ private:
+  size_t orientation0(int i);
+
+  size_t chart_count_;
+  const FootprintFn& fn_;
+  const PackOptions& o_;
+  double s0_;
+  int last_index_;
+  std::vector<std::vector<Footprint>> first_orientation_;
+  std::vector<int> first_index_;
+  int attempts_ = 0;
+};
+
+// Rasterizes the charts at scale index i in orientation 0 only, keeps them for attemptAt(i), and returns
+// their defined samples.
+size_t ScaleWalk::orientation0(int i) {
+  std::vector<Footprint> f(chart_count_);
+  parallelFor(chart_count_, o_.threads, [&](size_t c) { f[c] = fn_(c, scaleAt(i), 0); });
+  const size_t d = definedSum(f);
+  first_orientation_.push_back(std::move(f));
+  first_index_.push_back(i);
+  return d;
+}
+
+// §4.3 "we initially set this scaling factor assuming 100% packing efficiency": the walk starts at the
+// first scale of the grid s0·(1−step)^i whose rasterized charts (orientation 0) hold at most the budget,
+// found from a prediction by area (samples ∝ scale²) corrected by rasterizing orientation 0 only.
+int ScaleWalk::startIndex() {
+  int start = 0;
+  size_t d = orientation0(0);
+  if (d > o_.budget) {
+    start = std::max(1, int(std::ceil(std::log(double(o_.budget) / double(d)) / (2 * std::log(1.0 - o_.scale_step)))));
+    start = std::min(start, last_index_);
+    size_t lowest = SIZE_MAX;
+    // Past the smallest discrete shapes the count stops falling; the walk below then ends on its own tests.
+    for (int stagnant = 0; start < last_index_ && stagnant < kStagnantScales && (d = orientation0(start)) > o_.budget;
+         ++start)
+      stagnant = d < lowest ? (lowest = d, 0) : stagnant + 1;
+    while (start > 1 && d <= o_.budget && orientation0(start - 1) <= o_.budget) --start;
+  }
+  return start;
+}
+
+// The index the walk tries first: `start`, or one step above PackOptions::start_scale_hint (at least `start`).
+int ScaleWalk::firstIndex(int start) const {
+  int first = start;
+  if (o_.start_scale_hint > 0 && std::isfinite(o_.start_scale_hint)) {
+    const int hinted = int(std::lround(std::log(o_.start_scale_hint / s0_) / std::log(1.0 - o_.scale_step))) - 1;
+    first = std::clamp(hinted, start, last_index_);
+  }
+  return first;
+}
+
+// One attempt: the charts at scale index `index`, all orientations, swept over the rectangles at their
+// tallest heights (whether the scale fits); `finish` then refines the rectangle of a scale that fits.
+Attempt ScaleWalk::attemptAt(int index) {
+  Attempt a;
+  ++attempts_;
+  a.index = index;
+  std::vector<Footprint>* cached = nullptr;
+  for (size_t j = 0; j < first_index_.size(); ++j)
+    if (first_index_[j] == index) cached = &first_orientation_[j];
+  a.footprints = footprintsAt(chart_count_, fn_, scaleAt(index), o_.orientations, o_.threads, cached);
+  a.set = prepareShapes(a.footprints, o_.orientations, o_.gutter, o_.threads);
+  a.packing = sweepRectangles(a.set, o_, false);
+  return a;
+}
+
+// The layout of an attempt that fits, its rectangle refined at lower heights (refine_heights).
+Layout ScaleWalk::finish(Attempt& a) const {
+  if (o_.refine_heights)
+    if (std::optional<Packing> refined = sweepRectangles(a.set, o_, true)) a.packing = std::move(refined);
+  Packing& p = *a.packing;
+  Layout l;
+  l.width = p.width;
+  l.height = p.height;
+  l.orientations = o_.orientations;
+  l.scale = scaleAt(a.index);
+  l.placements = std::move(p.placements);
+  for (auto& pl : l.placements) pl.scale = l.scale;
+  l.defined_samples = p.defined;
+  l.packing_efficiency = double(p.defined) / (double(l.width) * double(l.height));
+  l.scale_attempts = attempts_;
+  l.scale_index = a.index;
+  l.start_scale = s0_;
+  l.gutter = o_.gutter;
+  return l;
+}
+
+// §4.3's walk from its start down the grid until a scale fits (then, from a hinted start, up while the
+// scales above fit too); without a fit, the footprints of the smallest scale tried.
 Result<WalkResult> walkScales(size_t chart_count, double uv_area, const FootprintFn& fn, const PackOptions& o,
                               Progress& progress) {
   WalkResult out;
-  const int K = o.orientations;
-  const double s0 = std::sqrt(double(o.budget) / uv_area);
-  auto scaleAt = [&](int i) { return s0 * std::pow(1.0 - o.scale_step, i); };
-  // §4.3 "we initially set this scaling factor assuming 100% packing efficiency": the walk starts at the
-  // first scale of the grid s0·(1−step)^i whose rasterized charts (orientation 0) hold at most the budget,
-  // found from a prediction by area (samples ∝ scale²) corrected by rasterizing orientation 0 only.
-  std::vector<std::vector<Footprint>> first_orientation;
-  std::vector<int> first_index;
-  auto orientation0 = [&](int i) {
-    std::vector<Footprint> f(chart_count);
-    parallelFor(chart_count, o.threads, [&](size_t c) { f[c] = fn(c, scaleAt(i), 0); });
-    const size_t d = definedSum(f);
-    first_orientation.push_back(std::move(f));
-    first_index.push_back(i);
-    return d;
-  };
-  const int last_index = int(std::floor(std::log(kMinScaleFraction) / std::log(1.0 - o.scale_step)));
-  int start = 0;
-  size_t d = orientation0(0);
-  if (d > o.budget) {
-    start = std::max(1, int(std::ceil(std::log(double(o.budget) / double(d)) / (2 * std::log(1.0 - o.scale_step)))));
-    start = std::min(start, last_index);
-    size_t lowest = SIZE_MAX;
-    // Past the smallest discrete shapes the count stops falling; the walk below then ends on its own tests.
-    for (int stagnant = 0; start < last_index && stagnant < kStagnantScales && (d = orientation0(start)) > o.budget;
-         ++start)
-      stagnant = d < lowest ? (lowest = d, 0) : stagnant + 1;
-    while (start > 1 && d <= o.budget && orientation0(start - 1) <= o.budget) --start;
-  }
-  // One attempt: the charts at scale index `index`, all orientations, swept over the rectangles at their
-  // tallest heights (whether the scale fits); `finish` then refines the rectangle of a scale that fits.
-  struct Attempt {
-    int index = 0;
-    std::vector<Footprint> footprints;
-    ShapeSet set;
-    std::optional<Packing> packing;
-  };
-  int attempts = 0;
-  auto attemptAt = [&](int index) {
-    Attempt a;
-    ++attempts;
-    a.index = index;
-    std::vector<Footprint>* cached = nullptr;
-    for (size_t j = 0; j < first_index.size(); ++j)
-      if (first_index[j] == index) cached = &first_orientation[j];
-    a.footprints = footprintsAt(chart_count, fn, scaleAt(index), K, o.threads, cached);
-    a.set = prepareShapes(a.footprints, K, o.gutter, o.threads);
-    a.packing = sweepRectangles(a.set, o, false);
-    return a;
-  };
-  auto finish = [&](Attempt& a) {
-    if (o.refine_heights)
-      if (std::optional<Packing> refined = sweepRectangles(a.set, o, true)) a.packing = std::move(refined);
-    Packing& p = *a.packing;
-    Layout l;
-    l.width = p.width;
-    l.height = p.height;
-    l.orientations = K;
-    l.scale = scaleAt(a.index);
-    l.placements = std::move(p.placements);
-    for (auto& pl : l.placements) pl.scale = l.scale;
-    l.defined_samples = p.defined;
-    l.packing_efficiency = double(p.defined) / (double(l.width) * double(l.height));
-    l.scale_attempts = attempts;
-    l.scale_index = a.index;
-    l.start_scale = s0;
-    l.gutter = o.gutter;
-    return l;
-  };
-  int first = start;
-  if (o.start_scale_hint > 0 && std::isfinite(o.start_scale_hint)) {
-    const int hinted = int(std::lround(std::log(o.start_scale_hint / s0) / std::log(1.0 - o.scale_step))) - 1;
-    first = std::clamp(hinted, start, last_index);
-  }
+  ScaleWalk walk(chart_count, uv_area, fn, o);
+  const int start = walk.startIndex();
+  const int first = walk.firstIndex(start);
+  const double s0 = walk.s0();
   size_t lowest_lb = SIZE_MAX;
   int stagnant = 0;
   for (int index = first;; ++index) {
     if (progress.cancelled()) return makeError(ErrorCode::Internal, "pack: cancelled");
-    Attempt a = attemptAt(index);
+    Attempt a = walk.attemptAt(index);
     if (a.packing) {
       // A hinted start that fits: the scales above it may fit too.
       for (int up = index - 1; index == first && up >= start && !progress.cancelled(); --up) {
-        Attempt above = attemptAt(up);
+        Attempt above = walk.attemptAt(up);
         if (!above.packing) break;
         a = std::move(above);
       }
-      out.layout = finish(a);
+      out.layout = walk.finish(a);
       progress.update(1.0);
       return out;
     }
@@ -142,12 +190,12 @@ Result<WalkResult> walkScales(size_t chart_count, double uv_area, const Footprin
     } else {
       ++stagnant;
     }
-    if (stagnant >= kStagnantScales || scaleAt(index + 1) < s0 * kMinScaleFraction) {
+    if (stagnant >= kStagnantScales || walk.scaleAt(index + 1) < s0 * kMinScaleFraction) {
       out.last_footprints = std::move(a.footprints);
-      out.last_scale = scaleAt(index);
+      out.last_scale = walk.scaleAt(index);
       return out;
     }
-    progress.update(std::min(0.99, 1.0 - (scaleAt(index + 1) / s0) * (scaleAt(index + 1) / s0)));
+    progress.update(std::min(0.99, 1.0 - (walk.scaleAt(index + 1) / s0) * (walk.scaleAt(index + 1) / s0)));
   }
 }
 
