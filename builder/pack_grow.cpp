@@ -2,6 +2,8 @@
 // still fits the free space around it and the atlas's L2 stretch efficiency as packed stays near its own.
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <utility>
 
 #include "pack.h"
 
@@ -27,6 +29,73 @@ double stretchEfficiency(const std::vector<ChartStretch>& charts, const std::vec
   return weighted > 0 && uv > 0 ? area * area / (weighted * uv) : 0;
 }
 
+namespace {
+
+// The mean position of a footprint's defined samples, in its raster's coordinates (raster sample (0,0) at 0).
+Vec2 centroid(const Footprint& f) {
+  double x = 0, y = 0;
+  for (int j = 0; j < f.height; ++j)
+    for (int i = 0; i < f.width; ++i)
+      if (f.mask[size_t(j) * f.width + i]) x += i + f.x0, y += j + f.y0;
+  return Vec2{x / double(f.defined), y / double(f.defined)};
+}
+
+// A w×h layout's chart map (layoutChartMap) while its charts grow.
+struct GrowMap {
+  int w = 0, h = 0, g = 0;
+  std::vector<uint32_t> map;
+
+  // Whether f with raster sample (0,0) at (px, py) lies inside and `g` samples (Chebyshev) clear of other charts.
+  bool clear(const Footprint& f, int px, int py, uint32_t self) const {
+    for (int j = 0; j < f.height; ++j)
+      for (int i = 0; i < f.width; ++i) {
+        if (!f.mask[size_t(j) * f.width + i]) continue;
+        const int x = px + f.x0 + i, y = py + f.y0 + j;
+        if (x < 0 || y < 0 || x >= w || y >= h) return false;
+        for (int dy = std::max(-g, -y); dy <= std::min(g, h - 1 - y); ++dy)
+          for (int dx = std::max(-g, -x); dx <= std::min(g, w - 1 - x); ++dx) {
+            const uint32_t o = map[size_t(y + dy) * w + size_t(x + dx)];
+            if (o != kNoPackedChart && o != self) return false;
+          }
+      }
+    return true;
+  }
+
+  // Sets the samples f covers, with raster sample (0,0) at (px, py), to `chart`.
+  void paint(const Footprint& f, int px, int py, uint32_t chart) {
+    for (int j = 0; j < f.height; ++j)
+      for (int i = 0; i < f.width; ++i)
+        if (f.mask[size_t(j) * f.width + i]) map[size_t(py + f.y0 + j) * w + size_t(px + f.x0 + i)] = chart;
+  }
+};
+
+// The place for f nearest (bx, by) where it is clear of the other charts: shifts by at most `window` samples,
+// nearest ring first, then row by row; nullopt when none is clear.
+std::optional<std::pair<int, int>> findPlace(const GrowMap& map, const Footprint& f, int bx, int by, int window,
+                                             uint32_t self) {
+  for (int r = 0; r <= window; ++r)
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx)
+        if (std::max(std::abs(dx), std::abs(dy)) == r && map.clear(f, bx + dx, by + dy, self))
+          return std::pair{bx + dx, by + dy};
+  return std::nullopt;
+}
+
+// The chart to grow next: the smallest multiplier among those not done, ties to more placed samples, then the
+// lower index; done.size() when every chart is done.
+size_t nextChart(const std::vector<uint8_t>& done, const std::vector<double>& multiplier,
+                 const std::vector<Footprint>& placed) {
+  const size_t n = done.size();
+  size_t c = n;
+  for (size_t i = 0; i < n; ++i)
+    if (!done[i] && (c == n || multiplier[i] < multiplier[c] ||
+                     (multiplier[i] == multiplier[c] && placed[i].defined > placed[c].defined)))
+      c = i;
+  return c;
+}
+
+}  // namespace
+
 void growCharts(Layout& layout, const FootprintFn& footprint, const std::vector<ChartStretch>& stretch,
                 const PackOptions& options) {
   const size_t n = layout.placements.size();
@@ -47,38 +116,10 @@ void growCharts(Layout& layout, const FootprintFn& footprint, const std::vector<
     const ChartPlacement& p = layout.placements[c];
     placed[c] = footprint(c, p.scale > 0 ? p.scale : layout.scale, p.orientation);
   }
-  std::vector<uint32_t> map = layoutChartMap(layout, placed);
-  auto centroid = [](const Footprint& f) {
-    double x = 0, y = 0;
-    for (int j = 0; j < f.height; ++j)
-      for (int i = 0; i < f.width; ++i)
-        if (f.mask[size_t(j) * f.width + i]) x += i + f.x0, y += j + f.y0;
-    return Vec2{x / double(f.defined), y / double(f.defined)};
-  };
-  // Whether f with raster sample (0,0) at (px, py) lies inside and `g` samples (Chebyshev) clear of other charts.
-  auto clear = [&](const Footprint& f, int px, int py, uint32_t self) {
-    for (int j = 0; j < f.height; ++j)
-      for (int i = 0; i < f.width; ++i) {
-        if (!f.mask[size_t(j) * f.width + i]) continue;
-        const int x = px + f.x0 + i, y = py + f.y0 + j;
-        if (x < 0 || y < 0 || x >= w || y >= h) return false;
-        for (int dy = std::max(-g, -y); dy <= std::min(g, h - 1 - y); ++dy)
-          for (int dx = std::max(-g, -x); dx <= std::min(g, w - 1 - x); ++dx) {
-            const uint32_t o = map[size_t(y + dy) * w + size_t(x + dx)];
-            if (o != kNoPackedChart && o != self) return false;
-          }
-      }
-    return true;
-  };
+  GrowMap map{w, h, g, layoutChartMap(layout, placed)};
   std::vector<uint8_t> done(n, 0), grew(n, 0);
   for (size_t c = 0; c < n; ++c) done[c] = placed[c].defined == 0;
-  for (;;) {
-    size_t c = n;
-    for (size_t i = 0; i < n; ++i)
-      if (!done[i] && (c == n || multiplier[i] < multiplier[c] ||
-                       (multiplier[i] == multiplier[c] && placed[i].defined > placed[c].defined)))
-        c = i;
-    if (c == n) break;
+  for (size_t c; (c = nextChart(done, multiplier, placed)) != n;) {
     ChartPlacement& p = layout.placements[c];
     std::vector<double> trial = multiplier;
     trial[c] *= 1 + options.grow_step;
@@ -94,32 +135,17 @@ void growCharts(Layout& layout, const FootprintFn& footprint, const std::vector<
     }
     const Vec2 was = centroid(placed[c]) + Vec2{double(p.x), double(p.y)}, now = centroid(f);
     const int bx = int(std::lround(was.x - now.x)), by = int(std::lround(was.y - now.y));
-    bool found = false;
-    int fx = 0, fy = 0;
-    for (int r = 0; r <= options.grow_window && !found; ++r)
-      for (int dy = -r; dy <= r && !found; ++dy)
-        for (int dx = -r; dx <= r && !found; ++dx)
-          if (std::max(std::abs(dx), std::abs(dy)) == r && clear(f, bx + dx, by + dy, uint32_t(c))) {
-            found = true;
-            fx = bx + dx;
-            fy = by + dy;
-          }
-    if (!found) {
+    const std::optional<std::pair<int, int>> place = findPlace(map, f, bx, by, options.grow_window, uint32_t(c));
+    if (!place) {
       done[c] = 1;
       continue;
     }
-    const Footprint& old = placed[c];
-    for (int j = 0; j < old.height; ++j)
-      for (int i = 0; i < old.width; ++i)
-        if (old.mask[size_t(j) * old.width + i])
-          map[size_t(p.y + old.y0 + j) * w + size_t(p.x + old.x0 + i)] = kNoPackedChart;
-    for (int j = 0; j < f.height; ++j)
-      for (int i = 0; i < f.width; ++i)
-        if (f.mask[size_t(j) * f.width + i]) map[size_t(fy + f.y0 + j) * w + size_t(fx + f.x0 + i)] = uint32_t(c);
+    map.paint(placed[c], p.x, p.y, kNoPackedChart);
+    map.paint(f, place->first, place->second, uint32_t(c));
     layout.defined_samples += f.defined - placed[c].defined;
     placed[c] = std::move(f);
-    p.x = fx;
-    p.y = fy;
+    p.x = place->first;
+    p.y = place->second;
     p.scale = scale;
     multiplier = std::move(trial);
     grew[c] = 1;
