@@ -33,7 +33,10 @@ mcgim_stage(mcgim_metrics SOURCES bvh.cpp metrics.cpp DEPS mcgim_core)
 mcgim_stage(mcgim_mcz_bits SOURCES mcz_bits.cpp DEPS mcgim_metrics mcgim_image)
 
 mcgim_stage(mcgim_chartify SOURCES chartify.cpp DEPS mcgim_core)
-mcgim_stage(mcgim_parametrize SOURCES parametrize.cpp DEPS mcgim_chartify Eigen3::Eigen)
+mcgim_stage(mcgim_parametrize
+  SOURCES parametrize.cpp param_local_chart.cpp param_stretch.cpp param_injectivity.cpp param_start.cpp
+    param_barrier.cpp param_newton.cpp param_atlas_obj.cpp
+  DEPS mcgim_chartify Eigen3::Eigen)
 # Per-chart rasterization (§4.4), shared by packing and sampling.
 mcgim_stage(mcgim_raster SOURCES raster.cpp DEPS mcgim_parametrize mcgim_image)
 mcgim_stage(mcgim_pack SOURCES pack.cpp pack_tetris.cpp pack_rectangle.cpp pack_walk.cpp pack_grow.cpp pack_layout.cpp
