@@ -6,6 +6,7 @@
 #   ./run.sh build  set-up and build only
 #   ./run.sh fuzz [SECONDS] [RUNS]  the libFuzzer harnesses (clang, ASan + UBSan), one after the other
 #   ./run.sh fuzz-smoke [SECONDS]   each harness for a few seconds (CI)
+#   ./run.sh lint   clang-format (.clang-format) and function lengths over the tracked sources (CI)
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -20,7 +21,11 @@ PACKAGES=(
   libmeshoptimizer-dev  # mcgim bench lod: meshopt_simplify beside every level
   libgtest-dev libbenchmark-dev xvfb xauth
   clang libclang-rt-14-dev  # libFuzzer + its ASan/UBSan runtimes (./run.sh fuzz); gcc brings its own (asan)
+  clang-format universal-ctags  # ./run.sh lint
 )
+
+# ./run.sh lint: no function longer than this many lines (tools/function_lengths.sh).
+MAX_FUNCTION_LINES=80
 
 # Commands some machines have from elsewhere (NodeSource's nodejs conflicts with Debian's npm): their Debian
 # packages are installed only where the command is missing. node + npm run the Khronos glTF validator.
@@ -178,7 +183,12 @@ case "$cmd" in
       rm -rf "$scratch"
     done
     ;;
+  lint)
+    install_packages
+    git ls-files -z '*.cpp' '*.h' | xargs -0 clang-format --dry-run -Werror
+    tools/function_lengths.sh --max "$MAX_FUNCTION_LINES"
+    ;;
   *)
-    echo "usage: ./run.sh demo|test|bench|build|asan|fuzz [SECONDS] [RUNS]|fuzz-smoke [SECONDS]" >&2; exit 2
+    echo "usage: ./run.sh demo|test|bench|build|asan|lint|fuzz [SECONDS] [RUNS]|fuzz-smoke [SECONDS]" >&2; exit 2
     ;;
 esac
