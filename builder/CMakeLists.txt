@@ -10,18 +10,19 @@ function(mcgim_stage name)
   mcgim_warnings(${name})
 endfunction()
 
-# Mesh, loaders, clean-up, topology, statistics, the grid type.
-mcgim_stage(mcgim_core
-  SOURCES common.cpp mesh.cpp io_obj.cpp io_ply.cpp io_off.cpp io_gltf.cpp procedural.cpp geometry_image.cpp
-  DEPS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json Threads::Threads)
-
-# MCGIM files (OpenEXR and the compact .mcz: zstd for the streams, zlib's CRC-32), §3 reconstruction, export,
-# synthetic MCGIMs for tests.
+# Mesh, loaders, clean-up, topology, statistics, the grid type, RGBA pictures and their PNG files (stb).
 find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+mcgim_stage(mcgim_core
+  SOURCES common.cpp mesh.cpp io_obj.cpp io_ply.cpp io_off.cpp io_gltf.cpp geometry_image.cpp rgba_image.cpp
+  DEPS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json Threads::Threads PkgConfig::STB)
+
+# The format library: MCGIM files (OpenEXR and the compact .mcz: zstd for the streams, zlib's CRC-32), §3
+# reconstruction, export, the implicit texture coordinates.
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 mcgim_stage(mcgim_image
-  SOURCES mcgim_file.cpp mcz.cpp reconstruct.cpp export.cpp synthetic.cpp
+  SOURCES mcgim_file.cpp mcz.cpp reconstruct.cpp export.cpp texture_mapping.cpp
   DEPS mcgim_core OpenEXR::OpenEXR PkgConfig::ZSTD PkgConfig::ZLIB)
 # The §3 diagonal test and the dequantization must match the GPU bit for bit: no fused multiply-adds.
 set_source_files_properties(reconstruct.cpp mcz.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
@@ -44,9 +45,8 @@ mcgim_stage(mcgim_pack SOURCES pack.cpp pack_tetris.cpp pack_rectangle.cpp pack_
 mcgim_stage(mcgim_sample SOURCES sample.cpp zipper.cpp DEPS mcgim_raster mcgim_pack mcgim_image)
 mcgim_stage(mcgim_optimize SOURCES optimize.cpp DEPS mcgim_metrics mcgim_image)
 mcgim_stage(mcgim_build SOURCES build.cpp remedies.cpp levels.cpp DEPS mcgim_optimize mcgim_sample)
-# Texture transfer onto the implicit MCGIM parametrization (Figure 10); stb decodes the source's image.
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
-mcgim_stage(mcgim_texture SOURCES texture.cpp DEPS mcgim_metrics mcgim_image PkgConfig::STB)
+# Texture transfer onto the implicit MCGIM parametrization (Figure 10).
+mcgim_stage(mcgim_texture SOURCES texture.cpp DEPS mcgim_metrics mcgim_image)
 
 add_library(mcgim_builder INTERFACE)
 target_link_libraries(mcgim_builder INTERFACE mcgim_build mcgim_mcz_bits mcgim_texture mcgim_optimize mcgim_sample mcgim_pack mcgim_raster

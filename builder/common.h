@@ -167,8 +167,27 @@ class Progress {
 // A Progress that ignores everything; stages take `Progress&` and default to this.
 Progress& nullProgress();
 
-// Writes `bytes` to PATH.tmp-XXXXXX next to PATH and renames it to PATH: PATH is either the whole new file or
-// untouched. ErrorCode::Io "PATH: problem" on failure, nothing left behind.
+// A new file at PATH, written as PATH.tmp-XXXXXX next to it and renamed to PATH by commit(): PATH is either the
+// whole new file or untouched. The temporary file is removed unless committed. Errors: ErrorCode::Io
+// "PATH: problem".
+class AtomicFile {
+ public:
+  static Result<AtomicFile> create(const std::string& path);
+  AtomicFile(AtomicFile&& other) noexcept;
+  AtomicFile& operator=(AtomicFile&&) = delete;
+  ~AtomicFile();
+  // The temporary file, for writers that open files themselves (closed by commit: write to it before).
+  const std::string& temporaryPath() const { return tmp_; }
+  Status write(std::string_view bytes);
+  Status commit();
+
+ private:
+  AtomicFile() = default;
+  std::string path_, tmp_;
+  int fd_ = -1;
+};
+
+// `bytes` written to PATH through an AtomicFile.
 Status writeFileAtomically(const std::string& path, std::string_view bytes);
 
 }  // namespace mcgim

@@ -512,16 +512,10 @@ Status writeLevels(const std::vector<const GeometryImage*>& levels, const std::s
     if (auto s = checkChain(heads, {}, path); !s) return s.error();
   }
 
-  std::string tmp = path + ".tmp-XXXXXX";
-  const int fd = mkstemp(tmp.data());
-  if (fd < 0) return makeError(ErrorCode::Io, path + ": cannot create temporary file: " + std::strerror(errno));
-  fchmod(fd, 0644);
-  close(fd);
-  auto fail = [&](ErrorCode code, const std::string& why) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    return makeError(code, path + ": " + why);
-  };
+  auto out = AtomicFile::create(path);
+  if (!out) return out.error();
+  const std::string& tmp = out->temporaryPath();
+  auto fail = [&](ErrorCode code, const std::string& why) { return makeError(code, path + ": " + why); };
   try {
     std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
     if (!os) return fail(ErrorCode::Io, std::string("cannot write: ") + std::strerror(errno));
@@ -557,10 +551,7 @@ Status writeLevels(const std::vector<const GeometryImage*>& levels, const std::s
   } catch (const std::exception& e) {
     return fail(ErrorCode::Io, std::string("cannot write OpenEXR: ") + e.what());
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return fail(ErrorCode::Io, "cannot rename temporary file: " + ec.message());
-  return okStatus();
+  return out->commit();
 }
 
 }  // namespace

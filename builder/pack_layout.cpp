@@ -5,24 +5,8 @@
 
 #include "pack.h"
 #include "pack_detail.h"
+#include "rgba_image.h"
 
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#pragma GCC diagnostic ignored "-Wsign-compare"
-#pragma GCC diagnostic ignored "-Wunused-parameter"
-#pragma GCC diagnostic ignored "-Wunused-function"
-#pragma GCC diagnostic ignored "-Wpedantic"
-#pragma GCC diagnostic ignored "-Wshadow=local"
-#pragma GCC diagnostic ignored "-Wconversion"
-#pragma GCC diagnostic ignored "-Wimplicit-fallthrough"
-#endif
-#define STB_IMAGE_WRITE_STATIC  // file-local symbols: other stages may embed their own copy
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#include <stb/stb_image_write.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 namespace mcgim {
 namespace {
@@ -90,15 +74,18 @@ Status writeChartMapPng(int width, int height, const std::vector<uint32_t>& char
   if (width < 1 || height < 1 || chart_map.size() != size_t(width) * size_t(height))
     return makeError(ErrorCode::BadUsage,
                      path + ": chart map does not match " + std::to_string(width) + "x" + std::to_string(height));
-  std::vector<uint8_t> rgb(chart_map.size() * 3, 0);
-  for (size_t i = 0; i < chart_map.size(); ++i)
+  RgbaImage picture;
+  picture.width = width;
+  picture.height = height;
+  picture.rgba.assign(chart_map.size() * 4, 0);
+  for (size_t i = 0; i < chart_map.size(); ++i) {
     if (chart_map[i] != kNoPackedChart) {
       auto c = chartColour(chart_map[i]);
-      std::memcpy(&rgb[i * 3], c.data(), 3);
+      std::memcpy(&picture.rgba[i * 4], c.data(), 3);
     }
-  if (!stbi_write_png(path.c_str(), width, height, 3, rgb.data(), width * 3))
-    return makeError(ErrorCode::Io, path + ": cannot write");
-  return okStatus();
+    picture.rgba[i * 4 + 3] = 255;
+  }
+  return writePng(picture, path);
 }
 
 Status writeLayoutPng(const Mesh& mesh, const Charts& charts, const Atlas& atlas, const Layout& layout,

@@ -1,7 +1,7 @@
 // `mcgim chartify --param -o atlas.obj`: an atlas's per-chart uv written as an OBJ file.
 #include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <sstream>
 #include <limits>
 
 #include "parametrize.h"
@@ -41,8 +41,7 @@ Status writeAtlasObj(const Mesh& mesh, const Charts& charts, const Atlas& atlas,
     row_h = std::max(row_h, size[i].y);
   }
   const double extent = std::max({width, y + row_h, 1e-300});
-  std::ofstream out(path);
-  if (!out) return makeError(ErrorCode::Io, path + ": cannot write");
+  std::ostringstream out;
   out.precision(9);
   out << "# mcgim atlas: " << n << " charts, L2 stretch efficiency " << atlas.stretch_efficiency << "\n";
   for (const Vec3& p : mesh.positions) out << "v " << p.x << ' ' << p.y << ' ' << p.z << '\n';
@@ -62,9 +61,7 @@ Status writeAtlasObj(const Mesh& mesh, const Charts& charts, const Atlas& atlas,
     }
     base += cp.uv.size();
   }
-  out.flush();
-  if (!out) return makeError(ErrorCode::Io, path + ": cannot write");
-  return okStatus();
+  return writeFileAtomically(path, out.str());
 }
 
 }  // namespace mcgim

@@ -3,7 +3,6 @@
 // guard-ring extrapolation, dilation and coverage-weighted mip levels.
 #include "texture.h"
 
-#include <stb_image.h>
 
 #include <algorithm>
 #include <chrono>
@@ -32,29 +31,6 @@ const char* textureSignalName(TextureSignal signal) {
   return "?";
 }
 
-TextureMapping mcgimTextureMapping(int scale, int texture_width, int texture_height) {
-  TextureMapping m;
-  m.scale[0] = float(double(scale) / texture_width);
-  m.scale[1] = float(double(scale) / texture_height);
-  m.offset[0] = float(0.5 / texture_width);
-  m.offset[1] = float(0.5 / texture_height);
-  return m;
-}
-
-Result<int> textureScaleFor(const GeometryImage& image, const RgbaImage& texture, const std::string& name) {
-  auto refuse = [&] {
-    return makeError(ErrorCode::BadInput, name + ": " + std::to_string(texture.width) + "x" +
-                                              std::to_string(texture.height) + " is not a k× texture of the " +
-                                              std::to_string(image.width) + "x" + std::to_string(image.height) +
-                                              " MCGIM (expected ((W-1)k+1)x((H-1)k+1))");
-  };
-  if (image.width < 2 || image.height < 2 || texture.width < 2 || texture.height < 2) return refuse();
-  int k = (texture.width - 1) / (image.width - 1);
-  if (k < 1 || int64_t(image.width - 1) * k + 1 != texture.width || int64_t(image.height - 1) * k + 1 != texture.height)
-    return refuse();
-  return k;
-}
-
 bool sourceUvFlipsV(const Mesh& mesh) {
   std::string ext = std::filesystem::path(mesh.source).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
@@ -62,31 +38,25 @@ bool sourceUvFlipsV(const Mesh& mesh) {
 }
 
 Result<RgbaImage> loadSourceTexture(const Mesh& mesh) {
-  int w = 0, h = 0, channels = 0;
-  unsigned char* data = nullptr;
-  std::string name;
+  Result<RgbaImage> decoded = makeError(ErrorCode::Internal, "no texture decoded");
   if (!mesh.texture_data.empty()) {
-    name = mesh.source + " (embedded texture)";
+    const std::string name = mesh.source + " (embedded texture)";
     if (mesh.texture_data.size() > size_t(std::numeric_limits<int>::max()))
       return makeError(ErrorCode::BadInput, name + ": embedded image too large");
-    data = stbi_load_from_memory(mesh.texture_data.data(), int(mesh.texture_data.size()), &w, &h, &channels, 4);
+    decoded = decodeImage(
+        std::string_view(reinterpret_cast<const char*>(mesh.texture_data.data()), mesh.texture_data.size()), name);
   } else if (!mesh.texture_path.empty()) {
-    name = mesh.texture_path;
-    data = stbi_load(mesh.texture_path.c_str(), &w, &h, &channels, 4);
+    decoded = readImage(mesh.texture_path);
   } else {
     return makeError(ErrorCode::BadInput, mesh.source + ": no texture (the material references no image)");
   }
-  if (!data) return makeError(ErrorCode::BadInput, name + ": cannot decode image (" + stbi_failure_reason() + ")");
-  RgbaImage im;
-  im.width = w;
-  im.height = h;
-  im.rgba.resize(size_t(w) * size_t(h) * 4);
-  const bool flip = sourceUvFlipsV(mesh);
-  for (int y = 0; y < h; ++y)
-    std::memcpy(&im.rgba[size_t(y) * size_t(w) * 4], data + size_t(flip ? h - 1 - y : y) * size_t(w) * 4,
-                size_t(w) * 4);
-  stbi_image_free(data);
-  return im;
+  if (!decoded) return makeError(ErrorCode::BadInput, decoded.error().message);  // the mesh's input, unreadable
+  RgbaImage& im = *decoded;
+  if (sourceUvFlipsV(mesh))
+    for (int y = 0; y < im.height / 2; ++y)
+      std::swap_ranges(im.rgba.begin() + ptrdiff_t(y) * im.width * 4, im.rgba.begin() + ptrdiff_t(y + 1) * im.width * 4,
+                       im.rgba.begin() + ptrdiff_t(im.height - 1 - y) * im.width * 4);
+  return decoded;
 }
 
 std::array<double, 3> sampleBilinear(const RgbaImage& t, Vec2 uv) {

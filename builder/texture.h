@@ -22,6 +22,8 @@
 #include <vector>
 
 #include "geometry_image.h"
+#include "rgba_image.h"
+#include "texture_mapping.h"
 #include "mesh.h"
 
 namespace mcgim {
@@ -37,13 +39,6 @@ const char* textureSignalName(TextureSignal signal);
 
 constexpr uint8_t kTexelInside = 255;
 constexpr uint8_t kTexelGuard = 128;
-
-// An RGBA8 picture, row 0 first (texel (x, y) at byte 4·(y·width + x)).
-struct RgbaImage {
-  int width = 0, height = 0;
-  std::vector<uint8_t> rgba;
-  size_t size() const { return size_t(width) * size_t(height); }
-};
 
 struct TextureOptions {
   int scale = 8;              // k: texels per sample spacing (Figure 10: 8, i.e. 9×9/2 texels a triangle)
@@ -81,15 +76,6 @@ bool sourceUvFlipsV(const Mesh& mesh);
 // Bilinear sample of `texture` at uv with repeat wrapping (texel centres at (i + 0.5) / width), rgb in [0, 255].
 std::array<double, 3> sampleBilinear(const RgbaImage& texture, Vec2 uv);
 
-// The texture scale k of a texture for `image`: (width − 1) / (W − 1) when both axes agree, else BadInput
-// "NAME: TWxTH is not a k× texture of the WxH MCGIM".
-Result<int> textureScaleFor(const GeometryImage& image, const RgbaImage& texture, const std::string& name);
-
-// uv = grid · scale + offset (per axis), the implicit texture coordinates of the layout above.
-struct TextureMapping {
-  float scale[2] = {1, 1}, offset[2] = {0, 0};
-};
-TextureMapping mcgimTextureMapping(int scale, int texture_width, int texture_height);
 
 // Mip levels 0..n−1 (level 0 = `level0`, each next level max(1, floor(size / 2)) per axis down to 1×1). Each
 // texel of level l+1 is the box filter of its footprint in level l (fractional weights for odd sizes), weighted

@@ -1,10 +1,9 @@
 # The Vulkan engine: device set-up, resources, the §3 compute expansion, headless rendering, PNG out.
 find_package(Vulkan REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # Debian libstb-dev: stb_image(_write) in libstb
 
-add_library(mcgim_engine STATIC device.cpp resources.cpp expand.cpp lod.cpp pipeline.cpp renderer.cpp gpu_texture.cpp png.cpp engine_bench.cpp)
+add_library(mcgim_engine STATIC device.cpp resources.cpp expand.cpp lod.cpp pipeline.cpp renderer.cpp gpu_texture.cpp png.cpp)
 target_include_directories(mcgim_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mcgim_engine PUBLIC mcgim_image mcgim_texture mcgim_core mcgim_shaders Vulkan::Vulkan PRIVATE PkgConfig::STB)
+target_link_libraries(mcgim_engine PUBLIC mcgim_image mcgim_core mcgim_shaders Vulkan::Vulkan)
 set_target_properties(mcgim_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
 mcgim_warnings(mcgim_engine)

@@ -8,7 +8,8 @@
 
 #include "expand.h"
 #include "renderer.h"
-#include "texture.h"  // builder/texture.h
+#include "rgba_image.h"
+#include "texture_mapping.h"
 
 namespace mcgim {
 

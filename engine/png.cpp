@@ -1,35 +1,11 @@
 #include "png.h"
 
-#include <stb_image.h>
-#include <stb_image_resize.h>
-#include <stb_image_write.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 
 namespace mcgim {
-
-Status writePng(const RenderedImage& image, const std::string& path) {
-  if (image.width <= 0 || image.height <= 0 || image.rgba.size() != size_t(image.width) * size_t(image.height) * 4)
-    return makeError(ErrorCode::Internal, path + ": image to write has no pixels or a wrong size");
-  if (!stbi_write_png(path.c_str(), image.width, image.height, 4, image.rgba.data(), image.width * 4))
-    return makeError(ErrorCode::Io, path + ": cannot write PNG");
-  return okStatus();
-}
-
-std::string encodePng(const RenderedImage& image) {
-  std::string bytes;
-  if (image.width <= 0 || image.height <= 0 || image.rgba.size() != size_t(image.width) * size_t(image.height) * 4)
-    return bytes;
-  auto append = [](void* context, void* data, int size) {
-    static_cast<std::string*>(context)->append(static_cast<const char*>(data), size_t(size));
-  };
-  if (!stbi_write_png_to_func(append, &bytes, image.width, image.height, 4, image.rgba.data(), image.width * 4))
-    bytes.clear();
-  return bytes;
-}
 
 double coveredPsnr(const RenderedImage& a, const RenderedImage& b, const std::array<uint8_t, 3>& background) {
   if (a.width != b.width || a.height != b.height || a.rgba.size() != b.rgba.size()) return 0;
@@ -53,14 +29,10 @@ double coveredPsnr(const RenderedImage& a, const RenderedImage& b, const std::ar
 }
 
 Result<RenderedImage> readPng(const std::string& path) {
-  int w = 0, h = 0, channels = 0;
-  unsigned char* data = stbi_load(path.c_str(), &w, &h, &channels, 4);
-  if (!data) return makeError(ErrorCode::Io, path + ": cannot read PNG (" + std::string(stbi_failure_reason()) + ")");
+  auto image = readImage(path);
+  if (!image) return image.error();
   RenderedImage im;
-  im.width = w;
-  im.height = h;
-  im.rgba.assign(data, data + size_t(w) * size_t(h) * 4);
-  stbi_image_free(data);
+  static_cast<RgbaImage&>(im) = std::move(*image);
   return im;
 }
 
@@ -92,16 +64,9 @@ ImageDiff diffImages(const RenderedImage& a, const RenderedImage& b, int thresho
 }
 
 RenderedImage downsampleImage(const RenderedImage& image, int factor) {
-  if (factor <= 1) return image;
   RenderedImage out;
-  out.width = image.width / factor;
-  out.height = image.height / factor;
+  static_cast<RgbaImage&>(out) = downsampleImage(static_cast<const RgbaImage&>(image), factor);
   out.device = image.device;
-  out.rgba.resize(size_t(out.width) * size_t(out.height) * 4);
-  // The box filter is exact for integer ratios; no alpha channel, so colour is not weighted by alpha.
-  stbir_resize_uint8_generic(image.rgba.data(), image.width, image.height, image.width * 4, out.rgba.data(),
-                             out.width, out.height, out.width * 4, 4, STBIR_ALPHA_CHANNEL_NONE, 0, STBIR_EDGE_CLAMP,
-                             STBIR_FILTER_BOX, STBIR_COLORSPACE_LINEAR, nullptr);
   return out;
 }
 

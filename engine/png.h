@@ -1,4 +1,4 @@
-// RGBA8 images: PNG write/read (stb), the per-pixel comparison the pixel-diff tests and `compare` use, and the
+// Renders as RGBA8 images: the per-pixel comparison the pixel-diff tests and `compare` use, and the
 // box reduction of supersampled renders.
 #pragma once
 
@@ -8,20 +8,17 @@
 #include <vector>
 
 #include "common.h"
+#include "rgba_image.h"
 
 namespace mcgim {
 
-struct RenderedImage {
-  int width = 0, height = 0;
-  std::vector<uint8_t> rgba;  // width*height*4, row 0 at the top
-  std::string device;         // name of the device that rendered it
+// A render: its pixels (width·height·4, row 0 at the top) and the device that drew it. PNG files:
+// rgba_image.h (writePng, encodePng).
+struct RenderedImage : RgbaImage {
+  std::string device;
 };
 
-// ErrorCode::Io "PATH: cannot write PNG" on failure.
-Status writePng(const RenderedImage& image, const std::string& path);
-// The PNG file's bytes (empty when encoding fails).
-std::string encodePng(const RenderedImage& image);
-// ErrorCode::Io when the file cannot be read or decoded (forced to RGBA).
+// readImage (rgba_image.h) as a RenderedImage of no device.
 Result<RenderedImage> readPng(const std::string& path);
 
 struct ImageDiff {

@@ -122,7 +122,7 @@ struct Engine {
 };
 Result<std::unique_ptr<Engine>> createEngine(const DeviceOptions& options);
 
-struct RgbaImage;  // builder/texture.h
+struct RgbaImage;  // builder/rgba_image.h
 
 struct RenderOptions {
   int width = 1024, height = 768;

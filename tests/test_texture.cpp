@@ -925,7 +925,7 @@ TEST_F(TextureViewer, ShowsTheTextureModeWithoutValidationMessagesAndRefusesAFor
   auto texture = transferTexture(*image, {}, {}, to);
   ASSERT_TRUE(texture) << texture.error().message;
   const std::string png = std::string(MCGIM_TEST_OUTPUT_DIR) + "/viewer_spot_checker.png";
-  ASSERT_TRUE(writePng(RenderedImage{texture->width, texture->height, texture->rgba, {}}, png));
+  ASSERT_TRUE(writePng(*texture, png));
   ViewerOptions o;
   o.file = exr;
   o.texture = png;
@@ -943,7 +943,7 @@ TEST_F(TextureViewer, ShowsTheTextureModeWithoutValidationMessagesAndRefusesAFor
   // A texture made for another MCGIM is refused (scripted runs fail on it).
   const std::string other = std::string(MCGIM_TEST_OUTPUT_DIR) + "/viewer_other.png";
   RgbaImage small = redIsland(33, 17);
-  ASSERT_TRUE(writePng(RenderedImage{small.width, small.height, small.rgba, {}}, other));
+  ASSERT_TRUE(writePng(small, other));
   o.texture = other;
   auto refused = runViewer(o);
   ASSERT_FALSE(refused);

@@ -423,7 +423,7 @@ TEST_F(ViewerWindow, NormalMapsBesideAChainShadeEveryLevel) {
   auto maps = bakeNormalMaps(*levels, *source, 1);
   ASSERT_TRUE(maps.ok()) << maps.error().message;
   for (size_t k = 0; k < maps->size(); ++k)
-    ASSERT_TRUE(writePng({(*maps)[k].width, (*maps)[k].height, (*maps)[k].rgba, {}}, normalMapPath(chain, k)).ok());
+    ASSERT_TRUE(writePng((*maps)[k], normalMapPath(chain, k)).ok());
   for (int level : {0, 2}) {
     ViewerOptions o = scripted(chain, 2);
     o.normal_map = true;

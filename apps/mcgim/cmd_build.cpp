@@ -83,8 +83,7 @@ Result<std::vector<NamedPng>> encodeNormalMaps(const std::vector<GeometryImage>&
   if (!baked) return baked.error();
   std::vector<NamedPng> maps;
   for (size_t k = 0; k < baked->size(); ++k) {
-    RenderedImage png{(*baked)[k].width, (*baked)[k].height, std::move((*baked)[k].rgba), {}};
-    maps.push_back({normalMapPath(output, k), encodePng(png)});
+    maps.push_back({normalMapPath(output, k), encodePng((*baked)[k])});
     if (maps.back().second.empty()) return makeError(ErrorCode::Io, maps.back().first + ": cannot encode PNG");
   }
   return maps;

@@ -66,13 +66,9 @@ void addTexture(CLI::App& app, Handler& handler) {
       auto texture = transferTexture(*image, source, source_texture, a->texture, &report);
       progress.stage("");
       if (!texture) return fail(texture.error());
-      RenderedImage png;
-      png.width = texture->width;
-      png.height = texture->height;
-      png.rgba = std::move(texture->rgba);
-      if (auto s = writePng(png, a->output); !s) return fail(s.error());
+      if (auto s = writePng(*texture, a->output); !s) return fail(s.error());
       std::printf("texture %dx%d (k = %d, %s) of the %dx%d MCGIM: %zu inside, %zu guard, %zu dilated texels, %.2f s: %s\n",
-                  png.width, png.height, a->texture.scale, a->signal.c_str(), image->width, image->height,
+                  texture->width, texture->height, a->texture.scale, a->signal.c_str(), image->width, image->height,
                   report.inside_texels, report.guard_texels, report.dilated_texels, report.seconds, a->output.c_str());
       return 0;
     };

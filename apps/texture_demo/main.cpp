@@ -79,7 +79,7 @@ Result<TexturedMcgim> buildTextured(const DemoArgs& a, TextureSignal signal) {
   std::printf("MCGIM %dx%d, %u charts; texture %dx%d (k = %d): %.2f s\n", image->width, image->height,
               image->chart_count, texture->width, texture->height, a.scale, texture_report.seconds);
   if (!a.texture_out.empty())
-    if (auto s = writePng(RenderedImage{texture->width, texture->height, texture->rgba, {}}, a.texture_out); !s)
+    if (auto s = writePng(*texture, a.texture_out); !s)
       return s.error();
   return TexturedMcgim{std::move(*mesh), std::move(source_texture), std::move(*image), std::move(*texture)};
 }
