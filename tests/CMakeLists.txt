@@ -4,7 +4,7 @@ include(GoogleTest)
 # mcgim_test(name LIBS...): tests/test_<name>.cpp linked with the given libraries.
 function(mcgim_test name)
   add_executable(test_${name} test_${name}.cpp ${MCGIM_TEST_EXTRA_${name}})
-  target_link_libraries(test_${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_${name} PRIVATE ${ARGN} mcgim_fixtures GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_${name} PRIVATE
     MCGIM_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
     MCGIM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -29,7 +29,7 @@ mcgim_test(sample_zipper mcgim_sample mcgim_metrics)
 mcgim_test(parametrize mcgim_parametrize)
 mcgim_test(metrics mcgim_metrics mcgim_image)
 mcgim_test(pack mcgim_pack)
-mcgim_test(engine mcgim_engine mcgim_image)
+mcgim_test(engine mcgim_engine_bench mcgim_image)
 mcgim_test(optimize mcgim_build)
 mcgim_test(levels mcgim_build)
 if(TARGET mcgim_viewer)  # the viewer (apps/viewer): window tests start their own Xvfb when DISPLAY is unset

@@ -5,7 +5,7 @@ add_executable(mcgim main.cpp cli.cpp cmd_info.cpp cmd_compare.cpp cmd_export.cp
 target_include_directories(mcgim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # meshoptimizer (Debian libmeshoptimizer-dev): the simplifier `mcgim bench lod` measures every level against.
 find_package(meshoptimizer REQUIRED CONFIG)
-target_link_libraries(mcgim PRIVATE mcgim_builder mcgim_engine mcgim_viewer CLI11::CLI11 meshoptimizer::meshoptimizer)
+target_link_libraries(mcgim PRIVATE mcgim_builder mcgim_engine mcgim_engine_bench mcgim_viewer CLI11::CLI11 meshoptimizer::meshoptimizer)
 mcgim_warnings(mcgim)
 
 # The Draco decoder `mcgim bench compress` times (Debian libdraco-dev), beside the mcgim executable: libdraco
