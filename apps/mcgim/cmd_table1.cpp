@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 
 #include "cli.h"
 #include "metrics.h"
@@ -57,13 +57,54 @@ void printRow(const Row& r, const char* paper) {
               r.defined, r.unique, r.geometry_psnr, r.normal_psnr, r.watertight ? "yes" : "NO", r.seconds, paper);
 }
 
+// 49203 → "49,203".
+std::string thousands(size_t n) {
+  std::string digits = std::to_string(n), out;
+  for (size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+    out += digits[i];
+  }
+  return out;
+}
+
+std::string csvTable(const std::vector<Row>& rows) {
+  std::ostringstream f;
+  f << "mesh,setting,charts,stretch_efficiency,packing_efficiency,width,height,area,defined,unique,geometry_psnr,"
+       "normal_psnr,watertight,seconds\n";
+  for (const auto& r : rows)
+    f << r.mesh << ',' << r.setting << ',' << r.charts << ',' << r.stretch << ',' << r.packing << ',' << r.width << ','
+      << r.height << ',' << r.width * r.height << ',' << r.defined << ',' << r.unique << ',' << r.geometry_psnr << ','
+      << r.normal_psnr << ',' << r.watertight << ',' << r.seconds << '\n';
+  return f.str();
+}
+
+// The rows as a Markdown table; a horse's rows are followed by the paper's MCGIM row (its Table 1).
+std::string markdownTable(const std::vector<Row>& rows) {
+  std::string t =
+      "| mesh | setting | charts | stretch | packing | dimensions | defined | unique | geometry PSNR | normal PSNR | "
+      "watertight | time |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  char line[512];
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
+    std::snprintf(line, sizeof(line), "| %s | %s | %zu | %.1f%% | %.1f%% | %d×%d | %s | %s | %.1f dB | %.1f dB | %s | %.1f s |\n",
+                  r.mesh.c_str(), r.setting.c_str(), r.charts, 100 * r.stretch, 100 * r.packing, r.width, r.height,
+                  thousands(r.defined).c_str(), thousands(r.unique).c_str(), r.geometry_psnr, r.normal_psnr,
+                  r.watertight ? "yes" : "**no**", r.seconds);
+    t += line;
+    if (r.mesh == "horse" && (i + 1 == rows.size() || rows[i + 1].mesh != "horse"))
+      t += "| horse | the paper's MCGIM | 25 | 99.2% | 75.6% | 281×228 | 48,389 | 41,857 | 84.6 dB | 30.8 dB | yes | "
+           "1–2 hours |\n";
+  }
+  return t;
+}
+
 }  // namespace
 
 void addTable1(CLI::App& app, Handler& handler) {
   auto* cmd = app.add_subcommand("table1", "reproduce the paper's Table 1 (horse) and the same figures for other meshes");
   struct Args {
     std::vector<std::string> meshes;
-    std::string csv;
+    std::string csv, markdown;
     size_t samples = 1000000;
     BuildOptions options;
   };
@@ -71,11 +112,15 @@ void addTable1(CLI::App& app, Handler& handler) {
   a->options.chartify.charts = 25;
   cmd->add_option("MESHES", a->meshes, "meshes (default: assets/horse.ply)");
   cmd->add_option("--csv", a->csv, "also write the table as CSV");
+  cmd->add_option("--markdown", a->markdown, "also write the table as Markdown (with the paper's row for the horse)");
   cmd->add_option("--metric-samples", a->samples, "samples per surface for PSNR")->capture_default_str();
   addBuildOptions(*cmd, a->options);
   cmd->callback([&handler, a] {
     handler = [a]() -> int {
       if (a->meshes.empty()) a->meshes.push_back("assets/horse.ply");
+      for (const std::string& out : {a->csv, a->markdown})
+        if (!out.empty())
+          if (Status st = checkOutputPath(out, a->meshes); !st) return fail(st.error());
       std::printf("%-10s %-16s %6s %9s %9s %11s %8s %8s %8s %7s %7s %4s %7s   %s\n", "mesh", "setting", "charts",
                   "stretch", "packing", "dimensions", "area", "defined", "unique", "geomdB", "normdB", "wt", "sec",
                   "paper (horse)");
@@ -105,15 +150,10 @@ void addTable1(CLI::App& app, Handler& handler) {
         printRow(best, horse ? "unique 55,329, 85.3, 30.6" : "");
         rows.push_back(best);
       }
-      if (!a->csv.empty()) {
-        std::ofstream f(a->csv);
-        f << "mesh,setting,charts,stretch_efficiency,packing_efficiency,width,height,area,defined,unique,geometry_psnr,"
-             "normal_psnr,watertight,seconds\n";
-        for (const auto& r : rows)
-          f << r.mesh << ',' << r.setting << ',' << r.charts << ',' << r.stretch << ',' << r.packing << ',' << r.width
-            << ',' << r.height << ',' << r.width * r.height << ',' << r.defined << ',' << r.unique << ','
-            << r.geometry_psnr << ',' << r.normal_psnr << ',' << r.watertight << ',' << r.seconds << '\n';
-      }
+      if (!a->csv.empty())
+        if (Status st = writeFileAtomically(a->csv, csvTable(rows)); !st) return fail(st.error());
+      if (!a->markdown.empty())
+        if (Status st = writeFileAtomically(a->markdown, markdownTable(rows)); !st) return fail(st.error());
       return 0;
     };
   });
