@@ -18,12 +18,11 @@ struct PackOptions {
   int orientations = 16;      // chart rotations tried: k * 360°/orientations
   int gutter = 1;             // undefined samples kept between charts (no 2×2 quad holds two charts)
   double scale_step = 0.01;   // relative scale decrease per attempt
-  // Added by pack:
   int threads = 2;            // workers for rasterization and the width sweep (results do not depend on it)
   // At the scale that fits, heights below each width's tallest packing are also tried (the paper's nested
   // loops over widths and heights), keeping the smallest rectangle.
   bool refine_heights = true;
-  // Added by pack2: charts may also drop into the gaps left under overhanging charts (a skyline with holes),
+  // Charts may also drop into the gaps left under overhanging charts (a skyline with holes),
   // chosen by the same wasted-space cost with each column's gap measured down to the chart below it. In the
   // refined sweep (refine_heights), a small chart (at most half the mean size) that finds no place there or on
   // the horizon takes the lowest clear place anywhere in the rectangle rather than ending the run.
@@ -62,11 +61,10 @@ struct Layout {
   size_t defined_samples = 0;
   double packing_efficiency = 0;           // defined_samples / (width*height)
   int scale_attempts = 0;
-  // Added by pack:
   double start_scale = 0;                  // s0 = sqrt(budget / uv area); scale = s0·(1 − scale_step)^scale_index
   int scale_index = 0;                     // scale_attempts counts the scales packed from the walk's start
   int gutter = 1;
-  // Added by pack3: chart growth (PackOptions::grow_charts).
+  // Chart growth (PackOptions::grow_charts):
   size_t walk_defined_samples = 0;  // defined samples of the walk's packing, before growth
   double walk_packing_efficiency = 0;  // walk_defined_samples / (width*height)
   size_t grown_charts = 0;          // charts whose scale grew
@@ -78,7 +76,7 @@ struct Layout {
 Result<Layout> pack(const Mesh& mesh, const Charts& charts, const Atlas& atlas, const PackOptions& options = {},
                     Progress& progress = nullProgress());
 
-// ---- Added by pack: the packer on abstract footprints, so it is testable without meshes. ----
+// ---- The packer on abstract footprints, so it is testable without meshes. ----
 
 // A chart's discrete shape at one orientation (§4.3: "the charts are rasterized into a buffer to obtain their
 // discrete shapes"): its defined samples inside their tight bounding box.
@@ -125,7 +123,7 @@ using FootprintFn = std::function<Footprint(size_t chart, double scale, int orie
 Result<Layout> packFootprints(size_t chart_count, double uv_area, const FootprintFn& footprint,
                               const PackOptions& options = {}, Progress& progress = nullProgress());
 
-// ---- Added by pack3: chart growth. ----
+// ---- Chart growth. ----
 
 // What the L2 stretch efficiency of an atlas needs per chart: its surface area, uv area (final, relatively
 // scaled) and L2 stretch (ChartParam::l2_stretch, domain scaled to the chart's surface area).
@@ -133,7 +131,7 @@ struct ChartStretch {
   double surface_area = 0, uv_area = 0, l2 = 0;
 };
 std::vector<ChartStretch> chartStretch(const Atlas& atlas);
-// DEVELOPERS.md's L2 stretch efficiency of the atlas with chart c's uv scaled by multipliers[c] (all 1: the
+// The L2 stretch efficiency (1 / L2², domain scaled to the surface area) of the atlas with chart c's uv scaled by multipliers[c] (all 1: the
 // atlas's own): chart c contributes W_c = A_c²·L2_c²/U_c to Σ A·L2², which scales by 1/m² while its uv area
 // U_c scales by m², so efficiency = (Σ A_c)² / (Σ W_c/m_c² · Σ U_c·m_c²). Uniform multipliers leave it unchanged.
 double stretchEfficiency(const std::vector<ChartStretch>& charts, const std::vector<double>& multipliers);

@@ -34,7 +34,6 @@ struct ChartParam {
   double uv_area = 0;              // area in the final (relatively scaled) uv
   double surface_area = 0;
   bool repaired = false;
-  // Added by param:
   int iterations = 0;          // Newton steps taken
   bool started_from_lscm = false;
   bool capped = false;         // a step was shortened to keep the boundary from self-intersecting (counted as a repair)
@@ -49,7 +48,6 @@ struct Atlas {
   size_t flipped_triangles = 0;
   size_t boundary_overlaps = 0;
   size_t repairs = 0;
-  // Added by param:
   double l2_stretch = 0;    // the L2 of stretch_efficiency
   double linf_stretch = 0;  // max per-triangle L∞ stretch over the atlas (same scaling)
 };

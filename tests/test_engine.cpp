@@ -16,6 +16,7 @@
 #include <random>
 
 #include "engine_bench.h"
+#include "gpu_fixture.h"
 #include "expand.h"
 #include "lod.h"
 #include "mcgim_file.h"
@@ -278,43 +279,7 @@ GeometryImage equalDiagonalQuads(int blocks, uint32_t seed) {
 // ---------------------------------------------------------------------------------------------------------
 // GPU tests: one engine (with validation) for the suite; every test must add no validation message.
 
-class EngineTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    DeviceOptions o;
-    o.validation = true;
-    auto e = createEngine(o);
-    if (!e) {
-      setup_error_ = e.error().message;
-      return;
-    }
-    engine_ = std::move(*e).release();
-    setup_messages_ = engine_->device->messageCount();
-  }
-  static void TearDownTestSuite() {
-    delete engine_;
-    engine_ = nullptr;
-  }
-  void SetUp() override {
-    ASSERT_NE(engine_, nullptr) << "engine set-up failed: " << setup_error_;
-    EXPECT_EQ(setup_messages_, 0u) << "validation messages while creating the engine";
-    messages_before_ = engine_->device->messageCount();
-  }
-  void TearDown() override {
-    if (!engine_) return;
-    vkDeviceWaitIdle(engine_->device->device);
-    EXPECT_EQ(engine_->device->messageCount(), messages_before_) << "validation messages in this test";
-  }
-  Device& device() { return *engine_->device; }
-
-  static Engine* engine_;
-  static std::string setup_error_;
-  static size_t setup_messages_;
-  size_t messages_before_ = 0;
-};
-Engine* EngineTest::engine_ = nullptr;
-std::string EngineTest::setup_error_;
-size_t EngineTest::setup_messages_ = 0;
+class EngineTest : public test::GpuTest {};
 
 void expectExpansionMatchesCpu(Engine& engine, const GeometryImage& image, VkDeviceSize max_range = 0) {
   SCOPED_TRACE(image.source + " " + std::to_string(image.width) + "x" + std::to_string(image.height));
@@ -627,37 +592,7 @@ TEST_F(EngineTest, BenchmarkTimerBracketsTheWork) {
   EXPECT_EQ((*timer)->wallClock(), device().properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU);
 }
 
-// ---------------------------------------------------------------------------------------------------------
-// Pixel-diff against tests/golden/. llvmpipe compiles shaders for the host CPU, so pixels may move slightly:
-// a pixel differs when a channel is off by more than kPixelThreshold, and at most kMaxDifferingFraction of
-// the pixels may differ (edge pixels of silhouettes and wire lines are the ones that move).
-constexpr int kPixelThreshold = 24;
-constexpr double kMaxDifferingFraction = 0.01;
-
-void expectMatchesGolden(const RenderedImage& actual, const std::string& name) {
-  namespace fs = std::filesystem;
-  const fs::path golden = fs::path(MCGIM_TEST_DATA_DIR) / ".." / "golden" / (name + ".png");
-  const char* bless = std::getenv("MCGIM_BLESS");
-  if (bless && std::string(bless) == "1") {
-    ASSERT_TRUE(writePng(actual, golden.string()));
-    std::printf("blessed %s\n", golden.string().c_str());
-    return;
-  }
-  auto expected = readPng(golden.string());
-  ASSERT_TRUE(expected) << expected.error().message << " (MCGIM_BLESS=1 writes it)";
-  ImageDiff d = diffImages(actual, *expected, kPixelThreshold);
-  bool ok = d.same_size && d.fraction <= kMaxDifferingFraction;
-  if (!ok) {
-    std::string base = std::string(MCGIM_TEST_OUTPUT_DIR) + "/" + name;
-    (void)writePng(actual, base + ".actual.png");
-    if (d.same_size) (void)writePng(d.diff, base + ".diff.png");
-  }
-  EXPECT_TRUE(d.same_size) << name << ": " << actual.width << "x" << actual.height << " vs golden "
-                           << expected->width << "x" << expected->height;
-  EXPECT_LE(d.fraction, kMaxDifferingFraction)
-      << name << ": " << d.differing << " pixels differ by more than " << kPixelThreshold
-      << " (max difference " << d.max_difference << "); actual and diff in " << MCGIM_TEST_OUTPUT_DIR;
-}
+using test::expectMatchesGolden;
 
 // A built MCGIM (assets/horse.ply through the builder, stored as the test's input so the goldens test the
 // engine alone): every mode, and the GPU expansion against the CPU.

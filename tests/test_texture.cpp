@@ -15,6 +15,7 @@
 #include "build.h"
 #include "bvh.h"
 #include "expand.h"
+#include "gpu_fixture.h"
 #include "gpu_texture.h"
 #include "mcgim_file.h"
 #include "metrics.h"
@@ -330,41 +331,7 @@ TEST(TextureTransfer, DeterministicForAnyThreadCount) {
 // ---------------------------------------------------------------------------------------------------------
 // GPU (lavapipe, validation on: every test must add no validation message)
 
-class TextureRender : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    DeviceOptions o;
-    o.validation = true;
-    auto e = createEngine(o);
-    if (!e) {
-      setup_error_ = e.error().message;
-      return;
-    }
-    engine_ = std::move(*e).release();
-    setup_messages_ = engine_->device->messageCount();
-  }
-  static void TearDownTestSuite() {
-    delete engine_;
-    engine_ = nullptr;
-  }
-  void SetUp() override {
-    ASSERT_NE(engine_, nullptr) << "engine set-up failed: " << setup_error_;
-    EXPECT_EQ(setup_messages_, 0u) << "validation messages while creating the engine";
-    messages_before_ = engine_->device->messageCount();
-  }
-  void TearDown() override {
-    if (!engine_) return;
-    vkDeviceWaitIdle(engine_->device->device);
-    EXPECT_EQ(engine_->device->messageCount(), messages_before_) << "validation messages in this test";
-  }
-  static Engine* engine_;
-  static std::string setup_error_;
-  static size_t setup_messages_;
-  size_t messages_before_ = 0;
-};
-Engine* TextureRender::engine_ = nullptr;
-std::string TextureRender::setup_error_;
-size_t TextureRender::setup_messages_ = 0;
+class TextureRender : public test::GpuTest {};
 
 bool isBackground(const RenderedImage& im, size_t i) {
   // The clear colour of recordBeginRendering (0.16, 0.17, 0.20) in UNORM8.
@@ -808,29 +775,7 @@ TEST_F(TextureRender, RenderMcgimDrawsTheTextureModesAndRefusesAMissingTexture) 
 
 // Goldens from a stored spot MCGIM (tests/golden/spot_mcgim.exr, spot.glb at 20K samples) so they check the texture transfer
 // and the engine, not the builder.
-constexpr int kPixelThreshold = 24;
-constexpr double kMaxDifferingFraction = 0.01;
-
-void expectMatchesGolden(const RenderedImage& actual, const std::string& name) {
-  const std::string path = golden(name + ".png");
-  const char* bless = std::getenv("MCGIM_BLESS");
-  if (bless && std::string(bless) == "1") {
-    ASSERT_TRUE(writePng(actual, path));
-    std::printf("blessed %s\n", path.c_str());
-    return;
-  }
-  auto expected = readPng(path);
-  ASSERT_TRUE(expected) << expected.error().message << " (MCGIM_BLESS=1 writes it)";
-  ImageDiff d = diffImages(actual, *expected, kPixelThreshold);
-  if (!d.same_size || d.fraction > kMaxDifferingFraction) {
-    saveOutput(actual, name + ".actual.png");
-    if (d.same_size) saveOutput(d.diff, name + ".diff.png");
-  }
-  EXPECT_TRUE(d.same_size) << name;
-  EXPECT_LE(d.fraction, kMaxDifferingFraction)
-      << name << ": " << d.differing << " pixels differ by more than " << kPixelThreshold << "; see "
-      << MCGIM_TEST_OUTPUT_DIR;
-}
+using test::expectMatchesGolden;
 
 // GIM's coarse geometry with a fine normal map: each coarse level of the stored horse chain, drawn with its own
 // baked normal map, is closer to the source mesh drawn with its own normals (same camera) than the level shaded
