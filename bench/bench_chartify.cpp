@@ -62,12 +62,7 @@ void BM_ChartifyHorse(benchmark::State& state) {
   const double rounds = static_cast<double>(m.iterations + m.bootstrap_iterations);
   state.counters["ms_per_round"] = 1e3 * seconds / (rounds * static_cast<double>(state.iterations()));
 }
-BENCHMARK(BM_ChartifyHorse)
-    ->Args({0, 25})
-    ->Args({0, 100})
-    ->Args({1, 25})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+BENCHMARK(BM_ChartifyHorse)->Args({0, 25})->Args({0, 100})->Args({1, 25})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace mcgim

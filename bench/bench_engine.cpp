@@ -2,7 +2,8 @@
 // (also behind `mcgim bench engine`). Manual time = GPU timestamps, one device in one run:
 //  - Expand/N: the §3 expansion of an N×N MCGIM into the fixed layout; ExpandCompacted/N: plus compaction;
 //    CopySameBytes/N: vkCmdCopyBuffer of the bytes the expansion writes. Goal: Expand within 2× of the copy.
-//  - DrawCompacted/N (indirect), DrawCompactedDirect/N (count read back, as renderMcgim draws), DrawFixedLayout/N (6 indices per quad with fillers) and
+//  - DrawCompacted/N (indirect), DrawCompactedDirect/N (count read back, as renderMcgim draws), DrawFixedLayout/N (6
+//  indices per quad with fillers) and
 //    DrawIndexed/N (the same triangles from an ordinary indexed vertex buffer): one 1024² shaded frame.
 //    Goal: within 5% of DrawIndexed.
 //  - DrawTextured/N/filter: the compacted MCGIM in the texture mode with a 4× checker texture (transferred from
@@ -133,8 +134,14 @@ void DrawFixedLayout(benchmark::State& state) { drawFrame(state, DrawKind::Fixed
 void DrawIndexed(benchmark::State& state) { drawFrame(state, DrawKind::Ordinary); }
 
 double minimum(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); }
-#define MCGIM_SIZES                                                                          \
-  ->Arg(256)->Arg(512)->Arg(1000)->Arg(1024)->Arg(2048)->UseManualTime()->Unit(benchmark::kMillisecond) \
+#define MCGIM_SIZES                   \
+  ->Arg(256)                          \
+      ->Arg(512)                      \
+      ->Arg(1000)                     \
+      ->Arg(1024)                     \
+      ->Arg(2048)                     \
+      ->UseManualTime()               \
+      ->Unit(benchmark::kMillisecond) \
       ->ComputeStatistics("min", minimum)
 BENCHMARK(Expand) MCGIM_SIZES;
 BENCHMARK(ExpandCompacted) MCGIM_SIZES;

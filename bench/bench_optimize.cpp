@@ -70,8 +70,7 @@ void run(benchmark::State& state, const char* file, int charts, size_t budget) {
   state.counters["unique"] = double(report.variables);
   state.counters["outer"] = double(report.energy.size() - 1);
   std::printf("%s energy:", file);
-  for (size_t i = 0; i < report.energy.size(); ++i)
-    std::printf(" %.4g (fit %.4g)", report.energy[i], report.fit[i]);
+  for (size_t i = 0; i < report.energy.size(); ++i) std::printf(" %.4g (fit %.4g)", report.energy[i], report.fit[i]);
   std::printf("\n");
 }
 

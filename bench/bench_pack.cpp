@@ -83,9 +83,10 @@ void BM_RasterizeHorseOneScale(benchmark::State& state) {
     defined = 0;
     for (size_t c = 0; c < p.charts.charts.size(); ++c)
       for (int k = 0; k < 16; ++k)
-        defined += (cached ? mcgim::rasterizeChart(p.mesh, p.charts.charts[c], p.atlas.charts[c], scale, k, 16, edges[c])
-                           : mcgim::rasterizeChart(p.mesh, p.charts.charts[c], p.atlas.charts[c], scale, k, 16))
-                       .defined;
+        defined +=
+            (cached ? mcgim::rasterizeChart(p.mesh, p.charts.charts[c], p.atlas.charts[c], scale, k, 16, edges[c])
+                    : mcgim::rasterizeChart(p.mesh, p.charts.charts[c], p.atlas.charts[c], scale, k, 16))
+                .defined;
   }
   state.counters["defined"] = double(defined);
 }
@@ -94,11 +95,21 @@ BENCHMARK(BM_RasterizeHorseOneScale)->ArgName("cached")->Arg(0)->Arg(1)->Unit(be
 // Every shared mesh at 16K, 64K and 256K samples (one run each: the figures of issue 5).
 void BM_PackAll(benchmark::State& state, const char* name) { packMesh(state, name); }
 void BM_PackAllSkyline(benchmark::State& state, const char* name) { packMesh(state, name, false); }
-#define MCGIM_PACK_ALL(name, file)                                                                        \
-  BENCHMARK_CAPTURE(BM_PackAll, name, file)->Arg(16384)->Arg(65536)->Arg(262144)->Unit(benchmark::kMillisecond) \
-      ->UseRealTime()->Iterations(1);                                                                        \
-  BENCHMARK_CAPTURE(BM_PackAllSkyline, name, file)->Arg(16384)->Arg(65536)->Arg(262144)                      \
-      ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)
+#define MCGIM_PACK_ALL(name, file)                 \
+  BENCHMARK_CAPTURE(BM_PackAll, name, file)        \
+      ->Arg(16384)                                 \
+      ->Arg(65536)                                 \
+      ->Arg(262144)                                \
+      ->Unit(benchmark::kMillisecond)              \
+      ->UseRealTime()                              \
+      ->Iterations(1);                             \
+  BENCHMARK_CAPTURE(BM_PackAllSkyline, name, file) \
+      ->Arg(16384)                                 \
+      ->Arg(65536)                                 \
+      ->Arg(262144)                                \
+      ->Unit(benchmark::kMillisecond)              \
+      ->UseRealTime()                              \
+      ->Iterations(1)
 MCGIM_PACK_ALL(horse, "horse.ply");
 MCGIM_PACK_ALL(cow, "cow.ply");
 MCGIM_PACK_ALL(bunny, "stanford-bunny.obj");

@@ -38,8 +38,8 @@ void BM_ParametrizeHorse25(benchmark::State& s) { runParametrize(s, "horse.ply",
 BENCHMARK(BM_ParametrizeHorse25)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_ParametrizeAsset25(benchmark::State& s) {
-  static const char* kFiles[] = {"cow.ply", "fandisk.obj", "rocker-arm.off", "spot.obj",
-                                 "stanford-bunny.obj", "teapot.obj", "woody.obj"};
+  static const char* kFiles[] = {"cow.ply",    "fandisk.obj", "rocker-arm.off", "spot.obj", "stanford-bunny.obj",
+                                 "teapot.obj", "woody.obj"};
   runParametrize(s, kFiles[s.range(0)], 25);
   s.SetLabel(kFiles[s.range(0)]);
 }

@@ -1,6 +1,6 @@
-// Texture transfer (builder/texture.h, Figure 10) on spot: the MCGIM built once at 20K/64K samples (16K is too few for spot) (outside the
-// timing), then the k× texture (source signal, k = 4/8) and its coverage-weighted mip chain. Counters: texels of
-// level 0, inside texels, and texels per second.
+// Texture transfer (builder/texture.h, Figure 10) on spot: the MCGIM built once at 20K/64K samples (16K is too few for
+// spot) (outside the timing), then the k× texture (source signal, k = 4/8) and its coverage-weighted mip chain.
+// Counters: texels of level 0, inside texels, and texels per second.
 #include <benchmark/benchmark.h>
 
 #include <map>
@@ -56,7 +56,11 @@ void BM_TransferTexture(benchmark::State& state) {
   state.counters["inside"] = double(report.inside_texels);
   state.counters["texels/s"] = benchmark::Counter(double(texels), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_TransferTexture)->Args({20000, 8})->Args({65536, 4})->Args({65536, 8})->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_TransferTexture)
+    ->Args({20000, 8})
+    ->Args({65536, 4})
+    ->Args({65536, 8})
+    ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
 void BM_MipChain(benchmark::State& state) {

@@ -87,11 +87,11 @@ struct BuildReport {
   // §4.4), and the largest of their multipliers (1 when none).
   size_t enlarged_charts = 0;
   double largest_chart_scale = 1;
-  size_t split_charts = 0;          // charts added by splitting charts sampled across a uv gap (chartify's count includes them)
-  size_t reused_maps = 0;           // chart maps a split round took from the earlier rounds (ParamCache) instead of flattening
+  size_t split_charts = 0;  // charts added by splitting charts sampled across a uv gap (chartify's count includes them)
+  size_t reused_maps = 0;   // chart maps a split round took from the earlier rounds (ParamCache) instead of flattening
   bool far_moves_accepted = false;  // samples still moved far after the splits (ZipperOptions::max_move_spacings)
   OptimizeReport optimize;
-  uint64_t seed = 0;               // the chartification seed built
+  uint64_t seed = 0;                // the chartification seed built
   std::vector<SeedTry> seed_tries;  // with BuildOptions::seed_tries > 1, every seed tried, in order
   std::vector<LevelReport> levels;  // buildLevels: every level built, finest first
   std::string chain_end;            // buildLevels with levels = 0: why no coarser level was added

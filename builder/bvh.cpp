@@ -33,9 +33,9 @@ struct Builder {
   const std::vector<Vec3>& positions;
   const std::vector<Face>& faces;
   const BvhOptions& options;
-  std::vector<uint32_t> order;    // face indices, partitioned in place
-  std::vector<Vec3> centroid;     // per face
-  std::vector<Box3> bounds;       // per face
+  std::vector<uint32_t> order;  // face indices, partitioned in place
+  std::vector<Vec3> centroid;   // per face
+  std::vector<Box3> bounds;     // per face
   std::vector<BvhNode> nodes;
   // Scratch of splitSah, sized once.
   std::vector<Box3> bin_box;
@@ -68,11 +68,9 @@ struct Builder {
       if (e.y > e[axis]) axis = 1;
       if (e.z > e[axis]) axis = 2;
       mid = begin + count / 2;
-      std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
-                       [&](uint32_t a, uint32_t b) {
-                         return centroid[a][axis] < centroid[b][axis] ||
-                                (centroid[a][axis] == centroid[b][axis] && a < b);
-                       });
+      std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](uint32_t a, uint32_t b) {
+        return centroid[a][axis] < centroid[b][axis] || (centroid[a][axis] == centroid[b][axis] && a < b);
+      });
     }
     build(begin, mid, depth + 1);
     uint32_t right = build(mid, end, depth + 1);

@@ -62,8 +62,7 @@ ClosestPoint closestPointOnTriangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c);
 
 // Closest point of the whole soup to p among points closer than sqrt(max_distance2); ties go to the
 // first triangle found. `face` is kNone for an empty BVH or when nothing is within range.
-ClosestPoint closestPoint(const Bvh& bvh, Vec3 p,
-                          double max_distance2 = std::numeric_limits<double>::infinity());
+ClosestPoint closestPoint(const Bvh& bvh, Vec3 p, double max_distance2 = std::numeric_limits<double>::infinity());
 
 // closestPoint, seeded with the distance to face `hint` (an input face index, or kNone): the same distance,
 // found faster when the hint is near; on exact ties the face may differ from closestPoint's.

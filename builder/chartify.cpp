@@ -134,7 +134,6 @@ DualGraph makeDualGraph(const Mesh& mesh, const Topology& topology) {
   return g;
 }
 
-
 // The local disk-preserving rule (see canJoinChart in chartify.h). The chart D is a closed disk and the
 // triangle T meets it only in ∂D ∩ ∂T (an interior vertex of D has all its faces, T included, in D).
 // D ∪ T is a disk iff D ∩ T is one arc of ∂T: one shared edge whose opposite vertex is off D, or two shared
@@ -162,10 +161,10 @@ struct Work {
   // Per vertex: the one chart whose faces touch it, kUnassigned for none, kMixed for several; only a
   // kMixed vertex needs the walk around its faces in the topology constraint.
   std::vector<uint32_t> vertex_chart;
-  std::vector<uint32_t> order;   // faces in the order phase 1 assigned them
-  std::vector<uint32_t> failed;  // faces that failed the topology constraint, in order of failure
-  std::vector<Vec3> normal_sum;  // per chart: Σ area·N_F
-  std::vector<double> area_sum;  // per chart: Σ area
+  std::vector<uint32_t> order;     // faces in the order phase 1 assigned them
+  std::vector<uint32_t> failed;    // faces that failed the topology constraint, in order of failure
+  std::vector<Vec3> normal_sum;    // per chart: Σ area·N_F
+  std::vector<double> area_sum;    // per chart: Σ area
   std::vector<Vec3> chart_normal;  // per chart: normal_sum / area_sum (length <= 1)
   std::vector<double> dist;
   std::vector<uint8_t> done;
@@ -522,8 +521,10 @@ std::vector<uint8_t> findCutNodes(const Mesh& mesh, const Topology& topology, co
     if (t != kNone && t < h) continue;
     uint64_t key = pairKey(h);
     for (uint32_t v : {Topology::from(mesh, h), Topology::to(mesh, h)}) {
-      if (degree[v]++ == 0) first_pair[v] = key;
-      else if (first_pair[v] != key) is_node[v] = 1;
+      if (degree[v]++ == 0)
+        first_pair[v] = key;
+      else if (first_pair[v] != key)
+        is_node[v] = 1;
     }
   }
   for (size_t v = 0; v < nv; ++v)
@@ -811,8 +812,8 @@ std::string checkCutCoverage(const Mesh& mesh, const Topology& topology, const C
 
 }  // namespace
 
-bool canJoinChart(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& face_chart,
-                  uint32_t face, uint32_t chart) {
+bool canJoinChart(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& face_chart, uint32_t face,
+                  uint32_t chart) {
   if (face >= mesh.faces.size() || face_chart.size() != mesh.faces.size() || face_chart[face] == chart) return false;
   auto across = [&](uint32_t h) {
     uint32_t t = topology.twin[h];
@@ -1017,13 +1018,12 @@ Status writeChartColoredPly(const Mesh& mesh, const Charts& charts, const std::s
     return makeError(ErrorCode::BadUsage, path + ": charts do not belong to this mesh");
   std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "wb"), &std::fclose);
   if (!file) return makeError(ErrorCode::Io, path + ": cannot write");
-  std::string header = "ply\nformat binary_little_endian 1.0\ncomment mcgim chartify: " +
-                       std::to_string(charts.charts.size()) + " charts\nelement vertex " +
-                       std::to_string(mesh.positions.size()) +
-                       "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
-                       std::to_string(mesh.faces.size()) +
-                       "\nproperty list uchar int vertex_indices\nproperty uchar red\nproperty uchar green\n"
-                       "property uchar blue\nend_header\n";
+  std::string header =
+      "ply\nformat binary_little_endian 1.0\ncomment mcgim chartify: " + std::to_string(charts.charts.size()) +
+      " charts\nelement vertex " + std::to_string(mesh.positions.size()) +
+      "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(mesh.faces.size()) +
+      "\nproperty list uchar int vertex_indices\nproperty uchar red\nproperty uchar green\n"
+      "property uchar blue\nend_header\n";
   std::vector<unsigned char> bytes(header.begin(), header.end());
   auto put32 = [&](uint32_t x) {
     for (int i = 0; i < 4; ++i) bytes.push_back(static_cast<unsigned char>(x >> (8 * i)));

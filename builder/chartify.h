@@ -25,9 +25,9 @@ struct Chart {
   std::vector<uint32_t> boundary;  // the single boundary loop: mesh vertex ids, counter-clockwise (chart on the left)
   uint32_t seed_face = 0;
   double area = 0;
-  Vec3 normal;                     // area-weighted average unit normal N_C
-  double planarity = 0;            // area-weighted mean of 1 − N_C·N_F
-  double compactness = 0;          // boundary length² / (4π·area)
+  Vec3 normal;             // area-weighted average unit normal N_C
+  double planarity = 0;    // area-weighted mean of 1 − N_C·N_F
+  double compactness = 0;  // boundary length² / (4π·area)
 };
 
 // A maximal chain of mesh edges with the same chart on each side, between two cut-nodes.
@@ -50,11 +50,11 @@ struct Charts {
   std::vector<CutPath> cut_paths;  // every chart-boundary edge lies in exactly one cut-path
   int iterations = 0;
   int bootstrap_iterations = 0;  // rounds that added a seed (§4.1 bootstrapping), not counted in `iterations`
-  bool converged = false;  // seeds repeated exactly
-  bool cycled = false;     // seeds repeated an earlier set; a chartification of the cycle was taken
-  bool capped = false;     // stopped at max_iterations
-  bool cancelled = false;  // stopped because Progress::cancelled(); the charts of the last round, valid disks
-  size_t smoothed_faces = 0;  // faces ChartifyOptions::smooth_boundaries moved to another chart
+  bool converged = false;        // seeds repeated exactly
+  bool cycled = false;           // seeds repeated an earlier set; a chartification of the cycle was taken
+  bool capped = false;           // stopped at max_iterations
+  bool cancelled = false;        // stopped because Progress::cancelled(); the charts of the last round, valid disks
+  size_t smoothed_faces = 0;     // faces ChartifyOptions::smooth_boundaries moved to another chart
 };
 
 Charts chartify(const Mesh& mesh, const Topology& topology, const ChartifyOptions& options = {},
@@ -93,8 +93,8 @@ bool validateCharts(const Mesh& mesh, const Topology& topology, const Charts& ch
 // vertex touches no face of the chart, or it shares exactly two edges. Three shared edges would close the
 // chart; one edge plus a touching opposite vertex would make an annulus or a pinched vertex.
 // face_chart: per face, its chart or anything else (e.g. CutPath::kNoChart) when unassigned.
-bool canJoinChart(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& face_chart,
-                  uint32_t face, uint32_t chart);
+bool canJoinChart(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& face_chart, uint32_t face,
+                  uint32_t chart);
 
 // A distinct, deterministic colour per chart id (8-bit sRGB).
 std::array<uint8_t, 3> chartColor(uint32_t chart);

@@ -65,7 +65,10 @@ ExportMesh exportMesh(const GeometryImage& image) {
   // Zero §3 normals: area-weighted triangle normals of the vertex, else +z (glTF requires unit normals).
   std::vector<Vec3> fallback(m.sample.size());
   for (const Face& t : m.triangles) {
-    auto p = [&](int k) { const Float3& q = m.position[t[k]]; return Vec3{q[0], q[1], q[2]}; };
+    auto p = [&](int k) {
+      const Float3& q = m.position[t[k]];
+      return Vec3{q[0], q[1], q[2]};
+    };
     const Vec3 n = cross(p(1) - p(0), p(2) - p(0));
     for (uint32_t v : t) fallback[v] += n;
   }
@@ -190,9 +193,9 @@ Result<std::string> gltfBytes(const GeometryImage& image, const ExportMesh& m, b
                                  TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
   const int chart_accessor = addAccessor(addView(chart.data(), n * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER),
                                          TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, n);
-  const int indices = addAccessor(
-      addView(m.triangles.data(), m.triangles.size() * sizeof(Face), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
-      TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, m.triangles.size() * 3);
+  const int indices =
+      addAccessor(addView(m.triangles.data(), m.triangles.size() * sizeof(Face), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
+                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, m.triangles.size() * 3);
   Float3 lo = m.position[0], hi = m.position[0];
   for (const Float3& p : m.position)
     for (int k = 0; k < 3; ++k) {
@@ -242,15 +245,18 @@ Status exportReconstruction(const GeometryImage& image, const std::string& path)
   const ExportMesh m = exportMesh(image);
   if (m.triangles.empty()) return makeError(ErrorCode::BadInput, path + ": the reconstruction has no triangles");
   switch (format) {
-    case Format::Ply: return writeFileAtomically(path, plyBytes(image, m));
-    case Format::Obj: return writeFileAtomically(path, objBytes(image, m));
+    case Format::Ply:
+      return writeFileAtomically(path, plyBytes(image, m));
+    case Format::Obj:
+      return writeFileAtomically(path, objBytes(image, m));
     case Format::Gltf:
     case Format::Glb: {
       Result<std::string> bytes = gltfBytes(image, m, format == Format::Glb);
       if (!bytes) return makeError(bytes.error().code, path + ": " + bytes.error().message);
       return writeFileAtomically(path, *bytes);
     }
-    case Format::Unknown: break;
+    case Format::Unknown:
+      break;
   }
   return makeError(ErrorCode::Internal, path + ": unreachable");
 }

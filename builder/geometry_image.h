@@ -19,9 +19,9 @@ using Float3 = std::array<float, 3>;
 // Positions on a uniform grid of codes: coordinate k of a defined sample is origin[k] + float(code) * step in
 // float arithmetic without fused multiply-add (dequantizeCoordinate in mcz.h), code in [0, 2^bits).
 struct PositionQuantization {
-  int bits = 0;      // code bits per coordinate, 1..24
-  Float3 origin{};   // the position of code (0, 0, 0)
-  float step = 0;    // distance between neighbouring codes, the same on every axis (> 0)
+  int bits = 0;     // code bits per coordinate, 1..24
+  Float3 origin{};  // the position of code (0, 0, 0)
+  float step = 0;   // distance between neighbouring codes, the same on every axis (> 0)
 };
 
 // Surface distance between an image's reconstruction (§3) and the mesh it was built from, in units of that
@@ -37,8 +37,8 @@ struct GeometryImage {
   std::vector<Float3> position;  // width*height
   std::vector<uint32_t> chart;   // width*height, kUndefinedChart where undefined
   uint32_t chart_count = 0;
-  std::string source;                              // the mesh it was built from
-  std::map<std::string, std::string> attributes;   // builder options and other header text
+  std::string source;                             // the mesh it was built from
+  std::map<std::string, std::string> attributes;  // builder options and other header text
   // Set when every defined position lies on this grid of codes (an image read from a .mcz file).
   std::optional<PositionQuantization> quantization;
   std::optional<SourceError> error;  // set by the builder's level chain, kept by the MCGIM file
@@ -46,9 +46,7 @@ struct GeometryImage {
   size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
   size_t size() const { return size_t(width) * size_t(height); }
   bool defined(size_t i) const { return chart[i] != kUndefinedChart; }
-  bool defined(int x, int y) const {
-    return x >= 0 && y >= 0 && x < width && y < height && defined(index(x, y));
-  }
+  bool defined(int x, int y) const { return x >= 0 && y >= 0 && x < width && y < height && defined(index(x, y)); }
 };
 
 // A width×height image with every sample undefined.

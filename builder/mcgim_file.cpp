@@ -105,9 +105,11 @@ std::string checkConsistency(const GeometryImage& image) {
       return sampleName(image, i) + ": infinite coordinate";
     const uint32_t c = image.chart[i];
     if (nans == 0 && c == kUndefinedChart) return sampleName(image, i) + ": defined position with undefined chart";
-    if (nans == 3 && c != kUndefinedChart) return sampleName(image, i) + ": undefined position with chart " + std::to_string(c);
+    if (nans == 3 && c != kUndefinedChart)
+      return sampleName(image, i) + ": undefined position with chart " + std::to_string(c);
     if (c != kUndefinedChart && c >= image.chart_count)
-      return sampleName(image, i) + ": chart " + std::to_string(c) + " >= chart count " + std::to_string(image.chart_count);
+      return sampleName(image, i) + ": chart " + std::to_string(c) + " >= chart count " +
+             std::to_string(image.chart_count);
   }
   return {};
 }
@@ -116,21 +118,24 @@ Imf::FrameBuffer frameBuffer(GeometryImage& image) {
   Imf::FrameBuffer fb;
   const size_t ps = sizeof(Float3), cs = sizeof(uint32_t);
   for (int k = 0; k < 3; ++k)
-    fb.insert(kChannels[k], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(&image.position[0][k]), ps,
-                                       ps * size_t(image.width)));
-  fb.insert(kChannels[3], Imf::Slice(Imf::UINT, reinterpret_cast<char*>(image.chart.data()), cs,
-                                     cs * size_t(image.width)));
+    fb.insert(kChannels[k],
+              Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(&image.position[0][k]), ps, ps * size_t(image.width)));
+  fb.insert(kChannels[3],
+            Imf::Slice(Imf::UINT, reinterpret_cast<char*>(image.chart.data()), cs, cs * size_t(image.width)));
   return fb;
 }
 
 // Value size of the OpenEXR 3.1 attribute types whose readers read a fixed number of bytes whatever the
 // declared size (a mismatch would desynchronize OpenEXR's parse from the walk below); 0 for other types.
 int fixedAttributeSize(const std::string& type) {
-  static const std::pair<const char*, int> kSizes[] = {
-      {"box2i", 16}, {"box2f", 16}, {"chromaticities", 32}, {"compression", 1}, {"double", 8}, {"envmap", 1},
-      {"float", 4},  {"int", 4},    {"keycode", 28},        {"lineOrder", 1},   {"m33f", 36},  {"m33d", 72},
-      {"m44f", 64},  {"m44d", 128}, {"rational", 8},        {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
-      {"v2f", 8},    {"v2d", 16},   {"v3i", 12},            {"v3f", 12},        {"v3d", 24},   {"deepImageState", 1}};
+  static const std::pair<const char*, int> kSizes[] = {{"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+                                                       {"compression", 1}, {"double", 8},   {"envmap", 1},
+                                                       {"float", 4},       {"int", 4},      {"keycode", 28},
+                                                       {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+                                                       {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+                                                       {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+                                                       {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+                                                       {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
   for (const auto& [name, size] : kSizes)
     if (type == name) return size;
   return 0;
@@ -234,7 +239,7 @@ std::string checkHeaderFirst(const std::string& path, bool& multipart) {
     return "truncated header";
   }
   int version = int(uint32_t(uint8_t(vbytes[0])) | uint32_t(uint8_t(vbytes[1])) << 8 |
-                          uint32_t(uint8_t(vbytes[2])) << 16 | uint32_t(uint8_t(vbytes[3])) << 24);
+                    uint32_t(uint8_t(vbytes[2])) << 16 | uint32_t(uint8_t(vbytes[3])) << 24);
   if (Imf::getVersion(version) != Imf::EXR_VERSION)
     return "unsupported OpenEXR version " + std::to_string(Imf::getVersion(version));
   if (Imf::isNonImage(version)) return "deep OpenEXR files are not MCGIMs";
@@ -270,7 +275,8 @@ Result<GeometryImage> imageForHeader(const Imf::Header& header, const std::strin
     case Imf::RLE_COMPRESSION:
     case Imf::ZIPS_COMPRESSION:
     case Imf::ZIP_COMPRESSION:
-    case Imf::PIZ_COMPRESSION: break;
+    case Imf::PIZ_COMPRESSION:
+      break;
     default:
       return badInput(name,
                       "lossy compression (" + std::to_string(int(header.compression())) + ") cannot store an MCGIM");
@@ -531,7 +537,8 @@ Status writeLevels(const std::vector<const GeometryImage*>& levels, const std::s
         for (size_t k = 0; k < levels.size(); ++k) {
           Imf::Header h = headerFor((*levels[k]));
           h.setName("level" + std::to_string(k));
-          h.displayWindow() = Imath::Box2i({0, 0}, {(*levels[0]).width - 1, (*levels[0]).height - 1});  // shared by all parts
+          h.displayWindow() =
+              Imath::Box2i({0, 0}, {(*levels[0]).width - 1, (*levels[0]).height - 1});  // shared by all parts
           h.setType(Imf::SCANLINEIMAGE);
           h.insert(kLevelKey, Imf::IntAttribute(int(k)));
           h.insert(kLevelsKey, Imf::IntAttribute(int(levels.size())));

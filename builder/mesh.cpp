@@ -1,7 +1,6 @@
 // Mesh clean-up, halfedge connectivity and statistics (mesh.h). Every step sorts or counts flat arrays:
 // O(n log n) in the mesh size, no per-edge maps, results independent of hash or pointer order.
 #include "mesh.h"
-#include "union_find.h"
 
 #include <algorithm>
 #include <bit>
@@ -10,6 +9,8 @@
 #include <cstring>
 #include <filesystem>
 #include <numeric>
+
+#include "union_find.h"
 
 namespace mcgim {
 namespace {
@@ -603,8 +604,8 @@ std::vector<Vec3> vertexNormals(const Mesh& mesh) {
 std::vector<Vec3> angleWeightedNormals(const Mesh& mesh) {
   std::vector<Vec3> normals(mesh.positions.size());
   for (const Face& f : mesh.faces) {
-    const Vec3 n = normalize(cross(mesh.positions[f[1]] - mesh.positions[f[0]],
-                                   mesh.positions[f[2]] - mesh.positions[f[0]]));
+    const Vec3 n =
+        normalize(cross(mesh.positions[f[1]] - mesh.positions[f[0]], mesh.positions[f[2]] - mesh.positions[f[0]]));
     if (!(length2(n) > 0)) continue;
     for (int k = 0; k < 3; ++k) {
       const Vec3 p = mesh.positions[f[k]];

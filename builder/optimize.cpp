@@ -288,8 +288,8 @@ double powInt(double x, int p) {
 // θ_e^p summed over the hinges, and (when `gradient`) its gradient scaled by mu added to *gradient, and
 // the Gauss–Newton diagonal mu·p(p−1)θ^(p−2)|∂θ|² added to *diagonal. Hinges are evaluated in parallel
 // chunks; sums and scatters run in hinge order (deterministic).
-double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, double mu,
-                  std::vector<Vec3>* gradient, std::vector<double>* diagonal) {
+double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, double mu, std::vector<Vec3>* gradient,
+                  std::vector<double>* diagonal) {
   size_t n = t.hinges.size();
   constexpr size_t kHingeChunk = 4096;
   std::vector<double> partial((n + kHingeChunk - 1) / kHingeChunk, 0.0);

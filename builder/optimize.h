@@ -10,11 +10,11 @@ namespace mcgim {
 
 struct OptimizeOptions {
   // Re-projecting often pays more than solving each frozen problem far: many outer iterations of few inner ones.
-  int outer_iterations = 16;    // closest-point projections recomputed this many times
-  int inner_iterations = 4;     // solver iterations per projection
+  int outer_iterations = 16;      // closest-point projections recomputed this many times
+  int inner_iterations = 4;       // solver iterations per projection
   double points_per_sample = 10;  // reference points per defined sample (at least 10)
-  int p = 4;                    // L^p norm of the dihedral angles
-  double smoothness = 1e-3;     // weight of the smoothness term, relative (scale-free)
+  int p = 4;                      // L^p norm of the dihedral angles
+  double smoothness = 1e-3;       // weight of the smoothness term, relative (scale-free)
   // Weight of the reverse term Σ_j d²(x_j, reference) over the variables, in reference points: each
   // variable counts as this many reference points. It pulls folds and flaps the reference points never
   // reach back onto the surface (the metrics measure both directions). 0: Hoppe's one-sided energy.

@@ -29,7 +29,8 @@ Status checkOptions(const PackOptions& o) {
   if (!(o.max_aspect > 1)) return makeError(ErrorCode::BadUsage, "pack: max_aspect must exceed 1");
   if (o.orientations < 1) return makeError(ErrorCode::BadUsage, "pack: orientations must be at least 1");
   if (o.gutter < 0) return makeError(ErrorCode::BadUsage, "pack: gutter must be non-negative");
-  if (!(o.scale_step > 0 && o.scale_step < 1)) return makeError(ErrorCode::BadUsage, "pack: scale_step must be in (0,1)");
+  if (!(o.scale_step > 0 && o.scale_step < 1))
+    return makeError(ErrorCode::BadUsage, "pack: scale_step must be in (0,1)");
   if (o.grow_charts && !(o.grow_step > 0 && o.grow_step < 1))
     return makeError(ErrorCode::BadUsage, "pack: grow_step must be in (0,1)");
   if (o.grow_window < 0 || !(o.grow_stretch_loss >= 0))
@@ -72,7 +73,8 @@ Result<Layout> pack(const Mesh& mesh, const Charts& charts, const Atlas& atlas, 
     return makeError(ErrorCode::Budget,
                      "pack: " + std::to_string(n) + " charts need more than " + std::to_string(need) +
                          " samples (each at least 3 and its gutter), more than the budget of " +
-                         std::to_string(options.budget) + " holds; use fewer charts (a mesh has one per connected component at least)",
+                         std::to_string(options.budget) +
+                         " holds; use fewer charts (a mesh has one per connected component at least)",
                      {}, Error::Remedy::Final);
   }
   auto multiplier = [&](size_t c) { return m.empty() ? 1.0 : m[c]; };
@@ -82,8 +84,7 @@ Result<Layout> pack(const Mesh& mesh, const Charts& charts, const Atlas& atlas, 
     double a = p.uv_area;
     if (!(a > 0)) {
       a = 0;
-      for (const Face& f : p.faces)
-        a += 0.5 * std::abs(cross(p.uv[f[1]] - p.uv[f[0]], p.uv[f[2]] - p.uv[f[0]]));
+      for (const Face& f : p.faces) a += 0.5 * std::abs(cross(p.uv[f[1]] - p.uv[f[0]], p.uv[f[2]] - p.uv[f[0]]));
     }
     uv_area += a * multiplier(c) * multiplier(c);
   }

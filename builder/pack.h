@@ -13,12 +13,12 @@
 namespace mcgim {
 
 struct PackOptions {
-  size_t budget = 65536;      // upper bound on width*height
-  double max_aspect = 4.0;    // max(W,H)/min(W,H) < max_aspect
-  int orientations = 16;      // chart rotations tried: k * 360°/orientations
-  int gutter = 1;             // undefined samples kept between charts (no 2×2 quad holds two charts)
-  double scale_step = 0.01;   // relative scale decrease per attempt
-  int threads = 2;            // workers for rasterization and the width sweep (results do not depend on it)
+  size_t budget = 65536;     // upper bound on width*height
+  double max_aspect = 4.0;   // max(W,H)/min(W,H) < max_aspect
+  int orientations = 16;     // chart rotations tried: k * 360°/orientations
+  int gutter = 1;            // undefined samples kept between charts (no 2×2 quad holds two charts)
+  double scale_step = 0.01;  // relative scale decrease per attempt
+  int threads = 2;           // workers for rasterization and the width sweep (results do not depend on it)
   // At the scale that fits, heights below each width's tallest packing are also tried (the paper's nested
   // loops over widths and heights), keeping the smallest rectangle.
   bool refine_heights = true;
@@ -40,8 +40,8 @@ struct PackOptions {
   // Beyond the paper: after the walk, charts grow into the free space around them (growCharts):
   // more samples in the same rectangle, for at most grow_stretch_loss of L2 stretch efficiency as packed.
   bool grow_charts = true;
-  double grow_step = 0.0025;         // relative scale added per growth step
-  int grow_window = 4;               // samples a grown chart may shift from its re-centred place, per step
+  double grow_step = 0.0025;  // relative scale added per growth step
+  int grow_window = 4;        // samples a grown chart may shift from its re-centred place, per step
   // Largest loss of stretch efficiency as packed (absolute: 0.001 = 0.1 point).
   double grow_stretch_loss = 0.0015;
 };
@@ -59,17 +59,17 @@ struct Layout {
   double scale = 0;                        // samples per uv unit common to the charts (see chart_scale)
   std::vector<ChartPlacement> placements;  // indexed like Atlas::charts
   size_t defined_samples = 0;
-  double packing_efficiency = 0;           // defined_samples / (width*height)
+  double packing_efficiency = 0;  // defined_samples / (width*height)
   int scale_attempts = 0;
-  double start_scale = 0;                  // s0 = sqrt(budget / uv area); scale = s0·(1 − scale_step)^scale_index
-  int scale_index = 0;                     // scale_attempts counts the scales packed from the walk's start
+  double start_scale = 0;  // s0 = sqrt(budget / uv area); scale = s0·(1 − scale_step)^scale_index
+  int scale_index = 0;     // scale_attempts counts the scales packed from the walk's start
   int gutter = 1;
   // Chart growth (PackOptions::grow_charts):
-  size_t walk_defined_samples = 0;  // defined samples of the walk's packing, before growth
+  size_t walk_defined_samples = 0;     // defined samples of the walk's packing, before growth
   double walk_packing_efficiency = 0;  // walk_defined_samples / (width*height)
-  size_t grown_charts = 0;          // charts whose scale grew
+  size_t grown_charts = 0;             // charts whose scale grew
   int grow_steps = 0;
-  double stretch_efficiency = 0;    // L2 stretch efficiency as packed (every chart at its placement's scale)
+  double stretch_efficiency = 0;  // L2 stretch efficiency as packed (every chart at its placement's scale)
 };
 
 // ErrorCode::Budget when no scale fits (the message gives the smallest budget that would).
@@ -131,9 +131,10 @@ struct ChartStretch {
   double surface_area = 0, uv_area = 0, l2 = 0;
 };
 std::vector<ChartStretch> chartStretch(const Atlas& atlas);
-// The L2 stretch efficiency (1 / L2², domain scaled to the surface area) of the atlas with chart c's uv scaled by multipliers[c] (all 1: the
-// atlas's own): chart c contributes W_c = A_c²·L2_c²/U_c to Σ A·L2², which scales by 1/m² while its uv area
-// U_c scales by m², so efficiency = (Σ A_c)² / (Σ W_c/m_c² · Σ U_c·m_c²). Uniform multipliers leave it unchanged.
+// The L2 stretch efficiency (1 / L2², domain scaled to the surface area) of the atlas with chart c's uv scaled by
+// multipliers[c] (all 1: the atlas's own): chart c contributes W_c = A_c²·L2_c²/U_c to Σ A·L2², which scales by 1/m²
+// while its uv area U_c scales by m², so efficiency = (Σ A_c)² / (Σ W_c/m_c² · Σ U_c·m_c²). Uniform multipliers leave
+// it unchanged.
 double stretchEfficiency(const std::vector<ChartStretch>& charts, const std::vector<double>& multipliers);
 
 // Grows the charts of a layout into the free space around them (beyond the paper, after §4.3's walk): the
@@ -144,8 +145,8 @@ double stretchEfficiency(const std::vector<ChartStretch>& charts, const std::vec
 // the layout's before growth; otherwise that chart grows no further. The rectangle, orientations and the other
 // charts do not change, so defined samples only increase. `footprint(c, s, k)` rasterizes chart c at absolute
 // scale s (no chart_scale applied); `stretch` is indexed like the placements. Updates placements, defined_samples,
-// packing_efficiency, walk_defined_samples, walk_packing_efficiency, grown_charts, grow_steps and stretch_efficiency (only the figures
-// when options.grow_charts is false). Deterministic.
+// packing_efficiency, walk_defined_samples, walk_packing_efficiency, grown_charts, grow_steps and stretch_efficiency
+// (only the figures when options.grow_charts is false). Deterministic.
 void growCharts(Layout& layout, const FootprintFn& footprint, const std::vector<ChartStretch>& stretch,
                 const PackOptions& options);
 

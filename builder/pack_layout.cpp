@@ -7,7 +7,6 @@
 #include "pack_detail.h"
 #include "rgba_image.h"
 
-
 namespace mcgim {
 namespace {
 

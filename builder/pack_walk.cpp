@@ -231,8 +231,7 @@ Result<Layout> packFootprints(size_t chart_count, double uv_area, const Footprin
     PackOptions retry = options;
     retry.budget = need;
     auto again = detail::walkScales(chart_count, uv_area, footprint, retry, progress);
-    if (again && again->layout)
-      return makeBudgetError(why, need);
+    if (again && again->layout) return makeBudgetError(why, need);
     need = size_t(std::ceil(double(need) * 1.25));
   }
   return makeError(ErrorCode::Budget, why + "; it needs more than " + std::to_string(detail::area(*p)));

@@ -1,8 +1,8 @@
 // `mcgim chartify --param -o atlas.obj`: an atlas's per-chart uv written as an OBJ file.
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <limits>
+#include <sstream>
 
 #include "parametrize.h"
 

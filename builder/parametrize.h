@@ -3,7 +3,6 @@
 #pragma once
 
 #include <map>
-
 #include <string>
 #include <vector>
 
@@ -12,8 +11,8 @@
 namespace mcgim {
 
 struct ParametrizeOptions {
-  int max_iterations = 100;   // stretch-optimization sweeps per hierarchy level
-  double tolerance = 1e-6;    // relative stretch decrease at which a level stops
+  int max_iterations = 100;      // stretch-optimization sweeps per hierarchy level
+  double tolerance = 1e-6;       // relative stretch decrease at which a level stops
   bool relative_scaling = true;  // scale charts by sqrt(L2) (Sander et al. 2002)
   // Worker threads across charts (results do not depend on it). The optimizer is a projected Newton method,
   // so max_iterations counts Newton steps per chart and tolerance is the relative energy decrease per step
@@ -29,15 +28,15 @@ struct ChartParam {
   std::vector<uint32_t> vertices;  // mesh vertex id of each local vertex
   std::vector<Face> faces;         // local vertex indices; the i-th entry is mesh face Chart::faces[i]
   std::vector<Vec2> uv;            // per local vertex; counter-clockwise where the surface is
-  double l2_stretch = 0;           // area-weighted RMS of per-triangle L2 stretch, domain scaled to the chart's surface area
-  double linf_stretch = 0;         // max per-triangle L∞ stretch (same scaling)
-  double uv_area = 0;              // area in the final (relatively scaled) uv
+  double l2_stretch = 0;    // area-weighted RMS of per-triangle L2 stretch, domain scaled to the chart's surface area
+  double linf_stretch = 0;  // max per-triangle L∞ stretch (same scaling)
+  double uv_area = 0;       // area in the final (relatively scaled) uv
   double surface_area = 0;
   bool repaired = false;
-  int iterations = 0;          // Newton steps taken
+  int iterations = 0;  // Newton steps taken
   bool started_from_lscm = false;
-  bool capped = false;         // a step was shortened to keep the boundary from self-intersecting (counted as a repair)
-  bool fell_back = false;      // the optimized map was not injective; the bijective start was kept (a repair)
+  bool capped = false;     // a step was shortened to keep the boundary from self-intersecting (counted as a repair)
+  bool fell_back = false;  // the optimized map was not injective; the bijective start was kept (a repair)
   double start_l2_stretch = 0;  // L2 stretch of the start map (chart-normalized)
 };
 

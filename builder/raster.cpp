@@ -88,7 +88,7 @@ struct Grid {
   // The boundary edge (index into chartBoundaryEdges) whose point a band or filled sample holds; a dilated
   // sample's source's; kNoFace for interior samples (hole opening).
   std::vector<uint32_t> anchor;
-  std::vector<float> near_dist;     // nearBoundary, computed when the first hole is found
+  std::vector<float> near_dist;  // nearBoundary, computed when the first hole is found
   std::vector<Vec3> near_position;
   std::vector<uint32_t> near_edge;
   size_t index(int i, int j) const { return size_t(j) * size_t(width) + size_t(i); }
@@ -116,8 +116,10 @@ void interiorRasterize(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, c
     }
     double lo_x = std::min({a.x, b.x, c.x}), hi_x = std::max({a.x, b.x, c.x});
     double lo_y = std::min({a.y, b.y, c.y}), hi_y = std::max({a.y, b.y, c.y});
-    int i0 = std::max(0, int(std::ceil(lo_x - 1e-6)) - ox), i1 = std::min(grid.width - 1, int(std::floor(hi_x + 1e-6)) - ox);
-    int j0 = std::max(0, int(std::ceil(lo_y - 1e-6)) - oy), j1 = std::min(grid.height - 1, int(std::floor(hi_y + 1e-6)) - oy);
+    int i0 = std::max(0, int(std::ceil(lo_x - 1e-6)) - ox),
+        i1 = std::min(grid.width - 1, int(std::floor(hi_x + 1e-6)) - ox);
+    int j0 = std::max(0, int(std::ceil(lo_y - 1e-6)) - oy),
+        j1 = std::min(grid.height - 1, int(std::floor(hi_y + 1e-6)) - oy);
     uint32_t mesh_face = fi < chart.faces.size() ? chart.faces[fi] : kNoFace;
     for (int j = j0; j <= j1; ++j) {
       for (int i = i0; i <= i1; ++i) {
@@ -353,7 +355,8 @@ bool tornAcrossSlit(const Grid& grid, const BoundaryArcs& arcs, const EdgeBucket
       bool interior = grid.kind[t] == SampleKind::Interior;
       uint32_t other = interior ? grid.near_edge[t] : grid.anchor[t];
       if (other == kNoFace || !(arcDistance(arcs, own, other) > kSlitArc)) continue;
-      Vec2 x{double(i + buckets.ox), double(j + buckets.oy)}, y{double(i + di + buckets.ox), double(j + dj + buckets.oy)};
+      Vec2 x{double(i + buckets.ox), double(j + buckets.oy)},
+          y{double(i + di + buckets.ox), double(j + dj + buckets.oy)};
       if (crossesBoundary(buckets, q, edges, x, interior ? y : closestOnEdge(q, edges, other, y))) return true;
     }
   return false;
@@ -401,12 +404,16 @@ bool openHole(Grid& grid, const std::vector<uint32_t>& hole, std::vector<uint8_t
         uint32_t n = uint32_t(grid.index(x, y));
         float step = 0;
         switch (grid.kind[n]) {
-          case SampleKind::Undefined: step = 0; break;
+          case SampleKind::Undefined:
+            step = 0;
+            break;
           case SampleKind::Interior:
             if (!(grid.near_dist[n] <= kMouthDistance) || !tornAcrossSlit(grid, arcs, buckets, q, edges, n)) continue;
             step = kInteriorMouthCost;
             break;
-          default: step = 1; break;
+          default:
+            step = 1;
+            break;
         }
         if (!(c + step < cost[n])) continue;
         cost[n] = c + step;
@@ -601,13 +608,13 @@ Transform2D chartTransform(double scale, int orientation, int orientations) {
   return t;
 }
 
-ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale,
-                           int orientation, int orientations) {
+ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale, int orientation,
+                           int orientations) {
   return rasterizeChart(mesh, chart, param, scale, orientation, orientations, chartBoundaryEdges(param));
 }
 
-ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale,
-                           int orientation, int orientations, const UvEdges& edges) {
+ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartParam& param, double scale, int orientation,
+                           int orientations, const UvEdges& edges) {
   ChartRaster out;
   if (param.faces.empty() || param.uv.empty() || !(scale > 0)) return out;
   Transform2D transform = chartTransform(scale, orientation, orientations);
@@ -617,7 +624,7 @@ ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartPara
   for (size_t v = 0; v < param.uv.size(); ++v) {
     q[v] = transform.apply(param.uv[v]);
     p[v] = v < param.vertices.size() && param.vertices[v] < mesh.positions.size() ? mesh.positions[param.vertices[v]]
-                                                                                   : Vec3{};
+                                                                                  : Vec3{};
     lo_x = std::min(lo_x, q[v].x);
     lo_y = std::min(lo_y, q[v].y);
     hi_x = std::max(hi_x, q[v].x);
@@ -665,10 +672,17 @@ ChartRaster rasterizeChart(const Mesh& mesh, const Chart& chart, const ChartPara
       out.position[dst] = grid.position[src];
       out.face[dst] = grid.face[src];
       switch (grid.kind[src]) {
-        case SampleKind::Interior: ++out.interior; break;
-        case SampleKind::Boundary: ++out.boundary; break;
-        case SampleKind::Dilated: ++out.dilated; break;
-        default: break;
+        case SampleKind::Interior:
+          ++out.interior;
+          break;
+        case SampleKind::Boundary:
+          ++out.boundary;
+          break;
+        case SampleKind::Dilated:
+          ++out.dilated;
+          break;
+        default:
+          break;
       }
     }
   }
@@ -681,7 +695,8 @@ RasterTopology measureRaster(const ChartRaster& raster) {
   RasterTopology topo;
   int w = raster.width, h = raster.height;
   auto defined = [&](int i, int j) {
-    return i >= 0 && j >= 0 && i < w && j < h && raster.kind[size_t(j) * size_t(w) + size_t(i)] != SampleKind::Undefined;
+    return i >= 0 && j >= 0 && i < w && j < h &&
+           raster.kind[size_t(j) * size_t(w) + size_t(i)] != SampleKind::Undefined;
   };
   auto quadCount = [&](int i, int j) {  // defined corners of the quad with lower-left corner (i, j)
     return int(defined(i, j)) + int(defined(i + 1, j)) + int(defined(i + 1, j + 1)) + int(defined(i, j + 1));

@@ -60,10 +60,14 @@ int quadTriangles(const GeometryImage& image, int x, int y, std::array<Face, 2>&
   if (count < 3) return 0;
   if (count == 3) {
     // The defined corners in the cyclic order a, b, c, d.
-    if (!da) out[0] = {b, c, d};
-    else if (!db) out[0] = {a, c, d};
-    else if (!dc) out[0] = {a, b, d};
-    else out[0] = {a, b, c};
+    if (!da)
+      out[0] = {b, c, d};
+    else if (!db)
+      out[0] = {a, c, d};
+    else if (!dc)
+      out[0] = {a, b, d};
+    else
+      out[0] = {a, b, c};
     return 1;
   }
   const float ac = squaredDistance(image.position[a], image.position[c]);
@@ -163,7 +167,8 @@ Mesh reconstructionMesh(const GeometryImage& image, bool weld, std::vector<uint3
   }
   const Reconstruction r = reconstruct(image);
   mesh.faces.reserve(r.triangles.size());
-  for (const Face& t : r.triangles) mesh.faces.push_back({sample_vertex[t[0]], sample_vertex[t[1]], sample_vertex[t[2]]});
+  for (const Face& t : r.triangles)
+    mesh.faces.push_back({sample_vertex[t[0]], sample_vertex[t[1]], sample_vertex[t[2]]});
   if (weld) {
     // Degenerate (a repeated welded vertex) and duplicate (the vertex set of an earlier face) triangles go.
     std::vector<std::pair<Face, uint32_t>> keys;
@@ -222,8 +227,10 @@ Watertightness measureWatertightness(const GeometryImage& image, const MeshStats
   w.nonmanifold_edges = w.stats.nonmanifold_edges;
   w.nonmanifold_vertices = w.stats.nonmanifold_vertices;
   w.boundary_edges = w.stats.boundary_edges;
-  if (w.nonmanifold_edges > 0) w.reason = std::to_string(w.nonmanifold_edges) + " non-manifold edges";
-  else if (w.nonmanifold_vertices > 0) w.reason = std::to_string(w.nonmanifold_vertices) + " non-manifold vertices";
+  if (w.nonmanifold_edges > 0)
+    w.reason = std::to_string(w.nonmanifold_edges) + " non-manifold edges";
+  else if (w.nonmanifold_vertices > 0)
+    w.reason = std::to_string(w.nonmanifold_vertices) + " non-manifold vertices";
   auto mismatch = [&](const char* what, long got, long want) {
     if (w.reason.empty() && got != want)
       w.reason = std::string(what) + " " + std::to_string(got) + " (reference " + std::to_string(want) + ")";

@@ -43,9 +43,9 @@ Mesh reconstructionMesh(const GeometryImage& image, bool weld, std::vector<uint3
 std::vector<Vec3> vertexSampleNormals(const GeometryImage& image, const std::vector<uint32_t>& vertex_sample);
 
 struct ReconstructionStats {
-  size_t samples = 0;             // width*height
+  size_t samples = 0;  // width*height
   size_t defined_samples = 0;
-  size_t unique_vertices = 0;     // distinct positions among defined samples
+  size_t unique_vertices = 0;  // distinct positions among defined samples
   size_t triangles = 0;
   size_t degenerate_triangles = 0;  // two or more corners at the same position
   double packing_efficiency = 0;    // defined / (width*height)
@@ -58,11 +58,11 @@ ReconstructionStats measureReconstruction(const GeometryImage& image);
 // (unified samples, §4.5); triangles of zero area with three distinct positions are kept. Samples no
 // triangle uses are ignored.
 struct Watertightness {
-  bool watertight = false;          // manifold and matches the reference topology
+  bool watertight = false;  // manifold and matches the reference topology
   size_t nonmanifold_edges = 0, nonmanifold_vertices = 0;
   size_t boundary_edges = 0;
-  MeshStats stats;                  // of the welded reconstruction
-  std::string reason;               // empty when watertight
+  MeshStats stats;     // of the welded reconstruction
+  std::string reason;  // empty when watertight
 };
 Watertightness measureWatertightness(const GeometryImage& image, const MeshStats& reference);
 

@@ -34,8 +34,8 @@ Result<RgbaImage> decodeImage(std::string_view bytes, const std::string& name) {
   if (bytes.size() > size_t(std::numeric_limits<int>::max()))
     return makeError(ErrorCode::BadInput, name + ": cannot decode image (larger than 2 GiB)");
   int w = 0, h = 0, channels = 0;
-  unsigned char* data = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()), int(bytes.size()), &w,
-                                              &h, &channels, 4);
+  unsigned char* data =
+      stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()), int(bytes.size()), &w, &h, &channels, 4);
   if (!data) return makeError(ErrorCode::BadInput, name + ": cannot decode image (" + stbi_failure_reason() + ")");
   RgbaImage im;
   im.width = w;
@@ -60,8 +60,8 @@ RgbaImage downsampleImage(const RgbaImage& image, int factor) {
   out.height = image.height / factor;
   out.rgba.resize(size_t(out.width) * size_t(out.height) * 4);
   // The box filter is exact for integer ratios; no alpha channel, so colour is not weighted by alpha.
-  stbir_resize_uint8_generic(image.rgba.data(), image.width, image.height, image.width * 4, out.rgba.data(),
-                             out.width, out.height, out.width * 4, 4, STBIR_ALPHA_CHANNEL_NONE, 0, STBIR_EDGE_CLAMP,
+  stbir_resize_uint8_generic(image.rgba.data(), image.width, image.height, image.width * 4, out.rgba.data(), out.width,
+                             out.height, out.width * 4, 4, STBIR_ALPHA_CHANNEL_NONE, 0, STBIR_EDGE_CLAMP,
                              STBIR_FILTER_BOX, STBIR_COLORSPACE_LINEAR, nullptr);
   return out;
 }

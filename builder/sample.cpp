@@ -37,8 +37,8 @@ Result<SampledImage> sample(const Mesh& mesh, const Charts& charts, const Atlas&
   for (size_t c = 0; c < n; ++c) {
     const ChartPlacement& place = layout.placements[c];
     double scale = place.scale > 0 ? place.scale : layout.scale;
-    ChartRaster r = rasterizeChart(mesh, charts.charts[c], atlas.charts[c], scale, place.orientation,
-                                   layout.orientations);
+    ChartRaster r =
+        rasterizeChart(mesh, charts.charts[c], atlas.charts[c], scale, place.orientation, layout.orientations);
     if (r.defined == 0 || !r.disk) {
       RasterTopology t = measureRaster(r);
       return makeError(ErrorCode::Budget,

@@ -3,7 +3,6 @@
 // guard-ring extrapolation, dilation and coverage-weighted mip levels.
 #include "texture.h"
 
-
 #include <algorithm>
 #include <chrono>
 #include <cstring>
@@ -24,9 +23,12 @@ Result<TextureSignal> parseTextureSignal(const std::string& name) {
 
 const char* textureSignalName(TextureSignal signal) {
   switch (signal) {
-    case TextureSignal::Source: return "source";
-    case TextureSignal::Checker: return "checker";
-    case TextureSignal::Normals: return "normals";
+    case TextureSignal::Source:
+      return "source";
+    case TextureSignal::Checker:
+      return "checker";
+    case TextureSignal::Normals:
+      return "normals";
   }
   return "?";
 }
@@ -504,16 +506,19 @@ RgbaImage downsample(const RgbaImage& src, bool weighted) {
 
 std::vector<RgbaImage> chain(const RgbaImage& level0, int max_levels, bool weighted) {
   std::vector<RgbaImage> levels{level0};
-  while ((levels.back().width > 1 || levels.back().height > 1) &&
-         (max_levels <= 0 || int(levels.size()) < max_levels))
+  while ((levels.back().width > 1 || levels.back().height > 1) && (max_levels <= 0 || int(levels.size()) < max_levels))
     levels.push_back(downsample(levels.back(), weighted));
   return levels;
 }
 
 }  // namespace
 
-std::vector<RgbaImage> mcgimMipChain(const RgbaImage& level0, int max_levels) { return chain(level0, max_levels, true); }
-std::vector<RgbaImage> plainMipChain(const RgbaImage& level0, int max_levels) { return chain(level0, max_levels, false); }
+std::vector<RgbaImage> mcgimMipChain(const RgbaImage& level0, int max_levels) {
+  return chain(level0, max_levels, true);
+}
+std::vector<RgbaImage> plainMipChain(const RgbaImage& level0, int max_levels) {
+  return chain(level0, max_levels, false);
+}
 
 int normalMapScale(const std::vector<GeometryImage>& levels, size_t level, int scale) {
   if (level == 0 || level >= levels.size()) return scale;

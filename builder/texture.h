@@ -22,9 +22,9 @@
 #include <vector>
 
 #include "geometry_image.h"
+#include "mesh.h"
 #include "rgba_image.h"
 #include "texture_mapping.h"
-#include "mesh.h"
 
 namespace mcgim {
 
@@ -41,7 +41,7 @@ constexpr uint8_t kTexelInside = 255;
 constexpr uint8_t kTexelGuard = 128;
 
 struct TextureOptions {
-  int scale = 8;              // k: texels per sample spacing (Figure 10: 8, i.e. 9×9/2 texels a triangle)
+  int scale = 8;  // k: texels per sample spacing (Figure 10: 8, i.e. 9×9/2 texels a triangle)
   TextureSignal signal = TextureSignal::Source;
   double checker_cells = 12;  // checkerboard cells along the bounding-box diagonal of the MCGIM
   int guard = 2;              // rings of extrapolated texels around the triangles (bilinear + first mip)
@@ -75,7 +75,6 @@ Result<RgbaImage> loadSourceTexture(const Mesh& mesh);
 bool sourceUvFlipsV(const Mesh& mesh);
 // Bilinear sample of `texture` at uv with repeat wrapping (texel centres at (i + 0.5) / width), rgb in [0, 255].
 std::array<double, 3> sampleBilinear(const RgbaImage& texture, Vec2 uv);
-
 
 // Mip levels 0..n−1 (level 0 = `level0`, each next level max(1, floor(size / 2)) per axis down to 1×1). Each
 // texel of level l+1 is the box filter of its footprint in level l (fractional weights for odd sizes), weighted

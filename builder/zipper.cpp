@@ -2,12 +2,13 @@
 // chart that meets them (closest in 3D, cut-path order kept), discrete cut-paths snapped to the continuous
 // cut-paths, then the two discrete cut-paths of each cut-path unified by a greedy lock-step traversal.
 #include "zipper.h"
-#include "union_find.h"
 
 #include <algorithm>
-#include "reconstruct.h"
 #include <map>
 #include <string>
+
+#include "reconstruct.h"
+#include "union_find.h"
 
 namespace mcgim {
 namespace {
@@ -107,10 +108,10 @@ Result<std::vector<uint32_t>> boundaryNext(const GeometryImage& im) {
 
 // One place where a chart's boundary loop passes a cut-node; the cut-path leaving it counter-clockwise.
 struct Occurrence {
-  uint32_t node = 0;       // index into Charts::cut_nodes
-  uint32_t path = 0;       // the cut-path leaving the node along the chart boundary
-  bool reversed = false;   // the chart is the path's right side (the loop runs end -> start)
-  uint32_t loop_pos = 0;   // the cut-node sample: position in the discrete loop
+  uint32_t node = 0;      // index into Charts::cut_nodes
+  uint32_t path = 0;      // the cut-path leaving the node along the chart boundary
+  bool reversed = false;  // the chart is the path's right side (the loop runs end -> start)
+  uint32_t loop_pos = 0;  // the cut-node sample: position in the discrete loop
 };
 
 // Cut-node samples: occurrence k goes to loop position pos[k], strictly increasing around the loop from an
@@ -162,7 +163,6 @@ void placeCutNodes(const std::vector<Vec3>& node_pos, const std::vector<uint32_t
     if (q > 0) r = from[q][r];
   }
 }
-
 
 // Welded vertex of each defined sample: samples with bit-identical positions share one (kNone: undefined).
 std::vector<uint32_t> weldIds(const GeometryImage& im, uint32_t& count) {
@@ -383,9 +383,9 @@ Result<std::vector<std::vector<uint32_t>>> boundaryLoops(const GeometryImage& im
     if (next[s] == kNone || visited[s]) continue;
     uint32_t c = im.chart[s];
     if (!loops[c].empty())
-      return makeError(ErrorCode::Budget,
-                       "zipper: chart " + std::to_string(c) + " is not a disk (several boundary loops); use a larger budget",
-                       {c});
+      return makeError(
+          ErrorCode::Budget,
+          "zipper: chart " + std::to_string(c) + " is not a disk (several boundary loops); use a larger budget", {c});
     for (uint32_t t = uint32_t(s); !visited[t]; t = next[t]) {
       if (next[t] == kNone || im.chart[t] != c)
         return makeError(ErrorCode::Internal, "zipper: open boundary chain in chart " + std::to_string(c));
@@ -503,7 +503,8 @@ Status snapToCutPaths(const Mesh& mesh, const Charts& charts, size_t samples, Zi
     const CutPath& cp = charts.cut_paths[p];
     bool open = cp.right == CutPath::kNoChart;
     if (z.chain_left[p].empty() || (!open && z.chain_right[p].empty()))
-      return makeError(ErrorCode::BadUsage, "zipper: cut-path " + std::to_string(p) + " is missing from a chart boundary");
+      return makeError(ErrorCode::BadUsage,
+                       "zipper: cut-path " + std::to_string(p) + " is missing from a chart boundary");
     cutPathPolyline(mesh, cp, poly);
     for (auto* chain : {&z.chain_left[p], &z.chain_right[p]}) {
       for (size_t t = 0; t < chain->size(); ++t) {
@@ -763,7 +764,8 @@ void recordClusters(const GeometryImage& im, UnionFind& uf, ZipperedImage& out) 
     defined_positions.push_back(out.image.position[s]);
   }
   std::sort(defined_positions.begin(), defined_positions.end());
-  out.unique_positions = size_t(std::unique(defined_positions.begin(), defined_positions.end()) - defined_positions.begin());
+  out.unique_positions =
+      size_t(std::unique(defined_positions.begin(), defined_positions.end()) - defined_positions.begin());
 }
 
 // §4.5 zippering with the given options, once (zipper() retries with the paper's positions).

@@ -31,8 +31,8 @@ struct ZipperedImage {
   std::vector<uint32_t> cluster;
   std::vector<uint8_t> on_mesh_boundary;  // per sample: lies on a mesh boundary (stays there when optimized)
   size_t cut_node_samples = 0, snapped_samples = 0, unified_samples = 0, unique_positions = 0;
-  size_t repaired_samples = 0;     // samples enclosed by a unified run, joined to that cluster (see zipper.cpp)
-  std::string failure;              // the self-check's complaint, only with ZipperOptions::keep_on_failure
+  size_t repaired_samples = 0;        // samples enclosed by a unified run, joined to that cluster (see zipper.cpp)
+  std::string failure;                // the self-check's complaint, only with ZipperOptions::keep_on_failure
   std::vector<uint32_t> bad_samples;  // with `failure`: one sample of each pinched welded vertex
 };
 
@@ -40,8 +40,8 @@ struct ZipperedImage {
 // Zipper checks its own result: in the welded reconstruction (reconstruct.h) every vertex has one fan, open
 // only on the mesh boundary, and the components, genus and boundary loops equal the mesh's
 // (measureWatertightness); an image failing that is an error, never returned cracked. No sample moves more
-// than ZipperOptions::max_move_spacings median sample spacings of its chart. Budget errors name the charts at fault (Error::charts) and the remedy:
-// Enlarge (too coarse: pinched, several loops, a hole closed) or Split (the far moves).
+// than ZipperOptions::max_move_spacings median sample spacings of its chart. Budget errors name the charts at fault
+// (Error::charts) and the remedy: Enlarge (too coarse: pinched, several loops, a hole closed) or Split (the far moves).
 Result<ZipperedImage> zipper(const Mesh& mesh, const Topology& topology, const Charts& charts,
                              const SampledImage& sampled, const ZipperOptions& options = {},
                              Progress& progress = nullProgress());

@@ -3,11 +3,10 @@
 // Vulkan conventions: right-handed world, clip depth in [0, 1], clip y pointing down.
 #pragma once
 
-#include <glm/glm.hpp>
-#include <glm/gtc/matrix_transform.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "common.h"
 

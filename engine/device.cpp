@@ -12,7 +12,8 @@ namespace mcgim {
 const char* vkResultName(VkResult result) {
   switch (result) {
 #define MCGIM_VK_NAME(r) \
-  case r: return #r;
+  case r:                \
+    return #r;
     MCGIM_VK_NAME(VK_SUCCESS)
     MCGIM_VK_NAME(VK_NOT_READY)
     MCGIM_VK_NAME(VK_TIMEOUT)
@@ -32,7 +33,8 @@ const char* vkResultName(VkResult result) {
     MCGIM_VK_NAME(VK_ERROR_OUT_OF_POOL_MEMORY)
     MCGIM_VK_NAME(VK_ERROR_UNKNOWN)
 #undef MCGIM_VK_NAME
-    default: return "VkResult(unknown)";
+    default:
+      return "VkResult(unknown)";
   }
 }
 
@@ -50,11 +52,16 @@ std::string lower(std::string_view s) {
 
 int typeRank(VkPhysicalDeviceType type) {
   switch (type) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 0;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 1;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 3;
-    default: return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return 0;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return 1;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return 3;
+    default:
+      return 4;
   }
 }
 
@@ -69,8 +76,7 @@ std::string rejection(const DeviceCandidate& c) {
   return {};
 }
 
-VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT,
-                                             VkDebugUtilsMessageTypeFlagsEXT,
+VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT, VkDebugUtilsMessageTypeFlagsEXT,
                                              const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
   static_cast<Device*>(user)->recordMessage(data && data->pMessage ? data->pMessage : "(no message)");
   return VK_FALSE;
@@ -81,9 +87,8 @@ bool hasLayer(const char* name) {
   if (vkEnumerateInstanceLayerProperties(&count, nullptr) != VK_SUCCESS) return false;
   std::vector<VkLayerProperties> layers(count);
   if (vkEnumerateInstanceLayerProperties(&count, layers.data()) != VK_SUCCESS) return false;
-  return std::any_of(layers.begin(), layers.end(), [&](const VkLayerProperties& l) {
-    return std::strcmp(l.layerName, name) == 0;
-  });
+  return std::any_of(layers.begin(), layers.end(),
+                     [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
 }
 
 bool storageFormat(VkPhysicalDevice physical, VkFormat format) {
@@ -146,7 +151,8 @@ Result<size_t> chooseDevice(const std::vector<DeviceCandidate>& candidates, std:
     if (best == candidates.size() || typeRank(c.type) < typeRank(candidates[best].type)) best = i;
   }
   if (best < candidates.size()) return best;
-  std::string head = want.empty() ? "no usable Vulkan device" : "no usable Vulkan device matches '" + std::string(wanted) + "'";
+  std::string head =
+      want.empty() ? "no usable Vulkan device" : "no usable Vulkan device matches '" + std::string(wanted) + "'";
   if (candidates.empty()) return makeError(ErrorCode::Vulkan, head + " (no physical devices)");
   return makeError(ErrorCode::Vulkan, head + " (" + reasons + ")");
 }

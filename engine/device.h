@@ -22,9 +22,9 @@ Error vulkanError(std::string_view what, VkResult result);
 const char* vkResultName(VkResult result);
 
 // Returns the Error from the enclosing function (which returns Result<T> or Status) when `call` fails.
-#define VK_CHECK(call)                                                  \
-  do {                                                                  \
-    VkResult vk_check_result_ = (call);                                 \
+#define VK_CHECK(call)                                                                        \
+  do {                                                                                        \
+    VkResult vk_check_result_ = (call);                                                       \
     if (vk_check_result_ != VK_SUCCESS) return ::mcgim::vulkanError(#call, vk_check_result_); \
   } while (0)
 
@@ -45,8 +45,8 @@ struct DeviceCandidate {
 Result<size_t> chooseDevice(const std::vector<DeviceCandidate>& candidates, std::string_view wanted);
 
 struct DeviceOptions {
-  std::string name;         // substring of the device name; empty: MCGIM_DEVICE, else the ranking above
-  bool validation = false;  // VK_LAYER_KHRONOS_validation + debug messenger (ErrorCode::Vulkan if missing)
+  std::string name;            // substring of the device name; empty: MCGIM_DEVICE, else the ranking above
+  bool validation = false;     // VK_LAYER_KHRONOS_validation + debug messenger (ErrorCode::Vulkan if missing)
   bool print_messages = true;  // print each validation message to stderr
   // For windows (the viewer): extra instance extensions (e.g. glfwGetRequiredInstanceExtensions), and a
   // function making the surface once the instance exists (e.g. glfwCreateWindowSurface). With a surface the

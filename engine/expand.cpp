@@ -6,13 +6,12 @@
 #include <cstring>
 #include <tuple>
 
-#include "mcz.h"
-
 #include "compact_count_comp.spv.h"
 #include "compact_scan_comp.spv.h"
 #include "compact_scatter_comp.spv.h"
 #include "expand_comp.spv.h"
 #include "expand_q16_comp.spv.h"
+#include "mcz.h"
 
 namespace mcgim {
 
@@ -48,7 +47,8 @@ std::vector<uint32_t> seamFlags(const GeometryImage& image) {
   return flags;
 }
 
-std::vector<ExpandBand> planExpandBands(uint32_t width, uint32_t height, VkDeviceSize max_range, VkDeviceSize alignment) {
+std::vector<ExpandBand> planExpandBands(uint32_t width, uint32_t height, VkDeviceSize max_range,
+                                        VkDeviceSize alignment) {
   std::vector<ExpandBand> bands;
   if (width == 0 || height == 0 || alignment == 0 || max_range <= alignment) return bands;
   const VkDeviceSize vertex_row = VkDeviceSize(width) * sizeof(gpu::GpuVertex);
@@ -203,8 +203,8 @@ namespace {
 Status checkUploadable(const Device& device, const GeometryImage& image) {
   const uint32_t max_dim = device.properties.limits.maxImageDimension2D;
   if (image.width <= 0 || image.height <= 0)
-    return makeError(ErrorCode::BadInput, "MCGIM is empty (" + std::to_string(image.width) + "x" +
-                                              std::to_string(image.height) + ")");
+    return makeError(ErrorCode::BadInput,
+                     "MCGIM is empty (" + std::to_string(image.width) + "x" + std::to_string(image.height) + ")");
   if (uint32_t(image.width) > max_dim || uint32_t(image.height) > max_dim)
     return makeError(ErrorCode::BadInput, "MCGIM " + std::to_string(image.width) + "x" + std::to_string(image.height) +
                                               " exceeds the device's maxImageDimension2D " + std::to_string(max_dim));
@@ -241,8 +241,8 @@ Status planGpuMcgim(const Device& device, const GeometryImage& image, VkDeviceSi
 Status createInputImages(Device& device, GpuMcgim* m) {
   const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
   const uint32_t w = m->width, h = m->height;
-  auto positions = createImage(device, w, h, m->quantization ? VK_FORMAT_R16G16B16A16_UINT : VK_FORMAT_R32G32B32A32_SFLOAT,
-                               usage);
+  auto positions =
+      createImage(device, w, h, m->quantization ? VK_FORMAT_R16G16B16A16_UINT : VK_FORMAT_R32G32B32A32_SFLOAT, usage);
   if (!positions) return positions.error();
   m->positions = std::move(*positions);
   auto charts = createImage(device, w, h, VK_FORMAT_R32_UINT, usage);
@@ -355,8 +355,10 @@ Status createBandSets(Device& device, const ExpandPipeline& pipeline, GpuMcgim* 
       writes[i].dstBinding = i;
       writes[i].descriptorCount = 1;
       writes[i].descriptorType = i < 3 ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-      if (i < 3) writes[i].pImageInfo = &images[i];
-      else writes[i].pBufferInfo = &buffers[i - 3];
+      if (i < 3)
+        writes[i].pImageInfo = &images[i];
+      else
+        writes[i].pBufferInfo = &buffers[i - 3];
     }
     vkUpdateDescriptorSets(device.device, 5, writes, 0, nullptr);
   }
@@ -417,23 +419,24 @@ void recordExpandFixed(VkCommandBuffer cmd, const ExpandPipeline& pipeline, cons
   const bool q16 = mcgim.quantization.has_value();
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, q16 ? pipeline.pipeline_q16 : pipeline.pipeline);
   gpu::vec4 quantization{0, 0, 0, 0};
-  if (q16) quantization = {mcgim.quantization->origin[0], mcgim.quantization->origin[1], mcgim.quantization->origin[2],
-                           mcgim.quantization->step};
+  if (q16)
+    quantization = {mcgim.quantization->origin[0], mcgim.quantization->origin[1], mcgim.quantization->origin[2],
+                    mcgim.quantization->step};
   for (size_t b = 0; b < mcgim.bands.size(); ++b) {
     const ExpandBand& band = mcgim.bands[b];
-    gpu::ExpandParams params{mcgim.width, mcgim.height, band.row_begin, band.row_end,
-                             band.vertex_base, band.index_base, 0, 0, quantization};
+    gpu::ExpandParams params{
+        mcgim.width, mcgim.height, band.row_begin, band.row_end, band.vertex_base, band.index_base, 0, 0, quantization};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout, 0, 1, &mcgim.sets[b], 0, nullptr);
     vkCmdPushConstants(cmd, pipeline.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);
     uint32_t rows = band.row_end - band.row_begin;
     vkCmdDispatch(cmd, (mcgim.width + MCGIM_EXPAND_GROUP_X - 1) / MCGIM_EXPAND_GROUP_X,
                   (rows + MCGIM_EXPAND_GROUP_Y - 1) / MCGIM_EXPAND_GROUP_Y, 1);
   }
-  computeBarrier(cmd,
-                 VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT |
-                     VK_ACCESS_TRANSFER_READ_BIT,
-                 VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_VERTEX_INPUT_BIT |
-                     VK_PIPELINE_STAGE_TRANSFER_BIT);
+  computeBarrier(
+      cmd,
+      VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT |
+          VK_ACCESS_TRANSFER_READ_BIT,
+      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
 }
 
 void recordCompact(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const GpuMcgim& mcgim) {
@@ -451,9 +454,9 @@ void recordCompact(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const Gp
   computeBarrier(cmd, rw, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.compact_scatter);
   vkCmdDispatch(cmd, mcgim.chunk_count, 1, 1);
-  computeBarrier(cmd, VK_ACCESS_INDEX_READ_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
-                 VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT |
-                     VK_PIPELINE_STAGE_TRANSFER_BIT);
+  computeBarrier(
+      cmd, VK_ACCESS_INDEX_READ_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
+      VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
 }
 
 void recordExpand(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const GpuMcgim& mcgim) {

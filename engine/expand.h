@@ -30,11 +30,12 @@ struct ExpandBand {
   VkDeviceSize vertex_offset = 0, vertex_range = 0;  // bytes, offset aligned to the storage alignment
   uint32_t vertex_base = 0;                          // element offset of vertex row_begin*W in that range
   VkDeviceSize index_offset = 0, index_range = 0;
-  uint32_t index_base = 0;                           // element offset of index 6*row_begin*(W-1)
+  uint32_t index_base = 0;  // element offset of index 6*row_begin*(W-1)
 };
 // Bands covering all rows, each bound range <= max_range and offsets multiples of `alignment` (a power of
 // two). Empty when even one row does not fit.
-std::vector<ExpandBand> planExpandBands(uint32_t width, uint32_t height, VkDeviceSize max_range, VkDeviceSize alignment);
+std::vector<ExpandBand> planExpandBands(uint32_t width, uint32_t height, VkDeviceSize max_range,
+                                        VkDeviceSize alignment);
 
 inline size_t expandVertexCount(const GeometryImage& image) { return image.size(); }
 inline size_t expandIndexCount(const GeometryImage& image) {
@@ -65,7 +66,7 @@ struct GpuMcgim {
   Box3 bounds;  // of the defined samples
   Image positions, charts, flags;
   std::optional<PositionQuantization> quantization;  // set when `positions` holds 16-bit codes on this grid
-  Buffer vertices, indices;  // usage also VERTEX/INDEX and TRANSFER_SRC/DST
+  Buffer vertices, indices;                          // usage also VERTEX/INDEX and TRANSFER_SRC/DST
   uint32_t vertex_count = 0, index_count = 0;
   std::vector<ExpandBand> bands;
   VkDevice device = VK_NULL_HANDLE;
@@ -84,17 +85,17 @@ struct GpuMcgim {
 };
 
 struct UploadOptions {
-  std::vector<uint32_t> flags;       // per sample; empty: seamFlags(image)
+  std::vector<uint32_t> flags;         // per sample; empty: seamFlags(image)
   VkDeviceSize max_storage_range = 0;  // bytes one band binds (0: the device's maxStorageBufferRange)
-  bool compact = true;               // also compact (when the index buffers fit one storage range)
+  bool compact = true;                 // also compact (when the index buffers fit one storage range)
   // Positions of an image quantized to at most 16 bits uploaded as RGBA16UI codes (8 bytes a sample instead
   // of 16), where the device supports it (ExpandPipeline::pipeline_q16).
   bool quantized_positions = true;
 };
 // Uploads the grid and allocates the outputs (not yet expanded).
 // ErrorCode::BadInput for an empty image or one larger than maxImageDimension2D; ErrorCode::Vulkan otherwise.
-Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeline& pipeline, const GeometryImage& image,
-                                              const UploadOptions& options = {});
+Result<std::unique_ptr<GpuMcgim>> uploadMcgim(Device& device, const ExpandPipeline& pipeline,
+                                              const GeometryImage& image, const UploadOptions& options = {});
 // The fixed-layout expansion (all bands), then a barrier to shader reads, vertex input and transfers.
 void recordExpandFixed(VkCommandBuffer cmd, const ExpandPipeline& pipeline, const GpuMcgim& mcgim);
 // The compaction passes (mcgim.compacted only), then a barrier to index/indirect reads and transfers.

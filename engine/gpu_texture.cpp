@@ -195,7 +195,8 @@ Result<std::unique_ptr<GpuTexturedMesh>> uploadTexturedMesh(Device& device, cons
                          MemoryUse::Device);
   if (!vb) return vb.error();
   m->vertices = std::move(*vb);
-  auto ub = createBuffer(device, uvs.size() * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | dst, MemoryUse::Device);
+  auto ub =
+      createBuffer(device, uvs.size() * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | dst, MemoryUse::Device);
   if (!ub) return ub.error();
   m->uvs = std::move(*ub);
   auto ib = createBuffer(device, indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT | dst,

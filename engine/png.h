@@ -23,10 +23,10 @@ Result<RenderedImage> readPng(const std::string& path);
 
 struct ImageDiff {
   bool same_size = false;
-  size_t differing = 0;       // pixels whose largest channel difference exceeds the threshold
-  double fraction = 1.0;      // differing / pixels
-  int max_difference = 255;   // largest channel difference over all pixels
-  RenderedImage diff;         // black where equal, |a − b| scaled ×4, red where above the threshold
+  size_t differing = 0;      // pixels whose largest channel difference exceeds the threshold
+  double fraction = 1.0;     // differing / pixels
+  int max_difference = 255;  // largest channel difference over all pixels
+  RenderedImage diff;        // black where equal, |a − b| scaled ×4, red where above the threshold
 };
 ImageDiff diffImages(const RenderedImage& a, const RenderedImage& b, int threshold);
 

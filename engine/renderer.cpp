@@ -38,13 +38,20 @@ Result<TextureFilter> parseTextureFilter(std::string_view name) {
 
 const char* renderModeName(RenderMode mode) {
   switch (mode) {
-    case RenderMode::Shaded: return "shaded";
-    case RenderMode::Charts: return "charts";
-    case RenderMode::Normals: return "normals";
-    case RenderMode::Wireframe: return "wireframe";
-    case RenderMode::Seams: return "seams";
-    case RenderMode::Texture: return "texture";
-    case RenderMode::TextureUnlit: return "texture-unlit";
+    case RenderMode::Shaded:
+      return "shaded";
+    case RenderMode::Charts:
+      return "charts";
+    case RenderMode::Normals:
+      return "normals";
+    case RenderMode::Wireframe:
+      return "wireframe";
+    case RenderMode::Seams:
+      return "seams";
+    case RenderMode::Texture:
+      return "texture";
+    case RenderMode::TextureUnlit:
+      return "texture-unlit";
     case RenderMode::NormalMap:
       return "normal-map";
   }
@@ -176,6 +183,33 @@ Result<std::unique_ptr<RenderPipelines>> createRenderPipelines(Device& device, V
   return p;
 }
 
+namespace {
+
+// The shader's mode constant of `mode` (mesh.frag, mesh_texture.frag).
+uint32_t gpuMode(RenderMode mode) {
+  switch (mode) {
+    case RenderMode::Shaded:
+      return gpu::kModeShaded;
+    case RenderMode::Charts:
+      return gpu::kModeCharts;
+    case RenderMode::Normals:
+      return gpu::kModeNormals;
+    case RenderMode::Wireframe:
+      return gpu::kModeWireframe;
+    case RenderMode::Seams:
+      return gpu::kModeSeams;
+    case RenderMode::Texture:
+      return gpu::kModeTexture;
+    case RenderMode::TextureUnlit:
+      return gpu::kModeTextureUnlit;
+    case RenderMode::NormalMap:
+      return gpu::kModeNormalMap;
+  }
+  return gpu::kModeShaded;
+}
+
+}  // namespace
+
 void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const DrawInput& input, RenderMode mode,
                 const Camera& camera, uint32_t width, uint32_t height) {
   VkViewport viewport{0, 0, float(width), float(height), 0.0f, 1.0f};
@@ -187,24 +221,14 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
   params.chart_count = input.chart_count;
   const bool textured = texturedMode(mode) && input.texture;
   if (texturedMode(mode) && !input.texture) mode = RenderMode::Shaded;
-  switch (mode) {
-    case RenderMode::Shaded: params.mode = gpu::kModeShaded; break;
-    case RenderMode::Charts: params.mode = gpu::kModeCharts; break;
-    case RenderMode::Normals: params.mode = gpu::kModeNormals; break;
-    case RenderMode::Wireframe: params.mode = gpu::kModeWireframe; break;
-    case RenderMode::Seams: params.mode = gpu::kModeSeams; break;
-    case RenderMode::Texture: params.mode = gpu::kModeTexture; break;
-    case RenderMode::TextureUnlit: params.mode = gpu::kModeTextureUnlit; break;
-    case RenderMode::NormalMap:
-      params.mode = gpu::kModeNormalMap;
-      break;
-  }
+  params.mode = gpuMode(mode);
   const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
   if (textured) {
     params.grid_width = std::max(1u, input.grid_width);
     params.max_anisotropy = std::max(1u, input.max_anisotropy);
     params.texture_map = {input.uv_scale[0], input.uv_scale[1], input.uv_offset[0], input.uv_offset[1]};
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, input.uvs ? pipelines.texture_mesh : pipelines.texture_grid);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
+                      input.uvs ? pipelines.texture_mesh : pipelines.texture_grid);
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     vkCmdSetDepthBias(cmd, 0.0f, 0.0f, 0.0f);
@@ -215,23 +239,29 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
     vkCmdBindVertexBuffers(cmd, 0, input.uvs ? 2 : 1, buffers, offsets);
     vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
     vkCmdPushConstants(cmd, pipelines.texture_layout, stages, 0, sizeof(params), &params);
-    if (input.indirect) vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
-    else vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
+    if (input.indirect)
+      vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
+    else
+      vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
     return;
   }
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.fill);
   vkCmdSetViewport(cmd, 0, 1, &viewport);
   vkCmdSetScissor(cmd, 0, 1, &scissor);
   // The wireframe's fill is pushed back so its own edges pass the LESS_OR_EQUAL test of the line pass.
-  if (mode == RenderMode::Wireframe) vkCmdSetDepthBias(cmd, 1.0f, 0.0f, 1.0f);
-  else vkCmdSetDepthBias(cmd, 0.0f, 0.0f, 0.0f);
+  if (mode == RenderMode::Wireframe)
+    vkCmdSetDepthBias(cmd, 1.0f, 0.0f, 1.0f);
+  else
+    vkCmdSetDepthBias(cmd, 0.0f, 0.0f, 0.0f);
   VkDeviceSize offset = 0;
   vkCmdBindVertexBuffers(cmd, 0, 1, &input.vertices, &offset);
   vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
   vkCmdPushConstants(cmd, pipelines.layout, stages, 0, sizeof(params), &params);
   auto draw = [&] {
-    if (input.indirect) vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
-    else vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
+    if (input.indirect)
+      vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
+    else
+      vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
   };
   draw();
   if (mode == RenderMode::Wireframe) {
@@ -270,8 +300,8 @@ Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_
   auto depth = createImage(device, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
   if (!depth) return depth.error();
   t->depth = std::move(*depth);
-  auto readback = createBuffer(device, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                               MemoryUse::Readback);
+  auto readback =
+      createBuffer(device, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback);
   if (!readback) return readback.error();
   t->readback = std::move(*readback);
   return t;
@@ -386,8 +416,8 @@ Result<RenderedImage> drawExpanded(Engine& engine, RenderTarget& target, const G
                                                 " needs a texture (mcgim texture; --texture TEX.png)");
     auto scale = textureScaleFor(image, options.texture->front(), "texture");
     if (!scale) return scale.error();
-    auto texture = uploadTexture(*engine.device, *engine.render, *options.texture, TextureAddress::Clamp,
-                                 options.texture_filter);
+    auto texture =
+        uploadTexture(*engine.device, *engine.render, *options.texture, TextureAddress::Clamp, options.texture_filter);
     if (!texture) return texture.error();
     return renderToImage(*engine.device, *engine.render, target, texturedDrawInput(mcgim, **texture, *scale),
                          options.mode, camera);

@@ -46,7 +46,7 @@ constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 struct RenderPipelines {
   VkDevice device = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
-  VkPipeline fill = VK_NULL_HANDLE;  // triangles, depth test + write, dynamic depth bias
+  VkPipeline fill = VK_NULL_HANDLE;   // triangles, depth test + write, dynamic depth bias
   VkPipeline lines = VK_NULL_HANDLE;  // polygon mode LINE, depth test LESS_OR_EQUAL, no write
   // Texture modes: set 0 binding 0 = combined image sampler (fragment stage), the same push constants.
   VkDescriptorSetLayout texture_set_layout = VK_NULL_HANDLE;
@@ -134,13 +134,13 @@ struct RenderOptions {
   // level drawn takes its own instead of `texture`.
   const std::vector<std::vector<RgbaImage>>* level_textures = nullptr;
   TextureFilter texture_filter = TextureFilter::Anisotropic;
-  int supersample = 1;    // samples per axis a pixel (RenderTarget), 1..kMaxSupersample
-  CameraOptions camera;   // frames the bounding box of the defined samples (of level 0)
+  int supersample = 1;   // samples per axis a pixel (RenderTarget), 1..kMaxSupersample
+  CameraOptions camera;  // frames the bounding box of the defined samples (of level 0)
   // The level of a chain to draw (renderMcgimLevels), or kAutoLevel: the coarsest whose error projects to at
   // most pixel_error pixels (chooseLevel at the eye's distance to level 0's bounds).
   int level = 0;
   double pixel_error = 1;
-  std::string device;     // substring of the device name (else MCGIM_DEVICE, else the default ranking)
+  std::string device;  // substring of the device name (else MCGIM_DEVICE, else the default ranking)
   bool validation = false;
 };
 

@@ -84,7 +84,8 @@ Result<VkDeviceMemory> allocate(Device& device, const VkMemoryRequirements& req,
       type = findMemoryType(device.memory, req.memoryTypeBits, visible | coherent_bit);
       break;
     case MemoryUse::Readback:
-      type = findMemoryType(device.memory, req.memoryTypeBits, visible | coherent_bit | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
+      type = findMemoryType(device.memory, req.memoryTypeBits,
+                            visible | coherent_bit | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
       if (type < 0) type = findMemoryType(device.memory, req.memoryTypeBits, visible | coherent_bit);
       if (type < 0) {
         type = findMemoryType(device.memory, req.memoryTypeBits, visible);
@@ -121,8 +122,9 @@ Result<Buffer> createBuffer(Device& device, VkDeviceSize size, VkBufferUsageFlag
   VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &m4};
   vkGetPhysicalDeviceProperties2(device.physical, &props);
   if (m4.maxBufferSize > 0 && size > m4.maxBufferSize)
-    return makeError(ErrorCode::Vulkan, "a buffer of " + std::to_string(size) + " bytes exceeds the device's largest (" +
-                                            std::to_string(m4.maxBufferSize) + " bytes)");
+    return makeError(ErrorCode::Vulkan, "a buffer of " + std::to_string(size) +
+                                            " bytes exceeds the device's largest (" + std::to_string(m4.maxBufferSize) +
+                                            " bytes)");
   Buffer b;
   b.device = device.device;
   b.size = size;
@@ -134,7 +136,8 @@ Result<Buffer> createBuffer(Device& device, VkDeviceSize size, VkBufferUsageFlag
   VkMemoryRequirements req{};
   vkGetBufferMemoryRequirements(device.device, b.buffer, &req);
   Result<VkDeviceMemory> memory = allocate(device, req, use, &b.coherent);
-  if (!memory) return makeError(ErrorCode::Vulkan, "buffer of " + std::to_string(size) + " bytes: " + memory.error().message);
+  if (!memory)
+    return makeError(ErrorCode::Vulkan, "buffer of " + std::to_string(size) + " bytes: " + memory.error().message);
   b.memory = *memory;
   VK_CHECK(vkBindBufferMemory(device.device, b.buffer, b.memory, 0));
   if (use != MemoryUse::Device) VK_CHECK(vkMapMemory(device.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
@@ -219,8 +222,7 @@ Status uploadImage(Device& device, Image& image, const void* data, size_t bytes,
   std::memcpy(staging->mapped, data, bytes);
   return submitAndWait(device, [&](VkCommandBuffer cmd) {
     transitionImage(cmd, image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                    VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                    VK_ACCESS_TRANSFER_WRITE_BIT);
+                    VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = {image.width, image.height, 1};
@@ -241,8 +243,8 @@ Status readBuffer(Device& device, const Buffer& src, void* data, size_t bytes) {
     VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier, 0, nullptr,
-                         0, nullptr);
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier, 0, nullptr, 0,
+                         nullptr);
   });
   if (!copied) return copied;
   if (!staging->coherent) {

@@ -16,8 +16,8 @@ int main(int argc, char** argv) {
   BuildReport report;
   Result<GeometryImage> image = build(*mesh, options, nullProgress(), &report);
   if (!image) return std::fprintf(stderr, "%s\n", image.error().message.c_str()), exitCode(image.error().code);
-  std::printf("%dx%d, packing %.1f%%, stretch %.1f%%\n", image->width, image->height,
-              100 * report.packing_efficiency, 100 * report.stretch_efficiency);
+  std::printf("%dx%d, packing %.1f%%, stretch %.1f%%\n", image->width, image->height, 100 * report.packing_efficiency,
+              100 * report.stretch_efficiency);
   if (Status s = writeMcgim(*image, argv[2]); !s) return std::fprintf(stderr, "%s\n", s.error().message.c_str()), 1;
   Result<RenderedImage> picture = renderOffscreen(*image, RenderOptions{});
   if (!picture) return std::fprintf(stderr, "%s\n", picture.error().message.c_str()), 1;

@@ -2,7 +2,6 @@
 // ".glb", ".exr", ".mcz"). The loaders read files, so each input is written to a private file first. The property:
 // no crash, no sanitizer report, and a rejected input always carries a one-line message.
 #include <unistd.h>
-
 #include <zlib.h>
 
 #include <cmath>

@@ -9,9 +9,15 @@
 #include <cstdint>
 namespace mcgim::gpu {
 using uint = uint32_t;
-struct vec3 { float x, y, z; };
-struct vec4 { float x, y, z, w; };
-struct mat4 { float m[16]; };  // column-major, as GLSL
+struct vec3 {
+  float x, y, z;
+};
+struct vec4 {
+  float x, y, z, w;
+};
+struct mat4 {
+  float m[16];
+};  // column-major, as GLSL
 #define MCGIM_CONST constexpr
 #else
 #define MCGIM_CONST const
@@ -40,9 +46,9 @@ MCGIM_CONST uint kModeNormals = 2u;
 MCGIM_CONST uint kModeWireframe = 3u;  // shaded fill; the line pass draws kModeWireLines
 MCGIM_CONST uint kModeSeams = 4u;
 MCGIM_CONST uint kModeWireLines = 5u;
-MCGIM_CONST uint kModeTexture = 6u;        // mesh_texture.frag: texture albedo, headlight
-MCGIM_CONST uint kModeTextureUnlit = 7u;   // mesh_texture.frag: the texel colour alone
-MCGIM_CONST uint kModeNormalMap = 8u;      // mesh_texture.frag: the texel as the shading normal (rgb·2 − 1)
+MCGIM_CONST uint kModeTexture = 6u;       // mesh_texture.frag: texture albedo, headlight
+MCGIM_CONST uint kModeTextureUnlit = 7u;  // mesh_texture.frag: the texel colour alone
+MCGIM_CONST uint kModeNormalMap = 8u;     // mesh_texture.frag: the texel as the shading normal (rgb·2 − 1)
 
 // One vertex per sample, vertex i = sample i = y*width + x. Undefined samples keep NaN positions and
 // chart kGpuUndefinedChart; the vertex shader moves them outside the clip volume.
@@ -93,9 +99,9 @@ struct DrawParams {
   vec4 color;  // line colour of kModeWireLines; rgb of the seam highlight otherwise
   uint mode;
   uint chart_count;
-  uint grid_width;   // mesh_texture.vert: vertex i is grid point (i % grid_width, i / grid_width)
+  uint grid_width;      // mesh_texture.vert: vertex i is grid point (i % grid_width, i / grid_width)
   uint max_anisotropy;  // mesh_texture.frag: at most this many trilinear taps a pixel (1: the sampler's filter alone)
-  vec4 texture_map;  // mesh_texture.vert: uv = grid * texture_map.xy + texture_map.zw
+  vec4 texture_map;     // mesh_texture.vert: uv = grid * texture_map.xy + texture_map.zw
 };
 
 #ifdef __cplusplus

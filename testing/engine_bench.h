@@ -56,7 +56,7 @@ Result<std::unique_ptr<BenchScene>> createBenchScene(Engine& engine, int size, u
 
 struct EngineBenchOptions {
   std::vector<int> sizes{256, 512, 1024, 2048};
-  int repetitions = 5;        // each figure is the minimum (the least disturbed run)
+  int repetitions = 5;  // each figure is the minimum (the least disturbed run)
   uint32_t frame_size = 1024;
 };
 

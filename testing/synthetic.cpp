@@ -20,9 +20,8 @@ struct CubeFace {
   Vec3 n, u, v;
 };
 constexpr CubeFace kCubeFaces[6] = {
-    {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}},   {{-1, 0, 0}, {0, 0, 1}, {0, 1, 0}},
-    {{0, 1, 0}, {0, 0, 1}, {1, 0, 0}},   {{0, -1, 0}, {1, 0, 0}, {0, 0, 1}},
-    {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}},   {{0, 0, -1}, {0, 1, 0}, {1, 0, 0}},
+    {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}},  {{-1, 0, 0}, {0, 0, 1}, {0, 1, 0}}, {{0, 1, 0}, {0, 0, 1}, {1, 0, 0}},
+    {{0, -1, 0}, {1, 0, 0}, {0, 0, 1}}, {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}},  {{0, 0, -1}, {0, 1, 0}, {1, 0, 0}},
 };
 
 }  // namespace
@@ -51,8 +50,8 @@ GeometryImage syntheticTorus(int nu, int nv, int charts) {
   constexpr double kR = 1.0, kr = 0.4;
   GeometryImage image = makeGeometryImage(charts * nu + charts - 1, nv);
   image.chart_count = uint32_t(charts);
-  image.source = "synthetic:torus(" + std::to_string(nu) + "," + std::to_string(nv) + "," +
-                 std::to_string(charts) + ")";
+  image.source =
+      "synthetic:torus(" + std::to_string(nu) + "," + std::to_string(nv) + "," + std::to_string(charts) + ")";
   const int major_steps = charts * (nu - 1), minor_steps = nv - 1;
   for (int k = 0; k < charts; ++k)
     for (int j = 0; j < nv; ++j)

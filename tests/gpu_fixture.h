@@ -74,8 +74,8 @@ inline void expectMatchesGolden(const RenderedImage& actual, const std::string& 
     (void)writePng(actual, base + ".actual.png");
     if (d.same_size) (void)writePng(d.diff, base + ".diff.png");
   }
-  EXPECT_TRUE(d.same_size) << name << ": " << actual.width << "x" << actual.height << " vs golden "
-                           << expected->width << "x" << expected->height;
+  EXPECT_TRUE(d.same_size) << name << ": " << actual.width << "x" << actual.height << " vs golden " << expected->width
+                           << "x" << expected->height;
   EXPECT_LE(d.fraction, kMaxDifferingFraction)
       << name << ": " << d.differing << " pixels differ by more than " << kPixelThreshold << " (max difference "
       << d.max_difference << "); actual and diff in " << MCGIM_TEST_OUTPUT_DIR;

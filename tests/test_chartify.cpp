@@ -181,8 +181,10 @@ TEST(Chartify, LocalJoinRuleIsExactlyTheDiskCondition) {
       }
       // A closed surface can never be covered by one disk; an open disk can.
       size_t size = std::count(in.begin(), in.end(), 1);
-      if (c.name == "grid") EXPECT_EQ(size, nf);
-      else EXPECT_LT(size, nf) << c.name;
+      if (c.name == "grid")
+        EXPECT_EQ(size, nf);
+      else
+        EXPECT_LT(size, nf) << c.name;
     }
   }
   EXPECT_GT(rejected, 0u);
@@ -205,10 +207,10 @@ TEST(Chartify, EveryChartIsADiskOnAssets) {
     const char* file;
     std::vector<int> counts;
   };
-  const AssetCase assets[] = {{"horse.ply", {25, 100}},          {"stanford-bunny.obj", {5, 25}},
-                              {"rocker-arm.off", {1, 5, 25, 100}}, {"teapot.obj", {1, 5, 25, 100}},
-                              {"spot.obj", {1, 5, 25, 100}},       {"cow.ply", {1, 5, 25, 100}},
-                              {"woody.obj", {1, 5, 25, 100}}};
+  const AssetCase assets[] = {
+      {"horse.ply", {25, 100}},        {"stanford-bunny.obj", {5, 25}}, {"rocker-arm.off", {1, 5, 25, 100}},
+      {"teapot.obj", {1, 5, 25, 100}}, {"spot.obj", {1, 5, 25, 100}},   {"cow.ply", {1, 5, 25, 100}},
+      {"woody.obj", {1, 5, 25, 100}}};
   for (const AssetCase& a : assets) {
     Case c = loadAsset(a.file);
     ASSERT_FALSE(c.mesh.faces.empty()) << a.file;
@@ -236,8 +238,8 @@ size_t movableTeeth(const Case& c, const Charts& charts) {
     }
     bool tooth = false;
     for (int k = 0; k < 3; ++k)
-      tooth = tooth || (n[k] == a && n[(k + 1) % 3] == n[(k + 2) % 3] && n[(k + 1) % 3] != a &&
-                        n[(k + 1) % 3] != kFree);
+      tooth =
+          tooth || (n[k] == a && n[(k + 1) % 3] == n[(k + 2) % 3] && n[(k + 1) % 3] != a && n[(k + 1) % 3] != kFree);
     if (!tooth || is_seed[f]) continue;
     std::vector<uint8_t> rest(c.mesh.faces.size(), 0);
     for (uint32_t g : charts.charts[a].faces) rest[g] = g != f;
@@ -284,7 +286,8 @@ TEST(Chartify, OneChartOnASphereBecomesAtLeastTwo) {
     // Two disks share one closed loop with no vertex where three charts meet: its smallest vertex is the
     // only cut-node, and one closed cut-path runs around it.
     ASSERT_EQ(charts.cut_nodes.size(), 1u);
-    EXPECT_EQ(charts.cut_nodes[0], *std::min_element(charts.charts[0].boundary.begin(), charts.charts[0].boundary.end()));
+    EXPECT_EQ(charts.cut_nodes[0],
+              *std::min_element(charts.charts[0].boundary.begin(), charts.charts[0].boundary.end()));
     ASSERT_EQ(charts.cut_paths.size(), 1u);
     EXPECT_EQ(charts.cut_paths[0].vertices.front(), charts.cut_paths[0].vertices.back());
     EXPECT_EQ(charts.cut_paths[0].vertices.size(), charts.charts[0].boundary.size() + 1);
@@ -304,7 +307,8 @@ TEST(Chartify, OneChartCoversAnOpenDisk) {
     EXPECT_EQ(charts.cut_nodes.size(), 1u);
     EXPECT_EQ(charts.cut_paths[0].right, CutPath::kNoChart);
     EXPECT_EQ(charts.cut_paths[0].vertices.front(), charts.cut_paths[0].vertices.back());
-    EXPECT_EQ(charts.cut_nodes[0], *std::min_element(charts.charts[0].boundary.begin(), charts.charts[0].boundary.end()));
+    EXPECT_EQ(charts.cut_nodes[0],
+              *std::min_element(charts.charts[0].boundary.begin(), charts.charts[0].boundary.end()));
   }
 }
 

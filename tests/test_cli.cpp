@@ -124,8 +124,8 @@ TEST(Cli, ChartifyReportsSmoothedFacesAndCanKeepTheGrownBoundaries) {
 
 // `--seeds N` lists every seed's packing and names the seed it packs; --seeds 0 is bad usage.
 TEST(Cli, PackWithSeedsListsEveryTryAndTheSeedPacked) {
-  Outcome r = run("pack " + asset("woody.obj") + " --png " + output("seeds.png") +
-                  " --budget 4096 --charts 10 --seeds 3");
+  Outcome r =
+      run("pack " + asset("woody.obj") + " --png " + output("seeds.png") + " --budget 4096 --charts 10 --seeds 3");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("seeds tried        1: "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(", 3: "), std::string::npos) << r.out;
@@ -221,7 +221,8 @@ TEST(Cli, BuildWritesWatertightMcgimThatRoundTripsThroughInfoAndExport) {
   std::string ply = output("woody.ply");
   fs::remove(exr);
   fs::remove(ply);
-  Outcome b = run("build " + asset("woody.obj") + " -o " + exr + " --budget 16384 --charts 10 -q --metric-samples 20000");
+  Outcome b =
+      run("build " + asset("woody.obj") + " -o " + exr + " --budget 16384 --charts 10 -q --metric-samples 20000");
   ASSERT_EQ(b.code, 0) << b.out;
   EXPECT_NE(b.out.find("watertight         yes"), std::string::npos) << b.out;
   ASSERT_TRUE(fs::exists(exr));
@@ -324,9 +325,11 @@ TEST(Cli, NormalMapsAreWrittenBesideTheChainAndShadeEveryLevel) {
 // bytes, and the default bits are measured against the source.
 TEST(Cli, McZFilesRoundTripThroughEveryReaderAndBackToTheSameBytes) {
   const std::string mcz = output("woody.mcz"), exr = output("woody_decoded.exr"), again = output("woody_again.mcz");
-  const std::string measured = output("woody_measured.mcz"), ply = output("woody_mcz.ply"), png = output("woody_mcz.png");
+  const std::string measured = output("woody_measured.mcz"), ply = output("woody_mcz.ply"),
+                    png = output("woody_mcz.png");
   for (const std::string& f : {mcz, exr, again, measured, ply, png}) fs::remove(f);
-  Outcome b = run("build " + asset("woody.obj") + " -o " + mcz + " --budget 4096 --charts 10 --bits 12 -q --metric-samples 20000");
+  Outcome b = run("build " + asset("woody.obj") + " -o " + mcz +
+                  " --budget 4096 --charts 10 --bits 12 -q --metric-samples 20000");
   ASSERT_EQ(b.code, 0) << b.out;
   EXPECT_NE(b.out.find("watertight         yes"), std::string::npos) << b.out;
   EXPECT_NE(b.out.find("12 bits per coordinate"), std::string::npos) << b.out;
@@ -345,7 +348,8 @@ TEST(Cli, McZFilesRoundTripThroughEveryReaderAndBackToTheSameBytes) {
   EXPECT_EQ(slurp(again), slurp(mcz)) << "decode then encode must give the same file";
   // Without --bits, an unquantized MCGIM is measured against its source (recorded in the header).
   const std::string plain = output("woody_plain.exr");
-  ASSERT_EQ(run("build " + asset("woody.obj") + " -o " + plain + " --budget 4096 --charts 10 -q --metric-samples 0").code, 0);
+  ASSERT_EQ(
+      run("build " + asset("woody.obj") + " -o " + plain + " --budget 4096 --charts 10 -q --metric-samples 0").code, 0);
   Outcome m = run("encode " + plain + " -o " + measured + " --metric-samples 20000");
   ASSERT_EQ(m.code, 0) << m.out;
   EXPECT_NE(m.out.find("bits tried"), std::string::npos) << m.out;
@@ -413,7 +417,8 @@ TEST(Cli, RenderZoomMagnifiesAndOutOfRangeZoomIsRefused) {
 TEST(Cli, RenderSupersampleAntialiasesAtTheSameSizeAndRefusesZero) {
   setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 0);  // lavapipe unless set
   const std::string exr = output("supersample_woody.exr"), one = output("ss1.png"), two = output("ss2.png");
-  Outcome b = run("build " + asset("woody.obj") + " -o " + exr + " --budget 4096 --charts 10 --no-optimize -q "
+  Outcome b = run("build " + asset("woody.obj") + " -o " + exr +
+                  " --budget 4096 --charts 10 --no-optimize -q "
                   "--metric-samples 0");
   ASSERT_EQ(b.code, 0) << b.out;
   const std::string args = " --size 160x120 --mode shaded";
@@ -491,8 +496,8 @@ TEST(Cli, BudgetTooSmallNamesTheSmallestBudgetThatWorks) {
   const std::string budget = r.out.substr(digits, r.out.find_first_not_of("0123456789", digits) - digits);
   ASSERT_FALSE(budget.empty()) << r.out;
   EXPECT_GT(std::stoul(budget), 64u);
-  Outcome ok = run("build " + asset("woody.obj") + " -o " + out + " --budget " + budget +
-                   " --charts 10 -q --metric-samples 0");
+  Outcome ok =
+      run("build " + asset("woody.obj") + " -o " + out + " --budget " + budget + " --charts 10 -q --metric-samples 0");
   EXPECT_EQ(ok.code, 0) << "--budget " << budget << ": " << ok.out;
   EXPECT_TRUE(fs::exists(out));
   removeAll(out);

@@ -16,8 +16,8 @@
 #include <random>
 
 #include "engine_bench.h"
-#include "gpu_fixture.h"
 #include "expand.h"
+#include "gpu_fixture.h"
 #include "lod.h"
 #include "mcgim_file.h"
 #include "mcz.h"
@@ -447,8 +447,8 @@ TEST_F(EngineTest, RenderRejectsBadSizesAndEmptyImages) {
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::BadInput);
   EXPECT_FALSE(parseRenderMode("phong"));
-  for (RenderMode m : {RenderMode::Shaded, RenderMode::Charts, RenderMode::Normals, RenderMode::Wireframe,
-                       RenderMode::Seams})
+  for (RenderMode m :
+       {RenderMode::Shaded, RenderMode::Charts, RenderMode::Normals, RenderMode::Wireframe, RenderMode::Seams})
     EXPECT_EQ(*parseRenderMode(renderModeName(m)), m);
 }
 
@@ -570,8 +570,8 @@ TEST_F(EngineTest, EngineBenchmarkReportsEveryFigure) {
   for (const EngineBenchRow& r : report->rows) {
     EXPECT_EQ(r.triangles, reconstruct(syntheticHeightField(r.size)).triangles.size());
     EXPECT_TRUE(r.compacted);
-    for (double ms : {r.expand_ms, r.expand_compacted_ms, r.copy_ms, r.draw_compacted_ms, r.draw_fixed_ms,
-                      r.draw_ordinary_ms})
+    for (double ms :
+         {r.expand_ms, r.expand_compacted_ms, r.copy_ms, r.draw_compacted_ms, r.draw_fixed_ms, r.draw_ordinary_ms})
       EXPECT_GT(ms, 0.0);
   }
   EXPECT_NE(formatEngineBench(*report).find("exp/copy"), std::string::npos);
@@ -610,8 +610,8 @@ TEST_F(EngineTest, BuiltHorseMatchesCpuAndGoldens) {
   o.height = 192;
   o.camera.yaw_deg = 60;
   o.camera.pitch_deg = 10;
-  for (RenderMode m : {RenderMode::Shaded, RenderMode::Charts, RenderMode::Normals, RenderMode::Wireframe,
-                       RenderMode::Seams}) {
+  for (RenderMode m :
+       {RenderMode::Shaded, RenderMode::Charts, RenderMode::Normals, RenderMode::Wireframe, RenderMode::Seams}) {
     o.mode = m;
     o.camera.margin = m == RenderMode::Wireframe ? 0.1 : 1.05;  // the wires only resolve zoomed in
     auto im = renderMcgim(*engine_, *horse, o);
@@ -625,8 +625,8 @@ TEST_F(EngineTest, RenderModesMatchGoldens) {
   o.width = 192;
   o.height = 144;
   const GeometryImage torus = syntheticTorus(28, 14, 3);
-  for (RenderMode m : {RenderMode::Shaded, RenderMode::Charts, RenderMode::Normals, RenderMode::Wireframe,
-                       RenderMode::Seams}) {
+  for (RenderMode m :
+       {RenderMode::Shaded, RenderMode::Charts, RenderMode::Normals, RenderMode::Wireframe, RenderMode::Seams}) {
     o.mode = m;
     auto im = renderMcgim(*engine_, torus, o);
     ASSERT_TRUE(im) << im.error().message;

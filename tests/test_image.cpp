@@ -348,7 +348,8 @@ TEST(ReconstructionStats, CountsSamplesVerticesAndDegenerateTriangles) {
   EXPECT_EQ(s.triangles, reconstruct(image).triangles.size());
   size_t degenerate = 0;
   for (const Face& f : reconstruct(image).triangles)
-    degenerate += std::set<std::array<float, 3>>{image.position[f[0]], image.position[f[1]], image.position[f[2]]}.size() < 3;
+    degenerate +=
+        std::set<std::array<float, 3>>{image.position[f[0]], image.position[f[1]], image.position[f[2]]}.size() < 3;
   EXPECT_EQ(s.degenerate_triangles, degenerate);
   EXPECT_GT(degenerate, 0u);
   EXPECT_DOUBLE_EQ(s.packing_efficiency, 8.0 / 9.0);
@@ -377,7 +378,8 @@ TEST(ReconstructionMesh, WeldMergesIdenticalPositionsAndDropsDegenerateAndDuplic
   EXPECT_EQ(mesh.positions.size(), size_t(6 * (n - 2) * (n - 2) + 12 * (n - 2) + 8));
   EXPECT_EQ(mesh.positions.size(), measureReconstruction(sphere).unique_vertices);
   EXPECT_EQ(mesh.faces.size(), size_t(6 * 2 * (n - 1) * (n - 1)));
-  for (size_t v = 0; v < mesh.positions.size(); ++v) EXPECT_EQ(mesh.positions[v], toVec(sphere.position[vertex_sample[v]]));
+  for (size_t v = 0; v < mesh.positions.size(); ++v)
+    EXPECT_EQ(mesh.positions[v], toVec(sphere.position[vertex_sample[v]]));
 
   // Two unified neighbours give a degenerate triangle, a duplicated quad gives duplicate faces.
   GeometryImage image = flatGrid(3, 2);
@@ -470,8 +472,10 @@ void expectSameImage(const GeometryImage& a, const GeometryImage& b) {
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a.chart[i], b.chart[i]) << i;
     for (int k = 0; k < 3; ++k) {
-      if (std::isnan(a.position[i][k])) EXPECT_TRUE(std::isnan(b.position[i][k])) << i;
-      else EXPECT_EQ(std::memcmp(&a.position[i][k], &b.position[i][k], sizeof(float)), 0) << i;
+      if (std::isnan(a.position[i][k]))
+        EXPECT_TRUE(std::isnan(b.position[i][k])) << i;
+      else
+        EXPECT_EQ(std::memcmp(&a.position[i][k], &b.position[i][k], sizeof(float)), 0) << i;
     }
   }
 }
@@ -528,8 +532,9 @@ TEST(McgimFile, ExtensionCheckIsCaseInsensitive) {
 }
 
 // Raw OpenEXR writer for malformed files: channel name -> pixel type, values from the given image.
-void writeRawExr(const std::string& path, const GeometryImage& image, const std::vector<std::pair<std::string, Imf::PixelType>>& channels,
-                 int chart_count = -1, bool with_version = true, Imf::Compression compression = Imf::ZIP_COMPRESSION) {
+void writeRawExr(const std::string& path, const GeometryImage& image,
+                 const std::vector<std::pair<std::string, Imf::PixelType>>& channels, int chart_count = -1,
+                 bool with_version = true, Imf::Compression compression = Imf::ZIP_COMPRESSION) {
   Imf::Header header(image.width, image.height);
   header.compression() = compression;
   for (const auto& [name, type] : channels) header.channels().insert(name, Imf::Channel(type));
@@ -613,7 +618,8 @@ std::vector<std::pair<std::string, std::string>> writeBadFiles(const std::string
     writeRawExr(add("bad_infinite.exr", "infinite coordinate"), g, kGoodChannels);
   }
   writeRawExr(add("bad_no_version.exr", "missing int attribute mcgim.version"), good, kGoodChannels, -1, false);
-  writeRawExr(add("bad_lossy_compression.exr", "lossy compression"), good, kGoodChannels, -1, true, Imf::PXR24_COMPRESSION);
+  writeRawExr(add("bad_lossy_compression.exr", "lossy compression"), good, kGoodChannels, -1, true,
+              Imf::PXR24_COMPRESSION);
   {
     const std::string full = dir + "/full.exr";
     GeometryImage big = syntheticTorus(40, 40, 2);
@@ -937,7 +943,8 @@ void checkGltf(const std::string& path, bool binary, const GeometryImage& image)
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   std::string err, warn;
-  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path) : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                         : loader.LoadASCIIFromFile(&model, &err, &warn, path);
   ASSERT_TRUE(ok) << err;
   ASSERT_EQ(model.meshes.size(), 1u);
   ASSERT_EQ(model.meshes[0].primitives.size(), 1u);
@@ -950,7 +957,8 @@ void checkGltf(const std::string& path, bool binary, const GeometryImage& image)
   EXPECT_EQ(model.accessors[size_t(prim.indices)].count, reconstruct(image).triangles.size() * 3);
   const tinygltf::Accessor& chart = model.accessors[size_t(prim.attributes.at("_CHART"))];
   const tinygltf::BufferView& view = model.bufferViews[size_t(chart.bufferView)];
-  const float* c = reinterpret_cast<const float*>(model.buffers[size_t(view.buffer)].data.data() + view.byteOffset + chart.byteOffset);
+  const float* c = reinterpret_cast<const float*>(model.buffers[size_t(view.buffer)].data.data() + view.byteOffset +
+                                                  chart.byteOffset);
   for (size_t k = 0; k < samples.size(); ++k) EXPECT_EQ(c[k], float(image.chart[samples[k]]));
 }
 
@@ -987,7 +995,8 @@ TEST(Export, RejectsUnknownFormatEmptyImageAndMissingDirectory) {
 // missing the test fails under CI (CI=true) and is skipped elsewhere.
 TEST(Export, GltfPassesKhronosValidator) {
   const char* env = std::getenv("MCGIM_GLTF_VALIDATOR_DIR");
-  const fs::path prefix = env && *env ? fs::path(env) : fs::path(MCGIM_ASSETS_DIR).parent_path() / ".cache/gltf-validator";
+  const fs::path prefix =
+      env && *env ? fs::path(env) : fs::path(MCGIM_ASSETS_DIR).parent_path() / ".cache/gltf-validator";
   const char* ci = std::getenv("CI");
   const bool required = ci && std::string(ci) == "true";
   std::string missing;
@@ -1018,8 +1027,8 @@ validator.validateBytes(new Uint8Array(fs.readFileSync(path)), {maxIssues: 100})
       const std::string path = outputPath(std::string("validate") + ext);
       ASSERT_TRUE(exportReconstruction(image, path).ok());
       const std::string log = outputPath("validate.log");
-      const std::string cmd = "NODE_PATH='" + (prefix / "node_modules").string() + "' node '" + script.string() + "' '" +
-                              path + "' > '" + log + "' 2>&1";
+      const std::string cmd = "NODE_PATH='" + (prefix / "node_modules").string() + "' node '" + script.string() +
+                              "' '" + path + "' > '" + log + "' 2>&1";
       const int rc = std::system(cmd.c_str());
       const std::vector<char> out = readBytes(log);
       EXPECT_EQ(rc, 0) << image.source << ext << "\n" << std::string(out.begin(), out.end());

@@ -90,8 +90,8 @@ class GridDistance {
             if (x < 0 || y < 0 || z < 0 || x >= dims_[0] || y >= dims_[1] || z >= dims_[2]) continue;
             for (uint32_t f : cells_[flat(x, y, z)]) {
               const Face& F = mesh_.faces[f];
-              best = std::min(best, triangleDistance2(p, mesh_.positions[F[0]], mesh_.positions[F[1]],
-                                                      mesh_.positions[F[2]]));
+              best = std::min(
+                  best, triangleDistance2(p, mesh_.positions[F[0]], mesh_.positions[F[1]], mesh_.positions[F[2]]));
             }
           }
       // Everything outside the cube of radius r lies at least r cells away from p's cell boundary.
@@ -121,8 +121,8 @@ double metroRms(const Mesh& from, const Mesh& to, size_t target) {
   std::vector<double> face_area(from.faces.size());
   for (size_t f = 0; f < from.faces.size(); ++f) {
     const Face& F = from.faces[f];
-    face_area[f] = 0.5 * length(cross(from.positions[F[1]] - from.positions[F[0]],
-                                      from.positions[F[2]] - from.positions[F[0]]));
+    face_area[f] =
+        0.5 * length(cross(from.positions[F[1]] - from.positions[F[0]], from.positions[F[2]] - from.positions[F[0]]));
     area += face_area[f];
   }
   std::vector<double> sums(from.faces.size(), 0.0);
@@ -155,7 +155,7 @@ TEST(Bvh, ClosestPointOnTriangleMatchesIndependentFormula) {
     Vec3 v[4];
     for (Vec3& p : v) p = {2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1};
     if (t % 10 == 0) v[2] = v[0] + (v[1] - v[0]) * uniform01(rng);  // collinear
-    if (t % 10 == 1) v[1] = v[0];                                    // two corners coincide
+    if (t % 10 == 1) v[1] = v[0];                                   // two corners coincide
     ClosestPoint cp = closestPointOnTriangle(v[3], v[0], v[1], v[2]);
     double expected = triangleDistance2(v[3], v[0], v[1], v[2]);
     ASSERT_NEAR(cp.distance2, expected, 1e-12 * (1 + expected)) << "case " << t;
@@ -184,8 +184,8 @@ TEST(Bvh, ClosestPointEqualsBruteForceOnRandomQueries) {
     double expected = bruteForceDistance2(m, queries[i]);
     ASSERT_NEAR(got[i].distance2, expected, 1e-12 * diag * diag) << "query " << i;
     const Face& f = m.faces[got[i].face];
-    Vec3 q = m.positions[f[0]] * (1 - got[i].u - got[i].v) + m.positions[f[1]] * got[i].u +
-             m.positions[f[2]] * got[i].v;
+    Vec3 q =
+        m.positions[f[0]] * (1 - got[i].u - got[i].v) + m.positions[f[1]] * got[i].u + m.positions[f[2]] * got[i].v;
     ASSERT_NEAR(length(q - got[i].point), 0, 1e-12 * diag);
     // A hint, even a far one, changes nothing but speed.
     ClosestPoint hinted = closestPointHinted(bvh, queries[i], uint32_t(i % m.faces.size()));
@@ -340,7 +340,8 @@ std::vector<Vec3> angleNormalsByAtan2(const Mesh& m) {
   for (const Face& f : m.faces) {
     const Vec3 fn = normalize(cross(m.positions[f[1]] - m.positions[f[0]], m.positions[f[2]] - m.positions[f[0]]));
     for (int k = 0; k < 3; ++k) {
-      const Vec3 e1 = m.positions[f[(k + 1) % 3]] - m.positions[f[k]], e2 = m.positions[f[(k + 2) % 3]] - m.positions[f[k]];
+      const Vec3 e1 = m.positions[f[(k + 1) % 3]] - m.positions[f[k]],
+                 e2 = m.positions[f[(k + 2) % 3]] - m.positions[f[k]];
       n[f[k]] += fn * std::atan2(length(cross(e1, e2)), dot(e1, e2));
     }
   }
@@ -368,7 +369,8 @@ TEST(Metrics, NormalPsnrIsMeshDistancesDefinitionAndShadingUsesTheGivenNormals) 
     const Mesh &from = side ? b : a, &to = side ? a : b;
     const std::vector<Vec3>&fa = side ? b_angle : a_angle, &ta = side ? a_angle : b_angle;
     const std::vector<Vec3>&fs = side ? b_shading : a_shading, &ts = side ? a_shading : b_shading;
-    for (const SurfacePoint& sp : sampleSurface(from, areaTable(from), o.samples, mixSeed(mixSeed(o.seed, side + 1), 0))) {
+    for (const SurfacePoint& sp :
+         sampleSurface(from, areaTable(from), o.samples, mixSeed(mixSeed(o.seed, side + 1), 0))) {
       const BruteClosest cp = bruteForceClosest(to, surfacePosition(from, sp));
       const Face &f = from.faces[sp.face], &g = to.faces[cp.face];
       linear[side] += length2(lerp(fa, f, sp.u, sp.v) - lerp(ta, g, cp.u, cp.v));
@@ -491,8 +493,7 @@ TEST(Metrics, PerturbedHorseMatchesIndependentMetroMeasurement) {
   Mesh moved = horse;
   std::mt19937_64 rng(21);
   double a = 2e-4 * diag;
-  for (size_t v = 0; v < moved.positions.size(); ++v)
-    moved.positions[v] += normals[v] * (a * (2 * uniform01(rng) - 1));
+  for (size_t v = 0; v < moved.positions.size(); ++v) moved.positions[v] += normals[v] * (a * (2 * uniform01(rng) - 1));
   DistanceReport r = compareSurfaces(horse, {}, moved, {}, {});
   EXPECT_EQ(r.samples, 1000000u);
   double metro_ab = metroRms(horse, moved, 300000), metro_ba = metroRms(moved, horse, 300000);

@@ -4,9 +4,8 @@
 
 #include <cstring>
 #include <map>
-#include <random>
-
 #include <optional>
+#include <random>
 
 #include "build.h"
 #include "bvh.h"
@@ -61,8 +60,8 @@ double meanEdge(const GeometryImage& image) {
   for (const Face& f : r.triangles)
     for (int k = 0; k < 3; ++k) {
       const Float3 &a = image.position[f[size_t(k)]], &b = image.position[f[size_t((k + 1) % 3)]];
-      sum += std::sqrt(double((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                              (a[2] - b[2]) * (a[2] - b[2])));
+      sum += std::sqrt(
+          double((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2])));
       ++n;
     }
   return sum / double(n);
@@ -276,10 +275,11 @@ RefitFigures refitAsset(const std::string& name) {
   f.flipped_after = flippedSampleNormals(mesh, fitted.image);
   EXPECT_EQ(fitted.cluster, z->cluster);
   EXPECT_TRUE(clustersIdentical(fitted));
-  std::printf("%s 64K: geometry %.2f -> %.2f dB, normal %.2f -> %.2f dB, flipped sample normals %zu -> %zu, %zu outer "
-              "iterations\n",
-              name.c_str(), f.before.geometry_psnr, f.after.geometry_psnr, f.before.shading_normal_psnr, f.after.shading_normal_psnr,
-              f.flipped_before, f.flipped_after, f.report.energy.size() - 1);
+  std::printf(
+      "%s 64K: geometry %.2f -> %.2f dB, normal %.2f -> %.2f dB, flipped sample normals %zu -> %zu, %zu outer "
+      "iterations\n",
+      name.c_str(), f.before.geometry_psnr, f.after.geometry_psnr, f.before.shading_normal_psnr,
+      f.after.shading_normal_psnr, f.flipped_before, f.flipped_after, f.report.energy.size() - 1);
   return f;
 }
 
@@ -364,10 +364,11 @@ TEST(Optimize, RegularizationEvensTheSpacingAcrossZipperedBoundaries) {
   const double zippered = boundaryUnevenness(z->image), uneven_off = boundaryUnevenness(off.image),
                uneven_on = boundaryUnevenness(on.image);
   const DistanceReport d_off = compareAsMcgim(mesh, off.image), d_on = compareAsMcgim(mesh, on.image);
-  std::printf("spot 16K unevenness across boundaries: zippered %.3f, optimized %.3f, regularized and optimized %.3f "
-              "(%zu of %zu variables moved); geometry %.2f -> %.2f dB, normal %.2f -> %.2f dB\n",
-              zippered, uneven_off, uneven_on, on_report.regularized, on_report.variables, d_off.geometry_psnr,
-              d_on.geometry_psnr, d_off.shading_normal_psnr, d_on.shading_normal_psnr);
+  std::printf(
+      "spot 16K unevenness across boundaries: zippered %.3f, optimized %.3f, regularized and optimized %.3f "
+      "(%zu of %zu variables moved); geometry %.2f -> %.2f dB, normal %.2f -> %.2f dB\n",
+      zippered, uneven_off, uneven_on, on_report.regularized, on_report.variables, d_off.geometry_psnr,
+      d_on.geometry_psnr, d_off.shading_normal_psnr, d_on.shading_normal_psnr);
   EXPECT_LT(uneven_on, 0.9 * uneven_off);
   EXPECT_GE(d_on.geometry_psnr, d_off.geometry_psnr - 0.5);
   EXPECT_GE(d_on.shading_normal_psnr, d_off.shading_normal_psnr - 0.5);

@@ -2,11 +2,11 @@
 // walk, and the whole stage on the horse.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
-#include <algorithm>
 #include <set>
 #include <string>
 
@@ -402,8 +402,8 @@ TEST(Pack, ChartMapPngIsWritten) {
   EXPECT_FALSE(writeChartMapPng(5, 4, map, path));
 }
 
-// The whole stage on spot (chartify → parametrize → pack; the horse is in bench_pack): the charts rasterized again at the layout's
-// scale and orientations are exactly what was packed, inside the budget and aspect limit, with the gutter.
+// The whole stage on spot (chartify → parametrize → pack; the horse is in bench_pack): the charts rasterized again at
+// the layout's scale and orientations are exactly what was packed, inside the budget and aspect limit, with the gutter.
 // spot.obj chartified (25 charts) and parametrized, shared by the pack() tests on it.
 struct SpotAtlas {
   Mesh mesh;
@@ -532,11 +532,12 @@ TEST(Pack, ChartGrowthAddsSamplesInsideTheSameRectangleWithTheGutter) {
     EXPECT_NEAR(w->stretch_efficiency, atlas.stretch_efficiency, 1e-12);
     EXPECT_LT(g->stretch_efficiency, w->stretch_efficiency);
     EXPECT_GE(g->stretch_efficiency, w->stretch_efficiency - o.grow_stretch_loss);
-    std::printf("spot %zu: %dx%d, %zu -> %zu defined (%.2f%% -> %.2f%%), %zu charts grown in %d steps, stretch %.3f%% -> "
-                "%.3f%%\n",
-                budget, g->width, g->height, w->defined_samples, g->defined_samples, 100 * w->packing_efficiency,
-                100 * g->packing_efficiency, g->grown_charts, g->grow_steps, 100 * w->stretch_efficiency,
-                100 * g->stretch_efficiency);
+    std::printf(
+        "spot %zu: %dx%d, %zu -> %zu defined (%.2f%% -> %.2f%%), %zu charts grown in %d steps, stretch %.3f%% -> "
+        "%.3f%%\n",
+        budget, g->width, g->height, w->defined_samples, g->defined_samples, 100 * w->packing_efficiency,
+        100 * g->packing_efficiency, g->grown_charts, g->grow_steps, 100 * w->stretch_efficiency,
+        100 * g->stretch_efficiency);
     auto again = pack(mesh, charts, atlas, o);
     ASSERT_TRUE(again);
     for (size_t c = 0; c < g->placements.size(); ++c) {
@@ -561,8 +562,8 @@ TEST(Pack, HorseAt64KPacksAtLeastAsEfficientlyAsThePaper) {
   auto l = pack(mesh, charts, atlas, o);
   ASSERT_TRUE(l) << l.error().message;
   std::printf("horse 64K: %dx%d, %zu defined, %.2f%% (%.2f%% before growth), stretch %.3f%% as packed\n", l->width,
-              l->height, l->defined_samples, 100 * l->packing_efficiency,
-              100 * l->walk_packing_efficiency, 100 * l->stretch_efficiency);
+              l->height, l->defined_samples, 100 * l->packing_efficiency, 100 * l->walk_packing_efficiency,
+              100 * l->stretch_efficiency);
   EXPECT_LE(size_t(l->width) * l->height, o.budget);
   EXPECT_LT(double(std::max(l->width, l->height)) / std::min(l->width, l->height), o.max_aspect);
   EXPECT_GE(l->packing_efficiency, 0.756);
@@ -594,8 +595,8 @@ TEST(Pack, StretchEfficiencyOfScaledChartsMatchesMeasuringTheScaledAtlas) {
 
 TEST(Pack, ChartsWithoutSamplesInSomeOrientationsArePackedInTheOthers) {
   // Chart 1 is empty in orientation 0, chart 2 in every orientation.
-  std::vector<Footprint> f{rectFootprint(3, 2), rectFootprint(2, 3), Footprint{}, rectFootprint(4, 1),
-                           Footprint{}, Footprint{}};
+  std::vector<Footprint> f{rectFootprint(3, 2), rectFootprint(2, 3), Footprint{},
+                           rectFootprint(4, 1), Footprint{},         Footprint{}};
   auto p = packTetris(f, 2, 8, 4, 1);
   ASSERT_TRUE(p);
   EXPECT_EQ(p->placements[1].orientation, 1);

@@ -177,8 +177,8 @@ TEST(Parametrize, RelativeScalingFollowsSqrtStretch) {
   const ChartParam &p0 = a.charts[0], &p1 = a.charts[1];
   EXPECT_NEAR(p0.l2_stretch, 1, 1e-6);
   EXPECT_GT(p1.l2_stretch, 1.001);
-  EXPECT_NEAR((p1.uv_area / p0.uv_area) / ((p1.surface_area * p1.l2_stretch) / (p0.surface_area * p0.l2_stretch)),
-              1, 1e-9);
+  EXPECT_NEAR((p1.uv_area / p0.uv_area) / ((p1.surface_area * p1.l2_stretch) / (p0.surface_area * p0.l2_stretch)), 1,
+              1e-9);
   EXPECT_NEAR(p0.uv_area + p1.uv_area, p0.surface_area + p1.surface_area, 1e-9 * (p0.surface_area + p1.surface_area));
   double sa = p0.surface_area + p1.surface_area;
   double expect = sa * sa / std::pow(p0.surface_area * p0.l2_stretch + p1.surface_area * p1.l2_stretch, 2);
@@ -391,10 +391,10 @@ std::string describe(const AssetRun& r) {
   s << r.mesh.source << ": efficiency " << r.atlas.stretch_efficiency << ", repairs " << r.atlas.repairs << "\n";
   for (size_t i = 0; i < r.atlas.charts.size(); ++i) {
     const ChartParam& cp = r.atlas.charts[i];
-    s << "  chart " << i << ": faces " << cp.faces.size() << " compact " << r.charts.charts[i].compactness
-      << " planar " << r.charts.charts[i].planarity << " L2 " << cp.l2_stretch << " (start "
-      << cp.start_l2_stretch << (cp.started_from_lscm ? " lscm" : " tutte") << ") steps " << cp.iterations
-      << (cp.capped ? " capped" : "") << (cp.fell_back ? " fell-back" : "") << "\n";
+    s << "  chart " << i << ": faces " << cp.faces.size() << " compact " << r.charts.charts[i].compactness << " planar "
+      << r.charts.charts[i].planarity << " L2 " << cp.l2_stretch << " (start " << cp.start_l2_stretch
+      << (cp.started_from_lscm ? " lscm" : " tutte") << ") steps " << cp.iterations << (cp.capped ? " capped" : "")
+      << (cp.fell_back ? " fell-back" : "") << "\n";
   }
   return s.str();
 }
@@ -413,8 +413,8 @@ TEST_P(EveryAsset, At25ChartsIsInjectiveAndAbove95Percent) {
   AssetRun r = runAsset(GetParam(), 25);
   EXPECT_GE(r.atlas.stretch_efficiency, 0.95) << describe(r);
   expectInjective(r.atlas, r.mesh);
-  std::cout << GetParam() << " 25 charts: efficiency " << r.atlas.stretch_efficiency << ", repairs "
-            << r.atlas.repairs << "\n";
+  std::cout << GetParam() << " 25 charts: efficiency " << r.atlas.stretch_efficiency << ", repairs " << r.atlas.repairs
+            << "\n";
 }
 
 // Injectivity does not depend on the chart count: fewer, larger charts have more boundary contact, more,
@@ -433,7 +433,8 @@ INSTANTIATE_TEST_SUITE_P(Assets, ChartCounts,
                          ::testing::Values(std::make_tuple("horse.ply", 10), std::make_tuple("cow.ply", 8),
                                            std::make_tuple("teapot.obj", 60), std::make_tuple("spot.obj", 5),
                                            std::make_tuple("rocker-arm.off", 12), std::make_tuple("fandisk.obj", 50),
-                                           std::make_tuple("woody.obj", 40), std::make_tuple("stanford-bunny.obj", 60)));
+                                           std::make_tuple("woody.obj", 40),
+                                           std::make_tuple("stanford-bunny.obj", 60)));
 
 INSTANTIATE_TEST_SUITE_P(Assets, EveryAsset,
                          ::testing::Values("cow.ply", "fandisk.obj", "rocker-arm.off", "spot.obj", "stanford-bunny.obj",

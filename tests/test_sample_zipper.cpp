@@ -1,13 +1,12 @@
 // §4.4 sampling and §4.5 zippering: rasterized charts are disks, and the zippered image reconstructs watertight.
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <functional>
-
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -55,7 +54,6 @@ GridChart makeGridChart(int n, const std::function<double(double, double)>& heig
   for (int j = n; j > 0; --j) g.chart.boundary.push_back(v(0, j));
   return g;
 }
-
 
 // ---- Hand-built pipeline inputs, so sampling and zippering are tested apart from chartify/parametrize/pack.
 
@@ -411,7 +409,6 @@ TEST(Raster, RejectsEmptyOrZeroScale) {
   EXPECT_FALSE(r.disk);
 }
 
-
 TEST(Zipper, CubeChartedSphereIsWatertight) {
   Pipeline p = cubeCharts(makeIcosphere(3), {0.013, -0.021, 0.007});
   ASSERT_EQ(p.charts.charts.size(), 6u);
@@ -445,8 +442,8 @@ TEST(Zipper, HemisphereKeepsItsHole) {
     Zippered z = sampleAndZipper(p, scale);
     ASSERT_TRUE(z.sampled) << z.sampled.error().message;
     ASSERT_TRUE(z.zippered) << z.zippered.error().message;
-    EXPECT_EQ(watertightness(z.zippered->image, ref), "") << "scale " << scale
-                                                          << describeBadEdges(*z.zippered, *z.sampled);
+    EXPECT_EQ(watertightness(z.zippered->image, ref), "")
+        << "scale " << scale << describeBadEdges(*z.zippered, *z.sampled);
     size_t flagged = 0;
     for (uint8_t f : z.zippered->on_mesh_boundary) flagged += f;
     EXPECT_GT(flagged, 0u);
@@ -521,8 +518,8 @@ TEST(Zipper, SampleLyingExactlyOnACutNodeIsNotWeldedToIt) {
         size_t s = im.index(x, y);
         if (im.chart[s] != chart || sampled.kind[s] != SampleKind::Interior) continue;
         int depth = 0;
-        while (depth < 6 && im.defined(x - depth - 1, y) && im.defined(x + depth + 1, y) && im.defined(x, y - depth - 1) &&
-               im.defined(x, y + depth + 1))
+        while (depth < 6 && im.defined(x - depth - 1, y) && im.defined(x + depth + 1, y) &&
+               im.defined(x, y - depth - 1) && im.defined(x, y + depth + 1))
           ++depth;
         if (depth > best_depth) {
           best_depth = depth;
@@ -547,7 +544,8 @@ TEST(Sample, ChartRasterizedAsAnAnnulusIsRefusedWithBudget) {
   std::vector<uint32_t> kept_faces;
   for (uint32_t f = 0; f < g.param.faces.size(); ++f) {
     Vec3 c = (g.mesh.positions[g.mesh.faces[f][0]] + g.mesh.positions[g.mesh.faces[f][1]] +
-              g.mesh.positions[g.mesh.faces[f][2]]) / 3.0;
+              g.mesh.positions[g.mesh.faces[f][2]]) /
+             3.0;
     if (std::abs(c.x - 0.5) < 0.2 && std::abs(c.y - 0.5) < 0.2) continue;
     kept.push_back(g.param.faces[f]);
     kept_faces.push_back(f);

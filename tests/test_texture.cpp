@@ -26,7 +26,6 @@
 #include "viewer.h"
 #include "x_display.h"
 
-
 namespace mcgim {
 namespace {
 
@@ -188,8 +187,8 @@ TEST(TextureTransfer, ZipperedBoundaryTexelsMatchOnBothSides) {
     for (size_t i = 1; i < list.size(); ++i) {
       if (list[i].first == list[0].first) continue;
       ++pairs;
-      EXPECT_EQ(list[i].second, list[0].second) << "boundary edge texels differ between charts " << list[0].first
-                                                << " and " << list[i].first;
+      EXPECT_EQ(list[i].second, list[0].second)
+          << "boundary edge texels differ between charts " << list[0].first << " and " << list[i].first;
     }
   std::printf("%zu zippered boundary edge pairs compared\n", pairs);
   EXPECT_GT(pairs, 100u);
@@ -204,7 +203,8 @@ RgbaImage redIsland(int w, int h) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       uint8_t* p = &im.rgba[(size_t(y) * size_t(w) + size_t(x)) * 4];
-      bool covered = (x - w / 3) * (x - w / 3) + (y - h / 2) * (y - h / 2) < (w / 5) * (w / 5) || (x == w - 2 && y == 1);
+      bool covered =
+          (x - w / 3) * (x - w / 3) + (y - h / 2) * (y - h / 2) < (w / 5) * (w / 5) || (x == w - 2 && y == 1);
       p[0] = covered ? 255 : 0;
       p[1] = 0;
       p[2] = covered ? 0 : 255;
@@ -376,7 +376,7 @@ PixelCharts decodeSampleIds(const RenderedImage& ids, const GeometryImage& image
 }
 
 struct PixelErrors {
-  double psnr = 0;                       // over the model's pixels
+  double psnr = 0;  // over the model's pixels
   double boundary_mse = 0, interior_mse = 0;
   size_t model_pixels = 0, boundary_pixels = 0;
 };
@@ -386,8 +386,8 @@ struct PixelErrors {
 // background decides it, one sample a pixel, so that supersampled renders compare on the same pixels. Boundary
 // pixels: model pixels whose 3×3 neighbourhood in the MCGIM's chart-id render holds another chart's colour.
 PixelErrors compareRenders(const RenderedImage& a, const RenderedImage& b, const PixelCharts& charts,
-                           double seam_distance, RenderedImage* heat = nullptr,
-                           const RenderedImage* cover_a = nullptr, const RenderedImage* cover_b = nullptr) {
+                           double seam_distance, RenderedImage* heat = nullptr, const RenderedImage* cover_a = nullptr,
+                           const RenderedImage* cover_b = nullptr) {
   if (!cover_a) cover_a = &a;
   if (!cover_b) cover_b = &b;
   const int margin = 1;
@@ -421,8 +421,10 @@ PixelErrors compareRenders(const RenderedImage& a, const RenderedImage& b, const
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           size_t j = size_t(std::clamp(y + dy, 0, h - 1)) * size_t(w) + size_t(std::clamp(x + dx, 0, w - 1));
-          if (length(charts.position[j] - charts.position[i]) > seam_distance) contour = true;
-          else if (charts.chart[j] != charts.chart[i]) on_boundary = true;
+          if (length(charts.position[j] - charts.position[i]) > seam_distance)
+            contour = true;
+          else if (charts.chart[j] != charts.chart[i])
+            on_boundary = true;
         }
       if (contour) continue;
       total += se;
@@ -501,7 +503,8 @@ void createViewScene(Engine* engine_, const RgbaImage& texture, bool decompose, 
   auto mesh = uploadTexturedMesh(device, s.mesh);
   ASSERT_TRUE(mesh) << mesh.error().message;
   scene.mesh = std::move(*mesh);
-  auto source_texture = uploadTexture(device, *engine_->render, plainMipChain(s.source_texture), TextureAddress::Repeat);
+  auto source_texture =
+      uploadTexture(device, *engine_->render, plainMipChain(s.source_texture), TextureAddress::Repeat);
   ASSERT_TRUE(source_texture) << source_texture.error().message;
   scene.source_texture = std::move(*source_texture);
   auto target = createRenderTarget(device, kViewSize, kViewSize);
@@ -516,7 +519,7 @@ void createViewScene(Engine* engine_, const RgbaImage& texture, bool decompose, 
     scene.footprint_target = std::move(*t);
   }
   auto id_texture = uploadTexture(device, *engine_->render, {sampleIdTexture(s.image)}, TextureAddress::Clamp,
-                                 TextureFilter::Nearest);
+                                  TextureFilter::Nearest);
   ASSERT_TRUE(id_texture) << id_texture.error().message;
   scene.id_texture = std::move(*id_texture);
   scene.mcgim_input = texturedDrawInput(*scene.gpu, *scene.mcgim_texture, TextureOptions{}.scale);
@@ -642,7 +645,8 @@ RgbaImage withBoundaryRingSeam(const RgbaImage& texture, int levels) {
   RgbaImage out = texture;
   const int w = texture.width, h = texture.height;
   auto inside = [&](int x, int y) {
-    return x >= 0 && y >= 0 && x < w && y < h && texture.rgba[(size_t(y) * size_t(w) + size_t(x)) * 4 + 3] == kTexelInside;
+    return x >= 0 && y >= 0 && x < w && y < h &&
+           texture.rgba[(size_t(y) * size_t(w) + size_t(x)) * 4 + 3] == kTexelInside;
   };
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
@@ -682,7 +686,8 @@ TEST_F(TextureRender, AnisotropicFilteringMatchesTheSourceCloserThanTrilinear) {
   REQUIRE_SPOT();
   const auto& views = spotViews(engine_);
   ASSERT_EQ(views.size(), 4u);
-  for (size_t v = 0; v < views.size(); ++v) EXPECT_GE(views[v].texture.psnr, views[v].trilinear.psnr + 3) << "view " << v;
+  for (size_t v = 0; v < views.size(); ++v)
+    EXPECT_GE(views[v].texture.psnr, views[v].trilinear.psnr + 3) << "view " << v;
 }
 
 // The texture adds no seam of its own: its error at chart boundaries, relative to the interior, stays below that
@@ -773,8 +778,8 @@ TEST_F(TextureRender, RenderMcgimDrawsTheTextureModesAndRefusesAMissingTexture) 
   EXPECT_EQ(*parseRenderMode(renderModeName(RenderMode::TextureUnlit)), RenderMode::TextureUnlit);
 }
 
-// Goldens from a stored spot MCGIM (tests/golden/spot_mcgim.exr, spot.glb at 20K samples) so they check the texture transfer
-// and the engine, not the builder.
+// Goldens from a stored spot MCGIM (tests/golden/spot_mcgim.exr, spot.glb at 20K samples) so they check the texture
+// transfer and the engine, not the builder.
 using test::expectMatchesGolden;
 
 // GIM's coarse geometry with a fine normal map: each coarse level of the stored horse chain, drawn with its own
@@ -858,7 +863,9 @@ class TextureViewer : public ::testing::Test {
     unsetenv("MCGIM_DEVICE");
     test::XDisplay::stop();
   }
-  void SetUp() override { ASSERT_TRUE(test::XDisplay::available()) << "no X display: install xvfb (Xvfb) or set DISPLAY"; }
+  void SetUp() override {
+    ASSERT_TRUE(test::XDisplay::available()) << "no X display: install xvfb (Xvfb) or set DISPLAY";
+  }
 };
 
 TEST_F(TextureViewer, ShowsTheTextureModeWithoutValidationMessagesAndRefusesAForeignTexture) {

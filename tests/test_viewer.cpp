@@ -17,7 +17,6 @@
 #include "viewer_model.h"
 #include "x_display.h"
 
-
 namespace mcgim {
 namespace {
 
@@ -136,9 +135,9 @@ TEST(Viewer, CliParsesTheScriptedFlags) {
   CLI::App app;
   ViewerOptions o;
   addViewerOptions(app, o, true);
-  std::vector<std::string> args = {"horse.exr", "--frames", "12",     "--screenshot", "out.png", "--orbit",
-                                   "45",        "--select-chart", "3", "--resize", "800x600", "--pick",
-                                   "10,20",     "--size", "640x480", "--no-vsync", "--budget", "4096"};
+  std::vector<std::string> args = {"horse.exr", "--frames",       "12",      "--screenshot", "out.png",  "--orbit",
+                                   "45",        "--select-chart", "3",       "--resize",     "800x600",  "--pick",
+                                   "10,20",     "--size",         "640x480", "--no-vsync",   "--budget", "4096"};
   std::vector<const char*> argv = {"view"};
   for (const std::string& a : args) argv.push_back(a.c_str());
   ASSERT_NO_THROW(app.parse(int(argv.size()), argv.data()));
@@ -175,7 +174,9 @@ class ViewerWindow : public ::testing::Test {
     test::XDisplay::start("1600x1200x24");
   }
   static void TearDownTestSuite() { test::XDisplay::stop(); }
-  void SetUp() override { ASSERT_TRUE(test::XDisplay::available()) << "no X display: install xvfb (Xvfb) or set DISPLAY"; }
+  void SetUp() override {
+    ASSERT_TRUE(test::XDisplay::available()) << "no X display: install xvfb (Xvfb) or set DISPLAY";
+  }
   static std::string sphereFile() {
     std::string path = kOut + "/sphere.exr";
     EXPECT_TRUE(writeMcgim(syntheticSphere(24), path).ok());
@@ -422,8 +423,7 @@ TEST_F(ViewerWindow, NormalMapsBesideAChainShadeEveryLevel) {
   ASSERT_TRUE(source.ok());
   auto maps = bakeNormalMaps(*levels, *source, 1);
   ASSERT_TRUE(maps.ok()) << maps.error().message;
-  for (size_t k = 0; k < maps->size(); ++k)
-    ASSERT_TRUE(writePng((*maps)[k], normalMapPath(chain, k)).ok());
+  for (size_t k = 0; k < maps->size(); ++k) ASSERT_TRUE(writePng((*maps)[k], normalMapPath(chain, k)).ok());
   for (int level : {0, 2}) {
     ViewerOptions o = scripted(chain, 2);
     o.normal_map = true;

@@ -26,8 +26,8 @@ class XDisplay {
     int fds[2];
     if (pipe(fds) != 0) return false;
     std::string fd = std::to_string(fds[1]);
-    const char* argv[] = {"Xvfb", "-displayfd", fd.c_str(), "-screen", "0", screen, "-nolisten", "tcp", "-noreset",
-                          nullptr};
+    const char* argv[] = {"Xvfb", "-displayfd", fd.c_str(), "-screen",  "0",
+                          screen, "-nolisten",  "tcp",      "-noreset", nullptr};
     if (posix_spawnp(&pid(), "Xvfb", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
       pid() = 0;
       close(fds[0]);

@@ -18,8 +18,10 @@ ConsoleProgress::~ConsoleProgress() { finishLine(); }
 void ConsoleProgress::finishLine() {
   if (quiet_ || stage_.empty()) return;
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start_).count();
-  if (tty_) std::fprintf(stderr, "\r%-12s [##############################] done %.2f s\n", stage_.c_str(), s);
-  else std::fprintf(stderr, "%-12s done %.2f s\n", stage_.c_str(), s);
+  if (tty_)
+    std::fprintf(stderr, "\r%-12s [##############################] done %.2f s\n", stage_.c_str(), s);
+  else
+    std::fprintf(stderr, "%-12s done %.2f s\n", stage_.c_str(), s);
   stage_.clear();
 }
 
@@ -154,28 +156,30 @@ void addBuildOptions(CLI::App& app, BuildOptions& o) {
 }
 
 void printLoadReport(const LoadReport& r) {
-  std::printf("load: %zu vertices, %zu faces in the file; %zu polygons triangulated, %zu welded, %zu unreferenced,\n"
-              "      %zu degenerate and %zu duplicate faces dropped, %zu non-manifold edges and %zu vertices (%zu splits),\n"
-              "      %zu inward-wound components flipped\n",
-              r.input_vertices, r.input_faces, r.polygons_triangulated, r.welded_vertices, r.unreferenced_vertices,
-              r.degenerate_faces, r.duplicate_faces, r.nonmanifold_edges, r.nonmanifold_vertices, r.split_vertices,
-              r.flipped_components);
+  std::printf(
+      "load: %zu vertices, %zu faces in the file; %zu polygons triangulated, %zu welded, %zu unreferenced,\n"
+      "      %zu degenerate and %zu duplicate faces dropped, %zu non-manifold edges and %zu vertices (%zu splits),\n"
+      "      %zu inward-wound components flipped\n",
+      r.input_vertices, r.input_faces, r.polygons_triangulated, r.welded_vertices, r.unreferenced_vertices,
+      r.degenerate_faces, r.duplicate_faces, r.nonmanifold_edges, r.nonmanifold_vertices, r.split_vertices,
+      r.flipped_components);
 }
 
 void printMeshStats(const MeshStats& s) {
-  std::printf("vertices           %zu\nfaces              %zu\nedges              %zu\ncomponents         %zu\n"
-              "boundary edges     %zu\nboundary loops     %zu\neuler              %ld\ngenus              %ld\n"
-              "bbox               [%g %g %g] .. [%g %g %g]\nbbox diagonal      %g\nsurface area       %g\n",
-              s.vertices, s.faces, s.edges, s.components, s.boundary_edges, s.boundary_loops, s.euler, s.genus,
-              s.bbox.lo.x, s.bbox.lo.y, s.bbox.lo.z, s.bbox.hi.x, s.bbox.hi.y, s.bbox.hi.z, s.bbox.diagonal(), s.area);
+  std::printf(
+      "vertices           %zu\nfaces              %zu\nedges              %zu\ncomponents         %zu\n"
+      "boundary edges     %zu\nboundary loops     %zu\neuler              %ld\ngenus              %ld\n"
+      "bbox               [%g %g %g] .. [%g %g %g]\nbbox diagonal      %g\nsurface area       %g\n",
+      s.vertices, s.faces, s.edges, s.components, s.boundary_edges, s.boundary_loops, s.euler, s.genus, s.bbox.lo.x,
+      s.bbox.lo.y, s.bbox.lo.z, s.bbox.hi.x, s.bbox.hi.y, s.bbox.hi.z, s.bbox.diagonal(), s.area);
 }
 
 void printSeedTries(const std::vector<SeedTry>& tries, uint64_t seed) {
   if (tries.size() < 2) return;
   std::printf("seeds tried        ");
   for (const SeedTry& t : tries)
-    std::printf("%s%llu: %zu (%.2f%%)", &t == &tries.front() ? "" : ", ", (unsigned long long)t.seed,
-                t.defined_samples, 100 * t.packing_efficiency);
+    std::printf("%s%llu: %zu (%.2f%%)", &t == &tries.front() ? "" : ", ", (unsigned long long)t.seed, t.defined_samples,
+                100 * t.packing_efficiency);
   std::printf("; kept seed %llu\n", (unsigned long long)seed);
 }
 
@@ -193,12 +197,14 @@ void printBuildReport(const BuildReport& r) {
     std::printf("split charts       %zu added (charts whose uv nearly touched itself; %zu unchanged maps reused)\n",
                 r.split_charts, r.reused_maps);
   if (r.far_moves_accepted)
-    std::printf("warning            zipper moved samples far on charts whose uv nearly touches itself, even after splitting\n");
+    std::printf(
+        "warning            zipper moved samples far on charts whose uv nearly touches itself, even after splitting\n");
   if (r.enlarged_charts > 0)
-    std::printf("enlarged charts    %zu (largest scale x%.3g: too coarse at the common scale, or around small mesh holes)\n", r.enlarged_charts,
-                r.largest_chart_scale);
-  std::printf("packing efficiency %.2f%% (%.2f%% before %zu charts grew into free space)\n", 100 * rec.packing_efficiency,
-              100 * r.walk_packing_efficiency, r.grown_charts);
+    std::printf(
+        "enlarged charts    %zu (largest scale x%.3g: too coarse at the common scale, or around small mesh holes)\n",
+        r.enlarged_charts, r.largest_chart_scale);
+  std::printf("packing efficiency %.2f%% (%.2f%% before %zu charts grew into free space)\n",
+              100 * rec.packing_efficiency, 100 * r.walk_packing_efficiency, r.grown_charts);
   std::printf("defined samples    %zu\nunique vertices    %zu\ntriangles          %zu (%zu degenerate)\n",
               rec.defined_samples, rec.unique_vertices, rec.triangles, rec.degenerate_triangles);
   std::printf("zipper             %zu cut-node samples, %zu unified samples\n", r.cut_node_samples, r.unified_samples);

@@ -2,15 +2,14 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <string>
 
 #include "build.h"
 #include "geometry_image.h"
-#include "mesh.h"
 #include "mcz.h"
 #include "mcz_bits.h"
+#include "mesh.h"
 #include "metrics.h"
 
 namespace mcgim::cli {

@@ -203,7 +203,8 @@ void addEngineBench(CLI::App& bench, Handler& handler) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("--sizes", a->options.sizes, "MCGIM sizes N (N×N samples)")->capture_default_str()->delimiter(',');
-  cmd->add_option("--repetitions", a->options.repetitions, "runs per figure (the minimum is kept)")->capture_default_str();
+  cmd->add_option("--repetitions", a->options.repetitions, "runs per figure (the minimum is kept)")
+      ->capture_default_str();
   cmd->add_option("--device", a->device, "Vulkan device name substring");
   cmd->callback([&handler, a] {
     handler = [a]() -> int {

@@ -39,18 +39,19 @@ void addChartify(CLI::App& app, Handler& handler) {
       std::optional<Atlas> atlas;
       if (a->param) atlas = std::move(built->atlas);
       progress.stage("write");
-      Status written = atlas ? writeAtlasObj(*mesh, charts, *atlas, a->output)
-                             : writeChartColoredPly(*mesh, charts, a->output);
+      Status written =
+          atlas ? writeAtlasObj(*mesh, charts, *atlas, a->output) : writeChartColoredPly(*mesh, charts, a->output);
       if (!written) return fail(written.error());
       progress.stage("");
-      std::printf("charts             %zu (%d iterations, %s)\nmean planarity     %.4g\nmax compactness    %.4g\n"
-                  "cut-nodes          %zu\ncut-paths          %zu\nsmoothed faces     %zu\n",
-                  m.charts, m.iterations, m.converged ? "converged" : (m.cycled ? "cycle" : (m.capped ? "capped" : "-")),
-                  m.mean_planarity, m.max_compactness, charts.cut_nodes.size(), charts.cut_paths.size(),
-                  m.smoothed_faces);
+      std::printf(
+          "charts             %zu (%d iterations, %s)\nmean planarity     %.4g\nmax compactness    %.4g\n"
+          "cut-nodes          %zu\ncut-paths          %zu\nsmoothed faces     %zu\n",
+          m.charts, m.iterations, m.converged ? "converged" : (m.cycled ? "cycle" : (m.capped ? "capped" : "-")),
+          m.mean_planarity, m.max_compactness, charts.cut_nodes.size(), charts.cut_paths.size(), m.smoothed_faces);
       if (atlas)
-        std::printf("stretch efficiency %.2f%%\nflipped triangles  %zu\nboundary overlaps  %zu\nrepairs            %zu\n",
-                    100 * atlas->stretch_efficiency, atlas->flipped_triangles, atlas->boundary_overlaps, atlas->repairs);
+        std::printf(
+            "stretch efficiency %.2f%%\nflipped triangles  %zu\nboundary overlaps  %zu\nrepairs            %zu\n",
+            100 * atlas->stretch_efficiency, atlas->flipped_triangles, atlas->boundary_overlaps, atlas->repairs);
       std::printf("wrote %s\n", a->output.c_str());
       return 0;
     };

@@ -25,7 +25,8 @@ bool sameImage(const GeometryImage& a, const GeometryImage& b) {
 }  // namespace
 
 void addDemo(CLI::App& app, Handler& handler) {
-  auto* cmd = app.add_subcommand("demo", "load a mesh, build its MCGIM, check the file round trip, measure and render it");
+  auto* cmd =
+      app.add_subcommand("demo", "load a mesh, build its MCGIM, check the file round trip, measure and render it");
   struct Args {
     std::string input, out_dir = "demo";
     BuildOptions options;

@@ -35,10 +35,10 @@ void addInfo(CLI::App& app, Handler& handler) {
                       8.0 * double(bytes) / double(std::max<size_t>(1, defined)));
         std::printf("dimensions         %dx%d = %zu samples\ncharts             %u\n", image->width, image->height,
                     r.samples, image->chart_count);
-        std::printf("defined samples    %zu\nunique vertices    %zu\ntriangles          %zu (%zu degenerate)\n"
-                    "packing efficiency %.2f%%\n",
-                    r.defined_samples, r.unique_vertices, r.triangles, r.degenerate_triangles,
-                    100 * r.packing_efficiency);
+        std::printf(
+            "defined samples    %zu\nunique vertices    %zu\ntriangles          %zu (%zu degenerate)\n"
+            "packing efficiency %.2f%%\n",
+            r.defined_samples, r.unique_vertices, r.triangles, r.degenerate_triangles, 100 * r.packing_efficiency);
         printLevels(*levels, nullptr);
         Mesh welded = reconstructionMesh(*image, /*weld=*/true);
         std::printf("-- reconstruction of level 0 (welded) --\n");
@@ -53,7 +53,8 @@ void addInfo(CLI::App& app, Handler& handler) {
       printMeshStats(measureMesh(*mesh));
       if (!mesh->corner_uvs.empty()) std::printf("texture coords     per corner\n");
       if (!mesh->texture_path.empty()) std::printf("texture            %s\n", mesh->texture_path.c_str());
-      if (!mesh->texture_data.empty()) std::printf("texture            embedded, %zu bytes\n", mesh->texture_data.size());
+      if (!mesh->texture_data.empty())
+        std::printf("texture            embedded, %zu bytes\n", mesh->texture_data.size());
       return 0;
     };
   });

@@ -2,6 +2,7 @@
 // paper's. Equal memory cost: 25 charts within the 257×257 GIM's 66,049 samples. Equal rendering cost: the
 // largest budget whose MCGIM has at most the GIM's 66,049 defined samples.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -67,6 +68,14 @@ std::string thousands(size_t n) {
   return out;
 }
 
+// "86.8 dB"; "∞" for an exact match.
+std::string decibels(double db) {
+  if (std::isinf(db)) return "∞";
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.1f dB", db);
+  return text;
+}
+
 std::string csvTable(const std::vector<Row>& rows) {
   std::ostringstream f;
   f << "mesh,setting,charts,stretch_efficiency,packing_efficiency,width,height,area,defined,unique,geometry_psnr,"
@@ -86,10 +95,10 @@ std::string markdownTable(const std::vector<Row>& rows) {
   char line[512];
   for (size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
-    std::snprintf(line, sizeof(line), "| %s | %s | %zu | %.1f%% | %.1f%% | %d×%d | %s | %s | %.1f dB | %.1f dB | %s | %.1f s |\n",
+    std::snprintf(line, sizeof(line), "| %s | %s | %zu | %.1f%% | %.1f%% | %d×%d | %s | %s | %s | %s | %s | %.1f s |\n",
                   r.mesh.c_str(), r.setting.c_str(), r.charts, 100 * r.stretch, 100 * r.packing, r.width, r.height,
-                  thousands(r.defined).c_str(), thousands(r.unique).c_str(), r.geometry_psnr, r.normal_psnr,
-                  r.watertight ? "yes" : "**no**", r.seconds);
+                  thousands(r.defined).c_str(), thousands(r.unique).c_str(), decibels(r.geometry_psnr).c_str(),
+                  decibels(r.normal_psnr).c_str(), r.watertight ? "yes" : "**no**", r.seconds);
     t += line;
     if (r.mesh == "horse" && (i + 1 == rows.size() || rows[i + 1].mesh != "horse"))
       t += "| horse | the paper's MCGIM | 25 | 99.2% | 75.6% | 281×228 | 48,389 | 41,857 | 84.6 dB | 30.8 dB | yes | "
@@ -101,7 +110,8 @@ std::string markdownTable(const std::vector<Row>& rows) {
 }  // namespace
 
 void addTable1(CLI::App& app, Handler& handler) {
-  auto* cmd = app.add_subcommand("table1", "reproduce the paper's Table 1 (horse) and the same figures for other meshes");
+  auto* cmd =
+      app.add_subcommand("table1", "reproduce the paper's Table 1 (horse) and the same figures for other meshes");
   struct Args {
     std::vector<std::string> meshes;
     std::string csv, markdown;
@@ -144,7 +154,8 @@ void addTable1(CLI::App& app, Handler& handler) {
           auto r = measure(*mesh, name, "equal rendering", o, a->samples);
           if (!r) return fail(r.error());
           if (r->defined <= kGimSamples && r->defined > best.defined) best = *r;
-          budget *= double(kGimSamples) / double(std::max<size_t>(r->defined, 1)) * (r->defined > kGimSamples ? 0.995 : 1.0);
+          budget *=
+              double(kGimSamples) / double(std::max<size_t>(r->defined, 1)) * (r->defined > kGimSamples ? 0.995 : 1.0);
         }
         best.setting = "equal rendering";
         printRow(best, horse ? "unique 55,329, 85.3, 30.6" : "");

@@ -10,7 +10,8 @@
 namespace mcgim::cli {
 
 void addTexture(CLI::App& app, Handler& handler) {
-  auto* cmd = app.add_subcommand("texture", "make the k× texture of an MCGIM (implicit texture coordinates, Figure 10)");
+  auto* cmd =
+      app.add_subcommand("texture", "make the k× texture of an MCGIM (implicit texture coordinates, Figure 10)");
   struct Args {
     std::string input, source, output, signal = "source", source_texture;
     TextureOptions texture;
@@ -21,14 +22,17 @@ void addTexture(CLI::App& app, Handler& handler) {
   cmd->add_option("--from", a->source, "source mesh whose signal is transferred (default: the MCGIM's source)");
   cmd->add_option("-o,--output", a->output, "output PNG (alpha = coverage: 255 inside, 128 guard, 0 dilated)")
       ->required();
-  cmd->add_option("--scale", a->texture.scale, "k: texels per sample spacing")->capture_default_str()
+  cmd->add_option("--scale", a->texture.scale, "k: texels per sample spacing")
+      ->capture_default_str()
       ->check(CLI::Range(1, 256));
   cmd->add_option("--signal", a->signal, "source | checker | normals")->capture_default_str();
   cmd->add_option("--source-texture", a->source_texture, "image for the source's UVs (default: its material's)");
   cmd->add_option("--guard", a->texture.guard, "rings of extrapolated texels around the charts")
-      ->capture_default_str()->check(CLI::Range(0, 64));
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
   cmd->add_option("--checker-cells", a->texture.checker_cells, "checkerboard cells along the bounding-box diagonal")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   addBuildOptions(*cmd, a->build);
   cmd->callback([&handler, a] {
     handler = [a]() -> int {
@@ -67,9 +71,10 @@ void addTexture(CLI::App& app, Handler& handler) {
       progress.stage("");
       if (!texture) return fail(texture.error());
       if (auto s = writePng(*texture, a->output); !s) return fail(s.error());
-      std::printf("texture %dx%d (k = %d, %s) of the %dx%d MCGIM: %zu inside, %zu guard, %zu dilated texels, %.2f s: %s\n",
-                  texture->width, texture->height, a->texture.scale, a->signal.c_str(), image->width, image->height,
-                  report.inside_texels, report.guard_texels, report.dilated_texels, report.seconds, a->output.c_str());
+      std::printf(
+          "texture %dx%d (k = %d, %s) of the %dx%d MCGIM: %zu inside, %zu guard, %zu dilated texels, %.2f s: %s\n",
+          texture->width, texture->height, a->texture.scale, a->signal.c_str(), image->width, image->height,
+          report.inside_texels, report.guard_texels, report.dilated_texels, report.seconds, a->output.c_str());
       return 0;
     };
   });

@@ -10,9 +10,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "mcgim 0.1");
   // Usage errors are one line, like every other error.
-  app.failure_message([](const CLI::App*, const CLI::Error& e) {
-    return "mcgim: " + std::string(e.what()) + " (--help for usage)\n";
-  });
+  app.failure_message(
+      [](const CLI::App*, const CLI::Error& e) { return "mcgim: " + std::string(e.what()) + " (--help for usage)\n"; });
   Handler handler;
   addBuild(app, handler);
   addInfo(app, handler);

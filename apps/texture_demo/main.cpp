@@ -2,7 +2,6 @@
 // pipeline), transfers its texture onto the implicit MCGIM parametrization (builder/texture.h) and renders, headless,
 // the textured MCGIM beside the textured source mesh drawn from the same camera through the same engine.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 
 #include "build.h"
@@ -61,7 +60,8 @@ Result<TexturedMcgim> buildTextured(const DemoArgs& a, TextureSignal signal) {
   auto mesh = loadMesh(a.mesh_path);
   if (!mesh) return mesh.error();
   RgbaImage source_texture;
-  if (auto t = loadSourceTexture(*mesh)) source_texture = std::move(*t);
+  if (auto t = loadSourceTexture(*mesh))
+    source_texture = std::move(*t);
   else if (signal == TextureSignal::Source)
     return t.error();
   BuildOptions build_options;
@@ -79,8 +79,7 @@ Result<TexturedMcgim> buildTextured(const DemoArgs& a, TextureSignal signal) {
   std::printf("MCGIM %dx%d, %u charts; texture %dx%d (k = %d): %.2f s\n", image->width, image->height,
               image->chart_count, texture->width, texture->height, a.scale, texture_report.seconds);
   if (!a.texture_out.empty())
-    if (auto s = writePng(*texture, a.texture_out); !s)
-      return s.error();
+    if (auto s = writePng(*texture, a.texture_out); !s) return s.error();
   return TexturedMcgim{std::move(*mesh), std::move(source_texture), std::move(*image), std::move(*texture)};
 }
 

@@ -147,8 +147,7 @@ Status replaceSwapchain(Device& device, const VkSurfaceFormatKHR& format, const 
   info.imageExtent = extent;
   info.imageArrayLayers = 1;
   // TRANSFER_SRC: screenshots are read back from the presented image.
-  info.imageUsage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
-                    (caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+  info.imageUsage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | (caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
   info.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
   info.preTransform = (caps.supportedTransforms & VK_SURFACE_TRANSFORM_IDENTITY_BIT_KHR)
                           ? VK_SURFACE_TRANSFORM_IDENTITY_BIT_KHR
@@ -180,8 +179,8 @@ Status createAttachments(Device& device, VkSampleCountFlagBits samples, Swapchai
   sc.images.resize(count);
   VK_CHECK(vkGetSwapchainImagesKHR(device.device, sc.swapchain, &count, sc.images.data()));
   const bool msaa = samples != VK_SAMPLE_COUNT_1_BIT;
-  auto depth = createImage(device, extent.width, extent.height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                           samples);
+  auto depth = createImage(device, extent.width, extent.height, kDepthFormat,
+                           VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, samples);
   if (!depth) return depth.error();
   sc.depth = std::move(*depth);
   if (msaa) {

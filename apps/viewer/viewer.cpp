@@ -35,7 +35,7 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kFramesInFlight = 2;
 constexpr float kClear[4] = {0.16f, 0.17f, 0.20f, 1.0f};  // the engine's offscreen clear colour
-constexpr float kPanelWidth = 420;  // the overlay panel, at (8, 8), full height
+constexpr float kPanelWidth = 420;                        // the overlay panel, at (8, 8), full height
 constexpr float kHighlight[4] = {1.0f, 0.85f, 0.15f, 0.55f};
 
 // Progress of the background load/build, read by the window every frame (mcgim::Progress, builder/common.h).
@@ -67,8 +67,8 @@ struct LoadedModel {
   GeometryImage image;                  // level 0
   std::vector<GeometryImage> coarser;   // levels 1, 2, ... of a chain
   std::vector<size_t> level_triangles;  // per level, 0 first
-  std::optional<Mesh> source;  // the mesh it was built from, when known (PSNR, --draw-source)
-  std::optional<Atlas> atlas;  // when built here
+  std::optional<Mesh> source;           // the mesh it was built from, when known (PSNR, --draw-source)
+  std::optional<Atlas> atlas;           // when built here
   BuildReport report;
   bool built = false;
   ModelStats stats;
@@ -469,7 +469,8 @@ Status Viewer::initImGui() {
   imgui_context_ = true;
   ImGui::GetIO().IniFilename = nullptr;
   ImGui::StyleColorsDark();
-  if (!ImGui_ImplGlfw_InitForVulkan(window_, true)) return makeError(ErrorCode::Internal, "ImGui GLFW backend init failed");
+  if (!ImGui_ImplGlfw_InitForVulkan(window_, true))
+    return makeError(ErrorCode::Internal, "ImGui GLFW backend init failed");
   imgui_glfw_ = true;
   glfwSetDropCallback(window_, dropCallback);
   VkDescriptorPoolSize sizes[1] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 16}};
@@ -491,7 +492,8 @@ Status Viewer::initImGui() {
   info.ImageCount = uint32_t(swapchain_.images.size());
   info.MSAASamples = samples_;
   info.CheckVkResultFn = checkImGuiVk;
-  if (!ImGui_ImplVulkan_Init(&info, render_pass_)) return makeError(ErrorCode::Vulkan, "ImGui Vulkan backend init failed");
+  if (!ImGui_ImplVulkan_Init(&info, render_pass_))
+    return makeError(ErrorCode::Vulkan, "ImGui Vulkan backend init failed");
   imgui_vulkan_ = true;
   if (auto s = submitAndWait(*device_, [](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); }); !s)
     return s;
@@ -530,7 +532,8 @@ Status Viewer::recreateSwapchain() {
   glfwGetFramebufferSize(window_, &w, &h);
   if (w == 0 || h == 0) return okStatus();  // minimized: wait until it has an area again
   VK_CHECK(vkDeviceWaitIdle(device_->device));
-  if (auto s = viewer::createSwapchain(*device_, render_pass_, uint32_t(w), uint32_t(h), vsync_, samples_, swapchain_); !s)
+  if (auto s = viewer::createSwapchain(*device_, render_pass_, uint32_t(w), uint32_t(h), vsync_, samples_, swapchain_);
+      !s)
     return s;
   ImGui_ImplVulkan_SetMinImageCount(swapchain_.min_image_count);
   pick_target_.reset();
@@ -704,7 +707,8 @@ Status Viewer::refreshPicture() {
   VK_CHECK(vkDeviceWaitIdle(device_->device));
   std::vector<uint8_t> rgba =
       viewer::geometryImagePicture(model_->image, selected_ >= 0 ? uint32_t(selected_) : viewer::kNoChart);
-  return viewer::updatePicture(*device_, *passes_, *picture_, rgba, uint32_t(model_->image.width), uint32_t(model_->image.height));
+  return viewer::updatePicture(*device_, *passes_, *picture_, rgba, uint32_t(model_->image.width),
+                               uint32_t(model_->image.height));
 }
 
 void Viewer::select(long chart) {
@@ -770,8 +774,8 @@ void Viewer::handleCamera() {
       orbit_ = viewer::frameOrbit(bounds_, double(e.width) / std::max(1u, e.height));
     }
     if (ImGui::IsKeyPressed(GLFW_KEY_F) && model_) {  // frame all, keeping the direction
-      viewer::OrbitCamera framed = viewer::frameOrbit(bounds_, double(swapchain_.extent.width) /
-                                                                   std::max(1u, swapchain_.extent.height));
+      viewer::OrbitCamera framed =
+          viewer::frameOrbit(bounds_, double(swapchain_.extent.width) / std::max(1u, swapchain_.extent.height));
       framed.yaw_deg = orbit_.yaw_deg;
       framed.pitch_deg = orbit_.pitch_deg;
       orbit_ = framed;
@@ -791,8 +795,10 @@ void Viewer::handleCamera() {
   const double height = double(std::max(1u, swapchain_.extent.height));
   bool pan = ImGui::IsMouseDragging(ImGuiMouseButton_Middle) || ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
              (io.KeyShift && ImGui::IsMouseDragging(ImGuiMouseButton_Left));
-  if (pan) viewer::panBy(orbit_, io.MouseDelta.x, io.MouseDelta.y, height);
-  else if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) viewer::orbitBy(orbit_, io.MouseDelta.x, io.MouseDelta.y);
+  if (pan)
+    viewer::panBy(orbit_, io.MouseDelta.x, io.MouseDelta.y, height);
+  else if (ImGui::IsMouseDragging(ImGuiMouseButton_Left))
+    viewer::orbitBy(orbit_, io.MouseDelta.x, io.MouseDelta.y);
   if (io.MouseWheel != 0) viewer::zoomBy(orbit_, io.MouseWheel);
   // Hovering: the chart under a resting cursor, read back from the chart-id attachment at most every 150 ms
   // (each read renders the id pass once and waits for it).
@@ -839,8 +845,10 @@ void Viewer::drawStatistics(double frame_ms) {
     if (ImGui::Combo("level of detail", &choice, items.c_str())) forced_level_ = choice - 1;
   }
   ImGui::Text("packing efficiency %.1f%%", 100.0 * s.packing_efficiency);
-  if (s.stretch_efficiency >= 0) ImGui::Text("stretch efficiency %.1f%%", 100.0 * s.stretch_efficiency);
-  else ImGui::TextDisabled("stretch efficiency: not in the file");
+  if (s.stretch_efficiency >= 0)
+    ImGui::Text("stretch efficiency %.1f%%", 100.0 * s.stretch_efficiency);
+  else
+    ImGui::TextDisabled("stretch efficiency: not in the file");
   if (psnr_report_)
     ImGui::Text("PSNR geometry %.1f dB, normals %.1f dB", psnr_report_->geometry_psnr, psnr_report_->normal_psnr);
   else if (psnr_.running)
@@ -853,8 +861,8 @@ void Viewer::drawStatistics(double frame_ms) {
 }
 
 void Viewer::drawChartTable() {
-  ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY | ImGuiTableFlags_BordersInnerV |
-                          ImGuiTableFlags_SizingFixedFit;
+  ImGuiTableFlags flags =
+      ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY | ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_SizingFixedFit;
   if (!ImGui::BeginTable("charts", 5, flags, ImVec2(0, 150))) return;
   ImGui::TableSetupScrollFreeze(0, 1);
   ImGui::TableSetupColumn("id");
@@ -882,8 +890,10 @@ void Viewer::drawChartTable() {
       ImGui::TableNextColumn();
       ImGui::Text("%.3g", r.area);
       ImGui::TableNextColumn();
-      if (r.stretch >= 0) ImGui::Text("%.3f", r.stretch);
-      else ImGui::TextDisabled("-");
+      if (r.stretch >= 0)
+        ImGui::Text("%.3f", r.stretch);
+      else
+        ImGui::TextDisabled("-");
     }
   }
   ImGui::EndTable();
@@ -982,8 +992,8 @@ void Viewer::drawUi(double frame_ms) {
   ImGui::End();
 
   if (load_.running && progress_) {
-    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x * 0.5f + kPanelWidth * 0.5f, io.DisplaySize.y * 0.5f), ImGuiCond_Always,
-                            ImVec2(0.5f, 0.5f));
+    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x * 0.5f + kPanelWidth * 0.5f, io.DisplaySize.y * 0.5f),
+                            ImGuiCond_Always, ImVec2(0.5f, 0.5f));
     ImGui::SetNextWindowSize(ImVec2(360, 0), ImGuiCond_Always);
     ImGui::Begin("Building", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove);
     ImGui::Text("%s", progress_->stageName().c_str());
@@ -1083,8 +1093,10 @@ Status Viewer::submitAndPresent(Frame& f, uint32_t image_index) {
   present.pSwapchains = &swapchain_.swapchain;
   present.pImageIndices = &image_index;
   VkResult r = vkQueuePresentKHR(device_->queue, &present);
-  if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) swapchain_dirty_ = true;
-  else if (r != VK_SUCCESS) return vulkanError("vkQueuePresentKHR", r);
+  if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR)
+    swapchain_dirty_ = true;
+  else if (r != VK_SUCCESS)
+    return vulkanError("vkQueuePresentKHR", r);
   return okStatus();
 }
 
@@ -1208,8 +1220,10 @@ Result<ViewerReport> Viewer::run() {
     int fb_w = 0, fb_h = 0;
     glfwGetFramebufferSize(window_, &fb_w, &fb_h);
     if (fb_w == 0 || fb_h == 0) {  // minimized
-      if (!scripted) glfwWaitEventsTimeout(0.1);
-      else std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      if (!scripted)
+        glfwWaitEventsTimeout(0.1);
+      else
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
       continue;
     }
     if (swapchain_dirty_ || uint32_t(fb_w) != swapchain_.extent.width || uint32_t(fb_h) != swapchain_.extent.height) {

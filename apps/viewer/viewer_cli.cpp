@@ -30,7 +30,9 @@ void addViewerOptions(CLI::App& app, ViewerOptions& o, bool with_build_options) 
       "scripted: click framebuffer pixel X,Y in the last frame to pick a chart");
   app.add_option_function<std::string>(
       "--resize",
-      [&o](const std::string& s) { std::tie(o.resize_width, o.resize_height) = parsePair(s, 'x', "--resize", "800x600"); },
+      [&o](const std::string& s) {
+        std::tie(o.resize_width, o.resize_height) = parsePair(s, 'x', "--resize", "800x600");
+      },
       "scripted: resize the window to WxH a third of the way through");
   app.add_option("--drop", o.drop_file, "scripted: drop this file on the window halfway through (then wait for it)");
   app.add_option_function<std::string>(

@@ -116,8 +116,8 @@ Camera toCamera(const OrbitCamera& o, double aspect) {
   // Planes around the model's bounding sphere (margin 1.1), kept positive when the eye is inside it.
   double near_plane = std::max(o.distance - 1.1 * o.radius, o.distance * 1e-3);
   double far_plane = std::max(o.distance + 1.1 * o.radius, near_plane * 2.0);
-  cam.proj = glm::perspectiveRH_ZO(float(o.fov_deg * kPi / 180.0), float(aspect > 0 ? aspect : 1.0),
-                                   float(near_plane), float(far_plane));
+  cam.proj = glm::perspectiveRH_ZO(float(o.fov_deg * kPi / 180.0), float(aspect > 0 ? aspect : 1.0), float(near_plane),
+                                   float(far_plane));
   cam.proj[1][1] *= -1.0f;
   cam.view_proj = cam.proj * cam.view;
   return cam;

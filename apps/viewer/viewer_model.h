@@ -19,9 +19,9 @@ std::array<float, 3> chartColor(uint32_t chart);
 
 struct ChartRow {
   uint32_t id = 0;
-  size_t samples = 0;        // defined samples of the chart
-  double area = 0;           // surface area of the chart's §3 triangles (world units²)
-  double stretch = -1;       // L2 stretch of its parametrization (Atlas), -1 when not known (an .exr)
+  size_t samples = 0;   // defined samples of the chart
+  double area = 0;      // surface area of the chart's §3 triangles (world units²)
+  double stretch = -1;  // L2 stretch of its parametrization (Atlas), -1 when not known (an .exr)
 };
 
 struct ModelStats {

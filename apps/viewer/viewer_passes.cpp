@@ -29,8 +29,10 @@ void bindAndDraw(VkCommandBuffer cmd, const DrawInput& input) {
   VkDeviceSize offset = 0;
   vkCmdBindVertexBuffers(cmd, 0, 1, &input.vertices, &offset);
   vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
-  if (input.indirect) vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
-  else vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
+  if (input.indirect)
+    vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
+  else
+    vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
 }
 
 void setViewport(VkCommandBuffer cmd, uint32_t width, uint32_t height) {
@@ -238,8 +240,8 @@ Result<uint32_t> pickChart(Device& device, const ViewerPipelines& pipelines, Pic
     VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier, 0, nullptr,
-                         0, nullptr);
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier, 0, nullptr, 0,
+                         nullptr);
   });
   if (!st) return st.error();
   if (!target.readback.coherent) {

@@ -18,7 +18,7 @@ struct ViewerPipelines {
   VkPipeline highlight = VK_NULL_HANDLE;  // subpass 0 of the viewer's render pass, blended, no depth write
   VkDescriptorSetLayout picture_set_layout = VK_NULL_HANDLE;  // binding 0: combined image sampler
   VkPipelineLayout picture_layout = VK_NULL_HANDLE;
-  VkPipeline picture = VK_NULL_HANDLE;    // subpass 0, no depth test, scissored by the caller
+  VkPipeline picture = VK_NULL_HANDLE;  // subpass 0, no depth test, scissored by the caller
 
   ViewerPipelines() = default;
   ViewerPipelines(const ViewerPipelines&) = delete;

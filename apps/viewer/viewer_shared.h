@@ -5,6 +5,7 @@
 
 #ifdef __cplusplus
 #include <cstddef>
+
 #include "shared.h"
 namespace mcgim::gpu {
 #endif
@@ -29,7 +30,8 @@ struct PictureParams {
 
 #ifdef __cplusplus
 static_assert(sizeof(PictureParams) == 32);
-static_assert(sizeof(ViewerParams) == 96 && offsetof(ViewerParams, color) == 64 && offsetof(ViewerParams, selected) == 80);
+static_assert(sizeof(ViewerParams) == 96 && offsetof(ViewerParams, color) == 64 &&
+              offsetof(ViewerParams, selected) == 80);
 }  // namespace mcgim::gpu
 #endif
 #endif  // MCGIM_VIEWER_SHARED_H
