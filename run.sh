@@ -104,7 +104,8 @@ cmd=${1:-demo}
 case "$cmd" in
   demo)
     install_packages; configure_and_build; lavapipe_env
-    exec "$BUILD_DIR/apps/mcgim/mcgim" demo assets/horse.ply --out-dir "$BUILD_DIR/demo"
+    # The horse's up axis is +Z: seen standing, three-quarters front.
+    exec "$BUILD_DIR/apps/mcgim/mcgim" demo assets/horse.ply --up +z --view 135,15 --out-dir "$BUILD_DIR/demo"
     ;;
   test)
     install_packages; install_gltf_validator; configure_and_build; lavapipe_env

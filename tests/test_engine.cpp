@@ -165,6 +165,48 @@ TEST(Camera, FramesEveryCornerOfTheBoxInsideTheView) {
       }
 }
 
+// CameraOptions::up: the up axis projects straight up on the screen (Vulkan clip y points down), yaw turns the eye
+// about it at pitch 0, pitch 89 puts the eye nearly on it, and +Y is today's frame exactly.
+TEST(Camera, TheUpAxisPointsUpOnTheScreenAndYawTurnsAboutIt) {
+  constexpr double kPi = 3.14159265358979323846;
+  Box3 box;
+  box.add({-1, -2, 0.5});
+  box.add({3, 1, 2});
+  const Vec3 c = box.center();
+  for (size_t k = 0; k < kUpAxisNames.size(); ++k) {
+    const UpAxis up = UpAxis(k);
+    EXPECT_EQ(parseUpAxis(kUpAxisNames[k]), up);
+    const Vec3 u = upVector(up);
+    EXPECT_DOUBLE_EQ(length(u), 1.0);
+    for (double yaw : {0.0, 30.0, 90.0, 200.0}) {
+      CameraOptions o;
+      o.up = up;
+      o.yaw_deg = yaw;
+      o.pitch_deg = 0;
+      const Camera cam = frameBox(box, 1.0, o);
+      const glm::vec4 a = cam.view_proj * glm::vec4(float(c.x), float(c.y), float(c.z), 1.0f);
+      const Vec3 top = c + u * 0.1;
+      const glm::vec4 b = cam.view_proj * glm::vec4(float(top.x), float(top.y), float(top.z), 1.0f);
+      EXPECT_NEAR(b.x / b.w, a.x / a.w, 1e-5) << kUpAxisNames[k] << " yaw " << yaw;
+      EXPECT_LT(b.y / b.w, a.y / a.w - 0.01) << kUpAxisNames[k] << " yaw " << yaw;
+      const Vec3 eye{cam.eye.x, cam.eye.y, cam.eye.z};
+      EXPECT_NEAR(dot(normalize(eye - c), u), 0.0, 1e-6) << kUpAxisNames[k] << " yaw " << yaw;
+    }
+    EXPECT_NEAR(dot(orbitDirection(0, 0, up), orbitDirection(kPi / 2, 0, up)), 0.0, 1e-12);
+    EXPECT_GT(dot(orbitDirection(0.3, 89 * kPi / 180, up), u), 0.999);
+  }
+  for (double yaw : {-1.0, 0.4, 2.0})
+    for (double pitch : {-0.5, 0.0, 0.7}) {
+      const Vec3 d = orbitDirection(yaw, pitch, UpAxis::PosY);
+      EXPECT_EQ(d.x, std::cos(pitch) * std::sin(yaw));
+      EXPECT_EQ(d.y, std::sin(pitch));
+      EXPECT_EQ(d.z, std::cos(pitch) * std::cos(yaw));
+    }
+  EXPECT_FALSE(parseUpAxis("+w"));
+  EXPECT_EQ(parseUpAxis("Z"), UpAxis::PosZ);
+  EXPECT_EQ(parseUpOption("up").error().code, ErrorCode::BadUsage);
+}
+
 TEST(Lod, ProjectedPixelsFollowThePerspectiveScale) {
   const double fov = 40 * 3.14159265358979323846 / 180;
   EXPECT_NEAR(projectedPixels(0.01, 1.0, fov, 768), 0.01 * 768 / (2 * std::tan(fov / 2)), 1e-9);
@@ -501,6 +543,36 @@ TEST(Png, DownsampleIsTheRoundedBoxMeanOfEachBlock) {
   const std::vector<uint8_t> expected = {3, 255, 2, 25, 8, 9, 9, 9};
   EXPECT_EQ(d.rgba, expected);
   EXPECT_EQ(downsampleImage(im, 1).rgba, im.rgba);
+}
+
+// A model whose up axis is +Z, drawn with CameraOptions::up = +Z, is the picture of its +Y-up twin drawn as today.
+TEST_F(EngineTest, AModelDrawnAboutItsUpAxisMatchesItsYUpTwin) {
+  GeometryImage y_up = syntheticTorus(24, 12, 3);
+  for (Float3& p : y_up.position) p = {p[0] * 1.6f, p[1] * 0.7f, p[2]};  // no symmetry of a quarter turn
+  for (UpAxis up : {UpAxis::PosZ, UpAxis::NegX}) {
+    GeometryImage turned = y_up;
+    for (Float3& p : turned.position) {
+      const Vec3 q = fromYUp(up, Vec3{p[0], p[1], p[2]});
+      p = {float(q.x), float(q.y), float(q.z)};
+    }
+    RenderOptions o;
+    o.width = 160;
+    o.height = 120;
+    o.camera.yaw_deg = 40;
+    o.camera.pitch_deg = 25;
+    auto a = renderMcgim(*engine_, y_up, o);
+    o.camera.up = up;
+    auto b = renderMcgim(*engine_, turned, o);
+    ASSERT_TRUE(a && b);
+    const ImageDiff d = diffImages(*a, *b, 24);
+    EXPECT_LE(d.fraction, 0.005) << upAxisName(up) << ": " << d.differing << " pixels differ";
+    o.camera.up = UpAxis::PosY;
+    auto c = renderMcgim(*engine_, turned, o);
+    ASSERT_TRUE(c);
+    EXPECT_GT(diffImages(*a, *c, 24).fraction, 0.05)
+        << upAxisName(up) << ": drawn about +Y, the turned model looks different (" << diffImages(*a, *c, 24).fraction
+        << ")";
+  }
 }
 
 TEST_F(EngineTest, RenderingTwiceGivesIdenticalImages) {

@@ -221,6 +221,26 @@ ViewStats viewStats(const RenderedImage& im) {
   return s;
 }
 
+// The viewer shows a model about the up axis its MCGIM records, and --up overrides it.
+TEST_F(ViewerWindow, TheModelIsShownAboutItsRecordedUpAxisUnlessOneIsGiven) {
+  GeometryImage sphere = syntheticSphere(16);
+  sphere.attributes[kUpAttribute] = "+z";
+  const std::string path = kOut + "/sphere_up_z.exr";
+  ASSERT_TRUE(writeMcgim(sphere, path).ok());
+  auto recorded = runViewer(scripted(path, 2));
+  ASSERT_TRUE(recorded.ok()) << recorded.error().message;
+  EXPECT_EQ(recorded->up, "+z");
+  ViewerOptions o = scripted(path, 2);
+  o.up = UpAxis::NegX;
+  auto given = runViewer(o);
+  ASSERT_TRUE(given.ok()) << given.error().message;
+  EXPECT_EQ(given->up, "-x");
+  auto plain = runViewer(scripted(sphereFile(), 2));
+  ASSERT_TRUE(plain.ok()) << plain.error().message;
+  EXPECT_EQ(plain->up, "+y");
+  EXPECT_EQ(recorded->validation_messages + given->validation_messages + plain->validation_messages, 0u);
+}
+
 TEST_F(ViewerWindow, ScriptedRunShowsTheModelAndTheOverlay) {
   ViewerOptions o = scripted(sphereFile(), 8);
   o.screenshot = kOut + "/scripted.png";

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "build.h"
+#include "camera.h"
 #include "geometry_image.h"
 #include "mcz.h"
 #include "mcz_bits.h"
@@ -72,8 +73,12 @@ void printDistanceReport(const DistanceReport& report);
 // Watertightness and (with samples > 0) PSNR of an MCGIM against the mesh it was built from; false when not
 // watertight.
 bool printQuality(const Mesh& mesh, const GeometryImage& image, size_t samples);
-// Renders `image` offscreen in `mode` (engine defaults otherwise) and writes the PNG; returns an exit code.
-int renderToPng(const GeometryImage& image, const std::string& output, const std::string& mode);
+// Renders `image` offscreen in `mode` from `camera` (engine defaults otherwise) and writes the PNG; returns an
+// exit code.
+int renderToPng(const GeometryImage& image, const std::string& output, const std::string& mode,
+                const CameraOptions& camera);
+// "YAW,PITCH" in degrees (--view); BadUsage otherwise.
+Result<std::pair<double, double>> parseView(const std::string& s);
 
 // Options of a .mcz output (encode, build -o OUT.mcz).
 struct MczArgs {

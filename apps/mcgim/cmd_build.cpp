@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "camera.h"
 #include "cli.h"
 #include "mcgim_file.h"
 #include "metrics.h"
@@ -33,6 +34,7 @@ struct BuildArgs {
   size_t samples = 1000000;
   int normal_map = 0;
   bool quiet = false;
+  std::string up;  // recorded in the header for render and view (empty: none)
   MczArgs mcz;
 };
 
@@ -56,6 +58,7 @@ void addBuildCommandOptions(CLI::App& cmd, BuildArgs& a) {
                  "written beside the output as STEM.normals<level>.png (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(0, 64));
+  cmd.add_option("--up", a.up, "record the mesh's up axis (+x -x +y -y +z -z) for render and view");
   addMczOptions(cmd, a.mcz);
   cmd.add_option("--metric-samples", a.samples, "samples per surface for the PSNR figures (0: skip them)")
       ->capture_default_str();
@@ -135,6 +138,12 @@ int runBuild(const BuildArgs& a) {
   if (!isMcgimPath(a.output))
     return fail(makeError(ErrorCode::BadUsage, a.output + ": the output must be an .exr or .mcz file"));
   if (auto s = checkOutputPath(a.output, {a.input}); !s) return fail(s.error());
+  std::optional<UpAxis> up;
+  if (!a.up.empty()) {
+    auto parsed = parseUpOption(a.up);
+    if (!parsed) return fail(parsed.error());
+    up = *parsed;
+  }
   ConsoleProgress progress(a.quiet);
   progress.stage("load");
   LoadReport load;
@@ -143,6 +152,8 @@ int runBuild(const BuildArgs& a) {
   BuildReport report;
   auto levels = buildLevels(*mesh, a.options, progress, &report);
   if (!levels) return fail(levels.error());
+  if (up)
+    for (GeometryImage& level : *levels) level.attributes[kUpAttribute] = upAxisName(*up);
   std::optional<EncodeOptions> mcz;
   if (isMczPath(a.output)) {
     progress.stage("choose bits");

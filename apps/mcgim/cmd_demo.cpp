@@ -28,15 +28,29 @@ void addDemo(CLI::App& app, Handler& handler) {
   auto* cmd =
       app.add_subcommand("demo", "load a mesh, build its MCGIM, check the file round trip, measure and render it");
   struct Args {
-    std::string input, out_dir = "demo";
+    std::string input, out_dir = "demo", up, view;
     BuildOptions options;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("MESH", a->input, "input mesh")->required();
   cmd->add_option("--out-dir", a->out_dir, "folder for the outputs (created)")->capture_default_str();
+  cmd->add_option("--up", a->up, "the mesh's up axis (+x -x +y -y +z -z; default +y), recorded in demo.exr");
+  cmd->add_option("--view", a->view, "camera yaw,pitch in degrees about the up axis (default 30,20)");
   addBuildOptions(*cmd, a->options);
   cmd->callback([&handler, a] {
     handler = [a]() -> int {
+      CameraOptions camera;
+      if (!a->up.empty()) {
+        auto up = parseUpOption(a->up);
+        if (!up) return fail(up.error());
+        camera.up = *up;
+      }
+      if (!a->view.empty()) {
+        auto view = parseView(a->view);
+        if (!view) return fail(view.error());
+        camera.yaw_deg = view->first;
+        camera.pitch_deg = view->second;
+      }
       std::error_code ec;
       std::filesystem::create_directories(a->out_dir, ec);
       if (ec) return fail(makeError(ErrorCode::BadUsage, a->out_dir + ": cannot create the folder: " + ec.message()));
@@ -54,6 +68,7 @@ void addDemo(CLI::App& app, Handler& handler) {
         image = build(*mesh, a->options, progress, &report);
       }
       if (!image) return fail(image.error());
+      if (!a->up.empty()) image->attributes[kUpAttribute] = upAxisName(camera.up);
       std::printf("== MCGIM\n");
       printBuildReport(report);
 
@@ -66,7 +81,7 @@ void addDemo(CLI::App& app, Handler& handler) {
       bool watertight = printQuality(*mesh, *image, 1000000);
 
       std::string png = (std::filesystem::path(a->out_dir) / "demo.png").string();
-      int rendered = renderToPng(*image, png, "shaded");
+      int rendered = renderToPng(*image, png, "shaded", camera);
       return round_trip && watertight && rendered == 0 ? 0 : 1;
     };
   });

@@ -10,6 +10,14 @@
 
 namespace mcgim::cli {
 
+Result<std::pair<double, double>> parseView(const std::string& s) {
+  double yaw = 0, pitch = 0;
+  char comma = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%lf%c%lf%c", &yaw, &comma, &pitch, &extra) != 3 || comma != ',')
+    return makeError(ErrorCode::BadUsage, "--view " + s + ": expected YAW,PITCH in degrees, e.g. 30,20");
+  return std::pair{yaw, pitch};
+}
+
 namespace {
 
 Result<std::pair<int, int>> parseSize(const std::string& s) {
@@ -18,14 +26,6 @@ Result<std::pair<int, int>> parseSize(const std::string& s) {
   if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0)
     return makeError(ErrorCode::BadUsage, "--size " + s + ": expected WIDTHxHEIGHT, e.g. 1024x768");
   return std::pair{w, h};
-}
-
-Result<std::pair<double, double>> parseView(const std::string& s) {
-  double yaw = 0, pitch = 0;
-  char comma = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%lf%c%lf%c", &yaw, &comma, &pitch, &extra) != 3 || comma != ',')
-    return makeError(ErrorCode::BadUsage, "--view " + s + ": expected YAW,PITCH in degrees, e.g. 30,20");
-  return std::pair{yaw, pitch};
 }
 
 Result<int> parseLod(const std::string& s) {
@@ -49,6 +49,7 @@ int renderAndWrite(const GeometryImage& image, const std::string& output, const 
 // The options of `mcgim render`.
 struct RenderArgs {
   std::string input, output, size = "1024x768", mode = "shaded", view, texture, filter = "anisotropic", lod = "0";
+  std::string up;  // empty: the MCGIM's recorded up axis, else +y
   double pixel_error = 1;
   bool normal_map = false;
   double fov = 40, zoom = 1;
@@ -76,6 +77,8 @@ void addRenderOptions(CLI::App& cmd, RenderArgs& a) {
       ->capture_default_str()
       ->check(CLI::Range(1, kMaxSupersample));
   cmd.add_option("--view", a.view, "camera yaw,pitch in degrees (default 30,20)");
+  cmd.add_option("--up", a.up,
+                 "the model's up axis: +x -x +y -y +z -z (default: the one `build --up` recorded, else +y)");
   cmd.add_option("--fov", a.fov, "vertical field of view in degrees")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 170.0));
@@ -97,8 +100,8 @@ void addRenderOptions(CLI::App& cmd, RenderArgs& a) {
   addBuildOptions(cmd, a.build);
 }
 
-// The RenderOptions of the flags (no textures yet); BadUsage for a malformed --size, --mode, --filter, --view or
-// --lod, checked in that order.
+// The RenderOptions of the flags (no textures yet); BadUsage for a malformed --size, --mode, --filter, --view,
+// --up or --lod, checked in that order.
 Result<RenderOptions> renderOptionsOf(const RenderArgs& a) {
   RenderOptions options;
   auto size = parseSize(a.size);
@@ -118,6 +121,11 @@ Result<RenderOptions> renderOptionsOf(const RenderArgs& a) {
     options.camera.yaw_deg = view->first;
     options.camera.pitch_deg = view->second;
   }
+  if (!a.up.empty()) {
+    auto up = parseUpOption(a.up);
+    if (!up) return up.error();
+    options.camera.up = *up;
+  }
   options.camera.fov_deg = a.fov;
   options.camera.margin /= a.zoom;
   options.device = a.device;
@@ -131,11 +139,10 @@ Result<RenderOptions> renderOptionsOf(const RenderArgs& a) {
 
 // The mip chain of the k× texture PNG at `path` for `image` (its size checked by textureScaleFor).
 Result<std::vector<RgbaImage>> textureMips(const std::string& path, const GeometryImage& image) {
-  auto png = readPng(path);
+  auto png = readImage(path);
   if (!png) return png.error();
-  RgbaImage level0{png->width, png->height, std::move(png->rgba)};
-  if (auto k = textureScaleFor(image, level0, path); !k) return k.error();
-  return mcgimMipChain(level0);
+  if (auto k = textureScaleFor(image, *png, path); !k) return k.error();
+  return mcgimMipChain(*png);
 }
 
 // The mip chain of each level's normal map beside the MCGIM `input` (STEM.normals<level>.png); BadUsage when
@@ -147,13 +154,12 @@ Result<std::vector<std::vector<RgbaImage>>> normalMapMips(const std::string& inp
   std::vector<std::vector<RgbaImage>> maps;
   for (size_t k = 0; k < levels.size(); ++k) {
     const std::string path = normalMapPath(input, k);
-    auto png = readPng(path);
+    auto png = readImage(path);
     if (!png)
       return makeError(ErrorCode::BadInput,
                        path + ": no normal map for level " + std::to_string(k) + " (mcgim build --normal-map K)");
-    RgbaImage map{png->width, png->height, std::move(png->rgba)};
-    if (auto k_ok = textureScaleFor(levels[k], map, path); !k_ok) return k_ok.error();
-    maps.push_back(mcgimMipChain(map));
+    if (auto k_ok = textureScaleFor(levels[k], *png, path); !k_ok) return k_ok.error();
+    maps.push_back(mcgimMipChain(*png));
   }
   return maps;
 }
@@ -170,6 +176,7 @@ int runRender(const RenderArgs& a) {
   build.levels = options.level == 0 ? 1 : 0;  // a mesh is built as a chain where a coarser level may be drawn
   auto levels = loadOrBuildLevels(a.input, build, progress);
   if (!levels) return fail(levels.error());
+  if (a.up.empty()) options.camera.up = recordedUp(levels->front());
   std::vector<RgbaImage> mips;
   if (!a.texture.empty()) {
     auto texture = textureMips(a.texture, levels->front());
@@ -200,8 +207,10 @@ int runRender(const RenderArgs& a) {
 
 }  // namespace
 
-int renderToPng(const GeometryImage& image, const std::string& output, const std::string& mode) {
+int renderToPng(const GeometryImage& image, const std::string& output, const std::string& mode,
+                const CameraOptions& camera) {
   RenderOptions options;
+  options.camera = camera;
   auto m = parseRenderMode(mode);
   if (!m) return fail(m.error());
   options.mode = *m;

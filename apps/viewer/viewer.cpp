@@ -306,6 +306,13 @@ class Viewer {
   void loadNormalMaps();
   bool normalMapped() const { return draw_normal_map_ && !normal_maps_.empty() && !(draw_texture_ && texture_); }
   viewer::OrbitCamera orbit_;
+  UpAxis up_ = UpAxis::PosY;  // the shown model's (ViewerOptions::up, else the MCGIM's recorded one)
+  // The default framing about up_.
+  CameraOptions framing() const {
+    CameraOptions o;
+    o.up = up_;
+    return o;
+  }
   Box3 bounds_;
   float picture_zoom_ = 1.0f;
 
@@ -621,8 +628,10 @@ Status Viewer::showModel(LoadedModel model) {
     if (src) source_gpu_ = std::move(*src);
   }
   bounds_ = gpu_->bounds;
+  up_ = options_.up.value_or(recordedUp(model.image));
+  report_.up = upAxisName(up_);
   VkExtent2D e = swapchain_.extent;
-  orbit_ = viewer::frameOrbit(bounds_, e.height ? double(e.width) / e.height : 1.0);
+  orbit_ = viewer::frameOrbit(bounds_, e.height ? double(e.width) / e.height : 1.0, framing());
   selected_ = -1;
   hovered_chart_ = -1;
   report_.triangles = model.expected_triangles;
@@ -771,11 +780,17 @@ void Viewer::handleCamera() {
   if (!io.WantCaptureKeyboard) {
     if (ImGui::IsKeyPressed(GLFW_KEY_R) && model_) {
       VkExtent2D e = swapchain_.extent;
-      orbit_ = viewer::frameOrbit(bounds_, double(e.width) / std::max(1u, e.height));
+      orbit_ = viewer::frameOrbit(bounds_, double(e.width) / std::max(1u, e.height), framing());
+    }
+    if (ImGui::IsKeyPressed(GLFW_KEY_U) && model_) {  // the next up axis, the view framed again
+      up_ = UpAxis((int(up_) + 1) % int(kUpAxisNames.size()));
+      VkExtent2D e = swapchain_.extent;
+      orbit_ = viewer::frameOrbit(bounds_, double(e.width) / std::max(1u, e.height), framing());
+      status_line_ = std::string("up axis ") + upAxisName(up_);
     }
     if (ImGui::IsKeyPressed(GLFW_KEY_F) && model_) {  // frame all, keeping the direction
-      viewer::OrbitCamera framed =
-          viewer::frameOrbit(bounds_, double(swapchain_.extent.width) / std::max(1u, swapchain_.extent.height));
+      viewer::OrbitCamera framed = viewer::frameOrbit(
+          bounds_, double(swapchain_.extent.width) / std::max(1u, swapchain_.extent.height), framing());
       framed.yaw_deg = orbit_.yaw_deg;
       framed.pitch_deg = orbit_.pitch_deg;
       orbit_ = framed;

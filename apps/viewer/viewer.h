@@ -5,9 +5,11 @@
 // the tests drive the viewer under Xvfb.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "build.h"
+#include "camera.h"
 
 namespace mcgim {
 
@@ -29,6 +31,7 @@ struct ViewerOptions {
   int frames = 0;                           // > 0: exit after this many frames with the model shown
   std::string screenshot;                   // PNG of the last frame (window with overlay), written before exiting
   double orbit_deg = 0;                     // yaw turned over the scripted frames, in equal steps
+  std::optional<UpAxis> up;                 // the model's up axis (none: the one the MCGIM records, else +Y); U cycles
   long select_chart = -1;                   // chart selected from the first scripted frame
   int pick_x = -1, pick_y = -1;             // framebuffer pixel clicked in the last scripted frame (picks a chart)
   int resize_width = 0, resize_height = 0;  // window resized to this at a third of the scripted frames
@@ -39,6 +42,7 @@ struct ViewerOptions {
 
 struct ViewerReport {
   int frames = 0;  // frames presented with the model shown
+  std::string up;  // the up axis the last model was shown with ("+y", ...)
   size_t validation_messages = 0;
   double mean_frame_ms = 0, median_frame_ms = 0;      // CPU frame-to-frame time over frames with the model
   long selected_chart = -1;                           // at exit

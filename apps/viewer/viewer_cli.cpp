@@ -24,6 +24,14 @@ void addViewerOptions(CLI::App& app, ViewerOptions& o, bool with_build_options) 
       ->check(CLI::NonNegativeNumber);
   app.add_option("--screenshot", o.screenshot, "write the last frame (window with overlay) to this PNG");
   app.add_option("--orbit", o.orbit_deg, "scripted: turn the camera this many degrees of yaw over the frames");
+  app.add_option_function<std::string>(
+      "--up",
+      [&o](const std::string& s) {
+        auto up = parseUpAxis(s);
+        if (!up) throw CLI::ValidationError("--up", s + ": expected +x, -x, +y, -y, +z or -z");
+        o.up = *up;
+      },
+      "the model's up axis: +x -x +y -y +z -z (default: the one `mcgim build --up` recorded, else +y); U cycles it");
   app.add_option("--select-chart", o.select_chart, "select this chart (table, 3D and 2D highlight)");
   app.add_option_function<std::string>(
       "--pick", [&o](const std::string& s) { std::tie(o.pick_x, o.pick_y) = parsePair(s, ',', "--pick", "640,360"); },

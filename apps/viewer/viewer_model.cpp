@@ -102,17 +102,19 @@ OrbitCamera frameOrbit(const Box3& box, double aspect, const CameraOptions& o) {
   orbit.distance = radius / std::sin(0.5 * std::min(fov_y, fov_x));
   orbit.yaw_deg = o.yaw_deg;
   orbit.pitch_deg = std::clamp(o.pitch_deg, -89.0, 89.0);
+  orbit.up = o.up;
   return orbit;
 }
 
 Camera toCamera(const OrbitCamera& o, double aspect) {
   double yaw = o.yaw_deg * kPi / 180.0, pitch = std::clamp(o.pitch_deg, -89.0, 89.0) * kPi / 180.0;
-  Vec3 dir{std::cos(pitch) * std::sin(yaw), std::sin(pitch), std::cos(pitch) * std::cos(yaw)};
+  Vec3 dir = orbitDirection(yaw, pitch, o.up);
   Vec3 eye = o.target + dir * o.distance;
+  const Vec3 up = upVector(o.up);
   Camera cam;
   cam.eye = glm::vec3(float(eye.x), float(eye.y), float(eye.z));
   cam.target = glm::vec3(float(o.target.x), float(o.target.y), float(o.target.z));
-  cam.view = glm::lookAtRH(cam.eye, cam.target, glm::vec3(0, 1, 0));
+  cam.view = glm::lookAtRH(cam.eye, cam.target, glm::vec3(float(up.x), float(up.y), float(up.z)));
   // Planes around the model's bounding sphere (margin 1.1), kept positive when the eye is inside it.
   double near_plane = std::max(o.distance - 1.1 * o.radius, o.distance * 1e-3);
   double far_plane = std::max(o.distance + 1.1 * o.radius, near_plane * 2.0);
@@ -131,8 +133,8 @@ void orbitBy(OrbitCamera& o, double dx, double dy, double degrees_per_pixel) {
 void panBy(OrbitCamera& o, double dx, double dy, double height) {
   if (!(height > 0)) return;
   double yaw = o.yaw_deg * kPi / 180.0, pitch = o.pitch_deg * kPi / 180.0;
-  Vec3 dir{std::cos(pitch) * std::sin(yaw), std::sin(pitch), std::cos(pitch) * std::cos(yaw)};
-  Vec3 right = normalize(cross(Vec3{0, 1, 0}, dir));
+  Vec3 dir = orbitDirection(yaw, pitch, o.up);
+  Vec3 right = normalize(cross(upVector(o.up), dir));
   Vec3 up = cross(dir, right);
   double world_per_pixel = 2.0 * o.distance * std::tan(0.5 * o.fov_deg * kPi / 180.0) / height;
   o.target += (right * (-dx) + up * dy) * world_per_pixel;

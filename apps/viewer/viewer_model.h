@@ -50,7 +50,8 @@ long sampleAt(const GeometryImage& image, double u, double v);
 struct OrbitCamera {
   Vec3 target;
   double yaw_deg = 30, pitch_deg = 20, distance = 1, fov_deg = 40;
-  double radius = 0.5;  // of the framed model's bounding sphere (sets near/far planes)
+  double radius = 0.5;       // of the framed model's bounding sphere (sets near/far planes)
+  UpAxis up = UpAxis::PosY;  // yaw turns about it (CameraOptions::up)
 };
 // Frames `box` like frameBox(box, aspect, options).
 OrbitCamera frameOrbit(const Box3& box, double aspect, const CameraOptions& options = {});
