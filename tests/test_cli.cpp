@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -183,6 +184,39 @@ TEST(Cli, NotAnExrIsRejectedByExport) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// --json: one JSON object with the figures the text prints (the same values), infinite PSNRs as null.
+TEST(Cli, JsonOutputHoldsTheFiguresTheTextPrints) {
+  const std::string exr = output("teapot_json.exr");
+  ASSERT_EQ(run("build " + asset("teapot.obj") + " -o " + exr + " --budget 4096 --levels 2 -q --metric-samples 0").code,
+            0);
+  Outcome text = run("compare " + asset("teapot.obj") + " " + exr + " --samples 20000");
+  Outcome json = run("compare " + asset("teapot.obj") + " " + exr + " --samples 20000 --json");
+  ASSERT_EQ(json.code, 0) << json.out;
+  const auto c = nlohmann::json::parse(json.out);
+  char geometry[64];
+  std::snprintf(geometry, sizeof(geometry), "geometry PSNR      %.2f dB", c.at("geometry_psnr_db").get<double>());
+  EXPECT_NE(text.out.find(geometry), std::string::npos) << geometry << "\n" << text.out;
+  EXPECT_EQ(c.at("samples").get<size_t>(), 20000u);
+  EXPECT_EQ(c.at("approx").get<std::string>(), exr);
+  const auto same = nlohmann::json::parse(
+      run("compare " + asset("woody.obj") + " " + asset("woody.obj") + " --samples 20000 --json").out);
+  EXPECT_TRUE(same.at("geometry_psnr_db").is_null());
+  const auto info = nlohmann::json::parse(run("info " + exr + " --json").out);
+  auto levels = mcgim::readMcgimLevels(exr);
+  ASSERT_TRUE(levels.ok());
+  EXPECT_EQ(info.at("kind"), "mcgim");
+  EXPECT_EQ(info.at("width").get<int>(), levels->front().width);
+  ASSERT_EQ(info.at("levels").size(), levels->size());
+  EXPECT_EQ(info.at("levels")[1].at("defined_samples").get<size_t>(), mcgim::countDefined((*levels)[1]));
+  EXPECT_EQ(info.at("reconstruction").at("triangles").get<size_t>(),
+            mcgim::measureReconstruction(levels->front()).triangles);
+  const auto mesh = nlohmann::json::parse(run("info " + asset("teapot.obj") + " --json").out);
+  EXPECT_EQ(mesh.at("kind"), "mesh");
+  auto teapot = mcgim::loadMesh(asset("teapot.obj"));
+  ASSERT_TRUE(teapot.ok());
+  EXPECT_EQ(mesh.at("mesh").at("faces").get<size_t>(), teapot->faces.size());
+}
+
 TEST(Cli, CompareMeshWithItselfIsInfinitePsnr) {
   Outcome r = run("compare " + asset("woody.obj") + " " + asset("woody.obj") + " --samples 20000");
   ASSERT_EQ(r.code, 0) << r.out;
@@ -239,6 +273,30 @@ TEST(Cli, BuildWritesWatertightMcgimThatRoundTripsThroughInfoAndExport) {
 
 // Levels of detail from the command line: build writes the chain, info lists it, export takes any level,
 // render --lod picks one (auto: never finer farther away), and a level the file lacks is one line, exit 2.
+// build --up records the up axis; render takes it from the header unless --up overrides it; a bad axis is a
+// one-line usage error.
+TEST(Cli, TheUpAxisBuildRecordsIsTheOneRenderUses) {
+  const std::string exr = output("teapot_up.exr"), a = output("up_recorded.png"), b = output("up_y.png"),
+                    c = output("up_z.png");
+  Outcome built =
+      run("build " + asset("teapot.obj") + " -o " + exr + " --budget 4096 --levels 1 -q --metric-samples 0 --up +z");
+  ASSERT_EQ(built.code, 0) << built.out;
+  Outcome info = run("info " + exr);
+  EXPECT_NE(info.out.find("\nup                 +z\n"), std::string::npos) << info.out;
+  for (const auto& [png, flag] : {std::pair{a, ""}, std::pair{b, " --up +y"}, std::pair{c, " --up z"}}) {
+    Outcome r = run("render " + exr + " -o " + png + " --size 96x96" + flag);
+    ASSERT_EQ(r.code, 0) << r.out;
+  }
+  auto recorded = mcgim::readPng(a), y = mcgim::readPng(b), z = mcgim::readPng(c);
+  ASSERT_TRUE(recorded && y && z);
+  EXPECT_EQ(recorded->rgba, z->rgba);
+  EXPECT_NE(recorded->rgba, y->rgba);
+  Outcome bad = run("render " + exr + " -o " + output("up_bad.png") + " --up w");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("--up w: expected +x, -x, +y, -y, +z or -z"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(output("up_bad.png")));
+}
+
 TEST(Cli, LevelsAreBuiltListedExportedAndRenderedByProjectedError) {
   const std::string exr = output("fandisk_levels.exr"), ply = output("fandisk_level2.ply"), png = output("lod.png");
   for (const std::string& f : {exr, ply, png}) fs::remove(f);

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "cli.h"
+#include "json_report.h"
 #include "metrics.h"
 
 namespace mcgim::cli {
@@ -26,6 +27,7 @@ void addCompare(CLI::App& app, Handler& handler) {
   struct Args {
     std::string reference, approx;
     CompareOptions options;
+    bool json = false;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("REFERENCE", a->reference, "reference mesh (or MCGIM)")->required();
@@ -34,6 +36,7 @@ void addCompare(CLI::App& app, Handler& handler) {
       ->capture_default_str()
       ->check(CLI::Range(size_t(1000), size_t(1) << 30));
   cmd->add_option("--seed", a->options.seed, "random seed of the sampling")->capture_default_str();
+  cmd->add_flag("--json", a->json, "print one JSON object instead of the text (keys: README, JSON output)");
   cmd->callback([&handler, a] {
     handler = [a]() -> int {
       auto ref = loadSurface(a->reference);
@@ -41,7 +44,14 @@ void addCompare(CLI::App& app, Handler& handler) {
       auto approx = loadSurface(a->approx);
       if (!approx) return fail(approx.error());
       DistanceReport d = compareSurfaces(ref->mesh, ref->normals, approx->mesh, approx->normals, a->options);
-      printDistanceReport(d);
+      if (a->json) {
+        nlohmann::json out = toJson(d);
+        out["reference"] = a->reference;
+        out["approx"] = a->approx;
+        printJson(out);
+      } else {
+        printDistanceReport(d);
+      }
       return 0;
     };
   });

@@ -4,20 +4,65 @@
 #include <filesystem>
 
 #include "cli.h"
+#include "json_report.h"
 #include "mcgim_file.h"
 #include "reconstruct.h"
 
 namespace mcgim::cli {
 
+namespace {
+
+// `info` of an MCGIM file as JSON (the text's figures).
+nlohmann::json mcgimJson(const std::string& path, const std::vector<GeometryImage>& levels) {
+  const GeometryImage& image = levels.front();
+  nlohmann::json out = {{"file", path},
+                        {"kind", "mcgim"},
+                        {"source", image.source},
+                        {"attributes", image.attributes},
+                        {"width", image.width},
+                        {"height", image.height},
+                        {"charts", image.chart_count},
+                        {"quantization", nullptr},
+                        {"file_size_bytes", nullptr},
+                        {"reconstruction", toJson(measureReconstruction(image))},
+                        {"levels", levelsJson(levels)},
+                        {"reconstruction_mesh", toJson(measureMesh(reconstructionMesh(image, /*weld=*/true)))}};
+  if (const auto& q = image.quantization) out["quantization"] = {{"bits", q->bits}, {"step", q->step}};
+  std::error_code ec;
+  if (const auto bytes = std::filesystem::file_size(path, ec); !ec) out["file_size_bytes"] = uintmax_t(bytes);
+  return out;
+}
+
+// `info` of a mesh file as JSON.
+nlohmann::json meshJson(const std::string& path, const Mesh& mesh, const LoadReport& report) {
+  nlohmann::json out = {{"file", path},
+                        {"kind", "mesh"},
+                        {"load", toJson(report)},
+                        {"mesh", toJson(measureMesh(mesh))},
+                        {"corner_uvs", !mesh.corner_uvs.empty()},
+                        {"texture", nullptr}};
+  if (!mesh.texture_path.empty()) out["texture"] = mesh.texture_path;
+  if (!mesh.texture_data.empty()) out["texture"] = "embedded";
+  return out;
+}
+
+}  // namespace
+
 void addInfo(CLI::App& app, Handler& handler) {
   auto* cmd = app.add_subcommand("info", "print the statistics of a mesh or an MCGIM");
   auto path = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
   cmd->add_option("FILE", *path, "mesh (.obj .ply .off .gltf .glb) or MCGIM (.exr .mcz)")->required();
-  cmd->callback([&handler, path] {
-    handler = [path]() -> int {
+  cmd->add_flag("--json", *json, "print one JSON object instead of the text (keys: README, JSON output)");
+  cmd->callback([&handler, path, json] {
+    handler = [path, json]() -> int {
       if (isMcgimPath(*path)) {
         auto levels = readMcgimLevels(*path);
         if (!levels) return fail(levels.error());
+        if (*json) {
+          printJson(mcgimJson(*path, *levels));
+          return 0;
+        }
         const GeometryImage* image = &levels->front();
         ReconstructionStats r = measureReconstruction(*image);
         std::printf("file               %s\nsource             %s\n", path->c_str(), image->source.c_str());
@@ -48,6 +93,10 @@ void addInfo(CLI::App& app, Handler& handler) {
       LoadReport report;
       auto mesh = loadMesh(*path, {}, &report);
       if (!mesh) return fail(mesh.error());
+      if (*json) {
+        printJson(meshJson(*path, *mesh, report));
+        return 0;
+      }
       std::printf("file               %s\n", path->c_str());
       printLoadReport(report);
       printMeshStats(measureMesh(*mesh));

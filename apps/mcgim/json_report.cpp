@@ -1,0 +1,94 @@
+#include "json_report.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace mcgim::cli {
+namespace {
+
+// A finite number, or null (JSON has no infinity: an exact match's PSNR).
+nlohmann::json number(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
+
+nlohmann::json toJson(const Vec3& v) { return {v.x, v.y, v.z}; }
+
+}  // namespace
+
+nlohmann::json toJson(const LoadReport& r) {
+  return {{"input_vertices", r.input_vertices},
+          {"input_faces", r.input_faces},
+          {"polygons_triangulated", r.polygons_triangulated},
+          {"welded_vertices", r.welded_vertices},
+          {"unreferenced_vertices", r.unreferenced_vertices},
+          {"degenerate_faces", r.degenerate_faces},
+          {"duplicate_faces", r.duplicate_faces},
+          {"nonmanifold_edges", r.nonmanifold_edges},
+          {"nonmanifold_vertices", r.nonmanifold_vertices},
+          {"split_vertices", r.split_vertices},
+          {"flipped_components", r.flipped_components}};
+}
+
+nlohmann::json toJson(const MeshStats& s) {
+  return {{"vertices", s.vertices},
+          {"faces", s.faces},
+          {"edges", s.edges},
+          {"components", s.components},
+          {"boundary_edges", s.boundary_edges},
+          {"boundary_loops", s.boundary_loops},
+          {"euler", s.euler},
+          {"genus", s.genus},
+          {"bbox_min", toJson(s.bbox.lo)},
+          {"bbox_max", toJson(s.bbox.hi)},
+          {"bbox_diagonal", s.bbox.diagonal()},
+          {"surface_area", s.area}};
+}
+
+nlohmann::json toJson(const ReconstructionStats& r) {
+  return {{"samples", r.samples},
+          {"defined_samples", r.defined_samples},
+          {"unique_vertices", r.unique_vertices},
+          {"triangles", r.triangles},
+          {"degenerate_triangles", r.degenerate_triangles},
+          {"packing_efficiency", r.packing_efficiency}};
+}
+
+nlohmann::json toJson(const DistanceReport& d) {
+  return {{"samples", d.samples},
+          {"bbox_diagonal", d.diagonal},
+          {"rms_ref_to_approx", d.rms_ref_to_approx},
+          {"rms_approx_to_ref", d.rms_approx_to_ref},
+          {"max_ref_to_approx", d.max_ref_to_approx},
+          {"max_approx_to_ref", d.max_approx_to_ref},
+          {"normal_rms_ref_to_approx", d.normal_rms_ref_to_approx},
+          {"normal_rms_approx_to_ref", d.normal_rms_approx_to_ref},
+          {"shading_normal_rms_ref_to_approx", d.shading_normal_rms_ref_to_approx},
+          {"shading_normal_rms_approx_to_ref", d.shading_normal_rms_approx_to_ref},
+          {"components", d.components},
+          {"flipped_components", d.flipped_components},
+          {"geometry_psnr_db", number(d.geometry_psnr)},
+          {"normal_psnr_db", number(d.normal_psnr)},
+          {"shading_normal_psnr_db", number(d.shading_normal_psnr)}};
+}
+
+nlohmann::json levelsJson(const std::vector<GeometryImage>& levels) {
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t k = 0; k < levels.size(); ++k) {
+    const ReconstructionStats r = measureReconstruction(levels[k]);
+    nlohmann::json level = {{"level", k},
+                            {"width", levels[k].width},
+                            {"height", levels[k].height},
+                            {"defined_samples", r.defined_samples},
+                            {"triangles", r.triangles},
+                            {"error_rms", nullptr},
+                            {"error_max", nullptr}};
+    if (const auto& e = levels[k].error) {
+      level["error_rms"] = e->rms;
+      level["error_max"] = e->max;
+    }
+    out.push_back(std::move(level));
+  }
+  return out;
+}
+
+void printJson(const nlohmann::json& value) { std::printf("%s\n", value.dump().c_str()); }
+
+}  // namespace mcgim::cli

@@ -1,0 +1,26 @@
+// `--json` output: the figures the text output prints, as one JSON object with the keys documented in the
+// README ("JSON output"). Distances are in the reference's units, PSNRs in dB (null for an exact match, ∞ dB).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "geometry_image.h"
+#include "mesh.h"
+#include "metrics.h"
+#include "reconstruct.h"
+
+namespace mcgim::cli {
+
+nlohmann::json toJson(const LoadReport& report);
+nlohmann::json toJson(const MeshStats& stats);
+nlohmann::json toJson(const ReconstructionStats& stats);
+nlohmann::json toJson(const DistanceReport& report);
+// Every level: index, dimensions, defined samples, triangles, error against the source (null when unmeasured).
+nlohmann::json levelsJson(const std::vector<GeometryImage>& levels);
+
+// `value` on stdout, one line.
+void printJson(const nlohmann::json& value);
+
+}  // namespace mcgim::cli
