@@ -187,8 +187,16 @@ TEST(Cli, NotAnExrIsRejectedByExport) {
 // --json: one JSON object with the figures the text prints (the same values), infinite PSNRs as null.
 TEST(Cli, JsonOutputHoldsTheFiguresTheTextPrints) {
   const std::string exr = output("teapot_json.exr");
-  ASSERT_EQ(run("build " + asset("teapot.obj") + " -o " + exr + " --budget 4096 --levels 2 -q --metric-samples 0").code,
-            0);
+  Outcome built =
+      run("build " + asset("teapot.obj") + " -o " + exr + " --budget 4096 --levels 2 --json --metric-samples 0");
+  ASSERT_EQ(built.code, 0) << built.out;
+  const auto b = nlohmann::json::parse(built.out);
+  EXPECT_EQ(b.at("output").get<std::string>(), exr);
+  EXPECT_TRUE(b.at("watertight").get<bool>());
+  EXPECT_TRUE(b.at("quality").is_null());
+  ASSERT_EQ(b.at("levels").size(), 2u);
+  EXPECT_TRUE(b.at("levels")[1].at("watertight").get<bool>());
+  EXPECT_GT(b.at("build").at("packing_efficiency").get<double>(), 0.5);
   Outcome text = run("compare " + asset("teapot.obj") + " " + exr + " --samples 20000");
   Outcome json = run("compare " + asset("teapot.obj") + " " + exr + " --samples 20000 --json");
   ASSERT_EQ(json.code, 0) << json.out;
@@ -206,6 +214,8 @@ TEST(Cli, JsonOutputHoldsTheFiguresTheTextPrints) {
   ASSERT_TRUE(levels.ok());
   EXPECT_EQ(info.at("kind"), "mcgim");
   EXPECT_EQ(info.at("width").get<int>(), levels->front().width);
+  EXPECT_EQ(b.at("build").at("width").get<int>(), levels->front().width);
+  EXPECT_EQ(b.at("build").at("charts").get<size_t>(), size_t(levels->front().chart_count));
   ASSERT_EQ(info.at("levels").size(), levels->size());
   EXPECT_EQ(info.at("levels")[1].at("defined_samples").get<size_t>(), mcgim::countDefined((*levels)[1]));
   EXPECT_EQ(info.at("reconstruction").at("triangles").get<size_t>(),

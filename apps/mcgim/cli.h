@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cstdio>
 #include <string>
 
 #include "build.h"
@@ -88,14 +89,14 @@ struct MczArgs {
 };
 void addMczOptions(CLI::App& app, MczArgs& args);
 // The encoding options: --bits, else an already quantized image's own bits, else the fewest bits within
-// --max-loss measured against `reference` (printing the tries); BadUsage "NAME: ..." when that is needed and
+// --max-loss measured against `reference` (printing the tries to `log`); BadUsage "NAME: ..." when that is needed and
 // there is no reference, BadInput when the bits would change the reconstruction's topology.
 Result<EncodeOptions> chooseMczOptions(const MczArgs& args, const GeometryImage& image, const Mesh* reference,
-                                       const std::string& name);
+                                       const std::string& name, std::FILE* log = stdout);
 // Every level quantized at options.bits (each on its own grid, quantizationFor, unless already on a grid of
-// those bits) and encoded to `output` (atomically); prints the size.
+// those bits) and encoded to `output` (atomically); prints the size to `log`.
 Status writeMczReporting(const std::vector<GeometryImage>& levels, const std::string& output,
-                         const EncodeOptions& options);
+                         const EncodeOptions& options, std::FILE* log = stdout);
 
 // Subcommands: each registers its options and sets `handler` to run when selected.
 using Handler = std::function<int()>;

@@ -6,6 +6,7 @@
 
 #include "camera.h"
 #include "cli.h"
+#include "json_report.h"
 #include "mcgim_file.h"
 #include "metrics.h"
 #include "png.h"
@@ -34,7 +35,8 @@ struct BuildArgs {
   size_t samples = 1000000;
   int normal_map = 0;
   bool quiet = false;
-  std::string up;  // recorded in the header for render and view (empty: none)
+  bool json = false;  // one JSON object on stdout instead of the text (implies quiet)
+  std::string up;     // recorded in the header for render and view (empty: none)
   MczArgs mcz;
 };
 
@@ -58,6 +60,7 @@ void addBuildCommandOptions(CLI::App& cmd, BuildArgs& a) {
                  "written beside the output as STEM.normals<level>.png (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(0, 64));
+  cmd.add_flag("--json", a.json, "print one JSON object instead of the text, no progress (keys: README, JSON output)");
   cmd.add_option("--up", a.up, "record the mesh's up axis (+x -x +y -y +z -z) for render and view");
   addMczOptions(cmd, a.mcz);
   cmd.add_option("--metric-samples", a.samples, "samples per surface for the PSNR figures (0: skip them)")
@@ -72,7 +75,7 @@ using NamedPng = std::pair<std::string, std::string>;  // path, PNG bytes
 Result<EncodeOptions> quantizeForMcz(const BuildArgs& a, const Mesh& mesh, std::vector<GeometryImage>& levels) {
   MczArgs args = a.mcz;
   if (a.samples > 0) args.bits_options.samples = a.samples;
-  auto options = chooseMczOptions(args, levels.front(), &mesh, a.output);
+  auto options = chooseMczOptions(args, levels.front(), &mesh, a.output, a.json ? stderr : stdout);
   if (!options) return options.error();
   for (GeometryImage& level : levels) level = quantizePositions(level, quantizationFor(level, options->bits));
   return *options;
@@ -95,7 +98,7 @@ Result<std::vector<NamedPng>> encodeNormalMaps(const std::vector<GeometryImage>&
 // The normal maps, then the MCGIM at `output` (.mcz with `mcz`, else .exr), each atomically; when a write fails
 // every map is removed.
 Status writeBuildOutputs(const std::vector<NamedPng>& maps, const std::vector<GeometryImage>& levels,
-                         const std::string& output, const std::optional<EncodeOptions>& mcz) {
+                         const std::string& output, const std::optional<EncodeOptions>& mcz, std::FILE* log) {
   auto removeMaps = [&] {
     std::error_code ec;
     for (const auto& written : maps) std::filesystem::remove(written.first, ec);
@@ -105,7 +108,7 @@ Status writeBuildOutputs(const std::vector<NamedPng>& maps, const std::vector<Ge
       removeMaps();
       return s;
     }
-  if (auto s = mcz ? writeMczReporting(levels, output, *mcz) : writeMcgimLevels(levels, output); !s) {
+  if (auto s = mcz ? writeMczReporting(levels, output, *mcz, log) : writeMcgimLevels(levels, output); !s) {
     removeMaps();
     return s;
   }
@@ -132,6 +135,33 @@ bool printBuildFigures(const BuildArgs& a, const Mesh& mesh, const std::vector<G
   return watertight;
 }
 
+// printBuildFigures as one JSON object: the build report, level 0's watertightness and PSNRs against the
+// source, every level (with its watertightness), the normal maps, the output; whether every level is watertight.
+bool printBuildJson(const BuildArgs& a, const Mesh& mesh, const std::vector<GeometryImage>& levels,
+                    const BuildReport& report, const std::vector<NamedPng>& maps) {
+  nlohmann::json out = {{"input", a.input}, {"output", a.output}, {"build", toJson(report)}};
+  const MeshStats stats = measureMesh(mesh);
+  nlohmann::json per_level = levelsJson(levels);
+  bool watertight = true;
+  for (size_t k = 0; k < levels.size(); ++k) {
+    const Watertightness w = measureWatertightness(levels[k], stats);
+    per_level[k]["watertight"] = w.watertight;
+    if (k < report.levels.size()) per_level[k]["seconds"] = report.levels[k].seconds;
+    watertight = watertight && w.watertight;
+  }
+  out["levels"] = per_level;
+  out["watertight"] = watertight;
+  out["quality"] = nullptr;
+  if (a.samples > 0) out["quality"] = toJson(compareWithMcgim(mesh, levels.front(), a.samples));
+  nlohmann::json normal_maps = nlohmann::json::array();
+  for (size_t k = 0; k < maps.size(); ++k)
+    normal_maps.push_back({{"level", k}, {"path", maps[k].first}, {"scale", normalMapScale(levels, k, a.normal_map)}});
+  out["normal_maps"] = normal_maps;
+  out["mcz_bits"] = levels.front().quantization ? nlohmann::json(levels.front().quantization->bits) : nlohmann::json();
+  printJson(out);
+  return watertight;
+}
+
 // `mcgim build`: load, build the chain, choose the .mcz bits, bake the normal maps, write, measure; an exit code
 // (1 when a level is not watertight).
 int runBuild(const BuildArgs& a) {
@@ -144,7 +174,7 @@ int runBuild(const BuildArgs& a) {
     if (!parsed) return fail(parsed.error());
     up = *parsed;
   }
-  ConsoleProgress progress(a.quiet);
+  ConsoleProgress progress(a.quiet || a.json);
   progress.stage("load");
   LoadReport load;
   auto mesh = loadMesh(a.input, {}, &load);
@@ -169,11 +199,13 @@ int runBuild(const BuildArgs& a) {
     maps = std::move(*encoded);
   }
   progress.stage("write");
-  if (auto s = writeBuildOutputs(maps, *levels, a.output, mcz); !s) return fail(s.error());
+  if (auto s = writeBuildOutputs(maps, *levels, a.output, mcz, a.json ? stderr : stdout); !s) return fail(s.error());
   progress.stage("measure");
   progress.update(0);
   std::fflush(stderr);
-  return printBuildFigures(a, *mesh, *levels, report, maps) ? 0 : 1;
+  const bool watertight =
+      a.json ? printBuildJson(a, *mesh, *levels, report, maps) : printBuildFigures(a, *mesh, *levels, report, maps);
+  return watertight ? 0 : 1;
 }
 
 }  // namespace

@@ -26,7 +26,7 @@ void addMczOptions(CLI::App& app, MczArgs& a) {
 }
 
 Result<EncodeOptions> chooseMczOptions(const MczArgs& a, const GeometryImage& image, const Mesh* reference,
-                                       const std::string& name) {
+                                       const std::string& name, std::FILE* log) {
   EncodeOptions options = a.encode;
   bool topology_checked = false;
   if (a.bits) {
@@ -38,11 +38,11 @@ Result<EncodeOptions> chooseMczOptions(const MczArgs& a, const GeometryImage& im
       return makeError(ErrorCode::BadUsage,
                        name + ": no source mesh to choose the bits against (give --bits or --reference)");
     BitsReport r = chooseBits(*reference, image, a.bits_options);
-    std::printf("unquantized PSNR   %.2f dB\nbits tried        ", r.unquantized_psnr);
+    std::fprintf(log, "unquantized PSNR   %.2f dB\nbits tried        ", r.unquantized_psnr);
     for (const BitsTry& t : r.tried)
-      std::printf(" %d: %.2f dB%s", t.bits, t.geometry_psnr, t.topology_kept ? "" : " (topology changed)");
-    std::printf("\nbits               %d (the fewest within %.2f dB that keep the topology)\n", r.bits,
-                a.bits_options.max_loss_db);
+      std::fprintf(log, " %d: %.2f dB%s", t.bits, t.geometry_psnr, t.topology_kept ? "" : " (topology changed)");
+    std::fprintf(log, "\nbits               %d (the fewest within %.2f dB that keep the topology)\n", r.bits,
+                 a.bits_options.max_loss_db);
     options.bits = r.bits;
     topology_checked = std::any_of(r.tried.begin(), r.tried.end(),
                                    [&](const BitsTry& t) { return t.bits == r.bits && t.topology_kept; });
@@ -58,7 +58,7 @@ Result<EncodeOptions> chooseMczOptions(const MczArgs& a, const GeometryImage& im
 }
 
 Status writeMczReporting(const std::vector<GeometryImage>& levels, const std::string& output,
-                         const EncodeOptions& options) {
+                         const EncodeOptions& options, std::FILE* log) {
   std::vector<GeometryImage> quantized;
   for (const GeometryImage& level : levels)
     quantized.push_back(level.quantization && level.quantization->bits == options.bits
@@ -69,9 +69,9 @@ Status writeMczReporting(const std::vector<GeometryImage>& levels, const std::st
   if (auto s = writeFileAtomically(output, *bytes); !s) return s;
   size_t defined = 0;
   for (const GeometryImage& level : levels) defined += countDefined(level);
-  std::printf("encoded            %zu bytes, %zu level%s, %d bits per coordinate, %.2f bits per defined sample\n",
-              bytes->size(), levels.size(), levels.size() == 1 ? "" : "s", options.bits,
-              defined ? 8.0 * double(bytes->size()) / double(defined) : 0.0);
+  std::fprintf(log, "encoded            %zu bytes, %zu level%s, %d bits per coordinate, %.2f bits per defined sample\n",
+               bytes->size(), levels.size(), levels.size() == 1 ? "" : "s", options.bits,
+               defined ? 8.0 * double(bytes->size()) / double(defined) : 0.0);
   return okStatus();
 }
 

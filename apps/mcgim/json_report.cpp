@@ -69,6 +69,48 @@ nlohmann::json toJson(const DistanceReport& d) {
           {"shading_normal_psnr_db", number(d.shading_normal_psnr)}};
 }
 
+nlohmann::json toJson(const BuildReport& r) {
+  nlohmann::json times = nlohmann::json::object();
+  double total = 0;
+  for (const StageTime& t : r.times) {
+    times[t.stage] = t.seconds;
+    total += t.seconds;
+  }
+  nlohmann::json seeds = nlohmann::json::array();
+  for (const SeedTry& t : r.seed_tries)
+    seeds.push_back(
+        {{"seed", t.seed}, {"defined_samples", t.defined_samples}, {"packing_efficiency", t.packing_efficiency}});
+  const ChartifyMetrics& c = r.chartify;
+  return {{"seed", r.seed},
+          {"seed_tries", seeds},
+          {"charts", c.charts},
+          {"chartify_iterations", c.iterations},
+          {"chartify_converged", c.converged},
+          {"smoothed_faces", c.smoothed_faces},
+          {"stretch_efficiency", r.stretch_efficiency},
+          {"packed_stretch_efficiency", r.packed_stretch_efficiency},
+          {"flipped_triangles", r.flipped_triangles},
+          {"param_repairs", r.param_repairs},
+          {"width", r.width},
+          {"height", r.height},
+          {"packing_efficiency", r.reconstruction.packing_efficiency},
+          {"walk_packing_efficiency", r.walk_packing_efficiency},
+          {"grown_charts", r.grown_charts},
+          {"split_charts", r.split_charts},
+          {"reused_maps", r.reused_maps},
+          {"far_moves_accepted", r.far_moves_accepted},
+          {"enlarged_charts", r.enlarged_charts},
+          {"largest_chart_scale", r.largest_chart_scale},
+          {"reconstruction", toJson(r.reconstruction)},
+          {"cut_node_samples", r.cut_node_samples},
+          {"unified_samples", r.unified_samples},
+          {"optimize_energy", r.optimize.energy},
+          {"regularized_variables", r.optimize.regularized},
+          {"seconds", total},
+          {"stage_seconds", times},
+          {"chain_end", r.chain_end}};
+}
+
 nlohmann::json levelsJson(const std::vector<GeometryImage>& levels) {
   nlohmann::json out = nlohmann::json::array();
   for (size_t k = 0; k < levels.size(); ++k) {

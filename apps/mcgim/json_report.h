@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "build.h"
 #include "geometry_image.h"
 #include "mesh.h"
 #include "metrics.h"
@@ -17,6 +18,8 @@ nlohmann::json toJson(const LoadReport& report);
 nlohmann::json toJson(const MeshStats& stats);
 nlohmann::json toJson(const ReconstructionStats& stats);
 nlohmann::json toJson(const DistanceReport& report);
+// BuildReport's figures: stages and their times, charts, stretch, packing, remedies, zipper, §4.6 energy.
+nlohmann::json toJson(const BuildReport& report);
 // Every level: index, dimensions, defined samples, triangles, error against the source (null when unmeasured).
 nlohmann::json levelsJson(const std::vector<GeometryImage>& levels);
 
