@@ -269,7 +269,7 @@ struct Growth {
 // (λ − N_C·N_F')·|P_F' − P_F|, N_C updated as faces join. N_C is the area-weighted average of the unit normals of
 // the chart's faces, not renormalized (§4.1: "the average normal of all faces already in the cluster"): its
 // length falls below 1 as a chart curves, so a curved chart pays for growth even along its mean direction and
-// stays compact (horse, 25 charts: packing 66.2% → 73.9% against the renormalized normal). A negative cost
+// stays compact, and compact charts pack better. A negative cost
 // (λ < 1, or N_C·N_F' rounding above 1) counts as 0, which keeps the search a Dijkstra search. A face that no
 // chart can take under the topology constraint (the first such in failure order), or the smallest face of a
 // component without a seed, becomes a new seed appended to `seeds`, until every face has a chart.

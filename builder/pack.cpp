@@ -10,8 +10,7 @@
 // as well (refine_heights), to find a smaller rectangle: a lower height can change the greedy choices, and
 // one that fits where the tallest does not is not searched for at the scales that fail. That refined sweep
 // also lets a small chart with no place on the horizon or in a gap go anywhere clear (placeAnywhere): too
-// slow for every scale of the walk, it shrinks the rectangle at the one that fits (horse, 64K: 495×132 →
-// 318×204, packing 73.9% → 74.4%, pack 2.42 → 2.46 s).
+// slow for every scale of the walk, it shrinks the rectangle at the one that fits.
 //
 // The stage's modules: pack_tetris.cpp (one Tetris run), pack_rectangle.cpp (the rectangle sweep),
 // pack_walk.cpp (the scale walk), pack_grow.cpp (chart growth), pack_layout.cpp (the chart map and its PNG).

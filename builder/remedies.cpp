@@ -83,8 +83,8 @@ Charts splitCharts(const Mesh& mesh, const Topology& topology, const Charts& cha
     if (std::find(seeds.begin(), seeds.end(), far) == seeds.end()) seeds.push_back(far);
   }
   // Only the split charts and their neighbours are regrown (§4.1 phase 1 over their faces: the neighbours'
-  // boundaries move with the new charts; regrowing the split charts alone kept a poor cut, horse 16K/10
-  // 66.5 dB); the other charts keep their faces, so parametrize's cache keeps their maps.
+  // boundaries move with the new charts; regrowing the split charts alone keeps poor cuts); the other charts
+  // keep their faces, so parametrize's cache keeps their maps.
   std::vector<uint8_t> regrow(charts.charts.size(), 0);
   for (uint32_t c : which)
     if (c < charts.charts.size()) {
