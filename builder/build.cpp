@@ -141,7 +141,7 @@ void reportStages(BuildReport& r, const BuildArtifacts& a, const ZipperedImage& 
   r.cut_node_samples = z.cut_node_samples;
   r.unified_samples = z.unified_samples;
   const std::vector<double>& m = recovered.pack.chart_scale;
-  r.enlarged_charts = size_t(std::count_if(m.begin(), m.end(), [](double x) { return x > 1; }));
+  r.enlarged_charts = detail::enlargedCharts(m);
   r.largest_chart_scale = m.empty() ? 1.0 : *std::max_element(m.begin(), m.end());
 }
 

@@ -79,8 +79,7 @@ Result<GeometryImage> buildCoarser(const Mesh& mesh, BuildArtifacts& a, const Bu
     scale_hint = a.layout.scale * std::sqrt(shrink);
   }
   level.budget = budget;
-  const std::vector<double>& m = recovered.pack.chart_scale;
-  level.enlarged_charts = size_t(std::count_if(m.begin(), m.end(), [](double x) { return x > 1; }));
+  level.enlarged_charts = detail::enlargedCharts(recovered.pack.chart_scale);
   OptimizeOptions oo = options.optimize;
   oo.outer_iterations = options.coarse_outer_iterations;
   if (options.optimize_enabled) zippered = optimize(mesh, *zippered, oo, nullptr, progress);  // §4.6
@@ -176,7 +175,7 @@ Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOpti
   }
   LevelReport built;
   built.budget = options.pack.budget;
-  built.enlarged_charts = report ? report->enlarged_charts : 0;
+  built.enlarged_charts = detail::enlargedCharts(recovered.pack.chart_scale);
   built.far_moves_accepted = recovered.far_moves_accepted;
   built.scale = a.layout.scale;
   std::vector<LevelReport> reports{levelReport(*finest, built)};

@@ -59,8 +59,7 @@ bool enlargeCharts(const Error& error, const Atlas& atlas, const Layout& layout,
 
 // A chart whose parametrization nearly touches itself is sampled across the gap at any scale (zipper then
 // matches a cut-path to the wrong part of its boundary): such charts are split, each by a new seed at its face
-// farthest from its seed, and regrown from their two seeds (§4.1 phase 1), up to kMaxSplits times.
-constexpr int kMaxSplits = 4;
+// farthest from its seed, and regrown from their two seeds (§4.1 phase 1), up to Recovery::max_splits times.
 Charts splitCharts(const Mesh& mesh, const Topology& topology, const Charts& charts, const std::vector<uint32_t>& which,
                    const ChartifyOptions& options) {
   auto centroid = [&](uint32_t f) {
@@ -130,8 +129,9 @@ Result<ZipperedImage> attempt(const Mesh& mesh, const BuildOptions& options, Bui
   return zipper(mesh, a.topology, a.charts, *sampled, options.zipper, progress);
 }
 
-// Whether pack → sample → zipper (with enlarged charts) succeed at `budget`, the stages a budget decides.
-bool budgetWorks(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options, size_t budget) {
+// Whether pack → sample → zipper (with enlarged charts) succeed at `budget`, the stages a budget decides. `a`'s
+// layout is overwritten (its charts and atlas stay: no splits here).
+bool budgetWorks(const Mesh& mesh, BuildArtifacts& a, const BuildOptions& options, size_t budget) {
   Recovery enlarge_only;
   enlarge_only.accept_far_moves = false;
   enlarge_only.restart = [&](const BuildArtifacts&, double) {
@@ -140,34 +140,34 @@ bool budgetWorks(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& 
     po.start_scale_hint = 0;  // found at another budget
     return po;
   };
-  BuildArtifacts copy = a;
   ParamCache maps;
   RecoveryReport recovered;
-  return bool(packSampleZipper(mesh, options, enlarge_only, copy, maps, recovered, nullptr, nullProgress()));
+  return bool(packSampleZipper(mesh, options, enlarge_only, a, maps, recovered, nullptr, nullProgress()));
 }
 
 // A Budget error of pack, sample or zipper, completed with the smallest budget that gets through all three:
 // budgets grow by kBudgetGrowth from the one given until one works, then bisection between the last that
 // failed and the first that worked (budgets need not be monotone, so it is the smallest found this way).
-Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options, const Recovery& recovery,
-                  const Error& error, Progress& progress) {
+Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options,
+                  std::chrono::steady_clock::time_point build_start, const Error& error, Progress& progress) {
   if (error.code != ErrorCode::Budget) return error;
   const std::string source = mesh.source.empty() ? std::string() : mesh.source + ": ";
   std::string head = source + error.message;
-  if (!recovery.search_budget || error.remedy == Error::Remedy::Final || !(options.budget_search_seconds > 0))
+  if (error.remedy == Error::Remedy::Final || !(options.budget_search_seconds > 0))
     return makeError(ErrorCode::Budget, head);
   constexpr double kBudgetGrowth = 1.5;
   constexpr int kMaxGrowth = 10;  // up to 57 times the budget asked for
   // The search ends budget_search_seconds after the build began: a bound on the whole command.
   const double seconds = options.budget_search_seconds;
-  const auto deadline = recovery.build_start + std::chrono::duration<double>(seconds);
+  const auto deadline = build_start + std::chrono::duration<double>(seconds);
   auto late = [&] { return std::chrono::steady_clock::now() > deadline; };
   progress.stage("budget search");
+  BuildArtifacts work = a;  // every budget's layout
   size_t failed = options.pack.budget, works = 0;
   for (int i = 0; i < kMaxGrowth && works == 0 && !progress.cancelled() && !late(); ++i) {
     progress.update(double(i) / kMaxGrowth);
     size_t next = std::max(failed + 1, size_t(std::ceil(double(failed) * kBudgetGrowth)));
-    if (budgetWorks(mesh, a, options, next))
+    if (budgetWorks(mesh, work, options, next))
       works = next;
     else
       failed = next;
@@ -180,7 +180,7 @@ Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions&
                                             (late() ? " (search stopped " + bound + ")" : ""));
   while (works - failed > 1 && !progress.cancelled() && !late()) {
     size_t mid = failed + (works - failed) / 2;
-    if (budgetWorks(mesh, a, options, mid))
+    if (budgetWorks(mesh, work, options, mid))
       works = mid;
     else
       failed = mid;
@@ -196,7 +196,7 @@ Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions&
 // budget helps only as much as it refines everything. The charts around such a loop get a larger scale
 // before packing, so that each boundary loop is expected to get kMinLoopSamples samples: its length in uv
 // times the common scale predicted at kPredictedPacking efficiency. Empty when every loop has enough: such
-// meshes pack as before.
+// meshes pack at the common scale.
 constexpr double kMinLoopSamples = 12;
 constexpr double kPredictedPacking = 0.75;
 constexpr double kMaxLoopScale = 16;
@@ -277,12 +277,16 @@ Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildOptions& opt
     } else {
       BuildOptions failed = current;
       failed.pack = recovered.pack;
-      return budgetError(mesh, a, failed, recovery, e, progress);
+      return budgetError(mesh, a, failed, recovery.build_start, e, progress);
     }
     enlargements = 0;
     last_error.clear();
     recovered.pack = recovery.restart(a, last_scale);
   }
+}
+
+size_t enlargedCharts(const std::vector<double>& chart_scale) {
+  return size_t(std::count_if(chart_scale.begin(), chart_scale.end(), [](double x) { return x > 1; }));
 }
 
 }  // namespace mcgim::detail

@@ -58,6 +58,9 @@ Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildOptions& opt
 std::vector<double> smallHoleChartScale(const Mesh& mesh, const Topology& topology, const Charts& charts,
                                         const Atlas& atlas, size_t budget);
 
+// The charts a pack option's chart_scale enlarges (multiplier above 1).
+size_t enlargedCharts(const std::vector<double>& chart_scale);
+
 // build()'s image, with what its remedies changed (buildLevels builds the coarser levels from it).
 Result<GeometryImage> buildFinest(const Mesh& mesh, const BuildOptions& options, Progress& progress,
                                   BuildReport* report, BuildArtifacts& a, RecoveryReport& recovered);
