@@ -285,19 +285,28 @@ Status choosePhysicalDevice(const DeviceOptions& options, Device* dev) {
 }
 
 // dev->device with one queue (dev->queue), dynamicRendering, fillModeNonSolid, shaderStorageImageExtendedFormats
-// where RGBA16UI storage images work (dev->storage_rgba16ui), and VK_KHR_swapchain with a surface.
+// where RGBA16UI storage images work (dev->storage_rgba16ui), multiDrawIndirect + drawIndirectFirstInstance and
+// drawIndirectCount where supported (dev->multi_draw_indirect, dev->draw_indirect_count), and VK_KHR_swapchain with a surface.
 Status createLogicalDevice(Device* dev) {
   float priority = 1.0f;
   VkDeviceQueueCreateInfo queue_info{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
   queue_info.queueFamilyIndex = dev->queue_family;
   queue_info.queueCount = 1;
   queue_info.pQueuePriorities = &priority;
-  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+  VkPhysicalDeviceVulkan12Features supported12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+  VkPhysicalDeviceFeatures2 supported2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &supported12};
+  vkGetPhysicalDeviceFeatures2(dev->physical, &supported2);
+  const VkPhysicalDeviceFeatures& supported = supported2.features;
+  VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+  dev->draw_indirect_count = supported12.drawIndirectCount;
+  f12.drawIndirectCount = supported12.drawIndirectCount;
+  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES, &f12};
   f13.dynamicRendering = VK_TRUE;
   VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f13};
   features.features.fillModeNonSolid = VK_TRUE;
-  VkPhysicalDeviceFeatures supported{};
-  vkGetPhysicalDeviceFeatures(dev->physical, &supported);
+  dev->multi_draw_indirect = supported.multiDrawIndirect && supported.drawIndirectFirstInstance;
+  features.features.multiDrawIndirect = supported.multiDrawIndirect;
+  features.features.drawIndirectFirstInstance = supported.drawIndirectFirstInstance;
   dev->storage_rgba16ui =
       supported.shaderStorageImageExtendedFormats && storageFormat(dev->physical, VK_FORMAT_R16G16B16A16_UINT);
   features.features.shaderStorageImageExtendedFormats = dev->storage_rgba16ui ? VK_TRUE : VK_FALSE;

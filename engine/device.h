@@ -77,6 +77,10 @@ class Device {
   // R16G16B16A16_UINT storage images (and shaderStorageImageExtendedFormats, enabled): quantized positions
   // upload as 16-bit codes (expand.h).
   bool storage_rgba16ui = false;
+  // Scenes (engine/gpu_scene.h): several indirect draws a call with their own first instance (required), and
+  // their count read from a buffer (vkCmdDrawIndexedIndirectCount; else zero-count draws fill the rest).
+  bool multi_draw_indirect = false;
+  bool draw_indirect_count = false;
 
   // GPU work never hangs the host. submitAndWait waits this long for its fence
   // (default 120 s; MCGIM_GPU_TIMEOUT=seconds overrides at createDevice), then gives up with an Error.

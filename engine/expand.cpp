@@ -12,6 +12,7 @@
 #include "expand_comp.spv.h"
 #include "expand_q16_comp.spv.h"
 #include "mcz.h"
+#include "pipeline.h"
 
 namespace mcgim {
 
@@ -111,82 +112,27 @@ ExpandPipeline::~ExpandPipeline() {
   if (compact_set_layout) vkDestroyDescriptorSetLayout(device, compact_set_layout, nullptr);
 }
 
-namespace {
-
-Status computePipeline(Device& device, VkPipelineLayout layout, const uint32_t* code, size_t bytes, const char* name,
-                       VkPipeline* out) {
-  VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  module_info.codeSize = bytes;
-  module_info.pCode = code;
-  VkShaderModule module = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateShaderModule(device.device, &module_info, nullptr, &module));
-  VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-  info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  info.stage.module = module;
-  info.stage.pName = "main";
-  info.layout = layout;
-  VkResult r = vkCreateComputePipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, out);
-  vkDestroyShaderModule(device.device, module, nullptr);
-  if (r != VK_SUCCESS) return vulkanError(std::string("vkCreateComputePipelines(") + name + ")", r);
-  return okStatus();
-}
-
-Status setLayout(Device& device, const std::vector<VkDescriptorType>& types, VkDescriptorSetLayout* out) {
-  std::vector<VkDescriptorSetLayoutBinding> bindings(types.size());
-  for (uint32_t i = 0; i < types.size(); ++i) {
-    bindings[i].binding = i;
-    bindings[i].descriptorType = types[i];
-    bindings[i].descriptorCount = 1;
-    bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-  }
-  VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  info.bindingCount = uint32_t(bindings.size());
-  info.pBindings = bindings.data();
-  VK_CHECK(vkCreateDescriptorSetLayout(device.device, &info, nullptr, out));
-  return okStatus();
-}
-
-Status pipelineLayout(Device& device, VkDescriptorSetLayout set_layout, uint32_t push_bytes, VkPipelineLayout* out) {
-  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
-  VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  info.setLayoutCount = 1;
-  info.pSetLayouts = &set_layout;
-  info.pushConstantRangeCount = 1;
-  info.pPushConstantRanges = &push;
-  VK_CHECK(vkCreatePipelineLayout(device.device, &info, nullptr, out));
-  return okStatus();
-}
-
-void computeBarrier(VkCommandBuffer cmd, VkAccessFlags dst_access, VkPipelineStageFlags dst_stage) {
-  VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-  b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-  b.dstAccessMask = dst_access;
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, dst_stage, 0, 1, &b, 0, nullptr, 0, nullptr);
-}
-
-}  // namespace
 
 Result<std::unique_ptr<ExpandPipeline>> createExpandPipeline(Device& device) {
   auto p = std::make_unique<ExpandPipeline>();
   p->device = device.device;
   const VkDescriptorType image = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, buffer = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  Status st = setLayout(device, {image, image, image, buffer, buffer}, &p->set_layout);
-  if (st) st = pipelineLayout(device, p->set_layout, sizeof(gpu::ExpandParams), &p->layout);
-  if (st) st = computePipeline(device, p->layout, kExpandCompSpv, sizeof(kExpandCompSpv), "expand.comp", &p->pipeline);
+  Status st = createComputeSetLayout(device, {image, image, image, buffer, buffer}, &p->set_layout);
+  if (st) st = createComputeLayout(device, p->set_layout, sizeof(gpu::ExpandParams), &p->layout);
+  if (st) st = createComputePipeline(device, p->layout, kExpandCompSpv, sizeof(kExpandCompSpv), "expand.comp", &p->pipeline);
   if (st && device.storage_rgba16ui)
-    st = computePipeline(device, p->layout, kExpandQ16CompSpv, sizeof(kExpandQ16CompSpv), "expand_q16.comp",
+    st = createComputePipeline(device, p->layout, kExpandQ16CompSpv, sizeof(kExpandQ16CompSpv), "expand_q16.comp",
                          &p->pipeline_q16);
-  if (st) st = setLayout(device, {buffer, buffer, buffer, buffer, buffer}, &p->compact_set_layout);
-  if (st) st = pipelineLayout(device, p->compact_set_layout, sizeof(gpu::CompactParams), &p->compact_layout);
+  if (st) st = createComputeSetLayout(device, {buffer, buffer, buffer, buffer, buffer}, &p->compact_set_layout);
+  if (st) st = createComputeLayout(device, p->compact_set_layout, sizeof(gpu::CompactParams), &p->compact_layout);
   if (st)
-    st = computePipeline(device, p->compact_layout, kCompactCountCompSpv, sizeof(kCompactCountCompSpv),
+    st = createComputePipeline(device, p->compact_layout, kCompactCountCompSpv, sizeof(kCompactCountCompSpv),
                          "compact_count.comp", &p->compact_count);
   if (st)
-    st = computePipeline(device, p->compact_layout, kCompactScanCompSpv, sizeof(kCompactScanCompSpv),
+    st = createComputePipeline(device, p->compact_layout, kCompactScanCompSpv, sizeof(kCompactScanCompSpv),
                          "compact_scan.comp", &p->compact_scan);
   if (st)
-    st = computePipeline(device, p->compact_layout, kCompactScatterCompSpv, sizeof(kCompactScatterCompSpv),
+    st = createComputePipeline(device, p->compact_layout, kCompactScatterCompSpv, sizeof(kCompactScatterCompSpv),
                          "compact_scatter.comp", &p->compact_scatter);
   if (!st) return st.error();
   return p;

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "device.h"
 #include "shared.h"
@@ -79,5 +80,22 @@ Result<VkShaderModule> createShaderModule(Device& device, const uint32_t* code, 
 // vkCreateGraphicsPipelines' result; the caller owns the modules and names the pipeline in its errors.
 VkResult createGraphicsPipeline(VkDevice device, VkShaderModule vert, VkShaderModule frag, VkPipelineLayout layout,
                                 const PipelineTarget& target, const GraphicsPipelineDesc& desc, VkPipeline* pipeline);
+
+// Compute pipelines: `code` (SPIR-V, `bytes` bytes, entry point "main") with `layout`; `name` names it in errors.
+Status createComputePipeline(Device& device, VkPipelineLayout layout, const uint32_t* code, size_t bytes,
+                             const char* name, VkPipeline* out);
+// A set layout of bindings 0..n-1 of `types`, one descriptor each, visible to the compute stage.
+Status createComputeSetLayout(Device& device, const std::vector<VkDescriptorType>& types, VkDescriptorSetLayout* out);
+// A layout of one set and `push_bytes` of compute push constants.
+Status createComputeLayout(Device& device, VkDescriptorSetLayout set_layout, uint32_t push_bytes,
+                           VkPipelineLayout* out);
+// Shader writes of earlier compute passes made visible to `dst_access` at `dst_stage`.
+void computeBarrier(VkCommandBuffer cmd, VkAccessFlags dst_access, VkPipelineStageFlags dst_stage);
+
+// A pool of `sets` sets holding `buffers` storage buffers in all.
+Result<VkDescriptorPool> createStorageBufferPool(Device& device, uint32_t sets, uint32_t buffers);
+// A set of `layout` from `pool` whose bindings 0..n-1 are the storage buffers `buffers`.
+Result<VkDescriptorSet> allocateStorageBufferSet(Device& device, VkDescriptorPool pool, VkDescriptorSetLayout layout,
+                                                 std::span<const VkDescriptorBufferInfo> buffers);
 
 }  // namespace mcgim

@@ -81,8 +81,9 @@ gpu::mat4 toGpu(const glm::mat4& m) {
 constexpr VkPushConstantRange kDrawParamsRange{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                                                sizeof(gpu::DrawParams)};
 
-// The fill state: triangles of gpu::GpuVertex, depth test + write, depth bias set per draw.
-GraphicsPipelineDesc fillDesc() {
+}  // namespace
+
+GraphicsPipelineDesc meshFillDesc() {
   GraphicsPipelineDesc desc;
   desc.bindings = {&kGpuVertexBinding, 1};
   desc.attributes = kGpuVertexAttributes;
@@ -91,14 +92,15 @@ GraphicsPipelineDesc fillDesc() {
   return desc;
 }
 
-// The wireframe's lines: the fill state in polygon mode LINE, without depth bias or depth write.
-GraphicsPipelineDesc linesDesc() {
-  GraphicsPipelineDesc desc = fillDesc();
+GraphicsPipelineDesc meshLinesDesc() {
+  GraphicsPipelineDesc desc = meshFillDesc();
   desc.polygon_mode = VK_POLYGON_MODE_LINE;
   desc.depth_bias = DepthBias::Off;
   desc.depth_write = false;
   return desc;
 }
+
+namespace {
 
 // p->layout (push constants only), then p->fill and p->lines from mesh.vert + mesh.frag.
 Status createMeshPipelines(Device& device, RenderPipelines* p, const PipelineTarget& target) {
@@ -113,9 +115,9 @@ Status createMeshPipelines(Device& device, RenderPipelines* p, const PipelineTar
     vkDestroyShaderModule(device.device, *vert, nullptr);
     return frag.error();
   }
-  VkResult r = createGraphicsPipeline(device.device, *vert, *frag, p->layout, target, fillDesc(), &p->fill);
+  VkResult r = createGraphicsPipeline(device.device, *vert, *frag, p->layout, target, meshFillDesc(), &p->fill);
   if (r == VK_SUCCESS)
-    r = createGraphicsPipeline(device.device, *vert, *frag, p->layout, target, linesDesc(), &p->lines);
+    r = createGraphicsPipeline(device.device, *vert, *frag, p->layout, target, meshLinesDesc(), &p->lines);
   vkDestroyShaderModule(device.device, *vert, nullptr);
   vkDestroyShaderModule(device.device, *frag, nullptr);
   if (r != VK_SUCCESS) return vulkanError("vkCreateGraphicsPipelines(mesh.vert, mesh.frag)", r);
@@ -148,7 +150,7 @@ Status createTexturePipelines(Device& device, RenderPipelines* p, const Pipeline
     if (texture_frag) vkDestroyShaderModule(device.device, *texture_frag, nullptr);
     return uv_vert ? texture_frag.error() : uv_vert.error();
   }
-  GraphicsPipelineDesc grid = fillDesc();
+  GraphicsPipelineDesc grid = meshFillDesc();
   grid.attributes = grid.attributes.first(3);  // position, chart, normal
   VkResult r = createGraphicsPipeline(device.device, *grid_vert, *texture_frag, p->texture_layout, target, grid,
                                       &p->texture_grid);
@@ -157,7 +159,7 @@ Status createTexturePipelines(Device& device, RenderPipelines* p, const Pipeline
                                                               {1, 2 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX}};
     const VkVertexInputAttributeDescription mesh_attributes[3] = {
         kGpuVertexAttributes[0], kGpuVertexAttributes[2], {4, 1, VK_FORMAT_R32G32_SFLOAT, 0}};
-    GraphicsPipelineDesc mesh = fillDesc();
+    GraphicsPipelineDesc mesh = meshFillDesc();
     mesh.bindings = mesh_bindings;
     mesh.attributes = mesh_attributes;
     r = createGraphicsPipeline(device.device, *uv_vert, *texture_frag, p->texture_layout, target, mesh,
@@ -210,23 +212,28 @@ uint32_t gpuMode(RenderMode mode) {
 
 }  // namespace
 
-void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const DrawInput& input, RenderMode mode,
-                const Camera& camera, uint32_t width, uint32_t height) {
-  VkViewport viewport{0, 0, float(width), float(height), 0.0f, 1.0f};
-  VkRect2D scissor{{0, 0}, {width, height}};
+gpu::DrawParams drawParams(const Camera& camera, uint32_t chart_count, RenderMode mode) {
   gpu::DrawParams params{};
   params.view_proj = toGpu(camera.view_proj);
   params.eye = {camera.eye.x, camera.eye.y, camera.eye.z, 1.0f};
   params.color = {0.95f, 0.15f, 0.1f, 1.0f};
-  params.chart_count = input.chart_count;
+  params.chart_count = chart_count;
+  params.mode = gpuMode(mode);
+  return params;
+}
+
+void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const DrawInput& input, RenderMode mode,
+                const Camera& camera, uint32_t width, uint32_t height) {
   const bool textured = texturedMode(mode) && input.texture;
   if (texturedMode(mode) && !input.texture) mode = RenderMode::Shaded;
-  params.mode = gpuMode(mode);
-  const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+  gpu::DrawParams params = drawParams(camera, input.chart_count, mode);
   if (textured) {
+    const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
     params.grid_width = std::max(1u, input.grid_width);
     params.max_anisotropy = std::max(1u, input.max_anisotropy);
     params.texture_map = {input.uv_scale[0], input.uv_scale[1], input.uv_offset[0], input.uv_offset[1]};
+    const VkViewport viewport{0, 0, float(width), float(height), 0.0f, 1.0f};
+    const VkRect2D scissor{{0, 0}, {width, height}};
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
                       input.uvs ? pipelines.texture_mesh : pipelines.texture_grid);
     vkCmdSetViewport(cmd, 0, 1, &viewport);
@@ -245,32 +252,42 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
       vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
     return;
   }
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.fill);
-  vkCmdSetViewport(cmd, 0, 1, &viewport);
-  vkCmdSetScissor(cmd, 0, 1, &scissor);
+  VkDeviceSize offset = 0;
+  recordMeshPasses(cmd, {pipelines.fill, pipelines.lines, pipelines.layout, VK_NULL_HANDLE}, params, mode, width, height,
+                   [&] {
+                     vkCmdBindVertexBuffers(cmd, 0, 1, &input.vertices, &offset);
+                     vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
+                     if (input.indirect)
+                       vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
+                     else
+                       vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
+                   });
+}
+
+void recordMeshPasses(VkCommandBuffer cmd, const MeshPasses& passes, gpu::DrawParams params, RenderMode mode,
+                      uint32_t width, uint32_t height, const std::function<void()>& draw) {
+  const VkViewport viewport{0, 0, float(width), float(height), 0.0f, 1.0f};
+  const VkRect2D scissor{{0, 0}, {width, height}};
+  const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+  auto bind = [&](VkPipeline pipeline) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    if (passes.set)
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, passes.layout, 0, 1, &passes.set, 0, nullptr);
+    vkCmdPushConstants(cmd, passes.layout, stages, 0, sizeof(params), &params);
+  };
+  bind(passes.fill);
   // The wireframe's fill is pushed back so its own edges pass the LESS_OR_EQUAL test of the line pass.
   if (mode == RenderMode::Wireframe)
     vkCmdSetDepthBias(cmd, 1.0f, 0.0f, 1.0f);
   else
     vkCmdSetDepthBias(cmd, 0.0f, 0.0f, 0.0f);
-  VkDeviceSize offset = 0;
-  vkCmdBindVertexBuffers(cmd, 0, 1, &input.vertices, &offset);
-  vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
-  vkCmdPushConstants(cmd, pipelines.layout, stages, 0, sizeof(params), &params);
-  auto draw = [&] {
-    if (input.indirect)
-      vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
-    else
-      vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
-  };
   draw();
   if (mode == RenderMode::Wireframe) {
     params.mode = gpu::kModeWireLines;
     params.color = {0.08f, 0.08f, 0.1f, 1.0f};
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.lines);
-    vkCmdSetViewport(cmd, 0, 1, &viewport);
-    vkCmdSetScissor(cmd, 0, 1, &scissor);
-    vkCmdPushConstants(cmd, pipelines.layout, stages, 0, sizeof(params), &params);
+    bind(passes.lines);
     draw();
   }
 }
@@ -354,14 +371,7 @@ void recordEndRendering(VkCommandBuffer cmd, const RenderTarget& target) {
                        nullptr);
 }
 
-Result<RenderedImage> renderToImage(Device& device, const RenderPipelines& pipelines, RenderTarget& target,
-                                    const DrawInput& input, RenderMode mode, const Camera& camera) {
-  Status st = submitAndWait(device, [&](VkCommandBuffer cmd) {
-    recordBeginRendering(cmd, target);
-    recordDraw(cmd, pipelines, input, mode, camera, target.width, target.height);
-    recordEndRendering(cmd, target);
-  });
-  if (!st) return st.error();
+Result<RenderedImage> readRenderTarget(Device& device, const RenderTarget& target) {
   if (!target.readback.coherent) {
     VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE};
     range.memory = target.readback.memory;
@@ -375,6 +385,17 @@ Result<RenderedImage> renderToImage(Device& device, const RenderPipelines& pipel
   const auto* bytes = static_cast<const uint8_t*>(target.readback.mapped);
   im.rgba.assign(bytes, bytes + size_t(target.width) * target.height * 4);
   return downsampleImage(im, int(target.supersample));
+}
+
+Result<RenderedImage> renderToImage(Device& device, const RenderPipelines& pipelines, RenderTarget& target,
+                                    const DrawInput& input, RenderMode mode, const Camera& camera) {
+  Status st = submitAndWait(device, [&](VkCommandBuffer cmd) {
+    recordBeginRendering(cmd, target);
+    recordDraw(cmd, pipelines, input, mode, camera, target.width, target.height);
+    recordEndRendering(cmd, target);
+  });
+  if (!st) return st.error();
+  return readRenderTarget(device, target);
 }
 
 Result<std::unique_ptr<Engine>> createEngine(const DeviceOptions& options) {

@@ -2,6 +2,7 @@
 // colour + depth targets with readback, and the one-call headless render the CLI's `mcgim render` uses.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -12,6 +13,7 @@
 #include "expand.h"
 #include "lod.h"
 #include "mesh.h"
+#include "pipeline.h"
 #include "png.h"
 #include "resources.h"
 
@@ -89,6 +91,26 @@ inline DrawInput drawInput(const GpuMcgim& m, bool fixed_layout = false) {
   return {m.vertices.buffer, m.indices.buffer, m.index_count, m.chart_count, VK_NULL_HANDLE};
 }
 
+// The fill state of the mesh pipelines: triangles of gpu::GpuVertex, depth test + write, depth bias set per draw.
+GraphicsPipelineDesc meshFillDesc();
+// The wireframe's lines: the fill state in polygon mode LINE, without depth bias or depth write.
+GraphicsPipelineDesc meshLinesDesc();
+// The push constants of a draw of `mode` from `camera`.
+gpu::DrawParams drawParams(const Camera& camera, uint32_t chart_count, RenderMode mode);
+
+// Pipelines drawing mesh.frag's modes: fill and wireframe lines, their layout, and a set 0 bound with them
+// (none when null).
+struct MeshPasses {
+  VkPipeline fill = VK_NULL_HANDLE, lines = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+};
+// The passes of `mode` (a mode that is not textured) inside an active rendering of width×height: each binds
+// its pipeline, viewport, scissor, set and `params`, then calls `draw` to bind the geometry and draw it; the
+// wireframe draws again as lines.
+void recordMeshPasses(VkCommandBuffer cmd, const MeshPasses& passes, gpu::DrawParams params, RenderMode mode,
+                      uint32_t width, uint32_t height, const std::function<void()>& draw);
+
 // Records the draw(s) of `mode` inside an active dynamic rendering of extent width×height (sets viewport,
 // scissor, depth bias and push constants).
 void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const DrawInput& input, RenderMode mode,
@@ -110,6 +132,8 @@ Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_
 // Begin: transitions both attachments and clears them; end: copies colour into `readback`.
 void recordBeginRendering(VkCommandBuffer cmd, const RenderTarget& target);
 void recordEndRendering(VkCommandBuffer cmd, const RenderTarget& target);
+// The output image of a completed frame: readback's pixels box-filtered by downsampleImage.
+Result<RenderedImage> readRenderTarget(Device& device, const RenderTarget& target);
 // The output image: target.width/supersample × target.height/supersample, downsampleImage of the attachment.
 Result<RenderedImage> renderToImage(Device& device, const RenderPipelines& pipelines, RenderTarget& target,
                                     const DrawInput& input, RenderMode mode, const Camera& camera);

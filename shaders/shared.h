@@ -33,6 +33,12 @@ struct mat4 {
 #define MCGIM_COMPACT_QUADS 4
 #define MCGIM_SCAN_GROUP 1024
 
+// Tiles (tile_*.comp): MCGIM_TILE_QUADS × MCGIM_TILE_QUADS quads, one workgroup of that many invocations
+// each. Culling (cull_*.comp): MCGIM_CULL_GROUP (instance, tile) items a workgroup; one scan workgroup of
+// MCGIM_SCAN_GROUP.
+#define MCGIM_TILE_QUADS 8
+#define MCGIM_CULL_GROUP 256
+
 MCGIM_CONST uint kGpuUndefinedChart = 0xFFFFFFFFu;
 MCGIM_CONST uint kIndicesPerQuad = 6u;
 
@@ -92,6 +98,70 @@ struct DrawIndexedIndirect {
   uint first_instance;
 };
 
+// One tile of an expanded MCGIM (tile_bounds.comp, tile_scan.comp), in the model's frame. Its triangles are
+// indices [first_index, first_index + index_count) of the tiled index buffer. Empty tiles (index_count 0)
+// have radius −1. cone.w = cos of the half-angle of a cone about cone.xyz holding every outward unit
+// triangle normal; kNoCone when no cone under 90° does, or the surface's outside is unknown.
+struct GpuTile {
+  vec4 sphere;  // centre xyz, radius w: every vertex of the tile's triangles is inside
+  vec4 cone;
+  uint first_index;
+  uint index_count;
+  uint pad0;
+  uint pad1;
+};
+
+// Push constants of the tile passes. orientation: +1 when the triangles' counter-clockwise normals point
+// out of a closed surface, −1 when they point in, 0 when the surface is not closed (no cones).
+struct TileParams {
+  uint width;
+  uint height;
+  uint tiles_x;
+  uint tile_count;
+  float orientation;
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+
+// An instance of a scene: p ↦ rotate(rotation, scale · p) + translation; normals rotate.
+struct GpuInstance {
+  vec4 rotation;           // unit quaternion x, y, z, w
+  vec4 translation_scale;  // translation xyz, uniform scale w
+};
+
+// Cull item flags (CullParams::flags) and the per-item visibility words of cull_count.comp.
+MCGIM_CONST uint kCullFrustum = 1u;  // drop tiles whose sphere is outside a plane of the view frustum
+MCGIM_CONST uint kCullCone = 2u;     // drop tiles that face away (cone test), for instances that allow it
+MCGIM_CONST uint kListConeAllowed = 0x80000000u;  // bit of an instance-list entry: the cone test may drop its tiles
+MCGIM_CONST float kNoCone = 2.0;
+
+// Push constants of cull_count.comp / cull_scan.comp / cull_scatter.comp for one batch: items
+// [0, item_count) = instance list entries list[list_offset + k / tile_count] × tiles k % tile_count, their
+// words at flags[item_base + k], workgroup g's sums at groups[group_base + g], their draws at
+// commands[command_base ...], the batch's totals at counts[count_index].
+struct CullParams {
+  mat4 view_proj;
+  vec4 eye;  // xyz; w unused
+  uint item_count;
+  uint tile_count;
+  uint list_offset;
+  uint item_base;
+  uint group_base;
+  uint command_base;
+  uint count_index;
+  uint flags;
+};
+
+// Totals of one batch (cull_scan.comp): draws = the indirect draw count (runs of consecutive surviving tiles
+// of one instance, each one draw), tiles and triangles surviving.
+struct CullCounts {
+  uint draws;
+  uint tiles;
+  uint triangles;
+  uint groups;
+};
+
 // Push constants of mesh.vert / mesh.frag and the texture modes (mesh_texture*.vert, mesh_texture.frag).
 struct DrawParams {
   mat4 view_proj;
@@ -114,6 +184,11 @@ static_assert(sizeof(DrawParams) == 128 && offsetof(DrawParams, eye) == 64 && of
               offsetof(DrawParams, mode) == 96 && offsetof(DrawParams, chart_count) == 100 &&
               offsetof(DrawParams, grid_width) == 104 && offsetof(DrawParams, max_anisotropy) == 108 &&
               offsetof(DrawParams, texture_map) == 112);
+static_assert(sizeof(GpuTile) == 48 && offsetof(GpuTile, first_index) == 32);
+static_assert(sizeof(TileParams) == 32);
+static_assert(sizeof(GpuInstance) == 32);
+static_assert(sizeof(CullParams) == 112 && offsetof(CullParams, eye) == 64 && offsetof(CullParams, item_count) == 80);
+static_assert(sizeof(CullCounts) == 16);
 static_assert(sizeof(DrawParams) <= 128, "push constants: 128 bytes guaranteed");
 }  // namespace mcgim::gpu
 #endif
