@@ -32,6 +32,7 @@ mcgim_test(pack mcgim_pack)
 mcgim_test(engine mcgim_engine_bench mcgim_image)
 mcgim_test(optimize mcgim_build)
 mcgim_test(levels mcgim_build)
+mcgim_test(scene mcgim_scene)
 if(TARGET mcgim_viewer)  # the viewer (apps/viewer): window tests start their own Xvfb when DISPLAY is unset
   mcgim_test(viewer mcgim_viewer)
   mcgim_test(texture mcgim_viewer mcgim_engine mcgim_builder)  # includes the viewer's texture mode
