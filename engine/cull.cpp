@@ -44,8 +44,8 @@ Result<std::unique_ptr<CullPipeline>> createCullPipeline(Device& device) {
   if (st) st = createComputeSetLayout(device, cull_bindings, &p->cull_set_layout);
   if (st) st = createComputeLayout(device, p->cull_set_layout, sizeof(gpu::CullParams), &p->cull_layout);
   if (st)
-    st = createComputePipeline(device, p->cull_layout, kCullCountCompSpv, sizeof(kCullCountCompSpv),
-                               "cull_count.comp", &p->cull_count);
+    st = createComputePipeline(device, p->cull_layout, kCullCountCompSpv, sizeof(kCullCountCompSpv), "cull_count.comp",
+                               &p->cull_count);
   if (st)
     st = createComputePipeline(device, p->cull_layout, kCullScanCompSpv, sizeof(kCullScanCompSpv), "cull_scan.comp",
                                &p->cull_scan);
@@ -188,12 +188,11 @@ glm::vec3 rotateByQuaternion(const gpu::vec4& q, const glm::vec3& v) {
 
 }  // namespace
 
-bool cullItem(const gpu::GpuTile& tile, const gpu::GpuInstance& instance, bool cone_allowed,
-              const glm::mat4& view_proj, const glm::vec3& eye, uint32_t flags) {
+bool cullItem(const gpu::GpuTile& tile, const gpu::GpuInstance& instance, bool cone_allowed, const glm::mat4& view_proj,
+              const glm::vec3& eye, uint32_t flags) {
   if (tile.index_count == 0) return false;
   const float scale = instance.translation_scale.w;
-  const glm::vec3 translation(instance.translation_scale.x, instance.translation_scale.y,
-                              instance.translation_scale.z);
+  const glm::vec3 translation(instance.translation_scale.x, instance.translation_scale.y, instance.translation_scale.z);
   const glm::vec3 centre =
       rotateByQuaternion(instance.rotation, glm::vec3(tile.sphere.x, tile.sphere.y, tile.sphere.z) * scale) +
       translation;

@@ -43,11 +43,11 @@ float surfaceOrientation(const GeometryImage& image);
 // triangles of consecutive tiles are adjacent in `indices`.
 struct GpuTiles {
   uint32_t tiles_x = 0, tiles_y = 0;
-  std::vector<gpu::GpuTile> tiles;     // host copy of `tile_buffer`
-  std::vector<uint32_t> grid_tile;     // each tile's index ty * tiles_x + tx in the grid
-  Buffer tile_buffer;                  // gpu::GpuTile per tile
-  Buffer indices;                      // the tiles' triangles (usage INDEX)
-  uint32_t index_count = 0;            // = the MCGIM's triangles × 3
+  std::vector<gpu::GpuTile> tiles;  // host copy of `tile_buffer`
+  std::vector<uint32_t> grid_tile;  // each tile's index ty * tiles_x + tx in the grid
+  Buffer tile_buffer;               // gpu::GpuTile per tile
+  Buffer indices;                   // the tiles' triangles (usage INDEX)
+  uint32_t index_count = 0;         // = the MCGIM's triangles × 3
 };
 // Runs the tile passes on `mcgim` (expanded) with the orientation of surfaceOrientation. ErrorCode::BadInput
 // when its vertices or fixed indices exceed one storage-buffer range (no culling for such an image).
@@ -60,7 +60,7 @@ std::array<glm::vec4, 6> frustumPlanes(const glm::mat4& view_proj);
 // CPU reference of cull.glsl's itemVisible: whether `tile` of `instance` survives with `flags`
 // (gpu::kCullFrustum | gpu::kCullCone) seen from `eye` through `view_proj`; the cone test only when
 // `cone_allowed`.
-bool cullItem(const gpu::GpuTile& tile, const gpu::GpuInstance& instance, bool cone_allowed,
-              const glm::mat4& view_proj, const glm::vec3& eye, uint32_t flags);
+bool cullItem(const gpu::GpuTile& tile, const gpu::GpuInstance& instance, bool cone_allowed, const glm::mat4& view_proj,
+              const glm::vec3& eye, uint32_t flags);
 
 }  // namespace mcgim

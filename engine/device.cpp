@@ -286,7 +286,8 @@ Status choosePhysicalDevice(const DeviceOptions& options, Device* dev) {
 
 // dev->device with one queue (dev->queue), dynamicRendering, fillModeNonSolid, shaderStorageImageExtendedFormats
 // where RGBA16UI storage images work (dev->storage_rgba16ui), multiDrawIndirect + drawIndirectFirstInstance and
-// drawIndirectCount where supported (dev->multi_draw_indirect, dev->draw_indirect_count), and VK_KHR_swapchain with a surface.
+// drawIndirectCount where supported (dev->multi_draw_indirect, dev->draw_indirect_count), and VK_KHR_swapchain with a
+// surface.
 Status createLogicalDevice(Device* dev) {
   float priority = 1.0f;
   VkDeviceQueueCreateInfo queue_info{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};

@@ -112,28 +112,28 @@ ExpandPipeline::~ExpandPipeline() {
   if (compact_set_layout) vkDestroyDescriptorSetLayout(device, compact_set_layout, nullptr);
 }
 
-
 Result<std::unique_ptr<ExpandPipeline>> createExpandPipeline(Device& device) {
   auto p = std::make_unique<ExpandPipeline>();
   p->device = device.device;
   const VkDescriptorType image = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, buffer = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   Status st = createComputeSetLayout(device, {image, image, image, buffer, buffer}, &p->set_layout);
   if (st) st = createComputeLayout(device, p->set_layout, sizeof(gpu::ExpandParams), &p->layout);
-  if (st) st = createComputePipeline(device, p->layout, kExpandCompSpv, sizeof(kExpandCompSpv), "expand.comp", &p->pipeline);
+  if (st)
+    st = createComputePipeline(device, p->layout, kExpandCompSpv, sizeof(kExpandCompSpv), "expand.comp", &p->pipeline);
   if (st && device.storage_rgba16ui)
     st = createComputePipeline(device, p->layout, kExpandQ16CompSpv, sizeof(kExpandQ16CompSpv), "expand_q16.comp",
-                         &p->pipeline_q16);
+                               &p->pipeline_q16);
   if (st) st = createComputeSetLayout(device, {buffer, buffer, buffer, buffer, buffer}, &p->compact_set_layout);
   if (st) st = createComputeLayout(device, p->compact_set_layout, sizeof(gpu::CompactParams), &p->compact_layout);
   if (st)
     st = createComputePipeline(device, p->compact_layout, kCompactCountCompSpv, sizeof(kCompactCountCompSpv),
-                         "compact_count.comp", &p->compact_count);
+                               "compact_count.comp", &p->compact_count);
   if (st)
     st = createComputePipeline(device, p->compact_layout, kCompactScanCompSpv, sizeof(kCompactScanCompSpv),
-                         "compact_scan.comp", &p->compact_scan);
+                               "compact_scan.comp", &p->compact_scan);
   if (st)
     st = createComputePipeline(device, p->compact_layout, kCompactScatterCompSpv, sizeof(kCompactScatterCompSpv),
-                         "compact_scatter.comp", &p->compact_scatter);
+                               "compact_scatter.comp", &p->compact_scatter);
   if (!st) return st.error();
   return p;
 }

@@ -76,8 +76,8 @@ Status createFrameBuffers(Device& device, GpuScene* scene) {
   for (const GpuSceneAsset& asset : scene->assets) scene->max_batches += uint32_t(asset.tiles.size());
   scene->max_items = std::max(1u, items);
   scene->max_groups = scene->max_items / MCGIM_CULL_GROUP + scene->max_batches + 1;
-  const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-                                     VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  const VkBufferUsageFlags storage =
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   const VkBufferUsageFlags indirect = storage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
   struct Want {
     Buffer* buffer;
@@ -112,10 +112,10 @@ Status createCullSets(Device& device, const CullPipeline& cull, GpuScene* scene)
   for (GpuSceneAsset& asset : scene->assets)
     for (const auto& tiles : asset.tiles) {
       const VkDescriptorBufferInfo buffers[8] = {
-          {tiles->tile_buffer.buffer, 0, VK_WHOLE_SIZE},  {scene->instance_buffer.buffer, 0, VK_WHOLE_SIZE},
-          {scene->lists.buffer, 0, VK_WHOLE_SIZE},        {scene->flags.buffer, 0, VK_WHOLE_SIZE},
-          {scene->groups.buffer, 0, VK_WHOLE_SIZE},       {scene->offsets.buffer, 0, VK_WHOLE_SIZE},
-          {scene->commands.buffer, 0, VK_WHOLE_SIZE},     {scene->counts.buffer, 0, VK_WHOLE_SIZE}};
+          {tiles->tile_buffer.buffer, 0, VK_WHOLE_SIZE}, {scene->instance_buffer.buffer, 0, VK_WHOLE_SIZE},
+          {scene->lists.buffer, 0, VK_WHOLE_SIZE},       {scene->flags.buffer, 0, VK_WHOLE_SIZE},
+          {scene->groups.buffer, 0, VK_WHOLE_SIZE},      {scene->offsets.buffer, 0, VK_WHOLE_SIZE},
+          {scene->commands.buffer, 0, VK_WHOLE_SIZE},    {scene->counts.buffer, 0, VK_WHOLE_SIZE}};
       auto set = allocateStorageBufferSet(device, scene->pool, cull.cull_set_layout, buffers);
       if (!set) return set.error();
       asset.cull_sets.push_back(*set);
@@ -153,7 +153,8 @@ Result<std::unique_ptr<GpuScene>> uploadScene(Engine& engine, const CullPipeline
                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Device);
   if (!buffer) return buffer.error();
   scene->instance_buffer = std::move(*buffer);
-  Status st = uploadBuffer(device, scene->instance_buffer, transforms.data(), transforms.size() * sizeof(transforms[0]));
+  Status st =
+      uploadBuffer(device, scene->instance_buffer, transforms.data(), transforms.size() * sizeof(transforms[0]));
   if (st) st = createFrameBuffers(device, scene.get());
   if (st) st = createCullSets(device, cull, scene.get());
   if (!st) return st.error();
@@ -172,13 +173,13 @@ uint32_t instanceLevel(const GpuScene& scene, size_t i, const Camera& camera, co
   for (double& e : errors) e *= scale;
   const Vec3 eye{camera.eye.x, camera.eye.y, camera.eye.z};
   const double distance = distanceToBounds(eye, scene.instance_bounds[i]);
-  return uint32_t(
-      std::min<size_t>(last, chooseLevel(errors, distance, options.fov_y, options.viewport_height, options.pixel_error)));
+  return uint32_t(std::min<size_t>(
+      last, chooseLevel(errors, distance, options.fov_y, options.viewport_height, options.pixel_error)));
 }
 
 bool containsPoint(const Box3& box, const Vec3& p) {
-  return !box.empty() && p.x >= box.lo.x && p.x <= box.hi.x && p.y >= box.lo.y && p.y <= box.hi.y &&
-         p.z >= box.lo.z && p.z <= box.hi.z;
+  return !box.empty() && p.x >= box.lo.x && p.x <= box.hi.x && p.y >= box.lo.y && p.y <= box.hi.y && p.z >= box.lo.z &&
+         p.z <= box.hi.z;
 }
 
 }  // namespace
@@ -192,8 +193,8 @@ ScenePlan planSceneFrame(const GpuScene& scene, const Camera& camera, const Scen
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     const uint32_t level = instanceLevel(scene, i, camera, options);
     plan.levels.push_back(level);
-    const bool cone = scene.assets[scene.instances[i].asset].orientation != 0 &&
-                      !containsPoint(scene.instance_bounds[i], eye);
+    const bool cone =
+        scene.assets[scene.instances[i].asset].orientation != 0 && !containsPoint(scene.instance_bounds[i], eye);
     batches[{scene.instances[i].asset, level}].push_back(uint32_t(i) | (cone ? gpu::kListConeAllowed : 0u));
   }
   uint32_t items = 0, groups = 0;
@@ -227,8 +228,7 @@ Result<std::unique_ptr<ScenePipelines>> createScenePipelines(Device& device, VkF
   set_info.bindingCount = 1;
   set_info.pBindings = &binding;
   VK_CHECK(vkCreateDescriptorSetLayout(device.device, &set_info, nullptr, &p->set_layout));
-  const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                                 sizeof(gpu::DrawParams)};
+  const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::DrawParams)};
   VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   layout_info.setLayoutCount = 1;
   layout_info.pSetLayouts = &p->set_layout;
@@ -314,9 +314,8 @@ void recordSceneCull(VkCommandBuffer cmd, const CullPipeline& cull, const GpuSce
                  VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
 }
 
-void recordSceneDraw(VkCommandBuffer cmd, const ScenePipelines& pipelines, const Device& device,
-                     const GpuScene& scene, const ScenePlan& plan, RenderMode mode, const Camera& camera,
-                     uint32_t width, uint32_t height) {
+void recordSceneDraw(VkCommandBuffer cmd, const ScenePipelines& pipelines, const Device& device, const GpuScene& scene,
+                     const ScenePlan& plan, RenderMode mode, const Camera& camera, uint32_t width, uint32_t height) {
   uint32_t charts = 1;
   for (const GpuSceneAsset& asset : scene.assets) charts = std::max(charts, asset.chain->levels[0]->chart_count);
   const gpu::DrawParams params = drawParams(camera, charts, mode);
@@ -444,8 +443,7 @@ Camera lookAtCamera(const Vec3& eye, const Vec3& target, const Vec3& up, double 
   cam.target = glm::vec3(float(target.x), float(target.y), float(target.z));
   cam.view = glm::lookAtRH(cam.eye, cam.target, glm::vec3(float(up.x), float(up.y), float(up.z)));
   const double fov_y = std::clamp(fov_deg, 1.0, 170.0) * 3.14159265358979323846 / 180.0;
-  cam.proj = glm::perspectiveRH_ZO(float(fov_y), float(aspect > 0 ? aspect : 1.0), float(near_plane),
-                                   float(far_plane));
+  cam.proj = glm::perspectiveRH_ZO(float(fov_y), float(aspect > 0 ? aspect : 1.0), float(near_plane), float(far_plane));
   cam.proj[1][1] *= -1.0f;
   cam.view_proj = cam.proj * cam.view;
   return cam;

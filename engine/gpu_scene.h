@@ -39,11 +39,11 @@ struct GpuScene {
   std::vector<Box3> instance_bounds;  // world boxes of level 0's defined samples
   Box3 bounds;                        // their union
   uint32_t max_items = 0, max_groups = 0, max_batches = 0;
-  Buffer instance_buffer;                                 // gpu::GpuInstance per instance
-  Buffer lists;                                           // per frame: the batches' instance lists (host-written)
-  Buffer flags, groups, offsets, commands, counts;        // cull.glsl's bindings 3..7
-  Buffer counts_readback;                                 // counts copied at the end of a culled frame
-  VkDescriptorSet draw_set = VK_NULL_HANDLE;              // the instances, for ScenePipelines
+  Buffer instance_buffer;                           // gpu::GpuInstance per instance
+  Buffer lists;                                     // per frame: the batches' instance lists (host-written)
+  Buffer flags, groups, offsets, commands, counts;  // cull.glsl's bindings 3..7
+  Buffer counts_readback;                           // counts copied at the end of a culled frame
+  VkDescriptorSet draw_set = VK_NULL_HANDLE;        // the instances, for ScenePipelines
 
   GpuScene() = default;
   GpuScene(const GpuScene&) = delete;
@@ -59,11 +59,11 @@ Result<std::unique_ptr<GpuScene>> uploadScene(Engine& engine, const CullPipeline
                                               const std::vector<SceneInstanceDesc>& instances);
 
 struct SceneViewOptions {
-  bool cull = true;                                  // false: every tile of every instance, no compute pass
+  bool cull = true;  // false: every tile of every instance, no compute pass
   uint32_t cull_flags = gpu::kCullFrustum | gpu::kCullCone;
-  int level = 0;                                     // every instance at this level (clamped), or kAutoLevel
-  double pixel_error = 1;                            // kAutoLevel: the largest projected error, in pixels
-  double fov_y = 0.6981317007977318;                 // radians (40°), for kAutoLevel
+  int level = 0;                      // every instance at this level (clamped), or kAutoLevel
+  double pixel_error = 1;             // kAutoLevel: the largest projected error, in pixels
+  double fov_y = 0.6981317007977318;  // radians (40°), for kAutoLevel
   int viewport_height = 768;
 };
 
@@ -110,9 +110,8 @@ void recordSceneCull(VkCommandBuffer cmd, const CullPipeline& cull, const GpuSce
                      const Camera& camera);
 // The draws of the plan inside an active rendering (not a texture mode). After them, a culled plan's totals are
 // copied to scene.counts_readback by recordSceneCountsCopy (outside rendering).
-void recordSceneDraw(VkCommandBuffer cmd, const ScenePipelines& pipelines, const Device& device,
-                     const GpuScene& scene, const ScenePlan& plan, RenderMode mode, const Camera& camera,
-                     uint32_t width, uint32_t height);
+void recordSceneDraw(VkCommandBuffer cmd, const ScenePipelines& pipelines, const Device& device, const GpuScene& scene,
+                     const ScenePlan& plan, RenderMode mode, const Camera& camera, uint32_t width, uint32_t height);
 void recordSceneCountsCopy(VkCommandBuffer cmd, const GpuScene& scene, const ScenePlan& plan);
 
 // What a frame submitted: items are (instance, tile) pairs.

@@ -80,8 +80,8 @@ VkResult createGraphicsPipeline(VkDevice device, VkShaderModule vert, VkShaderMo
   return vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, pipeline);
 }
 
-Status createComputePipeline(Device& device, VkPipelineLayout layout, const uint32_t* code, size_t bytes, const char* name,
-                       VkPipeline* out) {
+Status createComputePipeline(Device& device, VkPipelineLayout layout, const uint32_t* code, size_t bytes,
+                             const char* name, VkPipeline* out) {
   VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   module_info.codeSize = bytes;
   module_info.pCode = code;
@@ -114,7 +114,8 @@ Status createComputeSetLayout(Device& device, const std::vector<VkDescriptorType
   return okStatus();
 }
 
-Status createComputeLayout(Device& device, VkDescriptorSetLayout set_layout, uint32_t push_bytes, VkPipelineLayout* out) {
+Status createComputeLayout(Device& device, VkDescriptorSetLayout set_layout, uint32_t push_bytes,
+                           VkPipelineLayout* out) {
   VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
   VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   info.setLayoutCount = 1;
@@ -131,7 +132,6 @@ void computeBarrier(VkCommandBuffer cmd, VkAccessFlags dst_access, VkPipelineSta
   b.dstAccessMask = dst_access;
   vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, dst_stage, 0, 1, &b, 0, nullptr, 0, nullptr);
 }
-
 
 Result<VkDescriptorPool> createStorageBufferPool(Device& device, uint32_t sets, uint32_t buffers) {
   VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, std::max(1u, buffers)};

@@ -253,8 +253,8 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
     return;
   }
   VkDeviceSize offset = 0;
-  recordMeshPasses(cmd, {pipelines.fill, pipelines.lines, pipelines.layout, VK_NULL_HANDLE}, params, mode, width, height,
-                   [&] {
+  recordMeshPasses(cmd, {pipelines.fill, pipelines.lines, pipelines.layout, VK_NULL_HANDLE}, params, mode, width,
+                   height, [&] {
                      vkCmdBindVertexBuffers(cmd, 0, 1, &input.vertices, &offset);
                      vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
                      if (input.indirect)

@@ -38,3 +38,4 @@ if(TARGET mcgim_viewer)  # the viewer (apps/viewer): window tests start their ow
   mcgim_test(texture mcgim_viewer mcgim_engine mcgim_builder)  # includes the viewer's texture mode
 endif()
 mcgim_test(robust mcgim_build mcgim_engine)
+mcgim_test(scene_gpu mcgim_engine mcgim_image)

@@ -1,0 +1,254 @@
+// Tiles, GPU culling and scenes on lavapipe, validation on: the tiles partition the triangles and bound them,
+// culling changes no pixel and keeps exactly the CPU reference's tiles, frames are deterministic.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <set>
+
+#include "gpu_fixture.h"
+#include "gpu_scene.h"
+#include "mcgim_file.h"
+#include "reconstruct.h"
+#include "synthetic.h"
+
+namespace mcgim {
+namespace {
+
+using test::GpuTest;
+
+GeometryImage spot() {
+  auto image = readMcgim(std::string(MCGIM_TEST_DATA_DIR) + "/spot_8k.exr");
+  EXPECT_TRUE(image) << image.error().message;
+  return image ? *image : GeometryImage{};
+}
+
+class SceneGpu : public GpuTest {
+ protected:
+  static void SetUpTestSuite() {
+    GpuTest::SetUpTestSuite();
+    if (!engine_) return;
+    auto r = createSceneRenderer(*engine_);
+    if (r) renderer_ = std::move(*r).release();
+  }
+  static void TearDownTestSuite() {
+    delete renderer_;
+    renderer_ = nullptr;
+    GpuTest::TearDownTestSuite();
+  }
+  void SetUp() override {
+    GpuTest::SetUp();
+    ASSERT_NE(renderer_, nullptr);
+  }
+
+  // The tiles of `image`, expanded and tiled with its own orientation.
+  std::unique_ptr<GpuTiles> tilesOf(const GeometryImage& image, std::unique_ptr<GpuMcgim>* keep) {
+    UploadOptions o;
+    o.compact = false;
+    auto m = uploadMcgim(device(), *engine_->expand, image, o);
+    EXPECT_TRUE(m);
+    if (!m) return nullptr;
+    EXPECT_TRUE(expand(device(), *engine_->expand, **m));
+    auto tiles = buildTiles(device(), *renderer_->cull, **m, surfaceOrientation(image));
+    EXPECT_TRUE(tiles) << (tiles ? "" : tiles.error().message);
+    *keep = std::move(*m);
+    return tiles ? std::move(*tiles) : nullptr;
+  }
+
+  // columns × rows instances of `image`, 1.5 bounding-box diagonals apart in the xz plane, centred at the origin.
+  std::unique_ptr<GpuScene> gridOf(const GeometryImage& image, int columns, int rows) {
+    const Box3 b = definedBounds(image);
+    const double step = 1.5 * b.diagonal();
+    std::vector<SceneInstanceDesc> instances;
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < columns; ++c) {
+        SceneInstanceDesc d;
+        const Vec3 t = Vec3{(c - 0.5 * (columns - 1)) * step, 0, (r - 0.5 * (rows - 1)) * step} - b.center();
+        d.transform.translation_scale = {float(t.x), float(t.y), float(t.z), 1.0f};
+        instances.push_back(d);
+      }
+    auto scene = uploadScene(*engine_, *renderer_->cull, {{image}}, instances);
+    EXPECT_TRUE(scene) << (scene ? "" : scene.error().message);
+    return scene ? std::move(*scene) : nullptr;
+  }
+
+  RenderedImage frame(GpuScene& scene, const Camera& camera, bool cull, SceneStats* stats = nullptr,
+                      ScenePlan* plan = nullptr, RenderMode mode = RenderMode::Shaded) {
+    auto target = createRenderTarget(device(), 320, 240);
+    EXPECT_TRUE(target);
+    SceneViewOptions o;
+    o.cull = cull;
+    o.viewport_height = 240;
+    auto image = renderSceneFrame(*engine_, *renderer_, scene, **target, camera, mode, o, stats, plan);
+    EXPECT_TRUE(image) << (image ? "" : image.error().message);
+    return image ? *image : RenderedImage{};
+  }
+
+  static inline SceneRenderer* renderer_ = nullptr;
+};
+
+// A camera in the middle of a grid of `scene`, at the instances' height, looking along +x.
+Camera insideCamera(const GpuScene& scene) {
+  const Vec3 c = scene.bounds.center();
+  const Vec3 eye{c.x + 0.05 * scene.bounds.extent().x, c.y, c.z + 0.02 * scene.bounds.extent().z};
+  return lookAtCamera(eye, eye + Vec3{1, 0, 0.2}, {0, 1, 0}, 60, 320.0 / 240.0, scene.bounds);
+}
+
+TEST_F(SceneGpu, TilesHoldEveryTriangleOnceAndBoundIt) {
+  const GeometryImage image = spot();
+  std::unique_ptr<GpuMcgim> mcgim;
+  auto tiles = tilesOf(image, &mcgim);
+  ASSERT_TRUE(tiles);
+  const Reconstruction r = reconstruct(image);
+  ASSERT_EQ(tiles->index_count, 3 * r.triangles.size());
+  std::vector<uint32_t> tiled(tiles->index_count);
+  ASSERT_TRUE(readBuffer(device(), tiles->indices, tiled.data(), tiled.size() * 4));
+  std::multiset<std::array<uint32_t, 3>> expected, actual;
+  for (const Face& f : r.triangles) expected.insert({f[0], f[1], f[2]});
+  uint32_t next = 0;
+  for (size_t t = 0; t < tiles->tiles.size(); ++t) {
+    const gpu::GpuTile& tile = tiles->tiles[t];
+    ASSERT_EQ(tile.first_index, next) << "tiles are packed in grid order";
+    ASSERT_GT(tile.index_count, 0u);
+    next += tile.index_count;
+    const glm::vec3 centre(tile.sphere.x, tile.sphere.y, tile.sphere.z), axis(tile.cone.x, tile.cone.y, tile.cone.z);
+    for (uint32_t i = tile.first_index; i < tile.first_index + tile.index_count; i += 3) {
+      actual.insert({tiled[i], tiled[i + 1], tiled[i + 2]});
+      glm::vec3 p[3];
+      for (int k = 0; k < 3; ++k) {
+        const Float3& s = image.position[tiled[i + k]];
+        p[k] = glm::vec3(s[0], s[1], s[2]);
+        EXPECT_LE(glm::length(p[k] - centre), tile.sphere.w) << "tile " << t;
+        const int x = int(tiled[i + k] % uint32_t(image.width)) / MCGIM_TILE_QUADS;
+        const int y = int(tiled[i + k] / uint32_t(image.width)) / MCGIM_TILE_QUADS;
+        EXPECT_LE(std::abs(x - int(tiles->grid_tile[t] % tiles->tiles_x)), 1);
+        EXPECT_LE(std::abs(y - int(tiles->grid_tile[t] / tiles->tiles_x)), 1);
+      }
+      const glm::vec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
+      if (tile.cone.w != gpu::kNoCone && glm::length(n) > 0) {
+        EXPECT_GE(glm::dot(glm::normalize(n) * surfaceOrientation(image), axis), tile.cone.w) << "tile " << t;
+      }
+    }
+  }
+  EXPECT_EQ(actual, expected);
+}
+
+TEST_F(SceneGpu, TheOutsideOfClosedSurfacesIsKnownAndOpenOnesHaveNone) {
+  EXPECT_NE(surfaceOrientation(spot()), 0.0f);
+  EXPECT_NE(surfaceOrientation(syntheticTorus(12, 12, 2)), 0.0f);
+  EXPECT_EQ(surfaceOrientation(syntheticHeightField(16)), 0.0f);
+}
+
+TEST_F(SceneGpu, TilesAreDeterministic) {
+  const GeometryImage image = spot();
+  std::unique_ptr<GpuMcgim> m1, m2;
+  auto a = tilesOf(image, &m1), b = tilesOf(image, &m2);
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(a->tiles.size(), b->tiles.size());
+  EXPECT_EQ(0, std::memcmp(a->tiles.data(), b->tiles.data(), a->tiles.size() * sizeof(gpu::GpuTile)));
+}
+
+TEST_F(SceneGpu, CullingChangesNoPixelAndDropsTiles) {
+  auto scene = gridOf(spot(), 4, 4);
+  ASSERT_TRUE(scene);
+  const Camera inside = insideCamera(*scene);
+  const Camera outside = frameBox(scene->bounds, 320.0 / 240.0, {});
+  for (const Camera& camera : {inside, outside}) {
+    for (RenderMode mode : {RenderMode::Shaded, RenderMode::Wireframe}) {
+      SceneStats culled, all;
+      const RenderedImage on = frame(*scene, camera, true, &culled, nullptr, mode);
+      const RenderedImage off = frame(*scene, camera, false, &all, nullptr, mode);
+      const ImageDiff d = diffImages(on, off, 0);
+      EXPECT_EQ(d.differing, 0u) << renderModeName(mode) << ": max difference " << d.max_difference;
+      EXPECT_EQ(all.tiles_drawn, all.tiles);
+      EXPECT_LT(culled.tiles_drawn, culled.tiles) << "some tiles face away or are off screen";
+      EXPECT_GT(culled.tiles_drawn, 0u);
+      EXPECT_LE(culled.draws, culled.tiles_drawn);
+    }
+  }
+}
+
+TEST_F(SceneGpu, SurvivingTilesEqualTheCpuReferenceCull) {
+  auto scene = gridOf(spot(), 3, 3);
+  ASSERT_TRUE(scene);
+  for (const Camera& camera : {insideCamera(*scene), frameBox(scene->bounds, 320.0 / 240.0, {})}) {
+    ScenePlan plan;
+    SceneStats stats;
+    frame(*scene, camera, true, &stats, &plan);
+    auto flags = readSceneFlags(device(), *scene, plan);
+    ASSERT_TRUE(flags);
+    size_t k = 0, survivors = 0;
+    for (const SceneBatch& b : plan.batches) {
+      const GpuTiles& tiles = *scene->assets[b.asset].tiles[b.level];
+      for (uint32_t j = 0; j < b.instance_count; ++j) {
+        const uint32_t entry = plan.lists[b.list_offset + j];
+        const gpu::GpuInstance& instance = scene->instances[entry & ~gpu::kListConeAllowed].transform;
+        for (const gpu::GpuTile& tile : tiles.tiles) {
+          const bool expected = cullItem(tile, instance, (entry & gpu::kListConeAllowed) != 0, camera.view_proj,
+                                         camera.eye, plan.cull_flags);
+          EXPECT_EQ((*flags)[k] != 0, expected) << "item " << k;
+          survivors += expected;
+          ++k;
+        }
+      }
+    }
+    EXPECT_EQ(k, stats.tiles);
+    EXPECT_EQ(survivors, stats.tiles_drawn);
+  }
+}
+
+TEST_F(SceneGpu, InstancesBehindTheCameraDrawNothing) {
+  auto scene = gridOf(spot(), 3, 2);
+  ASSERT_TRUE(scene);
+  const Box3& b = scene->bounds;
+  const Vec3 eye = b.center() + Vec3{0, 0, b.diagonal()};
+  const Camera away = lookAtCamera(eye, eye + Vec3{0, 0, 1}, {0, 1, 0}, 40, 320.0 / 240.0, b);
+  SceneStats stats;
+  const RenderedImage culled = frame(*scene, away, true, &stats);
+  EXPECT_EQ(stats.tiles_drawn, 0u);
+  EXPECT_EQ(stats.draws, 0u);
+  const RenderedImage unculled = frame(*scene, away, false);
+  EXPECT_EQ(diffImages(culled, unculled, 0).differing, 0u);
+  for (size_t i = 4; i < culled.rgba.size(); i += 4)
+    ASSERT_TRUE(std::equal(culled.rgba.begin(), culled.rgba.begin() + 4, culled.rgba.begin() + i)) << "pixel " << i / 4;
+}
+
+TEST_F(SceneGpu, OnlyTheInstanceOnScreenKeepsTiles) {
+  auto scene = gridOf(spot(), 5, 1);
+  ASSERT_TRUE(scene);
+  const Box3& one = scene->instance_bounds[2];
+  const Camera camera = frameBox(one, 320.0 / 240.0, {0, 0, 60, 1.0, UpAxis::PosY});  // looks along −z at it
+  ScenePlan plan;
+  SceneStats stats;
+  frame(*scene, camera, true, &stats, &plan);
+  auto flags = readSceneFlags(device(), *scene, plan);
+  ASSERT_TRUE(flags);
+  ASSERT_EQ(plan.batches.size(), 1u);
+  const uint32_t tiles = plan.batches[0].tile_count;
+  for (size_t k = 0; k < flags->size(); ++k)
+    if ((*flags)[k]) {
+      EXPECT_EQ(plan.lists[k / tiles] & ~gpu::kListConeAllowed, 2u) << "item " << k;
+    }
+  EXPECT_GT(stats.tiles_drawn, 0u);
+}
+
+TEST_F(SceneGpu, FramesAreDeterministic) {
+  auto scene = gridOf(spot(), 3, 3);
+  ASSERT_TRUE(scene);
+  const Camera camera = insideCamera(*scene);
+  SceneStats s1, s2;
+  ScenePlan plan;
+  const RenderedImage a = frame(*scene, camera, true, &s1, &plan);
+  std::vector<gpu::DrawIndexedIndirect> first(s1.draws), second(s1.draws);
+  ASSERT_TRUE(readBuffer(device(), scene->commands, first.data(), first.size() * sizeof(first[0])));
+  const RenderedImage b = frame(*scene, camera, true, &s2);
+  ASSERT_TRUE(readBuffer(device(), scene->commands, second.data(), second.size() * sizeof(second[0])));
+  EXPECT_EQ(a.rgba, b.rgba);
+  EXPECT_EQ(s1.draws, s2.draws);
+  EXPECT_EQ(0, std::memcmp(first.data(), second.data(), first.size() * sizeof(first[0])));
+}
+
+}  // namespace
+}  // namespace mcgim
