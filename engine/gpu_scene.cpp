@@ -1,8 +1,10 @@
 #include "gpu_scene.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 
 #include "mesh_frag.spv.h"
@@ -35,8 +37,8 @@ GpuScene::~GpuScene() {
 
 ScenePipelines::~ScenePipelines() {
   if (!device) return;
-  if (fill) vkDestroyPipeline(device, fill, nullptr);
-  if (lines) vkDestroyPipeline(device, lines, nullptr);
+  for (VkPipeline p : {fill, fill_outward, fill_inward, lines})
+    if (p) vkDestroyPipeline(device, p, nullptr);
   if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
   if (set_layout) vkDestroyDescriptorSetLayout(device, set_layout, nullptr);
 }
@@ -73,7 +75,8 @@ Status createFrameBuffers(Device& device, GpuScene* scene) {
     for (const auto& tiles : scene->assets[instance.asset].tiles) most = std::max(most, uint32_t(tiles->tiles.size()));
     items += most;
   }
-  for (const GpuSceneAsset& asset : scene->assets) scene->max_batches += uint32_t(asset.tiles.size());
+  // A batch per level of each asset, twice: instances that allow the cone test and those that do not.
+  for (const GpuSceneAsset& asset : scene->assets) scene->max_batches += 2 * uint32_t(asset.tiles.size());
   scene->max_items = std::max(1u, items);
   scene->max_groups = scene->max_items / MCGIM_CULL_GROUP + scene->max_batches + 1;
   const VkBufferUsageFlags storage =
@@ -177,9 +180,17 @@ uint32_t instanceLevel(const GpuScene& scene, size_t i, const Camera& camera, co
       last, chooseLevel(errors, distance, options.fov_y, options.viewport_height, options.pixel_error)));
 }
 
-bool containsPoint(const Box3& box, const Vec3& p) {
-  return !box.empty() && p.x >= box.lo.x && p.x <= box.hi.x && p.y >= box.lo.y && p.y <= box.hi.y && p.z >= box.lo.z &&
-         p.z <= box.hi.z;
+// Whether all of `box` lies beyond the near plane of `camera` (a perspective camera of this file or camera.h):
+// nothing of it is clipped there, so a closed surface inside it shows only its front faces.
+bool beyondNearPlane(const Box3& box, const Camera& camera) {
+  if (box.empty()) return false;
+  const double near_plane = double(camera.proj[3][2]) / double(camera.proj[2][2]);
+  for (int corner = 0; corner < 8; ++corner) {
+    const glm::vec4 p{float(corner & 1 ? box.hi.x : box.lo.x), float(corner & 2 ? box.hi.y : box.lo.y),
+                      float(corner & 4 ? box.hi.z : box.lo.z), 1.0f};
+    if (!(-double((camera.view * p).z) > near_plane)) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -188,20 +199,21 @@ ScenePlan planSceneFrame(const GpuScene& scene, const Camera& camera, const Scen
   ScenePlan plan;
   plan.cull = options.cull;
   plan.cull_flags = options.cull_flags;
-  const Vec3 eye{camera.eye.x, camera.eye.y, camera.eye.z};
-  std::map<std::pair<uint32_t, uint32_t>, std::vector<uint32_t>> batches;  // (asset, level) → instances
+  std::map<std::array<uint32_t, 3>, std::vector<uint32_t>> batches;  // (asset, level, cone) → instances
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     const uint32_t level = instanceLevel(scene, i, camera, options);
     plan.levels.push_back(level);
     const bool cone =
-        scene.assets[scene.instances[i].asset].orientation != 0 && !containsPoint(scene.instance_bounds[i], eye);
-    batches[{scene.instances[i].asset, level}].push_back(uint32_t(i) | (cone ? gpu::kListConeAllowed : 0u));
+        scene.assets[scene.instances[i].asset].orientation != 0 && beyondNearPlane(scene.instance_bounds[i], camera);
+    batches[{scene.instances[i].asset, level, cone ? 1u : 0u}].push_back(uint32_t(i) |
+                                                                         (cone ? gpu::kListConeAllowed : 0u));
   }
   uint32_t items = 0, groups = 0;
   for (const auto& [key, list] : batches) {
     SceneBatch b;
-    b.asset = key.first;
-    b.level = key.second;
+    b.asset = key[0];
+    b.level = key[1];
+    b.cone = key[2] != 0;
     b.list_offset = uint32_t(plan.lists.size());
     b.instance_count = uint32_t(list.size());
     b.tile_count = uint32_t(scene.assets[b.asset].tiles[b.level]->tiles.size());
@@ -243,7 +255,14 @@ Result<std::unique_ptr<ScenePipelines>> createScenePipelines(Device& device, VkF
     return frag.error();
   }
   const PipelineTarget target{render_pass, color, depth, samples};
-  VkResult r = createGraphicsPipeline(device.device, *vert, *frag, p->layout, target, meshFillDesc(), &p->fill);
+  GraphicsPipelineDesc fill = meshFillDesc();
+  VkResult r = createGraphicsPipeline(device.device, *vert, *frag, p->layout, target, fill, &p->fill);
+  fill.cull_mode = VK_CULL_MODE_BACK_BIT;
+  if (r == VK_SUCCESS)
+    r = createGraphicsPipeline(device.device, *vert, *frag, p->layout, target, fill, &p->fill_outward);
+  fill.cull_mode = VK_CULL_MODE_FRONT_BIT;
+  if (r == VK_SUCCESS)
+    r = createGraphicsPipeline(device.device, *vert, *frag, p->layout, target, fill, &p->fill_inward);
   if (r == VK_SUCCESS)
     r = createGraphicsPipeline(device.device, *vert, *frag, p->layout, target, meshLinesDesc(), &p->lines);
   vkDestroyShaderModule(device.device, *vert, nullptr);
@@ -320,9 +339,18 @@ void recordSceneDraw(VkCommandBuffer cmd, const ScenePipelines& pipelines, const
   for (const GpuSceneAsset& asset : scene.assets) charts = std::max(charts, asset.chain->levels[0]->chart_count);
   const gpu::DrawParams params = drawParams(camera, charts, mode);
   const MeshPasses passes{pipelines.fill, pipelines.lines, pipelines.layout, scene.draw_set};
-  recordMeshPasses(cmd, passes, params, mode, width, height, [&] {
+  const bool faces = plan.cull && (plan.cull_flags & gpu::kCullFaces);
+  recordMeshPasses(cmd, passes, params, mode, width, height, [&](bool lines) {
     for (uint32_t k = 0; k < plan.batches.size(); ++k) {
       const SceneBatch& b = plan.batches[k];
+      const float orientation = scene.assets[b.asset].orientation;
+      if (!lines) {
+        // A closed surface seen from outside: its back faces never show, the rasterizer drops them too.
+        VkPipeline fill = !faces || !b.cone || orientation == 0 ? pipelines.fill
+                          : orientation > 0                     ? pipelines.fill_outward
+                                                                : pipelines.fill_inward;
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fill);
+      }
       const GpuMcgim& level = *scene.assets[b.asset].chain->levels[b.level];
       const GpuTiles& tiles = *scene.assets[b.asset].tiles[b.level];
       const VkDeviceSize offset = 0;
@@ -426,8 +454,19 @@ Result<RenderedImage> renderSceneFrame(Engine& engine, SceneRenderer& renderer, 
   return readRenderTarget(*engine.device, target);
 }
 
+double nearestInstanceDistance(const GpuScene& scene, const Vec3& eye) {
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Box3& b : scene.instance_bounds) {
+    if (b.empty()) continue;
+    const Vec3 d{std::max({b.lo.x - eye.x, 0.0, eye.x - b.hi.x}), std::max({b.lo.y - eye.y, 0.0, eye.y - b.hi.y}),
+                 std::max({b.lo.z - eye.z, 0.0, eye.z - b.hi.z})};
+    nearest = std::min(nearest, length(d));
+  }
+  return std::isfinite(nearest) ? nearest : 0.0;
+}
+
 Camera lookAtCamera(const Vec3& eye, const Vec3& target, const Vec3& up, double fov_deg, double aspect,
-                    const Box3& bounds) {
+                    const Box3& bounds, double nearest) {
   double far_plane = 0;
   for (int corner = 0; corner < 8 && !bounds.empty(); ++corner) {
     const Vec3 p{corner & 1 ? bounds.hi.x : bounds.lo.x, corner & 2 ? bounds.hi.y : bounds.lo.y,
@@ -437,13 +476,16 @@ Camera lookAtCamera(const Vec3& eye, const Vec3& target, const Vec3& up, double 
   far_plane = std::max(far_plane * 1.01, 1e-6);
   const Vec3 centre = bounds.empty() ? eye : bounds.center();
   const double outside = length(centre - eye) - 0.5 * (bounds.empty() ? 0.0 : bounds.diagonal());
-  const double near_plane = std::max(far_plane * 1e-4, 0.99 * outside);
+  const double fov_y = std::clamp(fov_deg, 1.0, 170.0) * 3.14159265358979323846 / 180.0;
+  aspect = aspect > 0 ? aspect : 1.0;
+  // A point at distance d is at depth at least d · cos(the half-angle of the view's diagonal).
+  const double corner = std::cos(std::atan(std::tan(0.5 * fov_y) * std::sqrt(1 + aspect * aspect)));
+  const double near_plane = std::max({far_plane * 1e-4, 0.99 * corner * outside, 0.99 * corner * nearest});
   Camera cam;
   cam.eye = glm::vec3(float(eye.x), float(eye.y), float(eye.z));
   cam.target = glm::vec3(float(target.x), float(target.y), float(target.z));
   cam.view = glm::lookAtRH(cam.eye, cam.target, glm::vec3(float(up.x), float(up.y), float(up.z)));
-  const double fov_y = std::clamp(fov_deg, 1.0, 170.0) * 3.14159265358979323846 / 180.0;
-  cam.proj = glm::perspectiveRH_ZO(float(fov_y), float(aspect > 0 ? aspect : 1.0), float(near_plane), float(far_plane));
+  cam.proj = glm::perspectiveRH_ZO(float(fov_y), float(aspect), float(near_plane), float(far_plane));
   cam.proj[1][1] *= -1.0f;
   cam.view_proj = cam.proj * cam.view;
   return cam;

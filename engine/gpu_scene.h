@@ -2,7 +2,9 @@
 // grid tiles (engine/cull.h) and indirect draws. A frame is planned on the CPU (planSceneFrame: each
 // instance's level of detail, the batches), culled on the GPU (recordSceneCull: no readback) and drawn with
 // one vkCmdDrawIndexedIndirectCount a batch (recordSceneDraw). Unculled, the same batches draw every tile of
-// every instance in the same order, so culling changes no pixel that a culled tile would not have covered.
+// every instance in the same order, so culling tiles changes no pixel that a culled tile would not have covered.
+// gpu::kCullFaces also has the rasterizer drop the back faces of closed surfaces seen from outside: that changes
+// only silhouette pixels where a back face tied the front face's depth (LESS_OR_EQUAL let the later one win).
 #pragma once
 
 #include <memory>
@@ -60,7 +62,7 @@ Result<std::unique_ptr<GpuScene>> uploadScene(Engine& engine, const CullPipeline
 
 struct SceneViewOptions {
   bool cull = true;  // false: every tile of every instance, no compute pass
-  uint32_t cull_flags = gpu::kCullFrustum | gpu::kCullCone;
+  uint32_t cull_flags = gpu::kCullFrustum | gpu::kCullCone | gpu::kCullFaces;
   int level = 0;                      // every instance at this level (clamped), or kAutoLevel
   double pixel_error = 1;             // kAutoLevel: the largest projected error, in pixels
   double fov_y = 0.6981317007977318;  // radians (40°), for kAutoLevel
@@ -70,19 +72,21 @@ struct SceneViewOptions {
 // One batch: the instances drawn at one level of one asset; their items are instance × tile.
 struct SceneBatch {
   uint32_t asset = 0, level = 0;
+  bool cone = false;  // its instances allow the cone test (and the rasterizer's face culling)
   uint32_t list_offset = 0, instance_count = 0, tile_count = 0;
   uint32_t item_base = 0, group_base = 0, command_base = 0;
   uint32_t items() const { return instance_count * tile_count; }
 };
 struct ScenePlan {
-  std::vector<SceneBatch> batches;  // by asset, then level
+  std::vector<SceneBatch> batches;  // by asset, then level, then cone
   std::vector<uint32_t> lists;      // instance indices, | gpu::kListConeAllowed where the cone test may drop tiles
   std::vector<uint32_t> levels;     // per instance, the level drawn
   bool cull = true;
   uint32_t cull_flags = 0;
 };
 // The levels and batches of a frame seen by `camera`. The cone test is allowed for an instance of a closed
-// asset whose world box does not hold the eye (from inside a surface its back faces show).
+// asset whose world box lies wholly beyond the near plane (where the near plane cuts a surface, or the eye is
+// inside it, its back faces show).
 ScenePlan planSceneFrame(const GpuScene& scene, const Camera& camera, const SceneViewOptions& options);
 // Writes plan.lists into scene.lists (host memory; the GPU must not be reading the previous frame's).
 void writeScenePlan(GpuScene& scene, const ScenePlan& plan);
@@ -92,6 +96,9 @@ struct ScenePipelines {
   VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;  // binding 0: the instances (vertex stage)
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkPipeline fill = VK_NULL_HANDLE, lines = VK_NULL_HANDLE;  // scene.vert + mesh.frag
+  // The fill without the faces that point into a closed surface: VK_CULL_MODE_BACK_BIT for counter-clockwise
+  // outward triangles (surfaceOrientation +1), FRONT for clockwise ones (−1).
+  VkPipeline fill_outward = VK_NULL_HANDLE, fill_inward = VK_NULL_HANDLE;
 
   ScenePipelines() = default;
   ScenePipelines(const ScenePipelines&) = delete;
@@ -138,9 +145,13 @@ Result<RenderedImage> renderSceneFrame(Engine& engine, SceneRenderer& renderer, 
                                        const Camera& camera, RenderMode mode, const SceneViewOptions& options,
                                        SceneStats* stats = nullptr, ScenePlan* plan_out = nullptr);
 
-// A camera at `eye` looking at `target` with `up` and a vertical field of view of fov_deg, its near and far
-// planes holding `bounds` (near at least 1e-4 of far).
+// The distance from `eye` to the nearest instance's world box (0 from inside one).
+double nearestInstanceDistance(const GpuScene& scene, const Vec3& eye);
+// A camera at `eye` looking at `target` with `up` and a vertical field of view of fov_deg, its far plane beyond
+// `bounds`, its near plane as far as cuts nothing: the depth in the view's corner of `nearest` (the distance to the
+// nearest geometry, e.g. nearestInstanceDistance) or of `bounds`' sphere, less 1%, at least 1e-4 of far (depth
+// precision falls with near / far).
 Camera lookAtCamera(const Vec3& eye, const Vec3& target, const Vec3& up, double fov_deg, double aspect,
-                    const Box3& bounds);
+                    const Box3& bounds, double nearest = 0);
 
 }  // namespace mcgim

@@ -254,7 +254,7 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
   }
   VkDeviceSize offset = 0;
   recordMeshPasses(cmd, {pipelines.fill, pipelines.lines, pipelines.layout, VK_NULL_HANDLE}, params, mode, width,
-                   height, [&] {
+                   height, [&](bool) {
                      vkCmdBindVertexBuffers(cmd, 0, 1, &input.vertices, &offset);
                      vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
                      if (input.indirect)
@@ -265,7 +265,7 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
 }
 
 void recordMeshPasses(VkCommandBuffer cmd, const MeshPasses& passes, gpu::DrawParams params, RenderMode mode,
-                      uint32_t width, uint32_t height, const std::function<void()>& draw) {
+                      uint32_t width, uint32_t height, const std::function<void(bool lines)>& draw) {
   const VkViewport viewport{0, 0, float(width), float(height), 0.0f, 1.0f};
   const VkRect2D scissor{{0, 0}, {width, height}};
   const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
@@ -283,12 +283,12 @@ void recordMeshPasses(VkCommandBuffer cmd, const MeshPasses& passes, gpu::DrawPa
     vkCmdSetDepthBias(cmd, 1.0f, 0.0f, 1.0f);
   else
     vkCmdSetDepthBias(cmd, 0.0f, 0.0f, 0.0f);
-  draw();
+  draw(false);
   if (mode == RenderMode::Wireframe) {
     params.mode = gpu::kModeWireLines;
     params.color = {0.08f, 0.08f, 0.1f, 1.0f};
     bind(passes.lines);
-    draw();
+    draw(true);
   }
 }
 

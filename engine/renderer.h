@@ -106,10 +106,11 @@ struct MeshPasses {
   VkDescriptorSet set = VK_NULL_HANDLE;
 };
 // The passes of `mode` (a mode that is not textured) inside an active rendering of width×height: each binds
-// its pipeline, viewport, scissor, set and `params`, then calls `draw` to bind the geometry and draw it; the
-// wireframe draws again as lines.
+// its pipeline, viewport, scissor, set and `params`, then calls `draw(false)` to bind the geometry and draw it
+// (it may bind another fill pipeline of the same layout and dynamic state); the wireframe draws again as lines,
+// `draw(true)`.
 void recordMeshPasses(VkCommandBuffer cmd, const MeshPasses& passes, gpu::DrawParams params, RenderMode mode,
-                      uint32_t width, uint32_t height, const std::function<void()>& draw);
+                      uint32_t width, uint32_t height, const std::function<void(bool lines)>& draw);
 
 // Records the draw(s) of `mode` inside an active dynamic rendering of extent width×height (sets viewport,
 // scissor, depth bias and push constants).

@@ -131,8 +131,9 @@ struct GpuInstance {
 };
 
 // Cull item flags (CullParams::flags) and the per-item visibility words of cull_count.comp.
-MCGIM_CONST uint kCullFrustum = 1u;               // drop tiles whose sphere is outside a plane of the view frustum
-MCGIM_CONST uint kCullCone = 2u;                  // drop tiles that face away (cone test), for instances that allow it
+MCGIM_CONST uint kCullFrustum = 1u;  // drop tiles whose sphere is outside a plane of the view frustum
+MCGIM_CONST uint kCullCone = 2u;     // drop tiles that face away (cone test), for instances that allow it
+MCGIM_CONST uint kCullFaces = 4u;    // the rasterizer drops the back faces of those instances (engine only)
 MCGIM_CONST uint kListConeAllowed = 0x80000000u;  // bit of an instance-list entry: the cone test may drop its tiles
 MCGIM_CONST float kNoCone = 2.0;
 

@@ -75,11 +75,13 @@ class SceneGpu : public GpuTest {
   }
 
   RenderedImage frame(GpuScene& scene, const Camera& camera, bool cull, SceneStats* stats = nullptr,
-                      ScenePlan* plan = nullptr, RenderMode mode = RenderMode::Shaded) {
+                      ScenePlan* plan = nullptr, RenderMode mode = RenderMode::Shaded,
+                      uint32_t flags = gpu::kCullFrustum | gpu::kCullCone | gpu::kCullFaces) {
     auto target = createRenderTarget(device(), 320, 240);
     EXPECT_TRUE(target);
     SceneViewOptions o;
     o.cull = cull;
+    o.cull_flags = flags;
     o.viewport_height = 240;
     auto image = renderSceneFrame(*engine_, *renderer_, scene, **target, camera, mode, o, stats, plan);
     EXPECT_TRUE(image) << (image ? "" : image.error().message);
@@ -150,6 +152,8 @@ TEST_F(SceneGpu, TilesAreDeterministic) {
   EXPECT_EQ(0, std::memcmp(a->tiles.data(), b->tiles.data(), a->tiles.size() * sizeof(gpu::GpuTile)));
 }
 
+// Tiles culled by the frustum and the cone change no pixel at all; the rasterizer's face culling on top changes at
+// most 0.05% of them (silhouette pixels where a back face tied the front face's depth).
 TEST_F(SceneGpu, CullingChangesNoPixelAndDropsTiles) {
   auto scene = gridOf(spot(), 4, 4);
   ASSERT_TRUE(scene);
@@ -158,10 +162,12 @@ TEST_F(SceneGpu, CullingChangesNoPixelAndDropsTiles) {
   for (const Camera& camera : {inside, outside}) {
     for (RenderMode mode : {RenderMode::Shaded, RenderMode::Wireframe}) {
       SceneStats culled, all;
-      const RenderedImage on = frame(*scene, camera, true, &culled, nullptr, mode);
+      const RenderedImage on = frame(*scene, camera, true, &culled, nullptr, mode, gpu::kCullFrustum | gpu::kCullCone);
+      const RenderedImage faces = frame(*scene, camera, true, nullptr, nullptr, mode);
       const RenderedImage off = frame(*scene, camera, false, &all, nullptr, mode);
       const ImageDiff d = diffImages(on, off, 0);
       EXPECT_EQ(d.differing, 0u) << renderModeName(mode) << ": max difference " << d.max_difference;
+      EXPECT_LE(diffImages(faces, off, 0).fraction, 0.0005) << renderModeName(mode);
       EXPECT_EQ(all.tiles_drawn, all.tiles);
       EXPECT_LT(culled.tiles_drawn, culled.tiles) << "some tiles face away or are off screen";
       EXPECT_GT(culled.tiles_drawn, 0u);

@@ -112,6 +112,7 @@ void addTable1(CLI::App& app, Handler& handler);
 void addBench(CLI::App& app, Handler& handler);
 void addCompressBench(CLI::App& bench, Handler& handler);
 void addLodBench(CLI::App& bench, Handler& handler);
+void addSceneBench(CLI::App& bench, Handler& handler);
 void addView(CLI::App& app, Handler& handler);
 void addTexture(CLI::App& app, Handler& handler);
 void addEncode(CLI::App& app, Handler& handler);

@@ -223,12 +223,13 @@ void addEngineBench(CLI::App& bench, Handler& handler) {
 }
 
 void addBench(CLI::App& app, Handler& handler) {
-  auto* bench =
-      app.add_subcommand("bench", "benchmarks: `bench builder`, `bench engine`, `bench compress` and `bench lod`");
+  auto* bench = app.add_subcommand(
+      "bench", "benchmarks: `bench builder`, `bench engine`, `bench compress`, `bench lod` and `bench scene`");
   bench->require_subcommand(1);
   addEngineBench(*bench, handler);
   addCompressBench(*bench, handler);
   addLodBench(*bench, handler);
+  addSceneBench(*bench, handler);
   addBuilderBench(*bench, handler);
 }
 

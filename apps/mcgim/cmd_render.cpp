@@ -6,6 +6,7 @@
 #include "png.h"
 #include "reconstruct.h"
 #include "renderer.h"
+#include "scene_input.h"
 #include "texture.h"
 
 namespace mcgim::cli {
@@ -49,7 +50,9 @@ int renderAndWrite(const GeometryImage& image, const std::string& output, const 
 // The options of `mcgim render`.
 struct RenderArgs {
   std::string input, output, size = "1024x768", mode = "shaded", view, texture, filter = "anisotropic", lod = "0";
-  std::string up;  // empty: the MCGIM's recorded up axis, else +y
+  std::string up;    // empty: the MCGIM's recorded up axis, else +y
+  std::string grid;  // COLUMNSxROWS instances of IN
+  std::string cull = "on";
   double pixel_error = 1;
   bool normal_map = false;
   double fov = 40, zoom = 1;
@@ -61,7 +64,7 @@ struct RenderArgs {
 
 // Declares the options of `mcgim render` on `cmd`, bound to `a`.
 void addRenderOptions(CLI::App& cmd, RenderArgs& a) {
-  cmd.add_option("IN", a.input, "MCGIM (.exr) or mesh")->required();
+  cmd.add_option("IN", a.input, "MCGIM (.exr or .mcz), mesh, or scene file (.json)")->required();
   cmd.add_option("-o,--output", a.output, "output PNG")->required();
   cmd.add_option("--size", a.size, "image size WIDTHxHEIGHT")->capture_default_str();
   cmd.add_option("--mode", a.mode,
@@ -94,6 +97,10 @@ void addRenderOptions(CLI::App& cmd, RenderArgs& a) {
       ->check(CLI::PositiveNumber);
   cmd.add_flag("--normal-map", a.normal_map,
                "shade with the normal maps beside the MCGIM (mcgim build --normal-map: STEM.normals<level>.png)");
+  cmd.add_option("--grid", a.grid, "draw COLUMNSxROWS instances of IN (e.g. 10x10), as a scene");
+  cmd.add_option("--cull", a.cull, "scenes: GPU culling of grid tiles outside the view or facing away, on | off")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"on", "off"}));
   cmd.add_option("--device", a.device,
                  "Vulkan device name substring (default: $MCGIM_DEVICE, else discrete > integrated > CPU)");
   cmd.add_flag("--validation", a.validation, "enable the Vulkan validation layers");
@@ -164,6 +171,55 @@ Result<std::vector<std::vector<RgbaImage>>> normalMapMips(const std::string& inp
   return maps;
 }
 
+// `mcgim render SCENE.json` or `IN --grid NxM`: every instance at the level --lod selects, culled on the GPU
+// unless --cull off; prints the tiles and triangles drawn.
+int runRenderScene(const RenderArgs& a, const RenderOptions& options) {
+  if (texturedMode(options.mode) || a.normal_map || !a.texture.empty())
+    return fail(
+        makeError(ErrorCode::BadUsage, "scenes are drawn in the modes shaded, charts, normals, wireframe, seams"));
+  ConsoleProgress progress;
+  BuildOptions build = a.build;
+  build.levels = options.level == 0 ? 1 : 0;
+  UpAxis up = options.camera.up;
+  if (a.up.empty() && isMcgimPath(a.input))
+    if (auto first = readMcgim(a.input)) up = recordedUp(*first);
+  auto input = loadSceneInput(a.input, a.grid, up, build, progress, stdout);
+  if (!input) return fail(input.error());
+  DeviceOptions device_options;
+  device_options.name = options.device;
+  device_options.validation = options.validation;
+  auto engine = createEngine(device_options);
+  if (!engine) return fail(engine.error());
+  auto target = createRenderTarget(*(*engine)->device, uint32_t(options.width), uint32_t(options.height),
+                                   uint32_t(options.supersample));
+  if (!target) return fail(target.error());
+  auto renderer = createSceneRenderer(**engine);
+  if (!renderer) return fail(renderer.error());
+  auto scene = uploadScene(**engine, *(*renderer)->cull, input->sources, input->instances);
+  if (!scene) return fail(scene.error());
+  CameraOptions camera_options = options.camera;
+  camera_options.up = up;
+  const Camera camera = sceneCamera(input->scene, **scene, double(options.width) / options.height, camera_options);
+  SceneViewOptions view;
+  view.cull = a.cull == "on";
+  view.level = options.level;
+  view.pixel_error = options.pixel_error;
+  view.fov_y =
+      (input->scene.camera ? input->scene.camera->fov_deg : options.camera.fov_deg) * 3.14159265358979323846 / 180;
+  view.viewport_height = options.height;
+  SceneStats stats;
+  auto rendered = renderSceneFrame(**engine, **renderer, **scene, **target, camera, options.mode, view, &stats);
+  if (!rendered) return fail(rendered.error());
+  if (auto s = writePng(*rendered, a.output); !s) return fail(s.error());
+  std::printf("rendered %dx%d %s on %s: %s\n", rendered->width, rendered->height, renderModeName(options.mode),
+              rendered->device.c_str(), a.output.c_str());
+  std::printf("scene              %zu instances of %zu sources, culling %s\n", stats.instances, input->sources.size(),
+              a.cull.c_str());
+  std::printf("tiles drawn        %zu of %zu (%zu draws)\ntriangles drawn    %zu of %zu\n", stats.tiles_drawn,
+              stats.tiles, stats.draws, stats.triangles_drawn, stats.triangles);
+  return 0;
+}
+
 // `mcgim render`: loads (or builds) the levels, draws the one --lod selects with the textures asked for, writes
 // the PNG and prints what was drawn; an exit code.
 int runRender(const RenderArgs& a) {
@@ -171,6 +227,7 @@ int runRender(const RenderArgs& a) {
   auto parsed = renderOptionsOf(a);
   if (!parsed) return fail(parsed.error());
   RenderOptions options = *parsed;
+  if (isSceneInput(a.input, a.grid)) return runRenderScene(a, options);
   ConsoleProgress progress;
   BuildOptions build = a.build;
   build.levels = options.level == 0 ? 1 : 0;  // a mesh is built as a chain where a coarser level may be drawn
