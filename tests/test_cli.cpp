@@ -637,3 +637,62 @@ TEST(Cli, NoFailureLeavesAFileBehind) {
     removeAll(out);
   }
 }
+
+namespace {
+
+// Writes `json` to the test output folder as NAME.json; its path.
+std::string writeScene(const std::string& name, const std::string& json) {
+  const std::string path = output(name + ".json");
+  std::ofstream(path) << json;
+  return path;
+}
+
+}  // namespace
+
+TEST(Cli, BadSceneFilesAreRefusedInOneLineNamingTheKeyAndDrawNothing) {
+  const std::string spot = std::string(MCGIM_TEST_DATA_DIR) + "/spot_8k.exr";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"({"instances": [{"mcgim": ")" + spot + R"(", "colour": 1}]})", "instances[0].colour"},
+      {R"({"instances": [{"mcgim": "missing.exr"}]})", "instances[0].mcgim"},
+      {R"({"instances": [{"mcgim": ")" + spot + R"(", "rotation": [0, 0, 0, 2]}]})", "instances[0].rotation"},
+      {R"({"instances": [{"mcgim": ")" + spot + R"(", "scale": -1}]})", "instances[0].scale"},
+      {R"({"instances": []})", "instances"},
+      {R"({"instances": [{"mcgim": ")" + spot + R"("}], "camera": {"eye": [0, 0, 0], "target": [0, 0, 0]}})", "camera"},
+      {R"({"instances": [)", "not JSON"}};
+  const std::string out = output("bad_scene.png");
+  removeAll(out);
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const std::string scene = writeScene("bad_scene" + std::to_string(k), cases[k].first);
+    Outcome bad = run("render " + scene + " -o " + out);
+    EXPECT_EQ(bad.code, 2) << cases[k].first << ": " << bad.out;
+    EXPECT_EQ(lines(bad.out), 1u) << bad.out;
+    EXPECT_NE(bad.out.find("bad_scene" + std::to_string(k) + ".json: " + cases[k].second), std::string::npos)
+        << bad.out;
+  }
+  EXPECT_TRUE(leftovers(out).empty());
+  expectRefusedInOneLine({"render " + spot + " --grid 3 -o " + out, "render " + spot + " --grid 0x2 -o " + out,
+                          "render " + spot + " --grid 2x2 --cull maybe -o " + out});
+}
+
+TEST(Cli, ASceneFileAndAGridRenderCulledAndUnculledAlike) {
+  const std::string spot = std::string(MCGIM_TEST_DATA_DIR) + "/spot_8k.exr";
+  const std::string scene = writeScene("scene", R"({"instances": [
+      {"mcgim": ")" + spot + R"("},
+      {"mcgim": ")" + spot + R"(", "translation": [1.5, 0, 0], "rotation": [0, 0.7071068, 0, 0.7071068]},
+      {"mcgim": ")" + spot + R"(", "translation": [-1.5, 0, 0], "scale": 0.5}],
+    "camera": {"eye": [0, 0.5, 3], "target": [0, 0, 0], "fov": 50}})");
+  for (const std::string& input : {scene, spot + " --grid 3x2"}) {
+    const std::string on = output("scene_on.png"), off = output("scene_off.png");
+    Outcome culled = run("render " + input + " -o " + on + " --size 320x240 --validation");
+    Outcome unculled = run("render " + input + " -o " + off + " --size 320x240 --cull off --validation");
+    ASSERT_EQ(culled.code, 0) << culled.out;
+    ASSERT_EQ(unculled.code, 0) << unculled.out;
+    EXPECT_EQ(culled.out.find("validation"), std::string::npos) << culled.out;
+    EXPECT_NE(culled.out.find("tiles drawn"), std::string::npos) << culled.out;
+    EXPECT_NE(unculled.out.find("culling off"), std::string::npos) << unculled.out;
+    auto a = mcgim::readPng(on), b = mcgim::readPng(off);
+    ASSERT_TRUE(a && b);
+    EXPECT_LE(mcgim::diffImages(*a, *b, 0).fraction, 0.0005) << input;
+    EXPECT_GT(coveredPixels(on), 1000u) << input;
+  }
+}
