@@ -46,21 +46,21 @@ ScenePipelines::~ScenePipelines() {
 namespace {
 
 // Uploads, expands and tiles every level of `levels` into `asset`.
-Status uploadAsset(Engine& engine, const CullPipeline& cull, const std::vector<GeometryImage>& levels,
-                   GpuSceneAsset* asset) {
+Status uploadAsset(Device& device, const ExpandPipeline& expand, const CullPipeline& cull,
+                   const std::vector<GeometryImage>& levels, GpuSceneAsset* asset) {
   if (levels.empty()) return makeError(ErrorCode::BadInput, "a scene asset has no level");
   for (const GeometryImage& level : levels)
     if (expandIndexCount(level) == 0 || countDefined(level) < 3)
       return makeError(ErrorCode::BadInput, "MCGIM " + level.source + " has no triangles to render");
   UploadOptions upload;
   upload.compact = false;  // scenes draw the tiled indices
-  auto chain = uploadMcgimChain(*engine.device, *engine.expand, levels, upload);
+  auto chain = uploadMcgimChain(device, expand, levels, upload);
   if (!chain) return chain.error();
   asset->chain = std::move(*chain);
-  if (Status st = expandChain(*engine.device, *engine.expand, *asset->chain); !st) return st;
+  if (Status st = expandChain(device, expand, *asset->chain); !st) return st;
   asset->orientation = surfaceOrientation(levels[0]);
   for (const auto& level : asset->chain->levels) {
-    auto tiles = buildTiles(*engine.device, cull, *level, asset->orientation);
+    auto tiles = buildTiles(device, cull, *level, asset->orientation);
     if (!tiles) return tiles.error();
     asset->tiles.push_back(std::move(*tiles));
   }
@@ -128,10 +128,9 @@ Status createCullSets(Device& device, const CullPipeline& cull, GpuScene* scene)
 
 }  // namespace
 
-Result<std::unique_ptr<GpuScene>> uploadScene(Engine& engine, const CullPipeline& cull,
+Result<std::unique_ptr<GpuScene>> uploadScene(Device& device, const ExpandPipeline& expand, const CullPipeline& cull,
                                               const std::vector<std::vector<GeometryImage>>& assets,
                                               const std::vector<SceneInstanceDesc>& instances) {
-  Device& device = *engine.device;
   if (!device.multi_draw_indirect)
     return makeError(ErrorCode::Vulkan, device.name() + " lacks multiDrawIndirect or drawIndirectFirstInstance");
   if (instances.empty()) return makeError(ErrorCode::BadInput, "a scene needs at least one instance");
@@ -144,7 +143,7 @@ Result<std::unique_ptr<GpuScene>> uploadScene(Engine& engine, const CullPipeline
   scene->instances = instances;
   scene->assets.resize(assets.size());
   for (size_t a = 0; a < assets.size(); ++a)
-    if (Status st = uploadAsset(engine, cull, assets[a], &scene->assets[a]); !st) return st.error();
+    if (Status st = uploadAsset(device, expand, cull, assets[a], &scene->assets[a]); !st) return st.error();
   std::vector<gpu::GpuInstance> transforms;
   for (const SceneInstanceDesc& instance : instances) {
     transforms.push_back(instance.transform);

@@ -56,7 +56,7 @@ struct GpuScene {
 // Uploads, expands and tiles every level of every asset (chains finest first) and the instances.
 // ErrorCode::BadInput for no instance, an instance of a missing asset or an asset that cannot be drawn;
 // ErrorCode::Vulkan for a device without multiDrawIndirect and drawIndirectFirstInstance.
-Result<std::unique_ptr<GpuScene>> uploadScene(Engine& engine, const CullPipeline& cull,
+Result<std::unique_ptr<GpuScene>> uploadScene(Device& device, const ExpandPipeline& expand, const CullPipeline& cull,
                                               const std::vector<std::vector<GeometryImage>>& assets,
                                               const std::vector<SceneInstanceDesc>& instances);
 

@@ -69,7 +69,7 @@ class SceneGpu : public GpuTest {
         d.transform.translation_scale = {float(t.x), float(t.y), float(t.z), 1.0f};
         instances.push_back(d);
       }
-    auto scene = uploadScene(*engine_, *renderer_->cull, {{image}}, instances);
+    auto scene = uploadScene(*engine_->device, *engine_->expand, *renderer_->cull, {{image}}, instances);
     EXPECT_TRUE(scene) << (scene ? "" : scene.error().message);
     return scene ? std::move(*scene) : nullptr;
   }

@@ -505,5 +505,40 @@ TEST_F(ViewerWindow, MissingFileIsAnErrorNotACrash) {
   EXPECT_NE(report.error().message.find("does_not_exist"), std::string::npos) << report.error().message;
 }
 
+// A scene (an MCGIM on a grid, or a scene file) is shown culled on the GPU: tiles are dropped, none without
+// culling, the picture is the same both ways, and no validation message.
+TEST_F(ViewerWindow, AGridSceneIsShownCulledAndUnculledAlike) {
+  const std::string spot = std::string(MCGIM_TEST_DATA_DIR) + "/spot_8k.exr";
+  RenderedImage shots[2];
+  for (int culled = 1; culled >= 0; --culled) {
+    ViewerOptions o = scripted(spot, 4);
+    o.grid = "4x3";
+    o.cull = culled == 1;
+    o.msaa = 1;
+    o.screenshot = kOut + "/scene_" + std::to_string(culled) + ".png";
+    auto report = runViewer(o);
+    ASSERT_TRUE(report) << report.error().message;
+    EXPECT_EQ(report->validation_messages, 0u);
+    EXPECT_EQ(report->scene_instances, 12u);
+    EXPECT_EQ(report->culled, culled == 1);
+    EXPECT_GT(report->scene_tiles_drawn, 0u);
+    if (culled)
+      EXPECT_LT(report->scene_tiles_drawn, report->scene_tiles);
+    else
+      EXPECT_EQ(report->scene_tiles_drawn, report->scene_tiles);
+    auto shot = readPng(o.screenshot);
+    ASSERT_TRUE(shot);
+    shots[culled] = *shot;
+    EXPECT_GT(viewStats(*shot).coverage, 0.02);
+  }
+  size_t differing = 0, pixels = 0;  // in the 3D view right of the panel (the panel's figures differ)
+  for (int y = 0; y < shots[0].height; ++y)
+    for (int x = 440; x < shots[0].width; ++x, ++pixels) {
+      const Rgb a = pixel(shots[0], x, y), b = pixel(shots[1], x, y);
+      differing += a.r != b.r || a.g != b.g || a.b != b.b;
+    }
+  EXPECT_LE(double(differing), 0.0005 * double(pixels));
+}
+
 }  // namespace
 }  // namespace mcgim

@@ -115,7 +115,8 @@ int runSceneBench(const SceneBenchArgs& a) {
   if (!engine) return fail(engine.error());
   auto renderer = createSceneRenderer(**engine);
   if (!renderer) return fail(renderer.error());
-  auto scene = uploadScene(**engine, *(*renderer)->cull, input->sources, input->instances);
+  auto scene =
+      uploadScene(*(*engine)->device, *(*engine)->expand, *(*renderer)->cull, input->sources, input->instances);
   if (!scene) return fail(scene.error());
   if (auto s = bindScenePipelines(*(*engine)->device, *(*renderer)->pipelines, **scene); !s) return fail(s.error());
   auto target = createRenderTarget(*(*engine)->device, uint32_t(width), uint32_t(height));

@@ -195,7 +195,8 @@ int runRenderScene(const RenderArgs& a, const RenderOptions& options) {
   if (!target) return fail(target.error());
   auto renderer = createSceneRenderer(**engine);
   if (!renderer) return fail(renderer.error());
-  auto scene = uploadScene(**engine, *(*renderer)->cull, input->sources, input->instances);
+  auto scene =
+      uploadScene(*(*engine)->device, *(*engine)->expand, *(*renderer)->cull, input->sources, input->instances);
   if (!scene) return fail(scene.error());
   CameraOptions camera_options = options.camera;
   camera_options.up = up;

@@ -16,8 +16,9 @@ endforeach()
 mcgim_spirv_headers(mcgim_viewer_spv SPV_DIR ${viewer_spv_dir} SOURCES ${viewer_shaders}
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR})
 
-add_library(mcgim_viewer STATIC viewer.cpp viewer_cli.cpp viewer_model.cpp viewer_passes.cpp swapchain.cpp)
+add_library(mcgim_viewer STATIC viewer.cpp viewer_cli.cpp viewer_model.cpp viewer_passes.cpp viewer_scene.cpp
+  swapchain.cpp)
 add_dependencies(mcgim_viewer mcgim_viewer_spv)
 target_include_directories(mcgim_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${viewer_spv_dir})
-target_link_libraries(mcgim_viewer PUBLIC mcgim_builder mcgim_engine CLI11::CLI11 PRIVATE PkgConfig::IMGUI glfw)
+target_link_libraries(mcgim_viewer PUBLIC mcgim_builder mcgim_scene_input mcgim_engine CLI11::CLI11 PRIVATE PkgConfig::IMGUI glfw)
 mcgim_warnings(mcgim_viewer)

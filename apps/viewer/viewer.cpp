@@ -24,6 +24,7 @@
 #include "texture.h"
 #include "viewer_model.h"
 #include "viewer_passes.h"
+#include "viewer_scene.h"
 
 namespace mcgim {
 
@@ -234,6 +235,9 @@ class Viewer {
   void startLoad(const std::string& path, std::optional<Mesh> rebuild_from);
   Status pollJobs();
   Status showModel(LoadedModel model);
+  void startSceneLoad(const std::string& path);
+  Status showScene(SceneInput input);
+  bool shown() const { return model_.has_value() || scene_ != nullptr; }
   Status refreshPicture();
   void select(long chart);
   void drawUi(double frame_ms);
@@ -275,8 +279,10 @@ class Viewer {
   Status submitAndPresent(Frame& f, uint32_t image_index);
   Buffer screenshot_buffer_;
 
-  // The model on screen.
+  // The model on screen, or the scene.
   std::optional<LoadedModel> model_;
+  std::unique_ptr<viewer::SceneView> scene_;
+  Job<Result<SceneInput>> scene_load_;
   std::unique_ptr<GpuMcgim> gpu_;                   // level 0
   std::vector<std::unique_ptr<GpuMcgim>> coarser_;  // levels 1, 2, ...: uploaded and expanded with level 0
   std::vector<double> level_errors_;                // GpuMcgimChain::errors
@@ -361,11 +367,13 @@ void dropCallback(GLFWwindow* window, int count, const char** paths) {
 Viewer::~Viewer() {
   if (progress_) progress_->cancel();
   load_.join();
+  scene_load_.join();
   psnr_.join();
   if (device_ && device_->device) vkDeviceWaitIdle(device_->device);
   if (imgui_vulkan_) ImGui_ImplVulkan_Shutdown();
   if (imgui_glfw_) ImGui_ImplGlfw_Shutdown();
   if (imgui_context_) ImGui::DestroyContext();
+  scene_.reset();
   gpu_.reset();
   coarser_.clear();
   normal_maps_.clear();
@@ -567,13 +575,25 @@ void Viewer::startLoad(const std::string& path, std::optional<Mesh> rebuild_from
 }
 
 Status Viewer::pollJobs() {
+  if (scene_load_.running) {
+    std::optional<Result<SceneInput>> r = scene_load_.take();
+    if (r) {
+      scene_load_.join();
+      if (!r->ok()) {
+        status_line_ = r->error().message;
+        if (!shown() && options_.frames > 0) return r->error();
+      } else if (auto s = showScene(std::move(r->value())); !s) {
+        return s;
+      }
+    }
+  }
   if (load_.running) {
     std::optional<Result<LoadedModel>> r = load_.take();
     if (r) {
       load_.join();
       if (!r->ok()) {
         status_line_ = r->error().message;
-        if (!model_ && options_.frames > 0) return r->error();
+        if (!shown() && options_.frames > 0) return r->error();
       } else if (auto s = showModel(std::move(r->value())); !s) {
         return s;
       }
@@ -589,10 +609,60 @@ Status Viewer::pollJobs() {
   return okStatus();
 }
 
+// Loads (and builds the meshes of) the scene file or --grid scene `path` in the background.
+void Viewer::startSceneLoad(const std::string& path) {
+  if (progress_) progress_->cancel();
+  load_.join();
+  scene_load_.join();
+  progress_owner_ = std::make_unique<LoadProgress>();
+  progress_ = progress_owner_.get();
+  status_line_.clear();
+  scene_load_.running = true;
+  LoadProgress* progress = progress_;
+  UpAxis up = options_.up.value_or(UpAxis::PosY);
+  if (!options_.up && isMcgimPath(path))
+    if (auto first = readMcgim(path)) up = recordedUp(*first);
+  scene_load_.thread = std::thread([this, path, up, progress, options = options_.build, grid = options_.grid] {
+    Result<SceneInput> r = loadSceneInput(path, grid, up, options, *progress, nullptr);
+    std::lock_guard lock(scene_load_.mutex);
+    scene_load_.result = std::move(r);
+  });
+  up_ = up;
+}
+
+// Uploads the scene and frames it; the model shown before goes.
+Status Viewer::showScene(SceneInput input) {
+  psnr_.join();
+  VK_CHECK(vkDeviceWaitIdle(device_->device));
+  model_.reset();
+  gpu_.reset();
+  coarser_.clear();
+  source_gpu_.reset();
+  texture_.reset();
+  normal_maps_.clear();
+  selected_ = hovered_chart_ = -1;
+  const std::string path = input.scene.path.empty() ? options_.file : input.scene.path;
+  auto scene =
+      viewer::SceneView::create(*device_, *expand_, render_pass_, swapchain_.format.format, samples_, std::move(input));
+  if (!scene) return scene.error();
+  scene_ = std::move(*scene);
+  scene_->cull = options_.cull;
+  scene_->level = options_.level;
+  bounds_ = scene_->bounds();
+  report_.up = upAxisName(up_);
+  VkExtent2D e = swapchain_.extent;
+  orbit_ = viewer::frameOrbit(bounds_, e.height ? double(e.width) / e.height : 1.0, framing());
+  report_.shown_file = path;
+  ++report_.models_shown;
+  glfwSetWindowTitle(window_, ("mcgim view: " + path).c_str());
+  return okStatus();
+}
+
 Status Viewer::showModel(LoadedModel model) {
   psnr_.join();
   psnr_report_.reset();
   VK_CHECK(vkDeviceWaitIdle(device_->device));
+  scene_.reset();
   gpu_.reset();
   source_gpu_.reset();
   texture_.reset();
@@ -778,17 +848,17 @@ Status Viewer::pickAt(int x, int y) {
 void Viewer::handleCamera() {
   ImGuiIO& io = ImGui::GetIO();
   if (!io.WantCaptureKeyboard) {
-    if (ImGui::IsKeyPressed(GLFW_KEY_R) && model_) {
+    if (ImGui::IsKeyPressed(GLFW_KEY_R) && shown()) {
       VkExtent2D e = swapchain_.extent;
       orbit_ = viewer::frameOrbit(bounds_, double(e.width) / std::max(1u, e.height), framing());
     }
-    if (ImGui::IsKeyPressed(GLFW_KEY_U) && model_) {  // the next up axis, the view framed again
+    if (ImGui::IsKeyPressed(GLFW_KEY_U) && shown()) {  // the next up axis, the view framed again
       up_ = UpAxis((int(up_) + 1) % int(kUpAxisNames.size()));
       VkExtent2D e = swapchain_.extent;
       orbit_ = viewer::frameOrbit(bounds_, double(e.width) / std::max(1u, e.height), framing());
       status_line_ = std::string("up axis ") + upAxisName(up_);
     }
-    if (ImGui::IsKeyPressed(GLFW_KEY_F) && model_) {  // frame all, keeping the direction
+    if (ImGui::IsKeyPressed(GLFW_KEY_F) && shown()) {  // frame all, keeping the direction
       viewer::OrbitCamera framed = viewer::frameOrbit(
           bounds_, double(swapchain_.extent.width) / std::max(1u, swapchain_.extent.height), framing());
       framed.yaw_deg = orbit_.yaw_deg;
@@ -803,9 +873,10 @@ void Viewer::handleCamera() {
     for (int k = 0; k < 5; ++k)
       if (ImGui::IsKeyPressed(GLFW_KEY_1 + k)) mode_ = RenderMode(k);
     if (ImGui::IsKeyPressed(GLFW_KEY_T) && texture_) draw_texture_ = !draw_texture_;
+    if (ImGui::IsKeyPressed(GLFW_KEY_C) && scene_) scene_->cull = !scene_->cull;
     if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE)) select(-1);
   }
-  if (io.WantCaptureMouse || !model_) return;
+  if (io.WantCaptureMouse || !shown()) return;
   // Blender/MeshLab style: left drag orbits, shift+left / middle / right drag pans, the wheel zooms.
   const double height = double(std::max(1u, swapchain_.extent.height));
   bool pan = ImGui::IsMouseDragging(ImGuiMouseButton_Middle) || ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
@@ -955,9 +1026,12 @@ void Viewer::drawUi(double frame_ms) {
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_Always);
   ImGui::SetNextWindowSize(ImVec2(kPanelWidth, std::max(120.0f, io.DisplaySize.y - 16)), ImGuiCond_Always);
   ImGui::Begin("mcgim", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
-  if (model_) {
+  if (scene_) {
+    ImGui::Text("%.2f ms a frame", frame_ms);
+    scene_->drawUi();
+  } else if (model_) {
     if (ImGui::CollapsingHeader("Statistics", ImGuiTreeNodeFlags_DefaultOpen)) drawStatistics(frame_ms);
-  } else if (!load_.running) {
+  } else if (!load_.running && !scene_load_.running) {
     ImGui::TextWrapped("Drop an MCGIM (.exr) or a mesh on the window.");
   }
   if (!status_line_.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", status_line_.c_str());
@@ -1020,6 +1094,14 @@ void Viewer::drawUi(double frame_ms) {
 // The frame's render pass into framebuffer `image_index`: the model (the engine's draw, the selected chart's
 // highlight) and the ImGui overlay.
 void Viewer::recordScene(VkCommandBuffer cmd, uint32_t image_index) {
+  const uint32_t w = swapchain_.extent.width, h = swapchain_.extent.height;
+  const Camera cam = viewer::toCamera(orbit_, double(w) / h);
+  if (scene_) {
+    // The scene's per-frame buffers are single: the other frames in flight complete first.
+    for (uint32_t k = 0; k < kFramesInFlight; ++k)
+      if (k != frame_index_) vkWaitForFences(device_->device, 1, &frames_[k].fence, VK_TRUE, UINT64_MAX);
+    scene_->prepare(cmd, cam, int(h), orbit_.fov_deg * 3.14159265358979323846 / 180);
+  }
   VkClearValue clears[2]{};
   std::copy(kClear, kClear + 4, clears[0].color.float32);
   clears[1].depthStencil = {1.0f, 0};
@@ -1030,9 +1112,8 @@ void Viewer::recordScene(VkCommandBuffer cmd, uint32_t image_index) {
   rp.clearValueCount = 2;
   rp.pClearValues = clears;
   vkCmdBeginRenderPass(cmd, &rp, VK_SUBPASS_CONTENTS_INLINE);
-  const uint32_t w = swapchain_.extent.width, h = swapchain_.extent.height;
+  if (scene_) scene_->draw(cmd, mode_, cam, w, h);
   if (gpu_) {
-    Camera cam = viewer::toCamera(orbit_, double(w) / h);
     drawn_level_ = levelToDraw();
     DrawInput input = drawInput();
     const bool textured = draw_texture_ && texture_ && !(draw_source_ && source_gpu_);
@@ -1046,6 +1127,7 @@ void Viewer::recordScene(VkCommandBuffer cmd, uint32_t image_index) {
   ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
   recording_ = VK_NULL_HANDLE;
   vkCmdEndRenderPass(cmd);
+  if (scene_) scene_->finish(cmd);
 }
 
 // After the render pass: copies swapchain image `image_index` into screenshot_buffer_ (made for its size) and
@@ -1203,6 +1285,15 @@ void Viewer::finishReport(int shown_frames) {
   report_.drew_texture = draw_texture_ && texture_ && !report_.drew_source;
   report_.drew_normal_map = normalMapped() && !report_.drew_source;
   report_.msaa_samples = int(samples_);
+  if (scene_) {
+    const SceneStats& st = scene_->stats();
+    report_.scene_instances = st.instances;
+    report_.scene_tiles = st.tiles;
+    report_.scene_tiles_drawn = st.tiles_drawn;
+    report_.scene_draws = st.draws;
+    report_.triangles = st.triangles_drawn;
+    report_.culled = scene_->cull;
+  }
   report_.framebuffer_width = int(swapchain_.extent.width);
   report_.framebuffer_height = int(swapchain_.extent.height);
   if (!frame_ms_.empty()) {
@@ -1217,7 +1308,12 @@ void Viewer::finishReport(int shown_frames) {
 
 Result<ViewerReport> Viewer::run() {
   if (auto s = init(); !s) return s.error();
-  if (!options_.file.empty()) startLoad(options_.file, std::nullopt);
+  if (!options_.file.empty()) {
+    if (isSceneInput(options_.file, options_.grid))
+      startSceneLoad(options_.file);
+    else
+      startLoad(options_.file, std::nullopt);
+  }
   const bool scripted = options_.frames > 0;
   const auto start = Clock::now();
   auto last = Clock::now();
@@ -1226,11 +1322,14 @@ Result<ViewerReport> Viewer::run() {
   while (!glfwWindowShouldClose(window_)) {
     glfwPollEvents();
     if (!pending_drop_.empty()) {
-      startLoad(pending_drop_, std::nullopt);
+      if (isScenePath(pending_drop_))
+        startSceneLoad(pending_drop_);
+      else
+        startLoad(pending_drop_, std::nullopt);
       pending_drop_.clear();
     }
     if (auto s = pollJobs(); !s) return s.error();
-    if (scripted && !model_ && std::chrono::duration<double>(Clock::now() - start).count() > options_.load_timeout_s)
+    if (scripted && !shown() && std::chrono::duration<double>(Clock::now() - start).count() > options_.load_timeout_s)
       return makeError(ErrorCode::Internal, "mcgim view: " + options_.file + " was not shown within the load timeout");
     int fb_w = 0, fb_h = 0;
     glfwGetFramebufferSize(window_, &fb_w, &fb_h);
@@ -1245,7 +1344,7 @@ Result<ViewerReport> Viewer::run() {
       if (auto s = recreateSwapchain(); !s) return s.error();
       if (swapchain_dirty_) continue;
     }
-    if (scripted && model_)
+    if (scripted && shown())
       if (auto s = runScriptedActions(shown_frames, &dropped); !s) return s.error();
     if (auto s = refreshPicture(); !s) return s.error();
 
@@ -1259,7 +1358,7 @@ Result<ViewerReport> Viewer::run() {
     handleCamera();
     drawUi(smoothed_ms_);
     bool shot = !screenshot_request_.empty();
-    bool had_model = model_.has_value();
+    bool had_model = shown();
     if (auto s = renderFrame(shot); !s) return s.error();
     if (had_model) {
       if (shown_frames > 0) frame_ms_.push_back(ms);

@@ -14,7 +14,9 @@
 namespace mcgim {
 
 struct ViewerOptions {
-  std::string file;                // MCGIM (.exr) or mesh; empty: an empty window (drop a file on it)
+  std::string file;                // MCGIM (.exr), mesh or scene (.json); empty: an empty window (drop a file on it)
+  std::string grid;                // COLUMNSxROWS: `file` as a scene of that many instances
+  bool cull = true;                // scenes: GPU culling of tiles outside the view or facing away (C toggles)
   int width = 1280, height = 720;  // window size in screen coordinates
   std::string mode = "shaded";     // engine render mode: shaded | charts | normals | wireframe | seams
   bool vsync = true;               // FIFO; off: MAILBOX, else IMMEDIATE
@@ -57,6 +59,9 @@ struct ViewerReport {
   bool drew_normal_map = false;                       // the MCGIM was shaded with its normal maps (at exit)
   std::string shown_file;                             // the file whose model is shown at exit
   int models_shown = 0;                               // models loaded and shown during the run
+  // Scenes: the last frame's figures (engine/gpu_scene.h SceneStats), and whether it was culled.
+  size_t scene_instances = 0, scene_tiles = 0, scene_tiles_drawn = 0, scene_draws = 0;
+  bool culled = false;
   std::string device;
 };
 

@@ -19,7 +19,13 @@ std::pair<int, int> parsePair(const std::string& s, char separator, const std::s
 }  // namespace
 
 void addViewerOptions(CLI::App& app, ViewerOptions& o, bool with_build_options) {
-  app.add_option("FILE", o.file, "MCGIM (.exr) or mesh to show (or drop one on the window)");
+  app.add_option("FILE", o.file,
+                 "MCGIM (.exr or .mcz), mesh or scene file (.json) to show (or drop one on the window)");
+  app.add_option("--grid", o.grid, "show COLUMNSxROWS instances of FILE (e.g. 10x10), as a scene");
+  app.add_option_function<std::string>(
+         "--cull", [&o](const std::string& v) { o.cull = v == "on"; },
+         "scenes: GPU culling of grid tiles outside the view or facing away, on | off (C toggles; default on)")
+      ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--frames", o.frames, "render this many frames with the model shown, then exit (scripted run)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--screenshot", o.screenshot, "write the last frame (window with overlay) to this PNG");
