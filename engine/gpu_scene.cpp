@@ -198,6 +198,7 @@ ScenePlan planSceneFrame(const GpuScene& scene, const Camera& camera, const Scen
   ScenePlan plan;
   plan.cull = options.cull;
   plan.cull_flags = options.cull_flags;
+  plan.indirect_count = options.indirect_count;
   std::map<std::array<uint32_t, 3>, std::vector<uint32_t>> batches;  // (asset, level, cone) → instances
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     const uint32_t level = instanceLevel(scene, i, camera, options);
@@ -360,7 +361,7 @@ void recordSceneDraw(VkCommandBuffer cmd, const ScenePipelines& pipelines, const
       if (!plan.cull) {
         for (uint32_t j = 0; j < b.instance_count; ++j)
           vkCmdDrawIndexed(cmd, tiles.index_count, 1, 0, 0, plan.lists[b.list_offset + j] & ~gpu::kListConeAllowed);
-      } else if (device.draw_indirect_count) {
+      } else if (device.draw_indirect_count && plan.indirect_count) {
         vkCmdDrawIndexedIndirectCount(cmd, scene.commands.buffer, commands, scene.counts.buffer,
                                       VkDeviceSize(k) * sizeof(gpu::CullCounts), b.items(), stride);
       } else {

@@ -67,6 +67,8 @@ struct SceneViewOptions {
   double pixel_error = 1;             // kAutoLevel: the largest projected error, in pixels
   double fov_y = 0.6981317007977318;  // radians (40°), for kAutoLevel
   int viewport_height = 768;
+  // vkCmdDrawIndexedIndirectCount where the device has it; false: the fallback (zero-count draws) everywhere.
+  bool indirect_count = true;
 };
 
 // One batch: the instances drawn at one level of one asset; their items are instance × tile.
@@ -83,6 +85,7 @@ struct ScenePlan {
   std::vector<uint32_t> levels;     // per instance, the level drawn
   bool cull = true;
   uint32_t cull_flags = 0;
+  bool indirect_count = true;
 };
 // The levels and batches of a frame seen by `camera`. The cone test is allowed for an instance of a closed
 // asset whose world box lies wholly beyond the near plane (where the near plane cuts a surface, or the eye is

@@ -57,8 +57,13 @@ class SceneGpu : public GpuTest {
     return tiles ? std::move(*tiles) : nullptr;
   }
 
-  // columns × rows instances of `image`, 1.5 bounding-box diagonals apart in the xz plane, centred at the origin.
+  // columns × rows instances of the chain `levels`, 1.5 bounding-box diagonals apart in the xz plane, centred at
+  // the origin.
   std::unique_ptr<GpuScene> gridOf(const GeometryImage& image, int columns, int rows) {
+    return gridOf(std::vector<GeometryImage>{image}, columns, rows);
+  }
+  std::unique_ptr<GpuScene> gridOf(const std::vector<GeometryImage>& levels, int columns, int rows) {
+    const GeometryImage& image = levels[0];
     const Box3 b = definedBounds(image);
     const double step = 1.5 * b.diagonal();
     std::vector<SceneInstanceDesc> instances;
@@ -69,19 +74,21 @@ class SceneGpu : public GpuTest {
         d.transform.translation_scale = {float(t.x), float(t.y), float(t.z), 1.0f};
         instances.push_back(d);
       }
-    auto scene = uploadScene(*engine_->device, *engine_->expand, *renderer_->cull, {{image}}, instances);
+    auto scene = uploadScene(*engine_->device, *engine_->expand, *renderer_->cull, {levels}, instances);
     EXPECT_TRUE(scene) << (scene ? "" : scene.error().message);
     return scene ? std::move(*scene) : nullptr;
   }
 
   RenderedImage frame(GpuScene& scene, const Camera& camera, bool cull, SceneStats* stats = nullptr,
                       ScenePlan* plan = nullptr, RenderMode mode = RenderMode::Shaded,
-                      uint32_t flags = gpu::kCullFrustum | gpu::kCullCone | gpu::kCullFaces) {
+                      uint32_t flags = gpu::kCullFrustum | gpu::kCullCone | gpu::kCullFaces,
+                      bool indirect_count = true) {
     auto target = createRenderTarget(device(), 320, 240);
     EXPECT_TRUE(target);
     SceneViewOptions o;
     o.cull = cull;
     o.cull_flags = flags;
+    o.indirect_count = indirect_count;
     o.viewport_height = 240;
     auto image = renderSceneFrame(*engine_, *renderer_, scene, **target, camera, mode, o, stats, plan);
     EXPECT_TRUE(image) << (image ? "" : image.error().message);
@@ -254,6 +261,55 @@ TEST_F(SceneGpu, FramesAreDeterministic) {
   EXPECT_EQ(a.rgba, b.rgba);
   EXPECT_EQ(s1.draws, s2.draws);
   EXPECT_EQ(0, std::memcmp(first.data(), second.data(), first.size() * sizeof(first[0])));
+}
+
+TEST_F(SceneGpu, TheFallbackWithoutADrawCountDrawsTheSameImage) {
+  auto scene = gridOf(spot(), 3, 3);
+  ASSERT_TRUE(scene);
+  const Camera camera = insideCamera(*scene);
+  const uint32_t all = gpu::kCullFrustum | gpu::kCullCone | gpu::kCullFaces;
+  const RenderedImage counted = frame(*scene, camera, true, nullptr, nullptr, RenderMode::Shaded, all, true);
+  const RenderedImage zero_filled = frame(*scene, camera, true, nullptr, nullptr, RenderMode::Shaded, all, false);
+  EXPECT_EQ(counted.rgba, zero_filled.rgba);
+}
+
+// An open surface has no known outside: nothing is dropped for facing away, and culling changes no pixel even
+// with every test on.
+TEST_F(SceneGpu, OpenSurfacesAreCulledOnlyByTheFrustum) {
+  auto scene = gridOf(syntheticHeightField(48), 3, 3);
+  ASSERT_TRUE(scene);
+  EXPECT_EQ(scene->assets[0].orientation, 0.0f);
+  for (const gpu::GpuTile& tile : scene->assets[0].tiles[0]->tiles) EXPECT_EQ(tile.cone.w, gpu::kNoCone);
+  for (const Camera& camera : {insideCamera(*scene), frameBox(scene->bounds, 320.0 / 240.0, {})}) {
+    ScenePlan plan;
+    const RenderedImage on = frame(*scene, camera, true, nullptr, &plan);
+    const RenderedImage off = frame(*scene, camera, false);
+    EXPECT_EQ(diffImages(on, off, 0).differing, 0u);
+    for (const SceneBatch& b : plan.batches) EXPECT_FALSE(b.cone);
+  }
+}
+
+// With levels of detail each instance is drawn at its own level: the near ones finer than the far ones.
+TEST_F(SceneGpu, EachInstanceIsDrawnAtTheLevelItsDistanceAllows) {
+  std::vector<GeometryImage> chain = {syntheticSphere(24), syntheticSphere(6)};
+  chain[0].error = SourceError{1e-4, 1e-4, 1000};
+  chain[1].error = SourceError{0.02, 0.02, 1000};
+  auto scene = gridOf(chain, 8, 1);
+  ASSERT_TRUE(scene);
+  const Box3& first = scene->instance_bounds[0];
+  const Vec3 eye = first.center() + Vec3{-2 * first.diagonal(), 0, 0};  // beyond instance 0, looking along the row
+  const Camera camera = lookAtCamera(eye, eye + Vec3{1, 0, 0}, {0, 1, 0}, 40, 320.0 / 240.0, scene->bounds);
+  SceneViewOptions o;
+  o.level = kAutoLevel;
+  o.viewport_height = 240;
+  const ScenePlan plan = planSceneFrame(*scene, camera, o);
+  ASSERT_EQ(plan.levels.size(), 8u);
+  EXPECT_EQ(plan.levels.front(), 0u);
+  EXPECT_EQ(plan.levels.back(), 1u);
+  EXPECT_TRUE(std::is_sorted(plan.levels.begin(), plan.levels.end()));
+  SceneStats stats;
+  const RenderedImage image = frame(*scene, camera, true, &stats);
+  EXPECT_GT(stats.tiles_drawn, 0u);
 }
 
 }  // namespace
