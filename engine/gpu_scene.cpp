@@ -241,12 +241,7 @@ Result<std::unique_ptr<ScenePipelines>> createScenePipelines(Device& device, VkF
   set_info.pBindings = &binding;
   VK_CHECK(vkCreateDescriptorSetLayout(device.device, &set_info, nullptr, &p->set_layout));
   const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::DrawParams)};
-  VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  layout_info.setLayoutCount = 1;
-  layout_info.pSetLayouts = &p->set_layout;
-  layout_info.pushConstantRangeCount = 1;
-  layout_info.pPushConstantRanges = &push;
-  VK_CHECK(vkCreatePipelineLayout(device.device, &layout_info, nullptr, &p->layout));
+  if (Status st = createPipelineLayout(device, p->set_layout, push, &p->layout); !st) return st.error();
   auto vert = createShaderModule(device, kSceneVertSpv, sizeof(kSceneVertSpv));
   if (!vert) return vert.error();
   auto frag = createShaderModule(device, kMeshFragSpv, sizeof(kMeshFragSpv));

@@ -114,16 +114,20 @@ Status createComputeSetLayout(Device& device, const std::vector<VkDescriptorType
   return okStatus();
 }
 
-Status createComputeLayout(Device& device, VkDescriptorSetLayout set_layout, uint32_t push_bytes,
-                           VkPipelineLayout* out) {
-  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
+Status createPipelineLayout(Device& device, VkDescriptorSetLayout set_layout, const VkPushConstantRange& push,
+                            VkPipelineLayout* out) {
   VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  info.setLayoutCount = 1;
-  info.pSetLayouts = &set_layout;
+  info.setLayoutCount = set_layout ? 1 : 0;
+  info.pSetLayouts = set_layout ? &set_layout : nullptr;
   info.pushConstantRangeCount = 1;
   info.pPushConstantRanges = &push;
   VK_CHECK(vkCreatePipelineLayout(device.device, &info, nullptr, out));
   return okStatus();
+}
+
+Status createComputeLayout(Device& device, VkDescriptorSetLayout set_layout, uint32_t push_bytes,
+                           VkPipelineLayout* out) {
+  return createPipelineLayout(device, set_layout, {VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes}, out);
 }
 
 void computeBarrier(VkCommandBuffer cmd, VkAccessFlags dst_access, VkPipelineStageFlags dst_stage) {

@@ -86,6 +86,9 @@ Status createComputePipeline(Device& device, VkPipelineLayout layout, const uint
                              const char* name, VkPipeline* out);
 // A set layout of bindings 0..n-1 of `types`, one descriptor each, visible to the compute stage.
 Status createComputeSetLayout(Device& device, const std::vector<VkDescriptorType>& types, VkDescriptorSetLayout* out);
+// A layout of one set (none when null) and one push-constant range.
+Status createPipelineLayout(Device& device, VkDescriptorSetLayout set_layout, const VkPushConstantRange& push,
+                            VkPipelineLayout* out);
 // A layout of one set and `push_bytes` of compute push constants.
 Status createComputeLayout(Device& device, VkDescriptorSetLayout set_layout, uint32_t push_bytes,
                            VkPipelineLayout* out);

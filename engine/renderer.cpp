@@ -134,12 +134,8 @@ Status createTexturePipelines(Device& device, RenderPipelines* p, const Pipeline
   set_info.bindingCount = 1;
   set_info.pBindings = &sampler_binding;
   VK_CHECK(vkCreateDescriptorSetLayout(device.device, &set_info, nullptr, &p->texture_set_layout));
-  VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  layout_info.setLayoutCount = 1;
-  layout_info.pSetLayouts = &p->texture_set_layout;
-  layout_info.pushConstantRangeCount = 1;
-  layout_info.pPushConstantRanges = &kDrawParamsRange;
-  VK_CHECK(vkCreatePipelineLayout(device.device, &layout_info, nullptr, &p->texture_layout));
+  if (Status st = createPipelineLayout(device, p->texture_set_layout, kDrawParamsRange, &p->texture_layout); !st)
+    return st;
   Result<VkShaderModule> grid_vert = createShaderModule(device, kMeshTextureVertSpv, sizeof(kMeshTextureVertSpv));
   if (!grid_vert) return grid_vert.error();
   Result<VkShaderModule> uv_vert = createShaderModule(device, kMeshTextureUvVertSpv, sizeof(kMeshTextureUvVertSpv));
@@ -252,16 +248,18 @@ void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const Dra
       vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
     return;
   }
-  VkDeviceSize offset = 0;
   recordMeshPasses(cmd, {pipelines.fill, pipelines.lines, pipelines.layout, VK_NULL_HANDLE}, params, mode, width,
-                   height, [&](bool) {
-                     vkCmdBindVertexBuffers(cmd, 0, 1, &input.vertices, &offset);
-                     vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
-                     if (input.indirect)
-                       vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
-                     else
-                       vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
-                   });
+                   height, [&](bool) { recordGeometryDraw(cmd, input); });
+}
+
+void recordGeometryDraw(VkCommandBuffer cmd, const DrawInput& input) {
+  VkDeviceSize offset = 0;
+  vkCmdBindVertexBuffers(cmd, 0, 1, &input.vertices, &offset);
+  vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
+  if (input.indirect)
+    vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
+  else
+    vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
 }
 
 void recordMeshPasses(VkCommandBuffer cmd, const MeshPasses& passes, gpu::DrawParams params, RenderMode mode,

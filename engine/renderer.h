@@ -112,6 +112,9 @@ struct MeshPasses {
 void recordMeshPasses(VkCommandBuffer cmd, const MeshPasses& passes, gpu::DrawParams params, RenderMode mode,
                       uint32_t width, uint32_t height, const std::function<void(bool lines)>& draw);
 
+// Binds `input`'s vertices (binding 0) and indices and draws them: its indirect command, else index_count.
+void recordGeometryDraw(VkCommandBuffer cmd, const DrawInput& input);
+
 // Records the draw(s) of `mode` inside an active dynamic rendering of extent width×height (sets viewport,
 // scissor, depth bias and push constants).
 void recordDraw(VkCommandBuffer cmd, const RenderPipelines& pipelines, const DrawInput& input, RenderMode mode,

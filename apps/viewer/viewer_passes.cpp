@@ -25,16 +25,6 @@ gpu::ViewerParams viewerParams(const Camera& camera, uint32_t selected, const fl
   return p;
 }
 
-void bindAndDraw(VkCommandBuffer cmd, const DrawInput& input) {
-  VkDeviceSize offset = 0;
-  vkCmdBindVertexBuffers(cmd, 0, 1, &input.vertices, &offset);
-  vkCmdBindIndexBuffer(cmd, input.indices, 0, VK_INDEX_TYPE_UINT32);
-  if (input.indirect)
-    vkCmdDrawIndexedIndirect(cmd, input.indirect, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
-  else
-    vkCmdDrawIndexed(cmd, input.index_count, 1, 0, 0, 0);
-}
-
 void setViewport(VkCommandBuffer cmd, uint32_t width, uint32_t height) {
   VkViewport viewport{0, 0, float(width), float(height), 0.0f, 1.0f};
   VkRect2D scissor{{0, 0}, {width, height}};
@@ -169,7 +159,7 @@ void recordHighlight(VkCommandBuffer cmd, const ViewerPipelines& pipelines, cons
   setViewport(cmd, width, height);
   vkCmdPushConstants(cmd, pipelines.layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                      sizeof(params), &params);
-  bindAndDraw(cmd, input);
+  recordGeometryDraw(cmd, input);
 }
 
 Result<std::unique_ptr<PickTarget>> createPickTarget(Device& device, uint32_t width, uint32_t height) {
@@ -226,7 +216,7 @@ Result<uint32_t> pickChart(Device& device, const ViewerPipelines& pipelines, Pic
     setViewport(cmd, target.width, target.height);
     vkCmdPushConstants(cmd, pipelines.layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                        sizeof(params), &params);
-    bindAndDraw(cmd, input);
+    recordGeometryDraw(cmd, input);
     vkCmdEndRendering(cmd);
     transitionImage(cmd, target.ids, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                     VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
