@@ -89,7 +89,7 @@ ASAN_EXCLUDE+='|^Metrics\.PerturbedHorse|^Pack\.(IsDeterministic|SpotLayout|Hors
 ASAN_EXCLUDE+='|^Optimize\.(NoisyTorus|MeshBoundary|HorseRefit|FandiskRefit)|^SampleZipper\.ZipperingKeepsTheHorse'
 ASAN_EXCLUDE+='|^Assets/ChartCounts\.|^Assets/EveryAsset\.|^Levels/EveryAsset\.'
 # Tests that create a Vulkan device (run without leak detection, see asan).
-ASAN_VULKAN='^(EngineTest|RobustVulkan|ViewerWindow|Viewer|Texture[A-Za-z]*Gpu)\.'
+ASAN_VULKAN='^(EngineTest|RobustVulkan|ViewerWindow|Viewer|SceneGpu|Texture[A-Za-z]*Gpu)\.'
 
 # Seconds one input may take before libFuzzer calls it a hang: a tiny mesh through the whole builder takes up
 # to ~10 s under ASan + UBSan (the seed tetrahedron 5 s), a file through a loader milliseconds.

@@ -107,9 +107,35 @@ Status createFrameBuffers(Device& device, GpuScene* scene) {
   return okStatus();
 }
 
-// The pool and every level's cull set.
+// Bindings 8 (the pyramid, every level) and 9 (its view) of every cull set.
+void writeOcclusionBindings(Device& device, GpuScene* scene) {
+  const VkDescriptorImageInfo image{scene->pyramid->sampler, scene->pyramid->image.view, VK_IMAGE_LAYOUT_GENERAL};
+  const VkDescriptorBufferInfo view{scene->pyramid->view.buffer, 0, VK_WHOLE_SIZE};
+  std::vector<VkWriteDescriptorSet> writes;
+  for (GpuSceneAsset& asset : scene->assets)
+    for (VkDescriptorSet set : asset.cull_sets)
+      for (uint32_t b = 8; b < 10; ++b) {
+        VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        w.dstSet = set;
+        w.dstBinding = b;
+        w.descriptorCount = 1;
+        w.descriptorType = b == 8 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+        if (b == 8)
+          w.pImageInfo = &image;
+        else
+          w.pBufferInfo = &view;
+        writes.push_back(w);
+      }
+  vkUpdateDescriptorSets(device.device, uint32_t(writes.size()), writes.data(), 0, nullptr);
+}
+
+// The pool, every level's cull set and the placeholder pyramid.
 Status createCullSets(Device& device, const CullPipeline& cull, GpuScene* scene) {
-  auto pool = createStorageBufferPool(device, scene->max_batches + 1, 8 * scene->max_batches + 1);
+  const uint32_t sets = scene->max_batches + 1;
+  const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 8 * sets},
+                                         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, sets},
+                                         {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, sets}};
+  auto pool = createDescriptorPool(device, sets, sizes);
   if (!pool) return pool.error();
   scene->pool = *pool;
   for (GpuSceneAsset& asset : scene->assets)
@@ -123,6 +149,10 @@ Status createCullSets(Device& device, const CullPipeline& cull, GpuScene* scene)
       if (!set) return set.error();
       asset.cull_sets.push_back(*set);
     }
+  auto pyramid = createDepthPyramid(device, cull, nullptr);
+  if (!pyramid) return pyramid.error();
+  scene->pyramid = std::move(*pyramid);
+  writeOcclusionBindings(device, scene);
   return okStatus();
 }
 
@@ -294,6 +324,18 @@ gpu::CullParams cullParams(const SceneBatch& b, const Camera& camera, uint32_t f
 
 }  // namespace
 
+Status attachDepthPyramid(Device& device, const CullPipeline& cull, GpuScene& scene, const Image& depth) {
+  const DepthPyramid* bound = scene.pyramid.get();
+  if (bound && bound->depth_view == depth.view && bound->depth_width == depth.width &&
+      bound->depth_height == depth.height)
+    return okStatus();
+  auto pyramid = createDepthPyramid(device, cull, &depth);
+  if (!pyramid) return pyramid.error();
+  scene.pyramid = std::move(*pyramid);
+  writeOcclusionBindings(device, &scene);
+  return okStatus();
+}
+
 void recordSceneCull(VkCommandBuffer cmd, const CullPipeline& cull, const GpuScene& scene, const ScenePlan& plan,
                      const Camera& camera) {
   if (!plan.cull || plan.batches.empty()) return;
@@ -428,12 +470,15 @@ Result<std::unique_ptr<SceneRenderer>> createSceneRenderer(Engine& engine) {
   return r;
 }
 
-Result<RenderedImage> renderSceneFrame(Engine& engine, SceneRenderer& renderer, GpuScene& scene, RenderTarget& target,
-                                       const Camera& camera, RenderMode mode, const SceneViewOptions& options,
-                                       SceneStats* stats, ScenePlan* plan_out) {
+Status submitSceneFrame(Engine& engine, SceneRenderer& renderer, GpuScene& scene, RenderTarget& target,
+                        const Camera& camera, RenderMode mode, const SceneViewOptions& options, SceneStats* stats,
+                        ScenePlan* plan_out) {
   if (texturedMode(mode))
     return makeError(ErrorCode::BadUsage, std::string("a scene is not drawn in mode ") + renderModeName(mode));
-  if (Status st = bindScenePipelines(*engine.device, *renderer.pipelines, scene); !st) return st.error();
+  if (Status st = bindScenePipelines(*engine.device, *renderer.pipelines, scene); !st) return st;
+  const bool occlusion = options.cull && (options.cull_flags & gpu::kCullOcclusion);
+  if (occlusion)
+    if (Status st = attachDepthPyramid(*engine.device, *renderer.cull, scene, target.depth); !st) return st;
   const ScenePlan plan = planSceneFrame(scene, camera, options);
   writeScenePlan(scene, plan);
   Status st = submitAndWait(*engine.device, [&](VkCommandBuffer cmd) {
@@ -442,10 +487,20 @@ Result<RenderedImage> renderSceneFrame(Engine& engine, SceneRenderer& renderer, 
     recordSceneDraw(cmd, *renderer.pipelines, *engine.device, scene, plan, mode, camera, target.width, target.height);
     recordEndRendering(cmd, target);
     recordSceneCountsCopy(cmd, scene, plan);
+    if (occlusion) recordDepthPyramid(cmd, *renderer.cull, *scene.pyramid, target.depth);
   });
-  if (!st) return st.error();
+  if (!st) return st;
+  setPyramidView(*scene.pyramid, occlusion ? &camera.view_proj : nullptr);
   if (stats) *stats = sceneStats(scene, plan);
   if (plan_out) *plan_out = plan;
+  return okStatus();
+}
+
+Result<RenderedImage> renderSceneFrame(Engine& engine, SceneRenderer& renderer, GpuScene& scene, RenderTarget& target,
+                                       const Camera& camera, RenderMode mode, const SceneViewOptions& options,
+                                       SceneStats* stats, ScenePlan* plan_out) {
+  Status st = submitSceneFrame(engine, renderer, scene, target, camera, mode, options, stats, plan_out);
+  if (!st) return st.error();
   return readRenderTarget(*engine.device, target);
 }
 

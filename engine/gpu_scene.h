@@ -45,6 +45,7 @@ struct GpuScene {
   Buffer lists;                                     // per frame: the batches' instance lists (host-written)
   Buffer flags, groups, offsets, commands, counts;  // cull.glsl's bindings 3..7
   Buffer counts_readback;                           // counts copied at the end of a culled frame
+  std::unique_ptr<DepthPyramid> pyramid;            // cull.glsl's bindings 8-9 (a placeholder until attached)
   VkDescriptorSet draw_set = VK_NULL_HANDLE;        // the instances, for ScenePipelines
 
   GpuScene() = default;
@@ -115,6 +116,10 @@ Result<std::unique_ptr<ScenePipelines>> createScenePipelines(Device& device, VkF
 // The scene's descriptor set for `pipelines` (allocated once, from the scene's pool).
 Status bindScenePipelines(Device& device, const ScenePipelines& pipelines, GpuScene& scene);
 
+// Binds a depth pyramid of `depth` (the render target's attachment) to the cull passes, unless one of it is
+// bound; the GPU must not be using the scene's sets.
+Status attachDepthPyramid(Device& device, const CullPipeline& cull, GpuScene& scene, const Image& depth);
+
 // The cull passes of a culled plan (outside rendering), then a barrier to the indirect reads.
 void recordSceneCull(VkCommandBuffer cmd, const CullPipeline& cull, const GpuScene& scene, const ScenePlan& plan,
                      const Camera& camera);
@@ -142,8 +147,14 @@ struct SceneRenderer {
   std::unique_ptr<ScenePipelines> pipelines;
 };
 Result<std::unique_ptr<SceneRenderer>> createSceneRenderer(Engine& engine);
-// One frame of `scene` from `camera` into `target` (plan, cull, draw, wait), its figures in `stats`.
+// One frame of `scene` from `camera` into `target` (plan, cull, draw, wait), its figures in `stats`. With
+// gpu::kCullOcclusion in options.cull_flags the frame is tested against the depth of the frame before it drawn
+// the same way (none for the first) and leaves its own depth for the next; without, that depth is forgotten.
 // ErrorCode::BadUsage for a texture mode.
+Status submitSceneFrame(Engine& engine, SceneRenderer& renderer, GpuScene& scene, RenderTarget& target,
+                        const Camera& camera, RenderMode mode, const SceneViewOptions& options,
+                        SceneStats* stats = nullptr, ScenePlan* plan_out = nullptr);
+// submitSceneFrame, then the picture (readRenderTarget).
 Result<RenderedImage> renderSceneFrame(Engine& engine, SceneRenderer& renderer, GpuScene& scene, RenderTarget& target,
                                        const Camera& camera, RenderMode mode, const SceneViewOptions& options,
                                        SceneStats* stats = nullptr, ScenePlan* plan_out = nullptr);

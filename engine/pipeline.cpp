@@ -137,15 +137,20 @@ void computeBarrier(VkCommandBuffer cmd, VkAccessFlags dst_access, VkPipelineSta
   vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, dst_stage, 0, 1, &b, 0, nullptr, 0, nullptr);
 }
 
-Result<VkDescriptorPool> createStorageBufferPool(Device& device, uint32_t sets, uint32_t buffers) {
-  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, std::max(1u, buffers)};
+Result<VkDescriptorPool> createDescriptorPool(Device& device, uint32_t sets,
+                                              std::span<const VkDescriptorPoolSize> sizes) {
   VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   info.maxSets = std::max(1u, sets);
-  info.poolSizeCount = 1;
-  info.pPoolSizes = &size;
+  info.poolSizeCount = uint32_t(sizes.size());
+  info.pPoolSizes = sizes.data();
   VkDescriptorPool pool = VK_NULL_HANDLE;
   VK_CHECK(vkCreateDescriptorPool(device.device, &info, nullptr, &pool));
   return pool;
+}
+
+Result<VkDescriptorPool> createStorageBufferPool(Device& device, uint32_t sets, uint32_t buffers) {
+  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, std::max(1u, buffers)};
+  return createDescriptorPool(device, sets, {&size, 1});
 }
 
 Result<VkDescriptorSet> allocateStorageBufferSet(Device& device, VkDescriptorPool pool, VkDescriptorSetLayout layout,

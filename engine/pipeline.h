@@ -95,6 +95,9 @@ Status createComputeLayout(Device& device, VkDescriptorSetLayout set_layout, uin
 // Shader writes of earlier compute passes made visible to `dst_access` at `dst_stage`.
 void computeBarrier(VkCommandBuffer cmd, VkAccessFlags dst_access, VkPipelineStageFlags dst_stage);
 
+// A pool of `sets` sets holding the descriptors of `sizes` in all.
+Result<VkDescriptorPool> createDescriptorPool(Device& device, uint32_t sets,
+                                              std::span<const VkDescriptorPoolSize> sizes);
 // A pool of `sets` sets holding `buffers` storage buffers in all.
 Result<VkDescriptorPool> createStorageBufferPool(Device& device, uint32_t sets, uint32_t buffers);
 // A set of `layout` from `pool` whose bindings 0..n-1 are the storage buffers `buffers`.

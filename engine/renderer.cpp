@@ -312,7 +312,9 @@ Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_
                            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
   if (!color) return color.error();
   t->color = std::move(*color);
-  auto depth = createImage(device, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+  auto depth = createImage(
+      device, width, height, kDepthFormat,
+      VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
   if (!depth) return depth.error();
   t->depth = std::move(*depth);
   auto readback =
@@ -341,7 +343,7 @@ void recordBeginRendering(VkCommandBuffer cmd, const RenderTarget& target) {
   depth.imageView = target.depth.view;
   depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
   depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-  depth.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  depth.storeOp = VK_ATTACHMENT_STORE_OP_STORE;  // read by the depth pyramid of scenes (engine/cull.h)
   depth.clearValue.depthStencil = {1.0f, 0};
   VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
   info.renderArea = {{0, 0}, {target.width, target.height}};

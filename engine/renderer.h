@@ -127,8 +127,8 @@ constexpr int kMaxSupersample = 8;
 struct RenderTarget {
   uint32_t width = 0, height = 0;  // the attachments: the output size × supersample
   uint32_t supersample = 1;
-  Image color, depth;
-  Buffer readback;  // width*height*4 bytes
+  Image color, depth;  // depth: also SAMPLED (DepthPyramid) and TRANSFER_SRC, stored
+  Buffer readback;     // width*height*4 bytes
 };
 // An output of width×height pixels with supersample (1..kMaxSupersample) samples per axis a pixel.
 Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_t width, uint32_t height,

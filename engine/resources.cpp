@@ -1,5 +1,6 @@
 #include "resources.h"
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 #include <utility>
@@ -41,6 +42,7 @@ Image& Image::operator=(Image&& o) noexcept {
     format = o.format;
     width = o.width;
     height = o.height;
+    levels = o.levels;
   }
   return *this;
 }
@@ -145,7 +147,7 @@ Result<Buffer> createBuffer(Device& device, VkDeviceSize size, VkBufferUsageFlag
 }
 
 Result<Image> createImage(Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
-                          VkSampleCountFlagBits samples) {
+                          VkSampleCountFlagBits samples, uint32_t mip_levels) {
   const uint32_t max_side = device.properties.limits.maxImageDimension2D;
   if (width == 0 || height == 0 || width > max_side || height > max_side)
     return makeError(ErrorCode::Vulkan, "an image of " + std::to_string(width) + "x" + std::to_string(height) +
@@ -156,11 +158,12 @@ Result<Image> createImage(Device& device, uint32_t width, uint32_t height, VkFor
   im.format = format;
   im.width = width;
   im.height = height;
+  im.levels = std::max(1u, mip_levels);
   VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
   info.imageType = VK_IMAGE_TYPE_2D;
   info.format = format;
   info.extent = {width, height, 1};
-  info.mipLevels = 1;
+  info.mipLevels = im.levels;
   info.arrayLayers = 1;
   info.samples = samples;
   info.tiling = VK_IMAGE_TILING_OPTIMAL;
@@ -180,7 +183,7 @@ Result<Image> createImage(Device& device, uint32_t width, uint32_t height, VkFor
   view.viewType = VK_IMAGE_VIEW_TYPE_2D;
   view.format = format;
   view.subresourceRange = {VkImageAspectFlags(isDepth(format) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT),
-                           0, 1, 0, 1};
+                           0, im.levels, 0, 1};
   VK_CHECK(vkCreateImageView(device.device, &view, nullptr, &im.view));
   return im;
 }
@@ -197,7 +200,8 @@ void transitionImage(VkCommandBuffer cmd, const Image& image, VkImageLayout from
   barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
   barrier.image = image.image;
   barrier.subresourceRange = {
-      VkImageAspectFlags(isDepth(image.format) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT), 0, 1, 0, 1};
+      VkImageAspectFlags(isDepth(image.format) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT), 0,
+      image.levels, 0, 1};
   vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 0, nullptr, 0, nullptr, 1, &barrier);
 }
 

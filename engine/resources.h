@@ -42,6 +42,7 @@ struct Image {
   VkImageView view = VK_NULL_HANDLE;
   VkFormat format = VK_FORMAT_UNDEFINED;
   uint32_t width = 0, height = 0;
+  uint32_t levels = 1;  // mip levels; `view` covers them all
 
   Image() = default;
   Image(const Image&) = delete;
@@ -59,10 +60,11 @@ int findMemoryType(const VkPhysicalDeviceMemoryProperties& memory, uint32_t type
 // memory heap holds, an allocation the driver refuses ("cannot allocate N bytes of device memory:
 // VK_ERROR_OUT_OF_DEVICE_MEMORY"), a lost device.
 Result<Buffer> createBuffer(Device& device, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use);
-// A 2D image with one mip level and layer, layout UNDEFINED, and a colour or depth view (`samples` > 1: a
-// multisampled attachment). Errors as createBuffer, and a side of 0 or beyond maxImageDimension2D.
+// A 2D image with `mip_levels` mip levels and one layer, layout UNDEFINED, and a colour or depth view of every
+// level (`samples` > 1: a multisampled attachment). Errors as createBuffer, and a side of 0 or beyond
+// maxImageDimension2D.
 Result<Image> createImage(Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
-                          VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
+                          VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT, uint32_t mip_levels = 1);
 
 // Copies `bytes` into `dst` (any memory) through a staging buffer when dst is not mapped.
 Status uploadBuffer(Device& device, Buffer& dst, const void* data, size_t bytes);
@@ -71,7 +73,7 @@ Status uploadImage(Device& device, Image& image, const void* data, size_t bytes,
 // Copies the first `bytes` of `src` to host memory.
 Status readBuffer(Device& device, const Buffer& src, void* data, size_t bytes);
 
-// A full-image layout transition for colour or depth images.
+// A full-image layout transition (every mip level) for colour or depth images.
 void transitionImage(VkCommandBuffer cmd, const Image& image, VkImageLayout from, VkImageLayout to,
                      VkPipelineStageFlags src_stage, VkAccessFlags src_access, VkPipelineStageFlags dst_stage,
                      VkAccessFlags dst_access);

@@ -131,9 +131,10 @@ struct GpuInstance {
 };
 
 // Cull item flags (CullParams::flags) and the per-item visibility words of cull_count.comp.
-MCGIM_CONST uint kCullFrustum = 1u;  // drop tiles whose sphere is outside a plane of the view frustum
-MCGIM_CONST uint kCullCone = 2u;     // drop tiles that face away (cone test), for instances that allow it
-MCGIM_CONST uint kCullFaces = 4u;    // the rasterizer drops the back faces of those instances (engine only)
+MCGIM_CONST uint kCullFrustum = 1u;    // drop tiles whose sphere is outside a plane of the view frustum
+MCGIM_CONST uint kCullCone = 2u;       // drop tiles that face away (cone test), for instances that allow it
+MCGIM_CONST uint kCullFaces = 4u;      // the rasterizer drops the back faces of those instances (engine only)
+MCGIM_CONST uint kCullOcclusion = 8u;  // drop tiles behind the depth of the frame before (OcclusionView)
 MCGIM_CONST uint kListConeAllowed = 0x80000000u;  // bit of an instance-list entry: the cone test may drop its tiles
 MCGIM_CONST float kNoCone = 2.0;
 
@@ -153,6 +154,29 @@ struct CullParams {
   uint count_index;
   uint flags;
 };
+
+// Binding 9 of cull.glsl: the frame whose depth the pyramid (binding 8, R32F, level k texel = the farthest
+// depth of 2^(k+1) × 2^(k+1) depth pixels, the last of a row or column also the pixels left over) holds.
+// valid 0: none yet, nothing is occluded.
+struct OcclusionView {
+  mat4 view_proj;
+  vec4 size;  // depth attachment width, height; pyramid level 0 width, height
+  uint levels;
+  uint valid;
+  uint pad0;
+  uint pad1;
+};
+
+// Push constants of depth_pyramid.comp: a level (dst = max(1, floor(src / 2)) per side) from the level or depth
+// attachment below it (src_width × src_height); texel (x, y) takes the largest of source texels
+// [2x, 2x+2) × [2y, 2y+2), the last column and row also those left over.
+struct PyramidParams {
+  uint src_width;
+  uint src_height;
+  uint dst_width;
+  uint dst_height;
+};
+#define MCGIM_PYRAMID_GROUP 8
 
 // Totals of one batch (cull_scan.comp): draws = the indirect draw count (runs of consecutive surviving tiles
 // of one instance, each one draw), tiles and triangles surviving.
@@ -190,6 +214,9 @@ static_assert(sizeof(TileParams) == 32);
 static_assert(sizeof(GpuInstance) == 32);
 static_assert(sizeof(CullParams) == 112 && offsetof(CullParams, eye) == 64 && offsetof(CullParams, item_count) == 80);
 static_assert(sizeof(CullCounts) == 16);
+static_assert(sizeof(OcclusionView) == 96 && offsetof(OcclusionView, size) == 64 &&
+              offsetof(OcclusionView, levels) == 80);
+static_assert(sizeof(PyramidParams) == 16);
 static_assert(sizeof(DrawParams) <= 128, "push constants: 128 bytes guaranteed");
 }  // namespace mcgim::gpu
 #endif

@@ -312,5 +312,163 @@ TEST_F(SceneGpu, EachInstanceIsDrawnAtTheLevelItsDistanceAllows) {
   EXPECT_GT(stats.tiles_drawn, 0u);
 }
 
+// Seen along a row, the first instance hides most of those behind it: against the depth of a first frame from the
+// same view the hidden tiles go, and no pixel changes (a tile is dropped only when all of it is behind that
+// depth).
+TEST_F(SceneGpu, OcclusionDropsHiddenTilesAndChangesNoPixel) {
+  auto scene = gridOf(spot(), 1, 6);
+  ASSERT_TRUE(scene);
+  const Box3& first = scene->instance_bounds[0];
+  const Vec3 eye = first.center() + Vec3{0, 0, -1.5 * first.diagonal()};  // before instance 0, looking along +z
+  const Camera camera = lookAtCamera(eye, eye + Vec3{0, 0, 1}, {0, 1, 0}, 40, 320.0 / 240.0, scene->bounds,
+                                     nearestInstanceDistance(*scene, eye));
+  const uint32_t tiles_only = gpu::kCullFrustum | gpu::kCullCone;
+  SceneStats without, occluded, again;
+  const RenderedImage off = frame(*scene, camera, false);
+  const RenderedImage plain = frame(*scene, camera, true, &without, nullptr, RenderMode::Shaded, tiles_only);
+  auto target = createRenderTarget(device(), 320, 240);
+  ASSERT_TRUE(target);
+  SceneViewOptions o;
+  o.cull_flags = tiles_only | gpu::kCullOcclusion;
+  o.viewport_height = 240;
+  ASSERT_TRUE(submitSceneFrame(*engine_, *renderer_, *scene, **target, camera, RenderMode::Shaded, o));
+  auto second = renderSceneFrame(*engine_, *renderer_, *scene, **target, camera, RenderMode::Shaded, o, &occluded);
+  ASSERT_TRUE(second);
+  EXPECT_LT(occluded.tiles_drawn, without.tiles_drawn) << "the instances behind the first are hidden";
+  EXPECT_GT(occluded.tiles_drawn, 0u);
+  EXPECT_EQ(diffImages(*second, off, 0).differing, 0u);
+  EXPECT_EQ(diffImages(plain, off, 0).differing, 0u);
+  auto third = renderSceneFrame(*engine_, *renderer_, *scene, **target, camera, RenderMode::Shaded, o, &again);
+  ASSERT_TRUE(third);
+  EXPECT_EQ(again.tiles_drawn, occluded.tiles_drawn) << "the same view gives the same survivors";
+  EXPECT_EQ(third->rgba, second->rgba);
+}
+
+// Copies mip `level` of `image` (aspect `aspect`, in `layout`, w × h texels of 4 bytes) to host floats.
+std::vector<float> readImageLevel(Device& device, const Image& image, VkImageAspectFlags aspect, VkImageLayout layout,
+                                  uint32_t level, uint32_t w, uint32_t h) {
+  auto buffer = createBuffer(device, VkDeviceSize(w) * h * 4,
+                             VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Readback);
+  EXPECT_TRUE(buffer);
+  if (!buffer) return {};
+  EXPECT_TRUE(submitAndWait(device, [&](VkCommandBuffer cmd) {
+    const VkImageLayout copy = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    transitionImage(cmd, image, layout, copy, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_WRITE_BIT,
+                    VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {aspect, level, 0, 1};
+    region.imageExtent = {w, h, 1};
+    vkCmdCopyImageToBuffer(cmd, image.image, copy, buffer->buffer, 1, &region);
+    transitionImage(cmd, image, copy, layout, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT,
+                    VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_READ_BIT);
+  }));
+  std::vector<float> out(size_t(w) * h);
+  EXPECT_TRUE(readBuffer(device, *buffer, out.data(), out.size() * 4));
+  return out;
+}
+
+// Texel x of pyramid level k holds the farthest depth of the pixels [x · 2^(k+1), (x + 1) · 2^(k+1)), the last one
+// of a row or column also the pixels left over, for odd and even sizes.
+TEST_F(SceneGpu, TheDepthPyramidHoldsTheFarthestDepthOfThePixelsEachTexelCovers) {
+  auto scene = gridOf(spot(), 3, 3);
+  ASSERT_TRUE(scene);
+  for (auto [w, h] : {std::pair{320u, 240u}, std::pair{333u, 197u}}) {
+    auto target = createRenderTarget(device(), w, h);
+    ASSERT_TRUE(target);
+    SceneViewOptions o;
+    o.cull_flags |= gpu::kCullOcclusion;
+    const Camera camera = insideCamera(*scene);
+    ASSERT_TRUE(submitSceneFrame(*engine_, *renderer_, *scene, **target, camera, RenderMode::Shaded, o));
+    const std::vector<float> depth = readImageLevel(device(), (*target)->depth, VK_IMAGE_ASPECT_DEPTH_BIT,
+                                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, 0, w, h);
+    const DepthPyramid& p = *scene->pyramid;
+    for (uint32_t k = 0; k < p.image.levels; ++k) {
+      const uint32_t lw = std::max(1u, p.image.width >> k), lh = std::max(1u, p.image.height >> k);
+      const std::vector<float> level =
+          readImageLevel(device(), p.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_GENERAL, k, lw, lh);
+      std::vector<float> expected(level.size(), 0.0f);
+      for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+          const uint32_t tx = std::min(x >> (k + 1), lw - 1), ty = std::min(y >> (k + 1), lh - 1);
+          float& e = expected[size_t(ty) * lw + tx];
+          e = std::max(e, depth[size_t(y) * w + x]);
+        }
+      ASSERT_EQ(level, expected) << w << "x" << h << " level " << k;
+    }
+  }
+}
+
+// The pyramid of `scene` read back (after a frame with occlusion).
+HostPyramid readPyramid(Device& device, const GpuScene& scene) {
+  HostPyramid hp;
+  std::memcpy(&hp.view, scene.pyramid->view.mapped, sizeof(hp.view));
+  const DepthPyramid& p = *scene.pyramid;
+  for (uint32_t k = 0; k < p.image.levels; ++k) {
+    const uint32_t lw = std::max(1u, p.image.width >> k), lh = std::max(1u, p.image.height >> k);
+    hp.levels.push_back(readImageLevel(device, p.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_GENERAL, k, lw, lh));
+    hp.sizes.push_back({lw, lh});
+  }
+  return hp;
+}
+
+// Three instances one behind the other at 1280×720: against the first frame's depth pyramid the GPU keeps exactly
+// the tiles the CPU reference keeps, some are dropped, and no tile with a vertex in front of the depth is.
+TEST_F(SceneGpu, OcclusionKeepsExactlyTheCpuReferencesTilesAndNoneInFront) {
+  const GeometryImage image = spot();
+  std::vector<SceneInstanceDesc> instances(3);
+  for (int k = 0; k < 3; ++k) instances[k].transform.translation_scale = {0, 1.2f * float(k), 0, 1};
+  auto uploaded = uploadScene(device(), *engine_->expand, *renderer_->cull, {{image}}, instances);
+  ASSERT_TRUE(uploaded);
+  GpuScene& scene = **uploaded;
+  const uint32_t w = 1280, h = 720;
+  const Vec3 eye{0, -2, 0.1};
+  const Camera camera =
+      lookAtCamera(eye, {0, 1, 0.1}, {0, 0, 1}, 50, double(w) / h, scene.bounds, nearestInstanceDistance(scene, eye));
+  auto target = createRenderTarget(device(), w, h);
+  ASSERT_TRUE(target);
+  SceneViewOptions o;
+  o.cull_flags |= gpu::kCullOcclusion;
+  ASSERT_TRUE(submitSceneFrame(*engine_, *renderer_, scene, **target, camera, RenderMode::Shaded, o));
+  const HostPyramid pyramid = readPyramid(device(), scene);
+  const std::vector<float> depth = readImageLevel(device(), (*target)->depth, VK_IMAGE_ASPECT_DEPTH_BIT,
+                                                  VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, 0, w, h);
+  ScenePlan plan;
+  SceneStats stats;
+  ASSERT_TRUE(submitSceneFrame(*engine_, *renderer_, scene, **target, camera, RenderMode::Shaded, o, &stats, &plan));
+  auto flags = readSceneFlags(device(), scene, plan);
+  ASSERT_TRUE(flags);
+  size_t item = 0, occluded = 0;
+  for (const SceneBatch& b : plan.batches) {
+    const GpuTiles& tiles = *scene.assets[b.asset].tiles[b.level];
+    std::vector<uint32_t> indices(tiles.index_count);
+    ASSERT_TRUE(readBuffer(device(), tiles.indices, indices.data(), indices.size() * 4));
+    for (uint32_t j = 0; j < b.instance_count; ++j) {
+      const uint32_t entry = plan.lists[b.list_offset + j];
+      const bool cone = (entry & gpu::kListConeAllowed) != 0;
+      const gpu::GpuInstance& instance = scene.instances[entry & ~gpu::kListConeAllowed].transform;
+      const glm::vec3 t(instance.translation_scale.x, instance.translation_scale.y, instance.translation_scale.z);
+      for (const gpu::GpuTile& tile : tiles.tiles) {
+        const bool visible = (*flags)[item++] != 0;
+        EXPECT_EQ(visible, cullItem(tile, instance, cone, camera.view_proj, camera.eye, plan.cull_flags, &pyramid));
+        if (visible ||
+            !cullItem(tile, instance, cone, camera.view_proj, camera.eye, plan.cull_flags & ~gpu::kCullOcclusion))
+          continue;
+        ++occluded;
+        for (uint32_t i = tile.first_index; i < tile.first_index + tile.index_count; ++i) {
+          const Float3& s = image.position[indices[i]];
+          const glm::vec4 clip = camera.view_proj * glm::vec4(glm::vec3(s[0], s[1], s[2]) + t, 1.0f);
+          const glm::vec3 ndc = glm::vec3(clip) / clip.w;
+          const int px = int((ndc.x * 0.5f + 0.5f) * float(w)), py = int((ndc.y * 0.5f + 0.5f) * float(h));
+          if (px >= 0 && py >= 0 && px < int(w) && py < int(h)) {
+            EXPECT_GE(ndc.z, depth[size_t(py) * w + size_t(px)] - 1e-6f) << "a vertex of occluded item " << item - 1;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(occluded, 0u);
+  EXPECT_EQ(item, stats.tiles);
+}
+
 }  // namespace
 }  // namespace mcgim

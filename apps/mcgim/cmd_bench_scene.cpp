@@ -20,6 +20,7 @@ struct SceneBenchArgs {
   std::string input = "assets/horse.ply", grid = "10x10", size = "1280x720", up, lod = "0";
   int frames = 9;
   double pixel_error = 1;
+  bool occlusion = false;
   std::string device;
   BuildOptions build;
 };
@@ -50,19 +51,9 @@ Result<ViewFigures> timeFrames(Engine& engine, SceneRenderer& renderer, GpuScene
   std::vector<double> ms;
   for (int k = 0; k <= frames; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
-    const ScenePlan plan = planSceneFrame(scene, camera, view);
-    writeScenePlan(scene, plan);
-    Status st = submitAndWait(*engine.device, [&](VkCommandBuffer cmd) {
-      recordSceneCull(cmd, *renderer.cull, scene, plan, camera);
-      recordBeginRendering(cmd, target);
-      recordSceneDraw(cmd, *renderer.pipelines, *engine.device, scene, plan, RenderMode::Shaded, camera, target.width,
-                      target.height);
-      recordEndRendering(cmd, target);
-      recordSceneCountsCopy(cmd, scene, plan);
-    });
+    Status st = submitSceneFrame(engine, renderer, scene, target, camera, RenderMode::Shaded, view, &f.stats);
     if (!st) return st.error();
     if (k > 0) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    f.stats = sceneStats(scene, plan);
   }
   std::sort(ms.begin(), ms.end());
   f.median_ms = ms.empty() ? 0 : ms[ms.size() / 2];
@@ -72,14 +63,20 @@ Result<ViewFigures> timeFrames(Engine& engine, SceneRenderer& renderer, GpuScene
   return f;
 }
 
-void printView(const char* name, const ViewFigures& on, const ViewFigures& off) {
-  const ImageDiff d = diffImages(on.image, off.image, 0);
-  for (const auto* f : {&on, &off})
-    std::printf("%-8s %-4s %9zu %9zu %11zu %11zu %7zu %9.2f\n", name, f == &on ? "on" : "off", f->stats.tiles_drawn,
-                f->stats.tiles, f->stats.triangles_drawn, f->stats.triangles, f->stats.draws, f->median_ms);
-  std::printf("%-8s unculled / culled frame time %.2fx; images %s (%zu pixels differ)\n", name,
-              on.median_ms > 0 ? off.median_ms / on.median_ms : 0.0, d.differing == 0 ? "identical" : "DIFFER",
-              d.differing);
+// The rows of one view: culled ("on", and "occl" with occlusion), unculled ("off"); each culled one's ratio to the
+// unculled frame time and its pixels that differ from the unculled image.
+void printView(const char* name, const std::vector<std::pair<const char*, ViewFigures>>& rows) {
+  const ViewFigures& off = rows.back().second;
+  for (const auto& [cull, f] : rows)
+    std::printf("%-8s %-4s %9zu %9zu %11zu %11zu %7zu %9.2f\n", name, cull, f.stats.tiles_drawn, f.stats.tiles,
+                f.stats.triangles_drawn, f.stats.triangles, f.stats.draws, f.median_ms);
+  for (size_t k = 0; k + 1 < rows.size(); ++k) {
+    const ViewFigures& on = rows[k].second;
+    const ImageDiff d = diffImages(on.image, off.image, 0);
+    std::printf("%-8s %s: unculled / culled frame time %.2fx; images %s (%zu pixels differ)\n", name, rows[k].first,
+                on.median_ms > 0 ? off.median_ms / on.median_ms : 0.0, d.differing == 0 ? "identical" : "DIFFER",
+                d.differing);
+  }
 }
 
 int runSceneBench(const SceneBenchArgs& a) {
@@ -137,15 +134,18 @@ int runSceneBench(const SceneBenchArgs& a) {
       {"above",
        lookAtCamera(behind, behind + upVector(up), upVector(up) == Vec3{1, 0, 0} ? Vec3{0, 1, 0} : Vec3{1, 0, 0}, 60,
                     aspect, (*scene)->bounds)}};
+  const uint32_t flags = view.cull_flags;
   for (const auto& [name, camera] : cameras) {
-    ViewFigures figures[2];
-    for (int culled = 1; culled >= 0; --culled) {
-      view.cull = culled == 1;
+    std::vector<std::pair<const char*, ViewFigures>> rows;
+    for (const char* cull : {"on", "occl", "off"}) {
+      if (cull == std::string("occl") && !a.occlusion) continue;
+      view.cull = cull != std::string("off");
+      view.cull_flags = cull == std::string("occl") ? flags | gpu::kCullOcclusion : flags;
       auto f = timeFrames(**engine, **renderer, **scene, **target, camera, view, a.frames);
       if (!f) return fail(f.error());
-      figures[1 - culled] = std::move(*f);
+      rows.emplace_back(cull, std::move(*f));
     }
-    printView(name, figures[0], figures[1]);
+    printView(name, rows);
   }
   return 0;
 }
@@ -168,6 +168,8 @@ void addSceneBench(CLI::App& bench, Handler& handler) {
   cmd->add_option("--pixel-error", a->pixel_error, "--lod auto: the largest projected error, in pixels")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--occlusion", a->occlusion,
+                "also time culling by occlusion against the frame before's depth (rows \"occl\")");
   cmd->add_option("--device", a->device, "Vulkan device name substring");
   addBuildOptions(*cmd, a->build);
   cmd->callback([&handler, a] { handler = [a] { return runSceneBench(*a); }; });

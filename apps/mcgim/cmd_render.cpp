@@ -53,6 +53,7 @@ struct RenderArgs {
   std::string up;    // empty: the MCGIM's recorded up axis, else +y
   std::string grid;  // COLUMNSxROWS instances of IN
   std::string cull = "on";
+  bool occlusion = false;
   double pixel_error = 1;
   bool normal_map = false;
   double fov = 40, zoom = 1;
@@ -101,6 +102,8 @@ void addRenderOptions(CLI::App& cmd, RenderArgs& a) {
   cmd.add_option("--cull", a.cull, "scenes: GPU culling of grid tiles outside the view or facing away, on | off")
       ->capture_default_str()
       ->check(CLI::IsMember({"on", "off"}));
+  cmd.add_flag("--occlusion", a.occlusion,
+               "scenes: also cull tiles hidden behind the depth of a first frame drawn from the same view");
   cmd.add_option("--device", a.device,
                  "Vulkan device name substring (default: $MCGIM_DEVICE, else discrete > integrated > CPU)");
   cmd.add_flag("--validation", a.validation, "enable the Vulkan validation layers");
@@ -209,13 +212,18 @@ int runRenderScene(const RenderArgs& a, const RenderOptions& options) {
       (input->scene.camera ? input->scene.camera->fov_deg : options.camera.fov_deg) * 3.14159265358979323846 / 180;
   view.viewport_height = options.height;
   SceneStats stats;
+  if (a.occlusion) {
+    view.cull_flags |= gpu::kCullOcclusion;
+    Status first = submitSceneFrame(**engine, **renderer, **scene, **target, camera, options.mode, view);
+    if (!first) return fail(first.error());
+  }
   auto rendered = renderSceneFrame(**engine, **renderer, **scene, **target, camera, options.mode, view, &stats);
   if (!rendered) return fail(rendered.error());
   if (auto s = writePng(*rendered, a.output); !s) return fail(s.error());
   std::printf("rendered %dx%d %s on %s: %s\n", rendered->width, rendered->height, renderModeName(options.mode),
               rendered->device.c_str(), a.output.c_str());
-  std::printf("scene              %zu instances of %zu sources, culling %s\n", stats.instances, input->sources.size(),
-              a.cull.c_str());
+  std::printf("scene              %zu instances of %zu sources, culling %s%s\n", stats.instances, input->sources.size(),
+              a.cull.c_str(), a.occlusion && view.cull ? " with occlusion" : "");
   std::printf("tiles drawn        %zu of %zu (%zu draws)\ntriangles drawn    %zu of %zu\n", stats.tiles_drawn,
               stats.tiles, stats.draws, stats.triangles_drawn, stats.triangles);
   return 0;
