@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <system_error>
 
 #include "mcgim_file.h"
@@ -419,6 +420,23 @@ Box3 sceneBounds(const Scene& scene, const std::vector<Box3>& source_bounds) {
   return out;
 }
 
+namespace {
+
+// Every option a build's result depends on that the command line sets, beyond describeOptions.
+std::string cacheOptions(const BuildOptions& o) {
+  std::ostringstream s;
+  s << describeOptions(o) << " levels=" << o.levels << " seeds=" << o.seed_tries
+    << " smooth=" << o.chartify.smooth_boundaries << " grow=" << o.pack.grow_charts
+    << " grow_loss=" << o.pack.grow_stretch_loss << " outer=" << o.optimize.outer_iterations
+    << " inner=" << o.optimize.inner_iterations << " smoothness=" << o.optimize.smoothness
+    << " regularize=" << o.optimize.regularize_iterations << " coarse_outer=" << o.coarse_outer_iterations
+    << " coarse_tries=" << o.coarse_budget_tries << " error_samples=" << o.level_error_samples
+    << " search=" << o.budget_search_seconds;
+  return s.str();
+}
+
+}  // namespace
+
 Result<std::string> meshCachePath(const Scene& scene, const SceneSource& source, const BuildOptions& options) {
   if (source.kind != SourceKind::Mesh) return makeError(ErrorCode::BadUsage, source.path + ": not a mesh source");
   auto bytes = detail::readFile(source.path);
@@ -426,7 +444,7 @@ Result<std::string> meshCachePath(const Scene& scene, const SceneSource& source,
   uint64_t h = kFnvOffset;
   fnv1a(h, std::string_view(bytes->data(), bytes->size()));
   fnv1a(h, "\n");
-  fnv1a(h, describeOptions(options) + " levels=" + std::to_string(options.levels));
+  fnv1a(h, cacheOptions(options));
   char hex[17];
   std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(h));
   const fs::path folder = fs::path(scene.path.empty() ? source.path : scene.path).parent_path();

@@ -8,6 +8,7 @@
 #include "cull_scan_comp.spv.h"
 #include "cull_scatter_comp.spv.h"
 #include "depth_pyramid_comp.spv.h"
+#include "depth_pyramid_ms_comp.spv.h"
 #include "mesh.h"
 #include "pipeline.h"
 #include "reconstruct.h"
@@ -19,7 +20,7 @@ namespace mcgim {
 
 CullPipeline::~CullPipeline() {
   if (!device) return;
-  for (VkPipeline p : {tile_bounds, tile_scan, tile_scatter, cull_count, cull_scan, cull_scatter, pyramid})
+  for (VkPipeline p : {tile_bounds, tile_scan, tile_scatter, cull_count, cull_scan, cull_scatter, pyramid, pyramid_ms})
     if (p) vkDestroyPipeline(device, p, nullptr);
   for (VkPipelineLayout l : {tile_layout, cull_layout, pyramid_layout})
     if (l) vkDestroyPipelineLayout(device, l, nullptr);
@@ -63,6 +64,9 @@ Result<std::unique_ptr<CullPipeline>> createCullPipeline(Device& device) {
   if (st)
     st = createComputePipeline(device, p->pyramid_layout, kDepthPyramidCompSpv, sizeof(kDepthPyramidCompSpv),
                                "depth_pyramid.comp", &p->pyramid);
+  if (st)
+    st = createComputePipeline(device, p->pyramid_layout, kDepthPyramidMsCompSpv, sizeof(kDepthPyramidMsCompSpv),
+                               "depth_pyramid_ms.comp", &p->pyramid_ms);
   if (!st) return st.error();
   return p;
 }
@@ -277,8 +281,8 @@ Result<std::unique_ptr<DepthPyramid>> createDepthPyramid(Device& device, const C
 }
 
 void recordDepthPyramid(VkCommandBuffer cmd, const CullPipeline& pipeline, const DepthPyramid& pyramid,
-                        const Image& depth) {
-  transitionImage(cmd, depth, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                        const Image& depth, VkImageLayout depth_layout) {
+  transitionImage(cmd, depth, depth_layout, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
                   VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT, VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   // Earlier reads of the pyramid (this frame's cull passes) before it is written again.
@@ -287,10 +291,13 @@ void recordDepthPyramid(VkCommandBuffer cmd, const CullPipeline& pipeline, const
   before.dstAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
   vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &before,
                        0, nullptr, 0, nullptr);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.pyramid);
   uint32_t src_w = pyramid.depth_width, src_h = pyramid.depth_height;
   for (size_t k = 0; k < pyramid.sets.size(); ++k) {
-    const gpu::PyramidParams params{src_w, src_h, std::max(1u, src_w / 2), std::max(1u, src_h / 2)};
+    if (k < 2)
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE,
+                        k == 0 && depth.samples > 1 ? pipeline.pyramid_ms : pipeline.pyramid);
+    const gpu::PyramidParams params{src_w, src_h, std::max(1u, src_w / 2), std::max(1u, src_h / 2), depth.samples, 0,
+                                    0,     0};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.pyramid_layout, 0, 1, &pyramid.sets[k], 0,
                             nullptr);
     vkCmdPushConstants(cmd, pipeline.pyramid_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);

@@ -30,6 +30,7 @@ struct CullPipeline {
   VkDescriptorSetLayout pyramid_set_layout = VK_NULL_HANDLE;  // 0: source (sampler), 1: level (storage image)
   VkPipelineLayout pyramid_layout = VK_NULL_HANDLE;
   VkPipeline pyramid = VK_NULL_HANDLE;
+  VkPipeline pyramid_ms = VK_NULL_HANDLE;  // level 0 of a multisampled attachment (set 0 binding 0 a sampler2DMS)
 
   CullPipeline() = default;
   CullPipeline(const CullPipeline&) = delete;
@@ -82,10 +83,10 @@ struct DepthPyramid {
 // occludes nothing (cull.glsl's bindings 8 and 9 need one).
 Result<std::unique_ptr<DepthPyramid>> createDepthPyramid(Device& device, const CullPipeline& pipeline,
                                                          const Image* depth);
-// After a rendering has written `depth` (DEPTH_ATTACHMENT_OPTIMAL): `depth` to SHADER_READ_ONLY_OPTIMAL, then every
-// level, then a barrier to the next frame's cull passes.
+// After a rendering has written `depth` (in `depth_layout`): `depth` to SHADER_READ_ONLY_OPTIMAL, then every level
+// (level 0 from every sample of a multisampled `depth`), then a barrier to the next frame's cull passes.
 void recordDepthPyramid(VkCommandBuffer cmd, const CullPipeline& pipeline, const DepthPyramid& pyramid,
-                        const Image& depth);
+                        const Image& depth, VkImageLayout depth_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL);
 // Once the frame that built the pyramid has completed: the view it was seen from (valid from then on), or none.
 void setPyramidView(DepthPyramid& pyramid, const glm::mat4* view_proj);
 

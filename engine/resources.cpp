@@ -43,6 +43,7 @@ Image& Image::operator=(Image&& o) noexcept {
     width = o.width;
     height = o.height;
     levels = o.levels;
+    samples = o.samples;
   }
   return *this;
 }
@@ -159,6 +160,7 @@ Result<Image> createImage(Device& device, uint32_t width, uint32_t height, VkFor
   im.width = width;
   im.height = height;
   im.levels = std::max(1u, mip_levels);
+  im.samples = uint32_t(samples);
   VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
   info.imageType = VK_IMAGE_TYPE_2D;
   info.format = format;

@@ -43,6 +43,7 @@ struct Image {
   VkFormat format = VK_FORMAT_UNDEFINED;
   uint32_t width = 0, height = 0;
   uint32_t levels = 1;  // mip levels; `view` covers them all
+  uint32_t samples = 1;
 
   Image() = default;
   Image(const Image&) = delete;

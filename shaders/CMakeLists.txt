@@ -46,7 +46,8 @@ set(spv_dir ${CMAKE_CURRENT_BINARY_DIR}/spv)
 mcgim_spirv_headers(mcgim_shaders_spv SPV_DIR ${spv_dir}
   SOURCES expand.comp expand_q16.comp compact_count.comp compact_scan.comp compact_scatter.comp mesh.vert mesh.frag
   mesh_texture.vert mesh_texture_uv.vert mesh_texture.frag tile_bounds.comp tile_scan.comp tile_scatter.comp
-  cull_count.comp cull_scan.comp cull_scatter.comp depth_pyramid.comp scene.vert)
+  cull_count.comp cull_scan.comp cull_scatter.comp depth_pyramid.comp depth_pyramid_ms.comp
+  scene.vert)
 
 add_library(mcgim_shaders INTERFACE)
 target_include_directories(mcgim_shaders INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${spv_dir})

@@ -175,6 +175,10 @@ struct PyramidParams {
   uint src_height;
   uint dst_width;
   uint dst_height;
+  uint samples;  // depth_pyramid_ms.comp: samples a pixel of the source
+  uint pad0;
+  uint pad1;
+  uint pad2;
 };
 #define MCGIM_PYRAMID_GROUP 8
 
@@ -216,7 +220,7 @@ static_assert(sizeof(CullParams) == 112 && offsetof(CullParams, eye) == 64 && of
 static_assert(sizeof(CullCounts) == 16);
 static_assert(sizeof(OcclusionView) == 96 && offsetof(OcclusionView, size) == 64 &&
               offsetof(OcclusionView, levels) == 80);
-static_assert(sizeof(PyramidParams) == 16);
+static_assert(sizeof(PyramidParams) == 32);
 static_assert(sizeof(DrawParams) <= 128, "push constants: 128 bytes guaranteed");
 }  // namespace mcgim::gpu
 #endif

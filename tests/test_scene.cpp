@@ -375,6 +375,12 @@ TEST_F(SceneFiles, MeshCachePathFollowsTheMeshBytesAndTheOptions) {
   BuildOptions levels = options;
   levels.levels = 3;
   EXPECT_NE(meshCachePath(*scene, source, levels).value(), *first);
+  BuildOptions seeds = options;
+  seeds.seed_tries = 4;
+  EXPECT_NE(meshCachePath(*scene, source, seeds).value(), *first);
+  BuildOptions smoothness = options;
+  smoothness.optimize.smoothness *= 2;
+  EXPECT_NE(meshCachePath(*scene, source, smoothness).value(), *first);
 
   write("meshes/bunny.obj", "v 0 0 0\nv 1 0 0\nv 0 2 0\nf 1 2 3\n");
   EXPECT_NE(meshCachePath(*scene, source, options).value(), *first);

@@ -505,39 +505,50 @@ TEST_F(ViewerWindow, MissingFileIsAnErrorNotACrash) {
   EXPECT_NE(report.error().message.find("does_not_exist"), std::string::npos) << report.error().message;
 }
 
-// A scene (an MCGIM on a grid, or a scene file) is shown culled on the GPU: tiles are dropped, none without
-// culling, the picture is the same both ways, and no validation message.
+// A scene (an MCGIM on a grid) is shown culled on the GPU: tiles are dropped (more with occlusion against the
+// frame before's multisampled depth), none without culling, the 3D view is the same every way, and no validation
+// message.
 TEST_F(ViewerWindow, AGridSceneIsShownCulledAndUnculledAlike) {
   const std::string spot = std::string(MCGIM_TEST_DATA_DIR) + "/spot_8k.exr";
-  RenderedImage shots[2];
-  for (int culled = 1; culled >= 0; --culled) {
+  struct Run {
+    bool cull, occlusion;
+  };
+  const Run runs[3] = {{false, false}, {true, false}, {true, true}};
+  RenderedImage shots[3];
+  size_t drawn[3] = {};
+  for (int k = 0; k < 3; ++k) {
     ViewerOptions o = scripted(spot, 4);
     o.grid = "4x3";
-    o.cull = culled == 1;
-    o.msaa = 1;
-    o.screenshot = kOut + "/scene_" + std::to_string(culled) + ".png";
+    o.cull = runs[k].cull;
+    o.occlusion = runs[k].occlusion;
+    o.screenshot = kOut + "/scene_" + std::to_string(k) + ".png";
     auto report = runViewer(o);
     ASSERT_TRUE(report) << report.error().message;
     EXPECT_EQ(report->validation_messages, 0u);
     EXPECT_EQ(report->scene_instances, 12u);
-    EXPECT_EQ(report->culled, culled == 1);
+    EXPECT_EQ(report->culled, runs[k].cull);
+    EXPECT_EQ(report->occlusion, runs[k].occlusion);
     EXPECT_GT(report->scene_tiles_drawn, 0u);
-    if (culled)
-      EXPECT_LT(report->scene_tiles_drawn, report->scene_tiles);
-    else
+    drawn[k] = report->scene_tiles_drawn;
+    if (!runs[k].cull) {
       EXPECT_EQ(report->scene_tiles_drawn, report->scene_tiles);
+    }
     auto shot = readPng(o.screenshot);
     ASSERT_TRUE(shot);
-    shots[culled] = *shot;
+    shots[k] = *shot;
     EXPECT_GT(viewStats(*shot).coverage, 0.02);
   }
-  size_t differing = 0, pixels = 0;  // in the 3D view right of the panel (the panel's figures differ)
-  for (int y = 0; y < shots[0].height; ++y)
-    for (int x = 440; x < shots[0].width; ++x, ++pixels) {
-      const Rgb a = pixel(shots[0], x, y), b = pixel(shots[1], x, y);
-      differing += a.r != b.r || a.g != b.g || a.b != b.b;
-    }
-  EXPECT_LE(double(differing), 0.0005 * double(pixels));
+  EXPECT_LT(drawn[1], drawn[0]);
+  EXPECT_LE(drawn[2], drawn[1]);
+  for (int k = 1; k < 3; ++k) {
+    size_t differing = 0, pixels = 0;  // in the 3D view right of the panel (the panel's figures differ)
+    for (int y = 0; y < shots[0].height; ++y)
+      for (int x = 440; x < shots[0].width; ++x, ++pixels) {
+        const Rgb a = pixel(shots[0], x, y), b = pixel(shots[k], x, y);
+        differing += a.r != b.r || a.g != b.g || a.b != b.b;
+      }
+    EXPECT_LE(double(differing), 0.0005 * double(pixels)) << "run " << k;
+  }
 }
 
 }  // namespace

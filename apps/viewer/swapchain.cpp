@@ -42,7 +42,7 @@ Result<VkRenderPass> createViewerRenderPass(Device& device, VkFormat color_forma
   attachments[0].finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
   attachments[1] = attachments[0];
   attachments[1].format = kDepthFormat;
-  attachments[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  attachments[1].storeOp = VK_ATTACHMENT_STORE_OP_STORE;  // a scene's depth pyramid reads it (occlusion)
   attachments[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
   if (msaa) {
     attachments[2] = attachments[0];
@@ -180,7 +180,7 @@ Status createAttachments(Device& device, VkSampleCountFlagBits samples, Swapchai
   VK_CHECK(vkGetSwapchainImagesKHR(device.device, sc.swapchain, &count, sc.images.data()));
   const bool msaa = samples != VK_SAMPLE_COUNT_1_BIT;
   auto depth = createImage(device, extent.width, extent.height, kDepthFormat,
-                           VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, samples);
+                           VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, samples);
   if (!depth) return depth.error();
   sc.depth = std::move(*depth);
   if (msaa) {

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <mutex>
 #include <thread>
+#include <utility>
 
 #include "gpu_texture.h"
 #include "lod.h"
@@ -282,6 +283,7 @@ class Viewer {
   // The model on screen, or the scene.
   std::optional<LoadedModel> model_;
   std::unique_ptr<viewer::SceneView> scene_;
+  std::string scene_error_;  // a failure while recording a scene frame, reported after it
   Job<Result<SceneInput>> scene_load_;
   std::unique_ptr<GpuMcgim> gpu_;                   // level 0
   std::vector<std::unique_ptr<GpuMcgim>> coarser_;  // levels 1, 2, ...: uploaded and expanded with level 0
@@ -647,6 +649,7 @@ Status Viewer::showScene(SceneInput input) {
   if (!scene) return scene.error();
   scene_ = std::move(*scene);
   scene_->cull = options_.cull;
+  scene_->occlusion = options_.occlusion;
   scene_->level = options_.level;
   bounds_ = scene_->bounds();
   report_.up = upAxisName(up_);
@@ -1100,7 +1103,9 @@ void Viewer::recordScene(VkCommandBuffer cmd, uint32_t image_index) {
     // The scene's per-frame buffers are single: the other frames in flight complete first.
     for (uint32_t k = 0; k < kFramesInFlight; ++k)
       if (k != frame_index_) vkWaitForFences(device_->device, 1, &frames_[k].fence, VK_TRUE, UINT64_MAX);
-    scene_->prepare(cmd, cam, int(h), orbit_.fov_deg * 3.14159265358979323846 / 180);
+    if (Status st = scene_->prepare(cmd, cam, int(h), orbit_.fov_deg * 3.14159265358979323846 / 180, swapchain_.depth);
+        !st)
+      scene_error_ = st.error().message;
   }
   VkClearValue clears[2]{};
   std::copy(kClear, kClear + 4, clears[0].color.float32);
@@ -1127,7 +1132,7 @@ void Viewer::recordScene(VkCommandBuffer cmd, uint32_t image_index) {
   ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
   recording_ = VK_NULL_HANDLE;
   vkCmdEndRenderPass(cmd);
-  if (scene_) scene_->finish(cmd);
+  if (scene_) scene_->finish(cmd, cam, swapchain_.depth);
 }
 
 // After the render pass: copies swapchain image `image_index` into screenshot_buffer_ (made for its size) and
@@ -1216,6 +1221,7 @@ Status Viewer::renderFrame(bool screenshot) {
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   VK_CHECK(vkBeginCommandBuffer(f.cmd, &begin));
   recordScene(f.cmd, image_index);
+  if (!scene_error_.empty()) return makeError(ErrorCode::Vulkan, std::exchange(scene_error_, std::string()));
   if (screenshot)
     if (auto s = recordScreenshotCopy(f.cmd, image_index); !s) return s;
   VK_CHECK(vkEndCommandBuffer(f.cmd));
@@ -1293,6 +1299,7 @@ void Viewer::finishReport(int shown_frames) {
     report_.scene_draws = st.draws;
     report_.triangles = st.triangles_drawn;
     report_.culled = scene_->cull;
+    report_.occlusion = scene_->cull && scene_->occlusion;
   }
   report_.framebuffer_width = int(swapchain_.extent.width);
   report_.framebuffer_height = int(swapchain_.extent.height);

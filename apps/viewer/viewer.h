@@ -17,6 +17,7 @@ struct ViewerOptions {
   std::string file;                // MCGIM (.exr), mesh or scene (.json); empty: an empty window (drop a file on it)
   std::string grid;                // COLUMNSxROWS: `file` as a scene of that many instances
   bool cull = true;                // scenes: GPU culling of tiles outside the view or facing away (C toggles)
+  bool occlusion = false;          // scenes: also cull tiles behind the depth of the frame before
   int width = 1280, height = 720;  // window size in screen coordinates
   std::string mode = "shaded";     // engine render mode: shaded | charts | normals | wireframe | seams
   bool vsync = true;               // FIFO; off: MAILBOX, else IMMEDIATE
@@ -61,7 +62,7 @@ struct ViewerReport {
   int models_shown = 0;                               // models loaded and shown during the run
   // Scenes: the last frame's figures (engine/gpu_scene.h SceneStats), and whether it was culled.
   size_t scene_instances = 0, scene_tiles = 0, scene_tiles_drawn = 0, scene_draws = 0;
-  bool culled = false;
+  bool culled = false, occlusion = false;
   std::string device;
 };
 

@@ -26,6 +26,7 @@ void addViewerOptions(CLI::App& app, ViewerOptions& o, bool with_build_options) 
          "--cull", [&o](const std::string& v) { o.cull = v == "on"; },
          "scenes: GPU culling of grid tiles outside the view or facing away, on | off (C toggles; default on)")
       ->check(CLI::IsMember({"on", "off"}));
+  app.add_flag("--occlusion", o.occlusion, "scenes: also cull tiles hidden behind the depth of the frame before");
   app.add_option("--frames", o.frames, "render this many frames with the model shown, then exit (scripted run)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--screenshot", o.screenshot, "write the last frame (window with overlay) to this PNG");

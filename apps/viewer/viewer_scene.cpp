@@ -26,12 +26,20 @@ Result<std::unique_ptr<SceneView>> SceneView::create(Device& device, const Expan
   return view;
 }
 
-void SceneView::prepare(VkCommandBuffer cmd, const Camera& camera, int viewport_height, double fov_y) {
+Status SceneView::prepare(VkCommandBuffer cmd, const Camera& camera, int viewport_height, double fov_y,
+                          const Image& depth) {
   if (planned_) stats_ = sceneStats(*scene_, plan_);
+  const bool occluding = cull && occlusion;
+  const DepthPyramid* before = scene_->pyramid.get();
+  if (occluding)
+    if (Status st = attachDepthPyramid(*device_, *cull_, *scene_, depth); !st) return st;
+  // A new pyramid (a resized window) holds nothing yet.
+  if (!occluding || scene_->pyramid.get() != before) pyramid_view_.reset();
+  setPyramidView(*scene_->pyramid, pyramid_view_ ? &*pyramid_view_ : nullptr);
   SceneViewOptions options;
   options.cull = cull;
-  options.cull_flags =
-      (frustum ? gpu::kCullFrustum : 0u) | (cone ? gpu::kCullCone : 0u) | (faces ? gpu::kCullFaces : 0u);
+  options.cull_flags = (frustum ? gpu::kCullFrustum : 0u) | (cone ? gpu::kCullCone : 0u) |
+                       (faces ? gpu::kCullFaces : 0u) | (occluding ? gpu::kCullOcclusion : 0u);
   options.level = level;
   options.fov_y = fov_y;
   options.viewport_height = viewport_height;
@@ -39,6 +47,7 @@ void SceneView::prepare(VkCommandBuffer cmd, const Camera& camera, int viewport_
   planned_ = true;
   writeScenePlan(*scene_, plan_);
   recordSceneCull(cmd, *cull_, *scene_, plan_, camera);
+  return okStatus();
 }
 
 void SceneView::draw(VkCommandBuffer cmd, RenderMode mode, const Camera& camera, uint32_t width,
@@ -47,7 +56,12 @@ void SceneView::draw(VkCommandBuffer cmd, RenderMode mode, const Camera& camera,
                   width, height);
 }
 
-void SceneView::finish(VkCommandBuffer cmd) const { recordSceneCountsCopy(cmd, *scene_, plan_); }
+void SceneView::finish(VkCommandBuffer cmd, const Camera& camera, const Image& depth) {
+  recordSceneCountsCopy(cmd, *scene_, plan_);
+  if (!(cull && occlusion)) return;
+  recordDepthPyramid(cmd, *cull_, *scene_->pyramid, depth, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
+  pyramid_view_ = camera.view_proj;
+}
 
 void SceneView::drawUi() {
   if (!ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) return;
@@ -64,6 +78,7 @@ void SceneView::drawUi() {
   ImGui::Checkbox("facing away", &cone);
   ImGui::SameLine();
   ImGui::Checkbox("back faces", &faces);
+  ImGui::Checkbox("occlusion (the frame before's depth)", &occlusion);
   ImGui::EndDisabled();
   bool automatic = level == kAutoLevel;
   if (ImGui::Checkbox("level of detail by projected error", &automatic)) level = automatic ? kAutoLevel : 0;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 
 #include "gpu_scene.h"
 #include "scene_input.h"
@@ -19,16 +20,17 @@ class SceneView {
   const Box3& bounds() const { return scene_->bounds; }
   const SceneInput& input() const { return input_; }
 
-  // Before the render pass: the previous frame's figures (its frame must have completed), this frame's plan, the
-  // cull passes. After it: the copy of the totals.
-  void prepare(VkCommandBuffer cmd, const Camera& camera, int viewport_height, double fov_y);
+  // Before the render pass into `depth` (every earlier frame must have completed): the previous frame's figures,
+  // this frame's plan, the cull passes. After it: the copy of the totals and, with occlusion, the depth pyramid
+  // the next frame tests against.
+  Status prepare(VkCommandBuffer cmd, const Camera& camera, int viewport_height, double fov_y, const Image& depth);
   void draw(VkCommandBuffer cmd, RenderMode mode, const Camera& camera, uint32_t width, uint32_t height) const;
-  void finish(VkCommandBuffer cmd) const;
+  void finish(VkCommandBuffer cmd, const Camera& camera, const Image& depth);
 
   // The overlay's Scene section.
   void drawUi();
 
-  bool cull = true, frustum = true, cone = true, faces = true;
+  bool cull = true, frustum = true, cone = true, faces = true, occlusion = false;
   int level = kAutoLevel;  // every instance at this level, or each its own (kAutoLevel)
   const SceneStats& stats() const { return stats_; }
 
@@ -40,6 +42,7 @@ class SceneView {
   std::unique_ptr<GpuScene> scene_;
   ScenePlan plan_;
   bool planned_ = false;
+  std::optional<glm::mat4> pyramid_view_;  // the camera of the frame whose depth the pyramid holds
   SceneStats stats_;
   size_t max_levels_ = 1;
 };
