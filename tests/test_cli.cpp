@@ -696,3 +696,18 @@ TEST(Cli, ASceneFileAndAGridRenderCulledAndUnculledAlike) {
     EXPECT_GT(coveredPixels(on), 1000u) << input;
   }
 }
+
+TEST(Cli, BenchSceneTimesTheCulledAndUnculledRowsAskedFor) {
+  const std::string spot = std::string(MCGIM_TEST_DATA_DIR) + "/spot_8k.exr";
+  const std::string args = "bench scene " + spot + " --grid 3x2 --frames 1 --size 160x120";
+  Outcome both = run(args + " --occlusion");
+  ASSERT_EQ(both.code, 0) << both.out;
+  for (const char* row : {"inside   on ", "inside   occl", "inside   off", "outside  on ", "above    off"})
+    EXPECT_NE(both.out.find(row), std::string::npos) << row << "\n" << both.out;
+  EXPECT_NE(both.out.find("unculled / culled frame time"), std::string::npos) << both.out;
+  Outcome off = run(args + " --cull off");
+  ASSERT_EQ(off.code, 0) << off.out;
+  EXPECT_EQ(off.out.find("inside   on "), std::string::npos) << off.out;
+  EXPECT_NE(off.out.find("inside   off"), std::string::npos) << off.out;
+  expectRefusedInOneLine({args + " --cull maybe"});
+}

@@ -21,6 +21,7 @@ struct SceneBenchArgs {
   int frames = 9;
   double pixel_error = 1;
   bool occlusion = false;
+  std::string cull = "both";  // the rows timed: culled, unculled, or both (with their ratios)
   std::string device;
   BuildOptions build;
 };
@@ -63,13 +64,14 @@ Result<ViewFigures> timeFrames(Engine& engine, SceneRenderer& renderer, GpuScene
   return f;
 }
 
-// The rows of one view: culled ("on", and "occl" with occlusion), unculled ("off"); each culled one's ratio to the
-// unculled frame time and its pixels that differ from the unculled image.
+// The rows of one view: culled ("on", and "occl" with occlusion), unculled ("off"); with both, each culled one's
+// ratio to the unculled frame time and its pixels that differ from the unculled image.
 void printView(const char* name, const std::vector<std::pair<const char*, ViewFigures>>& rows) {
-  const ViewFigures& off = rows.back().second;
   for (const auto& [cull, f] : rows)
     std::printf("%-8s %-4s %9zu %9zu %11zu %11zu %7zu %9.2f\n", name, cull, f.stats.tiles_drawn, f.stats.tiles,
                 f.stats.triangles_drawn, f.stats.triangles, f.stats.draws, f.median_ms);
+  if (rows.size() < 2 || rows.back().first != std::string("off")) return;
+  const ViewFigures& off = rows.back().second;
   for (size_t k = 0; k + 1 < rows.size(); ++k) {
     const ViewFigures& on = rows[k].second;
     const ImageDiff d = diffImages(on.image, off.image, 0);
@@ -139,6 +141,7 @@ int runSceneBench(const SceneBenchArgs& a) {
     std::vector<std::pair<const char*, ViewFigures>> rows;
     for (const char* cull : {"on", "occl", "off"}) {
       if (cull == std::string("occl") && !a.occlusion) continue;
+      if (a.cull != "both" && (a.cull == "off") != (cull == std::string("off"))) continue;
       view.cull = cull != std::string("off");
       view.cull_flags = cull == std::string("occl") ? flags | gpu::kCullOcclusion : flags;
       auto f = timeFrames(**engine, **renderer, **scene, **target, camera, view, a.frames);
@@ -168,6 +171,9 @@ void addSceneBench(CLI::App& bench, Handler& handler) {
   cmd->add_option("--pixel-error", a->pixel_error, "--lod auto: the largest projected error, in pixels")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--cull", a->cull, "rows timed: on (culled), off (unculled) or both, with their ratios")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"on", "off", "both"}));
   cmd->add_flag("--occlusion", a->occlusion,
                 "also time culling by occlusion against the frame before's depth (rows \"occl\")");
   cmd->add_option("--device", a->device, "Vulkan device name substring");
