@@ -20,6 +20,7 @@ PACKAGES=(
   draco libdraco-dev gnuplot-nox  # mcgim bench compress: Draco beside .mcz, its plot
   libmeshoptimizer-dev  # mcgim bench lod: meshopt_simplify beside every level
   libgtest-dev libbenchmark-dev xvfb xauth
+  dpkg-dev  # cpack -G DEB: dpkg-shlibdeps
   clang libclang-rt-14-dev  # libFuzzer + its ASan/UBSan runtimes (./run.sh fuzz); gcc brings its own (asan)
   clang-format universal-ctags  # ./run.sh lint
 )

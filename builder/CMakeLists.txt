@@ -4,9 +4,14 @@
 function(mcgim_stage name)
   cmake_parse_arguments(S "" "" "SOURCES;DEPS" ${ARGN})
   add_library(${name} STATIC ${S_SOURCES})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+    $<BUILD_INTERFACE:${MCGIM_INCLUDE_DIR}>)
   target_link_libraries(${name} PUBLIC ${S_DEPS})
-  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_features(${name} PUBLIC cxx_std_20)
+  # mcgim_core is mcgim::core here and in the installed package.
+  string(REPLACE "mcgim_" "" export_name ${name})
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${export_name})
+  add_library(mcgim::${export_name} ALIAS ${name})
   mcgim_warnings(${name})
 endfunction()
 
@@ -51,5 +56,7 @@ mcgim_stage(mcgim_scene SOURCES scene.cpp DEPS mcgim_build nlohmann_json::nlohma
 mcgim_stage(mcgim_texture SOURCES texture.cpp DEPS mcgim_metrics mcgim_image)
 
 add_library(mcgim_builder INTERFACE)
+set_target_properties(mcgim_builder PROPERTIES EXPORT_NAME builder)
+add_library(mcgim::builder ALIAS mcgim_builder)
 target_link_libraries(mcgim_builder INTERFACE mcgim_scene mcgim_build mcgim_mcz_bits mcgim_texture mcgim_optimize
   mcgim_sample mcgim_pack mcgim_raster mcgim_parametrize mcgim_chartify mcgim_metrics mcgim_image mcgim_core)

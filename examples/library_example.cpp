@@ -1,9 +1,9 @@
 // The library in one function: load a mesh, build its MCGIM, write it, render it. The README quotes main().
-#include <cstdio>
+#include <mcgim/build.h>
+#include <mcgim/mcgim_file.h>
+#include <mcgim/renderer.h>
 
-#include "build.h"
-#include "mcgim_file.h"
-#include "renderer.h"
+#include <cstdio>
 
 using namespace mcgim;
 

@@ -50,5 +50,8 @@ mcgim_spirv_headers(mcgim_shaders_spv SPV_DIR ${spv_dir}
   scene.vert)
 
 add_library(mcgim_shaders INTERFACE)
-target_include_directories(mcgim_shaders INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${spv_dir})
+# shared.h; the SPIR-V headers only in the build tree (the engine's .cpp files include them).
+target_include_directories(mcgim_shaders INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<BUILD_INTERFACE:${spv_dir}>)
+set_target_properties(mcgim_shaders PROPERTIES EXPORT_NAME shaders)
 add_dependencies(mcgim_shaders mcgim_shaders_spv)

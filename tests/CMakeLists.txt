@@ -39,3 +39,17 @@ if(TARGET mcgim_viewer)  # the viewer (apps/viewer): window tests start their ow
 endif()
 mcgim_test(robust mcgim_build mcgim_engine)
 mcgim_test(scene_gpu mcgim_engine mcgim_image)
+
+# The installed tree, the Debian package and add_subdirectory, each consumed by examples/consumer.
+if(TARGET mcgim AND MCGIM_INSTALL AND NOT MCGIM_SANITIZE)
+  foreach(pair "install:ConsumerLinksTheInstalledPackage" "deb:DebPackageHoldsTheCommandAndTheCMakePackage"
+               "subdirectory:ConsumerBuildsMcgimThroughAddSubdirectory")
+    string(REPLACE ":" ";" pair ${pair})
+    list(GET pair 0 mode)
+    list(GET pair 1 name)
+    add_test(NAME Install.${name}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer.sh ${mode} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/install-${mode})
+    set_tests_properties(Install.${name} PROPERTIES TIMEOUT 1200 FAIL_REGULAR_EXPRESSION "Validation|VUID")
+  endforeach()
+endif()
