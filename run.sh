@@ -21,6 +21,7 @@ PACKAGES=(
   libmeshoptimizer-dev  # mcgim bench lod: meshopt_simplify beside every level
   libgtest-dev libbenchmark-dev xvfb xauth
   dpkg-dev  # cpack -G DEB: dpkg-shlibdeps
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-venv  # the Python module, its tests
   clang libclang-rt-14-dev  # libFuzzer + its ASan/UBSan runtimes (./run.sh fuzz); gcc brings its own (asan)
   clang-format universal-ctags  # ./run.sh lint
 )
