@@ -46,6 +46,18 @@ std::string describeOptions(const BuildOptions& o) {
   return s.str();
 }
 
+std::string describeAllOptions(const BuildOptions& o) {
+  std::ostringstream s;
+  s << describeOptions(o) << " levels=" << o.levels << " seeds=" << o.seed_tries
+    << " smooth=" << o.chartify.smooth_boundaries << " grow=" << o.pack.grow_charts
+    << " grow_loss=" << o.pack.grow_stretch_loss << " outer=" << o.optimize.outer_iterations
+    << " inner=" << o.optimize.inner_iterations << " smoothness=" << o.optimize.smoothness
+    << " regularize=" << o.optimize.regularize_iterations << " coarse_outer=" << o.coarse_outer_iterations
+    << " coarse_tries=" << o.coarse_budget_tries << " error_samples=" << o.level_error_samples
+    << " search=" << o.budget_search_seconds;
+  return s.str();
+}
+
 namespace {
 
 // Charts split at most this many times when a chart is sampled across a uv gap (Remedy::Split).

@@ -153,5 +153,10 @@ SourceError measureSourceError(const Mesh& mesh, const GeometryImage& image, siz
 
 // Options as the text stored in the MCGIM header ("charts=25 budget=65536 seed=1 ...").
 std::string describeOptions(const BuildOptions& options);
+// describeOptions and every other option a build's result depends on that the command line sets: levels, seeds,
+// chart growth and smoothing, the §4.6 iterations, smoothness and regularization, the coarse levels' iterations
+// and tries, the error samples, the budget search time. Equal texts: equal options, as far as a build's output
+// goes (a key for caches and resumable builds).
+std::string describeAllOptions(const BuildOptions& options);
 
 }  // namespace mcgim

@@ -145,6 +145,28 @@ inline Error makeError(ErrorCode code, std::string message, std::vector<uint32_t
   return Error{code, oneLine(std::move(message)), std::move(charts), remedy};
 }
 
+// FNV-1a, 64 bits (FNV's offset basis and prime): `bytes` folded into the running hash `h`, so that feeding a
+// text in pieces gives the hash of the whole. For change detection and cache keys, not against a deliberate
+// collision.
+constexpr uint64_t kFnv1aOffset = 14695981039346656037ull;
+constexpr uint64_t kFnv1aPrime = 1099511628211ull;
+// The start the mesh caches (meshCachePath) and charts_id hash from instead of kFnv1aOffset (of which it is a
+// digit short): kept, so that the caches and chains written so far keep their keys.
+constexpr uint64_t kLegacyFnvOffset = 1469598103934665603ull;
+inline uint64_t fnv1a64(std::string_view bytes, uint64_t h = kFnv1aOffset) {
+  for (char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= kFnv1aPrime;
+  }
+  return h;
+}
+// `value` as 16 lower-case hexadecimal digits.
+inline std::string hex64(uint64_t value) {
+  std::string out(16, '0');
+  for (int k = 15; k >= 0; --k, value >>= 4) out[size_t(k)] = "0123456789abcdef"[value & 0xF];
+  return out;
+}
+
 // Value or Error. Access to the wrong alternative is a broken invariant (assert).
 template <class T>
 class [[nodiscard]] Result {

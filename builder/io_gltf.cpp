@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "mesh.h"
 
@@ -363,6 +364,24 @@ void keepTexture(const std::string& path, const tinygltf::Model& model, int mate
 }
 
 }  // namespace
+
+std::vector<std::pair<std::string, std::string>> gltfExternalBuffers(const std::string& path, std::string_view text) {
+  std::vector<std::pair<std::string, std::string>> found;
+  const nlohmann::json doc = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!doc.is_object()) return found;
+  const auto buffers = doc.find("buffers");
+  if (buffers == doc.end() || !buffers->is_array()) return found;
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  for (const nlohmann::json& buffer : *buffers) {
+    if (!buffer.is_object()) continue;
+    const auto uri = buffer.find("uri");
+    if (uri == buffer.end() || !uri->is_string()) continue;
+    const std::string written = uri->get<std::string>();
+    if (written.starts_with("data:")) continue;
+    found.emplace_back(written, (folder / decodeUri(written)).string());
+  }
+  return found;
+}
 
 Result<Mesh> readGltf(const std::string& path, LoadReport& report) {
   tinygltf::Model model;

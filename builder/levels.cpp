@@ -20,17 +20,15 @@ double secondsSince(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-// FNV-1a of the face → chart map: equal in every level of one chain.
+// FNV-1a (from kLegacyFnvOffset) of the face → chart map, each chart 4 bytes low first: equal in every level of
+// one chain.
 std::string chartsId(const Charts& charts) {
-  uint64_t h = 1469598103934665603ull;
-  for (uint32_t c : charts.face_chart)
-    for (int k = 0; k < 4; ++k) {
-      h ^= (c >> (8 * k)) & 0xFF;
-      h *= 1099511628211ull;
-    }
-  char text[17];
-  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
-  return text;
+  uint64_t h = kLegacyFnvOffset;
+  for (uint32_t c : charts.face_chart) {
+    const char bytes[4] = {char(c & 0xFF), char((c >> 8) & 0xFF), char((c >> 16) & 0xFF), char(c >> 24)};
+    h = fnv1a64(std::string_view(bytes, 4), h);
+  }
+  return hex64(h);
 }
 
 // Level 0's enlargements (`chart_scale`) and those the small holes need at `budget`, the larger of the two.

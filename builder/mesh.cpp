@@ -28,6 +28,12 @@ constexpr double kDegenerateRelArea = 1e-12;
 constexpr double kMaxCoordinate = 1e18;
 
 uint32_t heFrom(const std::vector<Face>& faces, uint32_t h) { return faces[h / 3][h % 3]; }
+
+std::string lowerExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext;
+}
 uint32_t heTo(const std::vector<Face>& faces, uint32_t h) { return faces[h / 3][(h % 3 + 1) % 3]; }
 uint32_t heNext(uint32_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
 
@@ -403,9 +409,28 @@ Mesh cleanMesh(Mesh mesh, const LoadOptions& options, LoadReport* report) {
   return mesh;
 }
 
+bool isMeshPath(const std::string& path) {
+  const std::string ext = lowerExtension(path);
+  return ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".gltf" || ext == ".glb";
+}
+
+Result<std::string> sourceHash(const std::string& path) {
+  auto bytes = detail::readFile(path);
+  if (!bytes) return bytes.error();
+  const std::string_view text(bytes->data(), bytes->size());
+  uint64_t h = fnv1a64(text);
+  if (lowerExtension(path) == ".gltf")
+    for (const auto& [uri, file] : detail::gltfExternalBuffers(path, text)) {
+      auto buffer = detail::readFile(file);
+      if (!buffer) return makeError(buffer.error().code, path + ": buffer " + buffer.error().message);
+      h = fnv1a64("\n" + uri + "\n", h);
+      h = fnv1a64(std::string_view(buffer->data(), buffer->size()), h);
+    }
+  return "fnv1a64:" + hex64(h);
+}
+
 Result<Mesh> loadMesh(const std::string& path, const LoadOptions& options, LoadReport* report) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string ext = lowerExtension(path);
   LoadReport local;
   LoadReport& r = report ? *report : local;
   r = LoadReport{};

@@ -55,6 +55,16 @@ struct LoadReport {
 // Errors: ErrorCode::BadInput with "PATH: problem" (a file that cannot be opened is bad input too: exit code 2).
 Result<Mesh> loadMesh(const std::string& path, const LoadOptions& options = {}, LoadReport* report = nullptr);
 
+// True for the extensions loadMesh reads: .obj .ply .off .gltf .glb, in any case.
+bool isMeshPath(const std::string& path);
+
+// What a build's output depends on of a mesh file's content, as "fnv1a64:" and 16 hexadecimal digits: the
+// FNV-1a 64 hash of its bytes and, for a .gltf, of each external buffer it names after them ('\n', the URI as
+// written, '\n', the buffer's bytes), so that an edited .bin changes it too. Images are left out (a build
+// reads no texture). Meant for change detection, not against a deliberate collision. Errors: those of reading
+// the file or a buffer ("PATH: cannot open: ...").
+Result<std::string> sourceHash(const std::string& path);
+
 // The clean-up of loadMesh on a mesh already in memory (positions must be finite).
 Mesh cleanMesh(Mesh mesh, const LoadOptions& options = {}, LoadReport* report = nullptr);
 
@@ -107,6 +117,10 @@ Result<Mesh> readOff(const std::string& path, LoadReport& report);
 Result<Mesh> readGltf(const std::string& path, LoadReport& report);  // .gltf and .glb
 // Whole file into memory; ErrorCode::Io "PATH: cannot open" when unreadable.
 Result<std::vector<char>> readFile(const std::string& path);
+// The external buffers the glTF JSON `text` of the file `path` names, in order, each as {its URI as written, the
+// file's path (percent-escapes decoded, relative to path's folder)}; data URIs are not files, and a `text` that
+// is not a JSON object names none.
+std::vector<std::pair<std::string, std::string>> gltfExternalBuffers(const std::string& path, std::string_view text);
 }  // namespace detail
 
 }  // namespace mcgim

@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <system_error>
 
 #include "mcgim_file.h"
@@ -29,18 +28,11 @@ constexpr double kParallelSine = 1e-6;
 constexpr double kMinFovDeg = 1, kMaxFovDeg = 170;
 constexpr int64_t kMaxGridInstances = 10000;
 constexpr double kGridSpacingFactor = 1.25;
-constexpr uint64_t kFnvOffset = 1469598103934665603ull, kFnvPrime = 1099511628211ull;
 
 std::string lowerExtension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](char c) { return char(std::tolower(uint8_t(c))); });
   return ext;
-}
-
-// The extensions loadMesh reads.
-bool isMeshExtension(const std::string& path) {
-  const std::string ext = lowerExtension(path);
-  return ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".gltf" || ext == ".glb";
 }
 
 // The scene file being parsed: its name for messages, its folder for relative paths.
@@ -162,7 +154,7 @@ Result<SceneSource> parseSource(const SceneParser& p, const json& object, const 
   if (isScenePath(text)) return p.bad(key, "a scene cannot be an instance of a scene: " + text);
   if (kind == SourceKind::Mcgim && !isMcgimPath(text))
     return p.bad(key, "expected an MCGIM file (.exr or .mcz): " + text);
-  if (kind == SourceKind::Mesh && !isMeshExtension(text))
+  if (kind == SourceKind::Mesh && !isMeshPath(text))
     return p.bad(key, "expected a mesh file (.obj, .ply, .off, .gltf or .glb): " + text);
   fs::path resolved(text);
   if (resolved.is_relative()) resolved = p.folder / resolved;
@@ -306,13 +298,6 @@ std::optional<int> positiveInteger(std::string_view text) {
   return value;
 }
 
-void fnv1a(uint64_t& h, std::string_view bytes) {
-  for (char c : bytes) {
-    h ^= uint8_t(c);
-    h *= kFnvPrime;
-  }
-}
-
 void logLine(FILE* log, const std::string& line) {
   if (log) std::fprintf(log, "%s\n", line.c_str());
 }
@@ -420,35 +405,15 @@ Box3 sceneBounds(const Scene& scene, const std::vector<Box3>& source_bounds) {
   return out;
 }
 
-namespace {
-
-// Every option a build's result depends on that the command line sets, beyond describeOptions.
-std::string cacheOptions(const BuildOptions& o) {
-  std::ostringstream s;
-  s << describeOptions(o) << " levels=" << o.levels << " seeds=" << o.seed_tries
-    << " smooth=" << o.chartify.smooth_boundaries << " grow=" << o.pack.grow_charts
-    << " grow_loss=" << o.pack.grow_stretch_loss << " outer=" << o.optimize.outer_iterations
-    << " inner=" << o.optimize.inner_iterations << " smoothness=" << o.optimize.smoothness
-    << " regularize=" << o.optimize.regularize_iterations << " coarse_outer=" << o.coarse_outer_iterations
-    << " coarse_tries=" << o.coarse_budget_tries << " error_samples=" << o.level_error_samples
-    << " search=" << o.budget_search_seconds;
-  return s.str();
-}
-
-}  // namespace
-
 Result<std::string> meshCachePath(const Scene& scene, const SceneSource& source, const BuildOptions& options) {
   if (source.kind != SourceKind::Mesh) return makeError(ErrorCode::BadUsage, source.path + ": not a mesh source");
   auto bytes = detail::readFile(source.path);
   if (!bytes) return makeError(ErrorCode::Io, bytes.error().message);
-  uint64_t h = kFnvOffset;
-  fnv1a(h, std::string_view(bytes->data(), bytes->size()));
-  fnv1a(h, "\n");
-  fnv1a(h, cacheOptions(options));
-  char hex[17];
-  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(h));
+  uint64_t h = fnv1a64(std::string_view(bytes->data(), bytes->size()), kLegacyFnvOffset);
+  h = fnv1a64("\n", h);
+  h = fnv1a64(describeAllOptions(options), h);
   const fs::path folder = fs::path(scene.path.empty() ? source.path : scene.path).parent_path();
-  return (folder / ".mcgim-cache" / (fs::path(source.path).stem().string() + "-" + hex + ".exr")).string();
+  return (folder / ".mcgim-cache" / (fs::path(source.path).stem().string() + "-" + hex64(h) + ".exr")).string();
 }
 
 Result<std::vector<std::vector<GeometryImage>>> loadSceneSources(const Scene& scene, const BuildOptions& options,

@@ -98,11 +98,9 @@ Box3 instanceBounds(const SceneInstance& instance, const Box3& source_bounds);
 Box3 sceneBounds(const Scene& scene, const std::vector<Box3>& source_bounds);
 
 // Where a mesh source's level chain is cached: <scene folder>/.mcgim-cache/<mesh stem>-<16 hex digits>.exr, the
-// digits the FNV-1a 64-bit hash of the mesh file's bytes, a '\n', and describeOptions(options) with every other
-// option the command line sets (levels, seeds, chart growth and smoothing, §4.6 iterations, smoothness and
-// regularization, the coarse levels' iterations and tries, the error samples, the budget search time). For a
-// scene without a file (gridScene) the folder is the mesh file's. Errors: ErrorCode::Io when the mesh file cannot
-// be read; ErrorCode::BadUsage for a source that is not a mesh.
+// digits the FNV-1a 64-bit hash (from kLegacyFnvOffset) of the mesh file's bytes, a '\n', and
+// describeAllOptions(options). For a scene without a file (gridScene) the folder is the mesh file's. Errors:
+// ErrorCode::Io when the mesh file cannot be read; ErrorCode::BadUsage for a source that is not a mesh.
 Result<std::string> meshCachePath(const Scene& scene, const SceneSource& source, const BuildOptions& options);
 
 // Every source's level chain (finest first), in scene.sources order. An MCGIM is read (readMcgimLevels). A mesh is

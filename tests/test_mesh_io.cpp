@@ -991,3 +991,47 @@ TEST(MeshAssets, ClosedAssetsAreWoundOutward) {
     EXPECT_GT(signedVolume(l.mesh), 0) << name;
   }
 }
+
+// FNV-1a 64 as published (test vectors), fed in pieces as a whole; the source hash of a mesh file follows its
+// bytes, and a .gltf's also the bytes of the external buffers it names.
+TEST(SourceHash, FollowsTheBytesOfTheFileAndOfAGltfsExternalBuffers) {
+  EXPECT_EQ(fnv1a64(""), 0xcbf29ce484222325ull);
+  EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cull);
+  EXPECT_EQ(fnv1a64("bar", fnv1a64("foo")), fnv1a64("foobar"));
+  EXPECT_EQ(hex64(0xaf63dc4c8601ec8cull), "af63dc4c8601ec8c");
+  EXPECT_EQ(hex64(10), "000000000000000a");
+  auto write = [](const std::string& path, const std::string& text) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
+  };
+  const std::string obj = outputFile("hash.obj"), triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  write(obj, triangle);
+  auto first = sourceHash(obj);
+  ASSERT_TRUE(first.ok()) << first.error().message;
+  EXPECT_EQ(*first, "fnv1a64:" + hex64(fnv1a64(triangle)));
+  write(obj, triangle + "\n");
+  EXPECT_NE(*sourceHash(obj), *first);
+  write(obj, triangle);
+  EXPECT_EQ(*sourceHash(obj), *first);
+
+  const std::string gltf = outputFile("hash.gltf"), bin = outputFile("hash part.bin");
+  const std::string name = std::filesystem::path(bin).filename().string();
+  write(gltf, R"({"buffers":[{"uri":"data:application/octet-stream;base64,AAAA","byteLength":3},)"
+              R"({"uri":"mesh_io_hash%20part.bin","byteLength":4}]})");
+  ASSERT_EQ(name, "mesh_io_hash part.bin");
+  write(bin, "abcd");
+  auto with_buffer = sourceHash(gltf);
+  ASSERT_TRUE(with_buffer.ok()) << with_buffer.error().message;
+  write(bin, "abce");
+  auto edited = sourceHash(gltf);
+  ASSERT_TRUE(edited.ok()) << edited.error().message;
+  EXPECT_NE(*edited, *with_buffer);
+  std::filesystem::remove(bin);
+  auto missing = sourceHash(gltf);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find(gltf), std::string::npos) << missing.error().message;
+
+  EXPECT_TRUE(isMeshPath("a/B.PLY"));
+  EXPECT_TRUE(isMeshPath("x.glb"));
+  EXPECT_FALSE(isMeshPath("x.exr"));
+  EXPECT_FALSE(isMeshPath("obj"));
+}
