@@ -26,6 +26,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <vector>
 
 #include "mcz.h"
@@ -265,10 +266,8 @@ std::string checkHeaderFirst(const std::string& path, bool& multipart) {
   }
 }
 
-// An image of the size, chart count and attributes `header` gives, its samples not yet read; `name` prefixes
-// problems ("PATH" or "PATH: level K"). `level` / `levels` receive mcgim.level and mcgim.levels (-1 where absent).
-Result<GeometryImage> imageForHeader(const Imf::Header& header, const std::string& name, int& level, int& levels) {
-  const Imath::Box2i dw = header.dataWindow();
+// The problem with `header`'s compression, channels, mcgim.version and mcgim.charts; empty when none.
+std::string layoutProblem(const Imf::Header& header) {
   // Only lossless compression keeps positions and NaN exact (PXR24 and DWA damage FLOAT data).
   switch (header.compression()) {
     case Imf::NO_COMPRESSION:
@@ -278,32 +277,61 @@ Result<GeometryImage> imageForHeader(const Imf::Header& header, const std::strin
     case Imf::PIZ_COMPRESSION:
       break;
     default:
-      return badInput(name,
-                      "lossy compression (" + std::to_string(int(header.compression())) + ") cannot store an MCGIM");
+      return "lossy compression (" + std::to_string(int(header.compression())) + ") cannot store an MCGIM";
   }
   const Imf::ChannelList& channels = header.channels();
   for (auto it = channels.begin(); it != channels.end(); ++it) {
     const std::string channel = it.name();
     if (std::find_if(std::begin(kChannels), std::end(kChannels), [&](const char* c) { return channel == c; }) ==
         std::end(kChannels))
-      return badInput(name, "unexpected channel '" + channel + "'");
+      return "unexpected channel '" + channel + "'";
   }
   for (int k = 0; k < 4; ++k) {
     const Imf::Channel* c = channels.findChannel(kChannels[k]);
-    if (!c) return badInput(name, std::string("missing channel '") + kChannels[k] + "'");
+    if (!c) return std::string("missing channel '") + kChannels[k] + "'";
     const Imf::PixelType want = k < 3 ? Imf::FLOAT : Imf::UINT;
-    if (c->type != want)
-      return badInput(name, std::string("channel '") + kChannels[k] + "' must be " + (k < 3 ? "FLOAT" : "UINT"));
-    if (c->xSampling != 1 || c->ySampling != 1)
-      return badInput(name, std::string("channel '") + kChannels[k] + "' is subsampled");
+    if (c->type != want) return std::string("channel '") + kChannels[k] + "' must be " + (k < 3 ? "FLOAT" : "UINT");
+    if (c->xSampling != 1 || c->ySampling != 1) return std::string("channel '") + kChannels[k] + "' is subsampled";
   }
   const auto* version = header.findTypedAttribute<Imf::IntAttribute>(kVersionKey);
-  if (!version) return badInput(name, "missing int attribute mcgim.version");
-  if (version->value() != kMcgimFormatVersion)
-    return badInput(name, "unsupported mcgim.version " + std::to_string(version->value()));
+  if (!version) return "missing int attribute mcgim.version";
+  if (version->value() != kMcgimFormatVersion) return "unsupported mcgim.version " + std::to_string(version->value());
   const auto* charts = header.findTypedAttribute<Imf::IntAttribute>(kChartsKey);
-  if (!charts) return badInput(name, "missing int attribute mcgim.charts");
-  if (charts->value() < 0) return badInput(name, "negative mcgim.charts");
+  if (!charts) return "missing int attribute mcgim.charts";
+  if (charts->value() < 0) return "negative mcgim.charts";
+  return {};
+}
+
+// The header's mcgim.* text attributes into `image`: source, quantization, error, and the others as
+// GeometryImage::attributes; the problem with them, empty when none.
+std::string readTextAttributes(const Imf::Header& header, GeometryImage& image) {
+  for (auto it = header.begin(); it != header.end(); ++it) {
+    const std::string key = it.name();
+    if (key.compare(0, kPrefix.size(), kPrefix) != 0 || key == kVersionKey || key == kChartsKey || key == kLevelKey ||
+        key == kLevelsKey)
+      continue;
+    const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
+    if (!text) return "attribute " + key + " must be a string";
+    if (key == kSourceKey)
+      image.source = text->value();
+    else if (key == kQuantizationKey) {
+      auto q = parseQuantization(text->value());
+      if (!q) return "malformed mcgim.quantization '" + text->value() + "'";
+      image.quantization = *q;
+    } else if (key == kErrorKey) {
+      auto e = parseSourceError(text->value());
+      if (!e) return "malformed mcgim.error '" + text->value() + "'";
+      image.error = *e;
+    } else
+      image.attributes[key.substr(kPrefix.size())] = text->value();
+  }
+  return {};
+}
+
+// An image of the size, chart count and attributes `header` gives, its samples not yet read; `name` prefixes
+// problems ("PATH" or "PATH: level K"). `level` / `levels` receive mcgim.level and mcgim.levels (-1 where absent).
+Result<GeometryImage> imageForHeader(const Imf::Header& header, const std::string& name, int& level, int& levels) {
+  if (std::string problem = layoutProblem(header); !problem.empty()) return badInput(name, problem);
   level = levels = -1;
   for (const char* key : {kLevelKey, kLevelsKey}) {
     if (header.find(key) == header.end()) continue;
@@ -311,29 +339,10 @@ Result<GeometryImage> imageForHeader(const Imf::Header& header, const std::strin
     if (!value) return badInput(name, std::string("attribute ") + key + " must be an int");
     (key == kLevelKey ? level : levels) = value->value();
   }
-
+  const Imath::Box2i dw = header.dataWindow();
   GeometryImage image = makeGeometryImage(dw.max.x + 1, dw.max.y + 1);
-  image.chart_count = uint32_t(charts->value());
-  for (auto it = header.begin(); it != header.end(); ++it) {
-    const std::string key = it.name();
-    if (key.compare(0, kPrefix.size(), kPrefix) != 0 || key == kVersionKey || key == kChartsKey || key == kLevelKey ||
-        key == kLevelsKey)
-      continue;
-    const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
-    if (!text) return badInput(name, "attribute " + key + " must be a string");
-    if (key == kSourceKey)
-      image.source = text->value();
-    else if (key == kQuantizationKey) {
-      auto q = parseQuantization(text->value());
-      if (!q) return badInput(name, "malformed mcgim.quantization '" + text->value() + "'");
-      image.quantization = *q;
-    } else if (key == kErrorKey) {
-      auto e = parseSourceError(text->value());
-      if (!e) return badInput(name, "malformed mcgim.error '" + text->value() + "'");
-      image.error = *e;
-    } else
-      image.attributes[key.substr(kPrefix.size())] = text->value();
-  }
+  image.chart_count = uint32_t(header.findTypedAttribute<Imf::IntAttribute>(kChartsKey)->value());
+  if (std::string problem = readTextAttributes(header, image); !problem.empty()) return badInput(name, problem);
   return image;
 }
 
@@ -420,24 +429,35 @@ Result<std::vector<GeometryImage>> readChecked(const std::string& path) {
   return levels;
 }
 
-}  // namespace
+// Level 0's text attributes from the headers alone, checked as readChecked checks them.
+Result<std::map<std::string, std::string>> readExrAttributes(const std::string& path) {
+  bool multipart = false;
+  if (std::string problem = checkHeaderFirst(path, multipart); !problem.empty()) return badInput(path, problem);
+  Imf::MultiPartInputFile file(path.c_str());
+  if (file.parts() < 1) return badInput(path, "no parts");
+  const Imf::Header& header = file.header(0);
+  const std::string name = multipart ? path + ": level 0" : path;
+  if (std::string problem = layoutProblem(header); !problem.empty()) return badInput(name, problem);
+  GeometryImage image;
+  if (std::string problem = readTextAttributes(header, image); !problem.empty()) return badInput(name, problem);
+  return std::move(image.attributes);
+}
 
-Result<std::vector<GeometryImage>> readMcgimLevels(const std::string& path) {
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) return makeError(ErrorCode::BadInput, path + ": cannot open: " + std::strerror(errno));
-    std::string magic(8, '\0');
-    probe.read(magic.data(), 8);
-    magic.resize(size_t(probe.gcount()));
-    if (hasMczMagic(magic)) {
-      auto levels = readMcz(path);
-      if (!levels) return levels.error();
-      if (auto s = checkChain(*levels, {}, path); !s) return s.error();
-      return levels;
-    }
-  }
+// Whether the file at `path` starts with the .mcz magic; BadInput when it cannot be opened.
+Result<bool> startsWithMczMagic(const std::string& path) {
+  std::ifstream probe(path, std::ios::binary);
+  if (!probe) return makeError(ErrorCode::BadInput, path + ": cannot open: " + std::strerror(errno));
+  std::string magic(8, '\0');
+  probe.read(magic.data(), 8);
+  magic.resize(size_t(probe.gcount()));
+  return hasMczMagic(magic);
+}
+
+// read(path), OpenEXR's exceptions turned into BadInput "PATH: ..." errors.
+template <class Read>
+auto guardedExrRead(const std::string& path, Read read) -> decltype(read(path)) {
   try {
-    return readChecked(path);
+    return read(path);
   } catch (const std::bad_alloc&) {
     return badInput(path, "out of memory while reading (corrupt sizes?)");
   } catch (const std::exception& e) {
@@ -447,6 +467,27 @@ Result<std::vector<GeometryImage>> readMcgimLevels(const std::string& path) {
   } catch (...) {
     return badInput(path, "invalid OpenEXR data");
   }
+}
+
+}  // namespace
+
+Result<std::vector<GeometryImage>> readMcgimLevels(const std::string& path) {
+  auto mcz = startsWithMczMagic(path);
+  if (!mcz) return mcz.error();
+  if (*mcz) {
+    auto levels = readMcz(path);
+    if (!levels) return levels.error();
+    if (auto s = checkChain(*levels, {}, path); !s) return s.error();
+    return levels;
+  }
+  return guardedExrRead(path, readChecked);
+}
+
+Result<std::map<std::string, std::string>> readMcgimAttributes(const std::string& path) {
+  auto mcz = startsWithMczMagic(path);
+  if (!mcz) return mcz.error();
+  if (*mcz) return readMczAttributes(path);
+  return guardedExrRead(path, readExrAttributes);
 }
 
 Result<GeometryImage> readMcgim(const std::string& path) {

@@ -8,6 +8,7 @@
 // mcgim.charts_id. A single-part file is a chain of one level.
 #pragma once
 
+#include <map>
 #include <string>
 
 #include "geometry_image.h"
@@ -26,6 +27,12 @@ constexpr int64_t kMaxMcgimSamples = int64_t(1) << 26;
 Result<std::vector<GeometryImage>> readMcgimLevels(const std::string& path);
 // Level 0 of readMcgimLevels (every level is read and checked).
 Result<GeometryImage> readMcgim(const std::string& path);
+// Level 0's GeometryImage::attributes (the header's mcgim.<key> text attributes but the reserved ones) from the
+// header alone, OpenEXR or .mcz (recognised by its magic): cheap whatever the image's size, as the samples are
+// neither read nor checked (nor is a .mcz's checksum), so readMcgimLevels may still refuse a file this accepts.
+// Errors: ErrorCode::BadInput "PATH: problem" for a file that cannot be opened, is no MCGIM, or whose header is
+// corrupt.
+Result<std::map<std::string, std::string>> readMcgimAttributes(const std::string& path);
 // Writes PATH.tmp-XXXX next to PATH and renames it on success; nothing is left behind on failure. One level
 // is written as a single-part file.
 Status writeMcgimLevels(const std::vector<GeometryImage>& levels, const std::string& path);

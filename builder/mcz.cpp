@@ -793,6 +793,35 @@ Result<std::vector<GeometryImage>> readMcz(const std::string& path) {
   }
 }
 
+Result<std::map<std::string, std::string>> readMczAttributes(const std::string& path) {
+  auto bad = [&](const std::string& problem) { return makeError(ErrorCode::BadInput, path + ": " + problem); };
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return bad(std::string("cannot open: ") + std::strerror(errno));
+  std::string start(sizeof(kMagic) + 8, '\0');
+  in.read(start.data(), std::streamsize(start.size()));
+  start.resize(size_t(in.gcount()));
+  if (!hasMczMagic(start)) return bad("not a .mcz file");
+  Reader r{start, sizeof(kMagic)};
+  const uint32_t version = r.u32(), header_size = r.u32();
+  if (!r.ok) return bad("truncated header");
+  if (version != uint32_t(kMczFormatVersion)) return bad("unsupported .mcz version " + std::to_string(version));
+  if (header_size > kMaxMczHeader) return bad("header size " + std::to_string(header_size) + " exceeds the limit");
+  std::string bytes(header_size, '\0');
+  in.read(bytes.data(), std::streamsize(header_size));
+  if (size_t(in.gcount()) != bytes.size()) return bad("truncated header");
+  Reader header{bytes};
+  const uint32_t count = header.u32();
+  if (!header.ok || count < 1 || count > kMaxMczLevels)
+    return bad("level count must be 1 to " + std::to_string(kMaxMczLevels));
+  LevelFields f;
+  GeometryImage image;
+  std::string problem = readLevelFields(header, f);
+  if (problem.empty()) problem = readLevelAttributes(header, image);
+  if (problem.empty() && !header.ok) problem = "truncated header";
+  if (!problem.empty()) return bad("level 0: " + problem);
+  return std::move(image.attributes);
+}
+
 Status writeMcz(const std::vector<GeometryImage>& levels, const std::string& path, const EncodeOptions& options) {
   auto bytes = encodeMcz(levels, options);
   if (!bytes) return makeError(bytes.error().code, path + ": " + bytes.error().message);

@@ -25,6 +25,7 @@
 // refuses anything else with ErrorCode::BadInput "NAME: problem".
 #pragma once
 
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -77,6 +78,9 @@ Result<std::vector<GeometryImage>> decodeMcz(std::string_view bytes, const std::
 // True when `bytes` starts with the .mcz magic.
 bool hasMczMagic(std::string_view bytes);
 Result<std::vector<GeometryImage>> readMcz(const std::string& path);
+// Level 0's attributes, from the start of the file up to the end of level 0's header fields (checked as
+// decodeMcz checks them); no stream is read and the checksum is not checked. BadInput "PATH: problem".
+Result<std::map<std::string, std::string>> readMczAttributes(const std::string& path);
 // Writes PATH.tmp-XXXXXX next to PATH and renames it on success; nothing is left behind on failure.
 Status writeMcz(const std::vector<GeometryImage>& levels, const std::string& path, const EncodeOptions& options = {});
 

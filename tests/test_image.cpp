@@ -779,6 +779,31 @@ TEST(McgimFile, LevelsRoundTripAsOneMultiPartFileAndOneLevelStaysSinglePart) {
   expectSameImage(levels[1], one->front());
 }
 
+// The header alone gives level 0's attributes, as the whole read does, for one level and for a chain; files
+// that are no MCGIM are refused naming the file.
+TEST(McgimFile, AttributesReadFromTheHeaderAloneAreThoseOfLevel0) {
+  std::vector<GeometryImage> levels = threeLevels();
+  for (GeometryImage& level : levels) level.attributes["source_hash"] = "fnv1a64:00000000deadbeef";
+  const std::string chain = outputPath("attributes_chain.exr"), single = outputPath("attributes_one.exr");
+  ASSERT_TRUE(writeMcgimLevels(levels, chain).ok());
+  ASSERT_TRUE(writeMcgimLevels({levels[1]}, single).ok());
+  for (const std::string& path : {chain, single}) {
+    auto full = readMcgimLevels(path);
+    ASSERT_TRUE(full.ok()) << full.error().message;
+    auto header = readMcgimAttributes(path);
+    ASSERT_TRUE(header.ok()) << header.error().message;
+    EXPECT_EQ(*header, full->front().attributes) << path;
+    EXPECT_EQ(header->at("source_hash"), "fnv1a64:00000000deadbeef") << path;
+  }
+  for (const std::string& path : {std::string(MCGIM_TEST_DATA_DIR) + "/bad/bad_channel_type.exr",
+                                  outputPath("attributes_missing.exr"), std::string(MCGIM_ASSETS_DIR) + "/woody.obj"}) {
+    auto refused = readMcgimAttributes(path);
+    ASSERT_FALSE(refused.ok()) << path;
+    EXPECT_EQ(refused.error().code, ErrorCode::BadInput) << path;
+    EXPECT_NE(refused.error().message.find(path), std::string::npos) << refused.error().message;
+  }
+}
+
 TEST(McgimFile, ChainWithAMissingMisnumberedOrTruncatedLevelIsRefused) {
   const std::string path = outputPath("levels_src.exr"), bad = outputPath("levels_bad.exr");
   ASSERT_TRUE(writeMcgimLevels(threeLevels(), path).ok());

@@ -9,6 +9,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 
 #include "mcgim_file.h"
@@ -232,6 +233,36 @@ TEST(Mcz, ReadMcgimReadsAMczFileByItsMagicAndWritesAtomically) {
   EXPECT_FALSE(writeMcz({bad}, refused, options).ok());
   for (const auto& e : std::filesystem::directory_iterator(MCGIM_TEST_OUTPUT_DIR))
     EXPECT_EQ(e.path().filename().string().rfind("mcz_refused", 0), std::string::npos) << e.path();
+}
+
+// A .mcz's header gives level 0's attributes without its streams: a file whose payload is damaged (the checksum
+// fails) still names them; a damaged header does not.
+TEST(Mcz, AttributesReadFromTheHeaderAloneNeedNoStream) {
+  GeometryImage image = syntheticHeightField(20);
+  image.attributes["options"] = "a=1 b=2";
+  image.attributes["source_hash"] = "fnv1a64:0123456789abcdef";
+  GeometryImage coarse = syntheticHeightField(10);
+  coarse.attributes = image.attributes;
+  const std::string path = output("attributes.mcz");
+  ASSERT_TRUE(writeMcz({image, coarse}, path).ok());
+  auto header = readMcgimAttributes(path);
+  ASSERT_TRUE(header.ok()) << header.error().message;
+  EXPECT_EQ(*header, image.attributes);
+  std::string bytes = encoded(image);
+  bytes[bytes.size() - 5] = char(bytes[bytes.size() - 5] ^ 0x5a);  // the last stream's last byte
+  const std::string damaged = output("attributes_damaged.mcz");
+  { std::ofstream(damaged, std::ios::binary) << bytes; }
+  EXPECT_FALSE(readMcgimLevels(damaged).ok());
+  auto still = readMczAttributes(damaged);
+  ASSERT_TRUE(still.ok()) << still.error().message;
+  EXPECT_EQ(*still, image.attributes);
+  {
+    std::ofstream(damaged, std::ios::binary) << bytes.substr(0, 20);  // cut inside the header
+  }
+  auto cut = readMcgimAttributes(damaged);
+  ASSERT_FALSE(cut.ok());
+  EXPECT_EQ(cut.error().code, ErrorCode::BadInput);
+  EXPECT_NE(cut.error().message.find(damaged), std::string::npos) << cut.error().message;
 }
 
 TEST(Mcz, TruncatedFilesAreRefused) {
