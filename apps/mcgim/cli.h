@@ -89,12 +89,12 @@ struct MczArgs {
 };
 void addMczOptions(CLI::App& app, MczArgs& args);
 // The encoding options: --bits, else an already quantized image's own bits, else the fewest bits within
-// --max-loss measured against `reference` (printing the tries to `log`); BadUsage "NAME: ..." when that is needed and
-// there is no reference, BadInput when the bits would change the reconstruction's topology.
+// --max-loss measured against `reference` (printing the tries to `log`, unless null); BadUsage "NAME: ..." when that is
+// needed and there is no reference, BadInput when the bits would change the reconstruction's topology.
 Result<EncodeOptions> chooseMczOptions(const MczArgs& args, const GeometryImage& image, const Mesh* reference,
                                        const std::string& name, std::FILE* log = stdout);
 // Every level quantized at options.bits (each on its own grid, quantizationFor, unless already on a grid of
-// those bits) and encoded to `output` (atomically); prints the size to `log`.
+// those bits) and encoded to `output` (atomically); prints the size to `log` (unless null).
 Status writeMczReporting(const std::vector<GeometryImage>& levels, const std::string& output,
                          const EncodeOptions& options, std::FILE* log = stdout);
 

@@ -38,11 +38,13 @@ Result<EncodeOptions> chooseMczOptions(const MczArgs& a, const GeometryImage& im
       return makeError(ErrorCode::BadUsage,
                        name + ": no source mesh to choose the bits against (give --bits or --reference)");
     BitsReport r = chooseBits(*reference, image, a.bits_options);
-    std::fprintf(log, "unquantized PSNR   %.2f dB\nbits tried        ", r.unquantized_psnr);
-    for (const BitsTry& t : r.tried)
-      std::fprintf(log, " %d: %.2f dB%s", t.bits, t.geometry_psnr, t.topology_kept ? "" : " (topology changed)");
-    std::fprintf(log, "\nbits               %d (the fewest within %.2f dB that keep the topology)\n", r.bits,
-                 a.bits_options.max_loss_db);
+    if (log) {
+      std::fprintf(log, "unquantized PSNR   %.2f dB\nbits tried        ", r.unquantized_psnr);
+      for (const BitsTry& t : r.tried)
+        std::fprintf(log, " %d: %.2f dB%s", t.bits, t.geometry_psnr, t.topology_kept ? "" : " (topology changed)");
+      std::fprintf(log, "\nbits               %d (the fewest within %.2f dB that keep the topology)\n", r.bits,
+                   a.bits_options.max_loss_db);
+    }
     options.bits = r.bits;
     topology_checked = std::any_of(r.tried.begin(), r.tried.end(),
                                    [&](const BitsTry& t) { return t.bits == r.bits && t.topology_kept; });
@@ -67,6 +69,7 @@ Status writeMczReporting(const std::vector<GeometryImage>& levels, const std::st
   auto bytes = encodeMcz(quantized, options);
   if (!bytes) return makeError(bytes.error().code, output + ": " + bytes.error().message);
   if (auto s = writeFileAtomically(output, *bytes); !s) return s;
+  if (!log) return okStatus();
   size_t defined = 0;
   for (const GeometryImage& level : levels) defined += countDefined(level);
   std::fprintf(log, "encoded            %zu bytes, %zu level%s, %d bits per coordinate, %.2f bits per defined sample\n",
