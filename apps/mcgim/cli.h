@@ -104,6 +104,7 @@ void addInfo(CLI::App& app, Handler& handler);
 void addCompare(CLI::App& app, Handler& handler);
 void addExport(CLI::App& app, Handler& handler);
 void addBuild(CLI::App& app, Handler& handler);
+void addBatch(CLI::App& app, Handler& handler);
 void addChartify(CLI::App& app, Handler& handler);
 void addPack(CLI::App& app, Handler& handler);
 void addRender(CLI::App& app, Handler& handler);

@@ -23,7 +23,7 @@ nlohmann::json toJson(const BuildReport& report);
 // Every level: index, dimensions, defined samples, triangles, error against the source (null when unmeasured).
 nlohmann::json levelsJson(const std::vector<GeometryImage>& levels);
 
-// `value` on stdout, one line.
+// `value` on stdout, one line (text that is not UTF-8, such as a file name, with U+FFFD for each bad byte).
 void printJson(const nlohmann::json& value);
 
 }  // namespace mcgim::cli

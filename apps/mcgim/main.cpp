@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
       [](const CLI::App*, const CLI::Error& e) { return "mcgim: " + std::string(e.what()) + " (--help for usage)\n"; });
   Handler handler;
   addBuild(app, handler);
+  addBatch(app, handler);
   addInfo(app, handler);
   addCompare(app, handler);
   addExport(app, handler);
