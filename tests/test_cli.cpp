@@ -78,7 +78,7 @@ std::string slurp(const std::string& path) {
 }  // namespace
 
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* sub : {"", "build", "info", "compare", "export", "chartify", "pack", "render", "demo"}) {
+  for (const char* sub : {"", "build", "batch", "info", "compare", "export", "chartify", "pack", "render", "demo"}) {
     Outcome r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << ": " << r.out;
