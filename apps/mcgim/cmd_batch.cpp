@@ -176,6 +176,9 @@ nlohmann::json runItem(BatchRun& run, size_t k) {
   } catch (const std::exception& e) {
     line["status"] = "failed";
     line["error"] = oneLine(item.input + ": internal error: " + e.what());
+  } catch (...) {
+    line["status"] = "failed";
+    line["error"] = item.input + ": internal error";
   }
   line["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return line;
@@ -199,7 +202,7 @@ void runJobs(BatchRun& run) {
 // The summary line on stderr; the exit code (1 when a mesh failed or the run was stopped).
 int summarize(const BatchRun& run, size_t total, const Shard& shard, double seconds) {
   const bool dry = run.args.dry_run;
-  std::string scope = std::to_string(run.items.size()) + " meshes";
+  std::string scope = std::to_string(run.items.size()) + (run.items.size() == 1 ? " mesh" : " meshes");
   if (shard.count > 1)
     scope += " (shard " + std::to_string(shard.index) + "/" + std::to_string(shard.count) + " of " +
              std::to_string(total) + ")";
