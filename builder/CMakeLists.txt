@@ -52,11 +52,13 @@ mcgim_stage(mcgim_optimize SOURCES optimize.cpp DEPS mcgim_metrics mcgim_image)
 mcgim_stage(mcgim_build SOURCES build.cpp remedies.cpp levels.cpp DEPS mcgim_optimize mcgim_sample)
 # Scenes: instances of MCGIMs and meshes with transforms and a camera, read from JSON scene files.
 mcgim_stage(mcgim_scene SOURCES scene.cpp DEPS mcgim_build nlohmann_json::nlohmann_json)
+# The figures of every stage as JSON (the keys of --json and of the Python module's dicts).
+mcgim_stage(mcgim_report SOURCES json_report.cpp DEPS mcgim_build nlohmann_json::nlohmann_json)
 # Texture transfer onto the implicit MCGIM parametrization (Figure 10).
 mcgim_stage(mcgim_texture SOURCES texture.cpp DEPS mcgim_metrics mcgim_image)
 
 add_library(mcgim_builder INTERFACE)
 set_target_properties(mcgim_builder PROPERTIES EXPORT_NAME builder)
 add_library(mcgim::builder ALIAS mcgim_builder)
-target_link_libraries(mcgim_builder INTERFACE mcgim_scene mcgim_build mcgim_mcz_bits mcgim_texture mcgim_optimize
+target_link_libraries(mcgim_builder INTERFACE mcgim_report mcgim_scene mcgim_build mcgim_mcz_bits mcgim_texture mcgim_optimize
   mcgim_sample mcgim_pack mcgim_raster mcgim_parametrize mcgim_chartify mcgim_metrics mcgim_image mcgim_core)

@@ -10,10 +10,9 @@ find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
 
 set(MCGIM_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/mcgim)
-# json_report.cpp: the figures as the CLI's --json prints them, the keys of the Python dicts.
 pybind11_add_module(_mcgim src/module.cpp src/errors.cpp src/mesh.cpp src/image.cpp src/files.cpp src/build.cpp
-  src/analysis.cpp src/render.cpp ${PROJECT_SOURCE_DIR}/apps/mcgim/json_report.cpp)
-target_include_directories(_mcgim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/apps/mcgim)
+  src/analysis.cpp src/render.cpp)
+target_include_directories(_mcgim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(_mcgim PRIVATE mcgim_builder mcgim_engine nlohmann_json::nlohmann_json)
 target_compile_definitions(_mcgim PRIVATE MCGIM_VERSION="${PROJECT_VERSION}")
 set_target_properties(_mcgim PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${MCGIM_PYTHON_PACKAGE_DIR})

@@ -47,7 +47,7 @@ py::dict compareObjects(py::handle reference, py::handle approx, size_t samples,
     py::gil_scoped_release release;
     d = compareSurfaces(ref.mesh(), ref.normals, app.mesh(), app.normals, options);
   }
-  nlohmann::json out = cli::toJson(d);
+  nlohmann::json out = toJson(d);
   out["reference"] = ref.mesh().source;
   out["approx"] = app.mesh().source;
   return toPython(out);
@@ -79,7 +79,7 @@ py::dict watertightnessOf(const GeometryImage& image, const PyMesh& reference) {
                         {"nonmanifold_edges", w.nonmanifold_edges},
                         {"nonmanifold_vertices", w.nonmanifold_vertices},
                         {"boundary_edges", w.boundary_edges},
-                        {"mesh", cli::toJson(w.stats)}};
+                        {"mesh", toJson(w.stats)}};
   return toPython(out);
 }
 

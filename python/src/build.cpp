@@ -155,15 +155,15 @@ Built runBuild(const PyMesh& input, const BuildOptions& options, const std::opti
 
 // The report dict: the keys of `mcgim build --json` that do not name files (build, levels, watertight, quality).
 py::dict reportOf(const Built& b, const std::vector<GeometryImage>& levels) {
-  nlohmann::json per_level = cli::levelsJson(levels);
+  nlohmann::json per_level = levelsJson(levels);
   bool all = true;
   for (size_t k = 0; k < levels.size(); ++k) {
     per_level[k]["watertight"] = bool(b.watertight[k]);
     if (k < b.report.levels.size()) per_level[k]["seconds"] = b.report.levels[k].seconds;
     all = all && b.watertight[k];
   }
-  nlohmann::json out = {{"build", cli::toJson(b.report)}, {"levels", per_level}, {"watertight", all}};
-  out["quality"] = b.quality ? cli::toJson(*b.quality) : nlohmann::json();
+  nlohmann::json out = {{"build", toJson(b.report)}, {"levels", per_level}, {"watertight", all}};
+  out["quality"] = b.quality ? toJson(*b.quality) : nlohmann::json();
   return toPython(out);
 }
 

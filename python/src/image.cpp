@@ -118,8 +118,7 @@ void bindImageClass(py::module_& m) {
       .def_property_readonly("attributes", &attributesDict)
       .def_property_readonly("quantization", &quantizationDict)
       .def_property_readonly("error", &errorDict)
-      .def("reconstruction_stats",
-           [](const GeometryImage& g) { return toPython(cli::toJson(measureReconstruction(g))); })
+      .def("reconstruction_stats", [](const GeometryImage& g) { return toPython(toJson(measureReconstruction(g))); })
       .def("__repr__", [](const GeometryImage& g) {
         return "<mcgim.GeometryImage " + std::to_string(g.width) + "x" + std::to_string(g.height) + ", " +
                std::to_string(g.chart_count) + " charts>";

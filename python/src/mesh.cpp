@@ -120,9 +120,9 @@ void bindMeshClass(py::module_& m) {
       .def_property_readonly("load_report",
                              [](const PyMesh& self) -> py::object {
                                if (!self.load) return py::none();
-                               return toPython(cli::toJson(*self.load));
+                               return toPython(toJson(*self.load));
                              })
-      .def("stats", [](const PyMesh& self) { return toPython(cli::toJson(measureMesh(self.mesh))); })
+      .def("stats", [](const PyMesh& self) { return toPython(toJson(measureMesh(self.mesh))); })
       .def("__repr__", [](const PyMesh& self) {
         return "<mcgim.Mesh " + std::to_string(self.mesh.positions.size()) + " vertices, " +
                std::to_string(self.mesh.faces.size()) + " faces>";

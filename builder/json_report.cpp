@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
-namespace mcgim::cli {
+namespace mcgim {
 namespace {
 
 // A finite number, or null (JSON has no infinity: an exact match's PSNR).
@@ -135,4 +135,4 @@ void printJson(const nlohmann::json& value) {
   std::printf("%s\n", value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
 }
 
-}  // namespace mcgim::cli
+}  // namespace mcgim

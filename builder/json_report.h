@@ -12,7 +12,7 @@
 #include "metrics.h"
 #include "reconstruct.h"
 
-namespace mcgim::cli {
+namespace mcgim {
 
 nlohmann::json toJson(const LoadReport& report);
 nlohmann::json toJson(const MeshStats& stats);
@@ -26,4 +26,4 @@ nlohmann::json levelsJson(const std::vector<GeometryImage>& levels);
 // `value` on stdout, one line (text that is not UTF-8, such as a file name, with U+FFFD for each bad byte).
 void printJson(const nlohmann::json& value);
 
-}  // namespace mcgim::cli
+}  // namespace mcgim
