@@ -45,6 +45,7 @@ find_package(tinyobjloader REQUIRED CONFIG)
 find_package(TinyGLTF REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 find_package(Threads REQUIRED)
+find_package(TBB REQUIRED CONFIG)
 
 # The public headers, installed as include/mcgim/NAME.h; the build tree has the same layout as links in
 # MCGIM_INCLUDE_DIR/mcgim, so <mcgim/build.h> reads alike through add_subdirectory and find_package.

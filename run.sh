@@ -16,7 +16,7 @@ PACKAGES=(
   libeigen3-dev libopenexr-dev libglm-dev libglfw3-dev libimgui-dev
   glslang-tools libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
   libtinyobjloader-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcli11-dev
-  libzstd-dev zlib1g-dev
+  libzstd-dev zlib1g-dev libtbb-dev
   draco libdraco-dev gnuplot-nox  # mcgim bench compress: Draco beside .mcz, its plot
   libmeshoptimizer-dev  # mcgim bench lod: meshopt_simplify beside every level
   libgtest-dev libbenchmark-dev xvfb xauth

@@ -6,6 +6,7 @@
 
 #include "bvh.h"
 #include "metrics.h"
+#include "parallel.h"
 
 namespace {
 
@@ -81,7 +82,8 @@ void BM_ClosestPointsHorse500K(benchmark::State& state) {
   const mcgim::Mesh moved = movedHorse();
   mcgim::Bvh bvh = mcgim::buildBvh(moved.positions, moved.faces);
   const std::vector<mcgim::Vec3> points = horsePoints(state.range(0) != 0);
-  for (auto _ : state) benchmark::DoNotOptimize(mcgim::closestPoints(bvh, points, 1));
+  const mcgim::ThreadLimit one_thread(1);
+  for (auto _ : state) benchmark::DoNotOptimize(mcgim::closestPoints(bvh, points));
   state.counters["queries_per_s"] =
       benchmark::Counter(double(points.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
 }

@@ -15,12 +15,14 @@ function(mcgim_stage name)
   mcgim_warnings(${name})
 endfunction()
 
-# Mesh, loaders, clean-up, topology, statistics, the grid type, RGBA pictures and their PNG files (stb).
+# Mesh, loaders, clean-up, topology, statistics, the grid type, RGBA pictures and their PNG files (stb), the
+# parallel loops (oneTBB: one work-stealing pool for nested loops and side-by-side builds, a process-wide cap).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 mcgim_stage(mcgim_core
-  SOURCES common.cpp mesh.cpp io_obj.cpp io_ply.cpp io_off.cpp io_gltf.cpp geometry_image.cpp rgba_image.cpp
-  DEPS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json Threads::Threads PkgConfig::STB)
+  SOURCES common.cpp parallel.cpp mesh.cpp io_obj.cpp io_ply.cpp io_off.cpp io_gltf.cpp geometry_image.cpp rgba_image.cpp
+  DEPS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json Threads::Threads PkgConfig::STB
+    TBB::tbb)
 
 # The format library: MCGIM files (OpenEXR and the compact .mcz: zstd for the streams, zlib's CRC-32), §3
 # reconstruction, export, the implicit texture coordinates.

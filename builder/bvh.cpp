@@ -7,6 +7,8 @@
 #include <limits>
 #include <numeric>
 
+#include "parallel.h"
+
 namespace mcgim {
 namespace {
 
@@ -356,10 +358,10 @@ std::vector<uint32_t> mortonOrder(const std::vector<Vec3>& points) {
   return order;
 }
 
-std::vector<ClosestPoint> closestPoints(const Bvh& bvh, const std::vector<Vec3>& queries, int threads) {
+std::vector<ClosestPoint> closestPoints(const Bvh& bvh, const std::vector<Vec3>& queries) {
   std::vector<ClosestPoint> out(queries.size());
   if (bvh.empty()) return out;
-  parallelChunks(queries.size(), 4096, threads, [&](size_t begin, size_t end) {
+  parallelChunks(queries.size(), 4096, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) out[i] = closestPoint(bvh, queries[i]);
   });
   return out;

@@ -68,40 +68,12 @@ ClosestPoint closestPoint(const Bvh& bvh, Vec3 p, double max_distance2 = std::nu
 // found faster when the hint is near; on exact ties the face may differ from closestPoint's.
 ClosestPoint closestPointHinted(const Bvh& bvh, Vec3 p, uint32_t hint);
 
-// closestPoint for every query, on `threads` threads (0: std::thread::hardware_concurrency()). The result
-// does not depend on the thread count. Queries given in a spatially coherent order run fastest.
-std::vector<ClosestPoint> closestPoints(const Bvh& bvh, const std::vector<Vec3>& queries, int threads = 0);
+// closestPoint for every query, in parallel (parallel.h). The result does not depend on the thread count. Queries given
+// in a spatially coherent order run fastest.
+std::vector<ClosestPoint> closestPoints(const Bvh& bvh, const std::vector<Vec3>& queries);
 
 // A permutation of `points` along a Z-order (Morton) curve of their bounding box (30 bits per point, ties by
 // index): queries issued in this order visit neighbouring BVH nodes one after another. Deterministic.
 std::vector<uint32_t> mortonOrder(const std::vector<Vec3>& points);
-
-// Runs fn(begin, end) over [0, n) in chunks of `chunk` on `threads` threads (0: hardware concurrency).
-// Chunk boundaries depend only on n and chunk, so per-chunk results are deterministic.
-template <class Fn>
-void parallelChunks(size_t n, size_t chunk, int threads, Fn&& fn);
-
-}  // namespace mcgim
-
-#include <atomic>
-#include <thread>
-
-namespace mcgim {
-
-template <class Fn>
-void parallelChunks(size_t n, size_t chunk, int threads, Fn&& fn) {
-  if (chunk == 0) chunk = 1;
-  size_t chunks = (n + chunk - 1) / chunk;
-  if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  threads = int(std::min<size_t>(size_t(threads), std::max<size_t>(chunks, 1)));
-  std::atomic<size_t> next{0};
-  auto work = [&] {
-    for (size_t c; (c = next.fetch_add(1)) < chunks;) fn(c * chunk, std::min(n, (c + 1) * chunk));
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-}
 
 }  // namespace mcgim

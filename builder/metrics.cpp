@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "bvh.h"
+#include "parallel.h"
 #include "union_find.h"
 
 namespace mcgim {
@@ -56,7 +57,7 @@ Side measureSide(const Mesh& from, const SurfaceNormals& from_normals, const Are
   size_t chunks = (count + kChunk - 1) / kChunk;
   std::vector<Side> partial(chunks);
   std::vector<std::unordered_map<uint32_t, NormalSums>> partial_normals(chunks);
-  parallelChunks(count, kChunk, 0, [&](size_t begin, size_t end) {
+  parallelChunks(count, kChunk, [&](size_t begin, size_t end) {
     size_t c = begin / kChunk;
     std::vector<SurfacePoint> points = sampleSurface(from, table, end - begin, mixSeed(seed, c));
     Side s;

@@ -24,6 +24,7 @@
 
 #include "bvh.h"
 #include "metrics.h"
+#include "parallel.h"
 #include "reconstruct.h"
 
 namespace mcgim {
@@ -102,7 +103,7 @@ struct Orientation {
     constexpr size_t kStencilChunk = 8192;
     std::vector<double> partial((st.size() + kStencilChunk - 1) / kStencilChunk, 0.0);
     std::vector<double> active(gradient ? st.size() : 0, 0.0);
-    parallelChunks(st.size(), kStencilChunk, 0, [&](size_t begin, size_t end) {
+    parallelChunks(st.size(), kStencilChunk, [&](size_t begin, size_t end) {
       double sum = 0;
       for (size_t i = begin; i < end; ++i) {
         const NormalStencil& t = st[i];
@@ -164,7 +165,7 @@ struct Orientation {
 void anchorVariables(const Bvh& reference, const std::vector<Vec3>& x, Projections& p) {
   p.anchor.resize(x.size());
   std::vector<double> partial((x.size() + kChunk - 1) / kChunk, 0.0);
-  parallelChunks(x.size(), kChunk, 0, [&](size_t begin, size_t end) {
+  parallelChunks(x.size(), kChunk, [&](size_t begin, size_t end) {
     double sum = 0;
     uint32_t hint = kNone;
     for (size_t j = begin; j < end; ++j) {
@@ -246,7 +247,7 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
   std::vector<uint32_t> face(n);
   if (!refitBvh(bvh, x, t.triangles)) bvh = buildBvh(x, t.triangles);
   std::vector<double> partial((n + kChunk - 1) / kChunk, 0.0);
-  parallelChunks(n, kChunk, 0, [&](size_t begin, size_t end) {
+  parallelChunks(n, kChunk, [&](size_t begin, size_t end) {
     uint32_t hint = kNone;
     double sum = 0;
     for (size_t i = begin; i < end; ++i) {
@@ -295,7 +296,7 @@ double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, dou
   std::vector<double> partial((n + kHingeChunk - 1) / kHingeChunk, 0.0);
   std::vector<std::array<Vec3, 4>> grad(gradient ? n : 0);
   std::vector<std::array<double, 2>> coef(gradient ? n : 0);
-  parallelChunks(n, kHingeChunk, 0, [&](size_t begin, size_t end) {
+  parallelChunks(n, kHingeChunk, [&](size_t begin, size_t end) {
     double sum = 0;
     for (size_t i = begin; i < end; ++i) {
       const Hinge& h = t.hinges[i];
@@ -338,7 +339,7 @@ struct Frozen {
   double fit(const std::vector<Vec3>& x, std::vector<Vec3>* residual) const {
     size_t n = points.size();
     std::vector<double> partial((n + kChunk - 1) / kChunk, 0.0);
-    parallelChunks(n, kChunk, 0, [&](size_t begin, size_t end) {
+    parallelChunks(n, kChunk, [&](size_t begin, size_t end) {
       double s = 0;
       for (size_t i = begin; i < end; ++i) {
         const Face& c = proj.corners[i];
@@ -367,7 +368,7 @@ struct Frozen {
     double e = fit(x, &residual);
     gradient.assign(x.size(), Vec3{});
     diagonal.assign(x.size(), 0.0);
-    parallelChunks(x.size(), 4096, 0, [&](size_t begin, size_t end) {
+    parallelChunks(x.size(), 4096, [&](size_t begin, size_t end) {
       for (size_t j = begin; j < end; ++j) {
         Vec3 g;
         double d = 0;
@@ -472,7 +473,7 @@ size_t repairFolds(const Triangulation& t, const Mesh& reference, const Bvh& ref
                    const std::vector<uint8_t>& fixed, std::vector<Vec3>& x) {
   const size_t nt = t.triangles.size();
   std::vector<uint8_t> folded(nt, 0);
-  parallelChunks(nt, kChunk, 0, [&](size_t begin, size_t end) {
+  parallelChunks(nt, kChunk, [&](size_t begin, size_t end) {
     uint32_t hint = kNone;
     for (size_t i = begin; i < end; ++i) {
       const Face& f = t.triangles[i];

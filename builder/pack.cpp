@@ -20,6 +20,7 @@
 #include <string>
 
 #include "pack_detail.h"
+#include "parallel.h"
 
 namespace mcgim::detail {
 
@@ -89,7 +90,7 @@ Result<Layout> pack(const Mesh& mesh, const Charts& charts, const Atlas& atlas, 
   }
   const int K = options.orientations;
   std::vector<UvEdges> edges(n);
-  detail::parallelFor(n, options.threads, [&](size_t c) { edges[c] = chartBoundaryEdges(atlas.charts[c]); });
+  parallelFor(n, [&](size_t c) { edges[c] = chartBoundaryEdges(atlas.charts[c]); });
   FootprintFn at_scale = [&](size_t c, double scale, int k) {
     return detail::rasterFootprint(mesh, charts.charts[c], atlas.charts[c], edges[c], scale, k, K);
   };

@@ -18,7 +18,6 @@ struct PackOptions {
   int orientations = 16;     // chart rotations tried: k * 360°/orientations
   int gutter = 1;            // undefined samples kept between charts (no 2×2 quad holds two charts)
   double scale_step = 0.01;  // relative scale decrease per attempt
-  int threads = 2;           // workers for rasterization and the width sweep (results do not depend on it)
   // At the scale that fits, heights below each width's tallest packing are also tried (the paper's nested
   // loops over widths and heights), keeping the smallest rectangle.
   bool refine_heights = true;
@@ -155,7 +154,7 @@ constexpr uint32_t kNoPackedChart = 0xFFFFFFFFu;
 std::vector<uint32_t> layoutChartMap(const Layout& layout, const std::vector<Footprint>& placed_footprints);
 // The footprints of a layout's charts at their placed orientation and scale (rasterizeChart).
 std::vector<Footprint> layoutFootprints(const Mesh& mesh, const Charts& charts, const Atlas& atlas,
-                                        const Layout& layout, int threads = 2);
+                                        const Layout& layout);
 
 // `mcgim pack … --png`: a W×H PNG, each chart in its own colour, undefined samples black; PNG row y is image
 // row y (so the Tetris floor, y = 0, is the top row).

@@ -19,24 +19,6 @@ constexpr int kEmptyColumn = 1 << 29;
 // Heights below this run the placement search in 16-bit lanes.
 constexpr int kShortLimit = 16000;
 
-// f(i) for every i in [0, n), on up to `threads` threads (the caller's included), in no set order.
-template <class F>
-void parallelFor(size_t n, int threads, F&& f) {
-  int workers = std::max(1, std::min<int>(threads, int(n)));
-  if (workers <= 1) {
-    for (size_t i = 0; i < n; ++i) f(i);
-    return;
-  }
-  std::atomic<size_t> next{0};
-  auto work = [&] {
-    for (size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1)) f(i);
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < workers; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-}
-
 // ---- pack_tetris.cpp: footprints prepared for the packer, one Tetris run. ----
 
 // A footprint prepared for the packer: dilated by the gutter and profiled per dilated column.
@@ -83,8 +65,8 @@ struct ShapeSet {
   std::vector<uint8_t> small_chart;
 };
 
-// The footprints (footprints[chart * orientations + k]) prepared for the packer, `threads` at a time.
-ShapeSet prepareShapes(const std::vector<Footprint>& footprints, int orientations, int gutter, int threads);
+// The footprints (footprints[chart * orientations + k]) prepared for the packer, in parallel.
+ShapeSet prepareShapes(const std::vector<Footprint>& footprints, int orientations, int gutter);
 
 struct RunResult {
   bool fits = false;

@@ -5,6 +5,7 @@
 
 #include "pack.h"
 #include "pack_detail.h"
+#include "parallel.h"
 #include "rgba_image.h"
 
 namespace mcgim {
@@ -59,9 +60,9 @@ std::vector<uint32_t> layoutChartMap(const Layout& layout, const std::vector<Foo
 }
 
 std::vector<Footprint> layoutFootprints(const Mesh& mesh, const Charts& charts, const Atlas& atlas,
-                                        const Layout& layout, int threads) {
+                                        const Layout& layout) {
   std::vector<Footprint> f(std::min(layout.placements.size(), charts.charts.size()));
-  detail::parallelFor(f.size(), threads, [&](size_t c) {
+  parallelFor(f.size(), [&](size_t c) {
     const ChartPlacement& p = layout.placements[c];
     f[c] = detail::rasterFootprint(mesh, charts.charts[c], atlas.charts[c], chartBoundaryEdges(atlas.charts[c]),
                                    p.scale > 0 ? p.scale : layout.scale, p.orientation, layout.orientations);

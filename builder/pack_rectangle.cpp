@@ -6,6 +6,7 @@
 
 #include "pack.h"
 #include "pack_detail.h"
+#include "parallel.h"
 
 namespace mcgim::detail {
 namespace {
@@ -109,7 +110,7 @@ std::optional<Packing> sweepRectangles(const ShapeSet& set, const PackOptions& o
     while (size_t(w_last + 1) * size_t(heightLo(w_last + 1, a)) <= budget) ++w_last;
     if (w_last < w_first) return std::nullopt;
     std::vector<std::optional<Packing>> results(size_t(w_last - w_first + 1));
-    parallelFor(results.size(), o.threads, [&](size_t i) { results[i] = tryWidth(w_first + int(i)); });
+    parallelFor(results.size(), [&](size_t i) { results[i] = tryWidth(w_first + int(i)); });
     for (auto& r : results) consider(r);
     return best;
   }
@@ -118,7 +119,7 @@ std::optional<Packing> sweepRectangles(const ShapeSet& set, const PackOptions& o
   for (int w0 = w_first;; w0 += batch) {
     if (best && minimalArea(w0) > area(*best)) break;
     std::vector<std::optional<Packing>> results(batch);
-    parallelFor(results.size(), o.threads, [&](size_t i) { results[i] = tryWidth(w0 + int(i)); });
+    parallelFor(results.size(), [&](size_t i) { results[i] = tryWidth(w0 + int(i)); });
     for (auto& r : results) consider(r);
     if (w0 > (1 << 24)) break;
   }
@@ -131,7 +132,7 @@ namespace mcgim {
 
 std::optional<Packing> packBestRectangle(const std::vector<Footprint>& footprints, const PackOptions& options) {
   if (!detail::checkOptions(options) || footprints.size() % size_t(options.orientations) != 0) return std::nullopt;
-  detail::ShapeSet set = detail::prepareShapes(footprints, options.orientations, options.gutter, options.threads);
+  detail::ShapeSet set = detail::prepareShapes(footprints, options.orientations, options.gutter);
   std::optional<Packing> p = detail::sweepRectangles(set, options, false);
   if (p && options.refine_heights) p = detail::sweepRectangles(set, options, true);
   return p;

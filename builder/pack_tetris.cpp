@@ -13,6 +13,7 @@
 
 #include "pack.h"
 #include "pack_detail.h"
+#include "parallel.h"
 
 namespace mcgim::detail {
 namespace {
@@ -96,13 +97,13 @@ Shape prepareShape(const Footprint& f, int g) {
 
 }  // namespace
 
-ShapeSet prepareShapes(const std::vector<Footprint>& footprints, int orientations, int gutter, int threads) {
+ShapeSet prepareShapes(const std::vector<Footprint>& footprints, int orientations, int gutter) {
   ShapeSet set;
   set.orientations = orientations;
   set.gutter = gutter;
   set.charts = footprints.size() / size_t(orientations);
   set.shapes.resize(footprints.size());
-  parallelFor(footprints.size(), threads, [&](size_t i) { set.shapes[i] = prepareShape(footprints[i], gutter); });
+  parallelFor(footprints.size(), [&](size_t i) { set.shapes[i] = prepareShape(footprints[i], gutter); });
   set.order.resize(set.charts);
   std::iota(set.order.begin(), set.order.end(), 0u);
   auto key = [&](uint32_t a) { return set.shapes[size_t(a) * orientations].defined; };
@@ -472,7 +473,7 @@ Footprint makeFootprint(int width, int height, const std::vector<uint8_t>& defin
 std::optional<Packing> packTetris(const std::vector<Footprint>& footprints, int orientations, int width, int height,
                                   int gutter) {
   if (orientations < 1 || width < 1 || height < 1 || footprints.size() % size_t(orientations) != 0) return std::nullopt;
-  detail::ShapeSet set = detail::prepareShapes(footprints, orientations, gutter, 1);
+  detail::ShapeSet set = detail::prepareShapes(footprints, orientations, gutter);
   detail::RunResult r = detail::runTetris(set, width, height, SIZE_MAX, detail::kPortfolio[0]);
   if (!r.fits) return std::nullopt;
   Packing p;

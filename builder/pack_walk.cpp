@@ -6,6 +6,7 @@
 
 #include "pack.h"
 #include "pack_detail.h"
+#include "parallel.h"
 
 namespace mcgim::detail {
 namespace {
@@ -22,10 +23,10 @@ struct WalkResult {
 };
 
 // All charts × orientations at one scale; orientation 0 is taken from `first` when given.
-std::vector<Footprint> footprintsAt(size_t chart_count, const FootprintFn& fn, double scale, int K, int threads,
+std::vector<Footprint> footprintsAt(size_t chart_count, const FootprintFn& fn, double scale, int K,
                                     std::vector<Footprint>* first = nullptr) {
   std::vector<Footprint> f(chart_count * size_t(K));
-  parallelFor(f.size(), threads, [&](size_t i) {
+  parallelFor(f.size(), [&](size_t i) {
     const size_t c = i / size_t(K);
     const int k = int(i % size_t(K));
     if (k == 0 && first && first->size() == chart_count)
@@ -86,7 +87,7 @@ class ScaleWalk {
 // their defined samples.
 size_t ScaleWalk::orientation0(int i) {
   std::vector<Footprint> f(chart_count_);
-  parallelFor(chart_count_, o_.threads, [&](size_t c) { f[c] = fn_(c, scaleAt(i), 0); });
+  parallelFor(chart_count_, [&](size_t c) { f[c] = fn_(c, scaleAt(i), 0); });
   const size_t d = definedSum(f);
   first_orientation_.push_back(std::move(f));
   first_index_.push_back(i);
@@ -131,8 +132,8 @@ Attempt ScaleWalk::attemptAt(int index) {
   std::vector<Footprint>* cached = nullptr;
   for (size_t j = 0; j < first_index_.size(); ++j)
     if (first_index_[j] == index) cached = &first_orientation_[j];
-  a.footprints = footprintsAt(chart_count_, fn_, scaleAt(index), o_.orientations, o_.threads, cached);
-  a.set = prepareShapes(a.footprints, o_.orientations, o_.gutter, o_.threads);
+  a.footprints = footprintsAt(chart_count_, fn_, scaleAt(index), o_.orientations, cached);
+  a.set = prepareShapes(a.footprints, o_.orientations, o_.gutter);
   a.packing = sweepRectangles(a.set, o_, false);
   return a;
 }

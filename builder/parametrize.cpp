@@ -35,6 +35,7 @@
 #include <limits>
 #include <thread>
 
+#include "parallel.h"
 #include "param_detail.h"
 
 namespace mcgim {
@@ -132,19 +133,14 @@ Atlas parametrize(const Mesh& mesh, const Charts& charts, const ParametrizeOptio
     return charts.charts[a].faces.size() > charts.charts[b].faces.size();
   });
   const size_t todo = order.size();
-  std::atomic<size_t> next{0}, done{0};
-  auto work = [&](bool report) {
-    for (size_t i; (i = next.fetch_add(1)) < todo;) {
-      atlas.charts[order[i]] = parametrizeChart(mesh, charts.charts[order[i]], options);
-      size_t d = done.fetch_add(1) + 1;
-      if (report) progress.update(static_cast<double>(d) / static_cast<double>(std::max<size_t>(1, todo)));
-    }
-  };
-  std::vector<std::thread> pool;
-  const int threads = std::clamp(options.threads, 1, 64);
-  for (int t = 1; t < threads && static_cast<size_t>(t) < todo; ++t) pool.emplace_back(work, false);
-  work(true);
-  for (auto& t : pool) t.join();
+  std::atomic<size_t> done{0};
+  const std::thread::id caller = std::this_thread::get_id();
+  parallelFor(todo, [&](size_t i) {
+    atlas.charts[order[i]] = parametrizeChart(mesh, charts.charts[order[i]], options);
+    const size_t d = done.fetch_add(1) + 1;
+    if (std::this_thread::get_id() == caller)  // Progress is not thread-safe: only the caller reports
+      progress.update(static_cast<double>(d) / static_cast<double>(std::max<size_t>(1, todo)));
+  });
   if (cache)
     for (uint32_t i : order) cache->maps.emplace(charts.charts[i].faces, atlas.charts[i]);
 

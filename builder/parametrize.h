@@ -14,10 +14,8 @@ struct ParametrizeOptions {
   int max_iterations = 100;      // stretch-optimization sweeps per hierarchy level
   double tolerance = 1e-6;       // relative stretch decrease at which a level stops
   bool relative_scaling = true;  // scale charts by sqrt(L2) (Sander et al. 2002)
-  // Worker threads across charts (results do not depend on it). The optimizer is a projected Newton method,
-  // so max_iterations counts Newton steps per chart and tolerance is the relative energy decrease per step
-  // below which a chart stops.
-  int threads = 2;
+  // The optimizer is a projected Newton method, so max_iterations counts Newton steps per chart and tolerance
+  // is the relative energy decrease per step below which a chart stops. Charts run in parallel (parallel.h).
   bool lscm_start = true;  // start from free-boundary LSCM when it is injective, else from Tutte (mean value)
   // Each chart's uv rotated so its minimum-area bounding rectangle is axis-aligned: packing's orientations
   // (k·360°/16, §4.3) then include the chart's tightest boxes. Stretch is rotation-invariant.

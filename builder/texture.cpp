@@ -10,6 +10,7 @@
 
 #include "bvh.h"
 #include "metrics.h"
+#include "parallel.h"
 #include "reconstruct.h"
 
 namespace mcgim {
@@ -318,17 +319,17 @@ bool signalColour(const SignalSource& s, Vec3 p, bool on_edge, uint32_t& hint, s
 }
 
 // Level 0 before dilation: every owned texel the signal at its surface point (texelPoint), alpha its coverage;
-// other texels 0. Rows in parallel chunks on options.threads; edge_counts receives per row the texels on a
+// other texels 0. Rows in parallel chunks; edge_counts receives per row the texels on a
 // triangle edge.
 RgbaImage shadeTexels(const GeometryImage& image, const SignalSource& signal, const TexelGrid& grid,
-                      const TriangleGrid& tris, const TexelOwners& o, int threads, std::vector<size_t>& edge_counts) {
+                      const TriangleGrid& tris, const TexelOwners& o, std::vector<size_t>& edge_counts) {
   const size_t tw = size_t(grid.tw);
   RgbaImage out;
   out.width = int(grid.tw);
   out.height = int(grid.th);
   out.rgba.assign(grid.texels() * 4, 0);
   edge_counts.assign(size_t(grid.th), 0);
-  parallelChunks(size_t(grid.th), 4, threads, [&](size_t row_begin, size_t row_end) {
+  parallelChunks(size_t(grid.th), 4, [&](size_t row_begin, size_t row_end) {
     for (size_t ty = row_begin; ty < row_end; ++ty) {
       uint32_t hint = Topology::kNone;
       for (size_t tx = 0; tx < tw; ++tx) {
@@ -378,7 +379,7 @@ Result<RgbaImage> transferTexture(const GeometryImage& image, const Mesh& source
   addGuardRings(*grid, std::max(0, options.guard), owners);
   const SignalSource signal = signalSource(image, source, source_texture, options);
   std::vector<size_t> edge_counts;
-  RgbaImage out = shadeTexels(image, signal, *grid, tris, owners, options.threads, edge_counts);
+  RgbaImage out = shadeTexels(image, signal, *grid, tris, owners, edge_counts);
   dilateTexture(out);
   if (report) fillReport(owners.coverage, edge_counts, start, *report);
   return out;

@@ -45,7 +45,6 @@ struct TextureOptions {
   TextureSignal signal = TextureSignal::Source;
   double checker_cells = 12;  // checkerboard cells along the bounding-box diagonal of the MCGIM
   int guard = 2;              // rings of extrapolated texels around the triangles (bilinear + first mip)
-  int threads = 0;            // closest-point queries (0: hardware concurrency); the result does not depend on it
 };
 
 // Upper bound on texels per side (the common maxImageDimension2D of Vulkan devices).

@@ -33,6 +33,6 @@ set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
 # Run-time libraries of the executables from dpkg-shlibdeps; the CMake package's dependencies by name.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "libeigen3-dev, libopenexr-dev, libtinyobjloader-dev, libtinygltf-dev, \
-nlohmann-json3-dev, libstb-dev, libzstd-dev, zlib1g-dev, libvulkan-dev, pkg-config")
+nlohmann-json3-dev, libstb-dev, libtbb-dev, libzstd-dev, zlib1g-dev, libvulkan-dev, pkg-config")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "mesa-vulkan-drivers | vulkan-icd")
 include(CPack)

@@ -281,6 +281,29 @@ TEST(Cli, BuildWritesWatertightMcgimThatRoundTripsThroughInfoAndExport) {
   EXPECT_NE(c.out.find("geometry PSNR"), std::string::npos);
 }
 
+// Every parallel stage writes per-index results: one thread and two write the same bytes (two levels,
+// optimized); --threads 0 or negative is a one-line usage error.
+TEST(Cli, OneThreadAndTwoWriteTheSameBytes) {
+  for (const char* mesh : {"fandisk.obj", "stanford-bunny.obj"}) {
+    std::string files[2];
+    for (int threads : {1, 2}) {
+      files[threads - 1] = output(std::string("threads") + std::to_string(threads) + "_" + mesh + ".exr");
+      fs::remove(files[threads - 1]);
+      Outcome b = run("build " + asset(mesh) + " -o " + files[threads - 1] + " --budget 16384 --levels 2 -q --metric-samples 0" +
+                      " --threads " + std::to_string(threads));
+      ASSERT_EQ(b.code, 0) << mesh << ": " << b.out;
+    }
+    const std::string one = slurp(files[0]);
+    EXPECT_FALSE(one.empty()) << mesh;
+    EXPECT_TRUE(one == slurp(files[1])) << mesh << ": --threads 1 and 2 wrote different files";
+  }
+  const std::string exr = output("threads_bad.exr");
+  expectRefusedInOneLine({"build " + asset("teapot.obj") + " -o " + exr + " --threads 0",
+                          "build " + asset("teapot.obj") + " -o " + exr + " --threads -2",
+                          "--threads 0 info " + asset("teapot.obj")});
+  EXPECT_FALSE(fs::exists(exr));
+}
+
 // Levels of detail from the command line: build writes the chain, info lists it, export takes any level,
 // render --lod picks one (auto: never finer farther away), and a level the file lacks is one line, exit 2.
 // build --up records the up axis; render takes it from the header unless --up overrides it; a bad axis is a

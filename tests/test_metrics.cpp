@@ -7,6 +7,7 @@
 
 #include "bvh.h"
 #include "metrics.h"
+#include "parallel.h"
 #include "procedural.h"
 
 namespace mcgim {
@@ -126,7 +127,7 @@ double metroRms(const Mesh& from, const Mesh& to, size_t target) {
     area += face_area[f];
   }
   std::vector<double> sums(from.faces.size(), 0.0);
-  parallelChunks(from.faces.size(), 1024, 0, [&](size_t begin, size_t end) {
+  parallelChunks(from.faces.size(), 1024, [&](size_t begin, size_t end) {
     for (size_t f = begin; f < end; ++f) {
       const Face& F = from.faces[f];
       Vec3 a = from.positions[F[0]], b = from.positions[F[1]], c = from.positions[F[2]];
@@ -179,7 +180,7 @@ TEST(Bvh, ClosestPointEqualsBruteForceOnRandomQueries) {
     Vec3 d = normalize({2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1});
     queries.push_back(d * r);
   }
-  std::vector<ClosestPoint> got = closestPoints(bvh, queries, 2);
+  std::vector<ClosestPoint> got = closestPoints(bvh, queries);
   for (size_t i = 0; i < queries.size(); ++i) {
     double expected = bruteForceDistance2(m, queries[i]);
     ASSERT_NEAR(got[i].distance2, expected, 1e-12 * diag * diag) << "query " << i;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "pack.h"
+#include "parallel.h"
 #include "sample.h"
 
 using namespace mcgim;
@@ -288,8 +289,10 @@ TEST(Pack, IsDeterministicAndIndependentOfThreads) {
   PackOptions o;
   auto a = p.pack(o);
   auto b = p.pack(o);
-  o.threads = 1;
-  auto c = p.pack(o);
+  auto c = [&] {
+    ThreadLimit one(1);
+    return p.pack(o);
+  }();
   ASSERT_TRUE(a && b && c);
   expectSameLayout(*a, *b, "run twice");
   expectSameLayout(*a, *c, "one thread");

@@ -10,6 +10,7 @@
 #include <string>
 #include <tuple>
 
+#include "parallel.h"
 #include "parametrize.h"
 
 namespace mcgim {
@@ -297,10 +298,12 @@ TEST(Parametrize, ResultDoesNotDependOnThreads) {
     c.face_chart.push_back(f / per);
     c.charts[f / per].faces.push_back(f);
   }
-  ParametrizeOptions one, two;
-  one.threads = 1;
-  two.threads = 2;
-  expectSameAtlas(parametrize(m, c, one), parametrize(m, c, two));
+  const ParametrizeOptions o;
+  auto on = [&](int threads) {
+    ThreadLimit limit(threads);
+    return parametrize(m, c, o);
+  };
+  expectSameAtlas(on(1), on(2));
 }
 
 // build's split rounds parametrize again with a ParamCache: charts with the same faces take their earlier

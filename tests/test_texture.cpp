@@ -19,6 +19,7 @@
 #include "gpu_texture.h"
 #include "mcgim_file.h"
 #include "metrics.h"
+#include "parallel.h"
 #include "reconstruct.h"
 #include "renderer.h"
 #include "synthetic.h"
@@ -320,10 +321,14 @@ TEST(TextureTransfer, DeterministicForAnyThreadCount) {
   TextureOptions o;
   o.signal = TextureSignal::Normals;
   o.scale = 4;
-  o.threads = 1;
-  auto one = transferTexture(torus, surface, {}, o);
-  o.threads = 3;
-  auto three = transferTexture(torus, surface, {}, o);
+  auto one = [&] {
+    ThreadLimit limit(1);
+    return transferTexture(torus, surface, {}, o);
+  }();
+  auto three = [&] {
+    ThreadLimit limit(3);
+    return transferTexture(torus, surface, {}, o);
+  }();
   ASSERT_TRUE(one && three);
   EXPECT_EQ(one->rgba, three->rgba);
 }

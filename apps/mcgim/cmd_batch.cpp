@@ -41,8 +41,8 @@ void addBatchOptions(CLI::App& cmd, BatchArgs& a) {
       ->capture_default_str()
       ->check(CLI::IsMember({"exr", "mcz"}));
   cmd.add_option("--jobs", a.jobs,
-                 "meshes built at once, each with its own threads (its §4.6 optimization and measurements use every "
-                 "core already: more jobs fill the single-threaded stages, at one mesh's memory each)")
+                 "meshes built at once, sharing one pool of --threads threads (more jobs fill the stages that run "
+                 "on one thread, at one mesh's memory each)")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
   cmd.add_option("--shard", a.shard,

@@ -1,8 +1,10 @@
 // mcgim: build, inspect, compare, export and render multi-chart geometry images.
 #include <cstdio>
 #include <exception>
+#include <optional>
 
 #include "cli.h"
+#include "parallel.h"
 
 int main(int argc, char** argv) {
   using namespace mcgim::cli;
@@ -12,6 +14,11 @@ int main(int argc, char** argv) {
   // Usage errors are one line, like every other error.
   app.failure_message(
       [](const CLI::App*, const CLI::Error& e) { return "mcgim: " + std::string(e.what()) + " (--help for usage)\n"; });
+  // --threads before or after the subcommand (fallthrough: subcommands made below pass it up to the app).
+  int threads = 0;
+  app.add_option("--threads", threads, "threads of every parallel stage (default: every core); no output depends on it")
+      ->check(CLI::PositiveNumber);
+  app.fallthrough();
   Handler handler;
   addBuild(app, handler);
   addBatch(app, handler);
@@ -33,6 +40,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  std::optional<mcgim::ThreadLimit> thread_limit;
+  if (threads > 0) thread_limit.emplace(threads);
   try {
     return handler ? handler() : 2;
   } catch (const std::bad_alloc&) {

@@ -24,7 +24,9 @@ from ._mcgim import (
     TopologyError,
     UsageError,
     VulkanError,
+    active_threads,
     load_mesh,
+    set_threads,
 )
 
 __version__ = _mcgim.__version__
@@ -40,12 +42,14 @@ __all__ = [
     "TopologyError",
     "UsageError",
     "VulkanError",
+    "active_threads",
     "build",
     "compare",
     "load_mesh",
     "read",
     "reconstruct",
     "render",
+    "set_threads",
     "watertightness",
     "write",
 ]

@@ -154,3 +154,23 @@ def test_progress_reports_stages_and_its_exception_propagates(spot):
 def test_build_takes_a_path(tmp_path):
     levels, report = mcgim.build(asset("woody.obj"), budget=2048, levels=1, metric_samples=0, no_optimize=True)
     assert report["watertight"] and levels[0].chart_count > 0
+
+
+def test_one_thread_and_two_build_the_same_arrays(spot):
+    def built(threads):
+        mcgim.set_threads(threads)
+        try:
+            assert mcgim.active_threads() == threads
+            levels, _ = mcgim.build(spot, budget=4096, levels=1, metric_samples=0)
+        finally:
+            mcgim.set_threads(0)
+        return levels[0]
+
+    one, two = built(1), built(2)
+    np.testing.assert_array_equal(one.positions, two.positions)
+    np.testing.assert_array_equal(one.charts, two.charts)
+
+
+def test_negative_thread_count_raises_value_error():
+    with pytest.raises(ValueError):
+        mcgim.set_threads(-1)
