@@ -131,6 +131,8 @@ nlohmann::json levelsJson(const std::vector<GeometryImage>& levels) {
   return out;
 }
 
+nlohmann::json finiteOrNull(double x) { return number(x); }
+
 void printJson(const nlohmann::json& value) {
   std::printf("%s\n", value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
 }

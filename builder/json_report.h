@@ -23,6 +23,9 @@ nlohmann::json toJson(const BuildReport& report);
 // Every level: index, dimensions, defined samples, triangles, error against the source (null when unmeasured).
 nlohmann::json levelsJson(const std::vector<GeometryImage>& levels);
 
+// `x`, or null where it is not finite (JSON has no infinity: an exact match's PSNR, a ratio to nothing).
+nlohmann::json finiteOrNull(double x);
+
 // `value` on stdout, one line (text that is not UTF-8, such as a file name, with U+FFFD for each bad byte).
 void printJson(const nlohmann::json& value);
 

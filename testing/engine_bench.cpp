@@ -152,6 +152,18 @@ Result<EngineBenchReport> benchmarkEngine(Engine& engine, const EngineBenchOptio
   return report;
 }
 
+namespace {
+
+std::optional<double> ratio(double a, double b) { return b > 0 ? std::optional<double>(a / b) : std::nullopt; }
+
+}  // namespace
+
+std::optional<double> EngineBenchRow::expandPerCopy() const { return ratio(expand_ms, copy_ms); }
+std::optional<double> EngineBenchRow::compactedPerOrdinary() const {
+  return compacted ? ratio(draw_compacted_ms, draw_ordinary_ms) : std::nullopt;
+}
+std::optional<double> EngineBenchRow::fixedPerOrdinary() const { return ratio(draw_fixed_ms, draw_ordinary_ms); }
+
 std::string formatEngineBench(const EngineBenchReport& report) {
   std::string out = "device: " + report.device + " (" + report.clock + ", minimum of the repetitions, ms)\n";
   char line[512];
@@ -160,14 +172,14 @@ std::string formatEngineBench(const EngineBenchReport& report) {
   out += line;
   for (const EngineBenchRow& r : report.rows) {
     std::snprintf(line, sizeof line, "%6d %10zu %9.3f %9.3f %9.3f %8.2f %10.3f %10.3f %10.3f %9.3f %9.3f\n", r.size,
-                  r.triangles, r.expand_ms, r.expand_compacted_ms, r.copy_ms,
-                  r.copy_ms > 0 ? r.expand_ms / r.copy_ms : 0.0, r.draw_compacted_ms, r.draw_fixed_ms,
-                  r.draw_ordinary_ms, r.draw_ordinary_ms > 0 ? r.draw_compacted_ms / r.draw_ordinary_ms : 0.0,
-                  r.draw_ordinary_ms > 0 ? r.draw_fixed_ms / r.draw_ordinary_ms : 0.0);
+                  r.triangles, r.expand_ms, r.expand_compacted_ms, r.copy_ms, r.expandPerCopy().value_or(0),
+                  r.draw_compacted_ms, r.draw_fixed_ms, r.draw_ordinary_ms, r.compactedPerOrdinary().value_or(0),
+                  r.fixedPerOrdinary().value_or(0));
     out += line;
   }
-  out += "goals: expand/copy <= 2 (fixed layout), draw/ordinary <= 1.05\n";
-  return out;
+  std::snprintf(line, sizeof line, "goals: expand/copy <= %g (fixed layout), draw/ordinary <= %g\n", kExpandPerCopyGoal,
+                kDrawPerOrdinaryGoal);
+  return out + line;
 }
 
 }  // namespace mcgim

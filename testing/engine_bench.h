@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -66,7 +67,15 @@ struct EngineBenchRow {
   bool compacted = false;
   double expand_ms = 0, expand_compacted_ms = 0, copy_ms = 0;
   double draw_compacted_ms = 0, draw_fixed_ms = 0, draw_ordinary_ms = 0;
+
+  // The table's ratios: nothing where the divisor is 0 or the dividend unmeasured (no compaction).
+  std::optional<double> expandPerCopy() const;
+  std::optional<double> compactedPerOrdinary() const;
+  std::optional<double> fixedPerOrdinary() const;
 };
+
+// The goals the table states: expand/copy (fixed layout) and draw/ordinary at most these.
+constexpr double kExpandPerCopyGoal = 2, kDrawPerOrdinaryGoal = 1.05;
 
 struct EngineBenchReport {
   std::string device;
@@ -76,7 +85,8 @@ struct EngineBenchReport {
 
 Result<EngineBenchReport> benchmarkEngine(Engine& engine, const EngineBenchOptions& options = {},
                                           Progress& progress = nullProgress());
-// A fixed-width table with the ratios against the goals (expand/copy <= 2, draw/ordinary <= 1.05).
+// A fixed-width table with the ratios (0 where there is none) against the goals (kExpandPerCopyGoal,
+// kDrawPerOrdinaryGoal).
 std::string formatEngineBench(const EngineBenchReport& report);
 
 }  // namespace mcgim
