@@ -1,7 +1,8 @@
 // mcgim bench lod: every level of each mesh's chain (samples, triangles, geometry and normal PSNR against the
 // source) beside meshoptimizer's simplifier at the level's triangle count, measured by the same metrics in the
 // same run; the chain's build time against one level's; the frame time of a scene of many instances at
-// several distances drawn with the level each one's projected error allows against level 0 everywhere.
+// several distances drawn with the level each one's projected error allows against level 0 everywhere. With
+// --json, one JSON object instead of the text.
 #include <meshoptimizer.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <fstream>
 
 #include "cli.h"
+#include "json_report.h"
 #include "lod.h"
 #include "reconstruct.h"
 #include "renderer.h"
@@ -55,6 +57,8 @@ struct SceneFigures {
   double lod_ms = 0, finest_ms = 0;  // median frame
   size_t lod_triangles = 0, finest_triangles = 0;
   std::vector<size_t> instances_per_level;
+  // How many times faster the LOD frame is than level 0 everywhere.
+  double finestPerLod() const { return finest_ms / std::max(1e-9, lod_ms); }
 };
 
 double medianMs(std::vector<double> v) {
@@ -181,6 +185,7 @@ struct LodArgs {
   double pixel_error = 1;
   int normal_map = 2, image_size = 256;
   BuildOptions options;
+  bool json = false;  // one JSON object on stdout instead of the text
 };
 
 // Declares the options of `bench lod` on `cmd`, bound to `a`.
@@ -197,6 +202,7 @@ void addLodOptions(CLI::App& cmd, LodArgs& a) {
   cmd.add_option("--normal-map", a.normal_map, "normal map scale K (bakeNormalMaps) of the image comparison")
       ->capture_default_str();
   cmd.add_option("--image-size", a.image_size, "side of the image comparison's renders")->capture_default_str();
+  cmd.add_flag("--json", a.json, "print one JSON object instead of the text (keys: README, JSON output)");
 }
 
 // A mesh's chain and the seconds of three builds: one level, the chain, the chain with coarse_budget_tries 1.
@@ -232,16 +238,42 @@ Result<TimedChain> buildTimedChain(const Mesh& mesh, const BuildOptions& options
   return c;
 }
 
+// A mesh's figures beside its level rows: its chain's build times against one level's, the normal map's.
+struct ChainFigures {
+  std::string mesh;
+  size_t levels = 0, fast_levels = 0;  // of the chain, and of the chain with coarse_budget_tries 1
+  double one_s = 0, chain_s = 0, fast_s = 0;
+  std::string chain_end;
+  NormalMapFigures normal_map;
+  double chainPerOne() const { return chain_s / one_s; }
+  double fastPerOne() const { return fast_s / one_s; }
+};
+
+// Every mesh's level rows and chain figures, in the order of --meshes.
+struct LodRun {
+  std::vector<LevelRow> rows;
+  std::vector<ChainFigures> chains;
+};
+
 // The level table's header line.
 void printLevelHeader() {
   std::printf("%-16s %5s %9s %8s %9s %9s %8s | %10s %9s %8s %7s\n", "mesh", "level", "size", "defined", "triangles",
               "geometry", "normal", "meshopt tri", "geometry", "normal", "delta");
 }
 
-// One row per level of `chain` (printed and appended to `rows`): its PSNRs against `mesh` with `samples` samples
-// per surface, beside meshopt_simplify's at the level's triangle count.
+// One line of the level table, flushed.
+void printLevelRow(const LevelRow& r) {
+  std::printf("%-16s %5zu %4dx%-4d %8zu %9zu %6.2f dB %5.2f dB | %10zu %6.2f dB %5.2f dB %+6.2f\n", r.mesh.c_str(),
+              r.level, r.width, r.height, r.defined, r.triangles, r.geometry_psnr, r.normal_psnr,
+              r.simplified_triangles, r.simplified_geometry_psnr, r.simplified_normal_psnr,
+              r.geometry_psnr - r.simplified_geometry_psnr);
+  std::fflush(stdout);
+}
+
+// One row per level of `chain` (appended to `rows`, printed unless `quiet`): its PSNRs against `mesh` with
+// `samples` samples per surface, beside meshopt_simplify's at the level's triangle count.
 void benchLevels(const Mesh& mesh, const std::string& name, const TimedChain& chain, size_t samples,
-                 std::vector<LevelRow>& rows) {
+                 std::vector<LevelRow>& rows, bool quiet) {
   for (size_t k = 0; k < chain.levels.size(); ++k) {
     const GeometryImage& level = chain.levels[k];
     const LevelReport& figures = chain.report.levels[k];
@@ -256,37 +288,47 @@ void benchLevels(const Mesh& mesh, const std::string& name, const TimedChain& ch
     const DistanceReport m = compareSurfaces(mesh, {}, s, {}, co);
     r.simplified_geometry_psnr = m.geometry_psnr;
     r.simplified_normal_psnr = m.normal_psnr;
-    std::printf("%-16s %5zu %4dx%-4d %8zu %9zu %6.2f dB %5.2f dB | %10zu %6.2f dB %5.2f dB %+6.2f\n", name.c_str(), k,
-                r.width, r.height, r.defined, r.triangles, r.geometry_psnr, r.normal_psnr, r.simplified_triangles,
-                r.simplified_geometry_psnr, r.simplified_normal_psnr, r.geometry_psnr - r.simplified_geometry_psnr);
-    std::fflush(stdout);
+    if (!quiet) printLevelRow(r);
     rows.push_back(r);
   }
 }
 
-// The rows of the mesh at `path` (table lines, chain build times, the normal map's image PSNRs); its chain is
-// moved to `scene_levels` when it is --scene-mesh.
-Status benchMesh(Engine& engine, const std::string& path, const LodArgs& a, std::vector<LevelRow>& rows,
+// The chain and normal map lines of a mesh.
+void printChainFigures(const ChainFigures& c, const LodArgs& a) {
+  std::printf(
+      "%-16s chain of %zu levels built in %.2f s, one level in %.2f s: x%.2f (x%.2f with --level-tries 1, "
+      "%zu levels)%s%s\n",
+      c.mesh.c_str(), c.levels, c.chain_s, c.one_s, c.chainPerOne(), c.fastPerOne(), c.fast_levels,
+      c.chain_end.empty() ? "" : "; ", c.chain_end.c_str());
+  std::printf(
+      "%-16s image PSNR against the source at %dx%d, level %zu (the coarsest within %g pixel): %.2f dB "
+      "shaded, %.2f dB with its %dx normal map\n",
+      c.mesh.c_str(), a.image_size, a.image_size, c.normal_map.level, a.pixel_error, c.normal_map.plain_psnr,
+      c.normal_map.mapped_psnr, a.normal_map);
+}
+
+// The rows and chain figures of the mesh at `path` (appended to `run`, printed unless --json); its chain is moved
+// to `scene_levels` when it is --scene-mesh.
+Status benchMesh(Engine& engine, const std::string& path, const LodArgs& a, LodRun& run,
                  std::optional<std::vector<GeometryImage>>& scene_levels) {
   auto mesh = loadMesh(path);
   if (!mesh) return mesh.error();
   auto chain = buildTimedChain(*mesh, a.options);
   if (!chain) return chain.error();
   const std::string name = std::filesystem::path(path).stem().string();
-  benchLevels(*mesh, name, *chain, a.samples, rows);
-  std::printf(
-      "%-16s chain of %zu levels built in %.2f s, one level in %.2f s: x%.2f (x%.2f with --level-tries 1, "
-      "%zu levels)%s%s\n",
-      name.c_str(), chain->levels.size(), chain->chain_s, chain->one_s, chain->chain_s / chain->one_s,
-      chain->fast_s / chain->one_s, chain->fast_levels, chain->report.chain_end.empty() ? "" : "; ",
-      chain->report.chain_end.c_str());
+  benchLevels(*mesh, name, *chain, a.samples, run.rows, a.json);
+  ChainFigures c{.mesh = name,
+                 .levels = chain->levels.size(),
+                 .fast_levels = chain->fast_levels,
+                 .one_s = chain->one_s,
+                 .chain_s = chain->chain_s,
+                 .fast_s = chain->fast_s,
+                 .chain_end = chain->report.chain_end};
   auto nm = benchNormalMap(engine, *mesh, chain->levels, a.normal_map, a.image_size, a.pixel_error);
   if (!nm) return nm.error();
-  std::printf(
-      "%-16s image PSNR against the source at %dx%d, level %zu (the coarsest within %g pixel): %.2f dB "
-      "shaded, %.2f dB with its %dx normal map\n",
-      name.c_str(), a.image_size, a.image_size, nm->level, a.pixel_error, nm->plain_psnr, nm->mapped_psnr,
-      a.normal_map);
+  c.normal_map = *nm;
+  if (!a.json) printChainFigures(c, a);
+  run.chains.push_back(std::move(c));
   if (path == a.scene_mesh) scene_levels = std::move(chain->levels);
   return okStatus();
 }
@@ -302,38 +344,131 @@ void writeLevelCsv(const std::vector<LevelRow>& rows, const std::string& path) {
         << r.simplified_geometry_psnr << ',' << r.simplified_normal_psnr << '\n';
 }
 
-// The scene of --scene-mesh's chain `levels` at --size: frame times with LOD against level 0 everywhere, printed;
-// an exit code.
-int runLodScene(Engine& engine, const std::vector<GeometryImage>& levels, const LodArgs& a) {
+// The scene's figures and where they were measured.
+struct LodScene {
   int width = 0, height = 0;
-  if (std::sscanf(a.size.c_str(), "%dx%d", &width, &height) != 2 || width < 1 || height < 1)
-    return fail(makeError(ErrorCode::BadUsage, "--size " + a.size + ": expected WIDTHxHEIGHT"));
-  auto f = benchScene(engine, levels, a.side, width, height, a.frames, a.pixel_error);
-  if (!f) return fail(f.error());
+  std::string device;
+  SceneFigures figures;
+};
+
+// The scene of --scene-mesh's chain `levels` at --size: frame times with LOD against level 0 everywhere;
+// BadUsage for a --size that is not WIDTHxHEIGHT.
+Result<LodScene> lodScene(Engine& engine, const std::vector<GeometryImage>& levels, const LodArgs& a) {
+  LodScene scene;
+  if (std::sscanf(a.size.c_str(), "%dx%d", &scene.width, &scene.height) != 2 || scene.width < 1 || scene.height < 1)
+    return makeError(ErrorCode::BadUsage, "--size " + a.size + ": expected WIDTHxHEIGHT");
+  auto f = benchScene(engine, levels, a.side, scene.width, scene.height, a.frames, a.pixel_error);
+  if (!f) return f.error();
+  scene.device = engine.device->name();
+  scene.figures = std::move(*f);
+  return scene;
+}
+
+// The scene's two lines: the instances and levels, the frame times.
+void printLodScene(const LodScene& scene, const LodArgs& a) {
+  const SceneFigures& f = scene.figures;
   std::printf("scene              %d instances of %s at %dx%d on %s; instances per level:", a.side * a.side,
-              a.scene_mesh.c_str(), width, height, engine.device->name().c_str());
-  for (size_t n : f->instances_per_level) std::printf(" %zu", n);
+              a.scene_mesh.c_str(), scene.width, scene.height, scene.device.c_str());
+  for (size_t n : f.instances_per_level) std::printf(" %zu", n);
   std::printf(
       "\nframe              LOD (%g pixel) %.2f ms, %zu triangles; level 0 everywhere %.2f ms, %zu triangles: "
       "x%.2f faster\n",
-      a.pixel_error, f->lod_ms, f->lod_triangles, f->finest_ms, f->finest_triangles,
-      f->finest_ms / std::max(1e-9, f->lod_ms));
-  return 0;
+      a.pixel_error, f.lod_ms, f.lod_triangles, f.finest_ms, f.finest_triangles, f.finestPerLod());
 }
 
-// `mcgim bench lod`: the level table of every mesh, its CSV, then the scene; an exit code.
+// A level row as JSON: PSNRs in dB, null where infinite.
+nlohmann::json levelRowJson(const LevelRow& r) {
+  return {{"mesh", r.mesh},
+          {"level", r.level},
+          {"width", r.width},
+          {"height", r.height},
+          {"defined_samples", r.defined},
+          {"triangles", r.triangles},
+          {"geometry_psnr_db", finiteOrNull(r.geometry_psnr)},
+          {"normal_psnr_db", finiteOrNull(r.normal_psnr)},
+          {"meshopt_triangles", r.simplified_triangles},
+          {"meshopt_geometry_psnr_db", finiteOrNull(r.simplified_geometry_psnr)},
+          {"meshopt_normal_psnr_db", finiteOrNull(r.simplified_normal_psnr)},
+          {"geometry_psnr_delta_db", finiteOrNull(r.geometry_psnr - r.simplified_geometry_psnr)}};
+}
+
+// A mesh's chain figures as JSON: ratios null where one level took no time, `chain_end` null when empty.
+nlohmann::json chainJson(const ChainFigures& c) {
+  return {{"mesh", c.mesh},
+          {"levels", c.levels},
+          {"chain_seconds", c.chain_s},
+          {"one_level_seconds", c.one_s},
+          {"chain_per_one_level", finiteOrNull(c.chainPerOne())},
+          {"fast_chain_seconds", c.fast_s},
+          {"fast_chain_per_one_level", finiteOrNull(c.fastPerOne())},
+          {"fast_chain_levels", c.fast_levels},
+          {"chain_end", c.chain_end.empty() ? nlohmann::json() : nlohmann::json(c.chain_end)},
+          {"normal_map_level", c.normal_map.level},
+          {"shaded_image_psnr_db", finiteOrNull(c.normal_map.plain_psnr)},
+          {"normal_mapped_image_psnr_db", finiteOrNull(c.normal_map.mapped_psnr)}};
+}
+
+// The scene's figures as JSON.
+nlohmann::json lodSceneJson(const LodScene& scene, const LodArgs& a) {
+  const SceneFigures& f = scene.figures;
+  return {{"instances", a.side * a.side},
+          {"mesh", a.scene_mesh},
+          {"width", scene.width},
+          {"height", scene.height},
+          {"device", scene.device},
+          {"instances_per_level", f.instances_per_level},
+          {"lod_ms", f.lod_ms},
+          {"lod_triangles", f.lod_triangles},
+          {"finest_ms", f.finest_ms},
+          {"finest_triangles", f.finest_triangles},
+          {"finest_per_lod", f.finestPerLod()}};
+}
+
+// `mcgim bench lod --json`'s object: the settings, `levels` (every level row), `chains` (per mesh), `scene`
+// (null when --scene-mesh is not one of --meshes).
+nlohmann::json lodBenchJson(const LodArgs& a, const LodRun& run, const std::optional<LodScene>& scene) {
+  nlohmann::json levels = nlohmann::json::array(), chains = nlohmann::json::array();
+  for (const LevelRow& r : run.rows) levels.push_back(levelRowJson(r));
+  for (const ChainFigures& c : run.chains) chains.push_back(chainJson(c));
+  return {{"meshes", a.meshes},
+          {"samples", a.samples},
+          {"budget", a.options.pack.budget},
+          {"scene_mesh", a.scene_mesh},
+          {"scene_side", a.side},
+          {"frames", a.frames},
+          {"pixel_error", a.pixel_error},
+          {"size", a.size},
+          {"normal_map_scale", a.normal_map},
+          {"image_size", a.image_size},
+          {"csv_file", a.csv},
+          {"levels", levels},
+          {"chains", chains},
+          {"scene", scene ? lodSceneJson(*scene, a) : nlohmann::json()}};
+}
+
+// `mcgim bench lod`: the level table of every mesh, its CSV, then the scene, as text or (--json) one JSON object;
+// an exit code.
 int runLodBench(const LodArgs& a) {
-  std::vector<LevelRow> rows;
+  LodRun run;
   std::optional<std::vector<GeometryImage>> scene_levels;
   auto engine = createEngine({});
   if (!engine) return fail(engine.error());
-  printLevelHeader();
+  if (!a.json) printLevelHeader();
   for (const std::string& path : a.meshes)
-    if (Status s = benchMesh(**engine, path, a, rows, scene_levels); !s) return fail(s.error());
-  writeLevelCsv(rows, a.csv);
-  std::printf("wrote %s\n", a.csv.c_str());
-  if (!scene_levels) return 0;
-  return runLodScene(**engine, *scene_levels, a);
+    if (Status s = benchMesh(**engine, path, a, run, scene_levels); !s) return fail(s.error());
+  writeLevelCsv(run.rows, a.csv);
+  if (!a.json) std::printf("wrote %s\n", a.csv.c_str());
+  std::optional<LodScene> scene;
+  if (scene_levels) {
+    auto s = lodScene(**engine, *scene_levels, a);
+    if (!s) return fail(s.error());
+    scene = std::move(*s);
+  }
+  if (a.json)
+    printJson(lodBenchJson(a, run, scene));
+  else if (scene)
+    printLodScene(*scene, a);
+  return 0;
 }
 
 }  // namespace
