@@ -2,13 +2,14 @@
 // instances behind or beside the camera), from outside (every instance on screen) and from above looking up
 // (none on screen: the frame's fixed cost), each with GPU culling
 // on and off in the same run: tiles, triangles and draws submitted, the median frame time, the ratio, and
-// whether the culled image equals the unculled one.
+// whether the culled image equals the unculled one. With --json, one JSON object instead of the text.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 
 #include "cli.h"
+#include "json_report.h"
 #include "mcgim_file.h"
 #include "scene_input.h"
 
@@ -24,6 +25,7 @@ struct SceneBenchArgs {
   std::string cull = "both";  // the rows timed: culled, unculled, or both (with their ratios)
   std::string device;
   BuildOptions build;
+  bool json = false;  // one JSON object on stdout instead of the text, no progress
 };
 
 struct ViewFigures {
@@ -64,92 +66,206 @@ Result<ViewFigures> timeFrames(Engine& engine, SceneRenderer& renderer, GpuScene
   return f;
 }
 
-// The rows of one view: culled ("on", and "occl" with occlusion), unculled ("off"); with both, each culled one's
-// ratio to the unculled frame time and its pixels that differ from the unculled image.
-void printView(const char* name, const std::vector<std::pair<const char*, ViewFigures>>& rows) {
-  for (const auto& [cull, f] : rows)
-    std::printf("%-8s %-4s %9zu %9zu %11zu %11zu %7zu %9.2f\n", name, cull, f.stats.tiles_drawn, f.stats.tiles,
-                f.stats.triangles_drawn, f.stats.triangles, f.stats.draws, f.median_ms);
-  if (rows.size() < 2 || rows.back().first != std::string("off")) return;
-  const ViewFigures& off = rows.back().second;
-  for (size_t k = 0; k + 1 < rows.size(); ++k) {
-    const ViewFigures& on = rows[k].second;
+// One row of the table: a view timed with one culling mode.
+struct SceneRow {
+  std::string view, cull;  // cull: "on", "occl" or "off"
+  SceneStats stats;
+  double median_ms = 0;
+};
+
+// A culled row of a view against the view's unculled row.
+struct CullComparison {
+  std::string view, cull;
+  double unculled_per_culled = 0;  // frame times; 0 when the culled frame took no time
+  size_t differing_pixels = 0;     // of the culled image against the unculled one
+};
+
+// Every row and comparison, in the order of the text.
+struct SceneBenchRun {
+  std::vector<SceneRow> rows;
+  std::vector<CullComparison> comparisons;
+};
+
+// One line of the table.
+void printSceneRow(const SceneRow& r) {
+  std::printf("%-8s %-4s %9zu %9zu %11zu %11zu %7zu %9.2f\n", r.view.c_str(), r.cull.c_str(), r.stats.tiles_drawn,
+              r.stats.tiles, r.stats.triangles_drawn, r.stats.triangles, r.stats.draws, r.median_ms);
+}
+
+// One comparison line, below its view's rows.
+void printComparison(const CullComparison& c) {
+  std::printf("%-8s %s: unculled / culled frame time %.2fx; images %s (%zu pixels differ)\n", c.view.c_str(),
+              c.cull.c_str(), c.unculled_per_culled, c.differing_pixels == 0 ? "identical" : "DIFFER",
+              c.differing_pixels);
+}
+
+// The rows of one view (culled "on", and "occl" with occlusion, unculled "off") appended to `run`, and, when the
+// unculled row was timed after a culled one, each culled row's comparison with it; printed unless `quiet`.
+void addView(const char* name, const std::vector<std::pair<const char*, ViewFigures>>& timed, SceneBenchRun& run,
+             bool quiet) {
+  for (const auto& [cull, f] : timed) {
+    run.rows.push_back({name, cull, f.stats, f.median_ms});
+    if (!quiet) printSceneRow(run.rows.back());
+  }
+  if (timed.size() < 2 || timed.back().first != std::string("off")) return;
+  const ViewFigures& off = timed.back().second;
+  for (size_t k = 0; k + 1 < timed.size(); ++k) {
+    const ViewFigures& on = timed[k].second;
     const ImageDiff d = diffImages(on.image, off.image, 0);
-    std::printf("%-8s %s: unculled / culled frame time %.2fx; images %s (%zu pixels differ)\n", name, rows[k].first,
-                on.median_ms > 0 ? off.median_ms / on.median_ms : 0.0, d.differing == 0 ? "identical" : "DIFFER",
-                d.differing);
+    run.comparisons.push_back(
+        {name, timed[k].first, on.median_ms > 0 ? off.median_ms / on.median_ms : 0.0, d.differing});
+    if (!quiet) printComparison(run.comparisons.back());
   }
 }
 
-int runSceneBench(const SceneBenchArgs& a) {
+// The frame size, up axis and view options `a` asks for; BadUsage naming a malformed option.
+struct SceneBenchSettings {
   int width = 0, height = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(a.size.c_str(), "%d%c%d%c", &width, &x, &height, &extra) != 3 || x != 'x' || width < 1 || height < 1)
-    return fail(makeError(ErrorCode::BadUsage, "--size " + a.size + ": expected WIDTHxHEIGHT, e.g. 1280x720"));
   UpAxis up = UpAxis::PosY;
+  SceneViewOptions view;
+};
+Result<SceneBenchSettings> sceneBenchSettings(const SceneBenchArgs& a) {
+  SceneBenchSettings s;
+  char x = 0, extra = 0;
+  if (std::sscanf(a.size.c_str(), "%d%c%d%c", &s.width, &x, &s.height, &extra) != 3 || x != 'x' || s.width < 1 ||
+      s.height < 1)
+    return makeError(ErrorCode::BadUsage, "--size " + a.size + ": expected WIDTHxHEIGHT, e.g. 1280x720");
   if (!a.up.empty()) {
     auto parsed = parseUpOption(a.up);
-    if (!parsed) return fail(parsed.error());
-    up = *parsed;
+    if (!parsed) return parsed.error();
+    s.up = *parsed;
   } else if (isMcgimPath(a.input)) {
-    if (auto first = readMcgim(a.input)) up = recordedUp(*first);
+    if (auto first = readMcgim(a.input)) s.up = recordedUp(*first);
   }
-  SceneViewOptions view;
-  view.viewport_height = height;
-  view.pixel_error = a.pixel_error;
-  view.fov_y = 60 * 3.14159265358979323846 / 180;
+  s.view.viewport_height = s.height;
+  s.view.pixel_error = a.pixel_error;
+  s.view.fov_y = 60 * 3.14159265358979323846 / 180;
   if (a.lod == "auto") {
-    view.level = kAutoLevel;
-  } else if (std::sscanf(a.lod.c_str(), "%d%c", &view.level, &extra) != 1 || view.level < 0) {
-    return fail(makeError(ErrorCode::BadUsage, "--lod " + a.lod + ": expected auto or a level number"));
+    s.view.level = kAutoLevel;
+  } else if (std::sscanf(a.lod.c_str(), "%d%c", &s.view.level, &extra) != 1 || s.view.level < 0) {
+    return makeError(ErrorCode::BadUsage, "--lod " + a.lod + ": expected auto or a level number");
   }
-  BuildOptions build = a.build;
-  build.levels = view.level == 0 ? 1 : 0;
-  ConsoleProgress progress;
-  auto input = loadSceneInput(a.input, a.grid, up, build, progress, stdout);
-  if (!input) return fail(input.error());
+  return s;
+}
+
+// The scene on the GPU, with what draws it (members in the order they are made, so destroyed in reverse).
+struct SceneBenchGpu {
+  std::unique_ptr<Engine> engine;
+  std::unique_ptr<SceneRenderer> renderer;
+  std::unique_ptr<GpuScene> scene;
+  std::unique_ptr<RenderTarget> target;
+};
+Result<SceneBenchGpu> sceneBenchGpu(const SceneBenchArgs& a, const SceneInput& input, const SceneBenchSettings& s) {
+  SceneBenchGpu g;
   DeviceOptions device_options;
   device_options.name = a.device;
   auto engine = createEngine(device_options);
-  if (!engine) return fail(engine.error());
-  auto renderer = createSceneRenderer(**engine);
-  if (!renderer) return fail(renderer.error());
-  auto scene =
-      uploadScene(*(*engine)->device, *(*engine)->expand, *(*renderer)->cull, input->sources, input->instances);
-  if (!scene) return fail(scene.error());
-  if (auto s = bindScenePipelines(*(*engine)->device, *(*renderer)->pipelines, **scene); !s) return fail(s.error());
-  auto target = createRenderTarget(*(*engine)->device, uint32_t(width), uint32_t(height));
-  if (!target) return fail(target.error());
-  const double aspect = double(width) / height;
-  std::printf("scene: %zu instances of %s at %dx%d on %s, %d frames per row (median)\n", input->instances.size(),
-              a.input.c_str(), width, height, (*engine)->device->name().c_str(), a.frames);
-  std::printf("%-8s %-4s %9s %9s %11s %11s %7s %9s\n", "view", "cull", "tiles", "of", "triangles", "of", "draws",
-              "frame ms");
+  if (!engine) return engine.error();
+  g.engine = std::move(*engine);
+  auto renderer = createSceneRenderer(*g.engine);
+  if (!renderer) return renderer.error();
+  g.renderer = std::move(*renderer);
+  auto scene = uploadScene(*g.engine->device, *g.engine->expand, *g.renderer->cull, input.sources, input.instances);
+  if (!scene) return scene.error();
+  g.scene = std::move(*scene);
+  if (auto st = bindScenePipelines(*g.engine->device, *g.renderer->pipelines, *g.scene); !st) return st.error();
+  auto target = createRenderTarget(*g.engine->device, uint32_t(s.width), uint32_t(s.height));
+  if (!target) return target.error();
+  g.target = std::move(*target);
+  return g;
+}
+
+// The rows and comparisons of the three views (inside, outside, above), each timed with the culling modes --cull and
+// --occlusion ask for.
+Result<SceneBenchRun> benchViews(SceneBenchGpu& g, const SceneBenchArgs& a, SceneBenchSettings s) {
+  const double aspect = double(s.width) / s.height;
   CameraOptions outside_options;
-  outside_options.up = up;
-  const Camera inside = insideCamera(**scene, up, aspect);
+  outside_options.up = s.up;
+  const Camera inside = insideCamera(*g.scene, s.up, aspect);
   const Vec3 eye{inside.eye.x, inside.eye.y, inside.eye.z};
-  const Vec3 behind = eye + upVector(up) * (*scene)->bounds.diagonal();
+  const Vec3 up = upVector(s.up);
+  const Vec3 behind = eye + up * g.scene->bounds.diagonal();
   const std::pair<const char*, Camera> cameras[3] = {
       {"inside", inside},
-      {"outside", frameBox((*scene)->bounds, aspect, outside_options)},
-      {"above",
-       lookAtCamera(behind, behind + upVector(up), upVector(up) == Vec3{1, 0, 0} ? Vec3{0, 1, 0} : Vec3{1, 0, 0}, 60,
-                    aspect, (*scene)->bounds)}};
-  const uint32_t flags = view.cull_flags;
+      {"outside", frameBox(g.scene->bounds, aspect, outside_options)},
+      {"above", lookAtCamera(behind, behind + up, up == Vec3{1, 0, 0} ? Vec3{0, 1, 0} : Vec3{1, 0, 0}, 60, aspect,
+                             g.scene->bounds)}};
+  const uint32_t flags = s.view.cull_flags;
+  SceneBenchRun run;
   for (const auto& [name, camera] : cameras) {
-    std::vector<std::pair<const char*, ViewFigures>> rows;
+    std::vector<std::pair<const char*, ViewFigures>> timed;
     for (const char* cull : {"on", "occl", "off"}) {
       if (cull == std::string("occl") && !a.occlusion) continue;
       if (a.cull != "both" && (a.cull == "off") != (cull == std::string("off"))) continue;
-      view.cull = cull != std::string("off");
-      view.cull_flags = cull == std::string("occl") ? flags | gpu::kCullOcclusion : flags;
-      auto f = timeFrames(**engine, **renderer, **scene, **target, camera, view, a.frames);
-      if (!f) return fail(f.error());
-      rows.emplace_back(cull, std::move(*f));
+      s.view.cull = cull != std::string("off");
+      s.view.cull_flags = cull == std::string("occl") ? flags | gpu::kCullOcclusion : flags;
+      auto f = timeFrames(*g.engine, *g.renderer, *g.scene, *g.target, camera, s.view, a.frames);
+      if (!f) return f.error();
+      timed.emplace_back(cull, std::move(*f));
     }
-    printView(name, rows);
+    addView(name, timed, run, a.json);
   }
+  return run;
+}
+
+// `mcgim bench scene --json`'s object: the settings, the scene, `rows` and `comparisons`.
+nlohmann::json sceneBenchJson(const SceneBenchArgs& a, const SceneBenchSettings& s, size_t instances,
+                              const std::string& device, const SceneBenchRun& run) {
+  nlohmann::json rows = nlohmann::json::array(), comparisons = nlohmann::json::array();
+  for (const SceneRow& r : run.rows)
+    rows.push_back({{"view", r.view},
+                    {"cull", r.cull},
+                    {"tiles_drawn", r.stats.tiles_drawn},
+                    {"tiles", r.stats.tiles},
+                    {"triangles_drawn", r.stats.triangles_drawn},
+                    {"triangles", r.stats.triangles},
+                    {"draws", r.stats.draws},
+                    {"frame_ms", r.median_ms}});
+  for (const CullComparison& c : run.comparisons)
+    comparisons.push_back(
+        {{"view", c.view},
+         {"cull", c.cull},
+         {"unculled_per_culled", c.unculled_per_culled > 0 ? nlohmann::json(c.unculled_per_culled) : nlohmann::json()},
+         {"identical", c.differing_pixels == 0},
+         {"differing_pixels", c.differing_pixels}});
+  return {{"input", a.input},
+          {"grid", a.grid},
+          {"instances", instances},
+          {"width", s.width},
+          {"height", s.height},
+          {"device", device},
+          {"frames", a.frames},
+          {"up", upAxisName(s.up)},
+          {"lod", s.view.level == kAutoLevel ? nlohmann::json("auto") : nlohmann::json(s.view.level)},
+          {"pixel_error", a.pixel_error},
+          {"cull", a.cull},
+          {"occlusion", a.occlusion},
+          {"rows", rows},
+          {"comparisons", comparisons}};
+}
+
+// `mcgim bench scene`: the table (or, with --json, its JSON object); an exit code.
+int runSceneBench(const SceneBenchArgs& a) {
+  auto settings = sceneBenchSettings(a);
+  if (!settings) return fail(settings.error());
+  const SceneBenchSettings& s = *settings;
+  BuildOptions build = a.build;
+  build.levels = s.view.level == 0 ? 1 : 0;
+  ConsoleProgress progress(a.json);
+  auto input = loadSceneInput(a.input, a.grid, s.up, build, progress, a.json ? stderr : stdout);
+  if (!input) return fail(input.error());
+  auto gpu = sceneBenchGpu(a, *input, s);
+  if (!gpu) return fail(gpu.error());
+  const std::string device = gpu->engine->device->name();
+  if (!a.json) {
+    std::printf("scene: %zu instances of %s at %dx%d on %s, %d frames per row (median)\n", input->instances.size(),
+                a.input.c_str(), s.width, s.height, device.c_str(), a.frames);
+    std::printf("%-8s %-4s %9s %9s %11s %11s %7s %9s\n", "view", "cull", "tiles", "of", "triangles", "of", "draws",
+                "frame ms");
+  }
+  auto run = benchViews(*gpu, a, s);
+  if (!run) return fail(run.error());
+  if (a.json) printJson(sceneBenchJson(a, s, input->instances.size(), device, *run));
   return 0;
 }
 
@@ -177,6 +293,8 @@ void addSceneBench(CLI::App& bench, Handler& handler) {
   cmd->add_flag("--occlusion", a->occlusion,
                 "also time culling by occlusion against the frame before's depth (rows \"occl\")");
   cmd->add_option("--device", a->device, "Vulkan device name substring");
+  cmd->add_flag("--json", a->json,
+                "print one JSON object instead of the text, no progress (keys: README, JSON output)");
   addBuildOptions(*cmd, a->build);
   cmd->callback([&handler, a] { handler = [a] { return runSceneBench(*a); }; });
 }
