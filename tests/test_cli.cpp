@@ -2,8 +2,10 @@
 // errors that name the file, no output left behind on failure, inputs never modified.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -74,6 +76,54 @@ std::string slurp(const std::string& path) {
   s << f.rdbuf();
   return s.str();
 }
+
+struct SplitOutcome {
+  int code = -1;
+  std::string out, err;  // stdout, stderr
+};
+
+// `mcgim ARGS` with stdout and stderr apart.
+SplitOutcome runApart(const std::string& args) {
+  const std::string err_path = output("stderr_" + std::to_string(::getpid()));
+  SplitOutcome r;
+  FILE* p = popen((std::string(MCGIM_EXE) + " " + args + " 2>" + err_path).c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = slurp(err_path);
+  fs::remove(err_path);
+  return r;
+}
+
+// The whole stdout of a --json run parsed, expected to be one line; a discarded value when it is not JSON.
+nlohmann::json stdoutJson(const SplitOutcome& r) {
+  EXPECT_EQ(lines(r.out), 1u) << r.out;
+  return nlohmann::json::parse(r.out, nullptr, false);
+}
+
+// Each key of `types` is in `j`, its value of one of the types (nlohmann's type_name()) listed "|" apart.
+void expectTypes(const nlohmann::json& j, const std::vector<std::pair<std::string, std::string>>& types) {
+  for (const auto& [key, names] : types) {
+    ASSERT_TRUE(j.contains(key)) << key << " in " << j.dump();
+    const std::string name = j.at(key).type_name();
+    EXPECT_NE(("|" + names + "|").find("|" + name + "|"), std::string::npos)
+        << key << ": " << name << " in " << j.dump();
+  }
+}
+
+// printf into a string (a line of the text output to look for).
+template <class... T>
+std::string format(const char* pattern, T... args) {
+  std::array<char, 512> buf;
+  std::snprintf(buf.data(), buf.size(), pattern, args...);
+  return buf.data();
+}
+
+// `a` / `b`, as the benchmarks compute their ratios, equals `ratio` up to floating-point noise.
+void expectRatio(double ratio, double a, double b) { EXPECT_NEAR(ratio, a / b, 1e-9 * std::abs(a / b)); }
 
 }  // namespace
 
@@ -710,4 +760,373 @@ TEST(Cli, BenchSceneTimesTheCulledAndUnculledRowsAskedFor) {
   EXPECT_EQ(off.out.find("inside   on "), std::string::npos) << off.out;
   EXPECT_NE(off.out.find("inside   off"), std::string::npos) << off.out;
   expectRefusedInOneLine({args + " --cull maybe"});
+}
+
+// bench scene --json: the rows asked for, each view's culled rows against its unculled one (the ratio of their
+// frame times), and with a mesh input the build's lines stay off stdout.
+TEST(Cli, BenchSceneJsonHoldsEveryRowTheTextPrints) {
+  const std::string spot = std::string(MCGIM_TEST_DATA_DIR) + "/spot_8k.exr";
+  const SplitOutcome json =
+      runApart("bench scene " + spot + " --grid 3x2 --frames 1 --size 160x120 --occlusion --json");
+  ASSERT_EQ(json.code, 0) << json.out << json.err;
+  const nlohmann::json j = stdoutJson(json);
+  ASSERT_TRUE(j.is_object()) << json.out;
+  expectTypes(j, {{"input", "string"},
+                  {"grid", "string"},
+                  {"instances", "number"},
+                  {"width", "number"},
+                  {"height", "number"},
+                  {"device", "string"},
+                  {"frames", "number"},
+                  {"up", "string"},
+                  {"lod", "number|string"},
+                  {"pixel_error", "number"},
+                  {"cull", "string"},
+                  {"occlusion", "boolean"},
+                  {"rows", "array"},
+                  {"comparisons", "array"}});
+  EXPECT_EQ(j.at("instances").get<size_t>(), 6u);
+  EXPECT_EQ(j.at("width").get<int>(), 160);
+  const nlohmann::json& rows = j.at("rows");
+  ASSERT_EQ(rows.size(), 9u);  // inside, outside, above × on, occl, off
+  auto row = [&](const std::string& view, const std::string& cull) -> const nlohmann::json& {
+    for (const nlohmann::json& r : rows)
+      if (r.at("view") == view && r.at("cull") == cull) return r;
+    ADD_FAILURE() << view << " " << cull << " missing in " << rows.dump();
+    return rows[0];
+  };
+  for (const nlohmann::json& r : rows) {
+    expectTypes(r, {{"view", "string"},
+                    {"cull", "string"},
+                    {"tiles_drawn", "number"},
+                    {"tiles", "number"},
+                    {"triangles_drawn", "number"},
+                    {"triangles", "number"},
+                    {"draws", "number"},
+                    {"frame_ms", "number"}});
+    EXPECT_LE(r.at("tiles_drawn").get<size_t>(), r.at("tiles").get<size_t>()) << r.dump();
+    if (r.at("cull") == "off") {
+      EXPECT_EQ(r.at("tiles_drawn"), r.at("tiles")) << r.dump();
+    }
+  }
+  EXPECT_EQ(row("above", "on").at("tiles_drawn").get<size_t>(), 0u);
+  const nlohmann::json& comparisons = j.at("comparisons");
+  ASSERT_EQ(comparisons.size(), 6u);  // per view: on and occl against off
+  for (const nlohmann::json& c : comparisons) {
+    expectTypes(c, {{"view", "string"},
+                    {"cull", "string"},
+                    {"unculled_per_culled", "number|null"},
+                    {"identical", "boolean"},
+                    {"differing_pixels", "number"}});
+    EXPECT_EQ(c.at("identical").get<bool>(), c.at("differing_pixels").get<size_t>() == 0) << c.dump();
+    const double on = row(c.at("view"), c.at("cull")).at("frame_ms"), off = row(c.at("view"), "off").at("frame_ms");
+    if (on > 0) expectRatio(c.at("unculled_per_culled").get<double>(), off, on);
+  }
+  const auto off =
+      stdoutJson(runApart("bench scene " + spot + " --grid 3x2 --frames 1 --size 160x120 --cull off --json"));
+  ASSERT_TRUE(off.is_object());
+  EXPECT_EQ(off.at("rows").size(), 3u);
+  EXPECT_EQ(off.at("comparisons").size(), 0u);
+  const SplitOutcome built = runApart("bench scene " + asset("woody.obj") +
+                                      " --budget 1024 --grid 2x1 --frames 1 --size 160x120 --cull on --json");
+  ASSERT_EQ(built.code, 0) << built.out << built.err;
+  const auto b = stdoutJson(built);
+  ASSERT_TRUE(b.is_object()) << built.out;
+  EXPECT_EQ(b.at("instances").get<size_t>(), 2u);
+  EXPECT_EQ(b.at("rows").size(), 3u);
+}
+
+// bench builder --json: the text's rows (faces, budget, defined samples), each row's stages adding up to its total,
+// the growth between the subdivision levels as the ratio of their rows; the JSON file holds the same rows.
+TEST(Cli, BenchBuilderJsonHoldsEveryRowTheTextPrints) {
+  const std::string file = output("bench_builder.json");
+  const std::string args = "bench builder --mesh " + asset("woody.obj") +
+                           " --budgets 1024,2048 --subdivisions 1 --charts 8 --no-optimize --csv " +
+                           output("bench_builder.csv") + " --json-file " + file;
+  const SplitOutcome text = runApart(args);
+  ASSERT_EQ(text.code, 0) << text.out << text.err;
+  const SplitOutcome json = runApart(args + " --json");
+  ASSERT_EQ(json.code, 0) << json.out << json.err;
+  const nlohmann::json j = stdoutJson(json);
+  ASSERT_TRUE(j.is_object()) << json.out;
+  expectTypes(j, {{"mesh", "string"},
+                  {"budgets", "array"},
+                  {"subdivisions", "number"},
+                  {"subdivision_budget", "number"},
+                  {"charts", "number"},
+                  {"optimize", "boolean"},
+                  {"rows", "array"},
+                  {"growth", "array"},
+                  {"ok", "boolean"},
+                  {"csv_file", "string"},
+                  {"json_file", "string"}});
+  EXPECT_EQ(j.at("subdivision_budget").get<size_t>(), 2048u);
+  EXPECT_TRUE(j.at("ok").get<bool>());
+  const nlohmann::json& rows = j.at("rows");
+  ASSERT_EQ(rows.size(), 3u);  // two budgets, one subdivision
+  for (const nlohmann::json& r : rows) {
+    expectTypes(r, {{"mesh", "string"},
+                    {"subdivisions", "number"},
+                    {"faces", "number"},
+                    {"budget", "number"},
+                    {"ok", "boolean"},
+                    {"error", "null"},
+                    {"total_seconds", "number"},
+                    {"peak_mib", "number"},
+                    {"defined_samples", "number"},
+                    {"stage_seconds", "object"}});
+    const std::string line = format("%9zu %8zu ", r.at("faces").get<size_t>(), r.at("budget").get<size_t>());
+    EXPECT_NE(text.out.find(line), std::string::npos) << line << "\n" << text.out;
+    const std::string defined = format(" MiB %8zu ", r.at("defined_samples").get<size_t>());
+    EXPECT_NE(text.out.find(defined), std::string::npos) << defined << "\n" << text.out;
+    double stages = 0;
+    for (const auto& [stage, seconds] : r.at("stage_seconds").items()) stages += seconds.get<double>();
+    EXPECT_NEAR(stages, r.at("total_seconds").get<double>(), 1e-9) << r.dump();
+  }
+  EXPECT_EQ(rows[2].at("subdivisions").get<int>(), 1);
+  EXPECT_EQ(rows[2].at("faces").get<size_t>(), 4 * rows[1].at("faces").get<size_t>());
+  ASSERT_EQ(j.at("growth").size(), 1u);
+  const nlohmann::json& g = j.at("growth")[0];
+  EXPECT_EQ(g.at("from_faces"), rows[1].at("faces"));
+  EXPECT_EQ(g.at("to_faces"), rows[2].at("faces"));
+  expectRatio(g.at("time_ratio").get<double>(), rows[2].at("total_seconds").get<double>(),
+              rows[1].at("total_seconds").get<double>());
+  EXPECT_DOUBLE_EQ(g.at("faces_ratio").get<double>(), 4.0);
+  const std::string growth =
+      format("growth %zu -> %zu faces", g.at("from_faces").get<size_t>(), g.at("to_faces").get<size_t>());
+  EXPECT_NE(text.out.find(growth), std::string::npos) << growth << "\n" << text.out;
+  EXPECT_EQ(nlohmann::json::parse(slurp(file), nullptr, false), rows);
+}
+
+// --json-file names the rows' JSON file (bench-builder.json unless given); --json is a flag, not a file name.
+TEST(Cli, BenchBuilderJsonFileWritesTheRowsThere) {
+  const std::string csv = output("bench_builder_file.csv"), file = output("bench_builder_file.json");
+  fs::remove(csv);
+  fs::remove(file);
+  const std::string args = "bench builder --mesh " + asset("woody.obj") +
+                           " --budgets 1024 --subdivisions 0 --charts 8 --no-optimize --csv " + csv;
+  Outcome r = run(args + " --json-file " + file);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("wrote " + csv + " and " + file), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(csv));
+  const auto rows = nlohmann::json::parse(slurp(file), nullptr, false);
+  ASSERT_TRUE(rows.is_array()) << slurp(file);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].at("budget").get<size_t>(), 1024u);
+  EXPECT_TRUE(rows[0].at("ok").get<bool>());
+  expectRefusedInOneLine({args + " --json " + file});
+}
+
+// bench engine --json: a row per size with the text's triangle counts, its ratios those of its times.
+TEST(Cli, BenchEngineJsonHoldsEveryRowTheTextPrints) {
+  const std::string args = "bench engine --sizes 16,32 --repetitions 1";
+  const SplitOutcome text = runApart(args);
+  ASSERT_EQ(text.code, 0) << text.out << text.err;
+  const SplitOutcome json = runApart(args + " --json");
+  ASSERT_EQ(json.code, 0) << json.out << json.err;
+  const nlohmann::json j = stdoutJson(json);
+  ASSERT_TRUE(j.is_object()) << json.out;
+  expectTypes(j, {{"device", "string"},
+                  {"clock", "string"},
+                  {"sizes", "array"},
+                  {"repetitions", "number"},
+                  {"frame_size", "number"},
+                  {"rows", "array"},
+                  {"expand_per_copy_goal", "number"},
+                  {"draw_per_ordinary_goal", "number"}});
+  const std::string device = "device: " + j.at("device").get<std::string>() + " (" + j.at("clock").get<std::string>();
+  EXPECT_NE(text.out.find(device), std::string::npos) << device << "\n" << text.out;
+  const nlohmann::json& rows = j.at("rows");
+  ASSERT_EQ(rows.size(), 2u);
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const nlohmann::json& r = rows[k];
+    expectTypes(r, {{"size", "number"},
+                    {"triangles", "number"},
+                    {"fixed_indices", "number"},
+                    {"compacted", "boolean"},
+                    {"expand_ms", "number"},
+                    {"expand_compacted_ms", "number|null"},
+                    {"copy_ms", "number"},
+                    {"expand_per_copy", "number|null"},
+                    {"draw_compacted_ms", "number|null"},
+                    {"draw_fixed_ms", "number"},
+                    {"draw_ordinary_ms", "number"},
+                    {"compacted_per_ordinary", "number|null"},
+                    {"fixed_per_ordinary", "number|null"}});
+    EXPECT_EQ(r.at("size").get<int>(), k == 0 ? 16 : 32);
+    const std::string line = format("%6d %10zu ", r.at("size").get<int>(), r.at("triangles").get<size_t>());
+    EXPECT_NE(text.out.find(line), std::string::npos) << line << "\n" << text.out;
+    EXPECT_EQ(r.at("compacted").get<bool>(), !r.at("draw_compacted_ms").is_null()) << r.dump();
+    if (r.at("copy_ms").get<double>() > 0)
+      expectRatio(r.at("expand_per_copy").get<double>(), r.at("expand_ms").get<double>(),
+                  r.at("copy_ms").get<double>());
+    if (r.at("draw_ordinary_ms").get<double>() > 0)
+      expectRatio(r.at("fixed_per_ordinary").get<double>(), r.at("draw_fixed_ms").get<double>(),
+                  r.at("draw_ordinary_ms").get<double>());
+  }
+}
+
+// bench compress --json: the .mcz and Draco rows of the text (the same bytes), the JSON file's rows, and the
+// summary's ratio that of its bytes (null where the text shows "-").
+TEST(Cli, BenchCompressJsonHoldsEveryRowTheTextPrints) {
+  const std::string dir = output("bench_compress");
+  const std::string args = "bench compress --meshes " + asset("woody.obj") +
+                           " --budgets 2048 --bits 12 --qp 4,8 --targets 70,80 --metric-samples 20000 "
+                           "--repetitions 1 --out-dir " +
+                           dir;
+  const SplitOutcome text = runApart(args);
+  ASSERT_EQ(text.code, 0) << text.out << text.err;
+  const SplitOutcome json = runApart(args + " --json");
+  ASSERT_EQ(json.code, 0) << json.out << json.err;
+  const nlohmann::json j = stdoutJson(json);
+  ASSERT_TRUE(j.is_object()) << json.out;
+  expectTypes(j, {{"meshes", "array"},
+                  {"budgets", "array"},
+                  {"bits", "array"},
+                  {"qp", "array"},
+                  {"targets_psnr_db", "array"},
+                  {"metric_samples", "number"},
+                  {"repetitions", "number"},
+                  {"seams", "boolean"},
+                  {"rows", "array"},
+                  {"failed_builds", "array"},
+                  {"equal_psnr", "array"},
+                  {"out_dir", "string"},
+                  {"csv_file", "string"},
+                  {"json_file", "string"},
+                  {"png_file", "string|null"},
+                  {"plot_script", "string"}});
+  const nlohmann::json& rows = j.at("rows");
+  ASSERT_EQ(rows.size(), 3u);  // one .mcz (one budget, one bits), Draco at two -qp
+  for (const nlohmann::json& r : rows) {
+    const bool mcz = r.at("codec") == "mcz";
+    expectTypes(r, {{"mesh", "string"},
+                    {"codec", "string"},
+                    {"budget", mcz ? "number" : "null"},
+                    {"bits", "number"},
+                    {"bytes", "number"},
+                    {"geometry_psnr_db", "number|null"},
+                    {"decode_ms", "number"},
+                    {"decode_mb_per_s", "number"},
+                    {"decoded_bytes", "number"},
+                    {"watertight", mcz ? "boolean" : "null"}});
+    const std::string line = format("%-18s %-6s %7zu %5d %9zu ", r.at("mesh").get<std::string>().c_str(),
+                                    r.at("codec").get<std::string>().c_str(), mcz ? r.at("budget").get<size_t>() : 0,
+                                    r.at("bits").get<int>(), r.at("bytes").get<size_t>());
+    EXPECT_NE(text.out.find(line), std::string::npos) << line << "\n" << text.out;
+  }
+  EXPECT_EQ(rows[0].at("codec"), "mcz");
+  EXPECT_EQ(rows[1].at("bits").get<int>(), 4);
+  EXPECT_EQ(nlohmann::json::parse(slurp(j.at("json_file").get<std::string>()), nullptr, false), rows);
+  EXPECT_TRUE(fs::exists(j.at("csv_file").get<std::string>()));
+  const nlohmann::json& summary = j.at("equal_psnr");
+  ASSERT_EQ(summary.size(), 2u);  // one mesh, two targets
+  for (const nlohmann::json& e : summary) {
+    expectTypes(e, {{"mesh", "string"},
+                    {"target_psnr_db", "number"},
+                    {"draco_bytes", "number|null"},
+                    {"mcz_bytes", "number|null"},
+                    {"mcz_per_draco", "number|null"},
+                    {"mcz_budget", "number|null"},
+                    {"mcz_bits", "number|null"},
+                    {"decode_speedup", "number|null"}});
+    EXPECT_EQ(e.at("mcz_per_draco").is_null(), e.at("mcz_bytes").is_null() || e.at("draco_bytes").is_null());
+    if (!e.at("mcz_per_draco").is_null())
+      expectRatio(e.at("mcz_per_draco").get<double>(), e.at("mcz_bytes").get<double>(),
+                  e.at("draco_bytes").get<double>());
+  }
+  EXPECT_FALSE(summary[0].at("mcz_per_draco").is_null()) << summary.dump();  // 70 dB: both reach it
+  EXPECT_EQ(summary[0].at("mcz_bytes"), rows[0].at("bytes"));
+}
+
+// bench lod --json: every level of the chain (the CSV's rows), each mesh's chain, and the scene's triangles those
+// of the levels its instances drew.
+TEST(Cli, BenchLodJsonHoldsEveryRowTheTextPrints) {
+  const std::string csv = output("bench_lod.csv");
+  fs::remove(csv);
+  const SplitOutcome json =
+      runApart("bench lod --meshes " + asset("woody.obj") + " --scene-mesh " + asset("woody.obj") +
+               " --samples 20000 --budget 2048 --scene-side 2 --frames 1 --size 160x120 "
+               "--image-size 64 --csv " +
+               csv + " --json");
+  ASSERT_EQ(json.code, 0) << json.out << json.err;
+  const nlohmann::json j = stdoutJson(json);
+  ASSERT_TRUE(j.is_object()) << json.out;
+  expectTypes(j, {{"meshes", "array"},
+                  {"samples", "number"},
+                  {"budget", "number"},
+                  {"scene_mesh", "string"},
+                  {"scene_side", "number"},
+                  {"frames", "number"},
+                  {"pixel_error", "number"},
+                  {"size", "string"},
+                  {"normal_map_scale", "number"},
+                  {"image_size", "number"},
+                  {"csv_file", "string"},
+                  {"levels", "array"},
+                  {"chains", "array"},
+                  {"scene", "object"}});
+  ASSERT_EQ(j.at("chains").size(), 1u);
+  const nlohmann::json& chain = j.at("chains")[0];
+  expectTypes(chain, {{"mesh", "string"},
+                      {"levels", "number"},
+                      {"chain_seconds", "number"},
+                      {"one_level_seconds", "number"},
+                      {"chain_per_one_level", "number|null"},
+                      {"fast_chain_seconds", "number"},
+                      {"fast_chain_per_one_level", "number|null"},
+                      {"fast_chain_levels", "number"},
+                      {"chain_end", "string|null"},
+                      {"normal_map_level", "number"},
+                      {"shaded_image_psnr_db", "number|null"},
+                      {"normal_mapped_image_psnr_db", "number|null"}});
+  expectRatio(chain.at("chain_per_one_level").get<double>(), chain.at("chain_seconds").get<double>(),
+              chain.at("one_level_seconds").get<double>());
+  const nlohmann::json& levels = j.at("levels");
+  ASSERT_EQ(levels.size(), chain.at("levels").get<size_t>());
+  std::istringstream csv_lines(slurp(csv));
+  std::string line;
+  std::getline(csv_lines, line);  // the header
+  size_t triangles0 = 0;
+  for (const nlohmann::json& r : levels) {
+    expectTypes(r, {{"mesh", "string"},
+                    {"level", "number"},
+                    {"width", "number"},
+                    {"height", "number"},
+                    {"defined_samples", "number"},
+                    {"triangles", "number"},
+                    {"geometry_psnr_db", "number|null"},
+                    {"normal_psnr_db", "number|null"},
+                    {"meshopt_triangles", "number"},
+                    {"meshopt_geometry_psnr_db", "number|null"},
+                    {"meshopt_normal_psnr_db", "number|null"},
+                    {"geometry_psnr_delta_db", "number|null"}});
+    ASSERT_TRUE(std::getline(csv_lines, line));
+    const std::string start = format("%s,%zu,%d,%d,%zu,%zu,", r.at("mesh").get<std::string>().c_str(),
+                                     r.at("level").get<size_t>(), r.at("width").get<int>(), r.at("height").get<int>(),
+                                     r.at("defined_samples").get<size_t>(), r.at("triangles").get<size_t>());
+    EXPECT_EQ(line.rfind(start, 0), 0u) << start << "\n" << line;
+    if (r.at("level") == 0) triangles0 = r.at("triangles").get<size_t>();
+  }
+  const nlohmann::json& scene = j.at("scene");
+  expectTypes(scene, {{"instances", "number"},
+                      {"mesh", "string"},
+                      {"width", "number"},
+                      {"height", "number"},
+                      {"device", "string"},
+                      {"instances_per_level", "array"},
+                      {"lod_ms", "number"},
+                      {"lod_triangles", "number"},
+                      {"finest_ms", "number"},
+                      {"finest_triangles", "number"},
+                      {"finest_per_lod", "number"}});
+  EXPECT_EQ(scene.at("instances").get<size_t>(), 4u);
+  size_t instances = 0;
+  for (const nlohmann::json& n : scene.at("instances_per_level")) instances += n.get<size_t>();
+  EXPECT_EQ(instances, 4u);
+  EXPECT_EQ(scene.at("finest_triangles").get<size_t>(), 4 * triangles0);
+  EXPECT_LE(scene.at("lod_triangles").get<size_t>(), scene.at("finest_triangles").get<size_t>());
+  if (scene.at("lod_ms").get<double>() > 0)
+    expectRatio(scene.at("finest_per_lod").get<double>(), scene.at("finest_ms").get<double>(),
+                scene.at("lod_ms").get<double>());
 }
