@@ -30,6 +30,8 @@ struct BenchRow {
   size_t defined = 0;
   bool ok = false;
   std::string error;
+  // The mesh as the table and the CSV name it: with " /N" when subdivided N times.
+  std::string label() const { return subdivisions > 0 ? mesh + " /" + std::to_string(subdivisions) : mesh; }
 };
 
 // Runs one build in a child process; the child writes "stage seconds" lines, then "peak KiB", then "defined N".
@@ -110,8 +112,7 @@ void printBenchHeader() {
 
 // One line of the table, flushed.
 void printBenchRow(const BenchRow& r) {
-  const std::string mesh = r.subdivisions > 0 ? r.mesh + " /" + std::to_string(r.subdivisions) : r.mesh;
-  std::printf("%-22s %9zu %8zu ", mesh.c_str(), r.faces, r.budget);
+  std::printf("%-22s %9zu %8zu ", r.label().c_str(), r.faces, r.budget);
   if (!r.ok) {
     std::printf("FAILED: %s\n", r.error.c_str());
     return;
@@ -147,6 +148,7 @@ std::vector<GrowthRow> growthRows(const std::vector<BenchRow>& rows, size_t budg
   return out;
 }
 
+// A line per GrowthRow.
 void printGrowth(const std::vector<GrowthRow>& growth) {
   for (const GrowthRow& g : growth)
     std::printf("growth %zu -> %zu faces: time x%.2f for faces x%.2f (exponent %.2f; n log n would be %.2f)\n",
@@ -203,8 +205,7 @@ void writeBenchRows(const std::vector<BenchRow>& rows, const nlohmann::json& jso
     std::string stages;
     for (size_t k = 0; k < r.times.size(); ++k)
       stages += (k ? ";" : "") + r.times[k].stage + "=" + std::to_string(r.times[k].seconds);
-    const std::string mesh = r.subdivisions > 0 ? r.mesh + " /" + std::to_string(r.subdivisions) : r.mesh;
-    csv << mesh << ',' << r.faces << ',' << r.budget << ',' << r.ok << ',' << r.total << ',' << r.peak_mib << ','
+    csv << r.label() << ',' << r.faces << ',' << r.budget << ',' << r.ok << ',' << r.total << ',' << r.peak_mib << ','
         << r.defined << ',' << stages << '\n';
   }
   std::ofstream(json_path) << json_rows.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
