@@ -1039,9 +1039,39 @@ TEST(Cli, BenchCompressJsonHoldsEveryRowTheTextPrints) {
   EXPECT_EQ(summary[0].at("mcz_bytes"), rows[0].at("bytes"));
 }
 
-// bench lod --json: every level of the chain (the CSV's rows), each mesh's chain, and the scene's triangles those
-// of the levels its instances drew.
-TEST(Cli, BenchLodJsonHoldsEveryRowTheTextPrints) {
+namespace {
+
+// `levels` (bench lod's level rows) have the keys of the README, and the CSV text `csv` their rows in order.
+void expectLevelRowsAsCsv(const nlohmann::json& levels, const std::string& csv) {
+  std::istringstream csv_lines(csv);
+  std::string line;
+  std::getline(csv_lines, line);  // the header
+  for (const nlohmann::json& r : levels) {
+    expectTypes(r, {{"mesh", "string"},
+                    {"level", "number"},
+                    {"width", "number"},
+                    {"height", "number"},
+                    {"defined_samples", "number"},
+                    {"triangles", "number"},
+                    {"geometry_psnr_db", "number|null"},
+                    {"normal_psnr_db", "number|null"},
+                    {"meshopt_triangles", "number"},
+                    {"meshopt_geometry_psnr_db", "number|null"},
+                    {"meshopt_normal_psnr_db", "number|null"},
+                    {"geometry_psnr_delta_db", "number|null"}});
+    ASSERT_TRUE(std::getline(csv_lines, line));
+    const std::string start = format("%s,%zu,%d,%d,%zu,%zu,", r.at("mesh").get<std::string>().c_str(),
+                                     r.at("level").get<size_t>(), r.at("width").get<int>(), r.at("height").get<int>(),
+                                     r.at("defined_samples").get<size_t>(), r.at("triangles").get<size_t>());
+    EXPECT_EQ(line.rfind(start, 0), 0u) << start << "\n" << line;
+  }
+}
+
+}  // namespace
+
+// bench lod --json: every level of the chain (the rows of the text's table, as its CSV has them), each mesh's chain
+// figures, and the scene's triangles those of the levels its instances drew.
+TEST(Cli, BenchLodJsonHoldsEveryLevelRowChainAndScene) {
   const std::string csv = output("bench_lod.csv");
   fs::remove(csv);
   const SplitOutcome json =
@@ -1084,30 +1114,8 @@ TEST(Cli, BenchLodJsonHoldsEveryRowTheTextPrints) {
               chain.at("one_level_seconds").get<double>());
   const nlohmann::json& levels = j.at("levels");
   ASSERT_EQ(levels.size(), chain.at("levels").get<size_t>());
-  std::istringstream csv_lines(slurp(csv));
-  std::string line;
-  std::getline(csv_lines, line);  // the header
-  size_t triangles0 = 0;
-  for (const nlohmann::json& r : levels) {
-    expectTypes(r, {{"mesh", "string"},
-                    {"level", "number"},
-                    {"width", "number"},
-                    {"height", "number"},
-                    {"defined_samples", "number"},
-                    {"triangles", "number"},
-                    {"geometry_psnr_db", "number|null"},
-                    {"normal_psnr_db", "number|null"},
-                    {"meshopt_triangles", "number"},
-                    {"meshopt_geometry_psnr_db", "number|null"},
-                    {"meshopt_normal_psnr_db", "number|null"},
-                    {"geometry_psnr_delta_db", "number|null"}});
-    ASSERT_TRUE(std::getline(csv_lines, line));
-    const std::string start = format("%s,%zu,%d,%d,%zu,%zu,", r.at("mesh").get<std::string>().c_str(),
-                                     r.at("level").get<size_t>(), r.at("width").get<int>(), r.at("height").get<int>(),
-                                     r.at("defined_samples").get<size_t>(), r.at("triangles").get<size_t>());
-    EXPECT_EQ(line.rfind(start, 0), 0u) << start << "\n" << line;
-    if (r.at("level") == 0) triangles0 = r.at("triangles").get<size_t>();
-  }
+  expectLevelRowsAsCsv(levels, slurp(csv));
+  const size_t triangles0 = levels.at(0).at("triangles").get<size_t>();
   const nlohmann::json& scene = j.at("scene");
   expectTypes(scene, {{"instances", "number"},
                       {"mesh", "string"},
