@@ -766,8 +766,10 @@ TEST(Cli, BenchSceneTimesTheCulledAndUnculledRowsAskedFor) {
 // frame times), and with a mesh input the build's lines stay off stdout.
 TEST(Cli, BenchSceneJsonHoldsEveryRowTheTextPrints) {
   const std::string spot = std::string(MCGIM_TEST_DATA_DIR) + "/spot_8k.exr";
-  const SplitOutcome json =
-      runApart("bench scene " + spot + " --grid 3x2 --frames 1 --size 160x120 --occlusion --json");
+  const std::string args = "bench scene " + spot + " --grid 3x2 --frames 1 --size 160x120";
+  const SplitOutcome text = runApart(args + " --occlusion");
+  ASSERT_EQ(text.code, 0) << text.out << text.err;
+  const SplitOutcome json = runApart(args + " --occlusion --json");
   ASSERT_EQ(json.code, 0) << json.out << json.err;
   const nlohmann::json j = stdoutJson(json);
   ASSERT_TRUE(j.is_object()) << json.out;
@@ -804,6 +806,11 @@ TEST(Cli, BenchSceneJsonHoldsEveryRowTheTextPrints) {
                     {"triangles", "number"},
                     {"draws", "number"},
                     {"frame_ms", "number"}});
+    const std::string line =
+        format("%-8s %-4s %9zu %9zu %11zu %11zu %7zu ", r.at("view").get<std::string>().c_str(),
+               r.at("cull").get<std::string>().c_str(), r.at("tiles_drawn").get<size_t>(), r.at("tiles").get<size_t>(),
+               r.at("triangles_drawn").get<size_t>(), r.at("triangles").get<size_t>(), r.at("draws").get<size_t>());
+    EXPECT_NE(text.out.find(line), std::string::npos) << line << "\n" << text.out;
     EXPECT_LE(r.at("tiles_drawn").get<size_t>(), r.at("tiles").get<size_t>()) << r.dump();
     if (r.at("cull") == "off") {
       EXPECT_EQ(r.at("tiles_drawn"), r.at("tiles")) << r.dump();
@@ -822,8 +829,7 @@ TEST(Cli, BenchSceneJsonHoldsEveryRowTheTextPrints) {
     const double on = row(c.at("view"), c.at("cull")).at("frame_ms"), off = row(c.at("view"), "off").at("frame_ms");
     if (on > 0) expectRatio(c.at("unculled_per_culled").get<double>(), off, on);
   }
-  const auto off =
-      stdoutJson(runApart("bench scene " + spot + " --grid 3x2 --frames 1 --size 160x120 --cull off --json"));
+  const auto off = stdoutJson(runApart(args + " --cull off --json"));
   ASSERT_TRUE(off.is_object());
   EXPECT_EQ(off.at("rows").size(), 3u);
   EXPECT_EQ(off.at("comparisons").size(), 0u);
