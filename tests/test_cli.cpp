@@ -339,8 +339,8 @@ TEST(Cli, OneThreadAndTwoWriteTheSameBytes) {
     for (int threads : {1, 2}) {
       files[threads - 1] = output(std::string("threads") + std::to_string(threads) + "_" + mesh + ".exr");
       fs::remove(files[threads - 1]);
-      Outcome b = run("build " + asset(mesh) + " -o " + files[threads - 1] + " --budget 16384 --levels 2 -q --metric-samples 0" +
-                      " --threads " + std::to_string(threads));
+      Outcome b = run("build " + asset(mesh) + " -o " + files[threads - 1] +
+                      " --budget 16384 --levels 2 -q --metric-samples 0" + " --threads " + std::to_string(threads));
       ASSERT_EQ(b.code, 0) << mesh << ": " << b.out;
     }
     const std::string one = slurp(files[0]);
