@@ -51,7 +51,7 @@ mcgim_stage(mcgim_pack SOURCES pack.cpp pack_tetris.cpp pack_rectangle.cpp pack_
   DEPS mcgim_raster)
 mcgim_stage(mcgim_sample SOURCES sample.cpp zipper.cpp DEPS mcgim_raster mcgim_pack mcgim_image)
 mcgim_stage(mcgim_optimize SOURCES optimize.cpp DEPS mcgim_metrics mcgim_image)
-mcgim_stage(mcgim_build SOURCES build.cpp remedies.cpp levels.cpp DEPS mcgim_optimize mcgim_sample)
+mcgim_stage(mcgim_build SOURCES build.cpp remedies.cpp levels.cpp chart_count.cpp DEPS mcgim_optimize mcgim_sample)
 # Scenes: instances of MCGIMs and meshes with transforms and a camera, read from JSON scene files.
 mcgim_stage(mcgim_scene SOURCES scene.cpp DEPS mcgim_build nlohmann_json::nlohmann_json)
 # The figures of every stage as JSON (the keys of --json and of the Python module's dicts).

@@ -48,7 +48,7 @@ std::string describeOptions(const BuildOptions& o) {
 
 std::string describeAllOptions(const BuildOptions& o) {
   std::ostringstream s;
-  s << describeOptions(o) << " levels=" << o.levels << " seeds=" << o.seed_tries
+  s << describeOptions(o) << " auto_charts=" << o.auto_charts << " levels=" << o.levels << " seeds=" << o.seed_tries
     << " smooth=" << o.chartify.smooth_boundaries << " grow=" << o.pack.grow_charts
     << " grow_loss=" << o.pack.grow_stretch_loss << " outer=" << o.optimize.outer_iterations
     << " inner=" << o.optimize.inner_iterations << " smoothness=" << o.optimize.smoothness
@@ -197,6 +197,10 @@ Result<GeometryImage> buildFinest(const Mesh& mesh, const BuildOptions& options,
 
 Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progress& progress, BuildReport* report,
                             BuildArtifacts* artifacts) {
+  if (options.auto_charts)
+    return detail::withChosenChartCount(mesh, options, progress, report, [&](const BuildOptions& chosen) {
+      return build(mesh, chosen, progress, report, artifacts);
+    });
   BuildArtifacts local;
   detail::RecoveryReport recovered;
   return detail::buildFinest(mesh, options, progress, report, artifacts ? *artifacts : local, recovered);

@@ -18,6 +18,8 @@ struct BuildOptions {
   ZipperOptions zipper;
   OptimizeOptions optimize;
   bool optimize_enabled = true;
+  // The chart count chosen for the budget (chooseChartCount, chart_count.h) instead of chartify.charts.
+  bool auto_charts = false;
   // Chartification seeds tried (beyond the paper, whose Lloyd clustering starts from a random face): seeds
   // chartify.seed .. chartify.seed + seed_tries − 1 are each chartified, parametrized and packed, and the one
   // whose packing holds the most defined samples (the finest sampling the budget allows; ties: the lower seed)
@@ -63,6 +65,15 @@ struct SeedTry {
   double packing_efficiency = 0;
 };
 
+// One candidate of chooseChartCount: its geometry PSNR (dB) without §4.6, or the build's error.
+struct ChartCountTry {
+  int charts = 0;
+  bool built = false;
+  double geometry_psnr = 0;
+  double seconds = 0;
+  std::string error;
+};
+
 struct StageTime {
   std::string stage;
   double seconds = 0;
@@ -95,6 +106,11 @@ struct BuildReport {
   std::vector<SeedTry> seed_tries;  // with BuildOptions::seed_tries > 1, every seed tried, in order
   std::vector<LevelReport> levels;  // buildLevels: every level built, finest first
   std::string chain_end;            // buildLevels with levels = 0: why no coarser level was added
+  // BuildOptions::auto_charts: every count tried, in order (the one built is chartify.charts), and the search's
+  // seconds (also the "chart count" stage of `times`).
+  std::vector<ChartCountTry> chart_count_tries;
+  int chart_count = 0;  // the count chosen
+  double chart_count_seconds = 0;
 };
 
 // Intermediate results, for tools that show them (the viewer's chart table, `mcgim chartify`).

@@ -80,8 +80,17 @@ nlohmann::json toJson(const BuildReport& r) {
   for (const SeedTry& t : r.seed_tries)
     seeds.push_back(
         {{"seed", t.seed}, {"defined_samples", t.defined_samples}, {"packing_efficiency", t.packing_efficiency}});
+  nlohmann::json counts = nlohmann::json::array();
+  for (const ChartCountTry& t : r.chart_count_tries)
+    counts.push_back({{"charts", t.charts},
+                      {"built", t.built},
+                      {"geometry_psnr_db", t.built ? finiteOrNull(t.geometry_psnr) : nlohmann::json()},
+                      {"seconds", t.seconds},
+                      {"error", t.built ? nlohmann::json() : nlohmann::json(t.error)}});
   const ChartifyMetrics& c = r.chartify;
   return {{"seed", r.seed},
+          {"chart_count_tries", counts},
+          {"chart_count", r.chart_count_tries.empty() ? nlohmann::json() : nlohmann::json(r.chart_count)},
           {"seed_tries", seeds},
           {"charts", c.charts},
           {"chartify_iterations", c.iterations},

@@ -161,6 +161,10 @@ Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOpti
                                                BuildReport* report, BuildArtifacts* artifacts) {
   if (options.levels < 0 || options.levels > int(kMaxLevels))
     return makeError(ErrorCode::BadUsage, "levels must be 0 (automatic) to " + std::to_string(kMaxLevels));
+  if (options.auto_charts)
+    return detail::withChosenChartCount(mesh, options, progress, report, [&](const BuildOptions& chosen) {
+      return buildLevels(mesh, chosen, progress, report, artifacts);
+    });
   BuildArtifacts local;
   BuildArtifacts& a = artifacts ? *artifacts : local;
   detail::RecoveryReport recovered;

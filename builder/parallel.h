@@ -13,8 +13,8 @@
 
 namespace mcgim {
 
-// Caps the threads of every parallel loop of the process while it lives (the innermost cap in force wins, as
-// tbb::global_control's); threads >= 1. Without one, loops use every core the process may run on.
+// Caps the threads of every parallel loop of the process while it lives (of several caps in force the smallest
+// wins, tbb::global_control's rule); threads >= 1. Without one, loops use every core the process may run on.
 class ThreadLimit {
  public:
   explicit ThreadLimit(int threads);

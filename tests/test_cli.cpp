@@ -354,6 +354,34 @@ TEST(Cli, OneThreadAndTwoWriteTheSameBytes) {
   EXPECT_FALSE(fs::exists(exr));
 }
 
+// --charts auto lists the counts it tried (text and JSON) and builds the best; a count out of range or a word
+// other than auto is a one-line usage error.
+TEST(Cli, ChartsAutoListsTheCountsTriedAndBuildsTheBest) {
+  const std::string exr = output("charts_auto.exr");
+  fs::remove(exr);
+  const std::string args = "build " + asset("spot.obj") + " -o " + exr + " --budget 4096 --levels 1 --charts auto";
+  Outcome text = run(args + " -q --metric-samples 0");
+  ASSERT_EQ(text.code, 0) << text.out;
+  EXPECT_NE(text.out.find("chart count        tried 25: "), std::string::npos) << text.out;
+  Outcome json = run(args + " --json --metric-samples 0");
+  ASSERT_EQ(json.code, 0) << json.out;
+  const auto j = nlohmann::json::parse(json.out.substr(json.out.find('{')), nullptr, false);
+  ASSERT_TRUE(j.is_object()) << json.out;
+  const nlohmann::json& tries = j.at("build").at("chart_count_tries");
+  ASSERT_GE(tries.size(), 3u);
+  double best = -1e300;
+  for (const auto& t : tries) best = std::max(best, t.at("geometry_psnr_db").get<double>());
+  Outcome info = run("info " + exr);
+  bool chosen_is_best = false;
+  for (const auto& t : tries)
+    if (t.at("geometry_psnr_db").get<double>() == best)
+      chosen_is_best = chosen_is_best ||
+                       info.out.find("charts=" + std::to_string(t.at("charts").get<int>()) + " ") != std::string::npos;
+  EXPECT_TRUE(chosen_is_best) << info.out << "\n" << tries.dump();
+  expectRefusedInOneLine({"build " + asset("spot.obj") + " -o " + exr + " --charts 0",
+                          "build " + asset("spot.obj") + " -o " + exr + " --charts many"});
+}
+
 // Levels of detail from the command line: build writes the chain, info lists it, export takes any level,
 // render --lod picks one (auto: never finer farther away), and a level the file lacks is one line, exit 2.
 // build --up records the up axis; render takes it from the header unless --up overrides it; a bad axis is a
@@ -870,7 +898,7 @@ TEST(Cli, BenchSceneJsonHoldsEveryRowTheTextPrints) {
 TEST(Cli, BenchBuilderJsonHoldsEveryRowTheTextPrints) {
   const std::string file = output("bench_builder.json");
   const std::string args = "bench builder --mesh " + asset("woody.obj") +
-                           " --budgets 1024,2048 --subdivisions 1 --charts 8 --no-optimize --csv " +
+                           " --budgets 1024,2048 --subdivisions 1 --speedup-threads 2 --charts 8 --no-optimize --csv " +
                            output("bench_builder.csv") + " --json-file " + file;
   const SplitOutcome text = runApart(args);
   ASSERT_EQ(text.code, 0) << text.out << text.err;
@@ -886,13 +914,14 @@ TEST(Cli, BenchBuilderJsonHoldsEveryRowTheTextPrints) {
                   {"optimize", "boolean"},
                   {"rows", "array"},
                   {"growth", "array"},
+                  {"speedup", "object"},
                   {"ok", "boolean"},
                   {"csv_file", "string"},
                   {"json_file", "string"}});
   EXPECT_EQ(j.at("subdivision_budget").get<size_t>(), 2048u);
   EXPECT_TRUE(j.at("ok").get<bool>());
   const nlohmann::json& rows = j.at("rows");
-  ASSERT_EQ(rows.size(), 3u);  // two budgets, one subdivision
+  ASSERT_EQ(rows.size(), 5u);  // two budgets, one subdivision, the middle budget on 1 and 2 threads
   for (const nlohmann::json& r : rows) {
     expectTypes(r, {{"mesh", "string"},
                     {"subdivisions", "number"},
@@ -924,6 +953,17 @@ TEST(Cli, BenchBuilderJsonHoldsEveryRowTheTextPrints) {
   const std::string growth =
       format("growth %zu -> %zu faces", g.at("from_faces").get<size_t>(), g.at("to_faces").get<size_t>());
   EXPECT_NE(text.out.find(growth), std::string::npos) << growth << "\n" << text.out;
+  const nlohmann::json& speedup = j.at("speedup");
+  EXPECT_EQ(rows[3].at("threads").get<int>(), 1);
+  EXPECT_EQ(rows[4].at("threads").get<int>(), 2);
+  EXPECT_TRUE(rows[2].at("threads").is_null());
+  EXPECT_EQ(speedup.at("budget").get<size_t>(), 2048u);
+  EXPECT_EQ(speedup.at("threads").get<int>(), 2);
+  EXPECT_TRUE(speedup.at("identical_defined").get<bool>());
+  EXPECT_EQ(rows[3].at("defined_samples"), rows[1].at("defined_samples"));
+  expectRatio(speedup.at("speedup").get<double>(), rows[3].at("total_seconds").get<double>(),
+              rows[4].at("total_seconds").get<double>());
+  EXPECT_NE(text.out.find("speed-up 2 threads over 1: x"), std::string::npos) << text.out;
   EXPECT_EQ(nlohmann::json::parse(slurp(file), nullptr, false), rows);
 }
 
@@ -933,7 +973,7 @@ TEST(Cli, BenchBuilderJsonFileWritesTheRowsThere) {
   fs::remove(csv);
   fs::remove(file);
   const std::string args = "bench builder --mesh " + asset("woody.obj") +
-                           " --budgets 1024 --subdivisions 0 --charts 8 --no-optimize --csv " + csv;
+                           " --budgets 1024 --subdivisions 0 --speedup-threads 1 --charts 8 --no-optimize --csv " + csv;
   Outcome r = run(args + " --json-file " + file);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("wrote " + csv + " and " + file), std::string::npos) << r.out;

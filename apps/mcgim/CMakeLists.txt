@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED CONFIG)
 add_executable(mcgim main.cpp cli.cpp cmd_info.cpp cmd_compare.cpp cmd_export.cpp cmd_build.cpp cmd_demo.cpp
   cmd_chartify.cpp cmd_pack.cpp cmd_render.cpp cmd_table1.cpp cmd_bench.cpp cmd_view.cpp cmd_texture.cpp cmd_encode.cpp cmd_bench_compress.cpp
-  cmd_bench_lod.cpp cmd_bench_scene.cpp build_one.cpp cmd_batch.cpp batch_plan.cpp)
+  cmd_bench_lod.cpp cmd_bench_scene.cpp cmd_bench_charts.cpp build_one.cpp cmd_batch.cpp batch_plan.cpp)
 target_include_directories(mcgim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # meshoptimizer (Debian libmeshoptimizer-dev): the simplifier `mcgim bench lod` measures every level against.
 find_package(meshoptimizer REQUIRED CONFIG)

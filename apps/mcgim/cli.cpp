@@ -4,6 +4,7 @@
 
 #include <cinttypes>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "mcgim_file.h"
@@ -118,9 +119,23 @@ void addBuildOptions(CLI::App& app, BuildOptions& o) {
   app.add_option("--budget", o.pack.budget, "upper bound on the number of samples (width*height)")
       ->capture_default_str()
       ->check(CLI::Range(size_t(16), size_t(1) << 30));
-  app.add_option("--charts", o.chartify.charts, "requested number of charts (more are made where needed)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
+  app.add_option_function<std::string>(
+         "--charts",
+         [&o](const std::string& value) {
+           o.auto_charts = value == "auto";
+           if (!o.auto_charts) o.chartify.charts = std::stoi(value);
+         },
+         "requested number of charts (more are made where needed), or auto: the count of 5, 10, 25, 50, 100 of the "
+         "best geometry PSNR at the budget, by a hill climb from 25 (the counts tried are listed)")
+      ->default_str(std::to_string(o.chartify.charts))
+      ->check(CLI::Validator(
+          [](std::string& value) -> std::string {
+            if (value == "auto") return "";
+            char* end = nullptr;
+            const long n = std::strtol(value.c_str(), &end, 10);
+            return end != value.c_str() && *end == '\0' && n >= 1 && n <= 100000 ? "" : "--charts: 1 to 100000 or auto";
+          },
+          "COUNT|auto"));
   app.add_option("--seed", o.chartify.seed, "random seed of the chartification")->capture_default_str();
   app.add_option("--seeds", o.seed_tries,
                  "chartification seeds tried, from --seed on; the one whose packing holds the most samples is built")
@@ -183,12 +198,24 @@ void printSeedTries(const std::vector<SeedTry>& tries, uint64_t seed) {
   std::printf("; kept seed %llu\n", (unsigned long long)seed);
 }
 
+// --charts auto: every count tried with its PSNR without §4.6 (or why it failed).
+void printChartCountTries(const BuildReport& r) {
+  if (r.chart_count_tries.empty()) return;
+  std::printf("chart count        tried");
+  for (const ChartCountTry& t : r.chart_count_tries) {
+    std::printf("%s %d: ", &t == &r.chart_count_tries.front() ? "" : ",", t.charts);
+    t.built ? std::printf("%.2f dB", t.geometry_psnr) : std::printf("failed");
+  }
+  std::printf(" (geometry PSNR without §4.6, %.2f s): %d\n", r.chart_count_seconds, r.chart_count);
+}
+
 void printBuildReport(const BuildReport& r) {
   const auto& rec = r.reconstruction;
   const char* state =
       r.chartify.converged ? "converged" : (r.chartify.cycled ? "cycle" : (r.chartify.capped ? "capped" : "-"));
   std::printf("charts             %zu (%d iterations, %s; %zu faces smoothed)\n", r.chartify.charts,
               r.chartify.iterations, state, r.chartify.smoothed_faces);
+  printChartCountTries(r);
   printSeedTries(r.seed_tries, r.seed);
   std::printf("stretch efficiency %.2f%% (flipped %zu, repairs %zu); %.2f%% as packed\n", 100 * r.stretch_efficiency,
               r.flipped_triangles, r.param_repairs, 100 * r.packed_stretch_efficiency);

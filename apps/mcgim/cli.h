@@ -114,6 +114,7 @@ void addBench(CLI::App& app, Handler& handler);
 void addCompressBench(CLI::App& bench, Handler& handler);
 void addLodBench(CLI::App& bench, Handler& handler);
 void addSceneBench(CLI::App& bench, Handler& handler);
+void addChartsBench(CLI::App& bench, Handler& handler);
 void addView(CLI::App& app, Handler& handler);
 void addTexture(CLI::App& app, Handler& handler);
 void addEncode(CLI::App& app, Handler& handler);

@@ -9,11 +9,13 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "cli.h"
 #include "engine_bench.h"
 #include "json_report.h"
+#include "parallel.h"
 #include "procedural.h"
 #include "renderer.h"
 
@@ -24,22 +26,28 @@ namespace {
 struct BenchRow {
   std::string mesh;
   int subdivisions = 0;  // times the mesh was subdivided
+  int threads = 0;       // the child's thread cap (0: none, every core)
   size_t faces = 0, budget = 0;
   std::vector<StageTime> times;
   double total = 0, peak_mib = 0;
   size_t defined = 0;
   bool ok = false;
   std::string error;
-  // The mesh as the table and the CSV name it: with " /N" when subdivided N times.
-  std::string label() const { return subdivisions > 0 ? mesh + " /" + std::to_string(subdivisions) : mesh; }
+  // The mesh as the table and the CSV name it: with " /N" when subdivided N times, " tK" when capped at K threads.
+  std::string label() const {
+    const std::string name = subdivisions > 0 ? mesh + " /" + std::to_string(subdivisions) : mesh;
+    return threads > 0 ? name + " t" + std::to_string(threads) : name;
+  }
 };
 
-// Runs one build in a child process; the child writes "stage seconds" lines, then "peak KiB", then "defined N".
-BenchRow runChild(const Mesh& mesh, const std::string& name, size_t budget, const BuildOptions& base) {
+// Runs one build in a child process (capped at `threads` threads, 0: none); the child writes "stage seconds"
+// lines, then "peak KiB", then "defined N".
+BenchRow runChild(const Mesh& mesh, const std::string& name, size_t budget, const BuildOptions& base, int threads = 0) {
   BenchRow row;
   row.mesh = name;
   row.faces = mesh.faces.size();
   row.budget = budget;
+  row.threads = threads;
   int fd[2];
   if (pipe(fd) != 0) {
     row.error = "pipe failed";
@@ -48,6 +56,8 @@ BenchRow runChild(const Mesh& mesh, const std::string& name, size_t budget, cons
   pid_t pid = fork();
   if (pid == 0) {
     close(fd[0]);
+    std::optional<ThreadLimit> limit;
+    if (threads > 0) limit.emplace(threads);
     BuildOptions o = base;
     o.pack.budget = budget;
     BuildReport report;
@@ -101,8 +111,17 @@ struct BuilderBenchArgs {
   std::string mesh = "assets/horse.ply", csv = "bench-builder.csv", json_file = "bench-builder.json";
   std::vector<size_t> budgets{16384, 65536, 262144};
   int subdivisions = 2;
+  int speedup_threads = 0;  // the speed-up rows: the middle budget on 1 thread and on this many (0: every core)
   BuildOptions options;
   bool json = false;  // one JSON object on stdout instead of the text
+};
+
+// The middle budget built on one thread and on `threads`: the builder's parallel speed-up, measured in one run.
+struct SpeedupRow {
+  int threads = 0;
+  double one_thread_seconds = 0, threads_seconds = 0;
+  bool identical_defined = false;  // both builds defined the same samples (the output does not depend on threads)
+  double speedup() const { return one_thread_seconds / threads_seconds; }
 };
 
 // The table's header line.
@@ -162,6 +181,7 @@ nlohmann::json benchRowJson(const BenchRow& r) {
   auto measured = [&](const nlohmann::json& x) { return r.ok ? x : nlohmann::json(); };
   return {{"mesh", r.mesh},
           {"subdivisions", r.subdivisions},
+          {"threads", r.threads > 0 ? nlohmann::json(r.threads) : nlohmann::json()},
           {"faces", r.faces},
           {"budget", r.budget},
           {"ok", r.ok},
@@ -229,23 +249,54 @@ std::vector<BenchRow> builderBenchRows(const Mesh& mesh, const BuilderBenchArgs&
   return rows;
 }
 
+// The speed-up rows (both also in `rows`, printed unless a.json); none when only one thread is available.
+std::optional<SpeedupRow> speedupRow(const Mesh& mesh, const BuilderBenchArgs& a, std::vector<BenchRow>& rows) {
+  const int threads = a.speedup_threads > 0 ? a.speedup_threads : activeThreads();
+  if (threads < 2) return std::nullopt;
+  const size_t mid = a.budgets[a.budgets.size() / 2];
+  SpeedupRow s;
+  s.threads = threads;
+  for (int t : {1, threads}) {
+    rows.push_back(runChild(mesh, mesh.source, mid, a.options, t));
+    if (!a.json) printBenchRow(rows.back());
+  }
+  const BenchRow &one = rows[rows.size() - 2], &many = rows.back();
+  if (!one.ok || !many.ok) return std::nullopt;
+  s.one_thread_seconds = one.total;
+  s.threads_seconds = many.total;
+  s.identical_defined = one.defined == many.defined;
+  return s;
+}
+
 // `mcgim bench builder`: the rows, the growth exponents, the CSV and JSON files, the text or (a.json) the JSON
 // object; 1 when a build failed.
 int runBuilderBench(const BuilderBenchArgs& a) {
   auto mesh = loadMesh(a.mesh);
   if (!mesh) return fail(mesh.error());
   if (!a.json) printBenchHeader();
-  const std::vector<BenchRow> rows = builderBenchRows(*mesh, a);
+  std::vector<BenchRow> rows = builderBenchRows(*mesh, a);
   const std::vector<GrowthRow> growth = growthRows(rows, a.budgets.size());
+  const std::optional<SpeedupRow> speedup = speedupRow(*mesh, a, rows);
   nlohmann::json json_rows = nlohmann::json::array();
   for (const BenchRow& r : rows) json_rows.push_back(benchRowJson(r));
   writeBenchRows(rows, json_rows, a.csv, a.json_file);
   bool all_ok = true;
   for (const auto& r : rows) all_ok = all_ok && r.ok;
   if (a.json) {
-    printJson(builderBenchJson(a, json_rows, growth, all_ok));
+    nlohmann::json out = builderBenchJson(a, json_rows, growth, all_ok);
+    out["speedup"] = nullptr;
+    if (speedup)
+      out["speedup"] = {
+          {"budget", a.budgets[a.budgets.size() / 2]},         {"threads", speedup->threads},
+          {"one_thread_seconds", speedup->one_thread_seconds}, {"threads_seconds", speedup->threads_seconds},
+          {"speedup", finiteOrNull(speedup->speedup())},       {"identical_defined", speedup->identical_defined}};
+    printJson(out);
   } else {
     printGrowth(growth);
+    if (speedup)
+      std::printf("speed-up %d threads over 1: x%.2f (%.2f s -> %.2f s), defined samples %s\n", speedup->threads,
+                  speedup->speedup(), speedup->one_thread_seconds, speedup->threads_seconds,
+                  speedup->identical_defined ? "identical" : "DIFFERENT");
     std::printf("wrote %s and %s\n", a.csv.c_str(), a.json_file.c_str());
   }
   return all_ok ? 0 : 1;
@@ -261,6 +312,11 @@ void addBuilderBench(CLI::App& bench, Handler& handler) {
   cmd->add_option("--subdivisions", a->subdivisions,
                   "also build the mesh subdivided 1..N times (1-to-4) at the middle budget")
       ->capture_default_str();
+  cmd->add_option("--speedup-threads", a->speedup_threads,
+                  "also build the middle budget on 1 thread and on N, the speed-up of N over 1 (0: every core; "
+                  "1: skip)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--csv", a->csv, "CSV output")->capture_default_str();
   cmd->add_option("--json-file", a->json_file, "JSON output file (the rows of --json)")->capture_default_str();
   cmd->add_flag("--json", a->json, "print one JSON object instead of the text (keys: README, JSON output)");
@@ -338,13 +394,15 @@ void addEngineBench(CLI::App& bench, Handler& handler) {
 
 void addBench(CLI::App& app, Handler& handler) {
   auto* bench = app.add_subcommand(
-      "bench", "benchmarks: `bench builder`, `bench engine`, `bench compress`, `bench lod` and `bench scene`");
+      "bench",
+      "benchmarks: `bench builder`, `bench engine`, `bench compress`, `bench lod`, `bench scene` and `bench charts`");
   bench->require_subcommand(1);
   addEngineBench(*bench, handler);
   addCompressBench(*bench, handler);
   addLodBench(*bench, handler);
   addSceneBench(*bench, handler);
   addBuilderBench(*bench, handler);
+  addChartsBench(*bench, handler);
 }
 
 }  // namespace mcgim::cli

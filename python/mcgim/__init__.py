@@ -125,7 +125,8 @@ def build(
 
     The keywords are the options of ``mcgim build`` with its defaults and ranges (``levels=0``: levels until the
     coarsest has about 1,000 defined samples; ``levels=1``: one image). ``up`` records the model's up axis
-    ("+x" ... "-z") in every level for :func:`render`. ``metric_samples`` samples per surface measure level 0
+    ("+x" ... "-z") in every level for :func:`render`; ``charts="auto"`` chooses the count for the budget (the
+    counts tried are the report's ``build["chart_count_tries"]``). ``metric_samples`` samples per surface measure level 0
     against the mesh (0: no ``quality``). ``progress``, when given, is called as ``progress(stage, fraction)``.
     The GIL is released while the builder runs.
 

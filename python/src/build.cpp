@@ -63,7 +63,12 @@ BuildOptions buildOptionsOf(const py::dict& o) {
   BuildOptions b;
   b.levels = 0;
   readOption(o, "budget", b.pack.budget, 16, double(size_t(1) << 30));
-  readOption(o, "charts", b.chartify.charts, 1, 100000);
+  if (o.contains("charts") && py::isinstance<py::str>(o["charts"])) {
+    if (o["charts"].cast<std::string>() != "auto") raise(ErrorCode::BadUsage, "charts: a count or \"auto\"");
+    b.auto_charts = true;
+  } else {
+    readOption(o, "charts", b.chartify.charts, 1, 100000);
+  }
   readOption(o, "seed", b.chartify.seed, 0, 18446744073709549568.0);
   readOption(o, "seeds", b.seed_tries, 1, 1000);
   readOption(o, "lambda_", b.chartify.lambda, 0, 1e300);
