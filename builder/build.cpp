@@ -197,10 +197,13 @@ Result<GeometryImage> buildFinest(const Mesh& mesh, const BuildOptions& options,
 
 Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progress& progress, BuildReport* report,
                             BuildArtifacts* artifacts) {
-  if (options.auto_charts)
-    return detail::withChosenChartCount(mesh, options, progress, report, [&](const BuildOptions& chosen) {
-      return build(mesh, chosen, progress, report, artifacts);
-    });
+  if (options.auto_charts) {  // buildLevels searches the count and keeps the chosen count's level 0
+    BuildOptions one = options;
+    one.levels = 1;
+    auto levels = buildLevels(mesh, one, progress, report, artifacts);
+    if (!levels) return levels.error();
+    return std::move(levels->front());
+  }
   BuildArtifacts local;
   detail::RecoveryReport recovered;
   return detail::buildFinest(mesh, options, progress, report, artifacts ? *artifacts : local, recovered);

@@ -18,7 +18,7 @@ struct BuildOptions {
   ZipperOptions zipper;
   OptimizeOptions optimize;
   bool optimize_enabled = true;
-  // The chart count chosen for the budget (chooseChartCount, chart_count.h) instead of chartify.charts.
+  // The chart count chosen for the budget (chart_count.h) instead of chartify.charts.
   bool auto_charts = false;
   // Chartification seeds tried (beyond the paper, whose Lloyd clustering starts from a random face): seeds
   // chartify.seed .. chartify.seed + seed_tries − 1 are each chartified, parametrized and packed, and the one
@@ -65,7 +65,7 @@ struct SeedTry {
   double packing_efficiency = 0;
 };
 
-// One candidate of chooseChartCount: its geometry PSNR (dB) without §4.6, or the build's error.
+// One count tried by BuildOptions::auto_charts (chart_count.h): its level 0's geometry PSNR (dB), or the error.
 struct ChartCountTry {
   int charts = 0;
   bool built = false;

@@ -10,53 +10,23 @@ namespace mcgim {
 
 namespace {
 
-double secondsSince(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
-}
-
-// Candidate `charts` built as chooseChartCount describes and measured.
-ChartCountTry tryCount(const Mesh& mesh, const BuildOptions& options, const ChartCountOptions& o, int charts,
-                       std::optional<Error>& first_error) {
-  const auto start = std::chrono::steady_clock::now();
-  BuildOptions run = options;
-  run.chartify.charts = charts;
-  run.optimize_enabled = false;
-  run.levels = 1;
-  run.auto_charts = false;
-  ChartCountTry t;
-  t.charts = charts;
-  auto image = build(mesh, run);
-  if (image) {
-    const SourceError e = measureSourceError(mesh, *image, o.samples);
-    t.built = true;
-    t.geometry_psnr = e.rms > 0 ? -20 * std::log10(e.rms) : std::numeric_limits<double>::infinity();
-  } else {
-    t.error = image.error().message;
-    if (!first_error) first_error = image.error();
-  }
-  t.seconds = secondsSince(start);
-  return t;
-}
-
 double score(const ChartCountTry& t) { return t.built ? t.geometry_psnr : -std::numeric_limits<double>::infinity(); }
 
 }  // namespace
 
-Result<ChartCountChoice> chooseChartCount(const Mesh& mesh, const BuildOptions& options,
-                                          const ChartCountOptions& count_options, Progress& progress) {
+Result<ChartCountChoice> climbChartCount(const ChartCountOptions& options,
+                                         const std::function<ChartCountTry(int charts)>& attempt) {
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<int>& c = count_options.candidates;
+  const std::vector<int>& c = options.candidates;
   if (c.empty()) return makeError(ErrorCode::BadUsage, "chart count search: no candidate counts");
   size_t at = 0;
   for (size_t i = 1; i < c.size(); ++i)
-    if (std::abs(c[i] - count_options.start) < std::abs(c[at] - count_options.start)) at = i;
+    if (std::abs(c[i] - options.start) < std::abs(c[at] - options.start)) at = i;
   ChartCountChoice choice;
   std::vector<std::optional<ChartCountTry>> tried(c.size());
-  std::optional<Error> first_error;
   auto evaluate = [&](size_t i) -> const ChartCountTry& {
     if (!tried[i]) {
-      progress.stage(("charts " + std::to_string(c[i])).c_str());
-      tried[i] = tryCount(mesh, options, count_options, c[i], first_error);
+      tried[i] = attempt(c[i]);
       choice.tries.push_back(*tried[i]);
     }
     return *tried[i];
@@ -69,8 +39,8 @@ Result<ChartCountChoice> chooseChartCount(const Mesh& mesh, const BuildOptions& 
     if (best == at) break;
     at = best;
   }
-  choice.seconds = secondsSince(start);
-  if (!tried[at]->built) return *first_error;
+  choice.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!tried[at]->built) return makeError(ErrorCode::BadInput, choice.tries.front().error);
   choice.charts = c[at];
   return choice;
 }

@@ -2,6 +2,7 @@
 // seams, and the best count between depends on the mesh and the budget).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -12,7 +13,6 @@ namespace mcgim {
 struct ChartCountOptions {
   std::vector<int> candidates = {5, 10, 25, 50, 100};  // counts the search may try, ascending
   int start = 25;                                      // the search starts at the candidate nearest this
-  size_t samples = 100000;                             // area-uniform samples per surface of each try's geometry PSNR
 };
 
 struct ChartCountChoice {
@@ -21,14 +21,15 @@ struct ChartCountChoice {
   double seconds = 0;                // the whole search
 };
 
-// A hill climb over options.candidates from the one nearest `start`: each count tried is built as `options`
-// builds it (its budget, seed, seed tries) but one level and without §4.6 optimization, which moves every
-// count's PSNR alike, and measured against `mesh` (geometry PSNR, `samples` per surface); the climb moves to
-// the better neighbour while it gains and stops at a count both of whose neighbours are no better. A count
-// whose build fails counts as the worst. Deterministic for a given mesh and options. Error: every try failed
-// (the error of the first).
-Result<ChartCountChoice> chooseChartCount(const Mesh& mesh, const BuildOptions& options,
-                                          const ChartCountOptions& count_options = {},
-                                          Progress& progress = nullProgress());
+// A hill climb over options.candidates from the one nearest `start`: `attempt(count)` builds and measures a count
+// (a failed build counts as the worst); the climb moves to the better neighbour while it gains and stops at a
+// count neither of whose neighbours is better, which is then the best of every count tried. Each count is
+// attempted at most once. Error: every count tried failed (the first failure's message, as BadInput).
+Result<ChartCountChoice> climbChartCount(const ChartCountOptions& options,
+                                         const std::function<ChartCountTry(int charts)>& attempt);
+
+// BuildOptions::auto_charts: build() and buildLevels() run climbChartCount, each attempt level 0 at the count
+// (the whole pipeline, §4.6 included) measured by the geometry PSNR of its SourceError
+// (BuildOptions::level_error_samples per surface; 100,000 when 0), and keep the chosen count's level 0.
 
 }  // namespace mcgim

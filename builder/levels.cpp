@@ -3,10 +3,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <limits>
+#include <map>
 #include <optional>
 #include <string>
 
 #include "build.h"
+#include "chart_count.h"
 #include "metrics.h"
 #include "remedies.h"
 
@@ -157,33 +161,94 @@ SourceError measureSourceError(const Mesh& mesh, const GeometryImage& image, siz
   return e;
 }
 
-Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOptions& options, Progress& progress,
-                                               BuildReport* report, BuildArtifacts* artifacts) {
-  if (options.levels < 0 || options.levels > int(kMaxLevels))
-    return makeError(ErrorCode::BadUsage, "levels must be 0 (automatic) to " + std::to_string(kMaxLevels));
-  if (options.auto_charts)
-    return detail::withChosenChartCount(mesh, options, progress, report, [&](const BuildOptions& chosen) {
-      return buildLevels(mesh, chosen, progress, report, artifacts);
-    });
-  BuildArtifacts local;
-  BuildArtifacts& a = artifacts ? *artifacts : local;
+namespace {
+
+// Level 0 of a chain and what the coarser levels are built from.
+struct Finest {
+  GeometryImage image;
+  BuildArtifacts a;
   detail::RecoveryReport recovered;
+  BuildReport report;
+  LevelReport level;
+};
+
+// build()'s image (buildFinest) with its SourceError at options.level_error_samples.
+Result<Finest> finestLevel(const Mesh& mesh, const BuildOptions& options, Progress& progress) {
   const auto start = std::chrono::steady_clock::now();
-  auto finest = detail::buildFinest(mesh, options, progress, report, a, recovered);
-  if (!finest) return finest.error();
+  Finest f;
+  auto image = detail::buildFinest(mesh, options, progress, &f.report, f.a, f.recovered);
+  if (!image) return image.error();
   if (options.level_error_samples > 0) {
     progress.stage("level error");
-    finest->error = measureSourceError(mesh, *finest, options.level_error_samples);
+    image->error = measureSourceError(mesh, *image, options.level_error_samples);
   }
   LevelReport built;
   built.budget = options.pack.budget;
-  built.enlarged_charts = detail::enlargedCharts(recovered.pack.chart_scale);
-  built.far_moves_accepted = recovered.far_moves_accepted;
-  built.scale = a.layout.scale;
-  std::vector<LevelReport> reports{levelReport(*finest, built)};
-  reports[0].seconds = secondsSince(start);
+  built.enlarged_charts = detail::enlargedCharts(f.recovered.pack.chart_scale);
+  built.far_moves_accepted = f.recovered.far_moves_accepted;
+  built.scale = f.a.layout.scale;
+  f.level = levelReport(*image, built);
+  f.level.seconds = secondsSince(start);
+  f.image = std::move(*image);
+  return f;
+}
+
+// BuildOptions::auto_charts (chart_count.h): finestLevel at each count the climb tries, the chosen one kept, its
+// report with the tries and a "chart count" stage (the other counts' seconds). Error: the first count's.
+Result<Finest> chosenFinestLevel(const Mesh& mesh, const BuildOptions& options, Progress& progress) {
+  BuildOptions run = options;
+  run.auto_charts = false;
+  if (run.level_error_samples == 0) run.level_error_samples = 100000;
+  std::map<int, Finest> built;
+  std::optional<Error> first_error;
+  auto choice = climbChartCount({}, [&](int charts) {
+    run.chartify.charts = charts;
+    progress.stage(("charts " + std::to_string(charts)).c_str());
+    const auto start = std::chrono::steady_clock::now();
+    auto f = finestLevel(mesh, run, progress);
+    ChartCountTry t;
+    t.charts = charts;
+    t.seconds = secondsSince(start);
+    if (!f) {
+      t.error = f.error().message;
+      if (!first_error) first_error = f.error();
+      return t;
+    }
+    t.built = true;
+    const double rms = f->image.error->rms;
+    t.geometry_psnr = rms > 0 ? -20 * std::log10(rms) : std::numeric_limits<double>::infinity();
+    built.emplace(charts, std::move(*f));
+    return t;
+  });
+  if (!choice) return first_error ? *first_error : choice.error();
+  Finest f = std::move(built.at(choice->charts));
+  double others = 0;
+  for (const ChartCountTry& t : choice->tries) others += t.charts == choice->charts ? 0 : t.seconds;
+  f.report.times.insert(f.report.times.begin(), StageTime{"chart count", others});
+  f.report.chart_count_tries = choice->tries;
+  f.report.chart_count = choice->charts;
+  f.report.chart_count_seconds = choice->seconds;
+  return f;
+}
+
+}  // namespace
+
+Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOptions& requested, Progress& progress,
+                                               BuildReport* report, BuildArtifacts* artifacts) {
+  if (requested.levels < 0 || requested.levels > int(kMaxLevels))
+    return makeError(ErrorCode::BadUsage, "levels must be 0 (automatic) to " + std::to_string(kMaxLevels));
+  auto finest =
+      requested.auto_charts ? chosenFinestLevel(mesh, requested, progress) : finestLevel(mesh, requested, progress);
+  if (!finest) return finest.error();
+  BuildOptions options = requested;  // the coarser levels': the count chosen
+  if (options.auto_charts) options.chartify.charts = finest->report.chart_count;
+  options.auto_charts = false;
+  BuildArtifacts& a = finest->a;
+  const detail::RecoveryReport& recovered = finest->recovered;
+  std::vector<LevelReport> reports{finest->level};
+  if (report) *report = std::move(finest->report);
   std::vector<GeometryImage> levels;
-  levels.push_back(std::move(*finest));
+  levels.push_back(std::move(finest->image));
   const bool automatic = options.levels == 0;
   std::string chain_end;
   BuildArtifacts work = a;  // the coarser levels' layouts
@@ -219,6 +284,7 @@ Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOpti
     report->levels = std::move(reports);
     report->chain_end = chain_end;
   }
+  if (artifacts) *artifacts = std::move(a);
   return levels;
 }
 

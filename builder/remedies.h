@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "build.h"
-#include "chart_count.h"
 
 namespace mcgim::detail {
 
@@ -69,25 +68,5 @@ Result<GeometryImage> buildFinest(const Mesh& mesh, const BuildOptions& options,
 // The image at the pipeline's end: its chart count, source and the header "options" of `built` (so that the
 // MCGIM can be rebuilt from it).
 GeometryImage finishImage(ZipperedImage zippered, const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& built);
-
-// BuildOptions::auto_charts: chooseChartCount, then `run` with the count chosen (auto_charts off); the report
-// gets the counts tried and the search's seconds, also as its first stage, "chart count".
-template <class Run>
-auto withChosenChartCount(const Mesh& mesh, const BuildOptions& options, Progress& progress, BuildReport* report,
-                          Run&& run) -> decltype(run(options)) {
-  auto choice = chooseChartCount(mesh, options, {}, progress);
-  if (!choice) return choice.error();
-  BuildOptions chosen = options;
-  chosen.auto_charts = false;
-  chosen.chartify.charts = choice->charts;
-  auto built = run(chosen);
-  if (report) {
-    report->chart_count_tries = choice->tries;
-    report->chart_count = choice->charts;
-    report->chart_count_seconds = choice->seconds;
-    report->times.insert(report->times.begin(), StageTime{"chart count", choice->seconds});
-  }
-  return built;
-}
 
 }  // namespace mcgim::detail

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -142,47 +143,43 @@ TEST(Levels, AnExplicitLevelThatCannotBeBuiltIsAnErrorNamingIt) {
 }
 
 }  // namespace
-// --charts auto: a hill climb over 5, 10, 25, 50, 100 from 25 that stops at a count no neighbour beats, the same
-// twice; build with auto_charts builds that count and reports the counts tried.
-TEST(ChartCount, TheSearchStopsAtALocalBestTheSameTwiceAndBuildBuildsIt) {
+// --charts auto: a hill climb over 5, 10, 25, 50, 100 from 25 that stops at a count no neighbour beats, which is
+// the best of the counts tried; the same twice; the image built is the chosen count's.
+TEST(ChartCount, TheSearchStopsAtTheBestCountTriedTheSameTwiceAndBuildsIt) {
   auto mesh = loadMesh(asset("spot.obj"));
   ASSERT_TRUE(mesh) << mesh.error().message;
   BuildOptions options;
   options.pack.budget = 4096;
-  ChartCountOptions count;
-  count.samples = 20000;
-  auto first = chooseChartCount(*mesh, options, count);
-  auto second = chooseChartCount(*mesh, options, count);
-  ASSERT_TRUE(first && second);
-  EXPECT_EQ(first->charts, second->charts);
-  ASSERT_EQ(first->tries.size(), second->tries.size());
-  ASSERT_GE(first->tries.size(), 3u);  // the start and both its neighbours at least
-  EXPECT_EQ(first->tries[0].charts, 25);
-  const std::vector<int>& c = count.candidates;
-  const size_t at = size_t(std::find(c.begin(), c.end(), first->charts) - c.begin());
+  options.auto_charts = true;
+  options.level_error_samples = 20000;
+  BuildReport first, second;
+  auto image = build(*mesh, options, nullProgress(), &first);
+  ASSERT_TRUE(image) << image.error().message;
+  ASSERT_TRUE(build(*mesh, options, nullProgress(), &second));
+  EXPECT_EQ(first.chart_count, second.chart_count);
+  ASSERT_EQ(first.chart_count_tries.size(), second.chart_count_tries.size());
+  ASSERT_GE(first.chart_count_tries.size(), 3u);  // the start and both its neighbours at least
+  EXPECT_EQ(first.chart_count_tries[0].charts, 25);
+  const std::vector<int> c = ChartCountOptions{}.candidates;
+  const size_t at = size_t(std::find(c.begin(), c.end(), first.chart_count) - c.begin());
   ASSERT_LT(at, c.size());
   double chosen = 0;
-  for (const ChartCountTry& t : first->tries)
-    if (t.charts == first->charts) chosen = t.geometry_psnr;
+  for (const ChartCountTry& t : first.chart_count_tries)
+    if (t.charts == first.chart_count) chosen = t.geometry_psnr;
   size_t neighbours = 0;
-  for (const ChartCountTry& t : first->tries) {
-    EXPECT_EQ(t.built, true) << t.charts << ": " << t.error;
+  for (const ChartCountTry& t : first.chart_count_tries) {
+    EXPECT_TRUE(t.built) << t.charts << ": " << t.error;
+    EXPECT_LE(t.geometry_psnr, chosen) << t.charts << " beats the chosen " << first.chart_count;
     const size_t i = size_t(std::find(c.begin(), c.end(), t.charts) - c.begin());
-    if (i + 1 == at || i == at + 1) {
-      ++neighbours;
-      EXPECT_LE(t.geometry_psnr, chosen) << t.charts << " beats the chosen " << first->charts;
-    }
+    neighbours += i + 1 == at || i == at + 1;
   }
   EXPECT_EQ(neighbours, at == 0 || at + 1 == c.size() ? 1u : 2u);
-  options.auto_charts = true;
-  options.levels = 1;
-  BuildReport report;
-  auto image = build(*mesh, options, nullProgress(), &report);
-  ASSERT_TRUE(image) << image.error().message;
-  ASSERT_FALSE(report.chart_count_tries.empty());
-  EXPECT_NE(image->attributes.at("options").find("charts=" + std::to_string(first->charts) + " "), std::string::npos)
+  EXPECT_NE(image->attributes.at("options").find("charts=" + std::to_string(first.chart_count) + " "),
+            std::string::npos)
       << image->attributes.at("options");
-  EXPECT_EQ(report.times.front().stage, "chart count");
+  ASSERT_TRUE(image->error);
+  EXPECT_NEAR(-20 * std::log10(image->error->rms), chosen, 1e-9);
+  EXPECT_EQ(first.times.front().stage, "chart count");
 }
 
 }  // namespace mcgim

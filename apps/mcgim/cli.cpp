@@ -198,7 +198,7 @@ void printSeedTries(const std::vector<SeedTry>& tries, uint64_t seed) {
   std::printf("; kept seed %llu\n", (unsigned long long)seed);
 }
 
-// --charts auto: every count tried with its PSNR without §4.6 (or why it failed).
+// --charts auto: every count tried with its level 0's geometry PSNR (or why it failed), and the count chosen.
 void printChartCountTries(const BuildReport& r) {
   if (r.chart_count_tries.empty()) return;
   std::printf("chart count        tried");
@@ -206,7 +206,7 @@ void printChartCountTries(const BuildReport& r) {
     std::printf("%s %d: ", &t == &r.chart_count_tries.front() ? "" : ",", t.charts);
     t.built ? std::printf("%.2f dB", t.geometry_psnr) : std::printf("failed");
   }
-  std::printf(" (geometry PSNR without §4.6, %.2f s): %d\n", r.chart_count_seconds, r.chart_count);
+  std::printf(" (level 0's geometry PSNR, %.2f s): %d\n", r.chart_count_seconds, r.chart_count);
 }
 
 void printBuildReport(const BuildReport& r) {
