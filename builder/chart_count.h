@@ -13,6 +13,9 @@ namespace mcgim {
 struct ChartCountOptions {
   std::vector<int> candidates = {5, 10, 25, 50, 100};  // counts the search may try, ascending
   int start = 25;                                      // the search starts at the candidate nearest this
+  // Area-uniform samples per surface of each count's geometry PSNR (fewer rank counts a few tenths of a dB apart
+  // by noise: 100,000 put the bunny's 25 charts 0.5 dB above their 1M-sample figure, and above 50's).
+  size_t samples = 1000000;
 };
 
 struct ChartCountChoice {
@@ -29,7 +32,7 @@ Result<ChartCountChoice> climbChartCount(const ChartCountOptions& options,
                                          const std::function<ChartCountTry(int charts)>& attempt);
 
 // BuildOptions::auto_charts: build() and buildLevels() run climbChartCount, each attempt level 0 at the count
-// (the whole pipeline, §4.6 included) measured by the geometry PSNR of its SourceError
-// (BuildOptions::level_error_samples per surface; 100,000 when 0), and keep the chosen count's level 0.
+// (the whole pipeline, §4.6 included) measured by the geometry PSNR of its SourceError at
+// ChartCountOptions::samples (the chosen level 0 keeps that error), and keep the chosen count's level 0.
 
 }  // namespace mcgim

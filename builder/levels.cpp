@@ -198,10 +198,11 @@ Result<Finest> finestLevel(const Mesh& mesh, const BuildOptions& options, Progre
 Result<Finest> chosenFinestLevel(const Mesh& mesh, const BuildOptions& options, Progress& progress) {
   BuildOptions run = options;
   run.auto_charts = false;
-  if (run.level_error_samples == 0) run.level_error_samples = 100000;
+  const ChartCountOptions count_options;
+  run.level_error_samples = count_options.samples;
   std::map<int, Finest> built;
   std::optional<Error> first_error;
-  auto choice = climbChartCount({}, [&](int charts) {
+  auto choice = climbChartCount(count_options, [&](int charts) {
     run.chartify.charts = charts;
     progress.stage(("charts " + std::to_string(charts)).c_str());
     const auto start = std::chrono::steady_clock::now();

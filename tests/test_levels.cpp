@@ -151,7 +151,6 @@ TEST(ChartCount, TheSearchStopsAtTheBestCountTriedTheSameTwiceAndBuildsIt) {
   BuildOptions options;
   options.pack.budget = 4096;
   options.auto_charts = true;
-  options.level_error_samples = 20000;
   BuildReport first, second;
   auto image = build(*mesh, options, nullProgress(), &first);
   ASSERT_TRUE(image) << image.error().message;
