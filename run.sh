@@ -135,6 +135,7 @@ case "$cmd" in
     full=${MCGIM_ASAN_FULL:-0}
     cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" \
       -DMCGIM_SANITIZE=ON -DMCGIM_WERROR=${MCGIM_WERROR:-ON} -DMCGIM_BUILD_APPS=$([ "$full" = 1 ] && echo ON || echo OFF) \
+      -DMCGIM_BUILD_PYTHON=OFF \
       >/dev/null
     mapfile -t test_targets < <(cmake --build build-asan --target help | sed -n 's/^\.\.\. \(test_[a-z_0-9]*\).*/\1/p')
     cmake --build build-asan -j"$JOBS" --target "${test_targets[@]}"

@@ -53,6 +53,7 @@ if(TARGET mcgim AND MCGIM_INSTALL AND NOT MCGIM_SANITIZE)
     add_test(NAME Install.${name}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer.sh ${mode} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                      ${CMAKE_CURRENT_BINARY_DIR}/install-${mode})
-    set_tests_properties(Install.${name} PROPERTIES TIMEOUT 1200 FAIL_REGULAR_EXPRESSION "Validation|VUID")
+    # COST: the longest (add_subdirectory builds the libraries again) starts first, beside the others.
+    set_tests_properties(Install.${name} PROPERTIES TIMEOUT 1200 FAIL_REGULAR_EXPRESSION "Validation|VUID" COST 1000)
   endforeach()
 endif()
