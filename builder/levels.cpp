@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
-#include <map>
 #include <optional>
 #include <string>
 
@@ -200,7 +199,8 @@ Result<Finest> chosenFinestLevel(const Mesh& mesh, const BuildOptions& options, 
   run.auto_charts = false;
   const ChartCountOptions count_options;
   run.level_error_samples = count_options.samples;
-  std::map<int, Finest> built;
+  std::optional<Finest> best;  // the best count so far (the climb ends at the best of the counts tried)
+  double best_psnr = -std::numeric_limits<double>::infinity();
   std::optional<Error> first_error;
   auto choice = climbChartCount(count_options, [&](int charts) {
     run.chartify.charts = charts;
@@ -218,11 +218,15 @@ Result<Finest> chosenFinestLevel(const Mesh& mesh, const BuildOptions& options, 
     t.built = true;
     const double rms = f->image.error->rms;
     t.geometry_psnr = rms > 0 ? -20 * std::log10(rms) : std::numeric_limits<double>::infinity();
-    built.emplace(charts, std::move(*f));
+    if (t.geometry_psnr > best_psnr) {
+      best_psnr = t.geometry_psnr;
+      best = std::move(*f);
+    }
     return t;
   });
   if (!choice) return first_error ? *first_error : choice.error();
-  Finest f = std::move(built.at(choice->charts));
+  if (!best) return makeError(ErrorCode::Internal, "chart count: no build kept");
+  Finest f = std::move(*best);
   double others = 0;
   for (const ChartCountTry& t : choice->tries) others += t.charts == choice->charts ? 0 : t.seconds;
   f.report.times.insert(f.report.times.begin(), StageTime{"chart count", others});
