@@ -43,7 +43,7 @@ mcgim_stage(mcgim_mcz_bits SOURCES mcz_bits.cpp DEPS mcgim_metrics mcgim_image)
 mcgim_stage(mcgim_chartify SOURCES chartify.cpp DEPS mcgim_core)
 mcgim_stage(mcgim_parametrize
   SOURCES parametrize.cpp param_local_chart.cpp param_stretch.cpp param_injectivity.cpp param_start.cpp
-    param_barrier.cpp param_newton.cpp param_atlas_obj.cpp
+    param_barrier.cpp param_newton.cpp
   DEPS mcgim_chartify Eigen3::Eigen)
 # Per-chart rasterization (§4.4), shared by packing and sampling.
 mcgim_stage(mcgim_raster SOURCES raster.cpp DEPS mcgim_parametrize mcgim_image)

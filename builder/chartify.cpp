@@ -6,9 +6,6 @@
 #include "chartify.h"
 
 #include <algorithm>
-#include <bit>
-#include <cstdio>
-#include <memory>
 #include <numbers>
 
 namespace mcgim {
@@ -998,47 +995,6 @@ bool validateCharts(const Mesh& mesh, const Topology& topology, const Charts& ch
       return fail(problem);
   if (std::string problem = checkCutCoverage(mesh, topology, sides, covered); !problem.empty()) return fail(problem);
   return true;
-}
-
-std::array<uint8_t, 3> chartColor(uint32_t chart) {
-  // Hues spaced by the golden ratio; saturation and value alternate so neighbours in id also differ.
-  double hue = std::fmod(0.5 + chart * 0.6180339887498949, 1.0) * 6.0;
-  double s = chart % 2 ? 0.55 : 0.8, v = chart % 3 == 1 ? 0.75 : 0.95;
-  int sector = static_cast<int>(hue) % 6;
-  double f = hue - std::floor(hue);
-  double p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
-  double rgb[6][3] = {{v, t, p}, {q, v, p}, {p, v, t}, {p, q, v}, {t, p, v}, {v, p, q}};
-  std::array<uint8_t, 3> out;
-  for (int i = 0; i < 3; ++i) out[i] = static_cast<uint8_t>(std::lround(rgb[sector][i] * 255.0));
-  return out;
-}
-
-Status writeChartColoredPly(const Mesh& mesh, const Charts& charts, const std::string& path) {
-  if (charts.face_chart.size() != mesh.faces.size())
-    return makeError(ErrorCode::BadUsage, path + ": charts do not belong to this mesh");
-  std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "wb"), &std::fclose);
-  if (!file) return makeError(ErrorCode::Io, path + ": cannot write");
-  std::string header =
-      "ply\nformat binary_little_endian 1.0\ncomment mcgim chartify: " + std::to_string(charts.charts.size()) +
-      " charts\nelement vertex " + std::to_string(mesh.positions.size()) +
-      "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(mesh.faces.size()) +
-      "\nproperty list uchar int vertex_indices\nproperty uchar red\nproperty uchar green\n"
-      "property uchar blue\nend_header\n";
-  std::vector<unsigned char> bytes(header.begin(), header.end());
-  auto put32 = [&](uint32_t x) {
-    for (int i = 0; i < 4; ++i) bytes.push_back(static_cast<unsigned char>(x >> (8 * i)));
-  };
-  for (const Vec3& p : mesh.positions)
-    for (int k = 0; k < 3; ++k) put32(std::bit_cast<uint32_t>(static_cast<float>(p[k])));
-  for (size_t f = 0; f < mesh.faces.size(); ++f) {
-    bytes.push_back(3);
-    for (uint32_t v : mesh.faces[f]) put32(v);
-    std::array<uint8_t, 3> c = chartColor(charts.face_chart[f]);
-    bytes.insert(bytes.end(), c.begin(), c.end());
-  }
-  if (std::fwrite(bytes.data(), 1, bytes.size(), file.get()) != bytes.size() || std::fflush(file.get()) != 0)
-    return makeError(ErrorCode::Io, path + ": cannot write");
-  return okStatus();
 }
 
 }  // namespace mcgim

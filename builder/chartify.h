@@ -96,11 +96,4 @@ bool validateCharts(const Mesh& mesh, const Topology& topology, const Charts& ch
 bool canJoinChart(const Mesh& mesh, const Topology& topology, const std::vector<uint32_t>& face_chart, uint32_t face,
                   uint32_t chart);
 
-// A distinct, deterministic colour per chart id (8-bit sRGB).
-std::array<uint8_t, 3> chartColor(uint32_t chart);
-
-// Writes the mesh as binary little-endian PLY with per-face colours chartColor(face_chart[f]), for people to
-// look at (`mcgim chartify -o charts.ply`). Errors: ErrorCode::Io "PATH: cannot write".
-Status writeChartColoredPly(const Mesh& mesh, const Charts& charts, const std::string& path);
-
 }  // namespace mcgim

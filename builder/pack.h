@@ -156,11 +156,4 @@ std::vector<uint32_t> layoutChartMap(const Layout& layout, const std::vector<Foo
 std::vector<Footprint> layoutFootprints(const Mesh& mesh, const Charts& charts, const Atlas& atlas,
                                         const Layout& layout);
 
-// `mcgim pack … --png`: a W×H PNG, each chart in its own colour, undefined samples black; PNG row y is image
-// row y (so the Tetris floor, y = 0, is the top row).
-// Errors: ErrorCode::Io "PATH: cannot write".
-Status writeChartMapPng(int width, int height, const std::vector<uint32_t>& chart_map, const std::string& path);
-Status writeLayoutPng(const Mesh& mesh, const Charts& charts, const Atlas& atlas, const Layout& layout,
-                      const std::string& path);
-
 }  // namespace mcgim

@@ -26,7 +26,7 @@
 //
 // The stage's modules: param_local_chart.cpp (a chart as its own mesh), param_stretch.cpp (the stretch metric
 // and energy), param_injectivity.cpp (the injectivity checks), param_start.cpp (the start maps),
-// param_barrier.cpp (the boundary barrier), param_newton.cpp (the optimizer), param_atlas_obj.cpp (OBJ output).
+// param_barrier.cpp (the boundary barrier), param_newton.cpp (the optimizer).
 #include "parametrize.h"
 
 #include <algorithm>

@@ -80,8 +80,4 @@ struct AtlasMetrics {
 };
 AtlasMetrics measureAtlas(const Mesh& mesh, const Atlas& atlas);
 
-// `mcgim chartify --param -o atlas.obj`: the mesh with per-chart uv (chart-local, charts laid side by side on
-// shelves in [0,1]²) as v/vt/f. Errors: ErrorCode::Io "PATH: cannot write".
-Status writeAtlasObj(const Mesh& mesh, const Charts& charts, const Atlas& atlas, const std::string& path);
-
 }  // namespace mcgim

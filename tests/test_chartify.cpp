@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <random>
 
 #include "chartify.h"
@@ -565,21 +564,6 @@ TEST(Chartify, MetricsMatchTheirDefinitions) {
   }
   EXPECT_NEAR(sm.mean_planarity, weighted / area, 1e-12);
   EXPECT_NEAR(area, measureMesh(s.mesh).area, 1e-9 * area);
-}
-
-TEST(Chartify, WritesAChartColouredPly) {
-  Case c = loadAsset("woody.obj");
-  ASSERT_FALSE(c.mesh.faces.empty());
-  ChartifyOptions o;
-  o.charts = 5;
-  Charts charts = chartify(c.mesh, c.topology, o);
-  const std::string path = std::string(MCGIM_TEST_OUTPUT_DIR) + "/woody_charts.ply";
-  ASSERT_TRUE(writeChartColoredPly(c.mesh, charts, path).ok());
-  Result<Mesh> back = loadMesh(path);
-  ASSERT_TRUE(back.ok()) << back.error().message;
-  EXPECT_EQ(back->faces.size(), c.mesh.faces.size());
-  EXPECT_NE(chartColor(0), chartColor(1));
-  EXPECT_FALSE(writeChartColoredPly(c.mesh, charts, "/nonexistent-dir/x.ply").ok());
 }
 
 }  // namespace

@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <random>
 #include <set>
 #include <string>
@@ -394,17 +392,6 @@ TEST(Pack, RejectsBadInput) {
   EXPECT_EQ(mismatch.error().code, ErrorCode::BadInput);
 }
 
-TEST(Pack, ChartMapPngIsWritten) {
-  const std::string path = std::string(MCGIM_TEST_OUTPUT_DIR) + "/pack_chart_map.png";
-  std::vector<uint32_t> map(6 * 4, kNoPackedChart);
-  map[0] = 0;
-  map[23] = 5;
-  ASSERT_TRUE(writeChartMapPng(6, 4, map, path));
-  EXPECT_GT(std::filesystem::file_size(path), 8u);
-  EXPECT_FALSE(writeChartMapPng(6, 4, map, "/nonexistent-dir/x.png"));
-  EXPECT_FALSE(writeChartMapPng(5, 4, map, path));
-}
-
 // The whole stage on spot (chartify → parametrize → pack; the horse is in bench_pack): the charts rasterized again at
 // the layout's scale and orientations are exactly what was packed, inside the budget and aspect limit, with the gutter.
 // spot.obj chartified (25 charts) and parametrized, shared by the pack() tests on it.
@@ -454,7 +441,6 @@ TEST(Pack, SpotLayoutHoldsItsRasterizedCharts) {
   std::vector<uint32_t> map = layoutChartMap(l, placed);
   EXPECT_TRUE(quadsHoldOneChart(map, l.width, l.height));
   EXPECT_EQ(size_t(std::count_if(map.begin(), map.end(), [](uint32_t c) { return c != kNoPackedChart; })), defined);
-  EXPECT_TRUE(writeLayoutPng(mesh, charts, atlas, l, std::string(MCGIM_TEST_OUTPUT_DIR) + "/pack_spot_16k.png"));
   for (size_t c = 0; c < placed.size(); ++c) {
     EXPECT_EQ(l.placements[c].scale, l.scale);
     EXPECT_GT(placed[c].defined, 0u) << "chart " << c;

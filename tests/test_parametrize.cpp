@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
 #include <iostream>
 #include <numbers>
 #include <sstream>
@@ -332,35 +331,6 @@ TEST(Parametrize, CachedMapsGiveTheSameAtlasAndFlattenOnlyNewCharts) {
   EXPECT_EQ(cache.misses, 5u);  // and the two halves of the third
   expectSameAtlas(parametrize(m, whole, {}, nullProgress(), &cache), parametrize(m, whole));
   EXPECT_EQ(cache.hits, 5u);
-}
-
-TEST(Parametrize, AtlasObjHasOneUvPerChartCorner) {
-  Mesh m = hemisphere(6, 24);
-  Atlas a = parametrize(m, singleChart(m));
-  std::string path = std::string(MCGIM_TEST_OUTPUT_DIR) + "/atlas_hemisphere.obj";
-  ASSERT_TRUE(writeAtlasObj(m, singleChart(m), a, path).ok());
-  std::ifstream in(path);
-  std::string line;
-  size_t v = 0, vt = 0, f = 0;
-  bool in_unit = true;
-  while (std::getline(in, line)) {
-    std::istringstream ss(line);
-    std::string tag;
-    ss >> tag;
-    if (tag == "v") ++v;
-    if (tag == "f") ++f;
-    if (tag == "vt") {
-      double s, t;
-      ss >> s >> t;
-      in_unit = in_unit && s >= 0 && s <= 1 && t >= 0 && t <= 1;
-      ++vt;
-    }
-  }
-  EXPECT_EQ(v, m.positions.size());
-  EXPECT_EQ(vt, a.charts[0].uv.size());
-  EXPECT_EQ(f, m.faces.size());
-  EXPECT_TRUE(in_unit);
-  EXPECT_FALSE(writeAtlasObj(m, singleChart(m), a, "/nonexistent-dir/x.obj").ok());
 }
 
 }  // namespace

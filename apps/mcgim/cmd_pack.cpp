@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "cli.h"
+#include "debug_files.h"
 
 namespace mcgim::cli {
 
