@@ -9,3 +9,9 @@ mcgim_warnings(mcgim_fixtures)
 add_library(mcgim_engine_bench STATIC engine_bench.cpp)
 target_link_libraries(mcgim_engine_bench PUBLIC mcgim_engine mcgim_fixtures)
 mcgim_warnings(mcgim_engine_bench)
+
+# Frozen chartify/parametrize/pack outputs read by tests of the later stages (tests/data/*.frozen).
+add_library(mcgim_frozen_stages STATIC frozen_stages.cpp)
+target_include_directories(mcgim_frozen_stages PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mcgim_frozen_stages PUBLIC mcgim_pack mcgim_image)
+mcgim_warnings(mcgim_frozen_stages)

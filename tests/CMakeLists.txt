@@ -29,7 +29,7 @@ endif()
 mcgim_test(chartify mcgim_chartify)
 mcgim_test(image mcgim_image)
 mcgim_test(mcz mcgim_mcz_bits mcgim_image)
-mcgim_test(sample_zipper mcgim_sample mcgim_metrics)
+mcgim_test(sample_zipper mcgim_sample mcgim_metrics mcgim_frozen_stages)
 mcgim_test(parametrize mcgim_parametrize)
 mcgim_test(metrics mcgim_metrics mcgim_image)
 mcgim_test(pack mcgim_pack)
@@ -41,7 +41,7 @@ if(TARGET mcgim_viewer)  # the viewer (apps/viewer): window tests start their ow
   mcgim_test(viewer mcgim_viewer)
   mcgim_test(texture mcgim_viewer mcgim_engine mcgim_builder)  # includes the viewer's texture mode
 endif()
-mcgim_test(robust mcgim_build mcgim_engine)
+mcgim_test(robust mcgim_build mcgim_engine mcgim_frozen_stages)
 mcgim_test(scene_gpu mcgim_engine mcgim_image)
 
 # The installed tree, the Debian package and add_subdirectory, each consumed by examples/consumer.

@@ -27,10 +27,12 @@
 
 #include "../fuzz/fuzz_build_input.h"
 #include "build.h"
+#include "frozen_stages.h"
 #include "mcgim_file.h"
 #include "metrics.h"
 #include "procedural.h"
 #include "reconstruct.h"
+#include "remedies.h"
 #include "resources.h"
 
 namespace mcgim {
@@ -469,21 +471,83 @@ TEST(Robust, ChartsTooCoarseAtTheCommonScaleAreEnlarged) {
   EXPECT_EQ(larger, report.enlarged_charts);
 }
 
+// The bunny chartified into 25 charts and parametrized (build's defaults) and packed at 16K and 32K samples: the
+// frozen input of the tests that rebuild a defect of those layouts.
+const std::string kFrozenBunny = std::string(MCGIM_TEST_DATA_DIR) + "/bunny_25_charts.frozen";
+
+// Writes those frozen inputs from today's chartify → parametrize → pack. Run it by hand, and check that the
+// tests reading them still show their defect, only where those stages change on purpose:
+//   build/tests/test_robust --gtest_also_run_disabled_tests --gtest_filter='*FreezeTheBunnysStages*'
+TEST(Robust, DISABLED_FreezeTheBunnysStages) {
+  Mesh bunny = asset("stanford-bunny.obj");
+  const Topology topology = buildTopology(bunny);
+  const BuildOptions o = unoptimized(25, 16384);
+  FrozenStages s;
+  s.charts = chartify(bunny, topology, o.chartify);
+  s.atlas = parametrize(bunny, s.charts, o.parametrize);
+  for (size_t budget : {size_t(16384), size_t(32768)}) {
+    PackOptions po = o.pack;
+    po.budget = budget;
+    po.chart_scale = detail::smallHoleChartScale(bunny, topology, s.charts, s.atlas, po.budget);
+    auto layout = pack(bunny, s.charts, s.atlas, po);
+    ASSERT_TRUE(layout) << layout.error().message;
+    s.layouts.push_back(*layout);
+  }
+  ASSERT_TRUE(writeFrozenStages(kFrozenBunny, bunny, s));
+  auto back = readFrozenStages(kFrozenBunny, bunny, topology);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->charts.face_chart, s.charts.face_chart);
+  ASSERT_EQ(back->charts.charts.size(), s.charts.charts.size());
+  for (size_t c = 0; c < s.charts.charts.size(); ++c)
+    EXPECT_EQ(back->charts.charts[c].boundary, s.charts.charts[c].boundary) << c;
+  EXPECT_EQ(back->charts.cut_paths.size(), s.charts.cut_paths.size());
+  ASSERT_EQ(back->layouts.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) EXPECT_EQ(back->layouts[k].defined_samples, s.layouts[k].defined_samples);
+}
+
 // A chart whose uv nearly touches itself is sampled across the gap at any scale, and zipper then matches a
-// cut-path to the wrong part of its boundary (bunny, 32K, 25 charts; SampleZipper.ZipperRefuses... shows the
-// samples it would move). build splits such charts: 2 more charts, 74.07 / 32.45 dB measured.
+// cut-path to the wrong part of its boundary (the bunny's frozen 25 charts packed at 32K;
+// SampleZipper.ZipperRefuses... shows the samples it would move). The recovery splits such charts and the
+// image is watertight and accurate.
 TEST(Robust, ChartsSampledAcrossAUvGapAreSplit) {
   Mesh bunny = asset("stanford-bunny.obj");
-  BuildReport report;
   const BuildOptions o = unoptimized(25, 32768);
-  auto image = build(bunny, o, nullProgress(), &report);
-  ASSERT_TRUE(image) << image.error().message;
-  EXPECT_EQ(checkImage(*image, bunny), "");
-  EXPECT_GT(report.split_charts, 0u);
-  EXPECT_EQ(report.chartify.charts, image->chart_count);
+  BuildArtifacts a;
+  a.topology = buildTopology(bunny);
+  auto frozen = readFrozenStages(kFrozenBunny, bunny, a.topology);
+  ASSERT_TRUE(frozen) << frozen.error().message;
+  ASSERT_EQ(frozen->layouts.size(), 2u);
+  const Layout& at32k = frozen->layouts[1];
+  ASSERT_LE(size_t(at32k.width) * at32k.height, 32768u);
+  auto sampled = sample(bunny, frozen->charts, frozen->atlas, at32k);
+  ASSERT_TRUE(sampled) << sampled.error().message;
+  auto first = zipper(bunny, a.topology, frozen->charts, *sampled);
+  ASSERT_FALSE(first);
+  EXPECT_EQ(first.error().remedy, Error::Remedy::Split) << first.error().message;
+
+  a.charts = frozen->charts;
+  a.atlas = frozen->atlas;
+  detail::Recovery recovery;
+  recovery.restart = [&](const BuildArtifacts& now, double last_scale) {
+    PackOptions po = o.pack;
+    po.start_scale_hint = last_scale;
+    po.chart_scale = detail::smallHoleChartScale(bunny, now.topology, now.charts, now.atlas, po.budget);
+    return po;
+  };
+  recovery.max_splits = 4;
+  recovery.accept_far_moves = false;
+  ParamCache maps;
+  detail::RecoveryReport recovered;
+  auto z = detail::packSampleZipper(bunny, o, recovery, a, maps, recovered, nullptr, nullProgress(), at32k);
+  ASSERT_TRUE(z) << z.error().message;
+  EXPECT_GT(recovered.split_charts, 0u);
+  EXPECT_FALSE(recovered.far_moves_accepted);
+  EXPECT_EQ(a.charts.charts.size(), frozen->charts.charts.size() + recovered.split_charts);
+  GeometryImage image = detail::finishImage(std::move(*z), bunny, a, o);
+  EXPECT_EQ(checkImage(image, bunny), "");
   CompareOptions co;
   co.samples = 400000;
-  DistanceReport d = compareSurfaces(bunny, {}, reconstructionMesh(*image, true), {}, co);
+  DistanceReport d = compareSurfaces(bunny, {}, reconstructionMesh(image, true), {}, co);
   EXPECT_GT(d.geometry_psnr, 72.0);
   EXPECT_GT(d.normal_psnr, 30.0);
 }

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "chartify.h"
+#include "frozen_stages.h"
 #include "metrics.h"
 #include "pack.h"
 #include "parametrize.h"
@@ -690,21 +691,20 @@ TEST(SampleZipper, ZipperingKeepsTheHorseAsAccurateAsItsSamples) {
   EXPECT_GT(zipped.normal_psnr, raw.normal_psnr - 0.4) << "raw " << raw.normal_psnr;
 }
 
-// Bunny at 16K with 25 charts: a chart's uv nearly touches itself, the boundary band samples across the gap,
-// and the discrete cut-paths of chart 10 match the wrong part of its boundary (samples moved more than 8
-// spacings). Zipper refuses it, naming the charts to split (build.h splits them).
+// The bunny's frozen 25 charts packed at 16K (Robust.DISABLED_FreezeTheBunnysStages writes them): a
+// chart's uv nearly touches itself, the boundary band samples across the gap, and the discrete cut-paths of
+// chart 10 match the wrong part of its boundary (samples moved more than 8 spacings). Zipper refuses it, naming
+// the charts to split (build.h splits them).
 TEST(SampleZipper, ZipperRefusesCutPathsMatchedToTheWrongPartOfABoundary) {
   Mesh m = loadAsset("stanford-bunny.obj");
   Topology topology = buildTopology(m);
-  ChartifyOptions co;
-  co.charts = 25;
-  Charts charts = chartify(m, topology, co);
-  Atlas atlas = parametrize(m, charts);
-  PackOptions po;
-  po.budget = 16384;
-  auto layout = pack(m, charts, atlas, po);
-  ASSERT_TRUE(layout) << layout.error().message;
-  auto sampled = sample(m, charts, atlas, *layout);
+  auto frozen = readFrozenStages(std::string(MCGIM_TEST_DATA_DIR) + "/bunny_25_charts.frozen", m, topology);
+  ASSERT_TRUE(frozen) << frozen.error().message;
+  ASSERT_FALSE(frozen->layouts.empty());
+  const Layout& at16k = frozen->layouts[0];
+  ASSERT_LE(size_t(at16k.width) * at16k.height, 16384u);
+  const Charts& charts = frozen->charts;
+  auto sampled = sample(m, charts, frozen->atlas, at16k);
   ASSERT_TRUE(sampled) << sampled.error().message;
   auto zippered = zipper(m, topology, charts, *sampled);
   ASSERT_FALSE(zippered);
