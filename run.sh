@@ -7,6 +7,7 @@
 #   ./run.sh fuzz [SECONDS] [RUNS]  the libFuzzer harnesses (clang, ASan + UBSan), one after the other
 #   ./run.sh fuzz-smoke [SECONDS]   each harness for a few seconds (CI)
 #   ./run.sh lint   clang-format (.clang-format) and function lengths over the tracked sources (CI)
+#   ./run.sh results [DIR]  every command docs/results.md reports (JSON in DIR), then docs/results.md from it
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -125,6 +126,13 @@ case "$cmd" in
     ;;
   build)
     install_packages; configure_and_build
+    ;;
+  results)
+    # tools/collect_results.sh (about an hour on 2 cores: each figure is measured), then tools/results.py.
+    install_packages; configure_and_build; lavapipe_env
+    dir=${2:-$BUILD_DIR/results}
+    tools/collect_results.sh "$dir"
+    /usr/bin/python3 tools/results.py "$dir" -o docs/results.md
     ;;
   asan)
     # ./run.sh asan [CTEST_ARGS...]: the tests built with ASan + UBSan (gcc, assertions on) in build-asan; undefined
