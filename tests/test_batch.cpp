@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_run.h"
 #include "common.h"
 #include "mcgim_file.h"
 
@@ -26,29 +27,13 @@ namespace {
 // Small and fast: about a second a mesh.
 const std::string kFast = " --budget 2048 --levels 1 --metric-samples 0";
 
-struct Outcome {
-  int code = -1;
+struct Outcome : mcgim::testing::CliOutcome {
   std::vector<nlohmann::json> lines;  // stdout, a JSON value a line
-  std::string out, err;               // stdout, stderr
 };
 
 // `mcgim ARGS`, stdout and stderr apart.
 Outcome runMcgim(const std::string& args) {
-  fs::create_directories(MCGIM_TEST_OUTPUT_DIR);
-  const std::string err_path = std::string(MCGIM_TEST_OUTPUT_DIR) + "/batch_stderr_" + std::to_string(::getpid());
-  const std::string cmd = std::string(MCGIM_EXE) + " " + args + " 2>" + err_path;
-  Outcome r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream err(err_path);
-  std::stringstream s;
-  s << err.rdbuf();
-  r.err = s.str();
+  Outcome r{mcgim::testing::runCli(args, false), {}};
   std::istringstream lines(r.out);
   for (std::string line; std::getline(lines, line);)
     if (!line.empty()) r.lines.push_back(nlohmann::json::parse(line, nullptr, false));

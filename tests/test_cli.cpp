@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_run.h"
 #include "mcgim_file.h"
 #include "mesh.h"
 #include "png.h"
@@ -23,23 +24,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Outcome {
-  int code = -1;
-  std::string out;  // stdout + stderr
-};
+using Outcome = mcgim::testing::CliOutcome;
+using SplitOutcome = mcgim::testing::CliOutcome;
 
-Outcome run(const std::string& args) {
-  std::string cmd = std::string(MCGIM_EXE) + " " + args + " 2>&1";
-  Outcome r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+// `mcgim ARGS`, stdout and stderr together in `out`.
+Outcome run(const std::string& args) { return mcgim::testing::runCli(args, true); }
 
 std::string asset(const char* name) { return std::string(MCGIM_ASSETS_DIR) + "/" + name; }
 std::string output(const std::string& name) {
@@ -77,26 +66,8 @@ std::string slurp(const std::string& path) {
   return s.str();
 }
 
-struct SplitOutcome {
-  int code = -1;
-  std::string out, err;  // stdout, stderr
-};
-
 // `mcgim ARGS` with stdout and stderr apart.
-SplitOutcome runApart(const std::string& args) {
-  const std::string err_path = output("stderr_" + std::to_string(::getpid()));
-  SplitOutcome r;
-  FILE* p = popen((std::string(MCGIM_EXE) + " " + args + " 2>" + err_path).c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = slurp(err_path);
-  fs::remove(err_path);
-  return r;
-}
+SplitOutcome runApart(const std::string& args) { return mcgim::testing::runCli(args, false); }
 
 // The whole stdout of a --json run parsed, expected to be one line; a discarded value when it is not JSON.
 nlohmann::json stdoutJson(const SplitOutcome& r) {
