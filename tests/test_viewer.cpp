@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -219,6 +220,43 @@ ViewStats viewStats(const RenderedImage& im) {
     }
   s.coverage = total ? double(s.model) / double(total) : 0.0;
   return s;
+}
+
+// A geometry image of 4M samples (the sphere's 6 charts of 820² samples, 2462×1641): drawn (the expansion in
+// bands within the device's storage-buffer range), picked and shown in the 2D view without a validation message.
+TEST_F(ViewerWindow, AFourMillionSampleMcgimIsDrawnPickedAndShownIn2D) {
+  const int n = 820;
+  const std::string path = kOut + "/sphere_4m.exr";
+  {
+    const GeometryImage big = syntheticSphere(n);
+    ASSERT_GE(big.size(), 4000000u);
+    ASSERT_TRUE(writeMcgim(big, path).ok());
+  }
+  ViewerOptions o = scripted(path, 3);
+  o.select_chart = 1;
+  o.pick_x = o.width / 2;  // the framed model is centred in the window
+  o.pick_y = o.height / 2;
+  o.screenshot = kOut + "/sphere_4m.png";
+  auto report = runViewer(o);
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  EXPECT_EQ(report->validation_messages, 0u);
+  EXPECT_EQ(report->frames, 3);
+  EXPECT_EQ(report->triangles, size_t(6) * 2 * (n - 1) * (n - 1));
+  EXPECT_GE(report->picked_chart, 0) << "the centre of the view is on the sphere";
+  EXPECT_LT(report->picked_chart, 6);
+  std::printf("4M-sample MCGIM: median frame %.1f ms on %s\n", report->median_frame_ms, report->device.c_str());
+  auto shot = readPng(o.screenshot);
+  ASSERT_TRUE(shot.ok()) << shot.error().message;
+  const ViewStats v = viewStats(*shot);
+  EXPECT_GT(v.coverage, 0.15) << "the sphere is in the view";
+  EXPECT_GT(v.highlight, 0u) << "the picked chart is highlighted";
+  size_t picture_bright = 0;
+  for (int y = shot->height / 2; y < shot->height; ++y)
+    for (int x = 16; x < 420; ++x) {
+      Rgb p = pixel(*shot, x, y);
+      picture_bright += p.r > 160 && p.g > 160 && p.b > 160;
+    }
+  EXPECT_GT(picture_bright, 500u) << "the selected chart shows in the 2D view";
 }
 
 // The viewer shows a model about the up axis its MCGIM records, and --up overrides it.
