@@ -132,7 +132,7 @@ case "$cmd" in
     install_packages; configure_and_build; lavapipe_env
     dir=${2:-$BUILD_DIR/results}
     tools/collect_results.sh "$dir"
-    /usr/bin/python3 tools/results.py "$dir" -o docs/results.md
+    /usr/bin/python3 tools/results.py "$dir" -o docs/results.md --readme README.md
     ;;
   asan)
     # ./run.sh asan [CTEST_ARGS...]: the tests built with ASan + UBSan (gcc, assertions on) in build-asan; undefined

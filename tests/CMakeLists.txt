@@ -44,6 +44,14 @@ endif()
 mcgim_test(robust mcgim_build mcgim_engine mcgim_frozen_stages)
 mcgim_test(scene_gpu mcgim_engine mcgim_image)
 
+# ./run.sh results' scripts on one fast step (needs the mcgim command).
+if(TARGET mcgim)
+  add_test(NAME Tools.ResultsAreTheMeasuredJsonAndListWhatWasNotMeasured
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/results_check.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/results-check)
+  set_tests_properties(Tools.ResultsAreTheMeasuredJsonAndListWhatWasNotMeasured PROPERTIES TIMEOUT 300)
+endif()
+
 # The installed tree, the Debian package and add_subdirectory, each consumed by examples/consumer.
 if(TARGET mcgim AND MCGIM_INSTALL AND NOT MCGIM_SANITIZE)
   foreach(pair "install:ConsumerLinksTheInstalledPackage" "deb:DebPackageHoldsTheCommandAndTheCMakePackage"

@@ -14,19 +14,35 @@ mkdir -p "$OUT/gbench"
 OUT=$(cd "$OUT" && pwd)
 WANTED=("$@")
 
-commit=$(git rev-parse --short HEAD)
-[ -z "$(git status --porcelain --untracked-files=no)" ] || commit="$commit (modified)"
+# The commit the measured programs were built from; "(modified)" when their sources differ from it.
+commit=$(git rev-parse --short HEAD 2>/dev/null || echo "unknown")
+sources=(CMakeLists.txt cmake apps builder engine shaders bench testing)
+[ -z "$(git status --porcelain --untracked-files=no -- "${sources[@]}" 2>/dev/null)" ] || commit="$commit (modified)"
 cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)
 mem_kib=$(sed -n 's/^MemTotal: *\([0-9]*\) kB/\1/p' /proc/meminfo)
 cat >"$OUT/machine.json" <<JSON
 {"cores": $(nproc), "cpu": "$cpu", "memory_gib": $(((mem_kib + 524288) / 1048576)), "kernel": "$(uname -r)"}
 JSON
 
-# step NAME COMMAND...: runs COMMAND if NAME is wanted (every step when none is named).
+# wanted NAME...: whether one of the steps is to run (every step when none is named).
+wanted() {
+  [ ${#WANTED[@]} -eq 0 ] && return 0
+  local name
+  for name in "$@"; do [[ " ${WANTED[*]} " == *" $name "* ]] && return 0; done
+  return 1
+}
+# prepare WHAT COMMAND...: a step's input; a failure is reported, and the step then fails on its own.
+prepare() {
+  local what=$1
+  shift
+  "$@" >>"$OUT/prepare.log" 2>&1 || echo "collect_results.sh: preparing $what failed, see $OUT/prepare.log" >&2
+}
+
+# step NAME COMMAND...: runs COMMAND if NAME is wanted.
 step() {
   local name=$1
   shift
-  if [ ${#WANTED[@]} -gt 0 ] && [[ ! " ${WANTED[*]} " == *" $name "* ]]; then return 0; fi
+  wanted "$name" || return 0
   echo "== $name: $*" >&2
   local start end rc=0
   start=$(date +%s.%N)
@@ -60,12 +76,20 @@ for mesh in "${ASSETS[@]}"; do
   step "regularize_${name}_10" "$M" build "$mesh" -o "$OUT/regularize.exr" --levels 1 --regularize 10 --json
 done
 step compare_horse_mcgim "$M" compare $A/horse.ply "$OUT/horse.exr" --json
-if command -v draco_encoder >/dev/null; then
-  draco_encoder -i $A/horse.ply -o "$OUT/horse-qp11.drc" -cl 10 -qp 11 --skip NORMAL >/dev/null
-  draco_decoder -i "$OUT/horse-qp11.drc" -o "$OUT/horse-qp11.ply" >/dev/null
-  step compare_horse_draco11 "$M" compare $A/horse.ply "$OUT/horse-qp11.ply" --json
+for budget in 262144 1048576; do
+  step "horse_budget_$budget" "$M" build $A/horse.ply -o "$OUT/horse-$budget.exr" --budget $budget --levels 1 --json
+done
+for times in 1 2; do
+  wanted "compare_horse_flat_$times" && prepare "the flat subdivision" env PYTHONPATH="$BUILD_DIR/python" \
+    /usr/bin/python3 tools/subdivide_flat.py $A/horse.ply "$OUT/horse-flat-$times.obj" $times
+  step "compare_horse_flat_$times" "$M" compare $A/horse.ply "$OUT/horse-flat-$times.obj" --json
+done
+if wanted compare_horse_draco11; then
+  prepare "the Draco round trip" draco_encoder -i $A/horse.ply -o "$OUT/horse-qp11.drc" -cl 10 -qp 11 --skip NORMAL
+  prepare "the Draco round trip" draco_decoder -i "$OUT/horse-qp11.drc" -o "$OUT/horse-qp11.ply"
 fi
-"$M" encode "$OUT/horse.exr" -o "$OUT/horse.mcz" >"$OUT/encode_horse.log" 2>&1
+step compare_horse_draco11 "$M" compare $A/horse.ply "$OUT/horse-qp11.ply" --json
+wanted info_horse_mcz compare_horse_mcz && prepare "horse.mcz" "$M" encode "$OUT/horse.exr" -o "$OUT/horse.mcz"
 step info_horse_mcz "$M" info "$OUT/horse.mcz" --json
 step compare_horse_mcz "$M" compare $A/horse.ply "$OUT/horse.mcz" --json
 step engine "$M" bench engine --json
@@ -77,8 +101,10 @@ step builder "$M" bench builder --subdivisions 2 --csv "$OUT/bench-builder.csv" 
 step charts "$M" bench charts --budgets 16384 --json
 step lod "$M" bench lod --csv "$OUT/bench-lod.csv" --json
 step compress "$M" bench compress --out-dir "$OUT/bench-compress" --json
+# A Google Benchmark target: its JSON on stdout (the step's file), what it prints on stderr (the step's log).
+gbench_json() { "$1" --benchmark_out=/dev/fd/3 --benchmark_out_format=json 3>&1 1>&2; }
 for b in "$BUILD_DIR"/bench/bench_*; do
   [ -x "$b" ] || continue
-  step "gbench/$(basename "$b")" "$b" --benchmark_format=json
+  step "gbench/$(basename "$b")" gbench_json "$b"
 done
 echo "collect_results.sh: figures in $OUT" >&2
