@@ -13,11 +13,23 @@
 
 namespace mcgim::test {
 
+// Set before any Vulkan call of a test program that includes this: lavapipe only, a fixed rasterizer thread
+// count (the goldens are lavapipe images), no device choice or GPU timeout from the environment.
+inline const bool kLavapipeEnvironment = [] {
+  setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
+  setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
+  setenv("LP_NUM_THREADS", "2", 1);
+  unsetenv("MCGIM_DEVICE");
+  unsetenv("MCGIM_GPU_TIMEOUT");
+  return true;
+}();
+
 // One engine (validation on) for the suite; a test fails on any validation message it adds, and every test of
 // the suite fails when creating the engine added one.
 class GpuTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
+    ASSERT_TRUE(kLavapipeEnvironment);  // odr-used here, so every program with a GPU suite sets it up
     DeviceOptions o;
     o.validation = true;
     auto e = createEngine(o);

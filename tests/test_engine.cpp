@@ -28,15 +28,6 @@
 namespace mcgim {
 namespace {
 
-// Before any Vulkan call: lavapipe only, fixed rasterizer thread count (goldens are lavapipe images).
-const bool kLavapipeEnvironment = [] {
-  setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
-  setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
-  setenv("LP_NUM_THREADS", "2", 1);
-  unsetenv("MCGIM_DEVICE");
-  return true;
-}();
-
 // ---------------------------------------------------------------------------------------------------------
 // GPU-free logic
 

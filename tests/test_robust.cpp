@@ -28,6 +28,7 @@
 #include "../fuzz/fuzz_build_input.h"
 #include "build.h"
 #include "frozen_stages.h"
+#include "gpu_fixture.h"
 #include "mcgim_file.h"
 #include "metrics.h"
 #include "procedural.h"
@@ -773,14 +774,7 @@ TEST(Robust, FuzzRegressionInputsLoadOrFailCleanly) {
 // ---------------------------------------------------------------------------------------------------------
 // Vulkan, on lavapipe with the validation layers: errors, never a hang, and no validation message.
 
-const bool kLavapipeEnvironment = [] {
-  setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
-  setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
-  setenv("LP_NUM_THREADS", "2", 1);
-  unsetenv("MCGIM_DEVICE");
-  unsetenv("MCGIM_GPU_TIMEOUT");
-  return true;
-}();
+using test::kLavapipeEnvironment;
 
 std::unique_ptr<Device> validatedDevice() {
   EXPECT_TRUE(kLavapipeEnvironment);

@@ -30,14 +30,6 @@
 namespace mcgim {
 namespace {
 
-const bool kLavapipeEnvironment = [] {
-  setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
-  setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
-  setenv("LP_NUM_THREADS", "2", 1);
-  unsetenv("MCGIM_DEVICE");
-  return true;
-}();
-
 std::string asset(const std::string& name) { return std::string(MCGIM_ASSETS_DIR) + "/" + name; }
 std::string golden(const std::string& name) { return std::string(MCGIM_TEST_DATA_DIR) + "/../golden/" + name; }
 
@@ -708,7 +700,7 @@ TEST_F(TextureRender, TextureSeamErrorStaysBelowTheGeometrysOwn) {
   }
 }
 
-// The seam criterion, boundary error <= 1.5x interior, on antialiased renders (kSupersample² samples a
+// The seam criterion, boundary error <= 1.5x interior, on antialiased renders (kSupersample² samples a
 // pixel, as `mcgim render --supersample 2` draws) and on the integrated footprint (kFootprintSamples²). With one
 // sample a pixel the ratios are 1.64 / 0.95 / 0.45 / 1.34 (lavapipe, spot 64K, k = 8), and the footprint shows why
 // view 30,20 exceeds 1.5 there: the two surfaces' integrated colours differ alike at boundary and interior pixels
