@@ -36,11 +36,7 @@ GpuScene::~GpuScene() {
 }
 
 ScenePipelines::~ScenePipelines() {
-  if (!device) return;
-  for (VkPipeline p : {fill, fill_outward, fill_inward, lines})
-    if (p) vkDestroyPipeline(device, p, nullptr);
-  if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
-  if (set_layout) vkDestroyDescriptorSetLayout(device, set_layout, nullptr);
+  destroyPipelineObjects(device, {fill, fill_outward, fill_inward, lines}, {layout}, {set_layout});
 }
 
 namespace {

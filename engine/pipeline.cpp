@@ -130,6 +130,18 @@ Status createComputeLayout(Device& device, VkDescriptorSetLayout set_layout, uin
   return createPipelineLayout(device, set_layout, {VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes}, out);
 }
 
+void destroyPipelineObjects(VkDevice device, std::initializer_list<VkPipeline> pipelines,
+                            std::initializer_list<VkPipelineLayout> layouts,
+                            std::initializer_list<VkDescriptorSetLayout> set_layouts) {
+  if (!device) return;
+  for (VkPipeline p : pipelines)
+    if (p) vkDestroyPipeline(device, p, nullptr);
+  for (VkPipelineLayout l : layouts)
+    if (l) vkDestroyPipelineLayout(device, l, nullptr);
+  for (VkDescriptorSetLayout l : set_layouts)
+    if (l) vkDestroyDescriptorSetLayout(device, l, nullptr);
+}
+
 void computeBarrier(VkCommandBuffer cmd, VkAccessFlags dst_access, VkPipelineStageFlags dst_stage) {
   VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
   b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;

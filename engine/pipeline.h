@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <span>
 #include <vector>
 
@@ -94,6 +95,12 @@ Status createComputeLayout(Device& device, VkDescriptorSetLayout set_layout, uin
                            VkPipelineLayout* out);
 // Shader writes of earlier compute passes made visible to `dst_access` at `dst_stage`.
 void computeBarrier(VkCommandBuffer cmd, VkAccessFlags dst_access, VkPipelineStageFlags dst_stage);
+
+// Destroys the handles of `device` that are not null: the pipelines, then the pipeline layouts, then the
+// descriptor set layouts (the destructors of the pipeline sets).
+void destroyPipelineObjects(VkDevice device, std::initializer_list<VkPipeline> pipelines,
+                            std::initializer_list<VkPipelineLayout> layouts,
+                            std::initializer_list<VkDescriptorSetLayout> set_layouts);
 
 // A pool of `sets` sets holding the descriptors of `sizes` in all.
 Result<VkDescriptorPool> createDescriptorPool(Device& device, uint32_t sets,

@@ -59,14 +59,8 @@ const char* renderModeName(RenderMode mode) {
 }
 
 RenderPipelines::~RenderPipelines() {
-  if (!device) return;
-  if (fill) vkDestroyPipeline(device, fill, nullptr);
-  if (lines) vkDestroyPipeline(device, lines, nullptr);
-  if (texture_grid) vkDestroyPipeline(device, texture_grid, nullptr);
-  if (texture_mesh) vkDestroyPipeline(device, texture_mesh, nullptr);
-  if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
-  if (texture_layout) vkDestroyPipelineLayout(device, texture_layout, nullptr);
-  if (texture_set_layout) vkDestroyDescriptorSetLayout(device, texture_set_layout, nullptr);
+  destroyPipelineObjects(device, {fill, lines, texture_grid, texture_mesh}, {layout, texture_layout},
+                         {texture_set_layout});
 }
 
 namespace {
@@ -324,34 +318,42 @@ Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_
   return t;
 }
 
-void recordBeginRendering(VkCommandBuffer cmd, const RenderTarget& target) {
-  transitionImage(cmd, target.color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+void recordBeginColorDepthRendering(VkCommandBuffer cmd, const Image& color_image, const Image& depth_image,
+                                    uint32_t width, uint32_t height, VkClearColorValue clear,
+                                    VkAttachmentStoreOp depth_store) {
+  transitionImage(cmd, color_image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                   VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
                   VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
-  transitionImage(cmd, target.depth, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+  transitionImage(cmd, depth_image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
                   VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
                   VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
                   VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
                   VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
   VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-  color.imageView = target.color.view;
+  color.imageView = color_image.view;
   color.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
   color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
   color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-  color.clearValue.color = {{0.16f, 0.17f, 0.20f, 1.0f}};
+  color.clearValue.color = clear;
   VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-  depth.imageView = target.depth.view;
+  depth.imageView = depth_image.view;
   depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
   depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-  depth.storeOp = VK_ATTACHMENT_STORE_OP_STORE;  // read by the depth pyramid of scenes (engine/cull.h)
+  depth.storeOp = depth_store;
   depth.clearValue.depthStencil = {1.0f, 0};
   VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
-  info.renderArea = {{0, 0}, {target.width, target.height}};
+  info.renderArea = {{0, 0}, {width, height}};
   info.layerCount = 1;
   info.colorAttachmentCount = 1;
   info.pColorAttachments = &color;
   info.pDepthAttachment = &depth;
   vkCmdBeginRendering(cmd, &info);
+}
+
+void recordBeginRendering(VkCommandBuffer cmd, const RenderTarget& target) {
+  // Depth is stored: the depth pyramid of scenes reads it (engine/cull.h).
+  recordBeginColorDepthRendering(cmd, target.color, target.depth, target.width, target.height,
+                                 {{0.16f, 0.17f, 0.20f, 1.0f}}, VK_ATTACHMENT_STORE_OP_STORE);
 }
 
 void recordEndRendering(VkCommandBuffer cmd, const RenderTarget& target) {

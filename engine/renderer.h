@@ -133,7 +133,12 @@ struct RenderTarget {
 // An output of width×height pixels with supersample (1..kMaxSupersample) samples per axis a pixel.
 Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_t width, uint32_t height,
                                                          uint32_t supersample = 1);
-// Begin: transitions both attachments and clears them; end: copies colour into `readback`.
+// Begins dynamic rendering into `color` and `depth` (width×height), both moved from an undefined layout to
+// their attachment layouts and cleared (colour to `clear`, depth to 1); `depth_store` says whether depth is kept.
+void recordBeginColorDepthRendering(VkCommandBuffer cmd, const Image& color, const Image& depth, uint32_t width,
+                                    uint32_t height, VkClearColorValue clear, VkAttachmentStoreOp depth_store);
+// Begin: transitions both attachments and clears them (recordBeginColorDepthRendering, depth stored); end:
+// copies colour into `readback`.
 void recordBeginRendering(VkCommandBuffer cmd, const RenderTarget& target);
 void recordEndRendering(VkCommandBuffer cmd, const RenderTarget& target);
 // The output image of a completed frame: readback's pixels box-filtered by downsampleImage.

@@ -35,13 +35,7 @@ void setViewport(VkCommandBuffer cmd, uint32_t width, uint32_t height) {
 }  // namespace
 
 ViewerPipelines::~ViewerPipelines() {
-  if (!device) return;
-  if (pick) vkDestroyPipeline(device, pick, nullptr);
-  if (highlight) vkDestroyPipeline(device, highlight, nullptr);
-  if (picture) vkDestroyPipeline(device, picture, nullptr);
-  if (picture_layout) vkDestroyPipelineLayout(device, picture_layout, nullptr);
-  if (picture_set_layout) vkDestroyDescriptorSetLayout(device, picture_set_layout, nullptr);
-  if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
+  destroyPipelineObjects(device, {pick, highlight, picture}, {picture_layout, layout}, {picture_set_layout});
 }
 
 namespace {
@@ -185,33 +179,10 @@ Result<uint32_t> pickChart(Device& device, const ViewerPipelines& pipelines, Pic
   const float none[4] = {0, 0, 0, 0};
   gpu::ViewerParams params = viewerParams(camera, gpu::kGpuUndefinedChart, none);
   Status st = submitAndWait(device, [&](VkCommandBuffer cmd) {
-    transitionImage(cmd, target.ids, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                    VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
-                    VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
-    transitionImage(cmd, target.depth, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
-                    VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
-                    VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
-                    VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
-                    VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
-    VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-    color.imageView = target.ids.view;
-    color.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    color.clearValue.color.uint32[0] = gpu::kGpuUndefinedChart;
-    VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-    depth.imageView = target.depth.view;
-    depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
-    depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    depth.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    depth.clearValue.depthStencil = {1.0f, 0};
-    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
-    info.renderArea = {{0, 0}, {target.width, target.height}};
-    info.layerCount = 1;
-    info.colorAttachmentCount = 1;
-    info.pColorAttachments = &color;
-    info.pDepthAttachment = &depth;
-    vkCmdBeginRendering(cmd, &info);
+    VkClearColorValue none_chart{};
+    none_chart.uint32[0] = gpu::kGpuUndefinedChart;
+    recordBeginColorDepthRendering(cmd, target.ids, target.depth, target.width, target.height, none_chart,
+                                   VK_ATTACHMENT_STORE_OP_DONT_CARE);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.pick);
     setViewport(cmd, target.width, target.height);
     vkCmdPushConstants(cmd, pipelines.layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
