@@ -496,16 +496,21 @@ Result<GeometryImage> readMcgim(const std::string& path) {
   return std::move(levels->front());
 }
 
-namespace {
-
-// The problem that keeps `image` out of a file; empty when none.
-std::string checkWritable(const GeometryImage& image) {
+std::string checkStorableSize(const GeometryImage& image) {
   if (image.width < 1 || image.height < 1) return "empty geometry image";
   if (image.width > kMaxMcgimDimension || image.height > kMaxMcgimDimension ||
       int64_t(image.width) * image.height > kMaxMcgimSamples)
     return "geometry image too large to store";
   if (image.position.size() != image.size() || image.chart.size() != image.size())
     return "geometry image arrays do not match its size";
+  return {};
+}
+
+namespace {
+
+// The problem that keeps `image` out of a file; empty when none.
+std::string checkWritable(const GeometryImage& image) {
+  if (std::string problem = checkStorableSize(image); !problem.empty()) return problem;
   if (image.chart_count > uint32_t(std::numeric_limits<int>::max())) return "chart count too large to store";
   if (std::string problem = checkConsistency(image); !problem.empty()) return problem;
   for (const auto& [key, value] : image.attributes) {

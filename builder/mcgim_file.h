@@ -20,6 +20,10 @@ constexpr int kMcgimFormatVersion = 1;
 constexpr int kMaxMcgimDimension = 1 << 16;
 constexpr int64_t kMaxMcgimSamples = int64_t(1) << 26;
 
+// What keeps `image`'s size or arrays out of an MCGIM file (.exr or .mcz): empty, over the limits above, or
+// arrays not of its size. Empty when none.
+std::string checkStorableSize(const GeometryImage& image);
+
 // Every level, finest first. Reads a .mcz file (mcz.h) as well, recognised by its magic whatever the
 // extension. Rejects anything but the layout above, inconsistent samples (a defined position with an
 // undefined chart, or the reverse; a chart id >= the chart count), a missing, truncated or misnumbered level

@@ -345,12 +345,7 @@ struct Decompressor {
 };
 
 std::string checkImage(const GeometryImage& image) {
-  if (image.width < 1 || image.height < 1) return "empty geometry image";
-  if (image.width > kMaxMcgimDimension || image.height > kMaxMcgimDimension ||
-      int64_t(image.width) * image.height > kMaxMcgimSamples)
-    return "geometry image too large to store";
-  if (image.position.size() != image.size() || image.chart.size() != image.size())
-    return "geometry image arrays do not match its size";
+  if (std::string problem = checkStorableSize(image); !problem.empty()) return problem;
   for (size_t i = 0; i < image.size(); ++i) {
     const uint32_t c = image.chart[i];
     if (c != kUndefinedChart && c >= image.chart_count) return "chart id out of range";
