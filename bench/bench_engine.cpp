@@ -1,4 +1,4 @@
-// Engine benchmark (issue 8) in Google Benchmark form; the scenes, timer and figures are engine/engine_bench.h
+// Engine benchmark in Google Benchmark form; the scenes, timer and figures are engine/engine_bench.h
 // (also behind `mcgim bench engine`). Manual time = GPU timestamps, one device in one run:
 //  - Expand/N: the §3 expansion of an N×N MCGIM into the fixed layout; ExpandCompacted/N: plus compaction;
 //    CopySameBytes/N: vkCmdCopyBuffer of the bytes the expansion writes. Goal: Expand within 2× of the copy.

@@ -1,5 +1,5 @@
 // Surface metrics on the horse (97K faces): BVH build, and compareSurfaces against itself with 1M
-// area-uniform samples each way (issue 2 target: under 5 s on the 2-core machine).
+// area-uniform samples each way.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>

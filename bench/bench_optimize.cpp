@@ -1,5 +1,5 @@
-// §4.6 geometry image optimization on the horse at 64K samples, 25 charts (issue 7: under 10 s; the paper's
-// Table 1: 84.6 dB geometry, 30.8 dB normal PSNR). Counters: PSNR before and after (1M samples each way,
+// §4.6 geometry image optimization on the horse at 64K samples, 25 charts (the paper's Table 1: 84.6 dB
+// geometry, 30.8 dB normal PSNR). Counters: PSNR before and after (1M samples each way,
 // §3 normals), outer iterations. The zippered MCGIM is built once per process by the pipeline stages.
 #include <benchmark/benchmark.h>
 

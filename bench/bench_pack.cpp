@@ -92,7 +92,7 @@ void BM_RasterizeHorseOneScale(benchmark::State& state) {
 }
 BENCHMARK(BM_RasterizeHorseOneScale)->ArgName("cached")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Every shared mesh at 16K, 64K and 256K samples (one run each: the figures of issue 5).
+// Every asset at 16K, 64K and 256K samples, one run each.
 void BM_PackAll(benchmark::State& state, const char* name) { packMesh(state, name); }
 void BM_PackAllSkyline(benchmark::State& state, const char* name) { packMesh(state, name, false); }
 #define MCGIM_PACK_ALL(name, file)                 \

@@ -1,4 +1,4 @@
-// §4.2 parametrization on the assets: horse at 25 charts is the target (under 3 s on 2 cores).
+// §4.2 parametrization on the assets, the horse at 25 charts first.
 // Counters: L2 stretch efficiency, flipped triangles, boundary overlaps, repairs, mean Newton steps.
 #include <benchmark/benchmark.h>
 

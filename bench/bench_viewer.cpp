@@ -1,4 +1,4 @@
-// Frame time of the viewer (issue 9, Performance): the horse MCGIM (tests/golden/horse_mcgim.exr, 64K-sample
+// Frame time of the viewer: the horse MCGIM (tests/golden/horse_mcgim.exr, 64K-sample
 // budget) against its source mesh drawn as an ordinary indexed mesh, in a 1280×720 window with the overlay,
 // vsync off. Needs an X display (run under `xvfb-run -a`); on lavapipe set VK_DRIVER_FILES to lvp_icd.
 #include <benchmark/benchmark.h>

@@ -273,14 +273,20 @@ TEST(Chartify, SmoothedBoundariesHaveNoMovableTeeth) {
               smooth.smoothed_faces, movableTeeth(horse, rough), boundary_length(rough), boundary_length(smooth));
 }
 
-TEST(Chartify, OneChartOnASphereBecomesAtLeastTwo) {
-  Case c = makeCase("icosphere", makeIcosphere(3));
+// One chart asked of a surface that is no disk: it gets at least two, each a disk.
+Charts oneChartAsked(const Case& c) {
   ChartifyOptions o;
   o.charts = 1;
   Charts charts = chartify(c.mesh, c.topology, o);
-  EXPECT_GE(charts.charts.size(), 2u);
+  EXPECT_GE(charts.charts.size(), 2u) << c.name;
   std::string why;
-  EXPECT_TRUE(validateCharts(c.mesh, c.topology, charts, &why)) << why;
+  EXPECT_TRUE(validateCharts(c.mesh, c.topology, charts, &why)) << c.name << ": " << why;
+  return charts;
+}
+
+TEST(Chartify, OneChartOnASphereBecomesAtLeastTwo) {
+  Case c = makeCase("icosphere", makeIcosphere(3));
+  Charts charts = oneChartAsked(c);
   if (charts.charts.size() == 2) {
     // Two disks share one closed loop with no vertex where three charts meet: its smallest vertex is the
     // only cut-node, and one closed cut-path runs around it.
@@ -313,12 +319,7 @@ TEST(Chartify, OneChartCoversAnOpenDisk) {
 
 TEST(Chartify, AnAnnulusNeedsTwoCharts) {
   Case c = makeCase("tube", makeCylinderPatch(1.0, 1.0, 7.0, 24, 6));
-  ChartifyOptions o;
-  o.charts = 1;
-  Charts charts = chartify(c.mesh, c.topology, o);
-  EXPECT_GE(charts.charts.size(), 2u);
-  std::string why;
-  EXPECT_TRUE(validateCharts(c.mesh, c.topology, charts, &why)) << why;
+  oneChartAsked(c);
 }
 
 TEST(Chartify, EveryComponentGetsItsOwnCharts) {

@@ -75,6 +75,20 @@ nlohmann::json stdoutJson(const SplitOutcome& r) {
   return nlohmann::json::parse(r.out, nullptr, false);
 }
 
+// `mcgim ARGS` and `mcgim ARGS --json`: the text run, the JSON run and the one JSON object it printed.
+struct TextAndJson {
+  SplitOutcome text, json_run;
+  nlohmann::json json;
+  bool ok() const { return text.code == 0 && json_run.code == 0 && json.is_object(); }
+};
+TextAndJson runTextAndJson(const std::string& args) {
+  TextAndJson r;
+  r.text = runApart(args);
+  r.json_run = runApart(args + " --json");
+  r.json = stdoutJson(r.json_run);
+  return r;
+}
+
 // Each key of `types` is in `j`, its value of one of the types (nlohmann's type_name()) listed "|" apart.
 void expectTypes(const nlohmann::json& j, const std::vector<std::pair<std::string, std::string>>& types) {
   for (const auto& [key, names] : types) {
@@ -789,12 +803,10 @@ TEST(Cli, BenchSceneTimesTheCulledAndUnculledRowsAskedFor) {
 TEST(Cli, BenchSceneJsonHoldsEveryRowTheTextPrints) {
   const std::string spot = std::string(MCGIM_TEST_DATA_DIR) + "/spot_8k.exr";
   const std::string args = "bench scene " + spot + " --grid 3x2 --frames 1 --size 160x120";
-  const SplitOutcome text = runApart(args + " --occlusion");
-  ASSERT_EQ(text.code, 0) << text.out << text.err;
-  const SplitOutcome json = runApart(args + " --occlusion --json");
-  ASSERT_EQ(json.code, 0) << json.out << json.err;
-  const nlohmann::json j = stdoutJson(json);
-  ASSERT_TRUE(j.is_object()) << json.out;
+  const TextAndJson run = runTextAndJson(args + " --occlusion");
+  ASSERT_TRUE(run.ok()) << run.json_run.out << run.json_run.err;
+  const SplitOutcome& text = run.text;
+  const nlohmann::json& j = run.json;
   expectTypes(j, {{"input", "string"},
                   {"grid", "string"},
                   {"instances", "number"},
@@ -871,12 +883,10 @@ TEST(Cli, BenchBuilderJsonHoldsEveryRowTheTextPrints) {
   const std::string args = "bench builder --mesh " + asset("woody.obj") +
                            " --budgets 1024,2048 --subdivisions 1 --speedup-threads 2 --charts 8 --no-optimize --csv " +
                            output("bench_builder.csv") + " --json-file " + file;
-  const SplitOutcome text = runApart(args);
-  ASSERT_EQ(text.code, 0) << text.out << text.err;
-  const SplitOutcome json = runApart(args + " --json");
-  ASSERT_EQ(json.code, 0) << json.out << json.err;
-  const nlohmann::json j = stdoutJson(json);
-  ASSERT_TRUE(j.is_object()) << json.out;
+  const TextAndJson run = runTextAndJson(args);
+  ASSERT_TRUE(run.ok()) << run.json_run.out << run.json_run.err;
+  const SplitOutcome& text = run.text;
+  const nlohmann::json& j = run.json;
   expectTypes(j, {{"mesh", "string"},
                   {"budgets", "array"},
                   {"subdivisions", "number"},
@@ -960,12 +970,10 @@ TEST(Cli, BenchBuilderJsonFileWritesTheRowsThere) {
 // bench engine --json: a row per size with the text's triangle counts, its ratios those of its times.
 TEST(Cli, BenchEngineJsonHoldsEveryRowTheTextPrints) {
   const std::string args = "bench engine --sizes 16,32 --repetitions 1";
-  const SplitOutcome text = runApart(args);
-  ASSERT_EQ(text.code, 0) << text.out << text.err;
-  const SplitOutcome json = runApart(args + " --json");
-  ASSERT_EQ(json.code, 0) << json.out << json.err;
-  const nlohmann::json j = stdoutJson(json);
-  ASSERT_TRUE(j.is_object()) << json.out;
+  const TextAndJson run = runTextAndJson(args);
+  ASSERT_TRUE(run.ok()) << run.json_run.out << run.json_run.err;
+  const SplitOutcome& text = run.text;
+  const nlohmann::json& j = run.json;
   expectTypes(j, {{"device", "string"},
                   {"clock", "string"},
                   {"sizes", "array"},
@@ -1014,12 +1022,10 @@ TEST(Cli, BenchCompressJsonHoldsEveryRowTheTextPrints) {
                            " --budgets 2048 --bits 12 --qp 4,8 --targets 70,80 --metric-samples 20000 "
                            "--repetitions 1 --out-dir " +
                            dir;
-  const SplitOutcome text = runApart(args);
-  ASSERT_EQ(text.code, 0) << text.out << text.err;
-  const SplitOutcome json = runApart(args + " --json");
-  ASSERT_EQ(json.code, 0) << json.out << json.err;
-  const nlohmann::json j = stdoutJson(json);
-  ASSERT_TRUE(j.is_object()) << json.out;
+  const TextAndJson run = runTextAndJson(args);
+  ASSERT_TRUE(run.ok()) << run.json_run.out << run.json_run.err;
+  const SplitOutcome& text = run.text;
+  const nlohmann::json& j = run.json;
   expectTypes(j, {{"meshes", "array"},
                   {"budgets", "array"},
                   {"bits", "array"},

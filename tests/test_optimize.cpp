@@ -283,31 +283,30 @@ RefitFigures refitAsset(const std::string& name) {
   return f;
 }
 
-// Lower bounds are what the code reaches today (measured on this build); the paper's Table 1 horse is
-// 84.6 dB / 30.8 dB, which the README compares against.
-TEST(Optimize, HorseRefitGainsThreeDecibelsAndStaysWatertight) {
-  RefitFigures f = refitAsset("horse.ply");
+// A refit never raises its energy, keeps the image watertight and gains at least 3 dB of geometry.
+void expectWatertightGain(const RefitFigures& f) {
   EXPECT_TRUE(energyNeverIncreases(f.report));
   EXPECT_TRUE(f.watertight_before);
   EXPECT_TRUE(f.watertight_after);
   EXPECT_GE(f.after.geometry_psnr, f.before.geometry_psnr + 3.0);
-  EXPECT_GE(f.after.geometry_psnr, 86.5);  // the aim 86 (the paper: 84.6); 86.75 measured
-  // The fit term gains distance by sliding samples along the surface, which tilts their central differences:
-  // without OptimizeOptions::alignment_weight the horse's normals fall 31.93 -> 31.68 dB; with it they hold
-  // (31.92 measured). Both are far above the paper's 30.8.
+}
+
+// The bounds sit a little under the measured figures; the paper's Table 1 horse is 84.6 dB / 30.8 dB.
+TEST(Optimize, HorseRefitGainsThreeDecibelsAndStaysWatertight) {
+  RefitFigures f = refitAsset("horse.ply");
+  expectWatertightGain(f);
+  EXPECT_GE(f.after.geometry_psnr, 86.5);
+  // The fit gains distance by sliding samples along the surface, which tilts their central differences;
+  // OptimizeOptions::alignment_weight holds the normals where they were.
   EXPECT_GE(f.after.shading_normal_psnr, f.before.shading_normal_psnr - 0.05);
   EXPECT_GE(f.after.shading_normal_psnr, 31.6);
-  // Flipped §3 sample normals: 11 -> 1 before §4.1's unrenormalized chart normal, 4 -> 1 with it.
-  EXPECT_LT(f.flipped_after, f.flipped_before);
+  EXPECT_LT(f.flipped_after, f.flipped_before);  // flipped §3 sample normals
   EXPECT_LE(f.flipped_after, 1u);
 }
 
 TEST(Optimize, FandiskRefitGainsThreeDecibelsAndStaysWatertight) {
   RefitFigures f = refitAsset("fandisk.obj");
-  EXPECT_TRUE(energyNeverIncreases(f.report));
-  EXPECT_TRUE(f.watertight_before);
-  EXPECT_TRUE(f.watertight_after);
-  EXPECT_GE(f.after.geometry_psnr, f.before.geometry_psnr + 3.0);
+  expectWatertightGain(f);
   EXPECT_LE(f.flipped_after * 10, f.flipped_before);
 }
 

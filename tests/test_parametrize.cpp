@@ -17,7 +17,18 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// Test-local meshes (procedural.h is another engineer's file; these are tiny and exact).
+// Test-local meshes, tiny and exact.
+// The quad a, b, c, d (counter-clockwise) as two triangles, split along a–c or, with !ac, along b–d.
+void addQuad(Mesh& m, uint32_t a, uint32_t b, uint32_t c, uint32_t d, bool ac) {
+  if (ac) {
+    m.faces.push_back({a, b, c});
+    m.faces.push_back({a, c, d});
+  } else {
+    m.faces.push_back({a, b, d});
+    m.faces.push_back({b, c, d});
+  }
+}
+
 // An nx×ny grid of points p(i, j) = f(i/nx, j/ny), each quad split along alternating diagonals.
 template <class F>
 Mesh gridMesh(int nx, int ny, F f) {
@@ -26,16 +37,7 @@ Mesh gridMesh(int nx, int ny, F f) {
     for (int i = 0; i <= nx; ++i) m.positions.push_back(f(double(i) / nx, double(j) / ny));
   auto id = [&](int i, int j) { return uint32_t(j * (nx + 1) + i); };
   for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) {
-      uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
-      if ((i + j) % 2 == 0) {
-        m.faces.push_back({a, b, c});
-        m.faces.push_back({a, c, d});
-      } else {
-        m.faces.push_back({a, b, d});
-        m.faces.push_back({b, c, d});
-      }
-    }
+    for (int i = 0; i < nx; ++i) addQuad(m, id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1), (i + j) % 2 == 0);
   return m;
 }
 
@@ -53,16 +55,8 @@ Mesh hemisphere(int rings, int sectors) {
   auto id = [&](int r, int s) { return uint32_t(1 + (r - 1) * sectors + s % sectors); };
   for (int s = 0; s < sectors; ++s) m.faces.push_back({0, id(1, s), id(1, s + 1)});
   for (int r = 1; r < rings; ++r)
-    for (int s = 0; s < sectors; ++s) {
-      uint32_t a = id(r, s), b = id(r + 1, s), c = id(r + 1, s + 1), d = id(r, s + 1);
-      if ((r + s) % 2 == 0) {
-        m.faces.push_back({a, b, c});
-        m.faces.push_back({a, c, d});
-      } else {
-        m.faces.push_back({a, b, d});
-        m.faces.push_back({b, c, d});
-      }
-    }
+    for (int s = 0; s < sectors; ++s)
+      addQuad(m, id(r, s), id(r + 1, s), id(r + 1, s + 1), id(r, s + 1), (r + s) % 2 == 0);
   return m;
 }
 

@@ -193,6 +193,14 @@ class ViewerWindow : public ::testing::Test {
   }
 };
 
+// Meshes the run builds, built in a second or two: 12 charts, 4,096 samples, no §4.6, a rough PSNR.
+void buildFast(ViewerOptions& o) {
+  o.build.pack.budget = 4096;
+  o.build.chartify.charts = 12;
+  o.build.optimize_enabled = false;
+  o.psnr_samples = 20000;
+}
+
 struct Rgb {
   int r, g, b;
 };
@@ -405,10 +413,7 @@ TEST_F(ViewerWindow, ClickPicksTheChartUnderTheCursorAndHighlightsIt) {
 
 TEST_F(ViewerWindow, MeshIsBuiltInTheBackgroundAndShown) {
   ViewerOptions o = scripted(std::string(MCGIM_ASSETS_DIR) + "/fandisk.obj", 3);
-  o.build.pack.budget = 4096;
-  o.build.chartify.charts = 12;
-  o.build.optimize_enabled = false;
-  o.psnr_samples = 20000;
+  buildFast(o);
   auto report = runViewer(o);
   ASSERT_TRUE(report.ok()) << report.error().message;
   EXPECT_EQ(report->validation_messages, 0u);
@@ -516,10 +521,7 @@ TEST_F(ViewerWindow, EveryRenderModeDrawsWithoutValidationMessages) {
 TEST_F(ViewerWindow, DroppedFileIsBuiltAndReplacesTheModel) {
   ViewerOptions o = scripted(sphereFile(), 6);
   o.drop_file = std::string(MCGIM_ASSETS_DIR) + "/fandisk.obj";
-  o.build.pack.budget = 4096;
-  o.build.chartify.charts = 12;
-  o.build.optimize_enabled = false;
-  o.psnr_samples = 20000;
+  buildFast(o);
   auto report = runViewer(o);
   ASSERT_TRUE(report.ok()) << report.error().message;
   EXPECT_EQ(report->validation_messages, 0u);
