@@ -137,6 +137,10 @@ Result<std::unique_ptr<RenderTarget>> createRenderTarget(Device& device, uint32_
 // their attachment layouts and cleared (colour to `clear`, depth to 1); `depth_store` says whether depth is kept.
 void recordBeginColorDepthRendering(VkCommandBuffer cmd, const Image& color, const Image& depth, uint32_t width,
                                     uint32_t height, VkClearColorValue clear, VkAttachmentStoreOp depth_store);
+// Copies the region (offset, extent) of colour image `image`, in TRANSFER_SRC layout, into `readback` (tightly
+// packed from byte 0) and makes the copy visible to the host.
+void recordCopyToReadback(VkCommandBuffer cmd, const Image& image, VkOffset3D offset, VkExtent3D extent,
+                          const Buffer& readback);
 // Begin: transitions both attachments and clears them (recordBeginColorDepthRendering, depth stored); end:
 // copies colour into `readback`.
 void recordBeginRendering(VkCommandBuffer cmd, const RenderTarget& target);
