@@ -2,7 +2,6 @@
 
 #include <zstd.h>
 
-#include <bit>
 #include <cstring>
 #include <fstream>
 #include <iterator>

@@ -235,11 +235,9 @@ ViewStats viewStats(const RenderedImage& im) {
 TEST_F(ViewerWindow, AFourMillionSampleMcgimIsDrawnPickedAndShownIn2D) {
   const int n = 820;
   const std::string path = kOut + "/sphere_4m.exr";
-  {
-    const GeometryImage big = syntheticSphere(n);
-    ASSERT_GE(big.size(), 4000000u);
-    ASSERT_TRUE(writeMcgim(big, path).ok());
-  }
+  const GeometryImage big = syntheticSphere(n);
+  ASSERT_GE(big.size(), 4000000u);
+  ASSERT_TRUE(writeMcgim(big, path).ok());
   ViewerOptions o = scripted(path, 3);
   o.select_chart = 1;
   o.pick_x = o.width / 2;  // the framed model is centred in the window
@@ -258,13 +256,21 @@ TEST_F(ViewerWindow, AFourMillionSampleMcgimIsDrawnPickedAndShownIn2D) {
   const ViewStats v = viewStats(*shot);
   EXPECT_GT(v.coverage, 0.15) << "the sphere is in the view";
   EXPECT_GT(v.highlight, 0u) << "the picked chart is highlighted";
-  size_t picture_bright = 0;
+  // The 2D view (bottom of the panel) shows the selected chart in its picture colour (not the panel's text).
+  ASSERT_GE(report->selected_chart, 0);
+  const std::vector<uint8_t> picture = viewer::geometryImagePicture(big, uint32_t(report->selected_chart));
+  size_t first = 0;
+  while (first < big.size() && big.chart[first] != uint32_t(report->selected_chart)) ++first;
+  ASSERT_LT(first, big.size());
+  const Rgb expected{picture[4 * first], picture[4 * first + 1], picture[4 * first + 2]};
+  size_t in_picture = 0;
   for (int y = shot->height / 2; y < shot->height; ++y)
     for (int x = 16; x < 420; ++x) {
       Rgb p = pixel(*shot, x, y);
-      picture_bright += p.r > 160 && p.g > 160 && p.b > 160;
+      in_picture +=
+          std::abs(p.r - expected.r) <= 12 && std::abs(p.g - expected.g) <= 12 && std::abs(p.b - expected.b) <= 12;
     }
-  EXPECT_GT(picture_bright, 500u) << "the selected chart shows in the 2D view";
+  EXPECT_GT(in_picture, 500u) << "the selected chart shows in the 2D view";
 }
 
 // The viewer shows a model about the up axis its MCGIM records, and --up overrides it.

@@ -59,9 +59,13 @@ class Results:
                  if w != "gbench_json"]
         return "`" + " ".join(words) + "`"
 
-    def seconds(self, name):
+    def ran(self, name):
+        """Whether step `name` ran and exited 0 (else noted)."""
         run = self.runs.get(name)
-        return run["seconds"] if run else None
+        if run is None or run["exit_code"] != 0:
+            self.missing.append(name)
+            return False
+        return True
 
 
 def mesh_name(path):
@@ -210,8 +214,8 @@ def section_growth(r):
 
 def section_table1(r):
     out = ["## The paper's Table 1, and its settings on the other assets\n"]
-    md = r.text("table1.md")
-    if md is None or "table1" in r.missing:
+    md = r.text("table1.md") if r.ran("table1") else None
+    if md is None:
         return out + ["(not measured)\n"]
     out.append(
         f"{r.command('table1')} (this table is its output): 25 charts requested, the default options, 1M samples "
@@ -544,15 +548,18 @@ def section_budgets(r):
                      f"{b['width']}×{b['height']}, {num(b['reconstruction']['defined_samples'])} defined",
                      db(q["geometry_psnr_db"]), db(q["normal_psnr_db"]), db(q["shading_normal_psnr_db"]),
                      f"{sec(b['seconds'], 1)} ({stages(d)})"])
+    builder = r.get("builder")  # its rows give the horse's faces subdivided 0, 1 and 2 times
+    faces = {row["subdivisions"]: row["faces"] for row in builder["rows"]} if builder else {}
     for times in (1, 2):
         d = r.get(f"compare_horse_flat_{times}")
         if d:
-            rows.append([f"the horse subdivided 1-to-4 flat, {times}×", f"{num(96966 * 4 ** times)} faces",
+            size = f"{num(faces[times])} faces" if times in faces else ""
+            rows.append([f"the horse subdivided 1-to-4 flat, {times}×", size,
                          db(d["geometry_psnr_db"]), db(d["normal_psnr_db"]), db(d["shading_normal_psnr_db"]), ""])
     if not rows:
         return out + ["(not measured)\n"]
     out.append(
-        "The horse (96,966 faces) built at higher budgets (`mcgim build assets/horse.ply -o OUT.exr --budget B "
+        f"The horse ({num(faces[0]) if 0 in faces else '—'} faces) built at higher budgets (`mcgim build assets/horse.ply -o OUT.exr --budget B "
         "--levels 1`), and the horse itself subdivided flat (`tools/subdivide_flat.py`: the same surface with more "
         "faces), against the horse (`mcgim compare`). Once the samples lie on the source's flat facets their "
         "normals are the facets', and the normal PSNR, which compares with the interpolated vertex normals, "

@@ -28,13 +28,12 @@ std::array<uint8_t, 3> chartColor(uint32_t chart) {
 Status writeChartColoredPly(const Mesh& mesh, const Charts& charts, const std::string& path) {
   if (charts.face_chart.size() != mesh.faces.size())
     return makeError(ErrorCode::BadUsage, path + ": charts do not belong to this mesh");
-  std::string header =
+  std::string bytes =
       "ply\nformat binary_little_endian 1.0\ncomment mcgim chartify: " + std::to_string(charts.charts.size()) +
       " charts\nelement vertex " + std::to_string(mesh.positions.size()) +
       "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(mesh.faces.size()) +
       "\nproperty list uchar int vertex_indices\nproperty uchar red\nproperty uchar green\n"
       "property uchar blue\nend_header\n";
-  std::string bytes = std::move(header);
   auto put32 = [&](uint32_t x) {
     for (int i = 0; i < 4; ++i) bytes.push_back(static_cast<char>(x >> (8 * i)));
   };
