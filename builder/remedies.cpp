@@ -35,6 +35,10 @@ namespace {
 // expected samples) and the atlas is packed again, up to kMaxEnlargements times. False when the error names
 // no chart or the enlargements are used up.
 constexpr int kMaxEnlargements = 12;
+// All remedies of one packSampleZipper together make at most this many pack → sample → zipper attempts (a
+// count, not a time, so whether a build succeeds never depends on the machine's speed); then the error left
+// goes to the budget search.
+constexpr int kMaxAttempts = 24;
 constexpr double kEnlargeGrowth = 1.25;
 constexpr double kMinChartSamples = 16;
 
@@ -240,7 +244,7 @@ Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildOptions& opt
                                        BuildArtifacts& a, ParamCache& maps, RecoveryReport& recovered,
                                        BuildReport* report, Progress& progress, std::optional<Layout> packed) {
   BuildOptions current = options;  // zipper.max_move_spacings = 0 once the far moves are accepted
-  int splits = 0, enlargements = 0;
+  int splits = 0, enlargements = 0, attempts = 0;
   double last_scale = 0;
   std::string last_error;  // an error that comes back unchanged after an enlargement is not one of coarseness
   recovered.pack = recovery.restart(a, last_scale);
@@ -250,14 +254,15 @@ Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildOptions& opt
     if (zippered) return zippered;
     const Error e = zippered.error();
     const bool repeated = e.message == std::exchange(last_error, e.message);
-    if (e.remedy == Error::Remedy::Enlarge && !repeated &&
+    const bool attempts_left = ++attempts < kMaxAttempts;
+    if (attempts_left && e.remedy == Error::Remedy::Enlarge && !repeated &&
         enlargeCharts(e, a.atlas, a.layout, enlargements, recovered.pack.chart_scale)) {
       recovered.pack.start_scale_hint = a.layout.scale;  // §4.4 annuli: the named charts larger, pack again
       continue;
     }
     last_scale = a.layout.scale;  // the next attempt packs at about the scale this one did
     const bool split = e.code == ErrorCode::Budget && e.remedy == Error::Remedy::Split;
-    if (split && splits < recovery.max_splits) {  // sampled across a uv gap: split, parametrize again (§4.1–4.2)
+    if (attempts_left && split && splits < recovery.max_splits) {  // sampled across a uv gap: split, parametrize again (§4.1–4.2)
       ++splits;
       {
         StageClock clock(report, progress, "chartify");
@@ -269,9 +274,13 @@ Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildOptions& opt
         StageClock clock(report, progress, "parametrize");
         a.atlas = parametrize(mesh, a.charts, options.parametrize, progress, &maps);
       }
-    } else if (split && recovery.accept_far_moves && !recovered.far_moves_accepted) {
-      current.zipper.max_move_spacings = 0;  // splitting did not help: the image is still watertight
+    } else if (attempts_left && split && recovery.accept_far_moves && !recovered.far_moves_accepted) {
+      // Splitting did not help: the image is still watertight. The same charts are packed again with the
+      // enlargements made so far (restarting them would repeat the attempts that led here).
+      current.zipper.max_move_spacings = 0;
       recovered.far_moves_accepted = true;
+      last_error.clear();
+      continue;
     } else if (!recovery.search_budget) {
       return e;
     } else {
