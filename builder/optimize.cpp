@@ -14,6 +14,8 @@
 // the mesh boundary are held fixed, so open boundaries stay where sampling put them.
 #include "optimize.h"
 
+#include <tbb/parallel_sort.h>
+
 #include <algorithm>
 #include <array>
 #include <cstring>
@@ -48,10 +50,36 @@ struct Hinge {
   uint32_t a, b, c, d;  // edge a→b in triangle (a, b, c); its twin b→a in (b, a, d)
 };
 
+// Per variable j, the slots [offset[j], offset[j+1]) of `entry`: item·4 + role of every (item, role) naming j,
+// in increasing order. A parallel gather over variables along these lists adds each variable's terms in the
+// order a serial scatter over the items would, so the sums are the same bit for bit.
+struct Incidence {
+  std::vector<uint32_t> offset, entry;
+};
+
+// `items` items of four roles each, role k of item i naming the variable of(i, k) (kNone: none); `variables`
+// bounds every variable named.
+template <class Of>
+Incidence incidence(size_t items, size_t variables, Of of) {
+  Incidence inc;
+  inc.offset.assign(variables + 1, 0);
+  for (size_t i = 0; i < items; ++i)
+    for (uint32_t k = 0; k < 4; ++k)
+      if (uint32_t v = of(i, k); v != kNone) ++inc.offset[v + 1];
+  for (size_t j = 0; j < variables; ++j) inc.offset[j + 1] += inc.offset[j];
+  inc.entry.resize(inc.offset[variables]);
+  std::vector<uint32_t> fill(inc.offset.begin(), inc.offset.end() - 1);
+  for (size_t i = 0; i < items; ++i)
+    for (uint32_t k = 0; k < 4; ++k)
+      if (uint32_t v = of(i, k); v != kNone) inc.entry[fill[v]++] = uint32_t(4 * i + k);
+  return inc;
+}
+
 // The §3 triangulation of the current positions in variable indices, and its interior edges.
 struct Triangulation {
   std::vector<Face> triangles;
   std::vector<Hinge> hinges;
+  Incidence hinge_vars;  // role k of hinge i: a, b, c, d
 };
 
 // Frozen closest-point projections of the reference points onto a triangulation.
@@ -91,6 +119,7 @@ struct NormalStencil {
 // the refit loses normal accuracy where it gains distance.
 struct Orientation {
   const std::vector<NormalStencil>* stencils = nullptr;
+  const Incidence* stencil_vars = nullptr;  // role k of stencil i: r, l, u, d
   double kappa = 0, inv_area = 0, tau = 0;
   double kappa_align = 0;
 
@@ -118,11 +147,18 @@ struct Orientation {
     });
     double sum = 0;
     for (double v : partial) sum += v;
-    if (gradient)
-      for (size_t i = 0; i < st.size(); ++i) {
+    if (!gradient) return sum;
+    // Per stencil its gradient with respect to a and b and their diagonals (in parallel), then gathered per
+    // variable: + for r and u, − for l and d.
+    std::vector<std::array<Vec3, 2>> g(st.size());
+    std::vector<std::array<double, 2>> dg(st.size());
+    std::vector<uint8_t> contributes(st.size(), 0);
+    parallelChunks(st.size(), kStencilChunk, [&](size_t begin, size_t end) {
+      for (size_t i = begin; i < end; ++i) {
         const NormalStencil& t = st[i];
         const bool align = t.smooth && kappa_align > 0;
         if (active[i] == 0 && !align) continue;
+        contributes[i] = 1;
         const Vec3& n = t.n;
         const Vec3 a = x[t.r] - x[t.l], b = x[t.u] - x[t.d];
         Vec3 ga, gb;
@@ -146,17 +182,24 @@ struct Orientation {
           da += c * length2(b);
           db += c * length2(a);
         }
-        (*gradient)[t.r] += ga;
-        (*gradient)[t.l] -= ga;
-        (*gradient)[t.u] += gb;
-        (*gradient)[t.d] -= gb;
-        if (diagonal) {
-          (*diagonal)[t.r] += da;
-          (*diagonal)[t.l] += da;
-          (*diagonal)[t.u] += db;
-          (*diagonal)[t.d] += db;
-        }
+        g[i] = {ga, gb};
+        dg[i] = {da, db};
       }
+    });
+    const Incidence& inc = *stencil_vars;
+    parallelChunks(std::min(x.size(), inc.offset.size() - 1), 4096, [&](size_t begin, size_t end) {
+      for (size_t j = begin; j < end; ++j)
+        for (uint32_t e = inc.offset[j]; e < inc.offset[j + 1]; ++e) {
+          const uint32_t i = inc.entry[e] / 4, role = inc.entry[e] % 4;
+          if (!contributes[i]) continue;
+          const Vec3 v = g[i][role / 2];
+          if (role % 2 == 0)
+            (*gradient)[j] += v;
+          else
+            (*gradient)[j] -= v;
+          if (diagonal) (*diagonal)[j] += dg[i][role / 2];
+        }
+    });
     return sum;
   }
 };
@@ -218,7 +261,8 @@ Triangulation triangulate(const GeometryImage& image, const std::vector<uint32_t
       uint32_t u = t.triangles[i][k], v = t.triangles[i][(k + 1) % 3];
       edges.push_back({std::min(u, v), std::max(u, v), i, k});
     }
-  std::sort(edges.begin(), edges.end(), [](const EdgeRef& p, const EdgeRef& q) {
+  // The key is unique (tri, k), so the order is the same whatever the sort and thread count.
+  tbb::parallel_sort(edges.begin(), edges.end(), [](const EdgeRef& p, const EdgeRef& q) {
     return std::tie(p.lo, p.hi, p.tri, p.k) < std::tie(q.lo, q.hi, q.tri, q.k);
   });
   for (size_t i = 0; i < edges.size();) {
@@ -233,6 +277,12 @@ Triangulation triangulate(const GeometryImage& image, const std::vector<uint32_t
     }
     i = j;
   }
+  uint32_t variables = 0;
+  for (const Face& f : t.triangles) variables = std::max({variables, f[0] + 1, f[1] + 1, f[2] + 1});
+  t.hinge_vars = incidence(t.hinges.size(), variables, [&](size_t i, uint32_t k) {
+    const Hinge& h = t.hinges[i];
+    return k == 0 ? h.a : k == 1 ? h.b : k == 2 ? h.c : h.d;
+  });
   return t;
 }
 
@@ -289,13 +339,26 @@ double powInt(double x, int p) {
 // θ_e^p summed over the hinges, and (when `gradient`) its gradient scaled by mu added to *gradient, and
 // the Gauss–Newton diagonal mu·p(p−1)θ^(p−2)|∂θ|² added to *diagonal. Hinges are evaluated in parallel
 // chunks; sums and scatters run in hinge order (deterministic).
+// Per hinge: ∂θ at its four variables and the two coefficients (smoothness's scratch, reused across calls).
+struct HingeScratch {
+  std::vector<std::array<Vec3, 4>> grad;
+  std::vector<std::array<double, 2>> coef;
+};
+
 double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, double mu, std::vector<Vec3>* gradient,
-                  std::vector<double>* diagonal) {
+                  std::vector<double>* diagonal, HingeScratch* scratch = nullptr) {
   size_t n = t.hinges.size();
   constexpr size_t kHingeChunk = 4096;
   std::vector<double> partial((n + kHingeChunk - 1) / kHingeChunk, 0.0);
-  std::vector<std::array<Vec3, 4>> grad(gradient ? n : 0);
-  std::vector<std::array<double, 2>> coef(gradient ? n : 0);
+  HingeScratch local;
+  HingeScratch& buffers = scratch ? *scratch : local;
+  // Every hinge's entries are written below before they are read: growing keeps old values, no clearing.
+  if (gradient) {
+    buffers.grad.resize(n);
+    buffers.coef.resize(n);
+  }
+  std::vector<std::array<Vec3, 4>>& grad = buffers.grad;
+  std::vector<std::array<double, 2>>& coef = buffers.coef;
   parallelChunks(n, kHingeChunk, [&](size_t begin, size_t end) {
     double sum = 0;
     for (size_t i = begin; i < end; ++i) {
@@ -311,15 +374,16 @@ double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, dou
   double sum = 0;
   for (double v : partial) sum += v;
   if (gradient) {
-    for (size_t i = 0; i < n; ++i) {
-      const Hinge& h = t.hinges[i];
-      const uint32_t v[4] = {h.a, h.b, h.c, h.d};
-      for (int k = 0; k < 4; ++k) {
-        const Vec3& g = grad[i][size_t(k)];
-        (*gradient)[v[k]] += g * coef[i][0];
-        if (diagonal) (*diagonal)[v[k]] += coef[i][1] * length2(g);
-      }
-    }
+    const Incidence& inc = t.hinge_vars;
+    parallelChunks(std::min(x.size(), inc.offset.size() - 1), 4096, [&](size_t begin, size_t end) {
+      for (size_t j = begin; j < end; ++j)
+        for (uint32_t e = inc.offset[j]; e < inc.offset[j + 1]; ++e) {
+          const uint32_t i = inc.entry[e] / 4;
+          const Vec3& g = grad[i][inc.entry[e] % 4];
+          (*gradient)[j] += g * coef[i][0];
+          if (diagonal) (*diagonal)[j] += coef[i][1] * length2(g);
+        }
+    });
   }
   return sum;
 }
@@ -335,6 +399,7 @@ struct Frozen {
   double mu, rho;
   Orientation orientation;
   mutable std::vector<Vec3> residual;  // scratch of evaluate()
+  mutable HingeScratch hinges;         // scratch of evaluate()
 
   double fit(const std::vector<Vec3>& x, std::vector<Vec3>* residual) const {
     size_t n = points.size();
@@ -381,7 +446,7 @@ struct Frozen {
         diagonal[j] = d + 2 * rho;
       }
     });
-    e += mu * smoothness(tri, x, p, mu, &gradient, &diagonal);
+    e += mu * smoothness(tri, x, p, mu, &gradient, &diagonal, &hinges);
     e += orientation.evaluate(x, &gradient, &diagonal);
     for (size_t j = 0; j < x.size(); ++j)
       if (fixed[j]) gradient[j] = Vec3{};
@@ -422,7 +487,9 @@ double minimizeFrozen(const Frozen& f, std::vector<Vec3>& x, int iterations) {
     // Step: the minimizer of the parabola through E(0), E'(0) and E(α0), α0 the previous step, kept when
     // it beats α0; then Armijo backtracking by halving.
     auto at = [&](double a, std::vector<Vec3>& out) {
-      for (size_t j = 0; j < n; ++j) out[j] = x[j] + d[j] * a;
+      parallelChunks(n, 4096, [&](size_t begin, size_t end) {
+        for (size_t j = begin; j < end; ++j) out[j] = x[j] + d[j] * a;
+      });
       return f.energy(out);
     };
     double alpha = step, e_try = at(alpha, x_try);
@@ -576,7 +643,8 @@ std::vector<uint32_t> nonManifoldVariables(const GeometryImage& image, const std
         faces.push_back(f);
       }
     }
-  std::sort(faces.begin(), faces.end());
+  // Equal faces are interchangeable and (lo, hi, face) is unique: the parallel sorts give one order.
+  tbb::parallel_sort(faces.begin(), faces.end());
   faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
   std::vector<std::array<uint32_t, 3>> edges;  // lo, hi, face
   edges.reserve(3 * faces.size());
@@ -585,7 +653,7 @@ std::vector<uint32_t> nonManifoldVariables(const GeometryImage& image, const std
       uint32_t a = faces[i][size_t(k)], b = faces[i][size_t((k + 1) % 3)];
       edges.push_back({std::min(a, b), std::max(a, b), i});
     }
-  std::sort(edges.begin(), edges.end());
+  tbb::parallel_sort(edges.begin(), edges.end());
   std::vector<uint8_t> bad_welded(x.size(), 0);
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
@@ -884,7 +952,8 @@ struct EnergyWeights {
 
 // The weights for the triangulation `tri` of x, `points` reference points and `defined` samples.
 EnergyWeights energyWeights(const OptimizeOptions& options, const Triangulation& tri, const std::vector<Vec3>& x,
-                            size_t points, size_t defined, const std::vector<NormalStencil>& stencils) {
+                            size_t points, size_t defined, const std::vector<NormalStencil>& stencils,
+                            const Incidence& stencil_vars) {
   EnergyWeights w;
   w.rho = std::max(0.0, options.reverse_weight);
   // μ makes the smoothness term scale-free: `smoothness` × (mean squared hinge edge length) × (points per
@@ -899,6 +968,7 @@ EnergyWeights energyWeights(const OptimizeOptions& options, const Triangulation&
   if ((options.orientation_weight > 0 || options.alignment_weight > 0) && mean_edge2 > 0) {
     const double per_sample = mean_edge2 * double(points) / double(std::max<size_t>(defined, 1));
     w.orientation.stencils = &stencils;
+    w.orientation.stencil_vars = &stencil_vars;
     w.orientation.inv_area = 1 / mean_edge2;
     w.orientation.tau = options.orientation_margin;
     w.orientation.kappa = std::max(0.0, options.orientation_weight) * per_sample;
@@ -987,7 +1057,7 @@ bool outerIteration(Refit& f, const OptimizeOptions& options, Iterate& it) {
   std::vector<Vec3> x_new = it.x;
   if (options.repair_folds) repairFolds(it.tri, f.reference, f.reference_bvh, vars.fixed, x_new);
   const EnergyWeights& w = f.weights;
-  Frozen frozen{it.tri, it.proj, f.points, vars.fixed, w.p, w.mu, w.rho, w.orientation, {}};
+  Frozen frozen{it.tri, it.proj, f.points, vars.fixed, w.p, w.mu, w.rho, w.orientation, {}, {}};
   minimizeFrozen(frozen, x_new, options.inner_iterations);
   for (size_t j = 0; j < x_new.size(); ++j)
     if (vars.fixed[j]) x_new[j] = it.x[j];
@@ -1034,7 +1104,11 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   anchorVariables(reference_bvh, it.x, it.proj);
   const std::vector<NormalStencil> stencils =
       normalStencils(image, vars.sample_var, it.x, reference, reference_bvh, reference_normals);
-  const EnergyWeights weights = energyWeights(options, it.tri, it.x, points.size(), defined, stencils);
+  const Incidence stencil_vars = incidence(stencils.size(), it.x.size(), [&](size_t i, uint32_t k) {
+    const NormalStencil& t = stencils[i];
+    return k == 0 ? t.r : k == 1 ? t.l : k == 2 ? t.u : t.d;
+  });
+  const EnergyWeights weights = energyWeights(options, it.tri, it.x, points.size(), defined, stencils, stencil_vars);
   it.energy = trueEnergy(weights, it.tri, it.proj, it.x);
   recordEnergy(rep, it.energy);
 

@@ -262,7 +262,8 @@ Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildOptions& opt
     }
     last_scale = a.layout.scale;  // the next attempt packs at about the scale this one did
     const bool split = e.code == ErrorCode::Budget && e.remedy == Error::Remedy::Split;
-    if (attempts_left && split && splits < recovery.max_splits) {  // sampled across a uv gap: split, parametrize again (§4.1–4.2)
+    if (attempts_left && split &&
+        splits < recovery.max_splits) {  // sampled across a uv gap: split, parametrize again (§4.1–4.2)
       ++splits;
       {
         StageClock clock(report, progress, "chartify");
