@@ -36,6 +36,13 @@ struct PackOptions {
   // efficiency; when that scale fits, the walk goes up while the scales above fit too. A packing found so is
   // the walk's from the top wherever fitting is monotone in the scale, in a few attempts instead of ~16.
   double start_scale_hint = 0;
+  // Coarse to fine (without a start_scale_hint): from budgets of 16,384 up, the walk runs first at budget/4^k,
+  // …, budget/4 (the smallest at least 4,096; at the rectangles' tallest heights only), each from the scale
+  // the coarser ones predict (the fraction of the budget filled rises as the charts' boundary waste falls,
+  // ∝ 1/sqrt(budget)), and the walk at the budget starts from their prediction (start_scale_hint). The walk
+  // then makes 2–3 attempts at the budget instead of ~16, the others on a quarter of the samples or fewer.
+  // false: the walk from 100% efficiency at the budget.
+  bool coarse_to_fine = true;
   // Beyond the paper: after the walk, charts grow into the free space around them (growCharts):
   // more samples in the same rectangle, for at most grow_stretch_loss of L2 stretch efficiency as packed.
   bool grow_charts = true;
@@ -60,8 +67,9 @@ struct Layout {
   size_t defined_samples = 0;
   double packing_efficiency = 0;  // defined_samples / (width*height)
   int scale_attempts = 0;
-  double start_scale = 0;  // s0 = sqrt(budget / uv area); scale = s0·(1 − scale_step)^scale_index
-  int scale_index = 0;     // scale_attempts counts the scales packed from the walk's start
+  int coarse_attempts = 0;  // scales packed at the coarser budgets (PackOptions::coarse_to_fine)
+  double start_scale = 0;   // s0 = sqrt(budget / uv area); scale = s0·(1 − scale_step)^scale_index
+  int scale_index = 0;      // scale_attempts counts the scales packed from the walk's start
   int gutter = 1;
   // Chart growth (PackOptions::grow_charts):
   size_t walk_defined_samples = 0;     // defined samples of the walk's packing, before growth

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "pack.h"
 #include "pack_detail.h"
@@ -208,6 +210,40 @@ namespace {
 
 // Budget retries (×1.25 each) when re-checking the budget reported by a failed walk.
 constexpr int kBudgetChecks = 4;
+// The smallest budget PackOptions::coarse_to_fine walks at.
+constexpr size_t kCoarsestBudget = 4096;
+
+// PackOptions::coarse_to_fine: the start_scale_hint for options.budget from the walks at budget/4, budget/16, …
+// down to kCoarsestBudget (each hinted by the one below), and the attempts they made; no hint when none applies
+// or a coarser walk finds no scale.
+std::pair<double, int> coarseHint(size_t chart_count, double uv_area, const FootprintFn& footprint,
+                                  const PackOptions& options, Progress& progress) {
+  if (!options.coarse_to_fine || options.start_scale_hint > 0) return {0.0, 0};
+  std::vector<size_t> budgets;
+  for (size_t b = options.budget / 4; b >= kCoarsestBudget; b /= 4) budgets.push_back(b);
+  // r(b) = scale² · uv_area / b, the fraction of the budget the walk's scale fills, rises with the budget as
+  // the charts' boundary waste falls (∝ 1/sqrt(b): r(4b) − r(b) halves per step), so each walk's hint comes
+  // from the last two: r(4b) ≈ r(b) + (r(b) − r(b/4)) / 2; after the first walk, r(4b) ≈ r(b) + (1 − r(b)) / 4.
+  // A hint only sets where the walk starts.
+  double hint = 0, r_last = 0, r_before = 0;
+  int attempts = 0, walks = 0;
+  for (size_t i = budgets.size(); i-- > 0;) {
+    PackOptions coarse = options;
+    coarse.budget = budgets[i];
+    coarse.refine_heights = false;  // only the scale is wanted
+    coarse.start_scale_hint = hint;
+    if (progress.cancelled()) return {0.0, attempts};
+    auto walk = detail::walkScales(chart_count, uv_area, footprint, coarse, nullProgress());  // the bar: the walk's
+    if (!walk || !walk->layout) return {0.0, attempts};
+    attempts += walk->layout->scale_attempts;
+    r_before = r_last;
+    r_last = walk->layout->scale * walk->layout->scale * uv_area / double(budgets[i]);
+    const double r_next = ++walks >= 2 ? r_last + std::max(0.0, r_last - r_before) / 2 : r_last + (1 - r_last) / 4;
+    const size_t finer = i == 0 ? options.budget : budgets[i - 1];
+    hint = std::sqrt(std::min(1.0, r_next) * double(finer) / uv_area);
+  }
+  return {hint, attempts};
+}
 
 }  // namespace
 
@@ -217,9 +253,15 @@ Result<Layout> packFootprints(size_t chart_count, double uv_area, const Footprin
   if (chart_count == 0) return makeError(ErrorCode::BadInput, "pack: the atlas has no charts");
   if (!(uv_area > 0) || !std::isfinite(uv_area))
     return makeError(ErrorCode::BadInput, "pack: the charts' uv area is not positive");
-  auto walk = detail::walkScales(chart_count, uv_area, footprint, options, progress);
+  PackOptions hinted = options;
+  const auto [hint, coarse_attempts] = coarseHint(chart_count, uv_area, footprint, options, progress);
+  if (hint > 0) hinted.start_scale_hint = hint;
+  auto walk = detail::walkScales(chart_count, uv_area, footprint, hinted, progress);
   if (!walk) return walk.error();
-  if (walk->layout) return std::move(*walk->layout);
+  if (walk->layout) {
+    walk->layout->coarse_attempts = coarse_attempts;
+    return std::move(*walk->layout);
+  }
   // Nothing fits: the smallest rectangle of the smallest scale tried, re-checked through the walk itself.
   PackOptions unbounded = options;
   unbounded.budget = SIZE_MAX;

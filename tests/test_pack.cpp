@@ -315,6 +315,30 @@ TEST(Pack, AHintedWalkFindsTheSamePackingInFewerAttempts) {
   }
 }
 
+// Coarse to fine: the walks at a quarter of the budget and below predict where the walk at the budget starts;
+// it finds the direct walk's packing in a few attempts at the budget.
+TEST(Pack, CoarseToFineFindsTheDirectWalksPackingInFewAttemptsAtTheBudget) {
+  const std::vector<Blob> blobs = blobSet(7, 20);
+  FootprintFn fn = [&](size_t c, double s, int k) { return rasterizeBlob(blobs[c], s, k, 16); };
+  for (size_t budget : {size_t(16384), size_t(65536), size_t(131072)}) {
+    PackOptions direct;
+    direct.budget = budget;
+    direct.coarse_to_fine = false;
+    PackOptions c2f = direct;
+    c2f.coarse_to_fine = true;
+    auto a = packFootprints(blobs.size(), totalArea(blobs), fn, direct);
+    auto b = packFootprints(blobs.size(), totalArea(blobs), fn, c2f);
+    ASSERT_TRUE(a && b) << budget;
+    expectSameLayout(*b, *a, "budget " + std::to_string(budget));
+    EXPECT_EQ(a->coarse_attempts, 0);
+    EXPECT_GT(b->coarse_attempts, 0);
+    EXPECT_LE(b->scale_attempts, 4) << budget;
+    EXPECT_GT(a->scale_attempts, 2 * b->scale_attempts) << budget;
+    std::printf("budget %zu: direct %d attempts; coarse to fine %d (+%d at coarser budgets)\n", budget,
+                a->scale_attempts, b->scale_attempts, b->coarse_attempts);
+  }
+}
+
 TEST(Pack, ScaleWalkStopsAtTheFirstScaleThatFits) {
   auto blobs = blobSet(3, 15);
   const int K = 16;

@@ -39,11 +39,11 @@ void addPack(CLI::App& app, Handler& handler) {
           "charts             %zu\nstretch efficiency %.2f%%; %.2f%% as packed\n"
           "dimensions         %dx%d = %d samples (budget %zu)\n"
           "defined samples    %zu (%zu before %zu charts grew into free space)\npacking efficiency %.2f%% (%.2f%%)\n"
-          "scale              %.6g samples per uv unit (%d attempts)\n",
+          "scale              %.6g samples per uv unit (%d attempts, %d at coarser budgets)\n",
           layout.placements.size(), 100 * stretch, 100 * layout.stretch_efficiency, layout.width, layout.height,
           layout.width * layout.height, a->options.pack.budget, layout.defined_samples, layout.walk_defined_samples,
           layout.grown_charts, 100 * layout.packing_efficiency, 100 * layout.walk_packing_efficiency, layout.scale,
-          layout.scale_attempts);
+          layout.scale_attempts, layout.coarse_attempts);
       std::printf("wrote %s\n", a->png.c_str());
       return 0;
     };
