@@ -87,9 +87,8 @@ struct Projections {
   std::vector<Face> corners;                  // per point: the variables of its triangle
   std::vector<std::array<double, 3>> weight;  // per point: barycentric weights of those corners
   double distance2 = 0;                       // Σ d² at the positions it was computed for
-  // Gather table: for variable j, entries [offset[j], offset[j+1]) of (point, weight of j at it).
+  // Gather table: for variable j, entries [offset[j], offset[j+1]) of 3·point + k, j being the point's corner k.
   std::vector<uint32_t> offset, entry;
-  std::vector<double> entry_weight;
   // Per variable: its closest point on the reference, and Σ of those squared distances.
   std::vector<Vec3> anchor;
   double anchor_distance2 = 0;
@@ -318,13 +317,11 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
     for (uint32_t v : f) ++p.offset[v + 1];
   for (size_t j = 0; j < x.size(); ++j) p.offset[j + 1] += p.offset[j];
   p.entry.resize(3 * n);
-  p.entry_weight.resize(3 * n);
   std::vector<uint32_t> fill(p.offset.begin(), p.offset.end() - 1);
   for (size_t i = 0; i < n; ++i)
     for (uint32_t k = 0; k < 3; ++k) {
       uint32_t slot = fill[p.corners[i][k]]++;
-      p.entry[slot] = uint32_t(i);
-      p.entry_weight[slot] = p.weight[i][k];
+      p.entry[slot] = uint32_t(3 * i + k);
     }
   if (faces_out) *faces_out = std::move(face);
   return p;
@@ -438,8 +435,9 @@ struct Frozen {
         Vec3 g;
         double d = 0;
         for (uint32_t k = proj.offset[j]; k < proj.offset[j + 1]; ++k) {
-          double w = proj.entry_weight[k];
-          g += residual[proj.entry[k]] * (2 * w);
+          const uint32_t i = proj.entry[k] / 3;
+          const double w = proj.weight[i][proj.entry[k] % 3];
+          g += residual[i] * (2 * w);
           d += 2 * w * w;
         }
         gradient[j] = g + (x[j] - proj.anchor[j]) * (2 * rho);
