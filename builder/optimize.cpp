@@ -84,8 +84,8 @@ struct Triangulation {
 
 // Frozen closest-point projections of the reference points onto a triangulation.
 struct Projections {
-  std::vector<Face> corners;                  // per point: the variables of its triangle
-  std::vector<std::array<double, 3>> weight;  // per point: barycentric weights of those corners
+  std::vector<uint32_t> face;                 // per point: its triangle (of the triangulation projected onto)
+  std::vector<std::array<double, 3>> weight;  // per point: barycentric weights of the triangle's corners
   double distance2 = 0;                       // Σ d² at the positions it was computed for
   // Gather table: for variable j, entries [offset[j], offset[j+1]) of 3·point + k, j being the point's corner k.
   std::vector<uint32_t> offset, entry;
@@ -288,12 +288,11 @@ Triangulation triangulate(const GeometryImage& image, const std::vector<uint32_t
 // Exact closest points of `points` on t at positions x, seeded by hint_face. `bvh` is refit to t and x when
 // it was built over as many triangles (else built anew).
 Projections project(const Triangulation& t, const std::vector<Vec3>& x, const std::vector<Vec3>& points,
-                    const std::vector<uint32_t>& hint_face, std::vector<uint32_t>* faces_out, Bvh& bvh) {
+                    const std::vector<uint32_t>& hint_face, Bvh& bvh) {
   Projections p;
   size_t n = points.size();
-  p.corners.resize(n);
+  p.face.resize(n);
   p.weight.resize(n);
-  std::vector<uint32_t> face(n);
   if (!refitBvh(bvh, x, t.triangles)) bvh = buildBvh(x, t.triangles);
   std::vector<double> partial((n + kChunk - 1) / kChunk, 0.0);
   parallelChunks(n, kChunk, [&](size_t begin, size_t end) {
@@ -303,8 +302,7 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
       if (i < hint_face.size() && hint_face[i] < t.triangles.size()) hint = hint_face[i];
       ClosestPoint cp = closestPointHinted(bvh, points[i], hint);
       hint = cp.face;
-      face[i] = cp.face;
-      p.corners[i] = t.triangles[cp.face];
+      p.face[i] = cp.face;
       p.weight[i] = {1 - cp.u - cp.v, cp.u, cp.v};
       sum += cp.distance2;
     }
@@ -313,17 +311,16 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
   for (double s : partial) p.distance2 += s;
   // Gather table by counting sort (entries in point order within each variable).
   p.offset.assign(x.size() + 1, 0);
-  for (const Face& f : p.corners)
-    for (uint32_t v : f) ++p.offset[v + 1];
+  for (uint32_t f : p.face)
+    for (uint32_t v : t.triangles[f]) ++p.offset[v + 1];
   for (size_t j = 0; j < x.size(); ++j) p.offset[j + 1] += p.offset[j];
   p.entry.resize(3 * n);
   std::vector<uint32_t> fill(p.offset.begin(), p.offset.end() - 1);
   for (size_t i = 0; i < n; ++i)
     for (uint32_t k = 0; k < 3; ++k) {
-      uint32_t slot = fill[p.corners[i][k]]++;
+      uint32_t slot = fill[t.triangles[p.face[i]][k]]++;
       p.entry[slot] = uint32_t(3 * i + k);
     }
-  if (faces_out) *faces_out = std::move(face);
   return p;
 }
 
@@ -404,7 +401,7 @@ struct Frozen {
     parallelChunks(n, kChunk, [&](size_t begin, size_t end) {
       double s = 0;
       for (size_t i = begin; i < end; ++i) {
-        const Face& c = proj.corners[i];
+        const Face& c = tri.triangles[proj.face[i]];
         const auto& w = proj.weight[i];
         Vec3 r = x[c[0]] * w[0] + x[c[1]] * w[1] + x[c[2]] * w[2] - points[i];
         if (residual) (*residual)[i] = r;
@@ -1006,8 +1003,7 @@ void recordEnergy(OptimizeReport& rep, const EnergyTerms& e) {
 struct Iterate {
   std::vector<Vec3> x;
   Triangulation tri;
-  Projections proj;
-  std::vector<uint32_t> point_face;  // per reference point: the triangle it projected to (the next hints)
+  Projections proj;  // its faces: the next projection's hints
   EnergyTerms energy;
 };
 
@@ -1033,16 +1029,14 @@ bool tryStep(Refit& f, const std::vector<Vec3>& x_new, int back, Iterate& it) {
   for (size_t j = 0; j < n; ++j) x_try[j] = it.x[j] + (x_new[j] - it.x[j]) * t;
   settleTrial(f.image, f.vars.sample_var, it.x, f.nonmanifold_before, x_try);
   Triangulation tri_try = triangulate(f.image, f.vars.sample_var);
-  std::vector<uint32_t> face_try;
   // Triangle i stays the same quad's triangle as diagonals flip: the last faces are good hints.
-  Projections proj_try = project(tri_try, x_try, f.points, it.point_face, &face_try, f.approx_bvh);
+  Projections proj_try = project(tri_try, x_try, f.points, it.proj.face, f.approx_bvh);
   anchorVariables(f.reference_bvh, x_try, proj_try);
   const EnergyTerms e_try = trueEnergy(f.weights, tri_try, proj_try, x_try);
   if (!(e_try.total <= it.energy.total)) return false;
   it.x.swap(x_try);
   it.tri = std::move(tri_try);
   it.proj = std::move(proj_try);
-  it.point_face = std::move(face_try);
   it.energy = e_try;
   return true;
 }
@@ -1097,7 +1091,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   it.tri = triangulate(image, vars.sample_var);
   if (it.tri.triangles.empty()) return out;
   Bvh approx_bvh;  // built again only if the triangle count changes
-  it.proj = project(it.tri, it.x, points, {}, &it.point_face, approx_bvh);
+  it.proj = project(it.tri, it.x, points, {}, approx_bvh);
   const std::vector<Vec3> reference_normals = vertexNormals(reference);
   anchorVariables(reference_bvh, it.x, it.proj);
   const std::vector<NormalStencil> stencils =
