@@ -1049,8 +1049,10 @@ bool outerIteration(Refit& f, const OptimizeOptions& options, Iterate& it) {
   std::vector<Vec3> x_new = it.x;
   if (options.repair_folds) repairFolds(it.tri, f.reference, f.reference_bvh, vars.fixed, x_new);
   const EnergyWeights& w = f.weights;
-  Frozen frozen{it.tri, it.proj, f.points, vars.fixed, w.p, w.mu, w.rho, w.orientation, {}, {}};
-  minimizeFrozen(frozen, x_new, options.inner_iterations);
+  {  // the frozen energy's scratch (a residual per point, a gradient per hinge) is freed before tryStep projects
+    Frozen frozen{it.tri, it.proj, f.points, vars.fixed, w.p, w.mu, w.rho, w.orientation, {}, {}};
+    minimizeFrozen(frozen, x_new, options.inner_iterations);
+  }
   for (size_t j = 0; j < x_new.size(); ++j)
     if (vars.fixed[j]) x_new[j] = it.x[j];
   bool accepted = false;
