@@ -233,7 +233,8 @@ std::pair<double, int> coarseHint(size_t chart_count, double uv_area, const Foot
     coarse.refine_heights = false;  // only the scale is wanted
     coarse.start_scale_hint = hint;
     if (progress.cancelled()) return {0.0, attempts};
-    auto walk = detail::walkScales(chart_count, uv_area, footprint, coarse, nullProgress());  // the bar: the walk's
+    // The progress shown is the walk's at the budget.
+    auto walk = detail::walkScales(chart_count, uv_area, footprint, coarse, nullProgress());
     if (!walk || !walk->layout) return {0.0, attempts};
     attempts += walk->layout->scale_attempts;
     r_before = r_last;
