@@ -84,9 +84,11 @@ struct Triangulation {
 
 // Frozen closest-point projections of the reference points onto a triangulation.
 struct Projections {
-  std::vector<uint32_t> face;                 // per point: its triangle (of the triangulation projected onto)
-  std::vector<std::array<double, 3>> weight;  // per point: barycentric weights of the triangle's corners
-  double distance2 = 0;                       // Σ d² at the positions it was computed for
+  std::vector<uint32_t> face;  // per point: its triangle (of the triangulation projected onto)
+  // Per point: the barycentric weights u, v of its triangle's corners 1 and 2 (corner 0's: weight(i, 0)).
+  std::vector<std::array<double, 2>> uv;
+  double weight(size_t i, uint32_t k) const { return k == 0 ? 1 - uv[i][0] - uv[i][1] : uv[i][k - 1]; }
+  double distance2 = 0;  // Σ d² at the positions it was computed for
   // Gather table: for variable j, entries [offset[j], offset[j+1]) of 3·point + k, j being the point's corner k.
   std::vector<uint32_t> offset, entry;
   // Per variable: its closest point on the reference, and Σ of those squared distances.
@@ -292,7 +294,7 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
   Projections p;
   size_t n = points.size();
   p.face.resize(n);
-  p.weight.resize(n);
+  p.uv.resize(n);
   if (!refitBvh(bvh, x, t.triangles)) bvh = buildBvh(x, t.triangles);
   std::vector<double> partial((n + kChunk - 1) / kChunk, 0.0);
   parallelChunks(n, kChunk, [&](size_t begin, size_t end) {
@@ -303,7 +305,7 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
       ClosestPoint cp = closestPointHinted(bvh, points[i], hint);
       hint = cp.face;
       p.face[i] = cp.face;
-      p.weight[i] = {1 - cp.u - cp.v, cp.u, cp.v};
+      p.uv[i] = {cp.u, cp.v};
       sum += cp.distance2;
     }
     partial[begin / kChunk] = sum;
@@ -402,7 +404,7 @@ struct Frozen {
       double s = 0;
       for (size_t i = begin; i < end; ++i) {
         const Face& c = tri.triangles[proj.face[i]];
-        const auto& w = proj.weight[i];
+        const std::array<double, 3> w{proj.weight(i, 0), proj.uv[i][0], proj.uv[i][1]};
         Vec3 r = x[c[0]] * w[0] + x[c[1]] * w[1] + x[c[2]] * w[2] - points[i];
         if (residual) (*residual)[i] = r;
         s += length2(r);
@@ -433,7 +435,7 @@ struct Frozen {
         double d = 0;
         for (uint32_t k = proj.offset[j]; k < proj.offset[j + 1]; ++k) {
           const uint32_t i = proj.entry[k] / 3;
-          const double w = proj.weight[i][proj.entry[k] % 3];
+          const double w = proj.weight(i, proj.entry[k] % 3);
           g += residual[i] * (2 * w);
           d += 2 * w * w;
         }
