@@ -50,28 +50,28 @@ struct Hinge {
   uint32_t a, b, c, d;  // edge a→b in triangle (a, b, c); its twin b→a in (b, a, d)
 };
 
-// Per variable j, the slots [offset[j], offset[j+1]) of `entry`: item·4 + role of every (item, role) naming j,
-// in increasing order. A parallel gather over variables along these lists adds each variable's terms in the
-// order a serial scatter over the items would, so the sums are the same bit for bit.
+// Per variable j, the slots [offset[j], offset[j+1]) of `entry`: item·R + role of every (item, role) naming j,
+// in increasing order (R roles per item). A parallel gather over variables along these lists adds each
+// variable's terms in the order a serial scatter over the items would, so the sums are the same bit for bit.
 struct Incidence {
   std::vector<uint32_t> offset, entry;
 };
 
-// `items` items of four roles each, role k of item i naming the variable of(i, k) (kNone: none); `variables`
-// bounds every variable named.
-template <class Of>
+// `items` items of R roles each, role k of item i naming the variable of(i, k) (kNone: none); `variables`
+// bounds every variable named. A counting sort.
+template <uint32_t R, class Of>
 Incidence incidence(size_t items, size_t variables, Of of) {
   Incidence inc;
   inc.offset.assign(variables + 1, 0);
   for (size_t i = 0; i < items; ++i)
-    for (uint32_t k = 0; k < 4; ++k)
+    for (uint32_t k = 0; k < R; ++k)
       if (uint32_t v = of(i, k); v != kNone) ++inc.offset[v + 1];
   for (size_t j = 0; j < variables; ++j) inc.offset[j + 1] += inc.offset[j];
   inc.entry.resize(inc.offset[variables]);
   std::vector<uint32_t> fill(inc.offset.begin(), inc.offset.end() - 1);
   for (size_t i = 0; i < items; ++i)
-    for (uint32_t k = 0; k < 4; ++k)
-      if (uint32_t v = of(i, k); v != kNone) inc.entry[fill[v]++] = uint32_t(4 * i + k);
+    for (uint32_t k = 0; k < R; ++k)
+      if (uint32_t v = of(i, k); v != kNone) inc.entry[fill[v]++] = uint32_t(R * i + k);
   return inc;
 }
 
@@ -88,9 +88,8 @@ struct Projections {
   // Per point: the barycentric weights u, v of its triangle's corners 1 and 2 (corner 0's: weight(i, 0)).
   std::vector<std::array<double, 2>> uv;
   double weight(size_t i, uint32_t k) const { return k == 0 ? 1 - uv[i][0] - uv[i][1] : uv[i][k - 1]; }
-  double distance2 = 0;  // Σ d² at the positions it was computed for
-  // Gather table: for variable j, entries [offset[j], offset[j+1]) of 3·point + k, j being the point's corner k.
-  std::vector<uint32_t> offset, entry;
+  double distance2 = 0;   // Σ d² at the positions it was computed for
+  Incidence corner_vars;  // role k of point i: its triangle's corner k (entries 3·i + k)
   // Per variable: its closest point on the reference, and Σ of those squared distances.
   std::vector<Vec3> anchor;
   double anchor_distance2 = 0;
@@ -280,7 +279,7 @@ Triangulation triangulate(const GeometryImage& image, const std::vector<uint32_t
   }
   uint32_t variables = 0;
   for (const Face& f : t.triangles) variables = std::max({variables, f[0] + 1, f[1] + 1, f[2] + 1});
-  t.hinge_vars = incidence(t.hinges.size(), variables, [&](size_t i, uint32_t k) {
+  t.hinge_vars = incidence<4>(t.hinges.size(), variables, [&](size_t i, uint32_t k) {
     const Hinge& h = t.hinges[i];
     return k == 0 ? h.a : k == 1 ? h.b : k == 2 ? h.c : h.d;
   });
@@ -311,18 +310,7 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
     partial[begin / kChunk] = sum;
   });
   for (double s : partial) p.distance2 += s;
-  // Gather table by counting sort (entries in point order within each variable).
-  p.offset.assign(x.size() + 1, 0);
-  for (uint32_t f : p.face)
-    for (uint32_t v : t.triangles[f]) ++p.offset[v + 1];
-  for (size_t j = 0; j < x.size(); ++j) p.offset[j + 1] += p.offset[j];
-  p.entry.resize(3 * n);
-  std::vector<uint32_t> fill(p.offset.begin(), p.offset.end() - 1);
-  for (size_t i = 0; i < n; ++i)
-    for (uint32_t k = 0; k < 3; ++k) {
-      uint32_t slot = fill[t.triangles[p.face[i]][k]]++;
-      p.entry[slot] = uint32_t(3 * i + k);
-    }
+  p.corner_vars = incidence<3>(n, x.size(), [&](size_t i, uint32_t k) { return t.triangles[p.face[i]][k]; });
   return p;
 }
 
@@ -332,14 +320,16 @@ double powInt(double x, int p) {
   return r;
 }
 
-// θ_e^p summed over the hinges, and (when `gradient`) its gradient scaled by mu added to *gradient, and
-// the Gauss–Newton diagonal mu·p(p−1)θ^(p−2)|∂θ|² added to *diagonal. Hinges are evaluated in parallel
-// chunks; sums and scatters run in hinge order (deterministic).
 // Per hinge: ∂θ at its four variables and the two coefficients (smoothness's scratch, reused across calls).
 struct HingeScratch {
   std::vector<std::array<Vec3, 4>> grad;
   std::vector<std::array<double, 2>> coef;
 };
+
+// θ_e^p summed over the hinges, and (when `gradient`) its gradient scaled by mu added to *gradient, and
+// the Gauss–Newton diagonal mu·p(p−1)θ^(p−2)|∂θ|² added to *diagonal. Hinges are evaluated in parallel
+// chunks, sums combined in chunk order, and the gradient gathered per variable in hinge order
+// (Triangulation::hinge_vars): deterministic for any thread count.
 
 double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, double mu, std::vector<Vec3>* gradient,
                   std::vector<double>* diagonal, HingeScratch* scratch = nullptr) {
@@ -433,9 +423,10 @@ struct Frozen {
       for (size_t j = begin; j < end; ++j) {
         Vec3 g;
         double d = 0;
-        for (uint32_t k = proj.offset[j]; k < proj.offset[j + 1]; ++k) {
-          const uint32_t i = proj.entry[k] / 3;
-          const double w = proj.weight(i, proj.entry[k] % 3);
+        const Incidence& inc = proj.corner_vars;
+        for (uint32_t k = inc.offset[j]; k < inc.offset[j + 1]; ++k) {
+          const uint32_t i = inc.entry[k] / 3;
+          const double w = proj.weight(i, inc.entry[k] % 3);
           g += residual[i] * (2 * w);
           d += 2 * w * w;
         }
@@ -1100,7 +1091,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   anchorVariables(reference_bvh, it.x, it.proj);
   const std::vector<NormalStencil> stencils =
       normalStencils(image, vars.sample_var, it.x, reference, reference_bvh, reference_normals);
-  const Incidence stencil_vars = incidence(stencils.size(), it.x.size(), [&](size_t i, uint32_t k) {
+  const Incidence stencil_vars = incidence<4>(stencils.size(), it.x.size(), [&](size_t i, uint32_t k) {
     const NormalStencil& t = stencils[i];
     return k == 0 ? t.r : k == 1 ? t.l : k == 2 ? t.u : t.d;
   });
