@@ -314,9 +314,11 @@ void placeInHoles(const ShapeSet& set, uint32_t chart, const Spans& spans, const
 
 // The last resort of a chart with no place on the horizon or in a region: the lowest position anywhere in the
 // rectangle clear of every span (columns solid, as for the horizon), lowest top first, then the first
-// orientation and column. Per orientation and column the position rises from row 0 past each span it meets,
-// so it finds the lowest clear one. Only small charts that would end the run come here (ShapeSet::small_chart):
-// a run that fits without it packs exactly as before, so no scale or rectangle that fitted is lost.
+// orientation and column. Per orientation and column the position rises from row 0: the columns are visited
+// in turn, each lifting it past the spans it meets (every row skipped meets one, so no clear position is
+// passed), until a whole round of columns lifts it no more, which is the lowest clear position. Only small
+// charts that would end the run come here (ShapeSet::small_chart): a run that fits without it packs exactly
+// as before, so no scale or rectangle that fitted is lost.
 Placement placeAnywhere(const ShapeSet& set, uint32_t chart, const Spans& spans, int wp, int hp) {
   const int K = set.orientations;
   Placement best;
@@ -325,22 +327,22 @@ Placement placeAnywhere(const ShapeSet& set, uint32_t chart, const Spans& spans,
     if (s.defined == 0 || s.dw > wp || s.dh > hp) continue;
     for (int x = 0; x + s.dw <= wp; ++x) {
       int y = 0;
-      for (int c = 0; c < s.dw && y + s.dh < best.top && y + s.dh <= hp;) {
-        if (s.bottom[size_t(c)] == kEmptyColumn) {
-          ++c;
-          continue;
+      // Columns since the last lift; all of them are clear at y.
+      for (int c = 0, clear = 0; clear < s.dw && y + s.dh < best.top && y + s.dh <= hp; ++clear) {
+        const int b = s.bottom[size_t(c)];
+        if (b != kEmptyColumn) {
+          const int height = s.top[size_t(c)] - b;
+          const auto& col = spans[size_t(x + c)];
+          int lifted = y;
+          // Spans are disjoint and sorted: each one the column meets ends below the next one's start.
+          for (auto it = firstEndingAbove(col, y + b); it != col.end() && it->first < lifted + b + height; ++it)
+            lifted = it->second - b;
+          if (lifted != y) {
+            y = lifted;
+            clear = 0;
+          }
         }
-        const int lo = y + s.bottom[size_t(c)], hi = y + s.top[size_t(c)];
-        int lift = -1;  // past the highest span [lo, hi) meets
-        const auto& col = spans[size_t(x + c)];
-        for (auto it = firstEndingAbove(col, lo); it != col.end() && it->first < hi; ++it)
-          lift = it->second - s.bottom[size_t(c)];
-        if (lift < 0) {
-          ++c;
-        } else {
-          y = lift;
-          c = 0;
-        }
+        c = c + 1 == s.dw ? 0 : c + 1;
       }
       const int top = y + s.dh;
       if (top > hp || top >= best.top) continue;
