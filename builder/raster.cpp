@@ -107,6 +107,13 @@ void interiorRasterize(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, c
     Vec2 a = q[f[0]], b = q[f[1]], c = q[f[2]];
     double area = cross(b - a, c - a);
     if (!(std::abs(area) > 0)) continue;  // zero-area in uv: the boundary band or a neighbour covers it
+    double lo_x = std::min({a.x, b.x, c.x}), hi_x = std::max({a.x, b.x, c.x});
+    double lo_y = std::min({a.y, b.y, c.y}), hi_y = std::max({a.y, b.y, c.y});
+    int i0 = std::max(0, int(std::ceil(lo_x - 1e-6)) - ox),
+        i1 = std::min(grid.width - 1, int(std::floor(hi_x + 1e-6)) - ox);
+    int j0 = std::max(0, int(std::ceil(lo_y - 1e-6)) - oy),
+        j1 = std::min(grid.height - 1, int(std::floor(hi_y + 1e-6)) - oy);
+    if (i0 > i1 || j0 > j1) continue;  // no sample centre in its box (most faces at coarse scales)
     double s = area > 0 ? 1.0 : -1.0;
     Vec2 v[3] = {a, b, c};
     double tol[3];
@@ -114,12 +121,6 @@ void interiorRasterize(Grid& grid, int ox, int oy, const std::vector<Vec2>& q, c
       Vec2 e = v[(k + 1) % 3] - v[k];
       tol[k] = kInsideTolerance * std::sqrt(dot(e, e));
     }
-    double lo_x = std::min({a.x, b.x, c.x}), hi_x = std::max({a.x, b.x, c.x});
-    double lo_y = std::min({a.y, b.y, c.y}), hi_y = std::max({a.y, b.y, c.y});
-    int i0 = std::max(0, int(std::ceil(lo_x - 1e-6)) - ox),
-        i1 = std::min(grid.width - 1, int(std::floor(hi_x + 1e-6)) - ox);
-    int j0 = std::max(0, int(std::ceil(lo_y - 1e-6)) - oy),
-        j1 = std::min(grid.height - 1, int(std::floor(hi_y + 1e-6)) - oy);
     uint32_t mesh_face = fi < chart.faces.size() ? chart.faces[fi] : kNoFace;
     for (int j = j0; j <= j1; ++j) {
       for (int i = i0; i <= i1; ++i) {

@@ -195,7 +195,7 @@ TEST(Bvh, ClosestPointEqualsBruteForceOnRandomQueries) {
 }
 
 // §4.6 refits one tree as the samples move: after moving every vertex and flipping triangles (other vertices,
-// same count), the refit tree answers exactly like brute force; a different face count is refused.
+// same count), the refit tree answers exactly like brute force, hinted or not; a different face count is refused.
 TEST(Bvh, RefitTreeOverMovedAndFlippedTrianglesStaysExact) {
   Mesh m = jitteredSphere(4, 0.2, 3);
   Bvh bvh = buildBvh(m.positions, m.faces);
@@ -209,6 +209,8 @@ TEST(Bvh, RefitTreeOverMovedAndFlippedTrianglesStaysExact) {
     const Vec3 q = normalize({2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1}) * r;
     const ClosestPoint got = closestPoint(bvh, q);
     ASSERT_NEAR(got.distance2, bruteForceDistance2(m, q), 1e-12 * diag * diag) << "query " << i;
+    // A hint changes nothing but speed on the refit tree too.
+    ASSERT_EQ(closestPointHinted(bvh, q, uint32_t((i * 37) % m.faces.size())).distance2, got.distance2);
   }
   std::vector<Face> fewer(m.faces.begin(), m.faces.end() - 1);
   const Vec3 lo = bvh.nodes[0].low();
