@@ -2,12 +2,22 @@
 #include <cstdio>
 #include <exception>
 #include <optional>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include "cli.h"
 #include "parallel.h"
 
 int main(int argc, char** argv) {
   using namespace mcgim::cli;
+#ifdef __GLIBC__
+  // §4.6 frees and allocates buffers of hundreds of MB each iteration (residuals, projections, gradients).
+  // glibc would map each anew and give it back, and the kernel zeroes every page of every mapping again; kept
+  // in the heap they are reused (measured: 13% of §4.6 at 262,144 samples, and a lower peak).
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, INT32_MAX);
+#endif
   CLI::App app{"mcgim: multi-chart geometry images (Sander, Wood, Gortler, Snyder, Hoppe 2003)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "mcgim 0.1");
