@@ -128,7 +128,7 @@ case "$cmd" in
     install_packages; configure_and_build
     ;;
   results)
-    # tools/collect_results.sh (about an hour on 2 cores: each figure is measured), then tools/results.py.
+    # tools/collect_results.sh (over an hour on 2 cores: each figure is measured), then tools/results.py.
     install_packages; configure_and_build; lavapipe_env
     dir=${2:-$BUILD_DIR/results}
     tools/collect_results.sh "$dir"

@@ -76,7 +76,7 @@ for mesh in "${ASSETS[@]}"; do
   step "regularize_${name}_10" "$M" build "$mesh" -o "$OUT/regularize.exr" --levels 1 --regularize 10 --json
 done
 step compare_horse_mcgim "$M" compare $A/horse.ply "$OUT/horse.exr" --json
-for budget in 262144 1048576; do
+for budget in 262144 1048576 4194304; do
   step "horse_budget_$budget" "$M" build $A/horse.ply -o "$OUT/horse-$budget.exr" --budget $budget --levels 1 --json
 done
 for times in 1 2; do

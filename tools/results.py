@@ -539,7 +539,8 @@ def section_metrics(r):
 def section_budgets(r):
     out = ["## High budgets and the normal PSNR\n"]
     rows = []
-    for name, budget in (("horse", 65536), ("horse_budget_262144", 262144), ("horse_budget_1048576", 1048576)):
+    for name, budget in (("horse", 65536), ("horse_budget_262144", 262144), ("horse_budget_1048576", 1048576),
+                         ("horse_budget_4194304", 4194304)):
         d = r.get(name)
         if not d:
             continue
