@@ -14,7 +14,8 @@ int main(int argc, char** argv) {
 #ifdef __GLIBC__
   // §4.6 frees and allocates buffers of hundreds of MB each iteration (residuals, projections, gradients).
   // glibc would map each anew and give it back, and the kernel zeroes every page of every mapping again; kept
-  // in the heap they are reused (measured: 13% of §4.6 at 262,144 samples, and a lower peak).
+  // in the heap they are reused. The price: freed blocks stay mapped, so the peak can exceed the most memory
+  // live at once (fragmentation).
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, INT32_MAX);
 #endif
