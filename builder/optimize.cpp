@@ -448,11 +448,58 @@ double dotFree(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   return s;
 }
 
+// A step along d from x (minimizeFrozen's line search); x_try holds the point it ends at.
+struct LineStep {
+  bool accepted = false;
+  bool with_gradient = false;  // g_star and diag_star hold the gradient and Gauss–Newton diagonal at x_try
+  double alpha = 0, energy = 0;
+};
+
+// The minimizer of the parabola through E(0), E'(0) and E(α0), α0 the previous step, kept when it beats α0;
+// then Armijo backtracking by halving. The parabola's minimizer is usually the step taken: it is evaluated with
+// its gradient (evaluate's energy is energy()'s to the bit), which is then the next iteration's.
+LineStep lineSearch(const Frozen& f, const std::vector<Vec3>& x, const std::vector<Vec3>& d, double e, double slope,
+                    double alpha0, std::vector<Vec3>& x_try, std::vector<Vec3>& x_star, std::vector<Vec3>& g_star,
+                    std::vector<double>& diag_star) {
+  auto along = [&](double a, std::vector<Vec3>& out) {
+    parallelChunks(x.size(), 4096, [&](size_t begin, size_t end) {
+      for (size_t j = begin; j < end; ++j) out[j] = x[j] + d[j] * a;
+    });
+  };
+  LineStep s;
+  s.alpha = alpha0;
+  along(s.alpha, x_try);
+  s.energy = f.energy(x_try);
+  const double curvature = s.energy - e - slope * s.alpha;
+  if (curvature > 0) {
+    const double a_star = std::clamp(-slope * s.alpha * s.alpha / (2 * curvature), 0.1 * s.alpha, 10 * s.alpha);
+    along(a_star, x_star);
+    const double e_star = f.evaluate(x_star, g_star, diag_star);
+    if (e_star < s.energy) {
+      s.alpha = a_star;
+      s.energy = e_star;
+      x_try.swap(x_star);
+      s.with_gradient = true;
+    }
+  }
+  for (int k = 0; k < kLineSearchHalvings; ++k) {
+    if (s.energy <= e + kArmijo * s.alpha * slope) {
+      s.accepted = true;
+      return s;
+    }
+    s.alpha *= 0.5;
+    along(s.alpha, x_try);
+    s.energy = f.energy(x_try);
+    s.with_gradient = false;
+  }
+  return s;
+}
+
 // Preconditioned nonlinear CG (Polak–Ribière+) on the frozen energy; returns the final frozen energy.
 double minimizeFrozen(const Frozen& f, std::vector<Vec3>& x, int iterations) {
   size_t n = x.size();
-  std::vector<Vec3> g, z(n), d(n), x_try(n), x_star(n);
-  std::vector<double> diag;
+  std::vector<Vec3> g, z(n), d(n), x_try(n), x_star(n), g_star;
+  std::vector<double> diag, diag_star;
   double e = f.evaluate(x, g, diag);
   // A floor on the preconditioner for variables no point projects to (relative to the mean diagonal).
   double mean_diag = 0;
@@ -472,40 +519,19 @@ double minimizeFrozen(const Frozen& f, std::vector<Vec3>& x, int iterations) {
       slope = -gz;
       if (!(slope < 0)) break;
     }
-    // Step: the minimizer of the parabola through E(0), E'(0) and E(α0), α0 the previous step, kept when
-    // it beats α0; then Armijo backtracking by halving.
-    auto at = [&](double a, std::vector<Vec3>& out) {
-      parallelChunks(n, 4096, [&](size_t begin, size_t end) {
-        for (size_t j = begin; j < end; ++j) out[j] = x[j] + d[j] * a;
-      });
-      return f.energy(out);
-    };
-    double alpha = step, e_try = at(alpha, x_try);
-    double curvature = e_try - e - slope * alpha;
-    if (curvature > 0) {
-      double a_star = std::clamp(-slope * alpha * alpha / (2 * curvature), 0.1 * alpha, 10 * alpha);
-      double e_star = at(a_star, x_star);
-      if (e_star < e_try) {
-        alpha = a_star;
-        e_try = e_star;
-        x_try.swap(x_star);
-      }
-    }
-    bool accepted = false;
-    for (int k = 0; k < kLineSearchHalvings; ++k) {
-      if (e_try <= e + kArmijo * alpha * slope) {
-        accepted = true;
-        break;
-      }
-      alpha *= 0.5;
-      e_try = at(alpha, x_try);
-    }
-    step = alpha;
-    if (!accepted) break;
+    const LineStep ls = lineSearch(f, x, d, e, slope, step, x_try, x_star, g_star, diag_star);
+    step = ls.alpha;
+    if (!ls.accepted) break;
     x.swap(x_try);
     double e_prev = e;
     std::vector<Vec3> g_new;
-    e = f.evaluate(x, g_new, diag);
+    if (ls.with_gradient) {
+      e = ls.energy;
+      g_new.swap(g_star);
+      diag.swap(diag_star);
+    } else {
+      e = f.evaluate(x, g_new, diag);
+    }
     std::vector<Vec3> z_new(n);
     precondition(g_new, diag, z_new);
     double gz_new = dotFree(g_new, z_new);
