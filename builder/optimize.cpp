@@ -330,7 +330,6 @@ struct HingeScratch {
 // the Gauss–Newton diagonal mu·p(p−1)θ^(p−2)|∂θ|² added to *diagonal. Hinges are evaluated in parallel
 // chunks, sums combined in chunk order, and the gradient gathered per variable in hinge order
 // (Triangulation::hinge_vars): deterministic for any thread count.
-
 double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, double mu, std::vector<Vec3>* gradient,
                   std::vector<double>* diagonal, HingeScratch* scratch = nullptr) {
   size_t n = t.hinges.size();
