@@ -40,6 +40,8 @@ mcgim_stage(mcgim_metrics SOURCES bvh.cpp metrics.cpp DEPS mcgim_core)
 # The .mcz quantization chosen by measured PSNR.
 mcgim_stage(mcgim_mcz_bits SOURCES mcz_bits.cpp DEPS mcgim_metrics mcgim_image)
 
+# Mesh holes too small for the budget, closed before §4.1.
+mcgim_stage(mcgim_close_holes SOURCES close_holes.cpp DEPS mcgim_core)
 mcgim_stage(mcgim_chartify SOURCES chartify.cpp DEPS mcgim_core)
 mcgim_stage(mcgim_parametrize
   SOURCES parametrize.cpp param_local_chart.cpp param_stretch.cpp param_injectivity.cpp param_start.cpp
@@ -51,7 +53,8 @@ mcgim_stage(mcgim_pack SOURCES pack.cpp pack_tetris.cpp pack_rectangle.cpp pack_
   DEPS mcgim_raster)
 mcgim_stage(mcgim_sample SOURCES sample.cpp zipper.cpp DEPS mcgim_raster mcgim_pack mcgim_image)
 mcgim_stage(mcgim_optimize SOURCES optimize.cpp DEPS mcgim_metrics mcgim_image)
-mcgim_stage(mcgim_build SOURCES build.cpp remedies.cpp levels.cpp chart_count.cpp DEPS mcgim_optimize mcgim_sample)
+mcgim_stage(mcgim_build SOURCES build.cpp remedies.cpp levels.cpp chart_count.cpp
+  DEPS mcgim_optimize mcgim_sample mcgim_close_holes)
 # Scenes: instances of MCGIMs and meshes with transforms and a camera, read from JSON scene files.
 mcgim_stage(mcgim_scene SOURCES scene.cpp DEPS mcgim_build nlohmann_json::nlohmann_json)
 # The figures of every stage as JSON (the keys of --json and of the Python module's dicts).
@@ -63,4 +66,4 @@ add_library(mcgim_builder INTERFACE)
 set_target_properties(mcgim_builder PROPERTIES EXPORT_NAME builder)
 add_library(mcgim::builder ALIAS mcgim_builder)
 target_link_libraries(mcgim_builder INTERFACE mcgim_report mcgim_scene mcgim_build mcgim_mcz_bits mcgim_texture mcgim_optimize
-  mcgim_sample mcgim_pack mcgim_raster mcgim_parametrize mcgim_chartify mcgim_metrics mcgim_image mcgim_core)
+  mcgim_sample mcgim_pack mcgim_raster mcgim_parametrize mcgim_chartify mcgim_close_holes mcgim_metrics mcgim_image mcgim_core)

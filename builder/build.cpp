@@ -42,7 +42,7 @@ std::string describeOptions(const BuildOptions& o) {
   std::ostringstream s;
   s << "charts=" << o.chartify.charts << " lambda=" << o.chartify.lambda << " seed=" << o.chartify.seed
     << " budget=" << o.pack.budget << " orientations=" << o.pack.orientations << " max_aspect=" << o.pack.max_aspect
-    << " optimize=" << (o.optimize_enabled ? 1 : 0);
+    << " optimize=" << (o.optimize_enabled ? 1 : 0) << " close_holes=" << o.close_holes.min_samples;
   return s.str();
 }
 
@@ -161,6 +161,29 @@ void reportStages(BuildReport& r, const BuildArtifacts& a, const ZipperedImage& 
 
 namespace detail {
 
+SurfaceClosing closeHoles(const Mesh& mesh, const BuildOptions& options, Progress& progress) {
+  SurfaceClosing c;
+  if (mesh.faces.empty() || !(options.close_holes.min_samples > 0)) return c;
+  const auto start = std::chrono::steady_clock::now();
+  progress.stage("close holes");
+  progress.update(0);
+  c.closed = closeSmallHoles(mesh, buildTopology(mesh), options.pack.budget, options.close_holes);
+  c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return c;
+}
+
+void recordClosedHoles(BuildReport* report, const SurfaceClosing& c) {
+  if (!report) return;
+  report->closed_holes = c.closed.holes;
+  report->closed_hole_faces = c.closed.faces_added;
+  report->small_loops_kept = c.closed.kept_small;
+  report->times.insert(report->times.begin(), StageTime{"close holes", c.seconds});
+}
+
+void markClosedHoles(GeometryImage& image, size_t holes) {
+  if (holes > 0) image.attributes[kClosedHolesAttribute] = std::to_string(holes);
+}
+
 GeometryImage finishImage(ZipperedImage zippered, const Mesh& mesh, const BuildArtifacts& a,
                           const BuildOptions& built) {
   GeometryImage image = std::move(zippered.image);
@@ -205,14 +228,25 @@ Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progr
     return std::move(levels->front());
   }
   BuildArtifacts local;
+  BuildArtifacts& a = artifacts ? *artifacts : local;
+  detail::SurfaceClosing closing = detail::closeHoles(mesh, options, progress);
+  detail::recordClosedHoles(report, closing);
+  const size_t holes = closing.closed.holes;
+  if (holes > 0) a.closed_mesh = std::move(closing.closed.mesh);
   detail::RecoveryReport recovered;
-  return detail::buildFinest(mesh, options, progress, report, artifacts ? *artifacts : local, recovered);
+  auto image = detail::buildFinest(a.closed_mesh ? *a.closed_mesh : mesh, options, progress, report, a, recovered);
+  if (image) detail::markClosedHoles(*image, holes);
+  return image;
 }
 
-Result<BuildArtifacts> buildUntil(const Mesh& mesh, const BuildOptions& options, Stage last, Progress& progress,
+Result<BuildArtifacts> buildUntil(const Mesh& input, const BuildOptions& options, Stage last, Progress& progress,
                                   BuildReport* report) {
-  if (mesh.faces.empty()) return makeError(ErrorCode::BadInput, mesh.source + ": the mesh has no faces");
+  if (input.faces.empty()) return makeError(ErrorCode::BadInput, input.source + ": the mesh has no faces");
   BuildArtifacts a;
+  detail::SurfaceClosing closing = detail::closeHoles(input, options, progress);
+  detail::recordClosedHoles(report, closing);
+  if (closing.closed.holes > 0) a.closed_mesh = std::move(closing.closed.mesh);
+  const Mesh& mesh = a.closed_mesh ? *a.closed_mesh : input;
   Charted charted = chartifyStage(mesh, options, a, report, progress);
   if (last == Stage::Chartify) return a;
   parametrizeStage(mesh, options, a, charted, report, progress);

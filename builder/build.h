@@ -5,12 +5,14 @@
 #include <string>
 #include <vector>
 
+#include "close_holes.h"
 #include "optimize.h"
 #include "reconstruct.h"
 
 namespace mcgim {
 
 struct BuildOptions {
+  CloseHolesOptions close_holes;  // before §4.1, at pack.budget
   ChartifyOptions chartify;
   ParametrizeOptions parametrize;
   PackOptions pack;
@@ -82,6 +84,9 @@ struct StageTime {
 // Every stage's figures, shared by the CLI, tests, benchmarks and the viewer.
 struct BuildReport {
   std::vector<StageTime> times;
+  // Mesh holes too small for the budget, closed before chartification (close_holes.h), the faces that closed
+  // them, and the small loops kept open (an open part's rim, a slit).
+  size_t closed_holes = 0, closed_hole_faces = 0, small_loops_kept = 0;
   ChartifyMetrics chartify;
   double stretch_efficiency = 0;
   size_t flipped_triangles = 0, param_repairs = 0;
@@ -115,6 +120,9 @@ struct BuildReport {
 
 // Intermediate results, for tools that show them (the viewer's chart table, `mcgim chartify`).
 struct BuildArtifacts {
+  // When holes were closed: the input with them closed (close_holes.h), which the charts index and `topology`
+  // describes; none when the stages ran on the input itself.
+  std::optional<Mesh> closed_mesh;
   Topology topology;
   Charts charts;
   Atlas atlas;
@@ -135,9 +143,10 @@ struct SeedChoice {
 SeedChoice chooseSeed(const Mesh& mesh, const Topology& topology, const BuildOptions& options,
                       Progress& progress = nullProgress());
 
-// The whole pipeline: chartify (§4.1; seed_tries seeds) → parametrize (§4.2) → pack (§4.3) → sample (§4.4)
-// → zipper (§4.5) → optimize (§4.6). When pack, sample or zipper refuse, build takes the remedy their error
-// names (Error::Remedy: enlarge the charts named, split them, accept far moves) and, for a Budget error left,
+// The whole pipeline: holes too small for the budget closed (close_holes.h) → chartify (§4.1; seed_tries
+// seeds) → parametrize (§4.2) → pack (§4.3) → sample (§4.4) → zipper (§4.5) → optimize (§4.6). The image
+// records the holes closed (kClosedHolesAttribute). When pack, sample or zipper refuse, build takes the remedy their
+// error names (Error::Remedy: enlarge the charts named, split them, accept far moves) and, for a Budget error left,
 // searches for the smallest budget that works and names it (budget_search_seconds).
 Result<GeometryImage> build(const Mesh& mesh, const BuildOptions& options, Progress& progress = nullProgress(),
                             BuildReport* report = nullptr, BuildArtifacts* artifacts = nullptr);
@@ -157,7 +166,8 @@ Result<BuildArtifacts> buildUntil(const Mesh& mesh, const BuildOptions& options,
 // lowered until it also has at most a quarter of level k's defined samples. Coarser levels take the
 // enlargement remedy (a chart's scale) but not a split (it would change the charts): where one would be
 // needed the far moves are accepted. Every level gets `error` (level_error_samples; none when 0), the
-// attribute "charts_id" (the same in every level: a hash of the face → chart map).
+// attributes "charts_id" (the same in every level: a hash of the face → chart map) and, when holes were closed,
+// kClosedHolesAttribute; `error` is measured against `mesh` as given, small holes open.
 // With options.levels = 0, a level that cannot be built ends the chain (report->chain_end says why); with
 // levels = L > 1, it is an error naming the level. Level 0 is build()'s image (budget search included).
 Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOptions& options,

@@ -56,4 +56,15 @@ std::optional<SourceError> parseSourceError(const std::string& text) {
   return e;
 }
 
+size_t closedHoles(const GeometryImage& image) {
+  auto it = image.attributes.find(kClosedHolesAttribute);
+  if (it == image.attributes.end() || it->second.empty() || it->second.size() > 18) return 0;
+  size_t n = 0;
+  for (char c : it->second) {
+    if (c < '0' || c > '9') return 0;
+    n = n * 10 + size_t(c - '0');
+  }
+  return n;
+}
+
 }  // namespace mcgim

@@ -61,4 +61,10 @@ Box3 definedBounds(const GeometryImage& image);
 std::string formatSourceError(const SourceError& error);
 std::optional<SourceError> parseSourceError(const std::string& text);
 
+// The attribute naming how many of its source's mesh holes the builder closed (close_holes.h): the image's
+// boundary loops are the source's less these.
+constexpr const char* kClosedHolesAttribute = "closed_holes";
+// That count: 0 when the attribute is absent or not a plain decimal count.
+size_t closedHoles(const GeometryImage& image);
+
 }  // namespace mcgim

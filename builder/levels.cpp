@@ -101,11 +101,12 @@ LevelReport describeLevel(const GeometryImage& image, size_t budget) {
   return r;
 }
 
-// Level k below `finer` (coarse_budget_tries budgets from level 2 on; the one of the lowest RMS error wins).
-// Errors: the first budget's.
-Result<GeometryImage> bestCoarseLevel(const Mesh& mesh, BuildArtifacts& work, const BuildOptions& options,
-                                      const std::vector<double>& chart_scale, size_t k, const GeometryImage& finer,
-                                      const LevelReport& finer_report, Progress& progress, LevelReport& best_report) {
+// Level k below `finer` (coarse_budget_tries budgets from level 2 on; the one of the lowest RMS error against
+// `reference` wins). Errors: the first budget's.
+Result<GeometryImage> bestCoarseLevel(const Mesh& mesh, const Mesh& reference, BuildArtifacts& work,
+                                      const BuildOptions& options, const std::vector<double>& chart_scale, size_t k,
+                                      const GeometryImage& finer, const LevelReport& finer_report, Progress& progress,
+                                      LevelReport& best_report) {
   // A quarter of the samples at about half the scale: the walk starts near it (PackOptions::start_scale_hint).
   const int tries = k >= 2 && options.level_error_samples > 0 ? std::max(1, options.coarse_budget_tries) : 1;
   std::optional<GeometryImage> best;
@@ -122,7 +123,7 @@ Result<GeometryImage> bestCoarseLevel(const Mesh& mesh, BuildArtifacts& work, co
     }
     if (options.level_error_samples > 0) {
       progress.stage("level error");
-      image->error = measureSourceError(mesh, *image, options.level_error_samples);
+      image->error = measureSourceError(reference, *image, options.level_error_samples);
     }
     if (!best || image->error->rms < best->error->rms) {
       best = std::move(*image);
@@ -171,15 +172,15 @@ struct Finest {
   LevelReport level;
 };
 
-// build()'s image (buildFinest) with its SourceError at options.level_error_samples.
-Result<Finest> finestLevel(const Mesh& mesh, const BuildOptions& options, Progress& progress) {
+// build()'s image (buildFinest) of `mesh` with its SourceError against `reference` at options.level_error_samples.
+Result<Finest> finestLevel(const Mesh& mesh, const Mesh& reference, const BuildOptions& options, Progress& progress) {
   const auto start = std::chrono::steady_clock::now();
   Finest f;
   auto image = detail::buildFinest(mesh, options, progress, &f.report, f.a, f.recovered);
   if (!image) return image.error();
   if (options.level_error_samples > 0) {
     progress.stage("level error");
-    image->error = measureSourceError(mesh, *image, options.level_error_samples);
+    image->error = measureSourceError(reference, *image, options.level_error_samples);
   }
   LevelReport built;
   built.budget = options.pack.budget;
@@ -194,7 +195,8 @@ Result<Finest> finestLevel(const Mesh& mesh, const BuildOptions& options, Progre
 
 // BuildOptions::auto_charts (chart_count.h): finestLevel at each count the climb tries, the chosen one kept, its
 // report with the tries and a "chart count" stage (the other counts' seconds). Error: the first count's.
-Result<Finest> chosenFinestLevel(const Mesh& mesh, const BuildOptions& options, Progress& progress) {
+Result<Finest> chosenFinestLevel(const Mesh& mesh, const Mesh& reference, const BuildOptions& options,
+                                 Progress& progress) {
   BuildOptions run = options;
   run.auto_charts = false;
   const ChartCountOptions count_options;
@@ -206,7 +208,7 @@ Result<Finest> chosenFinestLevel(const Mesh& mesh, const BuildOptions& options, 
     run.chartify.charts = charts;
     progress.stage(("charts " + std::to_string(charts)).c_str());
     const auto start = std::chrono::steady_clock::now();
-    auto f = finestLevel(mesh, run, progress);
+    auto f = finestLevel(mesh, reference, run, progress);
     ChartCountTry t;
     t.charts = charts;
     t.seconds = secondsSince(start);
@@ -238,12 +240,15 @@ Result<Finest> chosenFinestLevel(const Mesh& mesh, const BuildOptions& options, 
 
 }  // namespace
 
-Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOptions& requested, Progress& progress,
+Result<std::vector<GeometryImage>> buildLevels(const Mesh& input, const BuildOptions& requested, Progress& progress,
                                                BuildReport* report, BuildArtifacts* artifacts) {
   if (requested.levels < 0 || requested.levels > int(kMaxLevels))
     return makeError(ErrorCode::BadUsage, "levels must be 0 (automatic) to " + std::to_string(kMaxLevels));
-  auto finest =
-      requested.auto_charts ? chosenFinestLevel(mesh, requested, progress) : finestLevel(mesh, requested, progress);
+  detail::SurfaceClosing closing = detail::closeHoles(input, requested, progress);
+  const size_t holes = closing.closed.holes;
+  const Mesh& mesh = holes > 0 ? closing.closed.mesh : input;  // what the stages run on
+  auto finest = requested.auto_charts ? chosenFinestLevel(mesh, input, requested, progress)
+                                      : finestLevel(mesh, input, requested, progress);
   if (!finest) return finest.error();
   BuildOptions options = requested;  // the coarser levels': the count chosen
   if (options.auto_charts) options.chartify.charts = finest->report.chart_count;
@@ -266,8 +271,8 @@ Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOpti
     const auto level_start = std::chrono::steady_clock::now();
     progress.stage(("level " + std::to_string(k)).c_str());
     LevelReport r;
-    auto level =
-        bestCoarseLevel(mesh, work, options, recovered.pack.chart_scale, k, levels.back(), reports.back(), progress, r);
+    auto level = bestCoarseLevel(mesh, input, work, options, recovered.pack.chart_scale, k, levels.back(),
+                                 reports.back(), progress, r);
     if (!level) {
       const std::string why = "level " + std::to_string(k) + " (budget " + std::to_string(levels.back().size() / 4) +
                               "): " + level.error().message;
@@ -284,12 +289,19 @@ Result<std::vector<GeometryImage>> buildLevels(const Mesh& mesh, const BuildOpti
   if (automatic && chain_end.empty() && levels.size() == kMaxLevels)
     chain_end = std::to_string(kMaxLevels) + " levels, the most a file holds";
   const std::string id = chartsId(a.charts);
-  for (GeometryImage& level : levels) level.attributes["charts_id"] = id;
+  for (GeometryImage& level : levels) {
+    level.attributes["charts_id"] = id;
+    detail::markClosedHoles(level, holes);
+  }
   if (report) {
     report->levels = std::move(reports);
     report->chain_end = chain_end;
   }
-  if (artifacts) *artifacts = std::move(a);
+  detail::recordClosedHoles(report, closing);
+  if (artifacts) {
+    *artifacts = std::move(a);
+    if (holes > 0) artifacts->closed_mesh = std::move(closing.closed.mesh);
+  }
   return levels;
 }
 

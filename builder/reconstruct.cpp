@@ -238,7 +238,8 @@ Watertightness measureWatertightness(const GeometryImage& image, const MeshStats
   if (w.reason.empty() && mesh.faces.empty()) w.reason = "no triangles";
   mismatch("components", long(w.stats.components), long(reference.components));
   mismatch("genus", w.stats.genus, reference.genus);
-  mismatch("boundary loops", long(w.stats.boundary_loops), long(reference.boundary_loops));
+  const size_t closed = std::min(closedHoles(image), reference.boundary_loops);
+  mismatch("boundary loops", long(w.stats.boundary_loops), long(reference.boundary_loops - closed));
   w.watertight = w.reason.empty();
   return w;
 }

@@ -54,7 +54,8 @@ ReconstructionStats measureReconstruction(const GeometryImage& image);
 
 // The acceptance test of zippering: weld identical positions, drop degenerate and duplicate
 // triangles, then every edge has two faces (one on a mesh boundary), every vertex one fan, and the
-// components, genus and boundary loops equal the reference's. "Degenerate" means a repeated welded vertex
+// components, genus and boundary loops equal the reference's (its boundary loops less the image's closedHoles:
+// the reference is the source mesh). "Degenerate" means a repeated welded vertex
 // (unified samples, §4.5); triangles of zero area with three distinct positions are kept. Samples no
 // triangle uses are ignored.
 struct Watertightness {

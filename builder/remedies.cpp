@@ -199,10 +199,9 @@ Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions&
 // missing face at about one sample per face: 2–6 measured) closes or pinches when zippered, and a larger
 // budget helps only as much as it refines everything. The charts around such a loop get a larger scale
 // before packing, so that each boundary loop is expected to get kMinLoopSamples samples: its length in uv
-// times the common scale predicted at kPredictedPacking efficiency. Empty when every loop has enough: such
+// times the common scale predicted at kPredictedPackingEfficiency. Empty when every loop has enough: such
 // meshes pack at the common scale.
 constexpr double kMinLoopSamples = 12;
-constexpr double kPredictedPacking = 0.75;
 constexpr double kMaxLoopScale = 16;
 
 std::vector<double> smallHoleChartScale(const Mesh& mesh, const Topology& topology, const Charts& charts,
@@ -210,7 +209,7 @@ std::vector<double> smallHoleChartScale(const Mesh& mesh, const Topology& topolo
   double uv_area = 0;
   for (const ChartParam& p : atlas.charts) uv_area += p.uv_area;
   if (!(uv_area > 0) || atlas.charts.size() != charts.charts.size()) return {};
-  const double scale = std::sqrt(kPredictedPacking * double(budget) / uv_area);
+  const double scale = std::sqrt(kPredictedPackingEfficiency * double(budget) / uv_area);
   std::vector<uint32_t> local(mesh.faces.size(), 0);  // the face's index in its chart
   for (const Chart& c : charts.charts)
     for (size_t i = 0; i < c.faces.size(); ++i) local[c.faces[i]] = uint32_t(i);

@@ -61,6 +61,17 @@ std::vector<double> smallHoleChartScale(const Mesh& mesh, const Topology& topolo
 // The charts a pack option's chart_scale enlarges (multiplier above 1).
 size_t enlargedCharts(const std::vector<double>& chart_scale);
 
+// The holes of `mesh` too small for options.pack.budget (close_holes.h), closed; `seconds` what that took.
+struct SurfaceClosing {
+  ClosedHoles closed;
+  double seconds = 0;
+};
+SurfaceClosing closeHoles(const Mesh& mesh, const BuildOptions& options, Progress& progress);
+// The counts of `c` into `report` (none: nothing), and its time as the first stage, "close holes".
+void recordClosedHoles(BuildReport* report, const SurfaceClosing& c);
+// Names the holes closed on `image` (kClosedHolesAttribute; nothing when none was).
+void markClosedHoles(GeometryImage& image, size_t holes);
+
 // build()'s image, with what its remedies changed (buildLevels builds the coarser levels from it).
 Result<GeometryImage> buildFinest(const Mesh& mesh, const BuildOptions& options, Progress& progress,
                                   BuildReport* report, BuildArtifacts& a, RecoveryReport& recovered);

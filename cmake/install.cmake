@@ -4,7 +4,7 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(MCGIM_LIBRARIES mcgim_core mcgim_image mcgim_metrics mcgim_mcz_bits mcgim_chartify mcgim_parametrize mcgim_raster
+set(MCGIM_LIBRARIES mcgim_core mcgim_image mcgim_metrics mcgim_mcz_bits mcgim_close_holes mcgim_chartify mcgim_parametrize mcgim_raster
   mcgim_pack mcgim_sample mcgim_optimize mcgim_build mcgim_report mcgim_scene mcgim_texture mcgim_builder mcgim_engine
   mcgim_shaders)
 install(TARGETS ${MCGIM_LIBRARIES} EXPORT mcgimTargets

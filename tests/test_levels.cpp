@@ -178,7 +178,9 @@ TEST(ChartCount, TheSearchStopsAtTheBestCountTriedTheSameTwiceAndBuildsIt) {
       << image->attributes.at("options");
   ASSERT_TRUE(image->error);
   EXPECT_NEAR(-20 * std::log10(image->error->rms), chosen, 1e-9);
-  EXPECT_EQ(first.times.front().stage, "chart count");
+  ASSERT_GE(first.times.size(), 2u);
+  EXPECT_EQ(first.times[0].stage, "close holes");  // before every count's chartification
+  EXPECT_EQ(first.times[1].stage, "chart count");
 }
 
 }  // namespace mcgim

@@ -197,6 +197,7 @@ struct Case {
   bool optimize = true;
   int outer_iterations = 2;  // §4.6 projections: 2 is the smallest that re-projects once; full runs are the
                              // other tests' job
+  double close_holes = CloseHolesOptions{}.min_samples;
 };
 
 BuildOptions caseOptions(const Case& c) {
@@ -205,6 +206,7 @@ BuildOptions caseOptions(const Case& c) {
   o.pack.budget = c.budget;
   o.optimize_enabled = c.optimize;
   o.optimize.outer_iterations = c.outer_iterations;
+  o.close_holes.min_samples = c.close_holes;
   return o;
 }
 
@@ -368,22 +370,53 @@ TEST(Robust, OpenComponentsFinsAndSliversBuildWatertight) {
 
 Mesh asset(const std::string& name);
 
+// The bunny with every `stride`-th face removed (from face 3): holes of one face each.
+Mesh bunnyWithOneFaceHoles(size_t stride) {
+  Mesh m = asset("stanford-bunny.obj");
+  std::vector<Face> kept;
+  for (size_t f = 0; f < m.faces.size(); ++f)
+    if (f % stride != 3) kept.push_back(m.faces[f]);
+  m.faces = kept;
+  return cleanMesh(std::move(m));
+}
+
 // A mesh hole of one missing face gets about as many samples around it as the face has (4–6 at the default
-// budget), too few to stay open when zippered: build enlarges the charts around such holes before packing.
-// The bunny with five faces removed: watertight at the default settings (before: no budget up to 331,776
-// worked within the search's 20 s).
-TEST(Robust, MeshHolesOfOneFaceBuildWatertightAtTheDefaultBudget) {
-  Case c{"bunny with 5 one-face holes",
-         [] {
-           Mesh m = asset("stanford-bunny.obj");
-           std::vector<Face> kept;
-           for (size_t f = 0; f < m.faces.size(); ++f)
-             if (f % 14000 != 3) kept.push_back(m.faces[f]);
-           m.faces = kept;
-           return cleanMesh(std::move(m));
-         },
-         BuildOptions{}.chartify.charts, BuildOptions{}.pack.budget, false};
+// budget), too few to stay open when zippered. Kept open (close_holes 0), build enlarges the charts around
+// such holes before packing: the bunny with five faces removed is watertight at the default budget.
+TEST(Robust, OneFaceHolesKeptOpenBuildWatertightAtTheDefaultBudget) {
+  Case c{"bunny, 5 one-face holes kept", [] { return bunnyWithOneFaceHoles(14000); }, BuildOptions{}.chartify.charts,
+         BuildOptions{}.pack.budget, false};
+  c.close_holes = 0;
   runCases({c}, true);
+}
+
+// With holes in nearly every chart, enlarging the charts around them enlarges them all, and the holes stay as
+// coarse as before: the bunny with 69 one-face holes kept open fails at the default settings. build closes the
+// holes too small for the budget instead (nearly all here; a larger face's hole stays open, its chart enlarged):
+// watertight with the holes left open, the image naming those it closed, and within 1 dB (against the holed
+// input, which the fills do not follow) of the bunny's own build.
+TEST(Robust, ManySmallHolesCloseAndBuildWatertightAtTheDefaultSettings) {
+  const Mesh bunny = asset("stanford-bunny.obj");
+  const Mesh holed = bunnyWithOneFaceHoles(1000);
+  const size_t holes = measureMesh(holed).boundary_loops - measureMesh(bunny).boundary_loops;
+  ASSERT_GE(holes, 60u);
+  BuildReport report;
+  auto image = build(holed, BuildOptions{}, nullProgress(), &report);
+  ASSERT_TRUE(image) << image.error().message;
+  EXPECT_GE(report.closed_holes, holes * 9 / 10);
+  EXPECT_LE(report.closed_holes, holes);
+  EXPECT_EQ(closedHoles(*image), report.closed_holes);
+  EXPECT_EQ(checkImage(*image, holed), "");  // boundary loops: the holed bunny's less those closed
+  auto plain = build(bunny, BuildOptions{});
+  ASSERT_TRUE(plain) << plain.error().message;
+  EXPECT_EQ(closedHoles(*plain), 0u);  // the bunny's own holes are large
+  CompareOptions co;
+  co.samples = 400000;
+  const double closed_psnr = compareSurfaces(holed, {}, reconstructionMesh(*image, true), {}, co).geometry_psnr;
+  const double plain_psnr = compareSurfaces(bunny, {}, reconstructionMesh(*plain, true), {}, co).geometry_psnr;
+  std::printf("geometry PSNR %.2f dB, %zu of %zu holes closed; the bunny's own %.2f dB\n", closed_psnr,
+              report.closed_holes, holes, plain_psnr);
+  EXPECT_GT(closed_psnr, plain_psnr - 1.0);
 }
 
 // Cases that end in a clear Budget error, but only after build's search for a working budget: the unit sphere

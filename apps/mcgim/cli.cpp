@@ -136,6 +136,11 @@ void addBuildOptions(CLI::App& app, BuildOptions& o) {
             return end != value.c_str() && *end == '\0' && n >= 1 && n <= 100000 ? "" : "--charts: 1 to 100000 or auto";
           },
           "COUNT|auto"));
+  app.add_option("--close-holes", o.close_holes.min_samples,
+                 "close mesh holes whose boundary is expected to get fewer samples than this at the budget (too "
+                 "small to stay open; rims of open parts and slits stay open); 0 keeps every hole")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
   app.add_option("--seed", o.chartify.seed, "random seed of the chartification")->capture_default_str();
   app.add_option("--seeds", o.seed_tries,
                  "chartification seeds tried, from --seed on; the one whose packing holds the most samples is built")
@@ -213,6 +218,9 @@ void printBuildReport(const BuildReport& r) {
   const auto& rec = r.reconstruction;
   const char* state =
       r.chartify.converged ? "converged" : (r.chartify.cycled ? "cycle" : (r.chartify.capped ? "capped" : "-"));
+  if (r.closed_holes > 0 || r.small_loops_kept > 0)
+    std::printf("closed holes       %zu (%zu faces; too small for the budget; %zu small loops kept open)\n",
+                r.closed_holes, r.closed_hole_faces, r.small_loops_kept);
   std::printf("charts             %zu (%d iterations, %s; %zu faces smoothed)\n", r.chartify.charts,
               r.chartify.iterations, state, r.chartify.smoothed_faces);
   printChartCountTries(r);

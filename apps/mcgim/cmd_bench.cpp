@@ -66,7 +66,7 @@ BenchRow runChild(const Mesh& mesh, const std::string& name, size_t budget, cons
     if (!image) {
       out << "error " << image.error().message << "\n";
     } else {
-      for (const auto& t : report.times) out << "stage " << t.stage << " " << t.seconds << "\n";
+      for (const auto& t : report.times) out << "stage " << t.seconds << " " << t.stage << "\n";  // names have spaces
       rusage u{};
       getrusage(RUSAGE_SELF, &u);
       out << "peak " << u.ru_maxrss << "\ndefined " << report.reconstruction.defined_samples << "\n";
@@ -88,7 +88,8 @@ BenchRow runChild(const Mesh& mesh, const std::string& name, size_t budget, cons
   while (in >> key) {
     if (key == "stage") {
       StageTime t;
-      in >> t.stage >> t.seconds;
+      in >> t.seconds >> std::ws;
+      std::getline(in, t.stage);
       row.total += t.seconds;
       row.times.push_back(t);
     } else if (key == "peak") {

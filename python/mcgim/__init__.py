@@ -61,6 +61,7 @@ _BUILD_DEFAULTS = _mcgim._build_option_defaults()
 BUILD_OPTIONS = (
     "budget",
     "charts",
+    "close_holes",
     "seed",
     "seeds",
     "lambda_",
@@ -104,6 +105,7 @@ def build(
     *,
     budget=_BUILD_DEFAULTS["budget"],
     charts=_BUILD_DEFAULTS["charts"],
+    close_holes=_BUILD_DEFAULTS["close_holes"],
     seed=_BUILD_DEFAULTS["seed"],
     seeds=_BUILD_DEFAULTS["seeds"],
     lambda_=_BUILD_DEFAULTS["lambda_"],
@@ -138,6 +140,7 @@ def build(
     options = {
         "budget": budget,
         "charts": charts,
+        "close_holes": close_holes,
         "seed": seed,
         "seeds": seeds,
         "lambda_": lambda_,

@@ -69,6 +69,7 @@ BuildOptions buildOptionsOf(const py::dict& o) {
   } else {
     readOption(o, "charts", b.chartify.charts, 1, 100000);
   }
+  readOption(o, "close_holes", b.close_holes.min_samples, 0, 1000);
   readOption(o, "seed", b.chartify.seed, 0, 18446744073709549568.0);
   readOption(o, "seeds", b.seed_tries, 1, 1000);
   readOption(o, "lambda_", b.chartify.lambda, 0, 1e300);
@@ -197,7 +198,8 @@ void bindBuild(py::module_& m) {
   m.def("_build_option_defaults", [] {
     const BuildOptions b;
     return py::dict(
-        py::arg("budget") = b.pack.budget, py::arg("charts") = b.chartify.charts, py::arg("seed") = b.chartify.seed,
+        py::arg("budget") = b.pack.budget, py::arg("charts") = b.chartify.charts,
+        py::arg("close_holes") = b.close_holes.min_samples, py::arg("seed") = b.chartify.seed,
         py::arg("seeds") = b.seed_tries, py::arg("lambda_") = b.chartify.lambda,
         py::arg("grow_stretch_loss") = b.pack.grow_stretch_loss,
         py::arg("optimize_outer") = b.optimize.outer_iterations,

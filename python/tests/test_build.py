@@ -16,7 +16,7 @@ from conftest import SMALL_BUILD, asset
 # The options of `mcgim build --help` (apps/mcgim/cli.cpp addBuildOptions and cmd_build.cpp) that are no keyword of
 # build() or write(): the output file, the text/JSON switches, and the normal maps baked beside the output file.
 NOT_KEYWORDS = {"help", "output", "json", "quiet", "normal_map"}
-CLI_BUILD_OPTIONS = {"budget", "charts", "seed", "seeds", "lambda", "no_smooth_boundaries", "no_grow_charts",
+CLI_BUILD_OPTIONS = {"budget", "charts", "close_holes", "seed", "seeds", "lambda", "no_smooth_boundaries", "no_grow_charts",
                      "grow_stretch_loss", "no_optimize", "optimize_outer", "optimize_inner", "smoothness",
                      "regularize", "levels", "level_tries", "normal_map", "json", "up", "bits", "max_loss", "seams",
                      "zstd_level", "metric_samples", "quiet", "help", "output"}
