@@ -28,9 +28,10 @@ struct BuildOptions {
   // goes on through the pipeline (the partition decides the packing).
   int seed_tries = 1;
   // After a Budget error, build searches for the smallest budget that works (bisection over whole pack →
-  // sample → zipper runs) until this many seconds after build began, then reports what it found; 0 reports
-  // the error as it came. The remedies before (enlargements, splits) are bounded by count, not by time, so
-  // whether a build succeeds never depends on the machine's speed.
+  // sample → zipper runs) until this many seconds after build began (at least a quarter of them after the
+  // search began), stopping the run in flight then, and reports what it found; 0 reports the error as it came.
+  // The remedies before (enlargements, splits) are bounded by count, not by time, so whether a build succeeds
+  // never depends on the machine's speed.
   double budget_search_seconds = 20;
   // Levels of detail (buildLevels): 1 is build()'s one image; 0 adds levels while the coarsest has more than
   // kAutoCoarsestSamples defined samples (the coarsest ends with about 1,000: between a quarter of that and it).

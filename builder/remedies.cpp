@@ -133,9 +133,24 @@ Result<ZipperedImage> attempt(const Mesh& mesh, const BuildOptions& options, Bui
   return zipper(mesh, a.topology, a.charts, *sampled, options.zipper, progress);
 }
 
-// Whether pack → sample → zipper (with enlarged charts) succeed at `budget`, the stages a budget decides. `a`'s
-// layout is overwritten (its charts and atlas stay: no splits here).
-bool budgetWorks(const Mesh& mesh, BuildArtifacts& a, const BuildOptions& options, size_t budget) {
+// Cancelled once `deadline` passes or `inner` is: stages in flight stop (pack's walk polls it), and
+// packSampleZipper takes no further remedy.
+class DeadlineProgress : public Progress {
+ public:
+  DeadlineProgress(const Progress& inner, std::chrono::steady_clock::time_point deadline)
+      : inner_(inner), deadline_(deadline) {}
+  bool cancelled() const override { return inner_.cancelled() || std::chrono::steady_clock::now() > deadline_; }
+
+ private:
+  const Progress& inner_;
+  std::chrono::steady_clock::time_point deadline_;
+};
+
+// Whether pack → sample → zipper (with enlarged charts) succeed at `budget`, the stages a budget decides; none
+// when `progress` was cancelled before the answer. `a`'s layout is overwritten (its charts and atlas stay: no
+// splits here).
+std::optional<bool> budgetWorks(const Mesh& mesh, BuildArtifacts& a, const BuildOptions& options, size_t budget,
+                                Progress& progress) {
   Recovery enlarge_only;
   enlarge_only.accept_far_moves = false;
   enlarge_only.restart = [&](const BuildArtifacts&, double) {
@@ -146,12 +161,16 @@ bool budgetWorks(const Mesh& mesh, BuildArtifacts& a, const BuildOptions& option
   };
   ParamCache maps;
   RecoveryReport recovered;
-  return bool(packSampleZipper(mesh, options, enlarge_only, a, maps, recovered, nullptr, nullProgress()));
+  const bool works = bool(packSampleZipper(mesh, options, enlarge_only, a, maps, recovered, nullptr, progress));
+  if (!works && progress.cancelled()) return std::nullopt;
+  return works;
 }
 
 // A Budget error of pack, sample or zipper, completed with the smallest budget that gets through all three:
 // budgets grow by kBudgetGrowth from the one given until one works, then bisection between the last that
-// failed and the first that worked (budgets need not be monotone, so it is the smallest found this way).
+// failed and the first that worked (budgets need not be monotone, so it is the smallest found this way). The
+// search stops, the budget in flight too, budget_search_seconds after the build began, or kMinSearchShare of
+// that after the search began when the remedies before it took longer.
 Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions& options,
                   std::chrono::steady_clock::time_point build_start, const Error& error, Progress& progress) {
   if (error.code != ErrorCode::Budget) return error;
@@ -161,33 +180,39 @@ Error budgetError(const Mesh& mesh, const BuildArtifacts& a, const BuildOptions&
     return makeError(ErrorCode::Budget, head);
   constexpr double kBudgetGrowth = 1.5;
   constexpr int kMaxGrowth = 10;  // up to 57 times the budget asked for
-  // The search ends budget_search_seconds after the build began: a bound on the whole command.
-  const double seconds = options.budget_search_seconds;
-  const auto deadline = build_start + std::chrono::duration<double>(seconds);
-  auto late = [&] { return std::chrono::steady_clock::now() > deadline; };
+  constexpr double kMinSearchShare = 0.25;
+  const auto now = std::chrono::steady_clock::now();
+  const auto seconds = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(options.budget_search_seconds));
+  const auto deadline =
+      std::max(build_start + seconds,
+               now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(seconds * kMinSearchShare));
+  DeadlineProgress bounded(progress, deadline);
   progress.stage("budget search");
   BuildArtifacts work = a;  // every budget's layout
   size_t failed = options.pack.budget, works = 0;
-  for (int i = 0; i < kMaxGrowth && works == 0 && !progress.cancelled() && !late(); ++i) {
+  bool stopped = false;  // a budget's answer cut short
+  for (int i = 0; i < kMaxGrowth && works == 0 && !stopped; ++i) {
     progress.update(double(i) / kMaxGrowth);
     size_t next = std::max(failed + 1, size_t(std::ceil(double(failed) * kBudgetGrowth)));
-    if (budgetWorks(mesh, work, options, next))
-      works = next;
-    else
-      failed = next;
+    const std::optional<bool> answer = budgetWorks(mesh, work, options, next, bounded);
+    stopped = !answer;
+    if (answer) (*answer ? works : failed) = next;
   }
-  const std::string bound = std::to_string(int(std::ceil(seconds))) + " s after the build began";
+  const std::string bound =
+      "search stopped " +
+      std::to_string(int(std::ceil(std::chrono::duration<double>(deadline - build_start).count()))) +
+      " s after the build began";
   if (works == 0 && failed == options.pack.budget)
-    return makeError(ErrorCode::Budget, head + "; no larger budget tried (the search ends " + bound + ")");
+    return makeError(ErrorCode::Budget, head + "; no larger budget answered (" + bound + ")");
   if (works == 0)
     return makeError(ErrorCode::Budget, head + "; no budget up to " + std::to_string(failed) + " works" +
-                                            (late() ? " (search stopped " + bound + ")" : ""));
-  while (works - failed > 1 && !progress.cancelled() && !late()) {
+                                            (stopped ? " (" + bound + ")" : ""));
+  while (works - failed > 1 && !stopped) {
     size_t mid = failed + (works - failed) / 2;
-    if (budgetWorks(mesh, work, options, mid))
-      works = mid;
-    else
-      failed = mid;
+    const std::optional<bool> answer = budgetWorks(mesh, work, options, mid, bounded);
+    stopped = !answer;
+    if (answer) (*answer ? works : failed) = mid;
   }
   // pack's own suggestion (when it made one) is replaced by the end-to-end figure.
   return makeBudgetError(source + withoutSmallestBudget(error), works);
@@ -252,6 +277,7 @@ Result<ZipperedImage> packSampleZipper(const Mesh& mesh, const BuildOptions& opt
     auto zippered = attempt(mesh, current, a, recovered.pack, report, progress, std::exchange(packed, std::nullopt));
     if (zippered) return zippered;
     const Error e = zippered.error();
+    if (progress.cancelled()) return e;
     const bool repeated = e.message == std::exchange(last_error, e.message);
     const bool attempts_left = ++attempts < kMaxAttempts;
     if (attempts_left && e.remedy == Error::Remedy::Enlarge && !repeated &&

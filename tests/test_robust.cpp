@@ -674,6 +674,36 @@ TEST(Robust, ABudgetErrorThatEnlargingDoesNotChangeEndsTheEnlargements) {
   EXPECT_EQ(stages["budget search"], 0);
 }
 
+// Records when the budget search began.
+class SearchClock : public Progress {
+ public:
+  void stage(std::string_view name) override {
+    if (name == "budget search") began = std::chrono::steady_clock::now();
+  }
+  std::optional<std::chrono::steady_clock::time_point> began;
+};
+
+// The budget search's bound is a bound on the command: the budget being tried when it passes stops too. 30
+// tetrahedra pinch at their corners at every budget, and each budget tried runs up to two dozen enlargements
+// (seconds): the build answers within a second of the bound, 8 s after it began or 2 s after the search began
+// (before, the budget in flight ran on for seconds).
+TEST(Robust, TheBudgetSearchEndsTheCommandAtItsBound) {
+  const Mesh m = cleanMesh(makeTetrahedra(30, 0.01));
+  BuildOptions o = unoptimized(10, 4096);
+  o.budget_search_seconds = 8;
+  SearchClock clock;
+  const auto start = std::chrono::steady_clock::now();
+  auto image = build(m, o, clock);
+  const auto end = std::chrono::steady_clock::now();
+  ASSERT_FALSE(image);
+  EXPECT_EQ(image.error().code, ErrorCode::Budget);
+  ASSERT_TRUE(clock.began) << image.error().message;
+  const double before = std::chrono::duration<double>(*clock.began - start).count();
+  const double search = std::chrono::duration<double>(end - *clock.began).count();
+  std::printf("remedies %.2f s, search %.2f s: %s\n", before, search, image.error().message.c_str());
+  EXPECT_LT(search, std::max(2.0, 8 - before) + 1.0) << image.error().message;
+}
+
 // The watertightness acceptance matrix through `mcgim build` (no §4.6 optimization): every mesh at 16K, 64K and
 // 256K samples with 10, 25 and 50 charts, watertight, with its geometry PSNR printed. By hand (about 20
 // minutes): --gtest_also_run_disabled_tests --gtest_filter=*Matrix*; subsets: MCGIM_MATRIX_MESHES="horse bunny",
