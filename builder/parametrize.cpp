@@ -33,6 +33,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <thread>
 
 #include "parallel.h"
@@ -41,8 +42,27 @@
 namespace mcgim {
 namespace {
 
+// A chart of one triangle: its L2 optimum is the isometric map, but a corner sharper than this is a wedge
+// thinner than a sample over a length that grows with the scale, and it pinches when sampled (§4.4) at every
+// scale. Such a triangle is mapped to the equilateral triangle of its area instead: its stretch, and so its
+// share of the samples under relative scaling, grows; the atlas's L2 hardly moves (it weighs by area).
+constexpr double kMinLoneCornerDegrees = 20;
+
+// The smallest corner angle of a triangle, in degrees (0 for a degenerate one).
+double smallestAngleDegrees(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 p[3] = {a, b, c};
+  double smallest = 180;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 u = p[(k + 1) % 3] - p[k], v = p[(k + 2) % 3] - p[k];
+    const double lu = length(u), lv = length(v);
+    if (!(lu > 0 && lv > 0)) return 0;
+    smallest = std::min(smallest, std::acos(std::clamp(dot(u, v) / (lu * lv), -1.0, 1.0)) * 180 / std::numbers::pi);
+  }
+  return smallest;
+}
+
 // One chart's map (§4.2): its local mesh, a bijective start, the stretch optimization, and the start again
-// when the optimized map is not injective.
+// when the optimized map is not injective; a lone sharp triangle, equilateral.
 ChartParam parametrizeChart(const Mesh& mesh, const Chart& chart, const ParametrizeOptions& options) {
   ChartParam out;
   detail::LocalChart c = detail::makeLocalChart(mesh, chart);
@@ -50,6 +70,17 @@ ChartParam parametrizeChart(const Mesh& mesh, const Chart& chart, const Parametr
   out.faces = c.faces;
   std::vector<detail::Frame> frames = detail::makeFrames(c);
   for (const detail::Frame& fr : frames) out.surface_area += fr.area;
+  if (c.faces.size() == 1 && out.surface_area > 0) {
+    const Face& t = c.faces[0];
+    if (smallestAngleDegrees(c.positions[t[0]], c.positions[t[1]], c.positions[t[2]]) < kMinLoneCornerDegrees) {
+      const double side = std::sqrt(4 * out.surface_area / std::sqrt(3.0));
+      out.uv.assign(c.vertices.size(), Vec2{});
+      out.uv[t[1]] = {side, 0};
+      out.uv[t[2]] = {side / 2, side * std::sqrt(3.0) / 2};
+      out.start_l2_stretch = measureStretch(c.positions, out.uv, c.faces).l2;
+      return out;
+    }
+  }
   std::vector<double> x;
   if (!detail::startMap(c, frames, options.lscm_start, x, out.started_from_lscm)) {
     // No disk boundary or no embedding: keep whatever the last attempt gave; the flips are reported.

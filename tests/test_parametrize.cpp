@@ -2,6 +2,7 @@
 // equal-area map), injectivity, stretch floors on the assets, determinism, the atlas OBJ.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <numbers>
@@ -116,6 +117,36 @@ TEST(Parametrize, PlanarChartMapsIsometrically) {
   EXPECT_NEAR(a.charts[0].uv_area, surfaceArea(m), 1e-6 * surfaceArea(m));
   EXPECT_NEAR(a.charts[0].surface_area, surfaceArea(m), 1e-12 * surfaceArea(m));
   expectInjective(a, m);
+}
+
+// A chart of one triangle is flattened isometrically unless a corner is sharper than 20°: then it is the
+// equilateral triangle of its area (a sharp lone triangle pinches when sampled at any scale).
+TEST(Parametrize, ALoneSharpTriangleIsFlattenedEquilateralWithItsArea) {
+  for (double corner_degrees : {10.0, 30.0}) {
+    Mesh m;
+    const double h = std::tan(corner_degrees * std::numbers::pi / 180) / 2;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {0.5, h, 0.1}};
+    m.faces = {{0, 1, 2}};
+    const Atlas a = parametrize(m, singleChart(m));
+    ASSERT_EQ(a.charts.size(), 1u);
+    const ChartParam& c = a.charts[0];
+    std::vector<double> sides;
+    for (int k = 0; k < 3; ++k) {
+      const Vec2 d = c.uv[c.faces[0][(k + 1) % 3]] - c.uv[c.faces[0][k]];
+      sides.push_back(std::sqrt(dot(d, d)));
+    }
+    const double longest = *std::max_element(sides.begin(), sides.end());
+    const double shortest = *std::min_element(sides.begin(), sides.end());
+    if (corner_degrees < 20) {
+      EXPECT_NEAR(shortest / longest, 1, 1e-9) << corner_degrees;
+      EXPECT_GT(c.l2_stretch, 1.1);  // no longer isometric
+    } else {
+      EXPECT_NEAR(c.l2_stretch, 1, 1e-6) << corner_degrees;  // isometric
+      EXPECT_LT(shortest / longest, 0.9);
+    }
+    EXPECT_NEAR(c.uv_area, c.surface_area, 1e-9 * c.surface_area);  // one chart: the uv area is the surface's
+    expectInjective(a, m);
+  }
 }
 
 TEST(Parametrize, DevelopableCylinderPatchReachesEfficiencyOne) {

@@ -20,6 +20,7 @@
 #include <functional>
 #include <iterator>
 #include <map>
+#include <numbers>
 #include <random>
 #include <sstream>
 #include <string>
@@ -357,6 +358,71 @@ Mesh sliversBetweenHoles() {
   m.faces = kept;
   m.source = "slivers_between_holes";
   return cleanMesh(std::move(m));
+}
+
+// `m` turned by `angle` about the x axis, then moved by `at`.
+Mesh tilted(Mesh m, double angle, Vec3 at) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  for (Vec3& p : m.positions) p = Vec3{p.x, c * p.y - s * p.z, s * p.y + c * p.z} + at;
+  return m;
+}
+
+// An insect of the kind scans and game assets give (2,958 faces, 60 components and 69 boundary loops after the
+// non-manifold split): an ellipsoid body with fins on 46 of its edges (non-manifold edges, split into lone
+// triangles, some of them slivers), a head and eyes touching nothing, six open tube legs, two thin tube
+// antennae (their rims a few samples around) and two open wings.
+Mesh insect() {
+  Mesh body = transformed(makeIcosphere(3), {1, 0.35, 0.3}, {0, 0, 0}, "body");
+  const size_t body_faces = body.faces.size();
+  for (size_t f = 0; f < body_faces; f += 28) {
+    const Face t = body.faces[f];
+    body.positions.push_back((body.positions[t[0]] + body.positions[t[1]]) * 0.5 + Vec3{0, 0, 0.08});
+    body.faces.push_back({t[1], t[0], uint32_t(body.positions.size() - 1)});
+  }
+  Mesh m = appended(std::move(body), transformed(makeIcosphere(2), {0.22, 0.22, 0.22}, {1.15, 0, 0.05}, "head"));
+  for (double side : {-1.0, 1.0}) {
+    m = appended(std::move(m), transformed(makeIcosphere(1), {0.05, 0.05, 0.05}, {1.3, side * 0.12, 0.12}, "eye"));
+    for (int k = 0; k < 3; ++k)
+      m = appended(std::move(m),
+                   tilted(makeCylinderPatch(0.025, 0.8, 7, 6, 10), side * 2.3, {-0.4 + 0.4 * k, side * 0.2, -0.1}));
+    m = appended(std::move(m), tilted(makeCylinderPatch(0.008, 0.6, 7, 5, 12), side * 0.9, {1.3, side * 0.05, 0.2}));
+    Mesh wing = transformed(makeGrid(8, 6), {1, side * 0.9, 0.2}, {-0.5, side * 0.05, 0.3}, "wing");
+    if (side < 0)
+      for (Face& f : wing.faces) std::swap(f[1], f[2]);
+    m = appended(std::move(m), wing);
+  }
+  m.source = "insect";
+  return cleanMesh(std::move(m));
+}
+
+// Built at the default settings, §4.6 included: watertight (a clear error is a failure).
+TEST(Robust, AnInsectOfTubesFinsAndSmallPartsBuildsWatertightAtTheDefaultSettings) {
+  const MeshStats stats = measureMesh(insect());
+  ASSERT_GE(stats.components, 50u);  // the premise: the fins split off, every part its own component
+  ASSERT_GE(stats.boundary_loops, 60u);
+  Case c{"insect", insect, BuildOptions{}.chartify.charts, BuildOptions{}.pack.budget, true};
+  c.outer_iterations = BuildOptions{}.optimize.outer_iterations;
+  runCases({c}, true);
+}
+
+// Lone sliver triangles (corners of 5° to 15°) beside a sphere: each is a chart of its own, which pinched at
+// its sharp corners at every scale when flattened isometrically. Watertight at 16K, without §4.6.
+TEST(Robust, LoneSliverTrianglesBuildWatertight) {
+  Case c{"lone slivers",
+         [] {
+           Mesh m = makeIcosphere(2);
+           for (int i = 0; i < 8; ++i) {
+             const double corner = (5 + 10 * i / 7.0) * std::numbers::pi / 180, x = 1.5 + 0.3 * i;
+             Mesh t;
+             t.positions = {{x, 0, 0}, {x + 0.2, 0, 0}, {x + 0.1, 0.1 * std::tan(corner), 0.01 * i}};
+             t.faces = {{0, 1, 2}};
+             m = appended(std::move(m), t);
+           }
+           m.source = "lone_slivers";
+           return cleanMesh(std::move(m));
+         },
+         25, 16384, false};
+  runCases({c}, true);
 }
 
 // Each builds watertight (a clear error is a failure here) at 25 charts and 16K samples, without §4.6.
