@@ -291,6 +291,9 @@ std::vector<Case> stressCases(bool big) {
   // Many tiny components (before: 280 s, then "no budget up to 944784 works"; the 100K are
   // Robust.MoreChartsThanTheBudgetHoldsAreRefusedAtOnce).
   cases.push_back({"tetrahedra 30", [] { return cleanMesh(makeTetrahedra(30, 0.01)); }, 10, 16384});
+  // An open tube 1e6 long of radius 1, 4800 needles (aspect ~1e4): its rims get a fraction of a sample and
+  // close.
+  cases.push_back({"rod 1e6 long", [] { return cleanMesh(makeCylinderPatch(1, 1e6, 7, 12, 200)); }});
   return cases;
 }
 
@@ -405,8 +408,8 @@ TEST(Robust, AnInsectOfTubesFinsAndSmallPartsBuildsWatertightAtTheDefaultSetting
   runCases({c}, true);
 }
 
-// Lone sliver triangles (corners of 5° to 15°) beside a sphere: each is a chart of its own, which pinched at
-// its sharp corners at every scale when flattened isometrically. Watertight at 16K, without §4.6.
+// Lone sliver triangles (corners of 5° to 15°) beside a sphere: each is a chart of its own, which flattened
+// isometrically pinches at its sharp corners at every scale. Watertight at 16K, without §4.6.
 TEST(Robust, LoneSliverTrianglesBuildWatertight) {
   Case c{"lone slivers",
          [] {
@@ -496,15 +499,6 @@ std::vector<Case> slowErrors() {
 }
 
 std::vector<Case> assetCases(size_t budget, int charts);
-
-// Stress cases too slow for CI: each must build watertight or stop with a clear error.
-std::vector<Case> knownFailures() {
-  std::vector<Case> cases;
-  // Builds watertight (64x255, 10 charts) but takes 144 s, most of it parametrizing these 4800 needles
-  // (aspect ~1e4): too slow for CI.
-  cases.push_back({"rod 1e6 long", [] { return cleanMesh(makeCylinderPatch(1, 1e6, 7, 12, 200)); }});
-  return cases;
-}
 
 std::vector<Case> assetCases(size_t budget, int charts) {
   std::vector<Case> cases;
@@ -751,8 +745,7 @@ class SearchClock : public Progress {
 
 // The budget search's bound is a bound on the command: the budget being tried when it passes stops too. 30
 // tetrahedra pinch at their corners at every budget, and each budget tried runs up to two dozen enlargements
-// (seconds): the build answers within a second of the bound, 8 s after it began or 2 s after the search began
-// (before, the budget in flight ran on for seconds).
+// (seconds): the build answers within a second of the bound, 8 s after it began or 2 s after the search began.
 TEST(Robust, TheBudgetSearchEndsTheCommandAtItsBound) {
   const Mesh m = cleanMesh(makeTetrahedra(30, 0.01));
   BuildOptions o = unoptimized(10, 4096);
@@ -831,7 +824,6 @@ TEST(Robust, DISABLED_AcceptanceMatrix) {
 
 // Bigger variants, by hand: ./test_robust --gtest_also_run_disabled_tests --gtest_filter=*DISABLED_*
 TEST(Robust, DISABLED_StressMeshesAtFullSize) { runCases(stressCases(true)); }
-TEST(Robust, DISABLED_KnownFailuresBuildWatertightOrStopWithAClearError) { runCases(knownFailures()); }
 TEST(Robust, DISABLED_SlowBudgetErrorsAreClear) { runCases(slowErrors()); }
 TEST(Robust, DISABLED_EveryAssetAtTheDefaultBudget) {
   std::vector<Case> cases = assetCases(65536, 25);
