@@ -158,6 +158,46 @@ TEST(Cli, ChartifyReportsSmoothedFacesAndCanKeepTheGrownBoundaries) {
   EXPECT_EQ(smoothed(b.out), 0) << b.out;
 }
 
+// Spot with three one-face holes at 1024 samples (a fifth of a sample per face): chartify, pack and build close
+// them and say so, chartify's PLY holds the closed mesh, the MCGIM names them and is watertight against the
+// holed file, and --close-holes 0 keeps them.
+TEST(Cli, SmallHolesAreClosedByEveryCommandThatBuildsAndNamedInTheFile) {
+  mcgim::Result<mcgim::Mesh> spot = mcgim::loadMesh(asset("spot.obj"));
+  ASSERT_TRUE(spot.ok()) << spot.error().message;
+  const std::string off = output("spot_holed.off");
+  {
+    std::ofstream f(off);
+    f.precision(17);
+    f << "OFF\n" << spot->positions.size() << ' ' << spot->faces.size() - 3 << " 0\n";
+    for (mcgim::Vec3 p : spot->positions) f << p.x << ' ' << p.y << ' ' << p.z << '\n';
+    for (size_t i = 0; i < spot->faces.size(); ++i) {
+      if (i == 100 || i == 2500 || i == 5000) continue;
+      const mcgim::Face& t = spot->faces[i];
+      f << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+    }
+  }
+  const std::string options = " --budget 1024 --charts 10";
+  Outcome c = run("chartify " + off + " -o " + output("spot_holed.ply") + options);
+  ASSERT_EQ(c.code, 0) << c.out;
+  EXPECT_NE(c.out.find("closed holes       3 (3 faces"), std::string::npos) << c.out;
+  Outcome info = run("info " + output("spot_holed.ply"));
+  EXPECT_NE(info.out.find("faces              " + std::to_string(spot->faces.size()) + "\n"), std::string::npos)
+      << info.out;
+  Outcome p = run("pack " + off + " --png " + output("spot_holed.png") + options);
+  ASSERT_EQ(p.code, 0) << p.out;
+  EXPECT_NE(p.out.find("closed holes       3"), std::string::npos) << p.out;
+  Outcome b = run("build " + off + " -o " + output("spot_holed.exr") + options + " --levels 1 --metric-samples 0");
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_NE(b.out.find("closed holes       3"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("watertight         yes"), std::string::npos) << b.out;
+  Outcome i = run("info " + output("spot_holed.exr"));
+  EXPECT_NE(i.out.find("closed_holes       3"), std::string::npos) << i.out;
+  Outcome kept = run("build " + off + " -o " + output("spot_kept.exr") + options +
+                     " --levels 1 --metric-samples 0 --close-holes 0");
+  EXPECT_EQ(kept.out.find("closed holes"), std::string::npos) << kept.out;
+  EXPECT_EQ(run("info " + output("spot_kept.exr")).out.find("closed_holes"), std::string::npos);
+}
+
 // `--seeds N` lists every seed's packing and names the seed it packs; --seeds 0 is bad usage.
 TEST(Cli, PackWithSeedsListsEveryTryAndTheSeedPacked) {
   Outcome r =

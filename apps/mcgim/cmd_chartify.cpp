@@ -23,6 +23,13 @@ void addChartify(CLI::App& app, Handler& handler) {
   cmd->add_option("--charts", a->options.chartify.charts, "requested number of charts")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  cmd->add_option("--budget", a->options.pack.budget, "the sample budget the small holes are closed for (as build)")
+      ->capture_default_str()
+      ->check(CLI::Range(size_t(16), size_t(1) << 30));
+  cmd->add_option("--close-holes", a->options.close_holes.min_samples,
+                  "close mesh holes expected to get fewer samples than this at the budget (as build); 0 keeps all")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
   cmd->add_option("--seed", a->options.chartify.seed, "random seed")->capture_default_str();
   cmd->add_option("--lambda", a->options.chartify.lambda, "normal/distance weight (§4.1)")->capture_default_str();
   cmd->add_flag("!--no-smooth-boundaries", a->options.chartify.smooth_boundaries,
@@ -33,17 +40,22 @@ void addChartify(CLI::App& app, Handler& handler) {
       auto mesh = loadMesh(a->input);
       if (!mesh) return fail(mesh.error());
       ConsoleProgress progress;
-      auto built = buildUntil(*mesh, a->options, a->param ? Stage::Parametrize : Stage::Chartify, progress);
+      BuildReport report;
+      auto built = buildUntil(*mesh, a->options, a->param ? Stage::Parametrize : Stage::Chartify, progress, &report);
       if (!built) return fail(built.error());
+      const Mesh& charted = built->closed_mesh ? *built->closed_mesh : *mesh;  // the mesh the charts index
       const Charts& charts = built->charts;
       ChartifyMetrics m = measureCharts(charts);
       std::optional<Atlas> atlas;
       if (a->param) atlas = std::move(built->atlas);
       progress.stage("write");
       Status written =
-          atlas ? writeAtlasObj(*mesh, charts, *atlas, a->output) : writeChartColoredPly(*mesh, charts, a->output);
+          atlas ? writeAtlasObj(charted, charts, *atlas, a->output) : writeChartColoredPly(charted, charts, a->output);
       if (!written) return fail(written.error());
       progress.stage("");
+      if (report.closed_holes > 0)
+        std::printf("closed holes       %zu (%zu faces, in the file; too small for the budget)\n", report.closed_holes,
+                    report.closed_hole_faces);
       std::printf(
           "charts             %zu (%d iterations, %s)\nmean planarity     %.4g\nmax compactness    %.4g\n"
           "cut-nodes          %zu\ncut-paths          %zu\nsmoothed faces     %zu\n",

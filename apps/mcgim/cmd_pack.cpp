@@ -29,11 +29,15 @@ void addPack(CLI::App& app, Handler& handler) {
         built = buildUntil(*mesh, a->options, Stage::Pack, progress, &report);
         if (!built) return fail(built.error());
         progress.stage("write");
-        if (auto s = writeLayoutPng(*mesh, built->charts, built->atlas, built->layout, a->png); !s)
+        const Mesh& charted = built->closed_mesh ? *built->closed_mesh : *mesh;  // the mesh the charts index
+        if (auto s = writeLayoutPng(charted, built->charts, built->atlas, built->layout, a->png); !s)
           return fail(s.error());
       }
       const Layout& layout = built->layout;
       const double stretch = report.stretch_efficiency;
+      if (report.closed_holes > 0)
+        std::printf("closed holes       %zu (%zu faces; too small for the budget)\n", report.closed_holes,
+                    report.closed_hole_faces);
       printSeedTries(report.seed_tries, report.seed);
       std::printf(
           "charts             %zu\nstretch efficiency %.2f%%; %.2f%% as packed\n"
