@@ -165,6 +165,7 @@ SurfaceClosing closeHoles(const Mesh& mesh, const BuildOptions& options, Progres
   SurfaceClosing c;
   if (mesh.faces.empty() || !(options.close_holes.min_samples > 0)) return c;
   const auto start = std::chrono::steady_clock::now();
+  c.ran = true;
   progress.stage("close holes");
   progress.update(0);
   c.closed = closeSmallHoles(mesh, buildTopology(mesh), options.pack.budget, options.close_holes);
@@ -177,7 +178,7 @@ void recordClosedHoles(BuildReport* report, const SurfaceClosing& c) {
   report->closed_holes = c.closed.holes;
   report->closed_hole_faces = c.closed.faces_added;
   report->small_loops_kept = c.closed.kept_small;
-  report->times.insert(report->times.begin(), StageTime{"close holes", c.seconds});
+  if (c.ran) report->times.insert(report->times.begin(), StageTime{"close holes", c.seconds});
 }
 
 void markClosedHoles(GeometryImage& image, size_t holes) {

@@ -61,9 +61,11 @@ std::vector<double> smallHoleChartScale(const Mesh& mesh, const Topology& topolo
 // The charts a pack option's chart_scale enlarges (multiplier above 1).
 size_t enlargedCharts(const std::vector<double>& chart_scale);
 
-// The holes of `mesh` too small for options.pack.budget (close_holes.h), closed; `seconds` what that took.
+// The holes of `mesh` too small for options.pack.budget (close_holes.h), closed; `seconds` what that took
+// (not `ran` with close_holes.min_samples 0).
 struct SurfaceClosing {
   ClosedHoles closed;
+  bool ran = false;
   double seconds = 0;
 };
 SurfaceClosing closeHoles(const Mesh& mesh, const BuildOptions& options, Progress& progress);
