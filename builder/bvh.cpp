@@ -328,6 +328,133 @@ ClosestPoint closestPointHinted(const Bvh& bvh, Vec3 p, uint32_t hint) {
   return best;
 }
 
+namespace {
+
+// A group holds at most this many queries and scans at most this many leaves.
+constexpr size_t kGroupQueries = 32;
+constexpr size_t kGroupLeaves = 32;
+
+// Whether the boxes overlap (closed intervals on every axis).
+bool overlaps(const BvhNode& n, const Box3& b) {
+  for (int k = 0; k < 3; ++k)
+    if (double(n.lo[k]) > b.hi[k] || double(n.hi[k]) < b.lo[k]) return false;
+  return true;
+}
+
+// The leaves whose boxes overlap `box`, in depth-first order; false when there are more than kGroupLeaves.
+bool collectLeaves(const Bvh& bvh, const Box3& box, std::vector<uint32_t>& leaves) {
+  leaves.clear();
+  uint32_t stack[kStack];
+  int top = 0;
+  if (overlaps(bvh.nodes[0], box)) stack[top++] = 0;
+  while (top > 0) {
+    const uint32_t i = stack[--top];
+    const BvhNode& n = bvh.nodes[i];
+    if (n.count) {
+      if (leaves.size() == kGroupLeaves) return false;
+      leaves.push_back(i);
+      continue;
+    }
+    assert(top + 2 <= kStack);
+    if (overlaps(bvh.nodes[n.first], box)) stack[top++] = n.first;
+    if (overlaps(bvh.nodes[i + 1], box)) stack[top++] = i + 1;
+  }
+  return true;
+}
+
+// The hint face's closest point (an infinitely far one when there is no hint).
+ClosestPoint fromHint(const Bvh& bvh, Vec3 p, uint32_t hint) {
+  ClosestPoint best;
+  if (hint < bvh.slot.size()) {
+    const BvhTriangle& t = bvh.triangles[bvh.slot[hint]];
+    best = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
+    best.face = hint;
+  }
+  return best;
+}
+
+}  // namespace
+
+void closestPointsHinted(const Bvh& bvh, const Vec3* queries, const uint32_t* hints, size_t n, ClosestPoint* out) {
+  if (bvh.empty()) {
+    for (size_t i = 0; i < n; ++i) out[i] = {};
+    return;
+  }
+  // A group's box stays within about a mean edge length of a surface of this many triangles.
+  const BvhNode& root = bvh.nodes[0];
+  const double extent = length(root.high() - root.low()) / std::sqrt(double(bvh.triangles.size()));
+  std::vector<uint32_t> leaves;
+  leaves.reserve(kGroupLeaves);
+  struct Candidate {
+    Vec3 lo, hi;
+    uint32_t slot, face;
+  };
+  std::vector<Candidate> candidates;
+  candidates.reserve(kGroupLeaves * 8);
+  size_t i = 0;
+  while (i < n) {
+    // The group [i, j): queries seeded by their hints (else by the query before) whose search balls' box stays
+    // within `extent`.
+    Box3 box;
+    size_t j = i;
+    ClosestPoint seed;
+    while (j < n && j - i < kGroupQueries) {
+      const uint32_t hint = hints[j] != Topology::kNone ? hints[j] : j > 0 ? out[j - 1].face : Topology::kNone;
+      seed = fromHint(bvh, queries[j], hint);
+      const double r = seed.distance();
+      Box3 grown = box;
+      grown.add(queries[j] - Vec3{r, r, r});
+      grown.add(queries[j] + Vec3{r, r, r});
+      const Vec3 e = grown.extent();
+      if (!(std::max({e.x, e.y, e.z}) <= extent)) break;
+      box = grown;
+      out[j++] = seed;
+    }
+    if (j == i) {  // a query too far from its seed for any group: searched alone
+      out[i] = seed;
+      search(bvh, queries[i], out[i]);
+      ++i;
+      continue;
+    }
+    if (!collectLeaves(bvh, box, leaves)) {
+      for (size_t k = i; k < j; ++k) search(bvh, queries[k], out[k]);
+      i = j;
+      continue;
+    }
+    candidates.clear();
+    for (uint32_t l : leaves) {
+      const BvhNode& leaf = bvh.nodes[l];
+      for (uint32_t s = leaf.first; s < leaf.first + leaf.count; ++s) {
+        const BvhTriangle& t = bvh.triangles[s];
+        const Vec3 b = t.a + t.ab, c = t.a + t.ac;
+        candidates.push_back({{std::min({t.a.x, b.x, c.x}), std::min({t.a.y, b.y, c.y}), std::min({t.a.z, b.z, c.z})},
+                              {std::max({t.a.x, b.x, c.x}), std::max({t.a.y, b.y, c.y}), std::max({t.a.z, b.z, c.z})},
+                              s,
+                              t.face});
+      }
+    }
+    for (size_t k = i; k < j; ++k) {
+      const Vec3 p = queries[k];
+      ClosestPoint& best = out[k];
+      for (const Candidate& c : candidates) {
+        double box2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          const double d = std::max({c.lo[a] - p[a], 0.0, p[a] - c.hi[a]});
+          box2 += d * d;
+        }
+        if (box2 >= best.distance2 || c.face == best.face) continue;
+        const BvhTriangle& t = bvh.triangles[c.slot];
+        ClosestPoint cp = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
+        if (cp.distance2 < best.distance2) {
+          best = cp;
+          best.face = t.face;
+        }
+      }
+    }
+    i = j;
+  }
+}
+
 std::vector<uint32_t> mortonOrder(const std::vector<Vec3>& points) {
   Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
           std::numeric_limits<double>::infinity()};

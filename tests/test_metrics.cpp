@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numeric>
 #include <random>
 
 #include "bvh.h"
@@ -216,6 +217,48 @@ TEST(Bvh, RefitTreeOverMovedAndFlippedTrianglesStaysExact) {
   const Vec3 lo = bvh.nodes[0].low();
   EXPECT_FALSE(refitBvh(bvh, m.positions, fewer));
   EXPECT_EQ(bvh.nodes[0].low().x, lo.x);
+}
+
+// The grouped query answers every query as brute force does, whatever its hint (its closest face, a face far
+// away, none) and whether the queries come in a coherent (Morton) order of near points, with far ones among them,
+// or shuffled; each result's face and barycentrics give back its point.
+TEST(Bvh, GroupedHintedQueriesEqualBruteForceForAnyHintsAndOrder) {
+  Mesh m = jitteredSphere(4, 0.2, 3);
+  Bvh bvh = buildBvh(m.positions, m.faces);
+  const double diag = boundsOf(m).diagonal();
+  std::mt19937_64 rng(23);
+  std::vector<Vec3> queries;
+  for (int i = 0; i < 4000; ++i) {
+    const double r = i % 50 == 0 ? 3.0 : (i % 50 == 1 ? 0.3 * uniform01(rng) : 1 + 0.01 * (2 * uniform01(rng) - 1));
+    queries.push_back(normalize({2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1, 2 * uniform01(rng) - 1}) * r);
+  }
+  const std::vector<ClosestPoint> exact = closestPoints(bvh, queries);
+  for (bool coherent : {true, false}) {
+    std::vector<uint32_t> order(queries.size());
+    std::iota(order.begin(), order.end(), 0u);
+    if (coherent) order = mortonOrder(queries);
+    std::vector<Vec3> q(queries.size());
+    std::vector<uint32_t> hints(queries.size());
+    for (size_t k = 0; k < order.size(); ++k) {
+      q[k] = queries[order[k]];
+      hints[k] = k % 3 == 0 ? exact[order[k]].face : k % 3 == 1 ? uint32_t((k * 97) % m.faces.size()) : Topology::kNone;
+    }
+    std::vector<ClosestPoint> got(q.size());
+    closestPointsHinted(bvh, q.data(), hints.data(), q.size(), got.data());
+    for (size_t k = 0; k < q.size(); ++k) {
+      ASSERT_NEAR(got[k].distance2, bruteForceDistance2(m, q[k]), 1e-12 * diag * diag)
+          << "query " << k << (coherent ? " (coherent)" : " (shuffled)");
+      ASSERT_EQ(got[k].distance2, exact[order[k]].distance2) << "query " << k;
+      const Face& f = m.faces[got[k].face];
+      const Vec3 p =
+          m.positions[f[0]] * (1 - got[k].u - got[k].v) + m.positions[f[1]] * got[k].u + m.positions[f[2]] * got[k].v;
+      ASSERT_NEAR(length(p - got[k].point), 0, 1e-12 * diag);
+    }
+  }
+  std::vector<ClosestPoint> none(1);
+  const uint32_t no_hint = Topology::kNone;
+  closestPointsHinted(buildBvh({}, {}), queries.data(), &no_hint, 1, none.data());
+  EXPECT_EQ(none[0].face, Topology::kNone);
 }
 
 TEST(Bvh, EmptySoupFindsNothing) {
