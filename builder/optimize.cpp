@@ -79,7 +79,8 @@ Incidence incidence(size_t items, size_t variables, Of of) {
 struct Triangulation {
   std::vector<Face> triangles;
   std::vector<Hinge> hinges;
-  Incidence hinge_vars;  // role k of hinge i: a, b, c, d
+  Incidence hinge_vars;   // role k of hinge i: a, b, c, d
+  Incidence corner_vars;  // role k of triangle i: its corner k
 };
 
 // Frozen closest-point projections of the reference points onto a triangulation.
@@ -88,10 +89,11 @@ struct Projections {
   // Per point: the barycentric weights u, v of its triangle's corners 1 and 2 (corner 0's: weight(i, 0)).
   std::vector<std::array<double, 2>> uv;
   double weight(size_t i, uint32_t k) const { return k == 0 ? 1 - uv[i][0] - uv[i][1] : uv[i][k - 1]; }
-  double distance2 = 0;   // Σ d² at the positions it was computed for
-  Incidence corner_vars;  // role k of point i: its triangle's corner k (entries 3·i + k)
-  // Per variable: its closest point on the reference, and Σ of those squared distances.
+  double distance2 = 0;  // Σ d² at the positions it was computed for
+  // Per variable: its closest point on the reference and that point's reference face, and Σ of those squared
+  // distances.
   std::vector<Vec3> anchor;
+  std::vector<uint32_t> anchor_face;
   double anchor_distance2 = 0;
 };
 
@@ -204,17 +206,23 @@ struct Orientation {
   }
 };
 
-// The reverse (approx → reference) vertex term: closest reference points of the variables.
-void anchorVariables(const Bvh& reference, const std::vector<Vec3>& x, Projections& p) {
+// The reverse (approx → reference) vertex term: closest reference points of the variables, each query seeded
+// by hint_face (the previous anchors' faces), else by the previous variable's (closestPointsHinted).
+void anchorVariables(const Bvh& reference, const std::vector<Vec3>& x, const std::vector<uint32_t>& hint_face,
+                     Projections& p) {
   p.anchor.resize(x.size());
+  p.anchor_face.resize(x.size());
   std::vector<double> partial((x.size() + kChunk - 1) / kChunk, 0.0);
   parallelChunks(x.size(), kChunk, [&](size_t begin, size_t end) {
+    std::vector<uint32_t> hints(end - begin, kNone);
+    for (size_t j = begin; j < std::min(end, hint_face.size()); ++j) hints[j - begin] = hint_face[j];
+    std::vector<ClosestPoint> cps(end - begin);
+    closestPointsHinted(reference, x.data() + begin, hints.data(), end - begin, cps.data());
     double sum = 0;
-    uint32_t hint = kNone;
     for (size_t j = begin; j < end; ++j) {
-      ClosestPoint cp = closestPointHinted(reference, x[j], hint);
-      hint = cp.face;
+      const ClosestPoint& cp = cps[j - begin];
       p.anchor[j] = cp.point;
+      p.anchor_face[j] = cp.face;
       sum += cp.distance2;
     }
     partial[begin / kChunk] = sum;
@@ -283,6 +291,7 @@ Triangulation triangulate(const GeometryImage& image, const std::vector<uint32_t
     const Hinge& h = t.hinges[i];
     return k == 0 ? h.a : k == 1 ? h.b : k == 2 ? h.c : h.d;
   });
+  t.corner_vars = incidence<3>(t.triangles.size(), variables, [&](size_t i, uint32_t k) { return t.triangles[i][k]; });
   return t;
 }
 
@@ -297,12 +306,14 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
   if (!refitBvh(bvh, x, t.triangles)) bvh = buildBvh(x, t.triangles);
   std::vector<double> partial((n + kChunk - 1) / kChunk, 0.0);
   parallelChunks(n, kChunk, [&](size_t begin, size_t end) {
-    uint32_t hint = kNone;
+    std::vector<uint32_t> hints(end - begin, kNone);
+    for (size_t i = begin; i < end; ++i)
+      if (i < hint_face.size() && hint_face[i] < t.triangles.size()) hints[i - begin] = hint_face[i];
+    std::vector<ClosestPoint> cps(end - begin);
+    closestPointsHinted(bvh, points.data() + begin, hints.data(), end - begin, cps.data());
     double sum = 0;
     for (size_t i = begin; i < end; ++i) {
-      if (i < hint_face.size() && hint_face[i] < t.triangles.size()) hint = hint_face[i];
-      ClosestPoint cp = closestPointHinted(bvh, points[i], hint);
-      hint = cp.face;
+      const ClosestPoint& cp = cps[i - begin];
       p.face[i] = cp.face;
       p.uv[i] = {cp.u, cp.v};
       sum += cp.distance2;
@@ -310,7 +321,6 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
     partial[begin / kChunk] = sum;
   });
   for (double s : partial) p.distance2 += s;
-  p.corner_vars = incidence<3>(n, x.size(), [&](size_t i, uint32_t k) { return t.triangles[p.face[i]][k]; });
   return p;
 }
 
@@ -373,37 +383,132 @@ double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, dou
   return sum;
 }
 
-// The frozen energy: Σ |Σ_k w_k x_k − p_i|² + rho·Σ |x_j − anchor_j|² + mu·Σ θ^p on a fixed triangulation
-// and fixed projections.
+// The fit term Σ_i |Σ_k w_ik x_k − p_i|² on frozen projections as a quadratic in δ = x − x0, x0 the positions
+// the points were projected at: per triangle t, E_t = e_t + 2 Σ_k g_tk·δ_k + Σ_kl a_tkl δ_k·δ_l with
+// e_t = Σ |r_i|², g_tk = Σ w_ik r_i and a_tkl = Σ w_ik w_il over its points, r_i the residuals at x0. Exact for
+// every x, and one evaluation costs O(triangles), not O(points). Its Gauss–Newton diagonal 2 Σ a_tkk is constant.
+struct FitQuadratic {
+  std::vector<Vec3> x0;
+  std::vector<std::array<double, 6>> a;  // a_t00, a_t11, a_t22, a_t01, a_t12, a_t20
+  std::vector<std::array<Vec3, 3>> g;
+  std::vector<uint8_t> has_points;  // per triangle: whether any point projects to it
+  std::vector<double> e_partial;    // Σ e_t per chunk of kTriangleChunk triangles
+  std::vector<double> diagonal;     // per variable
+};
+
+constexpr size_t kTriangleChunk = 4096;
+
+// The quadratic of the points projected by `proj` onto t at positions x0. Each triangle sums its points in index
+// order and chunks combine in order: the same bits for any thread count.
+FitQuadratic fitQuadratic(const Triangulation& t, const Projections& proj, const std::vector<Vec3>& points,
+                          const std::vector<Vec3>& x0) {
+  FitQuadratic q;
+  q.x0 = x0;
+  const size_t nt = t.triangles.size();
+  std::vector<uint32_t> offset(nt + 1, 0), point_of(points.size());
+  for (uint32_t f : proj.face) ++offset[f + 1];
+  for (size_t i = 0; i < nt; ++i) offset[i + 1] += offset[i];
+  {
+    std::vector<uint32_t> fill(offset.begin(), offset.end() - 1);
+    for (uint32_t i = 0; i < points.size(); ++i) point_of[fill[proj.face[i]]++] = i;
+  }
+  q.a.assign(nt, {});
+  q.g.assign(nt, {});
+  q.has_points.assign(nt, 0);
+  q.e_partial.assign((nt + kTriangleChunk - 1) / kTriangleChunk, 0.0);
+  parallelChunks(nt, kTriangleChunk, [&](size_t begin, size_t end) {
+    double sum = 0;
+    for (size_t f = begin; f < end; ++f) {
+      if (offset[f] == offset[f + 1]) continue;
+      q.has_points[f] = 1;
+      const Face& c = t.triangles[f];
+      std::array<double, 6> a{};
+      std::array<Vec3, 3> g{};
+      double e = 0;
+      for (uint32_t k = offset[f]; k < offset[f + 1]; ++k) {
+        const uint32_t i = point_of[k];
+        const double w0 = proj.weight(i, 0), w1 = proj.uv[i][0], w2 = proj.uv[i][1];
+        const Vec3 r = x0[c[0]] * w0 + x0[c[1]] * w1 + x0[c[2]] * w2 - points[i];
+        e += length2(r);
+        g[0] += r * w0;
+        g[1] += r * w1;
+        g[2] += r * w2;
+        a[0] += w0 * w0;
+        a[1] += w1 * w1;
+        a[2] += w2 * w2;
+        a[3] += w0 * w1;
+        a[4] += w1 * w2;
+        a[5] += w2 * w0;
+      }
+      q.a[f] = a;
+      q.g[f] = g;
+      sum += e;
+    }
+    q.e_partial[begin / kTriangleChunk] = sum;
+  });
+  const Incidence& inc = t.corner_vars;
+  q.diagonal.assign(x0.size(), 0.0);
+  parallelChunks(std::min(x0.size(), inc.offset.size() - 1), 4096, [&](size_t begin, size_t end) {
+    for (size_t j = begin; j < end; ++j)
+      for (uint32_t e = inc.offset[j]; e < inc.offset[j + 1]; ++e)
+        q.diagonal[j] += 2 * q.a[inc.entry[e] / 3][inc.entry[e] % 3];
+  });
+  return q;
+}
+
+// The frozen energy: Σ |Σ_k w_k x_k − p_i|² + rho·Σ |x_j − anchor_j|² + mu·Σ θ^p + the orientation terms on a
+// fixed triangulation and fixed projections.
 struct Frozen {
   const Triangulation& tri;
   const Projections& proj;
-  const std::vector<Vec3>& points;
+  const FitQuadratic& quad;
   const std::vector<uint8_t>& fixed;
   int p;
   double mu, rho;
   Orientation orientation;
-  mutable std::vector<Vec3> residual;  // scratch of evaluate()
-  mutable HingeScratch hinges;         // scratch of evaluate()
+  mutable std::vector<std::array<Vec3, 3>> corner_gradient;  // scratch of evaluate()
+  mutable HingeScratch hinges;                               // scratch of evaluate()
 
-  double fit(const std::vector<Vec3>& x, std::vector<Vec3>* residual) const {
-    size_t n = points.size();
-    std::vector<double> partial((n + kChunk - 1) / kChunk, 0.0);
-    parallelChunks(n, kChunk, [&](size_t begin, size_t end) {
-      double s = 0;
-      for (size_t i = begin; i < end; ++i) {
-        const Face& c = tri.triangles[proj.face[i]];
-        const std::array<double, 3> w{proj.weight(i, 0), proj.uv[i][0], proj.uv[i][1]};
-        Vec3 r = x[c[0]] * w[0] + x[c[1]] * w[1] + x[c[2]] * w[2] - points[i];
-        if (residual) (*residual)[i] = r;
-        s += length2(r);
+  // The fit term (FitQuadratic) plus the reverse term; with `gradient`, their gradient is written to it.
+  double fit(const std::vector<Vec3>& x, std::vector<Vec3>* gradient) const {
+    const size_t nt = tri.triangles.size();
+    if (gradient) corner_gradient.resize(nt);
+    std::vector<double> partial(quad.e_partial.size(), 0.0);
+    parallelChunks(nt, kTriangleChunk, [&](size_t begin, size_t end) {
+      double s = quad.e_partial[begin / kTriangleChunk];
+      for (size_t f = begin; f < end; ++f) {
+        if (!quad.has_points[f]) {
+          if (gradient) corner_gradient[f] = {};
+          continue;
+        }
+        const Face& c = tri.triangles[f];
+        const std::array<double, 6>& a = quad.a[f];
+        const std::array<Vec3, 3>& g = quad.g[f];
+        const Vec3 d0 = x[c[0]] - quad.x0[c[0]], d1 = x[c[1]] - quad.x0[c[1]], d2 = x[c[2]] - quad.x0[c[2]];
+        const Vec3 h0 = d0 * a[0] + d1 * a[3] + d2 * a[5];
+        const Vec3 h1 = d0 * a[3] + d1 * a[1] + d2 * a[4];
+        const Vec3 h2 = d0 * a[5] + d1 * a[4] + d2 * a[2];
+        s += dot(g[0] * 2 + h0, d0) + dot(g[1] * 2 + h1, d1) + dot(g[2] * 2 + h2, d2);
+        if (gradient) corner_gradient[f] = {(g[0] + h0) * 2, (g[1] + h1) * 2, (g[2] + h2) * 2};
       }
-      partial[begin / kChunk] = s;
+      partial[begin / kTriangleChunk] = s;
     });
     double s = 0;
     for (double v : partial) s += v;
     double r = 0;
     for (size_t j = 0; j < x.size(); ++j) r += length2(x[j] - proj.anchor[j]);
+    if (gradient) {
+      const Incidence& inc = tri.corner_vars;
+      parallelChunks(x.size(), 4096, [&](size_t begin, size_t end) {
+        for (size_t j = begin; j < end; ++j) {
+          Vec3 gj;
+          if (j + 1 < inc.offset.size())
+            for (uint32_t e = inc.offset[j]; e < inc.offset[j + 1]; ++e)
+              gj += corner_gradient[inc.entry[e] / 3][inc.entry[e] % 3];
+          (*gradient)[j] = gj + (x[j] - proj.anchor[j]) * (2 * rho);
+        }
+      });
+    }
     return s + rho * r;
   }
 
@@ -414,25 +519,10 @@ struct Frozen {
 
   // Energy, gradient (zero on fixed variables) and the Gauss–Newton diagonal (for the preconditioner).
   double evaluate(const std::vector<Vec3>& x, std::vector<Vec3>& gradient, std::vector<double>& diagonal) const {
-    residual.resize(points.size());
-    double e = fit(x, &residual);
-    gradient.assign(x.size(), Vec3{});
-    diagonal.assign(x.size(), 0.0);
-    parallelChunks(x.size(), 4096, [&](size_t begin, size_t end) {
-      for (size_t j = begin; j < end; ++j) {
-        Vec3 g;
-        double d = 0;
-        const Incidence& inc = proj.corner_vars;
-        for (uint32_t k = inc.offset[j]; k < inc.offset[j + 1]; ++k) {
-          const uint32_t i = inc.entry[k] / 3;
-          const double w = proj.weight(i, inc.entry[k] % 3);
-          g += residual[i] * (2 * w);
-          d += 2 * w * w;
-        }
-        gradient[j] = g + (x[j] - proj.anchor[j]) * (2 * rho);
-        diagonal[j] = d + 2 * rho;
-      }
-    });
+    gradient.resize(x.size());
+    double e = fit(x, &gradient);
+    diagonal.resize(x.size());
+    for (size_t j = 0; j < x.size(); ++j) diagonal[j] = quad.diagonal[j] + 2 * rho;
     e += mu * smoothness(tri, x, p, mu, &gradient, &diagonal, &hinges);
     e += orientation.evaluate(x, &gradient, &diagonal);
     for (size_t j = 0; j < x.size(); ++j)
@@ -548,19 +638,23 @@ double minimizeFrozen(const Frozen& f, std::vector<Vec3>& x, int iterations) {
 // fold that sampling and zippering made, since unfolding a triangle means lifting it off the surface the fit
 // holds it to). A triangle is folded when its normal opposes the reference's normal at the closest point of
 // its centroid; each free variable of a folded triangle moves to the reference point closest to the mean of
-// its neighbours in the triangulation. Returns the folded triangles found.
+// its neighbours in the triangulation. Returns the folded triangles found. `hints` (per triangle) seeds each
+// centroid's closest-point query and receives its face.
 size_t repairFolds(const Triangulation& t, const Mesh& reference, const Bvh& reference_bvh,
-                   const std::vector<uint8_t>& fixed, std::vector<Vec3>& x) {
+                   const std::vector<uint8_t>& fixed, std::vector<Vec3>& x, std::vector<uint32_t>& hints) {
   const size_t nt = t.triangles.size();
   std::vector<uint8_t> folded(nt, 0);
+  hints.resize(nt, kNone);
   parallelChunks(nt, kChunk, [&](size_t begin, size_t end) {
     uint32_t hint = kNone;
     for (size_t i = begin; i < end; ++i) {
       const Face& f = t.triangles[i];
       Vec3 nf = cross(x[f[1]] - x[f[0]], x[f[2]] - x[f[0]]);
       if (!(length2(nf) > 0)) continue;
+      if (hints[i] != kNone) hint = hints[i];
       ClosestPoint cp = closestPointHinted(reference_bvh, (x[f[0]] + x[f[1]] + x[f[2]]) / 3.0, hint);
       hint = cp.face;
+      hints[i] = cp.face;
       const Face& g = reference.faces[cp.face];
       const Vec3& a = reference.positions[g[0]];
       Vec3 nr = cross(reference.positions[g[1]] - a, reference.positions[g[2]] - a);
@@ -1021,7 +1115,8 @@ void recordEnergy(OptimizeReport& rep, const EnergyTerms& e) {
 struct Iterate {
   std::vector<Vec3> x;
   Triangulation tri;
-  Projections proj;  // its faces: the next projection's hints
+  Projections proj;                 // its faces: the next projection's hints
+  std::vector<uint32_t> fold_hint;  // per triangle: the reference face closest to its centroid when last repaired
   EnergyTerms energy;
 };
 
@@ -1049,7 +1144,7 @@ bool tryStep(Refit& f, const std::vector<Vec3>& x_new, int back, Iterate& it) {
   Triangulation tri_try = triangulate(f.image, f.vars.sample_var);
   // Triangle i stays the same quad's triangle as diagonals flip: the last faces are good hints.
   Projections proj_try = project(tri_try, x_try, f.points, it.proj.face, f.approx_bvh);
-  anchorVariables(f.reference_bvh, x_try, proj_try);
+  anchorVariables(f.reference_bvh, x_try, it.proj.anchor_face, proj_try);
   const EnergyTerms e_try = trueEnergy(f.weights, tri_try, proj_try, x_try);
   if (!(e_try.total <= it.energy.total)) return false;
   it.x.swap(x_try);
@@ -1065,10 +1160,11 @@ bool tryStep(Refit& f, const std::vector<Vec3>& x_new, int back, Iterate& it) {
 bool outerIteration(Refit& f, const OptimizeOptions& options, Iterate& it) {
   const Variables& vars = f.vars;
   std::vector<Vec3> x_new = it.x;
-  if (options.repair_folds) repairFolds(it.tri, f.reference, f.reference_bvh, vars.fixed, x_new);
+  if (options.repair_folds) repairFolds(it.tri, f.reference, f.reference_bvh, vars.fixed, x_new, it.fold_hint);
   const EnergyWeights& w = f.weights;
-  {  // the frozen energy's scratch (a residual per point, a gradient per hinge) is freed before tryStep projects
-    Frozen frozen{it.tri, it.proj, f.points, vars.fixed, w.p, w.mu, w.rho, w.orientation, {}, {}};
+  {  // the frozen energy and its scratch are freed before tryStep projects
+    const FitQuadratic quad = fitQuadratic(it.tri, it.proj, f.points, it.x);
+    Frozen frozen{it.tri, it.proj, quad, vars.fixed, w.p, w.mu, w.rho, w.orientation, {}, {}};
     minimizeFrozen(frozen, x_new, options.inner_iterations);
   }
   for (size_t j = 0; j < x_new.size(); ++j)
@@ -1113,7 +1209,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   Bvh approx_bvh;  // built again only if the triangle count changes
   it.proj = project(it.tri, it.x, points, {}, approx_bvh);
   const std::vector<Vec3> reference_normals = vertexNormals(reference);
-  anchorVariables(reference_bvh, it.x, it.proj);
+  anchorVariables(reference_bvh, it.x, {}, it.proj);
   const std::vector<NormalStencil> stencils =
       normalStencils(image, vars.sample_var, it.x, reference, reference_bvh, reference_normals);
   const Incidence stencil_vars = incidence<4>(stencils.size(), it.x.size(), [&](size_t i, uint32_t k) {
