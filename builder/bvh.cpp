@@ -436,19 +436,27 @@ void closestPointsHinted(const Bvh& bvh, const Vec3* queries, const uint32_t* hi
     for (size_t k = i; k < j; ++k) {
       const Vec3 p = queries[k];
       ClosestPoint& best = out[k];
-      for (const Candidate& c : candidates) {
-        double box2 = 0;
-        for (int a = 0; a < 3; ++a) {
-          const double d = std::max({c.lo[a] - p[a], 0.0, p[a] - c.hi[a]});
-          box2 += d * d;
-        }
-        if (box2 >= best.distance2 || c.face == best.face) continue;
-        const BvhTriangle& t = bvh.triangles[c.slot];
-        ClosestPoint cp = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
-        if (cp.distance2 < best.distance2) {
-          best = cp;
-          best.face = t.face;
-        }
+      size_t first = 0;
+      for (uint32_t l : leaves) {
+        const BvhNode& leaf = bvh.nodes[l];
+        const size_t last = first + leaf.count;
+        if (boxDistance2(leaf, p) < best.distance2)
+          for (size_t ci = first; ci < last; ++ci) {
+            const Candidate& c = candidates[ci];
+            double box2 = 0;
+            for (int a = 0; a < 3; ++a) {
+              const double d = std::max({c.lo[a] - p[a], 0.0, p[a] - c.hi[a]});
+              box2 += d * d;
+            }
+            if (box2 >= best.distance2 || c.face == best.face) continue;
+            const BvhTriangle& t = bvh.triangles[c.slot];
+            ClosestPoint cp = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
+            if (cp.distance2 < best.distance2) {
+              best = cp;
+              best.face = t.face;
+            }
+          }
+        first = last;
       }
     }
     i = j;

@@ -22,6 +22,7 @@
 #include <limits>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <unordered_map>
 
 #include "bvh.h"
@@ -81,6 +82,9 @@ struct Triangulation {
   std::vector<Hinge> hinges;
   Incidence hinge_vars;   // role k of hinge i: a, b, c, d
   Incidence corner_vars;  // role k of triangle i: its corner k
+  // The variables on edges with more than two distinct triangles, in increasing order (nonManifoldVariables
+  // when no two variables share a position).
+  std::vector<uint32_t> nonmanifold;
 };
 
 // Frozen closest-point projections of the reference points onto a triangulation.
@@ -273,9 +277,27 @@ Triangulation triangulate(const GeometryImage& image, const std::vector<uint32_t
   tbb::parallel_sort(edges.begin(), edges.end(), [](const EdgeRef& p, const EdgeRef& q) {
     return std::tie(p.lo, p.hi, p.tri, p.k) < std::tie(q.lo, q.hi, q.tri, q.k);
   });
+  std::vector<uint8_t> on_nonmanifold;
+  std::vector<Face> around;  // the distinct triangles (rotated to start at their least variable) of one edge
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
     while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
+    if (j - i > 2) {
+      around.clear();
+      for (size_t e = i; e < j; ++e) {
+        Face f = t.triangles[edges[e].tri];
+        std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
+        around.push_back(f);
+      }
+      std::sort(around.begin(), around.end());
+      around.erase(std::unique(around.begin(), around.end()), around.end());
+      if (around.size() > 2)
+        for (const Face& f : around)
+          for (uint32_t v : f) {
+            if (on_nonmanifold.size() <= v) on_nonmanifold.resize(size_t(v) + 1, 0);
+            on_nonmanifold[v] = 1;
+          }
+    }
     if (j - i == 2) {
       const Face& f = t.triangles[edges[i].tri];
       const Face& g = t.triangles[edges[i + 1].tri];
@@ -285,6 +307,8 @@ Triangulation triangulate(const GeometryImage& image, const std::vector<uint32_t
     }
     i = j;
   }
+  for (uint32_t v = 0; v < on_nonmanifold.size(); ++v)
+    if (on_nonmanifold[v]) t.nonmanifold.push_back(v);
   uint32_t variables = 0;
   for (const Face& f : t.triangles) variables = std::max({variables, f[0] + 1, f[1] + 1, f[2] + 1});
   t.hinge_vars = incidence<4>(t.hinges.size(), variables, [&](size_t i, uint32_t k) {
@@ -701,10 +725,25 @@ struct PositionHash {
   }
 };
 
+// Whether no two of the positions are equal as floats (the weld of measureWatertightness is then the identity).
+bool allApart(const std::vector<Vec3>& x) {
+  std::vector<std::array<uint32_t, 3>> keys(x.size());
+  parallelChunks(x.size(), 4096, [&](size_t begin, size_t end) {
+    for (size_t j = begin; j < end; ++j) {
+      // + 0.0f makes −0 and +0 one key; a NaN's key equals only its own bits, so it never hides a coincidence.
+      const float c[3] = {float(x[j].x) + 0.0f, float(x[j].y) + 0.0f, float(x[j].z) + 0.0f};
+      std::memcpy(keys[j].data(), c, sizeof c);
+    }
+  });
+  tbb::parallel_sort(keys.begin(), keys.end());
+  return std::adjacent_find(keys.begin(), keys.end()) == keys.end();
+}
+
 // Variables that were apart in `before` and coincide in `after` would be welded into one vertex and pinch
 // the surface: each such variable, after the first in index order, goes back to its `before` position, until
 // no new coincidence is left (or all of `after` goes back). Coincidences already in `before` are kept.
 void keepVariablesApart(const std::vector<Vec3>& before, std::vector<Vec3>& after) {
+  if (allApart(after)) return;
   for (int pass = 0; pass < 4; ++pass) {
     std::unordered_map<PositionKey, uint32_t, PositionHash> first;
     first.reserve(after.size());
@@ -730,8 +769,17 @@ void keepVariablesApart(const std::vector<Vec3>& before, std::vector<Vec3>& afte
 // welded by position, degenerate and duplicate triangles dropped, as measureWatertightness does). Moving
 // samples re-chooses diagonals (§3), and at a zippered seam a new diagonal can duplicate an edge the other
 // chart already has.
+// When no two variables share a position, it is the triangulation's list, and `triangulation` (if given)
+// receives that triangulation.
 std::vector<uint32_t> nonManifoldVariables(const GeometryImage& image, const std::vector<uint32_t>& sample_var,
-                                           const std::vector<Vec3>& x) {
+                                           const std::vector<Vec3>& x,
+                                           std::optional<Triangulation>* triangulation = nullptr) {
+  if (allApart(x)) {
+    Triangulation t = triangulate(image, sample_var);
+    std::vector<uint32_t> out = t.nonmanifold;
+    if (triangulation) *triangulation = std::move(t);
+    return out;
+  }
   std::unordered_map<PositionKey, uint32_t, PositionHash> weld;
   weld.reserve(x.size());
   std::vector<uint32_t> welded(x.size());
@@ -779,12 +827,15 @@ std::vector<uint32_t> nonManifoldVariables(const GeometryImage& image, const std
 // The zipper survives optimization (§4.5): variables around edges that became non-manifold go back
 // to `before` (with everything welded to them) until no more edges are non-manifold than in `before`, or all
 // of `after` goes back. Each try is written into `image` (whose diagonals the check follows), and so is the result.
-void keepManifold(GeometryImage& image, const std::vector<uint32_t>& sample_var, const std::vector<Vec3>& before,
-                  size_t before_bad, std::vector<Vec3>& after) {
+// Returns the triangulation of the result when the check computed it (nonManifoldVariables).
+std::optional<Triangulation> keepManifold(GeometryImage& image, const std::vector<uint32_t>& sample_var,
+                                          const std::vector<Vec3>& before, size_t before_bad,
+                                          std::vector<Vec3>& after) {
   for (int pass = 0; pass < 8; ++pass) {
     writeBack(sample_var, after, image);
-    std::vector<uint32_t> bad = nonManifoldVariables(image, sample_var, after);
-    if (bad.size() <= before_bad) return;
+    std::optional<Triangulation> t;
+    std::vector<uint32_t> bad = nonManifoldVariables(image, sample_var, after, &t);
+    if (bad.size() <= before_bad) return t;
     bool changed = false;
     for (uint32_t j : bad)
       if (!(after[j] == before[j])) {
@@ -795,6 +846,7 @@ void keepManifold(GeometryImage& image, const std::vector<uint32_t>& sample_var,
   }
   after = before;
   writeBack(sample_var, after, image);
+  return std::nullopt;
 }
 
 }  // namespace
@@ -1001,13 +1053,14 @@ std::vector<Vec3> referencePoints(const Mesh& reference, const AreaTable& table,
 
 // Trial positions x_try made storable: rounded to float, with no new coincidence of variables apart in x
 // (keepVariablesApart) and no more non-manifold edges than nonmanifold_before (keepManifold); written into
-// `image`.
-void settleTrial(GeometryImage& image, const std::vector<uint32_t>& sample_var, const std::vector<Vec3>& x,
-                 size_t nonmanifold_before, std::vector<Vec3>& x_try) {
+// `image`. Returns their triangulation.
+Triangulation settleTrial(GeometryImage& image, const std::vector<uint32_t>& sample_var, const std::vector<Vec3>& x,
+                          size_t nonmanifold_before, std::vector<Vec3>& x_try) {
   roundToFloat(x_try);
   keepVariablesApart(x, x_try);
   writeBack(sample_var, x_try, image);
-  keepManifold(image, sample_var, x, nonmanifold_before, x_try);
+  std::optional<Triangulation> t = keepManifold(image, sample_var, x, nonmanifold_before, x_try);
+  return t ? std::move(*t) : triangulate(image, sample_var);
 }
 
 // §4.6 boundary regularization (regularize) of the positions x, settled (settleTrial). Returns the variables
@@ -1140,8 +1193,7 @@ bool tryStep(Refit& f, const std::vector<Vec3>& x_new, int back, Iterate& it) {
   std::vector<Vec3> x_try(n);
   double t = std::ldexp(1.0, -back);
   for (size_t j = 0; j < n; ++j) x_try[j] = it.x[j] + (x_new[j] - it.x[j]) * t;
-  settleTrial(f.image, f.vars.sample_var, it.x, f.nonmanifold_before, x_try);
-  Triangulation tri_try = triangulate(f.image, f.vars.sample_var);
+  Triangulation tri_try = settleTrial(f.image, f.vars.sample_var, it.x, f.nonmanifold_before, x_try);
   // Triangle i stays the same quad's triangle as diagonals flip: the last faces are good hints.
   Projections proj_try = project(tri_try, x_try, f.points, it.proj.face, f.approx_bvh);
   anchorVariables(f.reference_bvh, x_try, it.proj.anchor_face, proj_try);
