@@ -2,6 +2,8 @@
 // traversal pruned by the squared box distance, and the closest point on a triangle by its Voronoi regions.
 #include "bvh.h"
 
+#include <tbb/parallel_sort.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -487,7 +489,7 @@ std::vector<uint32_t> mortonOrder(const std::vector<Vec3>& points) {
     const Vec3& p = points[i];
     keyed[i] = {spread(cell(p.x, lo.x)) | spread(cell(p.y, lo.y)) << 1 | spread(cell(p.z, lo.z)) << 2, i};
   }
-  std::sort(keyed.begin(), keyed.end());
+  tbb::parallel_sort(keyed.begin(), keyed.end());  // (key, index) pairs are unique: one order for any thread count
   std::vector<uint32_t> order(points.size());
   for (size_t i = 0; i < keyed.size(); ++i) order[i] = keyed[i].second;
   return order;

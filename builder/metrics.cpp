@@ -2,6 +2,8 @@
 // measured in both directions (Metro-style symmetric RMS distance).
 #include "metrics.h"
 
+#include <tbb/parallel_sort.h>
+
 #include <algorithm>
 #include <numeric>
 #include <random>
@@ -62,13 +64,17 @@ Side measureSide(const Mesh& from, const SurfaceNormals& from_normals, const Are
     std::vector<SurfacePoint> points = sampleSurface(from, table, end - begin, mixSeed(seed, c));
     Side s;
     std::unordered_map<uint32_t, NormalSums>& sums = partial_normals[c];
-    uint32_t hint = Topology::kNone, last_component = Topology::kNone;
+    uint32_t last_component = Topology::kNone;
     NormalSums* n = nullptr;  // the sums of last_component (samples come in face order: it rarely changes)
-    for (const SurfacePoint& sp : points) {
+    std::vector<Vec3> positions(points.size());
+    for (size_t i = 0; i < points.size(); ++i) positions[i] = surfacePosition(from, points[i]);
+    const std::vector<uint32_t> no_hints(points.size(), Topology::kNone);
+    std::vector<ClosestPoint> closest(points.size());
+    closestPointsHinted(to_bvh, positions.data(), no_hints.data(), points.size(), closest.data());
+    for (size_t i = 0; i < points.size(); ++i) {
+      const SurfacePoint& sp = points[i];
       const Face& f = from.faces[sp.face];
-      Vec3 p = surfacePosition(from, sp);
-      ClosestPoint cp = closestPointHinted(to_bvh, p, hint);
-      hint = cp.face;
+      const ClosestPoint& cp = closest[i];
       double d2 = cp.distance2 < floor2 ? 0.0 : cp.distance2;
       s.sum_d2 += d2;
       s.max_d = std::max(s.max_d, std::sqrt(d2));
@@ -165,7 +171,7 @@ std::vector<SurfacePoint> sampleSurface(const Mesh& mesh, const AreaTable& table
   std::mt19937_64 rng(seed);
   std::vector<double> pick(count);
   for (double& r : pick) r = uniform(rng) * table.area;
-  std::sort(pick.begin(), pick.end());
+  tbb::parallel_sort(pick.begin(), pick.end());  // equal values are interchangeable: one result for any thread count
   out.resize(count);
   auto it = table.cumulative.begin();
   for (size_t i = 0; i < count; ++i) {

@@ -670,15 +670,19 @@ size_t repairFolds(const Triangulation& t, const Mesh& reference, const Bvh& ref
   std::vector<uint8_t> folded(nt, 0);
   hints.resize(nt, kNone);
   parallelChunks(nt, kChunk, [&](size_t begin, size_t end) {
-    uint32_t hint = kNone;
+    std::vector<Vec3> centroid(end - begin);
+    for (size_t i = begin; i < end; ++i) {
+      const Face& f = t.triangles[i];
+      centroid[i - begin] = (x[f[0]] + x[f[1]] + x[f[2]]) / 3.0;
+    }
+    std::vector<ClosestPoint> cps(end - begin);
+    closestPointsHinted(reference_bvh, centroid.data(), hints.data() + begin, end - begin, cps.data());
     for (size_t i = begin; i < end; ++i) {
       const Face& f = t.triangles[i];
       Vec3 nf = cross(x[f[1]] - x[f[0]], x[f[2]] - x[f[0]]);
-      if (!(length2(nf) > 0)) continue;
-      if (hints[i] != kNone) hint = hints[i];
-      ClosestPoint cp = closestPointHinted(reference_bvh, (x[f[0]] + x[f[1]] + x[f[2]]) / 3.0, hint);
-      hint = cp.face;
+      const ClosestPoint& cp = cps[i - begin];
       hints[i] = cp.face;
+      if (!(length2(nf) > 0)) continue;
       const Face& g = reference.faces[cp.face];
       const Vec3& a = reference.positions[g[0]];
       Vec3 nr = cross(reference.positions[g[1]] - a, reference.positions[g[2]] - a);
@@ -1044,10 +1048,16 @@ std::vector<Vec3> referencePoints(const Mesh& reference, const AreaTable& table,
     if (used[v]) points.push_back(reference.positions[v]);
   size_t wanted = size_t(std::ceil(std::max(10.0, options.points_per_sample) * double(defined)));
   std::vector<SurfacePoint> random = sampleSurface(reference, table, wanted, mixSeed(options.seed, 0x6f7074));
-  for (const SurfacePoint& sp : random) points.push_back(surfacePosition(reference, sp));
+  const size_t first = points.size();
+  points.resize(first + random.size());
+  parallelChunks(random.size(), kChunk, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) points[first + i] = surfacePosition(reference, random[i]);
+  });
   std::vector<Vec3> sorted(points.size());
   const std::vector<uint32_t> order = mortonOrder(points);
-  for (size_t i = 0; i < order.size(); ++i) sorted[i] = points[order[i]];
+  parallelChunks(order.size(), kChunk, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) sorted[i] = points[order[i]];
+  });
   return sorted;
 }
 
@@ -1078,12 +1088,13 @@ size_t regularizeBoundaries(GeometryImage& image, const Variables& vars, const B
 
 // The orientation term's stencils (§3 normals): one per defined sample, in grid order, except those whose
 // difference is one variable minus itself (a zero normal wherever it moves) or whose reference normal at the
-// closest point of x is zero.
+// closest point of x is zero. Rows in parallel, concatenated in order.
 std::vector<NormalStencil> normalStencils(const GeometryImage& image, const std::vector<uint32_t>& sample_var,
                                           const std::vector<Vec3>& x, const Mesh& reference, const Bvh& reference_bvh,
                                           const std::vector<Vec3>& reference_normals) {
-  std::vector<NormalStencil> stencils;
-  for (int yy = 0; yy < image.height; ++yy)
+  std::vector<std::vector<NormalStencil>> rows(size_t(std::max(0, image.height)));
+  parallelFor(rows.size(), [&](size_t row) {
+    const int yy = int(row);
     for (int xx = 0; xx < image.width; ++xx) {
       const size_t sidx = image.index(xx, yy);
       if (sample_var[sidx] == kNone) continue;
@@ -1098,8 +1109,11 @@ std::vector<NormalStencil> normalStencils(const GeometryImage& image, const std:
                                       reference.positions[rf[2]] - reference.positions[rf[0]]));
       st.smooth = true;
       for (uint32_t corner : rf) st.smooth = st.smooth && dot(fn, reference_normals[corner]) >= kAlignmentCos;
-      if (length2(st.n) > 0) stencils.push_back(st);
+      if (length2(st.n) > 0) rows[row].push_back(st);
     }
+  });
+  std::vector<NormalStencil> stencils;
+  for (const std::vector<NormalStencil>& r : rows) stencils.insert(stencils.end(), r.begin(), r.end());
   return stencils;
 }
 
