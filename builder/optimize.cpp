@@ -490,30 +490,30 @@ struct Frozen {
   int p;
   double mu, rho;
   Orientation orientation;
-  mutable std::vector<std::array<Vec3, 3>> corner_gradient;  // scratch of evaluate()
-  mutable HingeScratch hinges;                               // scratch of evaluate()
+  mutable HingeScratch hinges;  // scratch of evaluate()
+
+  // Triangle f's displacement δ_k = x_k − x0_k at corner k and the product (a_t δ)_k of FitQuadratic.
+  Vec3 delta(const std::vector<Vec3>& x, uint32_t v) const { return x[v] - quad.x0[v]; }
+  static Vec3 rowTimes(const std::array<double, 6>& a, int k, Vec3 d0, Vec3 d1, Vec3 d2) {
+    return k == 0   ? d0 * a[0] + d1 * a[3] + d2 * a[5]
+           : k == 1 ? d0 * a[3] + d1 * a[1] + d2 * a[4]
+                    : d0 * a[5] + d1 * a[4] + d2 * a[2];
+  }
 
   // The fit term (FitQuadratic) plus the reverse term; with `gradient`, their gradient is written to it.
   double fit(const std::vector<Vec3>& x, std::vector<Vec3>* gradient) const {
     const size_t nt = tri.triangles.size();
-    if (gradient) corner_gradient.resize(nt);
     std::vector<double> partial(quad.e_partial.size(), 0.0);
     parallelChunks(nt, kTriangleChunk, [&](size_t begin, size_t end) {
       double s = quad.e_partial[begin / kTriangleChunk];
       for (size_t f = begin; f < end; ++f) {
-        if (!quad.has_points[f]) {
-          if (gradient) corner_gradient[f] = {};
-          continue;
-        }
+        if (!quad.has_points[f]) continue;
         const Face& c = tri.triangles[f];
         const std::array<double, 6>& a = quad.a[f];
         const std::array<Vec3, 3>& g = quad.g[f];
-        const Vec3 d0 = x[c[0]] - quad.x0[c[0]], d1 = x[c[1]] - quad.x0[c[1]], d2 = x[c[2]] - quad.x0[c[2]];
-        const Vec3 h0 = d0 * a[0] + d1 * a[3] + d2 * a[5];
-        const Vec3 h1 = d0 * a[3] + d1 * a[1] + d2 * a[4];
-        const Vec3 h2 = d0 * a[5] + d1 * a[4] + d2 * a[2];
-        s += dot(g[0] * 2 + h0, d0) + dot(g[1] * 2 + h1, d1) + dot(g[2] * 2 + h2, d2);
-        if (gradient) corner_gradient[f] = {(g[0] + h0) * 2, (g[1] + h1) * 2, (g[2] + h2) * 2};
+        const Vec3 d0 = delta(x, c[0]), d1 = delta(x, c[1]), d2 = delta(x, c[2]);
+        s += dot(g[0] * 2 + rowTimes(a, 0, d0, d1, d2), d0) + dot(g[1] * 2 + rowTimes(a, 1, d0, d1, d2), d1) +
+             dot(g[2] * 2 + rowTimes(a, 2, d0, d1, d2), d2);
       }
       partial[begin / kTriangleChunk] = s;
     });
@@ -522,13 +522,19 @@ struct Frozen {
     double r = 0;
     for (size_t j = 0; j < x.size(); ++j) r += length2(x[j] - proj.anchor[j]);
     if (gradient) {
+      // Per variable, 2 (g_tk + (a_t δ)_k) over its corners in incidence order, each computed where it is added.
       const Incidence& inc = tri.corner_vars;
       parallelChunks(x.size(), 4096, [&](size_t begin, size_t end) {
         for (size_t j = begin; j < end; ++j) {
           Vec3 gj;
           if (j + 1 < inc.offset.size())
-            for (uint32_t e = inc.offset[j]; e < inc.offset[j + 1]; ++e)
-              gj += corner_gradient[inc.entry[e] / 3][inc.entry[e] % 3];
+            for (uint32_t e = inc.offset[j]; e < inc.offset[j + 1]; ++e) {
+              const uint32_t f = inc.entry[e] / 3, k = inc.entry[e] % 3;
+              if (!quad.has_points[f]) continue;
+              const Face& c = tri.triangles[f];
+              const Vec3 h = rowTimes(quad.a[f], int(k), delta(x, c[0]), delta(x, c[1]), delta(x, c[2]));
+              gj += (quad.g[f][k] + h) * 2;
+            }
           (*gradient)[j] = gj + (x[j] - proj.anchor[j]) * (2 * rho);
         }
       });
@@ -1230,7 +1236,7 @@ bool outerIteration(Refit& f, const OptimizeOptions& options, Iterate& it) {
   const EnergyWeights& w = f.weights;
   {  // the frozen energy and its scratch are freed before tryStep projects
     const FitQuadratic quad = fitQuadratic(it.tri, it.proj, f.points, it.x);
-    Frozen frozen{it.tri, it.proj, quad, vars.fixed, w.p, w.mu, w.rho, w.orientation, {}, {}};
+    Frozen frozen{it.tri, it.proj, quad, vars.fixed, w.p, w.mu, w.rho, w.orientation, {}};
     minimizeFrozen(frozen, x_new, options.inner_iterations);
   }
   for (size_t j = 0; j < x_new.size(); ++j)
