@@ -377,6 +377,59 @@ ClosestPoint fromHint(const Bvh& bvh, Vec3 p, uint32_t hint) {
 
 }  // namespace
 
+namespace {
+
+// A triangle of a group's leaves: its box and where it is.
+struct Candidate {
+  Vec3 lo, hi;
+  uint32_t slot, face;
+};
+
+// The triangles of `leaves`, leaf after leaf.
+void gatherCandidates(const Bvh& bvh, const std::vector<uint32_t>& leaves, std::vector<Candidate>& candidates) {
+  candidates.clear();
+  for (uint32_t l : leaves) {
+    const BvhNode& leaf = bvh.nodes[l];
+    for (uint32_t s = leaf.first; s < leaf.first + leaf.count; ++s) {
+      const BvhTriangle& t = bvh.triangles[s];
+      const Vec3 b = t.a + t.ab, c = t.a + t.ac;
+      candidates.push_back({{std::min({t.a.x, b.x, c.x}), std::min({t.a.y, b.y, c.y}), std::min({t.a.z, b.z, c.z})},
+                            {std::max({t.a.x, b.x, c.x}), std::max({t.a.y, b.y, c.y}), std::max({t.a.z, b.z, c.z})},
+                            s,
+                            t.face});
+    }
+  }
+}
+
+// Improves `best` (seeded) to p's closest point among the candidates of leaves whose boxes are nearer than it.
+void scanCandidates(const Bvh& bvh, const std::vector<uint32_t>& leaves, const std::vector<Candidate>& candidates,
+                    Vec3 p, ClosestPoint& best) {
+  size_t first = 0;
+  for (uint32_t l : leaves) {
+    const BvhNode& leaf = bvh.nodes[l];
+    const size_t last = first + leaf.count;
+    if (boxDistance2(leaf, p) < best.distance2)
+      for (size_t ci = first; ci < last; ++ci) {
+        const Candidate& c = candidates[ci];
+        double box2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          const double d = std::max({c.lo[a] - p[a], 0.0, p[a] - c.hi[a]});
+          box2 += d * d;
+        }
+        if (box2 >= best.distance2 || c.face == best.face) continue;
+        const BvhTriangle& t = bvh.triangles[c.slot];
+        ClosestPoint cp = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
+        if (cp.distance2 < best.distance2) {
+          best = cp;
+          best.face = t.face;
+        }
+      }
+    first = last;
+  }
+}
+
+}  // namespace
+
 void closestPointsHinted(const Bvh& bvh, const Vec3* queries, const uint32_t* hints, size_t n, ClosestPoint* out) {
   if (bvh.empty()) {
     for (size_t i = 0; i < n; ++i) out[i] = {};
@@ -387,10 +440,6 @@ void closestPointsHinted(const Bvh& bvh, const Vec3* queries, const uint32_t* hi
   const double extent = length(root.high() - root.low()) / std::sqrt(double(bvh.triangles.size()));
   std::vector<uint32_t> leaves;
   leaves.reserve(kGroupLeaves);
-  struct Candidate {
-    Vec3 lo, hi;
-    uint32_t slot, face;
-  };
   std::vector<Candidate> candidates;
   candidates.reserve(kGroupLeaves * 8);
   size_t i = 0;
@@ -420,46 +469,9 @@ void closestPointsHinted(const Bvh& bvh, const Vec3* queries, const uint32_t* hi
     }
     if (!collectLeaves(bvh, box, leaves)) {
       for (size_t k = i; k < j; ++k) search(bvh, queries[k], out[k]);
-      i = j;
-      continue;
-    }
-    candidates.clear();
-    for (uint32_t l : leaves) {
-      const BvhNode& leaf = bvh.nodes[l];
-      for (uint32_t s = leaf.first; s < leaf.first + leaf.count; ++s) {
-        const BvhTriangle& t = bvh.triangles[s];
-        const Vec3 b = t.a + t.ab, c = t.a + t.ac;
-        candidates.push_back({{std::min({t.a.x, b.x, c.x}), std::min({t.a.y, b.y, c.y}), std::min({t.a.z, b.z, c.z})},
-                              {std::max({t.a.x, b.x, c.x}), std::max({t.a.y, b.y, c.y}), std::max({t.a.z, b.z, c.z})},
-                              s,
-                              t.face});
-      }
-    }
-    for (size_t k = i; k < j; ++k) {
-      const Vec3 p = queries[k];
-      ClosestPoint& best = out[k];
-      size_t first = 0;
-      for (uint32_t l : leaves) {
-        const BvhNode& leaf = bvh.nodes[l];
-        const size_t last = first + leaf.count;
-        if (boxDistance2(leaf, p) < best.distance2)
-          for (size_t ci = first; ci < last; ++ci) {
-            const Candidate& c = candidates[ci];
-            double box2 = 0;
-            for (int a = 0; a < 3; ++a) {
-              const double d = std::max({c.lo[a] - p[a], 0.0, p[a] - c.hi[a]});
-              box2 += d * d;
-            }
-            if (box2 >= best.distance2 || c.face == best.face) continue;
-            const BvhTriangle& t = bvh.triangles[c.slot];
-            ClosestPoint cp = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
-            if (cp.distance2 < best.distance2) {
-              best = cp;
-              best.face = t.face;
-            }
-          }
-        first = last;
-      }
+    } else {
+      gatherCandidates(bvh, leaves, candidates);
+      for (size_t k = i; k < j; ++k) scanCandidates(bvh, leaves, candidates, queries[k], out[k]);
     }
     i = j;
   }
