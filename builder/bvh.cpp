@@ -24,14 +24,22 @@ double boxArea(const Box3& b) {
   return e.x * e.y + e.y * e.z + e.z * e.x;
 }
 
-double boxDistance2(const BvhNode& n, Vec3 p) {
+// Squared distance from p to the box [lo, hi] (0 inside).
+double boxDistance2(Vec3 lo, Vec3 hi, Vec3 p) {
   double d2 = 0;
   for (int k = 0; k < 3; ++k) {
-    double d = std::max({double(n.lo[k]) - p[k], 0.0, p[k] - double(n.hi[k])});
+    const double d = std::max({lo[k] - p[k], 0.0, p[k] - hi[k]});
     d2 += d * d;
   }
   return d2;
 }
+Vec3 triangleLow(Vec3 a, Vec3 b, Vec3 c) {
+  return {std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})};
+}
+Vec3 triangleHigh(Vec3 a, Vec3 b, Vec3 c) {
+  return {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})};
+}
+double boxDistance2(const BvhNode& n, Vec3 p) { return boxDistance2(n.low(), n.high(), p); }
 
 struct Builder {
   const std::vector<Vec3>& positions;
@@ -281,13 +289,7 @@ void search(const Bvh& bvh, Vec3 p, ClosestPoint& best) {
         const BvhTriangle& t = bvh.triangles[i];
         const Vec3 b = t.a + t.ab, c3 = t.a + t.ac;
         // The triangle's box is no farther than the triangle: past the best, the triangle cannot win.
-        double box2 = 0;
-        for (int k = 0; k < 3; ++k) {
-          const double lo = std::min({t.a[k], b[k], c3[k]}), hi = std::max({t.a[k], b[k], c3[k]});
-          const double d = std::max({lo - p[k], 0.0, p[k] - hi});
-          box2 += d * d;
-        }
-        if (box2 >= best.distance2) continue;
+        if (boxDistance2(triangleLow(t.a, b, c3), triangleHigh(t.a, b, c3), p) >= best.distance2) continue;
         ClosestPoint c = closestPointOnTriangle(p, t.a, b, c3);
         if (c.distance2 < best.distance2) {
           best = c;
@@ -318,14 +320,24 @@ ClosestPoint closestPoint(const Bvh& bvh, Vec3 p, double max_distance2) {
   return best;
 }
 
-ClosestPoint closestPointHinted(const Bvh& bvh, Vec3 p, uint32_t hint) {
-  if (bvh.empty()) return {};
+namespace {
+
+// The hint face's closest point (an infinitely far one when there is no hint).
+ClosestPoint fromHint(const Bvh& bvh, Vec3 p, uint32_t hint) {
   ClosestPoint best;
   if (hint < bvh.slot.size()) {
     const BvhTriangle& t = bvh.triangles[bvh.slot[hint]];
     best = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
     best.face = hint;
   }
+  return best;
+}
+
+}  // namespace
+
+ClosestPoint closestPointHinted(const Bvh& bvh, Vec3 p, uint32_t hint) {
+  if (bvh.empty()) return {};
+  ClosestPoint best = fromHint(bvh, p, hint);
   search(bvh, p, best);
   return best;
 }
@@ -364,21 +376,6 @@ bool collectLeaves(const Bvh& bvh, const Box3& box, std::vector<uint32_t>& leave
   return true;
 }
 
-// The hint face's closest point (an infinitely far one when there is no hint).
-ClosestPoint fromHint(const Bvh& bvh, Vec3 p, uint32_t hint) {
-  ClosestPoint best;
-  if (hint < bvh.slot.size()) {
-    const BvhTriangle& t = bvh.triangles[bvh.slot[hint]];
-    best = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
-    best.face = hint;
-  }
-  return best;
-}
-
-}  // namespace
-
-namespace {
-
 // A triangle of a group's leaves: its box and where it is.
 struct Candidate {
   Vec3 lo, hi;
@@ -393,10 +390,7 @@ void gatherCandidates(const Bvh& bvh, const std::vector<uint32_t>& leaves, std::
     for (uint32_t s = leaf.first; s < leaf.first + leaf.count; ++s) {
       const BvhTriangle& t = bvh.triangles[s];
       const Vec3 b = t.a + t.ab, c = t.a + t.ac;
-      candidates.push_back({{std::min({t.a.x, b.x, c.x}), std::min({t.a.y, b.y, c.y}), std::min({t.a.z, b.z, c.z})},
-                            {std::max({t.a.x, b.x, c.x}), std::max({t.a.y, b.y, c.y}), std::max({t.a.z, b.z, c.z})},
-                            s,
-                            t.face});
+      candidates.push_back({triangleLow(t.a, b, c), triangleHigh(t.a, b, c), s, t.face});
     }
   }
 }
@@ -411,12 +405,7 @@ void scanCandidates(const Bvh& bvh, const std::vector<uint32_t>& leaves, const s
     if (boxDistance2(leaf, p) < best.distance2)
       for (size_t ci = first; ci < last; ++ci) {
         const Candidate& c = candidates[ci];
-        double box2 = 0;
-        for (int a = 0; a < 3; ++a) {
-          const double d = std::max({c.lo[a] - p[a], 0.0, p[a] - c.hi[a]});
-          box2 += d * d;
-        }
-        if (box2 >= best.distance2 || c.face == best.face) continue;
+        if (c.face == best.face || boxDistance2(c.lo, c.hi, p) >= best.distance2) continue;
         const BvhTriangle& t = bvh.triangles[c.slot];
         ClosestPoint cp = closestPointOnTriangle(p, t.a, t.a + t.ab, t.a + t.ac);
         if (cp.distance2 < best.distance2) {
@@ -450,7 +439,8 @@ void closestPointsHinted(const Bvh& bvh, const Vec3* queries, const uint32_t* hi
     size_t j = i;
     ClosestPoint seed;
     while (j < n && j - i < kGroupQueries) {
-      const uint32_t hint = hints[j] != Topology::kNone ? hints[j] : j > 0 ? out[j - 1].face : Topology::kNone;
+      const uint32_t own = hints ? hints[j] : Topology::kNone;
+      const uint32_t hint = own != Topology::kNone ? own : j > 0 ? out[j - 1].face : Topology::kNone;
       seed = fromHint(bvh, queries[j], hint);
       const double r = seed.distance();
       Box3 grown = box;

@@ -68,11 +68,11 @@ ClosestPoint closestPoint(const Bvh& bvh, Vec3 p, double max_distance2 = std::nu
 // found faster when the hint is near; on exact ties the face may differ from closestPoint's.
 ClosestPoint closestPointHinted(const Bvh& bvh, Vec3 p, uint32_t hint);
 
-// closestPointHinted(bvh, queries[i], hints[i]) into out[i] for every i, exact alike; a query whose hint is kNone is
-// seeded by the previous query's result instead. Queries in a spatially coherent order (mortonOrder) run in groups
-// of near ones, and each group traverses the tree once: every leaf whose box meets the group's search balls (the
-// hint distances) is collected and every query of the group scans only those leaves' triangles. Serial; the
-// result depends on nothing but the arguments.
+// closestPointHinted(bvh, queries[i], hints[i]) into out[i] for every i, exact alike; a query whose hint is kNone
+// (every query when `hints` is null) is seeded by the previous query's result instead. Queries in a spatially coherent
+// order (mortonOrder) run in groups of near ones, and each group traverses the tree once: every leaf whose box meets
+// the group's search balls (the hint distances) is collected and every query of the group scans only those leaves'
+// triangles. Serial; the result depends on nothing but the arguments.
 void closestPointsHinted(const Bvh& bvh, const Vec3* queries, const uint32_t* hints, size_t n, ClosestPoint* out);
 
 // closestPoint for every query, in parallel (parallel.h). The result does not depend on the thread count. Queries given

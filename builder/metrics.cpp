@@ -68,9 +68,8 @@ Side measureSide(const Mesh& from, const SurfaceNormals& from_normals, const Are
     NormalSums* n = nullptr;  // the sums of last_component (samples come in face order: it rarely changes)
     std::vector<Vec3> positions(points.size());
     for (size_t i = 0; i < points.size(); ++i) positions[i] = surfacePosition(from, points[i]);
-    const std::vector<uint32_t> no_hints(points.size(), Topology::kNone);
     std::vector<ClosestPoint> closest(points.size());
-    closestPointsHinted(to_bvh, positions.data(), no_hints.data(), points.size(), closest.data());
+    closestPointsHinted(to_bvh, positions.data(), nullptr, points.size(), closest.data());
     for (size_t i = 0; i < points.size(); ++i) {
       const SurfacePoint& sp = points[i];
       const Face& f = from.faces[sp.face];

@@ -752,8 +752,9 @@ bool allApart(const std::vector<Vec3>& x) {
 // Variables that were apart in `before` and coincide in `after` would be welded into one vertex and pinch
 // the surface: each such variable, after the first in index order, goes back to its `before` position, until
 // no new coincidence is left (or all of `after` goes back). Coincidences already in `before` are kept.
-void keepVariablesApart(const std::vector<Vec3>& before, std::vector<Vec3>& after) {
-  if (allApart(after)) return;
+// Returns whether `after` came with no two positions equal (allApart; nothing to do then).
+bool keepVariablesApart(const std::vector<Vec3>& before, std::vector<Vec3>& after) {
+  if (allApart(after)) return true;
   for (int pass = 0; pass < 4; ++pass) {
     std::unordered_map<PositionKey, uint32_t, PositionHash> first;
     first.reserve(after.size());
@@ -770,21 +771,22 @@ void keepVariablesApart(const std::vector<Vec3>& before, std::vector<Vec3>& afte
         changed = true;
       }
     }
-    if (!changed) return;
+    if (!changed) return false;
   }
   after = before;
+  return false;
 }
 
 // The variables on edges with more than two faces in the welded reconstruction of positions `x` (samples
 // welded by position, degenerate and duplicate triangles dropped, as measureWatertightness does). Moving
 // samples re-chooses diagonals (§3), and at a zippered seam a new diagonal can duplicate an edge the other
 // chart already has.
-// When no two variables share a position, it is the triangulation's list, and `triangulation` (if given)
-// receives that triangulation.
+// When no two variables share a position (`apart`: known so, else checked), it is the triangulation's list, and
+// `triangulation` (if given) receives that triangulation.
 std::vector<uint32_t> nonManifoldVariables(const GeometryImage& image, const std::vector<uint32_t>& sample_var,
                                            const std::vector<Vec3>& x,
-                                           std::optional<Triangulation>* triangulation = nullptr) {
-  if (allApart(x)) {
+                                           std::optional<Triangulation>* triangulation = nullptr, bool apart = false) {
+  if (apart || allApart(x)) {
     Triangulation t = triangulate(image, sample_var);
     std::vector<uint32_t> out = t.nonmanifold;
     if (triangulation) *triangulation = std::move(t);
@@ -837,14 +839,15 @@ std::vector<uint32_t> nonManifoldVariables(const GeometryImage& image, const std
 // The zipper survives optimization (§4.5): variables around edges that became non-manifold go back
 // to `before` (with everything welded to them) until no more edges are non-manifold than in `before`, or all
 // of `after` goes back. Each try is written into `image` (whose diagonals the check follows), and so is the result.
-// Returns the triangulation of the result when the check computed it (nonManifoldVariables).
+// Returns the triangulation of the result when the check computed it (nonManifoldVariables). `apart`: no two
+// positions of `after` are equal (allApart), known before the first pass.
 std::optional<Triangulation> keepManifold(GeometryImage& image, const std::vector<uint32_t>& sample_var,
-                                          const std::vector<Vec3>& before, size_t before_bad,
-                                          std::vector<Vec3>& after) {
+                                          const std::vector<Vec3>& before, size_t before_bad, std::vector<Vec3>& after,
+                                          bool apart) {
   for (int pass = 0; pass < 8; ++pass) {
     writeBack(sample_var, after, image);
     std::optional<Triangulation> t;
-    std::vector<uint32_t> bad = nonManifoldVariables(image, sample_var, after, &t);
+    std::vector<uint32_t> bad = nonManifoldVariables(image, sample_var, after, &t, apart && pass == 0);
     if (bad.size() <= before_bad) return t;
     bool changed = false;
     for (uint32_t j : bad)
@@ -1073,9 +1076,9 @@ std::vector<Vec3> referencePoints(const Mesh& reference, const AreaTable& table,
 Triangulation settleTrial(GeometryImage& image, const std::vector<uint32_t>& sample_var, const std::vector<Vec3>& x,
                           size_t nonmanifold_before, std::vector<Vec3>& x_try) {
   roundToFloat(x_try);
-  keepVariablesApart(x, x_try);
+  const bool apart = keepVariablesApart(x, x_try);
   writeBack(sample_var, x_try, image);
-  std::optional<Triangulation> t = keepManifold(image, sample_var, x, nonmanifold_before, x_try);
+  std::optional<Triangulation> t = keepManifold(image, sample_var, x, nonmanifold_before, x_try, apart);
   return t ? std::move(*t) : triangulate(image, sample_var);
 }
 
