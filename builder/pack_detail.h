@@ -38,6 +38,7 @@ struct Shape {
   int x0 = 0, y0 = 0;
   std::vector<int16_t> bottom16;  // bottom with kEmptyColumn as kShortLimit, when every row fits 16 bits
   std::vector<int> probes;        // a few columns that bound the lift from below (see placeChart)
+  std::vector<int> by_height;     // the nonempty dilated columns, tallest (top − bottom) first, ties by column
   template <class T>
   const T* bottomAs() const {
     if constexpr (sizeof(T) == 2)
@@ -73,6 +74,10 @@ struct RunResult {
   int used_w = 0, used_h = 0;  // extent of the defined samples in the image
   std::vector<ChartPlacement> placements;
   size_t defined = 0;
+  // Why a run that does not fit stopped: its extent passed area_cap, or a small chart found no place (one that
+  // placeAnywhere may still place). Neither: the same run with Heuristic::anywhere stops at the same chart.
+  bool capped = false;
+  bool small_chart_unplaced = false;
 };
 
 // Weights of the placement cost: waste = gap + holes·holes_weight + top·top_weight (§4.3 is 1, 0).
@@ -100,7 +105,12 @@ size_t area(const Packing& p);
 // §4.3 domain dimensions over prepared shapes. Widths are tried at their tallest allowed height; a width
 // whose smallest possible rectangle is larger than the best found so far cannot win and is skipped (a
 // strict test, so the result does not depend on the order the threads finish in).
-std::optional<Packing> sweepRectangles(const ShapeSet& set, const PackOptions& o, bool refine);
+// settled (optional, bounded budgets only): per width from set.min_width on and per kPortfolio entry, 1 where
+// the run at the tallest height stopped for good (RunResult: neither capped nor small_chart_unplaced). The
+// sweep without `refine` fills it; the refined sweep over the same set skips those runs, which would stop
+// the same way. The same result with or without it.
+std::optional<Packing> sweepRectangles(const ShapeSet& set, const PackOptions& o, bool refine,
+                                       std::vector<uint8_t>* settled = nullptr);
 
 // ---- pack.cpp ----
 

@@ -8,12 +8,21 @@
 // so far; a chart goes where its dilated lower envelope rests on or above the horizon, which keeps every
 // pair of charts at Chebyshev distance > g, so with g >= 1 no 2×2 quad holds samples of two charts.
 #include <algorithm>
+#include <functional>
 #include <limits>
 #include <numeric>
 
 #include "pack.h"
 #include "pack_detail.h"
 #include "parallel.h"
+
+// The packer's integer loops also compiled for AVX2 and picked at run time: integer arithmetic, so the same
+// placements on every CPU. GCC only (clang does not multiversion function templates).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define MCGIM_INTEGER_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define MCGIM_INTEGER_CLONES
+#endif
 
 namespace mcgim::detail {
 namespace {
@@ -81,6 +90,11 @@ Shape prepareShape(const Footprint& f, int g) {
     ++s.nonempty;
     s.holes += (hi - lo + 1) - count;
   }
+  for (int c = 0; c < s.dw; ++c)
+    if (s.bottom[size_t(c)] != kEmptyColumn) s.by_height.push_back(c);
+  std::stable_sort(s.by_height.begin(), s.by_height.end(), [&](int a, int b) {
+    return s.top[size_t(a)] - s.bottom[size_t(a)] > s.top[size_t(b)] - s.bottom[size_t(b)];
+  });
   s.bottom16.resize(s.bottom.size());
   for (size_t c = 0; c < s.bottom.size(); ++c) s.bottom16[c] = int16_t(std::min(s.bottom[c], kShortLimit));
   for (int p = 0; p < kProbes; ++p) {
@@ -157,7 +171,8 @@ void insertSpan(std::vector<Span>& col, Span span) {
 
 // Upper bound on the ur-dilated area still available (see Shape::ur_area): above the horizon, plus, when
 // `spans` is given, every cell of rows [g, horizon) outside the spans (a chart's dilation never meets a span).
-size_t freeArea(const std::vector<int>& horizon, int width, int height, int g, const Spans* spans = nullptr) {
+MCGIM_INTEGER_CLONES size_t freeArea(const std::vector<int>& horizon, int width, int height, int g,
+                                     const Spans* spans = nullptr) {
   const int wp = width + 2 * g;
   std::vector<int> lo(size_t(wp), INT32_MAX);
   for (int x = g; x < width + g; ++x) {
@@ -186,8 +201,9 @@ struct Placement {
 };
 
 template <class T>
-Placement placeChart(const ShapeSet& set, uint32_t chart, const std::vector<T>& horizon,
-                     const std::vector<long long>& prefix, int wp, int hp, Heuristic heur, std::vector<T>& lift) {
+MCGIM_INTEGER_CLONES Placement placeChart(const ShapeSet& set, uint32_t chart, const std::vector<T>& horizon,
+                                          const std::vector<long long>& prefix, int wp, int hp, Heuristic heur,
+                                          std::vector<T>& lift) {
   const int g = set.gutter, K = set.orientations;
   Placement best;
   for (int k = 0; k < K; ++k) {
@@ -246,15 +262,33 @@ int supportBelow(const std::vector<Span>& col, int row) {
 
 // Work arrays of placeInHoles, kept across the calls of one Tetris run.
 struct HoleScratch {
-  std::vector<int> floor, py;
+  std::vector<int> floor, py, room;
 };
+
+// The most rows of [0, hp) that no span of `col` meets in one run. A chart column taller than that run of the
+// column under it cannot be clear there, so neither can the chart: hasRoom is a necessary condition of a
+// clear position, checked tallest column first.
+int longestFreeRun(const std::vector<Span>& col, int hp) {
+  int run = 0, free_from = 0;
+  for (const Span& sp : col) {
+    run = std::max(run, sp.first - free_from);
+    free_from = sp.second;
+  }
+  return std::max(run, hp - free_from);
+}
+bool hasRoom(const Shape& s, const std::vector<int>& longest, int x) {
+  for (int c : s.by_height)
+    if (s.top[size_t(c)] - s.bottom[size_t(c)] > longest[size_t(x + c)]) return false;
+  return true;
+}
 
 // §4.3 wasted space generalized to the gaps below the horizon: a chart resting on a region's floor, clear
 // of every span, costs the same terms as on the horizon with each column's gap measured down to the span
 // under it. Replaces `best` only when strictly cheaper (then lower top), so horizon placements keep ties.
 
-void placeInHoles(const ShapeSet& set, uint32_t chart, const Spans& spans, const std::vector<Region>& regions, int wp,
-                  int hp, Heuristic heur, Placement& best, HoleScratch& scratch) {
+MCGIM_INTEGER_CLONES void placeInHoles(const ShapeSet& set, uint32_t chart, const Spans& spans,
+                                       const std::vector<Region>& regions, const std::vector<int>& longest, int wp,
+                                       int hp, Heuristic heur, Placement& best, HoleScratch& scratch) {
   const int g = set.gutter, K = set.orientations;
   constexpr int kNoFloor = -(1 << 30);  // a column outside the region: lifts nothing
   for (int k = 0; k < K; ++k) {
@@ -266,6 +300,11 @@ void placeInHoles(const ShapeSet& set, uint32_t chart, const Spans& spans, const
       if (s.dh > rg.max_gap || s.w > rg.x1 - rg.x0) continue;
       const int xa = std::max(0, rg.x0 - g), xb = std::min(wp - s.dw, rg.x1 + g - s.dw);
       if (xb < xa) continue;
+      std::vector<int>& room = scratch.room;
+      room.clear();
+      for (int x = xa; x <= xb; ++x)
+        if (hasRoom(s, longest, x)) room.push_back(x);
+      if (room.empty()) continue;
       // The rest height of every position at once, py[i] = max over the chart's columns c of the region's
       // floor under column xa + i + c minus the chart's lower envelope there (0 at least): column-major, so
       // the inner loop runs over contiguous positions.
@@ -285,7 +324,7 @@ void placeInHoles(const ShapeSet& set, uint32_t chart, const Spans& spans, const
         int* py = pys.data();
         for (int i = 0; i < n; ++i) py[i] = std::max(py[i], f[i] - b);
       }
-      for (int x = xa; x <= xb; ++x) {
+      for (int x : room) {
         const int py = pys[size_t(x - xa)];
         const int top = py + s.dh;
         if (top > hp) continue;
@@ -319,13 +358,15 @@ void placeInHoles(const ShapeSet& set, uint32_t chart, const Spans& spans, const
 // passed), until a whole round of columns lifts it no more, which is the lowest clear position. Only small
 // charts that would end the run come here (ShapeSet::small_chart): a run that fits without it packs exactly
 // as before, so no scale or rectangle that fitted is lost.
-Placement placeAnywhere(const ShapeSet& set, uint32_t chart, const Spans& spans, int wp, int hp) {
+Placement placeAnywhere(const ShapeSet& set, uint32_t chart, const Spans& spans, const std::vector<int>& longest,
+                        int wp, int hp) {
   const int K = set.orientations;
   Placement best;
   for (int k = 0; k < K; ++k) {
     const Shape& s = set.shapes[size_t(chart) * K + size_t(k)];
     if (s.defined == 0 || s.dw > wp || s.dh > hp) continue;
     for (int x = 0; x + s.dw <= wp; ++x) {
+      if (!hasRoom(s, longest, x)) continue;
       int y = 0;
       // Columns since the last lift; all of them are clear at y.
       for (int c = 0, clear = 0; clear < s.dw && y + s.dh < best.top && y + s.dh <= hp; ++clear) {
@@ -399,6 +440,7 @@ RunResult runTetrisAs(const ShapeSet& set, int width, int height, size_t area_ca
   std::vector<int> horizon_int(size_t(wp), 0);
   std::vector<long long> prefix(size_t(wp) + 1, 0);
   Spans spans(heur.use_holes ? size_t(wp) : 0);
+  std::vector<int> longest(heur.use_holes ? size_t(wp) : 0, hp);  // per padded column: longestFreeRun
   std::vector<Region> regions;
   HoleScratch holes;
   r.placements.assign(set.charts, ChartPlacement{});
@@ -407,16 +449,23 @@ RunResult runTetrisAs(const ShapeSet& set, int width, int height, size_t area_ca
     const uint32_t chart = set.order[step];
     if (set.empty_chart[chart]) continue;
     Placement best = placeChart(set, chart, horizon, prefix, wp, hp, heur, lift);
-    if (heur.use_holes && !regions.empty()) placeInHoles(set, chart, spans, regions, wp, hp, heur, best, holes);
+    if (heur.use_holes && !regions.empty())
+      placeInHoles(set, chart, spans, regions, longest, wp, hp, heur, best, holes);
     if (best.k < 0 && heur.anywhere && heur.use_holes && set.small_chart[chart])
-      best = placeAnywhere(set, chart, spans, wp, hp);
-    if (best.k < 0) return r;
+      best = placeAnywhere(set, chart, spans, longest, wp, hp);
+    if (best.k < 0) {
+      r.small_chart_unplaced = heur.use_holes && set.small_chart[chart];
+      return r;
+    }
     const Shape& s = set.shapes[size_t(chart) * K + size_t(best.k)];
     if (heur.use_holes) {
       addRegions(s, best.x, best.y, g, spans, regions);
       for (int c = 0; c < s.dw; ++c)
-        if (s.raw_top[size_t(c)] >= 0)
-          insertSpan(spans[size_t(best.x + c)], {best.y + s.raw_low[size_t(c)], best.y + s.raw_top[size_t(c)]});
+        if (s.raw_top[size_t(c)] >= 0) {
+          std::vector<Span>& col = spans[size_t(best.x + c)];
+          insertSpan(col, {best.y + s.raw_low[size_t(c)], best.y + s.raw_top[size_t(c)]});
+          longest[size_t(best.x + c)] = longestFreeRun(col, hp);
+        }
     }
     for (int c = 0; c < s.dw; ++c)
       if (s.raw_top[size_t(c)] >= 0) {
@@ -430,7 +479,10 @@ RunResult runTetrisAs(const ShapeSet& set, int width, int height, size_t area_ca
     r.used_w = std::max(r.used_w, best.x + s.w);
     r.used_h = std::max(r.used_h, best.y + s.h);
     r.defined += s.defined;
-    if (size_t(r.used_w) * size_t(r.used_h) > area_cap) return r;
+    if (size_t(r.used_w) * size_t(r.used_h) > area_cap) {
+      r.capped = true;
+      return r;
+    }
   }
   r.fits = true;
   return r;

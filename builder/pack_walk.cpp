@@ -52,6 +52,7 @@ struct Attempt {
   std::vector<Footprint> footprints;
   ShapeSet set;
   std::optional<Packing> packing;
+  std::vector<uint8_t> settled;  // sweepRectangles's runs that stopped for good
 };
 
 // The §4.3 walk over the grid s0·(1 − scale_step)^i, s0 = sqrt(budget / uv_area): the orientation-0 footprints
@@ -136,14 +137,14 @@ Attempt ScaleWalk::attemptAt(int index) {
     if (first_index_[j] == index) cached = &first_orientation_[j];
   a.footprints = footprintsAt(chart_count_, fn_, scaleAt(index), o_.orientations, cached);
   a.set = prepareShapes(a.footprints, o_.orientations, o_.gutter);
-  a.packing = sweepRectangles(a.set, o_, false);
+  a.packing = sweepRectangles(a.set, o_, false, &a.settled);
   return a;
 }
 
 // The layout of an attempt that fits, its rectangle refined at lower heights (refine_heights).
 Layout ScaleWalk::finish(Attempt& a) const {
   if (o_.refine_heights)
-    if (std::optional<Packing> refined = sweepRectangles(a.set, o_, true)) a.packing = std::move(refined);
+    if (std::optional<Packing> refined = sweepRectangles(a.set, o_, true, &a.settled)) a.packing = std::move(refined);
   Packing& p = *a.packing;
   Layout l;
   l.width = p.width;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "pack.h"
+#include "pack_detail.h"
 #include "parallel.h"
 #include "sample.h"
 
@@ -257,6 +258,36 @@ TEST(Pack, RectangleSearchRespectsBudgetAndAspect) {
   tight.orientations = K;
   tight.budget = 300;  // less than the charts' defined samples
   EXPECT_FALSE(packBestRectangle(f, tight));
+}
+
+// The refined sweep skips the runs at the tallest heights that the first sweep saw stop for good (no small
+// chart left unplaced, under no area cap): they would stop the same way with placements anywhere.
+TEST(Pack, RefinedSweepSkipsOnlyRunsThatWouldStopTheSameWay) {
+  const int K = 16;
+  size_t skipped = 0;
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    for (double scale : {5.0, 5.6}) {
+      const auto f = blobFootprints(blobSet(seed, 14), scale, K);
+      PackOptions o;
+      o.budget = 9000;
+      const detail::ShapeSet set = detail::prepareShapes(f, K, o.gutter);
+      std::vector<uint8_t> settled;
+      if (!detail::sweepRectangles(set, o, false, &settled)) continue;
+      skipped += size_t(std::count(settled.begin(), settled.end(), uint8_t{1}));
+      const auto with = detail::sweepRectangles(set, o, true, &settled);
+      const auto without = detail::sweepRectangles(set, o, true);
+      ASSERT_TRUE(with && without) << seed;
+      EXPECT_EQ(with->width, without->width) << seed;
+      EXPECT_EQ(with->height, without->height) << seed;
+      ASSERT_EQ(with->placements.size(), without->placements.size());
+      for (size_t c = 0; c < with->placements.size(); ++c) {
+        EXPECT_EQ(with->placements[c].orientation, without->placements[c].orientation) << seed << " chart " << c;
+        EXPECT_EQ(with->placements[c].x, without->placements[c].x) << seed << " chart " << c;
+        EXPECT_EQ(with->placements[c].y, without->placements[c].y) << seed << " chart " << c;
+      }
+    }
+  }
+  EXPECT_GT(skipped, 0u);
 }
 
 // The same rectangle, scale and placement of every chart.
