@@ -91,8 +91,10 @@ struct Triangulation {
 struct Projections {
   std::vector<uint32_t> face;  // per point: its triangle (of the triangulation projected onto)
   // Per point: the barycentric weights u, v of its triangle's corners 1 and 2 (corner 0's: weight(i, 0)).
-  std::vector<std::array<double, 2>> uv;
-  double weight(size_t i, uint32_t k) const { return k == 0 ? 1 - uv[i][0] - uv[i][1] : uv[i][k - 1]; }
+  std::vector<std::array<float, 2>> uv;  // float: a weight's rounding moves the point by 1e-7 of an edge
+  double weight(size_t i, uint32_t k) const {
+    return k == 0 ? 1 - double(uv[i][0]) - double(uv[i][1]) : double(uv[i][k - 1]);
+  }
   double distance2 = 0;  // Σ d² at the positions it was computed for
   // Per variable: its closest point on the reference and that point's reference face, and Σ of those squared
   // distances.
@@ -339,7 +341,7 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
     for (size_t i = begin; i < end; ++i) {
       const ClosestPoint& cp = cps[i - begin];
       p.face[i] = cp.face;
-      p.uv[i] = {cp.u, cp.v};
+      p.uv[i] = {float(cp.u), float(cp.v)};
       sum += cp.distance2;
     }
     partial[begin / kChunk] = sum;
@@ -354,9 +356,10 @@ double powInt(double x, int p) {
   return r;
 }
 
-// Per hinge: ∂θ at its four variables and the two coefficients (smoothness's scratch, reused across calls).
+// Per hinge: ∂θ at its four variables, in float (a descent direction and a diagonal scaling need no more; the
+// energy stays double), and the two coefficients (smoothness's scratch, reused across calls).
 struct HingeScratch {
-  std::vector<std::array<Vec3, 4>> grad;
+  std::vector<std::array<Float3, 4>> grad;
   std::vector<std::array<double, 2>> coef;
 };
 
@@ -376,13 +379,16 @@ double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, dou
     buffers.grad.resize(n);
     buffers.coef.resize(n);
   }
-  std::vector<std::array<Vec3, 4>>& grad = buffers.grad;
+  std::vector<std::array<Float3, 4>>& grad = buffers.grad;
   std::vector<std::array<double, 2>>& coef = buffers.coef;
   parallelChunks(n, kHingeChunk, [&](size_t begin, size_t end) {
     double sum = 0;
+    std::array<Vec3, 4> d;
     for (size_t i = begin; i < end; ++i) {
       const Hinge& h = t.hinges[i];
-      double theta = dihedralAngle(x[h.a], x[h.b], x[h.c], x[h.d], gradient ? &grad[i] : nullptr);
+      double theta = dihedralAngle(x[h.a], x[h.b], x[h.c], x[h.d], gradient ? &d : nullptr);
+      if (gradient)
+        for (int k = 0; k < 4; ++k) grad[i][k] = {float(d[k].x), float(d[k].y), float(d[k].z)};
       double at = std::abs(theta);
       double at2 = powInt(at, p - 2);
       sum += at2 * at * at;
@@ -398,7 +404,8 @@ double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, dou
       for (size_t j = begin; j < end; ++j)
         for (uint32_t e = inc.offset[j]; e < inc.offset[j + 1]; ++e) {
           const uint32_t i = inc.entry[e] / 4;
-          const Vec3& g = grad[i][inc.entry[e] % 4];
+          const Float3& gf = grad[i][inc.entry[e] % 4];
+          const Vec3 g{gf[0], gf[1], gf[2]};
           (*gradient)[j] += g * coef[i][0];
           if (diagonal) (*diagonal)[j] += coef[i][1] * length2(g);
         }
@@ -451,7 +458,7 @@ FitQuadratic fitQuadratic(const Triangulation& t, const Projections& proj, const
       double e = 0;
       for (uint32_t k = offset[f]; k < offset[f + 1]; ++k) {
         const uint32_t i = point_of[k];
-        const double w0 = proj.weight(i, 0), w1 = proj.uv[i][0], w2 = proj.uv[i][1];
+        const double w0 = proj.weight(i, 0), w1 = proj.weight(i, 1), w2 = proj.weight(i, 2);
         const Vec3 r = x0[c[0]] * w0 + x0[c[1]] * w1 + x0[c[2]] * w2 - points[i];
         e += length2(r);
         g[0] += r * w0;
