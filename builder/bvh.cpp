@@ -2,6 +2,7 @@
 // traversal pruned by the squared box distance, and the closest point on a triangle by its Voronoi regions.
 #include "bvh.h"
 
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
@@ -41,19 +42,33 @@ Vec3 triangleHigh(Vec3 a, Vec3 b, Vec3 c) {
 }
 double boxDistance2(const BvhNode& n, Vec3 p) { return boxDistance2(n.low(), n.high(), p); }
 
+// Faces in a range from which build() builds its two subtrees side by side.
+constexpr uint32_t kParallelSubtree = 1u << 15;
+
 struct Builder {
-  const std::vector<Vec3>& positions;
-  const std::vector<Face>& faces;
   const BvhOptions& options;
-  std::vector<uint32_t> order;  // face indices, partitioned in place
-  std::vector<Vec3> centroid;   // per face
-  std::vector<Box3> bounds;     // per face
+  std::vector<uint32_t>& order;       // face indices, partitioned in place (subtrees: disjoint ranges)
+  const std::vector<Vec3>& centroid;  // per face
+  const std::vector<Box3>& bounds;    // per face
   std::vector<BvhNode> nodes;
   // Scratch of splitSah, sized once.
   std::vector<Box3> bin_box;
   std::vector<uint32_t> bin_count, right_count;
   std::vector<double> right_area;
 
+  // sub's nodes appended (its inner nodes' child links moved by the offset); returns the index of its root.
+  uint32_t append(const std::vector<BvhNode>& sub) {
+    const uint32_t offset = uint32_t(nodes.size());
+    for (BvhNode n : sub) {
+      if (n.count == 0) n.first += offset;
+      nodes.push_back(n);
+    }
+    return offset;
+  }
+
+  // The subtree of order[begin, end) in depth-first order from nodes.size() on (left child next, right child
+  // at `first`). A large range builds its halves into arrays of their own, side by side, appended in the same
+  // order: the same tree for any thread count.
   uint32_t build(uint32_t begin, uint32_t end, int depth) {
     uint32_t index = uint32_t(nodes.size());
     nodes.emplace_back();
@@ -84,8 +99,18 @@ struct Builder {
         return centroid[a][axis] < centroid[b][axis] || (centroid[a][axis] == centroid[b][axis] && a < b);
       });
     }
-    build(begin, mid, depth + 1);
-    uint32_t right = build(mid, end, depth + 1);
+    uint32_t right = 0;
+    if (count >= kParallelSubtree) {
+      Builder left_half{options, order, centroid, bounds, {}, {}, {}, {}, {}};
+      Builder right_half{options, order, centroid, bounds, {}, {}, {}, {}, {}};
+      tbb::parallel_invoke([&] { left_half.build(begin, mid, depth + 1); },
+                           [&] { right_half.build(mid, end, depth + 1); });
+      append(left_half.nodes);
+      right = append(right_half.nodes);
+    } else {
+      build(begin, mid, depth + 1);
+      right = build(mid, end, depth + 1);
+    }
     nodes[index].first = right;
     nodes[index].count = 0;
     return index;
@@ -205,26 +230,30 @@ ClosestPoint closestPointOnTriangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
 Bvh buildBvh(const std::vector<Vec3>& positions, const std::vector<Face>& faces, const BvhOptions& options) {
   Bvh bvh;
   if (faces.empty()) return bvh;
-  Builder b{positions, faces, options, {}, {}, {}, {}, {}, {}, {}, {}};
-  b.order.resize(faces.size());
-  std::iota(b.order.begin(), b.order.end(), 0u);
-  b.centroid.resize(faces.size());
-  b.bounds.resize(faces.size());
-  for (size_t f = 0; f < faces.size(); ++f) {
-    for (uint32_t v : faces[f]) b.bounds[f].add(positions[v]);
-    b.centroid[f] = (positions[faces[f][0]] + positions[faces[f][1]] + positions[faces[f][2]]) / 3.0;
-  }
+  std::vector<uint32_t> order(faces.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::vector<Vec3> centroid(faces.size());
+  std::vector<Box3> bounds(faces.size());
+  parallelChunks(faces.size(), 4096, [&](size_t begin, size_t end) {
+    for (size_t f = begin; f < end; ++f) {
+      for (uint32_t v : faces[f]) bounds[f].add(positions[v]);
+      centroid[f] = (positions[faces[f][0]] + positions[faces[f][1]] + positions[faces[f][2]]) / 3.0;
+    }
+  });
+  Builder b{options, order, centroid, bounds, {}, {}, {}, {}, {}};
   b.nodes.reserve(2 * faces.size() / size_t(std::max(1, options.max_leaf_triangles)) + 1);
   b.build(0, uint32_t(faces.size()), 0);
   bvh.nodes = std::move(b.nodes);
   bvh.triangles.resize(faces.size());
   bvh.slot.resize(faces.size());
-  for (size_t i = 0; i < faces.size(); ++i) {
-    uint32_t f = b.order[i];
-    bvh.slot[f] = uint32_t(i);
-    Vec3 a = positions[faces[f][0]];
-    bvh.triangles[i] = {a, positions[faces[f][1]] - a, positions[faces[f][2]] - a, f};
-  }
+  parallelChunks(faces.size(), 4096, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      uint32_t f = order[i];
+      bvh.slot[f] = uint32_t(i);
+      Vec3 a = positions[faces[f][0]];
+      bvh.triangles[i] = {a, positions[faces[f][1]] - a, positions[faces[f][2]] - a, f};
+    }
+  });
   return bvh;
 }
 

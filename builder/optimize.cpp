@@ -323,7 +323,7 @@ Triangulation triangulate(const GeometryImage& image, const std::vector<uint32_t
 
 // Exact closest points of `points` on t at positions x, seeded by hint_face. `bvh` is refit to t and x when
 // it was built over as many triangles (else built anew).
-Projections project(const Triangulation& t, const std::vector<Vec3>& x, const std::vector<Vec3>& points,
+Projections project(const Triangulation& t, const std::vector<Vec3>& x, const std::vector<Float3>& points,
                     const std::vector<uint32_t>& hint_face, Bvh& bvh) {
   Projections p;
   size_t n = points.size();
@@ -335,8 +335,10 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
     std::vector<uint32_t> hints(end - begin, kNone);
     for (size_t i = begin; i < end; ++i)
       if (i < hint_face.size() && hint_face[i] < t.triangles.size()) hints[i - begin] = hint_face[i];
+    std::vector<Vec3> queries(end - begin);
+    for (size_t i = begin; i < end; ++i) queries[i - begin] = toVec(points[i]);
     std::vector<ClosestPoint> cps(end - begin);
-    closestPointsHinted(bvh, points.data() + begin, hints.data(), end - begin, cps.data());
+    closestPointsHinted(bvh, queries.data(), hints.data(), end - begin, cps.data());
     double sum = 0;
     for (size_t i = begin; i < end; ++i) {
       const ClosestPoint& cp = cps[i - begin];
@@ -429,20 +431,45 @@ struct FitQuadratic {
 
 constexpr size_t kTriangleChunk = 4096;
 
+// The points grouped by face: face f's are point_of[offset[f], offset[f + 1]), in index order. A counting sort
+// whose blocks of points count and scatter side by side (one result for any number of blocks).
+void pointsByFace(const std::vector<uint32_t>& face, size_t faces, std::vector<uint32_t>& offset,
+                  std::vector<uint32_t>& point_of) {
+  const size_t n = face.size();
+  const size_t blocks =
+      std::clamp<size_t>(size_t(activeThreads()), 1, std::max<size_t>(1, std::min<size_t>(8, n / kChunk)));
+  const size_t per_block = (n + blocks - 1) / blocks;
+  std::vector<std::vector<uint32_t>> cursor(blocks, std::vector<uint32_t>(faces, 0));
+  parallelFor(blocks, [&](size_t b) {
+    for (size_t i = b * per_block; i < std::min(n, (b + 1) * per_block); ++i) ++cursor[b][face[i]];
+  });
+  offset.assign(faces + 1, 0);
+  uint32_t running = 0;
+  for (size_t f = 0; f < faces; ++f) {
+    offset[f] = running;
+    for (size_t b = 0; b < blocks; ++b) {
+      const uint32_t c = cursor[b][f];
+      cursor[b][f] = running;
+      running += c;
+    }
+  }
+  offset[faces] = running;
+  point_of.resize(n);
+  parallelFor(blocks, [&](size_t b) {
+    for (size_t i = b * per_block; i < std::min(n, (b + 1) * per_block); ++i)
+      point_of[cursor[b][face[i]]++] = uint32_t(i);
+  });
+}
+
 // The quadratic of the points projected by `proj` onto t at positions x0. Each triangle sums its points in index
 // order and chunks combine in order: the same bits for any thread count.
-FitQuadratic fitQuadratic(const Triangulation& t, const Projections& proj, const std::vector<Vec3>& points,
+FitQuadratic fitQuadratic(const Triangulation& t, const Projections& proj, const std::vector<Float3>& points,
                           const std::vector<Vec3>& x0) {
   FitQuadratic q;
   q.x0 = x0;
   const size_t nt = t.triangles.size();
-  std::vector<uint32_t> offset(nt + 1, 0), point_of(points.size());
-  for (uint32_t f : proj.face) ++offset[f + 1];
-  for (size_t i = 0; i < nt; ++i) offset[i + 1] += offset[i];
-  {
-    std::vector<uint32_t> fill(offset.begin(), offset.end() - 1);
-    for (uint32_t i = 0; i < points.size(); ++i) point_of[fill[proj.face[i]]++] = i;
-  }
+  std::vector<uint32_t> offset, point_of;
+  pointsByFace(proj.face, nt, offset, point_of);
   q.a.assign(nt, {});
   q.g.assign(nt, {});
   q.has_points.assign(nt, 0);
@@ -459,7 +486,7 @@ FitQuadratic fitQuadratic(const Triangulation& t, const Projections& proj, const
       for (uint32_t k = offset[f]; k < offset[f + 1]; ++k) {
         const uint32_t i = point_of[k];
         const double w0 = proj.weight(i, 0), w1 = proj.weight(i, 1), w2 = proj.weight(i, 2);
-        const Vec3 r = x0[c[0]] * w0 + x0[c[1]] * w1 + x0[c[2]] * w2 - points[i];
+        const Vec3 r = x0[c[0]] * w0 + x0[c[1]] * w1 + x0[c[2]] * w2 - toVec(points[i]);
         e += length2(r);
         g[0] += r * w0;
         g[1] += r * w1;
@@ -1053,9 +1080,9 @@ std::vector<Vec3> variablePositions(const GeometryImage& image, const Variables&
 
 // Dense reference points (§4.6, Hoppe et al.): the reference vertices used by faces, then area-uniform random
 // points, at least points_per_sample per defined sample in all; in Morton order, which every projection queries
-// them in (neighbours in space, neighbours in the BVHs).
-std::vector<Vec3> referencePoints(const Mesh& reference, const AreaTable& table, size_t defined,
-                                  const OptimizeOptions& options) {
+// them in (neighbours in space, neighbours in the BVHs). Stored in float, as the MCGIM stores positions.
+std::vector<Float3> referencePoints(const Mesh& reference, const AreaTable& table, size_t defined,
+                                    const OptimizeOptions& options) {
   std::vector<Vec3> points;
   std::vector<uint8_t> used(reference.positions.size(), 0);
   for (const Face& f : reference.faces)
@@ -1069,10 +1096,10 @@ std::vector<Vec3> referencePoints(const Mesh& reference, const AreaTable& table,
   parallelChunks(random.size(), kChunk, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) points[first + i] = surfacePosition(reference, random[i]);
   });
-  std::vector<Vec3> sorted(points.size());
+  std::vector<Float3> sorted(points.size());
   const std::vector<uint32_t> order = mortonOrder(points);
   parallelChunks(order.size(), kChunk, [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) sorted[i] = points[order[i]];
+    for (size_t i = begin; i < end; ++i) sorted[i] = toFloat(points[order[i]]);
   });
   return sorted;
 }
@@ -1210,7 +1237,7 @@ struct Refit {
   const Variables& vars;
   const Mesh& reference;
   const Bvh& reference_bvh;
-  const std::vector<Vec3>& points;
+  const std::vector<Float3>& points;
   const EnergyWeights& weights;
   size_t nonmanifold_before;
   Bvh& approx_bvh;  // one tree for every projection, refit as the samples move
@@ -1274,7 +1301,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   AreaTable table = areaTable(reference);
   if (it.x.empty() || !(table.area > 0)) return out;
   const size_t defined = countDefined(image);
-  const std::vector<Vec3> points = referencePoints(reference, table, defined, options);
+  const std::vector<Float3> points = referencePoints(reference, table, defined, options);
   rep.variables = it.x.size();
   rep.points = points.size();
   // Positions as the MCGIM stores them (float), so the energy measures what is written.

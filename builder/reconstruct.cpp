@@ -2,6 +2,8 @@
 // here is written out in the order the header states, and this file is compiled with -ffp-contract=off.
 #include "reconstruct.h"
 
+#include <tbb/parallel_sort.h>
+
 #include <algorithm>
 #include <numeric>
 
@@ -32,7 +34,7 @@ std::vector<uint32_t> samplesByPosition(const GeometryImage& image) {
   order.reserve(image.size());
   for (size_t i = 0; i < image.size(); ++i)
     if (image.defined(i)) order.push_back(uint32_t(i));
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+  tbb::parallel_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {  // a total order: one result
     const Float3& p = image.position[a];
     const Float3& q = image.position[b];
     if (lessPosition(p, q)) return true;

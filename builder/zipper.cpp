@@ -3,6 +3,8 @@
 // cut-paths, then the two discrete cut-paths of each cut-path unified by a greedy lock-step traversal.
 #include "zipper.h"
 
+#include <tbb/parallel_sort.h>
+
 #include <algorithm>
 #include <map>
 #include <string>
@@ -169,7 +171,7 @@ std::vector<uint32_t> weldIds(const GeometryImage& im, uint32_t& count) {
   std::vector<uint32_t> order;
   for (size_t s = 0; s < im.size(); ++s)
     if (im.defined(s)) order.push_back(uint32_t(s));
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+  tbb::parallel_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {  // a total order: one result
     return im.position[a] != im.position[b] ? im.position[a] < im.position[b] : a < b;
   });
   std::vector<uint32_t> id(im.size(), kNone);
@@ -270,7 +272,7 @@ void separateAccidentalWelds(const GeometryImage& sampled, const std::vector<uin
   std::vector<uint32_t> order;
   for (size_t s = 0; s < im.size(); ++s)
     if (im.defined(s)) order.push_back(uint32_t(s));
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+  tbb::parallel_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {  // a total order: one result
     return im.position[a] != im.position[b] ? im.position[a] < im.position[b] : a < b;
   });
   // Dilation's copies: neighbours in one chart with equal sampled positions.
@@ -763,7 +765,7 @@ void recordClusters(const GeometryImage& im, UnionFind& uf, ZipperedImage& out) 
     if (cluster_size[out.cluster[s]] > 1) ++out.unified_samples;
     defined_positions.push_back(out.image.position[s]);
   }
-  std::sort(defined_positions.begin(), defined_positions.end());
+  tbb::parallel_sort(defined_positions.begin(), defined_positions.end());
   out.unique_positions =
       size_t(std::unique(defined_positions.begin(), defined_positions.end()) - defined_positions.begin());
 }
