@@ -358,10 +358,10 @@ double powInt(double x, int p) {
   return r;
 }
 
-// Per hinge: ∂θ at its four variables, in float (a descent direction and a diagonal scaling need no more; the
-// energy stays double), and the two coefficients (smoothness's scratch, reused across calls).
+// Per hinge: ∂θ at its first three variables (the fourth's is minus their sum: θ is invariant to translation)
+// and the two coefficients (smoothness's scratch, reused across calls).
 struct HingeScratch {
-  std::vector<std::array<Float3, 4>> grad;
+  std::vector<std::array<Vec3, 3>> grad;
   std::vector<std::array<double, 2>> coef;
 };
 
@@ -381,7 +381,7 @@ double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, dou
     buffers.grad.resize(n);
     buffers.coef.resize(n);
   }
-  std::vector<std::array<Float3, 4>>& grad = buffers.grad;
+  std::vector<std::array<Vec3, 3>>& grad = buffers.grad;
   std::vector<std::array<double, 2>>& coef = buffers.coef;
   parallelChunks(n, kHingeChunk, [&](size_t begin, size_t end) {
     double sum = 0;
@@ -389,8 +389,7 @@ double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, dou
     for (size_t i = begin; i < end; ++i) {
       const Hinge& h = t.hinges[i];
       double theta = dihedralAngle(x[h.a], x[h.b], x[h.c], x[h.d], gradient ? &d : nullptr);
-      if (gradient)
-        for (int k = 0; k < 4; ++k) grad[i][k] = {float(d[k].x), float(d[k].y), float(d[k].z)};
+      if (gradient) grad[i] = {d[0], d[1], d[2]};
       double at = std::abs(theta);
       double at2 = powInt(at, p - 2);
       sum += at2 * at * at;
@@ -406,8 +405,9 @@ double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, dou
       for (size_t j = begin; j < end; ++j)
         for (uint32_t e = inc.offset[j]; e < inc.offset[j + 1]; ++e) {
           const uint32_t i = inc.entry[e] / 4;
-          const Float3& gf = grad[i][inc.entry[e] % 4];
-          const Vec3 g{gf[0], gf[1], gf[2]};
+          const uint32_t k = inc.entry[e] % 4;
+          const std::array<Vec3, 3>& gi = grad[i];
+          const Vec3 g = k < 3 ? gi[k] : -(gi[0] + gi[1] + gi[2]);
           (*gradient)[j] += g * coef[i][0];
           if (diagonal) (*diagonal)[j] += coef[i][1] * length2(g);
         }
@@ -421,8 +421,8 @@ double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, dou
 // e_t = Σ |r_i|², g_tk = Σ w_ik r_i and a_tkl = Σ w_ik w_il over its points, r_i the residuals at x0. Exact for
 // every x, and one evaluation costs O(triangles), not O(points). Its Gauss–Newton diagonal 2 Σ a_tkk is constant.
 struct FitQuadratic {
-  std::vector<Vec3> x0;
-  std::vector<std::array<double, 6>> a;  // a_t00, a_t11, a_t22, a_t01, a_t12, a_t20
+  const std::vector<Vec3>* x0 = nullptr;  // the positions the points were projected at (outlive the quadratic)
+  std::vector<std::array<double, 6>> a;   // a_t00, a_t11, a_t22, a_t01, a_t12, a_t20
   std::vector<std::array<Vec3, 3>> g;
   std::vector<uint8_t> has_points;  // per triangle: whether any point projects to it
   std::vector<double> e_partial;    // Σ e_t per chunk of kTriangleChunk triangles
@@ -466,7 +466,7 @@ void pointsByFace(const std::vector<uint32_t>& face, size_t faces, std::vector<u
 FitQuadratic fitQuadratic(const Triangulation& t, const Projections& proj, const std::vector<Float3>& points,
                           const std::vector<Vec3>& x0) {
   FitQuadratic q;
-  q.x0 = x0;
+  q.x0 = &x0;
   const size_t nt = t.triangles.size();
   std::vector<uint32_t> offset, point_of;
   pointsByFace(proj.face, nt, offset, point_of);
@@ -527,7 +527,7 @@ struct Frozen {
   mutable HingeScratch hinges;  // scratch of evaluate()
 
   // Triangle f's displacement δ_k = x_k − x0_k at corner k and the product (a_t δ)_k of FitQuadratic.
-  Vec3 delta(const std::vector<Vec3>& x, uint32_t v) const { return x[v] - quad.x0[v]; }
+  Vec3 delta(const std::vector<Vec3>& x, uint32_t v) const { return x[v] - (*quad.x0)[v]; }
   static Vec3 rowTimes(const std::array<double, 6>& a, int k, Vec3 d0, Vec3 d1, Vec3 d2) {
     return k == 0   ? d0 * a[0] + d1 * a[3] + d2 * a[5]
            : k == 1 ? d0 * a[3] + d1 * a[1] + d2 * a[4]
