@@ -323,7 +323,7 @@ Triangulation triangulate(const GeometryImage& image, const std::vector<uint32_t
 
 // Exact closest points of `points` on t at positions x, seeded by hint_face. `bvh` is refit to t and x when
 // it was built over as many triangles (else built anew).
-Projections project(const Triangulation& t, const std::vector<Vec3>& x, const std::vector<Float3>& points,
+Projections project(const Triangulation& t, const std::vector<Vec3>& x, const std::vector<Vec3>& points,
                     const std::vector<uint32_t>& hint_face, Bvh& bvh) {
   Projections p;
   size_t n = points.size();
@@ -335,10 +335,8 @@ Projections project(const Triangulation& t, const std::vector<Vec3>& x, const st
     std::vector<uint32_t> hints(end - begin, kNone);
     for (size_t i = begin; i < end; ++i)
       if (i < hint_face.size() && hint_face[i] < t.triangles.size()) hints[i - begin] = hint_face[i];
-    std::vector<Vec3> queries(end - begin);
-    for (size_t i = begin; i < end; ++i) queries[i - begin] = toVec(points[i]);
     std::vector<ClosestPoint> cps(end - begin);
-    closestPointsHinted(bvh, queries.data(), hints.data(), end - begin, cps.data());
+    closestPointsHinted(bvh, points.data() + begin, hints.data(), end - begin, cps.data());
     double sum = 0;
     for (size_t i = begin; i < end; ++i) {
       const ClosestPoint& cp = cps[i - begin];
@@ -463,7 +461,7 @@ void pointsByFace(const std::vector<uint32_t>& face, size_t faces, std::vector<u
 
 // The quadratic of the points projected by `proj` onto t at positions x0. Each triangle sums its points in index
 // order and chunks combine in order: the same bits for any thread count.
-FitQuadratic fitQuadratic(const Triangulation& t, const Projections& proj, const std::vector<Float3>& points,
+FitQuadratic fitQuadratic(const Triangulation& t, const Projections& proj, const std::vector<Vec3>& points,
                           const std::vector<Vec3>& x0) {
   FitQuadratic q;
   q.x0 = &x0;
@@ -486,7 +484,7 @@ FitQuadratic fitQuadratic(const Triangulation& t, const Projections& proj, const
       for (uint32_t k = offset[f]; k < offset[f + 1]; ++k) {
         const uint32_t i = point_of[k];
         const double w0 = proj.weight(i, 0), w1 = proj.weight(i, 1), w2 = proj.weight(i, 2);
-        const Vec3 r = x0[c[0]] * w0 + x0[c[1]] * w1 + x0[c[2]] * w2 - toVec(points[i]);
+        const Vec3 r = x0[c[0]] * w0 + x0[c[1]] * w1 + x0[c[2]] * w2 - points[i];
         e += length2(r);
         g[0] += r * w0;
         g[1] += r * w1;
@@ -1080,9 +1078,9 @@ std::vector<Vec3> variablePositions(const GeometryImage& image, const Variables&
 
 // Dense reference points (§4.6, Hoppe et al.): the reference vertices used by faces, then area-uniform random
 // points, at least points_per_sample per defined sample in all; in Morton order, which every projection queries
-// them in (neighbours in space, neighbours in the BVHs). Stored in float, as the MCGIM stores positions.
-std::vector<Float3> referencePoints(const Mesh& reference, const AreaTable& table, size_t defined,
-                                    const OptimizeOptions& options) {
+// them in (neighbours in space, neighbours in the BVHs).
+std::vector<Vec3> referencePoints(const Mesh& reference, const AreaTable& table, size_t defined,
+                                  const OptimizeOptions& options) {
   std::vector<Vec3> points;
   std::vector<uint8_t> used(reference.positions.size(), 0);
   for (const Face& f : reference.faces)
@@ -1096,10 +1094,10 @@ std::vector<Float3> referencePoints(const Mesh& reference, const AreaTable& tabl
   parallelChunks(random.size(), kChunk, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) points[first + i] = surfacePosition(reference, random[i]);
   });
-  std::vector<Float3> sorted(points.size());
+  std::vector<Vec3> sorted(points.size());
   const std::vector<uint32_t> order = mortonOrder(points);
   parallelChunks(order.size(), kChunk, [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) sorted[i] = toFloat(points[order[i]]);
+    for (size_t i = begin; i < end; ++i) sorted[i] = points[order[i]];
   });
   return sorted;
 }
@@ -1237,7 +1235,7 @@ struct Refit {
   const Variables& vars;
   const Mesh& reference;
   const Bvh& reference_bvh;
-  const std::vector<Float3>& points;
+  const std::vector<Vec3>& points;
   const EnergyWeights& weights;
   size_t nonmanifold_before;
   Bvh& approx_bvh;  // one tree for every projection, refit as the samples move
@@ -1301,7 +1299,7 @@ ZipperedImage optimize(const Mesh& reference, const ZipperedImage& input, const 
   AreaTable table = areaTable(reference);
   if (it.x.empty() || !(table.area > 0)) return out;
   const size_t defined = countDefined(image);
-  const std::vector<Float3> points = referencePoints(reference, table, defined, options);
+  const std::vector<Vec3> points = referencePoints(reference, table, defined, options);
   rep.variables = it.x.size();
   rep.points = points.size();
   // Positions as the MCGIM stores them (float), so the energy measures what is written.
