@@ -419,7 +419,7 @@ double smoothness(const Triangulation& t, const std::vector<Vec3>& x, int p, dou
 // e_t = Σ |r_i|², g_tk = Σ w_ik r_i and a_tkl = Σ w_ik w_il over its points, r_i the residuals at x0. Exact for
 // every x, and one evaluation costs O(triangles), not O(points). Its Gauss–Newton diagonal 2 Σ a_tkk is constant.
 struct FitQuadratic {
-  const std::vector<Vec3>* x0 = nullptr;  // the positions the points were projected at (outlive the quadratic)
+  const std::vector<Vec3>* x0 = nullptr;  // the positions the points were projected at (they outlive it)
   std::vector<std::array<double, 6>> a;   // a_t00, a_t11, a_t22, a_t01, a_t12, a_t20
   std::vector<std::array<Vec3, 3>> g;
   std::vector<uint8_t> has_points;  // per triangle: whether any point projects to it

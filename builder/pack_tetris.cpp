@@ -8,7 +8,6 @@
 // so far; a chart goes where its dilated lower envelope rests on or above the horizon, which keeps every
 // pair of charts at Chebyshev distance > g, so with g >= 1 no 2×2 quad holds samples of two charts.
 #include <algorithm>
-#include <functional>
 #include <limits>
 #include <numeric>
 
